@@ -1,0 +1,281 @@
+//! Analysis of a decoded log: particles grouped by sweep (or all together), then clustered.
+//!
+//! Preparing the particle groups is separate from clustering them, so the page can re-cluster
+//! at every slider movement without touching the log again. The CLI and the page both go
+//! through [`Analysis`], which is what makes their results identical.
+
+use std::fmt;
+
+use crate::cluster::{self, Cluster, Method, Params};
+use crate::decode::Format;
+use crate::log::Log;
+use crate::reading::Particle;
+use crate::sweep::split_sweeps;
+
+/// Which particles are clustered together.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Scope {
+    /// Each sweep on its own (the paper's per-vantage view).
+    #[default]
+    PerSweep,
+    /// Every particle of the log together (linkage only).
+    All,
+}
+
+/// The sweep a group of clusters belongs to, as reported in exports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SweepLabel {
+    /// The sweep with this 0-based index (shown 1-based).
+    Index(usize),
+    /// All sweeps together.
+    All,
+}
+
+impl fmt::Display for SweepLabel {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SweepLabel::Index(i) => write!(f, "{}", i + 1),
+            SweepLabel::All => f.write_str("all"),
+        }
+    }
+}
+
+impl serde::Serialize for SweepLabel {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            SweepLabel::Index(i) => s.serialize_u64(*i as u64 + 1),
+            SweepLabel::All => s.serialize_str("all"),
+        }
+    }
+}
+
+/// A combination of log, method and scope that cannot be analysed.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum AnalysisError {
+    /// `--all` asks for order-free clustering of every sweep together.
+    AllNeedsLinkage,
+    /// Cartesian points carry no reading order for the sweep method to walk.
+    CartesianNeedsLinkage,
+}
+
+impl fmt::Display for AnalysisError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            AnalysisError::AllNeedsLinkage => f.write_str(
+                "clustering all sweeps together needs the linkage method (use --method linkage)",
+            ),
+            AnalysisError::CartesianNeedsLinkage => f.write_str(
+                "this file holds x,y points, which have no sweep order for the sweep method; \
+                 use the linkage method (--method linkage)",
+            ),
+        }
+    }
+}
+
+impl std::error::Error for AnalysisError {}
+
+/// One group of particles clustered together, and its clusters.
+#[derive(Clone, Debug)]
+pub struct Group {
+    /// Which sweep(s) the group holds.
+    pub sweep: SweepLabel,
+    /// Readings in the group, with or without echo.
+    pub readings: usize,
+    /// The group's particles in reading order.
+    pub particles: Vec<Particle>,
+    /// The clusters, in id order (empty until clustered).
+    pub clusters: Vec<Cluster>,
+}
+
+/// A log prepared for clustering, with the latest clustering result.
+#[derive(Clone, Debug)]
+pub struct Analysis {
+    format: Option<Format>,
+    scope: Scope,
+    params: Params,
+    groups: Vec<Group>,
+}
+
+impl Analysis {
+    /// Groups `log`'s particles by sweep (or all together) and clusters them with `params`.
+    pub fn new(log: &Log, scope: Scope, params: Params) -> Result<Self, AnalysisError> {
+        let mut a = Analysis { format: log.format, scope, params, groups: prepare(log, scope) };
+        a.check(params)?;
+        a.recluster(params)?;
+        Ok(a)
+    }
+
+    /// Re-clusters every group with new parameters. On error the previous result stays.
+    pub fn recluster(&mut self, params: Params) -> Result<(), AnalysisError> {
+        self.check(params)?;
+        self.params = params;
+        for g in &mut self.groups {
+            g.clusters = cluster::cluster(&g.particles, &params);
+        }
+        Ok(())
+    }
+
+    fn check(&self, params: Params) -> Result<(), AnalysisError> {
+        if params.method() == Method::Sweep {
+            if self.scope == Scope::All {
+                return Err(AnalysisError::AllNeedsLinkage);
+            }
+            if self.format == Some(Format::Cartesian) {
+                return Err(AnalysisError::CartesianNeedsLinkage);
+            }
+        }
+        Ok(())
+    }
+
+    /// The parameters of the current result.
+    pub fn params(&self) -> Params {
+        self.params
+    }
+
+    /// The scope the groups were made with.
+    pub fn scope(&self) -> Scope {
+        self.scope
+    }
+
+    /// The log's format.
+    pub fn format(&self) -> Option<Format> {
+        self.format
+    }
+
+    /// The groups with their clusters.
+    pub fn groups(&self) -> &[Group] {
+        &self.groups
+    }
+
+    /// Every shown cluster with its group, in export order.
+    pub fn shown(&self) -> impl Iterator<Item = (&Group, &Cluster)> {
+        self.groups.iter().flat_map(|g| g.clusters.iter().filter(|c| c.shown).map(move |c| (g, c)))
+    }
+
+    /// Summary counts for status lines.
+    pub fn counts(&self) -> Counts {
+        let mut c = Counts { sweeps: 0, particles: 0, clusters: 0, shown: 0, shown_particles: 0 };
+        c.sweeps = match self.scope {
+            Scope::PerSweep => self.groups.len(),
+            Scope::All => self.groups.first().map_or(0, |g| g.particles.iter().map(|p| p.sweep).max().map_or(0, |m| m + 1)),
+        };
+        for g in &self.groups {
+            c.particles += g.particles.len();
+            c.clusters += g.clusters.len();
+            for cl in g.clusters.iter().filter(|cl| cl.shown) {
+                c.shown += 1;
+                c.shown_particles += cl.weight;
+            }
+        }
+        c
+    }
+}
+
+/// How much an analysis holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Counts {
+    /// Sweeps in the log.
+    pub sweeps: usize,
+    /// Particles in all groups.
+    pub particles: usize,
+    /// Clusters, shown or not.
+    pub clusters: usize,
+    /// Clusters at or above the minimum weight.
+    pub shown: usize,
+    /// Particles in shown clusters.
+    pub shown_particles: usize,
+}
+
+fn prepare(log: &Log, scope: Scope) -> Vec<Group> {
+    let mut groups: Vec<Group> = if log.format == Some(Format::Cartesian) {
+        let particles: Vec<Particle> = log
+            .points
+            .iter()
+            .enumerate()
+            .map(|(seq, &(pos, line))| Particle::from_point(pos, 0, seq, line))
+            .collect();
+        if particles.is_empty() {
+            Vec::new()
+        } else {
+            vec![Group { sweep: SweepLabel::Index(0), readings: particles.len(), particles, clusters: Vec::new() }]
+        }
+    } else {
+        let mut seq = 0;
+        split_sweeps(&log.readings)
+            .into_iter()
+            .enumerate()
+            .map(|(sweep, range)| {
+                let readings = &log.readings[range];
+                let particles = readings
+                    .iter()
+                    .filter_map(|r| {
+                        let p = r.particle(sweep, seq);
+                        seq += usize::from(p.is_some());
+                        p
+                    })
+                    .collect();
+                Group { sweep: SweepLabel::Index(sweep), readings: readings.len(), particles, clusters: Vec::new() }
+            })
+            .collect()
+    };
+    if scope == Scope::All && !groups.is_empty() {
+        let readings = groups.iter().map(|g| g.readings).sum();
+        let particles = groups.drain(..).flat_map(|g| g.particles).collect();
+        groups = vec![Group { sweep: SweepLabel::All, readings, particles, clusters: Vec::new() }];
+    }
+    groups
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const THERE_AND_BACK: &[u8] = b"angle,distance\n0,50\n1,50.5\n2,0\n3,50\n2,50\n1,20\n0,0\n";
+
+    #[test]
+    fn per_sweep_groups_follow_direction_changes() {
+        let log = Log::from_bytes(THERE_AND_BACK);
+        let a = Analysis::new(&log, Scope::PerSweep, Params::default()).expect("valid");
+        let g = a.groups();
+        assert_eq!(g.len(), 2);
+        assert_eq!((g[0].readings, g[0].particles.len()), (4, 3));
+        assert_eq!((g[1].readings, g[1].particles.len()), (3, 2));
+        assert_eq!(g[1].sweep.to_string(), "2");
+        assert_eq!(g[1].particles[0].seq, 3);
+        assert_eq!(a.counts().sweeps, 2);
+    }
+
+    #[test]
+    fn all_scope_needs_linkage_and_merges_sweeps() {
+        let log = Log::from_bytes(THERE_AND_BACK);
+        assert_eq!(Analysis::new(&log, Scope::All, Params::default()).unwrap_err(), AnalysisError::AllNeedsLinkage);
+        let p = Params::default().with_method(Method::Linkage);
+        let a = Analysis::new(&log, Scope::All, p).expect("valid");
+        assert_eq!(a.groups().len(), 1);
+        assert_eq!(a.groups()[0].sweep.to_string(), "all");
+        assert_eq!(a.counts().particles, 5);
+        assert_eq!(a.counts().sweeps, 2);
+    }
+
+    #[test]
+    fn cartesian_needs_linkage() {
+        let log = Log::from_bytes(b"x,y\n0,0\n1,1\n50,50\n");
+        assert_eq!(
+            Analysis::new(&log, Scope::PerSweep, Params::default()).unwrap_err(),
+            AnalysisError::CartesianNeedsLinkage
+        );
+        let a = Analysis::new(&log, Scope::PerSweep, Params::default().with_method(Method::Linkage)).expect("valid");
+        assert_eq!(a.counts().clusters, 2);
+    }
+
+    #[test]
+    fn recluster_keeps_previous_result_on_error() {
+        let log = Log::from_bytes(THERE_AND_BACK);
+        let mut a = Analysis::new(&log, Scope::All, Params::default().with_method(Method::Linkage)).expect("valid");
+        let before = a.counts();
+        assert!(a.recluster(Params::default()).is_err());
+        assert_eq!(a.counts(), before);
+        assert_eq!(a.params().method(), Method::Linkage);
+    }
+}

@@ -1,0 +1,171 @@
+//! The command-line front end: parse, read the file, run the core's analysis, print.
+//!
+//! Exit codes: 0 success (bad lines are warnings), 1 unreadable input or no readings,
+//! 2 bad usage (including a method that does not suit the data).
+
+mod args;
+
+use std::ffi::OsString;
+use std::io::{Read, Write};
+use std::process::ExitCode;
+
+use args::{AnalyzeArgs, Command};
+use sonarmap::analysis::{Analysis, Scope};
+use sonarmap::export;
+use sonarmap::log::Log;
+
+const HELP: &str = "\
+sonarmap — turn a rotating sonar's readings into a map of objects
+
+USAGE:
+    sonarmap analyze FILE [OPTIONS]
+    sonarmap --help | --version
+
+COMMANDS:
+    analyze    Cluster the readings of FILE and print one row per object estimate
+
+Run `sonarmap analyze --help` for the options and the input formats.
+";
+
+const ANALYZE_HELP: &str = "\
+sonarmap analyze — cluster a sonar log and print the object estimates
+
+USAGE:
+    sonarmap analyze FILE [--threshold CM] [--min-weight N] [--method sweep|linkage] [--all] [--json]
+
+FILE is a log to read, or `-` for standard input.
+
+OPTIONS:
+    -t, --threshold CM      Join two particles when they are at most CM centimetres apart
+                            (the paper's equation 2). A number > 0. Default 10.
+    -w, --min-weight N      Show only clusters of at least N particles (the certainty). Default 1.
+    -m, --method METHOD     sweep (default): the paper's flow — walk each sweep in reading order,
+                            a particle joins the current cluster when it is within the threshold
+                            of the previous particle, else it starts a new cluster.
+                            linkage: order-free single linkage — particles joined by any chain of
+                            within-threshold steps share a cluster.
+        --all               Cluster every particle of the file together instead of sweep by
+                            sweep (needs --method linkage); the sweep column then reads `all`.
+        --json              Print JSON (parameters, input counts, clusters, bad lines) instead of CSV.
+    -h, --help              Print this help.
+
+INPUT FORMATS (detected from the first line):
+    angle,distance   One reading per line: servo angle in degrees (0 = right, 90 = ahead,
+                     counter-clockwise) and distance in cm, integer or decimal; 0 = no echo.
+                     An optional header line (e.g. `angle,distance`), `#` comment lines, blank
+                     lines, LF or CRLF. The log is split into sweeps where the angle turns back.
+    x,y              A header `x,y` then Cartesian points in cm, already in one frame
+                     (one sweep; clustered with --method linkage).
+
+OUTPUT:
+    CSV on standard output with the header
+        sweep,cluster,x_cm,y_cm,range_cm,bearing_deg,weight,spread_cm
+    one row per shown cluster (numbers to at most 3 decimals). sweep is 1-based (or `all`),
+    cluster is the 1-based id within its sweep, in reading order; x,y is the centroid (the mean
+    of the members' positions), weight the particle count, spread the largest distance of a member
+    from the centroid.
+
+    Lines that cannot be read are reported on standard error with their line numbers; the rest
+    of the file is still analysed.
+
+EXIT STATUS:
+    0  success (even with bad lines)    1  unreadable input, or no readings in it
+    2  bad usage
+";
+
+/// Runs the tool with `args` (without the program name), writing to `out` and `err`.
+pub fn run(args: &[OsString], out: &mut dyn Write, err: &mut dyn Write) -> ExitCode {
+    let code = match args::parse(args) {
+        Ok(Command::Help) => write_all(out, HELP),
+        Ok(Command::AnalyzeHelp) => write_all(out, ANALYZE_HELP),
+        Ok(Command::Version) => write_all(out, concat!("sonarmap ", env!("CARGO_PKG_VERSION"), "\n")),
+        Ok(Command::Analyze(a)) => analyze(&a, out, err),
+        Err(e) => {
+            let _ = writeln!(err, "sonarmap: {e}\nRun `sonarmap --help` for usage.");
+            2
+        }
+    };
+    ExitCode::from(code)
+}
+
+fn write_all(out: &mut dyn Write, text: &str) -> u8 {
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Ok(()) => 0,
+        Err(_) => 1,
+    }
+}
+
+fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
+    let name = a.file.display().to_string();
+    let bytes = match read_input(a) {
+        Ok(b) => b,
+        Err(e) => {
+            let _ = writeln!(err, "sonarmap: cannot read {name}: {e}");
+            return 1;
+        }
+    };
+    let log = Log::from_bytes(&bytes);
+    report_bad_lines(&log, &name, err);
+    if log.is_empty() {
+        let _ = writeln!(
+            err,
+            "sonarmap: {name} holds no readings (expected lines like `90,42.5`: angle in degrees, distance in cm; \
+             or a header `x,y` and points)"
+        );
+        return 1;
+    }
+    let scope = if a.all { Scope::All } else { Scope::PerSweep };
+    let analysis = match Analysis::new(&log, scope, a.params) {
+        Ok(an) => an,
+        Err(e) => {
+            let _ = writeln!(err, "sonarmap: {e}");
+            return 2;
+        }
+    };
+    let text = if a.json {
+        let doc = export::clusters_json(&analysis, &log, &name);
+        match serde_json::to_string_pretty(&doc) {
+            Ok(s) => s + "\n",
+            Err(e) => {
+                let _ = writeln!(err, "sonarmap: could not format JSON: {e}");
+                return 1;
+            }
+        }
+    } else {
+        export::clusters_csv(&analysis)
+    };
+    write_all(out, &text)
+}
+
+fn read_input(a: &AnalyzeArgs) -> std::io::Result<Vec<u8>> {
+    if a.file.as_os_str() == "-" {
+        let mut buf = Vec::new();
+        std::io::stdin().lock().read_to_end(&mut buf)?;
+        Ok(buf)
+    } else {
+        std::fs::read(&a.file)
+    }
+}
+
+/// How many bad lines are listed on standard error; the count covers all of them.
+const LISTED_BAD_LINES: usize = 5;
+
+fn report_bad_lines(log: &Log, name: &str, err: &mut dyn Write) {
+    let total = log.stats.bad;
+    if total == 0 {
+        return;
+    }
+    let kept = log.readings.len() + log.points.len();
+    let _ = writeln!(
+        err,
+        "sonarmap: warning: {total} bad line{} in {name} (skipped; the other {kept} record{} were analysed)",
+        if total == 1 { "" } else { "s" },
+        if kept == 1 { "" } else { "s" },
+    );
+    for b in log.bad_lines.iter().take(LISTED_BAD_LINES) {
+        let _ = writeln!(err, "  line {}: {} — `{}`", b.line, b.reason, b.escaped());
+    }
+    if total as usize > LISTED_BAD_LINES {
+        let _ = writeln!(err, "  … and {} more", total as usize - LISTED_BAD_LINES);
+    }
+}

@@ -1,0 +1,157 @@
+//! Clustering parameters, validated once so the algorithms never see a bad value.
+
+use std::fmt;
+
+/// How particles are grouped.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// The paper's flow: walk one sweep in reading order; a particle joins the current cluster
+    /// when it lies within the threshold of the previous particle, else it starts a new one.
+    #[default]
+    Sweep,
+    /// Single linkage: particles joined by any chain of within-threshold steps share a cluster,
+    /// whatever their order — for many sweeps and vantage points at once.
+    Linkage,
+}
+
+impl Method {
+    /// The name used on the command line, in the page and in exports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Sweep => "sweep",
+            Method::Linkage => "linkage",
+        }
+    }
+
+    /// Parses `sweep` or `linkage`.
+    pub fn parse(s: &str) -> Result<Self, ParamError> {
+        match s {
+            "sweep" => Ok(Method::Sweep),
+            "linkage" => Ok(Method::Linkage),
+            other => Err(ParamError::UnknownMethod(other.to_string())),
+        }
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A parameter value that cannot be used.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamError {
+    /// The threshold must be a finite number above zero.
+    Threshold(f64),
+    /// The minimum weight must be at least 1.
+    MinWeight(u64),
+    /// Not `sweep` or `linkage`.
+    UnknownMethod(String),
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ParamError::Threshold(v) => write!(
+                f,
+                "threshold must be a distance in cm greater than 0 (for example 10), not {v}"
+            ),
+            ParamError::MinWeight(v) => write!(
+                f,
+                "minimum weight must be a whole number of particles, at least 1, not {v}"
+            ),
+            ParamError::UnknownMethod(m) => {
+                write!(f, "unknown method `{m}`: use `sweep` or `linkage`")
+            }
+        }
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+/// Validated clustering parameters.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Params {
+    threshold_cm: f64,
+    min_weight: u32,
+    method: Method,
+}
+
+impl Default for Params {
+    /// The defaults of the CLI and the page: 10 cm, minimum weight 1, the sweep method.
+    fn default() -> Self {
+        Params { threshold_cm: 10.0, min_weight: 1, method: Method::Sweep }
+    }
+}
+
+impl Params {
+    /// Checks and builds a parameter set.
+    ///
+    /// ```
+    /// use sonarmap::cluster::{Method, Params};
+    /// assert!(Params::new(10.0, 1, Method::Sweep).is_ok());
+    /// assert!(Params::new(0.0, 1, Method::Sweep).is_err());
+    /// assert!(Params::new(f64::NAN, 1, Method::Sweep).is_err());
+    /// assert!(Params::new(10.0, 0, Method::Linkage).is_err());
+    /// ```
+    pub fn new(threshold_cm: f64, min_weight: u64, method: Method) -> Result<Self, ParamError> {
+        if !(threshold_cm.is_finite() && threshold_cm > 0.0) {
+            return Err(ParamError::Threshold(threshold_cm));
+        }
+        let min_weight = u32::try_from(min_weight)
+            .ok()
+            .filter(|&w| w >= 1)
+            .ok_or(ParamError::MinWeight(min_weight))?;
+        Ok(Params { threshold_cm, min_weight, method })
+    }
+
+    /// The same parameters with another threshold.
+    pub fn with_threshold(self, threshold_cm: f64) -> Result<Self, ParamError> {
+        Params::new(threshold_cm, self.min_weight.into(), self.method)
+    }
+
+    /// The same parameters with another minimum weight.
+    pub fn with_min_weight(self, min_weight: u64) -> Result<Self, ParamError> {
+        Params::new(self.threshold_cm, min_weight, self.method)
+    }
+
+    /// The same parameters with another method.
+    pub fn with_method(self, method: Method) -> Self {
+        Params { method, ..self }
+    }
+
+    /// Largest distance (cm) at which two particles are joined.
+    pub fn threshold_cm(&self) -> f64 {
+        self.threshold_cm
+    }
+
+    /// Clusters with fewer particles than this are kept but not shown.
+    pub fn min_weight(&self) -> u32 {
+        self.min_weight
+    }
+
+    /// The grouping method.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rejects_bad_values_with_actionable_messages() {
+        for t in [0.0, -1.0, f64::INFINITY, f64::NAN] {
+            let e = Params::new(t, 1, Method::Sweep).unwrap_err();
+            assert!(e.to_string().contains("greater than 0"), "{e}");
+        }
+        let e = Params::new(1.0, 0, Method::Sweep).unwrap_err();
+        assert!(e.to_string().contains("at least 1"));
+        assert!(Params::new(1.0, u64::MAX, Method::Sweep).is_err());
+        assert_eq!(Method::parse("linkage"), Ok(Method::Linkage));
+        assert!(Method::parse("kmeans").unwrap_err().to_string().contains("sweep"));
+    }
+}

@@ -1,0 +1,129 @@
+//! Splits a byte stream into lines, wherever the chunk boundaries fall.
+//!
+//! Bytes arrive in arbitrary chunks (a serial port, a file read in blocks); a line may be split
+//! anywhere, even between `\r` and `\n`. The framer keeps the partial line between pushes, counts
+//! lines from 1, strips one trailing `\r`, and bounds its buffer: a line longer than the limit is
+//! cut, flagged as over-long, and framing resumes at the next newline, so garbage without a
+//! terminator can never grow memory without bound.
+
+/// A complete line handed out by [`LineFramer`].
+#[derive(Debug, PartialEq, Eq)]
+pub struct Line<'a> {
+    /// 1-based line number in the stream.
+    pub number: u64,
+    /// The line's bytes without the terminator (at most the framer's limit).
+    pub bytes: &'a [u8],
+    /// How many bytes past the limit were dropped from this line (0 for a normal line).
+    pub dropped: u64,
+}
+
+/// Incremental line splitter. See the module docs.
+#[derive(Debug)]
+pub struct LineFramer {
+    buf: Vec<u8>,
+    max_len: usize,
+    dropped: u64,
+    next_number: u64,
+}
+
+/// The default longest line kept whole, in bytes. Real records are a few dozen bytes.
+pub const DEFAULT_MAX_LINE: usize = 4096;
+
+impl Default for LineFramer {
+    fn default() -> Self {
+        Self::new(DEFAULT_MAX_LINE)
+    }
+}
+
+impl LineFramer {
+    /// A framer that keeps at most `max_len` bytes of any one line (at least 1).
+    pub fn new(max_len: usize) -> Self {
+        LineFramer { buf: Vec::new(), max_len: max_len.max(1), dropped: 0, next_number: 1 }
+    }
+
+    /// Feeds `bytes`, calling `on_line` for every line they complete.
+    pub fn push(&mut self, bytes: &[u8], mut on_line: impl FnMut(Line<'_>)) {
+        let mut rest = bytes;
+        while let Some(pos) = rest.iter().position(|&b| b == b'\n') {
+            self.take(&rest[..pos]);
+            self.emit(&mut on_line);
+            rest = &rest[pos + 1..];
+        }
+        self.take(rest);
+    }
+
+    /// Ends the stream: a last line without a terminator is handed out too.
+    pub fn finish(&mut self, mut on_line: impl FnMut(Line<'_>)) {
+        if !self.buf.is_empty() || self.dropped > 0 {
+            self.emit(&mut on_line);
+        }
+    }
+
+    /// Bytes held for the line in progress.
+    pub fn pending(&self) -> usize {
+        self.buf.len()
+    }
+
+    /// The number the next completed line will get.
+    pub fn next_line_number(&self) -> u64 {
+        self.next_number
+    }
+
+    fn take(&mut self, part: &[u8]) {
+        let room = self.max_len.saturating_sub(self.buf.len());
+        let kept = part.len().min(room);
+        self.buf.extend_from_slice(&part[..kept]);
+        self.dropped += (part.len() - kept) as u64;
+    }
+
+    fn emit(&mut self, on_line: &mut impl FnMut(Line<'_>)) {
+        let mut end = self.buf.len();
+        // A CR right before the LF is part of the terminator (only when nothing was cut off,
+        // otherwise the CR we hold is not the line's last byte).
+        if self.dropped == 0 && end > 0 && self.buf[end - 1] == b'\r' {
+            end -= 1;
+        }
+        on_line(Line { number: self.next_number, bytes: &self.buf[..end], dropped: self.dropped });
+        self.next_number += 1;
+        self.buf.clear();
+        self.dropped = 0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lines(framer: &mut LineFramer, chunks: &[&[u8]]) -> Vec<(u64, String, u64)> {
+        let mut out = Vec::new();
+        for c in chunks {
+            framer.push(c, |l| out.push((l.number, String::from_utf8_lossy(l.bytes).into(), l.dropped)));
+        }
+        framer.finish(|l| out.push((l.number, String::from_utf8_lossy(l.bytes).into(), l.dropped)));
+        out
+    }
+
+    #[test]
+    fn splits_lf_and_crlf_across_chunks() {
+        let mut f = LineFramer::default();
+        let got = lines(&mut f, &[b"ab", b"c\r", b"\nde\n", b"\r\n", b"last"]);
+        assert_eq!(
+            got,
+            vec![(1, "abc".into(), 0), (2, "de".into(), 0), (3, "".into(), 0), (4, "last".into(), 0)]
+        );
+    }
+
+    #[test]
+    fn no_trailing_empty_line_after_final_newline() {
+        let mut f = LineFramer::default();
+        assert_eq!(lines(&mut f, &[b"a\n"]), vec![(1, "a".into(), 0)]);
+    }
+
+    #[test]
+    fn overlong_line_is_cut_and_framing_resumes() {
+        let mut f = LineFramer::new(4);
+        let got = lines(&mut f, &[b"123", b"4567", b"89\nok\n"]);
+        assert_eq!(got, vec![(1, "1234".into(), 5), (2, "ok".into(), 0)]);
+        assert_eq!(f.pending(), 0);
+    }
+}

@@ -1,0 +1,159 @@
+//! Exports of an analysis: the clusters as CSV and as JSON.
+//!
+//! The CLI prints these and the page will offer them as downloads, so both always write the
+//! same bytes for the same analysis.
+
+use crate::analysis::{Analysis, SweepLabel};
+use crate::log::Log;
+
+/// One shown cluster as it is exported and listed: the CSV columns, by name.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ClusterRow {
+    /// Sweep number (1-based) or `all`.
+    pub sweep: SweepLabel,
+    /// Cluster id within its sweep (1-based).
+    pub cluster: u32,
+    /// Centroid x, cm.
+    pub x_cm: f64,
+    /// Centroid y, cm.
+    pub y_cm: f64,
+    /// Centroid range, cm.
+    pub range_cm: f64,
+    /// Centroid bearing, degrees.
+    pub bearing_deg: f64,
+    /// Particle count.
+    pub weight: usize,
+    /// Largest member distance from the centroid, cm.
+    pub spread_cm: f64,
+}
+
+/// The shown clusters of `analysis`, in export order.
+pub fn rows(analysis: &Analysis) -> Vec<ClusterRow> {
+    analysis
+        .shown()
+        .map(|(g, c)| ClusterRow {
+            sweep: g.sweep,
+            cluster: c.id,
+            x_cm: c.centroid.x,
+            y_cm: c.centroid.y,
+            range_cm: c.range_cm,
+            bearing_deg: c.bearing_deg,
+            weight: c.weight,
+            spread_cm: c.spread_cm,
+        })
+        .collect()
+}
+
+/// The CSV header line, fixed by the CLI's contract.
+pub const CSV_HEADER: &str = "sweep,cluster,x_cm,y_cm,range_cm,bearing_deg,weight,spread_cm";
+
+/// A number with up to `decimals` decimals: trailing zeros and a lone `.` dropped, never `-0`.
+///
+/// ```
+/// use sonarmap::export::fmt_num;
+/// assert_eq!(fmt_num(12.5, 3), "12.5");
+/// assert_eq!(fmt_num(3.0, 3), "3");
+/// assert_eq!(fmt_num(-0.0004, 3), "0");
+/// assert_eq!(fmt_num(1.23456, 3), "1.235");
+/// ```
+pub fn fmt_num(v: f64, decimals: usize) -> String {
+    let mut s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        let trimmed = s.trim_end_matches('0').trim_end_matches('.').len();
+        s.truncate(trimmed);
+    }
+    if s == "-0" {
+        s = "0".into();
+    }
+    s
+}
+
+/// The shown clusters as CSV: [`CSV_HEADER`], then one row per cluster, numbers to 3 decimals.
+pub fn clusters_csv(analysis: &Analysis) -> String {
+    let mut out = String::from(CSV_HEADER);
+    out.push('\n');
+    for r in rows(analysis) {
+        let row = [
+            r.sweep.to_string(),
+            r.cluster.to_string(),
+            fmt_num(r.x_cm, 3),
+            fmt_num(r.y_cm, 3),
+            fmt_num(r.range_cm, 3),
+            fmt_num(r.bearing_deg, 3),
+            r.weight.to_string(),
+            fmt_num(r.spread_cm, 3),
+        ];
+        out.push_str(&row.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// The shown clusters as a JSON document with the parameters, the source and its bad lines.
+pub fn clusters_json(analysis: &Analysis, log: &Log, source: &str) -> serde_json::Value {
+    let p = analysis.params();
+    let counts = analysis.counts();
+    let clusters = rows(analysis);
+    let bad: Vec<serde_json::Value> = log
+        .bad_lines
+        .iter()
+        .map(|b| serde_json::json!({ "line": b.line, "reason": b.reason.to_string(), "raw": b.escaped() }))
+        .collect();
+    serde_json::json!({
+        "generator": concat!("sonarmap ", env!("CARGO_PKG_VERSION")),
+        "source": source,
+        "parameters": {
+            "threshold_cm": p.threshold_cm(),
+            "min_weight": p.min_weight(),
+            "method": p.method(),
+            "scope": analysis.scope(),
+        },
+        "input": {
+            "format": analysis.format().map(|f| f.to_string()),
+            "lines": log.stats.lines,
+            "readings": log.stats.readings,
+            "no_echo": log.stats.no_echo,
+            "points": log.stats.points,
+            "bad_lines": log.stats.bad,
+            "sweeps": counts.sweeps,
+            "particles": counts.particles,
+        },
+        "clusters_total": counts.clusters,
+        "clusters_shown": counts.shown,
+        "clusters": clusters,
+        "bad_lines": bad,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::Scope;
+    use crate::cluster::Params;
+
+    #[test]
+    fn csv_has_the_contract_header_and_rows() {
+        let log = Log::from_bytes(b"0,50\n1,50\n2,50\n90,20\n");
+        let a = Analysis::new(&log, Scope::PerSweep, Params::default().with_min_weight(2).expect("valid"))
+            .expect("valid");
+        let csv = clusters_csv(&a);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines[0], CSV_HEADER);
+        assert_eq!(lines.len(), 2, "{csv}");
+        assert!(lines[1].starts_with("1,1,49.987,0.873,49.995,1,"), "{}", lines[1]);
+        assert!(lines[1].ends_with(",3,0.873"), "{}", lines[1]);
+    }
+
+    #[test]
+    fn json_records_parameters_and_bad_lines() {
+        let log = Log::from_bytes(b"0,50\nbad\n1,50\n");
+        let a = Analysis::new(&log, Scope::PerSweep, Params::default()).expect("valid");
+        let j = clusters_json(&a, &log, "x.txt");
+        assert_eq!(j["parameters"]["method"], "sweep");
+        assert_eq!(j["parameters"]["threshold_cm"], 10.0);
+        assert_eq!(j["source"], "x.txt");
+        assert_eq!(j["bad_lines"][0]["line"], 2);
+        assert_eq!(j["clusters"][0]["weight"], 2);
+        assert_eq!(j["clusters"][0]["sweep"], 1);
+    }
+}

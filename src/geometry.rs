@@ -1,0 +1,132 @@
+//! Geometry of the rig: polar readings, Cartesian points and the paper's particle distance.
+//!
+//! Convention (fixed for the whole crate): the sensor is at the origin, bearings are in degrees,
+//! 0° points along +x (to the right), angles grow counter-clockwise, so 90° is +y (straight ahead).
+//! Ranges and coordinates are in centimetres.
+
+use serde::Serialize;
+
+/// A position in the sensor's frame, in centimetres.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Point {
+    /// Rightwards from the sensor, cm.
+    pub x: f64,
+    /// Ahead of the sensor, cm.
+    pub y: f64,
+}
+
+impl Point {
+    /// A point from Cartesian coordinates in cm.
+    pub const fn new(x: f64, y: f64) -> Self {
+        Point { x, y }
+    }
+
+    /// The point at `range` cm along bearing `bearing_deg`.
+    ///
+    /// ```
+    /// let p = sonarmap::geometry::Point::from_polar(10.0, 90.0);
+    /// assert!(p.x.abs() < 1e-12 && (p.y - 10.0).abs() < 1e-12);
+    /// ```
+    pub fn from_polar(range: f64, bearing_deg: f64) -> Self {
+        let (s, c) = bearing_deg.to_radians().sin_cos();
+        Point { x: range * c, y: range * s }
+    }
+
+    /// Distance from the origin (the sensor), cm.
+    pub fn range(self) -> f64 {
+        self.x.hypot(self.y)
+    }
+
+    /// Bearing from the sensor in degrees, in `[0, 360)`; 0 for the origin itself.
+    pub fn bearing_deg(self) -> f64 {
+        let b = self.y.atan2(self.x).to_degrees();
+        if b < 0.0 {
+            // `b + 360` can round up to exactly 360 for tiny negative angles.
+            let wrapped = b + 360.0;
+            if wrapped >= 360.0 {
+                0.0
+            } else {
+                wrapped
+            }
+        } else {
+            b
+        }
+    }
+
+    /// Euclidean distance to `other`, cm.
+    pub fn distance(self, other: Point) -> f64 {
+        self.distance_squared(other).sqrt()
+    }
+
+    /// Squared Euclidean distance to `other`, cm²; cheaper when only comparing.
+    pub fn distance_squared(self, other: Point) -> f64 {
+        let dx = self.x - other.x;
+        let dy = self.y - other.y;
+        dx * dx + dy * dy
+    }
+}
+
+/// The paper's equation (2): the distance between two detections given in polar form,
+/// `d = sqrt(rp² + rq² − 2·rp·rq·cos(θp − θq))`.
+///
+/// It equals the Cartesian distance between the two points (the law of cosines); tiny negative
+/// values of the radicand caused by rounding are clamped to zero.
+///
+/// ```
+/// use sonarmap::geometry::polar_distance;
+/// // Two detections 3 cm and 4 cm away, at right angles: 5 cm apart.
+/// assert!((polar_distance(3.0, 0.0, 4.0, 90.0) - 5.0).abs() < 1e-12);
+/// ```
+pub fn polar_distance(rp: f64, theta_p_deg: f64, rq: f64, theta_q_deg: f64) -> f64 {
+    let cos = (theta_p_deg - theta_q_deg).to_radians().cos();
+    let radicand = rp * rp + rq * rq - 2.0 * rp * rq * cos;
+    radicand.max(0.0).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn polar_round_trip() {
+        for &(r, b) in &[(1.0, 0.0), (50.0, 45.0), (123.4, 179.0), (7.0, 271.5)] {
+            let p = Point::from_polar(r, b);
+            assert!((p.range() - r).abs() < 1e-9);
+            assert!((p.bearing_deg() - b).abs() < 1e-9, "{b} -> {}", p.bearing_deg());
+        }
+    }
+
+    #[test]
+    fn bearing_is_in_range() {
+        assert_eq!(Point::new(0.0, 0.0).bearing_deg(), 0.0);
+        assert_eq!(Point::new(1.0, -1e-300).bearing_deg(), 0.0);
+        assert!((Point::new(0.0, -1.0).bearing_deg() - 270.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn same_bearing_distance_is_range_difference() {
+        assert!((polar_distance(30.0, 60.0, 42.5, 60.0) - 12.5).abs() < 1e-9);
+        assert_eq!(polar_distance(10.0, 5.0, 10.0, 5.0), 0.0);
+    }
+
+    #[cfg(not(target_arch = "wasm32"))]
+    mod properties {
+        use super::super::*;
+        use proptest::prelude::*;
+
+        proptest! {
+            /// Equation (2) is the law of cosines: it must equal the Cartesian distance.
+            #[test]
+            fn equation_two_is_cartesian_distance(
+                rp in 0.0f64..500.0, tp in -360.0f64..360.0,
+                rq in 0.0f64..500.0, tq in -360.0f64..360.0,
+            ) {
+                let d2 = polar_distance(rp, tp, rq, tq);
+                let dc = Point::from_polar(rp, tp).distance(Point::from_polar(rq, tq));
+                // Cancellation in the radicand costs up to ~sqrt(ulp · r²) ≈ 2e-5 cm for nearly
+                // equal points 500 cm out; 1e-4 cm is a thousandth of the sensor's resolution.
+                prop_assert!((d2 - dc).abs() < 1e-4, "eq2 {} vs cartesian {}", d2, dc);
+            }
+        }
+    }
+}

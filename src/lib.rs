@@ -1,0 +1,49 @@
+//! # sonarmap
+//!
+//! Turns a rotating hobby sonar (an HC-SR04 on a servo) into a map of objects. Every reading is a
+//! *detection particle* (range, bearing); the particles of a sweep are grouped into clusters when
+//! they lie within a threshold of each other (the paper's equation 2), and each cluster's average
+//! location is an object estimate whose *weight* (particle count) is its certainty.
+//!
+//! ## Data flow
+//!
+//! ```text
+//! bytes ─decode─▶ records ─log─▶ readings ─sweep─▶ sweeps ─▶ particles ─cluster─▶ clusters
+//!                                                                          │
+//!                            export (CSV, JSON) ◀─ analysis ─▶ render (tiny-skia Pixmap)
+//! ```
+//!
+//! ## Modules, lowest first (a module uses only those above it)
+//!
+//! | module | holds |
+//! |---|---|
+//! | [`geometry`] | points, polar ↔ Cartesian, the paper's particle distance (eq. 2) |
+//! | [`reading`] | readings (angle, maybe an echo) and particles |
+//! | [`decode`] | the sans-IO push decoder: bytes in, records (or bad lines) out |
+//! | [`log`] | a decoded source: readings or points, bad lines, counts |
+//! | [`sweep`] | splitting readings into servo sweeps at direction changes |
+//! | [`cluster`] | the sweep and linkage methods, parameters, estimates |
+//! | [`analysis`] | a log grouped by sweep and clustered; what the CLI and page share |
+//! | [`export`] | CSV and JSON of an analysis |
+//! | [`render`] | the map drawn into a tiny-skia pixmap (grid, particles, lines, centroids, labels) |
+//! | [`demo`] | the built-in demo sweep |
+//! | [`session`] | what the page shows: a source, its analysis, the controls' values |
+//! | `web` (wasm32 only) | the browser shell: the only code that touches the DOM and canvas |
+//!
+//! The native command-line tool (`src/main.rs`, `src/cli/`) is a thin user of the same core, so
+//! the page and the CLI give identical results. Nothing here reads a clock or does I/O.
+
+pub mod analysis;
+pub mod cluster;
+pub mod decode;
+pub mod demo;
+pub mod export;
+pub mod geometry;
+pub mod log;
+pub mod reading;
+pub mod render;
+pub mod session;
+pub mod sweep;
+
+#[cfg(target_arch = "wasm32")]
+pub mod web;

@@ -1,0 +1,95 @@
+//! A decoded log: everything one source (a file, an upload, the demo) held, ready to analyse.
+//!
+//! It owns the readings or points in arrival order plus the bad lines, so the clustering and the
+//! summaries never have to go back to the bytes. Bad lines are kept up to [`KEPT_BAD_LINES`] with
+//! their raw bytes; past that they are still counted.
+
+use crate::decode::{BadLine, DecodeStats, Decoder, Format, Record};
+use crate::geometry::Point;
+use crate::reading::Reading;
+
+/// How many bad lines a log keeps in full (number, reason, raw bytes). The rest are counted.
+pub const KEPT_BAD_LINES: usize = 100;
+
+/// The decoded content of one source.
+#[derive(Clone, Debug, Default)]
+pub struct Log {
+    /// Polar readings in arrival order (empty for a Cartesian source).
+    pub readings: Vec<Reading>,
+    /// Cartesian points with their source line (empty for a polar source).
+    pub points: Vec<(Point, u64)>,
+    /// The first [`KEPT_BAD_LINES`] bad lines.
+    pub bad_lines: Vec<BadLine>,
+    /// The decoder's counts (its `bad` counts every bad line, kept or not).
+    pub stats: DecodeStats,
+    /// The data format; `None` when the source held no data line.
+    pub format: Option<Format>,
+}
+
+impl Log {
+    /// Decodes a whole source held in memory.
+    pub fn from_bytes(bytes: &[u8]) -> Self {
+        let mut decoder = Decoder::new();
+        let mut records = Vec::new();
+        decoder.push(bytes, &mut records);
+        decoder.finish(&mut records);
+        let mut log = Log::default();
+        log.extend(records);
+        log.stats = decoder.stats();
+        log.format = decoder.format();
+        log
+    }
+
+    /// Adds decoded records (for incremental sources; the caller keeps `stats`/`format` current).
+    pub fn extend(&mut self, records: impl IntoIterator<Item = Record>) {
+        for r in records {
+            match r {
+                Record::Reading(reading) => self.readings.push(reading),
+                Record::Point { pos, line } => self.points.push((pos, line)),
+                Record::Bad(bad) => {
+                    if self.bad_lines.len() < KEPT_BAD_LINES {
+                        self.bad_lines.push(bad);
+                    }
+                }
+            }
+        }
+    }
+
+    /// True when the source held no reading and no point.
+    pub fn is_empty(&self) -> bool {
+        self.readings.is_empty() && self.points.is_empty()
+    }
+
+    /// Number of particles (readings with an echo, or points).
+    pub fn particle_count(&self) -> usize {
+        self.points.len() + self.readings.iter().filter(|r| r.range_cm.is_some()).count()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keeps_first_bad_lines_and_counts_all() {
+        let mut text = String::from("0,10\n");
+        for _ in 0..(KEPT_BAD_LINES + 5) {
+            text.push_str("oops\n");
+        }
+        text.push_str("1,0\n");
+        let log = Log::from_bytes(text.as_bytes());
+        assert_eq!(log.readings.len(), 2);
+        assert_eq!(log.bad_lines.len(), KEPT_BAD_LINES);
+        assert_eq!(log.stats.bad as usize, KEPT_BAD_LINES + 5);
+        assert_eq!(log.bad_lines[0].line, 2);
+        assert_eq!(log.particle_count(), 1);
+        assert!(!log.is_empty());
+    }
+
+    #[test]
+    fn empty_source() {
+        let log = Log::from_bytes(b"# nothing here\n");
+        assert!(log.is_empty());
+        assert_eq!(log.format, None);
+    }
+}

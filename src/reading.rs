@@ -1,0 +1,53 @@
+//! What a rig reports: readings (an angle and maybe an echo) and the particles made from them.
+
+use crate::geometry::Point;
+use serde::Serialize;
+
+/// One measurement at one servo angle.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Reading {
+    /// Servo bearing in degrees (0° = right, 90° = ahead, counter-clockwise).
+    pub angle_deg: f64,
+    /// Range to the echo in cm, or `None` when the sensor heard no echo.
+    pub range_cm: Option<f64>,
+    /// 1-based line of the source this reading came from (0 when it has no line, e.g. generated).
+    pub line: u64,
+}
+
+impl Reading {
+    /// The particle this reading makes, if it heard an echo.
+    pub fn particle(&self, sweep: usize, seq: usize) -> Option<Particle> {
+        self.range_cm.map(|r| Particle {
+            pos: Point::from_polar(r, self.angle_deg),
+            range_cm: r,
+            bearing_deg: self.angle_deg,
+            sweep,
+            seq,
+            line: self.line,
+        })
+    }
+}
+
+/// A detection particle: a reading with an echo, placed in the sensor's frame.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Particle {
+    /// Cartesian position, cm.
+    pub pos: Point,
+    /// Range as reported (cm). For Cartesian input, the range of `pos`.
+    pub range_cm: f64,
+    /// Bearing as reported (degrees). For Cartesian input, the bearing of `pos`.
+    pub bearing_deg: f64,
+    /// 0-based index of the sweep it belongs to.
+    pub sweep: usize,
+    /// 0-based position among all particles of the source, in reading order.
+    pub seq: usize,
+    /// 1-based source line (0 when unknown).
+    pub line: u64,
+}
+
+impl Particle {
+    /// A particle from a point already in the sensor's frame (Cartesian input).
+    pub fn from_point(pos: Point, sweep: usize, seq: usize, line: u64) -> Self {
+        Particle { pos, range_cm: pos.range(), bearing_deg: pos.bearing_deg(), sweep, seq, line }
+    }
+}

@@ -1,0 +1,103 @@
+//! The mapping between the sensor's frame (cm) and pixels, and the choice of grid spacing.
+//!
+//! The sensor sits at the bottom centre; 90° points up the screen. The view fits the half-disc
+//! of the chosen maximum range into the canvas with margins for labels.
+
+use crate::geometry::Point;
+
+/// How centimetres map to pixels for one frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct View {
+    /// Canvas width in device pixels.
+    pub width: u32,
+    /// Canvas height in device pixels.
+    pub height: u32,
+    /// Device pixels per CSS pixel (sizes of marks and text scale with it).
+    pub dpr: f32,
+    /// Device pixels per centimetre.
+    pub px_per_cm: f32,
+    /// The sensor's position in device pixels.
+    pub origin: (f32, f32),
+    /// Range of the outermost ring, cm.
+    pub max_range_cm: f64,
+    /// Distance between range rings, cm.
+    pub ring_step_cm: f64,
+}
+
+impl View {
+    /// A view of `width` × `height` device pixels that shows ranges up to `max_range_cm`
+    /// (rounded up to a whole number of rings).
+    pub fn fit(width: u32, height: u32, dpr: f32, max_range_cm: f64) -> View {
+        let dpr = if dpr.is_finite() && dpr > 0.0 { dpr } else { 1.0 };
+        let (max_range_cm, ring_step_cm) = nice_range(max_range_cm);
+        let side = 40.0 * dpr;
+        let top = 24.0 * dpr;
+        let bottom = 28.0 * dpr;
+        let (w, h) = (width as f32, height as f32);
+        let fit_w = (w - 2.0 * side) / (2.0 * max_range_cm as f32);
+        let fit_h = (h - top - bottom) / max_range_cm as f32;
+        let px_per_cm = fit_w.min(fit_h).max(1e-3);
+        View { width, height, dpr, px_per_cm, origin: (w / 2.0, h - bottom), max_range_cm, ring_step_cm }
+    }
+
+    /// Where a point of the sensor's frame lands on the canvas.
+    pub fn to_px(&self, p: Point) -> (f32, f32) {
+        (self.origin.0 + p.x as f32 * self.px_per_cm, self.origin.1 - p.y as f32 * self.px_per_cm)
+    }
+
+    /// The point of the sensor's frame under a canvas pixel.
+    pub fn to_cm(&self, x: f32, y: f32) -> Point {
+        Point::new(
+            f64::from((x - self.origin.0) / self.px_per_cm),
+            f64::from((self.origin.1 - y) / self.px_per_cm),
+        )
+    }
+}
+
+/// Rounds a range up to a "nice" outer ring and picks a ring spacing giving 3–6 rings.
+///
+/// ```
+/// assert_eq!(sonarmap::render::view::nice_range(178.0), (200.0, 50.0));
+/// assert_eq!(sonarmap::render::view::nice_range(0.0), (50.0, 10.0));
+/// ```
+pub fn nice_range(range_cm: f64) -> (f64, f64) {
+    const STEPS: [f64; 9] = [10.0, 20.0, 25.0, 50.0, 100.0, 200.0, 250.0, 500.0, 1000.0];
+    let r = if range_cm.is_finite() && range_cm > 0.0 { range_cm } else { 50.0 };
+    for step in STEPS {
+        let rings = (r / step).ceil().max(3.0);
+        if rings <= 5.0 {
+            return (rings * step, step);
+        }
+    }
+    let step = 2000.0;
+    ((r / step).ceil().max(3.0) * step, step)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nice_ranges() {
+        assert_eq!(nice_range(30.0), (30.0, 10.0));
+        assert_eq!(nice_range(45.0), (50.0, 10.0));
+        assert_eq!(nice_range(90.0), (100.0, 20.0));
+        assert_eq!(nice_range(250.0), (250.0, 50.0));
+        assert_eq!(nice_range(401.0), (500.0, 100.0));
+        assert_eq!(nice_range(f64::NAN), (50.0, 10.0));
+    }
+
+    #[test]
+    fn round_trip_and_orientation() {
+        let v = View::fit(800, 500, 2.0, 200.0);
+        let (x, y) = v.to_px(Point::new(0.0, 100.0));
+        assert_eq!(x, 400.0);
+        assert!(y < v.origin.1);
+        let back = v.to_cm(x, y);
+        assert!((back.y - 100.0).abs() < 1e-3 && back.x.abs() < 1e-3);
+        // The whole half-disc fits.
+        let (l, _) = v.to_px(Point::new(-200.0, 0.0));
+        let (_, t) = v.to_px(Point::new(0.0, 200.0));
+        assert!(l >= 0.0 && t >= 0.0);
+    }
+}
