@@ -62,7 +62,12 @@ impl Log {
 
     /// Number of particles (readings with an echo, or points).
     pub fn particle_count(&self) -> usize {
-        self.points.len() + self.readings.iter().filter(|r| r.range_cm.is_some()).count()
+        self.points.len()
+            + self
+                .readings
+                .iter()
+                .filter(|r| r.range_cm.is_some())
+                .count()
     }
 }
 

@@ -48,6 +48,13 @@ pub struct Particle {
 impl Particle {
     /// A particle from a point already in the sensor's frame (Cartesian input).
     pub fn from_point(pos: Point, sweep: usize, seq: usize, line: u64) -> Self {
-        Particle { pos, range_cm: pos.range(), bearing_deg: pos.bearing_deg(), sweep, seq, line }
+        Particle {
+            pos,
+            range_cm: pos.range(),
+            bearing_deg: pos.bearing_deg(),
+            sweep,
+            seq,
+            line,
+        }
     }
 }

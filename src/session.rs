@@ -32,7 +32,10 @@ impl fmt::Display for SessionError {
         match self {
             SessionError::Param(e) => e.fmt(f),
             SessionError::Analysis(e) => e.fmt(f),
-            SessionError::Empty { source, bad_lines: 0 } => {
+            SessionError::Empty {
+                source,
+                bad_lines: 0,
+            } => {
                 write!(f, "{source} holds no readings (expected lines like `90,42.5`: angle in degrees, distance in cm)")
             }
             SessionError::Empty { source, bad_lines } => write!(
@@ -58,6 +61,33 @@ impl From<AnalysisError> for SessionError {
     }
 }
 
+/// The Threshold control's range in the page, cm (the core accepts any positive threshold).
+pub const THRESHOLD_CONTROL: (f64, f64) = (1.0, 100.0);
+/// The Minimum weight control's range in the page.
+pub const MIN_WEIGHT_CONTROL: (u64, u64) = (1, 50);
+
+/// Checks a number typed into the Threshold control.
+pub fn threshold_from_control(value: f64) -> Result<f64, String> {
+    let (lo, hi) = THRESHOLD_CONTROL;
+    if value.is_finite() && (lo..=hi).contains(&value) {
+        Ok(value)
+    } else {
+        Err(format!("Threshold: enter a distance from {lo} to {hi} cm"))
+    }
+}
+
+/// Checks a number typed into the Minimum weight control.
+pub fn min_weight_from_control(value: f64) -> Result<u64, String> {
+    let (lo, hi) = MIN_WEIGHT_CONTROL;
+    if value.is_finite() && value.fract() == 0.0 && (lo as f64..=hi as f64).contains(&value) {
+        Ok(value as u64)
+    } else {
+        Err(format!(
+            "Minimum weight: enter a whole number from {lo} to {hi}"
+        ))
+    }
+}
+
 /// The page's state. See the module docs.
 #[derive(Clone, Debug)]
 pub struct Session {
@@ -70,8 +100,12 @@ pub struct Session {
 impl Session {
     /// The built-in demo sweep with default parameters.
     pub fn demo() -> Self {
-        Session::open(demo::DEMO_NAME, demo::DEMO_SWEEP.as_bytes(), Params::default())
-            .unwrap_or_else(|_| unreachable!("the embedded demo is tested to decode and cluster"))
+        Session::open(
+            demo::DEMO_NAME,
+            demo::DEMO_SWEEP.as_bytes(),
+            Params::default(),
+        )
+        .unwrap_or_else(|_| unreachable!("the embedded demo is tested to decode and cluster"))
     }
 
     /// Opens `bytes` (named `source`) with `params`. An `x,y` file switches to linkage, the only
@@ -79,11 +113,23 @@ impl Session {
     pub fn open(source: &str, bytes: &[u8], params: Params) -> Result<Self, SessionError> {
         let log = Log::from_bytes(bytes);
         if log.is_empty() {
-            return Err(SessionError::Empty { source: source.to_string(), bad_lines: log.stats.bad });
+            return Err(SessionError::Empty {
+                source: source.to_string(),
+                bad_lines: log.stats.bad,
+            });
         }
-        let params = if log.format == Some(Format::Cartesian) { params.with_method(Method::Linkage) } else { params };
+        let params = if log.format == Some(Format::Cartesian) {
+            params.with_method(Method::Linkage)
+        } else {
+            params
+        };
         let analysis = Analysis::new(&log, Scope::PerSweep, params)?;
-        Ok(Session { source: source.to_string(), log, analysis, layers: Layers::default() })
+        Ok(Session {
+            source: source.to_string(),
+            log,
+            analysis,
+            layers: Layers::default(),
+        })
     }
 
     /// Sets the threshold (cm) and re-clusters.
@@ -160,7 +206,8 @@ impl Session {
     /// "100 particles in 1 sweep · 7 clusters shown (of 9; 2 below minimum weight 3)".
     pub fn status(&self) -> String {
         let c = self.analysis.counts();
-        let plural = |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
+        let plural =
+            |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
         let mut s = format!(
             "{} in {} · {} shown",
             plural(c.particles, "particle", "particles"),
@@ -176,7 +223,10 @@ impl Session {
             ));
         }
         if self.log.stats.bad > 0 {
-            s.push_str(&format!(" · {}", plural(self.log.stats.bad as usize, "bad line", "bad lines")));
+            s.push_str(&format!(
+                " · {}",
+                plural(self.log.stats.bad as usize, "bad line", "bad lines")
+            ));
         }
         s
     }
@@ -191,7 +241,10 @@ mod tests {
         let s = Session::demo();
         assert_eq!(s.params(), Params::default());
         assert!(s.rows().len() >= 5, "{:?}", s.rows());
-        assert!(s.status().starts_with(&format!("{} particles in 1 sweep", s.log().particle_count())));
+        assert!(s.status().starts_with(&format!(
+            "{} particles in 1 sweep",
+            s.log().particle_count()
+        )));
     }
 
     #[test]
@@ -205,7 +258,11 @@ mod tests {
         assert!(at1 > at10 && at10 > at100, "{at1} {at10} {at100}");
         s.set_min_weight(50).expect("valid");
         assert!(s.rows().iter().all(|r| r.weight >= 50));
-        assert!(s.status().contains("below minimum weight 50"), "{}", s.status());
+        assert!(
+            s.status().contains("below minimum weight 50"),
+            "{}",
+            s.status()
+        );
         assert!(s.set_threshold(0.0).is_err());
         assert_eq!(s.params().threshold_cm(), 100.0);
         s.set_method(Method::Linkage).expect("valid");
@@ -225,6 +282,20 @@ mod tests {
         assert!(e.to_string().contains("holds no readings"));
         let e = Session::open("b.txt", b"foo\nbar\n", Params::default()).unwrap_err();
         assert!(e.to_string().contains("all 2 data lines were bad"), "{e}");
+    }
+
+    #[test]
+    fn control_ranges() {
+        assert_eq!(threshold_from_control(12.5), Ok(12.5));
+        for bad in [0.5, 101.0, f64::NAN] {
+            assert!(threshold_from_control(bad)
+                .unwrap_err()
+                .contains("from 1 to 100 cm"));
+        }
+        assert_eq!(min_weight_from_control(3.0), Ok(3));
+        for bad in [0.0, 2.5, 51.0, f64::NAN] {
+            assert!(min_weight_from_control(bad).is_err());
+        }
     }
 
     #[test]

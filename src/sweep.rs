@@ -54,7 +54,13 @@ mod tests {
     use super::*;
 
     fn angles(a: &[f64]) -> Vec<Reading> {
-        a.iter().map(|&angle_deg| Reading { angle_deg, range_cm: Some(1.0), line: 0 }).collect()
+        a.iter()
+            .map(|&angle_deg| Reading {
+                angle_deg,
+                range_cm: Some(1.0),
+                line: 0,
+            })
+            .collect()
     }
 
     #[test]
@@ -81,7 +87,10 @@ mod tests {
 
     #[test]
     fn single_direction_is_one_sweep() {
-        assert_eq!(split_sweeps(&angles(&[120.0, 119.0, 118.0, 31.0])), vec![0..4]);
+        assert_eq!(
+            split_sweeps(&angles(&[120.0, 119.0, 118.0, 31.0])),
+            vec![0..4]
+        );
         assert_eq!(split_sweeps(&angles(&[5.0])), vec![0..1]);
         assert!(split_sweeps(&[]).is_empty());
     }

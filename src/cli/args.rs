@@ -59,15 +59,28 @@ impl fmt::Display for UsageError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             UsageError::NoCommand => write!(f, "no command given: try `sonarmap analyze FILE`"),
-            UsageError::UnknownCommand(c) => write!(f, "unknown command `{c}`: the command is `analyze`"),
+            UsageError::UnknownCommand(c) => {
+                write!(f, "unknown command `{c}`: the command is `analyze`")
+            }
             UsageError::UnknownOption(o) => write!(f, "unknown option `{o}`"),
-            UsageError::MissingValue(o) => write!(f, "{o} needs a value, e.g. `{o} {}`", example(o)),
+            UsageError::MissingValue(o) => {
+                write!(f, "{o} needs a value, e.g. `{o} {}`", example(o))
+            }
             UsageError::NotANumber { option, value } => {
-                write!(f, "{option} takes a number, not `{value}` (e.g. `{option} {}`)", example(option))
+                write!(
+                    f,
+                    "{option} takes a number, not `{value}` (e.g. `{option} {}`)",
+                    example(option)
+                )
             }
             UsageError::Param(e) => e.fmt(f),
-            UsageError::MissingFile => write!(f, "analyze needs a FILE to read (or `-` for standard input)"),
-            UsageError::ExtraArgument(a) => write!(f, "unexpected extra argument `{a}`: analyze reads one FILE"),
+            UsageError::MissingFile => write!(
+                f,
+                "analyze needs a FILE to read (or `-` for standard input)"
+            ),
+            UsageError::ExtraArgument(a) => {
+                write!(f, "unexpected extra argument `{a}`: analyze reads one FILE")
+            }
             UsageError::NotUnicode(a) => write!(f, "argument `{a}` is not valid text"),
         }
     }
@@ -92,7 +105,9 @@ pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
         Some("-h" | "--help" | "help") => return Ok(Command::Help),
         Some("-V" | "--version") => return Ok(Command::Version),
         Some("analyze" | "analyse") => {}
-        Some(other) if other.starts_with('-') => return Err(UsageError::UnknownOption(other.into())),
+        Some(other) if other.starts_with('-') => {
+            return Err(UsageError::UnknownOption(other.into()))
+        }
         Some(other) => return Err(UsageError::UnknownCommand(other.into())),
         None => return Err(UsageError::NotUnicode(first.to_string_lossy().into())),
     }
@@ -136,12 +151,14 @@ pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
             "--threshold" | "-t" => threshold = number("--threshold", &value("--threshold")?)?,
             "--min-weight" | "-w" => {
                 let v = value("--min-weight")?;
-                min_weight = v
-                    .trim()
-                    .parse()
-                    .map_err(|_| UsageError::NotANumber { option: "--min-weight", value: v.clone() })?;
+                min_weight = v.trim().parse().map_err(|_| UsageError::NotANumber {
+                    option: "--min-weight",
+                    value: v.clone(),
+                })?;
             }
-            "--method" | "-m" => method = Method::parse(&value("--method")?).map_err(UsageError::Param)?,
+            "--method" | "-m" => {
+                method = Method::parse(&value("--method")?).map_err(UsageError::Param)?
+            }
             "--all" if inline.is_none() => all = true,
             "--json" if inline.is_none() => json = true,
             _ => return Err(UsageError::UnknownOption(text.to_string())),
@@ -149,7 +166,12 @@ pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
     }
     let file = file.ok_or(UsageError::MissingFile)?;
     let params = Params::new(threshold, min_weight, method).map_err(UsageError::Param)?;
-    Ok(Command::Analyze(AnalyzeArgs { file, params, all, json }))
+    Ok(Command::Analyze(AnalyzeArgs {
+        file,
+        params,
+        all,
+        json,
+    }))
 }
 
 fn set_file(slot: &mut Option<PathBuf>, path: PathBuf) -> Result<(), UsageError> {
@@ -161,7 +183,10 @@ fn set_file(slot: &mut Option<PathBuf>, path: PathBuf) -> Result<(), UsageError>
 }
 
 fn number(option: &'static str, v: &str) -> Result<f64, UsageError> {
-    v.trim().parse().map_err(|_| UsageError::NotANumber { option, value: v.to_string() })
+    v.trim().parse().map_err(|_| UsageError::NotANumber {
+        option,
+        value: v.to_string(),
+    })
 }
 
 #[cfg(test)]
@@ -174,7 +199,9 @@ mod tests {
 
     #[test]
     fn defaults() {
-        let Ok(Command::Analyze(a)) = p(&["analyze", "f.txt"]) else { panic!() };
+        let Ok(Command::Analyze(a)) = p(&["analyze", "f.txt"]) else {
+            panic!()
+        };
         assert_eq!(a.params, Params::default());
         assert_eq!(a.file, PathBuf::from("f.txt"));
         assert!(!a.all && !a.json);
@@ -182,28 +209,66 @@ mod tests {
 
     #[test]
     fn every_option_in_both_spellings() {
-        let Ok(Command::Analyze(a)) =
-            p(&["analyze", "--threshold=12.5", "--min-weight", "3", "--method", "linkage", "--all", "--json", "f"])
-        else {
+        let Ok(Command::Analyze(a)) = p(&[
+            "analyze",
+            "--threshold=12.5",
+            "--min-weight",
+            "3",
+            "--method",
+            "linkage",
+            "--all",
+            "--json",
+            "f",
+        ]) else {
             panic!()
         };
-        assert_eq!(a.params, Params::new(12.5, 3, Method::Linkage).expect("valid"));
+        assert_eq!(
+            a.params,
+            Params::new(12.5, 3, Method::Linkage).expect("valid")
+        );
         assert!(a.all && a.json);
     }
 
     #[test]
     fn usage_errors() {
         assert_eq!(p(&[]), Err(UsageError::NoCommand));
-        assert_eq!(p(&["frobnicate"]), Err(UsageError::UnknownCommand("frobnicate".into())));
+        assert_eq!(
+            p(&["frobnicate"]),
+            Err(UsageError::UnknownCommand("frobnicate".into()))
+        );
         assert_eq!(p(&["analyze"]), Err(UsageError::MissingFile));
-        assert_eq!(p(&["analyze", "a", "b"]), Err(UsageError::ExtraArgument("b".into())));
-        assert_eq!(p(&["analyze", "a", "--threshold"]), Err(UsageError::MissingValue("--threshold")));
-        assert!(matches!(p(&["analyze", "a", "--threshold", "ten"]), Err(UsageError::NotANumber { .. })));
-        assert!(matches!(p(&["analyze", "a", "--threshold", "0"]), Err(UsageError::Param(_))));
-        assert!(matches!(p(&["analyze", "a", "--min-weight", "0"]), Err(UsageError::Param(_))));
-        assert!(matches!(p(&["analyze", "a", "--min-weight", "-1"]), Err(UsageError::NotANumber { .. })));
-        assert!(matches!(p(&["analyze", "a", "--method", "dbscan"]), Err(UsageError::Param(_))));
-        assert_eq!(p(&["analyze", "a", "--fast"]), Err(UsageError::UnknownOption("--fast".into())));
+        assert_eq!(
+            p(&["analyze", "a", "b"]),
+            Err(UsageError::ExtraArgument("b".into()))
+        );
+        assert_eq!(
+            p(&["analyze", "a", "--threshold"]),
+            Err(UsageError::MissingValue("--threshold"))
+        );
+        assert!(matches!(
+            p(&["analyze", "a", "--threshold", "ten"]),
+            Err(UsageError::NotANumber { .. })
+        ));
+        assert!(matches!(
+            p(&["analyze", "a", "--threshold", "0"]),
+            Err(UsageError::Param(_))
+        ));
+        assert!(matches!(
+            p(&["analyze", "a", "--min-weight", "0"]),
+            Err(UsageError::Param(_))
+        ));
+        assert!(matches!(
+            p(&["analyze", "a", "--min-weight", "-1"]),
+            Err(UsageError::NotANumber { .. })
+        ));
+        assert!(matches!(
+            p(&["analyze", "a", "--method", "dbscan"]),
+            Err(UsageError::Param(_))
+        ));
+        assert_eq!(
+            p(&["analyze", "a", "--fast"]),
+            Err(UsageError::UnknownOption("--fast".into()))
+        );
         assert_eq!(p(&["analyze", "--help"]), Ok(Command::AnalyzeHelp));
         assert_eq!(p(&["--help"]), Ok(Command::Help));
     }

@@ -78,7 +78,9 @@ pub fn run(args: &[OsString], out: &mut dyn Write, err: &mut dyn Write) -> ExitC
     let code = match args::parse(args) {
         Ok(Command::Help) => write_all(out, HELP),
         Ok(Command::AnalyzeHelp) => write_all(out, ANALYZE_HELP),
-        Ok(Command::Version) => write_all(out, concat!("sonarmap ", env!("CARGO_PKG_VERSION"), "\n")),
+        Ok(Command::Version) => {
+            write_all(out, concat!("sonarmap ", env!("CARGO_PKG_VERSION"), "\n"))
+        }
         Ok(Command::Analyze(a)) => analyze(&a, out, err),
         Err(e) => {
             let _ = writeln!(err, "sonarmap: {e}\nRun `sonarmap --help` for usage.");

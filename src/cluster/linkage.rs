@@ -22,7 +22,10 @@ pub fn linkage_labels(points: &[Point], threshold_cm: f64) -> Vec<u32> {
     let cell_of = |p: &Point| -> (i64, i64) {
         // `as` saturates for huge coordinates; far-apart points that share a saturated cell are
         // still compared by their true distance, so the answer stays right.
-        ((p.x / threshold_cm).floor() as i64, (p.y / threshold_cm).floor() as i64)
+        (
+            (p.x / threshold_cm).floor() as i64,
+            (p.y / threshold_cm).floor() as i64,
+        )
     };
 
     // Points sorted by cell, and where each cell's run starts and ends.

@@ -82,7 +82,11 @@ pub struct Params {
 impl Default for Params {
     /// The defaults of the CLI and the page: 10 cm, minimum weight 1, the sweep method.
     fn default() -> Self {
-        Params { threshold_cm: 10.0, min_weight: 1, method: Method::Sweep }
+        Params {
+            threshold_cm: 10.0,
+            min_weight: 1,
+            method: Method::Sweep,
+        }
     }
 }
 
@@ -104,7 +108,11 @@ impl Params {
             .ok()
             .filter(|&w| w >= 1)
             .ok_or(ParamError::MinWeight(min_weight))?;
-        Ok(Params { threshold_cm, min_weight, method })
+        Ok(Params {
+            threshold_cm,
+            min_weight,
+            method,
+        })
     }
 
     /// The same parameters with another threshold.
@@ -152,6 +160,9 @@ mod tests {
         assert!(e.to_string().contains("at least 1"));
         assert!(Params::new(1.0, u64::MAX, Method::Sweep).is_err());
         assert_eq!(Method::parse("linkage"), Ok(Method::Linkage));
-        assert!(Method::parse("kmeans").unwrap_err().to_string().contains("sweep"));
+        assert!(Method::parse("kmeans")
+            .unwrap_err()
+            .to_string()
+            .contains("sweep"));
     }
 }

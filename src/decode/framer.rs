@@ -38,7 +38,12 @@ impl Default for LineFramer {
 impl LineFramer {
     /// A framer that keeps at most `max_len` bytes of any one line (at least 1).
     pub fn new(max_len: usize) -> Self {
-        LineFramer { buf: Vec::new(), max_len: max_len.max(1), dropped: 0, next_number: 1 }
+        LineFramer {
+            buf: Vec::new(),
+            max_len: max_len.max(1),
+            dropped: 0,
+            next_number: 1,
+        }
     }
 
     /// Feeds `bytes`, calling `on_line` for every line they complete.
@@ -83,7 +88,11 @@ impl LineFramer {
         if self.dropped == 0 && end > 0 && self.buf[end - 1] == b'\r' {
             end -= 1;
         }
-        on_line(Line { number: self.next_number, bytes: &self.buf[..end], dropped: self.dropped });
+        on_line(Line {
+            number: self.next_number,
+            bytes: &self.buf[..end],
+            dropped: self.dropped,
+        });
         self.next_number += 1;
         self.buf.clear();
         self.dropped = 0;
@@ -97,7 +106,9 @@ mod tests {
     fn lines(framer: &mut LineFramer, chunks: &[&[u8]]) -> Vec<(u64, String, u64)> {
         let mut out = Vec::new();
         for c in chunks {
-            framer.push(c, |l| out.push((l.number, String::from_utf8_lossy(l.bytes).into(), l.dropped)));
+            framer.push(c, |l| {
+                out.push((l.number, String::from_utf8_lossy(l.bytes).into(), l.dropped))
+            });
         }
         framer.finish(|l| out.push((l.number, String::from_utf8_lossy(l.bytes).into(), l.dropped)));
         out
@@ -109,7 +120,12 @@ mod tests {
         let got = lines(&mut f, &[b"ab", b"c\r", b"\nde\n", b"\r\n", b"last"]);
         assert_eq!(
             got,
-            vec![(1, "abc".into(), 0), (2, "de".into(), 0), (3, "".into(), 0), (4, "last".into(), 0)]
+            vec![
+                (1, "abc".into(), 0),
+                (2, "de".into(), 0),
+                (3, "".into(), 0),
+                (4, "last".into(), 0)
+            ]
         );
     }
 

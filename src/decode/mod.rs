@@ -12,8 +12,8 @@ pub mod text;
 use crate::geometry::Point;
 use crate::reading::Reading;
 pub use framer::{LineFramer, DEFAULT_MAX_LINE};
-pub use text::{BadReason, Format};
 use text::LineKind;
+pub use text::{BadReason, Format};
 
 /// One decoded unit of a stream.
 #[derive(Clone, Debug, PartialEq)]
@@ -114,13 +114,21 @@ impl Decoder {
 
     /// Feeds a chunk of bytes; appends the records it completes to `out`.
     pub fn push(&mut self, bytes: &[u8], out: &mut Vec<Record>) {
-        let Decoder { framer, format, stats } = self;
+        let Decoder {
+            framer,
+            format,
+            stats,
+        } = self;
         framer.push(bytes, |line| decode_line(format, stats, line, out));
     }
 
     /// Ends the stream: a final line without a newline is decoded too.
     pub fn finish(&mut self, out: &mut Vec<Record>) {
-        let Decoder { framer, format, stats } = self;
+        let Decoder {
+            framer,
+            format,
+            stats,
+        } = self;
         framer.finish(|line| decode_line(format, stats, line, out));
     }
 }
@@ -138,10 +146,20 @@ fn decode_line(
     }
     let bad = |stats: &mut DecodeStats, out: &mut Vec<Record>, reason| {
         stats.bad += 1;
-        out.push(Record::Bad(BadLine { line: line.number, reason, raw: line.bytes.to_vec() }));
+        out.push(Record::Bad(BadLine {
+            line: line.number,
+            reason,
+            raw: line.bytes.to_vec(),
+        }));
     };
     if line.dropped > 0 {
-        return bad(stats, out, BadReason::TooLong { dropped: line.dropped });
+        return bad(
+            stats,
+            out,
+            BadReason::TooLong {
+                dropped: line.dropped,
+            },
+        );
     }
     let Ok(text) = std::str::from_utf8(bytes) else {
         return bad(stats, out, BadReason::NotText);
@@ -162,13 +180,20 @@ fn decode_line(
                 Ok((angle_deg, range_cm)) => {
                     stats.readings += 1;
                     stats.no_echo += u64::from(range_cm.is_none());
-                    out.push(Record::Reading(Reading { angle_deg, range_cm, line: line.number }));
+                    out.push(Record::Reading(Reading {
+                        angle_deg,
+                        range_cm,
+                        line: line.number,
+                    }));
                 }
                 Err(reason) => bad(stats, out, reason),
             },
             Format::Cartesian => {
                 stats.points += 1;
-                out.push(Record::Point { pos: Point::new(a, b), line: line.number });
+                out.push(Record::Point {
+                    pos: Point::new(a, b),
+                    line: line.number,
+                });
             }
         },
         LineKind::Bad(reason) => bad(stats, out, reason),
@@ -190,16 +215,31 @@ mod tests {
     }
 
     fn reading(angle_deg: f64, range_cm: Option<f64>, line: u64) -> Record {
-        Record::Reading(Reading { angle_deg, range_cm, line })
+        Record::Reading(Reading {
+            angle_deg,
+            range_cm,
+            line,
+        })
     }
 
     #[test]
     fn polar_with_header_comments_crlf_and_no_echo() {
-        let (out, d) = decode_all(&[b"\xEF\xBB\xBFangle,distance\r\n# rig v1\r\n0,12.5\r\n1,0\r\n\r\n2,13"]);
-        assert_eq!(out, vec![reading(0.0, Some(12.5), 3), reading(1.0, None, 4), reading(2.0, Some(13.0), 6)]);
+        let (out, d) =
+            decode_all(&[b"\xEF\xBB\xBFangle,distance\r\n# rig v1\r\n0,12.5\r\n1,0\r\n\r\n2,13"]);
+        assert_eq!(
+            out,
+            vec![
+                reading(0.0, Some(12.5), 3),
+                reading(1.0, None, 4),
+                reading(2.0, Some(13.0), 6)
+            ]
+        );
         assert_eq!(d.format(), Some(Format::Polar));
         let s = d.stats();
-        assert_eq!((s.lines, s.headers, s.comments, s.blank, s.readings, s.no_echo, s.bad), (6, 1, 1, 1, 3, 1, 0));
+        assert_eq!(
+            (s.lines, s.headers, s.comments, s.blank, s.readings, s.no_echo, s.bad),
+            (6, 1, 1, 1, 3, 1, 0)
+        );
     }
 
     #[test]
@@ -212,14 +252,21 @@ mod tests {
     #[test]
     fn cartesian_needs_its_header() {
         let (out, d) = decode_all(&[b"x,y\n1.5,-2\n"]);
-        assert_eq!(out, vec![Record::Point { pos: Point::new(1.5, -2.0), line: 2 }]);
+        assert_eq!(
+            out,
+            vec![Record::Point {
+                pos: Point::new(1.5, -2.0),
+                line: 2
+            }]
+        );
         assert_eq!(d.format(), Some(Format::Cartesian));
         assert_eq!(d.stats().points, 1);
     }
 
     #[test]
     fn bad_lines_are_reported_and_the_rest_kept() {
-        let (out, d) = decode_all(&[b"angle,distance\n0,10\ngarbage\n\xff\xfe,1\n2,-4\nx,y\n3,11\n"]);
+        let (out, d) =
+            decode_all(&[b"angle,distance\n0,10\ngarbage\n\xff\xfe,1\n2,-4\nx,y\n3,11\n"]);
         let bad: Vec<(u64, String)> = out
             .iter()
             .filter_map(|r| match r {
@@ -229,7 +276,12 @@ mod tests {
             .collect();
         assert_eq!(
             bad,
-            vec![(3, "garbage".into()), (4, "\\xff\\xfe,1".into()), (5, "2,-4".into()), (6, "x,y".into())]
+            vec![
+                (3, "garbage".into()),
+                (4, "\\xff\\xfe,1".into()),
+                (5, "2,-4".into()),
+                (6, "x,y".into())
+            ]
         );
         assert_eq!(d.stats().readings, 2);
         assert_eq!(d.stats().bad, 4);
@@ -240,7 +292,9 @@ mod tests {
         let mut big = vec![b'7'; DEFAULT_MAX_LINE + 100];
         big.extend_from_slice(b"\n5,6\n");
         let (out, _) = decode_all(&[&big]);
-        assert!(matches!(&out[0], Record::Bad(b) if b.reason == BadReason::TooLong { dropped: 100 } && b.raw.len() == DEFAULT_MAX_LINE));
+        assert!(
+            matches!(&out[0], Record::Bad(b) if b.reason == BadReason::TooLong { dropped: 100 } && b.raw.len() == DEFAULT_MAX_LINE)
+        );
         assert_eq!(out[1], reading(5.0, Some(6.0), 2));
     }
 
@@ -262,9 +316,8 @@ mod tests {
                 Just("angle,distance".to_string()),
                 "[ -~]{0,12}",
             ];
-            (proptest::collection::vec(line, 0..40), any::<bool>()).prop_map(|(lines, crlf)| {
-                lines.join(if crlf { "\r\n" } else { "\n" }).into_bytes()
-            })
+            (proptest::collection::vec(line, 0..40), any::<bool>())
+                .prop_map(|(lines, crlf)| lines.join(if crlf { "\r\n" } else { "\n" }).into_bytes())
         }
 
         proptest! {

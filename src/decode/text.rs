@@ -86,8 +86,15 @@ impl fmt::Display for BadReason {
 }
 
 const POLAR_ANGLE_NAMES: &[&str] = &["angle", "angle_deg", "bearing", "theta", "deg", "degrees"];
-const POLAR_RANGE_NAMES: &[&str] =
-    &["distance", "distance_cm", "range", "range_cm", "dist", "cm", "r"];
+const POLAR_RANGE_NAMES: &[&str] = &[
+    "distance",
+    "distance_cm",
+    "range",
+    "range_cm",
+    "dist",
+    "cm",
+    "r",
+];
 
 /// Classifies one line (without its terminator).
 pub fn classify(text: &str) -> LineKind {
@@ -100,15 +107,21 @@ pub fn classify(text: &str) -> LineKind {
     }
     let fields: Vec<&str> = t.split(',').map(str::trim).collect();
     if fields.len() != 2 {
-        return LineKind::Bad(BadReason::FieldCount { found: fields.len() });
+        return LineKind::Bad(BadReason::FieldCount {
+            found: fields.len(),
+        });
     }
     if let Some(format) = header_format(fields[0], fields[1]) {
         return LineKind::Header(format);
     }
     match (number(fields[0]), number(fields[1])) {
         (Some(a), Some(b)) => LineKind::Pair(a, b),
-        (None, _) => LineKind::Bad(BadReason::NotANumber { field: clip(fields[0]) }),
-        (_, None) => LineKind::Bad(BadReason::NotANumber { field: clip(fields[1]) }),
+        (None, _) => LineKind::Bad(BadReason::NotANumber {
+            field: clip(fields[0]),
+        }),
+        (_, None) => LineKind::Bad(BadReason::NotANumber {
+            field: clip(fields[1]),
+        }),
     }
 }
 
@@ -121,7 +134,14 @@ pub fn polar_reading(angle: f64, distance: f64) -> Result<(f64, Option<f64>), Ba
     if distance < 0.0 {
         return Err(BadReason::NegativeRange { value: distance });
     }
-    Ok((angle, if distance == 0.0 { None } else { Some(distance) }))
+    Ok((
+        angle,
+        if distance == 0.0 {
+            None
+        } else {
+            Some(distance)
+        },
+    ))
 }
 
 fn header_format(a: &str, b: &str) -> Option<Format> {
@@ -174,10 +194,30 @@ mod tests {
             ("-3.5,1e2", Pair(-3.5, 100.0)),
             ("90", Bad(BadReason::FieldCount { found: 1 })),
             ("1,2,3", Bad(BadReason::FieldCount { found: 3 })),
-            ("90,abc", Bad(BadReason::NotANumber { field: "abc".into() })),
-            ("nan,4", Bad(BadReason::NotANumber { field: "nan".into() })),
-            ("4,inf", Bad(BadReason::NotANumber { field: "inf".into() })),
-            ("angle,x", Bad(BadReason::NotANumber { field: "angle".into() })),
+            (
+                "90,abc",
+                Bad(BadReason::NotANumber {
+                    field: "abc".into(),
+                }),
+            ),
+            (
+                "nan,4",
+                Bad(BadReason::NotANumber {
+                    field: "nan".into(),
+                }),
+            ),
+            (
+                "4,inf",
+                Bad(BadReason::NotANumber {
+                    field: "inf".into(),
+                }),
+            ),
+            (
+                "angle,x",
+                Bad(BadReason::NotANumber {
+                    field: "angle".into(),
+                }),
+            ),
         ];
         for (line, want) in cases {
             assert_eq!(&classify(line), want, "line {line:?}");
@@ -188,8 +228,14 @@ mod tests {
     fn polar_checks() {
         assert_eq!(polar_reading(90.0, 0.0), Ok((90.0, None)));
         assert_eq!(polar_reading(90.0, 12.0), Ok((90.0, Some(12.0))));
-        assert_eq!(polar_reading(90.0, -1.0), Err(BadReason::NegativeRange { value: -1.0 }));
-        assert_eq!(polar_reading(400.0, 1.0), Err(BadReason::AngleOutOfRange { value: 400.0 }));
+        assert_eq!(
+            polar_reading(90.0, -1.0),
+            Err(BadReason::NegativeRange { value: -1.0 })
+        );
+        assert_eq!(
+            polar_reading(400.0, 1.0),
+            Err(BadReason::AngleOutOfRange { value: 400.0 })
+        );
     }
 
     #[test]

@@ -1,0 +1,228 @@
+//! The browser shell: the only code that touches the DOM, the canvas and browser APIs.
+//!
+//! JavaScript gets one handle, [`App`]. `App::mount` binds the page's controls, table and canvas;
+//! `new App(canvas)` drives a bare canvas (tests, embedding). All state lives in the core's
+//! [`Session`]; this shell forwards control events to it, draws the core's pixmap onto the
+//! canvas and writes the table as text. Listeners and observers are owned by the `App` and
+//! detached when it is dropped.
+
+mod canvas;
+mod controls;
+mod dom;
+mod error;
+mod panic;
+mod table;
+
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use tiny_skia::Pixmap;
+use wasm_bindgen::prelude::*;
+use web_sys::{CanvasRenderingContext2d, Document, Element, HtmlCanvasElement};
+
+use crate::cluster::{Method, Params};
+use crate::render::Layers;
+use crate::session::Session;
+pub use error::ShellError;
+
+/// What the page's handlers share.
+struct Inner {
+    session: Session,
+    canvas: HtmlCanvasElement,
+    ctx: CanvasRenderingContext2d,
+    pixmap: Option<Pixmap>,
+    buffer: Vec<u8>,
+    dpr: f32,
+    document: Option<Document>,
+    results: Option<table::ResultsView>,
+}
+
+impl Inner {
+    /// Draws the session at the canvas's backing size and refreshes the table.
+    fn redraw(&mut self) -> Result<(), ShellError> {
+        let (w, h) = (self.canvas.width(), self.canvas.height());
+        if self.pixmap.as_ref().map(|p| (p.width(), p.height())) != Some((w, h)) {
+            self.pixmap = Pixmap::new(w, h); // None for a zero-sized (hidden) canvas
+        }
+        if let Some(pixmap) = self.pixmap.as_mut() {
+            self.session.render(pixmap, self.dpr);
+            canvas::blit(&self.ctx, pixmap, &mut self.buffer)?;
+        }
+        if let (Some(doc), Some(results)) = (&self.document, &self.results) {
+            results.update(doc, &self.session);
+        }
+        Ok(())
+    }
+
+    /// Matches the backing store to the canvas's content box (inside its border) at the
+    /// screen's pixel ratio, so one map pixel is one device pixel.
+    fn fit_to_css_box(&mut self) -> Result<(), ShellError> {
+        let dpr = web_sys::window().map_or(1.0, |w| w.device_pixel_ratio()) as f32;
+        let css = |v: i32| v.max(0) as f32;
+        let w = (css(self.canvas.client_width()) * dpr).round() as u32;
+        let h = (css(self.canvas.client_height()) * dpr).round() as u32;
+        let changed = canvas::set_backing_size(&self.canvas, w, h) || dpr != self.dpr;
+        self.dpr = dpr;
+        if changed {
+            self.redraw()?;
+        }
+        Ok(())
+    }
+}
+
+/// The sonarmap page, or a map on a bare canvas.
+#[wasm_bindgen]
+pub struct App {
+    inner: Rc<RefCell<Inner>>,
+    _wiring: Option<controls::Wiring>,
+}
+
+fn js(e: impl std::fmt::Display) -> JsError {
+    JsError::new(&e.to_string())
+}
+
+#[wasm_bindgen]
+impl App {
+    /// A map of the built-in demo on `canvas`, drawn at the canvas's current size, with no
+    /// controls bound. The canvas need not be in the document.
+    #[wasm_bindgen(constructor)]
+    pub fn new(canvas: HtmlCanvasElement) -> Result<App, JsError> {
+        panic::install();
+        let ctx = canvas::context_2d(&canvas).map_err(js)?;
+        let inner = Inner {
+            session: Session::demo(),
+            canvas,
+            ctx,
+            pixmap: None,
+            buffer: Vec::new(),
+            dpr: 1.0,
+            document: None,
+            results: None,
+        };
+        let app = App {
+            inner: Rc::new(RefCell::new(inner)),
+            _wiring: None,
+        };
+        app.render()?;
+        Ok(app)
+    }
+
+    /// Binds the page under `root`: the `#map` canvas, the controls, the Clusters table and the
+    /// status line (see `www/index.html`), sizes the canvas to its box and keeps it sized.
+    pub fn mount(root: Element) -> Result<App, JsError> {
+        panic::install();
+        let canvas: HtmlCanvasElement = dom::find(&root, "map").map_err(js)?;
+        let mut app = App::new(canvas)?;
+        let document = dom::document().map_err(js)?;
+        {
+            let mut inner = app.inner.borrow_mut();
+            inner.results = Some(table::ResultsView {
+                body: dom::find(&root, "clusters-body").map_err(js)?,
+                status: dom::find(&root, "status").map_err(js)?,
+                source: dom::find_optional(&root, "source"),
+            });
+            inner.document = Some(document);
+            inner.fit_to_css_box().map_err(js)?;
+            inner.redraw().map_err(js)?;
+        }
+        app._wiring = Some(controls::Wiring::bind(&root, &app.inner).map_err(js)?);
+        Ok(app)
+    }
+
+    /// Sets the clustering threshold in cm (> 0) and redraws.
+    pub fn set_threshold(&self, cm: f64) -> Result<(), JsError> {
+        self.change(|s| s.set_threshold(cm).map_err(|e| e.to_string()))
+    }
+
+    /// Sets the minimum weight (a whole number ≥ 1) and redraws.
+    pub fn set_min_weight(&self, weight: f64) -> Result<(), JsError> {
+        if !(weight.is_finite() && weight.fract() == 0.0 && weight >= 0.0) {
+            return Err(JsError::new(&format!(
+                "minimum weight must be a whole number, at least 1, not {weight}"
+            )));
+        }
+        self.change(|s| s.set_min_weight(weight as u64).map_err(|e| e.to_string()))
+    }
+
+    /// Sets the method, `sweep` or `linkage`, and redraws.
+    pub fn set_method(&self, name: &str) -> Result<(), JsError> {
+        self.change(|s| {
+            let m = Method::parse(name).map_err(|e| e.to_string())?;
+            s.set_method(m).map_err(|e| e.to_string())
+        })
+    }
+
+    /// Shows or hides the raw particles and the detection lines, and redraws.
+    pub fn set_layers(&self, particles: bool, lines: bool) -> Result<(), JsError> {
+        self.change(|s| {
+            s.set_layers(Layers { particles, lines });
+            Ok(())
+        })
+    }
+
+    /// Opens a log from its bytes (a file's contents), keeping the current parameters.
+    pub fn open_bytes(&self, name: &str, bytes: &[u8]) -> Result<(), JsError> {
+        self.change(|s| {
+            *s = Session::open(name, bytes, s.params()).map_err(|e| e.to_string())?;
+            Ok(())
+        })
+    }
+
+    /// Resizes the canvas's backing store to `width` × `height` device pixels at pixel ratio
+    /// `dpr`, and redraws.
+    pub fn resize(&self, width: u32, height: u32, dpr: f32) -> Result<(), JsError> {
+        let mut inner = self.inner.borrow_mut();
+        canvas::set_backing_size(&inner.canvas, width, height);
+        inner.dpr = if dpr.is_finite() && dpr > 0.0 {
+            dpr
+        } else {
+            1.0
+        };
+        inner.redraw().map_err(js)
+    }
+
+    /// Draws the map again.
+    pub fn render(&self) -> Result<(), JsError> {
+        self.inner.borrow_mut().redraw().map_err(js)
+    }
+
+    /// The shown clusters as an array of objects with the CSV's column names.
+    pub fn clusters(&self) -> Result<JsValue, JsError> {
+        serde_wasm_bindgen::to_value(&self.inner.borrow().session.rows()).map_err(js)
+    }
+
+    /// The status line's text.
+    pub fn status(&self) -> String {
+        self.inner.borrow().session.status()
+    }
+
+    /// The current parameters as `{ threshold_cm, min_weight, method }`.
+    pub fn params(&self) -> Result<JsValue, JsError> {
+        serde_wasm_bindgen::to_value(&self.inner.borrow().session.params()).map_err(js)
+    }
+
+    /// The canvas's pixels as RGBA bytes, read back from the canvas (for tests and diagnostics).
+    pub fn canvas_pixels(&self) -> Result<Vec<u8>, JsError> {
+        let inner = self.inner.borrow();
+        canvas::read_back(&inner.ctx, inner.canvas.width(), inner.canvas.height())
+            .map_err(|e| js(error::context("could not read the canvas")(e)))
+    }
+}
+
+impl App {
+    /// The pixels last drawn by the core (straight RGBA), to compare with the canvas.
+    pub fn rendered_pixels(&self) -> Vec<u8> {
+        self.inner.borrow().buffer.clone()
+    }
+
+    /// The current parameters.
+    pub fn current_params(&self) -> Params {
+        self.inner.borrow().session.params()
+    }
+
+    fn change(&self, f: impl FnOnce(&mut Session) -> Result<(), String>) -> Result<(), JsError> {
+        let mut inner = self.inner.borrow_mut();
+        f(&mut inner.session).map_err(|e| JsError::new(&e))?;
+        inner.redraw().map_err(js)
+    }
+}

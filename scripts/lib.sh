@@ -1,0 +1,68 @@
+# Shared helpers for the scripts in this folder. Source it; do not run it.
+# Every install step checks first and skips what is already there, so re-runs are fast.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+export PATH="$HOME/.cargo/bin:$PATH"
+
+say() { printf '\033[1m==> %s\033[0m\n' "$*" >&2; }
+die() { printf 'error: %s\n' "$*" >&2; exit 1; }
+
+# The wasm-bindgen version pinned in Cargo.lock: the CLI must match it exactly.
+wasm_bindgen_version() {
+  awk '/^name = "wasm-bindgen"$/ { getline; gsub(/"/, "", $3); print $3; exit }' "$ROOT/Cargo.lock"
+}
+
+as_root() {
+  if [ "$(id -u)" = 0 ]; then "$@"; elif command -v sudo >/dev/null; then sudo "$@"; else
+    die "need root to run: $* (install it by hand, or run as root)"; fi
+}
+
+ensure_rust_target() {
+  command -v cargo >/dev/null || die "cargo not found: install Rust with rustup first (https://rustup.rs)"
+  if ! rustup target list --installed 2>/dev/null | grep -qx wasm32-unknown-unknown; then
+    say "adding the wasm32-unknown-unknown target"
+    rustup target add wasm32-unknown-unknown
+  fi
+}
+
+ensure_wasm_bindgen() {
+  local want have
+  want="$(wasm_bindgen_version)"
+  [ -n "$want" ] || die "no wasm-bindgen in Cargo.lock"
+  have="$(wasm-bindgen --version 2>/dev/null | awk '{print $2}' || true)"
+  if [ "$have" != "$want" ] || ! command -v wasm-bindgen-test-runner >/dev/null; then
+    say "installing wasm-bindgen-cli $want (found: ${have:-none}); this takes about 8 minutes once"
+    # Not --locked: the registry lacks one of the CLI's locked dependencies.
+    cargo install wasm-bindgen-cli --version "$want" --no-default-features --force
+  fi
+}
+
+ensure_chromium() {
+  if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then
+    command -v apt-get >/dev/null || die "chromium and chromedriver are needed; install them with your package manager"
+    say "installing Debian's chromium and chromium-driver"
+    as_root apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive as_root apt-get install -y -qq chromium chromium-driver >/dev/null
+  fi
+  export CHROMEDRIVER="${CHROMEDRIVER:-$(command -v chromedriver)}"
+  export CHROMIUM="${CHROMIUM:-$(command -v chromium)}"
+}
+
+ensure_node_packages() {
+  command -v npm >/dev/null || die "node and npm are needed for the end-to-end tests (apt-get install nodejs npm)"
+  local dir="$ROOT/tests/e2e"
+  if [ ! -d "$dir/node_modules/playwright-core" ] || [ "$dir/package-lock.json" -nt "$dir/node_modules/.package-lock.json" ]; then
+    say "installing the end-to-end test's npm packages (playwright-core: no browser download)"
+    (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error)
+  fi
+}
+
+# Builds the page's wasm module and its JS glue into www/pkg.
+build_web() {
+  say "building the page (release wasm + wasm-bindgen)"
+  (cd "$ROOT" && cargo build --release --lib --target wasm32-unknown-unknown)
+  rm -rf "$ROOT/www/pkg"
+  wasm-bindgen --target web --no-typescript --out-dir "$ROOT/www/pkg" \
+    "$ROOT/target/wasm32-unknown-unknown/release/sonarmap.wasm"
+}

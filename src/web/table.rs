@@ -1,0 +1,49 @@
+//! The Clusters table and the status line: the text alternative to the map.
+
+use web_sys::{Document, Element, HtmlTableSectionElement};
+
+use crate::session::Session;
+
+/// The table body and status elements the session's results are written into.
+pub struct ResultsView {
+    pub body: HtmlTableSectionElement,
+    pub status: Element,
+    pub source: Option<Element>,
+}
+
+impl ResultsView {
+    /// Writes the shown clusters and the summary.
+    pub fn update(&self, document: &Document, session: &Session) {
+        super::dom::clear(&self.body);
+        for row in session.rows() {
+            let Ok(tr) = document.create_element("tr") else {
+                continue;
+            };
+            let cells = [
+                row.sweep.to_string(),
+                row.cluster.to_string(),
+                format!("{:.1}", row.x_cm),
+                format!("{:.1}", row.y_cm),
+                format!("{:.1}", row.range_cm),
+                format!("{:.1}", row.bearing_deg),
+                row.weight.to_string(),
+            ];
+            for text in cells {
+                if let Ok(td) = document.create_element("td") {
+                    td.set_text_content(Some(&text));
+                    let _ = tr.append_child(&td);
+                }
+            }
+            let _ = self.body.append_child(&tr);
+        }
+        self.status.set_text_content(Some(&session.status()));
+        if let Some(source) = &self.source {
+            let s = session.log().stats;
+            source.set_text_content(Some(&format!(
+                "{} · {} readings",
+                session.source(),
+                s.readings + s.points
+            )));
+        }
+    }
+}

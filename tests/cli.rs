@@ -1,0 +1,275 @@
+//! The `sonarmap` binary, run for real on the fixture folders and on hand-made command lines.
+#![cfg(not(target_arch = "wasm32"))]
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn sonarmap(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sonarmap"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+#[test]
+fn every_fixture_case() {
+    let mut cases: Vec<PathBuf> = fs::read_dir(fixtures())
+        .expect("fixtures folder")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    cases.sort();
+    assert!(cases.len() >= 8, "fixture cases found: {cases:?}");
+    let mut failures = Vec::new();
+    for case in &cases {
+        let name = case
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let args_text = fs::read_to_string(case.join("args")).unwrap_or_default();
+        let input = case.join("input.txt");
+        let mut args = vec!["analyze", input.to_str().expect("utf-8 path")];
+        args.extend(args_text.split_whitespace());
+        let out = sonarmap(&args);
+        let want_exit: i32 = fs::read_to_string(case.join("exit"))
+            .map_or(0, |s| s.trim().parse().expect("exit file"));
+        let (stdout, stderr) = (text(&out.stdout), text(&out.stderr));
+        if out.status.code() != Some(want_exit) {
+            failures.push(format!(
+                "{name}: exit {:?}, want {want_exit}; stderr: {stderr}",
+                out.status.code()
+            ));
+        }
+        if let Ok(want) = fs::read_to_string(case.join("stdout.csv")) {
+            if stdout != want {
+                failures.push(format!(
+                    "{name}: stdout differs\n--- got\n{stdout}--- want\n{want}"
+                ));
+            }
+        }
+        match fs::read_to_string(case.join("stderr")) {
+            Ok(lines) => {
+                for line in lines.lines().filter(|l| !l.is_empty()) {
+                    if !stderr.contains(line) {
+                        failures.push(format!("{name}: stderr lacks `{line}`; got:\n{stderr}"));
+                    }
+                }
+            }
+            Err(_) if !stderr.is_empty() => {
+                failures.push(format!("{name}: unexpected stderr: {stderr}"))
+            }
+            Err(_) => {}
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+}
+
+#[test]
+fn json_carries_parameters_counts_and_the_same_clusters_as_csv() {
+    let input = fixtures().join("there-and-back/input.txt");
+    let path = input.to_str().expect("utf-8 path");
+    let out = sonarmap(&["analyze", path, "--json", "--threshold", "10"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("valid JSON");
+    assert_eq!(doc["parameters"]["threshold_cm"], 10.0);
+    assert_eq!(doc["parameters"]["min_weight"], 1);
+    assert_eq!(doc["parameters"]["method"], "sweep");
+    assert_eq!(doc["input"]["sweeps"], 2);
+    assert_eq!(doc["input"]["readings"], 23);
+    assert_eq!(doc["input"]["particles"], 14);
+    assert!(doc["source"]
+        .as_str()
+        .is_some_and(|s| s.ends_with("input.txt")));
+    let csv = text(&sonarmap(&["analyze", path]).stdout);
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    let clusters = doc["clusters"].as_array().expect("clusters array");
+    assert_eq!(clusters.len(), rows.len());
+    for (c, row) in clusters.iter().zip(rows) {
+        let cols: Vec<&str> = row.split(',').collect();
+        assert_eq!(c["sweep"].to_string(), cols[0]);
+        assert_eq!(c["cluster"].to_string(), cols[1]);
+        let x = c["x_cm"].as_f64().expect("x");
+        assert!((x - cols[2].parse::<f64>().expect("csv x")).abs() <= 0.0005);
+        assert_eq!(c["weight"].to_string(), cols[6]);
+    }
+}
+
+#[test]
+fn all_reports_the_sweep_as_all_in_json_too() {
+    let input = fixtures().join("linkage-all/input.txt");
+    let out = sonarmap(&[
+        "analyze",
+        input.to_str().expect("utf-8"),
+        "--method",
+        "linkage",
+        "--all",
+        "--json",
+    ]);
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("valid JSON");
+    assert_eq!(doc["parameters"]["scope"], "all");
+    assert!(doc["clusters"]
+        .as_array()
+        .expect("array")
+        .iter()
+        .all(|c| c["sweep"] == "all"));
+}
+
+#[test]
+fn reads_standard_input() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sonarmap"))
+        .args(["analyze", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    {
+        use std::io::Write;
+        let mut stdin = child.stdin.take().expect("stdin");
+        stdin.write_all(b"90,50\n91,50\n").expect("write");
+    }
+    let out = child.wait_with_output().expect("wait");
+    assert!(out.status.success());
+    assert_eq!(text(&out.stdout).lines().count(), 2);
+}
+
+#[test]
+fn usage_errors_exit_2_with_a_hint() {
+    for args in [
+        vec![],
+        vec!["frobnicate"],
+        vec!["analyze"],
+        vec!["analyze", "x.txt", "--threshold", "0"],
+        vec!["analyze", "x.txt", "--threshold", "-5"],
+        vec!["analyze", "x.txt", "--threshold", "nan"],
+        vec!["analyze", "x.txt", "--min-weight", "0"],
+        vec!["analyze", "x.txt", "--method", "kmeans"],
+        vec!["analyze", "x.txt", "--bogus"],
+    ] {
+        let out = sonarmap(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = text(&out.stderr);
+        assert!(
+            err.starts_with("sonarmap: ") && err.contains("--help"),
+            "{args:?}: {err}"
+        );
+        assert!(out.stdout.is_empty());
+    }
+    let err = text(&sonarmap(&["analyze", "x.txt", "--threshold", "0"]).stderr);
+    assert!(err.contains("greater than 0"), "{err}");
+}
+
+#[test]
+fn unreadable_input_exits_1() {
+    let out = sonarmap(&["analyze", "/definitely/not/here.txt"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("cannot read /definitely/not/here.txt"));
+}
+
+#[test]
+fn binary_garbage_is_reported_not_a_crash() {
+    let dir = std::env::temp_dir().join(format!("sonarmap-cli-{}", std::process::id()));
+    fs::create_dir_all(&dir).expect("temp dir");
+    let file = dir.join("garbage.bin");
+    let mut bytes: Vec<u8> = (0..=255u8).cycle().take(10_000).collect();
+    bytes.extend_from_slice(b"\n90,50\n91,50.5\n");
+    fs::write(&file, &bytes).expect("write");
+    let out = sonarmap(&["analyze", file.to_str().expect("utf-8")]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("bad line"));
+    assert_eq!(
+        text(&out.stdout).lines().count(),
+        2,
+        "the good lines after the garbage are kept"
+    );
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn help_documents_every_option() {
+    let out = sonarmap(&["--help"]);
+    assert!(out.status.success());
+    let help = text(&sonarmap(&["analyze", "--help"]).stdout);
+    for word in [
+        "--threshold",
+        "--min-weight",
+        "--method",
+        "--all",
+        "--json",
+        "x,y",
+        "angle,distance",
+        "EXIT STATUS",
+    ] {
+        assert!(help.contains(word), "help lacks {word}");
+    }
+    assert!(text(&sonarmap(&["--version"]).stdout).starts_with("sonarmap "));
+}
+
+/// The real recorded sweeps in ../shared/data/real (not part of the repository): skipped with a
+/// message where absent. Each of its lines is one sweep of 90 readings from 120° down to 31°.
+#[test]
+fn real_recorded_sweeps_keep_plateaus_weighty() {
+    let real =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/real/door-detection-sweeps.csv");
+    let Ok(csv) = fs::read_to_string(&real) else {
+        eprintln!(
+            "skipped: {} is absent (it lives in the shared folder beside the project)",
+            real.display()
+        );
+        return;
+    };
+    // Convert to our angle,distance dialect: alternate directions so each line is its own sweep.
+    let mut log = String::from("angle,distance\n");
+    for (i, line) in csv.lines().skip(1).take(40).enumerate() {
+        let mut readings: Vec<(i32, &str)> = line
+            .split(',')
+            .skip(1)
+            .enumerate()
+            .map(|(k, d)| (120 - k as i32, d))
+            .collect();
+        if i % 2 == 1 {
+            readings.reverse();
+        }
+        for (a, d) in readings {
+            log.push_str(&format!("{a},{d}\n"));
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("sonarmap-real-{}", std::process::id()));
+    fs::create_dir_all(&dir).expect("temp dir");
+    let file = dir.join("real.csv");
+    fs::write(&file, log).expect("write");
+    let out = sonarmap(&[
+        "analyze",
+        file.to_str().expect("utf-8"),
+        "--json",
+        "--min-weight",
+        "5",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    assert_eq!(doc["input"]["sweeps"], 40);
+    let shown = doc["clusters"].as_array().expect("array");
+    let total = doc["clusters_total"].as_u64().expect("total");
+    // Clutter (single spikes, 5–9 cm ringing) breaks the chains into many light clusters that
+    // the minimum weight hides; the wall plateaus survive as a few heavy ones in most sweeps.
+    assert!(shown.len() >= 20, "plateaus found: {}", shown.len());
+    assert!(
+        (shown.len() as u64) * 10 < total,
+        "{} shown of {total}: clutter is hidden",
+        shown.len()
+    );
+    let heavy = shown
+        .iter()
+        .filter(|c| c["weight"].as_u64().is_some_and(|w| w >= 10))
+        .count();
+    assert!(heavy >= 5, "long plateaus of at least 10 readings: {heavy}");
+    let _ = fs::remove_dir_all(&dir);
+}

@@ -1,0 +1,69 @@
+// Shared set-up for the end-to-end tests: serve www/ on a free loopback port and drive Debian's
+// Chromium through playwright-core (which never downloads a browser).
+import { existsSync, mkdirSync } from 'node:fs';
+import { dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+import { serve } from '../../scripts/serve.mjs';
+
+const here = dirname(fileURLToPath(import.meta.url));
+export const WWW = join(here, '..', '..', 'www');
+export const ARTIFACTS = join(here, 'artifacts');
+
+const CHROMIUM_FLAGS = [
+  '--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
+  '--disable-component-update', '--disable-sync', '--no-first-run', '--disable-quic',
+];
+
+/** Starts the server and the browser; returns { url, browser, close }. */
+export async function start() {
+  if (!existsSync(join(WWW, 'pkg', 'sonarmap_bg.wasm'))) {
+    throw new Error('www/pkg is missing: build the page first (scripts/test does it)');
+  }
+  mkdirSync(ARTIFACTS, { recursive: true });
+  const server = await serve(WWW, 0);
+  const browser = await chromium.launch({
+    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+    args: CHROMIUM_FLAGS,
+  });
+  return {
+    url: server.url,
+    browser,
+    close: async () => { await browser.close(); await server.close(); },
+  };
+}
+
+/**
+ * Opens the page in a fresh context; collects console errors, page errors and every request.
+ * Resolves when the wasm app reports ready.
+ */
+export async function openPage(env, options = {}) {
+  const context = await env.browser.newContext({ viewport: { width: 1280, height: 900 }, ...options });
+  const page = await context.newPage();
+  const problems = [];
+  const requests = [];
+  page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
+  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
+  page.on('request', (r) => requests.push(r.url()));
+  await page.goto(env.url);
+  await page.waitForSelector('html[data-ready="true"]', { timeout: 15000 });
+  return { page, context, problems, requests };
+}
+
+/** The Clusters table's body rows as arrays of cell texts. */
+export function tableRows(page) {
+  return page.$$eval('#clusters-body tr', (trs) => trs.map((tr) => [...tr.cells].map((td) => td.textContent)));
+}
+
+/** A digest of the canvas pixels, and how many differ from the top-left (background) pixel. */
+export function canvasSummary(page) {
+  return page.$eval('#map', (c) => {
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let ink = 0; let hash = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      if (d[i] !== d[0] || d[i + 1] !== d[1] || d[i + 2] !== d[2]) ink += 1;
+      hash = (hash * 31 + d[i] + 7 * d[i + 1] + 13 * d[i + 2]) >>> 0;
+    }
+    return { width: c.width, height: c.height, cssWidth: c.clientWidth, ink, hash };
+  });
+}
