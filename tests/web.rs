@@ -56,7 +56,7 @@ fn parameters_change_the_clusters_and_bad_values_are_refused() {
     assert!(cluster_count(&app) > at10);
     app.set_threshold(100.0).expect("100 cm");
     assert!(cluster_count(&app) < at10);
-    let err = app.set_threshold(0.0).err().expect("0 is refused");
+    let err = app.set_threshold(0.0).expect_err("0 is refused");
     let message: String = wasm_bindgen::JsValue::from(err)
         .unchecked_into::<js_sys::Error>()
         .message()
