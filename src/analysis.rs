@@ -10,7 +10,7 @@ use crate::cluster::{self, Cluster, Method, Params};
 use crate::decode::Format;
 use crate::log::Log;
 use crate::reading::Particle;
-use crate::sweep::split_sweeps;
+use crate::sweep::split_sweeps_marked;
 
 /// Which particles are clustered together.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
@@ -226,7 +226,7 @@ fn prepare(log: &Log, scope: Scope) -> Vec<Group> {
         }
     } else {
         let mut seq = 0;
-        split_sweeps(&log.readings)
+        split_sweeps_marked(&log.readings, &log.sweep_marks)
             .into_iter()
             .enumerate()
             .map(|(sweep, range)| {

@@ -4,12 +4,14 @@
 //! summaries never have to go back to the bytes. Bad lines are kept up to [`KEPT_BAD_LINES`] with
 //! their raw bytes; past that they are still counted.
 
-use crate::decode::{BadLine, DecodeStats, Decoder, Format, Record};
+use crate::decode::{BadLine, DecodeStats, Decoder, DecoderConfig, Dialect, Format, Meta, Record};
 use crate::geometry::Point;
 use crate::reading::Reading;
 
 /// How many bad lines a log keeps in full (number, reason, raw bytes). The rest are counted.
 pub const KEPT_BAD_LINES: usize = 100;
+/// How many metadata records (banners, comments, acknowledgements) a log keeps.
+pub const KEPT_METAS: usize = 100;
 
 /// The decoded content of one source.
 #[derive(Clone, Debug, Default)]
@@ -24,23 +26,59 @@ pub struct Log {
     pub stats: DecodeStats,
     /// The data format; `None` when the source held no data line.
     pub format: Option<Format>,
+    /// The dialect the source was read in.
+    pub dialect: Dialect,
+    /// Reading counts at which the rig marked a sweep end (`readings.len()` at the marker).
+    pub sweep_marks: Vec<usize>,
+    /// The first [`KEPT_METAS`] banners, comments, hellos and acknowledgements.
+    pub metas: Vec<Meta>,
+    /// Our firmware's hello line, if it spoke.
+    pub hello: Option<String>,
 }
 
 impl Log {
-    /// Decodes a whole source held in memory.
+    /// Decodes a whole source held in memory, detecting its dialect.
     pub fn from_bytes(bytes: &[u8]) -> Self {
-        let mut decoder = Decoder::new();
-        let mut records = Vec::new();
-        decoder.push(bytes, &mut records);
-        decoder.finish(&mut records);
+        Self::from_bytes_with(bytes, DecoderConfig::default())
+    }
+
+    /// Decodes a whole source held in memory with these settings.
+    pub fn from_bytes_with(bytes: &[u8], config: DecoderConfig) -> Self {
+        let mut decoder = Decoder::new(config);
         let mut log = Log::default();
-        log.extend(records);
-        log.stats = decoder.stats();
-        log.format = decoder.format();
+        log.push(&mut decoder, bytes, None);
+        log.finish(&mut decoder);
         log
     }
 
-    /// Adds decoded records (for incremental sources; the caller keeps `stats`/`format` current).
+    /// Decodes `bytes` (arrived at `t_ms`) with `decoder` and adds what they complete; returns
+    /// how many readings or points were added.
+    pub fn push(&mut self, decoder: &mut Decoder, bytes: &[u8], t_ms: Option<f64>) -> usize {
+        let mut records = Vec::new();
+        decoder.push_at(bytes, t_ms, &mut records);
+        self.take(decoder, records)
+    }
+
+    /// Ends the source: decodes a last unterminated record.
+    pub fn finish(&mut self, decoder: &mut Decoder) -> usize {
+        let mut records = Vec::new();
+        decoder.finish(&mut records);
+        self.take(decoder, records)
+    }
+
+    fn take(&mut self, decoder: &Decoder, records: Vec<Record>) -> usize {
+        let before = self.readings.len() + self.points.len();
+        self.extend(records);
+        self.stats = decoder.stats();
+        self.format = decoder.format();
+        self.dialect = decoder.dialect();
+        if self.hello.is_none() {
+            self.hello = decoder.hello().map(str::to_string);
+        }
+        self.readings.len() + self.points.len() - before
+    }
+
+    /// Adds decoded records (the caller keeps `stats`/`format` current; see [`Self::push`]).
     pub fn extend(&mut self, records: impl IntoIterator<Item = Record>) {
         for r in records {
             match r {
@@ -49,6 +87,16 @@ impl Log {
                 Record::Bad(bad) => {
                     if self.bad_lines.len() < KEPT_BAD_LINES {
                         self.bad_lines.push(bad);
+                    }
+                }
+                Record::SweepEnd { .. } => {
+                    if self.sweep_marks.last() != Some(&self.readings.len()) {
+                        self.sweep_marks.push(self.readings.len());
+                    }
+                }
+                Record::Meta(m) => {
+                    if self.metas.len() < KEPT_METAS {
+                        self.metas.push(m);
                     }
                 }
             }

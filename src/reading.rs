@@ -4,17 +4,26 @@ use crate::geometry::Point;
 use serde::Serialize;
 
 /// One measurement at one servo angle.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Reading {
-    /// Servo bearing in degrees (0° = right, 90° = ahead, counter-clockwise).
+    /// Bearing in degrees in our convention (0° = right, 90° = ahead, counter-clockwise).
     pub angle_deg: f64,
     /// Range to the echo in cm, or `None` when the sensor heard no echo.
     pub range_cm: Option<f64>,
-    /// 1-based line of the source this reading came from (0 when it has no line, e.g. generated).
+    /// 1-based line (or record) of the source this reading came from (0 when generated).
     pub line: u64,
+    /// A tag the rig attached (an optional third field, a per-sweep record's label).
+    pub tag: Option<String>,
+    /// When it arrived, ms since the stream began, if known.
+    pub t_ms: Option<f64>,
 }
 
 impl Reading {
+    /// A reading with no tag and no time.
+    pub fn new(angle_deg: f64, range_cm: Option<f64>, line: u64) -> Self {
+        Reading { angle_deg, range_cm, line, tag: None, t_ms: None }
+    }
+
     /// The particle this reading makes, if it heard an echo.
     pub fn particle(&self, sweep: usize, seq: usize) -> Option<Particle> {
         self.range_cm.map(|r| Particle {
@@ -48,13 +57,6 @@ pub struct Particle {
 impl Particle {
     /// A particle from a point already in the sensor's frame (Cartesian input).
     pub fn from_point(pos: Point, sweep: usize, seq: usize, line: u64) -> Self {
-        Particle {
-            pos,
-            range_cm: pos.range(),
-            bearing_deg: pos.bearing_deg(),
-            sweep,
-            seq,
-            line,
-        }
+        Particle { pos, range_cm: pos.range(), bearing_deg: pos.bearing_deg(), sweep, seq, line }
     }
 }

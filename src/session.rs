@@ -280,7 +280,7 @@ mod tests {
     fn empty_and_all_bad_sources_explain_themselves() {
         let e = Session::open("a.txt", b"", Params::default()).unwrap_err();
         assert!(e.to_string().contains("holds no readings"));
-        let e = Session::open("b.txt", b"foo\nbar\n", Params::default()).unwrap_err();
+        let e = Session::open("b.txt", b"90,x\n91,y\n", Params::default()).unwrap_err();
         assert!(e.to_string().contains("all 2 data lines were bad"), "{e}");
     }
 

@@ -10,11 +10,34 @@ use std::ops::Range;
 
 use crate::reading::Reading;
 
-/// Splits `readings` into sweeps; returns each sweep's index range into `readings`.
+/// Splits `readings` into sweeps at the rig's end-of-sweep marks (reading counts, see
+/// [`crate::log::Log::sweep_marks`]) and at direction changes within them; returns each sweep's
+/// index range into `readings`.
+///
+/// ```
+/// use sonarmap::{reading::Reading, sweep::split_sweeps_marked};
+/// let r = |a| Reading::new(a, None, 0);
+/// let sweeps = split_sweeps_marked(&[r(0.0), r(1.0), r(2.0), r(0.0), r(1.0)], &[3]);
+/// assert_eq!(sweeps, vec![0..3, 3..5]);
+/// ```
+pub fn split_sweeps_marked(readings: &[Reading], marks: &[usize]) -> Vec<Range<usize>> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    for &m in marks.iter().chain(std::iter::once(&readings.len())) {
+        let m = m.min(readings.len());
+        if m > start {
+            out.extend(split_sweeps(&readings[start..m]).into_iter().map(|r| r.start + start..r.end + start));
+            start = m;
+        }
+    }
+    out
+}
+
+/// Splits `readings` into sweeps at direction changes; returns each sweep's index range.
 ///
 /// ```
 /// use sonarmap::{reading::Reading, sweep::split_sweeps};
-/// let r = |a| Reading { angle_deg: a, range_cm: None, line: 0 };
+/// let r = |a| Reading::new(a, None, 0);
 /// let sweeps = split_sweeps(&[r(0.0), r(1.0), r(2.0), r(1.0), r(0.0)]);
 /// assert_eq!(sweeps, vec![0..3, 3..5]);
 /// ```
@@ -54,13 +77,7 @@ mod tests {
     use super::*;
 
     fn angles(a: &[f64]) -> Vec<Reading> {
-        a.iter()
-            .map(|&angle_deg| Reading {
-                angle_deg,
-                range_cm: Some(1.0),
-                line: 0,
-            })
-            .collect()
+        a.iter().map(|&angle_deg| Reading::new(angle_deg, Some(1.0), 0)).collect()
     }
 
     #[test]
@@ -83,6 +100,13 @@ mod tests {
         let mut a: Vec<f64> = (0..=180).map(f64::from).collect();
         a.extend((0..=180).map(f64::from));
         assert_eq!(split_sweeps(&angles(&a)), vec![0..181, 181..362]);
+    }
+
+    #[test]
+    fn marks_split_too() {
+        let r = angles(&[0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 4.0]);
+        assert_eq!(split_sweeps_marked(&r, &[3, 3, 10]), vec![0..3, 3..6, 6..7]);
+        assert_eq!(split_sweeps_marked(&r, &[]), vec![0..6, 6..7]);
     }
 
     #[test]

@@ -1,4 +1,5 @@
-//! Splits a byte stream into lines, wherever the chunk boundaries fall.
+//! Splits a byte stream into lines (or records, for dialects that end them with `.`, `#` or `;`),
+//! wherever the chunk boundaries fall.
 //!
 //! Bytes arrive in arbitrary chunks (a serial port, a file read in blocks); a line may be split
 //! anywhere, even between `\r` and `\n`. The framer keeps the partial line between pushes, counts
@@ -18,9 +19,11 @@ pub struct Line<'a> {
 }
 
 /// Incremental line splitter. See the module docs.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct LineFramer {
     buf: Vec<u8>,
+    /// Bytes that end a record besides `\n`.
+    extra: Vec<u8>,
     max_len: usize,
     dropped: u64,
     next_number: u64,
@@ -38,23 +41,25 @@ impl Default for LineFramer {
 impl LineFramer {
     /// A framer that keeps at most `max_len` bytes of any one line (at least 1).
     pub fn new(max_len: usize) -> Self {
-        LineFramer {
-            buf: Vec::new(),
-            max_len: max_len.max(1),
-            dropped: 0,
-            next_number: 1,
-        }
+        LineFramer { buf: Vec::new(), extra: Vec::new(), max_len: max_len.max(1), dropped: 0, next_number: 1 }
+    }
+
+    /// A framer that also ends records at each byte of `extra` (e.g. `b"."`).
+    pub fn with_terminators(max_len: usize, extra: &[u8]) -> Self {
+        LineFramer { extra: extra.to_vec(), ..Self::new(max_len) }
     }
 
     /// Feeds `bytes`, calling `on_line` for every line they complete.
     pub fn push(&mut self, bytes: &[u8], mut on_line: impl FnMut(Line<'_>)) {
         let mut rest = bytes;
-        while let Some(pos) = rest.iter().position(|&b| b == b'\n') {
+        let extra = std::mem::take(&mut self.extra);
+        while let Some(pos) = rest.iter().position(|&b| b == b'\n' || extra.contains(&b)) {
             self.take(&rest[..pos]);
             self.emit(&mut on_line);
             rest = &rest[pos + 1..];
         }
         self.take(rest);
+        self.extra = extra;
     }
 
     /// Ends the stream: a last line without a terminator is handed out too.
@@ -133,6 +138,14 @@ mod tests {
     fn no_trailing_empty_line_after_final_newline() {
         let mut f = LineFramer::default();
         assert_eq!(lines(&mut f, &[b"a\n"]), vec![(1, "a".into(), 0)]);
+    }
+
+    #[test]
+    fn extra_terminators() {
+        let mut f = LineFramer::with_terminators(64, b".");
+        let got = lines(&mut f, &[b"15,30.1", b"6,31.\n17,3", b"2."]);
+        let texts: Vec<String> = got.into_iter().map(|(_, t, _)| t).collect();
+        assert_eq!(texts, vec!["15,30", "16,31", "", "17,32"]);
     }
 
     #[test]

@@ -1,19 +1,26 @@
 //! The push decoder: bytes in, records out.
 //!
 //! Sans-IO by design: it never sees a port, a file or a `JsValue`. The CLI pushes a file's bytes,
-//! the page pushes an upload or (later) serial chunks, the tests push arbitrary splits — all get
-//! the same records, whatever the chunk boundaries. A line that is not understood becomes a
-//! [`Record::Bad`] carrying its line number, the reason and its raw bytes; decoding goes on with
-//! the next line, so the good data around it is kept.
+//! the page pushes uploads and serial chunks, the tests push arbitrary splits — all get the same
+//! records, whatever the chunk boundaries. Time is a parameter ([`Decoder::push_at`]), never read.
+//!
+//! With [`Dialect::Auto`] the decoder holds the first bytes (at most [`DETECT_LIMIT`]) until one
+//! dialect clearly reads them best ([`detect`]), then replays them through it. A record that is
+//! not understood becomes a [`Record::Bad`] with its number, the reason and its raw bytes;
+//! decoding goes on with the next one, so the good data around it is kept.
 
+pub mod config;
+pub mod detect;
 pub mod framer;
 pub mod text;
 
 use crate::geometry::Point;
 use crate::reading::Reading;
+pub use config::{AngleConvention, ConfigError, DecoderConfig, Dialect, NoEcho, SweepLayout, Units};
+pub use detect::DETECT_LIMIT;
 pub use framer::{LineFramer, DEFAULT_MAX_LINE};
-use text::LineKind;
 pub use text::{BadReason, Format};
+use text::{Unit, Value};
 
 /// One decoded unit of a stream.
 #[derive(Clone, Debug, PartialEq)]
@@ -27,18 +34,56 @@ pub enum Record {
         /// 1-based source line.
         line: u64,
     },
-    /// A line that was not understood.
+    /// The rig marked the end of a sweep.
+    SweepEnd {
+        /// 1-based source line.
+        line: u64,
+        /// The rig's sweep number, if it gave one.
+        number: Option<u64>,
+    },
+    /// Text that is not data but worth showing: a hello, an acknowledgement, a banner, a comment.
+    Meta(Meta),
+    /// A record that was not understood.
     Bad(BadLine),
 }
 
-/// A rejected line: where, why, and its raw bytes (so nothing the rig sent is lost).
+/// Kinds of [`Meta`] records.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MetaKind {
+    /// Our firmware's hello line.
+    Hello,
+    /// Our firmware acknowledged a command.
+    Ack,
+    /// Our firmware refused a command.
+    DeviceError,
+    /// A banner such as `Radar Start`.
+    Banner,
+    /// A `#` comment.
+    Comment,
+    /// The partial record a live port starts with (the rest was sent before we joined).
+    PartialStart,
+}
+
+/// A non-data record and where it was.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Meta {
+    /// 1-based line (or record) number.
+    pub line: u64,
+    /// What it is.
+    pub kind: MetaKind,
+    /// Its text (escaped for a partial record).
+    pub text: String,
+}
+
+/// A rejected record: where, why, and its raw bytes (so nothing the rig sent is lost).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct BadLine {
-    /// 1-based line number.
+    /// 1-based line (or record, for dialects without line ends) number.
     pub line: u64,
     /// Why it was rejected.
     pub reason: BadReason,
-    /// The line's bytes as received (without the terminator; cut at the framer's limit).
+    /// The record's bytes as received (without the terminator; cut at the framer's limit).
     #[serde(skip)]
     pub raw: Vec<u8>,
 }
@@ -50,7 +95,7 @@ impl BadLine {
     }
 }
 
-/// Renders bytes as printable ASCII with `\\`, `\t`, `\r` and `\xNN` escapes.
+/// Renders bytes as printable ASCII with `\\`, `\t`, `\r`, `\n` and `\xNN` escapes.
 pub fn escape_bytes(bytes: &[u8]) -> String {
     let mut s = String::with_capacity(bytes.len());
     for &b in bytes {
@@ -58,6 +103,7 @@ pub fn escape_bytes(bytes: &[u8]) -> String {
             b'\\' => s.push_str("\\\\"),
             b'\t' => s.push_str("\\t"),
             b'\r' => s.push_str("\\r"),
+            b'\n' => s.push_str("\\n"),
             0x20..=0x7e => s.push(b as char),
             _ => s.push_str(&format!("\\x{b:02x}")),
         }
@@ -65,14 +111,42 @@ pub fn escape_bytes(bytes: &[u8]) -> String {
     s
 }
 
+/// The inverse of [`escape_bytes`]; `None` for a malformed escape.
+pub fn unescape_bytes(s: &str) -> Option<Vec<u8>> {
+    let mut out = Vec::with_capacity(s.len());
+    let b = s.as_bytes();
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] != b'\\' {
+            out.push(b[i]);
+            i += 1;
+            continue;
+        }
+        match b.get(i + 1)? {
+            b'\\' => out.push(b'\\'),
+            b't' => out.push(b'\t'),
+            b'r' => out.push(b'\r'),
+            b'n' => out.push(b'\n'),
+            b'x' => {
+                let hex = s.get(i + 2..i + 4)?;
+                out.push(u8::from_str_radix(hex, 16).ok()?);
+                i += 2;
+            }
+            _ => return None,
+        }
+        i += 2;
+    }
+    Some(out)
+}
+
 /// Counts of what a decoder has seen, for status lines and summaries.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 pub struct DecodeStats {
-    /// Lines framed so far.
+    /// Records (lines) framed so far.
     pub lines: u64,
     /// Blank lines.
     pub blank: u64,
-    /// `#` comment lines.
+    /// Comments, banners, hellos and acknowledgements.
     pub comments: u64,
     /// Header lines.
     pub headers: u64,
@@ -82,29 +156,85 @@ pub struct DecodeStats {
     pub no_echo: u64,
     /// Cartesian points.
     pub points: u64,
-    /// Rejected lines.
+    /// End-of-sweep markers.
+    pub sweep_marks: u64,
+    /// Rejected records.
     pub bad: u64,
+    /// The partial first record of a live port (not counted as bad).
+    pub partial_start: u64,
 }
 
-/// Incremental decoder for the text dialects. See the module docs.
-#[derive(Debug, Default)]
+#[derive(Clone, Debug)]
+enum State {
+    /// Auto-detection: the bytes so far are held until a dialect is chosen.
+    Detecting(Box<detect::Detector>),
+    /// Decoding in a chosen dialect.
+    Decoding { dialect: Dialect, framer: LineFramer },
+}
+
+/// Incremental decoder for every dialect. See the module docs.
+#[derive(Clone, Debug)]
 pub struct Decoder {
-    framer: LineFramer,
+    config: DecoderConfig,
+    state: State,
     format: Option<Format>,
     stats: DecodeStats,
+    saw_firmware: bool,
+    first_unit_done: bool,
+    data_started: bool,
+    hello: Option<String>,
+}
+
+impl Default for Decoder {
+    fn default() -> Self {
+        Self::new(DecoderConfig::default())
+    }
 }
 
 const UTF8_BOM: &[u8] = b"\xEF\xBB\xBF";
 
 impl Decoder {
-    /// A decoder that has seen nothing yet.
-    pub fn new() -> Self {
-        Self::default()
+    /// A decoder with these settings (see [`DecoderConfig::validate`]; bad numbers are the
+    /// caller's to check).
+    pub fn new(config: DecoderConfig) -> Self {
+        let state = match config.dialect {
+            Dialect::Auto => State::Detecting(Box::new(detect::Detector::new(&config))),
+            d => State::Decoding { dialect: d, framer: LineFramer::with_terminators(DEFAULT_MAX_LINE, d.terminators()) },
+        };
+        Decoder {
+            config,
+            state,
+            format: None,
+            stats: DecodeStats::default(),
+            saw_firmware: false,
+            first_unit_done: false,
+            data_started: false,
+            hello: None,
+        }
     }
 
-    /// The data format, once a header or the first data line has decided it.
+    /// The settings.
+    pub fn config(&self) -> &DecoderConfig {
+        &self.config
+    }
+
+    /// The dialect in use: `Auto` while still detecting; `Sonarmap` once our firmware spoke.
+    pub fn dialect(&self) -> Dialect {
+        match &self.state {
+            State::Detecting(_) => Dialect::Auto,
+            State::Decoding { dialect: Dialect::Lines, .. } if self.saw_firmware => Dialect::Sonarmap,
+            State::Decoding { dialect, .. } => *dialect,
+        }
+    }
+
+    /// The data format, once a header or the first data record has decided it.
     pub fn format(&self) -> Option<Format> {
         self.format
+    }
+
+    /// Our firmware's hello line, once seen.
+    pub fn hello(&self) -> Option<&str> {
+        self.hello.as_deref()
     }
 
     /// What has been decoded so far.
@@ -114,237 +244,189 @@ impl Decoder {
 
     /// Feeds a chunk of bytes; appends the records it completes to `out`.
     pub fn push(&mut self, bytes: &[u8], out: &mut Vec<Record>) {
-        let Decoder {
-            framer,
-            format,
-            stats,
-        } = self;
-        framer.push(bytes, |line| decode_line(format, stats, line, out));
+        self.push_at(bytes, None, out);
     }
 
-    /// Ends the stream: a final line without a newline is decoded too.
+    /// Feeds a chunk that arrived at `t_ms` (ms since the stream began); readings it completes
+    /// carry that time.
+    pub fn push_at(&mut self, bytes: &[u8], t_ms: Option<f64>, out: &mut Vec<Record>) {
+        let mut bytes = bytes;
+        if let State::Detecting(detector) = &mut self.state {
+            let Some((dialect, held, used)) = detector.push(bytes) else { return };
+            self.start(dialect, &held, t_ms, out);
+            bytes = &bytes[used..];
+        }
+        self.feed(bytes, t_ms, out);
+    }
+
+    /// Ends the stream: a final record without a terminator is decoded too.
     pub fn finish(&mut self, out: &mut Vec<Record>) {
-        let Decoder {
-            framer,
-            format,
-            stats,
-        } = self;
-        framer.finish(|line| decode_line(format, stats, line, out));
+        if let State::Detecting(detector) = &mut self.state {
+            let (dialect, held) = detector.finish();
+            self.start(dialect, &held, None, out);
+        }
+        let mut units = Vec::new();
+        if let State::Decoding { framer, .. } = &mut self.state {
+            framer.finish(|l| units.push((l.number, l.bytes.to_vec(), l.dropped)));
+        }
+        for (n, b, dropped) in units {
+            self.unit(n, &b, dropped, None, out);
+        }
     }
-}
 
-fn decode_line(
-    format: &mut Option<Format>,
-    stats: &mut DecodeStats,
-    line: framer::Line<'_>,
-    out: &mut Vec<Record>,
-) {
-    stats.lines += 1;
-    let mut bytes = line.bytes;
-    if line.number == 1 {
-        bytes = bytes.strip_prefix(UTF8_BOM).unwrap_or(bytes);
+    fn start(&mut self, dialect: Dialect, held: &[u8], t_ms: Option<f64>, out: &mut Vec<Record>) {
+        self.state =
+            State::Decoding { dialect, framer: LineFramer::with_terminators(DEFAULT_MAX_LINE, dialect.terminators()) };
+        self.feed(held, t_ms, out);
     }
-    let bad = |stats: &mut DecodeStats, out: &mut Vec<Record>, reason| {
-        stats.bad += 1;
-        out.push(Record::Bad(BadLine {
-            line: line.number,
-            reason,
-            raw: line.bytes.to_vec(),
-        }));
-    };
-    if line.dropped > 0 {
-        return bad(
-            stats,
-            out,
-            BadReason::TooLong {
-                dropped: line.dropped,
-            },
-        );
+
+    fn feed(&mut self, bytes: &[u8], t_ms: Option<f64>, out: &mut Vec<Record>) {
+        let mut units = Vec::new();
+        if let State::Decoding { framer, .. } = &mut self.state {
+            framer.push(bytes, |l| units.push((l.number, l.bytes.to_vec(), l.dropped)));
+        }
+        for (n, b, dropped) in units {
+            self.unit(n, &b, dropped, t_ms, out);
+        }
     }
-    let Ok(text) = std::str::from_utf8(bytes) else {
-        return bad(stats, out, BadReason::NotText);
-    };
-    match text::classify(text) {
-        LineKind::Blank => stats.blank += 1,
-        LineKind::Comment => stats.comments += 1,
-        LineKind::Header(found) => match *format {
-            None => {
-                *format = Some(found);
-                stats.headers += 1;
+
+    fn unit(&mut self, number: u64, raw: &[u8], dropped: u64, t_ms: Option<f64>, out: &mut Vec<Record>) {
+        let dialect = match &self.state {
+            State::Decoding { dialect, .. } => *dialect,
+            State::Detecting(_) => return,
+        };
+        self.stats.lines += 1;
+        let first = !self.first_unit_done;
+        self.first_unit_done = true;
+        let bytes = if number == 1 { raw.strip_prefix(UTF8_BOM).unwrap_or(raw) } else { raw };
+        let bad = |stats: &mut DecodeStats, out: &mut Vec<Record>, reason| {
+            stats.bad += 1;
+            out.push(Record::Bad(BadLine { line: number, reason, raw: raw.to_vec() }));
+        };
+        let text = if dropped > 0 { None } else { std::str::from_utf8(bytes).ok() };
+        let parsed = text.map(|t| text::parse_unit(dialect, t));
+        if first && self.config.live && !matches!(parsed, Some(Unit::Hello(_))) {
+            self.stats.partial_start += 1;
+            out.push(Record::Meta(Meta { line: number, kind: MetaKind::PartialStart, text: escape_bytes(raw) }));
+            return;
+        }
+        if dropped > 0 {
+            return bad(&mut self.stats, out, BadReason::TooLong { dropped });
+        }
+        let Some(unit) = parsed else {
+            return bad(&mut self.stats, out, BadReason::NotText);
+        };
+        let meta = |kind, text: String| Record::Meta(Meta { line: number, kind, text });
+        // Banners and unknown column names are expected before the data, not inside it.
+        let unit = match unit {
+            Unit::Banner(_) | Unit::Columns(_) if self.data_started => {
+                Unit::Bad(BadReason::NotARecord { dialect: text::form(dialect) })
             }
-            Some(expected) if expected == found => stats.headers += 1,
-            Some(expected) => bad(stats, out, BadReason::UnexpectedHeader { found, expected }),
-        },
-        LineKind::Pair(a, b) => match *format.get_or_insert(Format::Polar) {
-            Format::Polar => match text::polar_reading(a, b) {
-                Ok((angle_deg, range_cm)) => {
-                    stats.readings += 1;
-                    stats.no_echo += u64::from(range_cm.is_none());
-                    out.push(Record::Reading(Reading {
-                        angle_deg,
-                        range_cm,
-                        line: line.number,
-                    }));
+            Unit::Pair { .. } | Unit::Labelled { .. } | Unit::Row { .. } => {
+                self.data_started = true;
+                unit
+            }
+            other => other,
+        };
+        match unit {
+            Unit::Blank => self.stats.blank += 1,
+            Unit::Comment(t) => {
+                self.stats.comments += 1;
+                out.push(meta(MetaKind::Comment, t));
+            }
+            Unit::Banner(t) => {
+                self.stats.comments += 1;
+                out.push(meta(MetaKind::Banner, t));
+            }
+            Unit::Hello(t) => {
+                self.stats.comments += 1;
+                self.saw_firmware = true;
+                self.hello = Some(t.clone());
+                out.push(meta(MetaKind::Hello, t));
+            }
+            Unit::Ack(t) => {
+                self.stats.comments += 1;
+                out.push(meta(MetaKind::Ack, t));
+            }
+            Unit::DeviceError(t) => {
+                self.stats.comments += 1;
+                out.push(meta(MetaKind::DeviceError, t));
+            }
+            Unit::SweepEnd(n) => {
+                self.saw_firmware = true;
+                self.stats.sweep_marks += 1;
+                out.push(Record::SweepEnd { line: number, number: n });
+            }
+            Unit::Columns(_) => self.stats.headers += 1,
+            Unit::Header(found) => match self.format {
+                None => {
+                    self.format = Some(found);
+                    self.stats.headers += 1;
                 }
-                Err(reason) => bad(stats, out, reason),
+                Some(expected) if expected == found => self.stats.headers += 1,
+                Some(expected) => bad(&mut self.stats, out, BadReason::UnexpectedHeader { found, expected }),
             },
-            Format::Cartesian => {
-                stats.points += 1;
-                out.push(Record::Point {
-                    pos: Point::new(a, b),
-                    line: line.number,
-                });
+            Unit::Pair { a, b, tag } => match *self.format.get_or_insert(Format::Polar) {
+                Format::Polar => self.reading(a, b, self.config.units, tag, number, t_ms, raw, out),
+                Format::Cartesian => match b {
+                    Value::Number(y) => {
+                        self.stats.points += 1;
+                        out.push(Record::Point { pos: Point::new(a, y), line: number });
+                    }
+                    Value::NoEcho => bad(&mut self.stats, out, BadReason::NotANumber { field: "-".into() }),
+                },
+            },
+            Unit::Labelled { angle, distance, units } => {
+                self.format.get_or_insert(Format::Polar);
+                self.reading(angle, distance, units.unwrap_or(self.config.units), None, number, t_ms, raw, out);
             }
-        },
-        LineKind::Bad(reason) => bad(stats, out, reason),
+            Unit::Row { label, values } => {
+                self.format.get_or_insert(Format::Polar);
+                let SweepLayout { start_deg, step_deg } = self.config.sweep_layout;
+                let tag = Some(label).filter(|l| !l.is_empty());
+                for (k, v) in values.into_iter().enumerate() {
+                    let angle = start_deg + step_deg * k as f64;
+                    self.reading(angle, v, self.config.units, tag.clone(), number, t_ms, raw, out);
+                }
+                self.stats.sweep_marks += 1;
+                out.push(Record::SweepEnd { line: number, number: None });
+            }
+            Unit::Bad(reason) => bad(&mut self.stats, out, reason),
+        }
+    }
+
+    /// Applies units, the no-echo rules and the angle convention; emits a reading or a bad record.
+    #[allow(clippy::too_many_arguments)]
+    fn reading(
+        &mut self,
+        raw_angle: f64,
+        value: Value,
+        units: Units,
+        tag: Option<String>,
+        line: u64,
+        t_ms: Option<f64>,
+        raw: &[u8],
+        out: &mut Vec<Record>,
+    ) {
+        let angle_deg = self.config.angle.bearing(raw_angle);
+        let fail = |stats: &mut DecodeStats, out: &mut Vec<Record>, reason| {
+            stats.bad += 1;
+            out.push(Record::Bad(BadLine { line, reason, raw: raw.to_vec() }));
+        };
+        if !(-360.0..=360.0).contains(&angle_deg) {
+            return fail(&mut self.stats, out, BadReason::AngleOutOfRange { value: angle_deg });
+        }
+        let range_cm = match value {
+            Value::NoEcho => None,
+            Value::Number(v) if v < 0.0 => return fail(&mut self.stats, out, BadReason::NegativeRange { value: v }),
+            Value::Number(v) if v == 0.0 || self.config.no_echo.sentinel.is_some_and(|s| (s - v).abs() < 1e-9) => None,
+            Value::Number(v) => Some(units.to_cm(v)).filter(|&cm| cm <= self.config.no_echo.max_range_cm),
+        };
+        self.stats.readings += 1;
+        self.stats.no_echo += u64::from(range_cm.is_none());
+        out.push(Record::Reading(Reading { angle_deg, range_cm, line, tag, t_ms }));
     }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn decode_all(chunks: &[&[u8]]) -> (Vec<Record>, Decoder) {
-        let mut d = Decoder::new();
-        let mut out = Vec::new();
-        for c in chunks {
-            d.push(c, &mut out);
-        }
-        d.finish(&mut out);
-        (out, d)
-    }
-
-    fn reading(angle_deg: f64, range_cm: Option<f64>, line: u64) -> Record {
-        Record::Reading(Reading {
-            angle_deg,
-            range_cm,
-            line,
-        })
-    }
-
-    #[test]
-    fn polar_with_header_comments_crlf_and_no_echo() {
-        let (out, d) =
-            decode_all(&[b"\xEF\xBB\xBFangle,distance\r\n# rig v1\r\n0,12.5\r\n1,0\r\n\r\n2,13"]);
-        assert_eq!(
-            out,
-            vec![
-                reading(0.0, Some(12.5), 3),
-                reading(1.0, None, 4),
-                reading(2.0, Some(13.0), 6)
-            ]
-        );
-        assert_eq!(d.format(), Some(Format::Polar));
-        let s = d.stats();
-        assert_eq!(
-            (s.lines, s.headers, s.comments, s.blank, s.readings, s.no_echo, s.bad),
-            (6, 1, 1, 1, 3, 1, 0)
-        );
-    }
-
-    #[test]
-    fn headerless_is_polar() {
-        let (out, d) = decode_all(&[b"10,20\n"]);
-        assert_eq!(out, vec![reading(10.0, Some(20.0), 1)]);
-        assert_eq!(d.format(), Some(Format::Polar));
-    }
-
-    #[test]
-    fn cartesian_needs_its_header() {
-        let (out, d) = decode_all(&[b"x,y\n1.5,-2\n"]);
-        assert_eq!(
-            out,
-            vec![Record::Point {
-                pos: Point::new(1.5, -2.0),
-                line: 2
-            }]
-        );
-        assert_eq!(d.format(), Some(Format::Cartesian));
-        assert_eq!(d.stats().points, 1);
-    }
-
-    #[test]
-    fn bad_lines_are_reported_and_the_rest_kept() {
-        let (out, d) =
-            decode_all(&[b"angle,distance\n0,10\ngarbage\n\xff\xfe,1\n2,-4\nx,y\n3,11\n"]);
-        let bad: Vec<(u64, String)> = out
-            .iter()
-            .filter_map(|r| match r {
-                Record::Bad(b) => Some((b.line, b.escaped())),
-                _ => None,
-            })
-            .collect();
-        assert_eq!(
-            bad,
-            vec![
-                (3, "garbage".into()),
-                (4, "\\xff\\xfe,1".into()),
-                (5, "2,-4".into()),
-                (6, "x,y".into())
-            ]
-        );
-        assert_eq!(d.stats().readings, 2);
-        assert_eq!(d.stats().bad, 4);
-    }
-
-    #[test]
-    fn overlong_line_is_one_bad_record() {
-        let mut big = vec![b'7'; DEFAULT_MAX_LINE + 100];
-        big.extend_from_slice(b"\n5,6\n");
-        let (out, _) = decode_all(&[&big]);
-        assert!(
-            matches!(&out[0], Record::Bad(b) if b.reason == BadReason::TooLong { dropped: 100 } && b.raw.len() == DEFAULT_MAX_LINE)
-        );
-        assert_eq!(out[1], reading(5.0, Some(6.0), 2));
-    }
-
-    #[test]
-    fn escape_is_printable() {
-        assert_eq!(escape_bytes(b"a\\b\t\r\x00\x7f"), "a\\\\b\\t\\r\\x00\\x7f");
-    }
-
-    #[cfg(not(target_arch = "wasm32"))]
-    mod properties {
-        use super::*;
-        use proptest::prelude::*;
-
-        fn sample_log() -> impl Strategy<Value = Vec<u8>> {
-            let line = prop_oneof![
-                (0u32..=180, 0u32..4000).prop_map(|(a, d)| format!("{a},{}.{}", d / 10, d % 10)),
-                Just("# comment".to_string()),
-                Just(String::new()),
-                Just("angle,distance".to_string()),
-                "[ -~]{0,12}",
-            ];
-            (proptest::collection::vec(line, 0..40), any::<bool>())
-                .prop_map(|(lines, crlf)| lines.join(if crlf { "\r\n" } else { "\n" }).into_bytes())
-        }
-
-        proptest! {
-            /// Wherever the chunk boundaries fall, the records are the same.
-            #[test]
-            fn chunk_split_invariance(bytes in sample_log(), cuts in proptest::collection::vec(any::<prop::sample::Index>(), 0..8)) {
-                let (whole, _) = decode_all(&[&bytes]);
-                let mut points: Vec<usize> = cuts.iter().map(|i| i.index(bytes.len() + 1)).collect();
-                points.sort_unstable();
-                let mut chunks: Vec<&[u8]> = Vec::new();
-                let mut start = 0;
-                for p in points {
-                    chunks.push(&bytes[start..p]);
-                    start = p;
-                }
-                chunks.push(&bytes[start..]);
-                let (split, _) = decode_all(&chunks);
-                prop_assert_eq!(whole, split);
-            }
-
-            /// Every line is accounted for: blank, comment, header, reading or bad.
-            #[test]
-            fn every_line_is_counted(bytes in sample_log()) {
-                let (_, d) = decode_all(&[&bytes]);
-                let s = d.stats();
-                prop_assert_eq!(s.lines, s.blank + s.comments + s.headers + s.readings + s.points + s.bad);
-            }
-        }
-    }
-}
+mod tests;

@@ -1,15 +1,17 @@
-//! The plain-text dialects: `angle,distance` lines (polar, cm) and `x,y` CSV (Cartesian, cm).
+//! The syntax of one record in each dialect: a framed unit of text in, what it says out.
 //!
-//! This module turns one framed line into what it means; it keeps no state. Which dialect a
-//! stream speaks is decided by the [`Decoder`](super::Decoder) from the first meaningful line.
+//! This module keeps no state and knows nothing of units or angle conventions; the
+//! [`Decoder`](super::Decoder) turns what it returns into readings.
 
 use std::fmt;
 
-/// The shape of the data lines of a stream.
+use super::config::{Dialect, Units};
+
+/// The shape of the data of a stream.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Format {
-    /// `angle,distance`: a servo angle in degrees and a range in cm (0 = no echo).
+    /// Polar readings: an angle and a distance.
     Polar,
     /// `x,y`: Cartesian points in cm, already in one frame.
     Cartesian,
@@ -24,39 +26,73 @@ impl fmt::Display for Format {
     }
 }
 
-/// What one line of text is.
+/// A distance field: a number, or the explicit no-echo marker `-`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Value {
+    /// A number as printed (before unit conversion).
+    Number(f64),
+    /// `-`: the rig says it heard nothing.
+    NoEcho,
+}
+
+/// What one framed unit of text is.
 #[derive(Clone, Debug, PartialEq)]
-pub enum LineKind {
+pub enum Unit {
     /// Nothing but white space.
     Blank,
-    /// A `#` comment.
-    Comment,
-    /// A header line naming the columns of `Format`.
+    /// A `#` comment (shown, not data).
+    Comment(String),
+    /// Text without data, e.g. `Radar Start` (shown, not data).
+    Banner(String),
+    /// A header naming the columns.
     Header(Format),
-    /// Two numbers: `(angle, distance)` or `(x, y)`, depending on the stream's format.
-    Pair(f64, f64),
+    /// Column names we do not know (e.g. `Type,Distance0,…`): a header before the data.
+    Columns(String),
+    /// Our firmware's hello line (its whole text).
+    Hello(String),
+    /// Our firmware's end-of-sweep marker, with its sweep number.
+    SweepEnd(Option<u64>),
+    /// Our firmware acknowledging a command.
+    Ack(String),
+    /// Our firmware refusing a command.
+    DeviceError(String),
+    /// An angle and a distance (or, after an `x,y` header, x and y), maybe with a tag.
+    Pair { a: f64, b: Value, tag: Option<String> },
+    /// A labelled reading, with the unit it named, if any.
+    Labelled { angle: f64, distance: Value, units: Option<Units> },
+    /// A per-sweep record: a label and the distances.
+    Row { label: String, values: Vec<Value> },
     /// Not understood.
     Bad(BadReason),
 }
 
-/// Why a line was not accepted. The message tells the user what was expected.
+impl Unit {
+    /// True for records that carry data or firmware metadata: what auto-detection counts.
+    pub fn is_data(&self) -> bool {
+        matches!(self, Unit::Pair { .. } | Unit::Labelled { .. } | Unit::Row { .. } | Unit::Hello(_) | Unit::SweepEnd(_))
+    }
+}
+
+/// Why a record was not accepted. The message tells the user what was expected.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum BadReason {
     /// The bytes are not UTF-8 text (binary data, or a wrong baud rate on a serial port).
     NotText,
-    /// The line was longer than the decoder keeps; `dropped` bytes were cut off.
+    /// The record was longer than the decoder keeps; `dropped` bytes were cut off.
     TooLong { dropped: u64 },
-    /// The line did not have exactly two comma-separated fields.
-    FieldCount { found: usize },
+    /// The record did not have the fields its dialect has.
+    FieldCount { found: usize, dialect: &'static str },
     /// A field was not a finite number.
     NotANumber { field: String },
     /// A range below zero.
     NegativeRange { value: f64 },
-    /// An angle outside −360…360°.
+    /// An angle outside −360…360° (after the angle convention).
     AngleOutOfRange { value: f64 },
     /// A header line that does not match the stream's format (e.g. `x,y` inside an angle log).
     UnexpectedHeader { found: Format, expected: Format },
+    /// Not the shape of the dialect at all.
+    NotARecord { dialect: &'static str },
 }
 
 impl fmt::Display for BadReason {
@@ -64,101 +100,213 @@ impl fmt::Display for BadReason {
         match self {
             BadReason::NotText => write!(f, "not text (binary data, or a wrong baud rate?)"),
             BadReason::TooLong { dropped } => {
-                write!(f, "line too long ({dropped} bytes cut off): no record is that long")
+                write!(f, "record too long ({dropped} bytes cut off): no record is that long")
             }
-            BadReason::FieldCount { found } => write!(
+            BadReason::FieldCount { found, dialect } => write!(
                 f,
-                "expected two comma-separated numbers (angle,distance or x,y), found {found} field{}",
+                "expected {dialect}, found {found} field{}",
                 if *found == 1 { "" } else { "s" }
             ),
             BadReason::NotANumber { field } => write!(f, "`{field}` is not a number"),
             BadReason::NegativeRange { value } => {
                 write!(f, "range {value} cm is negative (0 means no echo)")
             }
-            BadReason::AngleOutOfRange { value } => {
-                write!(f, "angle {value}° is outside -360..360")
-            }
+            BadReason::AngleOutOfRange { value } => write!(f, "angle {value}° is outside -360..360"),
             BadReason::UnexpectedHeader { found, expected } => {
                 write!(f, "a `{found}` header inside a `{expected}` log")
             }
+            BadReason::NotARecord { dialect } => write!(f, "expected {dialect}"),
         }
     }
 }
 
 const POLAR_ANGLE_NAMES: &[&str] = &["angle", "angle_deg", "bearing", "theta", "deg", "degrees"];
-const POLAR_RANGE_NAMES: &[&str] = &[
-    "distance",
-    "distance_cm",
-    "range",
-    "range_cm",
-    "dist",
-    "cm",
-    "r",
-];
+const POLAR_RANGE_NAMES: &[&str] = &["distance", "distance_cm", "range", "range_cm", "dist", "cm", "r"];
 
-/// Classifies one line (without its terminator).
-pub fn classify(text: &str) -> LineKind {
+/// The form of a dialect's record, for messages.
+pub(crate) fn form(dialect: Dialect) -> &'static str {
+    match dialect {
+        Dialect::Auto | Dialect::Sonarmap | Dialect::Lines => "two comma-separated numbers (angle,distance or x,y)",
+        Dialect::Period => "angle,distance. (a period ends the record)",
+        Dialect::Star => "angle*distance#",
+        Dialect::Semicolon => "angle,distance;",
+        Dialect::Colon => "angle:distance",
+        Dialect::Paren => "(angle, distance)",
+        Dialect::Labelled => "Angle: A Distance: D",
+        Dialect::PerSweep => "label,d0,d1,…,dN",
+    }
+}
+
+/// Parses one framed unit (without its terminator) in a concrete dialect (not `Auto`).
+pub fn parse_unit(dialect: Dialect, text: &str) -> Unit {
     let t = text.trim();
     if t.is_empty() {
-        return LineKind::Blank;
+        return Unit::Blank;
     }
-    if t.starts_with('#') {
-        return LineKind::Comment;
+    if let Some(rest) = t.strip_prefix('#') {
+        return metadata(rest);
     }
-    let fields: Vec<&str> = t.split(',').map(str::trim).collect();
-    if fields.len() != 2 {
-        return LineKind::Bad(BadReason::FieldCount {
-            found: fields.len(),
-        });
-    }
-    if let Some(format) = header_format(fields[0], fields[1]) {
-        return LineKind::Header(format);
-    }
-    match (number(fields[0]), number(fields[1])) {
-        (Some(a), Some(b)) => LineKind::Pair(a, b),
-        (None, _) => LineKind::Bad(BadReason::NotANumber {
-            field: clip(fields[0]),
-        }),
-        (_, None) => LineKind::Bad(BadReason::NotANumber {
-            field: clip(fields[1]),
-        }),
-    }
-}
-
-/// Checks a polar pair: a finite angle within ±360° and a non-negative range.
-/// Returns the range as `None` for "no echo" (0).
-pub fn polar_reading(angle: f64, distance: f64) -> Result<(f64, Option<f64>), BadReason> {
-    if !(-360.0..=360.0).contains(&angle) {
-        return Err(BadReason::AngleOutOfRange { value: angle });
-    }
-    if distance < 0.0 {
-        return Err(BadReason::NegativeRange { value: distance });
-    }
-    Ok((
-        angle,
-        if distance == 0.0 {
-            None
-        } else {
-            Some(distance)
+    let bad = |reason| Unit::Bad(reason);
+    let fields_of = |sep: char| -> Vec<&str> { t.split(sep).map(str::trim).collect() };
+    match dialect {
+        Dialect::Auto | Dialect::Sonarmap | Dialect::Lines => {
+            let f = fields_of(',');
+            if let Some(u) = header_or_banner(t, &f) {
+                return u;
+            }
+            match f.len() {
+                2 => pair(f[0], f[1], None),
+                3 => pair(f[0], f[1], Some(f[2])),
+                n => bad(BadReason::FieldCount { found: n, dialect: form(dialect) }),
+            }
+        }
+        Dialect::Period | Dialect::Semicolon => two(dialect, t, &fields_of(',')),
+        Dialect::Star => two(dialect, t, &fields_of('*')),
+        Dialect::Colon => two(dialect, t, &fields_of(':')),
+        Dialect::Paren => match t.strip_prefix('(').and_then(|r| r.strip_suffix(')')) {
+            Some(inner) => {
+                let f: Vec<&str> = inner.split(',').map(str::trim).collect();
+                two(dialect, t, &f)
+            }
+            None if !t.bytes().any(|b| b.is_ascii_digit()) => Unit::Banner(t.to_string()),
+            None => bad(BadReason::NotARecord { dialect: form(dialect) }),
         },
-    ))
+        Dialect::Labelled => labelled(t),
+        Dialect::PerSweep => {
+            let f = fields_of(',');
+            if let Some(u) = header_or_banner(t, &f) {
+                return u;
+            }
+            // A sweep has many readings; a record of one or two is some other dialect's.
+            if f.len() < 4 {
+                return bad(BadReason::FieldCount { found: f.len(), dialect: form(dialect) });
+            }
+            let mut values = Vec::with_capacity(f.len() - 1);
+            for field in &f[1..] {
+                match value(field) {
+                    Some(v) => values.push(v),
+                    None => return bad(BadReason::NotANumber { field: clip(field) }),
+                }
+            }
+            Unit::Row { label: f[0].to_string(), values }
+        }
+    }
 }
 
-fn header_format(a: &str, b: &str) -> Option<Format> {
-    let (a, b) = (a.to_ascii_lowercase(), b.to_ascii_lowercase());
-    if POLAR_ANGLE_NAMES.contains(&a.as_str()) && POLAR_RANGE_NAMES.contains(&b.as_str()) {
-        Some(Format::Polar)
-    } else if matches!(a.as_str(), "x" | "x_cm") && matches!(b.as_str(), "y" | "y_cm") {
-        Some(Format::Cartesian)
-    } else {
-        None
+/// `#…` lines: our firmware's metadata, or a comment.
+fn metadata(rest: &str) -> Unit {
+    let mut parts = rest.splitn(2, ',');
+    let head = parts.next().unwrap_or("").trim();
+    let tail = parts.next().unwrap_or("").trim();
+    match head {
+        "sonarmap-rig" => Unit::Hello(format!("#{rest}")),
+        "sweep" => Unit::SweepEnd(tail.parse().ok()),
+        "ack" => Unit::Ack(tail.to_string()),
+        "err" => Unit::DeviceError(tail.to_string()),
+        _ => Unit::Comment(rest.trim().to_string()),
     }
+}
+
+/// A header (known column names), or a banner (fields with no numbers at all).
+fn header_or_banner(t: &str, fields: &[&str]) -> Option<Unit> {
+    if fields.len() == 2 {
+        let (a, b) = (fields[0].to_ascii_lowercase(), fields[1].to_ascii_lowercase());
+        if POLAR_ANGLE_NAMES.contains(&a.as_str()) && POLAR_RANGE_NAMES.contains(&b.as_str()) {
+            return Some(Unit::Header(Format::Polar));
+        }
+        if matches!(a.as_str(), "x" | "x_cm") && matches!(b.as_str(), "y" | "y_cm") {
+            return Some(Unit::Header(Format::Cartesian));
+        }
+    }
+    if fields.iter().all(|f| value(f).is_none()) && fields.iter().all(|f| !looks_numeric(f)) {
+        // Column names (`Type,Distance0,…`) or a banner (`Radar Start`).
+        return Some(if fields.len() > 1 { Unit::Columns(t.to_string()) } else { Unit::Banner(t.to_string()) });
+    }
+    None
+}
+
+/// A field that starts like a number (so a typo in it is an error, not a banner).
+fn looks_numeric(f: &str) -> bool {
+    f.trim_start_matches(['-', '+']).starts_with(|c: char| c.is_ascii_digit() || c == '.')
+}
+
+fn two(dialect: Dialect, t: &str, f: &[&str]) -> Unit {
+    if let Some(u) = header_or_banner(t, f) {
+        return u;
+    }
+    if f.len() == 2 {
+        return pair(f[0], f[1], None);
+    }
+    Unit::Bad(BadReason::FieldCount { found: f.len(), dialect: form(dialect) })
+}
+
+fn pair(a: &str, b: &str, tag: Option<&str>) -> Unit {
+    let Some(angle) = number(a) else {
+        return Unit::Bad(BadReason::NotANumber { field: clip(a) });
+    };
+    let Some(v) = value(b) else {
+        return Unit::Bad(BadReason::NotANumber { field: clip(b) });
+    };
+    Unit::Pair { a: angle, b: v, tag: tag.filter(|t| !t.is_empty()).map(str::to_string) }
+}
+
+/// `Angle: 30 Distance: 20 cm`, `Angle: 30°, Distance: 20cm`, `angle=30 dist=20mm` …
+fn labelled(t: &str) -> Unit {
+    let lower = t.to_ascii_lowercase();
+    let after = |keys: &[&str]| keys.iter().find_map(|k| lower.find(k).map(|i| i + k.len()));
+    let (Some(ai), Some(di)) = (after(&["angle"]), after(&["distance", "dist", "range"])) else {
+        return if t.bytes().any(|b| b.is_ascii_digit()) {
+            Unit::Bad(BadReason::NotARecord { dialect: form(Dialect::Labelled) })
+        } else {
+            Unit::Banner(t.to_string())
+        };
+    };
+    let Some((angle, _)) = leading_number(&t[ai..]) else {
+        return Unit::Bad(BadReason::NotARecord { dialect: form(Dialect::Labelled) });
+    };
+    let rest = &t[di..];
+    let rest = rest.trim_start_matches(|c: char| c == ':' || c == '=' || c.is_whitespace());
+    if let Some(r) = rest.strip_prefix('-') {
+        if !r.starts_with(|c: char| c.is_ascii_digit()) {
+            return Unit::Labelled { angle, distance: Value::NoEcho, units: None };
+        }
+    }
+    let Some((d, tail)) = leading_number(rest) else {
+        return Unit::Bad(BadReason::NotARecord { dialect: form(Dialect::Labelled) });
+    };
+    let word: String = tail.trim_start().chars().take_while(|c| c.is_ascii_alphabetic()).collect();
+    let units = match word.to_ascii_lowercase().as_str() {
+        "cm" => Some(Units::Cm),
+        "mm" => Some(Units::Mm),
+        "m" => Some(Units::M),
+        "in" | "inch" | "inches" => Some(Units::Inch),
+        "us" => Some(Units::Us),
+        _ => None,
+    };
+    Unit::Labelled { angle, distance: Value::Number(d), units }
+}
+
+/// The first number in `s` after separators (`:`, `=`, spaces), and what follows it.
+fn leading_number(s: &str) -> Option<(f64, &str)> {
+    let s = s.trim_start_matches(|c: char| c == ':' || c == '=' || c.is_whitespace());
+    let end = s
+        .char_indices()
+        .find(|&(i, c)| !(c.is_ascii_digit() || c == '.' || ((c == '-' || c == '+') && i == 0)))
+        .map_or(s.len(), |(i, _)| i);
+    let v = number(&s[..end])?;
+    Some((v, &s[end..]))
+}
+
+fn value(s: &str) -> Option<Value> {
+    if s == "-" {
+        return Some(Value::NoEcho);
+    }
+    number(s).map(Value::Number)
 }
 
 /// A finite decimal number; `inf`, `NaN` and friends are refused.
 fn number(s: &str) -> Option<f64> {
-    // Rust's parser accepts "inf"/"nan"; a rig never means those.
-    let v: f64 = s.parse().ok()?;
+    let v: f64 = s.trim().parse().ok()?;
     v.is_finite().then_some(v)
 }
 
@@ -176,76 +324,72 @@ fn clip(s: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use Unit::*;
+
+    fn p(a: f64, b: f64) -> Unit {
+        Pair { a, b: Value::Number(b), tag: None }
+    }
 
     #[test]
-    fn table() {
-        use LineKind::*;
-        let cases: &[(&str, LineKind)] = &[
+    fn lines_table() {
+        let d = Dialect::Lines;
+        let cases: Vec<(&str, Unit)> = vec![
             ("", Blank),
             ("   \t", Blank),
-            ("# a comment", Comment),
-            ("  #x,y", Comment),
+            ("# a comment", Comment("a comment".into())),
             ("angle,distance", Header(Format::Polar)),
             ("Angle , Range_cm", Header(Format::Polar)),
             ("x,y", Header(Format::Cartesian)),
-            ("X_cm,Y_cm", Header(Format::Cartesian)),
-            ("90,12", Pair(90.0, 12.0)),
-            (" 90 , 12.75 ", Pair(90.0, 12.75)),
-            ("-3.5,1e2", Pair(-3.5, 100.0)),
-            ("90", Bad(BadReason::FieldCount { found: 1 })),
-            ("1,2,3", Bad(BadReason::FieldCount { found: 3 })),
-            (
-                "90,abc",
-                Bad(BadReason::NotANumber {
-                    field: "abc".into(),
-                }),
-            ),
-            (
-                "nan,4",
-                Bad(BadReason::NotANumber {
-                    field: "nan".into(),
-                }),
-            ),
-            (
-                "4,inf",
-                Bad(BadReason::NotANumber {
-                    field: "inf".into(),
-                }),
-            ),
-            (
-                "angle,x",
-                Bad(BadReason::NotANumber {
-                    field: "angle".into(),
-                }),
-            ),
+            ("Radar Start", Banner("Radar Start".into())),
+            ("90,12", p(90.0, 12.0)),
+            (" 90 , 12.75 ", p(90.0, 12.75)),
+            ("90,-", Pair { a: 90.0, b: Value::NoEcho, tag: None }),
+            ("90,12,left", Pair { a: 90.0, b: Value::Number(12.0), tag: Some("left".into()) }),
+            ("90", Bad(BadReason::FieldCount { found: 1, dialect: form(d) })),
+            ("90,abc", Bad(BadReason::NotANumber { field: "abc".into() })),
+            ("nan,4", Bad(BadReason::NotANumber { field: "nan".into() })),
+            ("1,2,3,4", Bad(BadReason::FieldCount { found: 4, dialect: form(d) })),
         ];
         for (line, want) in cases {
-            assert_eq!(&classify(line), want, "line {line:?}");
+            assert_eq!(parse_unit(d, line), want, "line {line:?}");
         }
     }
 
     #[test]
-    fn polar_checks() {
-        assert_eq!(polar_reading(90.0, 0.0), Ok((90.0, None)));
-        assert_eq!(polar_reading(90.0, 12.0), Ok((90.0, Some(12.0))));
-        assert_eq!(
-            polar_reading(90.0, -1.0),
-            Err(BadReason::NegativeRange { value: -1.0 })
-        );
-        assert_eq!(
-            polar_reading(400.0, 1.0),
-            Err(BadReason::AngleOutOfRange { value: 400.0 })
-        );
+    fn firmware_metadata() {
+        let d = Dialect::Sonarmap;
+        assert_eq!(parse_unit(d, "#sonarmap-rig,1.0,step=1"), Hello("#sonarmap-rig,1.0,step=1".into()));
+        assert_eq!(parse_unit(d, "#sweep,12"), SweepEnd(Some(12)));
+        assert_eq!(parse_unit(d, "#ack,step,2"), Ack("step,2".into()));
+        assert_eq!(parse_unit(d, "#err,unknown command"), DeviceError("unknown command".into()));
     }
 
     #[test]
-    fn messages_say_what_was_expected() {
-        let m = BadReason::FieldCount { found: 1 }.to_string();
-        assert!(m.contains("angle,distance"), "{m}");
-        let long = classify(&format!("1,{}", "z".repeat(100)));
-        match long {
-            LineKind::Bad(BadReason::NotANumber { field }) => assert!(field.chars().count() <= 25),
-            other => panic!("{other:?}"),
-        }
+    fn other_dialects() {
+        assert_eq!(parse_unit(Dialect::Period, "15,30"), p(15.0, 30.0));
+        assert_eq!(parse_unit(Dialect::Star, "15*30"), p(15.0, 30.0));
+        assert_eq!(parse_unit(Dialect::Semicolon, "15,30.5"), p(15.0, 30.5));
+        assert_eq!(parse_unit(Dialect::Colon, "15:30"), p(15.0, 30.0));
+        assert_eq!(parse_unit(Dialect::Paren, "(15, 30)"), p(15.0, 30.0));
+        assert!(matches!(parse_unit(Dialect::Paren, "15, 30"), Bad(_)));
+        assert!(matches!(parse_unit(Dialect::Colon, "15:30:1"), Bad(BadReason::FieldCount { found: 3, .. })));
+        assert_eq!(
+            parse_unit(Dialect::Labelled, "Angle: 30 Distance: 20 cm"),
+            Labelled { angle: 30.0, distance: Value::Number(20.0), units: Some(Units::Cm) }
+        );
+        assert_eq!(
+            parse_unit(Dialect::Labelled, "Angle: 30°, Distance: 20.5cm"),
+            Labelled { angle: 30.0, distance: Value::Number(20.5), units: Some(Units::Cm) }
+        );
+        assert_eq!(
+            parse_unit(Dialect::Labelled, "angle=-45 dist=125mm"),
+            Labelled { angle: -45.0, distance: Value::Number(125.0), units: Some(Units::Mm) }
+        );
+        assert_eq!(parse_unit(Dialect::Labelled, "Radar Start"), Banner("Radar Start".into()));
+        assert_eq!(
+            parse_unit(Dialect::PerSweep, "1,86,0,-"),
+            Row { label: "1".into(), values: vec![Value::Number(86.0), Value::Number(0.0), Value::NoEcho] }
+        );
+        assert_eq!(parse_unit(Dialect::PerSweep, "Type,Distance0,Distance1"), Columns("Type,Distance0,Distance1".into()));
     }
 }
