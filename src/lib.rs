@@ -20,7 +20,8 @@
 //! | [`geometry`] | points, polar ↔ Cartesian, the paper's particle distance (eq. 2) |
 //! | [`reading`] | readings (angle, maybe an echo) and particles |
 //! | [`decode`] | the sans-IO push decoder: bytes in, records (or bad lines) out |
-//! | [`log`] | a decoded source: readings or points, bad lines, counts |
+//! | [`recording`] | every byte a rig sent with its arrival time; the downloadable session log |
+//! | [`log`] | a decoded source (text or recording): readings or points, sweep marks, bad lines |
 //! | [`sweep`] | splitting readings into servo sweeps at direction changes |
 //! | [`cluster`] | the sweep and linkage methods, parameters, estimates |
 //! | [`analysis`] | a log grouped by sweep and clustered; what the CLI and page share |
@@ -41,6 +42,7 @@ pub mod export;
 pub mod geometry;
 pub mod log;
 pub mod reading;
+pub mod recording;
 pub mod render;
 pub mod session;
 pub mod sweep;

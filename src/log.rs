@@ -6,6 +6,7 @@
 
 use crate::decode::{BadLine, DecodeStats, Decoder, DecoderConfig, Dialect, Format, Meta, Record};
 use crate::geometry::Point;
+use crate::recording::{Recording, RecordingError};
 use crate::reading::Reading;
 
 /// How many bad lines a log keeps in full (number, reason, raw bytes). The rest are counted.
@@ -43,7 +44,32 @@ impl Log {
     }
 
     /// Decodes a whole source held in memory with these settings.
+    ///
+    /// A sonarmap recording is replayed instead, chunk by chunk with its own settings, so it
+    /// gives exactly the readings it gave live; an unreadable recording is an error.
     pub fn from_bytes_with(bytes: &[u8], config: DecoderConfig) -> Self {
+        match Self::from_source(bytes, config) {
+            Ok(log) => log,
+            Err(_) => Self::decode(bytes, config),
+        }
+    }
+
+    /// Like [`Self::from_bytes_with`], but an unreadable recording is reported, not decoded as text.
+    pub fn from_source(bytes: &[u8], config: DecoderConfig) -> Result<Self, RecordingError> {
+        if !Recording::is_recording(bytes) {
+            return Ok(Self::decode(bytes, config));
+        }
+        let rec = Recording::parse(bytes)?;
+        let mut decoder = Decoder::new(rec.config);
+        let mut log = Log::default();
+        for (t, chunk) in &rec.chunks {
+            log.push(&mut decoder, chunk, Some(*t));
+        }
+        log.finish(&mut decoder);
+        Ok(log)
+    }
+
+    fn decode(bytes: &[u8], config: DecoderConfig) -> Self {
         let mut decoder = Decoder::new(config);
         let mut log = Log::default();
         log.push(&mut decoder, bytes, None);
@@ -137,6 +163,25 @@ mod tests {
         assert_eq!(log.bad_lines[0].line, 2);
         assert_eq!(log.particle_count(), 1);
         assert!(!log.is_empty());
+    }
+
+    #[test]
+    fn a_recording_replays_to_the_same_readings() {
+        let live = DecoderConfig { live: true, ..Default::default() };
+        let chunks: [&[u8]; 4] = [b"2.5\n90,50", b".5\n91,-\n92,5", b"1\n#sweep,1\n93,5", b"2\n"];
+        let mut decoder = Decoder::new(live);
+        let mut direct = Log::default();
+        let mut rec = Recording::new(live);
+        for (i, c) in chunks.iter().enumerate() {
+            direct.push(&mut decoder, c, Some(i as f64 * 10.0));
+            rec.push(i as f64 * 10.0, c);
+        }
+        direct.finish(&mut decoder);
+        let replayed = Log::from_source(rec.to_text().as_bytes(), DecoderConfig::default()).expect("valid");
+        assert_eq!(replayed.readings, direct.readings);
+        assert_eq!(replayed.sweep_marks, vec![3]);
+        assert_eq!(replayed.stats.partial_start, 1);
+        assert_eq!(replayed.readings[0].t_ms, Some(10.0));
     }
 
     #[test]

@@ -12,8 +12,8 @@
 #define SERVO_PIN 6   // servo signal: any pin but 0 and 1 (serial); Timer1's interrupts drive it
 
 #define SERVO_MIN_US 544   // pulse width at 0 degrees
-#define SERVO_MAX_US 2400  // pulse width at 180 degrees; narrow the range if the servo strains
-                           // (buzzes) at either end
+#define SERVO_MAX_US 2400  // pulse width at 180 degrees. Narrow the range if the servo strains
+                           // (buzzes) at an end; swap the two if the map comes out mirrored
 
 #define DEFAULT_STEP_DEG 1     // degrees per move; the "step N" command changes it (1-30)
 #define DEFAULT_SETTLE_MS 40   // wait after each move before pinging; "settle N" sets it (5-1000)
@@ -84,7 +84,8 @@ ISR(TIMER1_OVF_vect) { *servoPort |= servoMask; }
 ISR(TIMER1_COMPA_vect) { *servoPort &= ~servoMask; }
 
 void servoWrite(int degrees) {
-  uint32_t us = SERVO_MIN_US + (uint32_t)(SERVO_MAX_US - SERVO_MIN_US) * degrees / 180;
+  // Signed, so that swapping SERVO_MIN_US and SERVO_MAX_US reverses the servo.
+  long us = SERVO_MIN_US + (long)(SERVO_MAX_US - SERVO_MIN_US) * degrees / 180;
   uint16_t ticks = us * TICKS_PER_US - 1;
   // A 16-bit timer register is written through a shared temporary byte; keep interrupts out.
   uint8_t sreg = SREG;

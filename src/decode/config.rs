@@ -294,6 +294,9 @@ impl DecoderConfig {
         if let Some(v) = self.no_echo.sentinel {
             s.push_str(&format!(" no-echo={v}"));
         }
+        if self.live {
+            s.push_str(" live=true");
+        }
         s
     }
 
@@ -326,6 +329,7 @@ impl DecoderConfig {
             }
             "sweep-start" => next.sweep_layout.start_deg = num("sweep-start")?,
             "sweep-step" => next.sweep_layout.step_deg = num("sweep-step")?,
+            "live" => next.live = value.trim() == "true",
             _ => return Err(ConfigError::UnknownSetting(key.to_string())),
         }
         next.validate()?;

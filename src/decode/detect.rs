@@ -76,19 +76,31 @@ impl Trial {
 pub struct Detector {
     trials: Vec<Trial>,
     held: Vec<u8>,
+    /// Where each pushed chunk starts in `held`, and when it arrived.
+    times: Vec<(usize, Option<f64>)>,
     live: bool,
+}
+
+/// Bytes held during detection, with the arrival time of each chunk.
+#[derive(Clone, Debug, Default)]
+pub struct Held {
+    /// The bytes.
+    pub bytes: Vec<u8>,
+    /// `(offset into bytes, arrival time)` of each chunk, ascending.
+    pub times: Vec<(usize, Option<f64>)>,
 }
 
 impl Detector {
     /// A detector for a stream decoded with `config` (only `live` matters here).
     pub fn new(config: &DecoderConfig) -> Self {
         let trials = CANDIDATES.iter().map(|&dialect| Trial { dialect, unit: Vec::new(), units: 0, score: 0, good: 0 }).collect();
-        Detector { trials, held: Vec::new(), live: config.live }
+        Detector { trials, held: Vec::new(), times: Vec::new(), live: config.live }
     }
 
-    /// Takes `bytes`; once a dialect is chosen returns it with the bytes held so far (to be
-    /// replayed) and how many of `bytes` those include.
-    pub fn push(&mut self, bytes: &[u8]) -> Option<(Dialect, Vec<u8>, usize)> {
+    /// Takes `bytes` (arrived at `t_ms`); once a dialect is chosen returns it with the bytes
+    /// held so far (to be replayed) and how many of `bytes` those include.
+    pub fn push(&mut self, bytes: &[u8], t_ms: Option<f64>) -> Option<(Dialect, Held, usize)> {
+        self.times.push((self.held.len(), t_ms));
         for (i, &b) in bytes.iter().enumerate() {
             self.held.push(b);
             let mut ended = false;
@@ -108,20 +120,24 @@ impl Detector {
                 None
             };
             if let Some(d) = decided {
-                return Some((d, std::mem::take(&mut self.held), i + 1));
+                return Some((d, self.take_held(), i + 1));
             }
         }
         None
     }
 
     /// The stream ended: picks a dialect from everything seen; returns it and the held bytes.
-    pub fn finish(&mut self) -> (Dialect, Vec<u8>) {
+    pub fn finish(&mut self) -> (Dialect, Held) {
         for t in &mut self.trials {
             if !t.unit.is_empty() {
                 t.end_unit(self.live);
             }
         }
-        (self.best(), std::mem::take(&mut self.held))
+        (self.best(), self.take_held())
+    }
+
+    fn take_held(&mut self) -> Held {
+        Held { bytes: std::mem::take(&mut self.held), times: std::mem::take(&mut self.times) }
     }
 
     /// The leader, if it has enough records and a clear lead.

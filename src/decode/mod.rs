@@ -183,6 +183,8 @@ pub struct Decoder {
     first_unit_done: bool,
     data_started: bool,
     hello: Option<String>,
+    /// The time of the latest chunk (for records completed at the end of the stream).
+    last_t: Option<f64>,
 }
 
 impl Default for Decoder {
@@ -210,6 +212,7 @@ impl Decoder {
             first_unit_done: false,
             data_started: false,
             hello: None,
+            last_t: None,
         }
     }
 
@@ -251,9 +254,12 @@ impl Decoder {
     /// carry that time.
     pub fn push_at(&mut self, bytes: &[u8], t_ms: Option<f64>, out: &mut Vec<Record>) {
         let mut bytes = bytes;
+        if t_ms.is_some() {
+            self.last_t = t_ms;
+        }
         if let State::Detecting(detector) = &mut self.state {
-            let Some((dialect, held, used)) = detector.push(bytes) else { return };
-            self.start(dialect, &held, t_ms, out);
+            let Some((dialect, held, used)) = detector.push(bytes, t_ms) else { return };
+            self.start(dialect, held, out);
             bytes = &bytes[used..];
         }
         self.feed(bytes, t_ms, out);
@@ -263,21 +269,27 @@ impl Decoder {
     pub fn finish(&mut self, out: &mut Vec<Record>) {
         if let State::Detecting(detector) = &mut self.state {
             let (dialect, held) = detector.finish();
-            self.start(dialect, &held, None, out);
+            self.start(dialect, held, out);
         }
         let mut units = Vec::new();
         if let State::Decoding { framer, .. } = &mut self.state {
             framer.finish(|l| units.push((l.number, l.bytes.to_vec(), l.dropped)));
         }
         for (n, b, dropped) in units {
-            self.unit(n, &b, dropped, None, out);
+            self.unit(n, &b, dropped, self.last_t, out);
         }
     }
 
-    fn start(&mut self, dialect: Dialect, held: &[u8], t_ms: Option<f64>, out: &mut Vec<Record>) {
+    /// Switches from detection to `dialect` and replays the held bytes with their times.
+    fn start(&mut self, dialect: Dialect, held: detect::Held, out: &mut Vec<Record>) {
         self.state =
             State::Decoding { dialect, framer: LineFramer::with_terminators(DEFAULT_MAX_LINE, dialect.terminators()) };
-        self.feed(held, t_ms, out);
+        for (k, &(from, t)) in held.times.iter().enumerate() {
+            let to = held.times.get(k + 1).map_or(held.bytes.len(), |&(next, _)| next).min(held.bytes.len());
+            if from < to {
+                self.feed(&held.bytes[from..to], t, out);
+            }
+        }
     }
 
     fn feed(&mut self, bytes: &[u8], t_ms: Option<f64>, out: &mut Vec<Record>) {

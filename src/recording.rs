@@ -1,0 +1,205 @@
+//! The session recording: every byte a rig sent, with its arrival time, independent of parsing.
+//!
+//! A recording is a line-oriented text file that `sonarmap analyze` and the page's upload read
+//! back to exactly the same readings: the decoder settings are in its header, and the bytes are
+//! replayed through the decoder chunk by chunk with their times. Format (version 1):
+//!
+//! ```text
+//! # sonarmap recording v1
+//! # generator: sonarmap 0.1.0
+//! # source: Web Serial, 115200 baud          (any `# key: value` lines: kept as metadata)
+//! # decoder: dialect=auto units=cm max-range=400 angle-offset=0 angle-direction=1 …
+//! # hello: #sonarmap-rig,1.0,step=1,…        (the rig's hello line, when it sent one)
+//! @0 #sonarmap-rig,1.0,step=1\n90,12
+//! @41.5 3.4\n91,-\n
+//! ```
+//!
+//! Each `@` line is one chunk as it arrived: the time in ms since the port opened, one space,
+//! then the bytes escaped (`\\`, `\t`, `\r`, `\n`, `\xNN`; printable ASCII as is). A chunk line
+//! never contains a raw newline, so a recording can be appended to as it grows.
+
+use std::fmt;
+
+use crate::decode::{escape_bytes, unescape_bytes, DecoderConfig};
+
+/// The first line of every recording.
+pub const MAGIC: &str = "# sonarmap recording v";
+/// The version this build writes and reads.
+pub const VERSION: u32 = 1;
+
+/// A recording in memory.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Recording {
+    /// `# key: value` metadata lines other than `decoder` (source, started, hello, …), in order.
+    pub meta: Vec<(String, String)>,
+    /// How the bytes are to be decoded.
+    pub config: DecoderConfig,
+    /// The chunks: arrival time (ms) and bytes.
+    pub chunks: Vec<(f64, Vec<u8>)>,
+}
+
+/// A recording that cannot be read; says where and why.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RecordingError {
+    /// Written by a newer sonarmap.
+    NewerVersion(String),
+    /// A line that is neither metadata nor a well-formed chunk.
+    BadLine { line: usize, why: String },
+}
+
+impl fmt::Display for RecordingError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RecordingError::NewerVersion(v) => write!(
+                f,
+                "this recording is format v{v}, newer than this sonarmap reads (v{VERSION}): update sonarmap to open it"
+            ),
+            RecordingError::BadLine { line, why } => write!(f, "recording line {line}: {why}"),
+        }
+    }
+}
+
+impl std::error::Error for RecordingError {}
+
+impl Recording {
+    /// An empty recording decoded with `config`.
+    pub fn new(config: DecoderConfig) -> Self {
+        Recording { config, ..Default::default() }
+    }
+
+    /// True when `bytes` start like a recording.
+    pub fn is_recording(bytes: &[u8]) -> bool {
+        bytes.starts_with(MAGIC.as_bytes())
+    }
+
+    /// Adds a chunk that arrived at `t_ms`.
+    pub fn push(&mut self, t_ms: f64, bytes: &[u8]) {
+        if !bytes.is_empty() {
+            self.chunks.push((t_ms, bytes.to_vec()));
+        }
+    }
+
+    /// Sets (or replaces) a metadata value.
+    pub fn set_meta(&mut self, key: &str, value: &str) {
+        let value = value.replace(['\n', '\r'], " ");
+        match self.meta.iter_mut().find(|(k, _)| k == key) {
+            Some(slot) => slot.1 = value,
+            None => self.meta.push((key.to_string(), value)),
+        }
+    }
+
+    /// A metadata value.
+    pub fn meta(&self, key: &str) -> Option<&str> {
+        self.meta.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
+    }
+
+    /// Bytes recorded.
+    pub fn byte_count(&self) -> usize {
+        self.chunks.iter().map(|(_, b)| b.len()).sum()
+    }
+
+    /// All the bytes, in order.
+    pub fn bytes(&self) -> Vec<u8> {
+        self.chunks.iter().flat_map(|(_, b)| b.iter().copied()).collect()
+    }
+
+    /// The header lines (everything before the first chunk).
+    pub fn header_text(&self) -> String {
+        let mut s = format!("{MAGIC}{VERSION}\n# generator: sonarmap {}\n", env!("CARGO_PKG_VERSION"));
+        for (k, v) in &self.meta {
+            s.push_str(&format!("# {k}: {v}\n"));
+        }
+        s.push_str(&format!("# decoder: {}\n", self.config.to_words()));
+        s
+    }
+
+    /// One chunk's line (with its newline), for appending to a stored recording.
+    pub fn chunk_line(t_ms: f64, bytes: &[u8]) -> String {
+        format!("@{} {}\n", crate::export::fmt_num(t_ms, 3), escape_bytes(bytes))
+    }
+
+    /// The whole recording as text.
+    pub fn to_text(&self) -> String {
+        let mut s = self.header_text();
+        for (t, b) in &self.chunks {
+            s.push_str(&Self::chunk_line(*t, b));
+        }
+        s
+    }
+
+    /// Reads a recording.
+    pub fn parse(bytes: &[u8]) -> Result<Recording, RecordingError> {
+        let text = String::from_utf8_lossy(bytes);
+        let mut rec = Recording::default();
+        for (i, line) in text.lines().enumerate() {
+            let n = i + 1;
+            let bad = |why: &str| RecordingError::BadLine { line: n, why: why.to_string() };
+            if i == 0 {
+                let v = line.strip_prefix(MAGIC).ok_or_else(|| bad("not a sonarmap recording"))?;
+                match v.trim().parse::<u32>() {
+                    Ok(VERSION) => continue,
+                    Ok(_) => return Err(RecordingError::NewerVersion(v.trim().to_string())),
+                    Err(_) => return Err(bad("unreadable version")),
+                }
+            }
+            if line.trim().is_empty() {
+                continue;
+            }
+            if let Some(rest) = line.strip_prefix("# ") {
+                let Some((key, value)) = rest.split_once(": ") else { continue };
+                if key == "decoder" {
+                    for word in value.split_whitespace() {
+                        let (k, v) = word.split_once('=').ok_or_else(|| bad("decoder settings are key=value words"))?;
+                        rec.config.apply(k, v).map_err(|e| bad(&e.to_string()))?;
+                    }
+                } else if key != "generator" {
+                    rec.meta.push((key.to_string(), value.to_string()));
+                }
+                continue;
+            }
+            if line.starts_with('#') {
+                continue;
+            }
+            let rest = line.strip_prefix('@').ok_or_else(|| bad("expected `@TIME BYTES` or a `# key: value` line"))?;
+            let (t, data) = rest.split_once(' ').unwrap_or((rest, ""));
+            let t: f64 = t.parse().ok().filter(|t: &f64| t.is_finite()).ok_or_else(|| bad("the time is not a number"))?;
+            let data = unescape_bytes(data).ok_or_else(|| bad("a malformed \\ escape in the bytes"))?;
+            rec.chunks.push((t, data));
+        }
+        Ok(rec)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::decode::Dialect;
+
+    #[test]
+    fn round_trip() {
+        let mut config = DecoderConfig { live: true, ..Default::default() };
+        config.apply("dialect", "period").expect("ok");
+        let mut r = Recording::new(config);
+        r.set_meta("source", "Web Serial, 9600 baud");
+        r.push(0.0, b"15,30.16,");
+        r.push(12.25, b"31.\x00\xff\\\n");
+        let text = r.to_text();
+        assert!(text.starts_with("# sonarmap recording v1\n"));
+        assert!(text.contains("@12.25 31.\\x00\\xff\\\\\\n\n"), "{text}");
+        let back = Recording::parse(text.as_bytes()).expect("parses");
+        assert_eq!(back, r);
+        assert_eq!(back.config.dialect, Dialect::Period);
+        assert!(back.config.live);
+        assert_eq!(back.bytes(), b"15,30.16,31.\x00\xff\\\n");
+    }
+
+    #[test]
+    fn errors_name_the_line() {
+        let e = Recording::parse(b"# sonarmap recording v1\n@x 12\n").unwrap_err();
+        assert_eq!(e.to_string(), "recording line 2: the time is not a number");
+        let e = Recording::parse(b"# sonarmap recording v9\n").unwrap_err();
+        assert!(e.to_string().contains("newer"), "{e}");
+        let e = Recording::parse(b"# sonarmap recording v1\n# decoder: dialect=klingon\n").unwrap_err();
+        assert!(e.to_string().contains("line 2"), "{e}");
+    }
+}
