@@ -37,9 +37,7 @@ fn sonar_log(sweeps: usize, seed: u64) -> String {
     let mut out = String::from("angle,distance\n");
     for s in 0..sweeps {
         let base = 60.0 + 150.0 * rng.unit();
-        let objects: Vec<(f64, f64)> = (0..4)
-            .map(|_| (180.0 * rng.unit(), 30.0 + 150.0 * rng.unit()))
-            .collect();
+        let objects: Vec<(f64, f64)> = (0..4).map(|_| (180.0 * rng.unit(), 30.0 + 150.0 * rng.unit())).collect();
         for k in 0..=180 {
             let a = if s % 2 == 0 { k } else { 180 - k } as f64;
             let mut r = base + 40.0 * ((a / 30.0).sin());
@@ -49,11 +47,7 @@ fn sonar_log(sweeps: usize, seed: u64) -> String {
                 }
             }
             r += (rng.unit() - 0.5) * 1.0;
-            let d = if rng.unit() < 0.05 {
-                0.0
-            } else {
-                (r * 10.0).round() / 10.0
-            };
+            let d = if rng.unit() < 0.05 { 0.0 } else { (r * 10.0).round() / 10.0 };
             out.push_str(&format!("{a},{d}\n"));
         }
     }
@@ -106,11 +100,7 @@ fn main() {
             black_box(Log::from_bytes(black_box(text.as_bytes())));
         });
         let mb = text.len() as f64 / 1e6;
-        println!(
-            "decode  {sweeps:>5} sweeps  {mb:>6.2} MB  {:>8.2} ms  {:>7.1} MB/s",
-            ms(t),
-            mb / t.as_secs_f64()
-        );
+        println!("decode  {sweeps:>5} sweeps  {mb:>6.2} MB  {:>8.2} ms  {:>7.1} MB/s", ms(t), mb / t.as_secs_f64());
     }
 
     let log = Log::from_bytes(sonar_log(1000, 9).as_bytes());
@@ -149,37 +139,16 @@ fn main() {
         format: Some(sonarmap::decode::Format::Cartesian),
         ..Log::default()
     };
-    let a = Analysis::new(
-        &log,
-        Scope::PerSweep,
-        Params::new(10.0, 1, Method::Linkage).expect("valid"),
-    )
-    .expect("valid");
+    let a = Analysis::new(&log, Scope::PerSweep, Params::new(10.0, 1, Method::Linkage).expect("valid")).expect("valid");
     let mut pm = tiny_skia::Pixmap::new(1200, 900).expect("size");
     let view = render::fit_view(&a, 1200, 900, 1.0);
     for (name, layers) in [
         ("particles + lines", Layers::default()),
-        (
-            "particles",
-            Layers {
-                particles: true,
-                lines: false,
-            },
-        ),
-        (
-            "centroids only",
-            Layers {
-                particles: false,
-                lines: false,
-            },
-        ),
+        ("particles", Layers { particles: true, lines: false }),
+        ("centroids only", Layers { particles: false, lines: false }),
     ] {
         let t = median(3, || render::render(&mut pm, &a, &view, layers));
-        println!(
-            "render  1200x900, 100000 {name}, {} centroids: {:.2} ms",
-            a.counts().shown,
-            ms(t)
-        );
+        println!("render  1200x900, 100000 {name}, {} centroids: {:.2} ms", a.counts().shown, ms(t));
     }
 }
 

@@ -62,9 +62,9 @@ pub enum AnalysisError {
 impl fmt::Display for AnalysisError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            AnalysisError::AllNeedsLinkage => f.write_str(
-                "clustering all sweeps together needs the linkage method (use --method linkage)",
-            ),
+            AnalysisError::AllNeedsLinkage => {
+                f.write_str("clustering all sweeps together needs the linkage method (use --method linkage)")
+            }
             AnalysisError::CartesianNeedsLinkage => f.write_str(
                 "this file holds x,y points, which have no sweep order for the sweep method; \
                  use the linkage method (--method linkage)",
@@ -100,12 +100,7 @@ pub struct Analysis {
 impl Analysis {
     /// Groups `log`'s particles by sweep (or all together) and clusters them with `params`.
     pub fn new(log: &Log, scope: Scope, params: Params) -> Result<Self, AnalysisError> {
-        let mut a = Analysis {
-            format: log.format,
-            scope,
-            params,
-            groups: prepare(log, scope),
-        };
+        let mut a = Analysis { format: log.format, scope, params, groups: prepare(log, scope) };
         a.check(params)?;
         a.recluster(params)?;
         Ok(a)
@@ -155,29 +150,17 @@ impl Analysis {
 
     /// Every shown cluster with its group, in export order.
     pub fn shown(&self) -> impl Iterator<Item = (&Group, &Cluster)> {
-        self.groups
-            .iter()
-            .flat_map(|g| g.clusters.iter().filter(|c| c.shown).map(move |c| (g, c)))
+        self.groups.iter().flat_map(|g| g.clusters.iter().filter(|c| c.shown).map(move |c| (g, c)))
     }
 
     /// Summary counts for status lines.
     pub fn counts(&self) -> Counts {
-        let mut c = Counts {
-            sweeps: 0,
-            particles: 0,
-            clusters: 0,
-            shown: 0,
-            shown_particles: 0,
-        };
+        let mut c = Counts { sweeps: 0, particles: 0, clusters: 0, shown: 0, shown_particles: 0 };
         c.sweeps = match self.scope {
             Scope::PerSweep => self.groups.len(),
-            Scope::All => self.groups.first().map_or(0, |g| {
-                g.particles
-                    .iter()
-                    .map(|p| p.sweep)
-                    .max()
-                    .map_or(0, |m| m + 1)
-            }),
+            Scope::All => {
+                self.groups.first().map_or(0, |g| g.particles.iter().map(|p| p.sweep).max().map_or(0, |m| m + 1))
+            }
         };
         for g in &self.groups {
             c.particles += g.particles.len();
@@ -208,21 +191,12 @@ pub struct Counts {
 
 fn prepare(log: &Log, scope: Scope) -> Vec<Group> {
     let mut groups: Vec<Group> = if log.format == Some(Format::Cartesian) {
-        let particles: Vec<Particle> = log
-            .points
-            .iter()
-            .enumerate()
-            .map(|(seq, &(pos, line))| Particle::from_point(pos, 0, seq, line))
-            .collect();
+        let particles: Vec<Particle> =
+            log.points.iter().enumerate().map(|(seq, &(pos, line))| Particle::from_point(pos, 0, seq, line)).collect();
         if particles.is_empty() {
             Vec::new()
         } else {
-            vec![Group {
-                sweep: SweepLabel::Index(0),
-                readings: particles.len(),
-                particles,
-                clusters: Vec::new(),
-            }]
+            vec![Group { sweep: SweepLabel::Index(0), readings: particles.len(), particles, clusters: Vec::new() }]
         }
     } else {
         let mut seq = 0;
@@ -239,24 +213,14 @@ fn prepare(log: &Log, scope: Scope) -> Vec<Group> {
                         p
                     })
                     .collect();
-                Group {
-                    sweep: SweepLabel::Index(sweep),
-                    readings: readings.len(),
-                    particles,
-                    clusters: Vec::new(),
-                }
+                Group { sweep: SweepLabel::Index(sweep), readings: readings.len(), particles, clusters: Vec::new() }
             })
             .collect()
     };
     if scope == Scope::All && !groups.is_empty() {
         let readings = groups.iter().map(|g| g.readings).sum();
         let particles = groups.drain(..).flat_map(|g| g.particles).collect();
-        groups = vec![Group {
-            sweep: SweepLabel::All,
-            readings,
-            particles,
-            clusters: Vec::new(),
-        }];
+        groups = vec![Group { sweep: SweepLabel::All, readings, particles, clusters: Vec::new() }];
     }
     groups
 }
@@ -283,10 +247,7 @@ mod tests {
     #[test]
     fn all_scope_needs_linkage_and_merges_sweeps() {
         let log = Log::from_bytes(THERE_AND_BACK);
-        assert_eq!(
-            Analysis::new(&log, Scope::All, Params::default()).unwrap_err(),
-            AnalysisError::AllNeedsLinkage
-        );
+        assert_eq!(Analysis::new(&log, Scope::All, Params::default()).unwrap_err(), AnalysisError::AllNeedsLinkage);
         let p = Params::default().with_method(Method::Linkage);
         let a = Analysis::new(&log, Scope::All, p).expect("valid");
         assert_eq!(a.groups().len(), 1);
@@ -302,24 +263,14 @@ mod tests {
             Analysis::new(&log, Scope::PerSweep, Params::default()).unwrap_err(),
             AnalysisError::CartesianNeedsLinkage
         );
-        let a = Analysis::new(
-            &log,
-            Scope::PerSweep,
-            Params::default().with_method(Method::Linkage),
-        )
-        .expect("valid");
+        let a = Analysis::new(&log, Scope::PerSweep, Params::default().with_method(Method::Linkage)).expect("valid");
         assert_eq!(a.counts().clusters, 2);
     }
 
     #[test]
     fn recluster_keeps_previous_result_on_error() {
         let log = Log::from_bytes(THERE_AND_BACK);
-        let mut a = Analysis::new(
-            &log,
-            Scope::All,
-            Params::default().with_method(Method::Linkage),
-        )
-        .expect("valid");
+        let mut a = Analysis::new(&log, Scope::All, Params::default().with_method(Method::Linkage)).expect("valid");
         let before = a.counts();
         assert!(a.recluster(Params::default()).is_err());
         assert_eq!(a.counts(), before);

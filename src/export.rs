@@ -110,6 +110,7 @@ pub fn clusters_json(analysis: &Analysis, log: &Log, source: &str) -> serde_json
         },
         "input": {
             "format": analysis.format().map(|f| f.to_string()),
+            "dialect": log.dialect.name(),
             "lines": log.stats.lines,
             "readings": log.stats.readings,
             "no_echo": log.stats.no_echo,
@@ -134,21 +135,13 @@ mod tests {
     #[test]
     fn csv_has_the_contract_header_and_rows() {
         let log = Log::from_bytes(b"0,50\n1,50\n2,50\n90,20\n");
-        let a = Analysis::new(
-            &log,
-            Scope::PerSweep,
-            Params::default().with_min_weight(2).expect("valid"),
-        )
-        .expect("valid");
+        let a =
+            Analysis::new(&log, Scope::PerSweep, Params::default().with_min_weight(2).expect("valid")).expect("valid");
         let csv = clusters_csv(&a);
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines[0], CSV_HEADER);
         assert_eq!(lines.len(), 2, "{csv}");
-        assert!(
-            lines[1].starts_with("1,1,49.987,0.873,49.995,1,"),
-            "{}",
-            lines[1]
-        );
+        assert!(lines[1].starts_with("1,1,49.987,0.873,49.995,1,"), "{}", lines[1]);
         assert!(lines[1].ends_with(",3,0.873"), "{}", lines[1]);
     }
 

@@ -29,10 +29,7 @@ impl Point {
     /// ```
     pub fn from_polar(range: f64, bearing_deg: f64) -> Self {
         let (s, c) = bearing_deg.to_radians().sin_cos();
-        Point {
-            x: range * c,
-            y: range * s,
-        }
+        Point { x: range * c, y: range * s }
     }
 
     /// Distance from the origin (the sensor), cm.
@@ -95,11 +92,7 @@ mod tests {
         for &(r, b) in &[(1.0, 0.0), (50.0, 45.0), (123.4, 179.0), (7.0, 271.5)] {
             let p = Point::from_polar(r, b);
             assert!((p.range() - r).abs() < 1e-9);
-            assert!(
-                (p.bearing_deg() - b).abs() < 1e-9,
-                "{b} -> {}",
-                p.bearing_deg()
-            );
+            assert!((p.bearing_deg() - b).abs() < 1e-9, "{b} -> {}", p.bearing_deg());
         }
     }
 

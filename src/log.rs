@@ -6,8 +6,8 @@
 
 use crate::decode::{BadLine, DecodeStats, Decoder, DecoderConfig, Dialect, Format, Meta, Record};
 use crate::geometry::Point;
-use crate::recording::{Recording, RecordingError};
 use crate::reading::Reading;
+use crate::recording::{Recording, RecordingError};
 
 /// How many bad lines a log keeps in full (number, reason, raw bytes). The rest are counted.
 pub const KEPT_BAD_LINES: usize = 100;
@@ -136,12 +136,7 @@ impl Log {
 
     /// Number of particles (readings with an echo, or points).
     pub fn particle_count(&self) -> usize {
-        self.points.len()
-            + self
-                .readings
-                .iter()
-                .filter(|r| r.range_cm.is_some())
-                .count()
+        self.points.len() + self.readings.iter().filter(|r| r.range_cm.is_some()).count()
     }
 }
 

@@ -162,7 +162,8 @@ impl Recording {
             }
             let rest = line.strip_prefix('@').ok_or_else(|| bad("expected `@TIME BYTES` or a `# key: value` line"))?;
             let (t, data) = rest.split_once(' ').unwrap_or((rest, ""));
-            let t: f64 = t.parse().ok().filter(|t: &f64| t.is_finite()).ok_or_else(|| bad("the time is not a number"))?;
+            let t: f64 =
+                t.parse().ok().filter(|t: &f64| t.is_finite()).ok_or_else(|| bad("the time is not a number"))?;
             let data = unescape_bytes(data).ok_or_else(|| bad("a malformed \\ escape in the bytes"))?;
             rec.chunks.push((t, data));
         }

@@ -32,11 +32,11 @@ impl fmt::Display for SessionError {
         match self {
             SessionError::Param(e) => e.fmt(f),
             SessionError::Analysis(e) => e.fmt(f),
-            SessionError::Empty {
-                source,
-                bad_lines: 0,
-            } => {
-                write!(f, "{source} holds no readings (expected lines like `90,42.5`: angle in degrees, distance in cm)")
+            SessionError::Empty { source, bad_lines: 0 } => {
+                write!(
+                    f,
+                    "{source} holds no readings (expected lines like `90,42.5`: angle in degrees, distance in cm)"
+                )
             }
             SessionError::Empty { source, bad_lines } => write!(
                 f,
@@ -82,9 +82,7 @@ pub fn min_weight_from_control(value: f64) -> Result<u64, String> {
     if value.is_finite() && value.fract() == 0.0 && (lo as f64..=hi as f64).contains(&value) {
         Ok(value as u64)
     } else {
-        Err(format!(
-            "Minimum weight: enter a whole number from {lo} to {hi}"
-        ))
+        Err(format!("Minimum weight: enter a whole number from {lo} to {hi}"))
     }
 }
 
@@ -100,12 +98,8 @@ pub struct Session {
 impl Session {
     /// The built-in demo sweep with default parameters.
     pub fn demo() -> Self {
-        Session::open(
-            demo::DEMO_NAME,
-            demo::DEMO_SWEEP.as_bytes(),
-            Params::default(),
-        )
-        .unwrap_or_else(|_| unreachable!("the embedded demo is tested to decode and cluster"))
+        Session::open(demo::DEMO_NAME, demo::DEMO_SWEEP.as_bytes(), Params::default())
+            .unwrap_or_else(|_| unreachable!("the embedded demo is tested to decode and cluster"))
     }
 
     /// Opens `bytes` (named `source`) with `params`. An `x,y` file switches to linkage, the only
@@ -113,23 +107,11 @@ impl Session {
     pub fn open(source: &str, bytes: &[u8], params: Params) -> Result<Self, SessionError> {
         let log = Log::from_bytes(bytes);
         if log.is_empty() {
-            return Err(SessionError::Empty {
-                source: source.to_string(),
-                bad_lines: log.stats.bad,
-            });
+            return Err(SessionError::Empty { source: source.to_string(), bad_lines: log.stats.bad });
         }
-        let params = if log.format == Some(Format::Cartesian) {
-            params.with_method(Method::Linkage)
-        } else {
-            params
-        };
+        let params = if log.format == Some(Format::Cartesian) { params.with_method(Method::Linkage) } else { params };
         let analysis = Analysis::new(&log, Scope::PerSweep, params)?;
-        Ok(Session {
-            source: source.to_string(),
-            log,
-            analysis,
-            layers: Layers::default(),
-        })
+        Ok(Session { source: source.to_string(), log, analysis, layers: Layers::default() })
     }
 
     /// Sets the threshold (cm) and re-clusters.
@@ -206,8 +188,7 @@ impl Session {
     /// "100 particles in 1 sweep · 7 clusters shown (of 9; 2 below minimum weight 3)".
     pub fn status(&self) -> String {
         let c = self.analysis.counts();
-        let plural =
-            |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
+        let plural = |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
         let mut s = format!(
             "{} in {} · {} shown",
             plural(c.particles, "particle", "particles"),
@@ -216,17 +197,10 @@ impl Session {
         );
         let hidden = c.clusters - c.shown;
         if hidden > 0 {
-            s.push_str(&format!(
-                " (of {}; {hidden} below minimum weight {})",
-                c.clusters,
-                self.params().min_weight()
-            ));
+            s.push_str(&format!(" (of {}; {hidden} below minimum weight {})", c.clusters, self.params().min_weight()));
         }
         if self.log.stats.bad > 0 {
-            s.push_str(&format!(
-                " · {}",
-                plural(self.log.stats.bad as usize, "bad line", "bad lines")
-            ));
+            s.push_str(&format!(" · {}", plural(self.log.stats.bad as usize, "bad line", "bad lines")));
         }
         s
     }
@@ -241,10 +215,7 @@ mod tests {
         let s = Session::demo();
         assert_eq!(s.params(), Params::default());
         assert!(s.rows().len() >= 5, "{:?}", s.rows());
-        assert!(s.status().starts_with(&format!(
-            "{} particles in 1 sweep",
-            s.log().particle_count()
-        )));
+        assert!(s.status().starts_with(&format!("{} particles in 1 sweep", s.log().particle_count())));
     }
 
     #[test]
@@ -258,11 +229,7 @@ mod tests {
         assert!(at1 > at10 && at10 > at100, "{at1} {at10} {at100}");
         s.set_min_weight(50).expect("valid");
         assert!(s.rows().iter().all(|r| r.weight >= 50));
-        assert!(
-            s.status().contains("below minimum weight 50"),
-            "{}",
-            s.status()
-        );
+        assert!(s.status().contains("below minimum weight 50"), "{}", s.status());
         assert!(s.set_threshold(0.0).is_err());
         assert_eq!(s.params().threshold_cm(), 100.0);
         s.set_method(Method::Linkage).expect("valid");
@@ -288,9 +255,7 @@ mod tests {
     fn control_ranges() {
         assert_eq!(threshold_from_control(12.5), Ok(12.5));
         for bad in [0.5, 101.0, f64::NAN] {
-            assert!(threshold_from_control(bad)
-                .unwrap_err()
-                .contains("from 1 to 100 cm"));
+            assert!(threshold_from_control(bad).unwrap_err().contains("from 1 to 100 cm"));
         }
         assert_eq!(min_weight_from_control(3.0), Ok(3));
         for bad in [0.0, 2.5, 51.0, f64::NAN] {

@@ -111,10 +111,7 @@ mod tests {
 
     #[test]
     fn single_direction_is_one_sweep() {
-        assert_eq!(
-            split_sweeps(&angles(&[120.0, 119.0, 118.0, 31.0])),
-            vec![0..4]
-        );
+        assert_eq!(split_sweeps(&angles(&[120.0, 119.0, 118.0, 31.0])), vec![0..4]);
         assert_eq!(split_sweeps(&angles(&[5.0])), vec![0..1]);
         assert!(split_sweeps(&[]).is_empty());
     }

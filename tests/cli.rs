@@ -6,10 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
 fn sonarmap(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sonarmap"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
+    Command::new(env!("CARGO_BIN_EXE_sonarmap")).args(args).output().expect("the binary runs")
 }
 
 fn fixtures() -> PathBuf {
@@ -31,29 +28,20 @@ fn every_fixture_case() {
     assert!(cases.len() >= 8, "fixture cases found: {cases:?}");
     let mut failures = Vec::new();
     for case in &cases {
-        let name = case
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
+        let name = case.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         let args_text = fs::read_to_string(case.join("args")).unwrap_or_default();
         let input = case.join("input.txt");
         let mut args = vec!["analyze", input.to_str().expect("utf-8 path")];
         args.extend(args_text.split_whitespace());
         let out = sonarmap(&args);
-        let want_exit: i32 = fs::read_to_string(case.join("exit"))
-            .map_or(0, |s| s.trim().parse().expect("exit file"));
+        let want_exit: i32 = fs::read_to_string(case.join("exit")).map_or(0, |s| s.trim().parse().expect("exit file"));
         let (stdout, stderr) = (text(&out.stdout), text(&out.stderr));
         if out.status.code() != Some(want_exit) {
-            failures.push(format!(
-                "{name}: exit {:?}, want {want_exit}; stderr: {stderr}",
-                out.status.code()
-            ));
+            failures.push(format!("{name}: exit {:?}, want {want_exit}; stderr: {stderr}", out.status.code()));
         }
         if let Ok(want) = fs::read_to_string(case.join("stdout.csv")) {
             if stdout != want {
-                failures.push(format!(
-                    "{name}: stdout differs\n--- got\n{stdout}--- want\n{want}"
-                ));
+                failures.push(format!("{name}: stdout differs\n--- got\n{stdout}--- want\n{want}"));
             }
         }
         match fs::read_to_string(case.join("stderr")) {
@@ -64,9 +52,7 @@ fn every_fixture_case() {
                     }
                 }
             }
-            Err(_) if !stderr.is_empty() => {
-                failures.push(format!("{name}: unexpected stderr: {stderr}"))
-            }
+            Err(_) if !stderr.is_empty() => failures.push(format!("{name}: unexpected stderr: {stderr}")),
             Err(_) => {}
         }
     }
@@ -86,9 +72,7 @@ fn json_carries_parameters_counts_and_the_same_clusters_as_csv() {
     assert_eq!(doc["input"]["sweeps"], 2);
     assert_eq!(doc["input"]["readings"], 23);
     assert_eq!(doc["input"]["particles"], 14);
-    assert!(doc["source"]
-        .as_str()
-        .is_some_and(|s| s.ends_with("input.txt")));
+    assert!(doc["source"].as_str().is_some_and(|s| s.ends_with("input.txt")));
     let csv = text(&sonarmap(&["analyze", path]).stdout);
     let rows: Vec<&str> = csv.lines().skip(1).collect();
     let clusters = doc["clusters"].as_array().expect("clusters array");
@@ -106,21 +90,10 @@ fn json_carries_parameters_counts_and_the_same_clusters_as_csv() {
 #[test]
 fn all_reports_the_sweep_as_all_in_json_too() {
     let input = fixtures().join("linkage-all/input.txt");
-    let out = sonarmap(&[
-        "analyze",
-        input.to_str().expect("utf-8"),
-        "--method",
-        "linkage",
-        "--all",
-        "--json",
-    ]);
+    let out = sonarmap(&["analyze", input.to_str().expect("utf-8"), "--method", "linkage", "--all", "--json"]);
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("valid JSON");
     assert_eq!(doc["parameters"]["scope"], "all");
-    assert!(doc["clusters"]
-        .as_array()
-        .expect("array")
-        .iter()
-        .all(|c| c["sweep"] == "all"));
+    assert!(doc["clusters"].as_array().expect("array").iter().all(|c| c["sweep"] == "all"));
 }
 
 #[test]
@@ -157,10 +130,7 @@ fn usage_errors_exit_2_with_a_hint() {
         let out = sonarmap(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         let err = text(&out.stderr);
-        assert!(
-            err.starts_with("sonarmap: ") && err.contains("--help"),
-            "{args:?}: {err}"
-        );
+        assert!(err.starts_with("sonarmap: ") && err.contains("--help"), "{args:?}: {err}");
         assert!(out.stdout.is_empty());
     }
     let err = text(&sonarmap(&["analyze", "x.txt", "--threshold", "0"]).stderr);
@@ -185,11 +155,7 @@ fn binary_garbage_is_reported_not_a_crash() {
     let out = sonarmap(&["analyze", file.to_str().expect("utf-8")]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     assert!(text(&out.stderr).contains("bad line"));
-    assert_eq!(
-        text(&out.stdout).lines().count(),
-        2,
-        "the good lines after the garbage are kept"
-    );
+    assert_eq!(text(&out.stdout).lines().count(), 2, "the good lines after the garbage are kept");
     let _ = fs::remove_dir_all(&dir);
 }
 
@@ -198,16 +164,7 @@ fn help_documents_every_option() {
     let out = sonarmap(&["--help"]);
     assert!(out.status.success());
     let help = text(&sonarmap(&["analyze", "--help"]).stdout);
-    for word in [
-        "--threshold",
-        "--min-weight",
-        "--method",
-        "--all",
-        "--json",
-        "x,y",
-        "angle,distance",
-        "EXIT STATUS",
-    ] {
+    for word in ["--threshold", "--min-weight", "--method", "--all", "--json", "x,y", "angle,distance", "EXIT STATUS"] {
         assert!(help.contains(word), "help lacks {word}");
     }
     assert!(text(&sonarmap(&["--version"]).stdout).starts_with("sonarmap "));
@@ -217,24 +174,16 @@ fn help_documents_every_option() {
 /// message where absent. Each of its lines is one sweep of 90 readings from 120° down to 31°.
 #[test]
 fn real_recorded_sweeps_keep_plateaus_weighty() {
-    let real =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/real/door-detection-sweeps.csv");
+    let real = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/real/door-detection-sweeps.csv");
     let Ok(csv) = fs::read_to_string(&real) else {
-        eprintln!(
-            "skipped: {} is absent (it lives in the shared folder beside the project)",
-            real.display()
-        );
+        eprintln!("skipped: {} is absent (it lives in the shared folder beside the project)", real.display());
         return;
     };
     // Convert to our angle,distance dialect: alternate directions so each line is its own sweep.
     let mut log = String::from("angle,distance\n");
     for (i, line) in csv.lines().skip(1).take(40).enumerate() {
-        let mut readings: Vec<(i32, &str)> = line
-            .split(',')
-            .skip(1)
-            .enumerate()
-            .map(|(k, d)| (120 - k as i32, d))
-            .collect();
+        let mut readings: Vec<(i32, &str)> =
+            line.split(',').skip(1).enumerate().map(|(k, d)| (120 - k as i32, d)).collect();
         if i % 2 == 1 {
             readings.reverse();
         }
@@ -246,13 +195,7 @@ fn real_recorded_sweeps_keep_plateaus_weighty() {
     fs::create_dir_all(&dir).expect("temp dir");
     let file = dir.join("real.csv");
     fs::write(&file, log).expect("write");
-    let out = sonarmap(&[
-        "analyze",
-        file.to_str().expect("utf-8"),
-        "--json",
-        "--min-weight",
-        "5",
-    ]);
+    let out = sonarmap(&["analyze", file.to_str().expect("utf-8"), "--json", "--min-weight", "5"]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
     assert_eq!(doc["input"]["sweeps"], 40);
@@ -261,15 +204,8 @@ fn real_recorded_sweeps_keep_plateaus_weighty() {
     // Clutter (single spikes, 5–9 cm ringing) breaks the chains into many light clusters that
     // the minimum weight hides; the wall plateaus survive as a few heavy ones in most sweeps.
     assert!(shown.len() >= 20, "plateaus found: {}", shown.len());
-    assert!(
-        (shown.len() as u64) * 10 < total,
-        "{} shown of {total}: clutter is hidden",
-        shown.len()
-    );
-    let heavy = shown
-        .iter()
-        .filter(|c| c["weight"].as_u64().is_some_and(|w| w >= 10))
-        .count();
+    assert!((shown.len() as u64) * 10 < total, "{} shown of {total}: clutter is hidden", shown.len());
+    let heavy = shown.iter().filter(|c| c["weight"].as_u64().is_some_and(|w| w >= 10)).count();
     assert!(heavy >= 5, "long plateaus of at least 10 readings: {heavy}");
     let _ = fs::remove_dir_all(&dir);
 }

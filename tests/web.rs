@@ -11,16 +11,11 @@ use web_sys::{Element, Event, HtmlCanvasElement, HtmlInputElement, HtmlSelectEle
 wasm_bindgen_test_configure!(run_in_browser);
 
 fn document() -> web_sys::Document {
-    web_sys::window()
-        .and_then(|w| w.document())
-        .expect("a document")
+    web_sys::window().and_then(|w| w.document()).expect("a document")
 }
 
 fn detached_canvas(width: u32, height: u32) -> HtmlCanvasElement {
-    let c: HtmlCanvasElement = document()
-        .create_element("canvas")
-        .expect("canvas")
-        .unchecked_into();
+    let c: HtmlCanvasElement = document().create_element("canvas").expect("canvas").unchecked_into();
     c.set_width(width);
     c.set_height(height);
     c
@@ -41,10 +36,7 @@ fn app_runs_on_a_detached_canvas_and_the_blit_reads_back_exactly() {
     // The map is not blank: the sensor (white) sits at the bottom centre.
     let distinct: std::collections::HashSet<&[u8]> = read.chunks(4).collect();
     assert!(distinct.len() > 10, "only {} colours", distinct.len());
-    assert!(
-        read.chunks(4).all(|p| p[3] == 255),
-        "opaque, straight alpha"
-    );
+    assert!(read.chunks(4).all(|p| p[3] == 255), "opaque, straight alpha");
 }
 
 #[wasm_bindgen_test]
@@ -57,10 +49,7 @@ fn parameters_change_the_clusters_and_bad_values_are_refused() {
     app.set_threshold(100.0).expect("100 cm");
     assert!(cluster_count(&app) < at10);
     let err = app.set_threshold(0.0).expect_err("0 is refused");
-    let message: String = wasm_bindgen::JsValue::from(err)
-        .unchecked_into::<js_sys::Error>()
-        .message()
-        .into();
+    let message: String = wasm_bindgen::JsValue::from(err).unchecked_into::<js_sys::Error>().message().into();
     assert!(message.contains("greater than 0"), "{message}");
     app.set_threshold(10.0).expect("10 cm");
     assert!(app.set_min_weight(0.0).is_err());
@@ -68,20 +57,13 @@ fn parameters_change_the_clusters_and_bad_values_are_refused() {
     app.set_min_weight(20.0).expect("20");
     let rows = js_sys::Array::from(&app.clusters().expect("clusters"));
     for row in rows.iter() {
-        let w = js_sys::Reflect::get(&row, &"weight".into())
-            .expect("weight")
-            .as_f64()
-            .expect("number");
+        let w = js_sys::Reflect::get(&row, &"weight".into()).expect("weight").as_f64().expect("number");
         assert!(w >= 20.0);
     }
     assert!(app.set_method("kmeans").is_err());
     app.set_method("linkage").expect("linkage");
     assert_eq!(app.current_params().method(), Method::Linkage);
-    assert!(
-        app.status().contains("below minimum weight 20"),
-        "{}",
-        app.status()
-    );
+    assert!(app.status().contains("below minimum weight 20"), "{}", app.status());
 }
 
 #[wasm_bindgen_test]
@@ -98,16 +80,11 @@ fn resize_sets_the_backing_store_and_redraws() {
 #[wasm_bindgen_test]
 fn opening_bytes_replaces_the_source_or_explains_why_not() {
     let app = App::new(detached_canvas(200, 120)).expect("app");
-    app.open_bytes("pts.csv", b"x,y\n0,50\n3,50\n100,100\n")
-        .expect("x,y opens");
+    app.open_bytes("pts.csv", b"x,y\n0,50\n3,50\n100,100\n").expect("x,y opens");
     assert_eq!(cluster_count(&app), 2);
     assert_eq!(app.current_params().method(), Method::Linkage);
     assert!(app.open_bytes("empty.txt", b"# nothing\n").is_err());
-    assert_eq!(
-        cluster_count(&app),
-        2,
-        "a failed open keeps the current map"
-    );
+    assert_eq!(cluster_count(&app), 2, "a failed open keeps the current map");
 }
 
 fn page_fixture() -> Element {
@@ -124,61 +101,33 @@ fn page_fixture() -> Element {
         <input type="checkbox" id="show-particles"><input type="checkbox" id="show-lines">
         <table><tbody id="clusters-body"></tbody></table>"#,
     );
-    document()
-        .body()
-        .expect("body")
-        .append_child(&root)
-        .expect("attach");
+    document().body().expect("body").append_child(&root).expect("attach");
     root
 }
 
 fn input(root: &Element, id: &str) -> HtmlInputElement {
-    root.query_selector(&format!("#{id}"))
-        .expect("query")
-        .expect(id)
-        .unchecked_into()
+    root.query_selector(&format!("#{id}")).expect("query").expect(id).unchecked_into()
 }
 
 fn rows(root: &Element) -> u32 {
-    root.query_selector("#clusters-body")
-        .expect("q")
-        .expect("tbody")
-        .child_element_count()
+    root.query_selector("#clusters-body").expect("q").expect("tbody").child_element_count()
 }
 
 fn fire(target: &web_sys::EventTarget, kind: &str) {
-    target
-        .dispatch_event(&Event::new(kind).expect("event"))
-        .expect("dispatch");
+    target.dispatch_event(&Event::new(kind).expect("event")).expect("dispatch");
 }
 
 #[wasm_bindgen_test]
 fn mount_binds_controls_table_and_status() {
     let root = page_fixture();
     let app = App::mount(root.clone()).expect("mount");
-    let canvas: HtmlCanvasElement = root
-        .query_selector("#map")
-        .expect("q")
-        .expect("map")
-        .unchecked_into();
-    assert_eq!(
-        canvas.width(),
-        (400.0 * web_sys::window().expect("w").device_pixel_ratio()).round() as u32
-    );
-    assert_eq!(
-        input(&root, "threshold").value(),
-        "10",
-        "controls start at the session's values"
-    );
+    let canvas: HtmlCanvasElement = root.query_selector("#map").expect("q").expect("map").unchecked_into();
+    assert_eq!(canvas.width(), (400.0 * web_sys::window().expect("w").device_pixel_ratio()).round() as u32);
+    assert_eq!(input(&root, "threshold").value(), "10", "controls start at the session's values");
     assert!(input(&root, "show-lines").checked());
     let start = rows(&root);
     assert_eq!(start, cluster_count(&app));
-    let status = root
-        .query_selector("#status")
-        .expect("q")
-        .expect("status")
-        .text_content()
-        .unwrap_or_default();
+    let status = root.query_selector("#status").expect("q").expect("status").text_content().unwrap_or_default();
     assert!(status.contains("clusters shown"), "{status}");
 
     let slider = input(&root, "threshold");
@@ -190,26 +139,15 @@ fn mount_binds_controls_table_and_status() {
     let number = input(&root, "min-weight-number");
     number.set_value("999");
     fire(&number, "input");
-    let error: web_sys::HtmlElement = root
-        .query_selector("#error")
-        .expect("q")
-        .expect("error")
-        .unchecked_into();
+    let error: web_sys::HtmlElement = root.query_selector("#error").expect("q").expect("error").unchecked_into();
     assert!(!error.hidden());
-    assert!(error
-        .text_content()
-        .unwrap_or_default()
-        .contains("from 1 to 50"));
+    assert!(error.text_content().unwrap_or_default().contains("from 1 to 50"));
     number.set_value("3");
     fire(&number, "input");
     assert!(error.hidden());
     assert_eq!(input(&root, "min-weight").value(), "3");
 
-    let method: HtmlSelectElement = root
-        .query_selector("#method")
-        .expect("q")
-        .expect("m")
-        .unchecked_into();
+    let method: HtmlSelectElement = root.query_selector("#method").expect("q").expect("m").unchecked_into();
     method.set_value("linkage");
     fire(&method, "change");
     assert_eq!(app.current_params().method(), Method::Linkage);

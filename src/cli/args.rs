@@ -5,6 +5,7 @@ use std::fmt;
 use std::path::PathBuf;
 
 use sonarmap::cluster::{Method, ParamError, Params};
+use sonarmap::decode::{ConfigError, DecoderConfig};
 
 /// What the user asked for.
 #[derive(Debug, PartialEq)]
@@ -30,6 +31,8 @@ pub struct AnalyzeArgs {
     pub all: bool,
     /// Print JSON instead of CSV.
     pub json: bool,
+    /// How to decode the file.
+    pub decoder: DecoderConfig,
 }
 
 /// A command line that cannot be run; the message says what to change.
@@ -53,6 +56,8 @@ pub enum UsageError {
     ExtraArgument(String),
     /// An argument that is not valid Unicode (file names are fine; options must be text).
     NotUnicode(String),
+    /// A decoder setting that cannot be used.
+    Decoder(ConfigError),
 }
 
 impl fmt::Display for UsageError {
@@ -67,21 +72,15 @@ impl fmt::Display for UsageError {
                 write!(f, "{o} needs a value, e.g. `{o} {}`", example(o))
             }
             UsageError::NotANumber { option, value } => {
-                write!(
-                    f,
-                    "{option} takes a number, not `{value}` (e.g. `{option} {}`)",
-                    example(option)
-                )
+                write!(f, "{option} takes a number, not `{value}` (e.g. `{option} {}`)", example(option))
             }
             UsageError::Param(e) => e.fmt(f),
-            UsageError::MissingFile => write!(
-                f,
-                "analyze needs a FILE to read (or `-` for standard input)"
-            ),
+            UsageError::MissingFile => write!(f, "analyze needs a FILE to read (or `-` for standard input)"),
             UsageError::ExtraArgument(a) => {
                 write!(f, "unexpected extra argument `{a}`: analyze reads one FILE")
             }
             UsageError::NotUnicode(a) => write!(f, "argument `{a}` is not valid text"),
+            UsageError::Decoder(e) => write!(f, "{e}"),
         }
     }
 }
@@ -105,9 +104,7 @@ pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
         Some("-h" | "--help" | "help") => return Ok(Command::Help),
         Some("-V" | "--version") => return Ok(Command::Version),
         Some("analyze" | "analyse") => {}
-        Some(other) if other.starts_with('-') => {
-            return Err(UsageError::UnknownOption(other.into()))
-        }
+        Some(other) if other.starts_with('-') => return Err(UsageError::UnknownOption(other.into())),
         Some(other) => return Err(UsageError::UnknownCommand(other.into())),
         None => return Err(UsageError::NotUnicode(first.to_string_lossy().into())),
     }
@@ -115,6 +112,7 @@ pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
     let mut file: Option<PathBuf> = None;
     let (mut threshold, mut min_weight, mut method) = (10.0, 1u64, Method::Sweep);
     let (mut all, mut json) = (false, false);
+    let mut decoder = DecoderConfig::default();
     let mut rest: Vec<OsString> = words.cloned().collect();
     rest.reverse();
     while let Some(word) = rest.pop() {
@@ -140,10 +138,7 @@ pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
         let mut value = |option: &'static str| -> Result<String, UsageError> {
             match inline.clone() {
                 Some(v) => Ok(v),
-                None => rest
-                    .pop()
-                    .map(|v| v.to_string_lossy().into_owned())
-                    .ok_or(UsageError::MissingValue(option)),
+                None => rest.pop().map(|v| v.to_string_lossy().into_owned()).ok_or(UsageError::MissingValue(option)),
             }
         };
         match name {
@@ -151,13 +146,17 @@ pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
             "--threshold" | "-t" => threshold = number("--threshold", &value("--threshold")?)?,
             "--min-weight" | "-w" => {
                 let v = value("--min-weight")?;
-                min_weight = v.trim().parse().map_err(|_| UsageError::NotANumber {
-                    option: "--min-weight",
-                    value: v.clone(),
-                })?;
+                min_weight = v
+                    .trim()
+                    .parse()
+                    .map_err(|_| UsageError::NotANumber { option: "--min-weight", value: v.clone() })?;
             }
-            "--method" | "-m" => {
-                method = Method::parse(&value("--method")?).map_err(UsageError::Param)?
+            "--method" | "-m" => method = Method::parse(&value("--method")?).map_err(UsageError::Param)?,
+            "--dialect" | "--units" | "--no-echo" | "--max-range" | "--angle-offset" | "--angle-direction"
+            | "--sweep-start" | "--sweep-step" => {
+                let key = &name[2..];
+                let v = value("--dialect")?;
+                decoder.apply(key, &v).map_err(UsageError::Decoder)?;
             }
             "--all" if inline.is_none() => all = true,
             "--json" if inline.is_none() => json = true,
@@ -166,12 +165,7 @@ pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
     }
     let file = file.ok_or(UsageError::MissingFile)?;
     let params = Params::new(threshold, min_weight, method).map_err(UsageError::Param)?;
-    Ok(Command::Analyze(AnalyzeArgs {
-        file,
-        params,
-        all,
-        json,
-    }))
+    Ok(Command::Analyze(AnalyzeArgs { file, params, all, json, decoder }))
 }
 
 fn set_file(slot: &mut Option<PathBuf>, path: PathBuf) -> Result<(), UsageError> {
@@ -183,10 +177,7 @@ fn set_file(slot: &mut Option<PathBuf>, path: PathBuf) -> Result<(), UsageError>
 }
 
 fn number(option: &'static str, v: &str) -> Result<f64, UsageError> {
-    v.trim().parse().map_err(|_| UsageError::NotANumber {
-        option,
-        value: v.to_string(),
-    })
+    v.trim().parse().map_err(|_| UsageError::NotANumber { option, value: v.to_string() })
 }
 
 #[cfg(test)]
@@ -199,9 +190,7 @@ mod tests {
 
     #[test]
     fn defaults() {
-        let Ok(Command::Analyze(a)) = p(&["analyze", "f.txt"]) else {
-            panic!()
-        };
+        let Ok(Command::Analyze(a)) = p(&["analyze", "f.txt"]) else { panic!() };
         assert_eq!(a.params, Params::default());
         assert_eq!(a.file, PathBuf::from("f.txt"));
         assert!(!a.all && !a.json);
@@ -209,67 +198,63 @@ mod tests {
 
     #[test]
     fn every_option_in_both_spellings() {
-        let Ok(Command::Analyze(a)) = p(&[
-            "analyze",
-            "--threshold=12.5",
-            "--min-weight",
-            "3",
-            "--method",
-            "linkage",
-            "--all",
-            "--json",
-            "f",
-        ]) else {
+        let Ok(Command::Analyze(a)) =
+            p(&["analyze", "--threshold=12.5", "--min-weight", "3", "--method", "linkage", "--all", "--json", "f"])
+        else {
             panic!()
         };
-        assert_eq!(
-            a.params,
-            Params::new(12.5, 3, Method::Linkage).expect("valid")
-        );
+        assert_eq!(a.params, Params::new(12.5, 3, Method::Linkage).expect("valid"));
         assert!(a.all && a.json);
     }
 
     #[test]
     fn usage_errors() {
         assert_eq!(p(&[]), Err(UsageError::NoCommand));
-        assert_eq!(
-            p(&["frobnicate"]),
-            Err(UsageError::UnknownCommand("frobnicate".into()))
-        );
+        assert_eq!(p(&["frobnicate"]), Err(UsageError::UnknownCommand("frobnicate".into())));
         assert_eq!(p(&["analyze"]), Err(UsageError::MissingFile));
-        assert_eq!(
-            p(&["analyze", "a", "b"]),
-            Err(UsageError::ExtraArgument("b".into()))
-        );
-        assert_eq!(
-            p(&["analyze", "a", "--threshold"]),
-            Err(UsageError::MissingValue("--threshold"))
-        );
-        assert!(matches!(
-            p(&["analyze", "a", "--threshold", "ten"]),
-            Err(UsageError::NotANumber { .. })
-        ));
-        assert!(matches!(
-            p(&["analyze", "a", "--threshold", "0"]),
-            Err(UsageError::Param(_))
-        ));
-        assert!(matches!(
-            p(&["analyze", "a", "--min-weight", "0"]),
-            Err(UsageError::Param(_))
-        ));
-        assert!(matches!(
-            p(&["analyze", "a", "--min-weight", "-1"]),
-            Err(UsageError::NotANumber { .. })
-        ));
-        assert!(matches!(
-            p(&["analyze", "a", "--method", "dbscan"]),
-            Err(UsageError::Param(_))
-        ));
-        assert_eq!(
-            p(&["analyze", "a", "--fast"]),
-            Err(UsageError::UnknownOption("--fast".into()))
-        );
+        assert_eq!(p(&["analyze", "a", "b"]), Err(UsageError::ExtraArgument("b".into())));
+        assert_eq!(p(&["analyze", "a", "--threshold"]), Err(UsageError::MissingValue("--threshold")));
+        assert!(matches!(p(&["analyze", "a", "--threshold", "ten"]), Err(UsageError::NotANumber { .. })));
+        assert!(matches!(p(&["analyze", "a", "--threshold", "0"]), Err(UsageError::Param(_))));
+        assert!(matches!(p(&["analyze", "a", "--min-weight", "0"]), Err(UsageError::Param(_))));
+        assert!(matches!(p(&["analyze", "a", "--min-weight", "-1"]), Err(UsageError::NotANumber { .. })));
+        assert!(matches!(p(&["analyze", "a", "--method", "dbscan"]), Err(UsageError::Param(_))));
+        assert_eq!(p(&["analyze", "a", "--fast"]), Err(UsageError::UnknownOption("--fast".into())));
         assert_eq!(p(&["analyze", "--help"]), Ok(Command::AnalyzeHelp));
         assert_eq!(p(&["--help"]), Ok(Command::Help));
+        assert!(matches!(p(&["analyze", "a", "--dialect", "morse"]), Err(UsageError::Decoder(_))));
+        assert!(matches!(p(&["analyze", "a", "--sweep-step", "0"]), Err(UsageError::Decoder(_))));
+    }
+
+    #[test]
+    fn decoder_options() {
+        let Ok(Command::Analyze(a)) = p(&[
+            "analyze",
+            "f",
+            "--dialect",
+            "per-sweep",
+            "--units=mm",
+            "--no-echo",
+            "308.7",
+            "--max-range",
+            "300",
+            "--angle-offset",
+            "90",
+            "--angle-direction",
+            "cw",
+            "--sweep-start",
+            "120",
+            "--sweep-step",
+            "-1",
+        ]) else {
+            panic!()
+        };
+        let d = a.decoder;
+        assert_eq!(d.dialect, sonarmap::decode::Dialect::PerSweep);
+        assert_eq!(d.units, sonarmap::decode::Units::Mm);
+        assert_eq!(d.no_echo.sentinel, Some(308.7));
+        assert_eq!(d.no_echo.max_range_cm, 300.0);
+        assert_eq!((d.angle.offset_deg, d.angle.direction), (90.0, -1.0));
+        assert_eq!((d.sweep_layout.start_deg, d.sweep_layout.step_deg), (120.0, -1.0));
     }
 }

@@ -49,13 +49,33 @@ OPTIONS:
         --json              Print JSON (parameters, input counts, clusters, bad lines) instead of CSV.
     -h, --help              Print this help.
 
-INPUT FORMATS (detected from the first line):
+DECODER OPTIONS (the page has the same choices):
+        --dialect D         auto (default: detected from the first records), sonarmap, lines,
+                            period, star, semicolon, colon, paren, labelled, per-sweep
+        --units U           cm (default), mm, m, in, us (echo time there and back), us-one-way
+        --no-echo V         a value the rig prints for no echo (besides 0 and -), e.g. 308.7
+        --max-range CM      ranges beyond this are no echo (default 400: the HC-SR04's limit)
+        --angle-offset DEG  our bearing of the rig's 0° (default 0)
+        --angle-direction ccw|cw
+                            which way the rig's angle grows (default ccw). A rig printing 0° ahead
+                            and positive to the right: --angle-offset 90 --angle-direction cw
+        --sweep-start DEG, --sweep-step DEG
+                            angles of per-sweep records (label,d0,d1,…): the first distance's angle
+                            and the step between them (defaults 0 and 1)
+
+INPUT FORMATS (detected from the first records; see --dialect):
     angle,distance   One reading per line: servo angle in degrees (0 = right, 90 = ahead,
-                     counter-clockwise) and distance in cm, integer or decimal; 0 = no echo.
-                     An optional header line (e.g. `angle,distance`), `#` comment lines, blank
-                     lines, LF or CRLF. The log is split into sweeps where the angle turns back.
+                     counter-clockwise) and distance, integer or decimal; 0 or - = no echo; an
+                     optional third field is kept as a tag. An optional header line, `#` comment
+                     lines, a banner (`Radar Start`), blank lines, LF or CRLF. The log is split into
+                     sweeps where the angle turns back, and at the firmware's `#sweep,N` markers.
+    other dialects   angle,distance. (no newline) · angle*distance# · angle,distance; ·
+                     angle:distance · (angle, distance) · Angle: 30 Distance: 20 cm ·
+                     label,d0,d1,…,dN (one sweep per line)
     x,y              A header `x,y` then Cartesian points in cm, already in one frame
                      (one sweep; clustered with --method linkage).
+    recording        A sonarmap recording (downloaded from the page): replayed byte for byte
+                     with its own decoder settings, giving exactly the readings seen live.
 
 OUTPUT:
     CSV on standard output with the header
@@ -78,9 +98,7 @@ pub fn run(args: &[OsString], out: &mut dyn Write, err: &mut dyn Write) -> ExitC
     let code = match args::parse(args) {
         Ok(Command::Help) => write_all(out, HELP),
         Ok(Command::AnalyzeHelp) => write_all(out, ANALYZE_HELP),
-        Ok(Command::Version) => {
-            write_all(out, concat!("sonarmap ", env!("CARGO_PKG_VERSION"), "\n"))
-        }
+        Ok(Command::Version) => write_all(out, concat!("sonarmap ", env!("CARGO_PKG_VERSION"), "\n")),
         Ok(Command::Analyze(a)) => analyze(&a, out, err),
         Err(e) => {
             let _ = writeln!(err, "sonarmap: {e}\nRun `sonarmap --help` for usage.");
@@ -106,7 +124,13 @@ fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
             return 1;
         }
     };
-    let log = Log::from_bytes(&bytes);
+    let log = match Log::from_source(&bytes, a.decoder) {
+        Ok(log) => log,
+        Err(e) => {
+            let _ = writeln!(err, "sonarmap: cannot read {name}: {e}");
+            return 1;
+        }
+    };
     report_bad_lines(&log, &name, err);
     if log.is_empty() {
         let _ = writeln!(

@@ -45,10 +45,7 @@ pub fn estimate(particles: &[Particle], labels: &[u32], min_weight: u32) -> Vec<
                 (sx + p.x, sy + p.y)
             });
             let centroid = Point::new(sx / n, sy / n);
-            let spread_cm = members
-                .iter()
-                .map(|&i| particles[i as usize].pos.distance(centroid))
-                .fold(0.0, f64::max);
+            let spread_cm = members.iter().map(|&i| particles[i as usize].pos.distance(centroid)).fold(0.0, f64::max);
             Cluster {
                 id: label as u32 + 1,
                 centroid,

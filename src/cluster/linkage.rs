@@ -42,16 +42,7 @@ fn box_gap_squared(a_min: Point, a_max: Point, b_min: Point, b_max: Point) -> f6
 /// Offsets of the cells that may hold a point within the threshold, one cell away first, then
 /// two; only the forward half, so each pair of cells is visited once.
 const NEAR: [(i64, i64); 4] = [(1, -1), (1, 0), (1, 1), (0, 1)];
-const FAR: [(i64, i64); 8] = [
-    (1, -2),
-    (1, 2),
-    (2, -2),
-    (2, -1),
-    (2, 0),
-    (2, 1),
-    (2, 2),
-    (0, 2),
-];
+const FAR: [(i64, i64); 8] = [(1, -2), (1, 2), (2, -2), (2, -1), (2, 0), (2, 1), (2, 2), (0, 2)];
 
 /// Component labels (0, 1, 2, … in order of each component's first point) for `points`.
 pub fn linkage_labels(points: &[Point], threshold_cm: f64) -> Vec<u32> {
@@ -66,12 +57,7 @@ pub fn linkage_labels(points: &[Point], threshold_cm: f64) -> Vec<u32> {
     let mut keyed: Vec<((i64, i64), u32)> = points
         .iter()
         .enumerate()
-        .map(|(i, p)| {
-            (
-                ((p.x / side).floor() as i64, (p.y / side).floor() as i64),
-                i as u32,
-            )
-        })
+        .map(|(i, p)| (((p.x / side).floor() as i64, (p.y / side).floor() as i64), i as u32))
         .collect();
     keyed.sort_unstable();
     let order: Vec<u32> = keyed.iter().map(|&(_, i)| i).collect();
@@ -89,23 +75,12 @@ pub fn linkage_labels(points: &[Point], threshold_cm: f64) -> Vec<u32> {
                 max = Point::new(max.x.max(p.x), max.y.max(p.y));
             }
             let compact = min.distance_squared(max) <= t2;
-            cells.push(Cell {
-                key: keyed[start].0,
-                start,
-                end: k,
-                min,
-                max,
-                compact,
-            });
+            cells.push(Cell { key: keyed[start].0, start, end: k, min, max, compact });
             start = k;
         }
     }
     drop(keyed);
-    let index: HashMap<(i64, i64), usize> = cells
-        .iter()
-        .enumerate()
-        .map(|(c, cell)| (cell.key, c))
-        .collect();
+    let index: HashMap<(i64, i64), usize> = cells.iter().enumerate().map(|(c, cell)| (cell.key, c)).collect();
 
     let mut sets = UnionFind::new(n);
     for cell in &cells {
@@ -225,9 +200,8 @@ mod tests {
     #[test]
     fn dense_cells_and_far_neighbours() {
         // 2,000 points in a 1 cm square, and one point exactly 2 cells (t/√2 each) away.
-        let mut pts: Vec<Point> = (0..2000)
-            .map(|i| Point::new((i % 40) as f64 * 0.025, (i / 40) as f64 * 0.02))
-            .collect();
+        let mut pts: Vec<Point> =
+            (0..2000).map(|i| Point::new((i % 40) as f64 * 0.025, (i / 40) as f64 * 0.02)).collect();
         pts.push(Point::new(0.975 + 9.999, 0.5));
         pts.push(Point::new(1.0 + 30.0, 0.5));
         let labels = linkage_labels(&pts, 10.0);
@@ -238,12 +212,7 @@ mod tests {
 
     #[test]
     fn huge_and_negative_coordinates() {
-        let pts = [
-            Point::new(1e300, 1e300),
-            Point::new(-1e300, 5.0),
-            Point::new(-5.0, -5.0),
-            Point::new(-4.0, -5.0),
-        ];
+        let pts = [Point::new(1e300, 1e300), Point::new(-1e300, 5.0), Point::new(-5.0, -5.0), Point::new(-4.0, -5.0)];
         assert_eq!(linkage_labels(&pts, 2.0), vec![0, 1, 2, 2]);
     }
 

@@ -54,34 +54,19 @@ mod tests {
     #[test]
     fn sweep_method_on_a_hand_made_sweep() {
         // Two arcs at 50 cm and 80 cm, and a lone spike at 20 cm between them.
-        let ps = polar(&[
-            (50.0, 10.0),
-            (50.5, 11.0),
-            (49.8, 12.0),
-            (20.0, 13.0),
-            (80.0, 14.0),
-            (80.2, 15.0),
-        ]);
+        let ps = polar(&[(50.0, 10.0), (50.5, 11.0), (49.8, 12.0), (20.0, 13.0), (80.0, 14.0), (80.2, 15.0)]);
         let c = cluster(&ps, &params(10.0, 2, Method::Sweep));
         let weights: Vec<usize> = c.iter().map(|c| c.weight).collect();
         assert_eq!(weights, vec![3, 1, 2]);
         assert_eq!(c.iter().map(|c| c.id).collect::<Vec<_>>(), vec![1, 2, 3]);
-        assert_eq!(
-            c.iter().map(|c| c.shown).collect::<Vec<_>>(),
-            vec![true, false, true]
-        );
+        assert_eq!(c.iter().map(|c| c.shown).collect::<Vec<_>>(), vec![true, false, true]);
         assert_eq!(c[0].members, vec![0, 1, 2]);
         // Centroid = mean of the three Cartesian positions.
         let mean_x = ps[..3].iter().map(|p| p.pos.x).sum::<f64>() / 3.0;
         let mean_y = ps[..3].iter().map(|p| p.pos.y).sum::<f64>() / 3.0;
-        assert!(
-            (c[0].centroid.x - mean_x).abs() < 1e-12 && (c[0].centroid.y - mean_y).abs() < 1e-12
-        );
+        assert!((c[0].centroid.x - mean_x).abs() < 1e-12 && (c[0].centroid.y - mean_y).abs() < 1e-12);
         assert!((c[0].range_cm - c[0].centroid.range()).abs() < 1e-12);
-        let far = ps[..3]
-            .iter()
-            .map(|p| p.pos.distance(c[0].centroid))
-            .fold(0.0, f64::max);
+        let far = ps[..3].iter().map(|p| p.pos.distance(c[0].centroid)).fold(0.0, f64::max);
         assert_eq!(c[0].spread_cm, far);
         assert_eq!(c[1].spread_cm, 0.0);
     }
@@ -90,14 +75,7 @@ mod tests {
     fn sweep_and_linkage_differ_when_an_object_is_interrupted() {
         // An object at 60 cm, a nearer object in front of part of it, then the first again:
         // the sweep method sees A, B, A' (the chain breaks at B); linkage rejoins A and A'.
-        let ps = polar(&[
-            (60.0, 40.0),
-            (60.0, 41.0),
-            (30.0, 42.0),
-            (30.0, 43.0),
-            (60.0, 44.0),
-            (60.0, 45.0),
-        ]);
+        let ps = polar(&[(60.0, 40.0), (60.0, 41.0), (30.0, 42.0), (30.0, 43.0), (60.0, 44.0), (60.0, 45.0)]);
         let sweep = cluster(&ps, &params(5.0, 1, Method::Sweep));
         let link = cluster(&ps, &params(5.0, 1, Method::Linkage));
         assert_eq!(sweep.len(), 3);
@@ -122,11 +100,7 @@ mod tests {
         fn sweep() -> impl Strategy<Value = Vec<Particle>> {
             proptest::collection::vec((2.0f64..300.0, 0u32..=180), 0..181).prop_map(|mut v| {
                 v.sort_by_key(|&(_, a)| a);
-                polar(
-                    &v.into_iter()
-                        .map(|(r, a)| (r, f64::from(a)))
-                        .collect::<Vec<_>>(),
-                )
+                polar(&v.into_iter().map(|(r, a)| (r, f64::from(a))).collect::<Vec<_>>())
             })
         }
 

@@ -54,14 +54,12 @@ pub enum ParamError {
 impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            ParamError::Threshold(v) => write!(
-                f,
-                "threshold must be a distance in cm greater than 0 (for example 10), not {v}"
-            ),
-            ParamError::MinWeight(v) => write!(
-                f,
-                "minimum weight must be a whole number of particles, at least 1, not {v}"
-            ),
+            ParamError::Threshold(v) => {
+                write!(f, "threshold must be a distance in cm greater than 0 (for example 10), not {v}")
+            }
+            ParamError::MinWeight(v) => {
+                write!(f, "minimum weight must be a whole number of particles, at least 1, not {v}")
+            }
             ParamError::UnknownMethod(m) => {
                 write!(f, "unknown method `{m}`: use `sweep` or `linkage`")
             }
@@ -82,11 +80,7 @@ pub struct Params {
 impl Default for Params {
     /// The defaults of the CLI and the page: 10 cm, minimum weight 1, the sweep method.
     fn default() -> Self {
-        Params {
-            threshold_cm: 10.0,
-            min_weight: 1,
-            method: Method::Sweep,
-        }
+        Params { threshold_cm: 10.0, min_weight: 1, method: Method::Sweep }
     }
 }
 
@@ -104,15 +98,8 @@ impl Params {
         if !(threshold_cm.is_finite() && threshold_cm > 0.0) {
             return Err(ParamError::Threshold(threshold_cm));
         }
-        let min_weight = u32::try_from(min_weight)
-            .ok()
-            .filter(|&w| w >= 1)
-            .ok_or(ParamError::MinWeight(min_weight))?;
-        Ok(Params {
-            threshold_cm,
-            min_weight,
-            method,
-        })
+        let min_weight = u32::try_from(min_weight).ok().filter(|&w| w >= 1).ok_or(ParamError::MinWeight(min_weight))?;
+        Ok(Params { threshold_cm, min_weight, method })
     }
 
     /// The same parameters with another threshold.
@@ -160,9 +147,6 @@ mod tests {
         assert!(e.to_string().contains("at least 1"));
         assert!(Params::new(1.0, u64::MAX, Method::Sweep).is_err());
         assert_eq!(Method::parse("linkage"), Ok(Method::Linkage));
-        assert!(Method::parse("kmeans")
-            .unwrap_err()
-            .to_string()
-            .contains("sweep"));
+        assert!(Method::parse("kmeans").unwrap_err().to_string().contains("sweep"));
     }
 }

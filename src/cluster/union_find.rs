@@ -10,10 +10,7 @@ pub struct UnionFind {
 impl UnionFind {
     /// `n` singleton sets. `n` must fit in `u32` (four billion particles).
     pub fn new(n: usize) -> Self {
-        UnionFind {
-            parent: (0..n as u32).collect(),
-            size: vec![1; n],
-        }
+        UnionFind { parent: (0..n as u32).collect(), size: vec![1; n] }
     }
 
     /// The representative of `x`'s set.

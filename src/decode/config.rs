@@ -83,10 +83,11 @@ impl Dialect {
 
     /// Parses a dialect name.
     pub fn parse(s: &str) -> Result<Self, ConfigError> {
-        Dialect::ALL
-            .into_iter()
-            .find(|d| d.name().eq_ignore_ascii_case(s.trim()))
-            .ok_or_else(|| ConfigError::Unknown { what: "dialect", value: s.to_string(), choices: names(Dialect::ALL.map(Dialect::name)) })
+        Dialect::ALL.into_iter().find(|d| d.name().eq_ignore_ascii_case(s.trim())).ok_or_else(|| ConfigError::Unknown {
+            what: "dialect",
+            value: s.to_string(),
+            choices: names(Dialect::ALL.map(Dialect::name)),
+        })
     }
 
     /// The bytes that end a record in this dialect (besides LF, which always does).
@@ -323,7 +324,10 @@ impl DecoderConfig {
                     "ccw" | "1" | "+1" => 1.0,
                     "cw" | "-1" => -1.0,
                     _ => {
-                        return Err(ConfigError::NotANumber { what: "angle-direction (ccw or cw)", value: value.into() })
+                        return Err(ConfigError::NotANumber {
+                            what: "angle-direction (ccw or cw)",
+                            value: value.into(),
+                        })
                     }
                 }
             }
@@ -358,7 +362,9 @@ pub enum ConfigError {
 impl fmt::Display for ConfigError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            ConfigError::Unknown { what, value, choices } => write!(f, "unknown {what} `{value}`: choose one of {choices}"),
+            ConfigError::Unknown { what, value, choices } => {
+                write!(f, "unknown {what} `{value}`: choose one of {choices}")
+            }
             ConfigError::NotANumber { what, value } => write!(f, "{what} takes a number, not `{value}`"),
             ConfigError::Value { what, value } => write!(f, "{what} cannot be {value}"),
             ConfigError::UnknownSetting(k) => write!(f, "unknown decoder setting `{k}`"),

@@ -93,7 +93,10 @@ pub struct Held {
 impl Detector {
     /// A detector for a stream decoded with `config` (only `live` matters here).
     pub fn new(config: &DecoderConfig) -> Self {
-        let trials = CANDIDATES.iter().map(|&dialect| Trial { dialect, unit: Vec::new(), units: 0, score: 0, good: 0 }).collect();
+        let trials = CANDIDATES
+            .iter()
+            .map(|&dialect| Trial { dialect, unit: Vec::new(), units: 0, score: 0, good: 0 })
+            .collect();
         Detector { trials, held: Vec::new(), times: Vec::new(), live: config.live }
     }
 

@@ -93,11 +93,7 @@ impl LineFramer {
         if self.dropped == 0 && end > 0 && self.buf[end - 1] == b'\r' {
             end -= 1;
         }
-        on_line(Line {
-            number: self.next_number,
-            bytes: &self.buf[..end],
-            dropped: self.dropped,
-        });
+        on_line(Line { number: self.next_number, bytes: &self.buf[..end], dropped: self.dropped });
         self.next_number += 1;
         self.buf.clear();
         self.dropped = 0;
@@ -111,9 +107,7 @@ mod tests {
     fn lines(framer: &mut LineFramer, chunks: &[&[u8]]) -> Vec<(u64, String, u64)> {
         let mut out = Vec::new();
         for c in chunks {
-            framer.push(c, |l| {
-                out.push((l.number, String::from_utf8_lossy(l.bytes).into(), l.dropped))
-            });
+            framer.push(c, |l| out.push((l.number, String::from_utf8_lossy(l.bytes).into(), l.dropped)));
         }
         framer.finish(|l| out.push((l.number, String::from_utf8_lossy(l.bytes).into(), l.dropped)));
         out
@@ -123,15 +117,7 @@ mod tests {
     fn splits_lf_and_crlf_across_chunks() {
         let mut f = LineFramer::default();
         let got = lines(&mut f, &[b"ab", b"c\r", b"\nde\n", b"\r\n", b"last"]);
-        assert_eq!(
-            got,
-            vec![
-                (1, "abc".into(), 0),
-                (2, "de".into(), 0),
-                (3, "".into(), 0),
-                (4, "last".into(), 0)
-            ]
-        );
+        assert_eq!(got, vec![(1, "abc".into(), 0), (2, "de".into(), 0), (3, "".into(), 0), (4, "last".into(), 0)]);
     }
 
     #[test]

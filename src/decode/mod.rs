@@ -201,7 +201,9 @@ impl Decoder {
     pub fn new(config: DecoderConfig) -> Self {
         let state = match config.dialect {
             Dialect::Auto => State::Detecting(Box::new(detect::Detector::new(&config))),
-            d => State::Decoding { dialect: d, framer: LineFramer::with_terminators(DEFAULT_MAX_LINE, d.terminators()) },
+            d => {
+                State::Decoding { dialect: d, framer: LineFramer::with_terminators(DEFAULT_MAX_LINE, d.terminators()) }
+            }
         };
         Decoder {
             config,

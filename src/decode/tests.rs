@@ -83,7 +83,9 @@ fn overlong_line_is_one_bad_record() {
     let mut big = vec![b'7'; DEFAULT_MAX_LINE + 100];
     big.extend_from_slice(b"\n5,6\n");
     let (out, _) = decode_with(DecoderConfig { dialect: Dialect::Lines, ..Default::default() }, &[&big]);
-    assert!(matches!(&out[0], Record::Bad(b) if b.reason == BadReason::TooLong { dropped: 100 } && b.raw.len() == DEFAULT_MAX_LINE));
+    assert!(
+        matches!(&out[0], Record::Bad(b) if b.reason == BadReason::TooLong { dropped: 100 } && b.raw.len() == DEFAULT_MAX_LINE)
+    );
     assert_eq!(out[1], reading(5.0, Some(6.0), 2));
 }
 
@@ -141,7 +143,8 @@ fn firmware_markers_and_metadata_are_records() {
     let (out, d) = decode_all(&[b"#sonarmap-rig,1.0,step=1\n0,50\n#sweep,1\n#ack,step,2\n#err,step must be 1-30\n"]);
     assert_eq!(d.hello(), Some("#sonarmap-rig,1.0,step=1"));
     assert!(out.contains(&Record::SweepEnd { line: 3, number: Some(1) }));
-    let kinds: Vec<MetaKind> = out.iter().filter_map(|r| if let Record::Meta(m) = r { Some(m.kind) } else { None }).collect();
+    let kinds: Vec<MetaKind> =
+        out.iter().filter_map(|r| if let Record::Meta(m) = r { Some(m.kind) } else { None }).collect();
     assert_eq!(kinds, vec![MetaKind::Hello, MetaKind::Ack, MetaKind::DeviceError]);
 }
 
@@ -169,11 +172,16 @@ fn units_sentinels_range_limit_and_angle_conventions() {
 
 #[test]
 fn per_sweep_layout_and_tags() {
-    let cfg = DecoderConfig { dialect: Dialect::PerSweep, sweep_layout: SweepLayout { start_deg: 120.0, step_deg: -1.0 }, ..Default::default() };
+    let cfg = DecoderConfig {
+        dialect: Dialect::PerSweep,
+        sweep_layout: SweepLayout { start_deg: 120.0, step_deg: -1.0 },
+        ..Default::default()
+    };
     let (out, d) = decode_with(cfg, &[b"Type,Distance0,Distance1,Distance2\n1,86,0,85\n0,70,71,72\n"]);
     assert_eq!(pairs(&out)[..3], [(120.0, Some(86.0)), (119.0, None), (118.0, Some(85.0))]);
     assert_eq!(d.stats().sweep_marks, 2);
-    let tags: Vec<Option<String>> = out.iter().filter_map(|r| if let Record::Reading(r) = r { Some(r.tag.clone()) } else { None }).collect();
+    let tags: Vec<Option<String>> =
+        out.iter().filter_map(|r| if let Record::Reading(r) = r { Some(r.tag.clone()) } else { None }).collect();
     assert_eq!(tags[0].as_deref(), Some("1"));
     assert_eq!(tags[5].as_deref(), Some("0"));
 }

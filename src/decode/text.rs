@@ -69,7 +69,10 @@ pub enum Unit {
 impl Unit {
     /// True for records that carry data or firmware metadata: what auto-detection counts.
     pub fn is_data(&self) -> bool {
-        matches!(self, Unit::Pair { .. } | Unit::Labelled { .. } | Unit::Row { .. } | Unit::Hello(_) | Unit::SweepEnd(_))
+        matches!(
+            self,
+            Unit::Pair { .. } | Unit::Labelled { .. } | Unit::Row { .. } | Unit::Hello(_) | Unit::SweepEnd(_)
+        )
     }
 }
 
@@ -102,11 +105,9 @@ impl fmt::Display for BadReason {
             BadReason::TooLong { dropped } => {
                 write!(f, "record too long ({dropped} bytes cut off): no record is that long")
             }
-            BadReason::FieldCount { found, dialect } => write!(
-                f,
-                "expected {dialect}, found {found} field{}",
-                if *found == 1 { "" } else { "s" }
-            ),
+            BadReason::FieldCount { found, dialect } => {
+                write!(f, "expected {dialect}, found {found} field{}", if *found == 1 { "" } else { "s" })
+            }
             BadReason::NotANumber { field } => write!(f, "`{field}` is not a number"),
             BadReason::NegativeRange { value } => {
                 write!(f, "range {value} cm is negative (0 means no echo)")
@@ -390,6 +391,9 @@ mod tests {
             parse_unit(Dialect::PerSweep, "1,86,0,-"),
             Row { label: "1".into(), values: vec![Value::Number(86.0), Value::Number(0.0), Value::NoEcho] }
         );
-        assert_eq!(parse_unit(Dialect::PerSweep, "Type,Distance0,Distance1"), Columns("Type,Distance0,Distance1".into()));
+        assert_eq!(
+            parse_unit(Dialect::PerSweep, "Type,Distance0,Distance1"),
+            Columns("Type,Distance0,Distance1".into())
+        );
     }
 }

@@ -33,20 +33,13 @@ pub struct Layers {
 
 impl Default for Layers {
     fn default() -> Self {
-        Layers {
-            particles: true,
-            lines: true,
-        }
+        Layers { particles: true, lines: true }
     }
 }
 
 /// The outer range a map of `analysis` needs: its farthest particle plus a little room.
 pub fn needed_range(analysis: &Analysis) -> f64 {
-    let far = analysis
-        .groups()
-        .iter()
-        .flat_map(|g| g.particles.iter().map(|p| p.pos.range()))
-        .fold(0.0, f64::max);
+    let far = analysis.groups().iter().flat_map(|g| g.particles.iter().map(|p| p.pos.range())).fold(0.0, f64::max);
     far * 1.05
 }
 
@@ -63,11 +56,7 @@ fn paint(c: [u8; 4], alpha: f32) -> Paint<'static> {
 }
 
 fn stroke(width: f32) -> Stroke {
-    Stroke {
-        width,
-        line_cap: LineCap::Round,
-        ..Stroke::default()
-    }
+    Stroke { width, line_cap: LineCap::Round, ..Stroke::default() }
 }
 
 /// Draws `analysis` into `pixmap` with `view` (whose size should match the pixmap's).
@@ -97,13 +86,7 @@ pub fn render(pixmap: &mut Pixmap, analysis: &Analysis, view: &View, layers: Lay
                 pb.line_to(x, y);
             }
             if let Some(path) = pb.finish() {
-                pixmap.stroke_path(
-                    &path,
-                    &paint(colour, 0.28),
-                    &stroke(d),
-                    Transform::identity(),
-                    None,
-                );
+                pixmap.stroke_path(&path, &paint(colour, 0.28), &stroke(d), Transform::identity(), None);
             }
         });
     }
@@ -115,13 +98,7 @@ pub fn render(pixmap: &mut Pixmap, analysis: &Analysis, view: &View, layers: Lay
                 pb.push_circle(x, y, 2.2 * d);
             }
             if let Some(path) = pb.finish() {
-                pixmap.fill_path(
-                    &path,
-                    &paint(colour, 1.0),
-                    tiny_skia::FillRule::Winding,
-                    Transform::identity(),
-                    None,
-                );
+                pixmap.fill_path(&path, &paint(colour, 1.0), tiny_skia::FillRule::Winding, Transform::identity(), None);
             }
         });
     }
@@ -131,41 +108,15 @@ pub fn render(pixmap: &mut Pixmap, analysis: &Analysis, view: &View, layers: Lay
         let r = style::centroid_radius(c.weight) * d;
         if let Some(path) = PathBuilder::from_circle(x, y, r) {
             let fill = paint(style::cluster_colour(c.id), 1.0);
-            pixmap.fill_path(
-                &path,
-                &fill,
-                tiny_skia::FillRule::Winding,
-                Transform::identity(),
-                None,
-            );
-            pixmap.stroke_path(
-                &path,
-                &paint(style::INK, 1.0),
-                &stroke(1.5 * d),
-                Transform::identity(),
-                None,
-            );
+            pixmap.fill_path(&path, &fill, tiny_skia::FillRule::Winding, Transform::identity(), None);
+            pixmap.stroke_path(&path, &paint(style::INK, 1.0), &stroke(1.5 * d), Transform::identity(), None);
         }
         let label = c.weight.to_string();
-        draw_text(
-            pixmap,
-            &label,
-            x + r + 3.0 * d,
-            y - r * 0.4,
-            11.0 * d,
-            Anchor::Start,
-            &paint(style::INK, 1.0),
-        );
+        draw_text(pixmap, &label, x + r + 3.0 * d, y - r * 0.4, 11.0 * d, Anchor::Start, &paint(style::INK, 1.0));
     }
 
     if let Some(path) = PathBuilder::from_circle(view.origin.0, view.origin.1, 4.0 * d) {
-        pixmap.fill_path(
-            &path,
-            &paint(style::INK, 1.0),
-            tiny_skia::FillRule::Winding,
-            Transform::identity(),
-            None,
-        );
+        pixmap.fill_path(&path, &paint(style::INK, 1.0), tiny_skia::FillRule::Winding, Transform::identity(), None);
     }
 }
 
@@ -213,21 +164,10 @@ fn draw_grid(pixmap: &mut Pixmap, view: &View) {
         let r = k as f64 * view.ring_step_cm;
         let (x, y) = view.to_px(Point::new(-r, 0.0));
         let txt = format!("{} cm", crate::export::fmt_num(r, 1));
-        draw_text(
-            pixmap,
-            &txt,
-            x,
-            y + text + 6.0 * d,
-            text,
-            Anchor::Middle,
-            &label,
-        );
+        draw_text(pixmap, &txt, x, y + text + 6.0 * d, text, Anchor::Middle, &label);
     }
     for b in (0..=180).step_by(30) {
-        let p = Point::from_polar(
-            view.max_range_cm + 8.0 * f64::from(d) / f64::from(view.px_per_cm),
-            b as f64,
-        );
+        let p = Point::from_polar(view.max_range_cm + 8.0 * f64::from(d) / f64::from(view.px_per_cm), b as f64);
         let (x, y) = view.to_px(p);
         let anchor = match b {
             0..=60 => Anchor::Start,
@@ -258,17 +198,12 @@ mod tests {
     use crate::log::Log;
 
     fn pixel(pm: &Pixmap, x: f32, y: f32) -> [u8; 4] {
-        let p = pm
-            .pixel(x.round() as u32, y.round() as u32)
-            .expect("inside")
-            .demultiply();
+        let p = pm.pixel(x.round() as u32, y.round() as u32).expect("inside").demultiply();
         [p.red(), p.green(), p.blue(), p.alpha()]
     }
 
     fn analysis(text: &str, min_weight: u64) -> Analysis {
-        let params = Params::default()
-            .with_min_weight(min_weight)
-            .expect("valid");
+        let params = Params::default().with_min_weight(min_weight).expect("valid");
         Analysis::new(&Log::from_bytes(text.as_bytes()), Scope::PerSweep, params).expect("valid")
     }
 
@@ -290,15 +225,7 @@ mod tests {
         let a = analysis("10,60\n90,100\n", 2);
         let mut pm = Pixmap::new(400, 260).expect("size");
         let view = fit_view(&a, 400, 260, 1.0);
-        render(
-            &mut pm,
-            &a,
-            &view,
-            Layers {
-                particles: true,
-                lines: false,
-            },
-        );
+        render(&mut pm, &a, &view, Layers { particles: true, lines: false });
         let p = &a.groups()[0].particles[1];
         let (x, y) = view.to_px(p.pos);
         assert_eq!(pixel(&pm, x, y), style::HIDDEN);
@@ -309,15 +236,7 @@ mod tests {
         let a = analysis("10,60\n90,100\n", 2);
         let mut pm = Pixmap::new(400, 260).expect("size");
         let view = fit_view(&a, 400, 260, 1.0);
-        render(
-            &mut pm,
-            &a,
-            &view,
-            Layers {
-                particles: false,
-                lines: false,
-            },
-        );
+        render(&mut pm, &a, &view, Layers { particles: false, lines: false });
         let (x, y) = view.to_px(a.groups()[0].particles[1].pos);
         assert_ne!(pixel(&pm, x, y), style::HIDDEN);
     }

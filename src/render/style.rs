@@ -37,12 +37,7 @@ pub fn cluster_colour(id: u32) -> [u8; 4] {
 
 /// A tiny-skia colour from RGBA bytes with a separate opacity.
 pub fn colour(c: [u8; 4], alpha: f32) -> Color {
-    Color::from_rgba8(
-        c[0],
-        c[1],
-        c[2],
-        (alpha.clamp(0.0, 1.0) * 255.0).round() as u8,
-    )
+    Color::from_rgba8(c[0], c[1], c[2], (alpha.clamp(0.0, 1.0) * 255.0).round() as u8)
 }
 
 /// Radius (CSS px) of a centroid disc: grows with the square root of the weight, so its area

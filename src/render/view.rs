@@ -28,11 +28,7 @@ impl View {
     /// A view of `width` × `height` device pixels that shows ranges up to `max_range_cm`
     /// (rounded up to a whole number of rings).
     pub fn fit(width: u32, height: u32, dpr: f32, max_range_cm: f64) -> View {
-        let dpr = if dpr.is_finite() && dpr > 0.0 {
-            dpr
-        } else {
-            1.0
-        };
+        let dpr = if dpr.is_finite() && dpr > 0.0 { dpr } else { 1.0 };
         let (max_range_cm, ring_step_cm) = nice_range(max_range_cm);
         let side = 40.0 * dpr;
         let top = 24.0 * dpr;
@@ -41,31 +37,17 @@ impl View {
         let fit_w = (w - 2.0 * side) / (2.0 * max_range_cm as f32);
         let fit_h = (h - top - bottom) / max_range_cm as f32;
         let px_per_cm = fit_w.min(fit_h).max(1e-3);
-        View {
-            width,
-            height,
-            dpr,
-            px_per_cm,
-            origin: (w / 2.0, h - bottom),
-            max_range_cm,
-            ring_step_cm,
-        }
+        View { width, height, dpr, px_per_cm, origin: (w / 2.0, h - bottom), max_range_cm, ring_step_cm }
     }
 
     /// Where a point of the sensor's frame lands on the canvas.
     pub fn to_px(&self, p: Point) -> (f32, f32) {
-        (
-            self.origin.0 + p.x as f32 * self.px_per_cm,
-            self.origin.1 - p.y as f32 * self.px_per_cm,
-        )
+        (self.origin.0 + p.x as f32 * self.px_per_cm, self.origin.1 - p.y as f32 * self.px_per_cm)
     }
 
     /// The point of the sensor's frame under a canvas pixel.
     pub fn to_cm(&self, x: f32, y: f32) -> Point {
-        Point::new(
-            f64::from((x - self.origin.0) / self.px_per_cm),
-            f64::from((self.origin.1 - y) / self.px_per_cm),
-        )
+        Point::new(f64::from((x - self.origin.0) / self.px_per_cm), f64::from((self.origin.1 - y) / self.px_per_cm))
     }
 }
 
@@ -77,11 +59,7 @@ impl View {
 /// ```
 pub fn nice_range(range_cm: f64) -> (f64, f64) {
     const STEPS: [f64; 9] = [10.0, 20.0, 25.0, 50.0, 100.0, 200.0, 250.0, 500.0, 1000.0];
-    let r = if range_cm.is_finite() && range_cm > 0.0 {
-        range_cm
-    } else {
-        50.0
-    };
+    let r = if range_cm.is_finite() && range_cm > 0.0 { range_cm } else { 50.0 };
     for step in STEPS {
         let rings = (r / step).ceil().max(3.0);
         if rings <= 5.0 {

@@ -17,20 +17,12 @@ pub fn context_2d(canvas: &HtmlCanvasElement) -> Result<CanvasRenderingContext2d
 }
 
 /// Copies `pixmap` to the canvas's top-left corner as straight-alpha RGBA, reusing `buffer`.
-pub fn blit(
-    ctx: &CanvasRenderingContext2d,
-    pixmap: &Pixmap,
-    buffer: &mut Vec<u8>,
-) -> Result<(), ShellError> {
+pub fn blit(ctx: &CanvasRenderingContext2d, pixmap: &Pixmap, buffer: &mut Vec<u8>) -> Result<(), ShellError> {
     crate::render::to_straight_rgba(pixmap, buffer);
-    let image = ImageData::new_with_u8_clamped_array_and_sh(
-        Clamped(buffer.as_slice()),
-        pixmap.width(),
-        pixmap.height(),
-    )
-    .map_err(context("could not make an ImageData for the map"))?;
-    ctx.put_image_data(&image, 0.0, 0.0)
-        .map_err(context("could not draw the map on the canvas"))
+    let image =
+        ImageData::new_with_u8_clamped_array_and_sh(Clamped(buffer.as_slice()), pixmap.width(), pixmap.height())
+            .map_err(context("could not make an ImageData for the map"))?;
+    ctx.put_image_data(&image, 0.0, 0.0).map_err(context("could not draw the map on the canvas"))
 }
 
 /// Sets the canvas's backing size in device pixels when it differs; true when it changed.
@@ -44,13 +36,6 @@ pub fn set_backing_size(canvas: &HtmlCanvasElement, width: u32, height: u32) -> 
 }
 
 /// Reads back the canvas's pixels (for tests and diagnostics).
-pub fn read_back(
-    ctx: &CanvasRenderingContext2d,
-    width: u32,
-    height: u32,
-) -> Result<Vec<u8>, JsValue> {
-    Ok(ctx
-        .get_image_data(0.0, 0.0, f64::from(width), f64::from(height))?
-        .data()
-        .0)
+pub fn read_back(ctx: &CanvasRenderingContext2d, width: u32, height: u32) -> Result<Vec<u8>, JsValue> {
+    Ok(ctx.get_image_data(0.0, 0.0, f64::from(width), f64::from(height))?.data().0)
 }

@@ -53,14 +53,8 @@ impl Wiring {
     /// Binds the controls under `root` to `inner`.
     pub fn bind(root: &Element, inner: &Rc<RefCell<Inner>>) -> Result<Wiring, ShellError> {
         let error: Option<HtmlElement> = dom::find_optional(root, "error");
-        let threshold = Pair {
-            slider: dom::find(root, "threshold")?,
-            number: dom::find(root, "threshold-number")?,
-        };
-        let weight = Pair {
-            slider: dom::find(root, "min-weight")?,
-            number: dom::find(root, "min-weight-number")?,
-        };
+        let threshold = Pair { slider: dom::find(root, "threshold")?, number: dom::find(root, "threshold-number")? };
+        let weight = Pair { slider: dom::find(root, "min-weight")?, number: dom::find(root, "min-weight-number")? };
         let method: HtmlSelectElement = dom::find(root, "method")?;
         let particles: HtmlInputElement = dom::find(root, "show-particles")?;
         let lines: HtmlInputElement = dom::find(root, "show-lines")?;
@@ -77,14 +71,10 @@ impl Wiring {
         }
 
         let mut listeners = Vec::new();
-        for (pair, apply) in [
-            (threshold, apply_threshold as Apply),
-            (weight, apply_min_weight as Apply),
-        ] {
-            for (source, other) in [
-                (pair.slider.clone(), pair.number.clone()),
-                (pair.number.clone(), pair.slider.clone()),
-            ] {
+        for (pair, apply) in [(threshold, apply_threshold as Apply), (weight, apply_min_weight as Apply)] {
+            for (source, other) in
+                [(pair.slider.clone(), pair.number.clone()), (pair.number.clone(), pair.slider.clone())]
+            {
                 let (inner, error, src) = (inner.clone(), error.clone(), source.clone());
                 listeners.push(Listener::new(&source, "input", move |_| {
                     let v = src.value_as_number();
@@ -101,13 +91,7 @@ impl Wiring {
             listeners.push(Listener::new(&method, "change", move |_| {
                 let result = Method::parse(&select.value())
                     .map_err(|e| e.to_string())
-                    .and_then(|m| {
-                        inner
-                            .borrow_mut()
-                            .session
-                            .set_method(m)
-                            .map_err(|e| e.to_string())
-                    });
+                    .and_then(|m| inner.borrow_mut().session.set_method(m).map_err(|e| e.to_string()));
                 if result.is_err() {
                     select.set_value(inner.borrow().session.params().method().name());
                 }
@@ -115,17 +99,9 @@ impl Wiring {
             })?);
         }
         for target in [particles.clone(), lines.clone()] {
-            let (inner, error, particles, lines) = (
-                inner.clone(),
-                error.clone(),
-                particles.clone(),
-                lines.clone(),
-            );
+            let (inner, error, particles, lines) = (inner.clone(), error.clone(), particles.clone(), lines.clone());
             listeners.push(Listener::new(&target, "change", move |_| {
-                let layers = Layers {
-                    particles: particles.checked(),
-                    lines: lines.checked(),
-                };
+                let layers = Layers { particles: particles.checked(), lines: lines.checked() };
                 inner.borrow_mut().session.set_layers(layers);
                 finish(&inner, &error, Ok(()));
             })?);
@@ -134,22 +110,14 @@ impl Wiring {
         let on_resize = {
             let (inner, error) = (inner.clone(), error.clone());
             Closure::<dyn FnMut()>::new(move || {
-                let result = inner
-                    .borrow_mut()
-                    .fit_to_css_box()
-                    .map_err(|e| e.to_string());
+                let result = inner.borrow_mut().fit_to_css_box().map_err(|e| e.to_string());
                 show_error(&error, result.err());
             })
         };
-        let observer = ResizeObserver::new(on_resize.as_ref().unchecked_ref()).map_err(|_| {
-            ShellError::new("this browser cannot watch the map's size (no ResizeObserver)")
-        })?;
+        let observer = ResizeObserver::new(on_resize.as_ref().unchecked_ref())
+            .map_err(|_| ShellError::new("this browser cannot watch the map's size (no ResizeObserver)"))?;
         observer.observe(&inner.borrow().canvas);
-        Ok(Wiring {
-            _listeners: listeners,
-            observer,
-            _on_resize: on_resize,
-        })
+        Ok(Wiring { _listeners: listeners, observer, _on_resize: on_resize })
     }
 }
 

@@ -11,9 +11,7 @@ use super::error::ShellError;
 pub fn document() -> Result<Document, ShellError> {
     web_sys::window()
         .and_then(|w| w.document())
-        .ok_or(ShellError::new(
-            "sonarmap needs a browser window with a document",
-        ))
+        .ok_or(ShellError::new("sonarmap needs a browser window with a document"))
 }
 
 /// The element `#id` under `root`, as type `T`.
@@ -28,10 +26,7 @@ pub fn find<T: JsCast>(root: &Element, id: &str) -> Result<T, ShellError> {
 
 /// The element `#id` under `root` if the page has it.
 pub fn find_optional<T: JsCast>(root: &Element, id: &str) -> Option<T> {
-    root.query_selector(&format!("#{id}"))
-        .ok()
-        .flatten()
-        .and_then(|e| e.dyn_into::<T>().ok())
+    root.query_selector(&format!("#{id}")).ok().flatten().and_then(|e| e.dyn_into::<T>().ok())
 }
 
 /// Removes every child of `node`.
@@ -60,18 +55,12 @@ impl Listener {
         target
             .add_event_listener_with_callback(kind, closure.as_ref().unchecked_ref())
             .map_err(|_| ShellError::new(format!("could not listen for {kind} events")))?;
-        Ok(Listener {
-            target: target.clone(),
-            kind,
-            closure,
-        })
+        Ok(Listener { target: target.clone(), kind, closure })
     }
 }
 
 impl Drop for Listener {
     fn drop(&mut self) {
-        let _ = self
-            .target
-            .remove_event_listener_with_callback(self.kind, self.closure.as_ref().unchecked_ref());
+        let _ = self.target.remove_event_listener_with_callback(self.kind, self.closure.as_ref().unchecked_ref());
     }
 }

@@ -13,9 +13,7 @@ pub struct ShellError {
 impl ShellError {
     /// An error with this message.
     pub fn new(message: impl Into<String>) -> Self {
-        ShellError {
-            message: message.into(),
-        }
+        ShellError { message: message.into() }
     }
 }
 
@@ -32,11 +30,7 @@ pub fn context(what: &'static str) -> impl Fn(JsValue) -> ShellError {
     move |js| {
         let detail = js
             .as_string()
-            .or_else(|| {
-                js_sys::Reflect::get(&js, &"message".into())
-                    .ok()
-                    .and_then(|m| m.as_string())
-            })
+            .or_else(|| js_sys::Reflect::get(&js, &"message".into()).ok().and_then(|m| m.as_string()))
             .unwrap_or_else(|| format!("{js:?}"));
         ShellError::new(format!("{what}: {detail}"))
     }

@@ -99,10 +99,7 @@ impl App {
             document: None,
             results: None,
         };
-        let app = App {
-            inner: Rc::new(RefCell::new(inner)),
-            _wiring: None,
-        };
+        let app = App { inner: Rc::new(RefCell::new(inner)), _wiring: None };
         app.render()?;
         Ok(app)
     }
@@ -137,9 +134,7 @@ impl App {
     /// Sets the minimum weight (a whole number ≥ 1) and redraws.
     pub fn set_min_weight(&self, weight: f64) -> Result<(), JsError> {
         if !(weight.is_finite() && weight.fract() == 0.0 && weight >= 0.0) {
-            return Err(JsError::new(&format!(
-                "minimum weight must be a whole number, at least 1, not {weight}"
-            )));
+            return Err(JsError::new(&format!("minimum weight must be a whole number, at least 1, not {weight}")));
         }
         self.change(|s| s.set_min_weight(weight as u64).map_err(|e| e.to_string()))
     }
@@ -173,11 +168,7 @@ impl App {
     pub fn resize(&self, width: u32, height: u32, dpr: f32) -> Result<(), JsError> {
         let mut inner = self.inner.borrow_mut();
         canvas::set_backing_size(&inner.canvas, width, height);
-        inner.dpr = if dpr.is_finite() && dpr > 0.0 {
-            dpr
-        } else {
-            1.0
-        };
+        inner.dpr = if dpr.is_finite() && dpr > 0.0 { dpr } else { 1.0 };
         inner.redraw().map_err(js)
     }
 

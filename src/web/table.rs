@@ -39,11 +39,7 @@ impl ResultsView {
         self.status.set_text_content(Some(&session.status()));
         if let Some(source) = &self.source {
             let s = session.log().stats;
-            source.set_text_content(Some(&format!(
-                "{} · {} readings",
-                session.source(),
-                s.readings + s.points
-            )));
+            source.set_text_content(Some(&format!("{} · {} readings", session.source(), s.readings + s.points)));
         }
     }
 }
