@@ -84,6 +84,10 @@ pub struct Group {
     pub readings: usize,
     /// The group's particles in reading order.
     pub particles: Vec<Particle>,
+    /// Bearings of the group's no-echo readings (drawn as ticks at the rim).
+    pub no_echo_bearings: Vec<f64>,
+    /// Index of the group's first reading in the log (for incremental updates).
+    pub first_reading: usize,
     /// The clusters, in id order (empty until clustered).
     pub clusters: Vec<Cluster>,
 }
@@ -104,6 +108,30 @@ impl Analysis {
         a.check(params)?;
         a.recluster(params)?;
         Ok(a)
+    }
+
+    /// Brings the analysis up to date with `log`, which has grown since (a live rig): only the
+    /// last sweep and the new ones are rebuilt and re-clustered; finished sweeps are kept.
+    pub fn refresh(&mut self, log: &Log) {
+        self.format = log.format;
+        let incremental = self.scope == Scope::PerSweep && log.format != Some(Format::Cartesian);
+        let Some(last) = self.groups.pop().filter(|_| incremental) else {
+            self.groups = prepare(log, self.scope);
+            for g in &mut self.groups {
+                g.clusters = cluster::cluster(&g.particles, &self.params);
+            }
+            return;
+        };
+        let first_sweep = match last.sweep {
+            SweepLabel::Index(i) => i,
+            SweepLabel::All => 0,
+        };
+        let seq = self.groups.last().and_then(|g| g.particles.last()).map_or(0, |p| p.seq + 1);
+        let fresh = polar_groups(log, last.first_reading, first_sweep, seq);
+        for mut g in fresh {
+            g.clusters = cluster::cluster(&g.particles, &self.params);
+            self.groups.push(g);
+        }
     }
 
     /// Re-clusters every group with new parameters. On error the previous result stays.
@@ -196,33 +224,67 @@ fn prepare(log: &Log, scope: Scope) -> Vec<Group> {
         if particles.is_empty() {
             Vec::new()
         } else {
-            vec![Group { sweep: SweepLabel::Index(0), readings: particles.len(), particles, clusters: Vec::new() }]
+            vec![Group {
+                sweep: SweepLabel::Index(0),
+                readings: particles.len(),
+                particles,
+                no_echo_bearings: Vec::new(),
+                first_reading: 0,
+                clusters: Vec::new(),
+            }]
         }
     } else {
-        let mut seq = 0;
-        split_sweeps_marked(&log.readings, &log.sweep_marks)
-            .into_iter()
-            .enumerate()
-            .map(|(sweep, range)| {
-                let readings = &log.readings[range];
-                let particles = readings
-                    .iter()
-                    .filter_map(|r| {
-                        let p = r.particle(sweep, seq);
-                        seq += usize::from(p.is_some());
-                        p
-                    })
-                    .collect();
-                Group { sweep: SweepLabel::Index(sweep), readings: readings.len(), particles, clusters: Vec::new() }
-            })
-            .collect()
+        polar_groups(log, 0, 0, 0)
     };
     if scope == Scope::All && !groups.is_empty() {
         let readings = groups.iter().map(|g| g.readings).sum();
+        let no_echo_bearings = groups.iter().flat_map(|g| g.no_echo_bearings.iter().copied()).collect();
         let particles = groups.drain(..).flat_map(|g| g.particles).collect();
-        groups = vec![Group { sweep: SweepLabel::All, readings, particles, clusters: Vec::new() }];
+        groups = vec![Group {
+            sweep: SweepLabel::All,
+            readings,
+            particles,
+            no_echo_bearings,
+            first_reading: 0,
+            clusters: Vec::new(),
+        }];
     }
     groups
+}
+
+/// The sweeps of `log.readings[from..]`, numbered from `first_sweep`, particles from `seq`.
+fn polar_groups(log: &Log, from: usize, first_sweep: usize, mut seq: usize) -> Vec<Group> {
+    let from = from.min(log.readings.len());
+    let marks: Vec<usize> = log.sweep_marks.iter().filter(|&&m| m > from).map(|m| m - from).collect();
+    split_sweeps_marked(&log.readings[from..], &marks)
+        .into_iter()
+        .enumerate()
+        .map(|(k, range)| {
+            let sweep = first_sweep + k;
+            let first_reading = from + range.start;
+            let readings = &log.readings[from + range.start..from + range.end];
+            let mut no_echo_bearings = Vec::new();
+            let particles = readings
+                .iter()
+                .filter_map(|r| {
+                    let p = r.particle(sweep, seq);
+                    match p {
+                        Some(_) => seq += 1,
+                        None => no_echo_bearings.push(r.angle_deg),
+                    }
+                    p
+                })
+                .collect();
+            Group {
+                sweep: SweepLabel::Index(sweep),
+                readings: readings.len(),
+                particles,
+                no_echo_bearings,
+                first_reading,
+                clusters: Vec::new(),
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -265,6 +327,31 @@ mod tests {
         );
         let a = Analysis::new(&log, Scope::PerSweep, Params::default().with_method(Method::Linkage)).expect("valid");
         assert_eq!(a.counts().clusters, 2);
+    }
+
+    /// Growing a log reading by reading and refreshing gives the same as analysing it whole.
+    #[test]
+    fn refresh_equals_a_full_analysis() {
+        let text =
+            b"#sonarmap-rig,1.0\n0,50\n1,50.5\n2,-\n3,50\n#sweep,1\n3,50\n2,50\n1,20\n0,0\n#sweep,2\n0,60\n1,61\n";
+        let whole = Analysis::new(&Log::from_bytes(text), Scope::PerSweep, Params::default()).expect("valid");
+        let mut decoder = crate::decode::Decoder::default();
+        let mut log = Log::default();
+        let mut live = Analysis::new(&log, Scope::PerSweep, Params::default()).expect("valid");
+        for chunk in text.chunks(3) {
+            log.push(&mut decoder, chunk, None);
+            live.refresh(&log);
+        }
+        log.finish(&mut decoder);
+        live.refresh(&log);
+        assert_eq!(live.groups().len(), 3);
+        for (a, b) in live.groups().iter().zip(whole.groups()) {
+            assert_eq!(a.particles, b.particles);
+            assert_eq!(a.clusters, b.clusters);
+            assert_eq!(a.no_echo_bearings, b.no_echo_bearings);
+            assert_eq!(a.first_reading, b.first_reading);
+        }
+        assert_eq!(whole.groups()[0].no_echo_bearings, vec![2.0]);
     }
 
     #[test]

@@ -35,6 +35,8 @@ pub struct Log {
     pub metas: Vec<Meta>,
     /// Our firmware's hello line, if it spoke.
     pub hello: Option<String>,
+    /// Counts of the streams before the last restart (see [`Self::restart`]).
+    stats_before: DecodeStats,
 }
 
 impl Log {
@@ -62,7 +64,11 @@ impl Log {
         let rec = Recording::parse(bytes)?;
         let mut decoder = Decoder::new(rec.config);
         let mut log = Log::default();
-        for (t, chunk) in &rec.chunks {
+        for (i, (t, chunk)) in rec.chunks.iter().enumerate() {
+            if rec.restarts.iter().any(|&(at, _)| at == i) && i > 0 {
+                log.restart();
+                decoder = Decoder::new(rec.config.continued(decoder.dialect()));
+            }
             log.push(&mut decoder, chunk, Some(*t));
         }
         log.finish(&mut decoder);
@@ -92,10 +98,15 @@ impl Log {
         self.take(decoder, records)
     }
 
+    /// A new stream follows (a reconnect): the next decoder's counts add to these.
+    pub fn restart(&mut self) {
+        self.stats_before = self.stats;
+    }
+
     fn take(&mut self, decoder: &Decoder, records: Vec<Record>) -> usize {
         let before = self.readings.len() + self.points.len();
         self.extend(records);
-        self.stats = decoder.stats();
+        self.stats = self.stats_before.plus(decoder.stats());
         self.format = decoder.format();
         self.dialect = decoder.dialect();
         if self.hello.is_none() {

@@ -16,7 +16,9 @@
 //!
 //! Each `@` line is one chunk as it arrived: the time in ms since the port opened, one space,
 //! then the bytes escaped (`\\`, `\t`, `\r`, `\n`, `\xNN`; printable ASCII as is). A chunk line
-//! never contains a raw newline, so a recording can be appended to as it grows.
+//! never contains a raw newline, so a recording can be appended to as it grows. A line
+//! `!TIME restart` marks a reconnect: the stream starts afresh there (the board resets when the
+//! port opens), and replay restarts the decoder.
 
 use std::fmt;
 
@@ -36,6 +38,8 @@ pub struct Recording {
     pub config: DecoderConfig,
     /// The chunks: arrival time (ms) and bytes.
     pub chunks: Vec<(f64, Vec<u8>)>,
+    /// `(chunk index, time)` where the stream restarted (a reconnect): written `!TIME restart`.
+    pub restarts: Vec<(usize, f64)>,
 }
 
 /// A recording that cannot be read; says where and why.
@@ -79,6 +83,12 @@ impl Recording {
         }
     }
 
+    /// Notes a reconnect at `t_ms`: the next chunk starts a new stream (the board resets when
+    /// the port opens), so replay restarts the decoder there.
+    pub fn push_restart(&mut self, t_ms: f64) {
+        self.restarts.push((self.chunks.len(), t_ms));
+    }
+
     /// Sets (or replaces) a metadata value.
     pub fn set_meta(&mut self, key: &str, value: &str) {
         let value = value.replace(['\n', '\r'], " ");
@@ -118,11 +128,27 @@ impl Recording {
         format!("@{} {}\n", crate::export::fmt_num(t_ms, 3), escape_bytes(bytes))
     }
 
+    /// A restart line (with its newline).
+    pub fn restart_line(t_ms: f64) -> String {
+        format!("!{} restart\n", crate::export::fmt_num(t_ms, 3))
+    }
+
     /// The whole recording as text.
     pub fn to_text(&self) -> String {
         let mut s = self.header_text();
-        for (t, b) in &self.chunks {
+        let mut restarts = self.restarts.iter().peekable();
+        for (i, (t, b)) in self.chunks.iter().enumerate() {
+            while let Some(&&(at, rt)) = restarts.peek() {
+                if at > i {
+                    break;
+                }
+                s.push_str(&Self::restart_line(rt));
+                restarts.next();
+            }
             s.push_str(&Self::chunk_line(*t, b));
+        }
+        for &(_, rt) in restarts {
+            s.push_str(&Self::restart_line(rt));
         }
         s
     }
@@ -160,6 +186,11 @@ impl Recording {
             if line.starts_with('#') {
                 continue;
             }
+            if let Some(rest) = line.strip_prefix('!') {
+                let t = rest.split_whitespace().next().and_then(|t| t.parse::<f64>().ok()).unwrap_or(0.0);
+                rec.restarts.push((rec.chunks.len(), t));
+                continue;
+            }
             let rest = line.strip_prefix('@').ok_or_else(|| bad("expected `@TIME BYTES` or a `# key: value` line"))?;
             let (t, data) = rest.split_once(' ').unwrap_or((rest, ""));
             let t: f64 =
@@ -183,6 +214,7 @@ mod tests {
         let mut r = Recording::new(config);
         r.set_meta("source", "Web Serial, 9600 baud");
         r.push(0.0, b"15,30.16,");
+        r.push_restart(5.0);
         r.push(12.25, b"31.\x00\xff\\\n");
         let text = r.to_text();
         assert!(text.starts_with("# sonarmap recording v1\n"));

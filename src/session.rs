@@ -8,13 +8,16 @@ use std::fmt;
 
 use tiny_skia::Pixmap;
 
+use std::collections::VecDeque;
+
 use crate::analysis::{Analysis, AnalysisError, Scope};
 use crate::cluster::{Method, ParamError, Params};
-use crate::decode::{BadLine, Format};
+use crate::decode::{BadLine, Decoder, DecoderConfig, Dialect, Format};
 use crate::demo;
 use crate::export::{rows, ClusterRow};
 use crate::log::Log;
-use crate::render::{self, Layers, View};
+use crate::recording::{Recording, RecordingError};
+use crate::render::{self, Layers, Persistence, View};
 
 /// Why a session could not be opened or changed.
 #[derive(Clone, Debug, PartialEq)]
@@ -25,6 +28,8 @@ pub enum SessionError {
     Analysis(AnalysisError),
     /// The source held no reading or point.
     Empty { source: String, bad_lines: u64 },
+    /// A sonarmap recording that cannot be read.
+    Recording(RecordingError),
 }
 
 impl fmt::Display for SessionError {
@@ -38,6 +43,7 @@ impl fmt::Display for SessionError {
                     "{source} holds no readings (expected lines like `90,42.5`: angle in degrees, distance in cm)"
                 )
             }
+            SessionError::Recording(e) => e.fmt(f),
             SessionError::Empty { source, bad_lines } => write!(
                 f,
                 "{source} holds no readings: all {bad_lines} data lines were bad \
@@ -86,6 +92,38 @@ pub fn min_weight_from_control(value: f64) -> Result<u64, String> {
     }
 }
 
+/// A live rig's stream: the decoder's state, the recording, and arrival times for rates.
+#[derive(Clone, Debug)]
+struct Live {
+    decoder: Decoder,
+    /// Arrival times (ms) of the readings of the last few seconds.
+    recent: VecDeque<f64>,
+    /// When the last byte arrived (ms).
+    last_byte_ms: Option<f64>,
+}
+
+/// How long the reading rate looks back, ms.
+const RATE_WINDOW_MS: f64 = 3000.0;
+
+/// What the page says about a connected rig (the shell adds the port and baud rate).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct RigStatus {
+    /// The dialect in use (`auto` while still detecting).
+    pub dialect: &'static str,
+    /// Readings decoded.
+    pub readings: u64,
+    /// Readings per second over the last few seconds.
+    pub readings_per_s: f64,
+    /// Sweeps seen.
+    pub sweeps: usize,
+    /// Bad records.
+    pub bad: u64,
+    /// Bytes received.
+    pub bytes: usize,
+    /// The firmware's hello line.
+    pub hello: Option<String>,
+}
+
 /// The page's state. See the module docs.
 #[derive(Clone, Debug)]
 pub struct Session {
@@ -93,6 +131,9 @@ pub struct Session {
     log: Log,
     analysis: Analysis,
     layers: Layers,
+    /// Every byte received (live), or the recording the source was (uploaded).
+    recording: Option<Recording>,
+    live: Option<Live>,
 }
 
 impl Session {
@@ -102,16 +143,148 @@ impl Session {
             .unwrap_or_else(|_| unreachable!("the embedded demo is tested to decode and cluster"))
     }
 
-    /// Opens `bytes` (named `source`) with `params`. An `x,y` file switches to linkage, the only
-    /// method that suits points without a reading order.
+    /// Opens `bytes` (named `source`) with `params`: a text log in any dialect, or a sonarmap
+    /// recording (replayed exactly). An `x,y` file switches to linkage, the only method that
+    /// suits points without a reading order.
     pub fn open(source: &str, bytes: &[u8], params: Params) -> Result<Self, SessionError> {
-        let log = Log::from_bytes(bytes);
+        Self::open_with(source, bytes, params, DecoderConfig::default())
+    }
+
+    /// Like [`Self::open`] with decoder settings (ignored for a recording, which has its own).
+    pub fn open_with(source: &str, bytes: &[u8], params: Params, config: DecoderConfig) -> Result<Self, SessionError> {
+        let log = Log::from_source(bytes, config).map_err(SessionError::Recording)?;
         if log.is_empty() {
             return Err(SessionError::Empty { source: source.to_string(), bad_lines: log.stats.bad });
         }
+        let recording = if Recording::is_recording(bytes) { Recording::parse(bytes).ok() } else { None };
         let params = if log.format == Some(Format::Cartesian) { params.with_method(Method::Linkage) } else { params };
         let analysis = Analysis::new(&log, Scope::PerSweep, params)?;
-        Ok(Session { source: source.to_string(), log, analysis, layers: Layers::default() })
+        Ok(Session { source: source.to_string(), log, analysis, layers: Layers::default(), recording, live: None })
+    }
+
+    /// An empty session that a live rig will fill (see [`Self::push_bytes`]).
+    pub fn live(source: &str, config: DecoderConfig, params: Params) -> Self {
+        let config = DecoderConfig { live: true, ..config };
+        let log = Log::default();
+        let analysis = Analysis::new(&log, Scope::PerSweep, params.with_method(params.method()))
+            .unwrap_or_else(|_| unreachable!("an empty polar log suits every method"));
+        let mut recording = Recording::new(config);
+        recording.set_meta("source", source);
+        Session {
+            source: source.to_string(),
+            log,
+            analysis,
+            layers: Layers { persistence: Persistence::Last(3), ..Layers::default() },
+            recording: Some(recording),
+            live: Some(Live { decoder: Decoder::new(config), recent: VecDeque::new(), last_byte_ms: None }),
+        }
+    }
+
+    /// True while this session takes bytes from a rig.
+    pub fn is_live(&self) -> bool {
+        self.live.is_some()
+    }
+
+    /// Takes bytes that arrived from the rig at `t_ms` (ms since the port opened): records them,
+    /// decodes them and updates the map. Returns how many readings they completed.
+    pub fn push_bytes(&mut self, bytes: &[u8], t_ms: f64) -> usize {
+        let (Some(live), Some(rec)) = (self.live.as_mut(), self.recording.as_mut()) else { return 0 };
+        rec.push(t_ms, bytes);
+        live.last_byte_ms = Some(t_ms);
+        let added = self.log.push(&mut live.decoder, bytes, Some(t_ms));
+        for _ in 0..added {
+            live.recent.push_back(t_ms);
+        }
+        while live.recent.front().is_some_and(|&t| t < t_ms - RATE_WINDOW_MS) {
+            live.recent.pop_front();
+        }
+        if let Some(hello) = self.log.hello.clone() {
+            rec.set_meta("hello", &hello);
+        }
+        if added > 0 {
+            self.analysis.refresh(&self.log);
+            self.layers.sweep_angle = self.log.readings.last().map(|r| r.angle_deg);
+        }
+        added
+    }
+
+    /// Ends the live stream (port closed or unplugged): keeps everything, stops the sweep line.
+    pub fn end_live(&mut self) {
+        self.live = None;
+        self.layers.sweep_angle = None;
+    }
+
+    /// Resumes taking bytes after [`Self::end_live`] (a reconnect): the decoder starts afresh,
+    /// as the board resets when the port opens, and the recording goes on.
+    pub fn resume_live(&mut self, t_ms: f64) {
+        let config = self.recording.as_ref().map_or(DecoderConfig { live: true, ..Default::default() }, |r| r.config);
+        let config = config.continued(self.log.dialect);
+        self.live = Some(Live { decoder: Decoder::new(config), recent: VecDeque::new(), last_byte_ms: None });
+        self.log.restart();
+        if let Some(rec) = self.recording.as_mut() {
+            rec.push_restart(t_ms);
+        }
+    }
+
+    /// The recording: every byte received, with times (live), or the uploaded recording.
+    pub fn recording(&self) -> Option<&Recording> {
+        self.recording.as_ref()
+    }
+
+    /// Milliseconds since the last byte arrived, at `now_ms`, while live.
+    pub fn quiet_for_ms(&self, now_ms: f64) -> Option<f64> {
+        let live = self.live.as_ref()?;
+        Some(now_ms - live.last_byte_ms.unwrap_or(0.0))
+    }
+
+    /// The rig's numbers for the status line, at `now_ms`.
+    pub fn rig_status(&self, now_ms: f64) -> RigStatus {
+        let recent =
+            self.live.as_ref().map_or(0, |l| l.recent.iter().filter(|&&t| t >= now_ms - RATE_WINDOW_MS).count());
+        let dialect = self.live.as_ref().map_or(self.log.dialect, |l| l.decoder.dialect());
+        RigStatus {
+            dialect: dialect.name(),
+            readings: self.log.stats.readings,
+            readings_per_s: recent as f64 / (RATE_WINDOW_MS / 1000.0),
+            sweeps: self.analysis.groups().len(),
+            bad: self.log.stats.bad,
+            bytes: self.recording.as_ref().map_or(0, Recording::byte_count),
+            hello: self.log.hello.clone(),
+        }
+    }
+
+    /// A hint when the bytes look like a wrong baud rate: many bytes, no readings, mostly
+    /// unprintable or rejected. Names the likely rates, the other common one first.
+    pub fn baud_hint(&self, baud: u32) -> Option<String> {
+        let rec = self.recording.as_ref()?;
+        let bytes = rec.byte_count();
+        if bytes < 64 || self.log.stats.readings > 0 {
+            return None;
+        }
+        let sample: Vec<u8> = rec.bytes().into_iter().take(4096).collect();
+        let odd =
+            sample.iter().filter(|&&b| !(b == b'\n' || b == b'\r' || b == b'\t' || (0x20..0x7f).contains(&b))).count();
+        if odd * 5 < sample.len() && self.log.stats.bad < 3 {
+            return None;
+        }
+        let rates = if baud == 115_200 {
+            "9600 (the common radar sketch) or 115200"
+        } else {
+            "115200 (sonarmap firmware) or 9600 (the common radar sketch)"
+        };
+        Some(format!(
+            "The rig sends bytes, but they look garbled at {baud} baud: the rig probably uses another rate. Try {rates}."
+        ))
+    }
+
+    /// Sets which sweeps the map and table show.
+    pub fn set_persistence(&mut self, persistence: Persistence) {
+        self.layers.persistence = persistence;
+    }
+
+    /// The dialect the source is read in.
+    pub fn dialect(&self) -> Dialect {
+        self.live.as_ref().map_or(self.log.dialect, |l| l.decoder.dialect())
     }
 
     /// Sets the threshold (cm) and re-clusters.
@@ -132,9 +305,10 @@ impl Session {
         Ok(self.analysis.recluster(p)?)
     }
 
-    /// Chooses the optional layers.
-    pub fn set_layers(&mut self, layers: Layers) {
-        self.layers = layers;
+    /// Chooses the optional layers (particles, lines).
+    pub fn set_layers(&mut self, particles: bool, lines: bool) {
+        self.layers.particles = particles;
+        self.layers.lines = lines;
     }
 
     /// The current layers.
@@ -167,9 +341,18 @@ impl Session {
         &self.log.bad_lines
     }
 
-    /// The shown clusters, as the table lists them.
+    /// The shown clusters of the sweeps on the map, as the table lists them.
     pub fn rows(&self) -> Vec<ClusterRow> {
-        rows(&self.analysis)
+        let visible = render::visible_groups(&self.analysis, &self.layers);
+        let first = visible.first().map_or(0, |(g, _)| g.first_reading);
+        rows(&self.analysis).into_iter().filter(|r| self.group_first_reading(r) >= first).collect()
+    }
+
+    fn group_first_reading(&self, row: &ClusterRow) -> usize {
+        match row.sweep {
+            crate::analysis::SweepLabel::Index(i) => self.analysis.groups().get(i).map_or(0, |g| g.first_reading),
+            crate::analysis::SweepLabel::All => 0,
+        }
     }
 
     /// The view for a canvas of this size.
@@ -261,6 +444,60 @@ mod tests {
         for bad in [0.0, 2.5, 51.0, f64::NAN] {
             assert!(min_weight_from_control(bad).is_err());
         }
+    }
+
+    #[test]
+    fn a_live_session_fills_as_bytes_arrive_and_records_them() {
+        let mut s = Session::live("fake port", DecoderConfig::default(), Params::default());
+        assert!(s.rows().is_empty());
+        let stream = b"12.3\n#sonarmap-rig,1.0\n0,50\n1,50.2\n2,50.1\n3,-\n4,80\n5,80.5\n#sweep,1\n5,80\n4,80.2\n";
+        let mut t = 0.0;
+        for chunk in stream.chunks(5) {
+            s.push_bytes(chunk, t);
+            t += 100.0;
+        }
+        assert_eq!(s.log().stats.partial_start, 1);
+        assert_eq!(s.dialect(), Dialect::Sonarmap);
+        let st = s.rig_status(t);
+        assert_eq!(st.readings, 8);
+        assert!(st.readings_per_s > 0.0);
+        assert_eq!(st.sweeps, 2);
+        assert_eq!(st.hello.as_deref(), Some("#sonarmap-rig,1.0"));
+        // Persistence Last(3) shows both sweeps; Current only the second.
+        assert_eq!(s.rows().len(), 3);
+        s.set_persistence(Persistence::Current);
+        assert_eq!(s.rows().len(), 1);
+        assert_eq!(s.layers().sweep_angle, Some(4.0));
+        // The recording replays to the same readings.
+        let text = s.recording().expect("recording").to_text();
+        let back = Session::open("rec", text.as_bytes(), Params::default()).expect("opens");
+        assert_eq!(back.log().readings, s.log().readings);
+        assert_eq!(back.recording().map(|r| r.byte_count()), Some(stream.len()));
+        s.end_live();
+        assert!(!s.is_live());
+        assert_eq!(s.push_bytes(b"9,9\n", 1.0), 0);
+        // Reconnect: a new stream (its first record dropped as partial), the recording goes on.
+        s.resume_live(2000.0);
+        s.push_bytes(b"0,5\n3,60\n4,60\n", 2100.0);
+        assert_eq!(s.log().stats.partial_start, 2);
+        assert_eq!(s.log().stats.readings, 10);
+        let text = s.recording().expect("recording").to_text();
+        assert!(text.contains("!2000 restart\n"));
+        let back = Session::open("rec", text.as_bytes(), Params::default()).expect("opens");
+        assert_eq!(back.log().readings, s.log().readings);
+        assert_eq!(back.log().stats, s.log().stats);
+    }
+
+    #[test]
+    fn garbled_bytes_suggest_another_baud_rate() {
+        let mut s = Session::live("p", DecoderConfig::default(), Params::default());
+        let noise: Vec<u8> = (0..200u32).map(|i| (i * 37 % 256) as u8 | 0x80).collect();
+        s.push_bytes(&noise, 0.0);
+        let hint = s.baud_hint(9600).expect("a hint");
+        assert!(hint.contains("115200"), "{hint}");
+        let mut ok = Session::live("p", DecoderConfig::default(), Params::default());
+        ok.push_bytes(&b"90,50\n".repeat(20), 0.0);
+        assert_eq!(ok.baud_hint(9600), None);
     }
 
     #[test]

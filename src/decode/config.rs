@@ -280,6 +280,13 @@ impl DecoderConfig {
         Ok(())
     }
 
+    /// The settings for a stream that follows one decoded as `previous` (a reconnect): the
+    /// dialect found before is kept, so the new stream needs no detection.
+    pub fn continued(&self, previous: Dialect) -> DecoderConfig {
+        let dialect = if self.dialect == Dialect::Auto && previous != Dialect::Auto { previous } else { self.dialect };
+        DecoderConfig { dialect, ..*self }
+    }
+
     /// The settings as `key=value` words, for recording headers (read back by [`Self::apply`]).
     pub fn to_words(&self) -> String {
         let mut s = format!(

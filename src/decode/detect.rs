@@ -3,8 +3,9 @@
 //! Every candidate dialect frames and parses the bytes as they come, one byte at a time; its
 //! score is the data records it reads minus the ones it rejects (banners and comments count
 //! neither way). A dialect is chosen at the first byte after which one candidate has read
-//! [`CONFIDENT`] records and leads every other by [`MARGIN`] points (so a dialect whose records
-//! end sooner, like `.`-terminated ones inside decimal numbers, cannot win on timing alone), or
+//! [`CONFIDENT`] records and leads, at a line end (where all line-framed dialects have seen the
+//! same lines; ties go to the earlier candidate), or elsewhere by [`MARGIN`] points (so a dialect
+//! whose records end sooner, like `.`-terminated ones inside decimals, cannot win on timing), or
 //! when [`DETECT_LIMIT`]
 //! bytes are held, or when the stream ends. Because the decision is tied to a byte position and
 //! not to how the bytes were chunked, every chunking of a stream decodes the same. In live mode
@@ -118,7 +119,7 @@ impl Detector {
             let decided = if self.held.len() >= DETECT_LIMIT {
                 Some(self.best())
             } else if ended {
-                self.confident()
+                self.confident(b == b'\n')
             } else {
                 None
             };
@@ -143,12 +144,13 @@ impl Detector {
         Held { bytes: std::mem::take(&mut self.held), times: std::mem::take(&mut self.times) }
     }
 
-    /// The leader, if it has enough records and a clear lead.
-    fn confident(&self) -> Option<Dialect> {
+    /// The leader, if it has enough records and a clear lead. At a line end every line-framed
+    /// dialect has seen the same lines, so being first (ties to the preferred) is enough there.
+    fn confident(&self, at_line_end: bool) -> Option<Dialect> {
         let (d, good) = self.leader();
         let lead = self.trials.iter().find(|t| t.dialect == d).map_or(0, |t| t.score);
         let runner_up = self.trials.iter().filter(|t| t.dialect != d).map(|t| t.score).max().unwrap_or(i64::MIN);
-        (good >= CONFIDENT && lead - runner_up >= MARGIN).then_some(d)
+        (good >= CONFIDENT && (at_line_end || lead - runner_up >= MARGIN)).then_some(d)
     }
 
     fn leader(&self) -> (Dialect, i64) {

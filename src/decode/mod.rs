@@ -164,6 +164,24 @@ pub struct DecodeStats {
     pub partial_start: u64,
 }
 
+impl DecodeStats {
+    /// The counts of two streams together.
+    pub fn plus(self, o: DecodeStats) -> DecodeStats {
+        DecodeStats {
+            lines: self.lines + o.lines,
+            blank: self.blank + o.blank,
+            comments: self.comments + o.comments,
+            headers: self.headers + o.headers,
+            readings: self.readings + o.readings,
+            no_echo: self.no_echo + o.no_echo,
+            points: self.points + o.points,
+            sweep_marks: self.sweep_marks + o.sweep_marks,
+            bad: self.bad + o.bad,
+            partial_start: self.partial_start + o.partial_start,
+        }
+    }
+}
+
 #[derive(Clone, Debug)]
 enum State {
     /// Auto-detection: the bytes so far are held until a dialect is chosen.

@@ -17,24 +17,63 @@ pub mod view;
 
 use tiny_skia::{LineCap, Paint, PathBuilder, Pixmap, Stroke, Transform};
 
-use crate::analysis::Analysis;
+use crate::analysis::{Analysis, Group};
 use crate::geometry::Point;
 use font::{draw_text, Anchor};
 pub use view::View;
 
+/// Which sweeps a map shows: the live view's persistence.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case", tag = "keep", content = "sweeps")]
+pub enum Persistence {
+    /// Every sweep; the older ones faded.
+    #[default]
+    All,
+    /// The latest `n` sweeps, fading with age.
+    Last(u32),
+    /// Only the sweep in progress (or the last one).
+    Current,
+}
+
+impl Persistence {
+    /// The opacity of a group `age` sweeps older than the newest, or `None` when it is hidden.
+    pub fn opacity(self, age: usize) -> Option<f32> {
+        match self {
+            _ if age == 0 => Some(1.0),
+            Persistence::Current => None,
+            Persistence::Last(n) if age >= n as usize => None,
+            Persistence::Last(n) => Some((1.0 - age as f32 / n as f32).max(0.2)),
+            Persistence::All => Some(0.35),
+        }
+    }
+}
+
 /// Which optional layers to draw.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Layers {
     /// The raw particles.
     pub particles: bool,
     /// The detection lines from the sensor to each particle.
     pub lines: bool,
+    /// Which sweeps to show.
+    #[serde(default)]
+    pub persistence: Persistence,
+    /// The live sweep line's bearing, when a rig is streaming.
+    #[serde(default)]
+    pub sweep_angle: Option<f64>,
 }
 
 impl Default for Layers {
     fn default() -> Self {
-        Layers { particles: true, lines: true }
+        Layers { particles: true, lines: true, persistence: Persistence::All, sweep_angle: None }
     }
+}
+
+/// The groups `layers` shows, with their opacity, oldest first.
+pub fn visible_groups<'a>(analysis: &'a Analysis, layers: &Layers) -> Vec<(&'a Group, f32)> {
+    let groups = analysis.groups();
+    let n = groups.len();
+    groups.iter().enumerate().filter_map(|(i, g)| layers.persistence.opacity(n - 1 - i).map(|o| (g, o))).collect()
 }
 
 /// The outer range a map of `analysis` needs: its farthest particle plus a little room.
@@ -63,56 +102,83 @@ fn stroke(width: f32) -> Stroke {
 pub fn render(pixmap: &mut Pixmap, analysis: &Analysis, view: &View, layers: Layers) {
     pixmap.fill(style::colour(style::BACKGROUND, 1.0));
     draw_grid(pixmap, view);
+    let d = view.dpr;
+    let visible = visible_groups(analysis, &layers);
 
-    // Each particle's colour: its shown cluster's, or grey.
-    let mut coloured: Vec<(Point, [u8; 4])> = Vec::new();
-    for g in analysis.groups() {
+    // No-echo readings: faint ticks at the rim, never particles.
+    let mut ticks = PathBuilder::new();
+    for (g, _) in &visible {
+        for &b in &g.no_echo_bearings {
+            let (x0, y0) = view.to_px(Point::from_polar(view.max_range_cm * 0.97, b));
+            let (x1, y1) = view.to_px(Point::from_polar(view.max_range_cm, b));
+            ticks.move_to(x0, y0);
+            ticks.line_to(x1, y1);
+        }
+    }
+    if let Some(path) = ticks.finish() {
+        pixmap.stroke_path(&path, &paint(style::HIDDEN, 0.6), &stroke(d), Transform::identity(), None);
+    }
+
+    for &(g, opacity) in &visible {
+        // Each particle's colour: its shown cluster's, or grey.
         let mut colours = vec![style::HIDDEN; g.particles.len()];
         for c in g.clusters.iter().filter(|c| c.shown) {
             for &m in &c.members {
                 colours[m as usize] = style::cluster_colour(c.id);
             }
         }
-        coloured.extend(g.particles.iter().zip(colours).map(|(p, c)| (p.pos, c)));
-    }
-
-    let d = view.dpr;
-    if layers.lines {
-        for_each_colour(&coloured, |colour, pts| {
-            let mut pb = PathBuilder::new();
-            for &p in pts {
-                let (x, y) = view.to_px(p);
-                pb.move_to(view.origin.0, view.origin.1);
-                pb.line_to(x, y);
-            }
-            if let Some(path) = pb.finish() {
-                pixmap.stroke_path(&path, &paint(colour, 0.28), &stroke(d), Transform::identity(), None);
-            }
-        });
-    }
-    if layers.particles {
-        for_each_colour(&coloured, |colour, pts| {
-            let mut pb = PathBuilder::new();
-            for &p in pts {
-                let (x, y) = view.to_px(p);
-                pb.push_circle(x, y, 2.2 * d);
-            }
-            if let Some(path) = pb.finish() {
-                pixmap.fill_path(&path, &paint(colour, 1.0), tiny_skia::FillRule::Winding, Transform::identity(), None);
-            }
-        });
-    }
-
-    for (_, c) in analysis.shown() {
-        let (x, y) = view.to_px(c.centroid);
-        let r = style::centroid_radius(c.weight) * d;
-        if let Some(path) = PathBuilder::from_circle(x, y, r) {
-            let fill = paint(style::cluster_colour(c.id), 1.0);
-            pixmap.fill_path(&path, &fill, tiny_skia::FillRule::Winding, Transform::identity(), None);
-            pixmap.stroke_path(&path, &paint(style::INK, 1.0), &stroke(1.5 * d), Transform::identity(), None);
+        let coloured: Vec<(Point, [u8; 4])> = g.particles.iter().zip(colours).map(|(p, c)| (p.pos, c)).collect();
+        if layers.lines {
+            for_each_colour(&coloured, |colour, pts| {
+                let mut pb = PathBuilder::new();
+                for &p in pts {
+                    let (x, y) = view.to_px(p);
+                    pb.move_to(view.origin.0, view.origin.1);
+                    pb.line_to(x, y);
+                }
+                if let Some(path) = pb.finish() {
+                    pixmap.stroke_path(&path, &paint(colour, 0.28 * opacity), &stroke(d), Transform::identity(), None);
+                }
+            });
         }
-        let label = c.weight.to_string();
-        draw_text(pixmap, &label, x + r + 3.0 * d, y - r * 0.4, 11.0 * d, Anchor::Start, &paint(style::INK, 1.0));
+        if layers.particles {
+            for_each_colour(&coloured, |colour, pts| {
+                let mut pb = PathBuilder::new();
+                for &p in pts {
+                    let (x, y) = view.to_px(p);
+                    pb.push_circle(x, y, 2.2 * d);
+                }
+                if let Some(path) = pb.finish() {
+                    let fill = paint(colour, opacity);
+                    pixmap.fill_path(&path, &fill, tiny_skia::FillRule::Winding, Transform::identity(), None);
+                }
+            });
+        }
+    }
+
+    for &(g, opacity) in &visible {
+        for c in g.clusters.iter().filter(|c| c.shown) {
+            let (x, y) = view.to_px(c.centroid);
+            let r = style::centroid_radius(c.weight) * d;
+            if let Some(path) = PathBuilder::from_circle(x, y, r) {
+                let fill = paint(style::cluster_colour(c.id), opacity);
+                pixmap.fill_path(&path, &fill, tiny_skia::FillRule::Winding, Transform::identity(), None);
+                pixmap.stroke_path(&path, &paint(style::INK, opacity), &stroke(1.5 * d), Transform::identity(), None);
+            }
+            let label = c.weight.to_string();
+            let ink = paint(style::INK, opacity);
+            draw_text(pixmap, &label, x + r + 3.0 * d, y - r * 0.4, 11.0 * d, Anchor::Start, &ink);
+        }
+    }
+
+    if let Some(b) = layers.sweep_angle {
+        let mut pb = PathBuilder::new();
+        let (x, y) = view.to_px(Point::from_polar(view.max_range_cm, b));
+        pb.move_to(view.origin.0, view.origin.1);
+        pb.line_to(x, y);
+        if let Some(path) = pb.finish() {
+            pixmap.stroke_path(&path, &paint(style::SWEEP, 0.8), &stroke(2.0 * d), Transform::identity(), None);
+        }
     }
 
     if let Some(path) = PathBuilder::from_circle(view.origin.0, view.origin.1, 4.0 * d) {
@@ -225,7 +291,7 @@ mod tests {
         let a = analysis("10,60\n90,100\n", 2);
         let mut pm = Pixmap::new(400, 260).expect("size");
         let view = fit_view(&a, 400, 260, 1.0);
-        render(&mut pm, &a, &view, Layers { particles: true, lines: false });
+        render(&mut pm, &a, &view, Layers { particles: true, lines: false, ..Layers::default() });
         let p = &a.groups()[0].particles[1];
         let (x, y) = view.to_px(p.pos);
         assert_eq!(pixel(&pm, x, y), style::HIDDEN);
@@ -236,9 +302,40 @@ mod tests {
         let a = analysis("10,60\n90,100\n", 2);
         let mut pm = Pixmap::new(400, 260).expect("size");
         let view = fit_view(&a, 400, 260, 1.0);
-        render(&mut pm, &a, &view, Layers { particles: false, lines: false });
+        render(&mut pm, &a, &view, Layers { particles: false, lines: false, ..Layers::default() });
         let (x, y) = view.to_px(a.groups()[0].particles[1].pos);
         assert_ne!(pixel(&pm, x, y), style::HIDDEN);
+    }
+
+    #[test]
+    fn persistence_fades_and_hides_old_sweeps() {
+        assert_eq!(Persistence::Current.opacity(0), Some(1.0));
+        assert_eq!(Persistence::Current.opacity(1), None);
+        assert_eq!(Persistence::Last(4).opacity(2), Some(0.5));
+        assert_eq!(Persistence::Last(4).opacity(4), None);
+        assert_eq!(Persistence::All.opacity(100), Some(0.35));
+        // Two sweeps: with Current, the first sweep's particle is not drawn.
+        let a = analysis("10,100\n20,100\n10,60\n", 1);
+        assert_eq!(a.groups().len(), 2);
+        let layers = Layers { lines: false, persistence: Persistence::Current, ..Layers::default() };
+        assert_eq!(visible_groups(&a, &layers).len(), 1);
+        let mut pm = Pixmap::new(400, 260).expect("size");
+        let view = fit_view(&a, 400, 260, 1.0);
+        render(&mut pm, &a, &view, layers);
+        let (x, y) = view.to_px(a.groups()[0].particles[1].pos);
+        assert_ne!(pixel(&pm, x, y), style::cluster_colour(2));
+    }
+
+    #[test]
+    fn no_echo_ticks_and_the_sweep_line_are_drawn() {
+        let a = analysis("80,0\n90,50\n", 1);
+        let mut pm = Pixmap::new(400, 260).expect("size");
+        let view = fit_view(&a, 400, 260, 1.0);
+        render(&mut pm, &a, &view, Layers { sweep_angle: Some(45.0), ..Layers::default() });
+        let (x, y) = view.to_px(Point::from_polar(view.max_range_cm * 0.985, 80.0));
+        assert_ne!(pixel(&pm, x, y), style::BACKGROUND, "tick at the rim");
+        let (x, y) = view.to_px(Point::from_polar(view.max_range_cm * 0.5, 45.0));
+        assert_ne!(pixel(&pm, x, y), style::BACKGROUND, "sweep line");
     }
 
     #[test]

@@ -17,6 +17,8 @@ pub const GRID: [u8; 4] = rgb(0x334155);
 pub const LABEL: [u8; 4] = rgb(0x9fb0c6);
 /// Particles of clusters below the minimum weight, and the sensor.
 pub const HIDDEN: [u8; 4] = rgb(0x64748b);
+/// The live sweep line.
+pub const SWEEP: [u8; 4] = rgb(0x56b4e9);
 /// Centroid outlines and weight labels.
 pub const INK: [u8; 4] = rgb(0xf8fafc);
 

@@ -14,7 +14,6 @@ use super::dom::{self, Listener};
 use super::error::ShellError;
 use super::Inner;
 use crate::cluster::Method;
-use crate::render::Layers;
 use crate::session::{min_weight_from_control, threshold_from_control, Session};
 
 /// The listeners and observer that keep the page live; dropping it detaches them.
@@ -101,8 +100,7 @@ impl Wiring {
         for target in [particles.clone(), lines.clone()] {
             let (inner, error, particles, lines) = (inner.clone(), error.clone(), particles.clone(), lines.clone());
             listeners.push(Listener::new(&target, "change", move |_| {
-                let layers = Layers { particles: particles.checked(), lines: lines.checked() };
-                inner.borrow_mut().session.set_layers(layers);
+                inner.borrow_mut().session.set_layers(particles.checked(), lines.checked());
                 finish(&inner, &error, Ok(()));
             })?);
         }

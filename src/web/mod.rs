@@ -21,7 +21,6 @@ use wasm_bindgen::prelude::*;
 use web_sys::{CanvasRenderingContext2d, Document, Element, HtmlCanvasElement};
 
 use crate::cluster::{Method, Params};
-use crate::render::Layers;
 use crate::session::Session;
 pub use error::ShellError;
 
@@ -150,7 +149,7 @@ impl App {
     /// Shows or hides the raw particles and the detection lines, and redraws.
     pub fn set_layers(&self, particles: bool, lines: bool) -> Result<(), JsError> {
         self.change(|s| {
-            s.set_layers(Layers { particles, lines });
+            s.set_layers(particles, lines);
             Ok(())
         })
     }
