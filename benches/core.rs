@@ -144,8 +144,8 @@ fn main() {
     let view = render::fit_view(&a, 1200, 900, 1.0);
     for (name, layers) in [
         ("particles + lines", Layers::default()),
-        ("particles", Layers { particles: true, lines: false }),
-        ("centroids only", Layers { particles: false, lines: false }),
+        ("particles", Layers { particles: true, lines: false, ..Layers::default() }),
+        ("centroids only", Layers { particles: false, lines: false, ..Layers::default() }),
     ] {
         let t = median(3, || render::render(&mut pm, &a, &view, layers));
         println!("render  1200x900, 100000 {name}, {} centroids: {:.2} ms", a.counts().shown, ms(t));
