@@ -134,11 +134,7 @@ fn main() {
     }
 
     let ps = accumulated(100_000, 13);
-    let log = Log {
-        points: ps.iter().map(|p| (p.pos, 0)).collect(),
-        format: Some(sonarmap::decode::Format::Cartesian),
-        ..Log::default()
-    };
+    let log = Log::from_points(ps.iter().map(|p| p.pos));
     let a = Analysis::new(&log, Scope::PerSweep, Params::new(10.0, 1, Method::Linkage).expect("valid")).expect("valid");
     let mut pm = tiny_skia::Pixmap::new(1200, 900).expect("size");
     let view = render::fit_view(&a, 1200, 900, 1.0);

@@ -40,6 +40,13 @@ pub struct Log {
 }
 
 impl Log {
+    /// A log of Cartesian points (cm) already in one frame, e.g. generated ones.
+    pub fn from_points(points: impl IntoIterator<Item = Point>) -> Self {
+        let points: Vec<(Point, u64)> = points.into_iter().map(|p| (p, 0)).collect();
+        let stats = DecodeStats { points: points.len() as u64, ..DecodeStats::default() };
+        Log { points, stats, format: Some(Format::Cartesian), ..Log::default() }
+    }
+
     /// Decodes a whole source held in memory, detecting its dialect.
     pub fn from_bytes(bytes: &[u8]) -> Self {
         Self::from_bytes_with(bytes, DecoderConfig::default())
