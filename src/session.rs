@@ -124,6 +124,22 @@ pub struct RigStatus {
     pub hello: Option<String>,
 }
 
+impl RigStatus {
+    /// The status line, e.g. "Arduino (2341:0043) · 115200 baud · 9.8 readings/s · 3 sweeps ·
+    /// format sonarmap". `state` is "connected", "disconnected", … as the shell knows it.
+    pub fn summary(&self, port: &str, baud: u32, state: &str) -> String {
+        format!(
+            "{port} · {baud} baud · {state} · {:.1} readings/s · {} reading{} · {} sweep{} · format {}",
+            self.readings_per_s,
+            self.readings,
+            if self.readings == 1 { "" } else { "s" },
+            self.sweeps,
+            if self.sweeps == 1 { "" } else { "s" },
+            self.dialect
+        )
+    }
+}
+
 /// The page's state. See the module docs.
 #[derive(Clone, Debug)]
 pub struct Session {
@@ -134,6 +150,8 @@ pub struct Session {
     /// Every byte received (live), or the recording the source was (uploaded).
     recording: Option<Recording>,
     live: Option<Live>,
+    /// Made by [`Self::live`]: a rig's session (streaming or not).
+    from_rig: bool,
 }
 
 impl Session {
@@ -159,7 +177,15 @@ impl Session {
         let recording = if Recording::is_recording(bytes) { Recording::parse(bytes).ok() } else { None };
         let params = if log.format == Some(Format::Cartesian) { params.with_method(Method::Linkage) } else { params };
         let analysis = Analysis::new(&log, Scope::PerSweep, params)?;
-        Ok(Session { source: source.to_string(), log, analysis, layers: Layers::default(), recording, live: None })
+        Ok(Session {
+            source: source.to_string(),
+            log,
+            analysis,
+            layers: Layers::default(),
+            recording,
+            live: None,
+            from_rig: false,
+        })
     }
 
     /// An empty session that a live rig will fill (see [`Self::push_bytes`]).
@@ -177,7 +203,13 @@ impl Session {
             layers: Layers { persistence: Persistence::Last(3), ..Layers::default() },
             recording: Some(recording),
             live: Some(Live { decoder: Decoder::new(config), recent: VecDeque::new(), last_byte_ms: None }),
+            from_rig: true,
         }
+    }
+
+    /// True for a rig's session, streaming or disconnected (a reconnect resumes it).
+    pub fn is_rig(&self) -> bool {
+        self.from_rig
     }
 
     /// True while this session takes bytes from a rig.

@@ -10,7 +10,11 @@ mod canvas;
 mod controls;
 mod dom;
 mod error;
+mod js;
 mod panic;
+mod rig;
+mod serial;
+mod storage;
 mod table;
 
 use std::cell::RefCell;
@@ -18,6 +22,7 @@ use std::rc::Rc;
 
 use tiny_skia::Pixmap;
 use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
 use web_sys::{CanvasRenderingContext2d, Document, Element, HtmlCanvasElement};
 
 use crate::cluster::{Method, Params};
@@ -34,6 +39,9 @@ struct Inner {
     dpr: f32,
     document: Option<Document>,
     results: Option<table::ResultsView>,
+    rig: rig::Rig,
+    raf_pending: bool,
+    raf: Option<Closure<dyn FnMut()>>,
 }
 
 impl Inner {
@@ -51,6 +59,30 @@ impl Inner {
             results.update(doc, &self.session);
         }
         Ok(())
+    }
+
+    /// Redraws at the next animation frame (many serial chunks arrive per frame).
+    fn request_redraw(this: &Rc<RefCell<Inner>>) {
+        let mut i = this.borrow_mut();
+        if i.raf_pending {
+            return;
+        }
+        i.raf_pending = true;
+        if i.raf.is_none() {
+            let weak = Rc::downgrade(this);
+            i.raf = Some(Closure::new(move || {
+                if let Some(inner) = weak.upgrade() {
+                    let mut i = inner.borrow_mut();
+                    i.raf_pending = false;
+                    if let Err(e) = i.redraw() {
+                        web_sys::console::error_1(&e.to_string().into());
+                    }
+                }
+            }));
+        }
+        if let (Some(w), Some(cb)) = (web_sys::window(), i.raf.as_ref()) {
+            let _ = w.request_animation_frame(cb.as_ref().unchecked_ref());
+        }
     }
 
     /// Matches the backing store to the canvas's content box (inside its border) at the
@@ -74,6 +106,7 @@ impl Inner {
 pub struct App {
     inner: Rc<RefCell<Inner>>,
     _wiring: Option<controls::Wiring>,
+    _rig: Option<rig::RigWiring>,
 }
 
 fn js(e: impl std::fmt::Display) -> JsError {
@@ -97,8 +130,11 @@ impl App {
             dpr: 1.0,
             document: None,
             results: None,
+            rig: rig::Rig::default(),
+            raf_pending: false,
+            raf: None,
         };
-        let app = App { inner: Rc::new(RefCell::new(inner)), _wiring: None };
+        let app = App { inner: Rc::new(RefCell::new(inner)), _wiring: None, _rig: None };
         app.render()?;
         Ok(app)
     }
@@ -122,6 +158,10 @@ impl App {
             inner.redraw().map_err(js)?;
         }
         app._wiring = Some(controls::Wiring::bind(&root, &app.inner).map_err(js)?);
+        // The Rig panel is optional: an embedding may show only the map and its controls.
+        if dom::find_optional::<web_sys::Element>(&root, "connect").is_some() {
+            app._rig = Some(rig::RigWiring::bind(&root, &app.inner).map_err(js)?);
+        }
         Ok(app)
     }
 
@@ -179,6 +219,18 @@ impl App {
     /// The shown clusters as an array of objects with the CSV's column names.
     pub fn clusters(&self) -> Result<JsValue, JsError> {
         serde_wasm_bindgen::to_value(&self.inner.borrow().session.rows()).map_err(js)
+    }
+
+    /// The recording of the current session as text (what Download recording saves), if any.
+    pub fn recording_text(&self) -> Option<String> {
+        self.inner.borrow().session.recording().map(|r| r.to_text())
+    }
+
+    /// The rig's numbers (dialect, readings, readings/s, sweeps, bad, bytes, hello).
+    pub fn rig_status(&self) -> Result<JsValue, JsError> {
+        let i = self.inner.borrow();
+        let now = js::now_ms() - i.rig.t0_ms();
+        serde_wasm_bindgen::to_value(&i.session.rig_status(now)).map_err(js)
     }
 
     /// The status line's text.
