@@ -118,6 +118,10 @@ pub struct RigStatus {
     pub sweeps: usize,
     /// Bad records.
     pub bad: u64,
+    /// Readings without an echo (ticks at the rim, never particles).
+    pub no_echo: u64,
+    /// Partial first records dropped (one per connection; not counted as bad).
+    pub partial: u64,
     /// Bytes received.
     pub bytes: usize,
     /// The firmware's hello line.
@@ -128,15 +132,24 @@ impl RigStatus {
     /// The status line, e.g. "Arduino (2341:0043) · 115200 baud · 9.8 readings/s · 3 sweeps ·
     /// format sonarmap". `state` is "connected", "disconnected", … as the shell knows it.
     pub fn summary(&self, port: &str, baud: u32, state: &str) -> String {
-        format!(
-            "{port} · {baud} baud · {state} · {:.1} readings/s · {} reading{} · {} sweep{} · format {}",
+        let mut s = format!(
+            "{port} · {baud} baud · {state} · {:.1} readings/s · {} reading{} ({} no echo) · {} sweep{}",
             self.readings_per_s,
             self.readings,
             if self.readings == 1 { "" } else { "s" },
+            self.no_echo,
             self.sweeps,
             if self.sweeps == 1 { "" } else { "s" },
-            self.dialect
-        )
+        );
+        if self.partial > 0 {
+            s.push_str(&format!(
+                " · {} partial start record{} dropped",
+                self.partial,
+                if self.partial == 1 { "" } else { "s" }
+            ));
+        }
+        s.push_str(&format!(" · format {}", self.dialect));
+        s
     }
 }
 
@@ -280,6 +293,8 @@ impl Session {
             readings_per_s: recent as f64 / (RATE_WINDOW_MS / 1000.0),
             sweeps: self.analysis.groups().len(),
             bad: self.log.stats.bad,
+            no_echo: self.log.stats.no_echo,
+            partial: self.log.stats.partial_start,
             bytes: self.recording.as_ref().map_or(0, Recording::byte_count),
             hello: self.log.hello.clone(),
         }

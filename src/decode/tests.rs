@@ -98,8 +98,11 @@ fn escape_round_trips() {
     assert_eq!(unescape_bytes("\\x4"), None);
 }
 
-/// One stream per dialect, auto-detected: (bytes, dialect, readings).
-fn dialect_table() -> Vec<(&'static [u8], Dialect, Vec<(f64, Option<f64>)>)> {
+/// A dialect case: the stream, its dialect, its readings.
+type Case = (&'static [u8], Dialect, Vec<(f64, Option<f64>)>);
+
+/// One stream per dialect, auto-detected.
+fn dialect_table() -> Vec<Case> {
     vec![
         (
             b"#sonarmap-rig,1.0,step=1,settle_ms=40,max_cm=400,baud=115200\n0,50.5\n1,-\n2,51\n#sweep,1\n2,51.5\n#ack,pause\n",

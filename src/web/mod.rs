@@ -152,6 +152,7 @@ impl App {
                 body: dom::find(&root, "clusters-body").map_err(js)?,
                 status: dom::find(&root, "status").map_err(js)?,
                 source: dom::find_optional(&root, "source"),
+                method: dom::find_optional(&root, "method"),
             });
             inner.document = Some(document);
             inner.fit_to_css_box().map_err(js)?;

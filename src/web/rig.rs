@@ -311,6 +311,44 @@ impl RigWiring {
                 }),
             )?);
         }
+        for id in [
+            "dec-no-echo",
+            "dec-max-range",
+            "dec-angle-offset",
+            "dec-angle-direction",
+            "dec-sweep-start",
+            "dec-sweep-step",
+        ] {
+            let el: HtmlElement = dom::find(root, id)?;
+            let key = el.get_attribute("data-key").unwrap_or_default();
+            let (inner, view, target) = (inner.clone(), view.clone(), el.clone());
+            l.push(on(
+                &el,
+                "change",
+                Box::new(move || {
+                    let value = crate::web::js::get(&target, "value").as_string().unwrap_or_default();
+                    let result = {
+                        let mut i = inner.borrow_mut();
+                        if key == "no-echo" && value.trim().is_empty() {
+                            i.rig.config.no_echo.sentinel = None;
+                            Ok(())
+                        } else {
+                            i.rig.config.apply(&key, &value)
+                        }
+                    };
+                    match result {
+                        Ok(()) => {
+                            say(&view, None);
+                            let file = inner.borrow().rig.file.clone();
+                            if let Some((name, bytes)) = file {
+                                open_bytes(&inner, &view, &name, bytes);
+                            }
+                        }
+                        Err(e) => say(&view, Some(&e.to_string())),
+                    }
+                }),
+            )?);
+        }
         l.push(on(&open_file, "change", {
             let (inner, view, input) = (inner.clone(), view.clone(), open_file.clone());
             Box::new(move || {

@@ -9,6 +9,8 @@ pub struct ResultsView {
     pub body: HtmlTableSectionElement,
     pub status: Element,
     pub source: Option<Element>,
+    /// The Method control, kept in step when opening a file changes the method (x,y → linkage).
+    pub method: Option<web_sys::HtmlSelectElement>,
 }
 
 impl ResultsView {
@@ -37,6 +39,12 @@ impl ResultsView {
             let _ = self.body.append_child(&tr);
         }
         self.status.set_text_content(Some(&session.status()));
+        if let Some(m) = &self.method {
+            let name = session.params().method().name();
+            if m.value() != name {
+                m.set_value(name);
+            }
+        }
         if let Some(source) = &self.source {
             let s = session.log().stats;
             source.set_text_content(Some(&format!("{} · {} readings", session.source(), s.readings + s.points)));
