@@ -159,6 +159,10 @@ pub async fn read_loop(
             match call_async(&reader, "read", &[]).await {
                 Ok(result) => {
                     if get(&result, "done").as_bool() == Some(true) {
+                        // Done without our cancel: the stream ended for good.
+                        if !closing() {
+                            lost = Some("the port's stream ended".into());
+                        }
                         break;
                     }
                     let value = get(&result, "value");
@@ -202,4 +206,55 @@ pub async fn write(port: &JsValue, bytes: &[u8]) -> Result<(), String> {
     let result = js::call_async(&writer, "write", &[data.into()]).await;
     let _ = call(&writer, "releaseLock", &[]);
     result.map(|_| ()).map_err(|e| error_message(&e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::cell::RefCell;
+    use std::rc::Rc;
+    use wasm_bindgen_test::*;
+
+    wasm_bindgen_test_configure!(run_in_browser);
+
+    /// A port whose `readable` is a real browser stream (a `Response` body) and whose `close`
+    /// resolves: the read loop must hand over every byte and report the end.
+    #[wasm_bindgen_test]
+    async fn read_loop_hands_over_every_byte_of_a_real_stream() {
+        let mut bytes: Vec<u8> = (0..5000u32).map(|i| (i % 251) as u8).collect();
+        let response = web_sys::Response::new_with_opt_u8_array(Some(&mut bytes)).expect("response");
+        let body = response.body().expect("a body");
+        let port = object(&[("readable", body.into())]);
+        let close = js_sys::Function::new_no_args("this.closed = true; return Promise.resolve();");
+        let _ = js_sys::Reflect::set(&port, &"close".into(), &close);
+        let got = Rc::new(RefCell::new(Vec::new()));
+        let readers = Rc::new(RefCell::new(0));
+        let (g, r) = (got.clone(), readers.clone());
+        let ended = read_loop(
+            &port,
+            move |reader| *r.borrow_mut() += usize::from(reader.is_some()),
+            move |chunk| g.borrow_mut().extend(chunk),
+            |_| {},
+            || false,
+        )
+        .await;
+        assert_eq!(*got.borrow(), (0..5000u32).map(|i| (i % 251) as u8).collect::<Vec<u8>>());
+        assert_eq!(*readers.borrow(), 1);
+        assert!(matches!(ended, Ended::Lost(ref why) if why.contains("ended")), "{ended:?}");
+        assert_eq!(get(&port, "closed").as_bool(), Some(true), "an ended port is closed so it can reopen");
+    }
+
+    #[wasm_bindgen_test]
+    fn labels_and_recoverable_errors() {
+        let port = object(&[]);
+        let info = object(&[("usbVendorId", JsValue::from(0x1a86)), ("usbProductId", JsValue::from(0x7523))]);
+        let f = js_sys::Function::new_with_args("i", "return function() { return i; }").call1(&JsValue::NULL, &info).expect("fn");
+        let _ = js_sys::Reflect::set(&port, &"getInfo".into(), &f);
+        assert_eq!(port_label(&port), "CH340 (1a86:7523)");
+        let e: JsValue = js_sys::Error::new("x").into();
+        let _ = js_sys::Reflect::set(&e, &"name".into(), &"FramingError".into());
+        assert!(is_recoverable(&e));
+        let _ = js_sys::Reflect::set(&e, &"name".into(), &"NetworkError".into());
+        assert!(!is_recoverable(&e));
+    }
 }
