@@ -9,6 +9,7 @@ use std::fmt;
 use crate::cluster::{self, Cluster, Method, Params};
 use crate::decode::Format;
 use crate::log::Log;
+use crate::pose::{Pose, PoseSpan};
 use crate::reading::Particle;
 use crate::sweep::split_sweeps_marked;
 
@@ -19,8 +20,22 @@ pub enum Scope {
     /// Each sweep on its own (the paper's per-vantage view).
     #[default]
     PerSweep,
-    /// Every particle of the log together (linkage only).
+    /// Every particle of the log together, in the world frame (linkage only).
     All,
+    /// The particles of sweeps `first..=last` (1-based) together, in the world frame.
+    Range {
+        /// First sweep, 1-based.
+        first: usize,
+        /// Last sweep, 1-based, inclusive.
+        last: usize,
+    },
+}
+
+impl Scope {
+    /// True for the scopes that cluster several sweeps together.
+    pub fn accumulates(self) -> bool {
+        !matches!(self, Scope::PerSweep)
+    }
 }
 
 /// The sweep a group of clusters belongs to, as reported in exports.
@@ -30,6 +45,8 @@ pub enum SweepLabel {
     Index(usize),
     /// All sweeps together.
     All,
+    /// Sweeps `first..=last` together (1-based, as shown).
+    Range(usize, usize),
 }
 
 impl fmt::Display for SweepLabel {
@@ -37,6 +54,7 @@ impl fmt::Display for SweepLabel {
         match self {
             SweepLabel::Index(i) => write!(f, "{}", i + 1),
             SweepLabel::All => f.write_str("all"),
+            SweepLabel::Range(a, b) => write!(f, "{a}-{b}"),
         }
     }
 }
@@ -46,6 +64,7 @@ impl serde::Serialize for SweepLabel {
         match self {
             SweepLabel::Index(i) => s.serialize_u64(*i as u64 + 1),
             SweepLabel::All => s.serialize_str("all"),
+            SweepLabel::Range(..) => s.serialize_str(&self.to_string()),
         }
     }
 }
@@ -63,7 +82,7 @@ impl fmt::Display for AnalysisError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             AnalysisError::AllNeedsLinkage => {
-                f.write_str("clustering all sweeps together needs the linkage method (use --method linkage)")
+                f.write_str("clustering several sweeps together needs the linkage method (use --method linkage)")
             }
             AnalysisError::CartesianNeedsLinkage => f.write_str(
                 "this file holds x,y points, which have no sweep order for the sweep method; \
@@ -86,6 +105,8 @@ pub struct Group {
     pub particles: Vec<Particle>,
     /// Bearings of the group's no-echo readings (drawn as ticks at the rim).
     pub no_echo_bearings: Vec<f64>,
+    /// Where the rig stood (the first sweep's pose for an accumulated group).
+    pub pose: Pose,
     /// Index of the group's first reading in the log (for incremental updates).
     pub first_reading: usize,
     /// The clusters, in id order (empty until clustered).
@@ -99,15 +120,30 @@ pub struct Analysis {
     scope: Scope,
     params: Params,
     groups: Vec<Group>,
+    /// Poses set by hand for ranges of sweeps; they win over the log's pose records.
+    spans: Vec<PoseSpan>,
+    /// The distinct poses seen, in order; a particle's `vantage` indexes this.
+    vantages: Vec<Pose>,
 }
 
 impl Analysis {
     /// Groups `log`'s particles by sweep (or all together) and clusters them with `params`.
     pub fn new(log: &Log, scope: Scope, params: Params) -> Result<Self, AnalysisError> {
-        let mut a = Analysis { format: log.format, scope, params, groups: prepare(log, scope) };
+        Self::with_poses(log, scope, params, Vec::new())
+    }
+
+    /// Like [`Self::new`], with poses set by hand for ranges of sweeps.
+    pub fn with_poses(log: &Log, scope: Scope, params: Params, spans: Vec<PoseSpan>) -> Result<Self, AnalysisError> {
+        let mut a = Analysis { format: log.format, scope, params, groups: Vec::new(), spans, vantages: Vec::new() };
         a.check(params)?;
+        a.groups = prepare(log, scope, &a.spans, &mut a.vantages);
         a.recluster(params)?;
         Ok(a)
+    }
+
+    /// The distinct poses (vantage points) seen, indexed by [`Particle::vantage`].
+    pub fn vantages(&self) -> &[Pose] {
+        &self.vantages
     }
 
     /// Brings the analysis up to date with `log`, which has grown since (a live rig): only the
@@ -116,7 +152,8 @@ impl Analysis {
         self.format = log.format;
         let incremental = self.scope == Scope::PerSweep && log.format != Some(Format::Cartesian);
         let Some(last) = self.groups.pop().filter(|_| incremental) else {
-            self.groups = prepare(log, self.scope);
+            self.vantages.clear();
+            self.groups = prepare(log, self.scope, &self.spans, &mut self.vantages);
             for g in &mut self.groups {
                 g.clusters = cluster::cluster(&g.particles, &self.params);
             }
@@ -124,10 +161,10 @@ impl Analysis {
         };
         let first_sweep = match last.sweep {
             SweepLabel::Index(i) => i,
-            SweepLabel::All => 0,
+            SweepLabel::All | SweepLabel::Range(..) => 0,
         };
         let seq = self.groups.last().and_then(|g| g.particles.last()).map_or(0, |p| p.seq + 1);
-        let fresh = polar_groups(log, last.first_reading, first_sweep, seq);
+        let fresh = polar_groups(log, last.first_reading, first_sweep, seq, &self.spans, &mut self.vantages);
         for mut g in fresh {
             g.clusters = cluster::cluster(&g.particles, &self.params);
             self.groups.push(g);
@@ -146,7 +183,7 @@ impl Analysis {
 
     fn check(&self, params: Params) -> Result<(), AnalysisError> {
         if params.method() == Method::Sweep {
-            if self.scope == Scope::All {
+            if self.scope.accumulates() {
                 return Err(AnalysisError::AllNeedsLinkage);
             }
             if self.format == Some(Format::Cartesian) {
@@ -186,7 +223,7 @@ impl Analysis {
         let mut c = Counts { sweeps: 0, particles: 0, clusters: 0, shown: 0, shown_particles: 0 };
         c.sweeps = match self.scope {
             Scope::PerSweep => self.groups.len(),
-            Scope::All => {
+            Scope::All | Scope::Range { .. } => {
                 self.groups.first().map_or(0, |g| g.particles.iter().map(|p| p.sweep).max().map_or(0, |m| m + 1))
             }
         };
@@ -217,8 +254,11 @@ pub struct Counts {
     pub shown_particles: usize,
 }
 
-fn prepare(log: &Log, scope: Scope) -> Vec<Group> {
+fn prepare(log: &Log, scope: Scope, spans: &[PoseSpan], vantages: &mut Vec<Pose>) -> Vec<Group> {
     let mut groups: Vec<Group> = if log.format == Some(Format::Cartesian) {
+        if vantages.is_empty() {
+            vantages.push(Pose::ORIGIN);
+        }
         let particles: Vec<Particle> =
             log.points.iter().enumerate().map(|(seq, &(pos, line))| Particle::from_point(pos, 0, seq, line)).collect();
         if particles.is_empty() {
@@ -229,31 +269,61 @@ fn prepare(log: &Log, scope: Scope) -> Vec<Group> {
                 readings: particles.len(),
                 particles,
                 no_echo_bearings: Vec::new(),
+                pose: Pose::ORIGIN,
                 first_reading: 0,
                 clusters: Vec::new(),
             }]
         }
     } else {
-        polar_groups(log, 0, 0, 0)
+        polar_groups(log, 0, 0, 0, spans, vantages)
     };
-    if scope == Scope::All && !groups.is_empty() {
-        let readings = groups.iter().map(|g| g.readings).sum();
-        let no_echo_bearings = groups.iter().flat_map(|g| g.no_echo_bearings.iter().copied()).collect();
-        let particles = groups.drain(..).flat_map(|g| g.particles).collect();
-        groups = vec![Group {
-            sweep: SweepLabel::All,
-            readings,
-            particles,
-            no_echo_bearings,
-            first_reading: 0,
-            clusters: Vec::new(),
-        }];
+    let (label, range) = match scope {
+        Scope::PerSweep => return groups,
+        Scope::All => (SweepLabel::All, 1..=usize::MAX),
+        Scope::Range { first, last } => (SweepLabel::Range(first, last), first..=last),
+    };
+    let chosen: Vec<Group> =
+        groups.drain(..).filter(|g| matches!(g.sweep, SweepLabel::Index(i) if range.contains(&(i + 1)))).collect();
+    if chosen.is_empty() {
+        return Vec::new();
     }
-    groups
+    let readings = chosen.iter().map(|g| g.readings).sum();
+    let no_echo_bearings = chosen.iter().flat_map(|g| g.no_echo_bearings.iter().copied()).collect();
+    let (pose, first_reading) = (chosen[0].pose, chosen[0].first_reading);
+    let particles = chosen.into_iter().flat_map(|g| g.particles).collect();
+    vec![Group { sweep: label, readings, particles, no_echo_bearings, pose, first_reading, clusters: Vec::new() }]
 }
 
-/// The sweeps of `log.readings[from..]`, numbered from `first_sweep`, particles from `seq`.
-fn polar_groups(log: &Log, from: usize, first_sweep: usize, mut seq: usize) -> Vec<Group> {
+/// The pose of sweep `sweep` (0-based) starting at reading `first_reading`: a hand-set span
+/// wins, else the last pose record before the sweep, else the origin.
+fn pose_of(log: &Log, spans: &[PoseSpan], sweep: usize, first_reading: usize) -> Pose {
+    if let Some(s) = spans.iter().rev().find(|s| (s.first..=s.last).contains(&(sweep + 1))) {
+        return s.pose;
+    }
+    log.poses.iter().rev().find(|(at, _)| *at <= first_reading).map_or(Pose::ORIGIN, |(_, p)| *p)
+}
+
+/// The index of `pose` among the distinct poses, adding it when new.
+fn vantage_of(vantages: &mut Vec<Pose>, pose: Pose) -> u32 {
+    match vantages.iter().position(|v| *v == pose) {
+        Some(i) => i as u32,
+        None => {
+            vantages.push(pose);
+            (vantages.len() - 1) as u32
+        }
+    }
+}
+
+/// The sweeps of `log.readings[from..]`, numbered from `first_sweep`, particles from `seq`,
+/// placed in the world frame by their poses.
+fn polar_groups(
+    log: &Log,
+    from: usize,
+    first_sweep: usize,
+    mut seq: usize,
+    spans: &[PoseSpan],
+    vantages: &mut Vec<Pose>,
+) -> Vec<Group> {
     let from = from.min(log.readings.len());
     let marks: Vec<usize> = log.sweep_marks.iter().filter(|&&m| m > from).map(|m| m - from).collect();
     split_sweeps_marked(&log.readings[from..], &marks)
@@ -263,14 +333,20 @@ fn polar_groups(log: &Log, from: usize, first_sweep: usize, mut seq: usize) -> V
             let sweep = first_sweep + k;
             let first_reading = from + range.start;
             let readings = &log.readings[from + range.start..from + range.end];
+            let pose = pose_of(log, spans, sweep, first_reading);
+            let vantage = vantage_of(vantages, pose);
             let mut no_echo_bearings = Vec::new();
             let particles = readings
                 .iter()
                 .filter_map(|r| {
-                    let p = r.particle(sweep, seq);
+                    let p = r.particle(sweep, seq).map(|mut p| {
+                        p.pos = pose.to_world(p.pos);
+                        p.vantage = vantage;
+                        p
+                    });
                     match p {
                         Some(_) => seq += 1,
-                        None => no_echo_bearings.push(r.angle_deg),
+                        None => no_echo_bearings.push(r.angle_deg + pose.heading_deg),
                     }
                     p
                 })
@@ -280,6 +356,7 @@ fn polar_groups(log: &Log, from: usize, first_sweep: usize, mut seq: usize) -> V
                 readings: readings.len(),
                 particles,
                 no_echo_bearings,
+                pose,
                 first_reading,
                 clusters: Vec::new(),
             }
@@ -352,6 +429,59 @@ mod tests {
             assert_eq!(a.first_reading, b.first_reading);
         }
         assert_eq!(whole.groups()[0].no_echo_bearings, vec![2.0]);
+    }
+
+    /// Two vantage points see the same two objects: accumulated in the world frame, each object
+    /// is one cluster seen from both poses, in the right place.
+    #[test]
+    fn poses_fuse_sweeps_into_one_world_frame() {
+        use crate::geometry::Point;
+        // World objects at (0, 100) and (60, 100). Rig A at the origin facing the world's way;
+        // rig B at (100, 0) turned 90° (its 0° axis points along world +y).
+        let objects = [Point::new(0.0, 100.0), Point::new(60.0, 100.0)];
+        let mut text = String::from("#pose,0,0,0\n");
+        let sweep = |text: &mut String, pose: Pose, up: bool| {
+            let mut angles: Vec<i32> = (0..=180).collect();
+            if !up {
+                angles.reverse();
+            }
+            for a in angles {
+                // The nearest object within 1° of the beam, in the rig frame.
+                let (s, c) = (-pose.heading_deg).to_radians().sin_cos();
+                let mut d = 0.0;
+                for o in objects {
+                    let (dx, dy) = (o.x - pose.x, o.y - pose.y);
+                    let local = Point::new(c * dx - s * dy, s * dx + c * dy);
+                    if (local.bearing_deg() - a as f64).abs() < 1.0 {
+                        d = (local.range() * 10.0).round() / 10.0;
+                    }
+                }
+                text.push_str(&format!("{a},{d}\n"));
+            }
+        };
+        sweep(&mut text, Pose::ORIGIN, true);
+        let b = Pose { x: 100.0, y: 0.0, heading_deg: 90.0 };
+        text.push_str("#pose,100,0,90\n");
+        sweep(&mut text, b, false);
+        let log = Log::from_bytes(text.as_bytes());
+        assert_eq!(log.poses.len(), 2);
+        let p = Params::new(5.0, 1, Method::Linkage).expect("valid");
+        let a = Analysis::new(&log, Scope::All, p).expect("valid");
+        assert_eq!(a.vantages().len(), 2);
+        let cl = &a.groups()[0].clusters;
+        assert_eq!(cl.len(), 2, "{cl:?}");
+        for c in cl {
+            assert_eq!((c.sweeps, c.vantage_points), (2, 2));
+            assert!(objects.iter().any(|o| o.distance(c.centroid) < 2.0), "{:?}", c.centroid);
+        }
+        // A hand-set pose wins: put sweep 2 at the origin and the objects no longer coincide.
+        let spans = vec![PoseSpan { first: 2, last: 2, pose: Pose::ORIGIN }];
+        let wrong = Analysis::with_poses(&log, Scope::All, p, spans).expect("valid");
+        assert!(wrong.groups()[0].clusters.iter().all(|c| c.vantage_points == 1));
+        // A range of one sweep is that sweep alone.
+        let one = Analysis::new(&log, Scope::Range { first: 2, last: 2 }, p).expect("valid");
+        assert_eq!(one.groups()[0].sweep.to_string(), "2-2");
+        assert!(one.groups()[0].clusters.iter().all(|c| c.sweeps == 1));
     }
 
     #[test]

@@ -25,6 +25,10 @@ pub struct ClusterRow {
     pub weight: usize,
     /// Largest member distance from the centroid, cm.
     pub spread_cm: f64,
+    /// Distinct sweeps its particles come from.
+    pub sweeps: usize,
+    /// Distinct vantage points (poses) that saw it.
+    pub vantage_points: usize,
 }
 
 /// The shown clusters of `analysis`, in export order.
@@ -40,6 +44,8 @@ pub fn rows(analysis: &Analysis) -> Vec<ClusterRow> {
             bearing_deg: c.bearing_deg,
             weight: c.weight,
             spread_cm: c.spread_cm,
+            sweeps: c.sweeps,
+            vantage_points: c.vantage_points,
         })
         .collect()
 }
@@ -107,7 +113,9 @@ pub fn clusters_json(analysis: &Analysis, log: &Log, source: &str) -> serde_json
             "min_weight": p.min_weight(),
             "method": p.method(),
             "scope": analysis.scope(),
+            "min_neighbours": p.min_neighbours(),
         },
+        "vantage_points": analysis.vantages(),
         "input": {
             "format": analysis.format().map(|f| f.to_string()),
             "dialect": log.dialect.name(),
@@ -124,6 +132,62 @@ pub fn clusters_json(analysis: &Analysis, log: &Log, source: &str) -> serde_json
         "clusters": clusters,
         "bad_lines": bad,
     })
+}
+
+/// One line saying what produced an export: the tool, the source and every parameter.
+pub fn provenance(analysis: &Analysis, source: &str) -> String {
+    let p = analysis.params();
+    let scope = match analysis.scope() {
+        crate::analysis::Scope::PerSweep => "per sweep".to_string(),
+        crate::analysis::Scope::All => "all sweeps together".to_string(),
+        crate::analysis::Scope::Range { first, last } => format!("sweeps {first}-{last} together"),
+    };
+    format!(
+        "sonarmap {} · source: {} · threshold {} cm · minimum weight {} · method {} · minimum neighbours {} · {scope}",
+        env!("CARGO_PKG_VERSION"),
+        source.replace(['\n', '\r'], " "),
+        fmt_num(p.threshold_cm(), 3),
+        p.min_weight(),
+        p.method(),
+        p.min_neighbours()
+    )
+}
+
+/// The clusters CSV with the provenance as a `#` comment line first (for saved files; the
+/// decoder and most CSV tools skip `#` lines).
+pub fn clusters_csv_file(analysis: &Analysis, source: &str) -> String {
+    format!("# {}\n{}", provenance(analysis, source), clusters_csv(analysis))
+}
+
+/// The particles CSV header.
+pub const PARTICLES_HEADER: &str = "sweep,particle,x_cm,y_cm,range_cm,bearing_deg,line,vantage,cluster,shown";
+
+/// Every particle with its cluster id (and whether that cluster is shown), provenance first.
+pub fn particles_csv(analysis: &Analysis, source: &str) -> String {
+    let mut out = format!("# {}\n{PARTICLES_HEADER}\n", provenance(analysis, source));
+    for g in analysis.groups() {
+        let mut cluster_of = vec![(0u32, false); g.particles.len()];
+        for c in &g.clusters {
+            for &m in &c.members {
+                cluster_of[m as usize] = (c.id, c.shown);
+            }
+        }
+        for (p, (id, shown)) in g.particles.iter().zip(cluster_of) {
+            out.push_str(&format!(
+                "{},{},{},{},{},{},{},{},{id},{}\n",
+                g.sweep,
+                p.seq + 1,
+                fmt_num(p.pos.x, 3),
+                fmt_num(p.pos.y, 3),
+                fmt_num(p.range_cm, 3),
+                fmt_num(p.bearing_deg, 3),
+                p.line,
+                p.vantage + 1,
+                u8::from(shown)
+            ));
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -143,6 +207,25 @@ mod tests {
         assert_eq!(lines.len(), 2, "{csv}");
         assert!(lines[1].starts_with("1,1,49.987,0.873,49.995,1,"), "{}", lines[1]);
         assert!(lines[1].ends_with(",3,0.873"), "{}", lines[1]);
+    }
+
+    #[test]
+    fn particles_csv_lists_every_particle_with_its_cluster() {
+        let log = Log::from_bytes(b"0,50\n1,50\n2,0\n90,20\n");
+        let a =
+            Analysis::new(&log, Scope::PerSweep, Params::default().with_min_weight(2).expect("valid")).expect("valid");
+        let csv = particles_csv(&a, "t.txt");
+        let lines: Vec<&str> = csv.lines().collect();
+        assert!(
+            lines[0].starts_with("# sonarmap ")
+                && lines[0].contains("source: t.txt")
+                && lines[0].contains("threshold 10 cm")
+        );
+        assert_eq!(lines[1], PARTICLES_HEADER);
+        assert_eq!(lines.len(), 5);
+        assert!(lines[2].ends_with(",1,1,1"), "{}", lines[2]);
+        assert!(lines[4].ends_with(",4,1,2,0"), "{}", lines[4]);
+        assert!(clusters_csv_file(&a, "t.txt").lines().nth(1) == Some(CSV_HEADER));
     }
 
     #[test]

@@ -23,6 +23,7 @@
 //! | [`recording`] | every byte a rig sent with its arrival time; the downloadable session log |
 //! | [`log`] | a decoded source (text or recording): readings or points, sweep marks, bad lines |
 //! | [`sweep`] | splitting readings into servo sweeps at direction changes |
+//! | [`pose`] | vantage points: where the rig stood; rig frame → world frame |
 //! | [`cluster`] | the sweep and linkage methods, parameters, estimates |
 //! | [`analysis`] | a log grouped by sweep and clustered; what the CLI and page share |
 //! | [`export`] | CSV and JSON of an analysis |
@@ -41,6 +42,7 @@ pub mod demo;
 pub mod export;
 pub mod geometry;
 pub mod log;
+pub mod pose;
 pub mod reading;
 pub mod recording;
 pub mod render;

@@ -35,6 +35,8 @@ pub struct Log {
     pub metas: Vec<Meta>,
     /// Our firmware's hello line, if it spoke.
     pub hello: Option<String>,
+    /// Pose records: the reading count at which each took effect, and the pose.
+    pub poses: Vec<(usize, crate::pose::Pose)>,
     /// Counts of the streams before the last restart (see [`Self::restart`]).
     stats_before: DecodeStats,
 }
@@ -138,6 +140,7 @@ impl Log {
                         self.sweep_marks.push(self.readings.len());
                     }
                 }
+                Record::Pose { pose, .. } => self.poses.push((self.readings.len(), pose)),
                 Record::Meta(m) => {
                     if self.metas.len() < KEPT_METAS {
                         self.metas.push(m);

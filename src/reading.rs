@@ -33,6 +33,7 @@ impl Reading {
             sweep,
             seq,
             line: self.line,
+            vantage: 0,
         })
     }
 }
@@ -52,11 +53,13 @@ pub struct Particle {
     pub seq: usize,
     /// 1-based source line (0 when unknown).
     pub line: u64,
+    /// Which distinct pose (vantage point) it was seen from, numbered from 0.
+    pub vantage: u32,
 }
 
 impl Particle {
     /// A particle from a point already in the sensor's frame (Cartesian input).
     pub fn from_point(pos: Point, sweep: usize, seq: usize, line: u64) -> Self {
-        Particle { pos, range_cm: pos.range(), bearing_deg: pos.bearing_deg(), sweep, seq, line }
+        Particle { pos, range_cm: pos.range(), bearing_deg: pos.bearing_deg(), sweep, seq, line, vantage: 0 }
     }
 }

@@ -398,7 +398,7 @@ impl Session {
     fn group_first_reading(&self, row: &ClusterRow) -> usize {
         match row.sweep {
             crate::analysis::SweepLabel::Index(i) => self.analysis.groups().get(i).map_or(0, |g| g.first_reading),
-            crate::analysis::SweepLabel::All => 0,
+            crate::analysis::SweepLabel::All | crate::analysis::SweepLabel::Range(..) => 0,
         }
     }
 

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use sonarmap::cluster::{Method, ParamError, Params};
 use sonarmap::decode::{ConfigError, DecoderConfig};
+use sonarmap::pose::PoseSpan;
 
 /// What the user asked for.
 #[derive(Debug, PartialEq)]
@@ -33,6 +34,18 @@ pub struct AnalyzeArgs {
     pub json: bool,
     /// How to decode the file.
     pub decoder: DecoderConfig,
+    /// Cluster sweeps `first..=last` (1-based) together.
+    pub sweeps: Option<(usize, usize)>,
+    /// Poses set by hand for ranges of sweeps.
+    pub poses: Vec<PoseSpan>,
+    /// Write the map as PNG here.
+    pub png: Option<PathBuf>,
+    /// Write the map as SVG here.
+    pub svg: Option<PathBuf>,
+    /// Write every particle with its cluster id as CSV here.
+    pub particles: Option<PathBuf>,
+    /// Size of the PNG/SVG map, px.
+    pub size: (u32, u32),
 }
 
 /// A command line that cannot be run; the message says what to change.
@@ -58,6 +71,8 @@ pub enum UsageError {
     NotUnicode(String),
     /// A decoder setting that cannot be used.
     Decoder(ConfigError),
+    /// A value of the wrong shape.
+    Shape { option: &'static str, value: String, expected: &'static str },
 }
 
 impl fmt::Display for UsageError {
@@ -81,6 +96,7 @@ impl fmt::Display for UsageError {
             }
             UsageError::NotUnicode(a) => write!(f, "argument `{a}` is not valid text"),
             UsageError::Decoder(e) => write!(f, "{e}"),
+            UsageError::Shape { option, value, expected } => write!(f, "{option} takes {expected}, not `{value}`"),
         }
     }
 }
@@ -89,6 +105,7 @@ fn example(option: &str) -> &'static str {
     match option {
         "--threshold" => "10",
         "--min-weight" => "3",
+        "--min-neighbours" => "5",
         "--method" => "linkage",
         _ => "VALUE",
     }
@@ -113,6 +130,9 @@ pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
     let (mut threshold, mut min_weight, mut method) = (10.0, 1u64, Method::Sweep);
     let (mut all, mut json) = (false, false);
     let mut decoder = DecoderConfig::default();
+    let (mut sweeps, mut poses, mut png, mut svg, mut particles) = (None, Vec::new(), None, None, None);
+    let mut size = (1200u32, 900u32);
+    let mut min_neighbours = 1u64;
     let mut rest: Vec<OsString> = words.cloned().collect();
     rest.reverse();
     while let Some(word) = rest.pop() {
@@ -158,14 +178,63 @@ pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
                 let v = value("--dialect")?;
                 decoder.apply(key, &v).map_err(UsageError::Decoder)?;
             }
+            "--sweeps" => {
+                let v = value("--sweeps")?;
+                let bad = || UsageError::Shape {
+                    option: "--sweeps",
+                    value: v.clone(),
+                    expected: "a range like 1-12 (1-based)",
+                };
+                let (a, b) = v.split_once('-').map_or((v.as_str(), v.as_str()), |(a, b)| (a, b));
+                let (a, b): (usize, usize) =
+                    (a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?);
+                if a == 0 || b < a {
+                    return Err(bad());
+                }
+                sweeps = Some((a, b));
+            }
+            "--pose" => {
+                let v = value("--pose")?;
+                poses.push(PoseSpan::parse(&v).ok_or(UsageError::Shape {
+                    option: "--pose",
+                    value: v.clone(),
+                    expected: "SWEEPS:X,Y,HEADING like 1-12:100,0,90 (cm, cm, degrees)",
+                })?);
+            }
+            "--png" => png = Some(PathBuf::from(value("--png")?)),
+            "--svg" => svg = Some(PathBuf::from(value("--svg")?)),
+            "--particles" => particles = Some(PathBuf::from(value("--particles")?)),
+            "--size" => {
+                let v = value("--size")?;
+                let bad = || UsageError::Shape {
+                    option: "--size",
+                    value: v.clone(),
+                    expected: "WIDTHxHEIGHT in px, like 1600x1200 (at most 8192)",
+                };
+                let (w, h) = v.split_once(['x', 'X']).ok_or_else(bad)?;
+                let (w, h): (u32, u32) = (w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?);
+                if w == 0 || h == 0 || w > 8192 || h > 8192 {
+                    return Err(bad());
+                }
+                size = (w, h);
+            }
+            "--min-neighbours" | "--min-neighbors" => {
+                let v = value("--min-neighbours")?;
+                min_neighbours = v
+                    .trim()
+                    .parse()
+                    .map_err(|_| UsageError::NotANumber { option: "--min-neighbours", value: v.clone() })?;
+            }
             "--all" if inline.is_none() => all = true,
             "--json" if inline.is_none() => json = true,
             _ => return Err(UsageError::UnknownOption(text.to_string())),
         }
     }
     let file = file.ok_or(UsageError::MissingFile)?;
-    let params = Params::new(threshold, min_weight, method).map_err(UsageError::Param)?;
-    Ok(Command::Analyze(AnalyzeArgs { file, params, all, json, decoder }))
+    let params = Params::new(threshold, min_weight, method)
+        .and_then(|p| p.with_min_neighbours(min_neighbours))
+        .map_err(UsageError::Param)?;
+    Ok(Command::Analyze(AnalyzeArgs { file, params, all, json, decoder, sweeps, poses, png, svg, particles, size }))
 }
 
 fn set_file(slot: &mut Option<PathBuf>, path: PathBuf) -> Result<(), UsageError> {
@@ -224,6 +293,49 @@ mod tests {
         assert_eq!(p(&["--help"]), Ok(Command::Help));
         assert!(matches!(p(&["analyze", "a", "--dialect", "morse"]), Err(UsageError::Decoder(_))));
         assert!(matches!(p(&["analyze", "a", "--sweep-step", "0"]), Err(UsageError::Decoder(_))));
+    }
+
+    #[test]
+    fn accumulation_poses_and_outputs() {
+        let Ok(Command::Analyze(a)) = p(&[
+            "analyze",
+            "f",
+            "--method",
+            "linkage",
+            "--sweeps",
+            "2-5",
+            "--pose",
+            "1-3:100,0,90",
+            "--pose",
+            "4:0,0,0",
+            "--png",
+            "m.png",
+            "--svg",
+            "m.svg",
+            "--particles",
+            "p.csv",
+            "--size",
+            "800x600",
+            "--min-neighbours",
+            "4",
+        ]) else {
+            panic!()
+        };
+        assert_eq!(a.sweeps, Some((2, 5)));
+        assert_eq!(a.poses.len(), 2);
+        assert_eq!(a.size, (800, 600));
+        assert_eq!(a.params.min_neighbours(), 4);
+        assert_eq!(a.png, Some(PathBuf::from("m.png")));
+        for bad in [
+            vec!["analyze", "f", "--sweeps", "5-2"],
+            vec!["analyze", "f", "--sweeps", "0-2"],
+            vec!["analyze", "f", "--pose", "1:1,2"],
+            vec!["analyze", "f", "--size", "0x10"],
+            vec!["analyze", "f", "--size", "big"],
+            vec!["analyze", "f", "--min-neighbours", "0"],
+        ] {
+            assert!(p(&bad).is_err(), "{bad:?}");
+        }
     }
 
     #[test]

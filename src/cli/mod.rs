@@ -46,6 +46,21 @@ OPTIONS:
                             within-threshold steps share a cluster.
         --all               Cluster every particle of the file together instead of sweep by
                             sweep (needs --method linkage); the sweep column then reads `all`.
+        --sweeps A-B        Cluster sweeps A to B (1-based) together (needs --method linkage); the
+                            sweep column reads `A-B`. --all is every sweep.
+        --pose SWEEPS:X,Y,H Where the rig stood for those sweeps: SWEEPS is N or A-B, X and Y in cm,
+                            H the world bearing of the rig's 0° axis in degrees, e.g. 1-12:100,0,90.
+                            Wins over `#pose,X,Y,H` records in the log. Sweeps are moved into one
+                            world frame; JSON reports how many sweeps and vantage points saw each
+                            cluster.
+        --min-neighbours N  Linkage's density rule (DBSCAN-style): a particle with fewer than N
+                            particles (itself included) within the threshold only joins a cluster
+                            as its border; it cannot chain two clusters. 1 (default) = plain
+                            linkage. Accumulated rooms need it: walls otherwise chain into one.
+        --png FILE          Also write the map as PNG (the page's renderer).
+        --svg FILE          Also write the map as SVG (the same marks, text as text).
+        --size WxH          Size of the PNG/SVG map in px (default 1200x900, at most 8192).
+        --particles FILE    Also write every particle with its cluster id as CSV.
         --json              Print JSON (parameters, input counts, clusters, bad lines) instead of CSV.
     -h, --help              Print this help.
 
@@ -140,14 +155,22 @@ fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
         );
         return 1;
     }
-    let scope = if a.all { Scope::All } else { Scope::PerSweep };
-    let analysis = match Analysis::new(&log, scope, a.params) {
+    let scope = match (a.all, a.sweeps) {
+        (_, Some((first, last))) => Scope::Range { first, last },
+        (true, None) => Scope::All,
+        (false, None) => Scope::PerSweep,
+    };
+    let analysis = match Analysis::with_poses(&log, scope, a.params, a.poses.clone()) {
         Ok(an) => an,
         Err(e) => {
             let _ = writeln!(err, "sonarmap: {e}");
             return 2;
         }
     };
+    if let Err(message) = write_files(a, &analysis, &name) {
+        let _ = writeln!(err, "sonarmap: {message}");
+        return 1;
+    }
     let text = if a.json {
         let doc = export::clusters_json(&analysis, &log, &name);
         match serde_json::to_string_pretty(&doc) {
@@ -161,6 +184,32 @@ fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
         export::clusters_csv(&analysis)
     };
     write_all(out, &text)
+}
+
+/// Writes the requested PNG, SVG and particles files.
+fn write_files(a: &AnalyzeArgs, analysis: &Analysis, name: &str) -> Result<(), String> {
+    let (w, h) = a.size;
+    let layers = sonarmap::render::Layers::default();
+    let about = export::provenance(analysis, name);
+    let write = |path: &std::path::Path, bytes: &[u8]| {
+        std::fs::write(path, bytes).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    };
+    if let Some(path) = &a.png {
+        let pm = sonarmap::render::export_pixmap(analysis, w, h, layers)
+            .ok_or_else(|| format!("cannot draw a {w}x{h} map"))?;
+        let png = pm.encode_png().map_err(|e| format!("cannot encode {}: {e}", path.display()))?;
+        write(path, &png)?;
+    }
+    if let Some(path) = &a.svg {
+        write(
+            path,
+            sonarmap::render::export_svg(analysis, w, h, layers, &format!("sonarmap map of {name}"), &about).as_bytes(),
+        )?;
+    }
+    if let Some(path) = &a.particles {
+        write(path, export::particles_csv(analysis, name).as_bytes())?;
+    }
+    Ok(())
 }
 
 fn read_input(a: &AnalyzeArgs) -> std::io::Result<Vec<u8>> {

@@ -21,6 +21,10 @@ pub struct Cluster {
     pub spread_cm: f64,
     /// False when `weight` is below the minimum weight: kept, but not shown.
     pub shown: bool,
+    /// How many distinct sweeps its particles come from.
+    pub sweeps: usize,
+    /// How many distinct vantage points (poses) saw it: the certainty rising with more views.
+    pub vantage_points: usize,
     /// Indices of the members in the particle slice that was clustered, ascending.
     #[serde(skip)]
     pub members: Vec<u32>,
@@ -46,8 +50,18 @@ pub fn estimate(particles: &[Particle], labels: &[u32], min_weight: u32) -> Vec<
             });
             let centroid = Point::new(sx / n, sy / n);
             let spread_cm = members.iter().map(|&i| particles[i as usize].pos.distance(centroid)).fold(0.0, f64::max);
+            let distinct = |key: &dyn Fn(&Particle) -> usize| {
+                let mut v: Vec<usize> = members.iter().map(|&i| key(&particles[i as usize])).collect();
+                v.sort_unstable();
+                v.dedup();
+                v.len()
+            };
+            let sweeps = distinct(&|p| p.sweep);
+            let vantage_points = distinct(&|p| p.vantage as usize);
             Cluster {
                 id: label as u32 + 1,
+                sweeps,
+                vantage_points,
                 centroid,
                 range_cm: centroid.range(),
                 bearing_deg: centroid.bearing_deg(),

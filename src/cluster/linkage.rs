@@ -1,48 +1,16 @@
 //! Single-linkage clustering: the connected components of the "within threshold" graph.
 //!
-//! Order-free, so it serves many sweeps and vantage points at once. Points are bucketed into a
-//! uniform grid whose cells are `threshold / √2` wide, so that any two points of one cell lie
-//! within the threshold of each other (the cell's diagonal is the threshold): a cell is joined
-//! into one set at once, with no pair tests, however dense it is. Points within the threshold lie
-//! at most two cells apart, so each cell is then compared with the 12 "forward" cells of its
-//! 5 × 5 block (each pair of cells visited once): skipped when both cells already share a set or
-//! their bounding boxes are too far apart, otherwise points are tested until one pair joins them.
-//! Neighbours one cell away are visited before those two away, so most far pairs are already
-//! joined by then. Near-linear on sonar data, dense accumulations included.
-//!
-//! Exactness: the bounding-box tests use the same rounded arithmetic as the pair test and are
-//! monotone in it, so they never disagree with [`brute_force_labels`]. A cell whose points are
-//! not provably all within the threshold (only possible through rounding at absurd coordinates,
-//! e.g. 1e300 cm, where cell indices saturate) falls back to testing its pairs.
+//! Order-free, so it serves many sweeps and vantage points at once. Points are bucketed into the
+//! [`grid`](super::grid): a cell is joined into one set at once, with no pair tests, however dense
+//! it is; each cell is then compared with the 12 "forward" cells of its 5 × 5 block (each pair of
+//! cells visited once): skipped when both cells already share a set or their bounding boxes are
+//! too far apart, otherwise points are tested until one pair joins them. Neighbours one cell away
+//! are visited before those two away, so most far pairs are already joined by then. Near-linear
+//! on sonar data, dense accumulations included, and exactly equal to [`brute_force_labels`].
 
-use std::collections::HashMap;
-
+use super::grid::{box_gap_squared, Cell, Grid, FAR, NEAR};
 use super::union_find::UnionFind;
 use crate::geometry::Point;
-
-/// One occupied grid cell: a run of the cell-sorted point order, and its points' bounding box.
-struct Cell {
-    key: (i64, i64),
-    start: usize,
-    end: usize,
-    min: Point,
-    max: Point,
-    /// Every pair of the cell's points is within the threshold (the usual case).
-    compact: bool,
-}
-
-/// Smallest squared distance any point of box `a` can have to any point of box `b`, computed
-/// with the same rounding as [`Point::distance_squared`] so it is a true lower bound of it.
-fn box_gap_squared(a_min: Point, a_max: Point, b_min: Point, b_max: Point) -> f64 {
-    let gx = (b_min.x - a_max.x).max(a_min.x - b_max.x).max(0.0);
-    let gy = (b_min.y - a_max.y).max(a_min.y - b_max.y).max(0.0);
-    gx * gx + gy * gy
-}
-
-/// Offsets of the cells that may hold a point within the threshold, one cell away first, then
-/// two; only the forward half, so each pair of cells is visited once.
-const NEAR: [(i64, i64); 4] = [(1, -1), (1, 0), (1, 1), (0, 1)];
-const FAR: [(i64, i64); 8] = [(1, -2), (1, 2), (2, -2), (2, -1), (2, 0), (2, 1), (2, 2), (0, 2)];
 
 /// Component labels (0, 1, 2, … in order of each component's first point) for `points`.
 pub fn linkage_labels(points: &[Point], threshold_cm: f64) -> Vec<u32> {
@@ -50,41 +18,13 @@ pub fn linkage_labels(points: &[Point], threshold_cm: f64) -> Vec<u32> {
     if n == 0 {
         return Vec::new();
     }
-    let t2 = threshold_cm * threshold_cm;
-    let side = threshold_cm / std::f64::consts::SQRT_2;
-    // `as` saturates for huge coordinates; such points share a saturated cell and are compared
-    // pair by pair, so the answer stays right.
-    let mut keyed: Vec<((i64, i64), u32)> = points
-        .iter()
-        .enumerate()
-        .map(|(i, p)| (((p.x / side).floor() as i64, (p.y / side).floor() as i64), i as u32))
-        .collect();
-    keyed.sort_unstable();
-    let order: Vec<u32> = keyed.iter().map(|&(_, i)| i).collect();
-
-    let mut cells: Vec<Cell> = Vec::new();
-    let mut start = 0;
-    for k in 1..=n {
-        if k == n || keyed[k].0 != keyed[start].0 {
-            let run = &order[start..k];
-            let first = points[run[0] as usize];
-            let (mut min, mut max) = (first, first);
-            for &i in run {
-                let p = points[i as usize];
-                min = Point::new(min.x.min(p.x), min.y.min(p.y));
-                max = Point::new(max.x.max(p.x), max.y.max(p.y));
-            }
-            let compact = min.distance_squared(max) <= t2;
-            cells.push(Cell { key: keyed[start].0, start, end: k, min, max, compact });
-            start = k;
-        }
-    }
-    drop(keyed);
-    let index: HashMap<(i64, i64), usize> = cells.iter().enumerate().map(|(c, cell)| (cell.key, c)).collect();
+    let grid = Grid::new(points, threshold_cm);
+    let t2 = grid.t2;
+    let (order, cells) = (&grid.order, &grid.cells);
 
     let mut sets = UnionFind::new(n);
-    for cell in &cells {
-        let run = &order[cell.start..cell.end];
+    for cell in cells {
+        let run = grid.run(cell);
         if cell.compact {
             for &i in &run[1..] {
                 sets.union(run[0], i);
@@ -99,14 +39,10 @@ pub fn linkage_labels(points: &[Point], threshold_cm: f64) -> Vec<u32> {
     }
     let passes: [&[(i64, i64)]; 2] = [&NEAR, &FAR];
     for offsets in passes {
-        for a in &cells {
+        for a in cells {
             for &(dx, dy) in offsets {
-                let key = (a.key.0.saturating_add(dx), a.key.1.saturating_add(dy));
-                if key == a.key {
-                    continue; // saturated at the edge of i64: the same cell, already done.
-                }
-                if let Some(&b) = index.get(&key) {
-                    join_cells(&mut sets, points, &order, a, &cells[b], t2);
+                if let Some(b) = grid.neighbour(a, dx, dy) {
+                    join_cells(&mut sets, points, order, a, b, t2);
                 }
             }
         }

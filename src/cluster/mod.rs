@@ -1,11 +1,14 @@
 //! Clustering: grouping particles into objects, and estimating each object.
 //!
 //! Two methods share one output: [`chain`] (the paper's per-sweep flow) and [`linkage`]
-//! (order-free single linkage). Both return labels; [`estimate`] turns labels into
-//! [`Cluster`]s with centroid, weight and spread.
+//! (order-free single linkage, with the [`density`] rule for accumulations). Both return labels;
+//! [`estimate`] turns labels into [`Cluster`]s with centroid, weight, spread and how many sweeps
+//! and vantage points saw each.
 
 pub mod chain;
+pub mod density;
 pub mod estimate;
+pub(crate) mod grid;
 pub mod linkage;
 pub mod params;
 pub mod union_find;
@@ -23,7 +26,7 @@ pub fn cluster(particles: &[Particle], params: &Params) -> Vec<Cluster> {
         Method::Sweep => chain::sweep_labels(particles, params.threshold_cm()),
         Method::Linkage => {
             let points: Vec<Point> = particles.iter().map(|p| p.pos).collect();
-            linkage::linkage_labels(&points, params.threshold_cm())
+            density::density_labels(&points, params.threshold_cm(), params.min_neighbours())
         }
     };
     estimate::estimate(particles, &labels, params.min_weight())
@@ -43,6 +46,7 @@ mod tests {
                 sweep: 0,
                 seq: i,
                 line: i as u64 + 1,
+                vantage: 0,
             })
             .collect()
     }

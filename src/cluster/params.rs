@@ -49,6 +49,8 @@ pub enum ParamError {
     MinWeight(u64),
     /// Not `sweep` or `linkage`.
     UnknownMethod(String),
+    /// The density rule's neighbour count must be at least 1.
+    MinNeighbours(u64),
 }
 
 impl fmt::Display for ParamError {
@@ -63,6 +65,10 @@ impl fmt::Display for ParamError {
             ParamError::UnknownMethod(m) => {
                 write!(f, "unknown method `{m}`: use `sweep` or `linkage`")
             }
+            ParamError::MinNeighbours(v) => write!(
+                f,
+                "minimum neighbours must be a whole number of particles, at least 1 (1 = plain linkage), not {v}"
+            ),
         }
     }
 }
@@ -75,12 +81,15 @@ pub struct Params {
     threshold_cm: f64,
     min_weight: u32,
     method: Method,
+    /// Linkage's density rule: particles with fewer neighbours (themselves included) within the
+    /// threshold only join a cluster as its border. 1 = plain single linkage.
+    min_neighbours: u32,
 }
 
 impl Default for Params {
     /// The defaults of the CLI and the page: 10 cm, minimum weight 1, the sweep method.
     fn default() -> Self {
-        Params { threshold_cm: 10.0, min_weight: 1, method: Method::Sweep }
+        Params { threshold_cm: 10.0, min_weight: 1, method: Method::Sweep, min_neighbours: 1 }
     }
 }
 
@@ -99,17 +108,31 @@ impl Params {
             return Err(ParamError::Threshold(threshold_cm));
         }
         let min_weight = u32::try_from(min_weight).ok().filter(|&w| w >= 1).ok_or(ParamError::MinWeight(min_weight))?;
-        Ok(Params { threshold_cm, min_weight, method })
+        Ok(Params { threshold_cm, min_weight, method, min_neighbours: 1 })
+    }
+
+    /// The same parameters with another density rule (see [`crate::cluster::density`]).
+    pub fn with_min_neighbours(self, n: u64) -> Result<Self, ParamError> {
+        let min_neighbours = u32::try_from(n).ok().filter(|&v| v >= 1).ok_or(ParamError::MinNeighbours(n))?;
+        Ok(Params { min_neighbours, ..self })
+    }
+
+    /// Linkage's density rule (1 = plain single linkage).
+    pub fn min_neighbours(&self) -> u32 {
+        self.min_neighbours
     }
 
     /// The same parameters with another threshold.
     pub fn with_threshold(self, threshold_cm: f64) -> Result<Self, ParamError> {
-        Params::new(threshold_cm, self.min_weight.into(), self.method)
+        Ok(Params {
+            min_neighbours: self.min_neighbours,
+            ..Params::new(threshold_cm, self.min_weight.into(), self.method)?
+        })
     }
 
     /// The same parameters with another minimum weight.
     pub fn with_min_weight(self, min_weight: u64) -> Result<Self, ParamError> {
-        Params::new(self.threshold_cm, min_weight, self.method)
+        Ok(Params { min_neighbours: self.min_neighbours, ..Params::new(self.threshold_cm, min_weight, self.method)? })
     }
 
     /// The same parameters with another method.

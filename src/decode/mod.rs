@@ -41,6 +41,13 @@ pub enum Record {
         /// The rig's sweep number, if it gave one.
         number: Option<u64>,
     },
+    /// The rig's pose for the sweeps that follow (see [`crate::pose`]).
+    Pose {
+        /// 1-based source line.
+        line: u64,
+        /// The pose.
+        pose: crate::pose::Pose,
+    },
     /// Text that is not data but worth showing: a hello, an acknowledgement, a banner, a comment.
     Meta(Meta),
     /// A record that was not understood.
@@ -388,6 +395,10 @@ impl Decoder {
                 self.saw_firmware = true;
                 self.stats.sweep_marks += 1;
                 out.push(Record::SweepEnd { line: number, number: n });
+            }
+            Unit::Pose { x, y, heading_deg } => {
+                self.stats.comments += 1;
+                out.push(Record::Pose { line: number, pose: crate::pose::Pose { x, y, heading_deg } });
             }
             Unit::Columns(_) => self.stats.headers += 1,
             Unit::Header(found) => match self.format {

@@ -52,6 +52,8 @@ pub enum Unit {
     Hello(String),
     /// Our firmware's end-of-sweep marker, with its sweep number.
     SweepEnd(Option<u64>),
+    /// The rig's pose for the sweeps that follow: x and y (cm) and heading (degrees).
+    Pose { x: f64, y: f64, heading_deg: f64 },
     /// Our firmware acknowledging a command.
     Ack(String),
     /// Our firmware refusing a command.
@@ -202,6 +204,13 @@ fn metadata(rest: &str) -> Unit {
     match head {
         "sonarmap-rig" => Unit::Hello(format!("#{rest}")),
         "sweep" => Unit::SweepEnd(tail.parse().ok()),
+        "pose" => {
+            let v: Vec<Option<f64>> = tail.split(',').map(number).collect();
+            match v.as_slice() {
+                [Some(x), Some(y), Some(h)] => Unit::Pose { x: *x, y: *y, heading_deg: *h },
+                _ => Unit::Bad(BadReason::NotARecord { dialect: "#pose,x_cm,y_cm,heading_deg" }),
+            }
+        }
         "ack" => Unit::Ack(tail.to_string()),
         "err" => Unit::DeviceError(tail.to_string()),
         _ => Unit::Comment(rest.trim().to_string()),
@@ -363,6 +372,8 @@ mod tests {
         assert_eq!(parse_unit(d, "#sweep,12"), SweepEnd(Some(12)));
         assert_eq!(parse_unit(d, "#ack,step,2"), Ack("step,2".into()));
         assert_eq!(parse_unit(d, "#err,unknown command"), DeviceError("unknown command".into()));
+        assert_eq!(parse_unit(d, "#pose,100,-50.5,90"), Pose { x: 100.0, y: -50.5, heading_deg: 90.0 });
+        assert!(matches!(parse_unit(d, "#pose,1,2"), Bad(_)));
     }
 
     #[test]

@@ -13,12 +13,14 @@
 
 pub mod font;
 pub mod style;
+pub mod svg;
 pub mod view;
 
 use tiny_skia::{LineCap, Paint, PathBuilder, Pixmap, Stroke, Transform};
 
 use crate::analysis::{Analysis, Group};
 use crate::geometry::Point;
+use crate::reading::Particle;
 use font::{draw_text, Anchor};
 pub use view::View;
 
@@ -100,25 +102,110 @@ fn stroke(width: f32) -> Stroke {
 
 /// Draws `analysis` into `pixmap` with `view` (whose size should match the pixmap's).
 pub fn render(pixmap: &mut Pixmap, analysis: &Analysis, view: &View, layers: Layers) {
-    pixmap.fill(style::colour(style::BACKGROUND, 1.0));
-    draw_grid(pixmap, view);
+    rasterize(pixmap, &marks(analysis, view, layers));
+}
+
+/// The view of an exported map `width` × `height` px: marks and text scale with the size
+/// (a 1200 px wide map is drawn at pixel ratio 1).
+pub fn export_view(analysis: &Analysis, width: u32, height: u32) -> View {
+    fit_view(analysis, width, height, (width as f32 / 1200.0).clamp(0.5, 8.0))
+}
+
+/// Largest exported map side, px: 8192² RGBA is 256 MiB.
+pub const MAX_EXPORT_SIDE: u32 = 8192;
+
+/// The map of `analysis` as a `width` × `height` pixmap (for PNG exports), or `None` for a size
+/// that is zero or over [`MAX_EXPORT_SIDE`].
+pub fn export_pixmap(analysis: &Analysis, width: u32, height: u32, layers: Layers) -> Option<Pixmap> {
+    if width > MAX_EXPORT_SIDE || height > MAX_EXPORT_SIDE {
+        return None;
+    }
+    let mut pm = Pixmap::new(width, height)?;
+    render(&mut pm, analysis, &export_view(analysis, width, height), layers);
+    Some(pm)
+}
+
+/// The map of `analysis` as an SVG document of `width` × `height` px.
+pub fn export_svg(
+    analysis: &Analysis,
+    width: u32,
+    height: u32,
+    layers: Layers,
+    title: &str,
+    description: &str,
+) -> String {
+    let view = export_view(analysis, width, height);
+    svg::to_svg(&view, &marks(analysis, &view, layers), title, description)
+}
+
+/// What a map is made of, in device pixels, back to front: the one description that both the
+/// raster ([`rasterize`]) and the vector ([`svg::to_svg`]) back ends draw, so they cannot differ.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Mark {
+    /// Polylines sharing one stroke.
+    Lines {
+        /// Each polyline's points.
+        paths: Vec<Vec<(f32, f32)>>,
+        /// Stroke colour.
+        colour: [u8; 4],
+        /// Opacity.
+        alpha: f32,
+        /// Stroke width, device px.
+        width: f32,
+    },
+    /// Filled discs sharing one paint, maybe outlined.
+    Discs {
+        /// Centres.
+        centres: Vec<(f32, f32)>,
+        /// Radius, device px.
+        radius: f32,
+        /// Fill colour.
+        colour: [u8; 4],
+        /// Opacity of fill and outline.
+        alpha: f32,
+        /// Outline colour and width.
+        outline: Option<([u8; 4], f32)>,
+    },
+    /// A label.
+    Text {
+        /// Anchor point (on the baseline).
+        at: (f32, f32),
+        /// The text.
+        text: String,
+        /// Cap height, device px.
+        size: f32,
+        /// Where the anchor sits.
+        anchor: Anchor,
+        /// Colour.
+        colour: [u8; 4],
+        /// Opacity.
+        alpha: f32,
+    },
+}
+
+/// The marks of a map of `analysis` in `view`.
+pub fn marks(analysis: &Analysis, view: &View, layers: Layers) -> Vec<Mark> {
+    let mut out = grid_marks(view);
     let d = view.dpr;
     let visible = visible_groups(analysis, &layers);
 
     // No-echo readings: faint ticks at the rim, never particles.
-    let mut ticks = PathBuilder::new();
-    for (g, _) in &visible {
-        for &b in &g.no_echo_bearings {
-            let (x0, y0) = view.to_px(Point::from_polar(view.max_range_cm * 0.97, b));
-            let (x1, y1) = view.to_px(Point::from_polar(view.max_range_cm, b));
-            ticks.move_to(x0, y0);
-            ticks.line_to(x1, y1);
-        }
-    }
-    if let Some(path) = ticks.finish() {
-        pixmap.stroke_path(&path, &paint(style::HIDDEN, 0.6), &stroke(d), Transform::identity(), None);
+    let ticks: Vec<Vec<(f32, f32)>> = visible
+        .iter()
+        .flat_map(|(g, _)| g.no_echo_bearings.iter())
+        .map(|&b| {
+            vec![
+                view.to_px(Point::from_polar(view.max_range_cm * 0.97, b)),
+                view.to_px(Point::from_polar(view.max_range_cm, b)),
+            ]
+        })
+        .collect();
+    if !ticks.is_empty() {
+        out.push(Mark::Lines { paths: ticks, colour: style::HIDDEN, alpha: 0.6, width: d });
     }
 
+    let origins: Vec<(f32, f32)> = analysis.vantages().iter().map(|v| view.to_px(Point::new(v.x, v.y))).collect();
+    let origin_of = |p: &Particle| origins.get(p.vantage as usize).copied().unwrap_or(view.origin);
     for &(g, opacity) in &visible {
         // Each particle's colour: its shown cluster's, or grey.
         let mut colours = vec![style::HIDDEN; g.particles.len()];
@@ -127,31 +214,17 @@ pub fn render(pixmap: &mut Pixmap, analysis: &Analysis, view: &View, layers: Lay
                 colours[m as usize] = style::cluster_colour(c.id);
             }
         }
-        let coloured: Vec<(Point, [u8; 4])> = g.particles.iter().zip(colours).map(|(p, c)| (p.pos, c)).collect();
+        let coloured: Vec<(&Particle, [u8; 4])> = g.particles.iter().zip(colours).collect();
         if layers.lines {
             for_each_colour(&coloured, |colour, pts| {
-                let mut pb = PathBuilder::new();
-                for &p in pts {
-                    let (x, y) = view.to_px(p);
-                    pb.move_to(view.origin.0, view.origin.1);
-                    pb.line_to(x, y);
-                }
-                if let Some(path) = pb.finish() {
-                    pixmap.stroke_path(&path, &paint(colour, 0.28 * opacity), &stroke(d), Transform::identity(), None);
-                }
+                let paths = pts.iter().map(|p| vec![origin_of(p), view.to_px(p.pos)]).collect();
+                out.push(Mark::Lines { paths, colour, alpha: 0.28 * opacity, width: d });
             });
         }
         if layers.particles {
             for_each_colour(&coloured, |colour, pts| {
-                let mut pb = PathBuilder::new();
-                for &p in pts {
-                    let (x, y) = view.to_px(p);
-                    pb.push_circle(x, y, 2.2 * d);
-                }
-                if let Some(path) = pb.finish() {
-                    let fill = paint(colour, opacity);
-                    pixmap.fill_path(&path, &fill, tiny_skia::FillRule::Winding, Transform::identity(), None);
-                }
+                let centres = pts.iter().map(|p| view.to_px(p.pos)).collect();
+                out.push(Mark::Discs { centres, radius: 2.2 * d, colour, alpha: opacity, outline: None });
             });
         }
     }
@@ -160,35 +233,51 @@ pub fn render(pixmap: &mut Pixmap, analysis: &Analysis, view: &View, layers: Lay
         for c in g.clusters.iter().filter(|c| c.shown) {
             let (x, y) = view.to_px(c.centroid);
             let r = style::centroid_radius(c.weight) * d;
-            if let Some(path) = PathBuilder::from_circle(x, y, r) {
-                let fill = paint(style::cluster_colour(c.id), opacity);
-                pixmap.fill_path(&path, &fill, tiny_skia::FillRule::Winding, Transform::identity(), None);
-                pixmap.stroke_path(&path, &paint(style::INK, opacity), &stroke(1.5 * d), Transform::identity(), None);
-            }
-            let label = c.weight.to_string();
-            let ink = paint(style::INK, opacity);
-            draw_text(pixmap, &label, x + r + 3.0 * d, y - r * 0.4, 11.0 * d, Anchor::Start, &ink);
+            out.push(Mark::Discs {
+                centres: vec![(x, y)],
+                radius: r,
+                colour: style::cluster_colour(c.id),
+                alpha: opacity,
+                outline: Some((style::INK, 1.5 * d)),
+            });
+            out.push(Mark::Text {
+                at: (x + r + 3.0 * d, y - r * 0.4),
+                text: c.weight.to_string(),
+                size: 11.0 * d,
+                anchor: Anchor::Start,
+                colour: style::INK,
+                alpha: opacity,
+            });
         }
     }
 
     if let Some(b) = layers.sweep_angle {
-        let mut pb = PathBuilder::new();
-        let (x, y) = view.to_px(Point::from_polar(view.max_range_cm, b));
-        pb.move_to(view.origin.0, view.origin.1);
-        pb.line_to(x, y);
-        if let Some(path) = pb.finish() {
-            pixmap.stroke_path(&path, &paint(style::SWEEP, 0.8), &stroke(2.0 * d), Transform::identity(), None);
-        }
+        let end = view.to_px(Point::from_polar(view.max_range_cm, b));
+        out.push(Mark::Lines { paths: vec![vec![view.origin, end]], colour: style::SWEEP, alpha: 0.8, width: 2.0 * d });
     }
 
-    if let Some(path) = PathBuilder::from_circle(view.origin.0, view.origin.1, 4.0 * d) {
-        pixmap.fill_path(&path, &paint(style::INK, 1.0), tiny_skia::FillRule::Winding, Transform::identity(), None);
+    // The sensor at each vantage point; away from the origin, with a tick along its 90° (ahead).
+    let posed = analysis.vantages().iter().any(|v| *v != crate::pose::Pose::ORIGIN);
+    if posed {
+        let paths = analysis
+            .vantages()
+            .iter()
+            .zip(&origins)
+            .map(|(v, &(x, y))| {
+                let ahead = Point::from_polar(12.0 * f64::from(d), v.heading_deg + 90.0);
+                vec![(x, y), (x + ahead.x as f32, y - ahead.y as f32)]
+            })
+            .collect();
+        out.push(Mark::Lines { paths, colour: style::INK, alpha: 1.0, width: 1.5 * d });
     }
+    let centres = if origins.is_empty() { vec![view.origin] } else { origins };
+    out.push(Mark::Discs { centres, radius: 4.0 * d, colour: style::INK, alpha: 1.0, outline: None });
+    out
 }
 
-/// Calls `draw` once per distinct colour with that colour's points (keeps paths few and big).
-fn for_each_colour(points: &[(Point, [u8; 4])], mut draw: impl FnMut([u8; 4], &[Point])) {
-    let mut by_colour: Vec<([u8; 4], Vec<Point>)> = Vec::new();
+/// Calls `draw` once per distinct colour with that colour's particles (keeps paths few and big).
+fn for_each_colour<'a>(points: &[(&'a Particle, [u8; 4])], mut draw: impl FnMut([u8; 4], &[&'a Particle])) {
+    let mut by_colour: Vec<([u8; 4], Vec<&'a Particle>)> = Vec::new();
     for &(p, c) in points {
         match by_colour.iter_mut().find(|(k, _)| *k == c) {
             Some((_, v)) => v.push(p),
@@ -200,37 +289,30 @@ fn for_each_colour(points: &[(Point, [u8; 4])], mut draw: impl FnMut([u8; 4], &[
     }
 }
 
-fn draw_grid(pixmap: &mut Pixmap, view: &View) {
+/// The polar grid: range rings labelled in cm and bearing spokes every 30°.
+fn grid_marks(view: &View) -> Vec<Mark> {
     let d = view.dpr;
-    let grid = paint(style::GRID, 1.0);
-    let label = paint(style::LABEL, 1.0);
     let text = 10.0 * d;
     let rings = (view.max_range_cm / view.ring_step_cm).round() as usize;
-    let mut pb = PathBuilder::new();
-    for k in 1..=rings {
-        let r = k as f64 * view.ring_step_cm;
-        for i in 0..=180 {
-            let (x, y) = view.to_px(Point::from_polar(r, i as f64));
-            if i == 0 {
-                pb.move_to(x, y);
-            } else {
-                pb.line_to(x, y);
-            }
-        }
-    }
+    let mut paths: Vec<Vec<(f32, f32)>> = (1..=rings)
+        .map(|k| (0..=180).map(|i| view.to_px(Point::from_polar(k as f64 * view.ring_step_cm, i as f64))).collect())
+        .collect();
     for b in (0..=180).step_by(30) {
-        let (x, y) = view.to_px(Point::from_polar(view.max_range_cm, b as f64));
-        pb.move_to(view.origin.0, view.origin.1);
-        pb.line_to(x, y);
+        paths.push(vec![view.origin, view.to_px(Point::from_polar(view.max_range_cm, b as f64))]);
     }
-    if let Some(path) = pb.finish() {
-        pixmap.stroke_path(&path, &grid, &stroke(d), Transform::identity(), None);
-    }
+    let mut out = vec![Mark::Lines { paths, colour: style::GRID, alpha: 1.0, width: d }];
+    let label = |at, text_s: String, anchor| Mark::Text {
+        at,
+        text: text_s,
+        size: text,
+        anchor,
+        colour: style::LABEL,
+        alpha: 1.0,
+    };
     for k in 1..=rings {
         let r = k as f64 * view.ring_step_cm;
         let (x, y) = view.to_px(Point::new(-r, 0.0));
-        let txt = format!("{} cm", crate::export::fmt_num(r, 1));
-        draw_text(pixmap, &txt, x, y + text + 6.0 * d, text, Anchor::Middle, &label);
+        out.push(label((x, y + text + 6.0 * d), format!("{} cm", crate::export::fmt_num(r, 1)), Anchor::Middle));
     }
     for b in (0..=180).step_by(30) {
         let p = Point::from_polar(view.max_range_cm + 8.0 * f64::from(d) / f64::from(view.px_per_cm), b as f64);
@@ -242,7 +324,48 @@ fn draw_grid(pixmap: &mut Pixmap, view: &View) {
         };
         // The end labels sit above the baseline, clear of the ring labels below it.
         let baseline = if b == 0 || b == 180 { y - 4.0 * d } else { y };
-        draw_text(pixmap, &format!("{b}°"), x, baseline, text, anchor, &label);
+        out.push(label((x, baseline), format!("{b}°"), anchor));
+    }
+    out
+}
+
+/// Draws `marks` into `pixmap` over the map's background.
+pub fn rasterize(pixmap: &mut Pixmap, marks: &[Mark]) {
+    pixmap.fill(style::colour(style::BACKGROUND, 1.0));
+    for m in marks {
+        match m {
+            Mark::Lines { paths, colour, alpha, width } => {
+                let mut pb = PathBuilder::new();
+                for path in paths {
+                    let mut it = path.iter();
+                    if let Some(&(x, y)) = it.next() {
+                        pb.move_to(x, y);
+                        for &(x, y) in it {
+                            pb.line_to(x, y);
+                        }
+                    }
+                }
+                if let Some(path) = pb.finish() {
+                    pixmap.stroke_path(&path, &paint(*colour, *alpha), &stroke(*width), Transform::identity(), None);
+                }
+            }
+            Mark::Discs { centres, radius, colour, alpha, outline } => {
+                let mut pb = PathBuilder::new();
+                for &(x, y) in centres {
+                    pb.push_circle(x, y, *radius);
+                }
+                if let Some(path) = pb.finish() {
+                    let fill = paint(*colour, *alpha);
+                    pixmap.fill_path(&path, &fill, tiny_skia::FillRule::Winding, Transform::identity(), None);
+                    if let Some((c, w)) = outline {
+                        pixmap.stroke_path(&path, &paint(*c, *alpha), &stroke(*w), Transform::identity(), None);
+                    }
+                }
+            }
+            Mark::Text { at, text, size, anchor, colour, alpha } => {
+                draw_text(pixmap, text, at.0, at.1, *size, *anchor, &paint(*colour, *alpha));
+            }
+        }
     }
 }
 

@@ -248,7 +248,9 @@ mod tests {
     fn labels_and_recoverable_errors() {
         let port = object(&[]);
         let info = object(&[("usbVendorId", JsValue::from(0x1a86)), ("usbProductId", JsValue::from(0x7523))]);
-        let f = js_sys::Function::new_with_args("i", "return function() { return i; }").call1(&JsValue::NULL, &info).expect("fn");
+        let f = js_sys::Function::new_with_args("i", "return function() { return i; }")
+            .call1(&JsValue::NULL, &info)
+            .expect("fn");
         let _ = js_sys::Reflect::set(&port, &"getInfo".into(), &f);
         assert_eq!(port_label(&port), "CH340 (1a86:7523)");
         let e: JsValue = js_sys::Error::new("x").into();

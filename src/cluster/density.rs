@@ -1,0 +1,184 @@
+//! The density rule for accumulated sweeps: single linkage among "core" particles only.
+//!
+//! Why: accumulating many sweeps from many vantage points puts the particles of a room's walls
+//! so close together that plain single linkage chains the whole room into one cluster (measured
+//! in the issue: one cluster holding 99.6 % of 1M points). The rule, DBSCAN's: a particle is
+//! *core* when at least `min_neighbours` particles (itself included) lie within the threshold;
+//! core particles within the threshold of each other share a cluster; a non-core particle
+//! within the threshold of a core one joins the cluster of its nearest core particle (ties to
+//! the lower index); the rest stay alone, as weight-1 clusters that the minimum weight hides.
+//! With `min_neighbours = 1` every particle is core and this is exactly single linkage. It is
+//! order-free and deterministic, and equals [`brute_force_density_labels`].
+
+use super::grid::{box_gap_squared, Grid};
+use super::linkage::{canonical_labels, linkage_labels};
+use crate::geometry::Point;
+
+/// Cluster labels (0, 1, 2, … in order of first appearance) under the density rule.
+pub fn density_labels(points: &[Point], threshold_cm: f64, min_neighbours: u32) -> Vec<u32> {
+    let n = points.len();
+    if min_neighbours <= 1 || n == 0 {
+        return linkage_labels(points, threshold_cm);
+    }
+    let grid = Grid::new(points, threshold_cm);
+    let t2 = grid.t2;
+    let need = min_neighbours as usize;
+    let cell_of = grid.cell_index_of_points(n);
+
+    // Neighbour counts, stopping at `need`.
+    let mut core = vec![false; n];
+    for cell in &grid.cells {
+        let run = grid.run(cell);
+        if cell.compact && run.len() >= need {
+            for &i in run {
+                core[i as usize] = true;
+            }
+            continue;
+        }
+        for &i in run {
+            let p = points[i as usize];
+            let mut count = 0usize;
+            'cells: for other in grid.block(cell) {
+                if box_gap_squared(p, p, other.min, other.max) > t2 {
+                    continue;
+                }
+                if other.compact && std::ptr::eq(other, cell) {
+                    count += run.len();
+                } else {
+                    for &j in grid.run(other) {
+                        if p.distance_squared(points[j as usize]) <= t2 {
+                            count += 1;
+                            if count >= need {
+                                break 'cells;
+                            }
+                        }
+                    }
+                }
+                if count >= need {
+                    break;
+                }
+            }
+            core[i as usize] = count >= need;
+        }
+    }
+
+    // Core particles: single linkage among themselves.
+    let core_idx: Vec<u32> = (0..n as u32).filter(|&i| core[i as usize]).collect();
+    let core_pts: Vec<Point> = core_idx.iter().map(|&i| points[i as usize]).collect();
+    let core_labels = linkage_labels(&core_pts, threshold_cm);
+    let mut raw = vec![u32::MAX; n];
+    for (k, &i) in core_idx.iter().enumerate() {
+        raw[i as usize] = core_labels[k];
+    }
+    // Border particles join their nearest core particle's cluster; noise stays alone.
+    let mut next = core_labels.iter().max().map_or(0, |m| m + 1);
+    for i in 0..n {
+        if core[i] {
+            continue;
+        }
+        let p = points[i];
+        let cell = &grid.cells[cell_of[i] as usize];
+        let mut best: Option<(f64, u32)> = None;
+        for other in grid.block(cell) {
+            if box_gap_squared(p, p, other.min, other.max) > t2 {
+                continue;
+            }
+            for &j in grid.run(other) {
+                if !core[j as usize] {
+                    continue;
+                }
+                let d = p.distance_squared(points[j as usize]);
+                if d <= t2 && best.map_or(true, |(bd, bj)| (d, j) < (bd, bj)) {
+                    best = Some((d, j));
+                }
+            }
+        }
+        raw[i] = match best {
+            Some((_, j)) => raw[j as usize],
+            None => {
+                next += 1;
+                next - 1
+            }
+        };
+    }
+    canonical_labels(n, |i| raw[i as usize])
+}
+
+/// The O(n²) reference of the same rule. For tests only.
+pub fn brute_force_density_labels(points: &[Point], threshold_cm: f64, min_neighbours: u32) -> Vec<u32> {
+    let n = points.len();
+    let t2 = threshold_cm * threshold_cm;
+    let near = |i: usize, j: usize| points[i].distance_squared(points[j]) <= t2;
+    let core: Vec<bool> = (0..n).map(|i| (0..n).filter(|&j| near(i, j)).count() >= min_neighbours as usize).collect();
+    let mut sets = super::union_find::UnionFind::new(n);
+    for i in 0..n {
+        for j in i + 1..n {
+            if core[i] && core[j] && near(i, j) {
+                sets.union(i as u32, j as u32);
+            }
+        }
+    }
+    let mut root: Vec<u32> = (0..n as u32).map(|i| sets.find(i)).collect();
+    for i in 0..n {
+        if core[i] {
+            continue;
+        }
+        let best = (0..n).filter(|&j| core[j] && near(i, j)).min_by(|&a, &b| {
+            points[i].distance_squared(points[a]).total_cmp(&points[i].distance_squared(points[b])).then(a.cmp(&b))
+        });
+        if let Some(j) = best {
+            root[i] = sets.find(j as u32);
+        }
+    }
+    canonical_labels(n, |i| root[i as usize])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_thin_chain_between_two_dense_blobs_is_cut() {
+        let mut pts = Vec::new();
+        for k in 0..30 {
+            pts.push(Point::new((k % 6) as f64 * 0.5, (k / 6) as f64 * 0.5));
+            pts.push(Point::new(100.0 + (k % 6) as f64 * 0.5, (k / 6) as f64 * 0.5));
+        }
+        // A sparse bridge: each step 9 cm, so each bridge point has only 3 neighbours.
+        for k in 1..11 {
+            pts.push(Point::new(2.5 + k as f64 * 9.0, 1.0));
+        }
+        let plain = linkage_labels(&pts, 10.0);
+        assert_eq!(plain.iter().max(), Some(&0), "single linkage chains everything");
+        let dense = density_labels(&pts, 10.0, 5);
+        assert_eq!(dense, brute_force_density_labels(&pts, 10.0, 5));
+        assert_ne!(dense[0], dense[1], "the two blobs stay apart");
+    }
+
+    #[test]
+    fn min_neighbours_one_is_single_linkage() {
+        let pts: Vec<Point> = (0..50).map(|i| Point::new((i * 7 % 31) as f64, (i * 3 % 17) as f64)).collect();
+        assert_eq!(density_labels(&pts, 4.0, 1), linkage_labels(&pts, 4.0));
+    }
+
+    #[cfg(not(target_arch = "wasm32"))]
+    mod properties {
+        use super::*;
+        use proptest::prelude::*;
+
+        fn cloud() -> impl Strategy<Value = Vec<Point>> {
+            proptest::collection::vec(
+                (-30i32..30, -30i32..30, 0.0f64..1.0)
+                    .prop_map(|(x, y, j)| Point::new(x as f64 * 1.5 + j, y as f64 * 1.5 - j)),
+                0..140,
+            )
+        }
+
+        proptest! {
+            #[test]
+            fn equals_brute_force(points in cloud(), t in 0.5f64..12.0, min in 1u32..8) {
+                prop_assert_eq!(density_labels(&points, t, min), brute_force_density_labels(&points, t, min));
+            }
+        }
+    }
+}
