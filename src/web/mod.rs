@@ -10,6 +10,7 @@ mod canvas;
 mod controls;
 mod dom;
 mod error;
+mod exports;
 mod js;
 mod panic;
 mod rig;
@@ -107,6 +108,7 @@ pub struct App {
     inner: Rc<RefCell<Inner>>,
     _wiring: Option<controls::Wiring>,
     _rig: Option<rig::RigWiring>,
+    _exports: Option<exports::ExportWiring>,
 }
 
 fn js(e: impl std::fmt::Display) -> JsError {
@@ -134,7 +136,7 @@ impl App {
             raf_pending: false,
             raf: None,
         };
-        let app = App { inner: Rc::new(RefCell::new(inner)), _wiring: None, _rig: None };
+        let app = App { inner: Rc::new(RefCell::new(inner)), _wiring: None, _rig: None, _exports: None };
         app.render()?;
         Ok(app)
     }
@@ -162,6 +164,9 @@ impl App {
         // The Rig panel is optional: an embedding may show only the map and its controls.
         if dom::find_optional::<web_sys::Element>(&root, "connect").is_some() {
             app._rig = Some(rig::RigWiring::bind(&root, &app.inner).map_err(js)?);
+        }
+        if dom::find_optional::<web_sys::Element>(&root, "export-csv").is_some() {
+            app._exports = Some(exports::ExportWiring::bind(&root, &app.inner).map_err(js)?);
         }
         Ok(app)
     }

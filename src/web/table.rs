@@ -29,6 +29,8 @@ impl ResultsView {
                 format!("{:.1}", row.range_cm),
                 format!("{:.1}", row.bearing_deg),
                 row.weight.to_string(),
+                row.sweeps.to_string(),
+                row.vantage_points.to_string(),
             ];
             for text in cells {
                 if let Ok(td) = document.create_element("td") {
