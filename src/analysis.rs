@@ -141,6 +141,11 @@ impl Analysis {
         Ok(a)
     }
 
+    /// The poses set by hand.
+    pub fn spans(&self) -> &[PoseSpan] {
+        &self.spans
+    }
+
     /// The distinct poses (vantage points) seen, indexed by [`Particle::vantage`].
     pub fn vantages(&self) -> &[Pose] {
         &self.vantages
@@ -150,6 +155,10 @@ impl Analysis {
     /// last sweep and the new ones are rebuilt and re-clustered; finished sweeps are kept.
     pub fn refresh(&mut self, log: &Log) {
         self.format = log.format;
+        // Points without a reading order (a live x,y stream) can only be clustered by linkage.
+        if self.format == Some(Format::Cartesian) && self.params.method() == Method::Sweep {
+            self.params = self.params.with_method(Method::Linkage);
+        }
         let incremental = self.scope == Scope::PerSweep && log.format != Some(Format::Cartesian);
         let Some(last) = self.groups.pop().filter(|_| incremental) else {
             self.vantages.clear();
@@ -163,7 +172,7 @@ impl Analysis {
             SweepLabel::Index(i) => i,
             SweepLabel::All | SweepLabel::Range(..) => 0,
         };
-        let seq = self.groups.last().and_then(|g| g.particles.last()).map_or(0, |p| p.seq + 1);
+        let seq = self.groups.iter().map(|g| g.particles.len()).sum();
         let fresh = polar_groups(log, last.first_reading, first_sweep, seq, &self.spans, &mut self.vantages);
         for mut g in fresh {
             g.clusters = cluster::cluster(&g.particles, &self.params);

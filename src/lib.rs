@@ -17,6 +17,7 @@
 //!
 //! | module | holds |
 //! |---|---|
+//! | [`numfmt`] | number formatting shared by exports, recordings and labels |
 //! | [`geometry`] | points, polar ↔ Cartesian, the paper's particle distance (eq. 2) |
 //! | [`reading`] | readings (angle, maybe an echo) and particles |
 //! | [`decode`] | the sans-IO push decoder: bytes in, records (or bad lines) out |
@@ -42,6 +43,7 @@ pub mod demo;
 pub mod export;
 pub mod geometry;
 pub mod log;
+pub mod numfmt;
 pub mod pose;
 pub mod reading;
 pub mod recording;

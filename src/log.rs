@@ -13,6 +13,8 @@ use crate::recording::{Recording, RecordingError};
 pub const KEPT_BAD_LINES: usize = 100;
 /// How many metadata records (banners, comments, acknowledgements) a log keeps.
 pub const KEPT_METAS: usize = 100;
+/// How many of the most recent bad lines a log keeps (for "show the last bad records").
+pub const RECENT_BAD_LINES: usize = 20;
 
 /// The decoded content of one source.
 #[derive(Clone, Debug, Default)]
@@ -23,6 +25,8 @@ pub struct Log {
     pub points: Vec<(Point, u64)>,
     /// The first [`KEPT_BAD_LINES`] bad lines.
     pub bad_lines: Vec<BadLine>,
+    /// The latest [`RECENT_BAD_LINES`] bad lines, oldest first.
+    pub recent_bad: std::collections::VecDeque<BadLine>,
     /// The decoder's counts (its `bad` counts every bad line, kept or not).
     pub stats: DecodeStats,
     /// The data format; `None` when the source held no data line.
@@ -75,6 +79,8 @@ impl Log {
         let mut log = Log::default();
         for (i, (t, chunk)) in rec.chunks.iter().enumerate() {
             if rec.restarts.iter().any(|&(at, _)| at == i) && i > 0 {
+                // As live: the stream that ended is finished, then a new one starts.
+                log.finish(&mut decoder);
                 log.restart();
                 decoder = Decoder::new(rec.config.continued(decoder.dialect()));
             }
@@ -116,7 +122,7 @@ impl Log {
         let before = self.readings.len() + self.points.len();
         self.extend(records);
         self.stats = self.stats_before.plus(decoder.stats());
-        self.format = decoder.format();
+        self.format = self.format.or(decoder.format());
         self.dialect = decoder.dialect();
         if self.hello.is_none() {
             self.hello = decoder.hello().map(str::to_string);
@@ -131,6 +137,10 @@ impl Log {
                 Record::Reading(reading) => self.readings.push(reading),
                 Record::Point { pos, line } => self.points.push((pos, line)),
                 Record::Bad(bad) => {
+                    if self.recent_bad.len() == RECENT_BAD_LINES {
+                        self.recent_bad.pop_front();
+                    }
+                    self.recent_bad.push_back(bad.clone());
                     if self.bad_lines.len() < KEPT_BAD_LINES {
                         self.bad_lines.push(bad);
                     }
@@ -177,6 +187,8 @@ mod tests {
         assert_eq!(log.bad_lines.len(), KEPT_BAD_LINES);
         assert_eq!(log.stats.bad as usize, KEPT_BAD_LINES + 5);
         assert_eq!(log.bad_lines[0].line, 2);
+        assert_eq!(log.recent_bad.len(), RECENT_BAD_LINES);
+        assert_eq!(log.recent_bad.back().map(|b| b.line), Some(KEPT_BAD_LINES as u64 + 6));
         assert_eq!(log.particle_count(), 1);
         assert!(!log.is_empty());
     }

@@ -125,12 +125,12 @@ impl Recording {
 
     /// One chunk's line (with its newline), for appending to a stored recording.
     pub fn chunk_line(t_ms: f64, bytes: &[u8]) -> String {
-        format!("@{} {}\n", crate::export::fmt_num(t_ms, 3), escape_bytes(bytes))
+        format!("@{} {}\n", crate::numfmt::fmt_num(t_ms, 3), escape_bytes(bytes))
     }
 
     /// A restart line (with its newline).
     pub fn restart_line(t_ms: f64) -> String {
-        format!("!{} restart\n", crate::export::fmt_num(t_ms, 3))
+        format!("!{} restart\n", crate::numfmt::fmt_num(t_ms, 3))
     }
 
     /// The whole recording as text.

@@ -205,7 +205,7 @@ impl Session {
     pub fn live(source: &str, config: DecoderConfig, params: Params) -> Self {
         let config = DecoderConfig { live: true, ..config };
         let log = Log::default();
-        let analysis = Analysis::new(&log, Scope::PerSweep, params.with_method(params.method()))
+        let analysis = Analysis::new(&log, Scope::PerSweep, params)
             .unwrap_or_else(|_| unreachable!("an empty polar log suits every method"));
         let mut recording = Recording::new(config);
         recording.set_meta("source", source);
@@ -254,8 +254,12 @@ impl Session {
     }
 
     /// Ends the live stream (port closed or unplugged): keeps everything, stops the sweep line.
+    /// The decoder is finished as replay finishes it, so the map equals the recording's.
     pub fn end_live(&mut self) {
-        self.live = None;
+        if let Some(mut live) = self.live.take() {
+            self.log.finish(&mut live.decoder);
+            self.analysis.refresh(&self.log);
+        }
         self.layers.sweep_angle = None;
     }
 
@@ -264,7 +268,7 @@ impl Session {
     pub fn resume_live(&mut self, t_ms: f64) {
         let config = self.recording.as_ref().map_or(DecoderConfig { live: true, ..Default::default() }, |r| r.config);
         let config = config.continued(self.log.dialect);
-        self.live = Some(Live { decoder: Decoder::new(config), recent: VecDeque::new(), last_byte_ms: None });
+        self.live = Some(Live { decoder: Decoder::new(config), recent: VecDeque::new(), last_byte_ms: Some(t_ms) });
         self.log.restart();
         if let Some(rec) = self.recording.as_mut() {
             rec.push_restart(t_ms);
@@ -329,6 +333,71 @@ impl Session {
         self.layers.persistence = persistence;
     }
 
+    /// How many sweeps the log holds.
+    pub fn sweep_count(&self) -> usize {
+        crate::sweep::split_sweeps_marked(&self.log.readings, &self.log.sweep_marks)
+            .len()
+            .max(usize::from(!self.log.points.is_empty()))
+    }
+
+    /// Puts the timeline at sweep `sweep` (1-based; `None` follows the newest), clamped.
+    pub fn set_cursor(&mut self, sweep: Option<usize>) {
+        self.layers.cursor = sweep.map(|s| s.clamp(1, self.sweep_count().max(1)) - 1);
+    }
+
+    /// The timeline's sweep, 1-based (`None`: the newest).
+    pub fn cursor(&self) -> Option<usize> {
+        self.layers.cursor.map(|c| c + 1)
+    }
+
+    /// When sweep `sweep` (1-based) began, ms since the stream began, if the log has times.
+    pub fn sweep_time_ms(&self, sweep: usize) -> Option<f64> {
+        let ranges = crate::sweep::split_sweeps_marked(&self.log.readings, &self.log.sweep_marks);
+        let r = ranges.get(sweep.checked_sub(1)?)?;
+        self.log.readings.get(r.start)?.t_ms
+    }
+
+    /// Clusters sweeps `first..=last` (1-based) together in the world frame (`None`: sweep by
+    /// sweep again). Accumulating needs linkage, so the method switches to it.
+    pub fn set_accumulate(&mut self, range: Option<(usize, usize)>) -> Result<(), SessionError> {
+        let scope = match range {
+            None => Scope::PerSweep,
+            Some((first, last)) => {
+                let n = self.sweep_count().max(1);
+                let (first, last) = (first.clamp(1, n), last.clamp(1, n));
+                Scope::Range { first: first.min(last), last: first.max(last) }
+            }
+        };
+        let mut params = self.params();
+        if scope.accumulates() {
+            params = params.with_method(Method::Linkage);
+            self.layers.cursor = None;
+        }
+        self.analysis = Analysis::with_poses(&self.log, scope, params, self.analysis.spans().to_vec())?;
+        Ok(())
+    }
+
+    /// Sets a pose for a range of sweeps (replacing any set for exactly that range).
+    pub fn set_pose(&mut self, span: crate::pose::PoseSpan) -> Result<(), SessionError> {
+        let mut spans: Vec<crate::pose::PoseSpan> =
+            self.analysis.spans().iter().filter(|s| (s.first, s.last) != (span.first, span.last)).copied().collect();
+        spans.push(span);
+        self.analysis = Analysis::with_poses(&self.log, self.analysis.scope(), self.params(), spans)?;
+        Ok(())
+    }
+
+    /// Forgets the poses set by hand (the log's own pose records stay).
+    pub fn clear_poses(&mut self) -> Result<(), SessionError> {
+        self.analysis = Analysis::with_poses(&self.log, self.analysis.scope(), self.params(), Vec::new())?;
+        Ok(())
+    }
+
+    /// Sets linkage's density rule and re-clusters.
+    pub fn set_min_neighbours(&mut self, n: u64) -> Result<(), SessionError> {
+        let p = self.params().with_min_neighbours(n)?;
+        Ok(self.analysis.recluster(p)?)
+    }
+
     /// The dialect the source is read in.
     pub fn dialect(&self) -> Dialect {
         self.live.as_ref().map_or(self.log.dialect, |l| l.decoder.dialect())
@@ -390,16 +459,9 @@ impl Session {
 
     /// The shown clusters of the sweeps on the map, as the table lists them.
     pub fn rows(&self) -> Vec<ClusterRow> {
-        let visible = render::visible_groups(&self.analysis, &self.layers);
-        let first = visible.first().map_or(0, |(g, _)| g.first_reading);
-        rows(&self.analysis).into_iter().filter(|r| self.group_first_reading(r) >= first).collect()
-    }
-
-    fn group_first_reading(&self, row: &ClusterRow) -> usize {
-        match row.sweep {
-            crate::analysis::SweepLabel::Index(i) => self.analysis.groups().get(i).map_or(0, |g| g.first_reading),
-            crate::analysis::SweepLabel::All | crate::analysis::SweepLabel::Range(..) => 0,
-        }
+        let visible: Vec<crate::analysis::SweepLabel> =
+            render::visible_groups(&self.analysis, &self.layers).iter().map(|(g, _)| g.sweep).collect();
+        rows(&self.analysis).into_iter().filter(|r| visible.contains(&r.sweep)).collect()
     }
 
     /// The view for a canvas of this size.
@@ -417,17 +479,28 @@ impl Session {
     /// The one-line summary for the status line, e.g.
     /// "100 particles in 1 sweep · 7 clusters shown (of 9; 2 below minimum weight 3)".
     pub fn status(&self) -> String {
-        let c = self.analysis.counts();
+        // Counts of what is on the map (the sweeps the persistence and timeline show).
+        let visible = render::visible_groups(&self.analysis, &self.layers);
+        let particles: usize = visible.iter().map(|(g, _)| g.particles.len()).sum();
+        let clusters: usize = visible.iter().map(|(g, _)| g.clusters.len()).sum();
+        let shown: usize = visible.iter().map(|(g, _)| g.clusters.iter().filter(|c| c.shown).count()).sum();
+        let total = self.analysis.counts().sweeps;
         let plural = |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
+        let sweeps = if self.analysis.scope().accumulates() {
+            format!("{} together", plural(total, "sweep", "sweeps"))
+        } else if visible.len() == self.analysis.groups().len() {
+            plural(total, "sweep", "sweeps")
+        } else {
+            format!("{} of {total} sweeps", visible.len())
+        };
         let mut s = format!(
-            "{} in {} · {} shown",
-            plural(c.particles, "particle", "particles"),
-            plural(c.sweeps, "sweep", "sweeps"),
-            plural(c.shown, "cluster", "clusters"),
+            "{} in {sweeps} · {} shown",
+            plural(particles, "particle", "particles"),
+            plural(shown, "cluster", "clusters"),
         );
-        let hidden = c.clusters - c.shown;
+        let hidden = clusters - shown;
         if hidden > 0 {
-            s.push_str(&format!(" (of {}; {hidden} below minimum weight {})", c.clusters, self.params().min_weight()));
+            s.push_str(&format!(" (of {clusters}; {hidden} below minimum weight {})", self.params().min_weight()));
         }
         if self.log.stats.bad > 0 {
             s.push_str(&format!(" · {}", plural(self.log.stats.bad as usize, "bad line", "bad lines")));
@@ -545,6 +618,43 @@ mod tests {
         let mut ok = Session::live("p", DecoderConfig::default(), Params::default());
         ok.push_bytes(&b"90,50\n".repeat(20), 0.0);
         assert_eq!(ok.baud_hint(9600), None);
+    }
+
+    #[test]
+    fn timeline_accumulation_and_poses() {
+        let mut text = String::new();
+        for k in 0..4 {
+            let angles: Vec<i32> = if k % 2 == 0 { (0..=20).collect() } else { (0..=20).rev().collect() };
+            for a in angles {
+                text.push_str(&format!("{a},{}\n", if a < 10 { 50 } else { 0 }));
+            }
+        }
+        let mut s = Session::open("t", text.as_bytes(), Params::default()).expect("opens");
+        assert_eq!(s.sweep_count(), 4);
+        s.set_persistence(Persistence::Current);
+        s.set_cursor(Some(2));
+        assert_eq!(s.cursor(), Some(2));
+        assert_eq!(s.rows().iter().map(|r| r.sweep.to_string()).collect::<Vec<_>>(), vec!["2"]);
+        s.set_cursor(Some(99));
+        assert_eq!(s.cursor(), Some(4));
+        s.set_accumulate(Some((1, 3))).expect("ok");
+        assert_eq!(s.params().method(), Method::Linkage);
+        let rows = s.rows();
+        assert_eq!(rows.len(), 1);
+        assert_eq!((rows[0].sweep.to_string().as_str(), rows[0].sweeps, rows[0].vantage_points), ("1-3", 3, 1));
+        s.set_pose(crate::pose::PoseSpan {
+            first: 2,
+            last: 2,
+            pose: crate::pose::Pose { x: 500.0, y: 0.0, heading_deg: 0.0 },
+        })
+        .expect("ok");
+        let rows = s.rows();
+        assert_eq!(rows.len(), 2, "sweep 2 moved away: two clusters");
+        s.clear_poses().expect("ok");
+        assert_eq!(s.rows().len(), 1);
+        s.set_accumulate(None).expect("ok");
+        assert_eq!(s.analysis().groups().len(), 4);
+        assert!(s.set_min_neighbours(0).is_err());
     }
 
     #[test]

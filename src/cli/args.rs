@@ -175,7 +175,17 @@ pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
             "--dialect" | "--units" | "--no-echo" | "--max-range" | "--angle-offset" | "--angle-direction"
             | "--sweep-start" | "--sweep-step" => {
                 let key = &name[2..];
-                let v = value("--dialect")?;
+                let option: &'static str = match name {
+                    "--dialect" => "--dialect",
+                    "--units" => "--units",
+                    "--no-echo" => "--no-echo",
+                    "--max-range" => "--max-range",
+                    "--angle-offset" => "--angle-offset",
+                    "--angle-direction" => "--angle-direction",
+                    "--sweep-start" => "--sweep-start",
+                    _ => "--sweep-step",
+                };
+                let v = value(option)?;
                 decoder.apply(key, &v).map_err(UsageError::Decoder)?;
             }
             "--sweeps" => {

@@ -19,6 +19,12 @@ pub use params::{Method, ParamError, Params};
 use crate::geometry::Point;
 use crate::reading::Particle;
 
+/// The one test of "these two particles belong together", shared by every method: squared
+/// Cartesian distance within the squared threshold.
+pub(crate) fn within(p: &Particle, q: &Particle, t2: f64) -> bool {
+    p.pos.distance_squared(q.pos) <= t2
+}
+
 /// Clusters `particles` (given in reading order) with `params`; one [`Cluster`] per group, in
 /// order of each group's first particle.
 pub fn cluster(particles: &[Particle], params: &Params) -> Vec<Cluster> {
@@ -89,6 +95,15 @@ mod tests {
     }
 
     #[test]
+    fn both_methods_agree_at_exactly_the_threshold() {
+        // Same bearing, 10 cm apart: d² rounds to 100.00000000000001 through Cartesian form.
+        let ps = polar(&[(50.0, 45.0), (60.0, 45.0)]);
+        let s = cluster(&ps, &params(10.0, 1, Method::Sweep)).len();
+        let l = cluster(&ps, &params(10.0, 1, Method::Linkage)).len();
+        assert_eq!(s, l);
+    }
+
+    #[test]
     fn no_echo_gaps_do_not_break_a_chain() {
         // Readings at 10° and 14° with no-echo readings between them are still neighbours in
         // reading order; 50 cm out, 4° apart is ~3.5 cm.
@@ -136,6 +151,22 @@ mod tests {
                 for pair in c.windows(2) {
                     let (last, first) = (*pair[0].members.last().unwrap(), pair[1].members[0]);
                     prop_assert!(ps[last as usize].pos.distance(ps[first as usize].pos) > t - 1e-9);
+                }
+            }
+
+            /// Linkage never splits what the sweep method joins (it only adds links), also on
+            /// integer ranges and thresholds, where pairs at exactly the threshold are common.
+            #[test]
+            fn linkage_is_coarser_than_sweep_on_a_lattice(v in proptest::collection::vec((1u32..200, 0u32..=180), 0..120), t in 1u32..60) {
+                let mut v = v;
+                v.sort_by_key(|&(_, a)| a);
+                let ps = polar(&v.iter().map(|&(r, a)| (f64::from(r), f64::from(a))).collect::<Vec<_>>());
+                let t = f64::from(t);
+                let s = cluster(&ps, &params(t, 1, Method::Sweep));
+                let l = cluster(&ps, &params(t, 1, Method::Linkage));
+                for c in &s {
+                    let label = l.iter().position(|lc| lc.members.contains(&c.members[0]));
+                    prop_assert!(c.members.iter().all(|m| l.iter().position(|lc| lc.members.contains(m)) == label));
                 }
             }
 

@@ -70,6 +70,8 @@ pub enum MetaKind {
     Comment,
     /// The partial record a live port starts with (the rest was sent before we joined).
     PartialStart,
+    /// The unterminated record a live stream ended on (cut off by the unplug or close).
+    PartialEnd,
 }
 
 /// A non-data record and where it was.
@@ -169,6 +171,8 @@ pub struct DecodeStats {
     pub bad: u64,
     /// The partial first record of a live port (not counted as bad).
     pub partial_start: u64,
+    /// A live stream's unterminated last record when it ended (cut off by the unplug or close).
+    pub partial_end: u64,
 }
 
 impl DecodeStats {
@@ -185,6 +189,7 @@ impl DecodeStats {
             sweep_marks: self.sweep_marks + o.sweep_marks,
             bad: self.bad + o.bad,
             partial_start: self.partial_start + o.partial_start,
+            partial_end: self.partial_end + o.partial_end,
         }
     }
 }
@@ -292,7 +297,9 @@ impl Decoder {
         self.feed(bytes, t_ms, out);
     }
 
-    /// Ends the stream: a final record without a terminator is decoded too.
+    /// Ends the stream: a final record without a terminator is decoded too — except on a live
+    /// port, where it was cut off by the unplug or close: it is reported as partial (its bytes
+    /// stay in the recording), never as a reading with a truncated value.
     pub fn finish(&mut self, out: &mut Vec<Record>) {
         if let State::Detecting(detector) = &mut self.state {
             let (dialect, held) = detector.finish();
@@ -303,7 +310,13 @@ impl Decoder {
             framer.finish(|l| units.push((l.number, l.bytes.to_vec(), l.dropped)));
         }
         for (n, b, dropped) in units {
-            self.unit(n, &b, dropped, self.last_t, out);
+            if self.config.live {
+                self.stats.lines += 1;
+                self.stats.partial_end += 1;
+                out.push(Record::Meta(Meta { line: n, kind: MetaKind::PartialEnd, text: escape_bytes(&b) }));
+            } else {
+                self.unit(n, &b, dropped, self.last_t, out);
+            }
         }
     }
 

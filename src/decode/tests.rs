@@ -196,6 +196,10 @@ fn live_streams_drop_the_partial_first_record() {
     assert_eq!(pairs(&out).len(), 4);
     assert_eq!(d.stats().partial_start, 1);
     assert_eq!(d.stats().bad, 0);
+    // The unterminated last record of a live stream is cut off, not a reading.
+    let (out, d) = decode_with(live, &[b"3.4\n90,50\n91,51\n92,52\n93,53\n94,5"]);
+    assert_eq!(pairs(&out).len(), 4);
+    assert_eq!(d.stats().partial_end, 1);
     // A hello at the very start is whole: nothing is dropped.
     let (out, d) = decode_with(live, &[b"#sonarmap-rig,1.0\n90,50\n"]);
     assert_eq!(pairs(&out).len(), 1);
@@ -298,7 +302,7 @@ mod properties {
         fn every_line_is_counted(bytes in sample_log()) {
             let (_, d) = decode_all(&[&bytes]);
             let s = d.stats();
-            prop_assert_eq!(s.lines, s.blank + s.comments + s.headers + s.readings + s.points + s.bad + s.sweep_marks + s.partial_start);
+            prop_assert_eq!(s.lines, s.blank + s.comments + s.headers + s.readings + s.points + s.bad + s.sweep_marks + s.partial_start + s.partial_end);
         }
     }
 }

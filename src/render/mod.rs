@@ -63,19 +63,23 @@ pub struct Layers {
     /// The live sweep line's bearing, when a rig is streaming.
     #[serde(default)]
     pub sweep_angle: Option<f64>,
+    /// The timeline's sweep (0-based group index): later sweeps are hidden and ages count from
+    /// it. `None` follows the newest sweep.
+    #[serde(default)]
+    pub cursor: Option<usize>,
 }
 
 impl Default for Layers {
     fn default() -> Self {
-        Layers { particles: true, lines: true, persistence: Persistence::All, sweep_angle: None }
+        Layers { particles: true, lines: true, persistence: Persistence::All, sweep_angle: None, cursor: None }
     }
 }
 
 /// The groups `layers` shows, with their opacity, oldest first.
 pub fn visible_groups<'a>(analysis: &'a Analysis, layers: &Layers) -> Vec<(&'a Group, f32)> {
     let groups = analysis.groups();
-    let n = groups.len();
-    groups.iter().enumerate().filter_map(|(i, g)| layers.persistence.opacity(n - 1 - i).map(|o| (g, o))).collect()
+    let n = layers.cursor.map_or(groups.len(), |c| (c + 1).min(groups.len()));
+    groups[..n].iter().enumerate().filter_map(|(i, g)| layers.persistence.opacity(n - 1 - i).map(|o| (g, o))).collect()
 }
 
 /// The outer range a map of `analysis` needs: its farthest particle plus a little room.
@@ -312,7 +316,7 @@ fn grid_marks(view: &View) -> Vec<Mark> {
     for k in 1..=rings {
         let r = k as f64 * view.ring_step_cm;
         let (x, y) = view.to_px(Point::new(-r, 0.0));
-        out.push(label((x, y + text + 6.0 * d), format!("{} cm", crate::export::fmt_num(r, 1)), Anchor::Middle));
+        out.push(label((x, y + text + 6.0 * d), format!("{} cm", crate::numfmt::fmt_num(r, 1)), Anchor::Middle));
     }
     for b in (0..=180).step_by(30) {
         let p = Point::from_polar(view.max_range_cm + 8.0 * f64::from(d) / f64::from(view.px_per_cm), b as f64);

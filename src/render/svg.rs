@@ -28,7 +28,7 @@ fn hex(c: [u8; 4]) -> String {
 }
 
 fn num(v: f32) -> String {
-    crate::export::fmt_num(f64::from(v), 2)
+    crate::numfmt::fmt_num(f64::from(v), 2)
 }
 
 /// An SVG document of `marks` in `view`, titled `title`, with `description` (the parameters

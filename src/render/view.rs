@@ -58,16 +58,20 @@ impl View {
 /// assert_eq!(sonarmap::render::view::nice_range(0.0), (50.0, 10.0));
 /// ```
 pub fn nice_range(range_cm: f64) -> (f64, f64) {
-    const STEPS: [f64; 9] = [10.0, 20.0, 25.0, 50.0, 100.0, 200.0, 250.0, 500.0, 1000.0];
-    let r = if range_cm.is_finite() && range_cm > 0.0 { range_cm } else { 50.0 };
-    for step in STEPS {
-        let rings = (r / step).ceil().max(3.0);
-        if rings <= 5.0 {
-            return (rings * step, step);
+    let r = if range_cm.is_finite() && range_cm > 0.0 { range_cm.min(1e12) } else { 50.0 };
+    // Steps of 1, 2, 2.5 and 5 × 10ⁿ, from 10 cm up, so there are always 3–5 rings however far
+    // the points are (a map of x,y points in survey coordinates must not draw a million rings).
+    let mut decade = 10.0;
+    loop {
+        for m in [1.0, 2.0, 2.5, 5.0] {
+            let step = m * decade;
+            let rings = (r / step).ceil().max(3.0);
+            if rings <= 5.0 {
+                return (rings * step, step);
+            }
         }
+        decade *= 10.0;
     }
-    let step = 2000.0;
-    ((r / step).ceil().max(3.0) * step, step)
 }
 
 #[cfg(test)]
@@ -82,6 +86,9 @@ mod tests {
         assert_eq!(nice_range(250.0), (250.0, 50.0));
         assert_eq!(nice_range(401.0), (500.0, 100.0));
         assert_eq!(nice_range(f64::NAN), (50.0, 10.0));
+        assert_eq!(nice_range(1e9), (1e9, 2e8));
+        let (r, step) = nice_range(1e300);
+        assert!(r / step <= 5.0 && r.is_finite());
     }
 
     #[test]

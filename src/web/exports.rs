@@ -35,10 +35,19 @@ fn file_name(source: &str, kind: &str) -> String {
 
 /// Offers `href` (an object or data URL) as a download named `name`.
 fn offer(href: &str, name: &str) -> Result<(), JsValue> {
-    let a: web_sys::HtmlAnchorElement = dom::document().map_err(JsValue::from)?.create_element("a")?.unchecked_into();
+    let document = dom::document().map_err(JsValue::from)?;
+    let a: web_sys::HtmlAnchorElement = document.create_element("a")?.unchecked_into();
     a.set_href(href);
     a.set_download(name);
-    a.click();
+    a.set_hidden(true);
+    // Some browsers only follow a download link that is in the document.
+    if let Some(body) = document.body() {
+        body.append_child(&a)?;
+        a.click();
+        a.remove();
+    } else {
+        a.click();
+    }
     Ok(())
 }
 
@@ -50,11 +59,19 @@ pub fn offer_text(name: &str, text: &str, mime: &str) -> Result<(), JsValue> {
     let blob = web_sys::Blob::new_with_str_sequence_and_options(&parts, &options)?;
     let url = web_sys::Url::create_object_url_with_blob(&blob)?;
     offer(&url, name)?;
-    web_sys::Url::revoke_object_url(&url)
+    // Revoke later: the download may still be reading the blob.
+    let revoke = wasm_bindgen::closure::Closure::once_into_js(move || {
+        let _ = web_sys::Url::revoke_object_url(&url);
+    });
+    if let Some(w) = web_sys::window() {
+        w.set_timeout_with_callback_and_timeout_and_arguments_0(revoke.unchecked_ref(), 60_000)?;
+    }
+    Ok(())
 }
 
 fn png(inner: &Rc<RefCell<Inner>>, size: &str) -> Result<(), JsValue> {
-    let (w, h) = size.split_once('x').and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?))).unwrap_or((1200u32, 900u32));
+    let (w, h) =
+        size.split_once('x').and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?))).unwrap_or((1200u32, 900u32));
     let i = inner.borrow();
     let layers = i.session.layers();
     let pm = render::export_pixmap(i.session.analysis(), w, h, layers)
@@ -93,8 +110,13 @@ impl ExportWiring {
                             ),
                             "export-json" => {
                                 let doc = export::clusters_json(a, i.session.log(), source);
-                                let text = serde_json::to_string_pretty(&doc).unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"));
-                                offer_text(&format!("{}.json", file_name(source, "clusters")), &text, "application/json")
+                                let text = serde_json::to_string_pretty(&doc)
+                                    .unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"));
+                                offer_text(
+                                    &format!("{}.json", file_name(source, "clusters")),
+                                    &text,
+                                    "application/json",
+                                )
                             }
                             "export-particles" => offer_text(
                                 &format!("{}.csv", file_name(source, "particles")),

@@ -17,6 +17,7 @@ mod rig;
 mod serial;
 mod storage;
 mod table;
+mod timeline;
 
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -59,6 +60,22 @@ impl Inner {
         if let (Some(doc), Some(results)) = (&self.document, &self.results) {
             results.update(doc, &self.session);
         }
+        Ok(())
+    }
+
+    /// Replaces the session with a file's contents (any dialect, or a recording), keeping the
+    /// parameters, layers and the Sweeps choice; refused while a rig streams.
+    fn open_file(&mut self, name: &str, bytes: Vec<u8>) -> Result<(), String> {
+        if self.rig.connected {
+            return Err("Disconnect the rig before opening a file.".into());
+        }
+        let config = crate::decode::DecoderConfig { live: false, ..self.rig.config };
+        let mut s =
+            Session::open_with(name, &bytes, self.session.params(), config).map_err(|e| format!("{name}: {e}"))?;
+        s.set_persistence(self.rig.chosen_persistence().unwrap_or(crate::render::Persistence::All));
+        s.set_layers(self.session.layers().particles, self.session.layers().lines);
+        self.session = s;
+        self.rig.set_file(name, bytes);
         Ok(())
     }
 
@@ -109,6 +126,7 @@ pub struct App {
     _wiring: Option<controls::Wiring>,
     _rig: Option<rig::RigWiring>,
     _exports: Option<exports::ExportWiring>,
+    _timeline: Option<timeline::TimelineWiring>,
 }
 
 fn js(e: impl std::fmt::Display) -> JsError {
@@ -136,7 +154,8 @@ impl App {
             raf_pending: false,
             raf: None,
         };
-        let app = App { inner: Rc::new(RefCell::new(inner)), _wiring: None, _rig: None, _exports: None };
+        let app =
+            App { inner: Rc::new(RefCell::new(inner)), _wiring: None, _rig: None, _exports: None, _timeline: None };
         app.render()?;
         Ok(app)
     }
@@ -155,6 +174,8 @@ impl App {
                 status: dom::find(&root, "status").map_err(js)?,
                 source: dom::find_optional(&root, "source"),
                 method: dom::find_optional(&root, "method"),
+                timeline: None,
+                persistence: dom::find_optional(&root, "persistence"),
             });
             inner.document = Some(document);
             inner.fit_to_css_box().map_err(js)?;
@@ -164,6 +185,15 @@ impl App {
         // The Rig panel is optional: an embedding may show only the map and its controls.
         if dom::find_optional::<web_sys::Element>(&root, "connect").is_some() {
             app._rig = Some(rig::RigWiring::bind(&root, &app.inner).map_err(js)?);
+        }
+        if dom::find_optional::<web_sys::Element>(&root, "timeline").is_some() {
+            let (wiring, view) = timeline::TimelineWiring::bind(&root, &app.inner).map_err(js)?;
+            app._timeline = Some(wiring);
+            let mut i = app.inner.borrow_mut();
+            if let Some(r) = i.results.as_mut() {
+                r.timeline = Some(view);
+            }
+            i.redraw().map_err(js)?;
         }
         if dom::find_optional::<web_sys::Element>(&root, "export-csv").is_some() {
             app._exports = Some(exports::ExportWiring::bind(&root, &app.inner).map_err(js)?);
@@ -200,12 +230,12 @@ impl App {
         })
     }
 
-    /// Opens a log from its bytes (a file's contents), keeping the current parameters.
+    /// Opens a log from its bytes (a file's contents), with the current parameters and the
+    /// page's decoder settings, as the Open a log control does. Refused while a rig streams.
     pub fn open_bytes(&self, name: &str, bytes: &[u8]) -> Result<(), JsError> {
-        self.change(|s| {
-            *s = Session::open(name, bytes, s.params()).map_err(|e| e.to_string())?;
-            Ok(())
-        })
+        let mut inner = self.inner.borrow_mut();
+        inner.open_file(name, bytes.to_vec()).map_err(|e| JsError::new(&e))?;
+        inner.redraw().map_err(js)
     }
 
     /// Resizes the canvas's backing store to `width` × `height` device pixels at pixel ratio

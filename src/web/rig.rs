@@ -54,9 +54,33 @@ pub struct Rig {
     pub config: DecoderConfig,
     /// The bytes of the file on show, to decode again when the settings change.
     file: Option<(String, Vec<u8>)>,
+    /// The Sweeps choice the user made, if any (else: last 3 live, all for files).
+    persistence: Option<Persistence>,
+    /// A connection is being opened (guards double clicks).
+    connecting: bool,
+}
+
+/// The Sweeps select's value for a persistence.
+pub(crate) fn persistence_name(p: Persistence) -> &'static str {
+    match p {
+        Persistence::Current => "current",
+        Persistence::Last(10) => "last10",
+        Persistence::Last(_) => "last3",
+        Persistence::All => "all",
+    }
 }
 
 impl Rig {
+    /// The Sweeps choice the user made, if any.
+    pub fn chosen_persistence(&self) -> Option<Persistence> {
+        self.persistence
+    }
+
+    /// Remembers the file on show (decoded again when the settings change).
+    pub fn set_file(&mut self, name: &str, bytes: Vec<u8>) {
+        self.file = Some((name.to_string(), bytes));
+    }
+
     /// When the current stream began (page time, ms).
     pub fn t0_ms(&self) -> f64 {
         self.t0
@@ -150,6 +174,26 @@ impl RigWiring {
         )?;
         fill_select(&units, Units::ALL.iter().map(|u| (u.name().to_string(), u.name().to_string())))?;
         fill_select(&view.baud, serial::BAUD_RATES.iter().map(|b| (b.to_string(), b.to_string())))?;
+        // Show the settings in force, not what the browser restored into the form.
+        {
+            let c = inner.borrow().rig.config;
+            dialect.set_value(c.dialect.name());
+            units.set_value(c.units.name());
+            view.host_paced.set_checked(false);
+            let values = [
+                ("dec-no-echo", c.no_echo.sentinel.map(|v| v.to_string()).unwrap_or_default()),
+                ("dec-max-range", c.no_echo.max_range_cm.to_string()),
+                ("dec-angle-offset", c.angle.offset_deg.to_string()),
+                ("dec-angle-direction", if c.angle.direction < 0.0 { "cw".into() } else { "ccw".into() }),
+                ("dec-sweep-start", c.sweep_layout.start_deg.to_string()),
+                ("dec-sweep-step", c.sweep_layout.step_deg.to_string()),
+            ];
+            for (id, v) in values {
+                if let Some(el) = dom::find_optional::<HtmlElement>(root, id) {
+                    let _ = js_sys::Reflect::set(&el, &"value".into(), &v.into());
+                }
+            }
+        }
 
         // The remembered baud rate, or the firmware's.
         let baud = local_storage()
@@ -159,8 +203,7 @@ impl RigWiring {
             .unwrap_or(115_200);
         view.baud.set_value(&baud.to_string());
         inner.borrow_mut().rig.baud = baud;
-        persistence.set_value("last3");
-        inner.borrow_mut().session.set_persistence(Persistence::Last(3));
+        persistence.set_value(persistence_name(inner.borrow().session.layers().persistence));
         view.disconnect.set_disabled(true);
         view.reconnect.set_hidden(true);
         view.bad.set_hidden(true);
@@ -205,6 +248,8 @@ impl RigWiring {
                 let reader = {
                     let mut i = inner.borrow_mut();
                     i.rig.closing = true;
+                    // Nothing more is sent: a write in flight would keep the port from closing.
+                    i.rig.outbox.clear();
                     i.rig.reader.clone()
                 };
                 match reader {
@@ -234,7 +279,7 @@ impl RigWiring {
                 let text = inner.borrow().session.recording().map(Recording::to_text);
                 if let Some(text) = text {
                     let name = format!("sonarmap-recording-{}.txt", storage::iso_now().replace([':', '.'], "-"));
-                    let _ = download(&name, &text);
+                    let _ = super::exports::offer_text(&name, &text, "text/plain");
                 }
             })
         })?);
@@ -272,7 +317,14 @@ impl RigWiring {
                     if view.host_paced.checked() && byte.as_ref().map_or(true, |b| b.is_empty()) {
                         say(&view, Some("Host-paced: enter the byte(s) to send after each record, e.g. P or \\n"));
                     }
-                    inner.borrow_mut().rig.host_byte = byte.filter(|b| !b.is_empty());
+                    let byte = byte.filter(|b| !b.is_empty());
+                    inner.borrow_mut().rig.host_byte = byte.clone();
+                    // Ask for the first record: a host-paced rig sends nothing until asked.
+                    if let Some(b) = byte {
+                        if inner.borrow().rig.connected {
+                            queue_write(&inner, b);
+                        }
+                    }
                 }),
             )?);
         }
@@ -285,6 +337,7 @@ impl RigWiring {
                     "all" => Persistence::All,
                     _ => Persistence::Last(3),
                 };
+                inner.borrow_mut().rig.persistence = Some(p);
                 inner.borrow_mut().session.set_persistence(p);
                 let _ = inner.borrow_mut().redraw();
             })
@@ -373,9 +426,9 @@ impl RigWiring {
                 }
                 let text: String = {
                     let i = inner.borrow();
-                    let bad = i.session.bad_lines();
+                    let bad = &i.session.log().recent_bad;
                     let from = bad.len().saturating_sub(LISTED_BAD);
-                    bad[from..].iter().map(|b| format!("#{} {}: {}\n", b.line, b.reason, b.escaped())).collect()
+                    bad.iter().skip(from).map(|b| format!("#{} {}: {}\n", b.line, b.reason, b.escaped())).collect()
                 };
                 view.bad_list.set_text_content(Some(&text));
                 view.bad_list.set_hidden(false);
@@ -496,22 +549,7 @@ fn fill_select(select: &HtmlSelectElement, options: impl Iterator<Item = (String
 fn open_bytes(inner: &Shared, view: &View, name: &str, bytes: Vec<u8>) {
     let result = {
         let mut i = inner.borrow_mut();
-        if i.rig.connected {
-            Err("Disconnect the rig before opening a file.".to_string())
-        } else {
-            let params = i.session.params();
-            let config = i.rig.config;
-            match Session::open_with(name, &bytes, params, DecoderConfig { live: false, ..config }) {
-                Ok(mut s) => {
-                    s.set_persistence(i.session.layers().persistence);
-                    s.set_layers(i.session.layers().particles, i.session.layers().lines);
-                    i.session = s;
-                    i.rig.file = Some((name.to_string(), bytes));
-                    i.redraw().map_err(|e| e.to_string())
-                }
-                Err(e) => Err(format!("{name}: {e}")),
-            }
-        }
+        i.open_file(name, bytes).and_then(|_| i.redraw().map_err(|e| e.to_string()))
     };
     say(view, result.err().as_deref());
     refresh(inner, view);
@@ -520,10 +558,16 @@ fn open_bytes(inner: &Shared, view: &View, name: &str, bytes: Vec<u8>) {
 /// Opens `port`, starts (or resumes) the live session and reads until closed or unplugged.
 async fn open_and_read(inner: Shared, view: View, port: JsValue) {
     let baud = inner.borrow().rig.baud;
-    if inner.borrow().rig.connected {
-        return;
+    {
+        let mut i = inner.borrow_mut();
+        if i.rig.connected || i.rig.connecting {
+            return;
+        }
+        i.rig.connecting = true;
     }
-    if let Err(e) = serial::open(&port, baud).await {
+    let opened = serial::open(&port, baud).await;
+    inner.borrow_mut().rig.connecting = false;
+    if let Err(e) = opened {
         say(&view, Some(&e.to_string()));
         return;
     }
@@ -531,16 +575,25 @@ async fn open_and_read(inner: Shared, view: View, port: JsValue) {
     let t0 = js::now_ms();
     let header = {
         let mut i = inner.borrow_mut();
-        let resuming = i.session.is_rig() && i.rig.port.as_ref().is_some_and(|p| p == &port);
+        // The same rig, with the same decoder settings: its session goes on (the recording
+        // gets a restart line). Another port, or changed settings: a new session.
+        let same_settings = i
+            .session
+            .recording()
+            .is_some_and(|r| DecoderConfig { live: true, ..i.rig.config } == DecoderConfig { live: true, ..r.config });
+        let resuming = i.session.is_rig() && same_settings && i.rig.port.as_ref().is_some_and(|p| p == &port);
         if resuming {
-            let t = t0 - i.rig.t0;
+            let t = round_ms(t0 - i.rig.t0);
             i.session.resume_live(t);
+            if i.rig.db.is_some() {
+                i.rig.pending.push_str(&Recording::restart_line(t));
+            }
             None
         } else {
             let source = format!("rig: {label}, {baud} baud");
             let params = i.session.params();
             let mut s = Session::live(&source, i.rig.config, params);
-            s.set_persistence(i.session.layers().persistence);
+            s.set_persistence(i.rig.persistence.unwrap_or(Persistence::Last(3)));
             s.set_layers(i.session.layers().particles, i.session.layers().lines);
             i.session = s;
             i.rig.t0 = t0;
@@ -572,6 +625,10 @@ async fn open_and_read(inner: Shared, view: View, port: JsValue) {
     }
     say(&view, None);
     refresh(&inner, &view);
+    let ask = inner.borrow().rig.host_byte.clone();
+    if let Some(b) = ask {
+        queue_write(&inner, b);
+    }
 
     let ended = {
         let (i1, i2, i3, i4) = (inner.clone(), inner.clone(), inner.clone(), inner.clone());
@@ -614,6 +671,11 @@ async fn open_and_read(inner: Shared, view: View, port: JsValue) {
     refresh(&inner, &view);
 }
 
+/// Milliseconds rounded to the recording's precision (3 decimals).
+fn round_ms(t: f64) -> f64 {
+    (t * 1000.0).round() / 1000.0
+}
+
 trait Pipe: Sized {
     fn pipe<T>(self, f: impl FnOnce(Self) -> T) -> T {
         f(self)
@@ -626,10 +688,16 @@ impl<T> Pipe for T {}
 fn on_bytes(inner: &Shared, bytes: &[u8]) {
     let (added, reply) = {
         let mut i = inner.borrow_mut();
-        let t = js::now_ms() - i.rig.t0;
-        let added = i.session.push_bytes(bytes, t);
-        let line = Recording::chunk_line(t, bytes);
-        i.rig.pending.push_str(&line);
+        // Times as the recording writes them (µs precision), so live and replay agree exactly.
+        let t = round_ms(js::now_ms() - i.rig.t0);
+        let records_before = i.session.log().stats.lines;
+        i.session.push_bytes(bytes, t);
+        // Host-paced rigs are asked again after every framed record, whatever it was.
+        let added = (i.session.log().stats.lines - records_before) as usize;
+        if i.rig.db.is_some() {
+            let line = Recording::chunk_line(t, bytes);
+            i.rig.pending.push_str(&line);
+        }
         i.rig.quiet_said = false;
         (added, i.rig.host_byte.clone())
     };
@@ -705,6 +773,7 @@ fn flush_store(inner: &Shared, view: &View) {
         i.rig.storing = false;
         if let Err(e) = result {
             i.rig.db = None;
+            i.rig.pending.clear();
             drop(i);
             say(&view, Some(&storage::describe(&e)));
         }
@@ -721,6 +790,11 @@ fn watch(inner: &Shared, view: &View) {
         let now = js::now_ms() - i.rig.t0;
         (i.session.quiet_for_ms(now), i.session.baud_hint(i.rig.baud), i.rig.quiet_said)
     };
+    // A host-paced rig that went quiet may have missed a request: ask again.
+    let ask = inner.borrow().rig.host_byte.clone().filter(|_| quiet.is_some_and(|q| q >= 1000.0));
+    if let Some(b) = ask {
+        queue_write(inner, b);
+    }
     if let Some(h) = hint {
         say(view, Some(&h));
     } else if quiet.is_some_and(|q| q >= QUIET_MS) && !said {
@@ -756,19 +830,4 @@ fn refresh(inner: &Shared, view: &View) {
     let bad = i.session.log().stats.bad;
     view.bad.set_hidden(bad == 0);
     view.bad.set_text_content(Some(&format!("{bad} bad record{}", if bad == 1 { "" } else { "s" })));
-}
-
-/// Offers `text` as a download named `name`.
-fn download(name: &str, text: &str) -> Result<(), JsValue> {
-    let parts = js_sys::Array::of1(&JsValue::from_str(text));
-    let options = web_sys::BlobPropertyBag::new();
-    options.set_type("text/plain");
-    let blob = web_sys::Blob::new_with_str_sequence_and_options(&parts, &options)?;
-    let url = web_sys::Url::create_object_url_with_blob(&blob)?;
-    let document = dom::document().map_err(JsValue::from)?;
-    let a: web_sys::HtmlAnchorElement = document.create_element("a")?.unchecked_into();
-    a.set_href(&url);
-    a.set_download(name);
-    a.click();
-    web_sys::Url::revoke_object_url(&url)
 }

@@ -186,13 +186,32 @@ pub async fn read_loop(
             break;
         }
     }
+    // Closing fails while a write holds the writable: wait for it a little and try again.
+    // (After an unplug the port still needs close() before it can be opened again.)
+    let mut closed = Ok(());
+    for attempt in 0..10 {
+        closed = call_async(port, "close", &[]).await.map(|_| ());
+        if closed.is_ok() {
+            break;
+        }
+        let _ = js::resolve(sleep(20 * (attempt + 1)).into()).await;
+    }
+    if let Err(e) = &closed {
+        web_sys::console::warn_1(&format!("sonarmap: the port did not close: {}", error_message(e)).into());
+    }
     if closing() {
-        let _ = call_async(port, "close", &[]).await;
         return Ended::Closed;
     }
-    // After an unplug the port still needs close() before it can be opened again.
-    let _ = call_async(port, "close", &[]).await;
     Ended::Lost(lost.unwrap_or_else(|| "the port stopped giving data".into()))
+}
+
+/// A promise that resolves after `ms` milliseconds.
+fn sleep(ms: i32) -> js_sys::Promise {
+    js_sys::Promise::new(&mut |resolve, _| {
+        if let Some(w) = web_sys::window() {
+            let _ = w.set_timeout_with_callback_and_timeout_and_arguments_0(&resolve, ms);
+        }
+    })
 }
 
 /// Writes `bytes` to the port (a command, or the host-paced request byte).

@@ -4,35 +4,86 @@
 //! `started` when it began, and keys `0, 1, 2, …` hold batches of chunk lines in order (see
 //! [`crate::recording`]). Joined, they are a complete recording that the page reopens.
 
+use std::cell::RefCell;
+use std::rc::Rc;
+
 use js_sys::{Array, Function, Promise};
 use wasm_bindgen::closure::Closure;
 use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_futures::JsFuture;
-use web_sys::{IdbDatabase, IdbObjectStore, IdbOpenDbRequest, IdbRequest, IdbTransactionMode};
+use web_sys::{IdbDatabase, IdbObjectStore, IdbOpenDbRequest, IdbRequest, IdbTransaction, IdbTransactionMode};
 
 use super::js;
 
 const DB: &str = "sonarmap";
 const STORE: &str = "recording";
 
+/// Handlers kept alive while a request or transaction is pending, dropped after it settles
+/// (so nothing leaks, whichever of them fired).
+type Handlers = Rc<RefCell<Vec<Closure<dyn FnMut()>>>>;
+
 /// Awaits an IndexedDB request's result.
 async fn done(req: &IdbRequest) -> Result<JsValue, JsValue> {
-    let req2 = req.clone();
+    let handlers: Handlers = Rc::default();
+    let (h, r) = (handlers.clone(), req.clone());
     let promise = Promise::new(&mut |resolve: Function, reject: Function| {
-        let r = req2.clone();
-        let ok = Closure::once_into_js(move || {
-            let _ = resolve.call1(&JsValue::NULL, &r.result().unwrap_or(JsValue::UNDEFINED));
+        let r1 = r.clone();
+        let ok = Closure::<dyn FnMut()>::new(move || {
+            let _ = resolve.call1(&JsValue::NULL, &r1.result().unwrap_or(JsValue::UNDEFINED));
         });
-        let r = req2.clone();
-        let fail = Closure::once_into_js(move || {
-            let e = js::get(&r, "error");
-            let e = if js::is_nullish(&e) { JsValue::from_str("IndexedDB request failed") } else { e };
-            let _ = reject.call1(&JsValue::NULL, &e);
+        let r2 = r.clone();
+        let fail = Closure::<dyn FnMut()>::new(move || {
+            let _ = reject.call1(&JsValue::NULL, &error_of(&r2));
         });
-        req2.set_onsuccess(Some(ok.unchecked_ref()));
-        req2.set_onerror(Some(fail.unchecked_ref()));
+        r.set_onsuccess(Some(ok.as_ref().unchecked_ref()));
+        r.set_onerror(Some(fail.as_ref().unchecked_ref()));
+        h.borrow_mut().extend([ok, fail]);
     });
-    JsFuture::from(promise).await
+    let result = JsFuture::from(promise).await;
+    req.set_onsuccess(None);
+    req.set_onerror(None);
+    drop(handlers);
+    result
+}
+
+/// Awaits a transaction's end: `complete`, or the error that aborted it (e.g. a full quota,
+/// which can abort a transaction whose requests all succeeded).
+async fn committed(tx: &IdbTransaction) -> Result<(), JsValue> {
+    let handlers: Handlers = Rc::default();
+    let (h, t) = (handlers.clone(), tx.clone());
+    let promise = Promise::new(&mut |resolve: Function, reject: Function| {
+        let ok = Closure::<dyn FnMut()>::new(move || {
+            let _ = resolve.call0(&JsValue::NULL);
+        });
+        let (t1, reject2) = (t.clone(), reject.clone());
+        let fail = Closure::<dyn FnMut()>::new(move || {
+            let _ = reject2.call1(&JsValue::NULL, &error_of(&t1));
+        });
+        let t2 = t.clone();
+        let abort = Closure::<dyn FnMut()>::new(move || {
+            let _ = reject.call1(&JsValue::NULL, &error_of(&t2));
+        });
+        t.set_oncomplete(Some(ok.as_ref().unchecked_ref()));
+        t.set_onerror(Some(fail.as_ref().unchecked_ref()));
+        t.set_onabort(Some(abort.as_ref().unchecked_ref()));
+        h.borrow_mut().extend([ok, fail, abort]);
+    });
+    let result = JsFuture::from(promise).await.map(|_| ());
+    tx.set_oncomplete(None);
+    tx.set_onerror(None);
+    tx.set_onabort(None);
+    drop(handlers);
+    result
+}
+
+/// The `error` of a request or transaction, or a generic one.
+fn error_of(target: &JsValue) -> JsValue {
+    let e = js::get(target, "error");
+    if js::is_nullish(&e) {
+        JsValue::from_str("IndexedDB request failed")
+    } else {
+        e
+    }
 }
 
 /// Opens (creating on first use) the database.
@@ -40,7 +91,7 @@ pub async fn open() -> Result<IdbDatabase, JsValue> {
     let window = web_sys::window().ok_or_else(|| JsValue::from_str("no window"))?;
     let factory = window.indexed_db()?.ok_or_else(|| JsValue::from_str("this browser has no IndexedDB"))?;
     let req: IdbOpenDbRequest = factory.open_with_u32(DB, 1)?;
-    let upgrade = Closure::once_into_js({
+    let upgrade = Closure::<dyn FnMut()>::new({
         let req = req.clone();
         move || {
             if let Ok(db) = req.result().and_then(|r| r.dyn_into::<IdbDatabase>()) {
@@ -50,29 +101,38 @@ pub async fn open() -> Result<IdbDatabase, JsValue> {
             }
         }
     });
-    req.set_onupgradeneeded(Some(upgrade.unchecked_ref()));
-    done(&req).await?.dyn_into::<IdbDatabase>()
+    req.set_onupgradeneeded(Some(upgrade.as_ref().unchecked_ref()));
+    let db = done(&req).await;
+    req.set_onupgradeneeded(None);
+    drop(upgrade);
+    db?.dyn_into::<IdbDatabase>()
+}
+
+fn transaction(db: &IdbDatabase) -> Result<(IdbTransaction, IdbObjectStore), JsValue> {
+    let names = Array::of1(&JsValue::from_str(STORE));
+    let tx = db.transaction_with_str_sequence_and_mode(&names, IdbTransactionMode::Readwrite)?;
+    let store = tx.object_store(STORE)?;
+    Ok((tx, store))
 }
 
 fn store(db: &IdbDatabase) -> Result<IdbObjectStore, JsValue> {
-    let names = Array::of1(&JsValue::from_str(STORE));
-    db.transaction_with_str_sequence_and_mode(&names, IdbTransactionMode::Readwrite)?.object_store(STORE)
+    transaction(db).map(|(_, s)| s)
 }
 
 /// Starts a new stored recording with this header.
 pub async fn start(db: &IdbDatabase, header: &str, started: &str) -> Result<(), JsValue> {
-    let s = store(db)?;
-    done(&s.clear()?).await?;
-    done(&s.put_with_key(&JsValue::from_str(header), &JsValue::from_str("header"))?).await?;
-    done(&s.put_with_key(&JsValue::from_str(started), &JsValue::from_str("started"))?).await?;
-    Ok(())
+    let (tx, s) = transaction(db)?;
+    s.clear()?;
+    s.put_with_key(&JsValue::from_str(header), &JsValue::from_str("header"))?;
+    s.put_with_key(&JsValue::from_str(started), &JsValue::from_str("started"))?;
+    committed(&tx).await
 }
 
-/// Appends batch number `n` of chunk lines.
+/// Appends batch number `n` of chunk lines; resolves once it is stored for good.
 pub async fn append(db: &IdbDatabase, n: u32, lines: &str) -> Result<(), JsValue> {
-    let s = store(db)?;
-    done(&s.put_with_key(&JsValue::from_str(lines), &JsValue::from(n))?).await?;
-    Ok(())
+    let (tx, s) = transaction(db)?;
+    s.put_with_key(&JsValue::from_str(lines), &JsValue::from(n))?;
+    committed(&tx).await
 }
 
 /// The stored recording, if any: `(started, text, batches)`.

@@ -11,6 +11,10 @@ pub struct ResultsView {
     pub source: Option<Element>,
     /// The Method control, kept in step when opening a file changes the method (x,y → linkage).
     pub method: Option<web_sys::HtmlSelectElement>,
+    /// The Timeline panel, kept in step with the session.
+    pub timeline: Option<super::timeline::TimelineView>,
+    /// The Sweeps (persistence) control, kept in step with the session.
+    pub persistence: Option<web_sys::HtmlSelectElement>,
 }
 
 impl ResultsView {
@@ -41,6 +45,15 @@ impl ResultsView {
             let _ = self.body.append_child(&tr);
         }
         self.status.set_text_content(Some(&session.status()));
+        if let Some(p) = &self.persistence {
+            let name = super::rig::persistence_name(session.layers().persistence);
+            if p.value() != name {
+                p.set_value(name);
+            }
+        }
+        if let Some(t) = &self.timeline {
+            t.update(session);
+        }
         if let Some(m) = &self.method {
             let name = session.params().method().name();
             if m.value() != name {

@@ -186,7 +186,7 @@ test('unplugging mid-sweep keeps the data; reconnect resumes the same session; g
 test('commands and host-paced requests are written to the port', async () => {
   const { page, context } = await openLive();
   await connect(page);
-  await page.click('summary');
+  await page.click('.commands summary');
   await page.click('#cmd-pause');
   await page.fill('#cmd-step', '3');
   await page.click('#cmd-step-send');
