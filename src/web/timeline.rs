@@ -54,10 +54,13 @@ impl TimelineView {
     }
 }
 
+/// The playback step, shared by the Play button and the step's own timer.
+type Step = Rc<RefCell<Option<Closure<dyn FnMut()>>>>;
+
 /// Keeps the panel's listeners and the play timer alive.
 pub struct TimelineWiring {
     _listeners: Vec<Listener>,
-    _step: Rc<RefCell<Option<Closure<dyn FnMut()>>>>,
+    _step: Step,
 }
 
 type Shared = Rc<RefCell<Inner>>;
@@ -105,7 +108,7 @@ impl TimelineWiring {
             })?);
         }
         let playing = Rc::new(Cell::new(false));
-        let step: Rc<RefCell<Option<Closure<dyn FnMut()>>>> = Rc::new(RefCell::new(None));
+        let step: Step = Rc::new(RefCell::new(None));
         {
             // One step of playback: advance a sweep, then wait as long as the recording did.
             let weak: Weak<RefCell<Inner>> = Rc::downgrade(inner);
@@ -160,7 +163,7 @@ impl TimelineWiring {
                     // From the end, play from the start.
                     let mut i = inner.borrow_mut();
                     let n = i.session.sweep_count();
-                    if i.session.cursor().is_none_or_end(n) {
+                    if i.session.cursor().map_or(true, |c| c >= n) {
                         i.session.set_cursor(Some(1));
                     }
                 }
@@ -242,15 +245,5 @@ impl TimelineWiring {
             })?);
         }
         Ok((TimelineWiring { _listeners: l, _step: step }, view))
-    }
-}
-
-trait EndCheck {
-    fn is_none_or_end(self, n: usize) -> bool;
-}
-
-impl EndCheck for Option<usize> {
-    fn is_none_or_end(self, n: usize) -> bool {
-        self.map_or(true, |c| c >= n)
     }
 }
