@@ -31,6 +31,7 @@
 //! | [`render`] | the map drawn into a tiny-skia pixmap (grid, particles, lines, centroids, labels) |
 //! | [`demo`] | the built-in demo sweep |
 //! | [`session`] | what the page shows: a source, its analysis, the controls' values |
+//! | [`settings`] | the page's settings as a query string (reloads, share links) |
 //! | `web` (wasm32 only) | the browser shell: the only code that touches the DOM and canvas |
 //!
 //! The native command-line tool (`src/main.rs`, `src/cli/`) is a thin user of the same core, so
@@ -49,6 +50,7 @@ pub mod reading;
 pub mod recording;
 pub mod render;
 pub mod session;
+pub mod settings;
 pub mod sweep;
 
 #[cfg(target_arch = "wasm32")]

@@ -392,6 +392,26 @@ impl Session {
         Ok(())
     }
 
+    /// The page's settings as they stand (decoder choices come from the shell).
+    pub fn settings(&self, decoder: &DecoderConfig) -> crate::settings::Settings {
+        crate::settings::Settings {
+            params: self.params(),
+            particles: self.layers.particles,
+            lines: self.layers.lines,
+            persistence: self.layers.persistence,
+            dialect: decoder.dialect,
+            units: decoder.units,
+        }
+    }
+
+    /// Applies settings (parameters and layers); a method that does not suit the data is skipped.
+    pub fn apply_settings(&mut self, s: &crate::settings::Settings) -> Result<(), SessionError> {
+        self.layers.particles = s.particles;
+        self.layers.lines = s.lines;
+        self.layers.persistence = s.persistence;
+        Ok(self.analysis.recluster(s.params)?)
+    }
+
     /// Sets linkage's density rule and re-clusters.
     pub fn set_min_neighbours(&mut self, n: u64) -> Result<(), SessionError> {
         let p = self.params().with_min_neighbours(n)?;

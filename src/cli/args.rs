@@ -244,7 +244,19 @@ pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
     let params = Params::new(threshold, min_weight, method)
         .and_then(|p| p.with_min_neighbours(min_neighbours))
         .map_err(UsageError::Param)?;
-    Ok(Command::Analyze(Box::new(AnalyzeArgs { file, params, all, json, decoder, sweeps, poses, png, svg, particles, size })))
+    Ok(Command::Analyze(Box::new(AnalyzeArgs {
+        file,
+        params,
+        all,
+        json,
+        decoder,
+        sweeps,
+        poses,
+        png,
+        svg,
+        particles,
+        size,
+    })))
 }
 
 fn set_file(slot: &mut Option<PathBuf>, path: PathBuf) -> Result<(), UsageError> {

@@ -108,8 +108,10 @@ impl Wiring {
         let on_resize = {
             let (inner, error) = (inner.clone(), error.clone());
             Closure::<dyn FnMut()>::new(move || {
-                let result = inner.borrow_mut().fit_to_css_box().map_err(|e| e.to_string());
-                show_error(&error, result.err());
+                // Only a failure is worth a word; a resize must not clear another message.
+                if let Err(e) = inner.borrow_mut().fit_to_css_box() {
+                    show_error(&error, Some(e.to_string()));
+                }
             })
         };
         let observer = ResizeObserver::new(on_resize.as_ref().unchecked_ref())

@@ -147,6 +147,17 @@ impl ExportWiring {
                 }
             })?);
         }
+        if let (Some(button), Some(field)) = (
+            dom::find_optional::<HtmlButtonElement>(root, "share"),
+            dom::find_optional::<web_sys::HtmlInputElement>(root, "share-link"),
+        ) {
+            let inner = inner.clone();
+            listeners.push(Listener::new(&button, "click", move |_| {
+                field.set_value(&inner.borrow().share_link());
+                field.set_hidden(false);
+                field.select();
+            })?);
+        }
         Ok(ExportWiring { _listeners: listeners })
     }
 }

@@ -31,6 +31,9 @@ use crate::cluster::{Method, Params};
 use crate::session::Session;
 pub use error::ShellError;
 
+/// Where the page keeps its settings between visits.
+const SETTINGS_KEY: &str = "sonarmap.settings";
+
 /// What the page's handlers share.
 struct Inner {
     session: Session,
@@ -42,6 +45,8 @@ struct Inner {
     document: Option<Document>,
     results: Option<table::ResultsView>,
     rig: rig::Rig,
+    /// The settings query last saved to localStorage.
+    saved_settings: String,
     raf_pending: bool,
     raf: Option<Closure<dyn FnMut()>>,
 }
@@ -59,8 +64,52 @@ impl Inner {
         }
         if let (Some(doc), Some(results)) = (&self.document, &self.results) {
             results.update(doc, &self.session);
+            self.save_settings();
         }
         Ok(())
+    }
+
+    /// A link to this page carrying the current settings.
+    fn share_link(&self) -> String {
+        let q = self.session.settings(&self.rig.config).to_query();
+        let base = web_sys::window()
+            .and_then(|w| {
+                let l = w.location();
+                Some(format!("{}{}", l.origin().ok()?, l.pathname().ok()?))
+            })
+            .unwrap_or_default();
+        format!("{base}?{q}")
+    }
+
+    /// Saves the settings for the next visit when they changed (mounted pages only).
+    fn save_settings(&mut self) {
+        let q = self.session.settings(&self.rig.config).to_query();
+        if q != self.saved_settings {
+            if let Some(store) = web_sys::window().and_then(|w| w.local_storage().ok().flatten()) {
+                let _ = store.set_item(SETTINGS_KEY, &q);
+            }
+            self.saved_settings = q;
+        }
+    }
+
+    /// Applies the saved settings, then the page address's (a shared link wins); returns the
+    /// values that could not be used.
+    fn restore_settings(&mut self) -> Vec<String> {
+        let window = web_sys::window();
+        let stored = window
+            .as_ref()
+            .and_then(|w| w.local_storage().ok().flatten())
+            .and_then(|s| s.get_item(SETTINGS_KEY).ok().flatten())
+            .unwrap_or_default();
+        let query = window.as_ref().and_then(|w| w.location().search().ok()).unwrap_or_default();
+        let (saved, _) = crate::settings::Settings::from_query(&stored, crate::settings::Settings::default());
+        let (settings, problems) = crate::settings::Settings::from_query(&query, saved);
+        let mut problems: Vec<String> = problems.into_iter().map(|p| format!("Link setting skipped: {p}")).collect();
+        if let Err(e) = self.session.apply_settings(&settings) {
+            problems.push(e.to_string());
+        }
+        self.rig.config = settings.decoder(self.rig.config);
+        problems
     }
 
     /// Replaces the session with a file's contents (any dialect, or a recording), keeping the
@@ -151,6 +200,7 @@ impl App {
             document: None,
             results: None,
             rig: rig::Rig::default(),
+            saved_settings: String::new(),
             raf_pending: false,
             raf: None,
         };
@@ -178,6 +228,12 @@ impl App {
                 persistence: dom::find_optional(&root, "persistence"),
             });
             inner.document = Some(document);
+            let problems = inner.restore_settings();
+            if let (false, Some(el)) = (problems.is_empty(), dom::find_optional::<web_sys::HtmlElement>(&root, "error"))
+            {
+                el.set_text_content(Some(&problems.join(" · ")));
+                el.set_hidden(false);
+            }
             inner.fit_to_css_box().map_err(js)?;
             inner.redraw().map_err(js)?;
         }
@@ -267,6 +323,11 @@ impl App {
         let i = self.inner.borrow();
         let now = js::now_ms() - i.rig.t0_ms();
         serde_wasm_bindgen::to_value(&i.session.rig_status(now)).map_err(js)
+    }
+
+    /// A link to this page with the current settings, to share a setup.
+    pub fn share_link(&self) -> String {
+        self.inner.borrow().share_link()
     }
 
     /// The status line's text.

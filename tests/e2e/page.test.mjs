@@ -123,3 +123,38 @@ test('the map is crisp on high-DPI screens and follows the window size', async (
   assert.deepEqual(problems, []);
   await context.close();
 });
+
+test('settings survive a reload, and a shared link carries them to another browser', async () => {
+  const { page, context, problems } = await openPage(env);
+  await page.fill('#threshold-number', '20');
+  await page.fill('#min-weight-number', '3');
+  await page.selectOption('#method', 'linkage');
+  await page.getByLabel('Detection lines').uncheck();
+  const rows = await tableRows(page);
+  await page.reload();
+  await page.waitForSelector('html[data-ready="true"]');
+  assert.equal(await page.inputValue('#threshold'), '20');
+  assert.equal(await page.inputValue('#min-weight-number'), '3');
+  assert.equal(await page.inputValue('#method'), 'linkage');
+  assert.equal(await page.isChecked('#show-lines'), false);
+  assert.deepEqual(await tableRows(page), rows);
+  await page.click('#share');
+  const link = await page.inputValue('#share-link');
+  assert.match(link, /\?threshold=20&min_weight=3&method=linkage&.*lines=0/);
+  assert.deepEqual(problems, []);
+  await context.close();
+
+  // A fresh browser (no saved settings) opening the link gets the same setup.
+  const other = await env.browser.newContext();
+  const p2 = await other.newPage();
+  await p2.goto(link);
+  await p2.waitForSelector('html[data-ready="true"]');
+  assert.equal(await p2.inputValue('#threshold-number'), '20');
+  assert.deepEqual(await tableRows(p2), rows);
+  // A bad value in a link is skipped with a word; the rest applies.
+  await p2.goto(`${env.url}?threshold=500&min_weight=4`);
+  await p2.waitForSelector('html[data-ready="true"]');
+  assert.match(await p2.textContent('#error'), /Link setting skipped: Threshold: enter a distance from 1 to 100 cm/);
+  assert.equal(await p2.inputValue('#min-weight-number'), '4');
+  await other.close();
+});

@@ -1,0 +1,143 @@
+//! The page's settings as a short query string: saved across reloads and carried by share links.
+//!
+//! `threshold=10&min_weight=1&method=sweep&min_neighbours=1&particles=1&lines=1&sweeps=all&dialect=auto&units=cm`
+//! Unknown keys are ignored (links from newer versions still open); a bad value is skipped and
+//! reported, the others still apply.
+
+use crate::cluster::{Method, Params};
+use crate::decode::{DecoderConfig, Dialect, Units};
+use crate::render::Persistence;
+
+/// Everything a shared link or a reload restores.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// Clustering parameters.
+    pub params: Params,
+    /// Raw particles shown.
+    pub particles: bool,
+    /// Detection lines shown.
+    pub lines: bool,
+    /// Which sweeps are shown.
+    pub persistence: Persistence,
+    /// Decoder dialect.
+    pub dialect: Dialect,
+    /// Decoder units.
+    pub units: Units,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            params: Params::default(),
+            particles: true,
+            lines: true,
+            persistence: Persistence::All,
+            dialect: Dialect::Auto,
+            units: Units::Cm,
+        }
+    }
+}
+
+fn persistence_word(p: Persistence) -> String {
+    match p {
+        Persistence::All => "all".into(),
+        Persistence::Current => "current".into(),
+        Persistence::Last(n) => format!("last{n}"),
+    }
+}
+
+impl Settings {
+    /// The settings as a query string (without `?`).
+    pub fn to_query(&self) -> String {
+        let p = &self.params;
+        format!(
+            "threshold={}&min_weight={}&method={}&min_neighbours={}&particles={}&lines={}&sweeps={}&dialect={}&units={}",
+            crate::numfmt::fmt_num(p.threshold_cm(), 3),
+            p.min_weight(),
+            p.method(),
+            p.min_neighbours(),
+            u8::from(self.particles),
+            u8::from(self.lines),
+            persistence_word(self.persistence),
+            self.dialect,
+            self.units
+        )
+    }
+
+    /// Reads a query string (with or without `?`) over `base`; returns the result and a message
+    /// for each value that could not be used.
+    pub fn from_query(query: &str, base: Settings) -> (Settings, Vec<String>) {
+        let mut s = base;
+        let mut problems = Vec::new();
+        for pair in query.trim_start_matches('?').split('&').filter(|p| !p.is_empty()) {
+            let (k, v) = pair.split_once('=').unwrap_or((pair, ""));
+            let v = v.replace('+', " ");
+            let result: Result<(), String> = match k {
+                "threshold" => v
+                    .parse::<f64>()
+                    .map_err(|_| format!("threshold `{v}` is not a number"))
+                    .and_then(|t| crate::session::threshold_from_control(t))
+                    .and_then(|t| s.params.with_threshold(t).map_err(|e| e.to_string()))
+                    .map(|p| s.params = p),
+                "min_weight" => v
+                    .parse::<f64>()
+                    .map_err(|_| format!("min_weight `{v}` is not a number"))
+                    .and_then(|w| crate::session::min_weight_from_control(w))
+                    .and_then(|w| s.params.with_min_weight(w).map_err(|e| e.to_string()))
+                    .map(|p| s.params = p),
+                "method" => Method::parse(&v).map(|m| s.params = s.params.with_method(m)).map_err(|e| e.to_string()),
+                "min_neighbours" => v
+                    .parse::<u64>()
+                    .map_err(|_| format!("min_neighbours `{v}` is not a whole number"))
+                    .and_then(|n| s.params.with_min_neighbours(n).map_err(|e| e.to_string()))
+                    .map(|p| s.params = p),
+                "particles" => Ok(s.particles = v != "0"),
+                "lines" => Ok(s.lines = v != "0"),
+                "sweeps" => match v.as_str() {
+                    "all" => Ok(s.persistence = Persistence::All),
+                    "current" => Ok(s.persistence = Persistence::Current),
+                    w => w
+                        .strip_prefix("last")
+                        .and_then(|n| n.parse::<u32>().ok())
+                        .filter(|&n| (1..=1000).contains(&n))
+                        .map(|n| s.persistence = Persistence::Last(n))
+                        .ok_or_else(|| format!("sweeps `{w}`: use all, current or lastN")),
+                },
+                "dialect" => Dialect::parse(&v).map(|d| s.dialect = d).map_err(|e| e.to_string()),
+                "units" => Units::parse(&v).map(|u| s.units = u).map_err(|e| e.to_string()),
+                _ => Ok(()),
+            };
+            if let Err(e) = result {
+                problems.push(e);
+            }
+        }
+        (s, problems)
+    }
+
+    /// The decoder settings with this dialect and units.
+    pub fn decoder(&self, base: DecoderConfig) -> DecoderConfig {
+        DecoderConfig { dialect: self.dialect, units: self.units, ..base }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip_and_bad_values() {
+        let mut s = Settings::default();
+        s.params = Params::new(12.5, 3, Method::Linkage).and_then(|p| p.with_min_neighbours(4)).expect("valid");
+        s.lines = false;
+        s.persistence = Persistence::Last(10);
+        s.dialect = Dialect::Period;
+        s.units = Units::Mm;
+        let q = s.to_query();
+        assert_eq!(Settings::from_query(&format!("?{q}"), Settings::default()), (s, vec![]));
+        let (t, problems) =
+            Settings::from_query("threshold=0&min_weight=abc&method=sweep&future=1&sweeps=last0", Settings::default());
+        assert_eq!(problems.len(), 3, "{problems:?}");
+        assert_eq!(t.params.threshold_cm(), 10.0);
+        assert_eq!(t.params.method(), Method::Sweep);
+    }
+}
