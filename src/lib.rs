@@ -32,6 +32,7 @@
 //! | [`demo`] | the built-in demo sweep |
 //! | [`session`] | what the page shows: a source, its analysis, the controls' values |
 //! | [`settings`] | the page's settings as a query string (reloads, share links) |
+//! | [`session_file`] | data + settings + poses in one file that reopens to the same view |
 //! | `web` (wasm32 only) | the browser shell: the only code that touches the DOM and canvas |
 //!
 //! The native command-line tool (`src/main.rs`, `src/cli/`) is a thin user of the same core, so
@@ -50,6 +51,7 @@ pub mod reading;
 pub mod recording;
 pub mod render;
 pub mod session;
+pub mod session_file;
 pub mod settings;
 pub mod sweep;
 

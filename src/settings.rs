@@ -76,13 +76,13 @@ impl Settings {
                 "threshold" => v
                     .parse::<f64>()
                     .map_err(|_| format!("threshold `{v}` is not a number"))
-                    .and_then(|t| crate::session::threshold_from_control(t))
+                    .and_then(crate::session::threshold_from_control)
                     .and_then(|t| s.params.with_threshold(t).map_err(|e| e.to_string()))
                     .map(|p| s.params = p),
                 "min_weight" => v
                     .parse::<f64>()
                     .map_err(|_| format!("min_weight `{v}` is not a number"))
-                    .and_then(|w| crate::session::min_weight_from_control(w))
+                    .and_then(crate::session::min_weight_from_control)
                     .and_then(|w| s.params.with_min_weight(w).map_err(|e| e.to_string()))
                     .map(|p| s.params = p),
                 "method" => Method::parse(&v).map(|m| s.params = s.params.with_method(m)).map_err(|e| e.to_string()),

@@ -93,7 +93,7 @@ impl ExportWiring {
     pub fn bind(root: &Element, inner: &Rc<RefCell<Inner>>) -> Result<ExportWiring, ShellError> {
         let size: HtmlSelectElement = dom::find(root, "export-size")?;
         let mut listeners = Vec::new();
-        for id in ["export-csv", "export-json", "export-particles", "export-png", "export-svg"] {
+        for id in ["export-csv", "export-json", "export-particles", "export-png", "export-svg", "export-session"] {
             let button: HtmlButtonElement = dom::find(root, id)?;
             let (inner, size) = (inner.clone(), size.clone());
             listeners.push(Listener::new(&button, "click", move |_| {
@@ -117,6 +117,11 @@ impl ExportWiring {
                                     &text,
                                     "application/json",
                                 )
+                            }
+                            "export-session" => {
+                                let data = i.session_data();
+                                let text = crate::session_file::write(&i.session, &data, &i.rig.config);
+                                offer_text(&format!("{}.json", file_name(source, "session")), &text, "application/json")
                             }
                             "export-particles" => offer_text(
                                 &format!("{}.csv", file_name(source, "particles")),

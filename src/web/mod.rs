@@ -118,6 +118,14 @@ impl Inner {
         if self.rig.connected {
             return Err("Disconnect the rig before opening a file.".into());
         }
+        if crate::session_file::is_session_file(&bytes) {
+            // A saved session: its own data, decoder settings and view.
+            let opened = crate::session_file::read(&bytes).map_err(|e| format!("{name}: {e}"))?;
+            self.rig.config = opened.decoder;
+            self.rig.set_file(opened.session.source(), opened.data);
+            self.session = opened.session;
+            return Ok(());
+        }
         let config = crate::decode::DecoderConfig { live: false, ..self.rig.config };
         let mut s =
             Session::open_with(name, &bytes, self.session.params(), config).map_err(|e| format!("{name}: {e}"))?;
@@ -126,6 +134,17 @@ impl Inner {
         self.session = s;
         self.rig.set_file(name, bytes);
         Ok(())
+    }
+
+    /// The bytes behind the session on show: the file, the rig's recording, or the demo.
+    fn session_data(&self) -> Vec<u8> {
+        if let Some((_, bytes)) = self.rig.file() {
+            return bytes.clone();
+        }
+        match self.session.recording() {
+            Some(r) => r.to_text().into_bytes(),
+            None => crate::demo::DEMO_SWEEP.as_bytes().to_vec(),
+        }
     }
 
     /// Redraws at the next animation frame (many serial chunks arrive per frame).
@@ -226,6 +245,23 @@ impl App {
                 method: dom::find_optional(&root, "method"),
                 timeline: None,
                 persistence: dom::find_optional(&root, "persistence"),
+                numbers: [
+                    ("threshold", (|s: &Session| s.params().threshold_cm()) as fn(&Session) -> f64),
+                    ("threshold-number", |s: &Session| s.params().threshold_cm()),
+                    ("min-weight", |s: &Session| f64::from(s.params().min_weight())),
+                    ("min-weight-number", |s: &Session| f64::from(s.params().min_weight())),
+                    ("min-neighbours", |s: &Session| f64::from(s.params().min_neighbours())),
+                ]
+                .into_iter()
+                .filter_map(|(id, f)| dom::find_optional(&root, id).map(|e| (e, f)))
+                .collect(),
+                checks: [
+                    ("show-particles", (|s: &Session| s.layers().particles) as fn(&Session) -> bool),
+                    ("show-lines", |s: &Session| s.layers().lines),
+                ]
+                .into_iter()
+                .filter_map(|(id, f)| dom::find_optional(&root, id).map(|e| (e, f)))
+                .collect(),
             });
             inner.document = Some(document);
             let problems = inner.restore_settings();

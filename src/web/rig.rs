@@ -58,6 +58,8 @@ pub struct Rig {
     persistence: Option<Persistence>,
     /// A connection is being opened (guards double clicks).
     connecting: bool,
+    /// The files opened together (the file list switches between them).
+    opened: Vec<(String, Vec<u8>)>,
 }
 
 /// The Sweeps select's value for a persistence.
@@ -79,6 +81,11 @@ impl Rig {
     /// Remembers the file on show (decoded again when the settings change).
     pub fn set_file(&mut self, name: &str, bytes: Vec<u8>) {
         self.file = Some((name.to_string(), bytes));
+    }
+
+    /// The file on show, if the session came from one.
+    pub fn file(&self) -> Option<&(String, Vec<u8>)> {
+        self.file.as_ref()
     }
 
     /// When the current stream began (page time, ms).
@@ -402,21 +409,38 @@ impl RigWiring {
                 }),
             )?);
         }
+        let file_list: HtmlSelectElement = dom::find(root, "file-list")?;
         l.push(on(&open_file, "change", {
-            let (inner, view, input) = (inner.clone(), view.clone(), open_file.clone());
+            let (inner, view, input, list) = (inner.clone(), view.clone(), open_file.clone(), file_list.clone());
             Box::new(move || {
-                let Some(file) = input.files().and_then(|f| f.get(0)) else { return };
-                let (inner, view) = (inner.clone(), view.clone());
-                spawn_local(async move {
-                    match js::resolve(file.array_buffer().into()).await {
-                        Ok(buf) => open_bytes(&inner, &view, &file.name(), js_sys::Uint8Array::new(&buf).to_vec()),
-                        Err(e) => {
-                            say(&view, Some(&format!("Could not read {}: {}", file.name(), js::error_message(&e))))
-                        }
-                    }
-                });
+                if let Some(files) = input.files() {
+                    read_files(&inner, &view, &list, files);
+                }
             })
         })?);
+        l.push(on(&file_list, "change", {
+            let (inner, view, list) = (inner.clone(), view.clone(), file_list.clone());
+            Box::new(move || {
+                let chosen = list.selected_index();
+                let file = usize::try_from(chosen).ok().and_then(|k| inner.borrow().rig.opened.get(k).cloned());
+                if let Some((name, bytes)) = file {
+                    open_bytes(&inner, &view, &name, bytes);
+                }
+            })
+        })?);
+        // Files dropped anywhere on the page open like chosen ones.
+        if let Ok(document) = dom::document() {
+            let target: web_sys::EventTarget = document.into();
+            l.push(Listener::new(&target, "dragover", |e| e.prevent_default())?);
+            let (inner, view, list) = (inner.clone(), view.clone(), file_list.clone());
+            l.push(Listener::new(&target, "drop", move |e| {
+                e.prevent_default();
+                let files = e.dyn_ref::<web_sys::DragEvent>().and_then(|d| d.data_transfer()).and_then(|t| t.files());
+                if let Some(files) = files {
+                    read_files(&inner, &view, &list, files);
+                }
+            })?);
+        }
         l.push(on(&view.bad, "click", {
             let (inner, view) = (inner.clone(), view.clone());
             Box::new(move || {
@@ -426,9 +450,21 @@ impl RigWiring {
                 }
                 let text: String = {
                     let i = inner.borrow();
-                    let bad = &i.session.log().recent_bad;
-                    let from = bad.len().saturating_sub(LISTED_BAD);
-                    bad.iter().skip(from).map(|b| format!("#{} {}: {}\n", b.line, b.reason, b.escaped())).collect()
+                    let line = |b: &crate::decode::BadLine| format!("#{} {}: {}\n", b.line, b.reason, b.escaped());
+                    if i.session.is_rig() {
+                        // A live rig: the latest bad records, raw.
+                        let bad = &i.session.log().recent_bad;
+                        bad.iter().skip(bad.len().saturating_sub(LISTED_BAD)).map(line).collect()
+                    } else {
+                        // A file: the first bad lines with their numbers (up to the log's 100).
+                        let bad = i.session.bad_lines();
+                        let more = i.session.log().stats.bad as usize - bad.len();
+                        let mut text: String = bad.iter().map(line).collect();
+                        if more > 0 {
+                            text.push_str(&format!("… and {more} more\n"));
+                        }
+                        text
+                    }
                 };
                 view.bad_list.set_text_content(Some(&text));
                 view.bad_list.set_hidden(false);
@@ -543,6 +579,31 @@ fn fill_select(select: &HtmlSelectElement, options: impl Iterator<Item = (String
         select.append_child(&o).map_err(|_| ShellError::new("could not add an option"))?;
     }
     Ok(())
+}
+
+/// Reads every file of `files`, lists them (the choice of which to view) and opens the first.
+fn read_files(inner: &Shared, view: &View, list: &HtmlSelectElement, files: web_sys::FileList) {
+    let files: Vec<web_sys::File> = (0..files.length()).filter_map(|k| files.get(k)).collect();
+    if files.is_empty() {
+        return;
+    }
+    let (inner, view, list) = (inner.clone(), view.clone(), list.clone());
+    spawn_local(async move {
+        let mut read = Vec::new();
+        for file in files {
+            match js::resolve(file.array_buffer().into()).await {
+                Ok(buf) => read.push((file.name(), js_sys::Uint8Array::new(&buf).to_vec())),
+                Err(e) => say(&view, Some(&format!("Could not read {}: {}", file.name(), js::error_message(&e)))),
+            }
+        }
+        let Some(first) = read.first().cloned() else { return };
+        let names: Vec<(String, String)> =
+            read.iter().enumerate().map(|(k, (n, b))| (k.to_string(), format!("{n} ({} bytes)", b.len()))).collect();
+        inner.borrow_mut().rig.opened = read;
+        let _ = fill_select(&list, names.into_iter());
+        list.set_hidden(inner.borrow().rig.opened.len() < 2);
+        open_bytes(&inner, &view, &first.0, first.1);
+    });
 }
 
 /// Opens a file's bytes (or a recording) with the page's decoder settings.

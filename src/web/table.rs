@@ -15,6 +15,10 @@ pub struct ResultsView {
     pub timeline: Option<super::timeline::TimelineView>,
     /// The Sweeps (persistence) control, kept in step with the session.
     pub persistence: Option<web_sys::HtmlSelectElement>,
+    /// Threshold and minimum-weight sliders and boxes, and the layer checkboxes, kept in step
+    /// when a session file or a link changes them.
+    pub numbers: Vec<(web_sys::HtmlInputElement, fn(&Session) -> f64)>,
+    pub checks: Vec<(web_sys::HtmlInputElement, fn(&Session) -> bool)>,
 }
 
 impl ResultsView {
@@ -45,6 +49,19 @@ impl ResultsView {
             let _ = self.body.append_child(&tr);
         }
         self.status.set_text_content(Some(&session.status()));
+        for (input, value) in &self.numbers {
+            let v = value(session);
+            // Compare numbers, not text, so a box being typed into ("10.") is left alone.
+            if input.value_as_number() != v {
+                input.set_value_as_number(v);
+            }
+        }
+        for (input, value) in &self.checks {
+            let v = value(session);
+            if input.checked() != v {
+                input.set_checked(v);
+            }
+        }
         if let Some(p) = &self.persistence {
             let name = super::rig::persistence_name(session.layers().persistence);
             if p.value() != name {

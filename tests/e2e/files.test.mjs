@@ -1,7 +1,7 @@
 // End-to-end tests of opening logs in the page and of the decoder settings.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { start, openPage, tableRows } from './harness.mjs';
+import { start, openPage, tableRows, ARTIFACTS } from './harness.mjs';
 
 let env;
 before(async () => { env = await start(); });
@@ -63,5 +63,44 @@ test('an x,y file opens with linkage; an empty file explains itself and keeps th
   await page.waitForFunction(() => !document.getElementById('rig-message').hidden);
   assert.match(await page.textContent('#rig-message'), /empty.txt holds no readings/);
   assert.deepEqual((await tableRows(page)).map((r) => r[6]), ['3', '1']);
+  await context.close();
+});
+
+test('several files at once, dropped files, and a session file that reopens to the same view', async () => {
+  const { page, context, problems } = await openPage(env, { acceptDownloads: true });
+  await page.setInputFiles('#open-file', [
+    { name: 'a.txt', mimeType: 'text/plain', buffer: Buffer.from('10,100\n11,100\n12,100\n') },
+    { name: 'b.txt', mimeType: 'text/plain', buffer: Buffer.from('80:60\n81:60\n82:60\n83:60\n') },
+  ]);
+  await page.waitForFunction(() => document.getElementById('source').textContent.includes('a.txt'));
+  assert.equal(await page.isVisible('#file-list'), true);
+  await page.selectOption('#file-list', '1');
+  await page.waitForFunction(() => document.getElementById('source').textContent.includes('b.txt'));
+  assert.deepEqual((await tableRows(page)).map((r) => r[6]), ['4']);
+
+  // Drag and drop anywhere on the page.
+  const transfer = await page.evaluateHandle(() => {
+    const dt = new DataTransfer();
+    dt.items.add(new File(['(30, 50)\n(31, 50)\n(32, 50)\n(33, 50)\n(34, 50)\n'], 'dropped.txt', { type: 'text/plain' }));
+    return dt;
+  });
+  await page.dispatchEvent('main', 'drop', { dataTransfer: transfer });
+  await page.waitForFunction(() => document.getElementById('source').textContent.includes('dropped.txt'));
+  assert.deepEqual((await tableRows(page)).map((r) => r[6]), ['5']);
+
+  // A session file: the data, the settings and the view, reopened exactly.
+  await page.fill('#threshold-number', '2');
+  await page.fill('#min-weight-number', '2');
+  const before = await tableRows(page);
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#export-session')]);
+  const path = `${ARTIFACTS}/session.json`;
+  await download.saveAs(path);
+  await page.reload();
+  await page.fill('#threshold-number', '50');
+  await page.setInputFiles('#open-file', path);
+  await page.waitForFunction(() => document.getElementById('source').textContent.includes('dropped.txt'));
+  assert.equal(await page.inputValue('#threshold-number'), '2');
+  assert.deepEqual(await tableRows(page), before);
+  assert.deepEqual(problems, []);
   await context.close();
 });

@@ -1,0 +1,164 @@
+//! The session file: one file holding the data (a recording or the log as uploaded), the decoder
+//! settings, the page's settings, the accumulation range, hand-set poses and the timeline's
+//! place — everything needed to reopen exactly the same view.
+//!
+//! JSON, with the data's bytes escaped (lossless for any bytes):
+//! `{"sonarmap_session": 1, "source": …, "settings": "threshold=…", "decoder": "dialect=… …",
+//!   "accumulate": [1, 12] | null, "poses": [{first, last, pose}], "cursor": 3 | null,
+//!   "data": "escaped bytes"}`
+
+use std::fmt;
+
+use crate::decode::{escape_bytes, unescape_bytes, DecoderConfig};
+use crate::pose::PoseSpan;
+use crate::session::{Session, SessionError};
+use crate::settings::Settings;
+
+/// The format version this build writes and reads.
+pub const VERSION: u64 = 1;
+
+/// A session file that cannot be opened.
+#[derive(Debug, PartialEq)]
+pub enum SessionFileError {
+    /// Not JSON, or not a session file.
+    Malformed(String),
+    /// Written by a newer sonarmap.
+    Newer(u64),
+    /// The data inside it could not be opened.
+    Data(String),
+}
+
+impl fmt::Display for SessionFileError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SessionFileError::Malformed(why) => write!(f, "not a readable sonarmap session file: {why}"),
+            SessionFileError::Newer(v) => {
+                write!(
+                    f,
+                    "this session file is format {v}, newer than this sonarmap reads ({VERSION}): update sonarmap"
+                )
+            }
+            SessionFileError::Data(why) => write!(f, "the session's data cannot be opened: {why}"),
+        }
+    }
+}
+
+impl std::error::Error for SessionFileError {}
+
+/// True when `bytes` look like a session file.
+pub fn is_session_file(bytes: &[u8]) -> bool {
+    let head = &bytes[..bytes.len().min(200)];
+    let text = String::from_utf8_lossy(head);
+    text.trim_start().starts_with('{') && text.contains("\"sonarmap_session\"")
+}
+
+/// Writes a session file of `session`, whose data is `data` (the uploaded bytes, or the
+/// recording's text), decoded with `decoder`.
+pub fn write(session: &Session, data: &[u8], decoder: &DecoderConfig) -> String {
+    let settings = session.settings(decoder);
+    let accumulate = match session.analysis().scope() {
+        crate::analysis::Scope::Range { first, last } => Some((first, last)),
+        crate::analysis::Scope::All => Some((1, usize::MAX)),
+        crate::analysis::Scope::PerSweep => None,
+    };
+    let doc = serde_json::json!({
+        "sonarmap_session": VERSION,
+        "generator": concat!("sonarmap ", env!("CARGO_PKG_VERSION")),
+        "source": session.source(),
+        "settings": settings.to_query(),
+        "decoder": decoder.to_words(),
+        "accumulate": accumulate,
+        "poses": session.analysis().spans(),
+        "cursor": session.cursor(),
+        "data": escape_bytes(data),
+    });
+    serde_json::to_string_pretty(&doc).unwrap_or_default()
+}
+
+/// A session file read back: the session and the settings the page should show.
+pub struct Opened {
+    /// The session, at the saved view.
+    pub session: Session,
+    /// The decoder settings it used.
+    pub decoder: DecoderConfig,
+    /// The page's settings.
+    pub settings: Settings,
+    /// The data bytes (to keep for re-decoding and saving again).
+    pub data: Vec<u8>,
+}
+
+/// Reads a session file and rebuilds its view.
+pub fn read(bytes: &[u8]) -> Result<Opened, SessionFileError> {
+    let doc: serde_json::Value =
+        serde_json::from_slice(bytes).map_err(|e| SessionFileError::Malformed(e.to_string()))?;
+    let version = doc["sonarmap_session"].as_u64().ok_or_else(|| SessionFileError::Malformed("no version".into()))?;
+    if version > VERSION {
+        return Err(SessionFileError::Newer(version));
+    }
+    let text = |k: &str| doc[k].as_str().ok_or_else(|| SessionFileError::Malformed(format!("no `{k}`")));
+    let data =
+        unescape_bytes(text("data")?).ok_or_else(|| SessionFileError::Malformed("bad escapes in `data`".into()))?;
+    let mut decoder = DecoderConfig::default();
+    for word in text("decoder")?.split_whitespace() {
+        let (k, v) =
+            word.split_once('=').ok_or_else(|| SessionFileError::Malformed(format!("decoder word `{word}`")))?;
+        decoder.apply(k, v).map_err(|e| SessionFileError::Malformed(e.to_string()))?;
+    }
+    let (settings, problems) = Settings::from_query(text("settings")?, Settings::default());
+    if let Some(p) = problems.first() {
+        return Err(SessionFileError::Malformed(p.clone()));
+    }
+    let poses: Vec<PoseSpan> = serde_json::from_value(doc["poses"].clone()).unwrap_or_default();
+    let source = text("source")?;
+    let data_err = |e: SessionError| SessionFileError::Data(e.to_string());
+    let mut session = Session::open_with(source, &data, settings.params, DecoderConfig { live: false, ..decoder })
+        .map_err(data_err)?;
+    session.apply_settings(&settings).map_err(data_err)?;
+    for span in poses {
+        session.set_pose(span).map_err(data_err)?;
+    }
+    if let Some([first, last]) = doc["accumulate"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|v| v.as_u64()).collect::<Vec<_>>())
+        .as_deref()
+        .and_then(|a| <[u64; 2]>::try_from(a).ok())
+    {
+        session.set_accumulate(Some((first as usize, last.min(usize::MAX as u64) as usize))).map_err(data_err)?;
+        session.apply_settings(&settings).map_err(data_err)?;
+    }
+    session.set_cursor(doc["cursor"].as_u64().map(|c| c as usize));
+    Ok(Opened { session, decoder, settings, data })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cluster::{Method, Params};
+    use crate::pose::Pose;
+
+    #[test]
+    fn a_session_reopens_to_the_same_view() {
+        let mut text = String::from("9junk\u{1}\n");
+        for k in 0..3 {
+            let angles: Vec<i32> = if k % 2 == 0 { (0..=20).collect() } else { (0..=20).rev().collect() };
+            for a in angles {
+                text.push_str(&format!("{a},{}\n", if a < 10 { 50 } else { 0 }));
+            }
+        }
+        let mut s = Session::open("three.txt", text.as_bytes(), Params::default()).expect("opens");
+        s.set_pose(PoseSpan { first: 2, last: 2, pose: Pose { x: 10.0, y: 5.0, heading_deg: 3.0 } }).expect("ok");
+        s.set_accumulate(Some((1, 3))).expect("ok");
+        s.set_min_neighbours(2).expect("ok");
+        let file = write(&s, text.as_bytes(), &DecoderConfig::default());
+        assert!(is_session_file(file.as_bytes()));
+        let back = read(file.as_bytes()).expect("reads");
+        assert_eq!(back.session.rows(), s.rows());
+        assert_eq!(back.session.params(), s.params());
+        assert_eq!(back.session.params().method(), Method::Linkage);
+        assert_eq!(back.data, text.as_bytes());
+        assert_eq!(back.session.log().stats.bad, 1, "bad lines come back too");
+        let newer = file.replace("\"sonarmap_session\": 1", "\"sonarmap_session\": 7");
+        assert_eq!(read(newer.as_bytes()).err(), Some(SessionFileError::Newer(7)));
+        assert!(matches!(read(b"{\"sonarmap_session\": 1"), Err(SessionFileError::Malformed(_))));
+    }
+}
