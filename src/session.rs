@@ -165,6 +165,8 @@ pub struct Session {
     live: Option<Live>,
     /// Made by [`Self::live`]: a rig's session (streaming or not).
     from_rig: bool,
+    /// The user's zoom and pan.
+    adjust: render::ViewAdjust,
 }
 
 impl Session {
@@ -198,6 +200,7 @@ impl Session {
             recording,
             live: None,
             from_rig: false,
+            adjust: render::ViewAdjust::default(),
         })
     }
 
@@ -217,6 +220,7 @@ impl Session {
             recording: Some(recording),
             live: Some(Live { decoder: Decoder::new(config), recent: VecDeque::new(), last_byte_ms: None }),
             from_rig: true,
+            adjust: render::ViewAdjust::default(),
         }
     }
 
@@ -484,9 +488,73 @@ impl Session {
         rows(&self.analysis).into_iter().filter(|r| visible.contains(&r.sweep)).collect()
     }
 
-    /// The view for a canvas of this size.
+    /// The view for a canvas of this size, with the user's zoom and pan.
     pub fn view(&self, width: u32, height: u32, dpr: f32) -> View {
-        render::fit_view(&self.analysis, width, height, dpr)
+        self.adjust.apply(&render::fit_view(&self.analysis, width, height, dpr))
+    }
+
+    /// Zooms by `factor` about the canvas pixel `(x, y)` (a wheel turn or a pinch).
+    pub fn zoom_at(&mut self, width: u32, height: u32, dpr: f32, factor: f64, x: f32, y: f32) {
+        let base = render::fit_view(&self.analysis, width, height, dpr);
+        self.adjust.zoom_at(&base, factor, x, y);
+    }
+
+    /// Moves the map by a drag of `(dx, dy)` canvas pixels.
+    pub fn pan_by(&mut self, width: u32, height: u32, dpr: f32, dx: f32, dy: f32) {
+        let base = render::fit_view(&self.analysis, width, height, dpr);
+        self.adjust.pan_by(&base, dx, dy);
+    }
+
+    /// Back to the fitted view.
+    pub fn reset_view(&mut self) {
+        self.adjust = render::ViewAdjust::default();
+    }
+
+    /// The current zoom (1 = fitted).
+    pub fn zoom(&self) -> f64 {
+        self.adjust.zoom
+    }
+
+    /// The shown cluster whose centroid disc is under the canvas pixel `(x, y)` of `view`, if any
+    /// (the nearest, with a few pixels of slack for fingers).
+    pub fn hit(&self, view: &View, x: f32, y: f32) -> Option<(crate::analysis::SweepLabel, u32)> {
+        let mut best: Option<(f32, crate::analysis::SweepLabel, u32)> = None;
+        for (g, _) in render::visible_groups(&self.analysis, &self.layers) {
+            for c in g.clusters.iter().filter(|c| c.shown) {
+                let (cx, cy) = view.to_px(c.centroid);
+                let d = ((cx - x).powi(2) + (cy - y).powi(2)).sqrt();
+                let reach = render::style::centroid_radius(c.weight) * view.dpr + 6.0 * view.dpr;
+                if d <= reach && best.map_or(true, |(bd, _, _)| d < bd) {
+                    best = Some((d, g.sweep, c.id));
+                }
+            }
+        }
+        best.map(|(_, s, id)| (s, id))
+    }
+
+    /// Highlights a cluster (its particles ringed on the map), or none.
+    pub fn set_highlight(&mut self, target: Option<(crate::analysis::SweepLabel, u32)>) {
+        self.layers.highlight = target;
+    }
+
+    /// The highlighted cluster's numbers, for the inspect card.
+    pub fn card(&self) -> Option<String> {
+        let (label, id) = self.layers.highlight?;
+        let g = self.analysis.groups().iter().find(|g| g.sweep == label)?;
+        let c = g.clusters.iter().find(|c| c.id == id)?;
+        Some(format!(
+            "Cluster {id} (sweep {label}) · x {:.1} cm, y {:.1} cm · range {:.1} cm, bearing {:.1}° · weight {} · spread {:.1} cm · {} sweep{}, {} vantage point{}",
+            c.centroid.x,
+            c.centroid.y,
+            c.range_cm,
+            c.bearing_deg,
+            c.weight,
+            c.spread_cm,
+            c.sweeps,
+            if c.sweeps == 1 { "" } else { "s" },
+            c.vantage_points,
+            if c.vantage_points == 1 { "" } else { "s" },
+        ))
     }
 
     /// Draws the map into `pixmap` at pixel ratio `dpr`.
@@ -675,6 +743,26 @@ mod tests {
         s.set_accumulate(None).expect("ok");
         assert_eq!(s.analysis().groups().len(), 4);
         assert!(s.set_min_neighbours(0).is_err());
+    }
+
+    #[test]
+    fn inspect_hits_centroids_and_zoom_moves_them() {
+        let mut s = Session::demo();
+        let view = s.view(800, 500, 1.0);
+        let row = s.rows().into_iter().max_by_key(|r| r.weight).expect("a cluster");
+        let (x, y) = view.to_px(crate::geometry::Point::new(row.x_cm, row.y_cm));
+        let hit = s.hit(&view, x + 2.0, y - 2.0).expect("hit");
+        assert_eq!(hit, (row.sweep, row.cluster));
+        assert_eq!(s.hit(&view, 1.0, 1.0), None);
+        s.set_highlight(Some(hit));
+        let card = s.card().expect("card");
+        assert!(card.contains(&format!("weight {}", row.weight)), "{card}");
+        s.zoom_at(800, 500, 1.0, 2.0, x, y);
+        let zoomed = s.view(800, 500, 1.0);
+        let (zx, zy) = zoomed.to_px(crate::geometry::Point::new(row.x_cm, row.y_cm));
+        assert!((zx - x).abs() < 0.01 && (zy - y).abs() < 0.01, "the point under the cursor stays");
+        s.reset_view();
+        assert_eq!(s.view(800, 500, 1.0), view);
     }
 
     #[test]

@@ -91,11 +91,23 @@ impl Settings {
                     .map_err(|_| format!("min_neighbours `{v}` is not a whole number"))
                     .and_then(|n| s.params.with_min_neighbours(n).map_err(|e| e.to_string()))
                     .map(|p| s.params = p),
-                "particles" => Ok(s.particles = v != "0"),
-                "lines" => Ok(s.lines = v != "0"),
+                "particles" => {
+                    s.particles = v != "0";
+                    Ok(())
+                }
+                "lines" => {
+                    s.lines = v != "0";
+                    Ok(())
+                }
                 "sweeps" => match v.as_str() {
-                    "all" => Ok(s.persistence = Persistence::All),
-                    "current" => Ok(s.persistence = Persistence::Current),
+                    "all" => {
+                        s.persistence = Persistence::All;
+                        Ok(())
+                    }
+                    "current" => {
+                        s.persistence = Persistence::Current;
+                        Ok(())
+                    }
                     w => w
                         .strip_prefix("last")
                         .and_then(|n| n.parse::<u32>().ok())
@@ -126,12 +138,14 @@ mod tests {
 
     #[test]
     fn round_trip_and_bad_values() {
-        let mut s = Settings::default();
-        s.params = Params::new(12.5, 3, Method::Linkage).and_then(|p| p.with_min_neighbours(4)).expect("valid");
-        s.lines = false;
-        s.persistence = Persistence::Last(10);
-        s.dialect = Dialect::Period;
-        s.units = Units::Mm;
+        let s = Settings {
+            params: Params::new(12.5, 3, Method::Linkage).and_then(|p| p.with_min_neighbours(4)).expect("valid"),
+            lines: false,
+            persistence: Persistence::Last(10),
+            dialect: Dialect::Period,
+            units: Units::Mm,
+            ..Settings::default()
+        };
         let q = s.to_query();
         assert_eq!(Settings::from_query(&format!("?{q}"), Settings::default()), (s, vec![]));
         let (t, problems) =

@@ -22,7 +22,7 @@ use crate::analysis::{Analysis, Group};
 use crate::geometry::Point;
 use crate::reading::Particle;
 use font::{draw_text, Anchor};
-pub use view::View;
+pub use view::{View, ViewAdjust};
 
 /// Which sweeps a map shows: the live view's persistence.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -67,11 +67,21 @@ pub struct Layers {
     /// it. `None` follows the newest sweep.
     #[serde(default)]
     pub cursor: Option<usize>,
+    /// A cluster to highlight (its sweep label and id): its particles are ringed.
+    #[serde(skip)]
+    pub highlight: Option<(crate::analysis::SweepLabel, u32)>,
 }
 
 impl Default for Layers {
     fn default() -> Self {
-        Layers { particles: true, lines: true, persistence: Persistence::All, sweep_angle: None, cursor: None }
+        Layers {
+            particles: true,
+            lines: true,
+            persistence: Persistence::All,
+            sweep_angle: None,
+            cursor: None,
+            highlight: None,
+        }
     }
 }
 
@@ -167,6 +177,8 @@ pub enum Mark {
         colour: [u8; 4],
         /// Opacity of fill and outline.
         alpha: f32,
+        /// Filled (false: outline only).
+        filled: bool,
         /// Outline colour and width.
         outline: Option<([u8; 4], f32)>,
     },
@@ -228,7 +240,7 @@ pub fn marks(analysis: &Analysis, view: &View, layers: Layers) -> Vec<Mark> {
         if layers.particles {
             for_each_colour(&coloured, |colour, pts| {
                 let centres = pts.iter().map(|p| view.to_px(p.pos)).collect();
-                out.push(Mark::Discs { centres, radius: 2.2 * d, colour, alpha: opacity, outline: None });
+                out.push(Mark::Discs { centres, radius: 2.2 * d, colour, alpha: opacity, filled: true, outline: None });
             });
         }
     }
@@ -242,6 +254,7 @@ pub fn marks(analysis: &Analysis, view: &View, layers: Layers) -> Vec<Mark> {
                 radius: r,
                 colour: style::cluster_colour(c.id),
                 alpha: opacity,
+                filled: true,
                 outline: Some((style::INK, 1.5 * d)),
             });
             out.push(Mark::Text {
@@ -251,6 +264,34 @@ pub fn marks(analysis: &Analysis, view: &View, layers: Layers) -> Vec<Mark> {
                 anchor: Anchor::Start,
                 colour: style::INK,
                 alpha: opacity,
+            });
+        }
+    }
+
+    // The highlighted cluster: its members ringed, its centroid outlined boldly.
+    if let Some((label, id)) = layers.highlight {
+        if let Some((g, c)) = visible
+            .iter()
+            .find(|(g, _)| g.sweep == label)
+            .and_then(|(g, _)| g.clusters.iter().find(|c| c.id == id).map(|c| (g, c)))
+        {
+            let centres = c.members.iter().map(|&m| view.to_px(g.particles[m as usize].pos)).collect();
+            out.push(Mark::Discs {
+                centres,
+                radius: 4.0 * d,
+                colour: style::INK,
+                alpha: 1.0,
+                filled: false,
+                outline: Some((style::INK, 1.5 * d)),
+            });
+            let r = style::centroid_radius(c.weight) * d + 4.0 * d;
+            out.push(Mark::Discs {
+                centres: vec![view.to_px(c.centroid)],
+                radius: r,
+                colour: style::INK,
+                alpha: 1.0,
+                filled: false,
+                outline: Some((style::SWEEP, 2.5 * d)),
             });
         }
     }
@@ -275,7 +316,7 @@ pub fn marks(analysis: &Analysis, view: &View, layers: Layers) -> Vec<Mark> {
         out.push(Mark::Lines { paths, colour: style::INK, alpha: 1.0, width: 1.5 * d });
     }
     let centres = if origins.is_empty() { vec![view.origin] } else { origins };
-    out.push(Mark::Discs { centres, radius: 4.0 * d, colour: style::INK, alpha: 1.0, outline: None });
+    out.push(Mark::Discs { centres, radius: 4.0 * d, colour: style::INK, alpha: 1.0, filled: true, outline: None });
     out
 }
 
@@ -353,14 +394,16 @@ pub fn rasterize(pixmap: &mut Pixmap, marks: &[Mark]) {
                     pixmap.stroke_path(&path, &paint(*colour, *alpha), &stroke(*width), Transform::identity(), None);
                 }
             }
-            Mark::Discs { centres, radius, colour, alpha, outline } => {
+            Mark::Discs { centres, radius, colour, alpha, filled, outline } => {
                 let mut pb = PathBuilder::new();
                 for &(x, y) in centres {
                     pb.push_circle(x, y, *radius);
                 }
                 if let Some(path) = pb.finish() {
-                    let fill = paint(*colour, *alpha);
-                    pixmap.fill_path(&path, &fill, tiny_skia::FillRule::Winding, Transform::identity(), None);
+                    if *filled {
+                        let fill = paint(*colour, *alpha);
+                        pixmap.fill_path(&path, &fill, tiny_skia::FillRule::Winding, Transform::identity(), None);
+                    }
                     if let Some((c, w)) = outline {
                         pixmap.stroke_path(&path, &paint(*c, *alpha), &stroke(*w), Transform::identity(), None);
                     }

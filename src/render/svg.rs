@@ -60,10 +60,11 @@ pub fn to_svg(view: &View, marks: &[Mark], title: &str, description: &str) -> St
                     num(*width)
                 );
             }
-            Mark::Discs { centres, radius, colour, alpha, outline } => {
+            Mark::Discs { centres, radius, colour, alpha, filled, outline } => {
                 let stroke = outline
                     .map_or(String::new(), |(c, w)| format!(r#" stroke="{}" stroke-width="{}""#, hex(c), num(w)));
-                let _ = writeln!(s, r#"<g fill="{}" opacity="{}"{stroke}>"#, hex(*colour), num(*alpha));
+                let fill = if *filled { hex(*colour) } else { "none".into() };
+                let _ = writeln!(s, r#"<g fill="{fill}" opacity="{}"{stroke}>"#, num(*alpha));
                 for &(x, y) in centres {
                     let _ = writeln!(s, r#"<circle cx="{}" cy="{}" r="{}"/>"#, num(x), num(y), num(*radius));
                 }

@@ -51,6 +51,56 @@ impl View {
     }
 }
 
+/// The user's zoom and pan on top of the fitted view: the map is scaled by `zoom` about the
+/// fitted view's sensor, then moved so that the point `pan_cm` (sensor frame, cm) sits where
+/// the sensor would.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ViewAdjust {
+    /// Magnification, 1 = fitted.
+    pub zoom: f64,
+    /// The sensor-frame point shown at the fitted sensor position, cm.
+    pub pan_cm: (f64, f64),
+}
+
+impl Default for ViewAdjust {
+    fn default() -> Self {
+        ViewAdjust { zoom: 1.0, pan_cm: (0.0, 0.0) }
+    }
+}
+
+/// The zoom range offered: from a quarter to 200 times the fitted size.
+pub const ZOOM_RANGE: (f64, f64) = (0.25, 200.0);
+
+impl ViewAdjust {
+    /// `base` with this zoom and pan applied.
+    pub fn apply(&self, base: &View) -> View {
+        let k = base.px_per_cm * self.zoom as f32;
+        let origin = (base.origin.0 - self.pan_cm.0 as f32 * k, base.origin.1 + self.pan_cm.1 as f32 * k);
+        View { px_per_cm: k, origin, ..*base }
+    }
+
+    /// Zooms by `factor` keeping the map point under the pixel `(x, y)` in place.
+    pub fn zoom_at(&mut self, base: &View, factor: f64, x: f32, y: f32) {
+        if !(factor.is_finite() && factor > 0.0) {
+            return;
+        }
+        let before = self.apply(base).to_cm(x, y);
+        self.zoom = (self.zoom * factor).clamp(ZOOM_RANGE.0, ZOOM_RANGE.1);
+        let after = self.apply(base).to_cm(x, y);
+        self.pan_cm.0 += before.x - after.x;
+        self.pan_cm.1 += before.y - after.y;
+    }
+
+    /// Moves the map by `(dx, dy)` pixels (a drag).
+    pub fn pan_by(&mut self, base: &View, dx: f32, dy: f32) {
+        let k = f64::from(base.px_per_cm) * self.zoom;
+        if k > 0.0 && dx.is_finite() && dy.is_finite() {
+            self.pan_cm.0 -= f64::from(dx) / k;
+            self.pan_cm.1 += f64::from(dy) / k;
+        }
+    }
+}
+
 /// Rounds a range up to a "nice" outer ring and picks a ring spacing giving 3–6 rings.
 ///
 /// ```
@@ -89,6 +139,25 @@ mod tests {
         assert_eq!(nice_range(1e9), (1e9, 2e8));
         let (r, step) = nice_range(1e300);
         assert!(r / step <= 5.0 && r.is_finite());
+    }
+
+    #[test]
+    fn zoom_keeps_the_point_under_the_cursor_and_pan_moves_the_map() {
+        let base = View::fit(800, 500, 1.0, 200.0);
+        let mut adj = ViewAdjust::default();
+        assert_eq!(adj.apply(&base), base);
+        let under = base.to_cm(300.0, 200.0);
+        adj.zoom_at(&base, 2.0, 300.0, 200.0);
+        let v = adj.apply(&base);
+        let again = v.to_cm(300.0, 200.0);
+        assert!((again.x - under.x).abs() < 1e-3 && (again.y - under.y).abs() < 1e-3);
+        assert!((v.px_per_cm - 2.0 * base.px_per_cm).abs() < 1e-4);
+        let (x0, y0) = v.to_px(Point::new(10.0, 10.0));
+        adj.pan_by(&base, 15.0, -5.0);
+        let (x1, y1) = adj.apply(&base).to_px(Point::new(10.0, 10.0));
+        assert!((x1 - x0 - 15.0).abs() < 1e-3 && (y1 - y0 + 5.0).abs() < 1e-3);
+        adj.zoom_at(&base, 1e9, 0.0, 0.0);
+        assert_eq!(adj.zoom, ZOOM_RANGE.1);
     }
 
     #[test]

@@ -11,6 +11,7 @@ mod controls;
 mod dom;
 mod error;
 mod exports;
+mod inspect;
 mod js;
 mod panic;
 mod rig;
@@ -195,6 +196,7 @@ pub struct App {
     _rig: Option<rig::RigWiring>,
     _exports: Option<exports::ExportWiring>,
     _timeline: Option<timeline::TimelineWiring>,
+    _inspect: Option<inspect::InspectWiring>,
 }
 
 fn js(e: impl std::fmt::Display) -> JsError {
@@ -223,8 +225,14 @@ impl App {
             raf_pending: false,
             raf: None,
         };
-        let app =
-            App { inner: Rc::new(RefCell::new(inner)), _wiring: None, _rig: None, _exports: None, _timeline: None };
+        let app = App {
+            inner: Rc::new(RefCell::new(inner)),
+            _wiring: None,
+            _rig: None,
+            _exports: None,
+            _timeline: None,
+            _inspect: None,
+        };
         app.render()?;
         Ok(app)
     }
@@ -286,6 +294,9 @@ impl App {
                 r.timeline = Some(view);
             }
             i.redraw().map_err(js)?;
+        }
+        if dom::find_optional::<web_sys::Element>(&root, "card").is_some() {
+            app._inspect = Some(inspect::InspectWiring::bind(&root, &app.inner).map_err(js)?);
         }
         if dom::find_optional::<web_sys::Element>(&root, "export-csv").is_some() {
             app._exports = Some(exports::ExportWiring::bind(&root, &app.inner).map_err(js)?);
@@ -364,6 +375,20 @@ impl App {
     /// A link to this page with the current settings, to share a setup.
     pub fn share_link(&self) -> String {
         self.inner.borrow().share_link()
+    }
+
+    /// Where the sensor-frame point `(x_cm, y_cm)` is drawn, in CSS pixels from the canvas's
+    /// top-left corner (for tests and for pointing at things).
+    pub fn css_px_of(&self, x_cm: f64, y_cm: f64) -> Vec<f32> {
+        let i = self.inner.borrow();
+        let view = i.session.view(i.canvas.width(), i.canvas.height(), i.dpr);
+        let (x, y) = view.to_px(crate::geometry::Point::new(x_cm, y_cm));
+        vec![x / i.dpr, y / i.dpr]
+    }
+
+    /// The current zoom (1 = fitted).
+    pub fn zoom(&self) -> f64 {
+        self.inner.borrow().session.zoom()
     }
 
     /// The status line's text.

@@ -25,10 +25,17 @@ impl ResultsView {
     /// Writes the shown clusters and the summary.
     pub fn update(&self, document: &Document, session: &Session) {
         super::dom::clear(&self.body);
+        let highlight = session.layers().highlight;
         for row in session.rows() {
             let Ok(tr) = document.create_element("tr") else {
                 continue;
             };
+            let _ = tr.set_attribute("data-sweep", &row.sweep.to_string());
+            let _ = tr.set_attribute("data-cluster", &row.cluster.to_string());
+            if highlight == Some((row.sweep, row.cluster)) {
+                let _ = tr.set_attribute("class", "highlight");
+                let _ = tr.set_attribute("aria-selected", "true");
+            }
             let cells = [
                 row.sweep.to_string(),
                 row.cluster.to_string(),
