@@ -564,6 +564,56 @@ impl Session {
         view
     }
 
+    /// Draws the two maps of a comparison at the same scale and centre, and says what each is:
+    /// the raw particles against the clustered map (the paper's figures 4 and 6), or the clusters
+    /// with the current parameters against those with `other`.
+    pub fn render_compare(
+        &self,
+        other: Option<Params>,
+        a: &mut Pixmap,
+        b: &mut Pixmap,
+        dpr: f32,
+    ) -> Result<(String, String), SessionError> {
+        let view = self.view(a.width(), a.height(), dpr);
+        let view_b = View { width: b.width(), height: b.height(), ..view };
+        let shown = |an: &Analysis| {
+            let visible = render::visible_groups(an, &self.layers);
+            visible.iter().map(|(g, _)| g.clusters.iter().filter(|c| c.shown).count()).sum::<usize>()
+        };
+        let describe = |p: &Params, n: usize| {
+            format!(
+                "{} cm · minimum weight {} · {}: {n} cluster{}",
+                crate::numfmt::fmt_num(p.threshold_cm(), 2),
+                p.min_weight(),
+                p.method(),
+                if n == 1 { "" } else { "s" }
+            )
+        };
+        match other {
+            None => {
+                let raw = Layers { raw: true, ..self.layers };
+                render::render(a, &self.analysis, &view, raw);
+                render::render(b, &self.analysis, &view_b, self.layers);
+                let particles: usize =
+                    render::visible_groups(&self.analysis, &self.layers).iter().map(|(g, _)| g.particles.len()).sum();
+                Ok((
+                    format!("Before: {particles} raw particles"),
+                    format!("After: {}", describe(&self.params(), shown(&self.analysis))),
+                ))
+            }
+            Some(p) => {
+                let mut second = self.analysis.clone();
+                second.recluster(p)?;
+                render::render(a, &self.analysis, &view, self.layers);
+                render::render(b, &second, &view_b, self.layers);
+                Ok((
+                    format!("A: {}", describe(&self.params(), shown(&self.analysis))),
+                    format!("B: {}", describe(&p, shown(&second))),
+                ))
+            }
+        }
+    }
+
     /// The one-line summary for the status line, e.g.
     /// "100 particles in 1 sweep · 7 clusters shown (of 9; 2 below minimum weight 3)".
     pub fn status(&self) -> String {
@@ -763,6 +813,21 @@ mod tests {
         assert!((zx - x).abs() < 0.01 && (zy - y).abs() < 0.01, "the point under the cursor stays");
         s.reset_view();
         assert_eq!(s.view(800, 500, 1.0), view);
+    }
+
+    #[test]
+    fn comparisons_draw_both_maps_at_the_same_scale() {
+        let s = Session::demo();
+        let (mut a, mut b) = (Pixmap::new(400, 300).expect("size"), Pixmap::new(400, 300).expect("size"));
+        let (la, lb) = s.render_compare(None, &mut a, &mut b, 1.0).expect("ok");
+        assert!(la.starts_with("Before: ") && lb.starts_with("After: 10 cm"), "{la} / {lb}");
+        assert_ne!(a.data(), b.data());
+        let other = Params::new(20.0, 10, Method::Sweep).expect("valid");
+        let (la, lb) = s.render_compare(Some(other), &mut a, &mut b, 1.0).expect("ok");
+        assert!(la.starts_with("A: 10 cm · minimum weight 1"), "{la}");
+        assert!(lb.starts_with("B: 20 cm · minimum weight 10"), "{lb}");
+        let n = |l: &str| l.rsplit(": ").next().and_then(|t| t.split(' ').next()).and_then(|t| t.parse::<usize>().ok());
+        assert!(n(&lb) < n(&la), "{la} / {lb}");
     }
 
     #[test]

@@ -70,6 +70,9 @@ pub struct Layers {
     /// A cluster to highlight (its sweep label and id): its particles are ringed.
     #[serde(skip)]
     pub highlight: Option<(crate::analysis::SweepLabel, u32)>,
+    /// The raw view ("before"): every particle in one neutral colour, no centroids.
+    #[serde(default)]
+    pub raw: bool,
 }
 
 impl Default for Layers {
@@ -81,6 +84,7 @@ impl Default for Layers {
             sweep_angle: None,
             cursor: None,
             highlight: None,
+            raw: false,
         }
     }
 }
@@ -224,8 +228,9 @@ pub fn marks(analysis: &Analysis, view: &View, layers: Layers) -> Vec<Mark> {
     let origin_of = |p: &Particle| origins.get(p.vantage as usize).copied().unwrap_or(view.origin);
     for &(g, opacity) in &visible {
         // Each particle's colour: its shown cluster's, or grey.
-        let mut colours = vec![style::HIDDEN; g.particles.len()];
-        for c in g.clusters.iter().filter(|c| c.shown) {
+        let base = if layers.raw { style::LABEL } else { style::HIDDEN };
+        let mut colours = vec![base; g.particles.len()];
+        for c in g.clusters.iter().filter(|c| c.shown && !layers.raw) {
             for &m in &c.members {
                 colours[m as usize] = style::cluster_colour(c.id);
             }
@@ -246,7 +251,7 @@ pub fn marks(analysis: &Analysis, view: &View, layers: Layers) -> Vec<Mark> {
     }
 
     for &(g, opacity) in &visible {
-        for c in g.clusters.iter().filter(|c| c.shown) {
+        for c in g.clusters.iter().filter(|c| c.shown && !layers.raw) {
             let (x, y) = view.to_px(c.centroid);
             let r = style::centroid_radius(c.weight) * d;
             out.push(Mark::Discs {
@@ -269,7 +274,7 @@ pub fn marks(analysis: &Analysis, view: &View, layers: Layers) -> Vec<Mark> {
     }
 
     // The highlighted cluster: its members ringed, its centroid outlined boldly.
-    if let Some((label, id)) = layers.highlight {
+    if let Some((label, id)) = layers.highlight.filter(|_| !layers.raw) {
         if let Some((g, c)) = visible
             .iter()
             .find(|(g, _)| g.sweep == label)
@@ -354,7 +359,11 @@ fn grid_marks(view: &View) -> Vec<Mark> {
         colour: style::LABEL,
         alpha: 1.0,
     };
-    for k in 1..=rings {
+    // On a small map the ring labels would run into each other: label every other ring then.
+    let widest = font::text_width(&format!("{} cm", crate::numfmt::fmt_num(view.max_range_cm, 1)), text);
+    let spacing = view.ring_step_cm as f32 * view.px_per_cm;
+    let every = if spacing > widest + 6.0 * d { 1 } else { 2 };
+    for k in (1..=rings).filter(|k| k % every == 0 || *k == rings) {
         let r = k as f64 * view.ring_step_cm;
         let (x, y) = view.to_px(Point::new(-r, 0.0));
         out.push(label((x, y + text + 6.0 * d), format!("{} cm", crate::numfmt::fmt_num(r, 1)), Anchor::Middle));

@@ -7,6 +7,7 @@
 //! detached when it is dropped.
 
 mod canvas;
+mod compare;
 mod controls;
 mod dom;
 mod error;
@@ -46,6 +47,8 @@ struct Inner {
     document: Option<Document>,
     results: Option<table::ResultsView>,
     rig: rig::Rig,
+    /// The second map of before / after and compare mode.
+    compare: Option<compare::Compare>,
     /// The settings query last saved to localStorage.
     saved_settings: String,
     raf_pending: bool,
@@ -60,7 +63,13 @@ impl Inner {
             self.pixmap = Pixmap::new(w, h); // None for a zero-sized (hidden) canvas
         }
         if let Some(pixmap) = self.pixmap.as_mut() {
-            self.session.render(pixmap, self.dpr);
+            let compared = match self.compare.as_mut() {
+                Some(c) => c.draw(&self.session, pixmap, self.dpr)?,
+                None => false,
+            };
+            if !compared {
+                self.session.render(pixmap, self.dpr);
+            }
             canvas::blit(&self.ctx, pixmap, &mut self.buffer)?;
         }
         if let (Some(doc), Some(results)) = (&self.document, &self.results) {
@@ -197,6 +206,7 @@ pub struct App {
     _exports: Option<exports::ExportWiring>,
     _timeline: Option<timeline::TimelineWiring>,
     _inspect: Option<inspect::InspectWiring>,
+    _compare: Option<compare::CompareWiring>,
 }
 
 fn js(e: impl std::fmt::Display) -> JsError {
@@ -221,6 +231,7 @@ impl App {
             document: None,
             results: None,
             rig: rig::Rig::default(),
+            compare: None,
             saved_settings: String::new(),
             raf_pending: false,
             raf: None,
@@ -232,6 +243,7 @@ impl App {
             _exports: None,
             _timeline: None,
             _inspect: None,
+            _compare: None,
         };
         app.render()?;
         Ok(app)
@@ -294,6 +306,9 @@ impl App {
                 r.timeline = Some(view);
             }
             i.redraw().map_err(js)?;
+        }
+        if dom::find_optional::<web_sys::Element>(&root, "map-b").is_some() {
+            app._compare = Some(compare::CompareWiring::bind(&root, &app.inner).map_err(js)?);
         }
         if dom::find_optional::<web_sys::Element>(&root, "card").is_some() {
             app._inspect = Some(inspect::InspectWiring::bind(&root, &app.inner).map_err(js)?);

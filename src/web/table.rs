@@ -4,6 +4,11 @@ use web_sys::{Document, Element, HtmlTableSectionElement};
 
 use crate::session::Session;
 
+/// Reads a number control's value from the session.
+pub type NumberOf = fn(&Session) -> f64;
+/// Reads a checkbox's value from the session.
+pub type FlagOf = fn(&Session) -> bool;
+
 /// The table body and status elements the session's results are written into.
 pub struct ResultsView {
     pub body: HtmlTableSectionElement,
@@ -17,8 +22,8 @@ pub struct ResultsView {
     pub persistence: Option<web_sys::HtmlSelectElement>,
     /// Threshold and minimum-weight sliders and boxes, and the layer checkboxes, kept in step
     /// when a session file or a link changes them.
-    pub numbers: Vec<(web_sys::HtmlInputElement, fn(&Session) -> f64)>,
-    pub checks: Vec<(web_sys::HtmlInputElement, fn(&Session) -> bool)>,
+    pub numbers: Vec<(web_sys::HtmlInputElement, NumberOf)>,
+    pub checks: Vec<(web_sys::HtmlInputElement, FlagOf)>,
 }
 
 impl ResultsView {

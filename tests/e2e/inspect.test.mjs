@@ -1,7 +1,7 @@
 // End-to-end tests of inspecting the map: hover, table rows, zoom, pan and reset.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { start, openPage, tableRows, canvasSummary } from './harness.mjs';
+import { start, openPage, tableRows, canvasSummary, ARTIFACTS } from './harness.mjs';
 
 let env;
 before(async () => { env = await start(); });
@@ -46,5 +46,36 @@ test('the wheel zooms about the cursor, a drag pans, and Reset view fits again',
   assert.equal(await page.evaluate(() => window.sonarmap.zoom()), 1);
   await page.mouse.move(box.x + 2, box.y + 2);
   assert.equal((await canvasSummary(page)).hash, fitted.hash, 'back to the fitted map');
+  await context.close();
+});
+
+test('before / after and two parameter sets side by side, at the same scale', async () => {
+  const { page, context, problems } = await openPage(env);
+  const rows = await tableRows(page);
+  await page.selectOption('#compare-mode', 'before-after');
+  await page.waitForFunction(() => document.getElementById('label-a').textContent.startsWith('Before'));
+  const status = await page.getByRole('status').textContent();
+  assert.equal(await page.textContent('#label-a'), `Before: ${status.match(/^(\d+) particles/)[1]} raw particles`);
+  assert.match(await page.textContent('#label-b'), new RegExp(`^After: 10 cm · minimum weight 1 · sweep: ${rows.length} clusters`));
+  const both = await page.evaluate(() => {
+    const a = document.getElementById('map'); const b = document.getElementById('map-b');
+    return { a: [a.width, a.height, a.clientWidth], b: [b.width, b.height, b.clientWidth] };
+  });
+  assert.deepEqual(both.a.slice(0, 2), both.b.slice(0, 2), 'same size, same scale and centre');
+  assert.ok(both.a[2] < 700, 'side by side');
+  await page.selectOption('#compare-mode', 'params');
+  await page.fill('#compare-threshold', '20');
+  await page.dispatchEvent('#compare-threshold', 'change');
+  await page.fill('#compare-min-weight', '10');
+  await page.dispatchEvent('#compare-min-weight', 'change');
+  const a = await page.textContent('#label-a');
+  const b = await page.textContent('#label-b');
+  assert.match(a, /^A: 10 cm · minimum weight 1 · sweep: \d+ clusters/);
+  assert.match(b, /^B: 20 cm · minimum weight 10 · sweep: \d+ cluster/);
+  assert.ok(Number(b.match(/: (\d+) cluster/)[1]) < Number(a.match(/: (\d+) cluster/)[1]));
+  await page.screenshot({ path: `${ARTIFACTS}/compare.png` });
+  await page.selectOption('#compare-mode', 'off');
+  assert.equal(await page.isVisible('#map-b'), false);
+  assert.deepEqual(problems, []);
   await context.close();
 });
