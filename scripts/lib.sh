@@ -61,8 +61,8 @@ ensure_node_packages() {
 # Builds the page's wasm module and its JS glue into www/pkg.
 build_web() {
   say "building the page (release wasm + wasm-bindgen)"
-  (cd "$ROOT" && cargo build --release --lib --target wasm32-unknown-unknown)
+  (cd "$ROOT" && cargo build --profile web --lib --target wasm32-unknown-unknown)
   rm -rf "$ROOT/www/pkg"
   wasm-bindgen --target web --no-typescript --out-dir "$ROOT/www/pkg" \
-    "$ROOT/target/wasm32-unknown-unknown/release/sonarmap.wasm"
+    "$ROOT/target/wasm32-unknown-unknown/web/sonarmap.wasm"
 }
