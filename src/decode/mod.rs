@@ -333,12 +333,13 @@ impl Decoder {
     }
 
     fn feed(&mut self, bytes: &[u8], t_ms: Option<f64>, out: &mut Vec<Record>) {
-        let mut units = Vec::new();
-        if let State::Decoding { framer, .. } = &mut self.state {
-            framer.push(bytes, |l| units.push((l.number, l.bytes.to_vec(), l.dropped)));
-        }
-        for (n, b, dropped) in units {
-            self.unit(n, &b, dropped, t_ms, out);
+        // The framer is taken out for the call so each line is decoded straight from its
+        // buffer (no copy per line); `unit` needs the rest of `self`.
+        let State::Decoding { framer, .. } = &mut self.state else { return };
+        let mut framer = std::mem::take(framer);
+        framer.push(bytes, |l| self.unit(l.number, l.bytes, l.dropped, t_ms, out));
+        if let State::Decoding { framer: slot, .. } = &mut self.state {
+            *slot = framer;
         }
     }
 

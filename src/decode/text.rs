@@ -219,6 +219,10 @@ fn metadata(rest: &str) -> Unit {
 
 /// A header (known column names), or a banner (fields with no numbers at all).
 fn header_or_banner(t: &str, fields: &[&str]) -> Option<Unit> {
+    // Data lines (the hot path) start with a number: no header checks, no allocations.
+    if fields.first().is_some_and(|f| looks_numeric(f)) {
+        return None;
+    }
     if fields.len() == 2 {
         let (a, b) = (fields[0].to_ascii_lowercase(), fields[1].to_ascii_lowercase());
         if POLAR_ANGLE_NAMES.contains(&a.as_str()) && POLAR_RANGE_NAMES.contains(&b.as_str()) {
