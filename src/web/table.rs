@@ -4,6 +4,9 @@ use web_sys::{Document, Element, HtmlTableSectionElement};
 
 use crate::session::Session;
 
+/// Most rows the Clusters table lists.
+pub const MAX_ROWS: usize = 500;
+
 /// Reads a number control's value from the session.
 pub type NumberOf = fn(&Session) -> f64;
 /// Reads a checkbox's value from the session.
@@ -31,7 +34,11 @@ impl ResultsView {
     pub fn update(&self, document: &Document, session: &Session) {
         super::dom::clear(&self.body);
         let highlight = session.layers().highlight;
-        for row in session.rows() {
+        let rows = session.rows();
+        let total = rows.len();
+        // A long session can show thousands of clusters: the table lists the first ones (the
+        // exports have them all), so a redraw stays cheap.
+        for row in rows.into_iter().take(MAX_ROWS) {
             let Ok(tr) = document.create_element("tr") else {
                 continue;
             };
@@ -59,6 +66,14 @@ impl ResultsView {
                 }
             }
             let _ = self.body.append_child(&tr);
+        }
+        if total > MAX_ROWS {
+            if let (Ok(tr), Ok(td)) = (document.create_element("tr"), document.create_element("td")) {
+                td.set_text_content(Some(&format!("… and {} more clusters: export the CSV to see them all", total - MAX_ROWS)));
+                let _ = td.set_attribute("colspan", "9");
+                let _ = tr.append_child(&td);
+                let _ = self.body.append_child(&tr);
+            }
         }
         self.status.set_text_content(Some(&session.status()));
         for (input, value) in &self.numbers {
