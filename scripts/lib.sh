@@ -26,10 +26,15 @@ ensure_rust_target() {
   fi
 }
 
+# The wasm-bindgen CLI version the build expects. It must equal the crate's version in
+# Cargo.lock (pinned with `=` in Cargo.toml): bump both together.
+WASM_BINDGEN_VERSION=0.2.130
+
 ensure_wasm_bindgen() {
   local want have
   want="$(wasm_bindgen_version)"
   [ -n "$want" ] || die "no wasm-bindgen in Cargo.lock"
+  [ "$want" = "$WASM_BINDGEN_VERSION" ] || die "Cargo.lock has wasm-bindgen $want but scripts/lib.sh expects $WASM_BINDGEN_VERSION: update WASM_BINDGEN_VERSION"
   have="$(wasm-bindgen --version 2>/dev/null | awk '{print $2}' || true)"
   if [ "$have" != "$want" ] || ! command -v wasm-bindgen-test-runner >/dev/null; then
     say "installing wasm-bindgen-cli $want (found: ${have:-none}); this takes about 8 minutes once"
