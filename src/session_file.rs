@@ -87,8 +87,26 @@ pub struct Opened {
     pub data: Vec<u8>,
 }
 
-/// Reads a session file and rebuilds its view.
-pub fn read(bytes: &[u8]) -> Result<Opened, SessionFileError> {
+/// What a session file holds, before it is opened.
+pub struct Parts {
+    /// The source's name.
+    pub source: String,
+    /// The data bytes.
+    pub data: Vec<u8>,
+    /// Its decoder settings.
+    pub decoder: DecoderConfig,
+    /// The page's settings.
+    pub settings: Settings,
+    /// Poses set by hand.
+    pub poses: Vec<PoseSpan>,
+    /// The accumulated sweep range, if any.
+    pub accumulate: Option<(usize, usize)>,
+    /// The timeline's sweep, if set.
+    pub cursor: Option<usize>,
+}
+
+/// Reads a session file's parts (the CLI uses its data, decoder settings and poses).
+pub fn read_parts(bytes: &[u8]) -> Result<Parts, SessionFileError> {
     let doc: serde_json::Value =
         serde_json::from_slice(bytes).map_err(|e| SessionFileError::Malformed(e.to_string()))?;
     let version = doc["sonarmap_session"].as_u64().ok_or_else(|| SessionFileError::Malformed("no version".into()))?;
@@ -109,24 +127,38 @@ pub fn read(bytes: &[u8]) -> Result<Opened, SessionFileError> {
         return Err(SessionFileError::Malformed(p.clone()));
     }
     let poses: Vec<PoseSpan> = serde_json::from_value(doc["poses"].clone()).unwrap_or_default();
-    let source = text("source")?;
+    let accumulate = doc["accumulate"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|v| v.as_u64()).collect::<Vec<_>>())
+        .as_deref()
+        .and_then(|a| <[u64; 2]>::try_from(a).ok())
+        .map(|[first, last]| (first as usize, last.min(usize::MAX as u64) as usize));
+    Ok(Parts {
+        source: text("source")?.to_string(),
+        data,
+        decoder,
+        settings,
+        poses,
+        accumulate,
+        cursor: doc["cursor"].as_u64().map(|c| c as usize),
+    })
+}
+
+/// Reads a session file and rebuilds its view.
+pub fn read(bytes: &[u8]) -> Result<Opened, SessionFileError> {
+    let Parts { source, data, decoder, settings, poses, accumulate, cursor } = read_parts(bytes)?;
     let data_err = |e: SessionError| SessionFileError::Data(e.to_string());
-    let mut session = Session::open_with(source, &data, settings.params, DecoderConfig { live: false, ..decoder })
+    let mut session = Session::open_with(&source, &data, settings.params, DecoderConfig { live: false, ..decoder })
         .map_err(data_err)?;
     session.apply_settings(&settings).map_err(data_err)?;
     for span in poses {
         session.set_pose(span).map_err(data_err)?;
     }
-    if let Some([first, last]) = doc["accumulate"]
-        .as_array()
-        .map(|a| a.iter().filter_map(|v| v.as_u64()).collect::<Vec<_>>())
-        .as_deref()
-        .and_then(|a| <[u64; 2]>::try_from(a).ok())
-    {
-        session.set_accumulate(Some((first as usize, last.min(usize::MAX as u64) as usize))).map_err(data_err)?;
+    if let Some(range) = accumulate {
+        session.set_accumulate(Some(range)).map_err(data_err)?;
         session.apply_settings(&settings).map_err(data_err)?;
     }
-    session.set_cursor(doc["cursor"].as_u64().map(|c| c as usize));
+    session.set_cursor(cursor);
     Ok(Opened { session, decoder, settings, data })
 }
 

@@ -11,6 +11,7 @@ use std::process::ExitCode;
 
 use args::{AnalyzeArgs, Command};
 use sonarmap::analysis::{Analysis, Scope};
+use sonarmap::decode::DecoderConfig;
 use sonarmap::export;
 use sonarmap::log::Log;
 
@@ -91,6 +92,8 @@ INPUT FORMATS (detected from the first records; see --dialect):
                      (one sweep; clustered with --method linkage).
     recording        A sonarmap recording (downloaded from the page): replayed byte for byte
                      with its own decoder settings, giving exactly the readings seen live.
+    session file     A session saved by the page: its data, decoder settings and poses are used;
+                     the clustering options are this command line's.
 
 OUTPUT:
     CSV on standard output with the header
@@ -139,7 +142,21 @@ fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
             return 1;
         }
     };
-    let log = match Log::from_source(&bytes, a.decoder) {
+    // A page's session file: its data, decoder settings and poses (the clustering options are
+    // this command line's).
+    let (bytes, decoder, mut poses) = if sonarmap::session_file::is_session_file(&bytes) {
+        match sonarmap::session_file::read_parts(&bytes) {
+            Ok(p) => (p.data, DecoderConfig { live: false, ..p.decoder }, p.poses),
+            Err(e) => {
+                let _ = writeln!(err, "sonarmap: cannot read {name}: {e}");
+                return 1;
+            }
+        }
+    } else {
+        (bytes, a.decoder, Vec::new())
+    };
+    poses.extend(a.poses.iter().copied());
+    let log = match Log::from_source(&bytes, decoder) {
         Ok(log) => log,
         Err(e) => {
             let _ = writeln!(err, "sonarmap: cannot read {name}: {e}");
@@ -160,7 +177,7 @@ fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
         (true, None) => Scope::All,
         (false, None) => Scope::PerSweep,
     };
-    let analysis = match Analysis::with_poses(&log, scope, a.params, a.poses.clone()) {
+    let analysis = match Analysis::with_poses(&log, scope, a.params, poses) {
         Ok(an) => an,
         Err(e) => {
             let _ = writeln!(err, "sonarmap: {e}");

@@ -69,7 +69,10 @@ impl ResultsView {
         }
         if total > MAX_ROWS {
             if let (Ok(tr), Ok(td)) = (document.create_element("tr"), document.create_element("td")) {
-                td.set_text_content(Some(&format!("… and {} more clusters: export the CSV to see them all", total - MAX_ROWS)));
+                td.set_text_content(Some(&format!(
+                    "… and {} more clusters: export the CSV to see them all",
+                    total - MAX_ROWS
+                )));
                 let _ = td.set_attribute("colspan", "9");
                 let _ = tr.append_child(&td);
                 let _ = self.body.append_child(&tr);
