@@ -124,6 +124,8 @@ pub struct Analysis {
     spans: Vec<PoseSpan>,
     /// The distinct poses seen, in order; a particle's `vantage` indexes this.
     vantages: Vec<Pose>,
+    /// Sweeps in the log (before any accumulation merged them).
+    sweeps: usize,
 }
 
 impl Analysis {
@@ -134,11 +136,17 @@ impl Analysis {
 
     /// Like [`Self::new`], with poses set by hand for ranges of sweeps.
     pub fn with_poses(log: &Log, scope: Scope, params: Params, spans: Vec<PoseSpan>) -> Result<Self, AnalysisError> {
-        let mut a = Analysis { format: log.format, scope, params, groups: Vec::new(), spans, vantages: Vec::new() };
+        let mut a =
+            Analysis { format: log.format, scope, params, groups: Vec::new(), spans, vantages: Vec::new(), sweeps: 0 };
         a.check(params)?;
-        a.groups = prepare(log, scope, &a.spans, &mut a.vantages);
+        (a.groups, a.sweeps) = prepare(log, scope, &a.spans, &mut a.vantages);
         a.recluster(params)?;
         Ok(a)
+    }
+
+    /// Sweeps in the log (however many are clustered together).
+    pub fn sweep_count(&self) -> usize {
+        self.sweeps
     }
 
     /// The poses set by hand.
@@ -162,7 +170,7 @@ impl Analysis {
         let incremental = self.scope == Scope::PerSweep && log.format != Some(Format::Cartesian);
         let Some(last) = self.groups.pop().filter(|_| incremental) else {
             self.vantages.clear();
-            self.groups = prepare(log, self.scope, &self.spans, &mut self.vantages);
+            (self.groups, self.sweeps) = prepare(log, self.scope, &self.spans, &mut self.vantages);
             for g in &mut self.groups {
                 g.clusters = cluster::cluster(&g.particles, &self.params);
             }
@@ -178,6 +186,7 @@ impl Analysis {
             g.clusters = cluster::cluster(&g.particles, &self.params);
             self.groups.push(g);
         }
+        self.sweeps = self.groups.len();
     }
 
     /// Re-clusters every group with new parameters. On error the previous result stays.
@@ -232,9 +241,7 @@ impl Analysis {
         let mut c = Counts { sweeps: 0, particles: 0, clusters: 0, shown: 0, shown_particles: 0 };
         c.sweeps = match self.scope {
             Scope::PerSweep => self.groups.len(),
-            Scope::All | Scope::Range { .. } => {
-                self.groups.first().map_or(0, |g| g.particles.iter().map(|p| p.sweep).max().map_or(0, |m| m + 1))
-            }
+            Scope::All | Scope::Range { .. } => self.sweeps,
         };
         for g in &self.groups {
             c.particles += g.particles.len();
@@ -263,7 +270,8 @@ pub struct Counts {
     pub shown_particles: usize,
 }
 
-fn prepare(log: &Log, scope: Scope, spans: &[PoseSpan], vantages: &mut Vec<Pose>) -> Vec<Group> {
+/// The groups to cluster, and how many sweeps the log holds.
+fn prepare(log: &Log, scope: Scope, spans: &[PoseSpan], vantages: &mut Vec<Pose>) -> (Vec<Group>, usize) {
     let mut groups: Vec<Group> = if log.format == Some(Format::Cartesian) {
         if vantages.is_empty() {
             vantages.push(Pose::ORIGIN);
@@ -286,21 +294,25 @@ fn prepare(log: &Log, scope: Scope, spans: &[PoseSpan], vantages: &mut Vec<Pose>
     } else {
         polar_groups(log, 0, 0, 0, spans, vantages)
     };
+    let sweeps = groups.len();
     let (label, range) = match scope {
-        Scope::PerSweep => return groups,
+        Scope::PerSweep => return (groups, sweeps),
         Scope::All => (SweepLabel::All, 1..=usize::MAX),
         Scope::Range { first, last } => (SweepLabel::Range(first, last), first..=last),
     };
     let chosen: Vec<Group> =
         groups.drain(..).filter(|g| matches!(g.sweep, SweepLabel::Index(i) if range.contains(&(i + 1)))).collect();
     if chosen.is_empty() {
-        return Vec::new();
+        return (Vec::new(), sweeps);
     }
     let readings = chosen.iter().map(|g| g.readings).sum();
     let no_echo_bearings = chosen.iter().flat_map(|g| g.no_echo_bearings.iter().copied()).collect();
     let (pose, first_reading) = (chosen[0].pose, chosen[0].first_reading);
     let particles = chosen.into_iter().flat_map(|g| g.particles).collect();
-    vec![Group { sweep: label, readings, particles, no_echo_bearings, pose, first_reading, clusters: Vec::new() }]
+    (
+        vec![Group { sweep: label, readings, particles, no_echo_bearings, pose, first_reading, clusters: Vec::new() }],
+        sweeps,
+    )
 }
 
 /// The pose of sweep `sweep` (0-based) starting at reading `first_reading`: a hand-set span

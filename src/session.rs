@@ -339,9 +339,8 @@ impl Session {
 
     /// How many sweeps the log holds.
     pub fn sweep_count(&self) -> usize {
-        crate::sweep::split_sweeps_marked(&self.log.readings, &self.log.sweep_marks)
-            .len()
-            .max(usize::from(!self.log.points.is_empty()))
+        // Kept by the analysis: the timeline asks on every frame.
+        self.analysis.sweep_count()
     }
 
     /// Puts the timeline at sweep `sweep` (1-based; `None` follows the newest), clamped.

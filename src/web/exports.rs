@@ -69,9 +69,13 @@ pub fn offer_text(name: &str, text: &str, mime: &str) -> Result<(), JsValue> {
     Ok(())
 }
 
+/// The export size chosen, `"WxH"` in px (the map's default size if unreadable).
+fn export_size(value: &str) -> (u32, u32) {
+    value.split_once('x').and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?))).unwrap_or((1200, 900))
+}
+
 fn png(inner: &Rc<RefCell<Inner>>, size: &str) -> Result<(), JsValue> {
-    let (w, h) =
-        size.split_once('x').and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?))).unwrap_or((1200u32, 900u32));
+    let (w, h) = export_size(size);
     let i = inner.borrow();
     let layers = i.session.layers();
     let pm = render::export_pixmap(i.session.analysis(), w, h, layers)
@@ -129,11 +133,7 @@ impl ExportWiring {
                                 "text/csv",
                             ),
                             _ => {
-                                let (w, h) = size
-                                    .value()
-                                    .split_once('x')
-                                    .and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?)))
-                                    .unwrap_or((1200u32, 900u32));
+                                let (w, h) = export_size(&size.value());
                                 let svg = render::export_svg(
                                     a,
                                     w,

@@ -692,7 +692,7 @@ async fn open_and_read(inner: Shared, view: View, port: JsValue) {
     }
 
     let ended = {
-        let (i1, i2, i3, i4) = (inner.clone(), inner.clone(), inner.clone(), inner.clone());
+        let (i1, i2, i3) = (inner.clone(), inner.clone(), inner.clone());
         let v2 = view.clone();
         serial::read_loop(
             &port,
@@ -704,13 +704,10 @@ async fn open_and_read(inner: Shared, view: View, port: JsValue) {
             move || i3.borrow().rig.closing,
         )
         .await
-        .pipe(|e| {
-            i4.borrow_mut().rig.reader = None;
-            e
-        })
     };
     {
         let mut i = inner.borrow_mut();
+        i.rig.reader = None;
         i.rig.connected = false;
         i.session.end_live();
         i.rig.state_text = match ended {
@@ -736,13 +733,6 @@ async fn open_and_read(inner: Shared, view: View, port: JsValue) {
 fn round_ms(t: f64) -> f64 {
     (t * 1000.0).round() / 1000.0
 }
-
-trait Pipe: Sized {
-    fn pipe<T>(self, f: impl FnOnce(Self) -> T) -> T {
-        f(self)
-    }
-}
-impl<T> Pipe for T {}
 
 /// A chunk from the rig: into the session (and so the recording and the map), the store queue,
 /// and — host-paced — one request byte back per record.
