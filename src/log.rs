@@ -39,6 +39,8 @@ pub struct Log {
     pub metas: Vec<Meta>,
     /// Our firmware's hello line, if it spoke.
     pub hello: Option<String>,
+    /// Labels the rig gave readings: the range of reading indices, and the label.
+    pub tags: Vec<(std::ops::Range<usize>, String)>,
     /// Pose records: the reading count at which each took effect, and the pose.
     pub poses: Vec<(usize, crate::pose::Pose)>,
     /// Counts of the streams before the last restart (see [`Self::restart`]).
@@ -136,6 +138,10 @@ impl Log {
             match r {
                 Record::Reading(reading) => self.readings.push(reading),
                 Record::Point { pos, line } => self.points.push((pos, line)),
+                Record::Tag { label, readings } => {
+                    let end = self.readings.len();
+                    self.tags.push((end.saturating_sub(readings)..end, label));
+                }
                 Record::Bad(bad) => {
                     if self.recent_bad.len() == RECENT_BAD_LINES {
                         self.recent_bad.pop_front();
@@ -167,7 +173,7 @@ impl Log {
 
     /// Number of particles (readings with an echo, or points).
     pub fn particle_count(&self) -> usize {
-        self.points.len() + self.readings.iter().filter(|r| r.range_cm.is_some()).count()
+        self.points.len() + self.readings.iter().filter(|r| r.range_cm().is_some()).count()
     }
 }
 
@@ -209,7 +215,16 @@ mod tests {
         assert_eq!(replayed.readings, direct.readings);
         assert_eq!(replayed.sweep_marks, vec![3]);
         assert_eq!(replayed.stats.partial_start, 1);
-        assert_eq!(replayed.readings[0].t_ms, Some(10.0));
+        assert_eq!(replayed.readings[0].t_ms(), Some(10.0));
+    }
+
+    #[test]
+    fn tags_are_kept_beside_small_readings() {
+        assert_eq!(std::mem::size_of::<Reading>(), 32);
+        let log = Log::from_bytes(b"90,12,left\n91,-\n92,oops,x\n93,14,right\n");
+        assert_eq!(log.readings.len(), 3);
+        assert_eq!(log.tags, [(0..1, "left".to_string()), (2..3, "right".to_string())]);
+        assert_eq!(log.stats.bad, 1);
     }
 
     #[test]

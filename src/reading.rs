@@ -1,32 +1,47 @@
 //! What a rig reports: readings (an angle and maybe an echo) and the particles made from them.
 
 use crate::geometry::Point;
-use serde::Serialize;
+use serde::{Serialize, Serializer};
 
 /// One measurement at one servo angle.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+///
+/// A log of a long session holds millions of these, so a reading is kept in 32 bytes: the
+/// absent range and time are NaN inside (a real range or time is never NaN: the decoder
+/// refuses non-finite numbers), and the accessors give them back as `Option`s.
+#[derive(Clone, Copy)]
 pub struct Reading {
     /// Bearing in degrees in our convention (0° = right, 90° = ahead, counter-clockwise).
     pub angle_deg: f64,
-    /// Range to the echo in cm, or `None` when the sensor heard no echo.
-    pub range_cm: Option<f64>,
+    range: f64,
+    t: f64,
     /// 1-based line (or record) of the source this reading came from (0 when generated).
     pub line: u64,
-    /// A tag the rig attached (an optional third field, a per-sweep record's label).
-    pub tag: Option<String>,
-    /// When it arrived, ms since the stream began, if known.
-    pub t_ms: Option<f64>,
 }
 
 impl Reading {
-    /// A reading with no tag and no time.
+    /// A reading with no time.
     pub fn new(angle_deg: f64, range_cm: Option<f64>, line: u64) -> Self {
-        Reading { angle_deg, range_cm, line, tag: None, t_ms: None }
+        Reading { angle_deg, range: range_cm.unwrap_or(f64::NAN), t: f64::NAN, line }
+    }
+
+    /// The same reading, arrived at `t_ms` (ms since the stream began), if known.
+    pub fn at(self, t_ms: Option<f64>) -> Self {
+        Reading { t: t_ms.unwrap_or(f64::NAN), ..self }
+    }
+
+    /// Range to the echo in cm, or `None` when the sensor heard no echo.
+    pub fn range_cm(&self) -> Option<f64> {
+        Some(self.range).filter(|r| !r.is_nan())
+    }
+
+    /// When it arrived, ms since the stream began, if known.
+    pub fn t_ms(&self) -> Option<f64> {
+        Some(self.t).filter(|t| !t.is_nan())
     }
 
     /// The particle this reading makes, if it heard an echo.
     pub fn particle(&self, sweep: usize, seq: usize) -> Option<Particle> {
-        self.range_cm.map(|r| Particle {
+        self.range_cm().map(|r| Particle {
             pos: Point::from_polar(r, self.angle_deg),
             range_cm: r,
             bearing_deg: self.angle_deg,
@@ -35,6 +50,35 @@ impl Reading {
             line: self.line,
             vantage: 0,
         })
+    }
+}
+
+impl PartialEq for Reading {
+    fn eq(&self, o: &Self) -> bool {
+        self.angle_deg == o.angle_deg && self.range_cm() == o.range_cm() && self.t_ms() == o.t_ms() && self.line == o.line
+    }
+}
+
+impl std::fmt::Debug for Reading {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Reading")
+            .field("angle_deg", &self.angle_deg)
+            .field("range_cm", &self.range_cm())
+            .field("line", &self.line)
+            .field("t_ms", &self.t_ms())
+            .finish()
+    }
+}
+
+impl Serialize for Reading {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("Reading", 4)?;
+        st.serialize_field("angle_deg", &self.angle_deg)?;
+        st.serialize_field("range_cm", &self.range_cm())?;
+        st.serialize_field("line", &self.line)?;
+        st.serialize_field("t_ms", &self.t_ms())?;
+        st.end()
     }
 }
 

@@ -357,7 +357,7 @@ impl Session {
     pub fn sweep_time_ms(&self, sweep: usize) -> Option<f64> {
         let ranges = crate::sweep::split_sweeps_marked(&self.log.readings, &self.log.sweep_marks);
         let r = ranges.get(sweep.checked_sub(1)?)?;
-        self.log.readings.get(r.start)?.t_ms
+        self.log.readings.get(r.start)?.t_ms()
     }
 
     /// Clusters sweeps `first..=last` (1-based) together in the world frame (`None`: sweep by

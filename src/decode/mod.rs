@@ -27,6 +27,14 @@ use text::{Unit, Value};
 pub enum Record {
     /// A polar reading (angle and maybe an echo).
     Reading(Reading),
+    /// A label the rig gave the `readings` readings just before it (a third field, or a
+    /// per-sweep row's label); kept beside the readings, which stay small.
+    Tag {
+        /// The label as sent.
+        label: String,
+        /// How many of the latest readings it labels.
+        readings: usize,
+    },
     /// A Cartesian point from an `x,y` file.
     Point {
         /// Position in cm.
@@ -424,7 +432,11 @@ impl Decoder {
                 Some(expected) => bad(&mut self.stats, out, BadReason::UnexpectedHeader { found, expected }),
             },
             Unit::Pair { a, b, tag } => match *self.format.get_or_insert(Format::Polar) {
-                Format::Polar => self.reading(a, b, self.config.units, tag, number, t_ms, raw, out),
+                Format::Polar => {
+                    let before = out.len();
+                    self.reading(a, b, self.config.units, number, t_ms, raw, out);
+                    tag_readings(out, before, tag);
+                }
                 Format::Cartesian => match b {
                     Value::Number(y) => {
                         self.stats.points += 1;
@@ -435,16 +447,18 @@ impl Decoder {
             },
             Unit::Labelled { angle, distance, units } => {
                 self.format.get_or_insert(Format::Polar);
-                self.reading(angle, distance, units.unwrap_or(self.config.units), None, number, t_ms, raw, out);
+                self.reading(angle, distance, units.unwrap_or(self.config.units), number, t_ms, raw, out);
             }
             Unit::Row { label, values } => {
                 self.format.get_or_insert(Format::Polar);
                 let SweepLayout { start_deg, step_deg } = self.config.sweep_layout;
                 let tag = Some(label).filter(|l| !l.is_empty());
+                let before = out.len();
                 for (k, v) in values.into_iter().enumerate() {
                     let angle = start_deg + step_deg * k as f64;
-                    self.reading(angle, v, self.config.units, tag.clone(), number, t_ms, raw, out);
+                    self.reading(angle, v, self.config.units, number, t_ms, raw, out);
                 }
+                tag_readings(out, before, tag);
                 self.stats.sweep_marks += 1;
                 out.push(Record::SweepEnd { line: number, number: None });
             }
@@ -459,7 +473,6 @@ impl Decoder {
         raw_angle: f64,
         value: Value,
         units: Units,
-        tag: Option<String>,
         line: u64,
         t_ms: Option<f64>,
         raw: &[u8],
@@ -481,7 +494,15 @@ impl Decoder {
         };
         self.stats.readings += 1;
         self.stats.no_echo += u64::from(range_cm.is_none());
-        out.push(Record::Reading(Reading { angle_deg, range_cm, line, tag, t_ms }));
+        out.push(Record::Reading(Reading::new(angle_deg, range_cm, line).at(t_ms)));
+    }
+}
+
+/// Labels the readings pushed since `before` with `tag`, if there is one and they exist.
+fn tag_readings(out: &mut Vec<Record>, before: usize, tag: Option<String>) {
+    let readings = out[before..].iter().filter(|r| matches!(r, Record::Reading(_))).count();
+    if let Some(label) = tag.filter(|_| readings > 0) {
+        out.push(Record::Tag { label, readings });
     }
 }
 

@@ -25,7 +25,7 @@ fn pairs(records: &[Record]) -> Vec<(f64, Option<f64>)> {
     records
         .iter()
         .filter_map(|r| match r {
-            Record::Reading(r) => Some((r.angle_deg, r.range_cm.map(|v| (v * 1000.0).round() / 1000.0))),
+            Record::Reading(r) => Some((r.angle_deg, r.range_cm().map(|v| (v * 1000.0).round() / 1000.0))),
             _ => None,
         })
         .collect()
@@ -183,10 +183,11 @@ fn per_sweep_layout_and_tags() {
     let (out, d) = decode_with(cfg, &[b"Type,Distance0,Distance1,Distance2\n1,86,0,85\n0,70,71,72\n"]);
     assert_eq!(pairs(&out)[..3], [(120.0, Some(86.0)), (119.0, None), (118.0, Some(85.0))]);
     assert_eq!(d.stats().sweep_marks, 2);
-    let tags: Vec<Option<String>> =
-        out.iter().filter_map(|r| if let Record::Reading(r) = r { Some(r.tag.clone()) } else { None }).collect();
-    assert_eq!(tags[0].as_deref(), Some("1"));
-    assert_eq!(tags[5].as_deref(), Some("0"));
+    let tags: Vec<(&str, usize)> = out
+        .iter()
+        .filter_map(|r| if let Record::Tag { label, readings } = r { Some((label.as_str(), *readings)) } else { None })
+        .collect();
+    assert_eq!(tags, [("1", 3), ("0", 3)]);
 }
 
 #[test]
