@@ -22,6 +22,8 @@
 //! | [`reading`] | readings (angle, maybe an echo) and particles |
 //! | [`decode`] | the sans-IO push decoder: bytes in, records (or bad lines) out |
 //! | [`recording`] | every byte a rig sent with its arrival time; the downloadable session log |
+//! | [`batch`] | decoded records in a compact binary form (worker → page) |
+//! | [`loader`] | a source decoded as it streams in, slice by slice, into batches |
 //! | [`log`] | a decoded source (text or recording): readings or points, sweep marks, bad lines |
 //! | [`sweep`] | splitting readings into servo sweeps at direction changes |
 //! | [`pose`] | vantage points: where the rig stood; rig frame → world frame |
@@ -39,11 +41,13 @@
 //! the page and the CLI give identical results. Nothing here reads a clock or does I/O.
 
 pub mod analysis;
+pub mod batch;
 pub mod cluster;
 pub mod decode;
 pub mod demo;
 pub mod export;
 pub mod geometry;
+pub mod loader;
 pub mod log;
 pub mod numfmt;
 pub mod pose;

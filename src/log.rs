@@ -132,6 +132,20 @@ impl Log {
         self.readings.len() + self.points.len() - before
     }
 
+    /// Adds a batch decoded elsewhere (the page's file-reading worker): its records, then the
+    /// decoder's state after them, as [`Self::push`] would have.
+    pub fn absorb(&mut self, batch: crate::batch::Batch) -> usize {
+        let before = self.readings.len() + self.points.len();
+        self.extend(batch.records);
+        self.stats = batch.stats;
+        self.format = self.format.or(batch.format);
+        self.dialect = batch.dialect;
+        if self.hello.is_none() {
+            self.hello = batch.hello;
+        }
+        self.readings.len() + self.points.len() - before
+    }
+
     /// Adds decoded records (the caller keeps `stats`/`format` current; see [`Self::push`]).
     pub fn extend(&mut self, records: impl IntoIterator<Item = Record>) {
         for r in records {

@@ -55,7 +55,10 @@ impl Reading {
 
 impl PartialEq for Reading {
     fn eq(&self, o: &Self) -> bool {
-        self.angle_deg == o.angle_deg && self.range_cm() == o.range_cm() && self.t_ms() == o.t_ms() && self.line == o.line
+        self.angle_deg == o.angle_deg
+            && self.range_cm() == o.range_cm()
+            && self.t_ms() == o.t_ms()
+            && self.line == o.line
     }
 }
 

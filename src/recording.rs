@@ -158,47 +158,73 @@ impl Recording {
         let text = String::from_utf8_lossy(bytes);
         let mut rec = Recording::default();
         for (i, line) in text.lines().enumerate() {
-            let n = i + 1;
-            let bad = |why: &str| RecordingError::BadLine { line: n, why: why.to_string() };
-            if i == 0 {
-                let v = line.strip_prefix(MAGIC).ok_or_else(|| bad("not a sonarmap recording"))?;
-                match v.trim().parse::<u32>() {
-                    Ok(VERSION) => continue,
-                    Ok(_) => return Err(RecordingError::NewerVersion(v.trim().to_string())),
-                    Err(_) => return Err(bad("unreadable version")),
-                }
+            let started = !rec.chunks.is_empty();
+            match Entry::parse(i + 1, line, &mut rec, started)? {
+                Entry::Chunk(t, data) => rec.chunks.push((t, data)),
+                Entry::Restart(t) => rec.restarts.push((rec.chunks.len(), t)),
+                Entry::Header => {}
             }
-            if line.trim().is_empty() {
-                continue;
-            }
-            if let Some(rest) = line.strip_prefix("# ") {
-                let Some((key, value)) = rest.split_once(": ") else { continue };
-                if key == "decoder" {
-                    for word in value.split_whitespace() {
-                        let (k, v) = word.split_once('=').ok_or_else(|| bad("decoder settings are key=value words"))?;
-                        rec.config.apply(k, v).map_err(|e| bad(&e.to_string()))?;
-                    }
-                } else if key != "generator" {
-                    rec.meta.push((key.to_string(), value.to_string()));
-                }
-                continue;
-            }
-            if line.starts_with('#') {
-                continue;
-            }
-            if let Some(rest) = line.strip_prefix('!') {
-                let t = rest.split_whitespace().next().and_then(|t| t.parse::<f64>().ok()).unwrap_or(0.0);
-                rec.restarts.push((rec.chunks.len(), t));
-                continue;
-            }
-            let rest = line.strip_prefix('@').ok_or_else(|| bad("expected `@TIME BYTES` or a `# key: value` line"))?;
-            let (t, data) = rest.split_once(' ').unwrap_or((rest, ""));
-            let t: f64 =
-                t.parse().ok().filter(|t: &f64| t.is_finite()).ok_or_else(|| bad("the time is not a number"))?;
-            let data = unescape_bytes(data).ok_or_else(|| bad("a malformed \\ escape in the bytes"))?;
-            rec.chunks.push((t, data));
         }
         Ok(rec)
+    }
+}
+
+/// One line of a recording, read on its own so a recording can be replayed as it streams in
+/// (the page's worker reads large files in slices).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Entry {
+    /// A chunk of bytes and its arrival time.
+    Chunk(f64, Vec<u8>),
+    /// The stream restarted (a reconnect) at this time.
+    Restart(f64),
+    /// A header, metadata, comment or blank line: applied to the recording's settings, if any.
+    Header,
+}
+
+impl Entry {
+    /// Reads line `n` (1-based) of a recording; header lines update `rec`'s settings and
+    /// metadata. Decoder settings once replay has `started` (after the first chunk) are refused.
+    pub fn parse(n: usize, line: &str, rec: &mut Recording, started: bool) -> Result<Entry, RecordingError> {
+        let bad = |why: &str| RecordingError::BadLine { line: n, why: why.to_string() };
+        if n == 1 {
+            let v = line.strip_prefix(MAGIC).ok_or_else(|| bad("not a sonarmap recording"))?;
+            return match v.trim().parse::<u32>() {
+                Ok(VERSION) => Ok(Entry::Header),
+                Ok(_) => Err(RecordingError::NewerVersion(v.trim().to_string())),
+                Err(_) => Err(bad("unreadable version")),
+            };
+        }
+        let line = line.strip_suffix('\r').unwrap_or(line);
+        if line.trim().is_empty() {
+            return Ok(Entry::Header);
+        }
+        if let Some(rest) = line.strip_prefix("# ") {
+            let Some((key, value)) = rest.split_once(": ") else { return Ok(Entry::Header) };
+            if key == "decoder" {
+                if started {
+                    return Err(bad("decoder settings must come before the first chunk"));
+                }
+                for word in value.split_whitespace() {
+                    let (k, v) = word.split_once('=').ok_or_else(|| bad("decoder settings are key=value words"))?;
+                    rec.config.apply(k, v).map_err(|e| bad(&e.to_string()))?;
+                }
+            } else if key != "generator" {
+                rec.meta.push((key.to_string(), value.to_string()));
+            }
+            return Ok(Entry::Header);
+        }
+        if line.starts_with('#') {
+            return Ok(Entry::Header);
+        }
+        if let Some(rest) = line.strip_prefix('!') {
+            let t = rest.split_whitespace().next().and_then(|t| t.parse::<f64>().ok()).unwrap_or(0.0);
+            return Ok(Entry::Restart(t));
+        }
+        let rest = line.strip_prefix('@').ok_or_else(|| bad("expected `@TIME BYTES` or a `# key: value` line"))?;
+        let (t, data) = rest.split_once(' ').unwrap_or((rest, ""));
+        let t: f64 = t.parse().ok().filter(|t: &f64| t.is_finite()).ok_or_else(|| bad("the time is not a number"))?;
+        let data = unescape_bytes(data).ok_or_else(|| bad("a malformed \\ escape in the bytes"))?;
+        Ok(Entry::Chunk(t, data))
     }
 }
 

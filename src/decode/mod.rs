@@ -381,7 +381,7 @@ impl Decoder {
         // Banners and unknown column names are expected before the data, not inside it.
         let unit = match unit {
             Unit::Banner(_) | Unit::Columns(_) if self.data_started => {
-                Unit::Bad(BadReason::NotARecord { dialect: text::form(dialect) })
+                Unit::Bad(BadReason::NotARecord { dialect: text::form(dialect).into() })
             }
             Unit::Pair { .. } | Unit::Labelled { .. } | Unit::Row { .. } => {
                 self.data_started = true;

@@ -87,7 +87,7 @@ pub enum BadReason {
     /// The record was longer than the decoder keeps; `dropped` bytes were cut off.
     TooLong { dropped: u64 },
     /// The record did not have the fields its dialect has.
-    FieldCount { found: usize, dialect: &'static str },
+    FieldCount { found: usize, dialect: std::borrow::Cow<'static, str> },
     /// A field was not a finite number.
     NotANumber { field: String },
     /// A range below zero.
@@ -97,7 +97,7 @@ pub enum BadReason {
     /// A header line that does not match the stream's format (e.g. `x,y` inside an angle log).
     UnexpectedHeader { found: Format, expected: Format },
     /// Not the shape of the dialect at all.
-    NotARecord { dialect: &'static str },
+    NotARecord { dialect: std::borrow::Cow<'static, str> },
 }
 
 impl fmt::Display for BadReason {
@@ -160,7 +160,7 @@ pub fn parse_unit(dialect: Dialect, text: &str) -> Unit {
             match f.len() {
                 2 => pair(f[0], f[1], None),
                 3 => pair(f[0], f[1], Some(f[2])),
-                n => bad(BadReason::FieldCount { found: n, dialect: form(dialect) }),
+                n => bad(BadReason::FieldCount { found: n, dialect: form(dialect).into() }),
             }
         }
         Dialect::Period | Dialect::Semicolon => two(dialect, t, &fields_of(',')),
@@ -172,7 +172,7 @@ pub fn parse_unit(dialect: Dialect, text: &str) -> Unit {
                 two(dialect, t, &f)
             }
             None if !t.bytes().any(|b| b.is_ascii_digit()) => Unit::Banner(t.to_string()),
-            None => bad(BadReason::NotARecord { dialect: form(dialect) }),
+            None => bad(BadReason::NotARecord { dialect: form(dialect).into() }),
         },
         Dialect::Labelled => labelled(t),
         Dialect::PerSweep => {
@@ -182,7 +182,7 @@ pub fn parse_unit(dialect: Dialect, text: &str) -> Unit {
             }
             // A sweep has many readings; a record of one or two is some other dialect's.
             if f.len() < 4 {
-                return bad(BadReason::FieldCount { found: f.len(), dialect: form(dialect) });
+                return bad(BadReason::FieldCount { found: f.len(), dialect: form(dialect).into() });
             }
             let mut values = Vec::with_capacity(f.len() - 1);
             for field in &f[1..] {
@@ -208,7 +208,7 @@ fn metadata(rest: &str) -> Unit {
             let v: Vec<Option<f64>> = tail.split(',').map(number).collect();
             match v.as_slice() {
                 [Some(x), Some(y), Some(h)] => Unit::Pose { x: *x, y: *y, heading_deg: *h },
-                _ => Unit::Bad(BadReason::NotARecord { dialect: "#pose,x_cm,y_cm,heading_deg" }),
+                _ => Unit::Bad(BadReason::NotARecord { dialect: "#pose,x_cm,y_cm,heading_deg".into() }),
             }
         }
         "ack" => Unit::Ack(tail.to_string()),
@@ -251,7 +251,7 @@ fn two(dialect: Dialect, t: &str, f: &[&str]) -> Unit {
     if f.len() == 2 {
         return pair(f[0], f[1], None);
     }
-    Unit::Bad(BadReason::FieldCount { found: f.len(), dialect: form(dialect) })
+    Unit::Bad(BadReason::FieldCount { found: f.len(), dialect: form(dialect).into() })
 }
 
 fn pair(a: &str, b: &str, tag: Option<&str>) -> Unit {
@@ -270,13 +270,13 @@ fn labelled(t: &str) -> Unit {
     let after = |keys: &[&str]| keys.iter().find_map(|k| lower.find(k).map(|i| i + k.len()));
     let (Some(ai), Some(di)) = (after(&["angle"]), after(&["distance", "dist", "range"])) else {
         return if t.bytes().any(|b| b.is_ascii_digit()) {
-            Unit::Bad(BadReason::NotARecord { dialect: form(Dialect::Labelled) })
+            Unit::Bad(BadReason::NotARecord { dialect: form(Dialect::Labelled).into() })
         } else {
             Unit::Banner(t.to_string())
         };
     };
     let Some((angle, _)) = leading_number(&t[ai..]) else {
-        return Unit::Bad(BadReason::NotARecord { dialect: form(Dialect::Labelled) });
+        return Unit::Bad(BadReason::NotARecord { dialect: form(Dialect::Labelled).into() });
     };
     let rest = &t[di..];
     let rest = rest.trim_start_matches(|c: char| c == ':' || c == '=' || c.is_whitespace());
@@ -286,7 +286,7 @@ fn labelled(t: &str) -> Unit {
         }
     }
     let Some((d, tail)) = leading_number(rest) else {
-        return Unit::Bad(BadReason::NotARecord { dialect: form(Dialect::Labelled) });
+        return Unit::Bad(BadReason::NotARecord { dialect: form(Dialect::Labelled).into() });
     };
     let word: String = tail.trim_start().chars().take_while(|c| c.is_ascii_alphabetic()).collect();
     let units = match word.to_ascii_lowercase().as_str() {
@@ -359,10 +359,10 @@ mod tests {
             (" 90 , 12.75 ", p(90.0, 12.75)),
             ("90,-", Pair { a: 90.0, b: Value::NoEcho, tag: None }),
             ("90,12,left", Pair { a: 90.0, b: Value::Number(12.0), tag: Some("left".into()) }),
-            ("90", Bad(BadReason::FieldCount { found: 1, dialect: form(d) })),
+            ("90", Bad(BadReason::FieldCount { found: 1, dialect: form(d).into() })),
             ("90,abc", Bad(BadReason::NotANumber { field: "abc".into() })),
             ("nan,4", Bad(BadReason::NotANumber { field: "nan".into() })),
-            ("1,2,3,4", Bad(BadReason::FieldCount { found: 4, dialect: form(d) })),
+            ("1,2,3,4", Bad(BadReason::FieldCount { found: 4, dialect: form(d).into() })),
         ];
         for (line, want) in cases {
             assert_eq!(parse_unit(d, line), want, "line {line:?}");
