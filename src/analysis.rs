@@ -126,6 +126,8 @@ pub struct Analysis {
     vantages: Vec<Pose>,
     /// Sweeps in the log (before any accumulation merged them).
     sweeps: usize,
+    /// The farthest particle's distance from the origin, cm (kept: maps fit it every frame).
+    reach_cm: f64,
 }
 
 impl Analysis {
@@ -136,12 +138,26 @@ impl Analysis {
 
     /// Like [`Self::new`], with poses set by hand for ranges of sweeps.
     pub fn with_poses(log: &Log, scope: Scope, params: Params, spans: Vec<PoseSpan>) -> Result<Self, AnalysisError> {
-        let mut a =
-            Analysis { format: log.format, scope, params, groups: Vec::new(), spans, vantages: Vec::new(), sweeps: 0 };
+        let mut a = Analysis {
+            format: log.format,
+            scope,
+            params,
+            groups: Vec::new(),
+            spans,
+            vantages: Vec::new(),
+            sweeps: 0,
+            reach_cm: 0.0,
+        };
         a.check(params)?;
         (a.groups, a.sweeps) = prepare(log, scope, &a.spans, &mut a.vantages);
+        a.reach_cm = reach(&a.groups);
         a.recluster(params)?;
         Ok(a)
+    }
+
+    /// The farthest particle's distance from the origin, cm (0 without particles).
+    pub fn reach_cm(&self) -> f64 {
+        self.reach_cm
     }
 
     /// Sweeps in the log (however many are clustered together).
@@ -171,6 +187,7 @@ impl Analysis {
         let Some(last) = self.groups.pop().filter(|_| incremental) else {
             self.vantages.clear();
             (self.groups, self.sweeps) = prepare(log, self.scope, &self.spans, &mut self.vantages);
+            self.reach_cm = reach(&self.groups);
             for g in &mut self.groups {
                 g.clusters = cluster::cluster(&g.particles, &self.params);
             }
@@ -182,6 +199,8 @@ impl Analysis {
         };
         let seq = self.groups.iter().map(|g| g.particles.len()).sum();
         let fresh = polar_groups(log, last.first_reading, first_sweep, seq, &self.spans, &mut self.vantages);
+        // The rebuilt last sweep holds every particle it held before, so the reach only grows.
+        self.reach_cm = self.reach_cm.max(reach(&fresh));
         for mut g in fresh {
             g.clusters = cluster::cluster(&g.particles, &self.params);
             self.groups.push(g);
@@ -231,11 +250,6 @@ impl Analysis {
         &self.groups
     }
 
-    /// Every shown cluster with its group, in export order.
-    pub fn shown(&self) -> impl Iterator<Item = (&Group, &Cluster)> {
-        self.groups.iter().flat_map(|g| g.clusters.iter().filter(|c| c.shown).map(move |c| (g, c)))
-    }
-
     /// Summary counts for status lines.
     pub fn counts(&self) -> Counts {
         let mut c = Counts { sweeps: 0, particles: 0, clusters: 0, shown: 0, shown_particles: 0 };
@@ -271,6 +285,11 @@ pub struct Counts {
 }
 
 /// The groups to cluster, and how many sweeps the log holds.
+/// The farthest particle's distance from the origin among `groups`, cm.
+fn reach(groups: &[Group]) -> f64 {
+    groups.iter().flat_map(|g| g.particles.iter().map(|p| p.pos.range())).fold(0.0, f64::max)
+}
+
 fn prepare(log: &Log, scope: Scope, spans: &[PoseSpan], vantages: &mut Vec<Pose>) -> (Vec<Group>, usize) {
     let mut groups: Vec<Group> = if log.format == Some(Format::Cartesian) {
         if vantages.is_empty() {

@@ -3,7 +3,7 @@
 //! The CLI prints these and the page will offer them as downloads, so both always write the
 //! same bytes for the same analysis.
 
-use crate::analysis::{Analysis, SweepLabel};
+use crate::analysis::{Analysis, Group, SweepLabel};
 use crate::log::Log;
 
 /// One shown cluster as it is exported and listed: the CSV columns, by name.
@@ -33,8 +33,13 @@ pub struct ClusterRow {
 
 /// The shown clusters of `analysis`, in export order.
 pub fn rows(analysis: &Analysis) -> Vec<ClusterRow> {
-    analysis
-        .shown()
+    rows_of(analysis.groups().iter())
+}
+
+/// The shown clusters of these groups, in their order.
+pub fn rows_of<'a>(groups: impl Iterator<Item = &'a Group>) -> Vec<ClusterRow> {
+    groups
+        .flat_map(|g| g.clusters.iter().filter(|c| c.shown).map(move |c| (g, c)))
         .map(|(g, c)| ClusterRow {
             sweep: g.sweep,
             cluster: c.id,

@@ -14,7 +14,7 @@ use crate::analysis::{Analysis, AnalysisError, Scope};
 use crate::cluster::{Method, ParamError, Params};
 use crate::decode::{BadLine, Decoder, DecoderConfig, Dialect, Format};
 use crate::demo;
-use crate::export::{rows, ClusterRow};
+use crate::export::ClusterRow;
 use crate::log::Log;
 use crate::recording::{Recording, RecordingError};
 use crate::render::{self, Layers, Persistence, View};
@@ -153,6 +153,10 @@ impl RigStatus {
     }
 }
 
+/// Above this many particles a file opens showing its last ten sweeps, not all of them (each
+/// particle and its detection line are drawn on every frame).
+pub const FILE_ALL_SWEEPS_PARTICLES: usize = 20_000;
+
 /// The page's state. See the module docs.
 #[derive(Clone, Debug)]
 pub struct Session {
@@ -202,6 +206,57 @@ impl Session {
             from_rig: false,
             adjust: render::ViewAdjust::default(),
         })
+    }
+
+    /// An empty session for a file that is read elsewhere (the page's worker) and arrives in
+    /// batches: see [`Self::absorb`] and [`Self::finish_loading`]. It ends up equal to
+    /// [`Self::open_with`] on the whole file.
+    pub fn loading(source: &str, params: Params) -> Self {
+        let log = Log::default();
+        let analysis = Analysis::new(&log, Scope::PerSweep, params)
+            .unwrap_or_else(|_| unreachable!("an empty polar log suits every method"));
+        Session {
+            source: source.to_string(),
+            log,
+            analysis,
+            layers: Layers::default(),
+            recording: None,
+            live: None,
+            from_rig: false,
+            adjust: render::ViewAdjust::default(),
+        }
+    }
+
+    /// Adds a batch of a file being loaded; returns the readings or points added. Sweeps are
+    /// clustered as they complete, so the work is spread over the batches; `x,y` points,
+    /// which linkage clusters all together, wait for [`Self::finish_loading`].
+    ///
+    /// `size_bytes`, the whole file's size, lets the first batch reserve room for all the
+    /// readings at once (growing a vector of millions by doubling copies it, a long pause).
+    pub fn absorb(&mut self, batch: crate::batch::Batch, size_bytes: f64) -> usize {
+        if self.log.readings.is_empty() && batch.bytes_read > 0 {
+            let per_byte = batch.records.len() as f64 / batch.bytes_read as f64;
+            let expected = (per_byte * size_bytes * 1.05) as usize;
+            if batch.format != Some(Format::Cartesian) {
+                // Only a hint: when that much memory is not to be had, the vector grows as usual.
+                let _ = self.log.readings.try_reserve(expected);
+            }
+        }
+        let added = self.log.absorb(batch);
+        if added > 0 && self.log.format != Some(Format::Cartesian) {
+            self.analysis.refresh(&self.log);
+        }
+        added
+    }
+
+    /// The file being loaded has ended: the last sweep (or all points) is clustered. An empty
+    /// file is the same error as [`Self::open_with`] gives.
+    pub fn finish_loading(&mut self) -> Result<(), SessionError> {
+        if self.log.is_empty() {
+            return Err(SessionError::Empty { source: self.source.clone(), bad_lines: self.log.stats.bad });
+        }
+        self.analysis.refresh(&self.log);
+        Ok(())
     }
 
     /// An empty session that a live rig will fill (see [`Self::push_bytes`]).
@@ -330,6 +385,16 @@ impl Session {
         Some(format!(
             "The rig sends bytes, but they look garbled at {baud} baud: the rig probably uses another rate. Try {rates}."
         ))
+    }
+
+    /// The Sweeps choice a file opens with when the user made none: every sweep, unless that
+    /// is more particles than a frame draws quickly; then the last ten.
+    pub fn file_persistence(&self) -> Persistence {
+        if self.log.particle_count() <= FILE_ALL_SWEEPS_PARTICLES {
+            Persistence::All
+        } else {
+            Persistence::Last(10)
+        }
     }
 
     /// Sets which sweeps the map and table show.
@@ -482,9 +547,7 @@ impl Session {
 
     /// The shown clusters of the sweeps on the map, as the table lists them.
     pub fn rows(&self) -> Vec<ClusterRow> {
-        let visible: Vec<crate::analysis::SweepLabel> =
-            render::visible_groups(&self.analysis, &self.layers).iter().map(|(g, _)| g.sweep).collect();
-        rows(&self.analysis).into_iter().filter(|r| visible.contains(&r.sweep)).collect()
+        crate::export::rows_of(render::visible_groups(&self.analysis, &self.layers).into_iter().map(|(g, _)| g))
     }
 
     /// The view for a canvas of this size, with the user's zoom and pan.
@@ -649,6 +712,46 @@ impl Session {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A file loaded in slices through the worker's path equals the file opened whole.
+    #[test]
+    fn a_file_loaded_in_batches_equals_it_opened_whole() {
+        let mut text = String::from("# many sweeps, a bad line, a no-echo\n");
+        for sweep in 0..40 {
+            let angles: Vec<i32> = if sweep % 2 == 0 { (0..=180).collect() } else { (0..=180).rev().collect() };
+            for a in angles {
+                let r = if (a / 20) % 2 == 0 { format!("{}", 60 + (a / 20) * 7 + sweep % 3) } else { "0".into() };
+                text.push_str(&format!("{a},{r}\n"));
+            }
+            if sweep == 7 {
+                text.push_str("garbage\n");
+            }
+        }
+        let xy = "x,y\n1,1\n2,2\n50,50\n51,51\n";
+        for (name, bytes) in [("polar.txt", text.as_bytes()), ("points.csv", xy.as_bytes())] {
+            let params = Params::default();
+            let whole = Session::open_with(name, bytes, params, DecoderConfig::default()).expect("opens");
+            let mut s = Session::loading(name, params);
+            let mut loader = crate::loader::Loader::new(DecoderConfig::default());
+            for slice in bytes.chunks(997) {
+                loader.push(slice).expect("text");
+                s.absorb(loader.take_batch(), bytes.len() as f64);
+            }
+            loader.finish().expect("text");
+            s.absorb(loader.take_batch(), bytes.len() as f64);
+            s.finish_loading().expect("not empty");
+            assert_eq!(s.sweep_count(), whole.sweep_count(), "{name}");
+            assert_eq!(
+                crate::export::particles_csv(s.analysis(), name),
+                crate::export::particles_csv(whole.analysis(), name),
+                "{name}"
+            );
+            assert_eq!(crate::export::clusters_csv(s.analysis()), crate::export::clusters_csv(whole.analysis()));
+            assert_eq!(s.log().stats, whole.log().stats);
+        }
+        let mut empty = Session::loading("empty.txt", Params::default());
+        assert!(matches!(empty.finish_loading(), Err(SessionError::Empty { .. })));
+    }
 
     #[test]
     fn demo_opens_with_defaults_and_clusters() {

@@ -308,6 +308,17 @@ impl DecoderConfig {
         s
     }
 
+    /// Settings from `key=value` words (as [`Self::to_words`] writes them) over the defaults.
+    /// Used to hand the page's settings to its file-reading worker.
+    pub fn from_words(words: &str) -> Result<DecoderConfig, ConfigError> {
+        let mut c = DecoderConfig::default();
+        for word in words.split_whitespace() {
+            let (k, v) = word.split_once('=').ok_or_else(|| ConfigError::UnknownSetting(word.to_string()))?;
+            c.apply(k, v)?;
+        }
+        Ok(c)
+    }
+
     /// Applies one `key=value` setting (the CLI's option names without `--`). On error nothing
     /// changes.
     pub fn apply(&mut self, key: &str, value: &str) -> Result<(), ConfigError> {
@@ -416,12 +427,8 @@ mod tests {
         c.apply("angle-offset", "90").expect("ok");
         c.apply("angle-direction", "cw").expect("ok");
         c.apply("sweep-step", "-1").expect("ok");
-        let mut back = DecoderConfig::default();
-        for word in c.to_words().split_whitespace() {
-            let (k, v) = word.split_once('=').expect("k=v");
-            back.apply(k, v).expect("valid");
-        }
-        assert_eq!(back, c);
+        assert_eq!(DecoderConfig::from_words(&c.to_words()), Ok(c));
+        assert!(DecoderConfig::from_words("dialect").is_err());
         assert!(c.apply("sweep-step", "0").is_err());
         assert!(c.apply("max-range", "-3").is_err());
         assert!(c.apply("colour", "red").is_err());

@@ -98,8 +98,7 @@ pub fn visible_groups<'a>(analysis: &'a Analysis, layers: &Layers) -> Vec<(&'a G
 
 /// The outer range a map of `analysis` needs: its farthest particle plus a little room.
 pub fn needed_range(analysis: &Analysis) -> f64 {
-    let far = analysis.groups().iter().flat_map(|g| g.particles.iter().map(|p| p.pos.range())).fold(0.0, f64::max);
-    far * 1.05
+    analysis.reach_cm() * 1.05
 }
 
 /// The view that fits `analysis` into a `width` × `height` canvas at pixel ratio `dpr`.

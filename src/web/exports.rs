@@ -92,6 +92,32 @@ fn png(inner: &Rc<RefCell<Inner>>, size: &str) -> Result<(), JsValue> {
     offer(&url, &format!("{}.png", file_name(i.session.source(), "map")))
 }
 
+/// Offers the session file; a large file's bytes are read back from the browser first.
+fn session(inner: &Rc<RefCell<Inner>>) -> Result<(), JsValue> {
+    let offer_session = |i: &Inner, data: &[u8]| {
+        let text = crate::session_file::write(&i.session, data, &i.rig.config);
+        offer_text(&format!("{}.json", file_name(i.session.source(), "session")), &text, "application/json")
+    };
+    let i = inner.borrow();
+    if let Some(data) = i.session_data() {
+        return offer_session(&i, &data);
+    }
+    let Some(file) = i.file_blob() else { return Ok(()) };
+    drop(i);
+    let inner = inner.clone();
+    wasm_bindgen_futures::spawn_local(async move {
+        let read = super::js::resolve(file.array_buffer().into()).await;
+        let result = match read {
+            Ok(buf) => offer_session(&inner.borrow(), &js_sys::Uint8Array::new(&buf).to_vec()),
+            Err(e) => Err(e),
+        };
+        if let Err(e) = result {
+            web_sys::console::error_1(&e);
+        }
+    });
+    Ok(())
+}
+
 impl ExportWiring {
     /// Binds the export buttons under `root`.
     pub fn bind(root: &Element, inner: &Rc<RefCell<Inner>>) -> Result<ExportWiring, ShellError> {
@@ -103,6 +129,7 @@ impl ExportWiring {
             listeners.push(Listener::new(&button, "click", move |_| {
                 let result = match id {
                     "export-png" => png(&inner, &size.value()),
+                    "export-session" => session(&inner),
                     _ => {
                         let i = inner.borrow();
                         let (a, source) = (i.session.analysis(), i.session.source());
@@ -122,11 +149,7 @@ impl ExportWiring {
                                     "application/json",
                                 )
                             }
-                            "export-session" => {
-                                let data = i.session_data();
-                                let text = crate::session_file::write(&i.session, &data, &i.rig.config);
-                                offer_text(&format!("{}.json", file_name(source, "session")), &text, "application/json")
-                            }
+
                             "export-particles" => offer_text(
                                 &format!("{}.csv", file_name(source, "particles")),
                                 &export::particles_csv(a, source),

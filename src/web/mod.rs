@@ -14,6 +14,7 @@ mod error;
 mod exports;
 mod inspect;
 mod js;
+mod loading;
 mod panic;
 mod rig;
 mod serial;
@@ -53,6 +54,8 @@ struct Inner {
     saved_settings: String,
     raf_pending: bool,
     raf: Option<Closure<dyn FnMut()>>,
+    /// A large file being read by the worker.
+    loading: Option<loading::Load>,
 }
 
 impl Inner {
@@ -132,28 +135,46 @@ impl Inner {
             // A saved session: its own data, decoder settings and view.
             let opened = crate::session_file::read(&bytes).map_err(|e| format!("{name}: {e}"))?;
             self.rig.config = opened.decoder;
-            self.rig.set_file(opened.session.source(), opened.data);
+            self.rig.set_file(opened.session.source(), loading::Source::Bytes(opened.data));
             self.session = opened.session;
             return Ok(());
         }
         let config = crate::decode::DecoderConfig { live: false, ..self.rig.config };
-        let mut s =
-            Session::open_with(name, &bytes, self.session.params(), config).map_err(|e| format!("{name}: {e}"))?;
-        s.set_persistence(self.rig.chosen_persistence().unwrap_or(crate::render::Persistence::All));
+        let s = Session::open_with(name, &bytes, self.session.params(), config).map_err(|e| format!("{name}: {e}"))?;
+        self.install(name, s, loading::Source::Bytes(bytes))
+    }
+
+    /// Shows a file's new session, keeping the layers and the Sweeps choice; refused while a
+    /// rig streams.
+    fn install(&mut self, name: &str, mut s: Session, source: loading::Source) -> Result<(), String> {
+        if self.rig.connected {
+            return Err("Disconnect the rig before opening a file.".into());
+        }
+        s.set_persistence(self.rig.chosen_persistence().unwrap_or_else(|| s.file_persistence()));
         s.set_layers(self.session.layers().particles, self.session.layers().lines);
         self.session = s;
-        self.rig.set_file(name, bytes);
+        self.rig.set_file(name, source);
         Ok(())
     }
 
-    /// The bytes behind the session on show: the file, the rig's recording, or the demo.
-    fn session_data(&self) -> Vec<u8> {
-        if let Some((_, bytes)) = self.rig.file() {
-            return bytes.clone();
+    /// The bytes behind the session on show: the file, the rig's recording, or the demo;
+    /// `None` for a large file, which only the browser holds (read it from [`Self::file_blob`]).
+    fn session_data(&self) -> Option<Vec<u8>> {
+        match self.rig.file() {
+            Some((_, loading::Source::Bytes(bytes))) => Some(bytes.clone()),
+            Some((_, loading::Source::Blob(_))) => None,
+            None => Some(match self.session.recording() {
+                Some(r) => r.to_text().into_bytes(),
+                None => crate::demo::DEMO_SWEEP.as_bytes().to_vec(),
+            }),
         }
-        match self.session.recording() {
-            Some(r) => r.to_text().into_bytes(),
-            None => crate::demo::DEMO_SWEEP.as_bytes().to_vec(),
+    }
+
+    /// The browser's handle to the large file on show, if it is one.
+    fn file_blob(&self) -> Option<web_sys::File> {
+        match self.rig.file() {
+            Some((_, loading::Source::Blob(f))) => Some(f.clone()),
+            _ => None,
         }
     }
 
@@ -235,6 +256,7 @@ impl App {
             saved_settings: String::new(),
             raf_pending: false,
             raf: None,
+            loading: None,
         };
         let app = App {
             inner: Rc::new(RefCell::new(inner)),

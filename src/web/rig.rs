@@ -16,6 +16,7 @@ use web_sys::{Element, HtmlButtonElement, HtmlElement, HtmlInputElement, HtmlSel
 use super::dom::{self, Listener};
 use super::error::ShellError;
 use super::js;
+use super::loading::{self, Source};
 use super::serial::{self, Ended};
 use super::storage;
 use super::Inner;
@@ -53,13 +54,13 @@ pub struct Rig {
     /// Decoder settings chosen in the page, for the next connection or file.
     pub config: DecoderConfig,
     /// The bytes of the file on show, to decode again when the settings change.
-    file: Option<(String, Vec<u8>)>,
+    file: Option<(String, Source)>,
     /// The Sweeps choice the user made, if any (else: last 3 live, all for files).
     persistence: Option<Persistence>,
     /// A connection is being opened (guards double clicks).
     connecting: bool,
     /// The files opened together (the file list switches between them).
-    opened: Vec<(String, Vec<u8>)>,
+    opened: Vec<(String, Source)>,
 }
 
 /// The Sweeps select's value for a persistence.
@@ -79,12 +80,12 @@ impl Rig {
     }
 
     /// Remembers the file on show (decoded again when the settings change).
-    pub fn set_file(&mut self, name: &str, bytes: Vec<u8>) {
-        self.file = Some((name.to_string(), bytes));
+    pub fn set_file(&mut self, name: &str, source: Source) {
+        self.file = Some((name.to_string(), source));
     }
 
     /// The file on show, if the session came from one.
-    pub fn file(&self) -> Option<&(String, Vec<u8>)> {
+    pub fn file(&self) -> Option<&(String, Source)> {
         self.file.as_ref()
     }
 
@@ -365,8 +366,8 @@ impl RigWiring {
                         i.rig.file.clone()
                     };
                     // A file on show is decoded again at once; a rig uses the settings when it connects.
-                    if let Some((name, bytes)) = file {
-                        open_bytes(&inner, &view, &name, bytes);
+                    if let Some((name, source)) = file {
+                        open_source(&inner, &view, &name, source);
                     }
                 }),
             )?);
@@ -400,8 +401,8 @@ impl RigWiring {
                         Ok(()) => {
                             say(&view, None);
                             let file = inner.borrow().rig.file.clone();
-                            if let Some((name, bytes)) = file {
-                                open_bytes(&inner, &view, &name, bytes);
+                            if let Some((name, source)) = file {
+                                open_source(&inner, &view, &name, source);
                             }
                         }
                         Err(e) => say(&view, Some(&e.to_string())),
@@ -409,6 +410,7 @@ impl RigWiring {
                 }),
             )?);
         }
+        l.push(loading::bind_cancel(inner, root, loaded(&view))?);
         let file_list: HtmlSelectElement = dom::find(root, "file-list")?;
         l.push(on(&open_file, "change", {
             let (inner, view, input, list) = (inner.clone(), view.clone(), open_file.clone(), file_list.clone());
@@ -423,8 +425,8 @@ impl RigWiring {
             Box::new(move || {
                 let chosen = list.selected_index();
                 let file = usize::try_from(chosen).ok().and_then(|k| inner.borrow().rig.opened.get(k).cloned());
-                if let Some((name, bytes)) = file {
-                    open_bytes(&inner, &view, &name, bytes);
+                if let Some((name, source)) = file {
+                    open_source(&inner, &view, &name, source);
                 }
             })
         })?);
@@ -582,6 +584,7 @@ fn fill_select(select: &HtmlSelectElement, options: impl Iterator<Item = (String
 }
 
 /// Reads every file of `files`, lists them (the choice of which to view) and opens the first.
+/// Large files stay with the browser, to be read by the worker (see [`loading`]).
 fn read_files(inner: &Shared, view: &View, list: &HtmlSelectElement, files: web_sys::FileList) {
     let files: Vec<web_sys::File> = (0..files.length()).filter_map(|k| files.get(k)).collect();
     if files.is_empty() {
@@ -591,19 +594,61 @@ fn read_files(inner: &Shared, view: &View, list: &HtmlSelectElement, files: web_
     spawn_local(async move {
         let mut read = Vec::new();
         for file in files {
+            let (name, size) = (file.name(), file.size());
+            if size >= loading::LARGE_FILE_BYTES && !is_session_file(&file).await {
+                read.push((name, size, Source::Blob(file)));
+                continue;
+            }
             match js::resolve(file.array_buffer().into()).await {
-                Ok(buf) => read.push((file.name(), js_sys::Uint8Array::new(&buf).to_vec())),
-                Err(e) => say(&view, Some(&format!("Could not read {}: {}", file.name(), js::error_message(&e)))),
+                Ok(buf) => read.push((name, size, Source::Bytes(js_sys::Uint8Array::new(&buf).to_vec()))),
+                Err(e) => say(&view, Some(&format!("Could not read {name}: {}", js::error_message(&e)))),
             }
         }
-        let Some(first) = read.first().cloned() else { return };
         let names: Vec<(String, String)> =
-            read.iter().enumerate().map(|(k, (n, b))| (k.to_string(), format!("{n} ({} bytes)", b.len()))).collect();
+            read.iter().enumerate().map(|(k, (n, size, _))| (k.to_string(), format!("{n} ({size} bytes)"))).collect();
+        let read: Vec<(String, Source)> = read.into_iter().map(|(n, _, s)| (n, s)).collect();
+        let Some(first) = read.first().cloned() else { return };
         inner.borrow_mut().rig.opened = read;
         let _ = fill_select(&list, names.into_iter());
         list.set_hidden(inner.borrow().rig.opened.len() < 2);
-        open_bytes(&inner, &view, &first.0, first.1);
+        open_source(&inner, &view, &first.0, first.1);
     });
+}
+
+/// True when a file starts like a saved session (read whole: it is JSON, not a log).
+async fn is_session_file(file: &web_sys::File) -> bool {
+    let Ok(head) = file.slice_with_f64_and_f64(0.0, 256.0) else { return false };
+    match js::resolve(head.array_buffer().into()).await {
+        Ok(buf) => crate::session_file::is_session_file(&js_sys::Uint8Array::new(&buf).to_vec()),
+        Err(_) => false,
+    }
+}
+
+/// Opens a file: at once from its bytes, or (a large one) through the worker.
+fn open_source(inner: &Shared, view: &View, name: &str, source: Source) {
+    loading::cancel(inner);
+    match source {
+        Source::Bytes(bytes) => open_bytes(inner, view, name, bytes),
+        Source::Blob(file) => {
+            if inner.borrow().rig.connected {
+                say(view, Some("Disconnect the rig before opening a file."));
+                return;
+            }
+            if let Err(e) = loading::start(inner, file, loaded(view)) {
+                say(view, Some(&e.to_string()));
+            }
+        }
+    }
+}
+
+/// What the page does when a worker's load ends (or is cancelled).
+fn loaded(view: &View) -> loading::Done {
+    let view = view.clone();
+    Rc::new(move |inner: &Shared, result: Result<(), String>| {
+        let drawn = result.and_then(|()| inner.borrow_mut().redraw().map_err(|e| e.to_string()));
+        say(&view, drawn.err().as_deref());
+        refresh(inner, &view);
+    })
 }
 
 /// Opens a file's bytes (or a recording) with the page's decoder settings.

@@ -1,0 +1,27 @@
+// Reads a large file off the page's thread with the same wasm core (src/web/loading.rs):
+// posts each slice's decoded records as a transferred buffer and waits when the page lags.
+import init, { readInWorker } from './pkg/sonarmap.js';
+
+const AHEAD = 4; // batches in flight before the reader waits for the page
+let sent = 0;
+let acked = 0;
+let wake = null;
+
+self.onmessage = async ({ data }) => {
+  if (data.ack !== undefined) {
+    acked = data.ack;
+    if (wake) wake();
+    return;
+  }
+  try {
+    await init();
+    await readInWorker(data.file, data.config, async (batch) => {
+      self.postMessage({ batch }, [batch.buffer]);
+      sent += 1;
+      while (sent - acked > AHEAD) await new Promise((resolve) => { wake = resolve; });
+    });
+    self.postMessage({ end: true });
+  } catch (e) {
+    self.postMessage({ error: String(e && e.message ? e.message : e) });
+  }
+};
