@@ -229,7 +229,6 @@ fn note(
 mod tests {
     use super::*;
     use crate::log::Log;
-    use proptest::prelude::*;
 
     fn sources() -> Vec<Vec<u8>> {
         let live = DecoderConfig { live: true, ..Default::default() };
@@ -304,12 +303,18 @@ mod tests {
         assert!(loaded(&long, &[]).unwrap_err().to_string().contains("longer than"));
     }
 
-    proptest! {
-        #[test]
-        fn any_split_loads_as_from_source(which in 0usize..8, cuts in proptest::collection::vec(0usize..400, 0..12)) {
-            let s = &sources()[which];
-            let direct = Log::from_source(s, DecoderConfig::default()).expect("valid");
-            same(&loaded(s, &cuts).expect("valid"), &direct);
+    #[cfg(not(target_arch = "wasm32"))]
+    mod properties {
+        use super::*;
+        use proptest::prelude::*;
+
+        proptest! {
+            #[test]
+            fn any_split_loads_as_from_source(which in 0usize..8, cuts in proptest::collection::vec(0usize..400, 0..12)) {
+                let s = &sources()[which];
+                let direct = Log::from_source(s, DecoderConfig::default()).expect("valid");
+                same(&loaded(s, &cuts).expect("valid"), &direct);
+            }
         }
     }
 }
