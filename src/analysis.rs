@@ -8,6 +8,7 @@ use std::fmt;
 
 use crate::cluster::{self, Cluster, Method, Params};
 use crate::decode::Format;
+use crate::geometry::Point;
 use crate::log::Log;
 use crate::pose::{Pose, PoseSpan};
 use crate::reading::Particle;
@@ -189,7 +190,7 @@ impl Analysis {
             (self.groups, self.sweeps) = prepare(log, self.scope, &self.spans, &mut self.vantages);
             self.reach_cm = reach(&self.groups);
             for g in &mut self.groups {
-                g.clusters = cluster::cluster(&g.particles, &self.params);
+                g.clusters = cluster::cluster_seen_from(&g.particles, &self.params, &origins(&self.vantages));
             }
             return;
         };
@@ -202,7 +203,7 @@ impl Analysis {
         // The rebuilt last sweep holds every particle it held before, so the reach only grows.
         self.reach_cm = self.reach_cm.max(reach(&fresh));
         for mut g in fresh {
-            g.clusters = cluster::cluster(&g.particles, &self.params);
+            g.clusters = cluster::cluster_seen_from(&g.particles, &self.params, &origins(&self.vantages));
             self.groups.push(g);
         }
         self.sweeps = self.groups.len();
@@ -213,7 +214,7 @@ impl Analysis {
         self.check(params)?;
         self.params = params;
         for g in &mut self.groups {
-            g.clusters = cluster::cluster(&g.particles, &params);
+            g.clusters = cluster::cluster_seen_from(&g.particles, &params, &origins(&self.vantages));
         }
         Ok(())
     }
@@ -285,6 +286,11 @@ pub struct Counts {
 }
 
 /// The groups to cluster, and how many sweeps the log holds.
+/// Where each vantage point stood.
+fn origins(vantages: &[Pose]) -> Vec<Point> {
+    vantages.iter().map(|v| Point::new(v.x, v.y)).collect()
+}
+
 /// The farthest particle's distance from the origin among `groups`, cm.
 fn reach(groups: &[Group]) -> f64 {
     groups.iter().flat_map(|g| g.particles.iter().map(|p| p.pos.range())).fold(0.0, f64::max)

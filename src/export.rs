@@ -100,6 +100,7 @@ pub fn clusters_json(analysis: &Analysis, log: &Log, source: &str) -> serde_json
             "method": p.method(),
             "scope": analysis.scope(),
             "min_neighbours": p.min_neighbours(),
+            "estimate": p.estimator(),
         },
         "vantage_points": analysis.vantages(),
         "input": {
@@ -129,13 +130,14 @@ pub fn provenance(analysis: &Analysis, source: &str) -> String {
         crate::analysis::Scope::Range { first, last } => format!("sweeps {first}-{last} together"),
     };
     format!(
-        "sonarmap {} · source: {} · threshold {} cm · minimum weight {} · method {} · minimum neighbours {} · {scope}",
+        "sonarmap {} · source: {} · threshold {} cm · minimum weight {} · method {} · minimum neighbours {} · estimate {} · {scope}",
         env!("CARGO_PKG_VERSION"),
         source.replace(['\n', '\r'], " "),
         fmt_num(p.threshold_cm(), 3),
         p.min_weight(),
         p.method(),
-        p.min_neighbours()
+        p.min_neighbours(),
+        p.estimator()
     )
 }
 

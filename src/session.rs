@@ -509,6 +509,12 @@ impl Session {
         Ok(self.analysis.recluster(p)?)
     }
 
+    /// Sets where each cluster's object is placed and re-estimates.
+    pub fn set_estimator(&mut self, estimator: crate::cluster::Estimator) -> Result<(), SessionError> {
+        let p = self.params().with_estimator(estimator);
+        Ok(self.analysis.recluster(p)?)
+    }
+
     /// Chooses the optional layers (particles, lines).
     pub fn set_layers(&mut self, particles: bool, lines: bool) {
         self.layers.particles = particles;

@@ -1,6 +1,6 @@
 //! The page's settings as a short query string: saved across reloads and carried by share links.
 //!
-//! `threshold=10&min_weight=1&method=sweep&min_neighbours=1&particles=1&lines=1&sweeps=all&dialect=auto&units=cm`
+//! `threshold=10&min_weight=1&method=sweep&min_neighbours=1&estimate=mean&particles=1&lines=1&sweeps=all&dialect=auto&units=cm`
 //! Unknown keys are ignored (links from newer versions still open); a bad value is skipped and
 //! reported, the others still apply.
 
@@ -51,11 +51,12 @@ impl Settings {
     pub fn to_query(&self) -> String {
         let p = &self.params;
         format!(
-            "threshold={}&min_weight={}&method={}&min_neighbours={}&particles={}&lines={}&sweeps={}&dialect={}&units={}",
+            "threshold={}&min_weight={}&method={}&min_neighbours={}&estimate={}&particles={}&lines={}&sweeps={}&dialect={}&units={}",
             crate::numfmt::fmt_num(p.threshold_cm(), 3),
             p.min_weight(),
             p.method(),
             p.min_neighbours(),
+            p.estimator(),
             u8::from(self.particles),
             u8::from(self.lines),
             persistence_word(self.persistence),
@@ -91,6 +92,9 @@ impl Settings {
                     .map_err(|_| format!("min_neighbours `{v}` is not a whole number"))
                     .and_then(|n| s.params.with_min_neighbours(n).map_err(|e| e.to_string()))
                     .map(|p| s.params = p),
+                "estimate" => crate::cluster::Estimator::parse(&v)
+                    .map(|e| s.params = s.params.with_estimator(e))
+                    .map_err(|e| e.to_string()),
                 "particles" => {
                     s.particles = v != "0";
                     Ok(())

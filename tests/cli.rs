@@ -125,6 +125,7 @@ fn usage_errors_exit_2_with_a_hint() {
         vec!["analyze", "x.txt", "--threshold", "nan"],
         vec!["analyze", "x.txt", "--min-weight", "0"],
         vec!["analyze", "x.txt", "--method", "kmeans"],
+        vec!["analyze", "x.txt", "--estimate", "median"],
         vec!["analyze", "x.txt", "--bogus"],
     ] {
         let out = sonarmap(&args);
@@ -135,6 +136,41 @@ fn usage_errors_exit_2_with_a_hint() {
     }
     let err = text(&sonarmap(&["analyze", "x.txt", "--threshold", "0"]).stderr);
     assert!(err.contains("greater than 0"), "{err}");
+}
+
+/// The arc estimate puts each object on its echo arc: the same clusters, at the arcs' ranges.
+#[test]
+fn the_arc_estimate_moves_objects_out_to_their_echo_arcs() {
+    // One object seen across a 30° beam at 100 cm (a constant-range arc), one at 50 cm.
+    let dir = std::env::temp_dir().join(format!("sonarmap-arc-{}", std::process::id()));
+    fs::create_dir_all(&dir).expect("temp dir");
+    let file = dir.join("arc.txt");
+    let log: String = (0..=180)
+        .map(|a| match a {
+            45..=75 => format!("{a},100\n"),
+            120..=130 => format!("{a},50\n"),
+            _ => format!("{a},0\n"),
+        })
+        .collect();
+    fs::write(&file, log).expect("write");
+    let input = file.to_str().expect("utf-8");
+    let rows = |est: &str| -> Vec<Vec<String>> {
+        let out = sonarmap(&["analyze", input, "--estimate", est, "--json"]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+        assert_eq!(doc["parameters"]["estimate"], est);
+        let out = sonarmap(&["analyze", input, "--estimate", est]);
+        text(&out.stdout).lines().skip(1).map(|l| l.split(',').map(str::to_string).collect()).collect()
+    };
+    let (mean, arc) = (rows("mean"), rows("arc"));
+    let cells = |rows: &[Vec<String>], k: usize| -> Vec<String> { rows.iter().map(|r| r[k].clone()).collect() };
+    assert_eq!(cells(&mean, 6), ["31", "11"], "same clusters, same weights");
+    assert_eq!(cells(&arc, 6), ["31", "11"]);
+    assert_eq!(cells(&arc, 4), ["100", "50"], "on the arcs");
+    assert_eq!(cells(&arc, 5), ["60", "125"], "at their middle bearings");
+    let short: Vec<f64> = cells(&mean, 4).iter().map(|r| r.parse().expect("a range")).collect();
+    assert!(short[0] < 99.0 && short[1] < 50.0, "the means fall inside the arcs: {short:?}");
+    let _ = fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -4,7 +4,7 @@ use std::ffi::OsString;
 use std::fmt;
 use std::path::PathBuf;
 
-use sonarmap::cluster::{Method, ParamError, Params};
+use sonarmap::cluster::{Estimator, Method, ParamError, Params};
 use sonarmap::decode::{ConfigError, DecoderConfig};
 use sonarmap::pose::PoseSpan;
 
@@ -107,6 +107,7 @@ fn example(option: &str) -> &'static str {
         "--min-weight" => "3",
         "--min-neighbours" => "5",
         "--method" => "linkage",
+        "--estimate" => "arc",
         _ => "VALUE",
     }
 }
@@ -133,6 +134,7 @@ pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
     let (mut sweeps, mut poses, mut png, mut svg, mut particles) = (None, Vec::new(), None, None, None);
     let mut size = (1200u32, 900u32);
     let mut min_neighbours = 1u64;
+    let mut estimator = Estimator::Mean;
     let mut rest: Vec<OsString> = words.cloned().collect();
     rest.reverse();
     while let Some(word) = rest.pop() {
@@ -172,6 +174,7 @@ pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
                     .map_err(|_| UsageError::NotANumber { option: "--min-weight", value: v.clone() })?;
             }
             "--method" | "-m" => method = Method::parse(&value("--method")?).map_err(UsageError::Param)?,
+            "--estimate" => estimator = Estimator::parse(&value("--estimate")?).map_err(UsageError::Param)?,
             "--dialect" | "--units" | "--no-echo" | "--max-range" | "--angle-offset" | "--angle-direction"
             | "--sweep-start" | "--sweep-step" => {
                 let key = &name[2..];
@@ -243,6 +246,7 @@ pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
     let file = file.ok_or(UsageError::MissingFile)?;
     let params = Params::new(threshold, min_weight, method)
         .and_then(|p| p.with_min_neighbours(min_neighbours))
+        .map(|p| p.with_estimator(estimator))
         .map_err(UsageError::Param)?;
     Ok(Command::Analyze(Box::new(AnalyzeArgs {
         file,

@@ -45,6 +45,10 @@ OPTIONS:
                             of the previous particle, else it starts a new cluster.
                             linkage: order-free single linkage — particles joined by any chain of
                             within-threshold steps share a cluster.
+        --estimate EST      mean (default): each object at its cluster's average location (the
+                            paper's). arc: on the echo arc — the members' median range at their
+                            middle bearing; a wide beam spreads one object on an arc whose mean
+                            falls short of it.
         --all               Cluster every particle of the file together instead of sweep by
                             sweep (needs --method linkage); the sweep column then reads `all`.
         --sweeps A-B        Cluster sweeps A to B (1-based) together (needs --method linkage); the

@@ -1,5 +1,6 @@
 //! From cluster labels to object estimates: the paper's "average location" and certainty.
 
+use super::params::Estimator;
 use crate::geometry::Point;
 use crate::reading::Particle;
 
@@ -9,15 +10,20 @@ pub struct Cluster {
     /// 1-based id, in order of the cluster's first particle in reading order; stable whatever the
     /// minimum weight, so hiding clusters never renumbers the others.
     pub id: u32,
-    /// Mean of the members' Cartesian positions (cm).
+    /// The object's estimated position (cm): [`Self::mean`] or [`Self::arc`], as chosen.
     pub centroid: Point,
+    /// Mean of the members' Cartesian positions (cm): the paper's estimate.
+    pub mean: Point,
+    /// On the echo arc: the members' median range at their middle bearing (cm); see
+    /// [`arc_estimate`].
+    pub arc: Point,
     /// Range of the centroid from the sensor (cm).
     pub range_cm: f64,
     /// Bearing of the centroid (degrees, `[0, 360)`).
     pub bearing_deg: f64,
     /// Number of particles: the paper's certainty.
     pub weight: usize,
-    /// Largest distance of a member from the centroid (cm).
+    /// Largest distance of a member from the mean (cm).
     pub spread_cm: f64,
     /// False when `weight` is below the minimum weight: kept, but not shown.
     pub shown: bool,
@@ -31,8 +37,15 @@ pub struct Cluster {
 }
 
 /// Builds one [`Cluster`] per label. `labels[i]` is particle `i`'s cluster, numbered from 0 in
-/// order of first appearance (as the labelling functions return them).
-pub fn estimate(particles: &[Particle], labels: &[u32], min_weight: u32) -> Vec<Cluster> {
+/// order of first appearance (as the labelling functions return them). `origins[v]` is where
+/// vantage point `v` stood (the sensor, for the arc estimate; the origin when missing).
+pub fn estimate(
+    particles: &[Particle],
+    labels: &[u32],
+    min_weight: u32,
+    estimator: Estimator,
+    origins: &[Point],
+) -> Vec<Cluster> {
     debug_assert_eq!(particles.len(), labels.len());
     let count = labels.iter().max().map_or(0, |&m| m as usize + 1);
     let mut members: Vec<Vec<u32>> = vec![Vec::new(); count];
@@ -48,8 +61,10 @@ pub fn estimate(particles: &[Particle], labels: &[u32], min_weight: u32) -> Vec<
                 let p = particles[i as usize].pos;
                 (sx + p.x, sy + p.y)
             });
-            let centroid = Point::new(sx / n, sy / n);
-            let spread_cm = members.iter().map(|&i| particles[i as usize].pos.distance(centroid)).fold(0.0, f64::max);
+            let mean = Point::new(sx / n, sy / n);
+            let arc = arc_estimate(particles, &members, origins).unwrap_or(mean);
+            let centroid = if estimator == Estimator::Arc { arc } else { mean };
+            let spread_cm = members.iter().map(|&i| particles[i as usize].pos.distance(mean)).fold(0.0, f64::max);
             let distinct = |key: &dyn Fn(&Particle) -> usize| {
                 let mut v: Vec<usize> = members.iter().map(|&i| key(&particles[i as usize])).collect();
                 v.sort_unstable();
@@ -60,6 +75,8 @@ pub fn estimate(particles: &[Particle], labels: &[u32], min_weight: u32) -> Vec<
             let vantage_points = distinct(&|p| p.vantage as usize);
             Cluster {
                 id: label as u32 + 1,
+                mean,
+                arc,
                 sweeps,
                 vantage_points,
                 centroid,
@@ -72,4 +89,109 @@ pub fn estimate(particles: &[Particle], labels: &[u32], min_weight: u32) -> Vec<
             }
         })
         .collect()
+}
+/// The arc estimate of the members `members` of `particles`, or `None` for no members.
+///
+/// A sonar beam 15–30° wide hears one object at every servo angle the object is inside the
+/// beam, always at the range of its nearest surface: the particles lie on an arc about the
+/// sensor, and their mean falls inside the arc's chord, nearer than the object (for a 15° beam
+/// and a small object at 100 cm, about 0.5 cm; for a 30° arc, 1.1 cm; more for wide objects and
+/// side lobes). The echo range itself is the best-measured quantity, so the object is put at
+/// the members' **median range** (robust to a stray echo) along their **middle bearing** (the
+/// direction of the sum of their unit vectors), both seen from the vantage point each was
+/// measured from; with several vantage points, their estimates are averaged, weighted by their
+/// member counts.
+pub fn arc_estimate(particles: &[Particle], members: &[u32], origins: &[Point]) -> Option<Point> {
+    let mut by_vantage: Vec<(u32, Vec<f64>, f64, f64)> = Vec::new();
+    for &i in members {
+        let p = &particles[i as usize];
+        let o = origins.get(p.vantage as usize).copied().unwrap_or(Point::new(0.0, 0.0));
+        let (dx, dy) = (p.pos.x - o.x, p.pos.y - o.y);
+        let len = dx.hypot(dy);
+        let slot = match by_vantage.iter().position(|v| v.0 == p.vantage) {
+            Some(k) => k,
+            None => {
+                by_vantage.push((p.vantage, Vec::new(), 0.0, 0.0));
+                by_vantage.len() - 1
+            }
+        };
+        let v = &mut by_vantage[slot];
+        v.1.push(p.range_cm);
+        if len > 0.0 {
+            v.2 += dx / len;
+            v.3 += dy / len;
+        }
+    }
+    let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
+    for (vantage, mut ranges, ux, uy) in by_vantage {
+        let o = origins.get(vantage as usize).copied().unwrap_or(Point::new(0.0, 0.0));
+        ranges.sort_unstable_by(f64::total_cmp);
+        let m = ranges.len();
+        let median = if m % 2 == 1 { ranges[m / 2] } else { (ranges[m / 2 - 1] + ranges[m / 2]) / 2.0 };
+        let len = ux.hypot(uy);
+        if len == 0.0 {
+            return None;
+        }
+        sx += m as f64 * (o.x + median * ux / len);
+        sy += m as f64 * (o.y + median * uy / len);
+        n += m as f64;
+    }
+    (n > 0.0).then(|| Point::new(sx / n, sy / n))
+}
+
+#[cfg(test)]
+mod arc_tests {
+    use super::*;
+
+    /// Particles on an arc of radius `r` about `o`, bearings `from..=to` every degree.
+    fn arc(o: Point, r: f64, from: i32, to: i32, vantage: u32) -> Vec<Particle> {
+        (from..=to)
+            .map(|a| {
+                let rel = Point::from_polar(r, a as f64);
+                let mut p = Particle::from_point(Point::new(o.x + rel.x, o.y + rel.y), 0, 0, 0);
+                p.range_cm = r;
+                p.bearing_deg = a as f64;
+                p.vantage = vantage;
+                p
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_arc_estimate_sits_on_the_arc_where_the_mean_falls_short() {
+        let ps = arc(Point::new(0.0, 0.0), 100.0, 60, 120, 0);
+        let labels = vec![0; ps.len()];
+        let mean = &estimate(&ps, &labels, 1, Estimator::Mean, &[])[0];
+        let on_arc = &estimate(&ps, &labels, 1, Estimator::Arc, &[])[0];
+        // A 60° arc's mean, 61 particles: r·mean(sin a) = 95.34 cm, 4.7 cm short.
+        let expected = (60..=120).map(|a| 100.0 * (a as f64).to_radians().sin()).sum::<f64>() / 61.0;
+        assert!((mean.centroid.y - expected).abs() < 1e-9 && expected < 95.4, "{:?}", mean.centroid);
+        assert!(on_arc.centroid.distance(Point::new(0.0, 100.0)) < 1e-9, "{:?}", on_arc.centroid);
+        assert_eq!((mean.mean, mean.arc), (on_arc.mean, on_arc.arc));
+        assert_eq!(on_arc.spread_cm, mean.spread_cm);
+    }
+
+    #[test]
+    fn a_stray_echo_does_not_move_the_arc_estimate() {
+        let mut ps = arc(Point::new(0.0, 0.0), 100.0, 80, 100, 0);
+        ps[3].range_cm = 140.0;
+        ps[3].pos = Point::from_polar(140.0, 83.0);
+        let labels = vec![0; ps.len()];
+        let c = &estimate(&ps, &labels, 1, Estimator::Arc, &[])[0];
+        assert!((c.centroid.range() - 100.0).abs() < 1e-9);
+        assert!((c.centroid.bearing_deg() - 90.0).abs() < 0.2);
+    }
+
+    #[test]
+    fn vantage_points_are_measured_from_where_they_stood() {
+        // One object at (0, 100) seen from the origin and from (100, 0) (at 135°, range √2·100).
+        let far = 100.0 * 2f64.sqrt();
+        let mut ps = arc(Point::new(0.0, 0.0), 100.0, 80, 100, 0);
+        ps.extend(arc(Point::new(100.0, 0.0), far, 125, 145, 1));
+        let labels = vec![0; ps.len()];
+        let origins = [Point::new(0.0, 0.0), Point::new(100.0, 0.0)];
+        let c = &estimate(&ps, &labels, 1, Estimator::Arc, &origins)[0];
+        assert!(c.centroid.distance(Point::new(0.0, 100.0)) < 1e-6, "{:?}", c.centroid);
+        assert!(c.mean.distance(Point::new(0.0, 100.0)) > 0.2);
+    }
 }

@@ -14,7 +14,7 @@ pub mod params;
 pub mod union_find;
 
 pub use estimate::Cluster;
-pub use params::{Method, ParamError, Params};
+pub use params::{Estimator, Method, ParamError, Params};
 
 use crate::geometry::Point;
 use crate::reading::Particle;
@@ -28,6 +28,12 @@ pub(crate) fn within(p: &Particle, q: &Particle, t2: f64) -> bool {
 /// Clusters `particles` (given in reading order) with `params`; one [`Cluster`] per group, in
 /// order of each group's first particle.
 pub fn cluster(particles: &[Particle], params: &Params) -> Vec<Cluster> {
+    cluster_seen_from(particles, params, &[])
+}
+
+/// Like [`cluster`], with where each vantage point stood (`origins[p.vantage]`; the origin
+/// when missing), which the arc estimate measures ranges from.
+pub fn cluster_seen_from(particles: &[Particle], params: &Params, origins: &[Point]) -> Vec<Cluster> {
     let labels = match params.method() {
         Method::Sweep => chain::sweep_labels(particles, params.threshold_cm()),
         Method::Linkage => {
@@ -35,7 +41,7 @@ pub fn cluster(particles: &[Particle], params: &Params) -> Vec<Cluster> {
             density::density_labels(&points, params.threshold_cm(), params.min_neighbours())
         }
     };
-    estimate::estimate(particles, &labels, params.min_weight())
+    estimate::estimate(particles, &labels, params.min_weight(), params.estimator(), origins)
 }
 
 #[cfg(test)]

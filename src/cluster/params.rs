@@ -34,6 +34,44 @@ impl Method {
     }
 }
 
+/// Where a cluster's object is placed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Estimator {
+    /// The paper's estimate: the mean of the members' positions. A wide beam spreads one
+    /// object's echoes on an arc of nearly constant range, and an arc's mean lies inside it,
+    /// short of the object.
+    #[default]
+    Mean,
+    /// On the arc: the members' median range (from where they were seen), at their middle
+    /// bearing. See [`crate::cluster::estimate`].
+    Arc,
+}
+
+impl Estimator {
+    /// Both, in the order the page lists them.
+    pub const ALL: [Estimator; 2] = [Estimator::Mean, Estimator::Arc];
+
+    /// The name used on the command line, in the page and in exports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Estimator::Mean => "mean",
+            Estimator::Arc => "arc",
+        }
+    }
+
+    /// Parses `mean` or `arc`.
+    pub fn parse(s: &str) -> Result<Self, ParamError> {
+        Estimator::ALL.into_iter().find(|e| e.name() == s).ok_or_else(|| ParamError::UnknownEstimator(s.to_string()))
+    }
+}
+
+impl fmt::Display for Estimator {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 impl fmt::Display for Method {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
@@ -51,6 +89,8 @@ pub enum ParamError {
     UnknownMethod(String),
     /// The density rule's neighbour count must be at least 1.
     MinNeighbours(u64),
+    /// Not `mean` or `arc`.
+    UnknownEstimator(String),
 }
 
 impl fmt::Display for ParamError {
@@ -64,6 +104,9 @@ impl fmt::Display for ParamError {
             }
             ParamError::UnknownMethod(m) => {
                 write!(f, "unknown method `{m}`: use `sweep` or `linkage`")
+            }
+            ParamError::UnknownEstimator(e) => {
+                write!(f, "unknown estimate `{e}`: use `mean` (the members' average) or `arc` (on the echo arc)")
             }
             ParamError::MinNeighbours(v) => write!(
                 f,
@@ -84,12 +127,20 @@ pub struct Params {
     /// Linkage's density rule: particles with fewer neighbours (themselves included) within the
     /// threshold only join a cluster as its border. 1 = plain single linkage.
     min_neighbours: u32,
+    /// Where each cluster's object is placed.
+    estimator: Estimator,
 }
 
 impl Default for Params {
     /// The defaults of the CLI and the page: 10 cm, minimum weight 1, the sweep method.
     fn default() -> Self {
-        Params { threshold_cm: 10.0, min_weight: 1, method: Method::Sweep, min_neighbours: 1 }
+        Params {
+            threshold_cm: 10.0,
+            min_weight: 1,
+            method: Method::Sweep,
+            min_neighbours: 1,
+            estimator: Estimator::Mean,
+        }
     }
 }
 
@@ -108,7 +159,7 @@ impl Params {
             return Err(ParamError::Threshold(threshold_cm));
         }
         let min_weight = u32::try_from(min_weight).ok().filter(|&w| w >= 1).ok_or(ParamError::MinWeight(min_weight))?;
-        Ok(Params { threshold_cm, min_weight, method, min_neighbours: 1 })
+        Ok(Params { threshold_cm, min_weight, method, min_neighbours: 1, estimator: Estimator::Mean })
     }
 
     /// The same parameters with another density rule (see [`crate::cluster::density`]).
@@ -124,15 +175,22 @@ impl Params {
 
     /// The same parameters with another threshold.
     pub fn with_threshold(self, threshold_cm: f64) -> Result<Self, ParamError> {
-        Ok(Params {
-            min_neighbours: self.min_neighbours,
-            ..Params::new(threshold_cm, self.min_weight.into(), self.method)?
-        })
+        Ok(Params { threshold_cm: Params::new(threshold_cm, 1, self.method)?.threshold_cm, ..self })
     }
 
     /// The same parameters with another minimum weight.
     pub fn with_min_weight(self, min_weight: u64) -> Result<Self, ParamError> {
-        Ok(Params { min_neighbours: self.min_neighbours, ..Params::new(self.threshold_cm, min_weight, self.method)? })
+        Ok(Params { min_weight: Params::new(self.threshold_cm, min_weight, self.method)?.min_weight, ..self })
+    }
+
+    /// The same parameters with another estimator.
+    pub fn with_estimator(self, estimator: Estimator) -> Self {
+        Params { estimator, ..self }
+    }
+
+    /// Where each cluster's object is placed.
+    pub fn estimator(&self) -> Estimator {
+        self.estimator
     }
 
     /// The same parameters with another method.

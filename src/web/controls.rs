@@ -55,6 +55,7 @@ impl Wiring {
         let threshold = Pair { slider: dom::find(root, "threshold")?, number: dom::find(root, "threshold-number")? };
         let weight = Pair { slider: dom::find(root, "min-weight")?, number: dom::find(root, "min-weight-number")? };
         let method: HtmlSelectElement = dom::find(root, "method")?;
+        let estimate: HtmlSelectElement = dom::find(root, "estimate")?;
         let particles: HtmlInputElement = dom::find(root, "show-particles")?;
         let lines: HtmlInputElement = dom::find(root, "show-lines")?;
 
@@ -64,6 +65,7 @@ impl Wiring {
             set_pair(&threshold, p.threshold_cm());
             set_pair(&weight, f64::from(p.min_weight()));
             method.set_value(p.method().name());
+            estimate.set_value(p.estimator().name());
             let l = inner.borrow().session.layers();
             particles.set_checked(l.particles);
             lines.set_checked(l.lines);
@@ -94,6 +96,15 @@ impl Wiring {
                 if result.is_err() {
                     select.set_value(inner.borrow().session.params().method().name());
                 }
+                finish(&inner, &error, result);
+            })?);
+        }
+        {
+            let (inner, error, select) = (inner.clone(), error.clone(), estimate.clone());
+            listeners.push(Listener::new(&estimate, "change", move |_| {
+                let result = crate::cluster::Estimator::parse(&select.value())
+                    .map_err(|e| e.to_string())
+                    .and_then(|e| inner.borrow_mut().session.set_estimator(e).map_err(|e| e.to_string()));
                 finish(&inner, &error, result);
             })?);
         }
