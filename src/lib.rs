@@ -29,6 +29,7 @@
 //! | [`pose`] | vantage points: where the rig stood; rig frame → world frame |
 //! | [`cluster`] | the sweep and linkage methods, parameters, estimates |
 //! | [`analysis`] | a log grouped by sweep and clustered; what the CLI and page share |
+//! | [`explain`] | the sweep method one comparison at a time (the page's explain mode) |
 //! | [`export`] | CSV and JSON of an analysis |
 //! | [`render`] | the map drawn into a tiny-skia pixmap (grid, particles, lines, centroids, labels) |
 //! | [`demo`] | the built-in demo sweep |
@@ -45,6 +46,7 @@ pub mod batch;
 pub mod cluster;
 pub mod decode;
 pub mod demo;
+pub mod explain;
 pub mod export;
 pub mod geometry;
 pub mod loader;

@@ -15,6 +15,7 @@ use crate::cluster::{Method, ParamError, Params};
 use crate::decode::{BadLine, Decoder, DecoderConfig, Dialect, Format};
 use crate::demo;
 use crate::export::ClusterRow;
+use crate::geometry::Point;
 use crate::log::Log;
 use crate::recording::{Recording, RecordingError};
 use crate::render::{self, Layers, Persistence, View};
@@ -509,6 +510,29 @@ impl Session {
         Ok(self.analysis.recluster(p)?)
     }
 
+    /// Explain mode: shows the sweep on show clustered up to `step` (clamped to its particles),
+    /// or ends it (`None`). Returns the step shown.
+    pub fn set_explain(&mut self, step: Option<usize>) -> Option<usize> {
+        let n = self.explained_particles().len();
+        self.layers.explain = step.filter(|_| n > 0).map(|s| s.min(n - 1));
+        self.layers.explain
+    }
+
+    /// The particles explain mode steps through: the newest sweep on show.
+    fn explained_particles(&self) -> &[crate::reading::Particle] {
+        render::visible_groups(&self.analysis, &self.layers).last().map_or(&[], |(g, _)| &g.particles[..])
+    }
+
+    /// Explain mode's words for the step shown, and "step k of n".
+    pub fn explain_text(&self) -> Option<(String, String)> {
+        let step = self.layers.explain?;
+        let ps = self.explained_particles();
+        let t = self.params().threshold_cm();
+        let steps = crate::explain::steps(ps, t);
+        let s = steps.get(step)?;
+        Some((crate::explain::describe(s, ps, t), format!("Step {} of {}", step + 1, steps.len())))
+    }
+
     /// Sets where each cluster's object is placed and re-estimates.
     pub fn set_estimator(&mut self, estimator: crate::cluster::Estimator) -> Result<(), SessionError> {
         let p = self.params().with_estimator(estimator);
@@ -598,6 +622,39 @@ impl Session {
             }
         }
         best.map(|(_, s, id)| (s, id))
+    }
+
+    /// The beam view on or off.
+    pub fn set_beam_cone(&mut self, on: bool) {
+        self.layers.beam_cone = on;
+        if !on {
+            self.layers.beam = None;
+        }
+    }
+
+    /// Shows the beam cone a particle near canvas pixel `(x, y)` came from (within 8 px), or
+    /// none; returns whether the drawing changed.
+    pub fn hover_beam(&mut self, view: &View, x: f32, y: f32) -> bool {
+        let before = self.layers.beam;
+        self.layers.beam = None;
+        if self.layers.beam_cone {
+            let mut best: Option<(f32, render::Beam)> = None;
+            let vantages = self.analysis.vantages();
+            for (g, _) in render::visible_groups(&self.analysis, &self.layers) {
+                for p in &g.particles {
+                    let (px, py) = view.to_px(p.pos);
+                    let d = ((px - x).powi(2) + (py - y).powi(2)).sqrt();
+                    if d <= 8.0 * view.dpr && best.map_or(true, |(bd, _)| d < bd) {
+                        let pose = vantages.get(p.vantage as usize).copied().unwrap_or_default();
+                        let origin = Point::new(pose.x, pose.y);
+                        let bearing_deg = (p.pos.y - origin.y).atan2(p.pos.x - origin.x).to_degrees();
+                        best = Some((d, render::Beam { origin, bearing_deg, width_deg: render::BEAM_WIDTH_DEG }));
+                    }
+                }
+            }
+            self.layers.beam = best.map(|(_, b)| b);
+        }
+        self.layers.beam != before
     }
 
     /// Highlights a cluster (its particles ringed on the map), or none.

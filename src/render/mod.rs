@@ -73,6 +73,31 @@ pub struct Layers {
     /// The raw view ("before"): every particle in one neutral colour, no centroids.
     #[serde(default)]
     pub raw: bool,
+    /// Explain mode: the newest shown sweep's clustering (by the sweep method, at the
+    /// analysis's threshold) up to this step (see [`crate::explain`]): placed particles in
+    /// their clusters so far, the rest faint, the compared pair joined by a line; no centroids.
+    #[serde(skip)]
+    pub explain: Option<usize>,
+    /// The beam view: draw the cone of [`Self::beam`], or of the live sweep line.
+    #[serde(default)]
+    pub beam_cone: bool,
+    /// The cone of the particle hovered (drawn when [`Self::beam_cone`] is on).
+    #[serde(skip)]
+    pub beam: Option<Beam>,
+}
+
+/// The HC-SR04's beam, full width, degrees (its main lobe; the datasheet's "15 degree").
+pub const BEAM_WIDTH_DEG: f64 = 15.0;
+
+/// The sonar's beam at one bearing, drawn as a cone (why one object makes an arc).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Beam {
+    /// The sensor's position, cm.
+    pub origin: Point,
+    /// The beam axis's world bearing, degrees.
+    pub bearing_deg: f64,
+    /// The beam's full width, degrees (the HC-SR04's main lobe is about 15°).
+    pub width_deg: f64,
 }
 
 impl Default for Layers {
@@ -85,6 +110,9 @@ impl Default for Layers {
             cursor: None,
             highlight: None,
             raw: false,
+            explain: None,
+            beam_cone: false,
+            beam: None,
         }
     }
 }
@@ -225,13 +253,29 @@ pub fn marks(analysis: &Analysis, view: &View, layers: Layers) -> Vec<Mark> {
 
     let origins: Vec<(f32, f32)> = analysis.vantages().iter().map(|v| view.to_px(Point::new(v.x, v.y))).collect();
     let origin_of = |p: &Particle| origins.get(p.vantage as usize).copied().unwrap_or(view.origin);
+    let t = analysis.params().threshold_cm();
+    let explained = layers.explain.and_then(|step| visible.last().map(|(g, _)| (*g, step, t)));
+    let live_beam =
+        layers.sweep_angle.map(|b| Beam { origin: Point::new(0.0, 0.0), bearing_deg: b, width_deg: BEAM_WIDTH_DEG });
+    if let Some(beam) = layers.beam.or(live_beam).filter(|_| layers.beam_cone) {
+        out.push(beam_mark(view, &beam));
+    }
     for &(g, opacity) in &visible {
         // Each particle's colour: its shown cluster's, or grey.
         let base = if layers.raw { style::LABEL } else { style::HIDDEN };
         let mut colours = vec![base; g.particles.len()];
-        for c in g.clusters.iter().filter(|c| c.shown && !layers.raw) {
-            for &m in &c.members {
-                colours[m as usize] = style::cluster_colour(c.id);
+        match explained {
+            Some((eg, step, t)) if std::ptr::eq(eg, g) => {
+                for s in crate::explain::steps(&g.particles, t).iter().take(step + 1) {
+                    colours[s.index] = style::cluster_colour(s.cluster + 1);
+                }
+            }
+            _ => {
+                for c in g.clusters.iter().filter(|c| c.shown && !layers.raw) {
+                    for &m in &c.members {
+                        colours[m as usize] = style::cluster_colour(c.id);
+                    }
+                }
             }
         }
         let coloured: Vec<(&Particle, [u8; 4])> = g.particles.iter().zip(colours).collect();
@@ -249,7 +293,25 @@ pub fn marks(analysis: &Analysis, view: &View, layers: Layers) -> Vec<Mark> {
         }
     }
 
-    for &(g, opacity) in &visible {
+    if let Some((g, step, _)) = explained {
+        // The particle placed, ringed, and the one it was compared with.
+        if let Some(p) = g.particles.get(step) {
+            let here = view.to_px(p.pos);
+            if let Some(q) = step.checked_sub(1).and_then(|k| g.particles.get(k)) {
+                let paths = vec![vec![view.to_px(q.pos), here]];
+                out.push(Mark::Lines { paths, colour: style::SWEEP, alpha: 1.0, width: 2.0 * d });
+            }
+            out.push(Mark::Discs {
+                centres: vec![here],
+                radius: 6.0 * d,
+                colour: style::SWEEP,
+                alpha: 1.0,
+                filled: false,
+                outline: Some((style::SWEEP, 2.0 * d)),
+            });
+        }
+    }
+    for &(g, opacity) in visible.iter().filter(|_| explained.is_none()) {
         for c in g.clusters.iter().filter(|c| c.shown && !layers.raw) {
             let (x, y) = view.to_px(c.centroid);
             let r = style::centroid_radius(c.weight) * d;
@@ -322,6 +384,22 @@ pub fn marks(analysis: &Analysis, view: &View, layers: Layers) -> Vec<Mark> {
     let centres = if origins.is_empty() { vec![view.origin] } else { origins };
     out.push(Mark::Discs { centres, radius: 4.0 * d, colour: style::INK, alpha: 1.0, filled: true, outline: None });
     out
+}
+
+/// The beam cone: its two edges out to the map's rim and the arc between them.
+fn beam_mark(view: &View, beam: &Beam) -> Mark {
+    let at = |r: f64, b: f64| {
+        let rel = Point::from_polar(r, b);
+        view.to_px(Point::new(beam.origin.x + rel.x, beam.origin.y + rel.y))
+    };
+    let (half, r) = (beam.width_deg / 2.0, view.max_range_cm);
+    let mut outline = vec![at(0.0, 0.0)];
+    let n = 24;
+    for k in 0..=n {
+        outline.push(at(r, beam.bearing_deg - half + beam.width_deg * k as f64 / n as f64));
+    }
+    outline.push(at(0.0, 0.0));
+    Mark::Lines { paths: vec![outline], colour: style::SWEEP, alpha: 0.7, width: 1.5 * view.dpr }
 }
 
 /// Calls `draw` once per distinct colour with that colour's particles (keeps paths few and big).

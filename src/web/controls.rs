@@ -108,6 +108,14 @@ impl Wiring {
                 finish(&inner, &error, result);
             })?);
         }
+        if let Some(beam) = dom::find_optional::<HtmlInputElement>(root, "show-beam") {
+            beam.set_checked(inner.borrow().session.layers().beam_cone);
+            let (inner, error, box_) = (inner.clone(), error.clone(), beam.clone());
+            listeners.push(Listener::new(&beam, "change", move |_| {
+                inner.borrow_mut().session.set_beam_cone(box_.checked());
+                finish(&inner, &error, Ok(()));
+            })?);
+        }
         for target in [particles.clone(), lines.clone()] {
             let (inner, error, particles, lines) = (inner.clone(), error.clone(), particles.clone(), lines.clone());
             listeners.push(Listener::new(&target, "change", move |_| {

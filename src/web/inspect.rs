@@ -66,7 +66,7 @@ impl InspectWiring {
                 let Some(e) = e.dyn_ref::<PointerEvent>() else { return };
                 let mut i = inner.borrow_mut();
                 let p = at(&i, e);
-                let (w, h, dpr) = (i.canvas.width(), i.canvas.height(), i.dpr);
+                let (w, h, dpr) = (i.canvas.width(), i.canvas.height(), i.map_dpr());
                 let down: Vec<(i32, (f32, f32))> = pointers.borrow().iter().map(|(k, v)| (*k, *v)).collect();
                 match down.len() {
                     1 if down[0].0 == e.pointer_id() => {
@@ -90,6 +90,7 @@ impl InspectWiring {
                         let view = i.session.view(w, h, dpr);
                         let hit = i.session.hit(&view, p.0, p.1);
                         i.session.set_highlight(hit);
+                        i.session.hover_beam(&view, p.0, p.1);
                         show(&i);
                     }
                 }
@@ -116,7 +117,7 @@ impl InspectWiring {
                 let _ = canvas2.set_pointer_capture(e.pointer_id());
                 pointers.borrow_mut().insert(e.pointer_id(), p);
                 // A tap selects, as hovering does with a mouse.
-                let view = i.session.view(i.canvas.width(), i.canvas.height(), i.dpr);
+                let view = i.session.view(i.canvas.width(), i.canvas.height(), i.map_dpr());
                 if let Some(hit) = i.session.hit(&view, p.0, p.1) {
                     i.session.set_highlight(Some(hit));
                     show(&i);
@@ -140,7 +141,7 @@ impl InspectWiring {
                 let mut i = inner.borrow_mut();
                 let p = at(&i, w);
                 let factor = (-w.delta_y() * 0.0015).exp();
-                let (cw, ch, dpr) = (i.canvas.width(), i.canvas.height(), i.dpr);
+                let (cw, ch, dpr) = (i.canvas.width(), i.canvas.height(), i.map_dpr());
                 i.session.zoom_at(cw, ch, dpr, factor, p.0, p.1);
                 let _ = i.redraw();
             })?);

@@ -11,9 +11,11 @@ mod compare;
 mod controls;
 mod dom;
 mod error;
+mod explain;
 mod exports;
 mod inspect;
 mod js;
+mod keys;
 mod loading;
 mod panic;
 mod rig;
@@ -56,6 +58,8 @@ struct Inner {
     raf: Option<Closure<dyn FnMut()>>,
     /// A large file being read by the worker.
     loading: Option<loading::Load>,
+    /// How big the map's marks and labels are (1; larger in projector mode).
+    ink: f32,
 }
 
 impl Inner {
@@ -65,13 +69,14 @@ impl Inner {
         if self.pixmap.as_ref().map(|p| (p.width(), p.height())) != Some((w, h)) {
             self.pixmap = Pixmap::new(w, h); // None for a zero-sized (hidden) canvas
         }
+        let dpr = self.map_dpr();
         if let Some(pixmap) = self.pixmap.as_mut() {
             let compared = match self.compare.as_mut() {
-                Some(c) => c.draw(&self.session, pixmap, self.dpr)?,
+                Some(c) => c.draw(&self.session, pixmap, dpr)?,
                 None => false,
             };
             if !compared {
-                self.session.render(pixmap, self.dpr);
+                self.session.render(pixmap, dpr);
             }
             canvas::blit(&self.ctx, pixmap, &mut self.buffer)?;
         }
@@ -80,6 +85,11 @@ impl Inner {
             self.save_settings();
         }
         Ok(())
+    }
+
+    /// The pixel ratio the map is drawn (and hit-tested) at: the screen's, times the ink.
+    fn map_dpr(&self) -> f32 {
+        self.dpr * self.ink
     }
 
     /// A link to this page carrying the current settings.
@@ -228,6 +238,8 @@ pub struct App {
     _timeline: Option<timeline::TimelineWiring>,
     _inspect: Option<inspect::InspectWiring>,
     _compare: Option<compare::CompareWiring>,
+    _explain: Option<explain::ExplainWiring>,
+    _keys: Option<keys::KeyWiring>,
 }
 
 fn js(e: impl std::fmt::Display) -> JsError {
@@ -257,6 +269,7 @@ impl App {
             raf_pending: false,
             raf: None,
             loading: None,
+            ink: 1.0,
         };
         let app = App {
             inner: Rc::new(RefCell::new(inner)),
@@ -266,6 +279,8 @@ impl App {
             _timeline: None,
             _inspect: None,
             _compare: None,
+            _explain: None,
+            _keys: None,
         };
         app.render()?;
         Ok(app)
@@ -337,6 +352,12 @@ impl App {
         }
         if dom::find_optional::<web_sys::Element>(&root, "export-csv").is_some() {
             app._exports = Some(exports::ExportWiring::bind(&root, &app.inner).map_err(js)?);
+        }
+        if dom::find_optional::<web_sys::Element>(&root, "explain-panel").is_some() {
+            app._explain = Some(explain::ExplainWiring::bind(&root, &app.inner).map_err(js)?);
+        }
+        if dom::find_optional::<web_sys::Element>(&root, "help").is_some() {
+            app._keys = Some(keys::KeyWiring::bind(&root, &app.inner).map_err(js)?);
         }
         Ok(app)
     }
@@ -418,7 +439,7 @@ impl App {
     /// top-left corner (for tests and for pointing at things).
     pub fn css_px_of(&self, x_cm: f64, y_cm: f64) -> Vec<f32> {
         let i = self.inner.borrow();
-        let view = i.session.view(i.canvas.width(), i.canvas.height(), i.dpr);
+        let view = i.session.view(i.canvas.width(), i.canvas.height(), i.map_dpr());
         let (x, y) = view.to_px(crate::geometry::Point::new(x_cm, y_cm));
         vec![x / i.dpr, y / i.dpr]
     }
