@@ -32,6 +32,7 @@
 //! | [`explain`] | the sweep method one comparison at a time (the page's explain mode) |
 //! | [`export`] | CSV and JSON of an analysis |
 //! | [`render`] | the map drawn into a tiny-skia pixmap (grid, particles, lines, centroids, labels) |
+//! | [`truth`] | ground truth: a simulated scene's objects against the clusters found |
 //! | [`demo`] | the built-in demo sweep |
 //! | [`session`] | what the page shows: a source, its analysis, the controls' values |
 //! | [`settings`] | the page's settings as a query string (reloads, share links) |
@@ -60,6 +61,7 @@ pub mod session;
 pub mod session_file;
 pub mod settings;
 pub mod sweep;
+pub mod truth;
 
 #[cfg(target_arch = "wasm32")]
 pub mod web;

@@ -1,0 +1,243 @@
+//! Ground truth: how a simulated scene's true objects compare with the clusters found.
+//!
+//! In simulation we know where the objects are, so a class can watch the paper's trade-off
+//! happen: a larger threshold gives fewer clusters but may merge two objects into one; a higher
+//! minimum weight hides uncertain clusters, false ones first. The rules, kept simple enough to
+//! say aloud:
+//!
+//! - The sonar sees surfaces, so an estimate's **error** is its distance to the object's
+//!   outline (0 inside it).
+//! - An estimate is **at** an object when that distance is at most [`MATCH_CM`]; it is assigned
+//!   to the nearest object it is at. One at no object but at a wall is a wall's echo (walls are
+//!   real, just not objects to find); one at nothing is a **false** cluster.
+//! - An object with two or more estimates assigned is **split**; its error is its nearest one's.
+//! - An object with none assigned, but at an estimate assigned to another object, was
+//!   **merged** into it (its error is that estimate's); with none at all it was **missed**.
+
+use crate::geometry::Point;
+
+/// How far (cm) an estimate may be from an object's outline and still count as that object's.
+pub const MATCH_CM: f64 = 25.0;
+
+/// A true object's shape, in the world frame (cm).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// A round object: a can, a table leg, a person.
+    Round {
+        /// Its centre.
+        centre: Point,
+        /// Its radius.
+        radius: f64,
+    },
+    /// A closed polygon (a box's four corners, in order).
+    Polygon(Vec<Point>),
+    /// A wall: a segment. Not an object to find; estimates on it are not false.
+    Wall(Point, Point),
+}
+
+/// One true object of a scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrueObject {
+    /// What the panel calls it ("can 1").
+    pub label: String,
+    /// Where it is.
+    pub shape: Shape,
+}
+
+impl TrueObject {
+    /// Distance (cm) from `p` to the object's outline; 0 inside a round object or a polygon.
+    pub fn distance(&self, p: Point) -> f64 {
+        match &self.shape {
+            Shape::Round { centre, radius } => (p.distance(*centre) - radius).max(0.0),
+            Shape::Wall(a, b) => segment_distance(p, *a, *b),
+            Shape::Polygon(corners) => {
+                if corners.len() >= 3 && inside(p, corners) {
+                    return 0.0;
+                }
+                let n = corners.len();
+                (0..n).map(|k| segment_distance(p, corners[k], corners[(k + 1) % n])).fold(f64::INFINITY, f64::min)
+            }
+        }
+    }
+
+    /// True for walls.
+    pub fn is_wall(&self) -> bool {
+        matches!(self.shape, Shape::Wall(..))
+    }
+}
+
+fn segment_distance(p: Point, a: Point, b: Point) -> f64 {
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    let len2 = dx * dx + dy * dy;
+    let t = if len2 > 0.0 { (((p.x - a.x) * dx + (p.y - a.y) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    p.distance(Point::new(a.x + t * dx, a.y + t * dy))
+}
+
+/// Even-odd rule.
+fn inside(p: Point, corners: &[Point]) -> bool {
+    let mut result = false;
+    let n = corners.len();
+    for k in 0..n {
+        let (a, b) = (corners[k], corners[(k + n - 1) % n]);
+        if (a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x {
+            result = !result;
+        }
+    }
+    result
+}
+
+/// How one true object fared.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjectResult {
+    /// Its label.
+    pub label: String,
+    /// Estimates assigned to it.
+    pub estimates: usize,
+    /// The estimate of another object it was merged into (index into the estimates).
+    pub merged_into: Option<usize>,
+    /// Distance (cm) from its nearest estimate (or the one it merged into) to its outline.
+    pub error_cm: Option<f64>,
+}
+
+impl ObjectResult {
+    /// Found on its own (maybe split).
+    pub fn found(&self) -> bool {
+        self.estimates > 0
+    }
+}
+
+/// The comparison of a scene's objects with a set of estimates.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TruthReport {
+    /// Each non-wall object, in the scene's order.
+    pub objects: Vec<ObjectResult>,
+    /// Estimates that stand for two or more objects.
+    pub merged: usize,
+    /// Objects with two or more estimates.
+    pub split: usize,
+    /// Estimates at no object and no wall.
+    pub false_clusters: usize,
+    /// Estimates on walls.
+    pub wall_clusters: usize,
+    /// Objects neither found nor merged.
+    pub missed: usize,
+}
+
+impl TruthReport {
+    /// Mean error (cm) over the objects with an estimate (found or merged), if any.
+    pub fn mean_error_cm(&self) -> Option<f64> {
+        let errors: Vec<f64> = self.objects.iter().filter_map(|o| o.error_cm).collect();
+        (!errors.is_empty()).then(|| errors.iter().sum::<f64>() / errors.len() as f64)
+    }
+}
+
+/// Compares `objects` (walls included) with `estimates` (world frame, cm); see the module docs.
+pub fn compare(objects: &[TrueObject], estimates: &[Point]) -> TruthReport {
+    let things: Vec<&TrueObject> = objects.iter().filter(|o| !o.is_wall()).collect();
+    let walls: Vec<&TrueObject> = objects.iter().filter(|o| o.is_wall()).collect();
+    // Each estimate's object: the nearest it is at.
+    let assigned: Vec<Option<usize>> = estimates
+        .iter()
+        .map(|&e| {
+            things
+                .iter()
+                .enumerate()
+                .map(|(k, o)| (k, o.distance(e)))
+                .filter(|&(_, d)| d <= MATCH_CM)
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(k, _)| k)
+        })
+        .collect();
+    let mut report =
+        TruthReport { objects: Vec::new(), merged: 0, split: 0, false_clusters: 0, wall_clusters: 0, missed: 0 };
+    for (e, a) in estimates.iter().zip(&assigned) {
+        if a.is_none() {
+            if walls.iter().any(|w| w.distance(*e) <= MATCH_CM) {
+                report.wall_clusters += 1;
+            } else {
+                report.false_clusters += 1;
+            }
+        }
+    }
+    let mut merged_estimates: Vec<usize> = Vec::new();
+    for (k, o) in things.iter().enumerate() {
+        let mine: Vec<usize> = (0..estimates.len()).filter(|&i| assigned[i] == Some(k)).collect();
+        let nearest = |list: &mut dyn Iterator<Item = usize>| {
+            list.map(|i| (i, o.distance(estimates[i]))).min_by(|a, b| a.1.total_cmp(&b.1))
+        };
+        let mut result = ObjectResult { label: o.label.clone(), estimates: mine.len(), merged_into: None, error_cm: None };
+        if let Some((_, d)) = nearest(&mut mine.iter().copied()) {
+            result.error_cm = Some(d);
+        } else if let Some((i, d)) =
+            nearest(&mut (0..estimates.len()).filter(|&i| assigned[i].is_some() && o.distance(estimates[i]) <= MATCH_CM))
+        {
+            result.merged_into = Some(i);
+            result.error_cm = Some(d);
+            if !merged_estimates.contains(&i) {
+                merged_estimates.push(i);
+            }
+        } else {
+            report.missed += 1;
+        }
+        if mine.len() >= 2 {
+            report.split += 1;
+        }
+        report.objects.push(result);
+    }
+    report.merged = merged_estimates.len();
+    report
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn can(label: &str, x: f64, y: f64) -> TrueObject {
+        TrueObject { label: label.into(), shape: Shape::Round { centre: Point::new(x, y), radius: 3.0 } }
+    }
+
+    #[test]
+    fn distances_to_outlines() {
+        assert_eq!(can("c", 0.0, 100.0).distance(Point::new(0.0, 90.0)), 7.0);
+        assert_eq!(can("c", 0.0, 100.0).distance(Point::new(0.0, 100.0)), 0.0);
+        let wall = TrueObject { label: "w".into(), shape: Shape::Wall(Point::new(-50.0, 200.0), Point::new(50.0, 200.0)) };
+        assert_eq!(wall.distance(Point::new(0.0, 190.0)), 10.0);
+        assert_eq!(wall.distance(Point::new(80.0, 200.0)), 30.0);
+        let square = [Point::new(0.0, 0.0), Point::new(10.0, 0.0), Point::new(10.0, 10.0), Point::new(0.0, 10.0)];
+        let boxed = TrueObject { label: "b".into(), shape: Shape::Polygon(square.to_vec()) };
+        assert_eq!(boxed.distance(Point::new(5.0, 5.0)), 0.0);
+        assert_eq!(boxed.distance(Point::new(5.0, -4.0)), 4.0);
+    }
+
+    #[test]
+    fn found_split_merged_false_and_missed() {
+        let wall = TrueObject { label: "wall".into(), shape: Shape::Wall(Point::new(-100.0, 300.0), Point::new(100.0, 300.0)) };
+        let objects = [
+            can("a", 0.0, 100.0),
+            can("b", 100.0, 0.0),
+            can("c", 112.0, 0.0),
+            can("d", -100.0, 0.0),
+            can("e", 0.0, -150.0),
+            wall,
+        ];
+        let estimates = [
+            Point::new(0.0, 95.0),    // a
+            Point::new(0.0, 104.0),   // a again: split
+            Point::new(106.0, 0.0),   // b (nearer) and c: merged
+            Point::new(-96.0, 0.0),   // d
+            Point::new(0.0, 290.0),   // the wall
+            Point::new(200.0, 200.0), // nothing
+        ];
+        let r = compare(&objects, &estimates);
+        assert_eq!(r.objects.len(), 5, "walls are not objects to find");
+        assert_eq!((r.split, r.merged, r.false_clusters, r.wall_clusters, r.missed), (1, 1, 1, 1, 1));
+        assert_eq!(r.objects[0].estimates, 2);
+        assert_eq!(r.objects[0].error_cm, Some(1.0));
+        assert!(r.objects[1].found() && r.objects[1].error_cm == Some(3.0));
+        assert_eq!(r.objects[2].merged_into, Some(2));
+        assert_eq!(r.objects[2].error_cm, Some(3.0));
+        assert_eq!(r.objects[3].error_cm, Some(1.0));
+        assert!(!r.objects[4].found() && r.objects[4].error_cm.is_none());
+        assert_eq!(r.mean_error_cm(), Some((1.0 + 3.0 + 3.0 + 1.0) / 4.0));
+    }
+}
