@@ -172,6 +172,10 @@ pub struct Session {
     from_rig: bool,
     /// The user's zoom and pan.
     adjust: render::ViewAdjust,
+    /// A simulated scene's true objects (empty for real data).
+    truth: Vec<crate::truth::TrueObject>,
+    /// Whether they are drawn.
+    show_truth: bool,
 }
 
 impl Session {
@@ -206,6 +210,8 @@ impl Session {
             live: None,
             from_rig: false,
             adjust: render::ViewAdjust::default(),
+            truth: Vec::new(),
+            show_truth: true,
         })
     }
 
@@ -225,6 +231,8 @@ impl Session {
             live: None,
             from_rig: false,
             adjust: render::ViewAdjust::default(),
+            truth: Vec::new(),
+            show_truth: true,
         }
     }
 
@@ -277,6 +285,8 @@ impl Session {
             live: Some(Live { decoder: Decoder::new(config), recent: VecDeque::new(), last_byte_ms: None }),
             from_rig: true,
             adjust: render::ViewAdjust::default(),
+            truth: Vec::new(),
+            show_truth: true,
         }
     }
 
@@ -685,8 +695,40 @@ impl Session {
     /// Draws the map into `pixmap` at pixel ratio `dpr`.
     pub fn render(&self, pixmap: &mut Pixmap, dpr: f32) -> View {
         let view = self.view(pixmap.width(), pixmap.height(), dpr);
-        render::render(pixmap, &self.analysis, &view, self.layers);
+        let underlay = if self.show_truth { render::truth_marks(&view, &self.truth) } else { Vec::new() };
+        render::rasterize(pixmap, &render::marks_over(&self.analysis, &view, self.layers, underlay));
         view
+    }
+
+    /// Sets a simulated scene's true objects (drawn when [`Self::set_show_truth`] is on).
+    pub fn set_truth(&mut self, objects: Vec<crate::truth::TrueObject>) {
+        self.truth = objects;
+    }
+
+    /// The true objects, if the data is simulated.
+    pub fn truth(&self) -> &[crate::truth::TrueObject] {
+        &self.truth
+    }
+
+    /// Draws the true objects faintly, or not.
+    pub fn set_show_truth(&mut self, on: bool) {
+        self.show_truth = on;
+    }
+
+    /// The clusters on show against the true objects, with the chosen estimate, the mean and
+    /// the arc estimate (for the ground-truth panel); `None` without a scene.
+    pub fn truth_reports(&self) -> Option<[crate::truth::TruthReport; 3]> {
+        if self.truth.is_empty() {
+            return None;
+        }
+        let visible = render::visible_groups(&self.analysis, &self.layers);
+        // The newest sweep on show: the per-vantage view the panel describes.
+        let (g, _) = visible.last()?;
+        let shown: Vec<&crate::cluster::Cluster> = g.clusters.iter().filter(|c| c.shown).collect();
+        let report = |f: &dyn Fn(&crate::cluster::Cluster) -> Point| {
+            crate::truth::compare(&self.truth, &shown.iter().map(|c| f(c)).collect::<Vec<_>>())
+        };
+        Some([report(&|c| c.centroid), report(&|c| c.mean), report(&|c| c.arc)])
     }
 
     /// Draws the two maps of a comparison at the same scale and centre, and says what each is:

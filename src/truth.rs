@@ -165,12 +165,13 @@ pub fn compare(objects: &[TrueObject], estimates: &[Point]) -> TruthReport {
         let nearest = |list: &mut dyn Iterator<Item = usize>| {
             list.map(|i| (i, o.distance(estimates[i]))).min_by(|a, b| a.1.total_cmp(&b.1))
         };
-        let mut result = ObjectResult { label: o.label.clone(), estimates: mine.len(), merged_into: None, error_cm: None };
+        let mut result =
+            ObjectResult { label: o.label.clone(), estimates: mine.len(), merged_into: None, error_cm: None };
         if let Some((_, d)) = nearest(&mut mine.iter().copied()) {
             result.error_cm = Some(d);
-        } else if let Some((i, d)) =
-            nearest(&mut (0..estimates.len()).filter(|&i| assigned[i].is_some() && o.distance(estimates[i]) <= MATCH_CM))
-        {
+        } else if let Some((i, d)) = nearest(
+            &mut (0..estimates.len()).filter(|&i| assigned[i].is_some() && o.distance(estimates[i]) <= MATCH_CM),
+        ) {
             result.merged_into = Some(i);
             result.error_cm = Some(d);
             if !merged_estimates.contains(&i) {
@@ -200,7 +201,8 @@ mod tests {
     fn distances_to_outlines() {
         assert_eq!(can("c", 0.0, 100.0).distance(Point::new(0.0, 90.0)), 7.0);
         assert_eq!(can("c", 0.0, 100.0).distance(Point::new(0.0, 100.0)), 0.0);
-        let wall = TrueObject { label: "w".into(), shape: Shape::Wall(Point::new(-50.0, 200.0), Point::new(50.0, 200.0)) };
+        let wall =
+            TrueObject { label: "w".into(), shape: Shape::Wall(Point::new(-50.0, 200.0), Point::new(50.0, 200.0)) };
         assert_eq!(wall.distance(Point::new(0.0, 190.0)), 10.0);
         assert_eq!(wall.distance(Point::new(80.0, 200.0)), 30.0);
         let square = [Point::new(0.0, 0.0), Point::new(10.0, 0.0), Point::new(10.0, 10.0), Point::new(0.0, 10.0)];
@@ -211,7 +213,10 @@ mod tests {
 
     #[test]
     fn found_split_merged_false_and_missed() {
-        let wall = TrueObject { label: "wall".into(), shape: Shape::Wall(Point::new(-100.0, 300.0), Point::new(100.0, 300.0)) };
+        let wall = TrueObject {
+            label: "wall".into(),
+            shape: Shape::Wall(Point::new(-100.0, 300.0), Point::new(100.0, 300.0)),
+        };
         let objects = [
             can("a", 0.0, 100.0),
             can("b", 100.0, 0.0),

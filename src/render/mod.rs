@@ -232,7 +232,14 @@ pub enum Mark {
 
 /// The marks of a map of `analysis` in `view`.
 pub fn marks(analysis: &Analysis, view: &View, layers: Layers) -> Vec<Mark> {
+    marks_over(analysis, view, layers, Vec::new())
+}
+
+/// Like [`marks`], with `underlay` drawn over the grid and under everything else (a simulated
+/// scene's true objects).
+pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Vec<Mark>) -> Vec<Mark> {
     let mut out = grid_marks(view);
+    out.extend(underlay);
     let d = view.dpr;
     let visible = visible_groups(analysis, &layers);
 
@@ -383,6 +390,43 @@ pub fn marks(analysis: &Analysis, view: &View, layers: Layers) -> Vec<Mark> {
     }
     let centres = if origins.is_empty() { vec![view.origin] } else { origins };
     out.push(Mark::Discs { centres, radius: 4.0 * d, colour: style::INK, alpha: 1.0, filled: true, outline: None });
+    out
+}
+
+/// A simulated scene's true objects, drawn faintly: round objects as circles, boxes and walls
+/// as their outlines.
+pub fn truth_marks(view: &View, objects: &[crate::truth::TrueObject]) -> Vec<Mark> {
+    use crate::truth::Shape;
+    let d = view.dpr;
+    let mut lines = Vec::new();
+    let mut out = Vec::new();
+    for o in objects {
+        match &o.shape {
+            Shape::Round { centre, radius } => {
+                let (x, y) = view.to_px(*centre);
+                let (ex, _) = view.to_px(Point::new(centre.x + radius, centre.y));
+                out.push(Mark::Discs {
+                    centres: vec![(x, y)],
+                    radius: (ex - x).abs().max(1.5 * d),
+                    colour: style::TRUTH,
+                    alpha: 0.4,
+                    filled: false,
+                    outline: Some((style::TRUTH, 2.0 * d)),
+                });
+            }
+            Shape::Polygon(corners) => {
+                let mut path: Vec<(f32, f32)> = corners.iter().map(|c| view.to_px(*c)).collect();
+                if let Some(&first) = path.first() {
+                    path.push(first);
+                }
+                lines.push(path);
+            }
+            Shape::Wall(a, b) => lines.push(vec![view.to_px(*a), view.to_px(*b)]),
+        }
+    }
+    if !lines.is_empty() {
+        out.insert(0, Mark::Lines { paths: lines, colour: style::TRUTH, alpha: 0.3, width: 3.0 * d });
+    }
     out
 }
 

@@ -21,6 +21,8 @@ pub const HIDDEN: [u8; 4] = rgb(0x64748b);
 pub const SWEEP: [u8; 4] = rgb(0x56b4e9);
 /// Centroid outlines and weight labels.
 pub const INK: [u8; 4] = rgb(0xf8fafc);
+/// A simulated scene's true objects, drawn faintly under the map: a pale neutral no cluster uses.
+pub const TRUTH: [u8; 4] = rgb(0xcbd5e1);
 
 /// Colours for shown clusters, cycled by cluster id.
 pub const PALETTE: [[u8; 4]; 6] = [
