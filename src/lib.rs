@@ -32,6 +32,7 @@
 //! | [`export`] | CSV and JSON of an analysis |
 //! | [`render`] | the map drawn into a tiny-skia pixmap (grid, particles, lines, centroids, labels) |
 //! | [`demo`] | the built-in demo sweep |
+//! | [`sim`] | the simulated rig: a scene, an HC-SR04-like sensor model, a servo writing a dialect's bytes |
 //! | [`session`] | what the page shows: a source, its analysis, the controls' values |
 //! | [`settings`] | the page's settings as a query string (reloads, share links) |
 //! | [`session_file`] | data + settings + poses in one file that reopens to the same view |
@@ -57,6 +58,7 @@ pub mod render;
 pub mod session;
 pub mod session_file;
 pub mod settings;
+pub mod sim;
 pub mod sweep;
 
 #[cfg(target_arch = "wasm32")]
