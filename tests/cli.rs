@@ -233,3 +233,117 @@ fn reads_the_page_s_session_files_with_their_decoder_settings_and_poses() {
     assert!((c["x_cm"].as_f64().expect("x") - 598.1).abs() < 0.5, "{c}");
     let _ = fs::remove_file(&file);
 }
+
+/// A temporary folder of its own for one test.
+fn temp_dir(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sonarmap-{tag}-{}", std::process::id()));
+    fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+#[test]
+fn every_preset_simulates_into_a_log_that_analyze_reads() {
+    let dir = temp_dir("simulate");
+    let presets = ["demo", "empty-room", "three-cans", "two-close", "cluttered-desk", "corridor"];
+    for (preset, dialect) in presets.iter().zip(["sonarmap", "lines", "period", "sonarmap", "labelled", "sonarmap"]) {
+        let file = dir.join(format!("{preset}.txt"));
+        let path = file.to_str().expect("utf-8");
+        let out = sonarmap(&["simulate", "--scene", preset, "--sweeps", "3", "--dialect", dialect, "-o", path]);
+        assert!(out.status.success() && out.stdout.is_empty(), "{preset}: {}", text(&out.stderr));
+        // Detected, not told: the same path as a log from a real rig.
+        let out = sonarmap(&["analyze", path, "--json", "--min-weight", "3"]);
+        assert!(out.status.success(), "{preset}: {}", text(&out.stderr));
+        assert!(out.stderr.is_empty(), "{preset}: no bad lines expected: {}", text(&out.stderr));
+        let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+        assert_eq!(doc["input"]["sweeps"], 3, "{preset}");
+        let clusters = doc["clusters"].as_array().expect("array").len();
+        assert!(clusters >= 3, "{preset} ({dialect}): {clusters} clusters");
+    }
+    // Standard output by default, and the same bytes for the same seed.
+    let a = sonarmap(&["simulate", "--scene", "three-cans", "--seed", "4"]);
+    let b = sonarmap(&["simulate", "--scene", "three-cans", "--seed", "4"]);
+    assert!(a.status.success() && !a.stdout.is_empty());
+    assert_eq!(a.stdout, b.stdout);
+    assert!(text(&a.stdout).starts_with("#sonarmap-rig,1.0,"));
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn two_close_cans_are_one_object_at_20_cm_and_two_at_10() {
+    let dir = temp_dir("two-close");
+    let file = dir.join("two.txt");
+    let path = file.to_str().expect("utf-8");
+    assert!(sonarmap(&["simulate", "--scene", "two-close", "--sweeps", "1", "-o", path]).status.success());
+    // The cans' estimates: (near can's, far can's) counts, by range — the near can's echoes lie
+    // at 95–100 cm, the far one's at 110–114; a merged cluster's centroid sits near the first.
+    let estimates = |threshold: &str| {
+        let out = sonarmap(&["analyze", path, "--json", "--threshold", threshold, "--min-weight", "2"]);
+        let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+        let ranges: Vec<f64> =
+            doc["clusters"].as_array().expect("array").iter().filter_map(|c| c["range_cm"].as_f64()).collect();
+        let count = |lo: f64, hi: f64| ranges.iter().filter(|r| (lo..hi).contains(*r)).count();
+        (count(90.0, 105.0), count(105.0, 120.0))
+    };
+    let (near, far) = estimates("10");
+    assert!(near >= 1 && far == 1, "10 cm: the far can on its own: {near} near, {far} far");
+    let (near, far) = estimates("20");
+    assert!(near >= 1 && far == 0, "20 cm: the far can joined the near one: {near} near, {far} far");
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn simulate_reports_unknown_presets_and_bad_scene_files() {
+    let out = sonarmap(&["simulate", "--scene", "moon-base"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("unknown preset `moon-base`") && err.contains("three-cans") && err.contains("--help"),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty());
+
+    let out = sonarmap(&["simulate", "--scene", "/definitely/not/here.json"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("cannot read scene file /definitely/not/here.json"));
+
+    let dir = temp_dir("bad-scene");
+    let file = dir.join("bad.json");
+    fs::write(
+        &file,
+        r#"{"objects":[{"kind":"round","centre":[0,50],"radius":3},{"kind":"round","centre":[0,90],"radius":0}]}"#,
+    )
+    .expect("write");
+    let out = sonarmap(&["simulate", "--scene", file.to_str().expect("utf-8")]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(err.contains("objects[1] (round)") && err.contains("radius"), "{err}");
+    fs::write(&file, "{ not json").expect("write");
+    let out = sonarmap(&["simulate", "--scene", file.to_str().expect("utf-8")]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("not a scene"), "{}", text(&out.stderr));
+
+    // A scene printed by --print-scene is a scene file.
+    let printed = sonarmap(&["simulate", "--scene", "cluttered-desk", "--print-scene"]);
+    fs::write(&file, &printed.stdout).expect("write");
+    let a = sonarmap(&["simulate", "--scene", file.to_str().expect("utf-8")]);
+    let b = sonarmap(&["simulate", "--scene", "cluttered-desk"]);
+    assert!(a.status.success(), "{}", text(&a.stderr));
+    assert_eq!(a.stdout, b.stdout.clone(), "the same scene gives the same log");
+    let _ = fs::remove_dir_all(&dir);
+
+    for args in [
+        vec!["simulate", "--dialect", "per-sweep"],
+        vec!["simulate", "--sweeps", "0"],
+        vec!["simulate", "--seed", "x"],
+        vec!["simulate", "--bogus"],
+    ] {
+        let out = sonarmap(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(text(&out.stderr).starts_with("sonarmap: "), "{args:?}");
+    }
+    let help = text(&sonarmap(&["simulate", "--help"]).stdout);
+    for word in ["--scene", "--sweeps", "--dialect", "--seed", "--output", "two-close", "EXIT STATUS"] {
+        assert!(help.contains(word), "simulate help lacks {word}");
+    }
+    assert!(text(&sonarmap(&["--help"]).stdout).contains("simulate"));
+}

@@ -5,7 +5,7 @@ use std::fmt;
 use std::path::PathBuf;
 
 use sonarmap::cluster::{Method, ParamError, Params};
-use sonarmap::decode::{ConfigError, DecoderConfig};
+use sonarmap::decode::{ConfigError, DecoderConfig, Dialect};
 use sonarmap::pose::PoseSpan;
 
 /// What the user asked for.
@@ -19,7 +19,31 @@ pub enum Command {
     Version,
     /// Analyse a file.
     Analyze(Box<AnalyzeArgs>),
+    /// Print the help of `simulate`.
+    SimulateHelp,
+    /// Write a simulated rig's log.
+    Simulate(SimulateArgs),
 }
+
+/// The options of `sonarmap simulate`.
+#[derive(Debug, PartialEq)]
+pub struct SimulateArgs {
+    /// A preset's name or a scene file (JSON).
+    pub scene: String,
+    /// How many sweeps to write.
+    pub sweeps: usize,
+    /// The dialect to write.
+    pub dialect: Dialect,
+    /// The random seed.
+    pub seed: u64,
+    /// Write here instead of standard output.
+    pub output: Option<PathBuf>,
+    /// Print the scene as JSON instead of a log (a start for your own scene file).
+    pub print_scene: bool,
+}
+
+/// Most sweeps `simulate` writes (about 7 MB of text).
+pub const MAX_SWEEPS: usize = 10_000;
 
 /// The options of `sonarmap analyze`.
 #[derive(Debug, PartialEq)]
@@ -80,7 +104,7 @@ impl fmt::Display for UsageError {
         match self {
             UsageError::NoCommand => write!(f, "no command given: try `sonarmap analyze FILE`"),
             UsageError::UnknownCommand(c) => {
-                write!(f, "unknown command `{c}`: the command is `analyze`")
+                write!(f, "unknown command `{c}`: the commands are `analyze` and `simulate`")
             }
             UsageError::UnknownOption(o) => write!(f, "unknown option `{o}`"),
             UsageError::MissingValue(o) => {
@@ -107,6 +131,10 @@ fn example(option: &str) -> &'static str {
         "--min-weight" => "3",
         "--min-neighbours" => "5",
         "--method" => "linkage",
+        "--sweeps" => "4",
+        "--seed" => "7",
+        "--scene" => "three-cans",
+        "--dialect" => "sonarmap",
         _ => "VALUE",
     }
 }
@@ -121,6 +149,7 @@ pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
         Some("-h" | "--help" | "help") => return Ok(Command::Help),
         Some("-V" | "--version") => return Ok(Command::Version),
         Some("analyze" | "analyse") => {}
+        Some("simulate") => return parse_simulate(words.cloned().collect()),
         Some(other) if other.starts_with('-') => return Err(UsageError::UnknownOption(other.into())),
         Some(other) => return Err(UsageError::UnknownCommand(other.into())),
         None => return Err(UsageError::NotUnicode(first.to_string_lossy().into())),
@@ -259,6 +288,70 @@ pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
     })))
 }
 
+/// Parses the words after `simulate`.
+fn parse_simulate(words: Vec<OsString>) -> Result<Command, UsageError> {
+    let mut a = SimulateArgs {
+        scene: "demo".into(),
+        sweeps: 2,
+        dialect: Dialect::Sonarmap,
+        seed: 1,
+        output: None,
+        print_scene: false,
+    };
+    let mut rest = words;
+    rest.reverse();
+    while let Some(word) = rest.pop() {
+        let text = word.to_str().ok_or_else(|| UsageError::NotUnicode(word.to_string_lossy().into()))?;
+        let (name, inline) = match text.split_once('=') {
+            Some((n, v)) if n.starts_with("--") => (n, Some(v.to_string())),
+            _ => (text, None),
+        };
+        let mut value = |option: &'static str| -> Result<String, UsageError> {
+            match inline.clone() {
+                Some(v) => Ok(v),
+                None => rest.pop().map(|v| v.to_string_lossy().into_owned()).ok_or(UsageError::MissingValue(option)),
+            }
+        };
+        match name {
+            "-h" | "--help" => return Ok(Command::SimulateHelp),
+            "--scene" | "-s" => a.scene = value("--scene")?,
+            "--sweeps" | "-n" => {
+                let v = value("--sweeps")?;
+                a.sweeps =
+                    v.trim().parse().map_err(|_| UsageError::NotANumber { option: "--sweeps", value: v.clone() })?;
+                if a.sweeps == 0 || a.sweeps > MAX_SWEEPS {
+                    return Err(UsageError::Shape {
+                        option: "--sweeps",
+                        value: v,
+                        expected: "a whole number of sweeps from 1 to 10000",
+                    });
+                }
+            }
+            "--dialect" | "-d" => {
+                let v = value("--dialect")?;
+                a.dialect = Dialect::parse(&v).map_err(UsageError::Decoder)?;
+                if !sonarmap::sim::writes(a.dialect) {
+                    return Err(UsageError::Shape {
+                        option: "--dialect",
+                        value: v,
+                        expected: "a dialect the simulator writes: sonarmap, lines, period, star, semicolon, colon, \
+                                   paren or labelled",
+                    });
+                }
+            }
+            "--seed" => {
+                let v = value("--seed")?;
+                a.seed = v.trim().parse().map_err(|_| UsageError::NotANumber { option: "--seed", value: v.clone() })?;
+            }
+            "--output" | "-o" => a.output = Some(PathBuf::from(value("--output")?)),
+            "--print-scene" if inline.is_none() => a.print_scene = true,
+            _ if !text.starts_with('-') => return Err(UsageError::ExtraArgument(text.to_string())),
+            _ => return Err(UsageError::UnknownOption(text.to_string())),
+        }
+    }
+    Ok(Command::Simulate(a))
+}
+
 fn set_file(slot: &mut Option<PathBuf>, path: PathBuf) -> Result<(), UsageError> {
     if slot.is_some() {
         return Err(UsageError::ExtraArgument(path.to_string_lossy().into()));
@@ -355,6 +448,32 @@ mod tests {
             vec!["analyze", "f", "--size", "0x10"],
             vec!["analyze", "f", "--size", "big"],
             vec!["analyze", "f", "--min-neighbours", "0"],
+        ] {
+            assert!(p(&bad).is_err(), "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn simulate_options() {
+        let Ok(Command::Simulate(a)) = p(&["simulate"]) else { panic!() };
+        assert_eq!((a.scene.as_str(), a.sweeps, a.dialect, a.seed, a.output), ("demo", 2, Dialect::Sonarmap, 1, None));
+        let Ok(Command::Simulate(a)) =
+            p(&["simulate", "--scene", "two-close", "--sweeps=5", "--dialect", "period", "--seed", "9", "-o", "x.txt"])
+        else {
+            panic!()
+        };
+        assert_eq!((a.scene.as_str(), a.sweeps, a.dialect, a.seed), ("two-close", 5, Dialect::Period, 9));
+        assert_eq!(a.output, Some(PathBuf::from("x.txt")));
+        assert_eq!(p(&["simulate", "--help"]), Ok(Command::SimulateHelp));
+        for bad in [
+            vec!["simulate", "--sweeps", "0"],
+            vec!["simulate", "--sweeps", "many"],
+            vec!["simulate", "--dialect", "per-sweep"],
+            vec!["simulate", "--dialect", "morse"],
+            vec!["simulate", "--seed", "-1"],
+            vec!["simulate", "--scene"],
+            vec!["simulate", "three-cans"],
+            vec!["simulate", "--fast"],
         ] {
             assert!(p(&bad).is_err(), "{bad:?}");
         }

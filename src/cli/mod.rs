@@ -1,7 +1,9 @@
-//! The command-line front end: parse, read the file, run the core's analysis, print.
+//! The command-line front end: parse, read the file, run the core's analysis (or the simulated
+//! rig), print.
 //!
-//! Exit codes: 0 success (bad lines are warnings), 1 unreadable input or no readings,
-//! 2 bad usage (including a method that does not suit the data).
+//! Exit codes: 0 success (bad lines are warnings), 1 unreadable input or no readings (or an
+//! unreadable scene file), 2 bad usage (including a method that does not suit the data, and an
+//! unknown preset).
 
 mod args;
 
@@ -9,7 +11,7 @@ use std::ffi::OsString;
 use std::io::{Read, Write};
 use std::process::ExitCode;
 
-use args::{AnalyzeArgs, Command};
+use args::{AnalyzeArgs, Command, SimulateArgs};
 use sonarmap::analysis::{Analysis, Scope};
 use sonarmap::decode::DecoderConfig;
 use sonarmap::export;
@@ -20,12 +22,63 @@ sonarmap — turn a rotating sonar's readings into a map of objects
 
 USAGE:
     sonarmap analyze FILE [OPTIONS]
+    sonarmap simulate [--scene FILE|PRESET] [--sweeps N] [--dialect D] [--seed S] [-o FILE]
     sonarmap --help | --version
 
 COMMANDS:
     analyze    Cluster the readings of FILE and print one row per object estimate
+    simulate   Write the log a simulated rig would send (no hardware needed)
 
-Run `sonarmap analyze --help` for the options and the input formats.
+Run `sonarmap analyze --help` for the options and the input formats, and
+`sonarmap simulate --help` for the scenes.
+";
+
+const SIMULATE_HELP: &str = "\
+sonarmap simulate — write the log a simulated rig would send, for `sonarmap analyze`
+
+USAGE:
+    sonarmap simulate [--scene FILE|PRESET] [--sweeps N] [--dialect D] [--seed S] [-o FILE]
+
+A simulated HC-SR04 on a servo sweeps 0–180° in 1° steps, back and forth, in a 2D scene, and the
+bytes it would send are written: the same bytes `analyze` and the page decode from a real rig.
+The same scene, seed and dialect always give the same bytes.
+
+    sonarmap simulate --scene two-close --sweeps 4 | sonarmap analyze - --threshold 20
+
+OPTIONS:
+    -s, --scene SCENE       A preset, or a scene file (JSON). Default demo. Presets:
+                              demo            three cans and a parcel in a room
+                              empty-room      four walls of a 300×250 cm room
+                              three-cans      three cans 60–120 cm away
+                              two-close       two cans 15 cm apart at 100 cm: one object at
+                                              --threshold 20, two at 10
+                              cluttered-desk  a monitor, a mug, a pen pot, a can, a table leg, a wall
+                              corridor        a corridor walked along in four sweeps, a doorway on
+                                              the left, a person at the far end (#pose lines)
+    -n, --sweeps N          How many sweeps (1–10000). Default 2.
+    -d, --dialect D         sonarmap (default: our firmware's, with the hello line, #sweep,N and
+                            #pose lines), lines (no echo as 0), period, star, semicolon, colon,
+                            paren, labelled (the hobby radar sketches' dialects: readings only).
+        --seed S            The random seed of the sensor's noise (a whole number). Default 1.
+    -o, --output FILE       Write the log to FILE instead of standard output.
+        --print-scene       Print the scene as JSON instead (a start for your own scene file).
+    -h, --help              Print this help.
+
+SCENE FILES:
+    JSON in cm, the rig at the origin facing +y (0° = right, 90° = ahead):
+      { \"name\": \"desk\", \"objects\": [
+          { \"kind\": \"wall\", \"a\": [-150, 120], \"b\": [150, 120] },
+          { \"kind\": \"box\", \"centre\": [0, 100], \"width\": 50, \"depth\": 4, \"angle_deg\": 0 },
+          { \"kind\": \"round\", \"centre\": [-60, 60], \"radius\": 4, \"label\": \"mug\" } ],
+        \"poses\": [ { \"x\": 0, \"y\": 0, \"heading_deg\": 0 } ],
+        \"sonar\": { \"noise_cm\": 0.5, \"dropout_probability\": 0.05 } }
+    poses (optional) is the rig's path, one pose per sweep; sonar (optional) changes the sensor
+    model (see --print-scene for every setting). Coordinates and sizes are limited to ±10000 cm,
+    a scene to 1000 objects.
+
+EXIT STATUS:
+    0  success    1  unreadable or invalid scene file, or the output cannot be written
+    2  bad usage (including an unknown preset)
 ";
 
 const ANALYZE_HELP: &str = "\
@@ -118,6 +171,8 @@ pub fn run(args: &[OsString], out: &mut dyn Write, err: &mut dyn Write) -> ExitC
         Ok(Command::AnalyzeHelp) => write_all(out, ANALYZE_HELP),
         Ok(Command::Version) => write_all(out, concat!("sonarmap ", env!("CARGO_PKG_VERSION"), "\n")),
         Ok(Command::Analyze(a)) => analyze(&a, out, err),
+        Ok(Command::SimulateHelp) => write_all(out, SIMULATE_HELP),
+        Ok(Command::Simulate(a)) => simulate(&a, out, err),
         Err(e) => {
             let _ = writeln!(err, "sonarmap: {e}\nRun `sonarmap --help` for usage.");
             2
@@ -201,6 +256,64 @@ fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
         export::clusters_csv(&analysis)
     };
     write_all(out, &text)
+}
+
+/// The scene a `--scene` names: a preset, else a file. Errors carry their exit code.
+fn load_scene(name: &str) -> Result<sonarmap::sim::Scene, (u8, String)> {
+    use sonarmap::sim::{Scene, PRESETS};
+    if let Some(scene) = Scene::preset(name) {
+        return Ok(scene);
+    }
+    let path = std::path::Path::new(name);
+    let looks_like_a_name = !name.contains(['/', '\\', '.']);
+    let text = match std::fs::read(path) {
+        Ok(bytes) => bytes,
+        Err(_) if looks_like_a_name => {
+            let msg =
+                format!("unknown preset `{name}`: choose one of {}, or give a scene file (.json)", PRESETS.join(", "));
+            return Err((2, msg));
+        }
+        Err(e) => return Err((1, format!("cannot read scene file {name}: {e}"))),
+    };
+    let text = String::from_utf8(text).map_err(|_| (1, format!("cannot read scene file {name}: it is not text")))?;
+    Scene::from_json(&text).map_err(|e| (1, format!("cannot use scene file {name}: {e}")))
+}
+
+fn simulate(a: &SimulateArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
+    let scene = match load_scene(&a.scene) {
+        Ok(s) => s,
+        Err((code, message)) => {
+            let _ = writeln!(err, "sonarmap: {message}");
+            if code == 2 {
+                let _ = writeln!(err, "Run `sonarmap simulate --help` for the presets.");
+            }
+            return code;
+        }
+    };
+    let bytes = if a.print_scene {
+        (scene.to_json() + "\n").into_bytes()
+    } else {
+        match sonarmap::sim::log_bytes(&scene, a.sweeps, a.dialect, a.seed) {
+            Ok(b) => b,
+            Err(e) => {
+                let _ = writeln!(err, "sonarmap: {e}");
+                return 2;
+            }
+        }
+    };
+    match &a.output {
+        Some(path) => match std::fs::write(path, &bytes) {
+            Ok(()) => 0,
+            Err(e) => {
+                let _ = writeln!(err, "sonarmap: cannot write {}: {e}", path.display());
+                1
+            }
+        },
+        None => match out.write_all(&bytes).and_then(|_| out.flush()) {
+            Ok(()) => 0,
+            Err(_) => 1,
+        },
+    }
 }
 
 /// Writes the requested PNG, SVG and particles files.
