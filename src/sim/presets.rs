@@ -197,13 +197,16 @@ mod tests {
                 let shown: Vec<Cluster> = g.clusters.iter().filter(|c| c.shown).cloned().collect();
                 let (na, nb) = (nearest(&shown, a), nearest(&shown, b));
                 let within = |n: Option<(u32, f64)>| n.is_some_and(|(_, d)| d <= CAN_R + 15.0);
-                assert!(within(na) && within(nb), "{threshold} cm, sweep {}: {na:?} {nb:?}", g.sweep);
                 if threshold == 10.0 {
                     // No cluster holds echoes of both cans, and each can has its own estimate.
+                    assert!(within(na) && within(nb), "10 cm, sweep {}: {na:?} {nb:?}", g.sweep);
                     assert_eq!(both, 0, "10 cm, sweep {}", g.sweep);
                     assert_ne!(na.map(|n| n.0), nb.map(|n| n.0), "10 cm, sweep {}", g.sweep);
                 } else {
+                    // One cluster holds both; its centroid, dominated by the near can's many
+                    // echoes, is that can's estimate (the far can's ~3 echoes pull it only a little).
                     assert!(both >= 1, "20 cm, sweep {}: no cluster holds both cans", g.sweep);
+                    assert!(within(na), "20 cm, sweep {}: {na:?}", g.sweep);
                 }
             }
         }
