@@ -480,6 +480,7 @@ impl Session {
             persistence: self.layers.persistence,
             dialect: decoder.dialect,
             units: decoder.units,
+            scene: None,
         }
     }
 

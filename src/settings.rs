@@ -9,7 +9,7 @@ use crate::decode::{DecoderConfig, Dialect, Units};
 use crate::render::Persistence;
 
 /// Everything a shared link or a reload restores.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Settings {
     /// Clustering parameters.
     pub params: Params,
@@ -23,6 +23,9 @@ pub struct Settings {
     pub dialect: Dialect,
     /// Decoder units.
     pub units: Units,
+    /// The simulated rig's scene: a preset's name, a scene's JSON, or `off` (the recorded demo
+    /// sweep); `None` leaves the page's default.
+    pub scene: Option<String>,
 }
 
 impl Default for Settings {
@@ -34,8 +37,41 @@ impl Default for Settings {
             persistence: Persistence::All,
             dialect: Dialect::Auto,
             units: Units::Cm,
+            scene: None,
         }
     }
+}
+
+/// Percent-encodes everything but unreserved characters (for a scene's JSON in a link).
+pub fn percent_encode(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for b in s.bytes() {
+        if b.is_ascii_alphanumeric() || b"-_.~".contains(&b) {
+            out.push(b as char);
+        } else {
+            out.push_str(&format!("%{b:02X}"));
+        }
+    }
+    out
+}
+
+/// Undoes [`percent_encode`] (and any `%XX`); `None` for a malformed escape or bytes that are
+/// not UTF-8.
+pub fn percent_decode(s: &str) -> Option<String> {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut k = 0;
+    while k < b.len() {
+        if b[k] == b'%' {
+            let hex = s.get(k + 1..k + 3)?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            k += 3;
+        } else {
+            out.push(b[k]);
+            k += 1;
+        }
+    }
+    String::from_utf8(out).ok()
 }
 
 fn persistence_word(p: Persistence) -> String {
@@ -50,7 +86,7 @@ impl Settings {
     /// The settings as a query string (without `?`).
     pub fn to_query(&self) -> String {
         let p = &self.params;
-        format!(
+        let q = format!(
             "threshold={}&min_weight={}&method={}&min_neighbours={}&estimate={}&particles={}&lines={}&sweeps={}&dialect={}&units={}",
             crate::numfmt::fmt_num(p.threshold_cm(), 3),
             p.min_weight(),
@@ -62,7 +98,11 @@ impl Settings {
             persistence_word(self.persistence),
             self.dialect,
             self.units
-        )
+        );
+        match &self.scene {
+            Some(scene) => format!("{q}&scene={}", percent_encode(scene)),
+            None => q,
+        }
     }
 
     /// Reads a query string (with or without `?`) over `base`; returns the result and a message
@@ -121,6 +161,10 @@ impl Settings {
                 },
                 "dialect" => Dialect::parse(&v).map(|d| s.dialect = d).map_err(|e| e.to_string()),
                 "units" => Units::parse(&v).map(|u| s.units = u).map_err(|e| e.to_string()),
+                "scene" => percent_decode(&v)
+                    .filter(|v| !v.trim().is_empty())
+                    .map(|v| s.scene = Some(v))
+                    .ok_or_else(|| "scene: the link's scene is damaged (a bad % escape)".to_string()),
                 _ => Ok(()),
             };
             if let Err(e) = result {
@@ -139,6 +183,19 @@ impl Settings {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_scene_travels_in_a_link() {
+        let json = r#"{"name":"my desk & co","objects":[{"kind":"round","centre":[0,100],"radius":3.3}]}"#;
+        let s = Settings { scene: Some(json.into()), ..Settings::default() };
+        let q = s.to_query();
+        assert!(!q.contains('{') && !q.contains('"') && !q.contains(' ') && q.contains("&scene=%7B"), "{q}");
+        assert_eq!(Settings::from_query(&q, Settings::default()), (s, vec![]));
+        let (t, problems) = Settings::from_query("scene=%zz", Settings::default());
+        assert_eq!(t.scene, None);
+        assert!(problems[0].contains("scene"));
+        assert_eq!(percent_decode("caf%C3%A9"), Some("café".into()));
+    }
 
     #[test]
     fn round_trip_and_bad_values() {

@@ -67,6 +67,13 @@ impl InspectWiring {
                 let mut i = inner.borrow_mut();
                 let p = at(&i, e);
                 let (w, h, dpr) = (i.canvas.width(), i.canvas.height(), i.map_dpr());
+                if let Some((object, last)) = i.dragging {
+                    let cm = i.session.view(w, h, dpr).to_cm(p.0, p.1);
+                    i.dragging = Some((object, cm));
+                    drop(i);
+                    super::sim::drag(&inner, object, cm.x - last.x, cm.y - last.y);
+                    return;
+                }
                 let down: Vec<(i32, (f32, f32))> = pointers.borrow().iter().map(|(k, v)| (*k, *v)).collect();
                 match down.len() {
                     1 if down[0].0 == e.pointer_id() => {
@@ -118,6 +125,17 @@ impl InspectWiring {
                 pointers.borrow_mut().insert(e.pointer_id(), p);
                 // A tap selects, as hovering does with a mouse.
                 let view = i.session.view(i.canvas.width(), i.canvas.height(), i.map_dpr());
+                if i.editing {
+                    // The scene editor: an object under the pointer is picked and dragged.
+                    let cm = view.to_cm(p.0, p.1);
+                    let within = f64::from(10.0 * view.dpr / view.px_per_cm);
+                    drop(i);
+                    let picked = super::sim::pick(&inner, cm, within);
+                    let mut i = inner.borrow_mut();
+                    i.selected = picked;
+                    i.dragging = picked.map(|k| (k, cm));
+                    return;
+                }
                 if let Some(hit) = i.session.hit(&view, p.0, p.1) {
                     i.session.set_highlight(Some(hit));
                     show(&i);
@@ -126,11 +144,12 @@ impl InspectWiring {
             })?);
         }
         for kind in ["pointerup", "pointercancel", "pointerleave"] {
-            let pointers = pointers.clone();
+            let (pointers, inner) = (pointers.clone(), inner.clone());
             l.push(Listener::new(&canvas, kind, move |e| {
                 if let Some(e) = e.dyn_ref::<PointerEvent>() {
                     pointers.borrow_mut().remove(&e.pointer_id());
                 }
+                inner.borrow_mut().dragging = None;
             })?);
         }
         {

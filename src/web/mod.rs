@@ -20,6 +20,7 @@ mod loading;
 mod panic;
 mod rig;
 mod serial;
+mod sim;
 mod storage;
 mod table;
 mod timeline;
@@ -60,6 +61,18 @@ struct Inner {
     loading: Option<loading::Load>,
     /// How big the map's marks and labels are (1; larger in projector mode).
     ink: f32,
+    /// The simulated rig, while it runs.
+    sim: Option<sim::SimRig>,
+    /// The scene chosen (a preset, a scene's JSON, or `off`), kept in the settings and links.
+    scene_choice: String,
+    /// The scene editor is on: the map's pointer picks and drags objects.
+    editing: bool,
+    /// The object picked in the editor.
+    selected: Option<usize>,
+    /// An object being dragged: its index and the last pointer position (cm).
+    dragging: Option<(usize, crate::geometry::Point)>,
+    /// True objects drawn (simulated scenes).
+    show_truth: bool,
 }
 
 impl Inner {
@@ -82,6 +95,9 @@ impl Inner {
         }
         if let (Some(doc), Some(results)) = (&self.document, &self.results) {
             results.update(doc, &self.session);
+            if let Some(root) = doc.document_element() {
+                sim::update_truth(&root, &self.session);
+            }
             self.save_settings();
         }
         Ok(())
@@ -92,9 +108,14 @@ impl Inner {
         self.dpr * self.ink
     }
 
+    /// The page's settings: the session's, the decoder's and the scene.
+    fn settings(&self) -> crate::settings::Settings {
+        crate::settings::Settings { scene: Some(self.scene_choice.clone()), ..self.session.settings(&self.rig.config) }
+    }
+
     /// A link to this page carrying the current settings.
     fn share_link(&self) -> String {
-        let q = self.session.settings(&self.rig.config).to_query();
+        let q = self.settings().to_query();
         let base = web_sys::window()
             .and_then(|w| {
                 let l = w.location();
@@ -106,7 +127,7 @@ impl Inner {
 
     /// Saves the settings for the next visit when they changed (mounted pages only).
     fn save_settings(&mut self) {
-        let q = self.session.settings(&self.rig.config).to_query();
+        let q = self.settings().to_query();
         if q != self.saved_settings {
             if let Some(store) = web_sys::window().and_then(|w| w.local_storage().ok().flatten()) {
                 let _ = store.set_item(SETTINGS_KEY, &q);
@@ -132,6 +153,9 @@ impl Inner {
             problems.push(e.to_string());
         }
         self.rig.config = settings.decoder(self.rig.config);
+        if let Some(scene) = settings.scene {
+            self.scene_choice = scene;
+        }
         problems
     }
 
@@ -146,6 +170,7 @@ impl Inner {
             let opened = crate::session_file::read(&bytes).map_err(|e| format!("{name}: {e}"))?;
             self.rig.config = opened.decoder;
             self.rig.set_file(opened.session.source(), loading::Source::Bytes(opened.data));
+            self.sim = None;
             self.session = opened.session;
             return Ok(());
         }
@@ -163,6 +188,7 @@ impl Inner {
         s.set_persistence(self.rig.chosen_persistence().unwrap_or_else(|| s.file_persistence()));
         s.set_layers(self.session.layers().particles, self.session.layers().lines);
         self.session = s;
+        self.sim = None;
         self.rig.set_file(name, source);
         Ok(())
     }
@@ -240,6 +266,7 @@ pub struct App {
     _compare: Option<compare::CompareWiring>,
     _explain: Option<explain::ExplainWiring>,
     _keys: Option<keys::KeyWiring>,
+    _scene: Option<sim::SceneWiring>,
 }
 
 fn js(e: impl std::fmt::Display) -> JsError {
@@ -270,6 +297,12 @@ impl App {
             raf: None,
             loading: None,
             ink: 1.0,
+            sim: None,
+            scene_choice: sim::DEFAULT.into(),
+            editing: false,
+            selected: None,
+            dragging: None,
+            show_truth: true,
         };
         let app = App {
             inner: Rc::new(RefCell::new(inner)),
@@ -281,6 +314,7 @@ impl App {
             _compare: None,
             _explain: None,
             _keys: None,
+            _scene: None,
         };
         app.render()?;
         Ok(app)
@@ -358,6 +392,22 @@ impl App {
         }
         if dom::find_optional::<web_sys::Element>(&root, "help").is_some() {
             app._keys = Some(keys::KeyWiring::bind(&root, &app.inner).map_err(js)?);
+        }
+        if dom::find_optional::<web_sys::Element>(&root, "scene-preset").is_some() {
+            app._scene = Some(sim::SceneWiring::bind(&root, &app.inner).map_err(js)?);
+            // The simulated rig runs from the first open (unless the settings say `off`).
+            let choice = app.inner.borrow().scene_choice.clone();
+            if choice != sim::OFF {
+                let started =
+                    sim::scene_of(&choice).map_err(ShellError::new).and_then(|s| sim::start(&app.inner, s, &choice));
+                if let (Err(e), Some(el)) = (started, dom::find_optional::<web_sys::HtmlElement>(&root, "error")) {
+                    el.set_text_content(Some(&format!("Link setting skipped: {e}")));
+                    el.set_hidden(false);
+                    app.inner.borrow_mut().scene_choice = sim::OFF.into();
+                }
+            }
+            let choice = app.inner.borrow().scene_choice.clone();
+            sim::fill_presets(&root, &choice).map_err(js)?;
         }
         Ok(app)
     }

@@ -702,6 +702,7 @@ async fn open_and_read(inner: Shared, view: View, port: JsValue) {
             s.set_persistence(i.rig.persistence.unwrap_or(Persistence::Last(3)));
             s.set_layers(i.session.layers().particles, i.session.layers().lines);
             i.session = s;
+            i.sim = None;
             i.rig.t0 = t0;
             i.rig.pending.clear();
             i.rig.batch = 0;

@@ -35,9 +35,11 @@ export async function start() {
 
 /**
  * Opens the page in a fresh context; collects console errors, page errors and every request.
- * Resolves when the wasm app reports ready.
+ * Resolves when the wasm app reports ready. `query` is the page address's query: by default
+ * `?scene=off`, the recorded demo sweep, a still map the older tests describe; pass `''` for
+ * the page as a newcomer sees it (the simulated rig, live).
  */
-export async function openPage(env, options = {}) {
+export async function openPage(env, { query = '?scene=off', ...options } = {}) {
   const context = await env.browser.newContext({ viewport: { width: 1280, height: 900 }, ...options });
   const page = await context.newPage();
   const problems = [];
@@ -45,7 +47,7 @@ export async function openPage(env, options = {}) {
   page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
   page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
   page.on('request', (r) => requests.push(r.url()));
-  await page.goto(env.url);
+  await page.goto(`${env.url}${query}`);
   await page.waitForSelector('html[data-ready="true"]', { timeout: 15000 });
   return { page, context, problems, requests };
 }

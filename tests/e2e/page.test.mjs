@@ -32,6 +32,7 @@ test('dragging the Threshold slider re-clusters at once', async () => {
   const { page, context, problems } = await openPage(env);
   const at10 = await tableRows(page);
   const slider = page.locator('#threshold');
+  await slider.scrollIntoViewIfNeeded();
   const box = await slider.boundingBox();
   const y = box.y + box.height / 2;
   // Drag the thumb from its place (10 cm of 1..100) to the far left: 1 cm.

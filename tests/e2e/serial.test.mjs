@@ -28,7 +28,7 @@ async function openLive(options = {}) {
   const problems = [];
   page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
   page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
-  await page.goto(env.url);
+  await page.goto(`${env.url}?scene=off`);
   await page.waitForSelector('html[data-ready="true"]');
   return { page, context, problems };
 }
