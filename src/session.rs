@@ -723,8 +723,10 @@ impl Session {
             return None;
         }
         let visible = render::visible_groups(&self.analysis, &self.layers);
-        // The newest sweep on show: the per-vantage view the panel describes.
-        let (g, _) = visible.last()?;
+        // The newest sweep on show: the per-vantage view the panel describes; while a rig
+        // streams, the newest complete one (the last is still being swept).
+        let following = self.live.is_some() && self.layers.cursor.is_none() && visible.len() >= 2;
+        let (g, _) = if following { visible.get(visible.len() - 2)? } else { visible.last()? };
         let shown: Vec<&crate::cluster::Cluster> = g.clusters.iter().filter(|c| c.shown).collect();
         let report = |f: &dyn Fn(&crate::cluster::Cluster) -> Point| {
             crate::truth::compare(&self.truth, &shown.iter().map(|c| f(c)).collect::<Vec<_>>())

@@ -17,7 +17,9 @@
 use crate::geometry::Point;
 
 /// How far (cm) an estimate may be from an object's outline and still count as that object's.
-pub const MATCH_CM: f64 = 25.0;
+/// Occlusion puts a half-hidden object's estimate up to ≈ 12 cm off; a side lobe's ghost of an
+/// object lies 20–30° off its bearing (≥ 17 cm at 50 cm), so ghosts count as false clusters.
+pub const MATCH_CM: f64 = 15.0;
 
 /// A true object's shape, in the world frame (cm).
 #[derive(Clone, Debug, PartialEq)]

@@ -61,6 +61,7 @@ const SHORTCUTS: &[(&str, &str, Action)] = &[
     ("r", "Reset the map's zoom and pan", Action::Click("reset-view")),
     ("c", "Next compare mode", Action::Cycle("compare-mode")),
     ("n", "Next simulated scene", Action::Cycle("scene-preset")),
+    ("x", "Pause or resume the simulated rig", Action::Click("sim-pause")),
 ];
 
 /// Keeps the key listener alive.

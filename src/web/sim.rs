@@ -40,6 +40,7 @@ type Shared = Rc<RefCell<Inner>>;
 /// The running simulator. Dropping it stops the timer.
 pub struct SimRig {
     sim: Simulator,
+    paused: bool,
     t0: f64,
     emitted_ms: f64,
     timer: i32,
@@ -94,7 +95,12 @@ pub fn start(inner: &Shared, scene: Scene, choice: &str) -> Result<(), ShellErro
         .map_err(|_| ShellError::new("could not start the simulator's timer"))?;
     // The simulated time runs from where the first sweep ended.
     let t0 = js::now_ms() - emitted_ms;
-    inner.borrow_mut().sim = Some(SimRig { sim, t0, emitted_ms, timer, _tick: tick });
+    inner.borrow_mut().sim = Some(SimRig { sim, paused: false, t0, emitted_ms, timer, _tick: tick });
+    if let Ok(doc) = dom::document() {
+        if let Some(b) = doc.get_element_by_id("sim-pause") {
+            b.set_text_content(Some("Pause"));
+        }
+    }
     Inner::request_redraw(inner);
     Ok(())
 }
@@ -102,7 +108,7 @@ pub fn start(inner: &Shared, scene: Scene, choice: &str) -> Result<(), ShellErro
 /// One tick: the readings due since the last, into the session.
 fn step(inner: &Shared) {
     let mut i = inner.borrow_mut();
-    let Some(rig) = i.sim.as_mut() else { return };
+    let Some(rig) = i.sim.as_mut().filter(|r| !r.paused) else { return };
     let now = js::now_ms() - rig.t0;
     let settle = rig.sim.settle_ms();
     let due = (((now - rig.emitted_ms) / settle).floor().max(0.0) as usize).min(MOST_PER_TICK);
@@ -237,6 +243,20 @@ impl SceneWiring {
                 }
             })?);
         }
+        {
+            let button: HtmlButtonElement = dom::find(root, "sim-pause")?;
+            let (inner2, b) = (inner.clone(), button.clone());
+            l.push(Listener::new(&button, "click", move |_| {
+                let mut i = inner2.borrow_mut();
+                let Some(rig) = i.sim.as_mut() else { return };
+                rig.paused = !rig.paused;
+                if !rig.paused {
+                    // Resume where it stopped: no burst of the readings "missed" while paused.
+                    rig.t0 = js::now_ms() - rig.emitted_ms;
+                }
+                b.set_text_content(Some(if rig.paused { "Resume" } else { "Pause" }));
+            })?);
+        }
         for kind in ["can", "person", "box", "wall"] {
             let button: HtmlButtonElement = dom::find(root, &format!("add-{kind}"))?;
             let (inner, say) = (inner.clone(), say.clone());
@@ -247,7 +267,8 @@ impl SceneWiring {
                     return;
                 }
                 // Somewhere free ahead of the rig, a little to one side each time.
-                let n = running_scene(&inner).map_or(0, |s| s.objects.len());
+                let n = running_scene(&inner)
+                    .map_or(0, |s| s.objects.iter().filter(|o| !matches!(o, crate::sim::Object::Wall { .. })).count());
                 let at = crate::geometry::Point::from_polar(70.0 + 10.0 * (n % 5) as f64, 60.0 + 13.0 * (n % 5) as f64);
                 let added = std::cell::Cell::new(None);
                 let _ = edit(&inner, |s| added.set(s.add_object(new, at)));
