@@ -55,7 +55,8 @@ impl Wiring {
         let threshold = Pair { slider: dom::find(root, "threshold")?, number: dom::find(root, "threshold-number")? };
         let weight = Pair { slider: dom::find(root, "min-weight")?, number: dom::find(root, "min-weight-number")? };
         let method: HtmlSelectElement = dom::find(root, "method")?;
-        let estimate: HtmlSelectElement = dom::find(root, "estimate")?;
+        // Optional: an embedding may offer only the paper's controls.
+        let estimate: Option<HtmlSelectElement> = dom::find_optional(root, "estimate");
         let particles: HtmlInputElement = dom::find(root, "show-particles")?;
         let lines: HtmlInputElement = dom::find(root, "show-lines")?;
 
@@ -65,7 +66,9 @@ impl Wiring {
             set_pair(&threshold, p.threshold_cm());
             set_pair(&weight, f64::from(p.min_weight()));
             method.set_value(p.method().name());
-            estimate.set_value(p.estimator().name());
+            if let Some(e) = &estimate {
+                e.set_value(p.estimator().name());
+            }
             let l = inner.borrow().session.layers();
             particles.set_checked(l.particles);
             lines.set_checked(l.lines);
@@ -99,9 +102,9 @@ impl Wiring {
                 finish(&inner, &error, result);
             })?);
         }
-        {
+        if let Some(estimate) = &estimate {
             let (inner, error, select) = (inner.clone(), error.clone(), estimate.clone());
-            listeners.push(Listener::new(&estimate, "change", move |_| {
+            listeners.push(Listener::new(estimate, "change", move |_| {
                 let result = crate::cluster::Estimator::parse(&select.value())
                     .map_err(|e| e.to_string())
                     .and_then(|e| inner.borrow_mut().session.set_estimator(e).map_err(|e| e.to_string()));

@@ -158,6 +158,12 @@ impl InspectWiring {
                 let Some(w) = e.dyn_ref::<WheelEvent>() else { return };
                 e.prevent_default();
                 let mut i = inner.borrow_mut();
+                if let Some(object) = i.selected.filter(|_| i.editing) {
+                    // The scene editor: the wheel resizes the picked object.
+                    drop(i);
+                    super::sim::scale(&inner, object, (-w.delta_y() * 0.0015).exp());
+                    return;
+                }
                 let p = at(&i, w);
                 let factor = (-w.delta_y() * 0.0015).exp();
                 let (cw, ch, dpr) = (i.canvas.width(), i.canvas.height(), i.map_dpr());

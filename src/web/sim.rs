@@ -198,6 +198,11 @@ pub fn drag(inner: &Shared, object: usize, dx: f64, dy: f64) {
     let _ = edit(inner, |s| s.move_object(object, dx, dy));
 }
 
+/// Resizes object `object` of the running scene by `factor` (the editor's wheel).
+pub fn scale(inner: &Shared, object: usize, factor: f64) {
+    let _ = edit(inner, |s| s.scale_object(object, factor));
+}
+
 /// The object of the running scene at `p` (cm) within `within_cm`, while editing.
 pub fn pick(inner: &Shared, p: crate::geometry::Point, within_cm: f64) -> Option<usize> {
     let i = inner.borrow();
