@@ -130,6 +130,17 @@ pub fn text_width(text: &str, size_px: f32) -> f32 {
     (units - 1.0).max(0.0) * unit
 }
 
+/// A solid paint's colour as straight RGBA bytes (white for other shaders, which labels never use).
+fn paint_colour(paint: &Paint) -> [u8; 4] {
+    match &paint.shader {
+        tiny_skia::Shader::SolidColor(c) => {
+            let c = c.to_color_u8();
+            [c.red(), c.green(), c.blue(), c.alpha()]
+        }
+        _ => [255, 255, 255, 255],
+    }
+}
+
 /// Draws `text` with its baseline at `y` and cap height `size_px`.
 pub fn draw_text(pixmap: &mut Pixmap, text: &str, x: f32, y: f32, size_px: f32, anchor: Anchor, paint: &Paint) {
     let unit = size_px / CAP_UNITS;
@@ -139,27 +150,33 @@ pub fn draw_text(pixmap: &mut Pixmap, text: &str, x: f32, y: f32, size_px: f32, 
         Anchor::Middle => x - width / 2.0,
         Anchor::End => x - width,
     };
-    let mut pb = PathBuilder::new();
+    let mut strokes: Vec<Vec<(f32, f32)>> = Vec::new();
     for c in text.chars() {
         let (lines, advance) = glyph(c).unwrap_or((BOX, 5.0));
         for line in lines {
-            let mut pts = line.iter().map(|&(gx, gy)| (pen + gx * unit, y - gy * unit));
-            if let Some((x0, y0)) = pts.next() {
-                pb.move_to(x0, y0);
-                for (px, py) in pts {
-                    pb.line_to(px, py);
-                }
-            }
+            strokes.push(line.iter().map(|&(gx, gy)| (pen + gx * unit, y - gy * unit)).collect());
         }
         pen += advance * unit;
     }
+    let width = (size_px / 7.0).max(1.0);
+    if width <= super::splat::MAX_LINE_WIDTH {
+        // Map labels by the thousand: drawn as thin lines straight into the pixels.
+        let c = paint_colour(paint);
+        super::splat::lines(pixmap, &strokes, [c[0], c[1], c[2], 255], f32::from(c[3]) / 255.0, width);
+        return;
+    }
+    let mut pb = PathBuilder::new();
+    for s in &strokes {
+        let mut pts = s.iter();
+        if let Some(&(x0, y0)) = pts.next() {
+            pb.move_to(x0, y0);
+            for &(px, py) in pts {
+                pb.line_to(px, py);
+            }
+        }
+    }
     if let Some(path) = pb.finish() {
-        let stroke = Stroke {
-            width: (size_px / 7.0).max(1.0),
-            line_cap: LineCap::Round,
-            line_join: LineJoin::Round,
-            ..Stroke::default()
-        };
+        let stroke = Stroke { width, line_cap: LineCap::Round, line_join: LineJoin::Round, ..Stroke::default() };
         pixmap.stroke_path(&path, paint, &stroke, Transform::identity(), None);
     }
 }

@@ -12,6 +12,7 @@
 //! stays correct on a canvas.
 
 pub mod font;
+mod splat;
 pub mod style;
 pub mod svg;
 pub mod view;
@@ -509,6 +510,12 @@ pub fn rasterize(pixmap: &mut Pixmap, marks: &[Mark]) {
     pixmap.fill(style::colour(style::BACKGROUND, 1.0));
     for m in marks {
         match m {
+            Mark::Lines { paths, colour, alpha, width } if *width <= splat::MAX_LINE_WIDTH => {
+                splat::lines(pixmap, paths, *colour, *alpha, *width);
+            }
+            Mark::Discs { centres, radius, colour, alpha, filled, outline } if *radius <= splat::MAX_DISC_RADIUS => {
+                splat::discs(pixmap, centres, *radius, *colour, *alpha, *filled, *outline);
+            }
             Mark::Lines { paths, colour, alpha, width } => {
                 let mut pb = PathBuilder::new();
                 for path in paths {
