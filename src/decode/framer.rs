@@ -53,9 +53,24 @@ impl LineFramer {
     pub fn push(&mut self, bytes: &[u8], mut on_line: impl FnMut(Line<'_>)) {
         let mut rest = bytes;
         let extra = std::mem::take(&mut self.extra);
-        while let Some(pos) = rest.iter().position(|&b| b == b'\n' || extra.contains(&b)) {
-            self.take(&rest[..pos]);
-            self.emit(&mut on_line);
+        let end_of_line = |s: &[u8]| {
+            if extra.is_empty() {
+                s.iter().position(|&b| b == b'\n')
+            } else {
+                s.iter().position(|&b| b == b'\n' || extra.contains(&b))
+            }
+        };
+        while let Some(pos) = end_of_line(rest) {
+            if self.buf.is_empty() && self.dropped == 0 && pos <= self.max_len {
+                // The whole line is in this chunk: handed out where it lies, not copied.
+                let line = &rest[..pos];
+                let line = line.strip_suffix(b"\r").unwrap_or(line);
+                on_line(Line { number: self.next_number, bytes: line, dropped: 0 });
+                self.next_number += 1;
+            } else {
+                self.take(&rest[..pos]);
+                self.emit(&mut on_line);
+            }
             rest = &rest[pos + 1..];
         }
         self.take(rest);

@@ -153,6 +153,14 @@ pub fn parse_unit(dialect: Dialect, text: &str) -> Unit {
     let fields_of = |sep: char| -> Vec<&str> { t.split(sep).map(str::trim).collect() };
     match dialect {
         Dialect::Auto | Dialect::Sonarmap | Dialect::Lines => {
+            // The hot path, `angle,distance` as two numbers: no field vector, no header checks.
+            if let Some((a, b)) = t.split_once(',') {
+                if !b.contains(',') {
+                    if let (Some(angle), Some(v)) = (number(a), value(b.trim())) {
+                        return Unit::Pair { a: angle, b: v, tag: None };
+                    }
+                }
+            }
             let f = fields_of(',');
             if let Some(u) = header_or_banner(t, &f) {
                 return u;
