@@ -57,8 +57,9 @@ ensure_chromium() {
 ensure_node_packages() {
   command -v npm >/dev/null || die "node and npm are needed for the end-to-end tests (apt-get install nodejs npm)"
   local dir="$ROOT/tests/e2e"
-  if [ ! -d "$dir/node_modules/playwright-core" ] || [ "$dir/package-lock.json" -nt "$dir/node_modules/.package-lock.json" ]; then
-    say "installing the end-to-end test's npm packages (playwright-core: no browser download)"
+  if [ ! -d "$dir/node_modules/playwright-core" ] || [ ! -x "$dir/node_modules/.bin/wasm-opt" ] \
+    || [ "$dir/package-lock.json" -nt "$dir/node_modules/.package-lock.json" ]; then
+    say "installing the npm packages (playwright-core: no browser download; binaryen's wasm-opt, itself wasm)"
     (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error)
   fi
 }
@@ -70,4 +71,14 @@ build_web() {
   rm -rf "$ROOT/www/pkg"
   wasm-bindgen --target web --no-typescript --out-dir "$ROOT/www/pkg" \
     "$ROOT/target/wasm32-unknown-unknown/web/sonarmap.wasm"
+  # Size: binaryen's optimiser from npm (no binary download) takes a third off the module.
+  local opt="$ROOT/tests/e2e/node_modules/.bin/wasm-opt"
+  if [ -x "$opt" ]; then
+    say "optimising the module for size (wasm-opt -Oz)"
+    "$opt" -Oz --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
+      --enable-reference-types --enable-multivalue --enable-mutable-globals \
+      "$ROOT/www/pkg/sonarmap_bg.wasm" -o "$ROOT/www/pkg/sonarmap_bg.wasm"
+  else
+    say "wasm-opt is not installed (./scripts/setup installs it): the module is left unoptimised"
+  fi
 }
