@@ -6,6 +6,7 @@
 //! canvas and writes the table as text. Listeners and observers are owned by the `App` and
 //! detached when it is dropped.
 
+mod bench;
 mod canvas;
 mod compare;
 mod controls;

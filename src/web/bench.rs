@@ -1,0 +1,20 @@
+//! The in-browser benchmark page (`www/bench.html`): the core's suite ([`crate::bench`]) run in
+//! wasm, timed with `performance.now()`, each line written to the page as it is measured.
+
+use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
+
+/// Runs the suite (up to 1M particles) and writes its lines into `out`; returns them too.
+#[wasm_bindgen(js_name = runBenchmarks)]
+pub fn run_benchmarks(out: &web_sys::HtmlElement) -> String {
+    let performance = web_sys::window().and_then(|w| w.performance());
+    let now_ms = move || performance.as_ref().map_or(0.0, |p| p.now());
+    let mut all = String::new();
+    crate::bench::run(&now_ms, crate::bench::Size::Standard, &mut |line| {
+        all.push_str(&line);
+        all.push('\n');
+        out.set_text_content(Some(&all));
+    });
+    let _ = out.unchecked_ref::<web_sys::Element>().set_attribute("data-done", "true");
+    all
+}

@@ -1,0 +1,24 @@
+// Runs the in-browser benchmark page headless and prints its wasm figures (no timing is asserted).
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { start } from './harness.mjs';
+
+let env;
+before(async () => { env = await start(); });
+after(async () => { await env?.close(); });
+
+test('the benchmark page runs the suite in wasm and prints its figures', async () => {
+  const context = await env.browser.newContext();
+  const page = await context.newPage();
+  const problems = [];
+  page.on('pageerror', (e) => problems.push(e.message));
+  await page.goto(`${env.url}bench.html`);
+  await page.waitForSelector('#out[data-done="true"]', { timeout: 300_000 });
+  const text = await page.textContent('#out');
+  for (const line of text.trim().split('\n')) console.log(`# wasm ${line}`);
+  for (const what of ['decode', 'sweep method', 'live', 'linkage    1000000', 'render']) {
+    assert.ok(text.includes(what), `the suite measured ${what}`);
+  }
+  assert.deepEqual(problems, []);
+  await context.close();
+});
