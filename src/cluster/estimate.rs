@@ -66,7 +66,13 @@ pub fn estimate(
             let centroid = if estimator == Estimator::Arc { arc } else { mean };
             let spread_cm = members.iter().map(|&i| particles[i as usize].pos.distance(mean)).fold(0.0, f64::max);
             let distinct = |key: &dyn Fn(&Particle) -> usize| {
-                let mut v: Vec<usize> = members.iter().map(|&i| key(&particles[i as usize])).collect();
+                let v: Vec<usize> = members.iter().map(|&i| key(&particles[i as usize])).collect();
+                // Members come in reading order, so sweeps (and usually poses) never go back:
+                // then counting the changes is enough; otherwise sort.
+                if v.windows(2).all(|w| w[0] <= w[1]) {
+                    return v.windows(2).filter(|w| w[0] != w[1]).count() + usize::from(!v.is_empty());
+                }
+                let mut v = v;
                 v.sort_unstable();
                 v.dedup();
                 v.len()
@@ -125,9 +131,15 @@ pub fn arc_estimate(particles: &[Particle], members: &[u32], origins: &[Point]) 
     let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
     for (vantage, mut ranges, ux, uy) in by_vantage {
         let o = origins.get(vantage as usize).copied().unwrap_or(Point::new(0.0, 0.0));
-        ranges.sort_unstable_by(f64::total_cmp);
         let m = ranges.len();
-        let median = if m % 2 == 1 { ranges[m / 2] } else { (ranges[m / 2 - 1] + ranges[m / 2]) / 2.0 };
+        // The median by selection, not a full sort (a cluster may hold a million members).
+        let (_, &mut upper, _) = ranges.select_nth_unstable_by(m / 2, f64::total_cmp);
+        let median = if m % 2 == 1 {
+            upper
+        } else {
+            let lower = ranges[..m / 2].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            (lower + upper) / 2.0
+        };
         let len = ux.hypot(uy);
         if len == 0.0 {
             return None;

@@ -9,8 +9,38 @@
 //! not compact, and its pairs are tested one by one.
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use crate::geometry::Point;
+
+/// A fast hasher for cell keys (pairs of integers, not attacker-chosen): one multiply-rotate per
+/// word, where the standard SipHash spent a tenth of linkage's time on its 12 lookups per cell.
+#[derive(Default)]
+pub(crate) struct CellHasher(u64);
+
+impl Hasher for CellHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(word));
+        }
+    }
+
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+
+    fn write_i64(&mut self, v: i64) {
+        self.write_u64(v as u64);
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+type CellMap = HashMap<(i64, i64), usize, BuildHasherDefault<CellHasher>>;
 
 /// One occupied grid cell: a run of the cell-sorted point order, and its points' bounding box.
 pub(crate) struct Cell {
@@ -29,9 +59,45 @@ pub(crate) struct Grid {
     pub order: Vec<u32>,
     /// The occupied cells, in key order.
     pub cells: Vec<Cell>,
-    index: HashMap<(i64, i64), usize>,
+    index: CellMap,
     /// The threshold squared.
     pub t2: f64,
+}
+
+/// Sorts `(cell, index)` pairs, given in index order, by cell then index. Dense data (the
+/// usual case: a room's worth of cells) is counting-sorted in linear time; cells spread too
+/// thinly for that fall back to a comparison sort. Both give the same order.
+fn sort_by_cell(keyed: &mut Vec<((i64, i64), u32)>) {
+    let n = keyed.len();
+    let Some(&((x0, y0), _)) = keyed.first() else { return };
+    let (mut min, mut max) = ((x0, y0), (x0, y0));
+    for &((x, y), _) in keyed.iter() {
+        min = (min.0.min(x), min.1.min(y));
+        max = (max.0.max(x), max.1.max(y));
+    }
+    let span =
+        |lo: i64, hi: i64| hi.checked_sub(lo).and_then(|d| d.checked_add(1)).and_then(|d| usize::try_from(d).ok());
+    let buckets = span(min.0, max.0).zip(span(min.1, max.1)).and_then(|(w, h)| w.checked_mul(h).map(|c| (c, h)));
+    match buckets {
+        Some((count, height)) if count <= (4 * n).max(1 << 16) => {
+            let id = |(x, y): (i64, i64)| (x - min.0) as usize * height + (y - min.1) as usize;
+            let mut starts = vec![0usize; count + 1];
+            for &(key, _) in keyed.iter() {
+                starts[id(key) + 1] += 1;
+            }
+            for c in 0..count {
+                starts[c + 1] += starts[c];
+            }
+            let mut sorted = vec![((0i64, 0i64), 0u32); n];
+            for &(key, i) in keyed.iter() {
+                let slot = &mut starts[id(key)];
+                sorted[*slot] = (key, i);
+                *slot += 1;
+            }
+            *keyed = sorted;
+        }
+        _ => keyed.sort_unstable(),
+    }
 }
 
 /// Smallest squared distance any point of box `a` can have to any point of box `b`, computed
@@ -60,7 +126,7 @@ impl Grid {
             .enumerate()
             .map(|(i, p)| (((p.x / side).floor() as i64, (p.y / side).floor() as i64), i as u32))
             .collect();
-        keyed.sort_unstable();
+        sort_by_cell(&mut keyed);
         let order: Vec<u32> = keyed.iter().map(|&(_, i)| i).collect();
         let mut cells: Vec<Cell> = Vec::new();
         let mut start = 0;
