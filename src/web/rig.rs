@@ -911,7 +911,14 @@ fn refresh(inner: &Shared, view: &View) {
     let i = inner.borrow();
     let r = &i.rig;
     let live_source = i.session.is_rig();
-    let text = if r.connected || live_source {
+    let text = if i.sim.is_some() {
+        let now = js::now_ms() - r.t0;
+        let s = i.session.rig_status(now);
+        format!(
+            "No rig connected: the simulated rig is playing ({} readings, {} sweeps). Connect a real one any time.",
+            s.readings, s.sweeps
+        )
+    } else if r.connected || live_source {
         let now = js::now_ms() - r.t0;
         i.session.rig_status(now).summary(&r.label, r.baud, if r.connected { "connected" } else { r.state_text })
     } else if r.port.is_some() {
