@@ -75,6 +75,8 @@ impl InspectWiring {
                     return;
                 }
                 let down: Vec<(i32, (f32, f32))> = pointers.borrow().iter().map(|(k, v)| (*k, *v)).collect();
+                // A big map takes a while to draw: only what changes the picture redraws it.
+                let mut changed = true;
                 match down.len() {
                     1 if down[0].0 == e.pointer_id() => {
                         let (px, py) = down[0].1;
@@ -96,9 +98,13 @@ impl InspectWiring {
                     _ => {
                         let view = i.session.view(w, h, dpr);
                         let hit = i.session.hit(&view, p.0, p.1);
+                        let highlight_changed = i.session.layers().highlight != hit;
                         i.session.set_highlight(hit);
-                        i.session.hover_beam(&view, p.0, p.1);
-                        show(&i);
+                        let beam_changed = i.session.hover_beam(&view, p.0, p.1);
+                        changed = highlight_changed || beam_changed;
+                        if highlight_changed {
+                            show(&i);
+                        }
                     }
                 }
                 if let Some(slot) = pointers.borrow_mut().get_mut(&e.pointer_id()) {
@@ -112,7 +118,9 @@ impl InspectWiring {
                     cm.y,
                     i.session.zoom()
                 )));
-                let _ = i.redraw();
+                if changed {
+                    let _ = i.redraw();
+                }
             })?);
         }
         {
