@@ -44,10 +44,6 @@ impl Canvas<'_> {
     }
 }
 
-fn fpart(x: f32) -> f32 {
-    x - x.floor()
-}
-
 /// Draws anti-aliased straight segments of `width` device px (≤ [`MAX_LINE_WIDTH`]).
 pub fn lines(pixmap: &mut Pixmap, paths: &[Vec<(f32, f32)>], colour: [u8; 4], alpha: f32, width: f32) {
     let (w, h) = (pixmap.width() as i32, pixmap.height() as i32);
@@ -86,29 +82,58 @@ fn wu(c: &mut Canvas, x0: f32, y0: f32, x1: f32, y1: f32, colour: [u8; 4], a: f3
         std::mem::swap(&mut y0, &mut y1);
     }
     let gradient = if x1 - x0 == 0.0 { 1.0 } else { (y1 - y0) / (x1 - x0) };
-    // Clip the run to the canvas along the major axis.
-    let major = if steep { c.h } else { c.w } as f32;
-    let start = x0.round().max(-1.0);
-    let end = x1.round().min(major);
-    let mut plot = |x: i32, y: i32, v: f32| {
-        if steep {
-            c.blend(y, x, colour, a * v);
-        } else {
-            c.blend(x, y, colour, a * v);
+    // Clip the run to the canvas: along the major axis, and to where the minor coordinate is
+    // on the canvas (a detection line from an off-screen sensor costs nothing off-screen).
+    let (major, minor) = if steep { (c.h, c.w) } else { (c.w, c.h) };
+    let mut start = x0.round().max(-1.0);
+    let mut end = x1.round().min(major as f32);
+    if gradient != 0.0 {
+        let (a_, b_) = (x0 + (-1.0 - y0) / gradient, x0 + (minor as f32 - y0) / gradient);
+        let (lo, hi) = if a_ < b_ { (a_, b_) } else { (b_, a_) };
+        start = start.max(lo.floor());
+        end = end.min(hi.ceil());
+    } else if !(-1.0..=minor as f32).contains(&y0) {
+        return;
+    }
+    if !(start <= end) {
+        return;
+    }
+    let rgb = [i32::from(colour[0]), i32::from(colour[1]), i32::from(colour[2])];
+    let scale = a.min(1.0) * 256.0;
+    let (w, h) = (c.w, c.h);
+    let data = &mut *c.data;
+    let mut put = |major_i: i32, minor_i: i32, v: f32| {
+        let (px, py) = if steep { (minor_i, major_i) } else { (major_i, minor_i) };
+        if px < 0 || py < 0 || px >= w || py >= h {
+            return;
+        }
+        let alpha = (v * scale) as i32;
+        if alpha <= 0 {
+            return;
+        }
+        let k = ((py * w + px) * 4) as usize;
+        if let Some(p) = data.get_mut(k..k + 4) {
+            for ch in 0..3 {
+                let d = i32::from(p[ch]);
+                p[ch] = (d + (((rgb[ch] - d) * alpha + 128) >> 8)) as u8;
+            }
+            let d = i32::from(p[3]);
+            p[3] = (d + (((255 - d) * alpha + 128) >> 8)) as u8;
         }
     };
     let mut x = start;
+    let mut y = y0 + gradient * (x - x0);
     while x <= end {
         // The ends are cut to the segment's extent (half a pixel at each end).
-        let cover = (x + 0.5).min(x1 + 0.5) - (x - 0.5).max(x0 - 0.5);
+        let cover = ((x + 0.5).min(x1 + 0.5) - (x - 0.5).max(x0 - 0.5)).min(1.0);
         if cover > 0.0 {
-            let y = y0 + gradient * (x - x0);
             let base = y.floor();
-            let f = fpart(y);
-            plot(x as i32, base as i32, (1.0 - f) * cover.min(1.0));
-            plot(x as i32, base as i32 + 1, f * cover.min(1.0));
+            let f = y - base;
+            put(x as i32, base as i32, (1.0 - f) * cover);
+            put(x as i32, base as i32 + 1, f * cover);
         }
         x += 1.0;
+        y += gradient;
     }
 }
 
