@@ -95,7 +95,8 @@ fn wu(c: &mut Canvas, x0: f32, y0: f32, x1: f32, y1: f32, colour: [u8; 4], a: f3
     } else if !(-1.0..=minor as f32).contains(&y0) {
         return;
     }
-    if !(start <= end) {
+    // All inputs are finite here, so the bounds are numbers.
+    if start > end {
         return;
     }
     let rgb = [i32::from(colour[0]), i32::from(colour[1]), i32::from(colour[2])];
