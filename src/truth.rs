@@ -106,6 +106,16 @@ impl ObjectResult {
     pub fn found(&self) -> bool {
         self.estimates > 0
     }
+
+    /// Its fate in a word or three, for the ground-truth panel.
+    pub fn fate(&self) -> String {
+        match (self.estimates, self.merged_into) {
+            (n, _) if n >= 2 => format!("split in {n}"),
+            (1, _) => "found".into(),
+            (_, Some(_)) => "merged".into(),
+            _ => "missed".into(),
+        }
+    }
 }
 
 /// The comparison of a scene's objects with a set of estimates.
@@ -126,6 +136,22 @@ pub struct TruthReport {
 }
 
 impl TruthReport {
+    /// The panel's summary line: the counts of this report, and the mean errors of the mean and
+    /// the arc estimates' reports.
+    pub fn summary(&self, mean: &TruthReport, arc: &TruthReport) -> String {
+        let plural = |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
+        let cm = |e: Option<f64>| e.map_or("—".to_string(), |v| format!("{v:.1}"));
+        format!(
+            "{} · {} · {} · {} · mean error: mean {} cm, arc {} cm",
+            plural(self.objects.len(), "object", "objects"),
+            plural(self.merged, "merged cluster", "merged clusters"),
+            plural(self.split, "split object", "split objects"),
+            plural(self.false_clusters, "false cluster", "false clusters"),
+            cm(mean.mean_error_cm()),
+            cm(arc.mean_error_cm()),
+        )
+    }
+
     /// Mean error (cm) over the objects with an estimate (found or merged), if any.
     pub fn mean_error_cm(&self) -> Option<f64> {
         let errors: Vec<f64> = self.objects.iter().filter_map(|o| o.error_cm).collect();
@@ -246,5 +272,11 @@ mod tests {
         assert_eq!(r.objects[3].error_cm, Some(1.0));
         assert!(!r.objects[4].found() && r.objects[4].error_cm.is_none());
         assert_eq!(r.mean_error_cm(), Some((1.0 + 3.0 + 3.0 + 1.0) / 4.0));
+        let fates: Vec<String> = r.objects.iter().map(ObjectResult::fate).collect();
+        assert_eq!(fates, ["split in 2", "found", "merged", "found", "missed"]);
+        assert_eq!(
+            r.summary(&r, &r),
+            "5 objects · 1 merged cluster · 1 split object · 1 false cluster · mean error: mean 2.0 cm, arc 2.0 cm"
+        );
     }
 }

@@ -161,16 +161,7 @@ pub fn update_truth(root: &Element, session: &Session) {
     dom::clear(&body);
     let cm = |e: Option<f64>| e.map_or("—".to_string(), |v| format!("{v:.1}"));
     for (k, o) in chosen.objects.iter().enumerate() {
-        let fate = if o.estimates >= 2 {
-            format!("split in {}", o.estimates)
-        } else if o.found() {
-            "found".to_string()
-        } else if o.merged_into.is_some() {
-            "merged".to_string()
-        } else {
-            "missed".to_string()
-        };
-        let cells = [o.label.clone(), fate, cm(mean.objects[k].error_cm), cm(arc.objects[k].error_cm)];
+        let cells = [o.label.clone(), o.fate(), cm(mean.objects[k].error_cm), cm(arc.objects[k].error_cm)];
         let Ok(tr) = doc.create_element("tr") else { return };
         for c in cells {
             if let Ok(td) = doc.create_element("td") {
@@ -180,16 +171,7 @@ pub fn update_truth(root: &Element, session: &Session) {
         }
         let _ = body.append_child(&tr);
     }
-    let plural = |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
-    summary.set_text_content(Some(&format!(
-        "{} · {} · {} · {} · mean error: mean {} cm, arc {} cm",
-        plural(chosen.objects.len(), "object", "objects"),
-        plural(chosen.merged, "merged cluster", "merged clusters"),
-        plural(chosen.split, "split object", "split objects"),
-        plural(chosen.false_clusters, "false cluster", "false clusters"),
-        cm(mean.mean_error_cm()),
-        cm(arc.mean_error_cm()),
-    )));
+    summary.set_text_content(Some(&chosen.summary(&mean, &arc)));
 }
 
 /// Moves object `object` of the running scene by `(dx, dy)` cm (the editor's drag, from the
