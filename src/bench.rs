@@ -165,7 +165,8 @@ pub fn run(now_ms: &dyn Fn() -> f64, size: Size, say: &mut dyn FnMut(String)) {
 
     let ps = accumulated(100_000, 13);
     let log = Log::from_points(ps.iter().map(|p| p.pos));
-    let Ok(params) = Params::new(10.0, 1, Method::Linkage) else { return };
+    // Minimum weight 5: about 1,000 centroids shown, as in the frame the targets describe.
+    let Ok(params) = Params::new(10.0, 5, Method::Linkage) else { return };
     let Ok(a) = Analysis::new(&log, Scope::PerSweep, params) else { return };
     let Some(mut pm) = tiny_skia::Pixmap::new(1200, 900) else { return };
     let view = render::fit_view(&a, 1200, 900, 1.0);

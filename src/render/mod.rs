@@ -199,6 +199,16 @@ pub enum Mark {
         /// Stroke width, device px.
         width: f32,
     },
+    /// Straight lines from one point (a vantage point's detection lines), each with its colour
+    /// and opacity.
+    Fan {
+        /// Where every line starts.
+        origin: (f32, f32),
+        /// The lines.
+        rays: Vec<splat::Ray>,
+        /// Stroke width, device px.
+        width: f32,
+    },
     /// Filled discs sharing one paint, maybe outlined.
     Discs {
         /// Centres.
@@ -260,7 +270,6 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
     }
 
     let origins: Vec<(f32, f32)> = analysis.vantages().iter().map(|v| view.to_px(Point::new(v.x, v.y))).collect();
-    let origin_of = |p: &Particle| origins.get(p.vantage as usize).copied().unwrap_or(view.origin);
     let t = analysis.params().threshold_cm();
     let explained = layers.explain.and_then(|step| visible.last().map(|(g, _)| (*g, step, t)));
     let live_beam =
@@ -268,6 +277,8 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
     if let Some(beam) = layers.beam.or(live_beam).filter(|_| layers.beam_cone) {
         out.push(beam_mark(view, &beam));
     }
+    // Every visible particle's colour, group by group.
+    let mut coloured_groups = Vec::with_capacity(visible.len());
     for &(g, opacity) in &visible {
         // Each particle's colour: its shown cluster's, or grey.
         let base = if layers.raw { style::LABEL } else { style::HIDDEN };
@@ -287,14 +298,27 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
             }
         }
         let coloured: Vec<(&Particle, [u8; 4])> = g.particles.iter().zip(colours).collect();
-        if layers.lines {
-            for_each_colour(&coloured, |colour, pts| {
-                let paths = pts.iter().map(|p| vec![origin_of(p), view.to_px(p.pos)]).collect();
-                out.push(Mark::Lines { paths, colour, alpha: 0.28 * opacity, width: d });
-            });
+        coloured_groups.push((coloured, opacity));
+    }
+    // The detection lines, one fan per vantage point (the last: the view's sensor), under all
+    // the particles.
+    if layers.lines {
+        let mut fans: Vec<Vec<splat::Ray>> = vec![Vec::new(); origins.len() + 1];
+        for (coloured, opacity) in &coloured_groups {
+            for &(p, colour) in coloured {
+                let k = (p.vantage as usize).min(origins.len());
+                fans[k].push(splat::Ray { end: view.to_px(p.pos), colour, alpha: 0.28 * opacity });
+            }
         }
+        for (k, rays) in fans.into_iter().enumerate().filter(|(_, rays)| !rays.is_empty()) {
+            let origin = origins.get(k).copied().unwrap_or(view.origin);
+            out.push(Mark::Fan { origin, rays, width: d });
+        }
+    }
+    for (coloured, opacity) in &coloured_groups {
+        let opacity = *opacity;
         if layers.particles {
-            for_each_colour(&coloured, |colour, pts| {
+            for_each_colour(coloured, |colour, pts| {
                 let centres = pts.iter().map(|p| view.to_px(p.pos)).collect();
                 out.push(Mark::Discs { centres, radius: 2.2 * d, colour, alpha: opacity, filled: true, outline: None });
             });
@@ -509,10 +533,18 @@ fn grid_marks(view: &View) -> Vec<Mark> {
 pub fn rasterize(pixmap: &mut Pixmap, marks: &[Mark]) {
     pixmap.fill(style::colour(style::BACKGROUND, 1.0));
     for m in marks {
+        rasterize_one(pixmap, m);
+    }
+}
+
+/// Draws one mark.
+pub fn rasterize_one(pixmap: &mut Pixmap, m: &Mark) {
+    {
         match m {
             Mark::Lines { paths, colour, alpha, width } if *width <= splat::MAX_LINE_WIDTH => {
                 splat::lines(pixmap, paths, *colour, *alpha, *width);
             }
+            Mark::Fan { origin, rays, width } => splat::fan(pixmap, *origin, rays, *width),
             Mark::Discs { centres, radius, colour, alpha, filled, outline } if *radius <= splat::MAX_DISC_RADIUS => {
                 splat::discs(pixmap, centres, *radius, *colour, *alpha, *filled, *outline);
             }
@@ -556,10 +588,14 @@ pub fn rasterize(pixmap: &mut Pixmap, marks: &[Mark]) {
 /// Copies `pixmap` as straight-alpha RGBA (what a canvas `ImageData` wants) into `out`.
 pub fn to_straight_rgba(pixmap: &Pixmap, out: &mut Vec<u8>) {
     out.clear();
-    out.reserve(pixmap.data().len());
-    for p in pixmap.pixels() {
-        let c = p.demultiply();
-        out.extend_from_slice(&[c.red(), c.green(), c.blue(), c.alpha()]);
+    // The map is opaque, and an opaque pixel is the same premultiplied or not: copy, then
+    // demultiply only what is translucent.
+    out.extend_from_slice(pixmap.data());
+    for (px, p) in out.chunks_exact_mut(4).zip(pixmap.pixels()) {
+        if p.alpha() != 255 {
+            let c = p.demultiply();
+            px.copy_from_slice(&[c.red(), c.green(), c.blue(), c.alpha()]);
+        }
     }
 }
 

@@ -30,17 +30,38 @@ impl Canvas<'_> {
         if x < 0 || y < 0 || x >= self.w || y >= self.h || a <= 0.0 {
             return;
         }
-        // Integer source-over in 1/256ths: exact enough for 8-bit channels, and fast.
-        let a = (a.min(1.0) * 256.0) as i32;
         let k = ((y * self.w + x) * 4) as usize;
         if let Some(px) = self.data.get_mut(k..k + 4) {
-            for c in 0..3 {
-                let d = i32::from(px[c]);
-                px[c] = (d + (((i32::from(colour[c]) - d) * a + 128) >> 8)) as u8;
-            }
-            let d = i32::from(px[3]);
-            px[3] = (d + (((255 - d) * a + 128) >> 8)) as u8;
+            mix(px, Packed::of(colour), (a.min(1.0) * 256.0) as u32);
         }
+    }
+}
+
+/// An opaque colour laid out for [`mix`]: red and blue in one word, green and alpha in another.
+#[derive(Clone, Copy)]
+struct Packed {
+    rb: u32,
+    ga: u32,
+}
+
+impl Packed {
+    fn of(c: [u8; 4]) -> Packed {
+        Packed { rb: u32::from(c[0]) | u32::from(c[2]) << 16, ga: u32::from(c[1]) | 255 << 16 }
+    }
+}
+
+/// Integer source-over of `src` at opacity `a` (0–256, in 1/256ths) onto the RGBA pixel `px`,
+/// two channels per multiply (each product fits its 16-bit lane). Exact enough for 8-bit
+/// channels, and the map's most frequent operation.
+#[inline(always)]
+fn mix(px: &mut [u8], src: Packed, a: u32) {
+    if let Some(p) = px.first_chunk_mut::<4>() {
+        let d = u32::from_le_bytes(*p);
+        let (a, na) = (a.min(256), 256 - a.min(256));
+        // Rounded, not truncated: faint marks (a few 1/256ths) would lose a fifth of their ink.
+        let rb = ((src.rb * a + (d & 0x00ff_00ff) * na + 0x0080_0080) >> 8) & 0x00ff_00ff;
+        let ga = ((src.ga * a + ((d >> 8) & 0x00ff_00ff) * na + 0x0080_0080) >> 8) & 0x00ff_00ff;
+        *p = (rb | ga << 8).to_le_bytes();
     }
 }
 
@@ -99,7 +120,7 @@ fn wu(c: &mut Canvas, x0: f32, y0: f32, x1: f32, y1: f32, colour: [u8; 4], a: f3
     if start > end {
         return;
     }
-    let rgb = [i32::from(colour[0]), i32::from(colour[1]), i32::from(colour[2])];
+    let src = Packed::of(colour);
     let scale = a.min(1.0) * 256.0;
     let (w, h) = (c.w, c.h);
     let data = &mut *c.data;
@@ -108,18 +129,13 @@ fn wu(c: &mut Canvas, x0: f32, y0: f32, x1: f32, y1: f32, colour: [u8; 4], a: f3
         if px < 0 || py < 0 || px >= w || py >= h {
             return;
         }
-        let alpha = (v * scale) as i32;
-        if alpha <= 0 {
+        let alpha = (v * scale + 0.5) as u32;
+        if alpha == 0 {
             return;
         }
         let k = ((py * w + px) * 4) as usize;
-        if let Some(p) = data.get_mut(k..k + 4) {
-            for ch in 0..3 {
-                let d = i32::from(p[ch]);
-                p[ch] = (d + (((rgb[ch] - d) * alpha + 128) >> 8)) as u8;
-            }
-            let d = i32::from(p[3]);
-            p[3] = (d + (((255 - d) * alpha + 128) >> 8)) as u8;
+        if let Some(p) = data.get_mut(k..) {
+            mix(p, src, alpha);
         }
     };
     let mut x = start;
@@ -135,6 +151,260 @@ fn wu(c: &mut Canvas, x0: f32, y0: f32, x1: f32, y1: f32, colour: [u8; 4], a: f3
         }
         x += 1.0;
         y += gradient;
+    }
+}
+
+/// One detection line of a [`fan`]: from the fan's origin to `end`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    /// Where the line ends (the particle), device px.
+    pub end: (f32, f32),
+    /// Its colour.
+    pub colour: [u8; 4],
+    /// Its opacity.
+    pub alpha: f32,
+}
+
+/// The colour of detection lines drawn as a density (see [`fan`]).
+pub const DENSE_COLOUR: [u8; 4] = super::style::HIDDEN;
+
+/// Draws lines from `origin` to each ray's end, `width` device px wide.
+///
+/// While the lines' total length is within a few canvases' worth of pixels they are drawn one by
+/// one ([`wu`]), each in its colour. Past that (a hundred thousand lines from one sensor) one by
+/// one would cost most of a second, and what it shows is a haze whose every pixel many lines
+/// cross. Then the fan is drawn as its density instead, in [`DENSE_COLOUR`], in time set by the
+/// canvas size rather than the line count: lines sharing an origin are radial segments, so the
+/// number crossing a pixel is the number whose bearing falls within the pixel's angular width
+/// and whose length reaches its distance. The rays are binned by bearing (one bin is a pixel
+/// wide at the farthest corner) and by length; sums over length then over bearing give, per
+/// pixel, that count from four table reads. Opacities compound exactly as drawing the lines one
+/// over another does: each line contributes its optical depth `−ln(1 − alpha)`.
+pub fn fan(pixmap: &mut Pixmap, origin: (f32, f32), rays: &[Ray], width: f32) {
+    let (w, h) = (pixmap.width() as i32, pixmap.height() as i32);
+    let mut c = Canvas { data: pixmap.data_mut(), w, h };
+    let (ox, oy) = origin;
+    if !(ox.is_finite() && oy.is_finite()) || rays.is_empty() {
+        return;
+    }
+    let strands = width.ceil().max(1.0) as i32;
+    let length: f64 = rays
+        .iter()
+        .map(|r| f64::from(((r.end.0 - ox).powi(2) + (r.end.1 - oy).powi(2)).sqrt()).min(f64::from(w + h)))
+        .sum();
+    if length * f64::from(strands) <= DENSE_AFTER_CANVASES * f64::from(w) * f64::from(h) {
+        let each = (width / strands as f32).min(1.0);
+        for r in rays {
+            let (dx, dy) = (r.end.0 - ox, r.end.1 - oy);
+            let len = (dx * dx + dy * dy).sqrt();
+            let (nx, ny) = if len > 0.0 { (-dy / len, dx / len) } else { (0.0, 0.0) };
+            for s in 0..strands {
+                let off = s as f32 - (strands - 1) as f32 / 2.0;
+                let (ax, ay) = (nx * off, ny * off);
+                wu(&mut c, ox + ax, oy + ay, r.end.0 + ax, r.end.1 + ay, r.colour, r.alpha * each);
+            }
+        }
+        return;
+    }
+    density(&mut c, origin, rays, width.max(1.0));
+}
+
+/// A fan whose lines add up to more than this many canvases of pixels is drawn as a density.
+const DENSE_AFTER_CANVASES: f64 = 2.0;
+/// Optical depth is summed in these fractions of a unit (integers: the sums are exact).
+const DEPTH_UNIT: f32 = 256.0;
+/// The table of opacity by optical depth, in steps of 1/[`LUT_STEP`], up to depth 10.
+const LUT_STEP: f32 = 256.0;
+const LUT_LEN: usize = 2561;
+/// The most table cells a density may use (2.5 M cells, 10 MB).
+const MAX_CELLS: f32 = 0.6e6;
+
+/// atan(z) for |z| ≤ 1 within 3·10⁻⁵ rad (an odd polynomial fitted by least squares): the
+/// density reads a bearing for every pixel, and the library's `atan2` is several times slower.
+#[inline]
+fn atan_unit(z: f32) -> f32 {
+    let z2 = z * z;
+    z * (0.999_883_3 + z2 * (-0.330_598_17 + z2 * (0.181_445_18 + z2 * (-0.087_163_45 + z2 * 0.021_861_95))))
+}
+
+/// atan2(y, x) in (−π, π], from [`atan_unit`].
+#[inline]
+fn fast_atan2(y: f32, x: f32) -> f32 {
+    use std::f32::consts::{FRAC_PI_2, PI};
+    let (ax, ay) = (x.abs(), y.abs());
+    if ax == 0.0 && ay == 0.0 {
+        return 0.0;
+    }
+    let a = if ax >= ay { atan_unit(ay / ax) } else { FRAC_PI_2 - atan_unit(ax / ay) };
+    let a = if x < 0.0 { PI - a } else { a };
+    if y < 0.0 {
+        -a
+    } else {
+        a
+    }
+}
+
+/// The density drawing of [`fan`].
+fn density(c: &mut Canvas, (ox, oy): (f32, f32), rays: &[Ray], width: f32) {
+    use std::f32::consts::{PI, TAU};
+    let (wf, hf) = (c.w as f32, c.h as f32);
+    let corners = [(0.0, 0.0), (wf, 0.0), (0.0, hf), (wf, hf)];
+    let dist = |(x, y): (f32, f32)| ((x - ox).powi(2) + (y - oy).powi(2)).sqrt();
+    let far = corners.iter().map(|&p| dist(p)).fold(0.0, f32::max);
+    // The nearest canvas point: 0 when the origin is on the canvas.
+    let near = dist((ox.clamp(0.0, wf), oy.clamp(0.0, hf)));
+    if far.is_nan() || far <= 1.0 {
+        return;
+    }
+    // Bearings are measured from the canvas centre's: off the canvas, the canvas spans one
+    // interval of them; on it, the seam at ±π points away from the centre (below the sensor,
+    // where a sonar sees nothing).
+    let inside = near == 0.0;
+    let reference = fast_atan2(hf / 2.0 - oy, wf / 2.0 - ox);
+    let relative = |dx: f32, dy: f32| {
+        let a = fast_atan2(dy, dx) - reference;
+        if a > PI {
+            a - TAU
+        } else if a < -PI {
+            a + TAU
+        } else {
+            a
+        }
+    };
+    let (lo, hi) = if inside {
+        (-PI, PI)
+    } else {
+        corners.iter().map(|&(x, y)| relative(x - ox, y - oy)).fold((PI, -PI), |(l, h), a| (l.min(a), h.max(a)))
+    };
+    // One bearing bin is a pixel wide at the farthest corner; one length bin a pixel long,
+    // both coarser if the table would be too big.
+    let mut bins = (((hi - lo) * far).ceil() as usize).max(1);
+    let mut step = 1.0f32;
+    let mut rows = ((far - near) / step).ceil() as usize + 1;
+    let cells = bins as f32 * rows as f32;
+    if cells > MAX_CELLS {
+        let k = (cells / MAX_CELLS).sqrt();
+        bins = ((bins as f32 / k) as usize).max(1);
+        step *= k;
+        rows = ((far - near) / step).ceil() as usize + 1;
+    }
+    let per_bin = bins as f32 / (hi - lo);
+    let stride = bins + 1;
+    // table[row][1 + bin]: the depth of the rays ending in that length bin; column 0 stays 0.
+    let mut table = vec![0u32; rows * stride];
+    let mut last = (f32::NAN, 0u32);
+    let mut total = 0u64;
+    for r in rays {
+        let (dx, dy) = (r.end.0 - ox, r.end.1 - oy);
+        let len = (dx * dx + dy * dy).sqrt();
+        if len.is_nan() || len < near || r.alpha <= 0.0 {
+            continue;
+        }
+        let bearing = relative(dx, dy);
+        if !(lo..=hi).contains(&bearing) {
+            continue;
+        }
+        if r.alpha != last.0 {
+            let a = (r.alpha * width.min(1.0)).min(0.99);
+            last = (r.alpha, (-(1.0 - a).ln() * DEPTH_UNIT).round() as u32);
+        }
+        let bin = (((bearing - lo) * per_bin) as usize).min(bins - 1);
+        let row = (((len - near) / step) as usize).min(rows - 1);
+        table[row * stride + 1 + bin] = table[row * stride + 1 + bin].wrapping_add(last.1);
+        total += u64::from(last.1);
+    }
+    if total == 0 {
+        return;
+    }
+    // Sums kept in u32 wrap harmlessly as long as no pixel's sum passes 2³²; past that (many
+    // millions of lines), depths are scaled down.
+    let scale = total.div_ceil(u64::from(u32::MAX)).max(1);
+    if scale > 1 {
+        let s = scale as u32;
+        table.iter_mut().for_each(|v| *v /= s);
+    }
+    // Lines reach every length up to their own: sums from the longest down.
+    for row in (0..rows - 1).rev() {
+        let (this, next) = table.split_at_mut((row + 1) * stride);
+        for (a, b) in this[row * stride..].iter_mut().zip(&next[..stride]) {
+            *a = a.wrapping_add(*b);
+        }
+    }
+    // Then running sums over bearing: the depth between two bearings is a difference.
+    for row in table.chunks_exact_mut(stride) {
+        for k in 1..stride {
+            row[k] = row[k].wrapping_add(row[k - 1]);
+        }
+    }
+    let lut: Vec<u32> = (0..LUT_LEN).map(|k| ((1.0 - (-(k as f32) / LUT_STEP).exp()) * 256.0).round() as u32).collect();
+    let to_lut = LUT_STEP * scale as f32 / DEPTH_UNIT;
+    let src = Packed::of(DENSE_COLOUR);
+    let top = bins as f32 - 1e-3;
+    let rows_f = rows as f32;
+    let inv_step = 1.0 / step;
+    // The depth at pixel (x, y): the rays near its bearing that reach its distance. A bin's
+    // depth is spread evenly over its width, so the sum is smooth.
+    let depth_at = |x: i32, y: i32| -> f32 {
+        let (dx, dy) = (x as f32 + 0.5 - ox, y as f32 + 0.5 - oy);
+        let len = (dx * dx + dy * dy).sqrt();
+        let r = (len - near) * inv_step;
+        if r.is_nan() || r >= rows_f {
+            return 0.0;
+        }
+        let row = &table[(r.max(0.0) as usize) * stride..][..stride];
+        let bearing = (relative(dx, dy) - lo) * per_bin;
+        // Samples are two pixels apart: each sums a window two pixels wide (a pixel either
+        // side), halved, so every line is counted whichever samples it falls between.
+        let half = per_bin / len.max(1.0);
+        let (p, q) = ((bearing - half).clamp(0.0, top), (bearing + half).clamp(0.0, top));
+        let (i, j) = (p as usize, q as usize);
+        let (fp, fq) = (p - i as f32, q - j as f32);
+        let (pi, pj) = (row[i + 1].wrapping_sub(row[i]), row[j + 1].wrapping_sub(row[j]));
+        0.5 * (row[j].wrapping_sub(row[i]) as f32 + fq * pj as f32 - fp * pi as f32)
+    };
+    // The depth is sampled every other pixel each way and interpolated between: it varies
+    // smoothly, and sampling is most of the cost.
+    let (w, h) = (c.w, c.h);
+    let columns = (w as usize) / 2 + 2;
+    // Opacity (in 1/256ths) is sampled, and interpolated between samples.
+    let sample_row = |y: i32, out: &mut Vec<u32>| {
+        out.clear();
+        out.extend((0..columns).map(|k| {
+            let depth = depth_at((2 * k as i32).min(w - 1), y.min(h - 1));
+            if depth <= 0.5 {
+                0
+            } else {
+                lut[((depth * to_lut + 0.5) as usize).min(LUT_LEN - 1)]
+            }
+        }));
+    };
+    let (mut above, mut below) = (Vec::with_capacity(columns), Vec::with_capacity(columns));
+    sample_row(0, &mut above);
+    let mut mixed = vec![0u32; columns];
+    for y in (0..h).step_by(2) {
+        sample_row(y + 2, &mut below);
+        for (m, (a, b)) in mixed.iter_mut().zip(above.iter().zip(&below)) {
+            *m = (a + b) / 2;
+        }
+        for (yy, samples) in [(y, &above), (y + 1, &mixed)] {
+            if yy >= h {
+                break;
+            }
+            let line = &mut c.data[(yy * w * 4) as usize..((yy + 1) * w * 4) as usize];
+            // Two pixels per sample: on it, and halfway to the next.
+            for (pair, s) in line.chunks_mut(8).zip(samples.windows(2)) {
+                let (a, b) = (s[0], (s[0] + s[1]) / 2);
+                if a > 0 {
+                    mix(pair, src, a);
+                }
+                if b > 0 {
+                    if let Some(px) = pair.get_mut(4..) {
+                        mix(px, src, b);
+                    }
+                }
+            }
+        }
+        std::mem::swap(&mut above, &mut below);
     }
 }
 
@@ -154,6 +424,10 @@ pub fn discs(
     let mut c = Canvas { data: pixmap.data_mut(), w, h };
     let ring = outline.map_or(0.0, |(_, w)| w / 2.0);
     let reach = (radius + ring + 1.0).ceil() as i32;
+    if centres.len() >= STAMP_AFTER && reach <= MAX_STAMP_REACH {
+        stamp_discs(&mut c, centres, radius, colour, alpha, filled, outline, reach);
+        return;
+    }
     for &(cx, cy) in centres {
         if !(cx.is_finite() && cy.is_finite()) {
             continue;
@@ -177,6 +451,103 @@ pub fn discs(
                     if cover > 0.0 {
                         c.blend(x, y, rc, alpha * cover);
                     }
+                }
+            }
+        }
+    }
+}
+
+/// Discs are stamped from precomputed masks when there are at least this many of one size.
+const STAMP_AFTER: usize = 32;
+/// ... and when they are at most this many pixels from centre to edge (particles, not centroids).
+const MAX_STAMP_REACH: i32 = 8;
+/// Stamps are computed for this many sub-pixel positions per axis (an eighth of a pixel off at
+/// most: invisible).
+const SUBPIXEL: usize = 4;
+
+/// The pixels one disc covers, relative to its pixel (x, y, byte offset), with the fill's and the
+/// ring's coverage in 1/256ths.
+type Stamp = Vec<(i32, i32, isize, u32, u32)>;
+
+/// [`discs`] for many small discs: the coverage of a disc depends only on where its centre falls
+/// within its pixel, so it is computed once per sub-pixel position and stamped: a hundred
+/// thousand particles cost a few milliseconds rather than forty.
+#[allow(clippy::too_many_arguments)]
+fn stamp_discs(
+    c: &mut Canvas,
+    centres: &[(f32, f32)],
+    radius: f32,
+    colour: [u8; 4],
+    alpha: f32,
+    filled: bool,
+    outline: Option<([u8; 4], f32)>,
+    reach: i32,
+) {
+    let a = alpha.clamp(0.0, 1.0);
+    let stamps: Vec<Stamp> = (0..SUBPIXEL * SUBPIXEL)
+        .map(|k| {
+            let fx = ((k % SUBPIXEL) as f32 + 0.5) / SUBPIXEL as f32;
+            let fy = ((k / SUBPIXEL) as f32 + 0.5) / SUBPIXEL as f32;
+            let mut stamp = Stamp::new();
+            for y in -reach..=reach {
+                for x in -reach..=reach {
+                    let (px, py) = (x as f32 + 0.5 - fx, y as f32 + 0.5 - fy);
+                    let d = (px * px + py * py).sqrt();
+                    let fill = if filled { (radius + 0.5 - d).clamp(0.0, 1.0) } else { 0.0 };
+                    let ring =
+                        outline.map_or(0.0, |(_, w)| (w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0).min(w));
+                    let (fill, ring) = ((fill * a * 256.0) as u32, (ring * a * 256.0) as u32);
+                    if fill > 0 || ring > 0 {
+                        stamp.push((x, y, (y as isize * c.w as isize + x as isize) * 4, fill, ring));
+                    }
+                }
+            }
+            stamp
+        })
+        .collect();
+    let fill_src = Packed::of(colour);
+    let ring_src = Packed::of(outline.map_or([0; 4], |(c, _)| c));
+    let (w, h) = (c.w, c.h);
+    // The byte span around a disc's pixel that its stamp touches.
+    let (before, after) = (((reach * w + reach) * 4) as usize, ((reach * w + reach) * 4 + 4) as usize);
+    for &(cx, cy) in centres {
+        if !(cx.is_finite() && cy.is_finite()) {
+            continue;
+        }
+        let (fx, fy) = (cx.floor(), cy.floor());
+        let (ix, iy) = (fx as i32, fy as i32);
+        if ix + reach < 0 || iy + reach < 0 || ix - reach >= w || iy - reach >= h {
+            continue;
+        }
+        let sx = (((cx - fx) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
+        let sy = (((cy - fy) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
+        let stamp = &stamps[sy * SUBPIXEL + sx];
+        let centre = ((iy * w + ix) * 4) as usize;
+        let whole = ix - reach >= 0 && iy - reach >= 0 && ix + reach < w && iy + reach < h;
+        if whole {
+            // Wholly on the canvas: one bounds check for the disc, offsets for its pixels.
+            let Some(span) = c.data.get_mut(centre - before..centre + after) else { continue };
+            for &(_, _, off, fill, ring) in stamp {
+                let Some(px) = span.get_mut((before as isize + off) as usize..) else { continue };
+                if fill > 0 {
+                    mix(px, fill_src, fill);
+                }
+                if ring > 0 {
+                    mix(px, ring_src, ring);
+                }
+            }
+        } else {
+            for &(dx, dy, _, fill, ring) in stamp {
+                let (x, y) = (ix + dx, iy + dy);
+                if x < 0 || y < 0 || x >= w || y >= h {
+                    continue;
+                }
+                let Some(px) = c.data.get_mut(((y * w + x) * 4) as usize..) else { continue };
+                if fill > 0 {
+                    mix(px, fill_src, fill);
+                }
+                if ring > 0 {
+                    mix(px, ring_src, ring);
                 }
             }
         }
@@ -251,6 +622,118 @@ mod tests {
         }
         // The same ink overall, within 3 %.
         assert!((f64::from(sum_fast) / f64::from(sum_exact) - 1.0).abs() < 0.03, "{sum_fast} vs {sum_exact}");
+    }
+
+    fn red_ink(pm: &Pixmap) -> u64 {
+        pm.pixels().iter().map(|p| u64::from(p.red())).sum()
+    }
+
+    #[test]
+    fn the_fast_bearing_is_within_a_tenth_of_a_pixel_at_a_thousand() {
+        let mut worst = 0f32;
+        for i in 0..3600 {
+            let t = (i as f32 / 10.0).to_radians();
+            for r in [0.5f32, 7.0, 1000.0] {
+                let (y, x) = (r * t.sin(), r * t.cos());
+                let d = (fast_atan2(y, x) - y.atan2(x)).abs();
+                worst = worst.max(d.min(std::f32::consts::TAU - d));
+            }
+        }
+        assert!(worst < 1e-4, "{worst}");
+        assert_eq!(fast_atan2(0.0, 0.0), 0.0);
+    }
+
+    /// Rays from near the bottom centre to pseudo-random points.
+    fn rays(n: usize, w: f32, h: f32, colour: [u8; 4]) -> Vec<Ray> {
+        let mut s = 12345u64;
+        let mut next = move || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
+        (0..n).map(|_| Ray { end: (next() * w, next() * h * 0.9), colour, alpha: 0.05 }).collect()
+    }
+
+    #[test]
+    fn a_dense_fan_shows_how_many_lines_cross_each_pixel() {
+        let (w, h) = (160u32, 120u32);
+        let origin = (80.0, 115.0);
+        let many = rays(2000, w as f32, h as f32, DENSE_COLOUR);
+        // 2,000 lines of ~70 px are more than two canvases of pixels: the density path.
+        let mut dense = canvas(w, h);
+        fan(&mut dense, origin, &many, 1.0);
+        // The reference, by brute force: the lines passing within half a pixel of a pixel's
+        // centre, compounded as drawing them one over another would.
+        let expected = |x: u32, y: u32| -> f64 {
+            let (dx, dy) = (x as f32 + 0.5 - origin.0, y as f32 + 0.5 - origin.1);
+            let (rho, bearing) = ((dx * dx + dy * dy).sqrt(), dy.atan2(dx));
+            let crossing = many
+                .iter()
+                .filter(|r| {
+                    let (ex, ey) = (r.end.0 - origin.0, r.end.1 - origin.1);
+                    (ex * ex + ey * ey).sqrt() >= rho && ((ey.atan2(ex) - bearing) * rho).abs() < 0.5
+                })
+                .count();
+            f64::from(DENSE_COLOUR[0]) * (1.0 - 0.95f64.powi(crossing as i32))
+        };
+        let (mut ink, mut ink_expected) = (0.0, 0.0);
+        // Averaged over 4 × 4 blocks (the density is smoothed over about two pixels), within
+        // an eighth of the colour's range.
+        for by in 0..h / 4 {
+            for bx in 0..w / 4 {
+                let (mut p, mut q) = (0.0, 0.0);
+                for k in 0..16 {
+                    let (x, y) = (bx * 4 + k % 4, by * 4 + k / 4);
+                    p += f64::from(at(&dense, x, y)) / 16.0;
+                    q += expected(x, y) / 16.0;
+                }
+                assert!((p - q).abs() < 12.5, "block ({bx}, {by}): {p} vs {q}");
+                (ink, ink_expected) = (ink + p, ink_expected + q);
+            }
+        }
+        assert!((ink / ink_expected - 1.0).abs() < 0.05, "ink {ink} vs {ink_expected}");
+        // Nothing is drawn below the sensor, where no line goes.
+        assert_eq!(at(&dense, 80, 119), 0);
+    }
+
+    #[test]
+    fn a_sparse_fan_draws_each_line_in_its_colour() {
+        let mut pm = canvas(100, 100);
+        let few = [
+            Ray { end: (90.5, 50.5), colour: [255, 0, 0, 255], alpha: 1.0 },
+            Ray { end: (10.5, 50.5), colour: [0, 255, 0, 255], alpha: 1.0 },
+        ];
+        fan(&mut pm, (50.5, 50.5), &few, 1.0);
+        let px = |x, y| pm.pixel(x, y).map(|p| [p.red(), p.green()]);
+        assert_eq!(px(80, 50), Some([255, 0]));
+        assert_eq!(px(20, 50), Some([0, 255]));
+        // Off-canvas and degenerate fans are safe.
+        fan(&mut pm, (f32::NAN, 0.0), &few, 1.0);
+        fan(&mut pm, (-1e7, 1e7), &rays(5000, 100.0, 100.0, DENSE_COLOUR), 2.0);
+        fan(&mut pm, (50.0, 50.0), &[], 1.0);
+    }
+
+    #[test]
+    fn stamped_discs_match_discs_drawn_one_by_one() {
+        let centres: Vec<(f32, f32)> =
+            (0..STAMP_AFTER * 2).map(|k| (5.0 + (k % 8) as f32 * 9.37, 5.0 + (k / 8) as f32 * 8.71)).collect();
+        let mut stamped = canvas(90, 90);
+        discs(&mut stamped, &centres, 2.2, [255, 255, 255, 255], 0.8, true, Some(([200, 0, 0, 255], 1.0)));
+        let mut exact = canvas(90, 90);
+        for &c in &centres {
+            discs(&mut exact, &[c], 2.2, [255, 255, 255, 255], 0.8, true, Some(([200, 0, 0, 255], 1.0)));
+        }
+        let (a, b) = (red_ink(&stamped) as f64, red_ink(&exact) as f64);
+        assert!((a / b - 1.0).abs() < 0.02, "ink {a} vs {b}");
+        for y in 0..90 {
+            for x in 0..90 {
+                assert!(at(&stamped, x, y).abs_diff(at(&exact, x, y)) <= 48, "({x}, {y})");
+            }
+        }
+        // Discs cut by the canvas edge are clipped, not wrapped to the other side.
+        let mut edge = canvas(20, 20);
+        discs(&mut edge, &[(0.0, 10.0); STAMP_AFTER], 2.2, [255, 255, 255, 255], 1.0, true, None);
+        assert_eq!(at(&edge, 19, 9), 0);
+        assert!(at(&edge, 0, 10) > 200);
     }
 
     #[test]

@@ -60,6 +60,32 @@ pub fn to_svg(view: &View, marks: &[Mark], title: &str, description: &str) -> St
                     num(*width)
                 );
             }
+            Mark::Fan { origin, rays, width } => {
+                // Lines of one colour and opacity share a path, as the raster map's groups did.
+                let mut groups: Vec<(([u8; 4], u32), String)> = Vec::new();
+                for r in rays {
+                    let key = (r.colour, r.alpha.to_bits());
+                    let k = match groups.iter().position(|(g, _)| *g == key) {
+                        Some(k) => k,
+                        None => {
+                            groups.push((key, String::new()));
+                            groups.len() - 1
+                        }
+                    };
+                    let d = &mut groups[k].1;
+                    let _ = write!(d, "M{} {} L{} {} ", num(origin.0), num(origin.1), num(r.end.0), num(r.end.1));
+                }
+                for ((colour, alpha), d) in groups {
+                    let _ = writeln!(
+                        s,
+                        r#"<path d="{}" fill="none" stroke="{}" stroke-opacity="{}" stroke-width="{}" stroke-linecap="round"/>"#,
+                        d.trim_end(),
+                        hex(colour),
+                        num(f32::from_bits(alpha)),
+                        num(*width)
+                    );
+                }
+            }
             Mark::Discs { centres, radius, colour, alpha, filled, outline } => {
                 let stroke = outline
                     .map_or(String::new(), |(c, w)| format!(r#" stroke="{}" stroke-width="{}""#, hex(c), num(w)));
