@@ -18,6 +18,26 @@ as_root() {
     die "need root to run: $* (install it by hand, or run as root)"; fi
 }
 
+# Installs the Debian packages of the list that are missing (as root, or through sudo), or stops
+# with their names: never a silent skip.
+ensure_debian_packages() {
+  local missing=() p aptlog
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  command -v apt-get >/dev/null || die "need the Debian packages: ${missing[*]} (no apt-get here)"
+  say "installing Debian's ${missing[*]}"
+  aptlog="$(mktemp)"
+  if ! { as_root apt-get update -qq && DEBIAN_FRONTEND=noninteractive as_root \
+    apt-get install -y -qq --no-install-recommends "${missing[@]}"; } >"$aptlog" 2>&1; then
+    cat "$aptlog" >&2
+    rm -f "$aptlog"
+    die "could not install the Debian packages ${missing[*]}"
+  fi
+  rm -f "$aptlog"
+}
+
 ensure_rust_target() {
   command -v cargo >/dev/null || die "cargo not found: install Rust with rustup first (https://rustup.rs)"
   if ! rustup target list --installed 2>/dev/null | grep -qx wasm32-unknown-unknown; then

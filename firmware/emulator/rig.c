@@ -250,10 +250,10 @@ static void trig_pin(avr_irq_t *irq, uint32_t value, void *param) {
       R.busy = 1;
       R.pings++;
       if (range < 0) {
-        fprintf(R.events, "ping %.3f %.4f %.4f %.2f - %.1f\n", now_ms(), R.servo_deg, R.servo_target_deg,
+        fprintf(R.events, "ping %.3f %.17g %.17g %.2f - %.1f\n", now_ms(), R.servo_deg, R.servo_target_deg,
                 width, R.echo_us);
       } else {
-        fprintf(R.events, "ping %.3f %.4f %.4f %.2f %.4f %.1f\n", now_ms(), R.servo_deg, R.servo_target_deg,
+        fprintf(R.events, "ping %.3f %.17g %.17g %.2f %.17g %.1f\n", now_ms(), R.servo_deg, R.servo_target_deg,
                 width, range, R.echo_us);
       }
       avr_cycle_timer_register(R.avr, (avr_cycle_count_t)llround(ECHO_DELAY_US * CYCLES_PER_US), echo_rise, NULL);

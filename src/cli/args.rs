@@ -40,6 +40,8 @@ pub struct SimulateArgs {
     pub output: Option<PathBuf>,
     /// Print the scene as JSON instead of a log (a start for your own scene file).
     pub print_scene: bool,
+    /// Print the scene's surfaces as plain lines instead (what the firmware harness reads).
+    pub print_shapes: bool,
 }
 
 /// Most sweeps `simulate` writes (about 7 MB of text).
@@ -301,6 +303,7 @@ fn parse_simulate(words: Vec<OsString>) -> Result<Command, UsageError> {
         seed: 1,
         output: None,
         print_scene: false,
+        print_shapes: false,
     };
     let mut rest = words;
     rest.reverse();
@@ -349,6 +352,7 @@ fn parse_simulate(words: Vec<OsString>) -> Result<Command, UsageError> {
             }
             "--output" | "-o" => a.output = Some(PathBuf::from(value("--output")?)),
             "--print-scene" if inline.is_none() => a.print_scene = true,
+            "--print-shapes" if inline.is_none() => a.print_shapes = true,
             _ if !text.starts_with('-') => return Err(UsageError::ExtraArgument(text.to_string())),
             _ => return Err(UsageError::UnknownOption(text.to_string())),
         }

@@ -23,6 +23,7 @@ sonarmap — turn a rotating sonar's readings into a map of objects
 USAGE:
     sonarmap analyze FILE [OPTIONS]
     sonarmap simulate [--scene FILE|PRESET] [--sweeps N] [--dialect D] [--seed S] [-o FILE]
+    sonarmap simulate [--scene FILE|PRESET] --print-scene | --print-shapes
     sonarmap --help | --version
 
 COMMANDS:
@@ -62,6 +63,8 @@ OPTIONS:
         --seed S            The random seed of the sensor's noise (a whole number). Default 1.
     -o, --output FILE       Write the log to FILE instead of standard output.
         --print-scene       Print the scene as JSON instead (a start for your own scene file).
+        --print-shapes      Print the scene's surfaces as plain lines instead, one per line: what
+                            the firmware test's emulated HC-SR04 listens to (firmware/README.md).
     -h, --help              Print this help.
 
 SCENE FILES:
@@ -296,6 +299,8 @@ fn simulate(a: &SimulateArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
     };
     let bytes = if a.print_scene {
         (scene.to_json() + "\n").into_bytes()
+    } else if a.print_shapes {
+        sonarmap::sim::plain::plain_text(&scene).into_bytes()
     } else {
         match sonarmap::sim::log_bytes(&scene, a.sweeps, a.dialect, a.seed) {
             Ok(b) => b,

@@ -10,6 +10,7 @@
 //! - [`presets`]: named scenes for the page and the CLI;
 //! - [`sonar`]: the HC-SR04-like sensor model (lobes, specular faces, noise), pure given a seed;
 //! - [`rig`]: the servo sweeping back and forth, the clock, and the text of each dialect;
+//! - [`plain`]: a scene's surfaces as plain lines, for the firmware-in-the-loop harness (C);
 //! - [`rng`]: the seeded random numbers.
 //!
 //! Pure like the rest of the core: no clock (the settle time is a number the caller paces by),
@@ -25,6 +26,7 @@
 //! ```
 
 pub mod edit;
+pub mod plain;
 pub mod presets;
 pub mod rig;
 pub mod rng;

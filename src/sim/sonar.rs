@@ -123,6 +123,16 @@ impl Shapes {
         s
     }
 
+    /// The flat faces: an end, the other end, and the unit normal.
+    pub fn segments(&self) -> &[(Point, Point, Point)] {
+        &self.segments
+    }
+
+    /// The round objects: centre and radius.
+    pub fn circles(&self) -> &[(Point, f64)] {
+        &self.circles
+    }
+
     /// The distance along one ray from `origin` at world bearing `bearing_deg` to the nearest
     /// surface, if that surface echoes the ray back: a flat face only when the ray meets it
     /// within `specular_limit_deg` of its normal. A face met more steeply reflects the sound away
