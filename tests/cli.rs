@@ -383,3 +383,17 @@ fn simulate_reports_unknown_presets_and_bad_scene_files() {
     }
     assert!(text(&sonarmap(&["--help"]).stdout).contains("simulate"));
 }
+
+#[test]
+fn simulate_prints_a_presets_surfaces_for_the_firmware_harness() {
+    let out = sonarmap(&["simulate", "--scene", "cluttered-desk", "--print-shapes"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let printed = text(&out.stdout);
+    let lines: Vec<&str> = printed.lines().collect();
+    assert_eq!(lines[..2], ["# sonarmap shapes v1", "name cluttered-desk"]);
+    assert!(lines.contains(&"pose 0 0 0") && lines.contains(&"beam 7.5 0.5") && lines.contains(&"range 2 400"));
+    // Four round things; the wall and the monitor's four faces.
+    assert_eq!(lines.iter().filter(|l| l.starts_with("circle ")).count(), 4, "{printed}");
+    assert_eq!(lines.iter().filter(|l| l.starts_with("segment ")).count(), 5, "{printed}");
+    assert!(text(&sonarmap(&["simulate", "--help"]).stdout).contains("--print-shapes"));
+}
