@@ -106,7 +106,6 @@ static struct {
   int uart_xoff;
   char line[LINE_MAX_BYTES];
   size_t line_len;
-  uint64_t line_start_cycle;
   struct buffer chunks;      // the capture's chunk lines
   char hello[LINE_MAX_BYTES];
   uint64_t lines;
@@ -317,7 +316,6 @@ static void on_line(const char *line) {
 
 static void uart_out(avr_irq_t *irq, uint32_t value, void *param) {
   (void)irq, (void)param;
-  if (R.line_len == 0) R.line_start_cycle = R.avr->cycle;
   if (R.line_len < sizeof R.line - 1) R.line[R.line_len++] = (char)value;
   if (value != '\n' && R.line_len < sizeof R.line - 1) return;
   // One chunk per line, timed at its last byte: a host reads it then. The recording's escapes.
@@ -468,7 +466,7 @@ int main(int argc, char **argv) {
           sim, wall, sim / wall, (unsigned long long)R.pings, (unsigned long long)R.ignored,
           (unsigned long long)R.lines, (unsigned long long)R.frames, R.period_min_us, R.period_max_us, R.plan_next,
           R.plan_len);
-  fclose(R.events);
+  if (fclose(R.events) != 0) die("cannot write the events %s: %s", events, strerror(errno));
   write_capture(capture);
   fprintf(stderr, "rig: %s: %.1f s simulated in %.1f s (%.1fx real time), %llu pings, %llu lines, %zu of %zu commands\n",
           R.scene.name, sim, wall, sim / wall, (unsigned long long)R.pings, (unsigned long long)R.lines, R.plan_next,

@@ -85,6 +85,8 @@ test('the page connects to the emulated rig and its live map shows the scene\'s 
   page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
   await page.goto(`${env.url}?scene=off`);
   await page.waitForSelector('html[data-ready="true"]');
+  // Every sweep on the map and in the table (the default is the last 3).
+  await page.selectOption('#persistence', 'all');
   await page.click('#connect');
   await page.waitForFunction(() => document.getElementById('rig-status').textContent.includes('connected'));
 
@@ -99,7 +101,7 @@ test('the page connects to the emulated rig and its live map shows the scene\'s 
     }
   }, { recorded, speed: SPEED });
 
-  // Live: sweep 1's three cans are on the map while the rig is still sending sweep 2.
+  // Live: the three cans are on the map while the rig is still in its first sweep.
   await page.waitForFunction(() => window.sonarmap.rig_status().sweeps >= 1
     && document.querySelectorAll('#clusters-body tr').length >= 3, null, { timeout: 20000 });
   const fedAtSweep1 = await page.evaluate(() => window.__fed);
