@@ -467,7 +467,8 @@ fn commands_are_obeyed_and_acknowledged() {
             let quiet = run.lines[r].t_ms - run.lines[p].t_ms;
             assert!(quiet >= 900.0, "{name}: paused for only {quiet} ms");
             let next = run.lines[r..].iter().find(|l| reading(l)).map(|l| l.t_ms - run.lines[r].t_ms);
-            println!("{name}: paused {quiet:.0} ms with no readings; the next reading {next:?} ms after the resume");
+            let next = next.map_or("none".to_string(), |n| format!("{n:.1} ms"));
+            println!("{name}: paused {quiet:.0} ms with no readings; the next reading {next} after the resume");
         }
         // Step 2: after the reading that was already on its way, readings advance by 2°, except
         // the shortened last step of a sweep and the turn.
