@@ -95,6 +95,13 @@ test('the page connects to the emulated rig and its live map shows the scene\'s 
   const began = Date.now();
   await page.evaluate(({ recorded, speed }) => {
     window.__fed = 0;
+    window.__fedWhenShown = null;
+    // How far the replay had got when the table first held three clusters (noted in the page,
+    // so a slow test process cannot make the map look later than it was).
+    const body = document.getElementById('clusters-body');
+    new MutationObserver((_, observer) => {
+      if (body.rows.length >= 3) { window.__fedWhenShown = window.__fed; observer.disconnect(); }
+    }).observe(body, { childList: true, subtree: true });
     const port = window.__fakeSerial.port;
     for (const [t, bytes] of recorded) {
       setTimeout(() => { port.feed(bytes); window.__fed += 1; }, t / speed);
@@ -102,9 +109,8 @@ test('the page connects to the emulated rig and its live map shows the scene\'s 
   }, { recorded, speed: SPEED });
 
   // Live: the three cans are on the map while the rig is still in its first sweep.
-  await page.waitForFunction(() => window.sonarmap.rig_status().sweeps >= 1
-    && document.querySelectorAll('#clusters-body tr').length >= 3, null, { timeout: 20000 });
-  const fedAtSweep1 = await page.evaluate(() => window.__fed);
+  await page.waitForFunction(() => window.__fedWhenShown !== null, null, { timeout: 20000 });
+  const fedAtSweep1 = await page.evaluate(() => window.__fedWhenShown);
   assert.ok(fedAtSweep1 < recorded.length / 2, `the map filled live (${fedAtSweep1} of ${recorded.length} lines fed)`);
 
   const total = recorded[recorded.length - 1][0] / SPEED;
@@ -145,6 +151,6 @@ test('the page connects to the emulated rig and its live map shows the scene\'s 
   await page.screenshot({ path: join(ARTIFACTS, 'firmware-live.png') });
   assert.deepEqual(problems, []);
   console.log(`replayed ${recorded.length} lines (${readings} readings, ${noEcho} no echo, ${sweeps} sweeps) in ${elapsed} ms; `
-    + `${rows.length} clusters, sweep 1 on the map after ${fedAtSweep1} lines`);
+    + `${rows.length} clusters; three on the map after ${fedAtSweep1} lines`);
   await context.close();
 });
