@@ -262,6 +262,22 @@ mod properties {
     }
 
     proptest! {
+        #[test]
+        fn the_quick_number_reader_gives_the_librarys_value(s in "-?[0-9]{0,17}(\\.[0-9]{0,17})?") {
+            let quick = crate::decode::text::plain_decimal(&s);
+            let library = s.parse::<f64>().ok();
+            if let Some(v) = quick {
+                prop_assert_eq!(Some(v.to_bits()), library.map(f64::to_bits));
+            }
+        }
+
+        #[test]
+        fn the_quick_trim_is_trim(s in "[ \t\r\n\u{b}\u{c}\u{a0}\u{2003}\u{85}a-c,é]{0,12}") {
+            prop_assert_eq!(crate::decode::text::trim(&s), s.trim());
+        }
+    }
+
+    proptest! {
         /// Wherever the chunk boundaries fall, the records are the same (text logs).
         #[test]
         fn chunk_split_invariance(bytes in sample_log(), cuts in proptest::collection::vec(any::<prop::sample::Index>(), 0..8)) {

@@ -142,7 +142,7 @@ pub(crate) fn form(dialect: Dialect) -> &'static str {
 
 /// Parses one framed unit (without its terminator) in a concrete dialect (not `Auto`).
 pub fn parse_unit(dialect: Dialect, text: &str) -> Unit {
-    let t = text.trim();
+    let t = trim(text);
     if t.is_empty() {
         return Unit::Blank;
     }
@@ -156,7 +156,7 @@ pub fn parse_unit(dialect: Dialect, text: &str) -> Unit {
             // The hot path, `angle,distance` as two numbers: no field vector, no header checks.
             if let Some((a, b)) = t.split_once(',') {
                 if !b.contains(',') {
-                    if let (Some(angle), Some(v)) = (number(a), value(b.trim())) {
+                    if let (Some(angle), Some(v)) = (number(a), value(trim(b))) {
                         return Unit::Pair { a: angle, b: v, tag: None };
                     }
                 }
@@ -328,8 +328,66 @@ fn value(s: &str) -> Option<Value> {
 
 /// A finite decimal number; `inf`, `NaN` and friends are refused.
 fn number(s: &str) -> Option<f64> {
-    let v: f64 = s.trim().parse().ok()?;
+    let s = trim(s);
+    if let Some(v) = plain_decimal(s) {
+        return Some(v);
+    }
+    let v: f64 = s.parse().ok()?;
     v.is_finite().then_some(v)
+}
+
+/// Powers of ten that doubles hold exactly.
+const POW10: [f64; 16] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15];
+
+/// The number a rig prints (`-?digits[.digits]`, at most 15 digits), read quickly; `None` for
+/// anything else, which the library's parser then reads. The digits as an integer and the power
+/// of ten are both exact doubles, so their one division is correctly rounded: the same value
+/// `str::parse` gives, at a fraction of its cost (it was a fifth of decoding).
+pub(crate) fn plain_decimal(s: &str) -> Option<f64> {
+    let (negative, b) = match s.as_bytes() {
+        [b'-', rest @ ..] => (true, rest),
+        b => (false, b),
+    };
+    let (mut m, mut digits, mut decimals, mut dot) = (0u64, 0usize, 0usize, false);
+    for &c in b {
+        match c {
+            b'0'..=b'9' => {
+                m = m * 10 + u64::from(c - b'0');
+                digits += 1;
+                decimals += usize::from(dot);
+                if digits > 15 {
+                    return None;
+                }
+            }
+            b'.' if !dot => dot = true,
+            _ => return None,
+        }
+    }
+    if digits == 0 {
+        return None;
+    }
+    let v = m as f64 / POW10[decimals];
+    Some(if negative { -v } else { v })
+}
+
+/// `str::trim`, quick on ASCII ends: ASCII whitespace is stripped byte by byte, and only a
+/// non-ASCII end (where Unicode whitespace may be) goes to the library's `trim`.
+pub(crate) fn trim(s: &str) -> &str {
+    let space = |b: &u8| matches!(b, b'\t' | b'\n' | 0x0b | 0x0c | b'\r' | b' ');
+    let b = s.as_bytes();
+    // The usual case: nothing to strip.
+    match (b.first(), b.last()) {
+        (Some(f), Some(l)) if f.is_ascii() && l.is_ascii() && !space(f) && !space(l) => return s,
+        _ => {}
+    }
+    let start = b.iter().position(|c| !space(c)).unwrap_or(b.len());
+    let end = b.iter().rposition(|c| !space(c)).map_or(start, |k| k + 1);
+    // Both ends are at ASCII bytes or at the ends of the string: character boundaries.
+    let inner = s.get(start..end.max(start)).unwrap_or("");
+    match (inner.as_bytes().first(), inner.as_bytes().last()) {
+        (Some(f), Some(l)) if !f.is_ascii() || !l.is_ascii() => inner.trim(),
+        _ => inner,
+    }
 }
 
 /// Keeps error messages short when a field is a long run of garbage.
@@ -350,6 +408,19 @@ mod tests {
 
     fn p(a: f64, b: f64) -> Unit {
         Pair { a, b: Value::Number(b), tag: None }
+    }
+
+    #[test]
+    fn the_quick_readers_agree_with_the_library() {
+        for s in ["0", "-0", "12", "123.4", "-5.25", "0.1", ".5", "5.", "-.5", "999999999999999", "0.00000000000001"] {
+            assert_eq!(plain_decimal(s).map(f64::to_bits), s.parse::<f64>().ok().map(f64::to_bits), "{s}");
+        }
+        for s in ["", "-", ".", "1.2.3", "1e3", "+5", "1 2", "9999999999999999", "١٢"] {
+            assert_eq!(plain_decimal(s), None, "{s}");
+        }
+        for s in ["", " ", " a ", "\t\x0b12\r\n", "\u{2003}x\u{2003}", " \u{a0}y", "é", " é ", "a\u{85}"] {
+            assert_eq!(trim(s), s.trim(), "{s:?}");
+        }
     }
 
     #[test]
