@@ -39,6 +39,7 @@
 //! | [`session`] | what the page shows: a source, its analysis, the controls' values |
 //! | [`settings`] | the page's settings as a query string (reloads, share links) |
 //! | [`session_file`] | data + settings + poses in one file that reopens to the same view |
+//! | `fuzzing` (hidden) | the invariant checks of the fuzz targets (`fuzz/`), replayed by `cargo test` |
 //! | `web` (wasm32 only) | the browser shell: the only code that touches the DOM and canvas |
 //!
 //! The native command-line tool (`src/main.rs`, `src/cli/`) is a thin user of the same core, so
@@ -52,6 +53,8 @@ pub mod decode;
 pub mod demo;
 pub mod explain;
 pub mod export;
+#[doc(hidden)]
+pub mod fuzzing;
 pub mod geometry;
 pub mod loader;
 pub mod log;
