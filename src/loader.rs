@@ -97,6 +97,11 @@ impl Loader {
                     let line = std::mem::take(&mut replay.line);
                     self.entry(&line)?;
                 }
+                // A recording without chunks still ends with its own decoder's state (its
+                // dialect), as `Log::from_source` gives it.
+                if let Mode::Recording(replay @ Replay { decoder: None, .. }) = &mut self.mode {
+                    replay.decoder = Some(Decoder::new(replay.header.config));
+                }
                 if let Mode::Recording(Replay { decoder: Some(d), .. }) = &mut self.mode {
                     d.finish(&mut self.pending);
                 }
@@ -289,6 +294,16 @@ mod tests {
         for s in sources() {
             let direct = Log::from_source(&s, DecoderConfig::default()).expect("valid");
             same(&loaded(&s, &[]).expect("valid"), &direct);
+        }
+    }
+
+    /// Found by fuzzing (`recording` target): a recording with no chunk loaded as `auto`, the
+    /// caller's dialect, where the whole-file loader said `lines`.
+    #[test]
+    fn a_recording_without_chunks_loads_as_from_source() {
+        for bytes in [&b"# sonarmap recording v1\n"[..], b"# sonarmap recording v1\n# decoder: dialect=star\n"] {
+            let direct = Log::from_source(bytes, DecoderConfig::default()).expect("valid");
+            same(&loaded(bytes, &[]).expect("valid"), &direct);
         }
     }
 
