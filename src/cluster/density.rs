@@ -161,6 +161,27 @@ mod tests {
         assert_eq!(density_labels(&pts, 4.0, 1), linkage_labels(&pts, 4.0));
     }
 
+    /// Found by fuzzing (`cluster` target): a NaN point in a grid cell with close points fell
+    /// outside the cell's NaN-skipping box, so the cell was joined whole, NaN point included.
+    #[test]
+    fn nan_points_join_nothing() {
+        let nan = f64::NAN;
+        let pts = [
+            Point::new(0.0, 0.0),
+            Point::new(1.5, 2.0),
+            Point::new(5.0, 5.0),
+            Point::new(5.5, 5.0),
+            Point::new(-2.5, -2.5),
+            Point::new(5.194783209142682e-299, nan),
+            Point::new(nan, 1.0),
+        ];
+        assert_eq!(linkage_labels(&pts, 5.0), vec![0, 0, 0, 0, 0, 1, 2]);
+        assert_eq!(linkage_labels(&pts, 5.0), super::super::linkage::brute_force_labels(&pts, 5.0));
+        for min in 1..4 {
+            assert_eq!(density_labels(&pts, 5.0, min), brute_force_density_labels(&pts, 5.0, min), "min {min}");
+        }
+    }
+
     #[cfg(not(target_arch = "wasm32"))]
     mod properties {
         use super::*;

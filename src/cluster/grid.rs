@@ -135,12 +135,15 @@ impl Grid {
                 let run = &order[start..k];
                 let first = points[run[0] as usize];
                 let (mut min, mut max) = (first, first);
+                let mut nan = false;
                 for &i in run {
                     let p = points[i as usize];
                     min = Point::new(min.x.min(p.x), min.y.min(p.y));
                     max = Point::new(max.x.max(p.x), max.y.max(p.y));
+                    nan |= p.x.is_nan() || p.y.is_nan();
                 }
-                let compact = min.distance_squared(max) <= t2;
+                // `min`/`max` skip NaN, so a NaN point (within nothing) can sit outside the box.
+                let compact = !nan && min.distance_squared(max) <= t2;
                 cells.push(Cell { key: keyed[start].0, start, end: k, min, max, compact });
                 start = k;
             }

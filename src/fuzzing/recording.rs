@@ -9,6 +9,7 @@
 use super::decode::{config_from, cut_points, split};
 use super::{ensure, Input, Violation};
 use crate::cluster::Params;
+use crate::decode::DecoderConfig;
 use crate::loader::Loader;
 use crate::log::Log;
 use crate::recording::Recording;
@@ -46,7 +47,9 @@ pub fn check_recording(data: &[u8]) -> Result<(), Violation> {
     }
 
     // The page's session: opens (or refuses) without panicking, and saves to a session file
-    // that reopens to the same rows.
+    // that reopens to the same rows. A file is never decoded as a live port (the session file
+    // reader drops `live` too; a rig's session saves its recording, which keeps its own).
+    let config = DecoderConfig { live: false, ..config };
     if let Ok(session) = Session::open_with("fuzz", file, Params::default(), config) {
         let rows = session.rows();
         let saved = session_file::write(&session, file, &config);
@@ -83,7 +86,7 @@ fn recording_round_trip(file: &[u8]) -> Result<(), Violation> {
 /// page does (encoded and decoded on the way).
 fn load_in_slices(
     file: &[u8],
-    config: crate::decode::DecoderConfig,
+    config: DecoderConfig,
     points: &[usize],
 ) -> Result<Result<Log, crate::recording::RecordingError>, Violation> {
     let mut loader = Loader::new(config);
