@@ -275,7 +275,7 @@ impl Decoder {
         self.format
     }
 
-    /// Our firmware's hello line, once seen.
+    /// Our firmware's first hello line, once seen.
     pub fn hello(&self) -> Option<&str> {
         self.hello.as_deref()
     }
@@ -402,7 +402,8 @@ impl Decoder {
             Unit::Hello(t) => {
                 self.stats.comments += 1;
                 self.saw_firmware = true;
-                self.hello = Some(t.clone());
+                // The first: a later one (the board reset) must not change what chunking showed.
+                self.hello.get_or_insert_with(|| t.clone());
                 out.push(meta(MetaKind::Hello, t));
             }
             Unit::Ack(t) => {

@@ -231,6 +231,19 @@ fn noise_without_records_falls_back_to_lines_and_is_all_reported() {
     assert!(bad_lines(&out).len() as u64 == d.stats().bad);
 }
 
+/// Found by fuzzing (`recording` target): with two hellos (the board reset mid-stream) the
+/// decoder reported the latest, so a log read in slices (the page's worker) kept another hello
+/// than the same log read whole (the CLI). The first one is kept.
+#[test]
+fn the_first_hello_is_kept() {
+    let text: &[u8] = b"#sonarmap-rig,1.0,step=1\n90,50\n#sonarmap-rig,1.0,step=5\n91,51\n";
+    let (_, whole) = decode_all(&[text]);
+    let (_, bytewise) = decode_all(&text.chunks(1).collect::<Vec<_>>());
+    assert_eq!(whole.hello(), Some("#sonarmap-rig,1.0,step=1"));
+    assert_eq!(bytewise.hello(), whole.hello());
+    assert_eq!(whole.stats().comments, 2, "both are still reported");
+}
+
 #[cfg(not(target_arch = "wasm32"))]
 mod properties {
     use super::*;
