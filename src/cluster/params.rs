@@ -97,7 +97,10 @@ impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ParamError::Threshold(v) => {
-                write!(f, "threshold must be a distance in cm greater than 0 (for example 10), not {v}")
+                write!(
+                    f,
+                    "threshold must be a distance in cm greater than 0 (for example 10) and at most 1e150, not {v}"
+                )
             }
             ParamError::MinWeight(v) => {
                 write!(f, "minimum weight must be a whole number of particles, at least 1, not {v}")
@@ -117,6 +120,10 @@ impl fmt::Display for ParamError {
 }
 
 impl std::error::Error for ParamError {}
+
+/// The largest threshold accepted, cm. Far beyond any room; what matters is that its square is
+/// finite: with `t² = ∞` the shared "within" test would join points infinitely far apart.
+pub const MAX_THRESHOLD_CM: f64 = 1e150;
 
 /// Validated clustering parameters.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -155,7 +162,7 @@ impl Params {
     /// assert!(Params::new(10.0, 0, Method::Linkage).is_err());
     /// ```
     pub fn new(threshold_cm: f64, min_weight: u64, method: Method) -> Result<Self, ParamError> {
-        if !(threshold_cm.is_finite() && threshold_cm > 0.0) {
+        if !(threshold_cm > 0.0 && threshold_cm <= MAX_THRESHOLD_CM) {
             return Err(ParamError::Threshold(threshold_cm));
         }
         let min_weight = u32::try_from(min_weight).ok().filter(|&w| w >= 1).ok_or(ParamError::MinWeight(min_weight))?;
@@ -224,6 +231,12 @@ mod tests {
             let e = Params::new(t, 1, Method::Sweep).unwrap_err();
             assert!(e.to_string().contains("greater than 0"), "{e}");
         }
+        // Found by fuzzing (`cluster` target): 4.4e252 squared is ∞, and `d² <= ∞` joined
+        // points infinitely far apart in the brute-force test but not in the grid.
+        for t in [4.443883830038637e252, f64::MAX, 1.0000001e150] {
+            assert_eq!(Params::new(t, 1, Method::Linkage), Err(ParamError::Threshold(t)));
+        }
+        assert!(Params::new(MAX_THRESHOLD_CM, 1, Method::Linkage).is_ok());
         let e = Params::new(1.0, 0, Method::Sweep).unwrap_err();
         assert!(e.to_string().contains("at least 1"));
         assert!(Params::new(1.0, u64::MAX, Method::Sweep).is_err());
