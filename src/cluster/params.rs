@@ -99,7 +99,7 @@ impl fmt::Display for ParamError {
             ParamError::Threshold(v) => {
                 write!(
                     f,
-                    "threshold must be a distance in cm greater than 0 (for example 10) and at most 1e150, not {v}"
+                    "threshold must be a distance in cm greater than 0 (for example 10), from 1e-150 to 1e150, not {v}"
                 )
             }
             ParamError::MinWeight(v) => {
@@ -124,6 +124,9 @@ impl std::error::Error for ParamError {}
 /// The largest threshold accepted, cm. Far beyond any room; what matters is that its square is
 /// finite: with `t² = ∞` the shared "within" test would join points infinitely far apart.
 pub const MAX_THRESHOLD_CM: f64 = 1e150;
+/// The smallest threshold accepted, cm: its square must not underflow to 0 either (then distinct
+/// points whose `d²` underflows too would be "within" it in one test and not in another).
+pub const MIN_THRESHOLD_CM: f64 = 1e-150;
 
 /// Validated clustering parameters.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -162,7 +165,7 @@ impl Params {
     /// assert!(Params::new(10.0, 0, Method::Linkage).is_err());
     /// ```
     pub fn new(threshold_cm: f64, min_weight: u64, method: Method) -> Result<Self, ParamError> {
-        if !(threshold_cm > 0.0 && threshold_cm <= MAX_THRESHOLD_CM) {
+        if !(threshold_cm >= MIN_THRESHOLD_CM && threshold_cm <= MAX_THRESHOLD_CM) {
             return Err(ParamError::Threshold(threshold_cm));
         }
         let min_weight = u32::try_from(min_weight).ok().filter(|&w| w >= 1).ok_or(ParamError::MinWeight(min_weight))?;
@@ -233,7 +236,8 @@ mod tests {
         }
         // Found by fuzzing (`cluster` target): 4.4e252 squared is ∞, and `d² <= ∞` joined
         // points infinitely far apart in the brute-force test but not in the grid.
-        for t in [4.443883830038637e252, f64::MAX, 1.0000001e150] {
+        // Likewise 1e-200, whose square underflows to 0.
+        for t in [4.443883830038637e252, f64::MAX, 1.0000001e150, 1e-200, 5e-324] {
             assert_eq!(Params::new(t, 1, Method::Linkage), Err(ParamError::Threshold(t)));
         }
         assert!(Params::new(MAX_THRESHOLD_CM, 1, Method::Linkage).is_ok());

@@ -48,7 +48,8 @@ pub fn check_cluster(data: &[u8]) -> Result<(), Violation> {
 
     // Bad parameters are refused, and only bad ones; the rest of the check uses valid ones.
     let params = Params::new(threshold, min_weight, method);
-    let valid_t = threshold > 0.0 && threshold <= crate::cluster::params::MAX_THRESHOLD_CM;
+    use crate::cluster::params::{MAX_THRESHOLD_CM, MIN_THRESHOLD_CM};
+    let valid_t = (MIN_THRESHOLD_CM..=MAX_THRESHOLD_CM).contains(&threshold);
     let valid_w = (1..=u64::from(u32::MAX)).contains(&min_weight);
     ensure!(T, params.is_ok() == (valid_t && valid_w), "Params::new({threshold}, {min_weight}) gave {params:?}");
     let params = params.unwrap_or_else(|_| Params::default().with_method(method)).with_estimator(estimator);
