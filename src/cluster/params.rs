@@ -165,7 +165,7 @@ impl Params {
     /// assert!(Params::new(10.0, 0, Method::Linkage).is_err());
     /// ```
     pub fn new(threshold_cm: f64, min_weight: u64, method: Method) -> Result<Self, ParamError> {
-        if !(threshold_cm >= MIN_THRESHOLD_CM && threshold_cm <= MAX_THRESHOLD_CM) {
+        if !(MIN_THRESHOLD_CM..=MAX_THRESHOLD_CM).contains(&threshold_cm) {
             return Err(ParamError::Threshold(threshold_cm));
         }
         let min_weight = u32::try_from(min_weight).ok().filter(|&w| w >= 1).ok_or(ParamError::MinWeight(min_weight))?;
