@@ -58,8 +58,9 @@ ensure_node_packages() {
   command -v npm >/dev/null || die "node and npm are needed for the end-to-end tests (apt-get install nodejs npm)"
   local dir="$ROOT/tests/e2e"
   if [ ! -d "$dir/node_modules/playwright-core" ] || [ ! -x "$dir/node_modules/.bin/wasm-opt" ] \
+    || [ ! -f "$dir/node_modules/axe-core/axe.min.js" ] \
     || [ "$dir/package-lock.json" -nt "$dir/node_modules/.package-lock.json" ]; then
-    say "installing the npm packages (playwright-core: no browser download; binaryen's wasm-opt, itself wasm)"
+    say "installing the npm packages (playwright-core: no browser download; binaryen's wasm-opt, itself wasm; axe-core)"
     (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error)
   fi
 }
@@ -81,4 +82,10 @@ build_web() {
   else
     say "wasm-opt is not installed (./scripts/setup installs it): the module is left unoptimised"
   fi
+  # The build's version for the service worker (www/sw.js imports it): a new build is a new
+  # worker and a new cache, and the old cache is deleted.
+  local version
+  version="$(cat "$ROOT/www/pkg/sonarmap_bg.wasm" "$ROOT/www/pkg/sonarmap.js" | sha256sum | cut -c1-16)"
+  printf "// Written by build_web (scripts/lib.sh): this build's version, for www/sw.js.\nself.SONARMAP_BUILD = '%s';\n" \
+    "$version" >"$ROOT/www/pkg/build.js"
 }

@@ -13,11 +13,23 @@ const TYPES = {
   '.css': 'text/css; charset=utf-8',
   '.wasm': 'application/wasm',
   '.json': 'application/json',
+  '.webmanifest': 'application/manifest+json',
   '.png': 'image/png',
   '.svg': 'image/svg+xml',
   '.txt': 'text/plain; charset=utf-8',
   '.csv': 'text/csv; charset=utf-8',
 };
+
+/**
+ * The page's Content-Security-Policy, sent with every file (the pages carry the same in a
+ * `<meta>`, for any other server; `frame-ancestors` only works as a header). Only this origin's
+ * files; no inline script or style and no eval; `'wasm-unsafe-eval'` lets WebAssembly compile.
+ */
+export const CSP = [
+  "default-src 'self'", "script-src 'self' 'wasm-unsafe-eval'", "style-src 'self'", "img-src 'self'",
+  "connect-src 'self'", "worker-src 'self'", "manifest-src 'self'", "font-src 'self'", "object-src 'none'",
+  "base-uri 'none'", "form-action 'none'", "frame-ancestors 'none'",
+].join('; ');
 
 /** Serves `dir` on 127.0.0.1:`port`; resolves to { url, close }. */
 export function serve(dir, port = 0) {
@@ -33,6 +45,9 @@ export function serve(dir, port = 0) {
         'Content-Type': TYPES[extname(file)] ?? 'application/octet-stream',
         'Cache-Control': 'no-cache',
         'X-Content-Type-Options': 'nosniff',
+        'Content-Security-Policy': CSP,
+        'Referrer-Policy': 'no-referrer',
+        'Cross-Origin-Opener-Policy': 'same-origin',
       });
       res.end(body);
     } catch (e) {
@@ -44,7 +59,9 @@ export function serve(dir, port = 0) {
     server.once('error', fail);
     server.listen(port, '127.0.0.1', () => {
       const { port: p } = server.address();
-      ok({ url: `http://127.0.0.1:${p}/`, close: () => new Promise((done) => server.close(done)) });
+      // Closing also drops kept-alive connections, so a test can take the site offline at once.
+      const close = () => new Promise((done) => { server.close(done); server.closeAllConnections(); });
+      ok({ url: `http://127.0.0.1:${p}/`, close });
     });
   });
 }
