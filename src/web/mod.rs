@@ -333,6 +333,7 @@ impl App {
             inner.results = Some(table::ResultsView {
                 body: dom::find(&root, "clusters-body").map_err(js)?,
                 status: dom::find(&root, "status").map_err(js)?,
+                announce: dom::find_optional(&root, "announce"),
                 source: dom::find_optional(&root, "source"),
                 method: dom::find_optional(&root, "method"),
                 timeline: None,

@@ -31,6 +31,22 @@ const QUIET_MS: f64 = 5000.0;
 const STORE_EVERY_MS: i32 = 500;
 /// Bad records listed when the count is clicked.
 const LISTED_BAD: usize = 20;
+/// The largest file the page opens. Every reading is kept in memory (a few times the log's
+/// size), and the tab's wasm memory is at most 4 GB: past this a load would fail near its end,
+/// minutes in, so it is refused at once instead.
+pub const MAX_FILE_BYTES: f64 = 1024.0 * 1024.0 * 1024.0;
+
+/// Why a file is refused before it is read, if it is.
+fn refuse(name: &str, size: f64) -> Option<String> {
+    (size > MAX_FILE_BYTES).then(|| {
+        format!(
+            "{name} is {:.1} GB: the page opens logs of up to 1 GB (it keeps every reading in memory). \
+             Split it into parts (e.g. `split -l 20000000 {name}`) and open them one at a time. \
+             What is on show is unchanged.",
+            size / 1e9
+        )
+    })
+}
 
 /// The rig's connection state.
 #[derive(Default)]
@@ -595,6 +611,10 @@ fn read_files(inner: &Shared, view: &View, list: &HtmlSelectElement, files: web_
         let mut read = Vec::new();
         for file in files {
             let (name, size) = (file.name(), file.size());
+            if let Some(why) = refuse(&name, size) {
+                say(&view, Some(&why));
+                continue;
+            }
             if size >= loading::LARGE_FILE_BYTES && !is_session_file(&file).await {
                 read.push((name, size, Source::Blob(file)));
                 continue;

@@ -12,7 +12,7 @@ use std::cell::RefCell;
 use std::rc::{Rc, Weak};
 
 use wasm_bindgen::closure::Closure;
-use wasm_bindgen::JsCast;
+use wasm_bindgen::{JsCast, JsValue};
 use web_sys::{Element, HtmlButtonElement, HtmlElement, HtmlInputElement, HtmlSelectElement};
 
 use super::dom::{self, Listener};
@@ -95,14 +95,24 @@ pub fn start(inner: &Shared, scene: Scene, choice: &str) -> Result<(), ShellErro
         .map_err(|_| ShellError::new("could not start the simulator's timer"))?;
     // The simulated time runs from where the first sweep ended.
     let t0 = js::now_ms() - emitted_ms;
-    inner.borrow_mut().sim = Some(SimRig { sim, paused: false, t0, emitted_ms, timer, _tick: tick });
+    // Someone who asked their system for less motion gets the first sweep still: Resume plays it.
+    let paused = prefers_reduced_motion();
+    inner.borrow_mut().sim = Some(SimRig { sim, paused, t0, emitted_ms, timer, _tick: tick });
     if let Ok(doc) = dom::document() {
         if let Some(b) = doc.get_element_by_id("sim-pause") {
-            b.set_text_content(Some("Pause"));
+            b.set_text_content(Some(if paused { "Resume" } else { "Pause" }));
         }
     }
     Inner::request_redraw(inner);
     Ok(())
+}
+
+/// True when the user's system asks for reduced motion (`prefers-reduced-motion: reduce`).
+pub fn prefers_reduced_motion() -> bool {
+    // Through `js` rather than web-sys's MediaQueryList (one call; no extra binding feature).
+    let Some(window) = web_sys::window() else { return false };
+    js::call(&window, "matchMedia", &[JsValue::from_str("(prefers-reduced-motion: reduce)")])
+        .is_ok_and(|m| js::get(&m, "matches").as_bool() == Some(true))
 }
 
 /// One tick: the readings due since the last, into the session.

@@ -16,6 +16,9 @@ pub type FlagOf = fn(&Session) -> bool;
 pub struct ResultsView {
     pub body: HtmlTableSectionElement,
     pub status: Element,
+    /// A polite live region that says how many clusters are found, only when that changes (the
+    /// status line changes with every reading, too often to be read out).
+    pub announce: Option<Element>,
     pub source: Option<Element>,
     /// The Method control, kept in step when opening a file changes the method (x,y → linkage).
     pub method: Option<web_sys::HtmlSelectElement>,
@@ -79,6 +82,12 @@ impl ResultsView {
             }
         }
         self.status.set_text_content(Some(&session.status()));
+        if let Some(announce) = &self.announce {
+            let said = format!("{total} cluster{} found", if total == 1 { "" } else { "s" });
+            if announce.text_content().as_deref() != Some(said.as_str()) {
+                announce.set_text_content(Some(&said));
+            }
+        }
         for (input, value) in &self.numbers {
             let v = value(session);
             // Compare numbers, not text, so a box being typed into ("10.") is left alone.

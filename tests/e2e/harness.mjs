@@ -15,7 +15,8 @@ const CHROMIUM_FLAGS = [
   '--disable-component-update', '--disable-sync', '--no-first-run', '--disable-quic',
 ];
 
-/** Starts the server and the browser; returns { url, browser, close }. */
+/** Starts the server and the browser; returns { url, browser, server, close } (`server.close()`
+ * takes the site offline while the browser runs). */
 export async function start() {
   if (!existsSync(join(WWW, 'pkg', 'sonarmap_bg.wasm'))) {
     throw new Error('www/pkg is missing: build the page first (scripts/test does it)');
@@ -29,6 +30,7 @@ export async function start() {
   return {
     url: server.url,
     browser,
+    server,
     close: async () => { await browser.close(); await server.close(); },
   };
 }
