@@ -550,6 +550,15 @@ impl RigWiring {
                 }
             })
         };
+        // Leaving the page (reload, close): what is queued is written now.
+        l.push(Listener::new(window.as_ref(), "pagehide", {
+            let (weak, view) = (Rc::downgrade(inner), view.clone());
+            move |_| {
+                if let Some(inner) = weak.upgrade() {
+                    flush_store(&inner, &view);
+                }
+            }
+        })?);
         let store_id = window
             .set_interval_with_callback_and_timeout_and_arguments_0(store_tick.as_ref().unchecked_ref(), STORE_EVERY_MS)
             .map_err(|_| ShellError::new("could not start the storage timer"))?;
@@ -759,11 +768,16 @@ async fn open_and_read(inner: Shared, view: View, port: JsValue) {
 
     let ended = {
         let (i1, i2, i3) = (inner.clone(), inner.clone(), inner.clone());
-        let v2 = view.clone();
+        let (v2, v3) = (view.clone(), view.clone());
         serial::read_loop(
             &port,
             move |reader| i1.borrow_mut().rig.reader = reader,
-            move |bytes| on_bytes(&i2, &bytes),
+            move |bytes| {
+                on_bytes(&i2, &bytes);
+                // Stored at once (one write in flight; what comes meanwhile goes in the next),
+                // so a reload or a crash mid-recording loses nothing that reached the page.
+                flush_store(&i2, &v3);
+            },
             move |glitch| {
                 say(&v2, Some(&format!("The port reported {glitch}: some bytes were lost; reading goes on.")))
             },
@@ -893,6 +907,9 @@ fn flush_store(inner: &Shared, view: &View) {
             i.rig.pending.clear();
             drop(i);
             say(&view, Some(&storage::describe(&e)));
+        } else if !i.rig.pending.is_empty() {
+            drop(i);
+            flush_store(&inner, &view);
         }
     });
 }

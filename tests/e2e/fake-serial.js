@@ -57,6 +57,15 @@
       c.error(new DOMException('The device has been lost.', 'NetworkError'));
       serial.dispatchEvent(new Event('disconnect'));
     }
+    // The device comes back (the browser fires `connect` for a granted port).
+    replug() {
+      serial.dispatchEvent(new Event('connect'));
+    }
+    // Feeds `total` bytes in chunks of `chunk` from `make(offset, n)` without a round trip per
+    // chunk (a test's flood or noise made in the page).
+    feedMany(total, chunk, make) {
+      for (let at = 0; at < total; at += chunk) this.feed(make(at, Math.min(chunk, total - at)));
+    }
   }
   const serial = new EventTarget();
   serial.granted = [];
