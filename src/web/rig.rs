@@ -31,6 +31,22 @@ const QUIET_MS: f64 = 5000.0;
 const STORE_EVERY_MS: i32 = 500;
 /// Bad records listed when the count is clicked.
 const LISTED_BAD: usize = 20;
+/// The largest file the page opens. Every reading is kept in memory (a few times the log's
+/// size), and the tab's wasm memory is at most 4 GB: past this a load would fail near its end,
+/// minutes in, so it is refused at once instead.
+pub const MAX_FILE_BYTES: f64 = 1024.0 * 1024.0 * 1024.0;
+
+/// Why a file is refused before it is read, if it is.
+fn refuse(name: &str, size: f64) -> Option<String> {
+    (size > MAX_FILE_BYTES).then(|| {
+        format!(
+            "{name} is {:.1} GB: the page opens logs of up to 1 GB (it keeps every reading in memory). \
+             Split it into parts (e.g. `split -l 20000000 {name}`) and open them one at a time. \
+             What is on show is unchanged.",
+            size / 1e9
+        )
+    })
+}
 
 /// The rig's connection state.
 #[derive(Default)]
@@ -534,6 +550,15 @@ impl RigWiring {
                 }
             })
         };
+        // Leaving the page (reload, close): what is queued is written now.
+        l.push(Listener::new(window.as_ref(), "pagehide", {
+            let (weak, view) = (Rc::downgrade(inner), view.clone());
+            move |_| {
+                if let Some(inner) = weak.upgrade() {
+                    flush_store(&inner, &view);
+                }
+            }
+        })?);
         let store_id = window
             .set_interval_with_callback_and_timeout_and_arguments_0(store_tick.as_ref().unchecked_ref(), STORE_EVERY_MS)
             .map_err(|_| ShellError::new("could not start the storage timer"))?;
@@ -595,6 +620,10 @@ fn read_files(inner: &Shared, view: &View, list: &HtmlSelectElement, files: web_
         let mut read = Vec::new();
         for file in files {
             let (name, size) = (file.name(), file.size());
+            if let Some(why) = refuse(&name, size) {
+                say(&view, Some(&why));
+                continue;
+            }
             if size >= loading::LARGE_FILE_BYTES && !is_session_file(&file).await {
                 read.push((name, size, Source::Blob(file)));
                 continue;
@@ -739,11 +768,16 @@ async fn open_and_read(inner: Shared, view: View, port: JsValue) {
 
     let ended = {
         let (i1, i2, i3) = (inner.clone(), inner.clone(), inner.clone());
-        let v2 = view.clone();
+        let (v2, v3) = (view.clone(), view.clone());
         serial::read_loop(
             &port,
             move |reader| i1.borrow_mut().rig.reader = reader,
-            move |bytes| on_bytes(&i2, &bytes),
+            move |bytes| {
+                on_bytes(&i2, &bytes);
+                // Stored at once (one write in flight; what comes meanwhile goes in the next),
+                // so a reload or a crash mid-recording loses nothing that reached the page.
+                flush_store(&i2, &v3);
+            },
             move |glitch| {
                 say(&v2, Some(&format!("The port reported {glitch}: some bytes were lost; reading goes on.")))
             },
@@ -873,6 +907,9 @@ fn flush_store(inner: &Shared, view: &View) {
             i.rig.pending.clear();
             drop(i);
             say(&view, Some(&storage::describe(&e)));
+        } else if !i.rig.pending.is_empty() {
+            drop(i);
+            flush_store(&inner, &view);
         }
     });
 }
