@@ -198,16 +198,25 @@ pub async fn read_in_worker(file: web_sys::Blob, config: String, post: js_sys::F
     let config = DecoderConfig::from_words(&config).map_err(|e| JsError::new(&e.to_string()))?;
     let mut loader = Loader::new(config);
     let size = file.size();
-    let mut at = 0.0;
-    while at < size {
+    // The next slice is read while this one is decoded: reading is the browser's work, off
+    // this thread, and waiting for it each time left the decoder idle.
+    let read = |at: f64| -> Result<js_sys::Promise, JsError> {
         let end = (at + SLICE_BYTES).min(size);
         let part = file.slice_with_f64_and_f64(at, end).map_err(|e| JsError::new(&js::error_message(&e)))?;
-        let buffer = js::resolve(part.array_buffer().into())
+        Ok(part.array_buffer())
+    };
+    let mut at = 0.0;
+    let mut next = if size > 0.0 { Some(read(0.0)?) } else { None };
+    while let Some(reading) = next.take() {
+        let buffer = js::resolve(reading.into())
             .await
             .map_err(|e| JsError::new(&format!("could not read the file: {}", js::error_message(&e))))?;
+        at += SLICE_BYTES;
+        if at < size {
+            next = Some(read(at)?);
+        }
         loader.push(&Uint8Array::new(&buffer).to_vec()).map_err(|e| JsError::new(&e.to_string()))?;
         send(&post, loader.take_batch()).await?;
-        at = end;
     }
     loader.finish().map_err(|e| JsError::new(&e.to_string()))?;
     send(&post, loader.take_batch()).await
