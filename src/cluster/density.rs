@@ -11,95 +11,102 @@
 //! order-free and deterministic, and equals [`brute_force_density_labels`].
 
 use super::grid::{box_gap_squared, Grid};
-use super::linkage::{canonical_labels, linkage_labels};
+use super::linkage::{canonical_labels, linkage_labels_of};
 use crate::geometry::Point;
 
 /// Cluster labels (0, 1, 2, … in order of first appearance) under the density rule.
 pub fn density_labels(points: &[Point], threshold_cm: f64, min_neighbours: u32) -> Vec<u32> {
-    let n = points.len();
+    density_labels_of(points.len(), |i| points[i], threshold_cm, min_neighbours)
+}
+
+/// [`density_labels`] of the `n` points `pos(0..n)`.
+pub(crate) fn density_labels_of(
+    n: usize,
+    pos: impl Fn(usize) -> Point,
+    threshold_cm: f64,
+    min_neighbours: u32,
+) -> Vec<u32> {
     if min_neighbours <= 1 || n == 0 {
-        return linkage_labels(points, threshold_cm);
+        return linkage_labels_of(n, pos, threshold_cm);
     }
-    let grid = Grid::new(points, threshold_cm);
+    let grid = Grid::new(n, pos, threshold_cm);
     let t2 = grid.t2;
     let need = min_neighbours as usize;
-    let cell_of = grid.cell_index_of_points(n);
+    let mut block = Vec::new();
 
-    // Neighbour counts, stopping at `need`.
-    let mut core = vec![false; n];
-    for cell in &grid.cells {
-        let run = grid.run(cell);
-        if cell.compact && run.len() >= need {
-            for &i in run {
-                core[i as usize] = true;
-            }
+    // Neighbour counts, stopping at `need`; `core` is by position in cell order. Points with a
+    // non-finite coordinate are in no one's neighbourhood, not even their own: never core.
+    let mut core = vec![false; grid.pts.len()];
+    for (c, cell) in grid.cells.iter().enumerate() {
+        if cell.compact && cell.len() >= need {
+            core[cell.range()].fill(true);
             continue;
         }
-        for &i in run {
-            let p = points[i as usize];
+        grid.block(c, &mut block);
+        for k in cell.range() {
+            let p = grid.pts[k];
             let mut count = 0usize;
-            'cells: for other in grid.block(cell) {
+            for &o in &block {
+                let other = &grid.cells[o as usize];
                 if box_gap_squared(p, p, other.min, other.max) > t2 {
                     continue;
                 }
-                if other.compact && std::ptr::eq(other, cell) {
-                    count += run.len();
+                if other.compact && o as usize == c {
+                    count += cell.len();
                 } else {
-                    for &j in grid.run(other) {
-                        if p.distance_squared(points[j as usize]) <= t2 {
-                            count += 1;
-                            if count >= need {
-                                break 'cells;
-                            }
-                        }
-                    }
+                    let near = grid.pts[other.range()].iter().filter(|&&q| p.distance_squared(q) <= t2);
+                    count += near.take(need - count).count();
                 }
                 if count >= need {
                     break;
                 }
             }
-            core[i as usize] = count >= need;
+            core[k] = count >= need;
         }
     }
 
     // Core particles: single linkage among themselves.
-    let core_idx: Vec<u32> = (0..n as u32).filter(|&i| core[i as usize]).collect();
-    let core_pts: Vec<Point> = core_idx.iter().map(|&i| points[i as usize]).collect();
-    let core_labels = linkage_labels(&core_pts, threshold_cm);
+    let core_at: Vec<u32> = (0..grid.pts.len() as u32).filter(|&k| core[k as usize]).collect();
+    let core_labels = linkage_labels_of(core_at.len(), |j| grid.pts[core_at[j] as usize], threshold_cm);
     let mut raw = vec![u32::MAX; n];
-    for (k, &i) in core_idx.iter().enumerate() {
-        raw[i as usize] = core_labels[k];
+    for (&k, &label) in core_at.iter().zip(&core_labels) {
+        raw[grid.order[k as usize] as usize] = label;
     }
-    // Border particles join their nearest core particle's cluster; noise stays alone.
+    // Border particles join their nearest core particle's cluster (ties to the lower index);
+    // noise stays alone.
     let mut next = core_labels.iter().max().map_or(0, |m| m + 1);
-    for i in 0..n {
-        if core[i] {
+    for (c, cell) in grid.cells.iter().enumerate() {
+        if cell.range().all(|k| core[k]) {
             continue;
         }
-        let p = points[i];
-        let cell = &grid.cells[cell_of[i] as usize];
-        let mut best: Option<(f64, u32)> = None;
-        for other in grid.block(cell) {
-            if box_gap_squared(p, p, other.min, other.max) > t2 {
-                continue;
-            }
-            for &j in grid.run(other) {
-                if !core[j as usize] {
+        grid.block(c, &mut block);
+        for k in cell.range().filter(|&k| !core[k]) {
+            let p = grid.pts[k];
+            let mut best: Option<(f64, u32)> = None;
+            for &o in &block {
+                let other = &grid.cells[o as usize];
+                if box_gap_squared(p, p, other.min, other.max) > t2 {
                     continue;
                 }
-                let d = p.distance_squared(points[j as usize]);
-                if d <= t2 && best.map_or(true, |(bd, bj)| (d, j) < (bd, bj)) {
-                    best = Some((d, j));
+                for m in other.range().filter(|&m| core[m]) {
+                    let (d, j) = (p.distance_squared(grid.pts[m]), grid.order[m]);
+                    if d <= t2 && best.map_or(true, |(bd, bj)| (d, j) < (bd, bj)) {
+                        best = Some((d, j));
+                    }
                 }
             }
+            raw[grid.order[k] as usize] = match best {
+                Some((_, j)) => raw[j as usize],
+                None => {
+                    next += 1;
+                    next - 1
+                }
+            };
         }
-        raw[i] = match best {
-            Some((_, j)) => raw[j as usize],
-            None => {
-                next += 1;
-                next - 1
-            }
-        };
+    }
+    for &i in &grid.loners {
+        raw[i as usize] = next;
+        next += 1;
     }
     canonical_labels(n, |i| raw[i as usize])
 }
@@ -136,6 +143,7 @@ pub fn brute_force_density_labels(points: &[Point], threshold_cm: f64, min_neigh
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::cluster::linkage::linkage_labels;
 
     #[test]
     fn a_thin_chain_between_two_dense_blobs_is_cut() {

@@ -39,6 +39,12 @@ pub struct Cluster {
 /// Builds one [`Cluster`] per label. `labels[i]` is particle `i`'s cluster, numbered from 0 in
 /// order of first appearance (as the labelling functions return them). `origins[v]` is where
 /// vantage point `v` stood (the sensor, for the arc estimate; the origin when missing).
+///
+/// Two passes in reading order, whatever the number of clusters: the first fills every
+/// cluster's members (each list allocated once, at its size) and feeds each cluster's sums, arc
+/// estimate and counts; the second measures the spread about the means. Each cluster sees its
+/// members in ascending order, as a pass over its member list would, so every sum is the same to
+/// the last bit.
 pub fn estimate(
     particles: &[Particle],
     labels: &[u32],
@@ -48,37 +54,35 @@ pub fn estimate(
 ) -> Vec<Cluster> {
     debug_assert_eq!(particles.len(), labels.len());
     let count = labels.iter().max().map_or(0, |&m| m as usize + 1);
-    let mut members: Vec<Vec<u32>> = vec![Vec::new(); count];
-    for (i, &l) in labels.iter().enumerate() {
-        members[l as usize].push(i as u32);
+    let mut acc: Vec<Accumulator> = vec![Accumulator::default(); count];
+    for &l in labels {
+        acc[l as usize].size += 1;
     }
-    members
-        .into_iter()
+    for a in &mut acc {
+        a.members.reserve_exact(a.size);
+    }
+    for (i, (&l, p)) in labels.iter().zip(particles).enumerate() {
+        acc[l as usize].add(i as u32, p, origins);
+    }
+    let means: Vec<Point> = acc.iter().map(|a| Point::new(a.sum.0 / a.size as f64, a.sum.1 / a.size as f64)).collect();
+    // The largest distance is the root of the largest squared distance (the root is monotone and
+    // correctly rounded): one root per cluster, not one per member.
+    let mut far = vec![0.0f64; count];
+    for (&l, p) in labels.iter().zip(particles) {
+        let f = &mut far[l as usize];
+        *f = f.max(p.pos.distance_squared(means[l as usize]));
+    }
+    acc.into_iter()
+        .zip(means)
+        .zip(far)
         .enumerate()
-        .map(|(label, members)| {
-            let n = members.len() as f64;
-            let (sx, sy) = members.iter().fold((0.0, 0.0), |(sx, sy), &i| {
-                let p = particles[i as usize].pos;
-                (sx + p.x, sy + p.y)
-            });
-            let mean = Point::new(sx / n, sy / n);
-            let arc = arc_estimate(particles, &members, origins).unwrap_or(mean);
+        .map(|(label, ((a, mean), far))| {
+            let Accumulator { members, arc, sweeps, vantages, .. } = a;
+            let arc = arc.finish(origins).unwrap_or(mean);
             let centroid = if estimator == Estimator::Arc { arc } else { mean };
-            let spread_cm = members.iter().map(|&i| particles[i as usize].pos.distance(mean)).fold(0.0, f64::max);
-            let distinct = |key: &dyn Fn(&Particle) -> usize| {
-                let v: Vec<usize> = members.iter().map(|&i| key(&particles[i as usize])).collect();
-                // Members come in reading order, so sweeps (and usually poses) never go back:
-                // then counting the changes is enough; otherwise sort.
-                if v.windows(2).all(|w| w[0] <= w[1]) {
-                    return v.windows(2).filter(|w| w[0] != w[1]).count() + usize::from(!v.is_empty());
-                }
-                let mut v = v;
-                v.sort_unstable();
-                v.dedup();
-                v.len()
-            };
-            let sweeps = distinct(&|p| p.sweep);
-            let vantage_points = distinct(&|p| p.vantage as usize);
+            let sweeps = sweeps.count(|| members.iter().map(|&i| particles[i as usize].sweep).collect());
+            let vantage_points =
+                vantages.count(|| members.iter().map(|&i| particles[i as usize].vantage as usize).collect());
             Cluster {
                 id: label as u32 + 1,
                 mean,
@@ -89,13 +93,70 @@ pub fn estimate(
                 range_cm: centroid.range(),
                 bearing_deg: centroid.bearing_deg(),
                 weight: members.len(),
-                spread_cm,
+                spread_cm: far.sqrt(),
                 shown: members.len() >= min_weight as usize,
                 members,
             }
         })
         .collect()
 }
+
+/// What one cluster gathers in the first pass.
+#[derive(Clone, Default)]
+struct Accumulator {
+    size: usize,
+    members: Vec<u32>,
+    sum: (f64, f64),
+    arc: ArcSum,
+    sweeps: Distinct,
+    vantages: Distinct,
+}
+
+impl Accumulator {
+    fn add(&mut self, i: u32, p: &Particle, origins: &[Point]) {
+        if self.members.is_empty() {
+            self.arc.first_capacity = self.size;
+        }
+        self.members.push(i);
+        self.sum = (self.sum.0 + p.pos.x, self.sum.1 + p.pos.y);
+        self.arc.add(p, origins);
+        self.sweeps.see(p.sweep);
+        self.vantages.see(p.vantage as usize);
+    }
+}
+
+/// Counts distinct values seen in member order. Members come in reading order, so sweeps (and
+/// usually poses) never go back: then counting the changes is enough, with no list; otherwise
+/// the values are collected and sorted.
+#[derive(Clone, Default)]
+struct Distinct {
+    last: Option<usize>,
+    changes: usize,
+    unordered: bool,
+}
+
+impl Distinct {
+    fn see(&mut self, v: usize) {
+        match self.last {
+            Some(last) if v < last => self.unordered = true,
+            Some(last) if v != last => self.changes += 1,
+            None => self.changes = 1,
+            _ => {}
+        }
+        self.last = Some(v);
+    }
+
+    fn count(self, all: impl FnOnce() -> Vec<usize>) -> usize {
+        if !self.unordered {
+            return self.changes;
+        }
+        let mut v = all();
+        v.sort_unstable();
+        v.dedup();
+        v.len()
+    }
+}
+
 /// The arc estimate of the members `members` of `particles`, or `None` for no members.
 ///
 /// A sonar beam 15–30° wide hears one object at every servo angle the object is inside the
@@ -108,47 +169,67 @@ pub fn estimate(
 /// measured from; with several vantage points, their estimates are averaged, weighted by their
 /// member counts.
 pub fn arc_estimate(particles: &[Particle], members: &[u32], origins: &[Point]) -> Option<Point> {
-    let mut by_vantage: Vec<(u32, Vec<f64>, f64, f64)> = Vec::new();
+    let mut arc = ArcSum { first_capacity: members.len(), ..ArcSum::default() };
     for &i in members {
-        let p = &particles[i as usize];
+        arc.add(&particles[i as usize], origins);
+    }
+    arc.finish(origins)
+}
+
+/// The arc estimate's sums, fed one member at a time in member order.
+#[derive(Clone, Default)]
+struct ArcSum {
+    /// Per vantage point, in order of first appearance: its id, the members' ranges, and the
+    /// sum of their unit vectors.
+    by_vantage: Vec<(u32, Vec<f64>, f64, f64)>,
+    /// Room for the first vantage point's ranges (usually the only one): the member count.
+    first_capacity: usize,
+}
+
+impl ArcSum {
+    fn add(&mut self, p: &Particle, origins: &[Point]) {
         let o = origins.get(p.vantage as usize).copied().unwrap_or(Point::new(0.0, 0.0));
         let (dx, dy) = (p.pos.x - o.x, p.pos.y - o.y);
         let len = dx.hypot(dy);
-        let slot = match by_vantage.iter().position(|v| v.0 == p.vantage) {
+        let slot = match self.by_vantage.iter().position(|v| v.0 == p.vantage) {
             Some(k) => k,
             None => {
-                by_vantage.push((p.vantage, Vec::new(), 0.0, 0.0));
-                by_vantage.len() - 1
+                let room = if self.by_vantage.is_empty() { self.first_capacity } else { 0 };
+                self.by_vantage.push((p.vantage, Vec::with_capacity(room), 0.0, 0.0));
+                self.by_vantage.len() - 1
             }
         };
-        let v = &mut by_vantage[slot];
+        let v = &mut self.by_vantage[slot];
         v.1.push(p.range_cm);
         if len > 0.0 {
             v.2 += dx / len;
             v.3 += dy / len;
         }
     }
-    let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
-    for (vantage, mut ranges, ux, uy) in by_vantage {
-        let o = origins.get(vantage as usize).copied().unwrap_or(Point::new(0.0, 0.0));
-        let m = ranges.len();
-        // The median by selection, not a full sort (a cluster may hold a million members).
-        let (_, &mut upper, _) = ranges.select_nth_unstable_by(m / 2, f64::total_cmp);
-        let median = if m % 2 == 1 {
-            upper
-        } else {
-            let lower = ranges[..m / 2].iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            (lower + upper) / 2.0
-        };
-        let len = ux.hypot(uy);
-        if len == 0.0 {
-            return None;
+
+    fn finish(self, origins: &[Point]) -> Option<Point> {
+        let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
+        for (vantage, mut ranges, ux, uy) in self.by_vantage {
+            let o = origins.get(vantage as usize).copied().unwrap_or(Point::new(0.0, 0.0));
+            let m = ranges.len();
+            // The median by selection, not a full sort (a cluster may hold a million members).
+            let (_, &mut upper, _) = ranges.select_nth_unstable_by(m / 2, f64::total_cmp);
+            let median = if m % 2 == 1 {
+                upper
+            } else {
+                let lower = ranges[..m / 2].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                (lower + upper) / 2.0
+            };
+            let len = ux.hypot(uy);
+            if len == 0.0 {
+                return None;
+            }
+            sx += m as f64 * (o.x + median * ux / len);
+            sy += m as f64 * (o.y + median * uy / len);
+            n += m as f64;
         }
-        sx += m as f64 * (o.x + median * ux / len);
-        sy += m as f64 * (o.y + median * uy / len);
-        n += m as f64;
+        (n > 0.0).then(|| Point::new(sx / n, sy / n))
     }
-    (n > 0.0).then(|| Point::new(sx / n, sy / n))
 }
 
 #[cfg(test)]

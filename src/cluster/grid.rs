@@ -4,100 +4,93 @@
 //! each other (the cell's diagonal is the threshold) and points within the threshold are at most
 //! two cells apart (a 5 × 5 block). Bounding boxes of the occupied cells prune far pairs; the box
 //! tests use the same rounded arithmetic as the pair test and are monotone in it, so they never
-//! disagree with a brute-force comparison. A cell whose points are not provably all within the
-//! threshold (only through rounding at absurd coordinates, where cell indices saturate) is marked
-//! not compact, and its pairs are tested one by one.
-
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
+//! disagree with a brute-force comparison.
+//!
+//! Layout, for speed: the points' coordinates are copied in cell order (`pts`), so every test
+//! between two cells streams through contiguous memory instead of jumping through the caller's
+//! slice; the occupied cells are one array sorted by key (column, then row), so the cells of a
+//! neighbouring column are a contiguous run found by a forward-only walk or a binary search —
+//! no hash map. Cells are counting-sorted when their bounding box is small enough (a room's worth
+//! of cells: the usual case), else comparison-sorted; both give the same order.
+//!
+//! Exactness at the edges: cell indices are clamped to ±2³⁰ (clamping is monotone and never
+//! moves two points further apart, so "within the threshold ⇒ at most two cells apart" still
+//! holds); a clamped cell's points are not provably within the threshold, so the cell is marked
+//! not compact and its pairs are tested one by one. Points with a non-finite coordinate are
+//! within the (finite) threshold of nothing, not even themselves, and are kept out of the grid.
 
 use crate::geometry::Point;
 
-/// A fast hasher for cell keys (pairs of integers, not attacker-chosen): one multiply-rotate per
-/// word, where the standard SipHash spent a tenth of linkage's time on its 12 lookups per cell.
-#[derive(Default)]
-pub(crate) struct CellHasher(u64);
+/// Cell indices are clamped to `±KEY_LIMIT`.
+const KEY_LIMIT: f64 = (1u64 << 30) as f64;
+/// Added to a clamped index so that it and its neighbours two cells away are positive `u32`s.
+const KEY_BIAS: i64 = (1 << 30) + 4;
+/// The key of a point with a non-finite coordinate.
+const NOT_FINITE: u64 = u64::MAX;
+/// Cells are at least this wide, so that point pairs whose squared distance underflows to zero
+/// (within any threshold) still fall in neighbouring cells.
+const MIN_SIDE: f64 = 1e-150;
 
-impl Hasher for CellHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        for chunk in bytes.chunks(8) {
-            let mut word = [0u8; 8];
-            word[..chunk.len()].copy_from_slice(chunk);
-            self.write_u64(u64::from_le_bytes(word));
-        }
-    }
-
-    fn write_u64(&mut self, v: u64) {
-        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-
-    fn write_i64(&mut self, v: i64) {
-        self.write_u64(v as u64);
-    }
-
-    fn finish(&self) -> u64 {
-        self.0
-    }
+/// The packed key of cell `(column, row)`: column in the high half, so keys sort column-major.
+fn pack(column: i64, row: i64) -> u64 {
+    (((column + KEY_BIAS) as u64) << 32) | (row + KEY_BIAS) as u64
 }
 
-type CellMap = HashMap<(i64, i64), usize, BuildHasherDefault<CellHasher>>;
+/// The key of the cell `(dx, dy)` away from the cell with key `key` (|dx|, |dy| ≤ 2).
+pub(crate) fn offset(key: u64, dx: i64, dy: i64) -> u64 {
+    key.wrapping_add((dx as u64) << 32).wrapping_add(dy as u64)
+}
 
-/// One occupied grid cell: a run of the cell-sorted point order, and its points' bounding box.
+/// `⌊v / side⌋` (as `v · (1 / side)`, rounded: monotone in `v`, which is all the grid needs)
+/// clamped to `±KEY_LIMIT`, for finite `v`. Truncation corrected by one below zero is the floor,
+/// without a call to `floor` (a library call on x86-64 without SSE4.1).
+fn axis(v: f64, per_side: f64) -> i64 {
+    let q = (v * per_side).clamp(-KEY_LIMIT, KEY_LIMIT);
+    let t = q as i64;
+    t - i64::from((t as f64) > q)
+}
+
+/// One occupied grid cell: a run of the cell-sorted points, and their bounding box.
 pub(crate) struct Cell {
-    pub key: (i64, i64),
-    pub start: usize,
-    pub end: usize,
-    pub min: Point,
-    pub max: Point,
+    /// Packed `(column, row)`, see [`offset`].
+    pub key: u64,
+    /// The run `start..end` of [`Grid::order`] and [`Grid::pts`].
+    pub start: u32,
+    pub end: u32,
+    /// Its union-find node: the whole cell when compact, else `node + k` for its `k`-th point.
+    pub node: u32,
     /// Every pair of the cell's points is within the threshold (the usual case).
     pub compact: bool,
+    pub min: Point,
+    pub max: Point,
+}
+
+impl Cell {
+    /// Its run of positions in cell order.
+    pub fn range(&self) -> std::ops::Range<usize> {
+        self.start as usize..self.end as usize
+    }
+
+    /// Its number of points.
+    pub fn len(&self) -> usize {
+        (self.end - self.start) as usize
+    }
 }
 
 /// Points bucketed by cell.
 pub(crate) struct Grid {
-    /// Point indices sorted by cell.
+    /// Point indices in cell order (points with a finite position only).
     pub order: Vec<u32>,
+    /// Their coordinates, in the same order.
+    pub pts: Vec<Point>,
     /// The occupied cells, in key order.
     pub cells: Vec<Cell>,
-    index: CellMap,
+    /// Union-find nodes the cells use: one per compact cell, one per point of the others.
+    pub nodes: u32,
+    /// Indices of the points with a non-finite coordinate, ascending.
+    pub loners: Vec<u32>,
     /// The threshold squared.
     pub t2: f64,
-}
-
-/// Sorts `(cell, index)` pairs, given in index order, by cell then index. Dense data (the
-/// usual case: a room's worth of cells) is counting-sorted in linear time; cells spread too
-/// thinly for that fall back to a comparison sort. Both give the same order.
-fn sort_by_cell(keyed: &mut Vec<((i64, i64), u32)>) {
-    let n = keyed.len();
-    let Some(&((x0, y0), _)) = keyed.first() else { return };
-    let (mut min, mut max) = ((x0, y0), (x0, y0));
-    for &((x, y), _) in keyed.iter() {
-        min = (min.0.min(x), min.1.min(y));
-        max = (max.0.max(x), max.1.max(y));
-    }
-    let span =
-        |lo: i64, hi: i64| hi.checked_sub(lo).and_then(|d| d.checked_add(1)).and_then(|d| usize::try_from(d).ok());
-    let buckets = span(min.0, max.0).zip(span(min.1, max.1)).and_then(|(w, h)| w.checked_mul(h).map(|c| (c, h)));
-    match buckets {
-        Some((count, height)) if count <= (4 * n).max(1 << 16) => {
-            let id = |(x, y): (i64, i64)| (x - min.0) as usize * height + (y - min.1) as usize;
-            let mut starts = vec![0usize; count + 1];
-            for &(key, _) in keyed.iter() {
-                starts[id(key) + 1] += 1;
-            }
-            for c in 0..count {
-                starts[c + 1] += starts[c];
-            }
-            let mut sorted = vec![((0i64, 0i64), 0u32); n];
-            for &(key, i) in keyed.iter() {
-                let slot = &mut starts[id(key)];
-                sorted[*slot] = (key, i);
-                *slot += 1;
-            }
-            *keyed = sorted;
-        }
-        _ => keyed.sort_unstable(),
-    }
 }
 
 /// Smallest squared distance any point of box `a` can have to any point of box `b`, computed
@@ -108,79 +101,144 @@ pub(crate) fn box_gap_squared(a_min: Point, a_max: Point, b_min: Point, b_max: P
     gx * gx + gy * gy
 }
 
-/// Offsets of the cells that may hold a point within the threshold, one cell away first, then
-/// two; only the forward half, so each pair of cells is visited once.
-pub(crate) const NEAR: [(i64, i64); 4] = [(1, -1), (1, 0), (1, 1), (0, 1)];
-pub(crate) const FAR: [(i64, i64); 8] = [(1, -2), (1, 2), (2, -2), (2, -1), (2, 0), (2, 1), (2, 2), (0, 2)];
-
 impl Grid {
-    /// Buckets `points` for `threshold_cm` (> 0).
-    pub fn new(points: &[Point], threshold_cm: f64) -> Grid {
-        let n = points.len();
+    /// Buckets the `n` points `pos(0..n)` for `threshold_cm` (> 0, finite). Reads each point
+    /// twice, in index order.
+    pub fn new(n: usize, pos: impl Fn(usize) -> Point, threshold_cm: f64) -> Grid {
         let t2 = threshold_cm * threshold_cm;
-        let side = threshold_cm / std::f64::consts::SQRT_2;
-        // `as` saturates for huge coordinates; such points share a saturated cell that is not
-        // compact, so they are compared pair by pair and the answer stays right.
-        let mut keyed: Vec<((i64, i64), u32)> = points
-            .iter()
-            .enumerate()
-            .map(|(i, p)| (((p.x / side).floor() as i64, (p.y / side).floor() as i64), i as u32))
-            .collect();
-        sort_by_cell(&mut keyed);
-        let order: Vec<u32> = keyed.iter().map(|&(_, i)| i).collect();
-        let mut cells: Vec<Cell> = Vec::new();
-        let mut start = 0;
-        for k in 1..=n {
-            if k == n || keyed[k].0 != keyed[start].0 {
-                let run = &order[start..k];
-                let first = points[run[0] as usize];
-                let (mut min, mut max) = (first, first);
-                for &i in run {
-                    let p = points[i as usize];
-                    min = Point::new(min.x.min(p.x), min.y.min(p.y));
-                    max = Point::new(max.x.max(p.x), max.y.max(p.y));
+        let per_side = 1.0 / (threshold_cm / std::f64::consts::SQRT_2).max(MIN_SIDE);
+        let (mut lo, mut hi) = ((i64::MAX, i64::MAX), (i64::MIN, i64::MIN));
+        let mut finite = 0usize;
+        let keys: Vec<u64> = (0..n)
+            .map(|i| {
+                let p = pos(i);
+                if !(p.x.is_finite() && p.y.is_finite()) {
+                    return NOT_FINITE;
                 }
-                let compact = min.distance_squared(max) <= t2;
-                cells.push(Cell { key: keyed[start].0, start, end: k, min, max, compact });
-                start = k;
+                let (cx, cy) = (axis(p.x, per_side), axis(p.y, per_side));
+                lo = (lo.0.min(cx), lo.1.min(cy));
+                hi = (hi.0.max(cx), hi.1.max(cy));
+                finite += 1;
+                pack(cx, cy)
+            })
+            .collect();
+        let loners: Vec<u32> =
+            if finite < n { (0..n as u32).filter(|&i| keys[i as usize] == NOT_FINITE).collect() } else { Vec::new() };
+        let mut grid = Grid { order: Vec::new(), pts: Vec::new(), cells: Vec::new(), nodes: 0, loners, t2 };
+        if finite == 0 {
+            return grid;
+        }
+        // Both spans fit in 32 bits, their product in 64.
+        let (width, height) = ((hi.0 - lo.0 + 1) as u64, (hi.1 - lo.1 + 1) as u64);
+        let buckets = width * height;
+        let mut runs: Vec<(u64, u32, u32)> = Vec::new(); // (key, start, end)
+        if buckets <= (2 * n as u64).max(1 << 16) {
+            // Counting sort by cell, stable: within a cell, points stay in index order.
+            let base = pack(lo.0, lo.1);
+            let bucket =
+                |key: u64| ((key >> 32) - (base >> 32)) * height + ((key & 0xffff_ffff) - (base & 0xffff_ffff));
+            let mut next = vec![0u32; buckets as usize + 1];
+            for &key in keys.iter().filter(|&&k| k != NOT_FINITE) {
+                next[bucket(key) as usize + 1] += 1;
+            }
+            for b in 0..buckets as usize {
+                next[b + 1] += next[b];
+            }
+            grid.order = vec![0; finite];
+            grid.pts = vec![Point::new(0.0, 0.0); finite];
+            for (i, &key) in keys.iter().enumerate() {
+                if key != NOT_FINITE {
+                    let slot = &mut next[bucket(key) as usize];
+                    grid.order[*slot as usize] = i as u32;
+                    grid.pts[*slot as usize] = pos(i);
+                    *slot += 1;
+                }
+            }
+            drop(keys);
+            // `next[b]` is now the end of bucket `b`, and the start of bucket `b + 1`.
+            let mut start = 0;
+            for column in 0..width {
+                for row in 0..height {
+                    let end = next[(column * height + row) as usize];
+                    if end > start {
+                        runs.push((offset(base, column as i64, 0) + row, start, end));
+                        start = end;
+                    }
+                }
+            }
+        } else {
+            let mut keyed: Vec<(u64, u32)> =
+                keys.iter().enumerate().filter(|&(_, &k)| k != NOT_FINITE).map(|(i, &k)| (k, i as u32)).collect();
+            drop(keys);
+            keyed.sort_unstable();
+            grid.order = keyed.iter().map(|&(_, i)| i).collect();
+            grid.pts = grid.order.iter().map(|&i| pos(i as usize)).collect();
+            let mut start = 0;
+            for k in 1..=keyed.len() {
+                if k == keyed.len() || keyed[k].0 != keyed[start].0 {
+                    runs.push((keyed[start].0, start as u32, k as u32));
+                    start = k;
+                }
             }
         }
-        let index = cells.iter().enumerate().map(|(c, cell)| (cell.key, c)).collect();
-        Grid { order, cells, index, t2 }
-    }
-
-    /// The point indices of a cell.
-    pub fn run(&self, cell: &Cell) -> &[u32] {
-        &self.order[cell.start..cell.end]
-    }
-
-    /// The occupied cell at `(dx, dy)` from `cell`, if any (never `cell` itself).
-    pub fn neighbour(&self, cell: &Cell, dx: i64, dy: i64) -> Option<&Cell> {
-        let key = (cell.key.0.saturating_add(dx), cell.key.1.saturating_add(dy));
-        if key == cell.key {
-            return None; // saturated at the edge of i64: the same cell.
+        grid.cells.reserve_exact(runs.len());
+        for (key, start, end) in runs {
+            let run = &grid.pts[start as usize..end as usize];
+            let (mut min, mut max) = (run[0], run[0]);
+            for p in &run[1..] {
+                min = Point::new(min.x.min(p.x), min.y.min(p.y));
+                max = Point::new(max.x.max(p.x), max.y.max(p.y));
+            }
+            let compact = min.distance_squared(max) <= t2;
+            grid.cells.push(Cell { key, start, end, node: grid.nodes, compact, min, max });
+            grid.nodes += if compact { 1 } else { end - start };
         }
-        self.index.get(&key).map(|&c| &self.cells[c])
+        grid
     }
 
-    /// Every occupied cell of the 5 × 5 block around `cell`, `cell` itself first.
-    pub fn block<'a>(&'a self, cell: &'a Cell) -> impl Iterator<Item = &'a Cell> + 'a {
-        std::iter::once(cell).chain(
-            (-2..=2i64)
-                .flat_map(|dx| (-2..=2i64).map(move |dy| (dx, dy)))
-                .filter(|&d| d != (0, 0))
-                .filter_map(move |(dx, dy)| self.neighbour(cell, dx, dy)),
-        )
-    }
-
-    /// For each point, the index of its cell.
-    pub fn cell_index_of_points(&self, n: usize) -> Vec<u32> {
-        let mut of = vec![0u32; n];
-        for (c, cell) in self.cells.iter().enumerate() {
-            for &i in self.run(cell) {
-                of[i as usize] = c as u32;
+    /// The indices of the cells in the 5 × 5 block around cell `c`, `c` itself first, into `out`.
+    pub fn block(&self, c: usize, out: &mut Vec<u32>) {
+        out.clear();
+        out.push(c as u32);
+        let key = self.cells[c].key;
+        for dx in -2..=2 {
+            let (lo, hi) = (offset(key, dx, -2), offset(key, dx, 2));
+            let first = self.cells.partition_point(|cell| cell.key < lo);
+            for (k, cell) in self.cells[first..].iter().enumerate() {
+                if cell.key > hi {
+                    break;
+                }
+                if first + k != c {
+                    out.push((first + k) as u32);
+                }
             }
         }
-        of
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dense_and_sparse_sorts_give_the_same_cells() {
+        // The same local pattern, once alone (counting sort) and once with a far outlier that
+        // makes the cells' box too big for it (comparison sort); the outlier's cell comes last.
+        let near: Vec<Point> = (0..500).map(|i| Point::new((i * 37 % 101) as f64, (i * 53 % 89) as f64)).collect();
+        let mut far = near.clone();
+        far.push(Point::new(1e9, -1e9));
+        let (a, b) = (Grid::new(near.len(), |i| near[i], 3.0), Grid::new(far.len(), |i| far[i], 3.0));
+        assert_eq!(b.cells.len(), a.cells.len() + 1);
+        for (x, y) in a.cells.iter().zip(&b.cells) {
+            assert_eq!((x.key, x.start, x.end, x.compact), (y.key, y.start, y.end, y.compact));
+        }
+        assert_eq!(a.order[..], b.order[..500]);
+    }
+
+    #[test]
+    fn non_finite_points_stay_out() {
+        let pts = [Point::new(f64::NAN, 0.0), Point::new(1.0, 1.0), Point::new(f64::INFINITY, 2.0)];
+        let g = Grid::new(pts.len(), |i| pts[i], 2.0);
+        assert_eq!((g.loners.clone(), g.order.clone(), g.cells.len()), (vec![0, 2], vec![1], 1));
     }
 }

@@ -1,85 +1,128 @@
 //! Single-linkage clustering: the connected components of the "within threshold" graph.
 //!
 //! Order-free, so it serves many sweeps and vantage points at once. Points are bucketed into the
-//! [`grid`](super::grid): a cell is joined into one set at once, with no pair tests, however dense
-//! it is; each cell is then compared with the 12 "forward" cells of its 5 × 5 block (each pair of
-//! cells visited once): skipped when both cells already share a set or their bounding boxes are
-//! too far apart, otherwise points are tested until one pair joins them. Neighbours one cell away
-//! are visited before those two away, so most far pairs are already joined by then. Near-linear
-//! on sonar data, dense accumulations included, and exactly equal to [`brute_force_labels`].
+//! [`grid`](super::grid): a compact cell is one union-find node, joined at once with no pair
+//! tests however dense it is; each cell is then compared with the 12 "forward" cells of its
+//! 5 × 5 block (each pair of cells visited once), found by walking the key-sorted cells with one
+//! forward-only cursor per neighbouring column. A pair of cells is skipped when both already
+//! share a set or their bounding boxes are too far apart; otherwise points are tested until one
+//! pair joins them. Neighbours one cell away are visited before those two away, so most far
+//! pairs are already joined by then. Near-linear on sonar data, dense accumulations included,
+//! and exactly equal to [`brute_force_labels`].
 
-use super::grid::{box_gap_squared, Cell, Grid, FAR, NEAR};
+use super::grid::{box_gap_squared, offset, Cell, Grid};
 use super::union_find::UnionFind;
 use crate::geometry::Point;
 
 /// Component labels (0, 1, 2, … in order of each component's first point) for `points`.
 pub fn linkage_labels(points: &[Point], threshold_cm: f64) -> Vec<u32> {
-    let n = points.len();
+    linkage_labels_of(points.len(), |i| points[i], threshold_cm)
+}
+
+/// Forward neighbours one cell away: `(dx, first dy, last dy)`, each a run of one column.
+const NEAR: [(i64, i64, i64); 2] = [(0, 1, 1), (1, -1, 1)];
+/// Then those two cells away.
+const FAR: [(i64, i64, i64); 4] = [(0, 2, 2), (1, -2, -2), (1, 2, 2), (2, -2, 2)];
+
+/// [`linkage_labels`] of the `n` points `pos(0..n)`, read twice in index order (no copy of the
+/// caller's records is needed).
+pub(crate) fn linkage_labels_of(n: usize, pos: impl Fn(usize) -> Point, threshold_cm: f64) -> Vec<u32> {
     if n == 0 {
         return Vec::new();
     }
-    let grid = Grid::new(points, threshold_cm);
-    let t2 = grid.t2;
-    let (order, cells) = (&grid.order, &grid.cells);
+    let grid = Grid::new(n, pos, threshold_cm);
+    let mut sets = UnionFind::new(grid.nodes as usize + grid.loners.len());
+    for cell in grid.cells.iter().filter(|c| !c.compact) {
+        let run = &grid.pts[cell.range()];
+        for (a, &p) in run.iter().enumerate() {
+            for (b, &q) in run.iter().enumerate().skip(a + 1) {
+                if p.distance_squared(q) <= grid.t2 {
+                    sets.union(cell.node + a as u32, cell.node + b as u32);
+                }
+            }
+        }
+    }
+    for offsets in [&NEAR[..], &FAR[..]] {
+        join_forward(&grid, &mut sets, offsets);
+    }
+    let mut labels = vec![0u32; n];
+    for cell in &grid.cells {
+        for (k, &i) in grid.order[cell.range()].iter().enumerate() {
+            let node = if cell.compact { cell.node } else { cell.node + k as u32 };
+            labels[i as usize] = sets.find(node);
+        }
+    }
+    for (k, &i) in grid.loners.iter().enumerate() {
+        labels[i as usize] = grid.nodes + k as u32;
+    }
+    renumber_in_place(&mut labels, grid.nodes as usize + grid.loners.len());
+    labels
+}
 
-    let mut sets = UnionFind::new(n);
-    for cell in cells {
-        let run = grid.run(cell);
-        if cell.compact {
-            for &i in &run[1..] {
-                sets.union(run[0], i);
+/// Compares every cell with its neighbours at `offsets`: one cursor per offset, each only moving
+/// forward, since the neighbours' keys grow with the cell's.
+fn join_forward(grid: &Grid, sets: &mut UnionFind, offsets: &[(i64, i64, i64)]) {
+    let cells = &grid.cells;
+    let mut cursors = [0usize; 4];
+    for (a, cell) in cells.iter().enumerate() {
+        for (&(dx, dy0, dy1), cursor) in offsets.iter().zip(cursors.iter_mut()) {
+            let (lo, hi) = (offset(cell.key, dx, dy0), offset(cell.key, dx, dy1));
+            while *cursor < cells.len() && cells[*cursor].key < lo {
+                *cursor += 1;
             }
-        } else {
-            for (a, &i) in run.iter().enumerate() {
-                for &j in &run[a + 1..] {
-                    join_if_close(&mut sets, points, i, j, t2);
-                }
-            }
-        }
-    }
-    let passes: [&[(i64, i64)]; 2] = [&NEAR, &FAR];
-    for offsets in passes {
-        for a in cells {
-            for &(dx, dy) in offsets {
-                if let Some(b) = grid.neighbour(a, dx, dy) {
-                    join_cells(&mut sets, points, order, a, b, t2);
-                }
+            let mut b = (*cursor).max(a + 1);
+            while b < cells.len() && cells[b].key <= hi {
+                join_cells(grid, sets, cell, &cells[b]);
+                b += 1;
             }
         }
     }
-    canonical_labels(n, |i| sets.find(i))
 }
 
 /// Joins the sets of two cells' points wherever a pair is within the threshold.
-fn join_cells(sets: &mut UnionFind, points: &[Point], order: &[u32], a: &Cell, b: &Cell, t2: f64) {
+fn join_cells(grid: &Grid, sets: &mut UnionFind, a: &Cell, b: &Cell) {
+    let t2 = grid.t2;
     if box_gap_squared(a.min, a.max, b.min, b.max) > t2 {
         return;
     }
-    let (ra, rb) = (&order[a.start..a.end], &order[b.start..b.end]);
-    let both_compact = a.compact && b.compact;
-    if both_compact && sets.find(ra[0]) == sets.find(rb[0]) {
+    let (pa, pb) = (&grid.pts[a.range()], &grid.pts[b.range()]);
+    if a.compact && b.compact {
+        if sets.find(a.node) != sets.find(b.node) && any_pair_within(pa, pb, b, t2) {
+            sets.union(a.node, b.node);
+        }
         return;
     }
-    for &i in ra {
-        let p = points[i as usize];
-        // Points of `a` too far from `b`'s box cannot join anything in it.
+    for (i, &p) in pa.iter().enumerate() {
         if box_gap_squared(p, p, b.min, b.max) > t2 {
             continue;
         }
-        for &j in rb {
-            if p.distance_squared(points[j as usize]) <= t2 {
-                sets.union(i, j);
-                if both_compact {
-                    return; // one link joins the two whole cells
-                }
+        for (j, &q) in pb.iter().enumerate() {
+            if p.distance_squared(q) <= t2 {
+                let node_a = if a.compact { a.node } else { a.node + i as u32 };
+                let node_b = if b.compact { b.node } else { b.node + j as u32 };
+                sets.union(node_a, node_b);
             }
         }
     }
 }
 
-fn join_if_close(sets: &mut UnionFind, points: &[Point], i: u32, j: u32, t2: f64) {
-    if points[i as usize].distance_squared(points[j as usize]) <= t2 {
-        sets.union(i, j);
+/// Whether some point of `pa` is within the threshold of some point of `pb` (whose cell is `b`).
+fn any_pair_within(pa: &[Point], pb: &[Point], b: &Cell, t2: f64) -> bool {
+    pa.iter().any(|&p| box_gap_squared(p, p, b.min, b.max) <= t2 && pb.iter().any(|&q| p.distance_squared(q) <= t2))
+}
+
+/// Renumbers labels below `bound` as 0, 1, 2, … in order of first appearance.
+fn renumber_in_place(labels: &mut [u32], bound: usize) {
+    const UNSEEN: u32 = u32::MAX;
+    let mut renumber = vec![UNSEEN; bound];
+    let mut next = 0;
+    for l in labels {
+        let slot = &mut renumber[*l as usize];
+        if *slot == UNSEEN {
+            *slot = next;
+            next += 1;
+        }
+        *l = *slot;
     }
 }
 
@@ -150,6 +193,31 @@ mod tests {
     fn huge_and_negative_coordinates() {
         let pts = [Point::new(1e300, 1e300), Point::new(-1e300, 5.0), Point::new(-5.0, -5.0), Point::new(-4.0, -5.0)];
         assert_eq!(linkage_labels(&pts, 2.0), vec![0, 1, 2, 2]);
+    }
+
+    #[test]
+    fn non_finite_points_join_nothing() {
+        let pts = [
+            Point::new(0.0, 0.0),
+            Point::new(f64::NAN, 0.0),
+            Point::new(0.5, 0.0),
+            Point::new(f64::INFINITY, 0.0),
+            Point::new(f64::INFINITY, 0.0),
+            Point::new(0.0, f64::NEG_INFINITY),
+        ];
+        assert_eq!(linkage_labels(&pts, 1.0), brute_force_labels(&pts, 1.0));
+        assert_eq!(linkage_labels(&pts, 1.0), vec![0, 1, 0, 2, 3, 4]);
+        let density = super::super::density::density_labels(&pts, 1.0, 2);
+        assert_eq!(density, super::super::density::brute_force_density_labels(&pts, 1.0, 2));
+    }
+
+    #[test]
+    fn clamped_cells_far_out_are_tested_pair_by_pair() {
+        // Beyond 2³⁰ cells from the origin all points share clamped cells, not compact.
+        let pts: Vec<Point> =
+            (0..40).map(|i| Point::new(1e13 + (i % 8) as f64 * 3.0, -1e13 + (i / 8) as f64 * 7.0)).collect();
+        assert_eq!(linkage_labels(&pts, 4.0), brute_force_labels(&pts, 4.0));
+        assert_eq!(linkage_labels(&pts, 7.5), brute_force_labels(&pts, 7.5));
     }
 
     #[cfg(not(target_arch = "wasm32"))]

@@ -36,10 +36,12 @@ pub fn cluster(particles: &[Particle], params: &Params) -> Vec<Cluster> {
 pub fn cluster_seen_from(particles: &[Particle], params: &Params, origins: &[Point]) -> Vec<Cluster> {
     let labels = match params.method() {
         Method::Sweep => chain::sweep_labels(particles, params.threshold_cm()),
-        Method::Linkage => {
-            let points: Vec<Point> = particles.iter().map(|p| p.pos).collect();
-            density::density_labels(&points, params.threshold_cm(), params.min_neighbours())
-        }
+        Method::Linkage => density::density_labels_of(
+            particles.len(),
+            |i| particles[i].pos,
+            params.threshold_cm(),
+            params.min_neighbours(),
+        ),
     };
     estimate::estimate(particles, &labels, params.min_weight(), params.estimator(), origins)
 }
