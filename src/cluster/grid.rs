@@ -185,9 +185,18 @@ impl Grid {
         for (key, start, end) in runs {
             let run = &grid.pts[start as usize..end as usize];
             let (mut min, mut max) = (run[0], run[0]);
+            // Plain comparisons: the grid's points are all finite (no NaN to ignore).
             for p in &run[1..] {
-                min = Point::new(min.x.min(p.x), min.y.min(p.y));
-                max = Point::new(max.x.max(p.x), max.y.max(p.y));
+                if p.x < min.x {
+                    min.x = p.x;
+                } else if p.x > max.x {
+                    max.x = p.x;
+                }
+                if p.y < min.y {
+                    min.y = p.y;
+                } else if p.y > max.y {
+                    max.y = p.y;
+                }
             }
             let compact = min.distance_squared(max) <= t2;
             grid.cells.push(Cell { key, start, end, node: grid.nodes, compact, min, max });

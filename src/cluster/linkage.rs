@@ -47,9 +47,16 @@ pub(crate) fn linkage_labels_of(n: usize, pos: impl Fn(usize) -> Point, threshol
     }
     let mut labels = vec![0u32; n];
     for cell in &grid.cells {
-        for (k, &i) in grid.order[cell.range()].iter().enumerate() {
-            let node = if cell.compact { cell.node } else { cell.node + k as u32 };
-            labels[i as usize] = sets.find(node);
+        let run = &grid.order[cell.range()];
+        if cell.compact {
+            let root = sets.find(cell.node);
+            for &i in run {
+                labels[i as usize] = root;
+            }
+        } else {
+            for (k, &i) in run.iter().enumerate() {
+                labels[i as usize] = sets.find(cell.node + k as u32);
+            }
         }
     }
     for (k, &i) in grid.loners.iter().enumerate() {

@@ -14,6 +14,7 @@ impl UnionFind {
     }
 
     /// The representative of `x`'s set.
+    #[inline]
     pub fn find(&mut self, mut x: u32) -> u32 {
         while self.parent[x as usize] != x {
             let grand = self.parent[self.parent[x as usize] as usize];
