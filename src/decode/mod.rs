@@ -364,8 +364,13 @@ impl Decoder {
             stats.bad += 1;
             out.push(Record::Bad(BadLine { line: number, reason, raw: raw.to_vec() }));
         };
-        let text = if dropped > 0 { None } else { std::str::from_utf8(bytes).ok() };
-        let parsed = text.map(|t| text::parse_unit(dialect, t));
+        let parsed = if dropped > 0 {
+            None
+        } else if let Some(unit) = text::quick_pair(dialect, bytes) {
+            Some(unit)
+        } else {
+            std::str::from_utf8(bytes).ok().map(|t| text::parse_unit(dialect, t))
+        };
         if first && self.config.live && !matches!(parsed, Some(Unit::Hello(_))) {
             self.stats.partial_start += 1;
             out.push(Record::Meta(Meta { line: number, kind: MetaKind::PartialStart, text: escape_bytes(raw) }));

@@ -285,6 +285,18 @@ mod properties {
         }
 
         #[test]
+        fn the_quick_pair_reader_reads_what_the_full_reader_reads(
+            s in "[ \t]{0,2}-?[0-9]{0,4}(\\.[0-9]{0,3})?[ \t]{0,2}[,;]?[ \t\u{a0}]{0,2}(-|-?[0-9]{0,4}(\\.[0-9]{0,3})?|x|1e3)[ \t\r#,]{0,2}",
+            d in 0usize..3,
+        ) {
+            use crate::decode::config::Dialect;
+            let dialect = [Dialect::Auto, Dialect::Sonarmap, Dialect::Lines][d];
+            if let Some(quick) = crate::decode::text::quick_pair(dialect, s.as_bytes()) {
+                prop_assert_eq!(format!("{quick:?}"), format!("{:?}", crate::decode::text::parse_unit(dialect, &s)));
+            }
+        }
+
+        #[test]
         fn the_quick_trim_is_trim(s in "[ \t\r\n\u{b}\u{c}\u{a0}\u{2003}\u{85}a-c,é]{0,12}") {
             prop_assert_eq!(crate::decode::text::trim(&s), s.trim());
         }

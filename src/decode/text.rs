@@ -336,6 +336,59 @@ fn number(s: &str) -> Option<f64> {
     v.is_finite().then_some(v)
 }
 
+/// The commonest record of all, `angle,distance` (two plain numbers, or a number and `-`, with
+/// spaces or tabs around them) read straight from the bytes: no UTF-8 check, no trimming, no
+/// splitting. `None` for anything else, which [`parse_unit`] then reads; for what it accepts it
+/// gives exactly what [`parse_unit`] gives (a property test holds it to that). Half of decoding's
+/// time went on the steps it skips.
+pub fn quick_pair(dialect: Dialect, bytes: &[u8]) -> Option<Unit> {
+    if !matches!(dialect, Dialect::Auto | Dialect::Sonarmap | Dialect::Lines) {
+        return None;
+    }
+    let comma = bytes.iter().position(|&b| b == b',')?;
+    let (a, b) = (&bytes[..comma], &bytes[comma + 1..]);
+    let blank = |c: &u8| *c == b' ' || *c == b'\t';
+    let strip = |f: &[u8]| -> Option<std::ops::Range<usize>> {
+        let start = f.iter().position(|c| !blank(c))?;
+        let end = f.iter().rposition(|c| !blank(c))? + 1;
+        Some(start..end)
+    };
+    let (ra, rb) = (strip(a)?, strip(b)?);
+    let angle = plain_decimal_bytes(&a[ra])?;
+    let b = &b[rb];
+    let value = if b == b"-" { Value::NoEcho } else { Value::Number(plain_decimal_bytes(b)?) };
+    Some(Unit::Pair { a: angle, b: value, tag: None })
+}
+
+/// [`plain_decimal`] of bytes.
+#[inline]
+fn plain_decimal_bytes(b: &[u8]) -> Option<f64> {
+    let (negative, b) = match b {
+        [b'-', rest @ ..] => (true, rest),
+        b => (false, b),
+    };
+    if b.is_empty() || b.len() > 16 {
+        return None;
+    }
+    let (mut m, mut digits, mut decimals, mut dot) = (0u64, 0usize, 0usize, false);
+    for &c in b {
+        if c.is_ascii_digit() {
+            m = m * 10 + u64::from(c - b'0');
+            digits += 1;
+            decimals += usize::from(dot);
+        } else if c == b'.' && !dot {
+            dot = true;
+        } else {
+            return None;
+        }
+    }
+    if digits == 0 || digits > 15 {
+        return None;
+    }
+    let v = m as f64 / POW10[decimals];
+    Some(if negative { -v } else { v })
+}
+
 /// Powers of ten that doubles hold exactly.
 const POW10: [f64; 16] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15];
 
@@ -344,30 +397,7 @@ const POW10: [f64; 16] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10
 /// of ten are both exact doubles, so their one division is correctly rounded: the same value
 /// `str::parse` gives, at a fraction of its cost (it was a fifth of decoding).
 pub(crate) fn plain_decimal(s: &str) -> Option<f64> {
-    let (negative, b) = match s.as_bytes() {
-        [b'-', rest @ ..] => (true, rest),
-        b => (false, b),
-    };
-    let (mut m, mut digits, mut decimals, mut dot) = (0u64, 0usize, 0usize, false);
-    for &c in b {
-        match c {
-            b'0'..=b'9' => {
-                m = m * 10 + u64::from(c - b'0');
-                digits += 1;
-                decimals += usize::from(dot);
-                if digits > 15 {
-                    return None;
-                }
-            }
-            b'.' if !dot => dot = true,
-            _ => return None,
-        }
-    }
-    if digits == 0 {
-        return None;
-    }
-    let v = m as f64 / POW10[decimals];
-    Some(if negative { -v } else { v })
+    plain_decimal_bytes(s.as_bytes())
 }
 
 /// `str::trim`, quick on ASCII ends: ASCII whitespace is stripped byte by byte, and only a
