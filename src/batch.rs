@@ -80,6 +80,20 @@ impl Batch {
 
     /// Reads a batch written by [`Self::encode`].
     pub fn decode(bytes: &[u8]) -> Result<Batch, BatchError> {
+        let mut d = Batch::decoding(bytes)?;
+        let mut records = Vec::with_capacity(d.count);
+        for r in &mut d {
+            records.push(r?);
+        }
+        d.finish()?;
+        Ok(Batch { records, ..d.header })
+    }
+
+    /// Starts reading the batch `bytes`: its header now, its records one at a time (see
+    /// [`Decoding`]), so that a page taking in millions of readings puts them straight into its
+    /// log instead of building a vector of records first (that vector was the largest cost of
+    /// loading a big file).
+    pub fn decoding(bytes: &[u8]) -> Result<Decoding<'_>, BatchError> {
         let mut r = Reader { b: bytes, at: 0 };
         if r.take(4)? != MAGIC {
             return Err(r.fail("not a batch"));
@@ -103,14 +117,49 @@ impl Batch {
         if n > (bytes.len() as u64) / 2 {
             return Err(r.fail("more records than bytes"));
         }
-        let mut records = Vec::with_capacity(n as usize);
-        for _ in 0..n {
-            records.push(r.record()?);
+        let header = Batch { records: Vec::new(), stats: stats_from(s), format, dialect, hello, bytes_read };
+        Ok(Decoding { header, count: n as usize, left: n as usize, reader: r })
+    }
+}
+
+/// A batch being read: its header, then its records as an iterator. A damaged record ends it
+/// with an error; [`Decoding::finish`] checks that nothing follows the last record.
+pub struct Decoding<'a> {
+    /// The batch's header (its `records` empty).
+    pub header: Batch,
+    /// How many records it holds.
+    pub count: usize,
+    left: usize,
+    reader: Reader<'a>,
+}
+
+impl Decoding<'_> {
+    /// After the last record: an error if bytes are left over or records are missing.
+    pub fn finish(&self) -> Result<(), BatchError> {
+        if self.left > 0 {
+            return Err(self.reader.fail("records missing"));
         }
-        if r.at != bytes.len() {
-            return Err(r.fail("bytes after the last record"));
+        if self.reader.at != self.reader.b.len() {
+            return Err(self.reader.fail("bytes after the last record"));
         }
-        Ok(Batch { records, stats: stats_from(s), format, dialect, hello, bytes_read })
+        Ok(())
+    }
+}
+
+impl Iterator for Decoding<'_> {
+    type Item = Result<Record, BatchError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.left == 0 {
+            return None;
+        }
+        self.left -= 1;
+        let r = self.reader.record();
+        if r.is_err() {
+            // Nothing after damage is read.
+            self.left = 0;
+        }
+        Some(r)
     }
 }
 

@@ -6,6 +6,23 @@
 
 use serde::Serialize;
 
+/// `(sin, cos)` of an angle in degrees, bit for bit `deg.to_radians().sin_cos()`.
+///
+/// A servo steps in whole degrees, so nearly every bearing is one of a few hundred values: those
+/// are looked up in a table computed once the same way. In wasm, where sine and cosine are
+/// software, they were the largest cost of turning a 100 MB log's readings into particles.
+pub fn sin_cos_deg(deg: f64) -> (f64, f64) {
+    static TABLE: std::sync::OnceLock<Vec<(f64, f64)>> = std::sync::OnceLock::new();
+    // (−0° is left to the computation: its sine is −0.)
+    if deg.fract() == 0.0 && (-360.0..=360.0).contains(&deg) && !(deg == 0.0 && deg.is_sign_negative()) {
+        let table = TABLE.get_or_init(|| (-360..=360).map(|d| f64::from(d).to_radians().sin_cos()).collect());
+        if let Some(&sc) = table.get((deg + 360.0) as usize) {
+            return sc;
+        }
+    }
+    deg.to_radians().sin_cos()
+}
+
 /// A position in the sensor's frame, in centimetres.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Point {
@@ -28,7 +45,7 @@ impl Point {
     /// assert!(p.x.abs() < 1e-12 && (p.y - 10.0).abs() < 1e-12);
     /// ```
     pub fn from_polar(range: f64, bearing_deg: f64) -> Self {
-        let (s, c) = bearing_deg.to_radians().sin_cos();
+        let (s, c) = sin_cos_deg(bearing_deg);
         Point { x: range * c, y: range * s }
     }
 
@@ -86,6 +103,17 @@ pub fn polar_distance(rp: f64, theta_p_deg: f64, rq: f64, theta_q_deg: f64) -> f
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_bearing_table_gives_the_computed_bits() {
+        for k in -800..=800 {
+            let d = f64::from(k) / 2.0;
+            let (a, b) = (sin_cos_deg(d), d.to_radians().sin_cos());
+            assert_eq!((a.0.to_bits(), a.1.to_bits()), (b.0.to_bits(), b.1.to_bits()), "{d}");
+        }
+        assert!(sin_cos_deg(f64::NAN).0.is_nan());
+        assert_eq!(sin_cos_deg(-0.0).0.to_bits(), (-0.0f64).to_radians().sin().to_bits());
+    }
 
     #[test]
     fn polar_round_trip() {

@@ -134,16 +134,38 @@ impl Log {
 
     /// Adds a batch decoded elsewhere (the page's file-reading worker): its records, then the
     /// decoder's state after them, as [`Self::push`] would have.
-    pub fn absorb(&mut self, batch: crate::batch::Batch) -> usize {
+    pub fn absorb(&mut self, mut batch: crate::batch::Batch) -> usize {
         let before = self.readings.len() + self.points.len();
-        self.extend(batch.records);
+        self.extend(std::mem::take(&mut batch.records));
+        self.absorb_header(batch);
+        self.readings.len() + self.points.len() - before
+    }
+
+    /// Adds an encoded batch's records as they are read (no vector of records in between);
+    /// returns how many readings or points it added. On a damaged batch, the records before
+    /// the damage have been added: the caller drops the log (a batch is the worker's own
+    /// output, so damage is a fault, not a file's).
+    pub fn absorb_encoded(
+        &mut self,
+        decoding: &mut crate::batch::Decoding<'_>,
+    ) -> Result<usize, crate::batch::BatchError> {
+        let before = self.readings.len() + self.points.len();
+        for r in &mut *decoding {
+            self.extend([r?]);
+        }
+        decoding.finish()?;
+        self.absorb_header(std::mem::take(&mut decoding.header));
+        Ok(self.readings.len() + self.points.len() - before)
+    }
+
+    /// Takes a batch's counts and decoder state (its records already added).
+    fn absorb_header(&mut self, batch: crate::batch::Batch) {
         self.stats = batch.stats;
         self.format = self.format.or(batch.format);
         self.dialect = batch.dialect;
         if self.hello.is_none() {
             self.hello = batch.hello;
         }
-        self.readings.len() + self.points.len() - before
     }
 
     /// Adds decoded records (the caller keeps `stats`/`format` current; see [`Self::push`]).

@@ -25,7 +25,7 @@ impl Pose {
 
     /// A rig-frame point in the world frame.
     pub fn to_world(&self, p: Point) -> Point {
-        let (s, c) = self.heading_deg.to_radians().sin_cos();
+        let (s, c) = crate::geometry::sin_cos_deg(self.heading_deg);
         Point::new(self.x + c * p.x - s * p.y, self.y + s * p.x + c * p.y)
     }
 

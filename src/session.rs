@@ -258,6 +258,24 @@ impl Session {
         added
     }
 
+    /// [`Self::absorb`] of an encoded batch, read straight into the log (what the page does);
+    /// returns how many readings or points it added and how many bytes of the file are read.
+    pub fn absorb_encoded(&mut self, bytes: &[u8], size_bytes: f64) -> Result<(usize, u64), crate::batch::BatchError> {
+        let mut decoding = crate::batch::Batch::decoding(bytes)?;
+        let header = &decoding.header;
+        if self.log.readings.is_empty() && header.bytes_read > 0 && header.format != Some(Format::Cartesian) {
+            let per_byte = decoding.count as f64 / header.bytes_read as f64;
+            // Only a hint: when that much memory is not to be had, the vector grows as usual.
+            let _ = self.log.readings.try_reserve((per_byte * size_bytes * 1.05) as usize);
+        }
+        let read = header.bytes_read;
+        let added = self.log.absorb_encoded(&mut decoding)?;
+        if added > 0 && self.log.format != Some(Format::Cartesian) {
+            self.analysis.refresh(&self.log);
+        }
+        Ok((added, read))
+    }
+
     /// The file being loaded has ended: the last sweep (or all points) is clustered. An empty
     /// file is the same error as [`Self::open_with`] gives.
     pub fn finish_loading(&mut self) -> Result<(), SessionError> {
@@ -839,24 +857,51 @@ mod tests {
         for (name, bytes) in [("polar.txt", text.as_bytes()), ("points.csv", xy.as_bytes())] {
             let params = Params::default();
             let whole = Session::open_with(name, bytes, params, DecoderConfig::default()).expect("opens");
-            let mut s = Session::loading(name, params);
-            let mut loader = crate::loader::Loader::new(DecoderConfig::default());
-            for slice in bytes.chunks(997) {
-                loader.push(slice).expect("text");
-                s.absorb(loader.take_batch(), bytes.len() as f64);
+            // Batches as records, and as the page takes them: encoded, read straight in.
+            for encoded in [false, true] {
+                let mut s = Session::loading(name, params);
+                let mut loader = crate::loader::Loader::new(DecoderConfig::default());
+                let mut read = 0;
+                let mut take = |s: &mut Session, batch: crate::batch::Batch| {
+                    if encoded {
+                        let (_, r) = s.absorb_encoded(&batch.encode(), bytes.len() as f64).expect("a good batch");
+                        read = r;
+                    } else {
+                        s.absorb(batch, bytes.len() as f64);
+                    }
+                };
+                for slice in bytes.chunks(997) {
+                    loader.push(slice).expect("text");
+                    take(&mut s, loader.take_batch());
+                }
+                loader.finish().expect("text");
+                take(&mut s, loader.take_batch());
+                s.finish_loading().expect("not empty");
+                if encoded {
+                    assert_eq!(read, bytes.len() as u64);
+                }
+                assert_eq!(s.sweep_count(), whole.sweep_count(), "{name}");
+                assert_eq!(
+                    crate::export::particles_csv(s.analysis(), name),
+                    crate::export::particles_csv(whole.analysis(), name),
+                    "{name}"
+                );
+                assert_eq!(crate::export::clusters_csv(s.analysis()), crate::export::clusters_csv(whole.analysis()));
+                assert_eq!(s.log().stats, whole.log().stats);
+                assert_eq!(s.log().bad_lines, whole.log().bad_lines);
             }
-            loader.finish().expect("text");
-            s.absorb(loader.take_batch(), bytes.len() as f64);
-            s.finish_loading().expect("not empty");
-            assert_eq!(s.sweep_count(), whole.sweep_count(), "{name}");
-            assert_eq!(
-                crate::export::particles_csv(s.analysis(), name),
-                crate::export::particles_csv(whole.analysis(), name),
-                "{name}"
-            );
-            assert_eq!(crate::export::clusters_csv(s.analysis()), crate::export::clusters_csv(whole.analysis()));
-            assert_eq!(s.log().stats, whole.log().stats);
         }
+        // A damaged batch is an error, never a panic.
+        let mut loader = crate::loader::Loader::new(DecoderConfig::default());
+        loader.push(text.as_bytes()).expect("text");
+        let good = loader.take_batch().encode();
+        for cut in [0, 3, 40, good.len() / 2, good.len() - 1] {
+            let mut s = Session::loading("cut.txt", Params::default());
+            assert!(s.absorb_encoded(&good[..cut], 1e6).is_err(), "cut at {cut}");
+        }
+        let mut longer = good.clone();
+        longer.push(0);
+        assert!(Session::loading("long.txt", Params::default()).absorb_encoded(&longer, 1e6).is_err());
         let mut empty = Session::loading("empty.txt", Params::default());
         assert!(matches!(empty.finish_loading(), Err(SessionError::Empty { .. })));
     }

@@ -114,12 +114,13 @@ pub fn start(inner: &Shared, file: web_sys::File, done: Done) -> Result<(), Shel
         let outcome = if let Some(message) = js::get(&data, "error").as_string() {
             Some(Err(format!("{name2}: {message}")))
         } else if let Ok(bytes) = js::get(&data, "batch").dyn_into::<Uint8Array>() {
-            match Batch::decode(&bytes.to_vec()) {
-                Ok(batch) => {
-                    panel2.show(&name2, batch.bytes_read as f64, size);
-                    if let Some(s) = pending.borrow_mut().as_mut() {
-                        s.absorb(batch, size);
-                    }
+            let absorbed = match pending.borrow_mut().as_mut() {
+                Some(s) => s.absorb_encoded(&bytes.to_vec(), size).map(|(_, read)| read),
+                None => Ok(0),
+            };
+            match absorbed {
+                Ok(read) => {
+                    panel2.show(&name2, read as f64, size);
                     acked += 1;
                     let _ = w2.post_message(&js::object(&[("ack", acked.into())]));
                     None
