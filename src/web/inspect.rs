@@ -188,21 +188,31 @@ impl InspectWiring {
             })?);
         }
         {
-            // Clicking a table row finds its cluster on the map.
-            let (inner, show) = (inner.clone(), show.clone());
-            l.push(Listener::new(&body, "click", move |e| {
+            // Clicking a table row, or Enter or Space on it, finds its cluster on the map.
+            let pick = Rc::new(move |inner: &Rc<RefCell<Inner>>, e: &web_sys::Event| -> bool {
                 let row = e
                     .target()
                     .and_then(|t| t.dyn_into::<Element>().ok())
                     .and_then(|el| el.closest("tr").ok().flatten());
-                let Some(row) = row else { return };
+                let Some(row) = row else { return false };
                 let label = row.get_attribute("data-sweep").and_then(|s| parse_label(&s));
                 let id = row.get_attribute("data-cluster").and_then(|s| s.parse::<u32>().ok());
-                if let (Some(label), Some(id)) = (label, id) {
-                    let mut i = inner.borrow_mut();
-                    i.session.set_highlight(Some((label, id)));
-                    show(&i);
-                    let _ = i.redraw();
+                let (Some(label), Some(id)) = (label, id) else { return false };
+                let mut i = inner.borrow_mut();
+                i.session.set_highlight(Some((label, id)));
+                show(&i);
+                let _ = i.redraw();
+                true
+            });
+            let (inner2, pick2) = (inner.clone(), pick.clone());
+            l.push(Listener::new(&body, "click", move |e| {
+                pick2(&inner2, &e);
+            })?);
+            let inner = inner.clone();
+            l.push(Listener::new(&body, "keydown", move |e| {
+                let key = e.dyn_ref::<web_sys::KeyboardEvent>().map(|k| k.key()).unwrap_or_default();
+                if (key == "Enter" || key == " ") && pick(&inner, &e) {
+                    e.prevent_default();
                 }
             })?);
         }

@@ -1,5 +1,6 @@
 //! The Clusters table and the status line: the text alternative to the map.
 
+use wasm_bindgen::JsCast;
 use web_sys::{Document, Element, HtmlTableSectionElement};
 
 use crate::session::Session;
@@ -35,6 +36,11 @@ pub struct ResultsView {
 impl ResultsView {
     /// Writes the shown clusters and the summary.
     pub fn update(&self, document: &Document, session: &Session) {
+        // A row with the keyboard focus keeps it across the rebuild (its cluster's new row).
+        let focused = document
+            .active_element()
+            .filter(|el| self.body.contains(Some(el)))
+            .map(|el| (el.get_attribute("data-sweep"), el.get_attribute("data-cluster")));
         super::dom::clear(&self.body);
         let highlight = session.layers().highlight;
         let rows = session.rows();
@@ -47,6 +53,11 @@ impl ResultsView {
             };
             let _ = tr.set_attribute("data-sweep", &row.sweep.to_string());
             let _ = tr.set_attribute("data-cluster", &row.cluster.to_string());
+            // Reachable from the keyboard: Enter or Space finds the cluster on the map.
+            let _ = tr.set_attribute("tabindex", "0");
+            let refocus = focused.as_ref().is_some_and(|(s, c)| {
+                s.as_deref() == Some(&row.sweep.to_string()) && c.as_deref() == Some(&row.cluster.to_string())
+            });
             if highlight == Some((row.sweep, row.cluster)) {
                 let _ = tr.set_attribute("class", "highlight");
                 let _ = tr.set_attribute("aria-selected", "true");
@@ -69,6 +80,11 @@ impl ResultsView {
                 }
             }
             let _ = self.body.append_child(&tr);
+            if refocus {
+                if let Some(tr) = tr.dyn_ref::<web_sys::HtmlElement>() {
+                    let _ = tr.focus();
+                }
+            }
         }
         if total > MAX_ROWS {
             if let (Ok(tr), Ok(td)) = (document.create_element("tr"), document.create_element("td")) {

@@ -117,6 +117,13 @@ test('every control is reached with Tab, shows a focus ring, and works from the 
   const t0 = Number(await page.inputValue('#threshold'));
   await page.keyboard.press('ArrowRight');
   assert.equal(Number(await page.inputValue('#threshold')), t0 + 0.5);
+  // A Clusters row, the text alternative to the map, finds its cluster with Enter, as a click
+  // does, and keeps the focus while the table is rewritten.
+  await page.focus('#clusters-body tr[data-cluster="2"]');
+  await page.keyboard.press('Enter');
+  await page.waitForSelector('#clusters-body tr.highlight[data-cluster="2"]');
+  assert.ok(await page.isVisible('#card'), 'the cluster card is shown');
+  assert.equal(await page.evaluate(() => document.activeElement?.dataset.cluster), '2');
   await context.close();
 });
 
