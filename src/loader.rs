@@ -307,6 +307,18 @@ mod tests {
         }
     }
 
+    /// Found by fuzzing (`recording` target, `regressions/recording/stray-carriage-returns`):
+    /// carriage returns before a chunk line's end were stripped twice by the whole-file reader.
+    #[test]
+    fn stray_carriage_returns_load_as_from_source() {
+        let bytes = b"# sonarmap recording v1\n@0 1,2\\nx,5\r\r\r\n@1 y\\n3,4\r\r\n!2 restart\r\r\r\n@3 z,\r\r";
+        let direct = Log::from_source(bytes, DecoderConfig::default()).expect("valid");
+        assert!(direct.stats.bad > 0, "{direct:?}");
+        for cuts in [&[][..], &[30], &[27, 28, 29, 50]] {
+            same(&loaded(bytes, cuts).expect("valid"), &direct);
+        }
+    }
+
     #[test]
     fn bad_recordings_are_errors_as_from_source() {
         for bad in [&b"# sonarmap recording v1\n@x 12\n"[..], b"# sonarmap recording v9\n@0 1\n"] {

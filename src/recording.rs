@@ -157,7 +157,9 @@ impl Recording {
     pub fn parse(bytes: &[u8]) -> Result<Recording, RecordingError> {
         let text = String::from_utf8_lossy(bytes);
         let mut rec = Recording::default();
-        for (i, line) in text.lines().enumerate() {
+        // Split at `\n` only, as the streaming loader does: `Entry::parse` takes one `\r` off
+        // (a CRLF line end). `str::lines` would take a second one off first.
+        for (i, line) in text.split_terminator('\n').enumerate() {
             let started = !rec.chunks.is_empty();
             match Entry::parse(i + 1, line, &mut rec, started)? {
                 Entry::Chunk(t, data) => rec.chunks.push((t, data)),
@@ -250,6 +252,19 @@ mod tests {
         assert_eq!(back.config.dialect, Dialect::Period);
         assert!(back.config.live);
         assert_eq!(back.bytes(), b"15,30.16,31.\x00\xff\\\n");
+    }
+
+    /// Found by fuzzing (`recording` target, `regressions/recording/stray-carriage-returns`): a
+    /// chunk line ending in `\r\r\n` lost both carriage returns here (`str::lines`, then the
+    /// CRLF strip) but only one in the streaming loader, so the page and the CLI disagreed on a
+    /// bad line's bytes. One `\r` before the `\n` is the line end; any other is a byte.
+    #[test]
+    fn only_one_carriage_return_ends_a_line() {
+        let r = Recording::parse(b"# sonarmap recording v1\r\n@0 1,2\r\r\n@1 3\r\r\r\n@2 4\r\r").expect("parses");
+        let chunks: Vec<&[u8]> = r.chunks.iter().map(|(_, b)| &b[..]).collect();
+        assert_eq!(chunks, [&b"1,2\r"[..], b"3\r\r", b"4\r"]);
+        assert_eq!(Recording::parse(b""), Ok(Recording::default()));
+        assert_eq!(Recording::parse(b"# sonarmap recording v1\n\n").map(|r| r.chunks.len()), Ok(0));
     }
 
     #[test]
