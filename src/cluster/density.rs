@@ -182,6 +182,28 @@ mod tests {
         }
     }
 
+    /// Found by fuzzing (`cluster` target, `regressions/cluster/saturated-cell-counted-thrice`):
+    /// two points at x = 1e300 fall in cells whose x index saturates at `i64::MAX`; with
+    /// saturating offsets the 5 × 5 block met the other cell three times, so each point counted
+    /// 4 neighbours (not 2) and both became core.
+    #[test]
+    fn saturated_cells_are_counted_once() {
+        let pts = [Point::new(1e300, -3.189956675896514e-248), Point::new(1e300, 0.0)];
+        let grid = Grid::new(&pts, 10.0);
+        assert_eq!(grid.cells.len(), 2);
+        for cell in &grid.cells {
+            assert_eq!(grid.block(cell).count(), 2, "a block meets each cell once");
+        }
+        for (x, y) in [(1e300, 0.0), (-1e300, 0.0), (0.0, 1e300), (0.0, -1e300)] {
+            let pts = [Point::new(x, y - 1e-300), Point::new(x, y), Point::new(x - 1e-300, y)];
+            for min in 1..5 {
+                let want = brute_force_density_labels(&pts, 10.0, min);
+                assert_eq!(density_labels(&pts, 10.0, min), want, "({x}, {y}) min {min}");
+            }
+        }
+        assert_eq!(density_labels(&pts, 10.0, 3), vec![0, 1]);
+    }
+
     #[cfg(not(target_arch = "wasm32"))]
     mod properties {
         use super::*;

@@ -158,10 +158,14 @@ impl Grid {
     }
 
     /// The occupied cell at `(dx, dy)` from `cell`, if any (never `cell` itself).
+    ///
+    /// Past the edge of `i64` there is no cell (keys saturate, so none lies beyond). Adding with
+    /// saturation instead would give one cell for several offsets, and [`Self::block`] would
+    /// yield it more than once: the density rule counted its points twice or thrice.
     pub fn neighbour(&self, cell: &Cell, dx: i64, dy: i64) -> Option<&Cell> {
-        let key = (cell.key.0.saturating_add(dx), cell.key.1.saturating_add(dy));
+        let key = (cell.key.0.checked_add(dx)?, cell.key.1.checked_add(dy)?);
         if key == cell.key {
-            return None; // saturated at the edge of i64: the same cell.
+            return None;
         }
         self.index.get(&key).map(|&c| &self.cells[c])
     }
