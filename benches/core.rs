@@ -16,4 +16,41 @@ fn main() {
     let t0 = Instant::now();
     let now_ms = move || t0.elapsed().as_secs_f64() * 1e3;
     sonarmap::bench::run(&now_ms, sonarmap::bench::Size::Full, &mut |line| println!("{line}"));
+    cli_end_to_end();
+}
+
+/// The path users can time themselves: `sonarmap analyze points.csv --method linkage --all` on
+/// a file of a million `x,y` points (reading, clustering and writing the CSV), the real binary.
+fn cli_end_to_end() {
+    use std::fmt::Write;
+    let points = sonarmap::bench::accumulated(1_000_000, 11);
+    let mut text = String::from("x,y\n");
+    for p in &points {
+        let _ = writeln!(text, "{:.2},{:.2}", p.pos.x, p.pos.y);
+    }
+    let dir = std::env::temp_dir().join(format!("sonarmap-bench-{}", std::process::id()));
+    let file = dir.join("points.csv");
+    if std::fs::create_dir_all(&dir).and_then(|()| std::fs::write(&file, &text)).is_err() {
+        println!("analyze (CLI): could not write {}", file.display());
+        return;
+    }
+    let mut times: Vec<f64> = (0..3)
+        .filter_map(|_| {
+            let t = Instant::now();
+            let out = std::process::Command::new(env!("CARGO_BIN_EXE_sonarmap"))
+                .args(["analyze", &file.to_string_lossy(), "--method", "linkage", "--all", "--min-weight", "3"])
+                .output()
+                .ok()?;
+            out.status.success().then(|| t.elapsed().as_secs_f64() * 1e3)
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    match times.get(times.len() / 2) {
+        Some(t) => println!(
+            "analyze (CLI, read + cluster + write)  1,000,000 x,y points ({:.1} MB)  --method linkage --all: {t:.0} ms",
+            text.len() as f64 / 1e6
+        ),
+        None => println!("analyze (CLI): the run failed"),
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }
