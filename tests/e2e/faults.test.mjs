@@ -4,36 +4,23 @@
 // (Unplug mid-sweep, glitches and a wrong baud rate are in serial.test.mjs.)
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { readFileSync } from 'node:fs';
-import { join, dirname } from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { start, tableRows } from './harness.mjs';
-
-const here = dirname(fileURLToPath(import.meta.url));
-const FAKE = readFileSync(join(here, 'fake-serial.js'), 'utf8');
+import { start, tableRows, openLive as openLiveIn, FAKE_SERIAL } from './harness.mjs';
 
 let env;
 before(async () => { env = await start(); });
 after(async () => { await env?.close(); });
 
-async function openLive() {
-  const context = await env.browser.newContext({ viewport: { width: 1280, height: 1000 }, acceptDownloads: true });
-  await context.addInitScript(FAKE);
-  // A storage quota the test can fill: puts of recording batches (numeric keys) then fail.
-  await context.addInitScript(() => {
+/** The page with the fake serial port and a storage quota the test can fill: puts of
+ * recording batches (numeric keys) then fail. */
+function openLive() {
+  const quota = () => {
     const put = IDBObjectStore.prototype.put;
     IDBObjectStore.prototype.put = function (value, key) {
       if (window.__quotaFull && typeof key === 'number') throw new DOMException('The quota has been exceeded.', 'QuotaExceededError');
       return put.call(this, value, key);
     };
-  });
-  const page = await context.newPage();
-  const problems = [];
-  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
-  page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
-  await page.goto(`${env.url}?scene=off`);
-  await page.waitForSelector('html[data-ready="true"]');
-  return { page, context, problems };
+  };
+  return openLiveIn(env, [FAKE_SERIAL, quota]);
 }
 
 async function connect(page) {

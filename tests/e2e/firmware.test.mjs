@@ -13,11 +13,10 @@ import { readFileSync, existsSync } from 'node:fs';
 import { join, dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { spawnSync } from 'node:child_process';
-import { start, tableRows, canvasSummary, ARTIFACTS } from './harness.mjs';
+import { start, tableRows, canvasSummary, openLive, ARTIFACTS } from './harness.mjs';
 
 const here = dirname(fileURLToPath(import.meta.url));
 const ROOT = join(here, '..', '..');
-const FAKE = readFileSync(join(here, 'fake-serial.js'), 'utf8');
 const CLI = join(ROOT, 'target', 'debug', 'sonarmap');
 const SCENE = 'three-cans';
 const CAPTURE = join(ROOT, 'target', 'firmware', `${SCENE}.capture`);
@@ -77,14 +76,7 @@ test('the page connects to the emulated rig and its live map shows the scene\'s 
   const sweeps = lines.filter((l) => l.startsWith('#sweep,')).length;
   assert.ok(readings > 500 && sweeps === 4, `the capture: ${readings} readings, ${sweeps} sweeps`);
 
-  const context = await env.browser.newContext({ viewport: { width: 1280, height: 1000 } });
-  await context.addInitScript(FAKE);
-  const page = await context.newPage();
-  const problems = [];
-  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
-  page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
-  await page.goto(`${env.url}?scene=off`);
-  await page.waitForSelector('html[data-ready="true"]');
+  const { page, context, problems } = await openLive(env);
   // Every sweep on the map and in the table (the default is the last 3).
   await page.selectOption('#persistence', 'all');
   await page.click('#connect');

@@ -1,6 +1,6 @@
 // Shared set-up for the end-to-end tests: serve www/ on a free loopback port and drive Debian's
 // Chromium through playwright-core (which never downloads a browser).
-import { existsSync, mkdirSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
@@ -9,6 +9,8 @@ import { serve } from '../../scripts/serve.mjs';
 const here = dirname(fileURLToPath(import.meta.url));
 export const WWW = join(here, '..', '..', 'www');
 export const ARTIFACTS = join(here, 'artifacts');
+/** The fake `navigator.serial` (fake-serial.js), as a script to inject before the page's own. */
+export const FAKE_SERIAL = readFileSync(join(here, 'fake-serial.js'), 'utf8');
 
 const CHROMIUM_FLAGS = [
   '--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
@@ -52,6 +54,23 @@ export async function openPage(env, { query = '?scene=off', ...options } = {}) {
   await page.goto(`${env.url}${query}`);
   await page.waitForSelector('html[data-ready="true"]', { timeout: 15000 });
   return { page, context, problems, requests };
+}
+
+/**
+ * Opens the page (`?scene=off`) in a fresh 1280 × 1000 context that accepts downloads, with the
+ * `scripts` (by default the fake serial port) run before the page's own; collects page errors
+ * and console errors. Resolves when the app reports ready.
+ */
+export async function openLive(env, scripts = [FAKE_SERIAL]) {
+  const context = await env.browser.newContext({ viewport: { width: 1280, height: 1000 }, acceptDownloads: true });
+  for (const s of scripts) await context.addInitScript(s);
+  const page = await context.newPage();
+  const problems = [];
+  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
+  page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
+  await page.goto(`${env.url}?scene=off`);
+  await page.waitForSelector('html[data-ready="true"]');
+  return { page, context, problems };
 }
 
 /** The Clusters table's body rows as arrays of cell texts. */

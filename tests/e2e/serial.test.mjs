@@ -5,32 +5,21 @@ import { readFileSync, writeFileSync, existsSync } from 'node:fs';
 import { join, dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { spawnSync } from 'node:child_process';
-import { start, tableRows, ARTIFACTS } from './harness.mjs';
+import { start, tableRows, openLive as openLiveIn, FAKE_SERIAL, ARTIFACTS } from './harness.mjs';
 
 const here = dirname(fileURLToPath(import.meta.url));
-const FAKE = readFileSync(join(here, 'fake-serial.js'), 'utf8');
 const CLI = join(here, '..', '..', 'target', 'debug', 'sonarmap');
 
 let env;
 before(async () => { env = await start(); });
 after(async () => { await env?.close(); });
 
-async function openLive(options = {}) {
-  const context = await env.browser.newContext({ viewport: { width: 1280, height: 1000 }, acceptDownloads: true });
-  if (options.noSerial) {
-    await context.addInitScript(() => {
-      Object.defineProperty(Navigator.prototype, 'serial', { configurable: true, get() { return undefined; } });
-    });
-  } else {
-    await context.addInitScript(FAKE);
-  }
-  const page = await context.newPage();
-  const problems = [];
-  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
-  page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
-  await page.goto(`${env.url}?scene=off`);
-  await page.waitForSelector('html[data-ready="true"]');
-  return { page, context, problems };
+/** The page with the fake serial port, or (`noSerial`) in a browser without Web Serial. */
+function openLive(options = {}) {
+  const noSerial = () => {
+    Object.defineProperty(Navigator.prototype, 'serial', { configurable: true, get() { return undefined; } });
+  };
+  return openLiveIn(env, [options.noSerial ? noSerial : FAKE_SERIAL]);
 }
 
 const feed = (page, data) => page.evaluate((d) => window.__fakeSerial.port.feed(d), data);
