@@ -33,7 +33,7 @@
 //! | [`export`] | CSV and JSON of an analysis |
 //! | [`render`] | the map drawn into a tiny-skia pixmap (grid, particles, lines, centroids, labels) |
 //! | [`truth`] | ground truth: a simulated scene's objects against the clusters found |
-//! | [`bench`] | the benchmark suite and its reproducible inputs (native and in the browser) |
+//! | [`bench`](mod@bench) | the benchmark suite and its reproducible inputs (native and in the browser) |
 //! | [`demo`] | the built-in demo sweep |
 //! | [`sim`] | the simulated rig: a scene, an HC-SR04-like sensor model, a servo writing a dialect's bytes |
 //! | [`session`] | what the page shows: a source, its analysis, the controls' values |

@@ -1,7 +1,7 @@
 //! Single-linkage clustering: the connected components of the "within threshold" graph.
 //!
 //! Order-free, so it serves many sweeps and vantage points at once. Points are bucketed into the
-//! [`grid`](super::grid): a compact cell is one union-find node, joined at once with no pair
+//! the grid (`grid.rs`): a compact cell is one union-find node, joined at once with no pair
 //! tests however dense it is; each cell is then compared with the 12 "forward" cells of its
 //! 5 × 5 block (each pair of cells visited once), found by walking the key-sorted cells with one
 //! forward-only cursor per neighbouring column. A pair of cells is skipped when both already
