@@ -109,7 +109,11 @@ fn median_ms(now_ms: &dyn Fn() -> f64, runs: usize, mut f: impl FnMut()) -> f64 
 /// Runs the suite, timing with `now_ms` (a clock in ms); `say` gets each line of figures as it
 /// is measured.
 pub fn run(now_ms: &dyn Fn() -> f64, size: Size, say: &mut dyn FnMut(String)) {
-    for sweeps in [100, 1000] {
+    let sizes: &[usize] = match size {
+        Size::Standard => &[10_000, 100_000, 1_000_000],
+        Size::Full => &[10_000, 100_000, 1_000_000, 4_000_000],
+    };
+    for sweeps in [100, 1000, 10_000] {
         let text = sonar_log(sweeps, 7);
         let t = median_ms(now_ms, 5, || {
             black_box(Log::from_bytes(black_box(text.as_bytes())));
@@ -129,6 +133,22 @@ pub fn run(now_ms: &dyn Fn() -> f64, size: Size, say: &mut dyn FnMut(String)) {
         });
         say(format!("sweep method  {groups} sweeps of ~172 particles: {:.2} µs per sweep", t * 1e3 / groups as f64));
     }
+    // The sweep method over logs of 10k to 4M particles (each sweep on its own, as the page does).
+    for &n in sizes {
+        let log = Log::from_bytes(sonar_log(n.div_ceil(172), 21).as_bytes());
+        let Ok(analysis) = Analysis::new(&log, Scope::PerSweep, sweep_params) else { continue };
+        let particles: usize = analysis.groups().iter().map(|g| g.particles.len()).sum();
+        let t = median_ms(now_ms, 3, || {
+            for g in analysis.groups() {
+                black_box(cluster::cluster(&g.particles, &sweep_params));
+            }
+        });
+        say(format!(
+            "sweep method  {particles:>9} particles  {:>6} sweeps  {t:>9.2} ms  {:>6.1} ns/particle",
+            analysis.groups().len(),
+            t * 1e6 / particles as f64
+        ));
+    }
 
     // A live rig with ~100,000 particles already in: each new reading re-clusters its sweep.
     let mut live = Session::live("bench", DecoderConfig::default(), Params::default());
@@ -144,10 +164,6 @@ pub fn run(now_ms: &dyn Fn() -> f64, size: Size, say: &mut dyn FnMut(String)) {
     let per = (now_ms() - start) * 1e3 / lines.len() as f64;
     say(format!("live   {particles} particles present: {per:.1} µs per new reading (incremental)"));
 
-    let sizes: &[usize] = match size {
-        Size::Standard => &[10_000, 100_000, 1_000_000],
-        Size::Full => &[10_000, 100_000, 1_000_000, 4_000_000],
-    };
     for &n in sizes {
         let ps = accumulated(n, 11);
         for threshold in [10.0, 20.0] {
@@ -163,20 +179,23 @@ pub fn run(now_ms: &dyn Fn() -> f64, size: Size, say: &mut dyn FnMut(String)) {
         }
     }
 
-    let ps = accumulated(100_000, 13);
-    let log = Log::from_points(ps.iter().map(|p| p.pos));
-    // Minimum weight 5: about 1,000 centroids shown, as in the frame the targets describe.
-    let Ok(params) = Params::new(10.0, 5, Method::Linkage) else { return };
-    let Ok(a) = Analysis::new(&log, Scope::PerSweep, params) else { return };
-    let Some(mut pm) = tiny_skia::Pixmap::new(1200, 900) else { return };
-    let view = render::fit_view(&a, 1200, 900, 1.0);
-    for (name, layers) in [
-        ("particles + lines", Layers::default()),
-        ("particles", Layers { particles: true, lines: false, ..Layers::default() }),
-        ("centroids only", Layers { particles: false, lines: false, ..Layers::default() }),
-    ] {
-        let t = median_ms(now_ms, 3, || render::render(&mut pm, &a, &view, layers));
-        say(format!("render  1200x900, 100000 {name}, {} centroids: {t:.2} ms", a.counts().shown));
+    for &n in sizes {
+        let ps = accumulated(n, 13);
+        let log = Log::from_points(ps.iter().map(|p| p.pos));
+        // Minimum weight 5: at 100,000 particles about 1,000 centroids shown, as in the frame
+        // the targets describe.
+        let Ok(params) = Params::new(10.0, 5, Method::Linkage) else { return };
+        let Ok(a) = Analysis::new(&log, Scope::PerSweep, params) else { return };
+        let Some(mut pm) = tiny_skia::Pixmap::new(1200, 900) else { return };
+        let view = render::fit_view(&a, 1200, 900, 1.0);
+        for (name, layers) in [
+            ("particles + lines", Layers::default()),
+            ("particles", Layers { particles: true, lines: false, ..Layers::default() }),
+            ("centroids only", Layers { particles: false, lines: false, ..Layers::default() }),
+        ] {
+            let t = median_ms(now_ms, 3, || render::render(&mut pm, &a, &view, layers));
+            say(format!("render  1200x900, {n} {name}, {} centroids: {t:.2} ms", a.counts().shown));
+        }
     }
 }
 

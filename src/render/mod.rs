@@ -13,6 +13,8 @@
 
 pub mod font;
 mod splat;
+
+pub use splat::Ray;
 pub mod style;
 pub mod svg;
 pub mod view;

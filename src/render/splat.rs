@@ -342,47 +342,87 @@ fn density(c: &mut Canvas, (ox, oy): (f32, f32), rays: &[Ray], width: f32) {
     let top = bins as f32 - 1e-3;
     let rows_f = rows as f32;
     let inv_step = 1.0 / step;
-    // The depth at pixel (x, y): the rays near its bearing that reach its distance. A bin's
-    // depth is spread evenly over its width, so the sum is smooth.
-    let depth_at = |x: i32, y: i32| -> f32 {
+    // The depth is sampled every other pixel each way and interpolated between: it varies
+    // smoothly. Where each sample reads the table (its length row and its bearing window) is
+    // the same for every frame of one view, so it is kept between frames: zooming or panning
+    // recomputes it, a new sweep or a slider does not.
+    let (w, h) = (c.w, c.h);
+    let columns = (w as usize) / 2 + 2;
+    let sample_rows = (h as usize).div_ceil(2) + 1;
+    let key = [w as u32, h as u32, ox.to_bits(), oy.to_bits(), bins as u32, rows as u32, step.to_bits()];
+    let place = |x: i32, y: i32| -> Sample {
         let (dx, dy) = (x as f32 + 0.5 - ox, y as f32 + 0.5 - oy);
         let len = (dx * dx + dy * dy).sqrt();
         let r = (len - near) * inv_step;
         if r.is_nan() || r >= rows_f {
-            return 0.0;
+            return Sample { row: u32::MAX, from: 0.0, to: 0.0 };
         }
-        let row = &table[(r.max(0.0) as usize) * stride..][..stride];
         let bearing = (relative(dx, dy) - lo) * per_bin;
         // Samples are two pixels apart: each sums a window two pixels wide (a pixel either
         // side), halved, so every line is counted whichever samples it falls between.
         let half = per_bin / len.max(1.0);
-        let (p, q) = ((bearing - half).clamp(0.0, top), (bearing + half).clamp(0.0, top));
-        let (i, j) = (p as usize, q as usize);
-        let (fp, fq) = (p - i as f32, q - j as f32);
+        let (from, to) = ((bearing - half).clamp(0.0, top), (bearing + half).clamp(0.0, top));
+        Sample { row: ((r.max(0.0) as usize) * stride) as u32, from, to }
+    };
+    // The depth at a sample: the rays within its window that reach its distance. A bin's
+    // depth is spread evenly over its width, so the sum is smooth.
+    let depth_of = |s: &Sample| -> f32 {
+        let Some(row) = table.get(s.row as usize..s.row as usize + stride) else { return 0.0 };
+        let (i, j) = (s.from as usize, s.to as usize);
+        let (fp, fq) = (s.from - i as f32, s.to - j as f32);
         let (pi, pj) = (row[i + 1].wrapping_sub(row[i]), row[j + 1].wrapping_sub(row[j]));
         0.5 * (row[j].wrapping_sub(row[i]) as f32 + fq * pj as f32 - fp * pi as f32)
     };
-    // The depth is sampled every other pixel each way and interpolated between: it varies
-    // smoothly, and sampling is most of the cost.
-    let (w, h) = (c.w, c.h);
-    let columns = (w as usize) / 2 + 2;
-    // Opacity (in 1/256ths) is sampled, and interpolated between samples.
-    let sample_row = |y: i32, out: &mut Vec<u32>| {
-        out.clear();
-        out.extend((0..columns).map(|k| {
-            let depth = depth_at((2 * k as i32).min(w - 1), y.min(h - 1));
-            if depth <= 0.5 {
-                0
-            } else {
-                lut[((depth * to_lut + 0.5) as usize).min(LUT_LEN - 1)]
+    PLACES.with(|cache| {
+        let mut cache = cache.borrow_mut();
+        if cache.0 != key || cache.1.len() != sample_rows * columns {
+            cache.1.clear();
+            for sy in 0..sample_rows {
+                let y = (2 * sy as i32).min(h - 1);
+                cache.1.extend((0..columns).map(|k| place((2 * k as i32).min(w - 1), y)));
             }
-        }));
-    };
+            cache.0 = key;
+        }
+        let places = &cache.1;
+        // Opacity (in 1/256ths) is sampled, and interpolated between samples.
+        let sample_row = |sy: usize, out: &mut Vec<u32>| {
+            out.clear();
+            out.extend(places[sy * columns..(sy + 1) * columns].iter().map(|s| {
+                let depth = depth_of(s);
+                if depth <= 0.5 {
+                    0
+                } else {
+                    lut[((depth * to_lut + 0.5) as usize).min(LUT_LEN - 1)]
+                }
+            }));
+        };
+        blend_samples(c, src, columns, sample_row);
+    });
+}
+
+/// Where one sample of a dense fan reads its table: the length row's start (`u32::MAX`: beyond
+/// every line) and its bearing window, in bins.
+#[derive(Clone, Copy)]
+struct Sample {
+    row: u32,
+    from: f32,
+    to: f32,
+}
+
+thread_local! {
+    /// The samples' places for the last view a fan was drawn in (its key: canvas, origin, table).
+    static PLACES: std::cell::RefCell<([u32; 7], Vec<Sample>)> = const { std::cell::RefCell::new(([0; 7], Vec::new())) };
+}
+
+/// Blends `src` over the canvas at the opacities sampled every other pixel each way by
+/// `sample_row(k, out)` (sample row k is pixel row 2k), interpolated between samples.
+fn blend_samples(c: &mut Canvas, src: Packed, columns: usize, sample_row: impl Fn(usize, &mut Vec<u32>)) {
+    let (w, h) = (c.w, c.h);
     let (mut above, mut below) = (Vec::with_capacity(columns), Vec::with_capacity(columns));
     sample_row(0, &mut above);
     let mut mixed = vec![0u32; columns];
     for y in (0..h).step_by(2) {
-        sample_row(y + 2, &mut below);
+        sample_row(y as usize / 2 + 1, &mut below);
         for (m, (a, b)) in mixed.iter_mut().zip(above.iter().zip(&below)) {
             *m = (a + b) / 2;
         }
@@ -693,6 +733,24 @@ mod tests {
         assert!((ink / ink_expected - 1.0).abs() < 0.05, "ink {ink} vs {ink_expected}");
         // Nothing is drawn below the sensor, where no line goes.
         assert_eq!(at(&dense, 80, 119), 0);
+    }
+
+    #[test]
+    fn a_dense_fan_is_the_same_whatever_was_drawn_before() {
+        // The samples' places are kept between frames of one view: another view must not
+        // reuse them.
+        let many = rays(3000, 160.0, 120.0, DENSE_COLOUR);
+        let draw = |w: u32, origin: (f32, f32)| {
+            let mut pm = canvas(w, 120);
+            fan(&mut pm, origin, &many, 1.0);
+            pm
+        };
+        let first = draw(160, (80.0, 115.0));
+        let moved = draw(160, (60.0, 110.0));
+        let _wider = draw(170, (80.0, 115.0));
+        assert!(first.data() != moved.data());
+        assert!(draw(160, (80.0, 115.0)).data() == first.data());
+        assert!(draw(160, (60.0, 110.0)).data() == moved.data());
     }
 
     #[test]
