@@ -154,7 +154,7 @@ fn wu(c: &mut Canvas, x0: f32, y0: f32, x1: f32, y1: f32, colour: [u8; 4], a: f3
     }
 }
 
-/// One detection line of a [`fan`]: from the fan's origin to `end`.
+/// One detection line of a [`Mark::Fan`](super::Mark::Fan): from the fan's origin to `end`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ray {
     /// Where the line ends (the particle), device px.
