@@ -217,6 +217,14 @@ impl Log {
     pub fn particle_count(&self) -> usize {
         self.points.len() + self.readings.iter().filter(|r| r.range_cm().is_some()).count()
     }
+
+    /// True when the log holds more than `n` particles: it stops counting there (a 100 MB log's
+    /// 16 million readings took a long frame to count in full).
+    pub fn has_more_particles_than(&self, n: usize) -> bool {
+        let enough = n.saturating_add(1);
+        let points = self.points.len().min(enough);
+        points + self.readings.iter().filter(|r| r.range_cm().is_some()).take(enough - points).count() > n
+    }
 }
 
 #[cfg(test)]
@@ -238,6 +246,7 @@ mod tests {
         assert_eq!(log.recent_bad.len(), RECENT_BAD_LINES);
         assert_eq!(log.recent_bad.back().map(|b| b.line), Some(KEPT_BAD_LINES as u64 + 6));
         assert_eq!(log.particle_count(), 1);
+        assert!(log.has_more_particles_than(0) && !log.has_more_particles_than(1));
         assert!(!log.is_empty());
     }
 

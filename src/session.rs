@@ -419,7 +419,7 @@ impl Session {
     /// The Sweeps choice a file opens with when the user made none: every sweep, unless that
     /// is more particles than a frame draws quickly; then the last ten.
     pub fn file_persistence(&self) -> Persistence {
-        if self.log.particle_count() <= FILE_ALL_SWEEPS_PARTICLES {
+        if !self.log.has_more_particles_than(FILE_ALL_SWEEPS_PARTICLES) {
             Persistence::All
         } else {
             Persistence::Last(10)
