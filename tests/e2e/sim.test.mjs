@@ -91,6 +91,9 @@ test('the scene editor adds and drags an object, and the clusters follow; scenes
   // Bigger, then delete.
   await page.click('#scene-bigger');
   await page.click('#scene-delete');
+  // The truth panel is rewritten with the map, at the next animation frame.
+  await page.waitForFunction(() => document.querySelectorAll('#truth-body tr').length === 0, null, { timeout: 2000 })
+    .catch(() => {});
   assert.equal(await objects(), 0);
 
   // Save and share: the scene travels as JSON.
