@@ -548,6 +548,15 @@ fn stamp_discs(
     let fill_src = Packed::of(colour);
     let ring_src = Packed::of(outline.map_or([0; 4], |(c, _)| c));
     let (w, h) = (c.w, c.h);
+    // One stamped pixel: the fill, then the ring over it.
+    let paint = |px: &mut [u8], fill: u32, ring: u32| {
+        if fill > 0 {
+            mix(px, fill_src, fill);
+        }
+        if ring > 0 {
+            mix(px, ring_src, ring);
+        }
+    };
     // The byte span around a disc's pixel that its stamp touches.
     let (before, after) = (((reach * w + reach) * 4) as usize, ((reach * w + reach) * 4 + 4) as usize);
     for &(cx, cy) in centres {
@@ -569,12 +578,7 @@ fn stamp_discs(
             let Some(span) = c.data.get_mut(centre - before..centre + after) else { continue };
             for &(_, _, off, fill, ring) in stamp {
                 let Some(px) = span.get_mut((before as isize + off) as usize..) else { continue };
-                if fill > 0 {
-                    mix(px, fill_src, fill);
-                }
-                if ring > 0 {
-                    mix(px, ring_src, ring);
-                }
+                paint(px, fill, ring);
             }
         } else {
             for &(dx, dy, _, fill, ring) in stamp {
@@ -583,12 +587,7 @@ fn stamp_discs(
                     continue;
                 }
                 let Some(px) = c.data.get_mut(((y * w + x) * 4) as usize..) else { continue };
-                if fill > 0 {
-                    mix(px, fill_src, fill);
-                }
-                if ring > 0 {
-                    mix(px, ring_src, ring);
-                }
+                paint(px, fill, ring);
             }
         }
     }
