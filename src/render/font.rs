@@ -1,4 +1,4 @@
-//! A tiny stroke font for map labels: digits, a few letters and signs, drawn as tiny-skia paths.
+//! A tiny stroke font for map labels: digits, a few letters and signs, drawn as polylines.
 //!
 //! tiny-skia draws no text. Labels on the map are short ("50 cm", "90°", "12"), so a hand-made
 //! stroke font (glyphs as polylines on a 4 × 6 grid) is enough, costs a few hundred bytes instead
@@ -6,7 +6,7 @@
 //! images and the render tests. Characters it lacks are drawn as a small open box, so a missing
 //! glyph is visible rather than silently dropped.
 
-use tiny_skia::{LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, Transform};
+use tiny_skia::Pixmap;
 
 /// Where the anchor point sits on the text's baseline.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -130,19 +130,19 @@ pub fn text_width(text: &str, size_px: f32) -> f32 {
     (units - 1.0).max(0.0) * unit
 }
 
-/// A solid paint's colour as straight RGBA bytes (white for other shaders, which labels never use).
-fn paint_colour(paint: &Paint) -> [u8; 4] {
-    match &paint.shader {
-        tiny_skia::Shader::SolidColor(c) => {
-            let c = c.to_color_u8();
-            [c.red(), c.green(), c.blue(), c.alpha()]
-        }
-        _ => [255, 255, 255, 255],
-    }
-}
-
-/// Draws `text` with its baseline at `y` and cap height `size_px`.
-pub fn draw_text(pixmap: &mut Pixmap, text: &str, x: f32, y: f32, size_px: f32, anchor: Anchor, paint: &Paint) {
+/// Draws `text` with its baseline at `y` and cap height `size_px`, in the opaque `colour` at
+/// opacity `alpha`.
+#[allow(clippy::too_many_arguments)]
+pub fn draw_text(
+    pixmap: &mut Pixmap,
+    text: &str,
+    x: f32,
+    y: f32,
+    size_px: f32,
+    anchor: Anchor,
+    colour: [u8; 4],
+    alpha: f32,
+) {
     let unit = size_px / CAP_UNITS;
     let width = text_width(text, size_px);
     let mut pen = match anchor {
@@ -161,23 +161,9 @@ pub fn draw_text(pixmap: &mut Pixmap, text: &str, x: f32, y: f32, size_px: f32, 
     let width = (size_px / 7.0).max(1.0);
     if width <= super::splat::MAX_LINE_WIDTH {
         // Map labels by the thousand: drawn as thin lines straight into the pixels.
-        let c = paint_colour(paint);
-        super::splat::lines(pixmap, &strokes, [c[0], c[1], c[2], 255], f32::from(c[3]) / 255.0, width);
-        return;
-    }
-    let mut pb = PathBuilder::new();
-    for s in &strokes {
-        let mut pts = s.iter();
-        if let Some(&(x0, y0)) = pts.next() {
-            pb.move_to(x0, y0);
-            for &(px, py) in pts {
-                pb.line_to(px, py);
-            }
-        }
-    }
-    if let Some(path) = pb.finish() {
-        let stroke = Stroke { width, line_cap: LineCap::Round, line_join: LineJoin::Round, ..Stroke::default() };
-        pixmap.stroke_path(&path, paint, &stroke, Transform::identity(), None);
+        super::splat::lines(pixmap, &strokes, colour, alpha, width);
+    } else {
+        super::stroke::polylines(pixmap, &strokes, colour, alpha, width);
     }
 }
 
@@ -203,13 +189,11 @@ mod tests {
     #[test]
     fn text_leaves_ink() {
         let mut pm = Pixmap::new(60, 20).expect("size");
-        let mut paint = Paint::default();
-        paint.set_color_rgba8(255, 255, 255, 255);
-        draw_text(&mut pm, "90°", 2.0, 16.0, 12.0, Anchor::Start, &paint);
+        draw_text(&mut pm, "90°", 2.0, 16.0, 12.0, Anchor::Start, [255; 4], 1.0);
         assert!(pm.pixels().iter().any(|p| p.alpha() > 0));
         // Unknown characters draw a box, not nothing.
         let mut pm2 = Pixmap::new(20, 20).expect("size");
-        draw_text(&mut pm2, "Q", 2.0, 16.0, 12.0, Anchor::Start, &paint);
+        draw_text(&mut pm2, "Q", 2.0, 16.0, 12.0, Anchor::Start, [255; 4], 1.0);
         assert!(pm2.pixels().iter().any(|p| p.alpha() > 0));
     }
 }

@@ -13,13 +13,14 @@
 
 pub mod font;
 mod splat;
+mod stroke;
 
 pub use splat::Ray;
 pub mod style;
 pub mod svg;
 pub mod view;
 
-use tiny_skia::{LineCap, Paint, PathBuilder, Pixmap, Stroke, Transform};
+use tiny_skia::Pixmap;
 
 use crate::analysis::{Analysis, Group};
 use crate::geometry::Point;
@@ -135,17 +136,6 @@ pub fn needed_range(analysis: &Analysis) -> f64 {
 /// The view that fits `analysis` into a `width` × `height` canvas at pixel ratio `dpr`.
 pub fn fit_view(analysis: &Analysis, width: u32, height: u32, dpr: f32) -> View {
     View::fit(width, height, dpr, needed_range(analysis))
-}
-
-fn paint(c: [u8; 4], alpha: f32) -> Paint<'static> {
-    let mut p = Paint::default();
-    p.set_color(style::colour(c, alpha));
-    p.anti_alias = true;
-    p
-}
-
-fn stroke(width: f32) -> Stroke {
-    Stroke { width, line_cap: LineCap::Round, ..Stroke::default() }
 }
 
 /// Draws `analysis` into `pixmap` with `view` (whose size should match the pixmap's).
@@ -550,38 +540,12 @@ pub fn rasterize_one(pixmap: &mut Pixmap, m: &Mark) {
             Mark::Discs { centres, radius, colour, alpha, filled, outline } if *radius <= splat::MAX_DISC_RADIUS => {
                 splat::discs(pixmap, centres, *radius, *colour, *alpha, *filled, *outline);
             }
-            Mark::Lines { paths, colour, alpha, width } => {
-                let mut pb = PathBuilder::new();
-                for path in paths {
-                    let mut it = path.iter();
-                    if let Some(&(x, y)) = it.next() {
-                        pb.move_to(x, y);
-                        for &(x, y) in it {
-                            pb.line_to(x, y);
-                        }
-                    }
-                }
-                if let Some(path) = pb.finish() {
-                    pixmap.stroke_path(&path, &paint(*colour, *alpha), &stroke(*width), Transform::identity(), None);
-                }
-            }
+            Mark::Lines { paths, colour, alpha, width } => stroke::polylines(pixmap, paths, *colour, *alpha, *width),
             Mark::Discs { centres, radius, colour, alpha, filled, outline } => {
-                let mut pb = PathBuilder::new();
-                for &(x, y) in centres {
-                    pb.push_circle(x, y, *radius);
-                }
-                if let Some(path) = pb.finish() {
-                    if *filled {
-                        let fill = paint(*colour, *alpha);
-                        pixmap.fill_path(&path, &fill, tiny_skia::FillRule::Winding, Transform::identity(), None);
-                    }
-                    if let Some((c, w)) = outline {
-                        pixmap.stroke_path(&path, &paint(*c, *alpha), &stroke(*w), Transform::identity(), None);
-                    }
-                }
+                stroke::discs(pixmap, centres, *radius, *colour, *alpha, *filled, *outline);
             }
             Mark::Text { at, text, size, anchor, colour, alpha } => {
-                draw_text(pixmap, text, at.0, at.1, *size, *anchor, &paint(*colour, *alpha));
+                draw_text(pixmap, text, at.0, at.1, *size, *anchor, *colour, *alpha);
             }
         }
     }
