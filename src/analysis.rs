@@ -293,7 +293,14 @@ fn origins(vantages: &[Pose]) -> Vec<Point> {
 
 /// The farthest particle's distance from the origin among `groups`, cm.
 fn reach(groups: &[Group]) -> f64 {
-    groups.iter().flat_map(|g| g.particles.iter().map(|p| p.pos.range())).fold(0.0, f64::max)
+    // The root of the largest square (the root is monotone): one root, not one per particle.
+    let far = groups.iter().flat_map(|g| g.particles.iter().map(|p| p.pos.x * p.pos.x + p.pos.y * p.pos.y));
+    let far = far.fold(0.0, f64::max);
+    if far.is_finite() {
+        far.sqrt()
+    } else {
+        groups.iter().flat_map(|g| g.particles.iter().map(|p| p.pos.range())).fold(0.0, f64::max)
+    }
 }
 
 fn prepare(log: &Log, scope: Scope, spans: &[PoseSpan], vantages: &mut Vec<Pose>) -> (Vec<Group>, usize) {

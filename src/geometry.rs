@@ -23,6 +23,25 @@ pub fn sin_cos_deg(deg: f64) -> (f64, f64) {
     deg.to_radians().sin_cos()
 }
 
+/// The length of `(dx, dy)`: the root of the sum of squares. A square root is correctly rounded
+/// on every platform (unlike `hypot`, whose last bit differs between C libraries and Rust's
+/// wasm maths), so the page and the CLI agree to the bit; it is also several times cheaper.
+/// `hypot` is kept for the lengths whose squares would overflow or underflow.
+///
+/// ```
+/// assert_eq!(sonarmap::geometry::length(3.0, 4.0), 5.0);
+/// // Squares that would overflow still give the length.
+/// assert!((sonarmap::geometry::length(3e200, 4e200) / 5e200 - 1.0).abs() < 1e-15);
+/// ```
+pub fn length(dx: f64, dy: f64) -> f64 {
+    let s = dx * dx + dy * dy;
+    if s.is_finite() && s > 1e-290 {
+        s.sqrt()
+    } else {
+        dx.hypot(dy)
+    }
+}
+
 /// A position in the sensor's frame, in centimetres.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Point {
@@ -51,7 +70,7 @@ impl Point {
 
     /// Distance from the origin (the sensor), cm.
     pub fn range(self) -> f64 {
-        self.x.hypot(self.y)
+        length(self.x, self.y)
     }
 
     /// Bearing from the sensor in degrees, in `[0, 360)`; 0 for the origin itself.
@@ -154,6 +173,15 @@ mod tests {
                 // Cancellation in the radicand costs up to ~sqrt(ulp · r²) ≈ 2e-5 cm for nearly
                 // equal points 500 cm out; 1e-4 cm is a thousandth of the sensor's resolution.
                 prop_assert!((d2 - dc).abs() < 1e-4, "eq2 {} vs cartesian {}", d2, dc);
+            }
+
+            /// The length is hypot's to within an ulp or two, at every scale, and never NaN for
+            /// finite input.
+            #[test]
+            fn length_is_hypot(mx in -1.0f64..1.0, my in -1.0f64..1.0, ex in -300i32..300, ey in -300i32..300) {
+                let (x, y) = (mx * 10f64.powi(ex), my * 10f64.powi(ey));
+                let (ours, reference) = (length(x, y), x.hypot(y));
+                prop_assert!((ours - reference).abs() <= 4.0 * f64::EPSILON * reference, "{x} {y}: {ours} vs {reference}");
             }
         }
     }

@@ -1,7 +1,7 @@
 //! From cluster labels to object estimates: the paper's "average location" and certainty.
 
 use super::params::Estimator;
-use crate::geometry::Point;
+use crate::geometry::{length, Point};
 use crate::reading::Particle;
 
 /// One cluster of particles and the object estimate made from it.
@@ -72,13 +72,15 @@ pub fn estimate(
         let f = &mut far[l as usize];
         *f = f.max(p.pos.distance_squared(means[l as usize]));
     }
+    // The arc estimate's ranges, one cluster at a time.
+    let mut ranges = Vec::new();
     acc.into_iter()
         .zip(means)
         .zip(far)
         .enumerate()
         .map(|(label, ((a, mean), far))| {
             let Accumulator { members, arc, sweeps, vantages, .. } = a;
-            let arc = arc.finish(origins).unwrap_or(mean);
+            let arc = arc.finish(particles, &members, origins, &mut ranges).unwrap_or(mean);
             let centroid = if estimator == Estimator::Arc { arc } else { mean };
             let sweeps = sweeps.count(|| members.iter().map(|&i| particles[i as usize].sweep).collect());
             let vantage_points =
@@ -114,9 +116,6 @@ struct Accumulator {
 
 impl Accumulator {
     fn add(&mut self, i: u32, p: &Particle, origins: &[Point]) {
-        if self.members.is_empty() {
-            self.arc.first_capacity = self.size;
-        }
         self.members.push(i);
         self.sum = (self.sum.0 + p.pos.x, self.sum.1 + p.pos.y);
         self.arc.add(p, origins);
@@ -169,49 +168,82 @@ impl Distinct {
 /// measured from; with several vantage points, their estimates are averaged, weighted by their
 /// member counts.
 pub fn arc_estimate(particles: &[Particle], members: &[u32], origins: &[Point]) -> Option<Point> {
-    let mut arc = ArcSum { first_capacity: members.len(), ..ArcSum::default() };
+    let mut arc = ArcSum::default();
     for &i in members {
         arc.add(&particles[i as usize], origins);
     }
-    arc.finish(origins)
+    arc.finish(particles, members, origins, &mut Vec::new())
 }
 
-/// The arc estimate's sums, fed one member at a time in member order.
+/// The arc estimate's sums, fed one member at a time in member order. The ranges are not kept:
+/// [`ArcSum::finish`] gathers them from the members into one reused buffer, so a cluster costs
+/// no allocation here (with one vantage point, the usual case).
 #[derive(Clone, Default)]
 struct ArcSum {
-    /// Per vantage point, in order of first appearance: its id, the members' ranges, and the
-    /// sum of their unit vectors.
-    by_vantage: Vec<(u32, Vec<f64>, f64, f64)>,
-    /// Room for the first vantage point's ranges (usually the only one): the member count.
-    first_capacity: usize,
+    /// The first vantage point's id, member count and sum of unit vectors.
+    first: Option<Vantage>,
+    /// Any others, in order of first appearance.
+    others: Vec<Vantage>,
+}
+
+/// One vantage point's share of a cluster.
+#[derive(Clone, Copy)]
+struct Vantage {
+    id: u32,
+    count: usize,
+    ux: f64,
+    uy: f64,
 }
 
 impl ArcSum {
     fn add(&mut self, p: &Particle, origins: &[Point]) {
         let o = origins.get(p.vantage as usize).copied().unwrap_or(Point::new(0.0, 0.0));
         let (dx, dy) = (p.pos.x - o.x, p.pos.y - o.y);
-        let len = dx.hypot(dy);
-        let slot = match self.by_vantage.iter().position(|v| v.0 == p.vantage) {
-            Some(k) => k,
-            None => {
-                let room = if self.by_vantage.is_empty() { self.first_capacity } else { 0 };
-                self.by_vantage.push((p.vantage, Vec::with_capacity(room), 0.0, 0.0));
-                self.by_vantage.len() - 1
-            }
+        let len = length(dx, dy);
+        let fresh = Vantage { id: p.vantage, count: 0, ux: 0.0, uy: 0.0 };
+        let v = match &mut self.first {
+            None => self.first.insert(fresh),
+            Some(v) if v.id == p.vantage => v,
+            Some(_) => match self.others.iter().position(|v| v.id == p.vantage) {
+                Some(k) => &mut self.others[k],
+                None => {
+                    self.others.push(fresh);
+                    let last = self.others.len() - 1;
+                    &mut self.others[last]
+                }
+            },
         };
-        let v = &mut self.by_vantage[slot];
-        v.1.push(p.range_cm);
+        v.count += 1;
         if len > 0.0 {
-            v.2 += dx / len;
-            v.3 += dy / len;
+            v.ux += dx / len;
+            v.uy += dy / len;
         }
     }
 
-    fn finish(self, origins: &[Point]) -> Option<Point> {
+    /// The estimate, from the sums and the members' ranges (gathered into `ranges`, a scratch
+    /// buffer the caller reuses across clusters).
+    fn finish(
+        self,
+        particles: &[Particle],
+        members: &[u32],
+        origins: &[Point],
+        ranges: &mut Vec<f64>,
+    ) -> Option<Point> {
         let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
-        for (vantage, mut ranges, ux, uy) in self.by_vantage {
-            let o = origins.get(vantage as usize).copied().unwrap_or(Point::new(0.0, 0.0));
+        let several = !self.others.is_empty();
+        for v in self.first.into_iter().chain(self.others) {
+            let o = origins.get(v.id as usize).copied().unwrap_or(Point::new(0.0, 0.0));
+            ranges.clear();
+            let of_v = members.iter().map(|&i| &particles[i as usize]);
+            if several {
+                ranges.extend(of_v.filter(|p| p.vantage == v.id).map(|p| p.range_cm));
+            } else {
+                ranges.extend(of_v.map(|p| p.range_cm));
+            }
             let m = ranges.len();
+            if m == 0 {
+                continue;
+            }
             // The median by selection, not a full sort (a cluster may hold a million members).
             let (_, &mut upper, _) = ranges.select_nth_unstable_by(m / 2, f64::total_cmp);
             let median = if m % 2 == 1 {
@@ -220,12 +252,12 @@ impl ArcSum {
                 let lower = ranges[..m / 2].iter().copied().fold(f64::NEG_INFINITY, f64::max);
                 (lower + upper) / 2.0
             };
-            let len = ux.hypot(uy);
+            let len = length(v.ux, v.uy);
             if len == 0.0 {
                 return None;
             }
-            sx += m as f64 * (o.x + median * ux / len);
-            sy += m as f64 * (o.y + median * uy / len);
+            sx += m as f64 * (o.x + median * v.ux / len);
+            sy += m as f64 * (o.y + median * v.uy / len);
             n += m as f64;
         }
         (n > 0.0).then(|| Point::new(sx / n, sy / n))
