@@ -19,8 +19,8 @@ use tiny_skia::Pixmap;
 struct Coverage {
     w: i32,
     h: i32,
-    /// Per pixel, 0–1.
-    cov: Vec<f32>,
+    /// Per pixel, in 255ths (a byte a pixel: a quarter of the pixmap's size at most).
+    cov: Vec<u8>,
     /// Per row, the columns touched (`start..end`; empty when `start >= end`).
     spans: Vec<(i32, i32)>,
 }
@@ -35,7 +35,7 @@ impl Coverage {
         if (self.w, self.h) != (w, h) {
             self.w = w;
             self.h = h;
-            self.cov = vec![0.0; (w.max(0) as usize) * (h.max(0) as usize)];
+            self.cov = vec![0; (w.max(0) as usize) * (h.max(0) as usize)];
             self.spans = vec![(i32::MAX, i32::MIN); h.max(0) as usize];
         }
     }
@@ -62,11 +62,9 @@ impl Coverage {
         let base = (y * self.w) as usize;
         let cy = y as f32 + 0.5;
         for x in x0..x1 {
-            let c = f(x as f32 + 0.5, cy);
+            let c = (f(x as f32 + 0.5, cy).clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
             if let Some(slot) = self.cov.get_mut(base + x as usize) {
-                if c > *slot {
-                    *slot = c.min(1.0);
-                }
+                *slot = (*slot).max(c);
             }
         }
         if let Some(span) = self.spans.get_mut(y as usize) {
@@ -87,9 +85,9 @@ impl Coverage {
                 let i = y * w + x;
                 let Some(slot) = self.cov.get_mut(i) else { continue };
                 let c = std::mem::take(slot);
-                if c > 0.0 {
+                if c > 0 {
                     if let Some(px) = data.get_mut(i * 4..i * 4 + 4) {
-                        over(px, colour, c * alpha);
+                        over(px, colour, f32::from(c) / 255.0 * alpha);
                     }
                 }
             }
