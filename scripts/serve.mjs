@@ -31,12 +31,16 @@ export const CSP = [
   "base-uri 'none'", "form-action 'none'", "frame-ancestors 'none'",
 ].join('; ');
 
-/** Serves `dir` on 127.0.0.1:`port`; resolves to { url, close }. */
-export function serve(dir, port = 0) {
+/**
+ * Serves `dir` on 127.0.0.1:`port`; resolves to { url, close }. `onRequest(path, req)`, if given,
+ * is told of every request before it is answered (the e2e size figure counts what a load fetches).
+ */
+export function serve(dir, port = 0, { onRequest } = {}) {
   const root = resolve(dir);
   const server = createServer(async (req, res) => {
     try {
       const path = decodeURIComponent(new URL(req.url, 'http://x').pathname);
+      onRequest?.(path, req);
       let file = normalize(join(root, path));
       if (file !== root && !file.startsWith(root + sep)) throw Object.assign(new Error('outside'), { code: 'ENOENT' });
       if ((await stat(file)).isDirectory()) file = join(file, 'index.html');

@@ -1,11 +1,19 @@
-// Runs the in-browser benchmark page headless and prints its wasm figures (no timing is asserted).
+// Runs the in-browser benchmark page headless and prints its wasm figures, and prints the page's
+// gzipped weight (weight.mjs). No timing or size is asserted.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { start } from './harness.mjs';
+import { measureWeight, weightLines } from './weight.mjs';
 
 let env;
 before(async () => { env = await start(); });
 after(async () => { await env?.close(); });
+
+test("the page's gzipped weight, file by file (printed)", async () => {
+  const weight = await measureWeight(env);
+  for (const line of weightLines(weight)) console.log(line);
+  assert.ok(weight.rows.some((r) => r.file === 'pkg/sonarmap_bg.wasm'), 'the page fetched its module');
+});
 
 test('the benchmark page runs the suite in wasm and prints its figures', async () => {
   const context = await env.browser.newContext();

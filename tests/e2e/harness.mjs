@@ -17,14 +17,18 @@ const CHROMIUM_FLAGS = [
   '--disable-component-update', '--disable-sync', '--no-first-run', '--disable-quic',
 ];
 
-/** Starts the server and the browser; returns { url, browser, server, close } (`server.close()`
- * takes the site offline while the browser runs). */
+/** Starts the server and the browser; returns { url, browser, server, served, close }
+ * (`server.close()` takes the site offline while the browser runs; `served` lists every request
+ * the server answered, as { path, dest } with the browser's `Sec-Fetch-Dest`, oldest first). */
 export async function start() {
   if (!existsSync(join(WWW, 'pkg', 'sonarmap_bg.wasm'))) {
     throw new Error('www/pkg is missing: build the page first (scripts/test does it)');
   }
   mkdirSync(ARTIFACTS, { recursive: true });
-  const server = await serve(WWW, 0);
+  const served = [];
+  const server = await serve(WWW, 0, {
+    onRequest: (path, req) => served.push({ path, dest: req.headers['sec-fetch-dest'] ?? '' }),
+  });
   const browser = await chromium.launch({
     executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
     args: CHROMIUM_FLAGS,
@@ -33,6 +37,7 @@ export async function start() {
     url: server.url,
     browser,
     server,
+    served,
     close: async () => { await browser.close(); await server.close(); },
   };
 }
