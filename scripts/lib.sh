@@ -85,23 +85,34 @@ ensure_node_packages() {
   fi
 }
 
-# Builds the page's wasm module and its JS glue into www/pkg.
-build_web() {
-  say "building the page (release wasm + wasm-bindgen)"
-  (cd "$ROOT" && cargo build --profile web --lib --target wasm32-unknown-unknown)
-  rm -rf "$ROOT/www/pkg"
-  wasm-bindgen --target web --no-typescript --out-dir "$ROOT/www/pkg" \
+# wasm-bindgen's glue for the module cargo last built, into $1, and the module made smaller.
+bindgen_and_optimise() {
+  local out="$1"
+  wasm-bindgen --target web --no-typescript --out-dir "$out" \
     "$ROOT/target/wasm32-unknown-unknown/web/sonarmap.wasm"
   # Size: binaryen's optimiser from npm (no binary download) takes a third off the module.
   local opt="$ROOT/tests/e2e/node_modules/.bin/wasm-opt"
   if [ -x "$opt" ]; then
-    say "optimising the module for size (wasm-opt -Oz)"
+    say "optimising ${out#"$ROOT/"}/sonarmap_bg.wasm for size (wasm-opt -Oz)"
     "$opt" -Oz --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
       --enable-reference-types --enable-multivalue --enable-mutable-globals \
-      "$ROOT/www/pkg/sonarmap_bg.wasm" -o "$ROOT/www/pkg/sonarmap_bg.wasm"
+      "$out/sonarmap_bg.wasm" -o "$out/sonarmap_bg.wasm"
   else
     say "wasm-opt is not installed (./scripts/setup installs it): the module is left unoptimised"
   fi
+}
+
+# Builds the page's wasm module and its JS glue into www/pkg, and the benchmark page's module
+# (the same crate with the `bench` feature: the suite stays out of the page's download) into
+# www/pkg/bench. The second build recompiles only this crate.
+build_web() {
+  say "building the page (release wasm + wasm-bindgen)"
+  (cd "$ROOT" && cargo build --profile web --lib --target wasm32-unknown-unknown)
+  rm -rf "$ROOT/www/pkg"
+  bindgen_and_optimise "$ROOT/www/pkg"
+  say "building the benchmark page's module (feature bench)"
+  (cd "$ROOT" && cargo build --profile web --lib --target wasm32-unknown-unknown --features bench)
+  bindgen_and_optimise "$ROOT/www/pkg/bench"
   # The build's version for the service worker (www/sw.js imports it): a new build is a new
   # worker and a new cache, and the old cache is deleted.
   local version

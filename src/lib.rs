@@ -47,6 +47,8 @@
 
 pub mod analysis;
 pub mod batch;
+// Natively always (cargo bench); in wasm only for the benchmark page's own module.
+#[cfg(any(not(target_arch = "wasm32"), feature = "bench"))]
 pub mod bench;
 pub mod cluster;
 pub mod decode;

@@ -1,5 +1,6 @@
-// Runs the core's benchmark suite in wasm once the page has painted (src/web/bench.rs).
-import init, { runBenchmarks } from './pkg/sonarmap.js';
+// Runs the core's benchmark suite in wasm once the page has painted (src/web/bench.rs). The suite
+// has its own module (build_web's `bench` build in pkg/bench/), so the map page's leaves it out.
+import init, { runBenchmarks } from './pkg/bench/sonarmap.js';
 
 await init();
 const out = document.getElementById('out');

@@ -6,6 +6,7 @@
 //! canvas and writes the table as text. Listeners and observers are owned by the `App` and
 //! detached when it is dropped.
 
+#[cfg(feature = "bench")]
 mod bench;
 mod canvas;
 mod compare;
