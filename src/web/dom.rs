@@ -15,18 +15,30 @@ pub fn document() -> Result<Document, ShellError> {
 }
 
 /// The element `#id` under `root`, as type `T`.
+///
+/// Generic only in the final cast: the look-up and its error messages are one function, not one
+/// copy per element type (the page finds some 150 elements; the copies cost the module kilobytes).
 pub fn find<T: JsCast>(root: &Element, id: &str) -> Result<T, ShellError> {
-    root.query_selector(&format!("#{id}"))
-        .ok()
-        .flatten()
-        .ok_or_else(|| ShellError::new(format!("the page has no element #{id}")))?
+    find_element(root, id)?
         .dyn_into::<T>()
         .map_err(|_| ShellError::new(format!("#{id} is not the kind of element sonarmap expects")))
 }
 
 /// The element `#id` under `root` if the page has it.
 pub fn find_optional<T: JsCast>(root: &Element, id: &str) -> Option<T> {
-    root.query_selector(&format!("#{id}")).ok().flatten().and_then(|e| e.dyn_into::<T>().ok())
+    find_element(root, id).ok().and_then(|e| e.dyn_into::<T>().ok())
+}
+
+/// The element `#id` under `root`, of any type (the shared part of [`find`]).
+#[inline(never)]
+fn find_element(root: &Element, id: &str) -> Result<Element, ShellError> {
+    let mut selector = String::with_capacity(id.len() + 1);
+    selector.push('#');
+    selector.push_str(id);
+    root.query_selector(&selector)
+        .ok()
+        .flatten()
+        .ok_or_else(|| ShellError::new(format!("the page has no element #{id}")))
 }
 
 /// Removes every child of `node`.
@@ -51,7 +63,13 @@ impl Listener {
         kind: &'static str,
         handler: impl FnMut(Event) + 'static,
     ) -> Result<Self, ShellError> {
-        let closure = Closure::<dyn FnMut(Event)>::new(handler);
+        Self::boxed(target, kind, Box::new(handler))
+    }
+
+    /// [`Self::new`] once the handler is boxed: one copy for every handler type.
+    #[inline(never)]
+    fn boxed(target: &EventTarget, kind: &'static str, handler: Box<dyn FnMut(Event)>) -> Result<Self, ShellError> {
+        let closure = Closure::wrap(handler);
         target
             .add_event_listener_with_callback(kind, closure.as_ref().unchecked_ref())
             .map_err(|_| ShellError::new(format!("could not listen for {kind} events")))?;
