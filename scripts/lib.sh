@@ -88,8 +88,8 @@ ensure_node_packages() {
 # wasm-bindgen's glue for the module cargo last built, into $1, and the module made smaller.
 bindgen_and_optimise() {
   local out="$1"
-  wasm-bindgen --target web --no-typescript --out-dir "$out" \
-    "$ROOT/target/wasm32-unknown-unknown/web/sonarmap.wasm"
+  wasm-bindgen --target web --no-typescript --out-dir "$out" --out-name sonarmap \
+    "$ROOT/target/wasm32-unknown-unknown/web/sonarmap_page.wasm"
   # Size: binaryen's optimiser from npm (no binary download) takes a third off the module.
   local opt="$ROOT/tests/e2e/node_modules/.bin/wasm-opt"
   if [ -x "$opt" ]; then
@@ -102,16 +102,17 @@ bindgen_and_optimise() {
   fi
 }
 
-# Builds the page's wasm module and its JS glue into www/pkg, and the benchmark page's module
-# (the same crate with the `bench` feature: the suite stays out of the page's download) into
-# www/pkg/bench. The second build recompiles only this crate.
+# Builds the page's wasm module (crate sonarmap-page in page/: the web shell over the core) and its
+# JS glue into www/pkg, and the benchmark page's module (the same with the `bench` feature: the
+# suite stays out of the page's download) into www/pkg/bench. The second build recompiles only
+# the two crates.
 build_web() {
   say "building the page (release wasm + wasm-bindgen)"
-  (cd "$ROOT" && cargo build --profile web --lib --target wasm32-unknown-unknown)
+  (cd "$ROOT" && cargo build --profile web -p sonarmap-page --target wasm32-unknown-unknown)
   rm -rf "$ROOT/www/pkg"
   bindgen_and_optimise "$ROOT/www/pkg"
   say "building the benchmark page's module (feature bench)"
-  (cd "$ROOT" && cargo build --profile web --lib --target wasm32-unknown-unknown --features bench)
+  (cd "$ROOT" && cargo build --profile web -p sonarmap-page --target wasm32-unknown-unknown --features bench)
   bindgen_and_optimise "$ROOT/www/pkg/bench"
   # The build's version for the service worker (www/sw.js imports it): a new build is a new
   # worker and a new cache, and the old cache is deleted.

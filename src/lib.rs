@@ -40,7 +40,7 @@
 //! | [`settings`] | the page's settings as a query string (reloads, share links) |
 //! | [`session_file`] | data + settings + poses in one file that reopens to the same view |
 //! | `fuzzing` (hidden) | the invariant checks of the fuzz targets (`fuzz/`), replayed by `cargo test` |
-//! | `web` (wasm32 only) | the browser shell: the only code that touches the DOM and canvas |
+//! | `web` (wasm32 only) | the browser shell: the only code that touches the DOM and canvas (the page's module builds it in `page/`) |
 //!
 //! The native command-line tool (`src/main.rs`, `src/cli/`) is a thin user of the same core, so
 //! the page and the CLI give identical results. Nothing here reads a clock or does I/O.
@@ -72,5 +72,6 @@ pub mod sim;
 pub mod sweep;
 pub mod truth;
 
-#[cfg(target_arch = "wasm32")]
+// The page's module compiles this shell in its own crate (`page/`) with the feature off.
+#[cfg(all(target_arch = "wasm32", feature = "web"))]
 pub mod web;
