@@ -33,8 +33,13 @@ pub const MAX_OBJECTS: usize = 1_000;
 pub const MAX_POSES: usize = 10_000;
 
 /// One thing in the scene.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+///
+/// Read by a hand-written visitor (below) rather than serde's derive: an internally tagged enum's
+/// derive buffers every object through serde's generic `Content` first, which cost the page's
+/// module about 20 kB of code. The visitor gives serde's own messages (unknown variant, unknown,
+/// missing or duplicate field), and serde_json adds the line and column as before.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Object {
     /// A flat segment from `a` to `b` (cm): a wall, a shelf front. Echoes only near its normal.
     Wall {
@@ -98,6 +103,125 @@ pub struct Truth {
     pub label: String,
     /// What it is.
     pub kind: TruthKind,
+}
+
+/// The kinds of object, as `"kind"` names them.
+const KINDS: &[&str] = &["wall", "box", "round"];
+/// Every key an object may have (each kind takes some: see [`fields_of`]).
+const KEYS: &[&str] = &["kind", "a", "b", "centre", "width", "depth", "angle_deg", "radius", "label"];
+
+/// The fields of the kind `KINDS[kind]`, in the order serde's messages list them.
+fn fields_of(kind: usize) -> &'static [&'static str] {
+    match kind {
+        0 => &["a", "b", "label"],
+        1 => &["centre", "width", "depth", "angle_deg", "label"],
+        _ => &["centre", "radius", "label"],
+    }
+}
+
+impl<'de> Deserialize<'de> for Object {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_map(ObjectVisitor)
+    }
+}
+
+/// An `[x, y]` pair, read with serde's messages for a wrong length (serde_json alone would call a
+/// third number "trailing characters").
+struct Pair([f64; 2]);
+
+impl<'de> Deserialize<'de> for Pair {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_seq(PairVisitor)
+    }
+}
+
+struct PairVisitor;
+
+impl<'de> serde::de::Visitor<'de> for PairVisitor {
+    type Value = Pair;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("an array of length 2")
+    }
+
+    fn visit_seq<S: serde::de::SeqAccess<'de>>(self, mut seq: S) -> Result<Pair, S::Error> {
+        use serde::de::Error;
+        let x = seq.next_element()?.ok_or_else(|| S::Error::invalid_length(0, &self))?;
+        let y = seq.next_element()?.ok_or_else(|| S::Error::invalid_length(1, &self))?;
+        let mut n = 2;
+        while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+            n += 1;
+        }
+        if n > 2 {
+            return Err(S::Error::invalid_length(n, &"2 elements in sequence"));
+        }
+        Ok(Pair([x, y]))
+    }
+}
+
+/// Reads one object's keys in any order (`"kind"` may come last), then builds its variant.
+struct ObjectVisitor;
+
+impl<'de> serde::de::Visitor<'de> for ObjectVisitor {
+    type Value = Object;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("an object with a \"kind\" (wall, box or round)")
+    }
+
+    fn visit_map<M: serde::de::MapAccess<'de>>(self, mut map: M) -> Result<Object, M::Error> {
+        use serde::de::Error;
+        let mut kind: Option<String> = None;
+        let (mut a, mut b, mut centre): (Option<[f64; 2]>, Option<[f64; 2]>, Option<[f64; 2]>) = (None, None, None);
+        let (mut width, mut depth, mut angle_deg, mut radius) = (None, None, None, None);
+        let mut label: Option<Option<String>> = None;
+        // Keys given, checked against the kind's fields once the kind is known.
+        let mut given: Vec<&'static str> = Vec::new();
+        while let Some(key) = map.next_key::<String>()? {
+            let Some(&field) = KEYS.iter().find(|k| **k == key) else {
+                // Named against the kind's fields when it is known by the end.
+                let _: serde::de::IgnoredAny = map.next_value()?;
+                let fields = kind.as_deref().and_then(|k| KINDS.iter().position(|n| *n == k)).map_or(KEYS, fields_of);
+                return Err(M::Error::unknown_field(&key, fields));
+            };
+            if given.contains(&field) {
+                return Err(M::Error::duplicate_field(field));
+            }
+            given.push(field);
+            match field {
+                "kind" => kind = Some(map.next_value()?),
+                "a" => a = Some(map.next_value::<Pair>()?.0),
+                "b" => b = Some(map.next_value::<Pair>()?.0),
+                "centre" => centre = Some(map.next_value::<Pair>()?.0),
+                "width" => width = Some(map.next_value()?),
+                "depth" => depth = Some(map.next_value()?),
+                "angle_deg" => angle_deg = Some(map.next_value()?),
+                "radius" => radius = Some(map.next_value()?),
+                _ => label = Some(map.next_value()?),
+            }
+        }
+        let kind = kind.ok_or_else(|| M::Error::missing_field("kind"))?;
+        let k = KINDS.iter().position(|n| *n == kind).ok_or_else(|| M::Error::unknown_variant(&kind, KINDS))?;
+        let fields = fields_of(k);
+        if let Some(extra) = given.iter().find(|g| **g != "kind" && !fields.contains(g)) {
+            return Err(M::Error::unknown_field(extra, fields));
+        }
+        let label = label.flatten();
+        fn need<T, E: serde::de::Error>(v: Option<T>, name: &'static str) -> Result<T, E> {
+            v.ok_or_else(|| E::missing_field(name))
+        }
+        Ok(match k {
+            0 => Object::Wall { a: need(a, "a")?, b: need(b, "b")?, label },
+            1 => Object::Box {
+                centre: need(centre, "centre")?,
+                width: need(width, "width")?,
+                depth: need(depth, "depth")?,
+                angle_deg: angle_deg.unwrap_or(0.0),
+                label,
+            },
+            _ => Object::Round { centre: need(centre, "centre")?, radius: need(radius, "radius")?, label },
+        })
+    }
 }
 
 fn pt(p: [f64; 2]) -> Point {
@@ -411,6 +535,27 @@ mod tests {
         let many = Scene::new("many", (0..=MAX_OBJECTS).map(|i| round(i as f64, 100.0, 1.0)).collect());
         assert_eq!(many.validate(), Err(SceneError::TooManyObjects(MAX_OBJECTS + 1)));
         assert!(Scene::from_json(&many.to_json()).expect_err("too many").to_string().contains("at most 1000"));
+    }
+
+    #[test]
+    fn objects_read_in_any_key_order_with_serdes_messages() {
+        let s = Scene::from_json(r#"{"objects":[{"a":[0,50],"b":[1,2],"label":null,"kind":"wall"}]}"#);
+        assert_eq!(s.map(|s| s.objects), Ok(vec![Object::Wall { a: [0.0, 50.0], b: [1.0, 2.0], label: None }]));
+        let msg = |text: &str| Scene::from_json(text).expect_err("refused").to_string();
+        for (text, says) in [
+            (r#"{"objects":[{"centre":[0,50],"radius":3}]}"#, "missing field `kind`"),
+            (r#"{"objects":[{"kind":"round","centre":[0,50]}]}"#, "missing field `radius`"),
+            (
+                r#"{"objects":[{"kind":"wall","a":[0,5],"b":[1,2],"radius":3}]}"#,
+                "unknown field `radius`, expected one of `a`, `b`, `label`",
+            ),
+            (r#"{"objects":[{"kind":"wall","a":[0,5],"a":[1,2]}]}"#, "duplicate field `a`"),
+            (r#"{"objects":[{"kind":"wall","a":[0,5,3],"b":[1,2]}]}"#, "invalid length 3, expected 2 elements"),
+            (r#"{"objects":[{"kind":"box","centre":"x","width":1,"depth":2}]}"#, "expected an array of length 2"),
+        ] {
+            let m = msg(text);
+            assert!(m.contains(says) && m.contains("line 1 column"), "{m}");
+        }
     }
 
     #[test]
