@@ -37,8 +37,10 @@ use crate::pose::Pose;
 
 /// The sensor's settings; every field has an HC-SR04-like default, so a scene's JSON can set
 /// only the ones it changes.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+///
+/// Read by a small table-driven visitor (below) rather than serde's derive, which spent some
+/// 4 kB of the page's module on these fourteen numbers; the messages are serde's own.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct SonarConfig {
     /// Half the main lobe's width, degrees (HC-SR04: ≈ 15° full width → 7.5).
     pub half_width_deg: f64,
@@ -88,6 +90,80 @@ impl Default for SonarConfig {
             spurious_max_cm: 30.0,
             specular_limit_deg: 37.5,
         }
+    }
+}
+
+/// Every field of [`SonarConfig`] by its JSON name (serde's unknown-field message lists them).
+const SONAR_FIELDS: &[&str] = &[
+    "half_width_deg",
+    "ray_step_deg",
+    "side_lobe_from_deg",
+    "side_lobe_to_deg",
+    "side_lobe_range_cm",
+    "side_lobe_probability",
+    "min_range_cm",
+    "max_range_cm",
+    "noise_cm",
+    "noise_per_m_cm",
+    "dropout_probability",
+    "spurious_probability",
+    "spurious_max_cm",
+    "specular_limit_deg",
+];
+
+impl SonarConfig {
+    /// The field `SONAR_FIELDS[i]`.
+    fn field_mut(&mut self, i: usize) -> &mut f64 {
+        match i {
+            0 => &mut self.half_width_deg,
+            1 => &mut self.ray_step_deg,
+            2 => &mut self.side_lobe_from_deg,
+            3 => &mut self.side_lobe_to_deg,
+            4 => &mut self.side_lobe_range_cm,
+            5 => &mut self.side_lobe_probability,
+            6 => &mut self.min_range_cm,
+            7 => &mut self.max_range_cm,
+            8 => &mut self.noise_cm,
+            9 => &mut self.noise_per_m_cm,
+            10 => &mut self.dropout_probability,
+            11 => &mut self.spurious_probability,
+            12 => &mut self.spurious_max_cm,
+            _ => &mut self.specular_limit_deg,
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for SonarConfig {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_map(SonarVisitor)
+    }
+}
+
+/// Starts from the defaults and sets the fields given; refuses unknown and repeated ones.
+struct SonarVisitor;
+
+impl<'de> serde::de::Visitor<'de> for SonarVisitor {
+    type Value = SonarConfig;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("struct SonarConfig")
+    }
+
+    fn visit_map<M: serde::de::MapAccess<'de>>(self, mut map: M) -> Result<SonarConfig, M::Error> {
+        use serde::de::Error;
+        let mut config = SonarConfig::default();
+        let mut given = [false; 14];
+        while let Some(key) = map.next_key::<String>()? {
+            let i = SONAR_FIELDS
+                .iter()
+                .position(|f| *f == key)
+                .ok_or_else(|| M::Error::unknown_field(&key, SONAR_FIELDS))?;
+            if std::mem::replace(&mut given[i], true) {
+                return Err(M::Error::duplicate_field(SONAR_FIELDS[i]));
+            }
+            *config.field_mut(i) = map.next_value()?;
+        }
+        Ok(config)
     }
 }
 
@@ -306,6 +382,26 @@ impl SonarConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_config_reads_back_every_field_by_name() {
+        let mut c = SonarConfig::default();
+        for i in 0..SONAR_FIELDS.len() {
+            *c.field_mut(i) = i as f64 + 0.5;
+        }
+        let json = serde_json::to_value(c).expect("numbers");
+        let keys: Vec<&str> = json.as_object().expect("an object").keys().map(String::as_str).collect();
+        assert_eq!(keys, SONAR_FIELDS);
+        assert_eq!(serde_json::from_value::<SonarConfig>(json).expect("reads back"), c);
+        let partial: SonarConfig = serde_json::from_str(r#"{"noise_cm": 2}"#).expect("one field");
+        assert_eq!(partial, SonarConfig { noise_cm: 2.0, ..SonarConfig::default() });
+        for (text, says) in
+            [(r#"{"nois_cm": 2}"#, "unknown field `nois_cm`"), (r#"{"noise_cm": 2, "noise_cm": 3}"#, "duplicate field")]
+        {
+            let e = serde_json::from_str::<SonarConfig>(text).expect_err("refused").to_string();
+            assert!(e.contains(says), "{e}");
+        }
+    }
 
     fn wall(a: [f64; 2], b: [f64; 2]) -> Object {
         Object::Wall { a, b, label: None }
