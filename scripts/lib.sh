@@ -90,11 +90,14 @@ bindgen_and_optimise() {
   local out="$1"
   wasm-bindgen --target web --no-typescript --out-dir "$out" --out-name sonarmap \
     "$ROOT/target/wasm32-unknown-unknown/web/sonarmap_page.wasm"
-  # Size: binaryen's optimiser from npm (no binary download) takes a third off the module.
+  # Size: binaryen's optimiser from npm (no binary download) takes a third off the module. Tried
+  # and left out: --converge (0.3 kB gzipped for a minute more), -O3 and -O4 (larger), -Os (0.2 kB
+  # smaller gzipped, 2.6 kB larger raw: a wash).
   local opt="$ROOT/tests/e2e/node_modules/.bin/wasm-opt"
   if [ -x "$opt" ]; then
     say "optimising ${out#"$ROOT/"}/sonarmap_bg.wasm for size (wasm-opt -Oz)"
-    "$opt" -Oz --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
+    "$opt" -Oz --strip-producers --strip-debug \
+      --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
       --enable-reference-types --enable-multivalue --enable-mutable-globals \
       "$out/sonarmap_bg.wasm" -o "$out/sonarmap_bg.wasm"
   else
