@@ -14,19 +14,30 @@ import { WWW, start } from './harness.mjs';
 const fileOf = (path) => (path.endsWith('/') ? `${path}index.html` : path).replace(/^\//, '');
 
 /**
- * Loads the page in a fresh profile and measures what it fetched. Returns { rows, page, all }:
+ * Loads the page in a fresh profile and measures what it fetched. Returns { rows, page, all, readyMs }:
  * `rows` one per distinct file as { file, raw, gz, by, atLoad } (`by` is 'page' for what the page asks for
  * before it registers its service worker, 'sw' for the worker script and what it alone precaches
  * for offline use); `page` sums the page's files plus the worker script, the build version it
  * imports and the manifest (what every first visit runs or links); `all` adds the offline precache's extra files (icons,
- * worker.js).
+ * worker.js); `readyMs` is when the first map was drawn, in ms after navigation (a cold load:
+ * the module compiled from the network, nothing cached).
  */
 export async function measureWeight(env) {
   env.served.length = 0;
   const context = await env.browser.newContext({ viewport: { width: 1280, height: 900 } });
+  // When the app reports ready (main.js, right after App.mount has drawn the first map).
+  await context.addInitScript(() => {
+    new MutationObserver((_, observer) => {
+      if (document.documentElement?.dataset.ready === 'true') {
+        window.__readyMs = performance.now();
+        observer.disconnect();
+      }
+    }).observe(document, { subtree: true, attributes: true, attributeFilter: ['data-ready'] });
+  });
   const page = await context.newPage();
   await page.goto(env.url);
   await page.waitForSelector('html[data-ready="true"]', { timeout: 30_000 });
+  const readyMs = await page.evaluate(() => window.__readyMs);
   // The worker is ready once it has precached every file (its install waits for them).
   await page.evaluate(() => navigator.serviceWorker?.ready.then(() => true));
   // Any straggler (the manifest, an icon) has a moment to arrive.
@@ -59,11 +70,11 @@ export async function measureWeight(env) {
   const atLoad = (r) => r.by === 'page' || ALSO.includes(r.file);
   const sum = (list) => list.reduce((s, r) => ({ raw: s.raw + r.raw, gz: s.gz + r.gz }), { raw: 0, gz: 0 });
   for (const r of rows) r.atLoad = atLoad(r);
-  return { rows, page: sum(rows.filter(atLoad)), all: sum(rows) };
+  return { rows, page: sum(rows.filter(atLoad)), all: sum(rows), readyMs };
 }
 
 /** The figure as printable lines ('# ' first, as node:test shows diagnostics). */
-export function weightLines({ rows, page, all }) {
+export function weightLines({ rows, page, all, readyMs }) {
   // kB of 1000 bytes, as the issue's target counts them.
   const kb = (n) => `${(n / 1000).toFixed(1)} kB`.padStart(9);
   const out = ['page weight (gzip -9), first visit:'];
@@ -72,6 +83,7 @@ export function weightLines({ rows, page, all }) {
   }
   out.push(`  ${'page at load'.padEnd(24)} ${kb(page.raw)} raw ${kb(page.gz)} gz  (${page.gz} bytes; target 250 kB)`);
   out.push(`  ${'+ offline precache'.padEnd(24)} ${kb(all.raw)} raw ${kb(all.gz)} gz`);
+  if (readyMs !== undefined) out.push(`first map drawn ${Math.round(readyMs)} ms after navigation (target 1 s)`);
   return out.map((l) => `# ${l}`);
 }
 
