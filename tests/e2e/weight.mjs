@@ -51,8 +51,10 @@ export async function measureWeight(env) {
   const byFile = new Map();
   env.served.forEach((r, i) => {
     const file = fileOf(r.path);
-    const by = firstWorker < 0 || i < firstWorker ? 'page' : 'sw';
-    if (!byFile.has(file)) byFile.set(file, by);
+    // The worker's precache asks with no destination ('empty'); the page's own links (a late
+    // favicon, say) carry theirs. The page's wasm fetch is 'empty' too, but comes first.
+    const own = firstWorker < 0 || i < firstWorker || !['', 'empty'].includes(r.dest);
+    if (own || !byFile.has(file)) byFile.set(file, own ? 'page' : 'sw');
   });
   const rows = [];
   for (const [file, by] of byFile) {
