@@ -48,7 +48,7 @@ pub enum Object {
         /// The other end, `[x, y]` cm.
         b: [f64; 2],
         /// A name for the ground truth (optional).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[serde(skip_serializing_if = "Option::is_none")]
         label: Option<String>,
     },
     /// A rectangle: `width` along its own x axis, `depth` along its y, turned `angle_deg`
@@ -60,11 +60,10 @@ pub enum Object {
         width: f64,
         /// Size along the box's y axis, cm.
         depth: f64,
-        /// Turn of the box, degrees counter-clockwise.
-        #[serde(default)]
+        /// Turn of the box, degrees counter-clockwise (0 when a scene leaves it out).
         angle_deg: f64,
         /// A name for the ground truth (optional).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[serde(skip_serializing_if = "Option::is_none")]
         label: Option<String>,
     },
     /// A cylinder seen from above: a can (r ≈ 3–4 cm), a table leg (2–3), a person (≈ 20).
@@ -75,7 +74,7 @@ pub enum Object {
         /// Radius, cm.
         radius: f64,
         /// A name for the ground truth (optional).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[serde(skip_serializing_if = "Option::is_none")]
         label: Option<String>,
     },
 }
@@ -305,21 +304,65 @@ impl Object {
 }
 
 /// A room, the rig's path through it, and the sensor.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+///
+/// Read by [`SceneVisitor`] (serde's messages, a smaller module than the derive's).
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Scene {
     /// A short name (shown in the rig's hello line and the page).
-    #[serde(default)]
     pub name: String,
     /// What is in the room.
     pub objects: Vec<Object>,
     /// The rig's path: the pose of sweep 1, 2, …; the last is kept after the path ends. Empty:
     /// the rig stays at the origin facing +y.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub poses: Vec<Pose>,
     /// The sensor model.
-    #[serde(default)]
     pub sonar: SonarConfig,
+}
+
+/// A scene's keys, as serde's unknown-field message lists them.
+const SCENE_FIELDS: &[&str] = &["name", "objects", "poses", "sonar"];
+
+impl<'de> Deserialize<'de> for Scene {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_map(SceneVisitor)
+    }
+}
+
+/// Reads a scene's keys in any order; only `objects` is required.
+struct SceneVisitor;
+
+impl<'de> serde::de::Visitor<'de> for SceneVisitor {
+    type Value = Scene;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("struct Scene")
+    }
+
+    fn visit_map<M: serde::de::MapAccess<'de>>(self, mut map: M) -> Result<Scene, M::Error> {
+        use serde::de::Error;
+        let mut scene = Scene::new("", Vec::new());
+        let mut given = [false; 4];
+        while let Some(key) = map.next_key::<String>()? {
+            let i = SCENE_FIELDS
+                .iter()
+                .position(|f| *f == key)
+                .ok_or_else(|| M::Error::unknown_field(&key, SCENE_FIELDS))?;
+            if std::mem::replace(&mut given[i], true) {
+                return Err(M::Error::duplicate_field(SCENE_FIELDS[i]));
+            }
+            match i {
+                0 => scene.name = map.next_value()?,
+                1 => scene.objects = map.next_value()?,
+                2 => scene.poses = map.next_value()?,
+                _ => scene.sonar = map.next_value()?,
+            }
+        }
+        if !given[1] {
+            return Err(M::Error::missing_field("objects"));
+        }
+        Ok(scene)
+    }
 }
 
 impl Scene {
@@ -552,6 +595,9 @@ mod tests {
             (r#"{"objects":[{"kind":"wall","a":[0,5],"a":[1,2]}]}"#, "duplicate field `a`"),
             (r#"{"objects":[{"kind":"wall","a":[0,5,3],"b":[1,2]}]}"#, "invalid length 3, expected 2 elements"),
             (r#"{"objects":[{"kind":"box","centre":"x","width":1,"depth":2}]}"#, "expected an array of length 2"),
+            (r#"{"name":"no objects"}"#, "missing field `objects`"),
+            (r#"{"objects":[],"object":[]}"#, "unknown field `object`, expected one of `name`, `objects`"),
+            (r#"{"objects":[],"objects":[]}"#, "duplicate field `objects`"),
         ] {
             let m = msg(text);
             assert!(m.contains(says) && m.contains("line 1 column"), "{m}");
