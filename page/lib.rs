@@ -10,3 +10,13 @@ pub use sonarmap::*;
 
 #[path = "../src/web/mod.rs"]
 pub mod web;
+
+// Two core modules no other core module uses, and that the page runs at a walking pace (the
+// simulated rig casts some 70 rays per reading at the servo's pace, tens of readings a second;
+// session files are read and written on a click): compiled here, for size, instead of taken from
+// the core, which is built for speed. They shadow the glob's; their tests run in the sonarmap
+// crate (the same source). Saves 25 kB raw, 8 kB gzipped of the module.
+#[path = "../src/session_file.rs"]
+pub mod session_file;
+#[path = "../src/sim/mod.rs"]
+pub mod sim;
