@@ -1,0 +1,22 @@
+//! The sonarmap page's WebAssembly module: the web shell of `src/web` compiled over the
+//! `sonarmap` core. The shell names the core as `crate::…`, so the core's modules are re-exported
+//! here under their own names; the shell itself is the same source the `sonarmap` crate's
+//! wasm-bindgen tests compile (its `web` feature, off here). Why a second crate: see the
+//! workspace's Cargo.toml (per-crate opt-levels).
+#![cfg(target_arch = "wasm32")]
+
+// Every public module of the core (`bench` too when the feature is on), as `crate::session`, …
+pub use sonarmap::*;
+
+#[path = "../src/web/mod.rs"]
+pub mod web;
+
+// Two core modules no other core module uses, and that the page runs at a walking pace (the
+// simulated rig casts some 70 rays per reading at the servo's pace, tens of readings a second;
+// session files are read and written on a click): compiled here, for size, instead of taken from
+// the core, which is built for speed. They shadow the glob's; their tests run in the sonarmap
+// crate (the same source). Saves 25 kB raw, 8 kB gzipped of the module.
+#[path = "../src/session_file.rs"]
+pub mod session_file;
+#[path = "../src/sim/mod.rs"]
+pub mod sim;
