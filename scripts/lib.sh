@@ -78,9 +78,9 @@ ensure_node_packages() {
   command -v npm >/dev/null || die "node and npm are needed for the end-to-end tests (apt-get install nodejs npm)"
   local dir="$ROOT/tests/e2e"
   if [ ! -d "$dir/node_modules/playwright-core" ] || [ ! -x "$dir/node_modules/.bin/wasm-opt" ] \
-    || [ ! -f "$dir/node_modules/axe-core/axe.min.js" ] \
+    || [ ! -f "$dir/node_modules/axe-core/axe.min.js" ] || [ ! -x "$dir/node_modules/.bin/terser" ] \
     || [ "$dir/package-lock.json" -nt "$dir/node_modules/.package-lock.json" ]; then
-    say "installing the npm packages (playwright-core: no browser download; binaryen's wasm-opt, itself wasm; axe-core)"
+    say "installing the npm packages (playwright-core: no browser download; binaryen's wasm-opt, itself wasm; axe-core; terser)"
     (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error)
   fi
 }
@@ -102,6 +102,15 @@ bindgen_and_optimise() {
       "$out/sonarmap_bg.wasm" -o "$out/sonarmap_bg.wasm"
   else
     say "wasm-opt is not installed (./scripts/setup installs it): the module is left unoptimised"
+  fi
+  # The glue, minified (terser from npm: plain JavaScript, no binary): 65 kB of generated
+  # bindings with long names and comments, the second largest file of the page. Its exports
+  # keep their names; the page imports them by name.
+  local terser="$ROOT/tests/e2e/node_modules/.bin/terser"
+  if [ -x "$terser" ]; then
+    "$terser" "$out/sonarmap.js" --module --compress --mangle --output "$out/sonarmap.js"
+  else
+    say "terser is not installed (./scripts/setup installs it): the JS glue is left as generated"
   fi
 }
 
