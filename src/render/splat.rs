@@ -23,20 +23,6 @@ struct Canvas<'a> {
     h: i32,
 }
 
-impl Canvas<'_> {
-    /// Blends `colour` (straight RGB) at opacity `a` (0–1) onto pixel `(x, y)`, if inside.
-    #[inline]
-    fn blend(&mut self, x: i32, y: i32, colour: [u8; 4], a: f32) {
-        if x < 0 || y < 0 || x >= self.w || y >= self.h || a <= 0.0 {
-            return;
-        }
-        let k = ((y * self.w + x) * 4) as usize;
-        if let Some(px) = self.data.get_mut(k..k + 4) {
-            mix(px, Packed::of(colour), (a.min(1.0) * 256.0) as u32);
-        }
-    }
-}
-
 /// An opaque colour laid out for [`mix`]: red and blue in one word, green and alpha in another.
 #[derive(Clone, Copy)]
 struct Packed {
@@ -188,11 +174,17 @@ pub fn fan(pixmap: &mut Pixmap, origin: (f32, f32), rays: &[Ray], width: f32) {
         return;
     }
     let strands = width.ceil().max(1.0) as i32;
-    let length: f64 = rays
-        .iter()
-        .map(|r| f64::from(((r.end.0 - ox).powi(2) + (r.end.1 - oy).powi(2)).sqrt()).min(f64::from(w + h)))
-        .sum();
-    if length * f64::from(strands) <= DENSE_AFTER_CANVASES * f64::from(w) * f64::from(h) {
+    // The lines' total length, counted only until it passes the limit (a few thousand of a
+    // hundred thousand lines).
+    let limit = DENSE_AFTER_CANVASES * f64::from(w) * f64::from(h) / f64::from(strands);
+    let mut length = 0.0;
+    for r in rays {
+        length += f64::from(((r.end.0 - ox).powi(2) + (r.end.1 - oy).powi(2)).sqrt()).min(f64::from(w + h));
+        if length > limit {
+            break;
+        }
+    }
+    if length <= limit {
         let each = (width / strands as f32).min(1.0);
         for r in rays {
             let (dx, dy) = (r.end.0 - ox, r.end.1 - oy);
@@ -216,8 +208,9 @@ const DEPTH_UNIT: f32 = 256.0;
 /// The table of opacity by optical depth, in steps of 1/[`LUT_STEP`], up to depth 10.
 const LUT_STEP: f32 = 256.0;
 const LUT_LEN: usize = 2561;
-/// The most table cells a density may use (2.5 M cells, 10 MB).
-const MAX_CELLS: f32 = 0.6e6;
+/// The most table cells a density may use (1.2 MB: small enough to stay in a core's cache while
+/// a hundred thousand rays land in it at random).
+const MAX_CELLS: f32 = 0.3e6;
 
 /// atan(z) for |z| ≤ 1 within 3·10⁻⁵ rad (an odd polynomial fitted by least squares): the
 /// density reads a bearing for every pixel, and the library's `atan2` is several times slower.
@@ -271,124 +264,150 @@ fn density(c: &mut Canvas, (ox, oy): (f32, f32), rays: &[Ray], width: f32) {
             a
         }
     };
-    let (lo, hi) = if inside {
+    let (canvas_lo, canvas_hi) = if inside {
         (-PI, PI)
     } else {
         corners.iter().map(|&(x, y)| relative(x - ox, y - oy)).fold((PI, -PI), |(l, h), a| (l.min(a), h.max(a)))
     };
-    // One bearing bin is a pixel wide at the farthest corner; one length bin a pixel long,
-    // both coarser if the table would be too big.
-    let mut bins = (((hi - lo) * far).ceil() as usize).max(1);
-    let mut step = 1.0f32;
-    let mut rows = ((far - near) / step).ceil() as usize + 1;
-    let cells = bins as f32 * rows as f32;
-    if cells > MAX_CELLS {
-        let k = (cells / MAX_CELLS).sqrt();
-        bins = ((bins as f32 / k) as usize).max(1);
-        step *= k;
-        rows = ((far - near) / step).ceil() as usize + 1;
-    }
-    let per_bin = bins as f32 / (hi - lo);
-    let stride = bins + 1;
-    // table[row][1 + bin]: the depth of the rays ending in that length bin; column 0 stays 0.
-    let mut table = vec![0u32; rows * stride];
-    let mut last = (f32::NAN, 0u32);
-    let mut total = 0u64;
-    for r in rays {
-        let (dx, dy) = (r.end.0 - ox, r.end.1 - oy);
-        let len = (dx * dx + dy * dy).sqrt();
-        if len.is_nan() || len < near || r.alpha <= 0.0 {
-            continue;
-        }
-        let bearing = relative(dx, dy);
-        if !(lo..=hi).contains(&bearing) {
-            continue;
-        }
-        if r.alpha != last.0 {
-            let a = (r.alpha * width.min(1.0)).min(0.99);
-            last = (r.alpha, (-(1.0 - a).ln() * DEPTH_UNIT).round() as u32);
-        }
-        let bin = (((bearing - lo) * per_bin) as usize).min(bins - 1);
-        let row = (((len - near) / step) as usize).min(rows - 1);
-        table[row * stride + 1 + bin] = table[row * stride + 1 + bin].wrapping_add(last.1);
-        total += u64::from(last.1);
-    }
-    if total == 0 {
-        return;
-    }
-    // Sums kept in u32 wrap harmlessly as long as no pixel's sum passes 2³²; past that (many
-    // millions of lines), depths are scaled down.
-    let scale = total.div_ceil(u64::from(u32::MAX)).max(1);
-    if scale > 1 {
-        let s = scale as u32;
-        table.iter_mut().for_each(|v| *v /= s);
-    }
-    // Lines reach every length up to their own: sums from the longest down.
-    for row in (0..rows - 1).rev() {
-        let (this, next) = table.split_at_mut((row + 1) * stride);
-        for (a, b) in this[row * stride..].iter_mut().zip(&next[..stride]) {
-            *a = a.wrapping_add(*b);
-        }
-    }
-    // Then running sums over bearing: the depth between two bearings is a difference.
-    for row in table.chunks_exact_mut(stride) {
-        for k in 1..stride {
-            row[k] = row[k].wrapping_add(row[k - 1]);
-        }
-    }
-    let lut: Vec<u32> = (0..LUT_LEN).map(|k| ((1.0 - (-(k as f32) / LUT_STEP).exp()) * 256.0).round() as u32).collect();
-    let to_lut = LUT_STEP * scale as f32 / DEPTH_UNIT;
-    let src = Packed::of(DENSE_COLOUR);
-    let top = bins as f32 - 1e-3;
-    let rows_f = rows as f32;
-    let inv_step = 1.0 / step;
-    // The depth is sampled every other pixel each way and interpolated between: it varies
-    // smoothly. Where each sample reads the table (its length row and its bearing window) is
-    // the same for every frame of one view, so it is kept between frames: zooming or panning
-    // recomputes it, a new sweep or a slider does not.
     let (w, h) = (c.w, c.h);
     let columns = (w as usize) / 2 + 2;
     let sample_rows = (h as usize).div_ceil(2) + 1;
-    let key = [w as u32, h as u32, ox.to_bits(), oy.to_bits(), bins as u32, rows as u32, step.to_bits()];
-    let place = |x: i32, y: i32| -> Sample {
-        let (dx, dy) = (x as f32 + 0.5 - ox, y as f32 + 0.5 - oy);
-        let len = (dx * dx + dy * dy).sqrt();
-        let r = (len - near) * inv_step;
-        if r.is_nan() || r >= rows_f {
-            return Sample { row: u32::MAX, from: 0.0, to: 0.0 };
+    let view = [w as u32, h as u32, ox.to_bits(), oy.to_bits()];
+    DENSE.with(|scratch| {
+        let mut scratch = scratch.borrow_mut();
+        let Dense { view: cached, places, polar, table } = &mut *scratch;
+        // The rays in polar form (bearing, length, optical depth), and the span they cover:
+        // the table need only cover that, not the whole canvas (a sonar sees a half circle or
+        // less of it).
+        polar.clear();
+        let mut last = (f32::NAN, 0u32);
+        let (mut lo, mut hi, mut longest) = (f32::INFINITY, f32::NEG_INFINITY, 0f32);
+        for r in rays {
+            let (dx, dy) = (r.end.0 - ox, r.end.1 - oy);
+            let len = (dx * dx + dy * dy).sqrt();
+            if len.is_nan() || len < near || r.alpha <= 0.0 {
+                continue;
+            }
+            let bearing = relative(dx, dy);
+            if !(canvas_lo..=canvas_hi).contains(&bearing) {
+                continue;
+            }
+            if r.alpha != last.0 {
+                let a = (r.alpha * width.min(1.0)).min(0.99);
+                last = (r.alpha, (-(1.0 - a).ln() * DEPTH_UNIT).round() as u32);
+            }
+            if last.1 == 0 {
+                continue;
+            }
+            (lo, hi, longest) = (lo.min(bearing), hi.max(bearing), longest.max(len));
+            polar.push((bearing, len, last.1));
         }
-        let bearing = (relative(dx, dy) - lo) * per_bin;
-        // Samples are two pixels apart: each sums a window two pixels wide (a pixel either
-        // side), halved, so every line is counted whichever samples it falls between.
-        let half = per_bin / len.max(1.0);
-        let (from, to) = ((bearing - half).clamp(0.0, top), (bearing + half).clamp(0.0, top));
-        Sample { row: ((r.max(0.0) as usize) * stride) as u32, from, to }
-    };
-    // The depth at a sample: the rays within its window that reach its distance. A bin's
-    // depth is spread evenly over its width, so the sum is smooth.
-    let depth_of = |s: &Sample| -> f32 {
-        let Some(row) = table.get(s.row as usize..s.row as usize + stride) else { return 0.0 };
-        let (i, j) = (s.from as usize, s.to as usize);
-        let (fp, fq) = (s.from - i as f32, s.to - j as f32);
-        let (pi, pj) = (row[i + 1].wrapping_sub(row[i]), row[j + 1].wrapping_sub(row[j]));
-        0.5 * (row[j].wrapping_sub(row[i]) as f32 + fq * pj as f32 - fp * pi as f32)
-    };
-    PLACES.with(|cache| {
-        let mut cache = cache.borrow_mut();
-        if cache.0 != key || cache.1.len() != sample_rows * columns {
-            cache.1.clear();
+        if polar.is_empty() {
+            return;
+        }
+        // A margin of a few pixels' width at the far end, for the samples' windows there.
+        let far = longest.min(far) + 2.0;
+        let (lo, hi) = ((lo - 4.0 / far).max(canvas_lo), (hi + 4.0 / far).min(canvas_hi));
+        // One bearing bin is a pixel wide at the farthest line's end; one length bin a pixel
+        // long, both coarser if the table would be too big.
+        let mut bins = (((hi - lo) * far).ceil() as usize).max(1);
+        let mut step = 1.0f32;
+        let mut rows = ((far - near) / step).ceil() as usize + 1;
+        let cells = bins as f32 * rows as f32;
+        if cells > MAX_CELLS {
+            let k = (cells / MAX_CELLS).sqrt();
+            bins = ((bins as f32 / k) as usize).max(1);
+            step *= k;
+            rows = ((far - near) / step).ceil() as usize + 1;
+        }
+        let per_bin = bins as f32 / (hi - lo);
+        let stride = bins + 1;
+        // table[row][1 + bin]: the depth of the rays ending in that length bin; column 0 stays
+        // 0. Kept between frames: a fresh table is fresh pages to fault in, every frame.
+        table.clear();
+        table.resize(rows * stride, 0);
+        let mut total = 0u64;
+        for &(bearing, len, depth) in polar.iter() {
+            let bin = (((bearing - lo) * per_bin) as usize).min(bins - 1);
+            let row = (((len - near) / step) as usize).min(rows - 1);
+            if let Some(cell) = table.get_mut(row * stride + 1 + bin) {
+                *cell = cell.wrapping_add(depth);
+            }
+            total += u64::from(depth);
+        }
+        // Sums kept in u32 wrap harmlessly as long as no pixel's sum passes 2³²; past that
+        // (many millions of lines), depths are scaled down.
+        let scale = total.div_ceil(u64::from(u32::MAX)).max(1);
+        if scale > 1 {
+            let s = scale as u32;
+            table.iter_mut().for_each(|v| *v /= s);
+        }
+        // Lines reach every length up to their own, and the depth between two bearings is a
+        // difference of running sums: each cell becomes the sum over its row up to its bin plus
+        // the cell of the next longer row, in one pass from the longest row down.
+        for row in (0..rows).rev() {
+            let (this, next) = table.split_at_mut((row + 1) * stride);
+            let this = &mut this[row * stride..];
+            let mut run = 0u32;
+            if let Some(next) = next.get(..stride) {
+                for (a, b) in this.iter_mut().zip(next) {
+                    run = run.wrapping_add(*a);
+                    *a = run.wrapping_add(*b);
+                }
+            } else {
+                for a in this.iter_mut() {
+                    run = run.wrapping_add(*a);
+                    *a = run;
+                }
+            }
+        }
+        // Every sample's distance and bearing is the same for every frame of one view, so they
+        // are kept between frames: zooming or panning recomputes them, a new sweep or a slider
+        // does not.
+        if *cached != view || places.len() != sample_rows * columns {
+            places.clear();
             for sy in 0..sample_rows {
                 let y = (2 * sy as i32).min(h - 1);
-                cache.1.extend((0..columns).map(|k| place((2 * k as i32).min(w - 1), y)));
+                places.extend((0..columns).map(|k| {
+                    let (dx, dy) = ((2 * k as i32).min(w - 1) as f32 + 0.5 - ox, y as f32 + 0.5 - oy);
+                    let len = (dx * dx + dy * dy).sqrt();
+                    // Samples are two pixels apart: each sums a window two pixels wide (a pixel
+                    // either side), halved, so every line is counted whichever samples it falls
+                    // between.
+                    Place { len, bearing: relative(dx, dy), half: 1.0 / len.max(1.0) }
+                }));
             }
-            cache.0 = key;
+            *cached = view;
         }
-        let places = &cache.1;
+        let lut: Vec<u32> =
+            (0..LUT_LEN).map(|k| ((1.0 - (-(k as f32) / LUT_STEP).exp()) * 256.0).round() as u32).collect();
+        let to_lut = LUT_STEP * scale as f32 / DEPTH_UNIT;
+        let top = bins as f32 - 1e-3;
+        let rows_f = rows as f32;
+        let inv_step = 1.0 / step;
+        let table = &table[..];
+        // The depth at a sample: the rays within its window that reach its distance. A bin's
+        // depth is spread evenly over its width, so the sum is smooth.
+        let depth_of = |p: &Place| -> f32 {
+            let r = (p.len - near) * inv_step;
+            if r.is_nan() || r >= rows_f {
+                return 0.0;
+            }
+            let (b, half) = ((p.bearing - lo) * per_bin, p.half * per_bin);
+            let (from, to) = ((b - half).clamp(0.0, top), (b + half).clamp(0.0, top));
+            let start = r.max(0.0) as usize * stride;
+            let Some(row) = table.get(start..start + stride) else { return 0.0 };
+            let (i, j) = (from as usize, to as usize);
+            let (fp, fq) = (from - i as f32, to - j as f32);
+            let (pi, pj) = (row[i + 1].wrapping_sub(row[i]), row[j + 1].wrapping_sub(row[j]));
+            0.5 * (row[j].wrapping_sub(row[i]) as f32 + fq * pj as f32 - fp * pi as f32)
+        };
+        let places = &places[..];
         // Opacity (in 1/256ths) is sampled, and interpolated between samples.
         let sample_row = |sy: usize, out: &mut Vec<u32>| {
             out.clear();
-            out.extend(places[sy * columns..(sy + 1) * columns].iter().map(|s| {
-                let depth = depth_of(s);
+            out.extend(places[sy * columns..(sy + 1) * columns].iter().map(|p| {
+                let depth = depth_of(p);
                 if depth <= 0.5 {
                     0
                 } else {
@@ -396,31 +415,44 @@ fn density(c: &mut Canvas, (ox, oy): (f32, f32), rays: &[Ray], width: f32) {
                 }
             }));
         };
-        blend_samples(c, src, columns, sample_row);
+        blend_samples(c, Packed::of(DENSE_COLOUR), columns, sample_row);
     });
 }
 
-/// Where one sample of a dense fan reads its table: the length row's start (`u32::MAX`: beyond
-/// every line) and its bearing window, in bins.
+/// Where one sample of a dense fan is from the fan's origin: its distance, its bearing (as
+/// [`density`] measures them) and the half width of its window, radians.
 #[derive(Clone, Copy)]
-struct Sample {
-    row: u32,
-    from: f32,
-    to: f32,
+struct Place {
+    len: f32,
+    bearing: f32,
+    half: f32,
+}
+
+/// What [`density`] keeps between frames: the view its samples' places are for (canvas size and
+/// origin) and those places, and its buffers (the rays in polar form, the table).
+#[derive(Default)]
+struct Dense {
+    view: [u32; 4],
+    places: Vec<Place>,
+    polar: Vec<(f32, f32, u32)>,
+    table: Vec<u32>,
 }
 
 thread_local! {
-    /// The samples' places for the last view a fan was drawn in (its key: canvas, origin, table).
-    static PLACES: std::cell::RefCell<([u32; 7], Vec<Sample>)> = const { std::cell::RefCell::new(([0; 7], Vec::new())) };
+    static DENSE: std::cell::RefCell<Dense> = std::cell::RefCell::default();
 }
 
 /// Blends `src` over the canvas at the opacities sampled every other pixel each way by
 /// `sample_row(k, out)` (sample row k is pixel row 2k), interpolated between samples.
+///
+/// The opacities of a pixel row are spread out first, then the row is blended by [`blend_run`]
+/// in one straight pass: a million pixels a frame, the fan's largest cost.
 fn blend_samples(c: &mut Canvas, src: Packed, columns: usize, sample_row: impl Fn(usize, &mut Vec<u32>)) {
     let (w, h) = (c.w, c.h);
     let (mut above, mut below) = (Vec::with_capacity(columns), Vec::with_capacity(columns));
     sample_row(0, &mut above);
     let mut mixed = vec![0u32; columns];
+    let mut alphas = vec![0u16; w as usize];
     for y in (0..h).step_by(2) {
         sample_row(y as usize / 2 + 1, &mut below);
         for (m, (a, b)) in mixed.iter_mut().zip(above.iter().zip(&below)) {
@@ -430,21 +462,46 @@ fn blend_samples(c: &mut Canvas, src: Packed, columns: usize, sample_row: impl F
             if yy >= h {
                 break;
             }
-            let line = &mut c.data[(yy * w * 4) as usize..((yy + 1) * w * 4) as usize];
             // Two pixels per sample: on it, and halfway to the next.
-            for (pair, s) in line.chunks_mut(8).zip(samples.windows(2)) {
-                let (a, b) = (s[0], (s[0] + s[1]) / 2);
-                if a > 0 {
-                    mix(pair, src, a);
-                }
-                if b > 0 {
-                    if let Some(px) = pair.get_mut(4..) {
-                        mix(px, src, b);
-                    }
+            for (pair, s) in alphas.chunks_mut(2).zip(samples.windows(2)) {
+                pair[0] = s[0].min(256) as u16;
+                if let Some(b) = pair.get_mut(1) {
+                    *b = ((s[0] + s[1]) / 2).min(256) as u16;
                 }
             }
+            let line = &mut c.data[(yy * w * 4) as usize..((yy + 1) * w * 4) as usize];
+            blend_run(line, src, &alphas);
         }
         std::mem::swap(&mut above, &mut below);
+    }
+}
+
+/// Pixels blended at a time by [`blend_run`]: the width of a 128-bit vector of 16-bit lanes,
+/// twice.
+const RUN: usize = 4;
+
+/// Source-over of `src` onto a run of pixels at per-pixel opacities `alphas` (0–256), with
+/// [`mix`]'s rounding: `(src·a + dst·(256 − a) + 128) / 256` per channel, which never passes
+/// 16 bits. Written lane by lane over fixed blocks of pixels so that the compiler blends them
+/// with vector instructions (SSE2 natively, SIMD128 in wasm); spans of zero opacity are
+/// skipped.
+fn blend_run(px: &mut [u8], src: Packed, alphas: &[u16]) {
+    let colour = [src.rb as u16, src.ga as u16, (src.rb >> 16) as u16, 255];
+    let s: [u16; 4 * RUN] = std::array::from_fn(|i| colour[i % 4]);
+    let mut blocks = px.chunks_exact_mut(4 * RUN);
+    let mut opacities = alphas.chunks_exact(RUN);
+    for (p, a) in (&mut blocks).zip(&mut opacities) {
+        let (Some(p), Some(a)) = (p.first_chunk_mut::<{ 4 * RUN }>(), a.first_chunk::<RUN>()) else { continue };
+        if a.iter().all(|&a| a == 0) {
+            continue;
+        }
+        for i in 0..4 * RUN {
+            let a = a[i / 4].min(256);
+            p[i] = ((s[i] * a + u16::from(p[i]) * (256 - a) + 128) >> 8) as u8;
+        }
+    }
+    for (p, &a) in blocks.into_remainder().chunks_exact_mut(4).zip(opacities.remainder()) {
+        mix(p, src, u32::from(a));
     }
 }
 
@@ -468,6 +525,13 @@ pub fn discs(
         stamp_discs(&mut c, centres, radius, colour, alpha, filled, outline, reach);
         return;
     }
+    // Row by row: the opacities of the row's pixels the disc reaches, then the fill and the
+    // ring blended over them (each pixel gets its fill, then its ring, as one by one would).
+    let (fill_src, ring_src) = (Packed::of(colour), Packed::of(outline.map_or([0; 4], |(c, _)| c)));
+    let outer = radius + ring + 0.5;
+    let span = (2 * reach + 1).max(0) as usize;
+    let (mut fills, mut rings) = (vec![0u16; span], vec![0u16; span]);
+    let quantise = |a: f32| (a.min(1.0) * 256.0) as u16;
     for &(cx, cy) in centres {
         if !(cx.is_finite() && cy.is_finite()) {
             continue;
@@ -476,22 +540,33 @@ pub fn discs(
         if ix + reach < 0 || iy + reach < 0 || ix - reach >= w || iy - reach >= h {
             continue;
         }
-        for y in iy - reach..=iy + reach {
-            for x in ix - reach..=ix + reach {
-                let (px, py) = (x as f32 + 0.5 - cx, y as f32 + 0.5 - cy);
+        for y in (iy - reach).max(0)..=(iy + reach).min(h - 1) {
+            let py = y as f32 + 0.5 - cy;
+            if py.abs() >= outer {
+                continue;
+            }
+            // The pixels whose centres are within the outer edge, and no others.
+            let half = (outer * outer - py * py).sqrt();
+            let x0 = ((cx - half - 0.5).floor() as i32).max(ix - reach).max(0);
+            let x1 = ((cx + half - 0.5).ceil() as i32).min(ix + reach).min(w - 1);
+            if x0 > x1 {
+                continue;
+            }
+            let n = (x1 - x0 + 1) as usize;
+            for (k, (f, r)) in fills[..n].iter_mut().zip(&mut rings[..n]).enumerate() {
+                let px = (x0 + k as i32) as f32 + 0.5 - cx;
                 let d = (px * px + py * py).sqrt();
-                if filled {
-                    let cover = (radius + 0.5 - d).clamp(0.0, 1.0);
-                    if cover > 0.0 {
-                        c.blend(x, y, colour, alpha * cover);
-                    }
-                }
-                if let Some((rc, w)) = outline {
-                    let cover = (w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0).min(w);
-                    if cover > 0.0 {
-                        c.blend(x, y, rc, alpha * cover);
-                    }
-                }
+                *f = if filled { quantise(alpha * (radius + 0.5 - d).clamp(0.0, 1.0)) } else { 0 };
+                *r = outline
+                    .map_or(0, |(_, w)| quantise(alpha * (w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0).min(w)));
+            }
+            let start = ((y * w + x0) * 4) as usize;
+            let Some(line) = c.data.get_mut(start..start + 4 * n) else { continue };
+            if filled {
+                blend_run(line, fill_src, &fills[..n]);
+            }
+            if outline.is_some() {
+                blend_run(line, ring_src, &rings[..n]);
             }
         }
     }
@@ -505,13 +580,19 @@ const MAX_STAMP_REACH: i32 = 8;
 /// most: invisible).
 const SUBPIXEL: usize = 4;
 
-/// The pixels one disc covers, relative to its pixel (x, y, byte offset), with the fill's and the
-/// ring's coverage in 1/256ths.
-type Stamp = Vec<(i32, i32, isize, u32, u32)>;
+/// One row of a stamp: its offset from the disc's pixel (rows, pixels) and its pixels' fill
+/// and ring coverage, in 1/256ths. Rows are padded with zeros to whole blocks of [`RUN`]
+/// pixels where the disc's box allows, for [`blend_run`].
+struct StampRow {
+    dy: i32,
+    dx: i32,
+    fill: Vec<u16>,
+    ring: Vec<u16>,
+}
 
 /// [`discs`] for many small discs: the coverage of a disc depends only on where its centre falls
-/// within its pixel, so it is computed once per sub-pixel position and stamped: a hundred
-/// thousand particles cost a few milliseconds rather than forty.
+/// within its pixel, so it is computed once per sub-pixel position and stamped, row by row: a
+/// hundred thousand particles cost a few milliseconds rather than forty.
 #[allow(clippy::too_many_arguments)]
 fn stamp_discs(
     c: &mut Canvas,
@@ -524,41 +605,35 @@ fn stamp_discs(
     reach: i32,
 ) {
     let a = alpha.clamp(0.0, 1.0);
-    let stamps: Vec<Stamp> = (0..SUBPIXEL * SUBPIXEL)
+    let side = 2 * reach + 1;
+    let stamps: Vec<Vec<StampRow>> = (0..SUBPIXEL * SUBPIXEL)
         .map(|k| {
             let fx = ((k % SUBPIXEL) as f32 + 0.5) / SUBPIXEL as f32;
             let fy = ((k / SUBPIXEL) as f32 + 0.5) / SUBPIXEL as f32;
-            let mut stamp = Stamp::new();
+            let cover = |x: i32, y: i32| {
+                let (px, py) = (x as f32 + 0.5 - fx, y as f32 + 0.5 - fy);
+                let d = (px * px + py * py).sqrt();
+                let fill = if filled { (radius + 0.5 - d).clamp(0.0, 1.0) } else { 0.0 };
+                let ring = outline.map_or(0.0, |(_, w)| (w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0).min(w));
+                ((fill * a * 256.0) as u16, (ring * a * 256.0) as u16)
+            };
+            let mut rows = Vec::new();
             for y in -reach..=reach {
-                for x in -reach..=reach {
-                    let (px, py) = (x as f32 + 0.5 - fx, y as f32 + 0.5 - fy);
-                    let d = (px * px + py * py).sqrt();
-                    let fill = if filled { (radius + 0.5 - d).clamp(0.0, 1.0) } else { 0.0 };
-                    let ring =
-                        outline.map_or(0.0, |(_, w)| (w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0).min(w));
-                    let (fill, ring) = ((fill * a * 256.0) as u32, (ring * a * 256.0) as u32);
-                    if fill > 0 || ring > 0 {
-                        stamp.push((x, y, (y as isize * c.w as isize + x as isize) * 4, fill, ring));
-                    }
-                }
+                let inked: Vec<i32> = (-reach..=reach).filter(|&x| cover(x, y) != (0, 0)).collect();
+                let (Some(&first), Some(&last)) = (inked.first(), inked.last()) else { continue };
+                // Whole blocks, kept within the disc's box (ending at its right edge if need be).
+                let len = (last - first + RUN as i32) / RUN as i32 * RUN as i32;
+                let (dx, len) = if len <= side { (first.min(reach + 1 - len), len) } else { (first, last - first + 1) };
+                let (fill, ring) = (dx..dx + len).map(|x| cover(x, y)).unzip();
+                rows.push(StampRow { dy: y, dx, fill, ring });
             }
-            stamp
+            rows
         })
         .collect();
     let fill_src = Packed::of(colour);
     let ring_src = Packed::of(outline.map_or([0; 4], |(c, _)| c));
+    let ringed = outline.is_some();
     let (w, h) = (c.w, c.h);
-    // One stamped pixel: the fill, then the ring over it.
-    let paint = |px: &mut [u8], fill: u32, ring: u32| {
-        if fill > 0 {
-            mix(px, fill_src, fill);
-        }
-        if ring > 0 {
-            mix(px, ring_src, ring);
-        }
-    };
-    // The byte span around a disc's pixel that its stamp touches.
-    let (before, after) = (((reach * w + reach) * 4) as usize, ((reach * w + reach) * 4 + 4) as usize);
     for &(cx, cy) in centres {
         if !(cx.is_finite() && cy.is_finite()) {
             continue;
@@ -571,23 +646,35 @@ fn stamp_discs(
         let sx = (((cx - fx) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
         let sy = (((cy - fy) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
         let stamp = &stamps[sy * SUBPIXEL + sx];
-        let centre = ((iy * w + ix) * 4) as usize;
         let whole = ix - reach >= 0 && iy - reach >= 0 && ix + reach < w && iy + reach < h;
-        if whole {
-            // Wholly on the canvas: one bounds check for the disc, offsets for its pixels.
-            let Some(span) = c.data.get_mut(centre - before..centre + after) else { continue };
-            for &(_, _, off, fill, ring) in stamp {
-                let Some(px) = span.get_mut((before as isize + off) as usize..) else { continue };
-                paint(px, fill, ring);
+        for row in stamp {
+            let y = iy + row.dy;
+            if whole {
+                // Wholly on the canvas: each row is a run of pixels.
+                let start = ((y * w + ix + row.dx) * 4) as usize;
+                let Some(line) = c.data.get_mut(start..start + 4 * row.fill.len()) else { continue };
+                blend_run(line, fill_src, &row.fill);
+                if ringed {
+                    blend_run(line, ring_src, &row.ring);
+                }
+                continue;
             }
-        } else {
-            for &(dx, dy, _, fill, ring) in stamp {
-                let (x, y) = (ix + dx, iy + dy);
-                if x < 0 || y < 0 || x >= w || y >= h {
+            // Cut by the canvas edge: pixel by pixel, clipped.
+            if y < 0 || y >= h {
+                continue;
+            }
+            for (k, (&fill, &ring)) in row.fill.iter().zip(&row.ring).enumerate() {
+                let x = ix + row.dx + k as i32;
+                if x < 0 || x >= w {
                     continue;
                 }
                 let Some(px) = c.data.get_mut(((y * w + x) * 4) as usize..) else { continue };
-                paint(px, fill, ring);
+                if fill > 0 {
+                    mix(px, fill_src, u32::from(fill));
+                }
+                if ring > 0 {
+                    mix(px, ring_src, u32::from(ring));
+                }
             }
         }
     }
