@@ -881,6 +881,43 @@ mod tests {
     }
 
     #[test]
+    fn discs_drawn_row_by_row_are_the_per_pixel_formula_exactly() {
+        // The reference: every pixel of the disc's box, its distance to the centre, the fill
+        // then the ring blended over it.
+        let reference = |pm: &mut Pixmap, (cx, cy): (f32, f32), radius: f32, alpha: f32, ring: Option<f32>| {
+            let (w, h) = (pm.width() as i32, pm.height() as i32);
+            let reach = (radius + ring.unwrap_or(0.0) / 2.0 + 1.0).ceil() as i32;
+            let data = pm.data_mut();
+            for y in (cy.floor() as i32 - reach).max(0)..=(cy.floor() as i32 + reach).min(h - 1) {
+                for x in (cx.floor() as i32 - reach).max(0)..=(cx.floor() as i32 + reach).min(w - 1) {
+                    let (px, py) = (x as f32 + 0.5 - cx, y as f32 + 0.5 - cy);
+                    let d = (px * px + py * py).sqrt();
+                    let k = ((y * w + x) * 4) as usize;
+                    let fill = (radius + 0.5 - d).clamp(0.0, 1.0);
+                    mix(&mut data[k..], Packed::of([255, 255, 255, 255]), ((alpha * fill).min(1.0) * 256.0) as u32);
+                    if let Some(rw) = ring {
+                        let cover = (rw / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0).min(rw);
+                        mix(&mut data[k..], Packed::of([200, 0, 0, 255]), ((alpha * cover).min(1.0) * 256.0) as u32);
+                    }
+                }
+            }
+        };
+        for (centre, radius, alpha, ring) in [
+            ((20.3, 17.8), 7.4, 0.8, Some(1.5)),
+            ((1.2, 38.5), 12.0, 1.0, Some(2.0)),
+            ((30.0, 20.0), 3.0, 0.35, None),
+            ((39.9, 0.1), 24.0, 0.6, Some(1.5)),
+        ] {
+            let mut fast = canvas(40, 40);
+            let outline = ring.map(|w| ([200, 0, 0, 255], w));
+            discs(&mut fast, &[centre], radius, [255, 255, 255, 255], alpha, true, outline);
+            let mut exact = canvas(40, 40);
+            reference(&mut exact, centre, radius, alpha, ring);
+            assert!(fast.data() == exact.data(), "disc at {centre:?}, radius {radius}");
+        }
+    }
+
+    #[test]
     fn a_ring_matches_tiny_skias_stroke_closely() {
         let mut fast = canvas(40, 40);
         discs(&mut fast, &[(20.0, 20.0)], 10.0, [0; 4], 1.0, false, Some(([255, 255, 255, 255], 2.0)));
