@@ -1,7 +1,34 @@
 //! The bench's render case (1200×900, 100,000 particles, their lines, ~1,000 centroids), timed
-//! in parts: `cargo run --release --example frame [runs]`. Medians; for profiling the frame.
+//! in parts: `cargo run --release --example frame [runs]`. Medians of this thread's CPU time
+//! (Linux); for profiling the frame.
 
-use std::time::Instant;
+/// This thread's CPU time (the machine is shared: wall time counts other jobs' slices too).
+#[derive(Clone, Copy)]
+struct Instant(f64);
+
+#[repr(C)]
+struct Timespec {
+    sec: i64,
+    nsec: i64,
+}
+
+extern "C" {
+    fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
+}
+
+impl Instant {
+    fn now() -> Instant {
+        let mut ts = Timespec { sec: 0, nsec: 0 };
+        // CLOCK_THREAD_CPUTIME_ID (Linux).
+        // SAFETY: clock_gettime writes one timespec through a valid pointer.
+        unsafe { clock_gettime(3, &mut ts) };
+        Instant(ts.sec as f64 + ts.nsec as f64 * 1e-9)
+    }
+
+    fn elapsed(self) -> std::time::Duration {
+        std::time::Duration::from_secs_f64((Instant::now().0 - self.0).max(0.0))
+    }
+}
 
 use sonarmap::analysis::{Analysis, Scope};
 use sonarmap::cluster::{Method, Params};

@@ -305,7 +305,15 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
     // The detection lines, one fan per vantage point (the last: the view's sensor), under all
     // the particles.
     if layers.lines {
-        let mut fans: Vec<Vec<splat::Ray>> = vec![Vec::new(); origins.len() + 1];
+        // Each fan's size first: a hundred thousand rays pushed one by one would be copied
+        // over and over as their vector grows.
+        let mut sizes = vec![0usize; origins.len() + 1];
+        for (coloured, _) in &coloured_groups {
+            for (p, _) in coloured {
+                sizes[(p.vantage as usize).min(origins.len())] += 1;
+            }
+        }
+        let mut fans: Vec<Vec<splat::Ray>> = sizes.into_iter().map(Vec::with_capacity).collect();
         for (coloured, opacity) in &coloured_groups {
             for &(p, colour) in coloured {
                 let k = (p.vantage as usize).min(origins.len());

@@ -495,10 +495,14 @@ fn blend_run(px: &mut [u8], src: Packed, alphas: &[u16]) {
         if a.iter().all(|&a| a == 0) {
             continue;
         }
+        // Whole arrays in and out (a loop over the bytes in place stays scalar).
+        let d: [u16; 4 * RUN] = std::array::from_fn(|i| u16::from(p[i]));
+        let a: [u16; 4 * RUN] = std::array::from_fn(|i| a[i / 4].min(256));
+        let mut out = [0u16; 4 * RUN];
         for i in 0..4 * RUN {
-            let a = a[i / 4].min(256);
-            p[i] = ((s[i] * a + u16::from(p[i]) * (256 - a) + 128) >> 8) as u8;
+            out[i] = (s[i] * a[i] + d[i] * (256 - a[i]) + 128) >> 8;
         }
+        *p = std::array::from_fn(|i| out[i] as u8);
     }
     for (p, &a) in blocks.into_remainder().chunks_exact_mut(4).zip(opacities.remainder()) {
         mix(p, src, u32::from(a));
@@ -580,19 +584,52 @@ const MAX_STAMP_REACH: i32 = 8;
 /// most: invisible).
 const SUBPIXEL: usize = 4;
 
-/// One row of a stamp: its offset from the disc's pixel (rows, pixels) and its pixels' fill
-/// and ring coverage, in 1/256ths. Rows are padded with zeros to whole blocks of [`RUN`]
-/// pixels where the disc's box allows, for [`blend_run`].
-struct StampRow {
+/// Four pixels of a stamp in one paint, laid out for [`blend_block`]: where they are from the
+/// disc's pixel (rows, pixels), and per channel the paint's share `src·a + 128` and what is
+/// left of the pixel, `256 − a`.
+struct Block {
     dy: i32,
     dx: i32,
-    fill: Vec<u16>,
-    ring: Vec<u16>,
+    src: Packed,
+    share: [u16; 4 * RUN],
+    keep: [u16; 4 * RUN],
+}
+
+impl Block {
+    /// The block of `colour` at the opacities `alphas` (1/256ths), or `None` where it paints
+    /// nothing.
+    fn new(dy: i32, dx: i32, colour: Packed, alphas: [u16; RUN]) -> Option<Block> {
+        if alphas.iter().all(|&a| a == 0) {
+            return None;
+        }
+        let c = [colour.rb as u16, colour.ga as u16, (colour.rb >> 16) as u16, 255];
+        let share = std::array::from_fn(|i| c[i % 4] * alphas[i / 4].min(256) + 128);
+        let keep = std::array::from_fn(|i| 256 - alphas[i / 4].min(256));
+        Some(Block { dy, dx, src: colour, share, keep })
+    }
+
+    /// The opacity of pixel `k` of the block.
+    fn alpha(&self, k: usize) -> u32 {
+        256 - u32::from(self.keep[4 * k])
+    }
+}
+
+/// [`mix`] of a [`Block`] onto its four pixels: `(dst·(256 − a) + src·a + 128) / 256` per
+/// channel in 16-bit lanes (it never passes 16 bits): a few vector instructions.
+#[inline(always)]
+fn blend_block(px: &mut [u8; 4 * RUN], b: &Block) {
+    // Whole arrays in and out (a loop over the bytes in place stays scalar).
+    let d: [u16; 4 * RUN] = std::array::from_fn(|i| u16::from(px[i]));
+    let mut out = [0u16; 4 * RUN];
+    for i in 0..4 * RUN {
+        out[i] = (d[i] * b.keep[i] + b.share[i]) >> 8;
+    }
+    *px = std::array::from_fn(|i| out[i] as u8);
 }
 
 /// [`discs`] for many small discs: the coverage of a disc depends only on where its centre falls
-/// within its pixel, so it is computed once per sub-pixel position and stamped, row by row: a
-/// hundred thousand particles cost a few milliseconds rather than forty.
+/// within its pixel, so it is computed once per sub-pixel position and stamped, in blocks of
+/// four pixels: a hundred thousand particles cost a few milliseconds rather than forty.
 #[allow(clippy::too_many_arguments)]
 fn stamp_discs(
     c: &mut Canvas,
@@ -606,7 +643,11 @@ fn stamp_discs(
 ) {
     let a = alpha.clamp(0.0, 1.0);
     let side = 2 * reach + 1;
-    let stamps: Vec<Vec<StampRow>> = (0..SUBPIXEL * SUBPIXEL)
+    let fill_src = Packed::of(colour);
+    let ring_src = Packed::of(outline.map_or([0; 4], |(c, _)| c));
+    // Each stamp's blocks, row by row: a row's fill blocks, then its ring blocks (each pixel
+    // gets its fill, then its ring).
+    let stamps: Vec<Vec<Block>> = (0..SUBPIXEL * SUBPIXEL)
         .map(|k| {
             let fx = ((k % SUBPIXEL) as f32 + 0.5) / SUBPIXEL as f32;
             let fy = ((k / SUBPIXEL) as f32 + 0.5) / SUBPIXEL as f32;
@@ -617,22 +658,31 @@ fn stamp_discs(
                 let ring = outline.map_or(0.0, |(_, w)| (w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0).min(w));
                 ((fill * a * 256.0) as u16, (ring * a * 256.0) as u16)
             };
-            let mut rows = Vec::new();
+            let mut blocks = Vec::new();
             for y in -reach..=reach {
                 let inked: Vec<i32> = (-reach..=reach).filter(|&x| cover(x, y) != (0, 0)).collect();
                 let (Some(&first), Some(&last)) = (inked.first(), inked.last()) else { continue };
-                // Whole blocks, kept within the disc's box (ending at its right edge if need be).
+                // Whole blocks, kept within the disc's box where they fit (ending at its right
+                // edge if need be); the pixels past the ink are zeros, which leave a pixel as is.
                 let len = (last - first + RUN as i32) / RUN as i32 * RUN as i32;
-                let (dx, len) = if len <= side { (first.min(reach + 1 - len), len) } else { (first, last - first + 1) };
-                let (fill, ring) = (dx..dx + len).map(|x| cover(x, y)).unzip();
-                rows.push(StampRow { dy: y, dx, fill, ring });
+                let start = if len <= side { first.min(reach + 1 - len) } else { first };
+                for (src, pick) in [(fill_src, 0), (ring_src, 1)] {
+                    for dx in (start..start + len).step_by(RUN) {
+                        let alphas = std::array::from_fn(|i| {
+                            let (f, r) = cover(dx + i as i32, y);
+                            if pick == 0 {
+                                f
+                            } else {
+                                r
+                            }
+                        });
+                        blocks.extend(Block::new(y, dx, src, alphas));
+                    }
+                }
             }
-            rows
+            blocks
         })
         .collect();
-    let fill_src = Packed::of(colour);
-    let ring_src = Packed::of(outline.map_or([0; 4], |(c, _)| c));
-    let ringed = outline.is_some();
     let (w, h) = (c.w, c.h);
     for &(cx, cy) in centres {
         if !(cx.is_finite() && cy.is_finite()) {
@@ -646,16 +696,15 @@ fn stamp_discs(
         let sx = (((cx - fx) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
         let sy = (((cy - fy) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
         let stamp = &stamps[sy * SUBPIXEL + sx];
-        let whole = ix - reach >= 0 && iy - reach >= 0 && ix + reach < w && iy + reach < h;
-        for row in stamp {
-            let y = iy + row.dy;
+        // The blocks stay within the disc's box but for rows wider than it can hold in whole
+        // blocks (a box narrower than a block): those discs are clipped pixel by pixel.
+        let whole = ix - reach >= 0 && iy - reach >= 0 && ix + reach + RUN as i32 <= w && iy + reach < h;
+        for b in stamp {
+            let (x, y) = (ix + b.dx, iy + b.dy);
             if whole {
-                // Wholly on the canvas: each row is a run of pixels.
-                let start = ((y * w + ix + row.dx) * 4) as usize;
-                let Some(line) = c.data.get_mut(start..start + 4 * row.fill.len()) else { continue };
-                blend_run(line, fill_src, &row.fill);
-                if ringed {
-                    blend_run(line, ring_src, &row.ring);
+                let start = ((y * w + x) * 4) as usize;
+                if let Some(px) = c.data.get_mut(start..).and_then(|p| p.first_chunk_mut::<{ 4 * RUN }>()) {
+                    blend_block(px, b);
                 }
                 continue;
             }
@@ -663,17 +712,13 @@ fn stamp_discs(
             if y < 0 || y >= h {
                 continue;
             }
-            for (k, (&fill, &ring)) in row.fill.iter().zip(&row.ring).enumerate() {
-                let x = ix + row.dx + k as i32;
+            for k in 0..RUN {
+                let x = x + k as i32;
                 if x < 0 || x >= w {
                     continue;
                 }
-                let Some(px) = c.data.get_mut(((y * w + x) * 4) as usize..) else { continue };
-                if fill > 0 {
-                    mix(px, fill_src, u32::from(fill));
-                }
-                if ring > 0 {
-                    mix(px, ring_src, u32::from(ring));
+                if let Some(px) = c.data.get_mut(((y * w + x) * 4) as usize..) {
+                    mix(px, b.src, b.alpha(k));
                 }
             }
         }
