@@ -96,7 +96,7 @@ build_web() {
   local opt="$ROOT/tests/e2e/node_modules/.bin/wasm-opt"
   if [ -x "$opt" ]; then
     say "optimising the module for size (wasm-opt -Oz)"
-    "$opt" -Oz --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
+    "$opt" -Oz --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext --enable-simd \
       --enable-reference-types --enable-multivalue --enable-mutable-globals \
       "$ROOT/www/pkg/sonarmap_bg.wasm" -o "$ROOT/www/pkg/sonarmap_bg.wasm"
   else

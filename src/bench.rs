@@ -179,6 +179,16 @@ pub fn run(now_ms: &dyn Fn() -> f64, size: Size, say: &mut dyn FnMut(String)) {
         }
     }
 
+    run_render(now_ms, size, say);
+}
+
+/// The suite's render cases alone (the page's `bench.html?render`): maps of 10k particles up,
+/// with and without their lines.
+pub fn run_render(now_ms: &dyn Fn() -> f64, size: Size, say: &mut dyn FnMut(String)) {
+    let sizes: &[usize] = match size {
+        Size::Standard => &[10_000, 100_000, 1_000_000],
+        Size::Full => &[10_000, 100_000, 1_000_000, 4_000_000],
+    };
     for &n in sizes {
         let ps = accumulated(n, 13);
         let log = Log::from_points(ps.iter().map(|p| p.pos));

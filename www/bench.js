@@ -3,4 +3,6 @@ import init, { runBenchmarks } from './pkg/sonarmap.js';
 
 await init();
 const out = document.getElementById('out');
-requestAnimationFrame(() => setTimeout(() => runBenchmarks(out), 0));
+// `bench.html?render`: only the render cases.
+const renderOnly = new URLSearchParams(location.search).has('render');
+requestAnimationFrame(() => setTimeout(() => runBenchmarks(out, renderOnly), 0));

@@ -4,17 +4,23 @@
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
-/// Runs the suite (up to 1M particles) and writes its lines into `out`; returns them too.
+/// Runs the suite (up to 1M particles), or only its render cases if `render_only`, and writes
+/// its lines into `out`; returns them too.
 #[wasm_bindgen(js_name = runBenchmarks)]
-pub fn run_benchmarks(out: &web_sys::HtmlElement) -> String {
+pub fn run_benchmarks(out: &web_sys::HtmlElement, render_only: bool) -> String {
     let performance = web_sys::window().and_then(|w| w.performance());
     let now_ms = move || performance.as_ref().map_or(0.0, |p| p.now());
     let mut all = String::new();
-    crate::bench::run(&now_ms, crate::bench::Size::Standard, &mut |line| {
+    let mut say = |line: String| {
         all.push_str(&line);
         all.push('\n');
         out.set_text_content(Some(&all));
-    });
+    };
+    if render_only {
+        crate::bench::run_render(&now_ms, crate::bench::Size::Standard, &mut say);
+    } else {
+        crate::bench::run(&now_ms, crate::bench::Size::Standard, &mut say);
+    }
     let _ = out.unchecked_ref::<web_sys::Element>().set_attribute("data-done", "true");
     all
 }
