@@ -394,6 +394,10 @@ fn density(c: &mut Canvas, (ox, oy): (f32, f32), rays: &[Ray], width: f32) {
                 return 0.0;
             }
             let (b, half) = ((p.bearing - lo) * per_bin, p.half * per_bin);
+            // Outside the bearings any line takes (a sonar's half circle or less of the canvas).
+            if b + half <= 0.0 || b - half >= top {
+                return 0.0;
+            }
             let (from, to) = ((b - half).clamp(0.0, top), (b + half).clamp(0.0, top));
             let start = r.max(0.0) as usize * stride;
             let Some(row) = table.get(start..start + stride) else { return 0.0 };
@@ -534,7 +538,7 @@ pub fn discs(
     let (fill_src, ring_src) = (Packed::of(colour), Packed::of(outline.map_or([0; 4], |(c, _)| c)));
     let outer = radius + ring + 0.5;
     let span = (2 * reach + 1).max(0) as usize;
-    let (mut fills, mut rings) = (vec![0u16; span], vec![0u16; span]);
+    let (mut fills, mut rings, mut dists) = (vec![0u16; span], vec![0u16; span], vec![0f32; span]);
     let quantise = |a: f32| (a.min(1.0) * 256.0) as u16;
     for &(cx, cy) in centres {
         if !(cx.is_finite() && cy.is_finite()) {
@@ -557,12 +561,20 @@ pub fn discs(
                 continue;
             }
             let n = (x1 - x0 + 1) as usize;
-            for (k, (f, r)) in fills[..n].iter_mut().zip(&mut rings[..n]).enumerate() {
+            // Distances first, then each coverage in a straight loop (vector instructions).
+            for (k, d) in dists[..n].iter_mut().enumerate() {
                 let px = (x0 + k as i32) as f32 + 0.5 - cx;
-                let d = (px * px + py * py).sqrt();
-                *f = if filled { quantise(alpha * (radius + 0.5 - d).clamp(0.0, 1.0)) } else { 0 };
-                *r = outline
-                    .map_or(0, |(_, w)| quantise(alpha * (w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0).min(w)));
+                *d = (px * px + py * py).sqrt();
+            }
+            if filled {
+                for (f, &d) in fills[..n].iter_mut().zip(&dists[..n]) {
+                    *f = quantise(alpha * (radius + 0.5 - d).clamp(0.0, 1.0));
+                }
+            }
+            if let Some((_, w)) = outline {
+                for (r, &d) in rings[..n].iter_mut().zip(&dists[..n]) {
+                    *r = quantise(alpha * (w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0).min(w));
+                }
             }
             let start = ((y * w + x0) * 4) as usize;
             let Some(line) = c.data.get_mut(start..start + 4 * n) else { continue };
