@@ -179,16 +179,12 @@ pub fn run(now_ms: &dyn Fn() -> f64, size: Size, say: &mut dyn FnMut(String)) {
         }
     }
 
-    run_render(now_ms, size, say);
+    run_render(now_ms, sizes, say);
 }
 
-/// The suite's render cases alone (the page's `bench.html?render`): maps of 10k particles up,
-/// with and without their lines.
-pub fn run_render(now_ms: &dyn Fn() -> f64, size: Size, say: &mut dyn FnMut(String)) {
-    let sizes: &[usize] = match size {
-        Size::Standard => &[10_000, 100_000, 1_000_000],
-        Size::Full => &[10_000, 100_000, 1_000_000, 4_000_000],
-    };
+/// The suite's render cases of maps of `sizes` particles, with and without their lines (the
+/// page's `bench.html?render` runs the 100,000 alone: the frame the targets describe).
+pub fn run_render(now_ms: &dyn Fn() -> f64, sizes: &[usize], say: &mut dyn FnMut(String)) {
     for &n in sizes {
         let ps = accumulated(n, 13);
         let log = Log::from_points(ps.iter().map(|p| p.pos));
@@ -206,7 +202,43 @@ pub fn run_render(now_ms: &dyn Fn() -> f64, size: Size, say: &mut dyn FnMut(Stri
             let t = median_ms(now_ms, 3, || render::render(&mut pm, &a, &view, layers));
             say(format!("render  1200x900, {n} {name}, {} centroids: {t:.2} ms", a.counts().shown));
         }
+        if n == 100_000 {
+            render_parts(now_ms, &mut pm, &a, &view, say);
+        }
     }
+}
+
+/// The full frame's parts: building its marks, then drawing each kind of mark (medians of 5).
+fn render_parts(
+    now_ms: &dyn Fn() -> f64,
+    pm: &mut tiny_skia::Pixmap,
+    a: &Analysis,
+    view: &render::View,
+    say: &mut dyn FnMut(String),
+) {
+    use render::Mark;
+    let layers = Layers::default();
+    let build = median_ms(now_ms, 5, || {
+        black_box(render::marks(a, view, layers));
+    });
+    let marks = render::marks(a, view, layers);
+    let kinds: [(&str, fn(&Mark) -> bool); 5] = [
+        ("fan", |m| matches!(m, Mark::Fan { .. })),
+        ("particles", |m| matches!(m, Mark::Discs { centres, .. } if centres.len() > 1)),
+        ("centroids", |m| matches!(m, Mark::Discs { centres, .. } if centres.len() <= 1)),
+        ("labels", |m| matches!(m, Mark::Text { .. })),
+        ("lines", |m| matches!(m, Mark::Lines { .. })),
+    ];
+    let mut line = format!("render parts  100000 particles + lines: marks {build:.2} ms");
+    for (name, is) in kinds {
+        let t = median_ms(now_ms, 5, || {
+            for m in marks.iter().filter(|m| is(m)) {
+                render::rasterize_one(pm, m);
+            }
+        });
+        line.push_str(&format!(", {name} {t:.2}"));
+    }
+    say(line);
 }
 
 #[cfg(test)]

@@ -23,6 +23,27 @@ struct Canvas<'a> {
     h: i32,
 }
 
+/// `a.min(b)` as one comparison (`b` never NaN). wasm has no instruction with `f32::min`'s NaN
+/// rule, so that is a call to `fminf`: in a per-pixel loop, a large part of its time.
+#[inline(always)]
+fn lesser(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// `a.max(b)` as one comparison (`b` never NaN); see [`lesser`].
+#[inline(always)]
+fn greater(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
 /// An opaque colour laid out for [`mix`]: red and blue in one word, green and alpha in another.
 #[derive(Clone, Copy)]
 struct Packed {
@@ -128,7 +149,7 @@ fn wu(c: &mut Canvas, x0: f32, y0: f32, x1: f32, y1: f32, colour: [u8; 4], a: f3
     let mut y = y0 + gradient * (x - x0);
     while x <= end {
         // The ends are cut to the segment's extent (half a pixel at each end).
-        let cover = ((x + 0.5).min(x1 + 0.5) - (x - 0.5).max(x0 - 0.5)).min(1.0);
+        let cover = lesser(lesser(x + 0.5, x1 + 0.5) - greater(x - 0.5, x0 - 0.5), 1.0);
         if cover > 0.0 {
             let base = y.floor();
             let f = y - base;
@@ -179,7 +200,7 @@ pub fn fan(pixmap: &mut Pixmap, origin: (f32, f32), rays: &[Ray], width: f32) {
     let limit = DENSE_AFTER_CANVASES * f64::from(w) * f64::from(h) / f64::from(strands);
     let mut length = 0.0;
     for r in rays {
-        length += f64::from(((r.end.0 - ox).powi(2) + (r.end.1 - oy).powi(2)).sqrt()).min(f64::from(w + h));
+        length += f64::from(lesser(((r.end.0 - ox).powi(2) + (r.end.1 - oy).powi(2)).sqrt(), (w + h) as f32));
         if length > limit {
             break;
         }
@@ -299,7 +320,7 @@ fn density(c: &mut Canvas, (ox, oy): (f32, f32), rays: &[Ray], width: f32) {
             if last.1 == 0 {
                 continue;
             }
-            (lo, hi, longest) = (lo.min(bearing), hi.max(bearing), longest.max(len));
+            (lo, hi, longest) = (lesser(bearing, lo), greater(bearing, hi), greater(len, longest));
             polar.push((bearing, len, last.1));
         }
         if polar.is_empty() {
@@ -399,7 +420,7 @@ fn density(c: &mut Canvas, (ox, oy): (f32, f32), rays: &[Ray], width: f32) {
                 return 0.0;
             }
             let (from, to) = ((b - half).clamp(0.0, top), (b + half).clamp(0.0, top));
-            let start = r.max(0.0) as usize * stride;
+            let start = greater(r, 0.0) as usize * stride;
             let Some(row) = table.get(start..start + stride) else { return 0.0 };
             let (i, j) = (from as usize, to as usize);
             let (fp, fq) = (from - i as f32, to - j as f32);
@@ -539,7 +560,7 @@ pub fn discs(
     let outer = radius + ring + 0.5;
     let span = (2 * reach + 1).max(0) as usize;
     let (mut fills, mut rings, mut dists) = (vec![0u16; span], vec![0u16; span], vec![0f32; span]);
-    let quantise = |a: f32| (a.min(1.0) * 256.0) as u16;
+    let quantise = |a: f32| (lesser(a, 1.0) * 256.0) as u16;
     for &(cx, cy) in centres {
         if !(cx.is_finite() && cy.is_finite()) {
             continue;
@@ -573,7 +594,7 @@ pub fn discs(
             }
             if let Some((_, w)) = outline {
                 for (r, &d) in rings[..n].iter_mut().zip(&dists[..n]) {
-                    *r = quantise(alpha * (w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0).min(w));
+                    *r = quantise(alpha * lesser((w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0), w));
                 }
             }
             let start = ((y * w + x0) * 4) as usize;

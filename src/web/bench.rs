@@ -4,8 +4,8 @@
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
-/// Runs the suite (up to 1M particles), or only its render cases if `render_only`, and writes
-/// its lines into `out`; returns them too.
+/// Runs the suite (up to 1M particles), or only its render case of 100,000 particles if
+/// `render_only`, and writes its lines into `out`; returns them too.
 #[wasm_bindgen(js_name = runBenchmarks)]
 pub fn run_benchmarks(out: &web_sys::HtmlElement, render_only: bool) -> String {
     let performance = web_sys::window().and_then(|w| w.performance());
@@ -17,7 +17,7 @@ pub fn run_benchmarks(out: &web_sys::HtmlElement, render_only: bool) -> String {
         out.set_text_content(Some(&all));
     };
     if render_only {
-        crate::bench::run_render(&now_ms, crate::bench::Size::Standard, &mut say);
+        crate::bench::run_render(&now_ms, &[100_000], &mut say);
     } else {
         crate::bench::run(&now_ms, crate::bench::Size::Standard, &mut say);
     }
