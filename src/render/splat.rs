@@ -663,6 +663,11 @@ fn blend_block(px: &mut [u8; 4 * RUN], b: &Block) {
 /// [`discs`] for many small discs: the coverage of a disc depends only on where its centre falls
 /// within its pixel, so it is computed once per sub-pixel position and stamped, in blocks of
 /// four pixels: a hundred thousand particles cost a few milliseconds rather than forty.
+///
+/// Filled discs without a ring that land on the same pixel at the same sub-pixel position
+/// (particles of one wall seen sweep after sweep: dozens per pixel) are stamped once, at the
+/// opacity that many of them compound to, `1 − (1 − a)ⁿ`: what drawing them one over another
+/// gives, up to rounding.
 #[allow(clippy::too_many_arguments)]
 fn stamp_discs(
     c: &mut Canvas,
@@ -678,9 +683,10 @@ fn stamp_discs(
     let side = 2 * reach + 1;
     let fill_src = Packed::of(colour);
     let ring_src = Packed::of(outline.map_or([0; 4], |(c, _)| c));
-    // Each stamp's blocks, row by row: a row's fill blocks, then its ring blocks (each pixel
-    // gets its fill, then its ring).
-    let stamps: Vec<Vec<Block>> = (0..SUBPIXEL * SUBPIXEL)
+    // Each stamp's shape: its blocks' places and their pixels' fill and ring opacities (0–1),
+    // row by row.
+    type Shape = Vec<(i32, i32, [f32; RUN], [f32; RUN])>;
+    let shapes: Vec<Shape> = (0..SUBPIXEL * SUBPIXEL)
         .map(|k| {
             let fx = ((k % SUBPIXEL) as f32 + 0.5) / SUBPIXEL as f32;
             let fy = ((k / SUBPIXEL) as f32 + 0.5) / SUBPIXEL as f32;
@@ -689,46 +695,107 @@ fn stamp_discs(
                 let d = (px * px + py * py).sqrt();
                 let fill = if filled { (radius + 0.5 - d).clamp(0.0, 1.0) } else { 0.0 };
                 let ring = outline.map_or(0.0, |(_, w)| (w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0).min(w));
-                ((fill * a * 256.0) as u16, (ring * a * 256.0) as u16)
+                (fill * a, ring * a)
             };
-            let mut blocks = Vec::new();
+            let mut shape = Shape::new();
             for y in -reach..=reach {
-                let inked: Vec<i32> = (-reach..=reach).filter(|&x| cover(x, y) != (0, 0)).collect();
+                let inked: Vec<i32> = (-reach..=reach).filter(|&x| cover(x, y) != (0.0, 0.0)).collect();
                 let (Some(&first), Some(&last)) = (inked.first(), inked.last()) else { continue };
                 // Whole blocks, kept within the disc's box where they fit (ending at its right
                 // edge if need be); the pixels past the ink are zeros, which leave a pixel as is.
                 let len = (last - first + RUN as i32) / RUN as i32 * RUN as i32;
                 let start = if len <= side { first.min(reach + 1 - len) } else { first };
-                for (src, pick) in [(fill_src, 0), (ring_src, 1)] {
-                    for dx in (start..start + len).step_by(RUN) {
-                        let alphas = std::array::from_fn(|i| {
-                            let (f, r) = cover(dx + i as i32, y);
-                            if pick == 0 {
-                                f
-                            } else {
-                                r
-                            }
-                        });
-                        blocks.extend(Block::new(y, dx, src, alphas));
-                    }
+                for dx in (start..start + len).step_by(RUN) {
+                    let (fill, ring) = (
+                        std::array::from_fn(|i| cover(dx + i as i32, y).0),
+                        std::array::from_fn(|i| cover(dx + i as i32, y).1),
+                    );
+                    shape.push((y, dx, fill, ring));
                 }
             }
-            blocks
+            shape
         })
         .collect();
+    // A shape's blocks for `n` discs one over another: a row's fill blocks, then its ring blocks
+    // (each pixel gets its fill, then its ring). One disc: its opacities in 1/256ths, as
+    // [`discs`] rounds them.
+    let blocks = |shape: &Shape, n: u32| -> Vec<Block> {
+        let quantise = |o: f32| {
+            if n == 1 {
+                return (o * 256.0) as u16;
+            }
+            // What is left of the pixel after n discs, each at its own rounded opacity.
+            let one = 1.0 - f32::from((o * 256.0) as u16) / 256.0;
+            let mut left = 1.0f32;
+            for _ in 0..n {
+                left *= one;
+            }
+            ((1.0 - left) * 256.0 + 0.5) as u16
+        };
+        let mut out = Vec::new();
+        let mut k = 0;
+        while k < shape.len() {
+            let row = shape[k].0;
+            let end = shape[k..].iter().position(|b| b.0 != row).map_or(shape.len(), |e| k + e);
+            for &(dy, dx, fill, _) in &shape[k..end] {
+                out.extend(Block::new(dy, dx, fill_src, fill.map(quantise)));
+            }
+            for &(dy, dx, _, ring) in &shape[k..end] {
+                out.extend(Block::new(dy, dx, ring_src, ring.map(quantise)));
+            }
+            k = end;
+        }
+        out
+    };
     let (w, h) = (c.w, c.h);
-    for &(cx, cy) in centres {
-        if !(cx.is_finite() && cy.is_finite()) {
-            continue;
-        }
-        let (fx, fy) = (cx.floor(), cy.floor());
-        let (ix, iy) = (fx as i32, fy as i32);
-        if ix + reach < 0 || iy + reach < 0 || ix - reach >= w || iy - reach >= h {
-            continue;
-        }
-        let sx = (((cx - fx) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
-        let sy = (((cy - fy) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
-        let stamp = &stamps[sy * SUBPIXEL + sx];
+    // Each disc as its pixel and sub-pixel position, in one number.
+    let (gw, sub_bits) = ((w + 2 * reach) as u32, (SUBPIXEL * SUBPIXEL).trailing_zeros());
+    let mut keys: Vec<u32> = centres
+        .iter()
+        .filter_map(|&(cx, cy)| {
+            if !(cx.is_finite() && cy.is_finite()) {
+                return None;
+            }
+            let (fx, fy) = (cx.floor(), cy.floor());
+            let (ix, iy) = (fx as i32, fy as i32);
+            if ix + reach < 0 || iy + reach < 0 || ix - reach >= w || iy - reach >= h {
+                return None;
+            }
+            let sx = (((cx - fx) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
+            let sy = (((cy - fy) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
+            let place = (iy + reach) as u32 * gw + (ix + reach) as u32;
+            Some(place << sub_bits | (sy * SUBPIXEL + sx) as u32)
+        })
+        .collect();
+    // Only discs that compound by their count are merged: filled, no ring.
+    let merge = outline.is_none();
+    if merge {
+        radix_sort(&mut keys);
+    }
+    let singles: Vec<Vec<Block>> = shapes.iter().map(|s| blocks(s, 1)).collect();
+    // Stamps for n discs at once, made as counts turn up: (shape, n) → blocks.
+    let mut multiples: Vec<Vec<(u32, Vec<Block>)>> = shapes.iter().map(|_| Vec::new()).collect();
+    let mut k = 0;
+    while k < keys.len() {
+        let key = keys[k];
+        let n = if merge { keys[k..].iter().take_while(|&&q| q == key).count() } else { 1 };
+        k += n;
+        let (place, sub) = (key >> sub_bits, (key & ((1 << sub_bits) - 1)) as usize);
+        let (ix, iy) = ((place % gw) as i32 - reach, (place / gw) as i32 - reach);
+        let stamp = match n {
+            1 => &singles[sub],
+            _ => {
+                let made = &mut multiples[sub];
+                let at = match made.iter().position(|(m, _)| *m == n as u32) {
+                    Some(at) => at,
+                    None => {
+                        made.push((n as u32, blocks(&shapes[sub], n as u32)));
+                        made.len() - 1
+                    }
+                };
+                &made[at].1
+            }
+        };
         // The blocks stay within the disc's box but for rows wider than it can hold in whole
         // blocks (a box narrower than a block): those discs are clipped pixel by pixel.
         let whole = ix - reach >= 0 && iy - reach >= 0 && ix + reach + RUN as i32 <= w && iy + reach < h;
@@ -755,6 +822,30 @@ fn stamp_discs(
                 }
             }
         }
+    }
+}
+
+/// Sorts `keys` by their 33 low bits (all of a u32): three passes of an 11-bit counting sort,
+/// a fraction of a comparison sort's time for a hundred thousand.
+fn radix_sort(keys: &mut Vec<u32>) {
+    const DIGIT: u32 = 11;
+    let mut spare = vec![0u32; keys.len()];
+    for pass in 0..3 {
+        let shift = pass * DIGIT;
+        let digit = |k: u32| ((k >> shift) & ((1 << DIGIT) - 1)) as usize;
+        let mut starts = vec![0usize; (1 << DIGIT) + 1];
+        for &k in keys.iter() {
+            starts[digit(k) + 1] += 1;
+        }
+        for i in 1..starts.len() {
+            starts[i] += starts[i - 1];
+        }
+        for &k in keys.iter() {
+            let d = digit(k);
+            spare[starts[d]] = k;
+            starts[d] += 1;
+        }
+        std::mem::swap(keys, &mut spare);
     }
 }
 
@@ -956,6 +1047,39 @@ mod tests {
         discs(&mut edge, &[(0.0, 10.0); STAMP_AFTER], 2.2, [255, 255, 255, 255], 1.0, true, None);
         assert_eq!(at(&edge, 19, 9), 0);
         assert!(at(&edge, 0, 10) > 200);
+    }
+
+    #[test]
+    fn coincident_discs_stamped_once_compound_as_drawn_one_over_another() {
+        // Discs on the same few places (a wall's particles), faint and opaque: merged by count.
+        // The places are sub-pixel centres, where a stamp is exact, so that only the merging
+        // differs from drawing them one by one.
+        let centres: Vec<(f32, f32)> =
+            (0..STAMP_AFTER * 8).map(|k| (10.375 + (k % 5) as f32 * 3.25, 12.625 + (k % 3) as f32 * 0.25)).collect();
+        let colour = [255u8, 200, 100, 255];
+        for alpha in [0.05f32, 0.3, 1.0] {
+            let mut stamped = canvas(40, 30);
+            discs(&mut stamped, &centres, 2.2, colour, alpha, true, None);
+            // The reference, unrounded: over black, a channel is its colour times one minus
+            // the product of what each disc (at its opacity in 1/256ths) leaves.
+            for y in 0..30 {
+                for x in 0..40 {
+                    let left: f64 = centres
+                        .iter()
+                        .map(|&(cx, cy)| {
+                            let (px, py) = (x as f32 + 0.5 - cx, y as f32 + 0.5 - cy);
+                            let cover = (2.2 + 0.5 - (px * px + py * py).sqrt()).clamp(0.0, 1.0);
+                            1.0 - f64::from((cover * alpha * 256.0) as u16) / 256.0
+                        })
+                        .product();
+                    let px = stamped.pixel(x, y).expect("inside");
+                    for (got, want) in [px.red(), px.green(), px.blue()].into_iter().zip(colour) {
+                        let want = f64::from(want) * (1.0 - left);
+                        assert!((f64::from(got) - want).abs() <= 1.5, "alpha {alpha} ({x}, {y}): {got} vs {want}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]
