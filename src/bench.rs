@@ -222,7 +222,8 @@ fn render_parts(
         black_box(render::marks(a, view, layers));
     });
     let marks = render::marks(a, view, layers);
-    let kinds: [(&str, fn(&Mark) -> bool); 5] = [
+    type Kind = (&'static str, fn(&Mark) -> bool);
+    let kinds: [Kind; 5] = [
         ("fan", |m| matches!(m, Mark::Fan { .. })),
         ("particles", |m| matches!(m, Mark::Discs { centres, .. } if centres.len() > 1)),
         ("centroids", |m| matches!(m, Mark::Discs { centres, .. } if centres.len() <= 1)),
