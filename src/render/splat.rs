@@ -487,15 +487,21 @@ fn blend_samples(c: &mut Canvas, src: Packed, columns: usize, sample_row: impl F
             if yy >= h {
                 break;
             }
+            // Only the span of the row that some line crosses (often half of it or less).
+            let (Some(first), Some(last)) = (samples.iter().position(|&s| s > 0), samples.iter().rposition(|&s| s > 0))
+            else {
+                continue;
+            };
+            let (x0, x1) = ((2 * first).saturating_sub(1).min(w as usize), (2 * last + 2).min(w as usize));
             // Two pixels per sample: on it, and halfway to the next.
-            for (pair, s) in alphas.chunks_mut(2).zip(samples.windows(2)) {
+            for (pair, s) in alphas.chunks_mut(2).zip(samples.windows(2)).skip(x0 / 2).take((x1 + 1) / 2 - x0 / 2) {
                 pair[0] = s[0].min(256) as u16;
                 if let Some(b) = pair.get_mut(1) {
                     *b = ((s[0] + s[1]) / 2).min(256) as u16;
                 }
             }
             let line = &mut c.data[(yy * w * 4) as usize..((yy + 1) * w * 4) as usize];
-            blend_run(line, src, &alphas);
+            blend_run(&mut line[x0 * 4..x1 * 4], src, &alphas[x0..x1]);
         }
         std::mem::swap(&mut above, &mut below);
     }
