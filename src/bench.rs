@@ -208,7 +208,8 @@ pub fn run_render(now_ms: &dyn Fn() -> f64, sizes: &[usize], say: &mut dyn FnMut
     }
 }
 
-/// The full frame's parts: building its marks, then drawing each kind of mark (medians of 5).
+/// The full frame's parts: building its marks, drawing them all, and each kind of mark on its own
+/// (medians of 5).
 fn render_parts(
     now_ms: &dyn Fn() -> f64,
     pm: &mut tiny_skia::Pixmap,
@@ -230,16 +231,17 @@ fn render_parts(
         ("labels", |m| matches!(m, Mark::Text { .. })),
         ("lines", |m| matches!(m, Mark::Lines { .. })),
     ];
-    let mut line = format!("render parts  100000 particles + lines: marks {build:.2} ms");
+    let all = median_ms(now_ms, 5, || render::rasterize(pm, &marks));
+    let mut line = format!("render parts  100000 particles + lines: marks {build:.2} ms, rasterize {all:.2} (");
     for (name, is) in kinds {
         let t = median_ms(now_ms, 5, || {
             for m in marks.iter().filter(|m| is(m)) {
                 render::rasterize_one(pm, m);
             }
         });
-        line.push_str(&format!(", {name} {t:.2}"));
+        line.push_str(&format!("{}{name} {t:.2}", if name == "fan" { "" } else { ", " }));
     }
-    say(line);
+    say(line + ")");
 }
 
 #[cfg(test)]
