@@ -2,33 +2,44 @@
 //! in parts: `cargo run --release --example frame [runs]`. Medians of this thread's CPU time
 //! (Linux); for profiling the frame.
 
-/// This thread's CPU time (the machine is shared: wall time counts other jobs' slices too).
-#[derive(Clone, Copy)]
-struct Instant(f64);
+/// This thread's CPU time on 64-bit Linux (the machine is shared: wall time counts other jobs'
+/// slices too); elsewhere, wall time.
+#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
+mod clock {
+    #[derive(Clone, Copy)]
+    pub struct Instant(f64);
 
-#[repr(C)]
-struct Timespec {
-    sec: i64,
-    nsec: i64,
-}
-
-extern "C" {
-    fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
-}
-
-impl Instant {
-    fn now() -> Instant {
-        let mut ts = Timespec { sec: 0, nsec: 0 };
-        // CLOCK_THREAD_CPUTIME_ID (Linux).
-        // SAFETY: clock_gettime writes one timespec through a valid pointer.
-        unsafe { clock_gettime(3, &mut ts) };
-        Instant(ts.sec as f64 + ts.nsec as f64 * 1e-9)
+    #[repr(C)]
+    struct Timespec {
+        sec: i64,
+        nsec: i64,
     }
 
-    fn elapsed(self) -> std::time::Duration {
-        std::time::Duration::from_secs_f64((Instant::now().0 - self.0).max(0.0))
+    extern "C" {
+        fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
+    }
+
+    /// Linux's CLOCK_THREAD_CPUTIME_ID.
+    const THREAD_CPU_TIME: i32 = 3;
+
+    impl Instant {
+        pub fn now() -> Instant {
+            let mut ts = Timespec { sec: 0, nsec: 0 };
+            // SAFETY: clock_gettime writes one timespec through a valid pointer.
+            unsafe { clock_gettime(THREAD_CPU_TIME, &mut ts) };
+            Instant(ts.sec as f64 + ts.nsec as f64 * 1e-9)
+        }
+
+        pub fn elapsed(self) -> std::time::Duration {
+            std::time::Duration::from_secs_f64((Instant::now().0 - self.0).max(0.0))
+        }
     }
 }
+#[cfg(not(all(target_os = "linux", target_pointer_width = "64")))]
+mod clock {
+    pub use std::time::Instant;
+}
+use clock::Instant;
 
 use sonarmap::analysis::{Analysis, Scope};
 use sonarmap::cluster::{Method, Params};

@@ -494,7 +494,7 @@ fn blend_samples(c: &mut Canvas, src: Packed, columns: usize, sample_row: impl F
             };
             let (x0, x1) = ((2 * first).saturating_sub(1).min(w as usize), (2 * last + 2).min(w as usize));
             // Two pixels per sample: on it, and halfway to the next.
-            for (pair, s) in alphas.chunks_mut(2).zip(samples.windows(2)).skip(x0 / 2).take((x1 + 1) / 2 - x0 / 2) {
+            for (pair, s) in alphas.chunks_mut(2).zip(samples.windows(2)).skip(x0 / 2).take(x1.div_ceil(2) - x0 / 2) {
                 pair[0] = s[0].min(256) as u16;
                 if let Some(b) = pair.get_mut(1) {
                     *b = ((s[0] + s[1]) / 2).min(256) as u16;
