@@ -113,8 +113,10 @@ fn wu(c: &mut Canvas, x0: f32, y0: f32, x1: f32, y1: f32, colour: [u8; 4], a: f3
     // Clip the run to the canvas: along the major axis, and to where the minor coordinate is
     // on the canvas (a detection line from an off-screen sensor costs nothing off-screen).
     let (major, minor) = if steep { (c.h, c.w) } else { (c.w, c.h) };
-    let mut start = x0.round().max(-1.0);
-    let mut end = x1.round().min(major as f32);
+    // Nearest pixels, ties up (`round` is a call in wasm; ties differ from it only below zero,
+    // off the canvas).
+    let mut start = greater((x0 + 0.5).floor(), -1.0);
+    let mut end = lesser((x1 + 0.5).floor(), major as f32);
     if gradient != 0.0 {
         let (a_, b_) = (x0 + (-1.0 - y0) / gradient, x0 + (minor as f32 - y0) / gradient);
         let (lo, hi) = if a_ < b_ { (a_, b_) } else { (b_, a_) };
@@ -296,7 +298,7 @@ fn density(c: &mut Canvas, (ox, oy): (f32, f32), rays: &[Ray], width: f32) {
     let view = [w as u32, h as u32, ox.to_bits(), oy.to_bits()];
     DENSE.with(|scratch| {
         let mut scratch = scratch.borrow_mut();
-        let Dense { view: cached, places, polar, table } = &mut *scratch;
+        let Dense { view: cached, places, polar, table, lut } = &mut *scratch;
         // The rays in polar form (bearing, length, optical depth), and the span they cover:
         // the table need only cover that, not the whole canvas (a sonar sees a half circle or
         // less of it).
@@ -400,8 +402,10 @@ fn density(c: &mut Canvas, (ox, oy): (f32, f32), rays: &[Ray], width: f32) {
             }
             *cached = view;
         }
-        let lut: Vec<u32> =
-            (0..LUT_LEN).map(|k| ((1.0 - (-(k as f32) / LUT_STEP).exp()) * 256.0).round() as u32).collect();
+        if lut.len() != LUT_LEN {
+            *lut = (0..LUT_LEN).map(|k| ((1.0 - (-(k as f32) / LUT_STEP).exp()) * 256.0).round() as u32).collect();
+        }
+        let lut = &lut[..];
         let to_lut = LUT_STEP * scale as f32 / DEPTH_UNIT;
         let top = bins as f32 - 1e-3;
         let rows_f = rows as f32;
@@ -454,13 +458,15 @@ struct Place {
 }
 
 /// What [`density`] keeps between frames: the view its samples' places are for (canvas size and
-/// origin) and those places, and its buffers (the rays in polar form, the table).
+/// origin) and those places, and its buffers (the rays in polar form, the table, the opacities).
 #[derive(Default)]
 struct Dense {
     view: [u32; 4],
     places: Vec<Place>,
     polar: Vec<(f32, f32, u32)>,
     table: Vec<u32>,
+    /// Opacity by optical depth (see [`LUT_STEP`]), made once.
+    lut: Vec<u32>,
 }
 
 thread_local! {
