@@ -541,7 +541,7 @@ fn grid_marks(view: &View) -> Vec<Mark> {
 
 /// Draws `marks` into `pixmap` over the map's background.
 pub fn rasterize(pixmap: &mut Pixmap, marks: &[Mark]) {
-    pixmap.fill(style::colour(style::BACKGROUND, 1.0));
+    splat::fill(pixmap, style::BACKGROUND);
     for m in marks {
         rasterize_one(pixmap, m);
     }

@@ -72,6 +72,21 @@ fn mix(px: &mut [u8], src: Packed, a: u32) {
     }
 }
 
+/// Fills the whole map with the opaque `colour`: one pixel, then copies of what is filled so far
+/// (doubling: a few large copies), where tiny-skia's fill paints pixel by pixel, a millisecond
+/// a frame in wasm.
+pub fn fill(pixmap: &mut Pixmap, colour: [u8; 4]) {
+    let data = pixmap.data_mut();
+    let Some(first) = data.first_chunk_mut::<4>() else { return };
+    *first = [colour[0], colour[1], colour[2], 255];
+    let mut done = 4;
+    while done < data.len() {
+        let n = done.min(data.len() - done);
+        data.copy_within(..n, done);
+        done += n;
+    }
+}
+
 /// Draws anti-aliased straight segments of `width` device px (≤ [`MAX_LINE_WIDTH`]).
 pub fn lines(pixmap: &mut Pixmap, paths: &[Vec<(f32, f32)>], colour: [u8; 4], alpha: f32, width: f32) {
     let (w, h) = (pixmap.width() as i32, pixmap.height() as i32);
@@ -873,6 +888,17 @@ mod tests {
 
     fn at(pm: &Pixmap, x: u32, y: u32) -> u8 {
         pm.pixel(x, y).map_or(0, |p| p.red())
+    }
+
+    #[test]
+    fn the_fill_is_tiny_skias() {
+        for (w, h) in [(1, 1), (3, 7), (64, 48), (1200, 900)] {
+            let mut fast = Pixmap::new(w, h).expect("size");
+            fill(&mut fast, crate::render::style::BACKGROUND);
+            let mut exact = Pixmap::new(w, h).expect("size");
+            exact.fill(crate::render::style::colour(crate::render::style::BACKGROUND, 1.0));
+            assert!(fast.data() == exact.data(), "{w} x {h}");
+        }
     }
 
     #[test]
