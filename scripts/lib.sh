@@ -97,7 +97,7 @@ bindgen_and_optimise() {
   if [ -x "$opt" ]; then
     say "optimising ${out#"$ROOT/"}/sonarmap_bg.wasm for size (wasm-opt -Oz)"
     "$opt" -Oz --strip-producers --strip-debug \
-      --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
+      --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext --enable-simd \
       --enable-reference-types --enable-multivalue --enable-mutable-globals \
       "$out/sonarmap_bg.wasm" -o "$out/sonarmap_bg.wasm"
   else

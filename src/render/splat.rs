@@ -23,17 +23,24 @@ struct Canvas<'a> {
     h: i32,
 }
 
-impl Canvas<'_> {
-    /// Blends `colour` (straight RGB) at opacity `a` (0–1) onto pixel `(x, y)`, if inside.
-    #[inline]
-    fn blend(&mut self, x: i32, y: i32, colour: [u8; 4], a: f32) {
-        if x < 0 || y < 0 || x >= self.w || y >= self.h || a <= 0.0 {
-            return;
-        }
-        let k = ((y * self.w + x) * 4) as usize;
-        if let Some(px) = self.data.get_mut(k..k + 4) {
-            mix(px, Packed::of(colour), (a.min(1.0) * 256.0) as u32);
-        }
+/// `a.min(b)` as one comparison (`b` never NaN). wasm has no instruction with `f32::min`'s NaN
+/// rule, so that is a call to `fminf`: in a per-pixel loop, a large part of its time.
+#[inline(always)]
+fn lesser(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// `a.max(b)` as one comparison (`b` never NaN); see [`lesser`].
+#[inline(always)]
+fn greater(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
     }
 }
 
@@ -62,6 +69,21 @@ fn mix(px: &mut [u8], src: Packed, a: u32) {
         let rb = ((src.rb * a + (d & 0x00ff_00ff) * na + 0x0080_0080) >> 8) & 0x00ff_00ff;
         let ga = ((src.ga * a + ((d >> 8) & 0x00ff_00ff) * na + 0x0080_0080) >> 8) & 0x00ff_00ff;
         *p = (rb | ga << 8).to_le_bytes();
+    }
+}
+
+/// Fills the whole map with the opaque `colour`: one pixel, then copies of what is filled so far
+/// (doubling: a few large copies), where tiny-skia's fill paints pixel by pixel, a millisecond
+/// a frame in wasm.
+pub fn fill(pixmap: &mut Pixmap, colour: [u8; 4]) {
+    let data = pixmap.data_mut();
+    let Some(first) = data.first_chunk_mut::<4>() else { return };
+    *first = [colour[0], colour[1], colour[2], 255];
+    let mut done = 4;
+    while done < data.len() {
+        let n = done.min(data.len() - done);
+        data.copy_within(..n, done);
+        done += n;
     }
 }
 
@@ -106,8 +128,10 @@ fn wu(c: &mut Canvas, x0: f32, y0: f32, x1: f32, y1: f32, colour: [u8; 4], a: f3
     // Clip the run to the canvas: along the major axis, and to where the minor coordinate is
     // on the canvas (a detection line from an off-screen sensor costs nothing off-screen).
     let (major, minor) = if steep { (c.h, c.w) } else { (c.w, c.h) };
-    let mut start = x0.round().max(-1.0);
-    let mut end = x1.round().min(major as f32);
+    // Nearest pixels, ties up (`round` is a call in wasm; ties differ from it only below zero,
+    // off the canvas).
+    let mut start = greater((x0 + 0.5).floor(), -1.0);
+    let mut end = lesser((x1 + 0.5).floor(), major as f32);
     if gradient != 0.0 {
         let (a_, b_) = (x0 + (-1.0 - y0) / gradient, x0 + (minor as f32 - y0) / gradient);
         let (lo, hi) = if a_ < b_ { (a_, b_) } else { (b_, a_) };
@@ -142,7 +166,7 @@ fn wu(c: &mut Canvas, x0: f32, y0: f32, x1: f32, y1: f32, colour: [u8; 4], a: f3
     let mut y = y0 + gradient * (x - x0);
     while x <= end {
         // The ends are cut to the segment's extent (half a pixel at each end).
-        let cover = ((x + 0.5).min(x1 + 0.5) - (x - 0.5).max(x0 - 0.5)).min(1.0);
+        let cover = lesser(lesser(x + 0.5, x1 + 0.5) - greater(x - 0.5, x0 - 0.5), 1.0);
         if cover > 0.0 {
             let base = y.floor();
             let f = y - base;
@@ -188,11 +212,17 @@ pub fn fan(pixmap: &mut Pixmap, origin: (f32, f32), rays: &[Ray], width: f32) {
         return;
     }
     let strands = width.ceil().max(1.0) as i32;
-    let length: f64 = rays
-        .iter()
-        .map(|r| f64::from(((r.end.0 - ox).powi(2) + (r.end.1 - oy).powi(2)).sqrt()).min(f64::from(w + h)))
-        .sum();
-    if length * f64::from(strands) <= DENSE_AFTER_CANVASES * f64::from(w) * f64::from(h) {
+    // The lines' total length, counted only until it passes the limit (a few thousand of a
+    // hundred thousand lines).
+    let limit = DENSE_AFTER_CANVASES * f64::from(w) * f64::from(h) / f64::from(strands);
+    let mut length = 0.0;
+    for r in rays {
+        length += f64::from(lesser(((r.end.0 - ox).powi(2) + (r.end.1 - oy).powi(2)).sqrt(), (w + h) as f32));
+        if length > limit {
+            break;
+        }
+    }
+    if length <= limit {
         let each = (width / strands as f32).min(1.0);
         for r in rays {
             let (dx, dy) = (r.end.0 - ox, r.end.1 - oy);
@@ -216,8 +246,9 @@ const DEPTH_UNIT: f32 = 256.0;
 /// The table of opacity by optical depth, in steps of 1/[`LUT_STEP`], up to depth 10.
 const LUT_STEP: f32 = 256.0;
 const LUT_LEN: usize = 2561;
-/// The most table cells a density may use (2.5 M cells, 10 MB).
-const MAX_CELLS: f32 = 0.6e6;
+/// The most table cells a density may use (1.2 MB: small enough to stay in a core's cache while
+/// a hundred thousand rays land in it at random).
+const MAX_CELLS: f32 = 0.3e6;
 
 /// atan(z) for |z| ≤ 1 within 3·10⁻⁵ rad (an odd polynomial fitted by least squares): the
 /// density reads a bearing for every pixel, and the library's `atan2` is several times slower.
@@ -271,124 +302,156 @@ fn density(c: &mut Canvas, (ox, oy): (f32, f32), rays: &[Ray], width: f32) {
             a
         }
     };
-    let (lo, hi) = if inside {
+    let (canvas_lo, canvas_hi) = if inside {
         (-PI, PI)
     } else {
         corners.iter().map(|&(x, y)| relative(x - ox, y - oy)).fold((PI, -PI), |(l, h), a| (l.min(a), h.max(a)))
     };
-    // One bearing bin is a pixel wide at the farthest corner; one length bin a pixel long,
-    // both coarser if the table would be too big.
-    let mut bins = (((hi - lo) * far).ceil() as usize).max(1);
-    let mut step = 1.0f32;
-    let mut rows = ((far - near) / step).ceil() as usize + 1;
-    let cells = bins as f32 * rows as f32;
-    if cells > MAX_CELLS {
-        let k = (cells / MAX_CELLS).sqrt();
-        bins = ((bins as f32 / k) as usize).max(1);
-        step *= k;
-        rows = ((far - near) / step).ceil() as usize + 1;
-    }
-    let per_bin = bins as f32 / (hi - lo);
-    let stride = bins + 1;
-    // table[row][1 + bin]: the depth of the rays ending in that length bin; column 0 stays 0.
-    let mut table = vec![0u32; rows * stride];
-    let mut last = (f32::NAN, 0u32);
-    let mut total = 0u64;
-    for r in rays {
-        let (dx, dy) = (r.end.0 - ox, r.end.1 - oy);
-        let len = (dx * dx + dy * dy).sqrt();
-        if len.is_nan() || len < near || r.alpha <= 0.0 {
-            continue;
-        }
-        let bearing = relative(dx, dy);
-        if !(lo..=hi).contains(&bearing) {
-            continue;
-        }
-        if r.alpha != last.0 {
-            let a = (r.alpha * width.min(1.0)).min(0.99);
-            last = (r.alpha, (-(1.0 - a).ln() * DEPTH_UNIT).round() as u32);
-        }
-        let bin = (((bearing - lo) * per_bin) as usize).min(bins - 1);
-        let row = (((len - near) / step) as usize).min(rows - 1);
-        table[row * stride + 1 + bin] = table[row * stride + 1 + bin].wrapping_add(last.1);
-        total += u64::from(last.1);
-    }
-    if total == 0 {
-        return;
-    }
-    // Sums kept in u32 wrap harmlessly as long as no pixel's sum passes 2³²; past that (many
-    // millions of lines), depths are scaled down.
-    let scale = total.div_ceil(u64::from(u32::MAX)).max(1);
-    if scale > 1 {
-        let s = scale as u32;
-        table.iter_mut().for_each(|v| *v /= s);
-    }
-    // Lines reach every length up to their own: sums from the longest down.
-    for row in (0..rows - 1).rev() {
-        let (this, next) = table.split_at_mut((row + 1) * stride);
-        for (a, b) in this[row * stride..].iter_mut().zip(&next[..stride]) {
-            *a = a.wrapping_add(*b);
-        }
-    }
-    // Then running sums over bearing: the depth between two bearings is a difference.
-    for row in table.chunks_exact_mut(stride) {
-        for k in 1..stride {
-            row[k] = row[k].wrapping_add(row[k - 1]);
-        }
-    }
-    let lut: Vec<u32> = (0..LUT_LEN).map(|k| ((1.0 - (-(k as f32) / LUT_STEP).exp()) * 256.0).round() as u32).collect();
-    let to_lut = LUT_STEP * scale as f32 / DEPTH_UNIT;
-    let src = Packed::of(DENSE_COLOUR);
-    let top = bins as f32 - 1e-3;
-    let rows_f = rows as f32;
-    let inv_step = 1.0 / step;
-    // The depth is sampled every other pixel each way and interpolated between: it varies
-    // smoothly. Where each sample reads the table (its length row and its bearing window) is
-    // the same for every frame of one view, so it is kept between frames: zooming or panning
-    // recomputes it, a new sweep or a slider does not.
     let (w, h) = (c.w, c.h);
     let columns = (w as usize) / 2 + 2;
     let sample_rows = (h as usize).div_ceil(2) + 1;
-    let key = [w as u32, h as u32, ox.to_bits(), oy.to_bits(), bins as u32, rows as u32, step.to_bits()];
-    let place = |x: i32, y: i32| -> Sample {
-        let (dx, dy) = (x as f32 + 0.5 - ox, y as f32 + 0.5 - oy);
-        let len = (dx * dx + dy * dy).sqrt();
-        let r = (len - near) * inv_step;
-        if r.is_nan() || r >= rows_f {
-            return Sample { row: u32::MAX, from: 0.0, to: 0.0 };
+    let view = [w as u32, h as u32, ox.to_bits(), oy.to_bits()];
+    DENSE.with(|scratch| {
+        let mut scratch = scratch.borrow_mut();
+        let Dense { view: cached, places, polar, table, lut } = &mut *scratch;
+        // The rays in polar form (bearing, length, optical depth), and the span they cover:
+        // the table need only cover that, not the whole canvas (a sonar sees a half circle or
+        // less of it).
+        polar.clear();
+        let mut last = (f32::NAN, 0u32);
+        let (mut lo, mut hi, mut longest) = (f32::INFINITY, f32::NEG_INFINITY, 0f32);
+        for r in rays {
+            let (dx, dy) = (r.end.0 - ox, r.end.1 - oy);
+            let len = (dx * dx + dy * dy).sqrt();
+            if len.is_nan() || len < near || r.alpha <= 0.0 {
+                continue;
+            }
+            let bearing = relative(dx, dy);
+            if !(canvas_lo..=canvas_hi).contains(&bearing) {
+                continue;
+            }
+            if r.alpha != last.0 {
+                let a = (r.alpha * width.min(1.0)).min(0.99);
+                last = (r.alpha, (-(1.0 - a).ln() * DEPTH_UNIT).round() as u32);
+            }
+            if last.1 == 0 {
+                continue;
+            }
+            (lo, hi, longest) = (lesser(bearing, lo), greater(bearing, hi), greater(len, longest));
+            polar.push((bearing, len, last.1));
         }
-        let bearing = (relative(dx, dy) - lo) * per_bin;
-        // Samples are two pixels apart: each sums a window two pixels wide (a pixel either
-        // side), halved, so every line is counted whichever samples it falls between.
-        let half = per_bin / len.max(1.0);
-        let (from, to) = ((bearing - half).clamp(0.0, top), (bearing + half).clamp(0.0, top));
-        Sample { row: ((r.max(0.0) as usize) * stride) as u32, from, to }
-    };
-    // The depth at a sample: the rays within its window that reach its distance. A bin's
-    // depth is spread evenly over its width, so the sum is smooth.
-    let depth_of = |s: &Sample| -> f32 {
-        let Some(row) = table.get(s.row as usize..s.row as usize + stride) else { return 0.0 };
-        let (i, j) = (s.from as usize, s.to as usize);
-        let (fp, fq) = (s.from - i as f32, s.to - j as f32);
-        let (pi, pj) = (row[i + 1].wrapping_sub(row[i]), row[j + 1].wrapping_sub(row[j]));
-        0.5 * (row[j].wrapping_sub(row[i]) as f32 + fq * pj as f32 - fp * pi as f32)
-    };
-    PLACES.with(|cache| {
-        let mut cache = cache.borrow_mut();
-        if cache.0 != key || cache.1.len() != sample_rows * columns {
-            cache.1.clear();
+        if polar.is_empty() {
+            return;
+        }
+        // A margin of a few pixels' width at the far end, for the samples' windows there.
+        let far = longest.min(far) + 2.0;
+        let (lo, hi) = ((lo - 4.0 / far).max(canvas_lo), (hi + 4.0 / far).min(canvas_hi));
+        // One bearing bin is a pixel wide at the farthest line's end; one length bin a pixel
+        // long, both coarser if the table would be too big.
+        let mut bins = (((hi - lo) * far).ceil() as usize).max(1);
+        let mut step = 1.0f32;
+        let mut rows = ((far - near) / step).ceil() as usize + 1;
+        let cells = bins as f32 * rows as f32;
+        if cells > MAX_CELLS {
+            let k = (cells / MAX_CELLS).sqrt();
+            bins = ((bins as f32 / k) as usize).max(1);
+            step *= k;
+            rows = ((far - near) / step).ceil() as usize + 1;
+        }
+        let per_bin = bins as f32 / (hi - lo);
+        let stride = bins + 1;
+        // table[row][1 + bin]: the depth of the rays ending in that length bin; column 0 stays
+        // 0. Kept between frames: a fresh table is fresh pages to fault in, every frame.
+        table.clear();
+        table.resize(rows * stride, 0);
+        let mut total = 0u64;
+        for &(bearing, len, depth) in polar.iter() {
+            let bin = (((bearing - lo) * per_bin) as usize).min(bins - 1);
+            let row = (((len - near) / step) as usize).min(rows - 1);
+            if let Some(cell) = table.get_mut(row * stride + 1 + bin) {
+                *cell = cell.wrapping_add(depth);
+            }
+            total += u64::from(depth);
+        }
+        // Sums kept in u32 wrap harmlessly as long as no pixel's sum passes 2³²; past that
+        // (many millions of lines), depths are scaled down.
+        let scale = total.div_ceil(u64::from(u32::MAX)).max(1);
+        if scale > 1 {
+            let s = scale as u32;
+            table.iter_mut().for_each(|v| *v /= s);
+        }
+        // Lines reach every length up to their own, and the depth between two bearings is a
+        // difference of running sums: each cell becomes the sum over its row up to its bin plus
+        // the cell of the next longer row, in one pass from the longest row down.
+        for row in (0..rows).rev() {
+            let (this, next) = table.split_at_mut((row + 1) * stride);
+            let this = &mut this[row * stride..];
+            let mut run = 0u32;
+            if let Some(next) = next.get(..stride) {
+                for (a, b) in this.iter_mut().zip(next) {
+                    run = run.wrapping_add(*a);
+                    *a = run.wrapping_add(*b);
+                }
+            } else {
+                for a in this.iter_mut() {
+                    run = run.wrapping_add(*a);
+                    *a = run;
+                }
+            }
+        }
+        // Every sample's distance and bearing is the same for every frame of one view, so they
+        // are kept between frames: zooming or panning recomputes them, a new sweep or a slider
+        // does not.
+        if *cached != view || places.len() != sample_rows * columns {
+            places.clear();
             for sy in 0..sample_rows {
                 let y = (2 * sy as i32).min(h - 1);
-                cache.1.extend((0..columns).map(|k| place((2 * k as i32).min(w - 1), y)));
+                places.extend((0..columns).map(|k| {
+                    let (dx, dy) = ((2 * k as i32).min(w - 1) as f32 + 0.5 - ox, y as f32 + 0.5 - oy);
+                    let len = (dx * dx + dy * dy).sqrt();
+                    // Samples are two pixels apart: each sums a window two pixels wide (a pixel
+                    // either side), halved, so every line is counted whichever samples it falls
+                    // between.
+                    Place { len, bearing: relative(dx, dy), half: 1.0 / len.max(1.0) }
+                }));
             }
-            cache.0 = key;
+            *cached = view;
         }
-        let places = &cache.1;
+        if lut.len() != LUT_LEN {
+            *lut = (0..LUT_LEN).map(|k| ((1.0 - (-(k as f32) / LUT_STEP).exp()) * 256.0).round() as u32).collect();
+        }
+        let lut = &lut[..];
+        let to_lut = LUT_STEP * scale as f32 / DEPTH_UNIT;
+        let top = bins as f32 - 1e-3;
+        let rows_f = rows as f32;
+        let inv_step = 1.0 / step;
+        let table = &table[..];
+        // The depth at a sample: the rays within its window that reach its distance. A bin's
+        // depth is spread evenly over its width, so the sum is smooth.
+        let depth_of = |p: &Place| -> f32 {
+            let r = (p.len - near) * inv_step;
+            if r.is_nan() || r >= rows_f {
+                return 0.0;
+            }
+            let (b, half) = ((p.bearing - lo) * per_bin, p.half * per_bin);
+            // Outside the bearings any line takes (a sonar's half circle or less of the canvas).
+            if b + half <= 0.0 || b - half >= top {
+                return 0.0;
+            }
+            let (from, to) = ((b - half).clamp(0.0, top), (b + half).clamp(0.0, top));
+            let start = greater(r, 0.0) as usize * stride;
+            let Some(row) = table.get(start..start + stride) else { return 0.0 };
+            let (i, j) = (from as usize, to as usize);
+            let (fp, fq) = (from - i as f32, to - j as f32);
+            let (pi, pj) = (row[i + 1].wrapping_sub(row[i]), row[j + 1].wrapping_sub(row[j]));
+            0.5 * (row[j].wrapping_sub(row[i]) as f32 + fq * pj as f32 - fp * pi as f32)
+        };
+        let places = &places[..];
         // Opacity (in 1/256ths) is sampled, and interpolated between samples.
         let sample_row = |sy: usize, out: &mut Vec<u32>| {
             out.clear();
-            out.extend(places[sy * columns..(sy + 1) * columns].iter().map(|s| {
-                let depth = depth_of(s);
+            out.extend(places[sy * columns..(sy + 1) * columns].iter().map(|p| {
+                let depth = depth_of(p);
                 if depth <= 0.5 {
                     0
                 } else {
@@ -396,31 +459,46 @@ fn density(c: &mut Canvas, (ox, oy): (f32, f32), rays: &[Ray], width: f32) {
                 }
             }));
         };
-        blend_samples(c, src, columns, sample_row);
+        blend_samples(c, Packed::of(DENSE_COLOUR), columns, sample_row);
     });
 }
 
-/// Where one sample of a dense fan reads its table: the length row's start (`u32::MAX`: beyond
-/// every line) and its bearing window, in bins.
+/// Where one sample of a dense fan is from the fan's origin: its distance, its bearing (as
+/// [`density`] measures them) and the half width of its window, radians.
 #[derive(Clone, Copy)]
-struct Sample {
-    row: u32,
-    from: f32,
-    to: f32,
+struct Place {
+    len: f32,
+    bearing: f32,
+    half: f32,
+}
+
+/// What [`density`] keeps between frames: the view its samples' places are for (canvas size and
+/// origin) and those places, and its buffers (the rays in polar form, the table, the opacities).
+#[derive(Default)]
+struct Dense {
+    view: [u32; 4],
+    places: Vec<Place>,
+    polar: Vec<(f32, f32, u32)>,
+    table: Vec<u32>,
+    /// Opacity by optical depth (see [`LUT_STEP`]), made once.
+    lut: Vec<u32>,
 }
 
 thread_local! {
-    /// The samples' places for the last view a fan was drawn in (its key: canvas, origin, table).
-    static PLACES: std::cell::RefCell<([u32; 7], Vec<Sample>)> = const { std::cell::RefCell::new(([0; 7], Vec::new())) };
+    static DENSE: std::cell::RefCell<Dense> = std::cell::RefCell::default();
 }
 
 /// Blends `src` over the canvas at the opacities sampled every other pixel each way by
 /// `sample_row(k, out)` (sample row k is pixel row 2k), interpolated between samples.
+///
+/// The opacities of a pixel row are spread out first, then the row is blended by [`blend_run`]
+/// in one straight pass: a million pixels a frame, the fan's largest cost.
 fn blend_samples(c: &mut Canvas, src: Packed, columns: usize, sample_row: impl Fn(usize, &mut Vec<u32>)) {
     let (w, h) = (c.w, c.h);
     let (mut above, mut below) = (Vec::with_capacity(columns), Vec::with_capacity(columns));
     sample_row(0, &mut above);
     let mut mixed = vec![0u32; columns];
+    let mut alphas = vec![0u16; w as usize];
     for y in (0..h).step_by(2) {
         sample_row(y as usize / 2 + 1, &mut below);
         for (m, (a, b)) in mixed.iter_mut().zip(above.iter().zip(&below)) {
@@ -430,21 +508,56 @@ fn blend_samples(c: &mut Canvas, src: Packed, columns: usize, sample_row: impl F
             if yy >= h {
                 break;
             }
-            let line = &mut c.data[(yy * w * 4) as usize..((yy + 1) * w * 4) as usize];
+            // Only the span of the row that some line crosses (often half of it or less).
+            let (Some(first), Some(last)) = (samples.iter().position(|&s| s > 0), samples.iter().rposition(|&s| s > 0))
+            else {
+                continue;
+            };
+            let (x0, x1) = ((2 * first).saturating_sub(1).min(w as usize), (2 * last + 2).min(w as usize));
             // Two pixels per sample: on it, and halfway to the next.
-            for (pair, s) in line.chunks_mut(8).zip(samples.windows(2)) {
-                let (a, b) = (s[0], (s[0] + s[1]) / 2);
-                if a > 0 {
-                    mix(pair, src, a);
-                }
-                if b > 0 {
-                    if let Some(px) = pair.get_mut(4..) {
-                        mix(px, src, b);
-                    }
+            for (pair, s) in alphas.chunks_mut(2).zip(samples.windows(2)).skip(x0 / 2).take(x1.div_ceil(2) - x0 / 2) {
+                pair[0] = s[0].min(256) as u16;
+                if let Some(b) = pair.get_mut(1) {
+                    *b = ((s[0] + s[1]) / 2).min(256) as u16;
                 }
             }
+            let line = &mut c.data[(yy * w * 4) as usize..((yy + 1) * w * 4) as usize];
+            blend_run(&mut line[x0 * 4..x1 * 4], src, &alphas[x0..x1]);
         }
         std::mem::swap(&mut above, &mut below);
+    }
+}
+
+/// Pixels blended at a time by [`blend_run`]: the width of a 128-bit vector of 16-bit lanes,
+/// twice.
+const RUN: usize = 4;
+
+/// Source-over of `src` onto a run of pixels at per-pixel opacities `alphas` (0–256), with
+/// [`mix`]'s rounding: `(src·a + dst·(256 − a) + 128) / 256` per channel, which never passes
+/// 16 bits. Written lane by lane over fixed blocks of pixels so that the compiler blends them
+/// with vector instructions (SSE2 natively, SIMD128 in wasm); spans of zero opacity are
+/// skipped.
+fn blend_run(px: &mut [u8], src: Packed, alphas: &[u16]) {
+    let colour = [src.rb as u16, src.ga as u16, (src.rb >> 16) as u16, 255];
+    let s: [u16; 4 * RUN] = std::array::from_fn(|i| colour[i % 4]);
+    let mut blocks = px.chunks_exact_mut(4 * RUN);
+    let mut opacities = alphas.chunks_exact(RUN);
+    for (p, a) in (&mut blocks).zip(&mut opacities) {
+        let (Some(p), Some(a)) = (p.first_chunk_mut::<{ 4 * RUN }>(), a.first_chunk::<RUN>()) else { continue };
+        if a.iter().all(|&a| a == 0) {
+            continue;
+        }
+        // Whole arrays in and out (a loop over the bytes in place stays scalar).
+        let d: [u16; 4 * RUN] = std::array::from_fn(|i| u16::from(p[i]));
+        let a: [u16; 4 * RUN] = std::array::from_fn(|i| a[i / 4].min(256));
+        let mut out = [0u16; 4 * RUN];
+        for i in 0..4 * RUN {
+            out[i] = (s[i] * a[i] + d[i] * (256 - a[i]) + 128) >> 8;
+        }
+        *p = std::array::from_fn(|i| out[i] as u8);
+    }
+    for (p, &a) in blocks.into_remainder().chunks_exact_mut(4).zip(opacities.remainder()) {
+        mix(p, src, u32::from(a));
     }
 }
 
@@ -468,6 +581,13 @@ pub fn discs(
         stamp_discs(&mut c, centres, radius, colour, alpha, filled, outline, reach);
         return;
     }
+    // Row by row: the opacities of the row's pixels the disc reaches, then the fill and the
+    // ring blended over them (each pixel gets its fill, then its ring, as one by one would).
+    let (fill_src, ring_src) = (Packed::of(colour), Packed::of(outline.map_or([0; 4], |(c, _)| c)));
+    let outer = radius + ring + 0.5;
+    let span = (2 * reach + 1).max(0) as usize;
+    let (mut fills, mut rings, mut dists) = (vec![0u16; span], vec![0u16; span], vec![0f32; span]);
+    let quantise = |a: f32| (lesser(a, 1.0) * 256.0) as u16;
     for &(cx, cy) in centres {
         if !(cx.is_finite() && cy.is_finite()) {
             continue;
@@ -476,22 +596,41 @@ pub fn discs(
         if ix + reach < 0 || iy + reach < 0 || ix - reach >= w || iy - reach >= h {
             continue;
         }
-        for y in iy - reach..=iy + reach {
-            for x in ix - reach..=ix + reach {
-                let (px, py) = (x as f32 + 0.5 - cx, y as f32 + 0.5 - cy);
-                let d = (px * px + py * py).sqrt();
-                if filled {
-                    let cover = (radius + 0.5 - d).clamp(0.0, 1.0);
-                    if cover > 0.0 {
-                        c.blend(x, y, colour, alpha * cover);
-                    }
+        for y in (iy - reach).max(0)..=(iy + reach).min(h - 1) {
+            let py = y as f32 + 0.5 - cy;
+            if py.abs() >= outer {
+                continue;
+            }
+            // The pixels whose centres are within the outer edge, and no others.
+            let half = (outer * outer - py * py).sqrt();
+            let x0 = ((cx - half - 0.5).floor() as i32).max(ix - reach).max(0);
+            let x1 = ((cx + half - 0.5).ceil() as i32).min(ix + reach).min(w - 1);
+            if x0 > x1 {
+                continue;
+            }
+            let n = (x1 - x0 + 1) as usize;
+            // Distances first, then each coverage in a straight loop (vector instructions).
+            for (k, d) in dists[..n].iter_mut().enumerate() {
+                let px = (x0 + k as i32) as f32 + 0.5 - cx;
+                *d = (px * px + py * py).sqrt();
+            }
+            if filled {
+                for (f, &d) in fills[..n].iter_mut().zip(&dists[..n]) {
+                    *f = quantise(alpha * (radius + 0.5 - d).clamp(0.0, 1.0));
                 }
-                if let Some((rc, w)) = outline {
-                    let cover = (w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0).min(w);
-                    if cover > 0.0 {
-                        c.blend(x, y, rc, alpha * cover);
-                    }
+            }
+            if let Some((_, w)) = outline {
+                for (r, &d) in rings[..n].iter_mut().zip(&dists[..n]) {
+                    *r = quantise(alpha * lesser((w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0), w));
                 }
+            }
+            let start = ((y * w + x0) * 4) as usize;
+            let Some(line) = c.data.get_mut(start..start + 4 * n) else { continue };
+            if filled {
+                blend_run(line, fill_src, &fills[..n]);
+            }
+            if outline.is_some() {
+                blend_run(line, ring_src, &rings[..n]);
             }
         }
     }
@@ -505,13 +644,57 @@ const MAX_STAMP_REACH: i32 = 8;
 /// most: invisible).
 const SUBPIXEL: usize = 4;
 
-/// The pixels one disc covers, relative to its pixel (x, y, byte offset), with the fill's and the
-/// ring's coverage in 1/256ths.
-type Stamp = Vec<(i32, i32, isize, u32, u32)>;
+/// Four pixels of a stamp in one paint, laid out for [`blend_block`]: where they are from the
+/// disc's pixel (rows, pixels), and per channel the paint's share `src·a + 128` and what is
+/// left of the pixel, `256 − a`.
+struct Block {
+    dy: i32,
+    dx: i32,
+    src: Packed,
+    share: [u16; 4 * RUN],
+    keep: [u16; 4 * RUN],
+}
+
+impl Block {
+    /// The block of `colour` at the opacities `alphas` (1/256ths), or `None` where it paints
+    /// nothing.
+    fn new(dy: i32, dx: i32, colour: Packed, alphas: [u16; RUN]) -> Option<Block> {
+        if alphas.iter().all(|&a| a == 0) {
+            return None;
+        }
+        let c = [colour.rb as u16, colour.ga as u16, (colour.rb >> 16) as u16, 255];
+        let share = std::array::from_fn(|i| c[i % 4] * alphas[i / 4].min(256) + 128);
+        let keep = std::array::from_fn(|i| 256 - alphas[i / 4].min(256));
+        Some(Block { dy, dx, src: colour, share, keep })
+    }
+
+    /// The opacity of pixel `k` of the block.
+    fn alpha(&self, k: usize) -> u32 {
+        256 - u32::from(self.keep[4 * k])
+    }
+}
+
+/// [`mix`] of a [`Block`] onto its four pixels: `(dst·(256 − a) + src·a + 128) / 256` per
+/// channel in 16-bit lanes (it never passes 16 bits): a few vector instructions.
+#[inline(always)]
+fn blend_block(px: &mut [u8; 4 * RUN], b: &Block) {
+    // Whole arrays in and out (a loop over the bytes in place stays scalar).
+    let d: [u16; 4 * RUN] = std::array::from_fn(|i| u16::from(px[i]));
+    let mut out = [0u16; 4 * RUN];
+    for i in 0..4 * RUN {
+        out[i] = (d[i] * b.keep[i] + b.share[i]) >> 8;
+    }
+    *px = std::array::from_fn(|i| out[i] as u8);
+}
 
 /// [`discs`] for many small discs: the coverage of a disc depends only on where its centre falls
-/// within its pixel, so it is computed once per sub-pixel position and stamped: a hundred
-/// thousand particles cost a few milliseconds rather than forty.
+/// within its pixel, so it is computed once per sub-pixel position and stamped, in blocks of
+/// four pixels: a hundred thousand particles cost a few milliseconds rather than forty.
+///
+/// Filled discs without a ring that land on the same pixel at the same sub-pixel position
+/// (particles of one wall seen sweep after sweep: dozens per pixel) are stamped once, at the
+/// opacity that many of them compound to, `1 − (1 − a)ⁿ`: what drawing them one over another
+/// gives, up to rounding.
 #[allow(clippy::too_many_arguments)]
 fn stamp_discs(
     c: &mut Canvas,
@@ -524,72 +707,172 @@ fn stamp_discs(
     reach: i32,
 ) {
     let a = alpha.clamp(0.0, 1.0);
-    let stamps: Vec<Stamp> = (0..SUBPIXEL * SUBPIXEL)
+    let side = 2 * reach + 1;
+    let fill_src = Packed::of(colour);
+    let ring_src = Packed::of(outline.map_or([0; 4], |(c, _)| c));
+    // Each stamp's shape: its blocks' places and their pixels' fill and ring opacities (0–1),
+    // row by row.
+    type Shape = Vec<(i32, i32, [f32; RUN], [f32; RUN])>;
+    let shapes: Vec<Shape> = (0..SUBPIXEL * SUBPIXEL)
         .map(|k| {
             let fx = ((k % SUBPIXEL) as f32 + 0.5) / SUBPIXEL as f32;
             let fy = ((k / SUBPIXEL) as f32 + 0.5) / SUBPIXEL as f32;
-            let mut stamp = Stamp::new();
+            let cover = |x: i32, y: i32| {
+                let (px, py) = (x as f32 + 0.5 - fx, y as f32 + 0.5 - fy);
+                let d = (px * px + py * py).sqrt();
+                let fill = if filled { (radius + 0.5 - d).clamp(0.0, 1.0) } else { 0.0 };
+                let ring = outline.map_or(0.0, |(_, w)| (w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0).min(w));
+                (fill * a, ring * a)
+            };
+            let mut shape = Shape::new();
             for y in -reach..=reach {
-                for x in -reach..=reach {
-                    let (px, py) = (x as f32 + 0.5 - fx, y as f32 + 0.5 - fy);
-                    let d = (px * px + py * py).sqrt();
-                    let fill = if filled { (radius + 0.5 - d).clamp(0.0, 1.0) } else { 0.0 };
-                    let ring =
-                        outline.map_or(0.0, |(_, w)| (w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0).min(w));
-                    let (fill, ring) = ((fill * a * 256.0) as u32, (ring * a * 256.0) as u32);
-                    if fill > 0 || ring > 0 {
-                        stamp.push((x, y, (y as isize * c.w as isize + x as isize) * 4, fill, ring));
-                    }
+                let inked: Vec<i32> = (-reach..=reach).filter(|&x| cover(x, y) != (0.0, 0.0)).collect();
+                let (Some(&first), Some(&last)) = (inked.first(), inked.last()) else { continue };
+                // Whole blocks, kept within the disc's box where they fit (ending at its right
+                // edge if need be); the pixels past the ink are zeros, which leave a pixel as is.
+                let len = (last - first + RUN as i32) / RUN as i32 * RUN as i32;
+                let start = if len <= side { first.min(reach + 1 - len) } else { first };
+                for dx in (start..start + len).step_by(RUN) {
+                    let (fill, ring) = (
+                        std::array::from_fn(|i| cover(dx + i as i32, y).0),
+                        std::array::from_fn(|i| cover(dx + i as i32, y).1),
+                    );
+                    shape.push((y, dx, fill, ring));
                 }
             }
-            stamp
+            shape
         })
         .collect();
-    let fill_src = Packed::of(colour);
-    let ring_src = Packed::of(outline.map_or([0; 4], |(c, _)| c));
-    let (w, h) = (c.w, c.h);
-    // One stamped pixel: the fill, then the ring over it.
-    let paint = |px: &mut [u8], fill: u32, ring: u32| {
-        if fill > 0 {
-            mix(px, fill_src, fill);
-        }
-        if ring > 0 {
-            mix(px, ring_src, ring);
-        }
-    };
-    // The byte span around a disc's pixel that its stamp touches.
-    let (before, after) = (((reach * w + reach) * 4) as usize, ((reach * w + reach) * 4 + 4) as usize);
-    for &(cx, cy) in centres {
-        if !(cx.is_finite() && cy.is_finite()) {
-            continue;
-        }
-        let (fx, fy) = (cx.floor(), cy.floor());
-        let (ix, iy) = (fx as i32, fy as i32);
-        if ix + reach < 0 || iy + reach < 0 || ix - reach >= w || iy - reach >= h {
-            continue;
-        }
-        let sx = (((cx - fx) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
-        let sy = (((cy - fy) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
-        let stamp = &stamps[sy * SUBPIXEL + sx];
-        let centre = ((iy * w + ix) * 4) as usize;
-        let whole = ix - reach >= 0 && iy - reach >= 0 && ix + reach < w && iy + reach < h;
-        if whole {
-            // Wholly on the canvas: one bounds check for the disc, offsets for its pixels.
-            let Some(span) = c.data.get_mut(centre - before..centre + after) else { continue };
-            for &(_, _, off, fill, ring) in stamp {
-                let Some(px) = span.get_mut((before as isize + off) as usize..) else { continue };
-                paint(px, fill, ring);
+    // A shape's blocks for `n` discs one over another: a row's fill blocks, then its ring blocks
+    // (each pixel gets its fill, then its ring). One disc: its opacities in 1/256ths, as
+    // [`discs`] rounds them.
+    let blocks = |shape: &Shape, n: u32| -> Vec<Block> {
+        let quantise = |o: f32| {
+            if n == 1 {
+                return (o * 256.0) as u16;
             }
-        } else {
-            for &(dx, dy, _, fill, ring) in stamp {
-                let (x, y) = (ix + dx, iy + dy);
-                if x < 0 || y < 0 || x >= w || y >= h {
+            // What is left of the pixel after n discs, each at its own rounded opacity.
+            let one = 1.0 - f32::from((o * 256.0) as u16) / 256.0;
+            let mut left = 1.0f32;
+            for _ in 0..n {
+                left *= one;
+            }
+            ((1.0 - left) * 256.0 + 0.5) as u16
+        };
+        let mut out = Vec::new();
+        let mut k = 0;
+        while k < shape.len() {
+            let row = shape[k].0;
+            let end = shape[k..].iter().position(|b| b.0 != row).map_or(shape.len(), |e| k + e);
+            for &(dy, dx, fill, _) in &shape[k..end] {
+                out.extend(Block::new(dy, dx, fill_src, fill.map(quantise)));
+            }
+            for &(dy, dx, _, ring) in &shape[k..end] {
+                out.extend(Block::new(dy, dx, ring_src, ring.map(quantise)));
+            }
+            k = end;
+        }
+        out
+    };
+    let (w, h) = (c.w, c.h);
+    // Each disc as its pixel and sub-pixel position, in one number.
+    let (gw, sub_bits) = ((w + 2 * reach) as u32, (SUBPIXEL * SUBPIXEL).trailing_zeros());
+    let mut keys: Vec<u32> = centres
+        .iter()
+        .filter_map(|&(cx, cy)| {
+            if !(cx.is_finite() && cy.is_finite()) {
+                return None;
+            }
+            let (fx, fy) = (cx.floor(), cy.floor());
+            let (ix, iy) = (fx as i32, fy as i32);
+            if ix + reach < 0 || iy + reach < 0 || ix - reach >= w || iy - reach >= h {
+                return None;
+            }
+            let sx = (((cx - fx) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
+            let sy = (((cy - fy) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
+            let place = (iy + reach) as u32 * gw + (ix + reach) as u32;
+            Some(place << sub_bits | (sy * SUBPIXEL + sx) as u32)
+        })
+        .collect();
+    // Only discs that compound by their count are merged: filled, no ring.
+    let merge = outline.is_none();
+    if merge {
+        radix_sort(&mut keys);
+    }
+    let singles: Vec<Vec<Block>> = shapes.iter().map(|s| blocks(s, 1)).collect();
+    // Stamps for n discs at once, made as counts turn up: (shape, n) → blocks.
+    let mut multiples: Vec<Vec<(u32, Vec<Block>)>> = shapes.iter().map(|_| Vec::new()).collect();
+    let mut k = 0;
+    while k < keys.len() {
+        let key = keys[k];
+        let n = if merge { keys[k..].iter().take_while(|&&q| q == key).count() } else { 1 };
+        k += n;
+        let (place, sub) = (key >> sub_bits, (key & ((1 << sub_bits) - 1)) as usize);
+        let (ix, iy) = ((place % gw) as i32 - reach, (place / gw) as i32 - reach);
+        let stamp = match n {
+            1 => &singles[sub],
+            _ => {
+                let made = &mut multiples[sub];
+                let at = match made.iter().position(|(m, _)| *m == n as u32) {
+                    Some(at) => at,
+                    None => {
+                        made.push((n as u32, blocks(&shapes[sub], n as u32)));
+                        made.len() - 1
+                    }
+                };
+                &made[at].1
+            }
+        };
+        // The blocks stay within the disc's box but for rows wider than it can hold in whole
+        // blocks (a box narrower than a block): those discs are clipped pixel by pixel.
+        let whole = ix - reach >= 0 && iy - reach >= 0 && ix + reach + RUN as i32 <= w && iy + reach < h;
+        for b in stamp {
+            let (x, y) = (ix + b.dx, iy + b.dy);
+            if whole {
+                let start = ((y * w + x) * 4) as usize;
+                if let Some(px) = c.data.get_mut(start..).and_then(|p| p.first_chunk_mut::<{ 4 * RUN }>()) {
+                    blend_block(px, b);
+                }
+                continue;
+            }
+            // Cut by the canvas edge: pixel by pixel, clipped.
+            if y < 0 || y >= h {
+                continue;
+            }
+            for k in 0..RUN {
+                let x = x + k as i32;
+                if x < 0 || x >= w {
                     continue;
                 }
-                let Some(px) = c.data.get_mut(((y * w + x) * 4) as usize..) else { continue };
-                paint(px, fill, ring);
+                if let Some(px) = c.data.get_mut(((y * w + x) * 4) as usize..) {
+                    mix(px, b.src, b.alpha(k));
+                }
             }
         }
+    }
+}
+
+/// Sorts `keys` by their 33 low bits (all of a u32): three passes of an 11-bit counting sort,
+/// a fraction of a comparison sort's time for a hundred thousand.
+fn radix_sort(keys: &mut Vec<u32>) {
+    const DIGIT: u32 = 11;
+    let mut spare = vec![0u32; keys.len()];
+    for pass in 0..3 {
+        let shift = pass * DIGIT;
+        let digit = |k: u32| ((k >> shift) & ((1 << DIGIT) - 1)) as usize;
+        let mut starts = vec![0usize; (1 << DIGIT) + 1];
+        for &k in keys.iter() {
+            starts[digit(k) + 1] += 1;
+        }
+        for i in 1..starts.len() {
+            starts[i] += starts[i - 1];
+        }
+        for &k in keys.iter() {
+            let d = digit(k);
+            spare[starts[d]] = k;
+            starts[d] += 1;
+        }
+        std::mem::swap(keys, &mut spare);
     }
 }
 
@@ -605,6 +888,17 @@ mod tests {
 
     fn at(pm: &Pixmap, x: u32, y: u32) -> u8 {
         pm.pixel(x, y).map_or(0, |p| p.red())
+    }
+
+    #[test]
+    fn the_fill_is_tiny_skias() {
+        for (w, h) in [(1, 1), (3, 7), (64, 48), (1200, 900)] {
+            let mut fast = Pixmap::new(w, h).expect("size");
+            fill(&mut fast, crate::render::style::BACKGROUND);
+            let mut exact = Pixmap::new(w, h).expect("size");
+            exact.fill(crate::render::style::colour(crate::render::style::BACKGROUND, 1.0));
+            assert!(fast.data() == exact.data(), "{w} x {h}");
+        }
     }
 
     #[test]
@@ -791,6 +1085,76 @@ mod tests {
         discs(&mut edge, &[(0.0, 10.0); STAMP_AFTER], 2.2, [255, 255, 255, 255], 1.0, true, None);
         assert_eq!(at(&edge, 19, 9), 0);
         assert!(at(&edge, 0, 10) > 200);
+    }
+
+    #[test]
+    fn coincident_discs_stamped_once_compound_as_drawn_one_over_another() {
+        // Discs on the same few places (a wall's particles), faint and opaque: merged by count.
+        // The places are sub-pixel centres, where a stamp is exact, so that only the merging
+        // differs from drawing them one by one.
+        let centres: Vec<(f32, f32)> =
+            (0..STAMP_AFTER * 8).map(|k| (10.375 + (k % 5) as f32 * 3.25, 12.625 + (k % 3) as f32 * 0.25)).collect();
+        let colour = [255u8, 200, 100, 255];
+        for alpha in [0.05f32, 0.3, 1.0] {
+            let mut stamped = canvas(40, 30);
+            discs(&mut stamped, &centres, 2.2, colour, alpha, true, None);
+            // The reference, unrounded: over black, a channel is its colour times one minus
+            // the product of what each disc (at its opacity in 1/256ths) leaves.
+            for y in 0..30 {
+                for x in 0..40 {
+                    let left: f64 = centres
+                        .iter()
+                        .map(|&(cx, cy)| {
+                            let (px, py) = (x as f32 + 0.5 - cx, y as f32 + 0.5 - cy);
+                            let cover = (2.2 + 0.5 - (px * px + py * py).sqrt()).clamp(0.0, 1.0);
+                            1.0 - f64::from((cover * alpha * 256.0) as u16) / 256.0
+                        })
+                        .product();
+                    let px = stamped.pixel(x, y).expect("inside");
+                    for (got, want) in [px.red(), px.green(), px.blue()].into_iter().zip(colour) {
+                        let want = f64::from(want) * (1.0 - left);
+                        assert!((f64::from(got) - want).abs() <= 1.5, "alpha {alpha} ({x}, {y}): {got} vs {want}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn discs_drawn_row_by_row_are_the_per_pixel_formula_exactly() {
+        // The reference: every pixel of the disc's box, its distance to the centre, the fill
+        // then the ring blended over it.
+        let reference = |pm: &mut Pixmap, (cx, cy): (f32, f32), radius: f32, alpha: f32, ring: Option<f32>| {
+            let (w, h) = (pm.width() as i32, pm.height() as i32);
+            let reach = (radius + ring.unwrap_or(0.0) / 2.0 + 1.0).ceil() as i32;
+            let data = pm.data_mut();
+            for y in (cy.floor() as i32 - reach).max(0)..=(cy.floor() as i32 + reach).min(h - 1) {
+                for x in (cx.floor() as i32 - reach).max(0)..=(cx.floor() as i32 + reach).min(w - 1) {
+                    let (px, py) = (x as f32 + 0.5 - cx, y as f32 + 0.5 - cy);
+                    let d = (px * px + py * py).sqrt();
+                    let k = ((y * w + x) * 4) as usize;
+                    let fill = (radius + 0.5 - d).clamp(0.0, 1.0);
+                    mix(&mut data[k..], Packed::of([255, 255, 255, 255]), ((alpha * fill).min(1.0) * 256.0) as u32);
+                    if let Some(rw) = ring {
+                        let cover = (rw / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0).min(rw);
+                        mix(&mut data[k..], Packed::of([200, 0, 0, 255]), ((alpha * cover).min(1.0) * 256.0) as u32);
+                    }
+                }
+            }
+        };
+        for (centre, radius, alpha, ring) in [
+            ((20.3, 17.8), 7.4, 0.8, Some(1.5)),
+            ((1.2, 38.5), 12.0, 1.0, Some(2.0)),
+            ((30.0, 20.0), 3.0, 0.35, None),
+            ((39.9, 0.1), 24.0, 0.6, Some(1.5)),
+        ] {
+            let mut fast = canvas(40, 40);
+            let outline = ring.map(|w| ([200, 0, 0, 255], w));
+            discs(&mut fast, &[centre], radius, [255, 255, 255, 255], alpha, true, outline);
+            let mut exact = canvas(40, 40);
+            reference(&mut exact, centre, radius, alpha, ring);
+            assert!(fast.data() == exact.data(), "disc at {centre:?}, radius {radius}");
+        }
     }
 
     #[test]
