@@ -171,7 +171,9 @@ impl<'de> serde::de::Visitor<'de> for ObjectVisitor {
     fn visit_map<M: serde::de::MapAccess<'de>>(self, mut map: M) -> Result<Object, M::Error> {
         use serde::de::Error;
         let mut kind: Option<String> = None;
-        let (mut a, mut b, mut centre): (Option<[f64; 2]>, Option<[f64; 2]>, Option<[f64; 2]>) = (None, None, None);
+        let mut a: Option<[f64; 2]> = None;
+        let mut b: Option<[f64; 2]> = None;
+        let mut centre: Option<[f64; 2]> = None;
         let (mut width, mut depth, mut angle_deg, mut radius) = (None, None, None, None);
         let mut label: Option<Option<String>> = None;
         // Keys given, checked against the kind's fields once the kind is known.
