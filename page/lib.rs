@@ -20,3 +20,5 @@ pub mod web;
 pub mod session_file;
 #[path = "../src/sim/mod.rs"]
 pub mod sim;
+#[path = "../src/export.rs"]
+pub mod export;
