@@ -20,5 +20,18 @@ pub mod web;
 pub mod session_file;
 #[path = "../src/sim/mod.rs"]
 pub mod sim;
+
+// Two more that run on a click (the export buttons): the CSV, JSON and SVG writers. The core
+// uses `export` only for its row type, which the page's copy does not mix with the core's; the
+// SVG writer is taken out of `render` alone (`render::svg`), the rest of `render` is the core's.
+// Saves 9.5 kB raw, 3.4 kB gzipped (export) and 1.6 kB raw, 0.5 kB gzipped (svg).
 #[path = "../src/export.rs"]
 pub mod export;
+#[doc(hidden)]
+#[path = "../src/render/svg.rs"]
+pub mod render_svg;
+/// The core's `render`, but for its SVG writer, compiled here (see above).
+pub mod render {
+    pub use crate::render_svg as svg;
+    pub use sonarmap::render::*;
+}

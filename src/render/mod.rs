@@ -172,8 +172,7 @@ pub fn export_svg(
     title: &str,
     description: &str,
 ) -> String {
-    let view = export_view(analysis, width, height);
-    svg::to_svg(&view, &marks(analysis, &view, layers), title, description)
+    svg::export(analysis, width, height, layers, title, description)
 }
 
 /// What a map is made of, in device pixels, back to front: the one description that both the

@@ -2,8 +2,9 @@
 
 use std::fmt::Write;
 
-use super::font::Anchor;
-use super::{style, Mark, View};
+// By `crate::render`, not `super`: the page's module compiles this file outside `render`.
+use crate::render::font::Anchor;
+use crate::render::{style, Mark, View};
 
 /// Escapes text for XML content and attribute values.
 pub fn escape(s: &str) -> String {
@@ -29,6 +30,21 @@ fn hex(c: [u8; 4]) -> String {
 
 fn num(v: f32) -> String {
     crate::numfmt::fmt_num(f64::from(v), 2)
+}
+
+/// The map of `analysis` as an SVG document of `width` × `height` px ([`crate::render::export_svg`]).
+/// Here, beside the writer, so that the page's module can compile the SVG export on its own
+/// for size (it runs on a click): see page/lib.rs.
+pub fn export(
+    analysis: &crate::analysis::Analysis,
+    width: u32,
+    height: u32,
+    layers: crate::render::Layers,
+    title: &str,
+    description: &str,
+) -> String {
+    let view = crate::render::export_view(analysis, width, height);
+    to_svg(&view, &crate::render::marks(analysis, &view, layers), title, description)
 }
 
 /// An SVG document of `marks` in `view`, titled `title`, with `description` (the parameters

@@ -157,7 +157,7 @@ impl ExportWiring {
                             ),
                             _ => {
                                 let (w, h) = export_size(&size.value());
-                                let svg = render::export_svg(
+                                let svg = render::svg::export(
                                     a,
                                     w,
                                     h,
