@@ -219,12 +219,12 @@ impl Entry {
             return Ok(Entry::Header);
         }
         if let Some(rest) = line.strip_prefix('!') {
-            let t = rest.split_whitespace().next().and_then(|t| t.parse::<f64>().ok()).unwrap_or(0.0);
+            let t = rest.split_whitespace().next().and_then(crate::numfmt::parse_f64).unwrap_or(0.0);
             return Ok(Entry::Restart(t));
         }
         let rest = line.strip_prefix('@').ok_or_else(|| bad("expected `@TIME BYTES` or a `# key: value` line"))?;
         let (t, data) = rest.split_once(' ').unwrap_or((rest, ""));
-        let t: f64 = t.parse().ok().filter(|t: &f64| t.is_finite()).ok_or_else(|| bad("the time is not a number"))?;
+        let t = crate::numfmt::parse_f64(t).filter(|t| t.is_finite()).ok_or_else(|| bad("the time is not a number"))?;
         let data = unescape_bytes(data).ok_or_else(|| bad("a malformed \\ escape in the bytes"))?;
         Ok(Entry::Chunk(t, data))
     }

@@ -323,10 +323,7 @@ impl DecoderConfig {
     /// changes.
     pub fn apply(&mut self, key: &str, value: &str) -> Result<(), ConfigError> {
         let num = |what: &'static str| -> Result<f64, ConfigError> {
-            value
-                .trim()
-                .parse::<f64>()
-                .ok()
+            crate::numfmt::parse_f64(value.trim())
                 .filter(|v| v.is_finite())
                 .ok_or_else(|| ConfigError::NotANumber { what, value: value.to_string() })
         };

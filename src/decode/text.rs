@@ -332,7 +332,7 @@ fn number(s: &str) -> Option<f64> {
     if let Some(v) = plain_decimal(s) {
         return Some(v);
     }
-    let v: f64 = s.parse().ok()?;
+    let v = crate::numfmt::parse_f64(s)?;
     v.is_finite().then_some(v)
 }
 

@@ -14,6 +14,7 @@ use web_sys::{Element, HtmlElement, HtmlInputElement, HtmlSelectElement, Keyboar
 use super::dom::{self, Listener};
 use super::error::ShellError;
 use super::Inner;
+use crate::numfmt::parse_f64;
 
 /// How much bigger the map's marks and labels are in projector mode.
 pub const PROJECTOR_INK: f32 = 1.6;
@@ -102,13 +103,13 @@ fn run(inner: &Shared, root: &Element, action: Action) {
         }
         Action::Nudge(id, delta) => {
             if let Some(input) = dom::find_optional::<HtmlInputElement>(root, id) {
-                let step = input.step().parse::<f64>().ok().filter(|s| *s > 0.0).unwrap_or(1.0);
-                let (min, max) = (input.min().parse::<f64>(), input.max().parse::<f64>());
+                let step = parse_f64(&input.step()).filter(|s| *s > 0.0).unwrap_or(1.0);
+                let (min, max) = (parse_f64(&input.min()), parse_f64(&input.max()));
                 let mut v = input.value_as_number() + delta * step.max(1.0);
-                if let Ok(min) = min {
+                if let Some(min) = min {
                     v = v.max(min);
                 }
-                if let Ok(max) = max {
+                if let Some(max) = max {
                     v = v.min(max);
                 }
                 input.set_value_as_number(v);
