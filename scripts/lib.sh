@@ -92,11 +92,14 @@ bindgen_and_optimise() {
     "$ROOT/target/wasm32-unknown-unknown/web/sonarmap_page.wasm"
   # Size: binaryen's optimiser from npm (no binary download) takes a third off the module. Tried
   # and left out: --converge (0.3 kB gzipped for a minute more), -O3 and -O4 (larger), -Os (0.2 kB
-  # smaller gzipped, 2.6 kB larger raw: a wash).
+  # smaller gzipped, 2.6 kB larger raw: a wash). --low-memory-unused (3.3 kB raw, 0.9 kB
+  # gzipped): lets it fold constant offsets into loads and stores, on the promise that nothing
+  # lives in the first 1 KB of memory; there rustc's layout puts the far end of the 1 MB stack,
+  # which a run reaches only by overflowing it (already a crash).
   local opt="$ROOT/tests/e2e/node_modules/.bin/wasm-opt"
   if [ -x "$opt" ]; then
     say "optimising ${out#"$ROOT/"}/sonarmap_bg.wasm for size (wasm-opt -Oz)"
-    "$opt" -Oz --strip-producers --strip-debug \
+    "$opt" --low-memory-unused -Oz --strip-producers --strip-debug \
       --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext --enable-simd \
       --enable-reference-types --enable-multivalue --enable-mutable-globals \
       "$out/sonarmap_bg.wasm" -o "$out/sonarmap_bg.wasm"
