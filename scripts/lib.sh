@@ -115,6 +115,11 @@ bindgen_and_optimise() {
   else
     say "terser is not installed (./scripts/setup installs it): the JS glue is left as generated"
   fi
+  # The imports' hashed names (200 of them, in the module and in the glue) made short: 6.6 kB
+  # of the gzipped page. The script checks the glue before it changes anything (see it).
+  if command -v node >/dev/null; then
+    node "$ROOT/scripts/short-imports.mjs" "$out/sonarmap_bg.wasm" "$out/sonarmap.js"
+  fi
 }
 
 # Builds the page's wasm module (crate sonarmap-page in page/: the web shell over the core) and its
