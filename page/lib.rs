@@ -35,3 +35,7 @@ pub mod render {
     pub use crate::render_svg as svg;
     pub use sonarmap::render::*;
 }
+// One more that no other core module uses: reading the settings from a query string (on a load
+// and a session file's opening). Saves 1.6 kB raw, 1.2 kB gzipped.
+#[path = "../src/settings_query.rs"]
+pub mod settings_query;

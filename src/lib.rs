@@ -38,6 +38,7 @@
 //! | [`sim`] | the simulated rig: a scene, an HC-SR04-like sensor model, a servo writing a dialect's bytes |
 //! | [`session`] | what the page shows: a source, its analysis, the controls' values |
 //! | [`settings`] | the page's settings as a query string (reloads, share links) |
+//! | [`settings_query`] | reading them from a query string (its own module: see page/lib.rs) |
 //! | [`session_file`] | data + settings + poses in one file that reopens to the same view |
 //! | `fuzzing` (hidden) | the invariant checks of the fuzz targets (`fuzz/`), replayed by `cargo test` |
 //! | `web` (wasm32 only) | the browser shell: the only code that touches the DOM and canvas (the page's module builds it in `page/`) |
@@ -68,6 +69,7 @@ pub mod render;
 pub mod session;
 pub mod session_file;
 pub mod settings;
+pub mod settings_query;
 pub mod sim;
 pub mod sweep;
 pub mod truth;

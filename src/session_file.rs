@@ -122,7 +122,7 @@ pub fn read_parts(bytes: &[u8]) -> Result<Parts, SessionFileError> {
             word.split_once('=').ok_or_else(|| SessionFileError::Malformed(format!("decoder word `{word}`")))?;
         decoder.apply(k, v).map_err(|e| SessionFileError::Malformed(e.to_string()))?;
     }
-    let (settings, problems) = Settings::from_query(text("settings")?, Settings::default());
+    let (settings, problems) = crate::settings_query::from_query(text("settings")?, Settings::default());
     if let Some(p) = problems.first() {
         return Err(SessionFileError::Malformed(p.clone()));
     }

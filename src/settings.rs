@@ -4,7 +4,7 @@
 //! Unknown keys are ignored (links from newer versions still open); a bad value is skipped and
 //! reported, the others still apply.
 
-use crate::cluster::{Method, Params};
+use crate::cluster::Params;
 use crate::decode::{DecoderConfig, Dialect, Units};
 use crate::render::Persistence;
 
@@ -106,72 +106,9 @@ impl Settings {
     }
 
     /// Reads a query string (with or without `?`) over `base`; returns the result and a message
-    /// for each value that could not be used.
+    /// for each value that could not be used. (The reading is [`crate::settings_query`]'s.)
     pub fn from_query(query: &str, base: Settings) -> (Settings, Vec<String>) {
-        let mut s = base;
-        let mut problems = Vec::new();
-        for pair in query.trim_start_matches('?').split('&').filter(|p| !p.is_empty()) {
-            let (k, v) = pair.split_once('=').unwrap_or((pair, ""));
-            let v = v.replace('+', " ");
-            let result: Result<(), String> = match k {
-                "threshold" => crate::numfmt::parse_f64(&v)
-                    .ok_or(())
-                    .map_err(|_| format!("threshold `{v}` is not a number"))
-                    .and_then(crate::session::threshold_from_control)
-                    .and_then(|t| s.params.with_threshold(t).map_err(|e| e.to_string()))
-                    .map(|p| s.params = p),
-                "min_weight" => crate::numfmt::parse_f64(&v)
-                    .ok_or(())
-                    .map_err(|_| format!("min_weight `{v}` is not a number"))
-                    .and_then(crate::session::min_weight_from_control)
-                    .and_then(|w| s.params.with_min_weight(w).map_err(|e| e.to_string()))
-                    .map(|p| s.params = p),
-                "method" => Method::parse(&v).map(|m| s.params = s.params.with_method(m)).map_err(|e| e.to_string()),
-                "min_neighbours" => v
-                    .parse::<u64>()
-                    .map_err(|_| format!("min_neighbours `{v}` is not a whole number"))
-                    .and_then(|n| s.params.with_min_neighbours(n).map_err(|e| e.to_string()))
-                    .map(|p| s.params = p),
-                "estimate" => crate::cluster::Estimator::parse(&v)
-                    .map(|e| s.params = s.params.with_estimator(e))
-                    .map_err(|e| e.to_string()),
-                "particles" => {
-                    s.particles = v != "0";
-                    Ok(())
-                }
-                "lines" => {
-                    s.lines = v != "0";
-                    Ok(())
-                }
-                "sweeps" => match v.as_str() {
-                    "all" => {
-                        s.persistence = Persistence::All;
-                        Ok(())
-                    }
-                    "current" => {
-                        s.persistence = Persistence::Current;
-                        Ok(())
-                    }
-                    w => w
-                        .strip_prefix("last")
-                        .and_then(|n| n.parse::<u32>().ok())
-                        .filter(|&n| (1..=1000).contains(&n))
-                        .map(|n| s.persistence = Persistence::Last(n))
-                        .ok_or_else(|| format!("sweeps `{w}`: use all, current or lastN")),
-                },
-                "dialect" => Dialect::parse(&v).map(|d| s.dialect = d).map_err(|e| e.to_string()),
-                "units" => Units::parse(&v).map(|u| s.units = u).map_err(|e| e.to_string()),
-                "scene" => percent_decode(&v)
-                    .filter(|v| !v.trim().is_empty())
-                    .map(|v| s.scene = Some(v))
-                    .ok_or_else(|| "scene: the link's scene is damaged (a bad % escape)".to_string()),
-                _ => Ok(()),
-            };
-            if let Err(e) = result {
-                problems.push(e);
-            }
-        }
-        (s, problems)
+        crate::settings_query::from_query(query, base)
     }
 
     /// The decoder settings with this dialect and units.
@@ -183,6 +120,7 @@ impl Settings {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::cluster::Method;
 
     #[test]
     fn a_scene_travels_in_a_link() {

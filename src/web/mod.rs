@@ -148,8 +148,8 @@ impl Inner {
             .and_then(|s| s.get_item(SETTINGS_KEY).ok().flatten())
             .unwrap_or_default();
         let query = window.as_ref().and_then(|w| w.location().search().ok()).unwrap_or_default();
-        let (saved, _) = crate::settings::Settings::from_query(&stored, crate::settings::Settings::default());
-        let (settings, problems) = crate::settings::Settings::from_query(&query, saved);
+        let (saved, _) = crate::settings_query::from_query(&stored, crate::settings::Settings::default());
+        let (settings, problems) = crate::settings_query::from_query(&query, saved);
         let mut problems: Vec<String> = problems.into_iter().map(|p| format!("Link setting skipped: {p}")).collect();
         if let Err(e) = self.session.apply_settings(&settings) {
             problems.push(e.to_string());
