@@ -160,3 +160,76 @@ fn mount_binds_controls_table_and_status() {
     drop(app);
     root.remove();
 }
+
+/// In the page, floats are read by the browser's `parseFloat` behind the standard library's
+/// grammar (`numfmt::parse_f64`); the CLI uses `str::parse`. Both must give the same bits, here
+/// on the strings where correctly rounded parsers and sloppy ones part: halfway cases, long
+/// digit strings, the edges of the exponent range, and many generated values.
+#[wasm_bindgen_test]
+fn the_pages_float_reader_gives_the_standard_librarys_bits() {
+    let mut cases: Vec<String> = [
+        "0",
+        "-0",
+        "1",
+        "0.1",
+        "2.5",
+        "1e23",
+        "8.988465674311579e307",
+        "1.7976931348623157e308",
+        "1.7976931348623158e308",
+        "1.7976931348623159e308",
+        "2e308",
+        "4.9406564584124654e-324",
+        "2.4703282292062327e-324",
+        "2.4703282292062328e-324",
+        "2.2250738585072011e-308",
+        "2.2250738585072012e-308",
+        "9007199254740993",
+        "9007199254740992.5",
+        "0.30000000000000004",
+        "123456789012345678901234567890",
+        "1.00000000000000011102230246251565404236316680908203125",
+        "1.00000000000000011102230246251565404236316680908203124",
+        ".5",
+        "5.",
+        "+7e-3",
+        "1E5",
+        "inf",
+        "-Infinity",
+        "NaN",
+        "1e",
+        "e5",
+        ".",
+        "1.2.3",
+        " 1",
+        "0x10",
+        "1_000",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    // Generated: mantissas of up to 25 digits at exponents across the whole range.
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed
+    };
+    for _ in 0..20_000 {
+        let digits = 1 + (next() % 25) as usize;
+        let mantissa: String = (0..digits).map(|_| char::from(b'0' + (next() % 10) as u8)).collect();
+        let exponent = (next() % 680) as i64 - 340;
+        cases.push(format!("{mantissa}e{exponent}"));
+        let cut = (next() as usize) % (digits + 1);
+        cases.push(format!("{}.{}", &mantissa[..cut], &mantissa[cut..]));
+    }
+    for s in &cases {
+        let ours = sonarmap::numfmt::parse_f64(s).map(f64::to_bits);
+        let std = s.parse::<f64>().ok().map(f64::to_bits);
+        // NaN's bits may differ; NaN for NaN is agreement.
+        let both_nan =
+            ours.map(f64::from_bits).is_some_and(f64::is_nan) && std.map(f64::from_bits).is_some_and(f64::is_nan);
+        assert!(both_nan || ours == std, "{s:?}: page {ours:?}, std {std:?}");
+    }
+}
