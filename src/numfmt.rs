@@ -110,7 +110,9 @@ pub fn rust_float_syntax(s: &str) -> Option<FloatSyntax> {
     (i == b.len()).then_some(FloatSyntax::Decimal)
 }
 
-#[cfg(test)]
+// Native only: proptest is a native dev-dependency (the page's reader is checked against std in
+// the browser by tests/web.rs).
+#[cfg(all(test, not(target_arch = "wasm32")))]
 mod tests {
     use super::*;
     use proptest::prelude::*;
