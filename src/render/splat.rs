@@ -585,9 +585,16 @@ pub fn discs(
     // ring blended over them (each pixel gets its fill, then its ring, as one by one would).
     let (fill_src, ring_src) = (Packed::of(colour), Packed::of(outline.map_or([0; 4], |(c, _)| c)));
     let outer = radius + ring + 0.5;
+    // Pixels whose centres are within `inner` are wholly filled and untouched by the ring: a
+    // centroid's interior, most of a big one, takes no distance and no coverage, only its fill
+    // (a plain copy when opaque). The bound is a thousandth of a pixel inside the exact one, so
+    // rounding never puts an edge pixel in it: the pixels are those of the per-pixel formula.
+    let inner = radius - ring - 0.5 - 1e-3;
     let span = (2 * reach + 1).max(0) as usize;
     let (mut fills, mut rings, mut dists) = (vec![0u16; span], vec![0u16; span], vec![0f32; span]);
     let quantise = |a: f32| (lesser(a, 1.0) * 256.0) as u16;
+    let solid = quantise(alpha);
+    let opaque = (colour[0], colour[1], colour[2]);
     for &(cx, cy) in centres {
         if !(cx.is_finite() && cy.is_finite()) {
             continue;
@@ -608,29 +615,62 @@ pub fn discs(
             if x0 > x1 {
                 continue;
             }
-            let n = (x1 - x0 + 1) as usize;
-            // Distances first, then each coverage in a straight loop (vector instructions).
-            for (k, d) in dists[..n].iter_mut().enumerate() {
-                let px = (x0 + k as i32) as f32 + 0.5 - cx;
-                *d = (px * px + py * py).sqrt();
-            }
-            if filled {
-                for (f, &d) in fills[..n].iter_mut().zip(&dists[..n]) {
-                    *f = quantise(alpha * (radius + 0.5 - d).clamp(0.0, 1.0));
+            // The interior's pixels [i0, i1] (empty if i0 > i1), within [x0, x1].
+            let (mut i0, mut i1) = (x1 + 1, x1);
+            if filled && inner > 0.0 && py.abs() < inner {
+                let ihalf = (inner * inner - py * py).sqrt();
+                let (a, b) = ((cx - ihalf - 0.5).ceil() as i32, (cx + ihalf - 0.5).floor() as i32);
+                if a <= b {
+                    (i0, i1) = (a.max(x0), b.min(x1));
                 }
             }
-            if let Some((_, w)) = outline {
-                for (r, &d) in rings[..n].iter_mut().zip(&dists[..n]) {
-                    *r = quantise(alpha * lesser((w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0), w));
+            let row = (y * w) as usize * 4;
+            let mut edge = |x0: i32, x1: i32| {
+                if x0 > x1 {
+                    return;
                 }
+                let n = (x1 - x0 + 1) as usize;
+                // Distances first, then each coverage in a straight loop (vector instructions).
+                for (k, d) in dists[..n].iter_mut().enumerate() {
+                    let px = (x0 + k as i32) as f32 + 0.5 - cx;
+                    *d = (px * px + py * py).sqrt();
+                }
+                if filled {
+                    for (f, &d) in fills[..n].iter_mut().zip(&dists[..n]) {
+                        *f = quantise(alpha * (radius + 0.5 - d).clamp(0.0, 1.0));
+                    }
+                }
+                if let Some((_, w)) = outline {
+                    for (r, &d) in rings[..n].iter_mut().zip(&dists[..n]) {
+                        *r = quantise(alpha * lesser((w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0), w));
+                    }
+                }
+                let start = row + x0 as usize * 4;
+                let Some(line) = c.data.get_mut(start..start + 4 * n) else { return };
+                if filled {
+                    blend_run(line, fill_src, &fills[..n]);
+                }
+                if outline.is_some() {
+                    blend_run(line, ring_src, &rings[..n]);
+                }
+            };
+            if i0 > i1 {
+                edge(x0, x1);
+                continue;
             }
-            let start = ((y * w + x0) * 4) as usize;
+            edge(x0, i0 - 1);
+            edge(i1 + 1, x1);
+            let n = (i1 - i0 + 1) as usize;
+            let start = row + i0 as usize * 4;
             let Some(line) = c.data.get_mut(start..start + 4 * n) else { continue };
-            if filled {
+            if solid >= 256 {
+                // `mix` at full opacity is the colour itself (the map is opaque).
+                for px in line.chunks_exact_mut(4) {
+                    px.copy_from_slice(&[opaque.0, opaque.1, opaque.2, 255]);
+                }
+            } else {
+                fills[..n].fill(solid);
                 blend_run(line, fill_src, &fills[..n]);
-            }
-            if outline.is_some() {
-                blend_run(line, ring_src, &rings[..n]);
             }
         }
     }
