@@ -547,14 +547,19 @@ fn blend_run(px: &mut [u8], src: Packed, alphas: &[u16]) {
         if a.iter().all(|&a| a == 0) {
             continue;
         }
-        // Whole arrays in and out (a loop over the bytes in place stays scalar).
-        let d: [u16; 4 * RUN] = std::array::from_fn(|i| u16::from(p[i]));
-        let a: [u16; 4 * RUN] = std::array::from_fn(|i| a[i / 4].min(256));
-        let mut out = [0u16; 4 * RUN];
-        for i in 0..4 * RUN {
-            out[i] = (s[i] * a[i] + d[i] * (256 - a[i]) + 128) >> 8;
+        #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+        lanes::over(p, &s, a);
+        #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+        {
+            // Whole arrays in and out (a loop over the bytes in place stays scalar).
+            let d: [u16; 4 * RUN] = std::array::from_fn(|i| u16::from(p[i]));
+            let a: [u16; 4 * RUN] = std::array::from_fn(|i| a[i / 4].min(256));
+            let mut out = [0u16; 4 * RUN];
+            for i in 0..4 * RUN {
+                out[i] = (s[i] * a[i] + d[i] * (256 - a[i]) + 128) >> 8;
+            }
+            *p = std::array::from_fn(|i| out[i] as u8);
         }
-        *p = std::array::from_fn(|i| out[i] as u8);
     }
     for (p, &a) in blocks.into_remainder().chunks_exact_mut(4).zip(opacities.remainder()) {
         mix(p, src, u32::from(a));
@@ -718,13 +723,77 @@ impl Block {
 /// channel in 16-bit lanes (it never passes 16 bits): a few vector instructions.
 #[inline(always)]
 fn blend_block(px: &mut [u8; 4 * RUN], b: &Block) {
-    // Whole arrays in and out (a loop over the bytes in place stays scalar).
-    let d: [u16; 4 * RUN] = std::array::from_fn(|i| u16::from(px[i]));
-    let mut out = [0u16; 4 * RUN];
-    for i in 0..4 * RUN {
-        out[i] = (d[i] * b.keep[i] + b.share[i]) >> 8;
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    lanes::keep_share(px, &b.keep, &b.share);
+    #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+    {
+        // Whole arrays in and out (a loop over the bytes in place stays scalar).
+        let d: [u16; 4 * RUN] = std::array::from_fn(|i| u16::from(px[i]));
+        let mut out = [0u16; 4 * RUN];
+        for i in 0..4 * RUN {
+            out[i] = (d[i] * b.keep[i] + b.share[i]) >> 8;
+        }
+        *px = std::array::from_fn(|i| out[i] as u8);
     }
-    *px = std::array::from_fn(|i| out[i] as u8);
+}
+
+/// [`blend_run`]'s and [`blend_block`]'s lanes in wasm's SIMD128 instructions, by hand: LLVM
+/// vectorises their portable loops natively (SSE2) but not for wasm, where the whole module had
+/// not one 16-bit multiply and every channel was blended on its own (the main reason particles
+/// and the fan took over twice their native time there). The same integer formulas, so the same
+/// pixels.
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+mod lanes {
+    use core::arch::wasm32::*;
+
+    #[inline(always)]
+    fn load(b: &[u8; 16]) -> v128 {
+        // SAFETY: `b` is 16 readable bytes, and v128.load needs no alignment.
+        unsafe { v128_load(b.as_ptr().cast()) }
+    }
+
+    #[inline(always)]
+    fn load_halves(b: &[u16; 16]) -> (v128, v128) {
+        let (lo, hi) = b.split_at(8);
+        // SAFETY: each half is 8 readable u16s (16 bytes), and v128.load needs no alignment.
+        unsafe { (v128_load(lo.as_ptr().cast()), v128_load(hi.as_ptr().cast())) }
+    }
+
+    #[inline(always)]
+    fn store(b: &mut [u8; 16], v: v128) {
+        // SAFETY: `b` is 16 writable bytes, and v128.store needs no alignment.
+        unsafe { v128_store(b.as_mut_ptr().cast(), v) }
+    }
+
+    /// `(d·keep + share) >> 8` per channel of four pixels.
+    #[inline(always)]
+    pub fn keep_share(px: &mut [u8; 16], keep: &[u16; 16], share: &[u16; 16]) {
+        let d = load(px);
+        let ((k0, k1), (s0, s1)) = (load_halves(keep), load_halves(share));
+        let lo = u16x8_shr(u16x8_add(u16x8_mul(u16x8_extend_low_u8x16(d), k0), s0), 8);
+        let hi = u16x8_shr(u16x8_add(u16x8_mul(u16x8_extend_high_u8x16(d), k1), s1), 8);
+        // Every lane is at most 255: the saturating narrowing is exact.
+        store(px, u8x16_narrow_i16x8(lo, hi));
+    }
+
+    /// `(s·a + d·(256 − a) + 128) >> 8` per channel of four pixels, at their opacities `a`.
+    #[inline(always)]
+    pub fn over(px: &mut [u8; 16], s: &[u16; 16], a: &[u16; 4]) {
+        let packed = a.iter().rev().fold(0u64, |v, &x| v << 16 | u64::from(x));
+        let a = u16x8_min(u64x2(packed, 0), u16x8_splat(256));
+        // Each pixel's opacity in its four channels' lanes.
+        let a0 = i8x16_shuffle::<0, 1, 0, 1, 0, 1, 0, 1, 2, 3, 2, 3, 2, 3, 2, 3>(a, a);
+        let a1 = i8x16_shuffle::<4, 5, 4, 5, 4, 5, 4, 5, 6, 7, 6, 7, 6, 7, 6, 7>(a, a);
+        let (s0, s1) = load_halves(s);
+        let (full, half) = (u16x8_splat(256), u16x8_splat(128));
+        let d = load(px);
+        let blend = |s: v128, d: v128, a: v128| {
+            u16x8_shr(u16x8_add(u16x8_add(u16x8_mul(s, a), u16x8_mul(d, u16x8_sub(full, a))), half), 8)
+        };
+        let lo = blend(s0, u16x8_extend_low_u8x16(d), a0);
+        let hi = blend(s1, u16x8_extend_high_u8x16(d), a1);
+        store(px, u8x16_narrow_i16x8(lo, hi));
+    }
 }
 
 /// [`discs`] for many small discs: the coverage of a disc depends only on where its centre falls
