@@ -550,16 +550,7 @@ fn blend_run(px: &mut [u8], src: Packed, alphas: &[u16]) {
         #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
         lanes::over(p, &s, a);
         #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
-        {
-            // Whole arrays in and out (a loop over the bytes in place stays scalar).
-            let d: [u16; 4 * RUN] = std::array::from_fn(|i| u16::from(p[i]));
-            let a: [u16; 4 * RUN] = std::array::from_fn(|i| a[i / 4].min(256));
-            let mut out = [0u16; 4 * RUN];
-            for i in 0..4 * RUN {
-                out[i] = (s[i] * a[i] + d[i] * (256 - a[i]) + 128) >> 8;
-            }
-            *p = std::array::from_fn(|i| out[i] as u8);
-        }
+        over_block(p, &s, a);
     }
     for (p, &a) in blocks.into_remainder().chunks_exact_mut(4).zip(opacities.remainder()) {
         mix(p, src, u32::from(a));
@@ -726,15 +717,35 @@ fn blend_block(px: &mut [u8; 4 * RUN], b: &Block) {
     #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
     lanes::keep_share(px, &b.keep, &b.share);
     #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
-    {
-        // Whole arrays in and out (a loop over the bytes in place stays scalar).
-        let d: [u16; 4 * RUN] = std::array::from_fn(|i| u16::from(px[i]));
-        let mut out = [0u16; 4 * RUN];
-        for i in 0..4 * RUN {
-            out[i] = (d[i] * b.keep[i] + b.share[i]) >> 8;
-        }
-        *px = std::array::from_fn(|i| out[i] as u8);
+    keep_share_block(px, &b.keep, &b.share);
+}
+
+/// `(s·a + d·(256 − a) + 128) >> 8` per channel of four pixels at their opacities `a`, in
+/// portable code (vectorised natively; [`lanes::over`] in wasm).
+#[inline(always)]
+#[cfg_attr(all(target_arch = "wasm32", target_feature = "simd128"), allow(dead_code))]
+fn over_block(px: &mut [u8; 4 * RUN], s: &[u16; 4 * RUN], a: &[u16; RUN]) {
+    // Whole arrays in and out (a loop over the bytes in place stays scalar).
+    let d: [u16; 4 * RUN] = std::array::from_fn(|i| u16::from(px[i]));
+    let a: [u16; 4 * RUN] = std::array::from_fn(|i| a[i / 4].min(256));
+    let mut out = [0u16; 4 * RUN];
+    for i in 0..4 * RUN {
+        out[i] = (s[i] * a[i] + d[i] * (256 - a[i]) + 128) >> 8;
     }
+    *px = std::array::from_fn(|i| out[i] as u8);
+}
+
+/// `(d·keep + share) >> 8` per channel of four pixels, in portable code (vectorised natively;
+/// [`lanes::keep_share`] in wasm).
+#[inline(always)]
+#[cfg_attr(all(target_arch = "wasm32", target_feature = "simd128"), allow(dead_code))]
+fn keep_share_block(px: &mut [u8; 4 * RUN], keep: &[u16; 4 * RUN], share: &[u16; 4 * RUN]) {
+    let d: [u16; 4 * RUN] = std::array::from_fn(|i| u16::from(px[i]));
+    let mut out = [0u16; 4 * RUN];
+    for i in 0..4 * RUN {
+        out[i] = (d[i] * keep[i] + share[i]) >> 8;
+    }
+    *px = std::array::from_fn(|i| out[i] as u8);
 }
 
 /// [`blend_run`]'s and [`blend_block`]'s lanes in wasm's SIMD128 instructions, by hand: LLVM
@@ -1263,6 +1274,39 @@ mod tests {
             let mut exact = canvas(40, 40);
             reference(&mut exact, centre, radius, alpha, ring);
             assert!(fast.data() == exact.data(), "disc at {centre:?}, radius {radius}");
+        }
+    }
+
+    /// wasm's hand-written lanes are the portable blends exactly (the other tests run natively
+    /// only; this one runs in the browser: `cargo test --target wasm32-unknown-unknown --lib`).
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    #[wasm_bindgen_test::wasm_bindgen_test]
+    fn the_wasm_lanes_are_the_portable_blends() {
+        let mut s = 99u32;
+        let mut next = move || {
+            s = s.wrapping_mul(1_103_515_245).wrapping_add(12345);
+            (s >> 8) as u16
+        };
+        for k in 0..20_000 {
+            let px: [u8; 16] = std::array::from_fn(|_| next() as u8);
+            let colour = [next() as u8, next() as u8, next() as u8, 255];
+            let src: [u16; 16] = std::array::from_fn(|i| u16::from(colour[i % 4]));
+            // Opacities 0–256 and past it (clamped), the ends often.
+            let a: [u16; 4] = std::array::from_fn(|_| match next() % 4 {
+                0 => 0,
+                1 => 256 + next() % 300,
+                _ => next() % 257,
+            });
+            let (mut fast, mut slow) = (px, px);
+            lanes::over(&mut fast, &src, &a);
+            over_block(&mut slow, &src, &a);
+            assert_eq!(fast, slow, "over, case {k}");
+            let keep: [u16; 16] = std::array::from_fn(|i| 256 - a[i / 4].min(256));
+            let share: [u16; 16] = std::array::from_fn(|i| src[i] * a[i / 4].min(256) + 128);
+            let (mut fast, mut slow) = (px, px);
+            lanes::keep_share(&mut fast, &keep, &share);
+            keep_share_block(&mut slow, &keep, &share);
+            assert_eq!(fast, slow, "keep and share, case {k}");
         }
     }
 
