@@ -626,18 +626,28 @@ pub fn discs(
                     return;
                 }
                 let n = (x1 - x0 + 1) as usize;
+                // In wasm, four pixels at a time by hand (the loops below stay scalar there).
+                #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+                let done = lanes::disc_row(
+                    &mut fills[..n],
+                    &mut rings[..n],
+                    (x0 as f32, cx, py),
+                    (radius, alpha, filled, outline.map(|(_, w)| w)),
+                );
+                #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+                let done = 0;
                 // Distances first, then each coverage in a straight loop (vector instructions).
-                for (k, d) in dists[..n].iter_mut().enumerate() {
-                    let px = (x0 + k as i32) as f32 + 0.5 - cx;
+                for (k, d) in dists[done..n].iter_mut().enumerate() {
+                    let px = (x0 + (done + k) as i32) as f32 + 0.5 - cx;
                     *d = (px * px + py * py).sqrt();
                 }
                 if filled {
-                    for (f, &d) in fills[..n].iter_mut().zip(&dists[..n]) {
+                    for (f, &d) in fills[done..n].iter_mut().zip(&dists[done..n]) {
                         *f = quantise(alpha * (radius + 0.5 - d).clamp(0.0, 1.0));
                     }
                 }
                 if let Some((_, w)) = outline {
-                    for (r, &d) in rings[..n].iter_mut().zip(&dists[..n]) {
+                    for (r, &d) in rings[done..n].iter_mut().zip(&dists[done..n]) {
                         *r = quantise(alpha * lesser((w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0), w));
                     }
                 }
@@ -785,6 +795,46 @@ mod lanes {
         let hi = u16x8_shr(u16x8_add(u16x8_mul(u16x8_extend_high_u8x16(d), k1), s1), 8);
         // Every lane is at most 255: the saturating narrowing is exact.
         store(px, u8x16_narrow_i16x8(lo, hi));
+    }
+
+    /// [`discs`](super::discs)' fill and ring opacities of a row's pixels, four at a time, with
+    /// the same operations in the same order (so the same values): `(x0, cx, py)` are the first
+    /// pixel's column, the centre's x and the row's offset from it, `(radius, alpha, filled,
+    /// ring width)` the disc's. Returns how many pixels it did (a multiple of four; the caller
+    /// does the rest).
+    pub fn disc_row(
+        fills: &mut [u16],
+        rings: &mut [u16],
+        (x0, cx, py): (f32, f32, f32),
+        (radius, alpha, filled, ring): (f32, f32, bool, Option<f32>),
+    ) -> usize {
+        let (zero, one, q) = (f32x4_splat(0.0), f32x4_splat(1.0), f32x4_splat(256.0));
+        let clamp = |v: v128| f32x4_pmin(f32x4_pmax(v, zero), one);
+        // `(lesser(a, 1) · 256) as u16`: the values are 0–256, so the truncation saturates
+        // as the scalar cast does.
+        let quantise = |a: v128, out: &mut [u16]| {
+            let v = i32x4_trunc_sat_f32x4(f32x4_mul(f32x4_pmin(a, one), q));
+            out[0] = i32x4_extract_lane::<0>(v) as u16;
+            out[1] = i32x4_extract_lane::<1>(v) as u16;
+            out[2] = i32x4_extract_lane::<2>(v) as u16;
+            out[3] = i32x4_extract_lane::<3>(v) as u16;
+        };
+        let (a, py2, half) = (f32x4_splat(alpha), f32x4_splat(py * py), f32x4_splat(0.5));
+        let (centre, rim) = (f32x4_splat(cx), f32x4_splat(radius + 0.5));
+        let n = fills.len().min(rings.len()) / 4 * 4;
+        for k in (0..n).step_by(4) {
+            let x = f32x4_add(f32x4(x0, x0 + 1.0, x0 + 2.0, x0 + 3.0), f32x4_splat(k as f32));
+            let px = f32x4_sub(f32x4_add(x, half), centre);
+            let d = f32x4_sqrt(f32x4_add(f32x4_mul(px, px), py2));
+            if filled {
+                quantise(f32x4_mul(a, clamp(f32x4_sub(rim, d))), &mut fills[k..k + 4]);
+            }
+            if let Some(w) = ring {
+                let edge = f32x4_sub(f32x4_splat(w / 2.0 + 0.5), f32x4_abs(f32x4_sub(d, f32x4_splat(radius))));
+                quantise(f32x4_mul(a, f32x4_pmin(clamp(edge), f32x4_splat(w))), &mut rings[k..k + 4]);
+            }
+        }
+        n
     }
 
     /// `(s·a + d·(256 − a) + 128) >> 8` per channel of four pixels, at their opacities `a`.
@@ -1184,6 +1234,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
     fn stamped_discs_match_discs_drawn_one_by_one() {
         let centres: Vec<(f32, f32)> =
             (0..STAMP_AFTER * 2).map(|k| (5.0 + (k % 8) as f32 * 9.37, 5.0 + (k / 8) as f32 * 8.71)).collect();
@@ -1241,6 +1292,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
     fn discs_drawn_row_by_row_are_the_per_pixel_formula_exactly() {
         // The reference: every pixel of the disc's box, its distance to the centre, the fill
         // then the ring blended over it.
