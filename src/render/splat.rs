@@ -132,12 +132,16 @@ fn wu(c: &mut Canvas, x0: f32, y0: f32, x1: f32, y1: f32, colour: [u8; 4], a: f3
     // off the canvas).
     let mut start = greater((x0 + 0.5).floor(), -1.0);
     let mut end = lesser((x1 + 0.5).floor(), major as f32);
-    if gradient != 0.0 {
+    // A segment whose ends are both a pixel inside the canvas across the run (a label, most
+    // grid lines) reaches the edges at least a pixel past its own ends (|gradient| ≤ 1), where
+    // the bounds above already are: the two divisions are skipped, the run is the same.
+    let within = |y: f32| (0.0..=minor as f32 - 1.0).contains(&y);
+    if gradient != 0.0 && !(within(y0) && within(y1)) {
         let (a_, b_) = (x0 + (-1.0 - y0) / gradient, x0 + (minor as f32 - y0) / gradient);
         let (lo, hi) = if a_ < b_ { (a_, b_) } else { (b_, a_) };
         start = start.max(lo.floor());
         end = end.min(hi.ceil());
-    } else if !(-1.0..=minor as f32).contains(&y0) {
+    } else if gradient == 0.0 && !(-1.0..=minor as f32).contains(&y0) {
         return;
     }
     // All inputs are finite here, so the bounds are numbers.
