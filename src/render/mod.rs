@@ -469,10 +469,13 @@ fn beam_mark(view: &View, beam: &Beam) -> Mark {
     Mark::Lines { paths: vec![outline], colour: style::SWEEP, alpha: 0.7, width: 1.5 * view.dpr }
 }
 
+/// One colour's places (see [`by_colour`]).
+type ColourPlaces = ([u8; 4], Vec<(f32, f32)>);
+
 /// `places` split by their `colours` (one colour a cluster: a handful), each colour's in their
 /// order, in the order the colours first appear. Each list is made at its final size: a hundred
 /// thousand places pushed one by one would be copied over and over as their vectors grow.
-fn by_colour(colours: &[[u8; 4]], places: Vec<(f32, f32)>) -> Vec<([u8; 4], Vec<(f32, f32)>)> {
+fn by_colour(colours: &[[u8; 4]], places: Vec<(f32, f32)>) -> Vec<ColourPlaces> {
     let mut keys: Vec<[u8; 4]> = Vec::new();
     let mut which = Vec::with_capacity(colours.len());
     let mut last = 0usize;
