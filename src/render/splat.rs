@@ -620,14 +620,17 @@ pub fn discs(
             if filled && inner > 0.0 && py.abs() < inner {
                 let ihalf = (inner * inner - py * py).sqrt();
                 let (a, b) = ((cx - ihalf - 0.5).ceil() as i32, (cx + ihalf - 0.5).floor() as i32);
-                if a <= b {
+                // (An interior wholly off the canvas leaves the row all edge.)
+                if a.max(x0) <= b.min(x1) {
                     (i0, i1) = (a.max(x0), b.min(x1));
                 }
             }
             let row = (y * w) as usize * 4;
-            let mut edge = |x0: i32, x1: i32| {
+            // The pixels either side of the interior (all of them if it is empty), in one loop: one
+            // copy of its body in the module.
+            for (x0, x1) in [(x0, i0 - 1), (i1 + 1, x1)] {
                 if x0 > x1 {
-                    return;
+                    continue;
                 }
                 let n = (x1 - x0 + 1) as usize;
                 // In wasm, four pixels at a time by hand (the loops below stay scalar there).
@@ -656,20 +659,17 @@ pub fn discs(
                     }
                 }
                 let start = row + x0 as usize * 4;
-                let Some(line) = c.data.get_mut(start..start + 4 * n) else { return };
+                let Some(line) = c.data.get_mut(start..start + 4 * n) else { continue };
                 if filled {
                     blend_run(line, fill_src, &fills[..n]);
                 }
                 if outline.is_some() {
                     blend_run(line, ring_src, &rings[..n]);
                 }
-            };
+            }
             if i0 > i1 {
-                edge(x0, x1);
                 continue;
             }
-            edge(x0, i0 - 1);
-            edge(i1 + 1, x1);
             let n = (i1 - i0 + 1) as usize;
             let start = row + i0 as usize * 4;
             let Some(line) = c.data.get_mut(start..start + 4 * n) else { continue };
@@ -1323,6 +1323,8 @@ mod tests {
             ((1.2, 38.5), 12.0, 1.0, Some(2.0)),
             ((30.0, 20.0), 3.0, 0.35, None),
             ((39.9, 0.1), 24.0, 0.6, Some(1.5)),
+            // Only the rim on the canvas, the interior wholly off it.
+            ((-12.0, 20.0), 12.0, 1.0, Some(2.0)),
         ] {
             let mut fast = canvas(40, 40);
             let outline = ring.map(|w| ([200, 0, 0, 255], w));
