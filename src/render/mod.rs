@@ -489,9 +489,6 @@ fn by_colour(colours: &[[u8; 4]], places: Vec<(f32, f32)>) -> Vec<ColourPlaces> 
         }
         which.push(last);
     }
-    if keys.len() == 1 {
-        return vec![(keys[0], places)];
-    }
     let mut counts = vec![0usize; keys.len()];
     for &k in &which {
         counts[k] += 1;
