@@ -24,6 +24,7 @@ use tiny_skia::Pixmap;
 
 use crate::analysis::{Analysis, Group};
 use crate::geometry::Point;
+use crate::reading::Particle;
 use font::{draw_text, Anchor};
 pub use view::{View, ViewAdjust};
 
@@ -268,8 +269,7 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
     if let Some(beam) = layers.beam.or(live_beam).filter(|_| layers.beam_cone) {
         out.push(beam_mark(view, &beam));
     }
-    // Every visible particle's colour and place on the map, group by group: the place once, for
-    // both its detection line and its disc.
+    // Every visible particle's colour, group by group.
     let mut coloured_groups = Vec::with_capacity(visible.len());
     for &(g, opacity) in &visible {
         // Each particle's colour: its shown cluster's, or grey.
@@ -289,8 +289,8 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
                 }
             }
         }
-        let places: Vec<(f32, f32)> = g.particles.iter().map(|p| view.to_px(p.pos)).collect();
-        coloured_groups.push((g, colours, places, opacity));
+        let coloured: Vec<(&Particle, [u8; 4])> = g.particles.iter().zip(colours).collect();
+        coloured_groups.push((coloured, opacity));
     }
     // The detection lines, one fan per vantage point (the last: the view's sensor), under all
     // the particles.
@@ -298,16 +298,16 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
         // Each fan's size first: a hundred thousand rays pushed one by one would be copied
         // over and over as their vector grows.
         let mut sizes = vec![0usize; origins.len() + 1];
-        for (g, ..) in &coloured_groups {
-            for p in &g.particles {
+        for (coloured, _) in &coloured_groups {
+            for (p, _) in coloured {
                 sizes[(p.vantage as usize).min(origins.len())] += 1;
             }
         }
         let mut fans: Vec<Vec<splat::Ray>> = sizes.into_iter().map(Vec::with_capacity).collect();
-        for (g, colours, places, opacity) in &coloured_groups {
-            for ((p, &colour), &end) in g.particles.iter().zip(colours).zip(places) {
+        for (coloured, opacity) in &coloured_groups {
+            for &(p, colour) in coloured {
                 let k = (p.vantage as usize).min(origins.len());
-                fans[k].push(splat::Ray { end, colour, alpha: 0.28 * opacity });
+                fans[k].push(splat::Ray { end: view.to_px(p.pos), colour, alpha: 0.28 * opacity });
             }
         }
         for (k, rays) in fans.into_iter().enumerate().filter(|(_, rays)| !rays.is_empty()) {
@@ -315,11 +315,13 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
             out.push(Mark::Fan { origin, rays, width: d });
         }
     }
-    if layers.particles {
-        for (_, colours, places, opacity) in coloured_groups {
-            for (colour, centres) in by_colour(&colours, places) {
+    for (coloured, opacity) in &coloured_groups {
+        let opacity = *opacity;
+        if layers.particles {
+            for_each_colour(coloured, |colour, pts| {
+                let centres = pts.iter().map(|p| view.to_px(p.pos)).collect();
                 out.push(Mark::Discs { centres, radius: 2.2 * d, colour, alpha: opacity, filled: true, outline: None });
-            }
+            });
         }
     }
 
@@ -469,35 +471,18 @@ fn beam_mark(view: &View, beam: &Beam) -> Mark {
     Mark::Lines { paths: vec![outline], colour: style::SWEEP, alpha: 0.7, width: 1.5 * view.dpr }
 }
 
-/// One colour's places (see [`by_colour`]).
-type ColourPlaces = ([u8; 4], Vec<(f32, f32)>);
-
-/// `places` split by their `colours` (one colour a cluster: a handful), each colour's in their
-/// order, in the order the colours first appear. Each list is made at its final size: a hundred
-/// thousand places pushed one by one would be copied over and over as their vectors grow.
-fn by_colour(colours: &[[u8; 4]], places: Vec<(f32, f32)>) -> Vec<ColourPlaces> {
-    let mut keys: Vec<[u8; 4]> = Vec::new();
-    let mut which = Vec::with_capacity(colours.len());
-    let mut last = 0usize;
-    for &c in colours {
-        // Neighbours often share a cluster: the last colour is tried first.
-        if keys.get(last) != Some(&c) {
-            last = keys.iter().position(|&k| k == c).unwrap_or(keys.len());
-            if last == keys.len() {
-                keys.push(c);
-            }
+/// Calls `draw` once per distinct colour with that colour's particles (keeps paths few and big).
+fn for_each_colour<'a>(points: &[(&'a Particle, [u8; 4])], mut draw: impl FnMut([u8; 4], &[&'a Particle])) {
+    let mut by_colour: Vec<([u8; 4], Vec<&'a Particle>)> = Vec::new();
+    for &(p, c) in points {
+        match by_colour.iter_mut().find(|(k, _)| *k == c) {
+            Some((_, v)) => v.push(p),
+            None => by_colour.push((c, vec![p])),
         }
-        which.push(last);
     }
-    let mut counts = vec![0usize; keys.len()];
-    for &k in &which {
-        counts[k] += 1;
+    for (c, pts) in &by_colour {
+        draw(*c, pts);
     }
-    let mut out: Vec<_> = keys.into_iter().zip(counts).map(|(c, n)| (c, Vec::with_capacity(n))).collect();
-    for (&k, p) in which.iter().zip(places) {
-        out[k].1.push(p);
-    }
-    out
 }
 
 /// The polar grid: range rings labelled in cm and bearing spokes every 30°.
