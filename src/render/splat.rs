@@ -132,12 +132,16 @@ fn wu(c: &mut Canvas, x0: f32, y0: f32, x1: f32, y1: f32, colour: [u8; 4], a: f3
     // off the canvas).
     let mut start = greater((x0 + 0.5).floor(), -1.0);
     let mut end = lesser((x1 + 0.5).floor(), major as f32);
-    if gradient != 0.0 {
+    // A segment whose ends are both a pixel inside the canvas across the run (a label, most
+    // grid lines) reaches the edges at least a pixel past its own ends (|gradient| ≤ 1), where
+    // the bounds above already are: the two divisions are skipped, the run is the same.
+    let within = |y: f32| (0.0..=minor as f32 - 1.0).contains(&y);
+    if gradient != 0.0 && !(within(y0) && within(y1)) {
         let (a_, b_) = (x0 + (-1.0 - y0) / gradient, x0 + (minor as f32 - y0) / gradient);
         let (lo, hi) = if a_ < b_ { (a_, b_) } else { (b_, a_) };
         start = start.max(lo.floor());
         end = end.min(hi.ceil());
-    } else if !(-1.0..=minor as f32).contains(&y0) {
+    } else if gradient == 0.0 && !(-1.0..=minor as f32).contains(&y0) {
         return;
     }
     // All inputs are finite here, so the bounds are numbers.
@@ -547,14 +551,10 @@ fn blend_run(px: &mut [u8], src: Packed, alphas: &[u16]) {
         if a.iter().all(|&a| a == 0) {
             continue;
         }
-        // Whole arrays in and out (a loop over the bytes in place stays scalar).
-        let d: [u16; 4 * RUN] = std::array::from_fn(|i| u16::from(p[i]));
-        let a: [u16; 4 * RUN] = std::array::from_fn(|i| a[i / 4].min(256));
-        let mut out = [0u16; 4 * RUN];
-        for i in 0..4 * RUN {
-            out[i] = (s[i] * a[i] + d[i] * (256 - a[i]) + 128) >> 8;
-        }
-        *p = std::array::from_fn(|i| out[i] as u8);
+        #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+        lanes::over(p, &s, a);
+        #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+        over_block(p, &s, a);
     }
     for (p, &a) in blocks.into_remainder().chunks_exact_mut(4).zip(opacities.remainder()) {
         mix(p, src, u32::from(a));
@@ -585,9 +585,16 @@ pub fn discs(
     // ring blended over them (each pixel gets its fill, then its ring, as one by one would).
     let (fill_src, ring_src) = (Packed::of(colour), Packed::of(outline.map_or([0; 4], |(c, _)| c)));
     let outer = radius + ring + 0.5;
+    // Pixels whose centres are within `inner` are wholly filled and untouched by the ring: a
+    // centroid's interior, most of a big one, takes no distance and no coverage, only its fill
+    // (a plain copy when opaque). The bound is a thousandth of a pixel inside the exact one, so
+    // rounding never puts an edge pixel in it: the pixels are those of the per-pixel formula.
+    let inner = radius - ring - 0.5 - 1e-3;
     let span = (2 * reach + 1).max(0) as usize;
     let (mut fills, mut rings, mut dists) = (vec![0u16; span], vec![0u16; span], vec![0f32; span]);
     let quantise = |a: f32| (lesser(a, 1.0) * 256.0) as u16;
+    let solid = quantise(alpha);
+    let opaque = (colour[0], colour[1], colour[2]);
     for &(cx, cy) in centres {
         if !(cx.is_finite() && cy.is_finite()) {
             continue;
@@ -608,29 +615,72 @@ pub fn discs(
             if x0 > x1 {
                 continue;
             }
-            let n = (x1 - x0 + 1) as usize;
-            // Distances first, then each coverage in a straight loop (vector instructions).
-            for (k, d) in dists[..n].iter_mut().enumerate() {
-                let px = (x0 + k as i32) as f32 + 0.5 - cx;
-                *d = (px * px + py * py).sqrt();
-            }
-            if filled {
-                for (f, &d) in fills[..n].iter_mut().zip(&dists[..n]) {
-                    *f = quantise(alpha * (radius + 0.5 - d).clamp(0.0, 1.0));
+            // The interior's pixels [i0, i1] (empty if i0 > i1), within [x0, x1].
+            let (mut i0, mut i1) = (x1 + 1, x1);
+            if filled && inner > 0.0 && py.abs() < inner {
+                let ihalf = (inner * inner - py * py).sqrt();
+                let (a, b) = ((cx - ihalf - 0.5).ceil() as i32, (cx + ihalf - 0.5).floor() as i32);
+                // (An interior wholly off the canvas leaves the row all edge.)
+                if a.max(x0) <= b.min(x1) {
+                    (i0, i1) = (a.max(x0), b.min(x1));
                 }
             }
-            if let Some((_, w)) = outline {
-                for (r, &d) in rings[..n].iter_mut().zip(&dists[..n]) {
-                    *r = quantise(alpha * lesser((w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0), w));
+            let row = (y * w) as usize * 4;
+            // The pixels either side of the interior (all of them if it is empty), in one loop: one
+            // copy of its body in the module.
+            for (x0, x1) in [(x0, i0 - 1), (i1 + 1, x1)] {
+                if x0 > x1 {
+                    continue;
+                }
+                let n = (x1 - x0 + 1) as usize;
+                // In wasm, four pixels at a time by hand (the loops below stay scalar there).
+                #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+                let done = lanes::disc_row(
+                    &mut fills[..n],
+                    &mut rings[..n],
+                    (x0 as f32, cx, py),
+                    (radius, alpha, filled, outline.map(|(_, w)| w)),
+                );
+                #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+                let done = 0;
+                // Distances first, then each coverage in a straight loop (vector instructions).
+                for (k, d) in dists[done..n].iter_mut().enumerate() {
+                    let px = (x0 + (done + k) as i32) as f32 + 0.5 - cx;
+                    *d = (px * px + py * py).sqrt();
+                }
+                if filled {
+                    for (f, &d) in fills[done..n].iter_mut().zip(&dists[done..n]) {
+                        *f = quantise(alpha * (radius + 0.5 - d).clamp(0.0, 1.0));
+                    }
+                }
+                if let Some((_, w)) = outline {
+                    for (r, &d) in rings[done..n].iter_mut().zip(&dists[done..n]) {
+                        *r = quantise(alpha * lesser((w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0), w));
+                    }
+                }
+                let start = row + x0 as usize * 4;
+                let Some(line) = c.data.get_mut(start..start + 4 * n) else { continue };
+                if filled {
+                    blend_run(line, fill_src, &fills[..n]);
+                }
+                if outline.is_some() {
+                    blend_run(line, ring_src, &rings[..n]);
                 }
             }
-            let start = ((y * w + x0) * 4) as usize;
+            if i0 > i1 {
+                continue;
+            }
+            let n = (i1 - i0 + 1) as usize;
+            let start = row + i0 as usize * 4;
             let Some(line) = c.data.get_mut(start..start + 4 * n) else { continue };
-            if filled {
+            if solid >= 256 {
+                // `mix` at full opacity is the colour itself (the map is opaque).
+                for px in line.chunks_exact_mut(4) {
+                    px.copy_from_slice(&[opaque.0, opaque.1, opaque.2, 255]);
+                }
+            } else {
+                fills[..n].fill(solid);
                 blend_run(line, fill_src, &fills[..n]);
-            }
-            if outline.is_some() {
-                blend_run(line, ring_src, &rings[..n]);
             }
         }
     }
@@ -678,13 +728,137 @@ impl Block {
 /// channel in 16-bit lanes (it never passes 16 bits): a few vector instructions.
 #[inline(always)]
 fn blend_block(px: &mut [u8; 4 * RUN], b: &Block) {
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    lanes::keep_share(px, &b.keep, &b.share);
+    #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+    keep_share_block(px, &b.keep, &b.share);
+}
+
+/// `(s·a + d·(256 − a) + 128) >> 8` per channel of four pixels at their opacities `a`, in
+/// portable code (vectorised natively; [`lanes::over`] in wasm).
+#[inline(always)]
+#[cfg_attr(all(target_arch = "wasm32", target_feature = "simd128"), allow(dead_code))]
+fn over_block(px: &mut [u8; 4 * RUN], s: &[u16; 4 * RUN], a: &[u16; RUN]) {
     // Whole arrays in and out (a loop over the bytes in place stays scalar).
+    let d: [u16; 4 * RUN] = std::array::from_fn(|i| u16::from(px[i]));
+    let a: [u16; 4 * RUN] = std::array::from_fn(|i| a[i / 4].min(256));
+    let mut out = [0u16; 4 * RUN];
+    for i in 0..4 * RUN {
+        out[i] = (s[i] * a[i] + d[i] * (256 - a[i]) + 128) >> 8;
+    }
+    *px = std::array::from_fn(|i| out[i] as u8);
+}
+
+/// `(d·keep + share) >> 8` per channel of four pixels, in portable code (vectorised natively;
+/// [`lanes::keep_share`] in wasm).
+#[inline(always)]
+#[cfg_attr(all(target_arch = "wasm32", target_feature = "simd128"), allow(dead_code))]
+fn keep_share_block(px: &mut [u8; 4 * RUN], keep: &[u16; 4 * RUN], share: &[u16; 4 * RUN]) {
     let d: [u16; 4 * RUN] = std::array::from_fn(|i| u16::from(px[i]));
     let mut out = [0u16; 4 * RUN];
     for i in 0..4 * RUN {
-        out[i] = (d[i] * b.keep[i] + b.share[i]) >> 8;
+        out[i] = (d[i] * keep[i] + share[i]) >> 8;
     }
     *px = std::array::from_fn(|i| out[i] as u8);
+}
+
+/// [`blend_run`]'s and [`blend_block`]'s lanes in wasm's SIMD128 instructions, by hand: LLVM
+/// vectorises their portable loops natively (SSE2) but not for wasm, where the whole module had
+/// not one 16-bit multiply and every channel was blended on its own (the main reason particles
+/// and the fan took over twice their native time there). The same integer formulas, so the same
+/// pixels.
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+mod lanes {
+    use core::arch::wasm32::*;
+
+    #[inline(always)]
+    fn load(b: &[u8; 16]) -> v128 {
+        // SAFETY: `b` is 16 readable bytes, and v128.load needs no alignment.
+        unsafe { v128_load(b.as_ptr().cast()) }
+    }
+
+    #[inline(always)]
+    fn load_halves(b: &[u16; 16]) -> (v128, v128) {
+        let (lo, hi) = b.split_at(8);
+        // SAFETY: each half is 8 readable u16s (16 bytes), and v128.load needs no alignment.
+        unsafe { (v128_load(lo.as_ptr().cast()), v128_load(hi.as_ptr().cast())) }
+    }
+
+    #[inline(always)]
+    fn store(b: &mut [u8; 16], v: v128) {
+        // SAFETY: `b` is 16 writable bytes, and v128.store needs no alignment.
+        unsafe { v128_store(b.as_mut_ptr().cast(), v) }
+    }
+
+    /// `(d·keep + share) >> 8` per channel of four pixels.
+    #[inline(always)]
+    pub fn keep_share(px: &mut [u8; 16], keep: &[u16; 16], share: &[u16; 16]) {
+        let d = load(px);
+        let ((k0, k1), (s0, s1)) = (load_halves(keep), load_halves(share));
+        let lo = u16x8_shr(u16x8_add(u16x8_mul(u16x8_extend_low_u8x16(d), k0), s0), 8);
+        let hi = u16x8_shr(u16x8_add(u16x8_mul(u16x8_extend_high_u8x16(d), k1), s1), 8);
+        // Every lane is at most 255: the saturating narrowing is exact.
+        store(px, u8x16_narrow_i16x8(lo, hi));
+    }
+
+    /// [`discs`](super::discs)' fill and ring opacities of a row's pixels, four at a time, with
+    /// the same operations in the same order (so the same values): `(x0, cx, py)` are the first
+    /// pixel's column, the centre's x and the row's offset from it, `(radius, alpha, filled,
+    /// ring width)` the disc's. Returns how many pixels it did (a multiple of four; the caller
+    /// does the rest).
+    pub fn disc_row(
+        fills: &mut [u16],
+        rings: &mut [u16],
+        (x0, cx, py): (f32, f32, f32),
+        (radius, alpha, filled, ring): (f32, f32, bool, Option<f32>),
+    ) -> usize {
+        let (zero, one, q) = (f32x4_splat(0.0), f32x4_splat(1.0), f32x4_splat(256.0));
+        let clamp = |v: v128| f32x4_pmin(f32x4_pmax(v, zero), one);
+        // `(lesser(a, 1) · 256) as u16`: the values are 0–256, so the truncation saturates
+        // as the scalar cast does.
+        let quantise = |a: v128, out: &mut [u16]| {
+            let v = i32x4_trunc_sat_f32x4(f32x4_mul(f32x4_pmin(a, one), q));
+            out[0] = i32x4_extract_lane::<0>(v) as u16;
+            out[1] = i32x4_extract_lane::<1>(v) as u16;
+            out[2] = i32x4_extract_lane::<2>(v) as u16;
+            out[3] = i32x4_extract_lane::<3>(v) as u16;
+        };
+        let (a, py2, half) = (f32x4_splat(alpha), f32x4_splat(py * py), f32x4_splat(0.5));
+        let (centre, rim) = (f32x4_splat(cx), f32x4_splat(radius + 0.5));
+        let n = fills.len().min(rings.len()) / 4 * 4;
+        for k in (0..n).step_by(4) {
+            let x = f32x4_add(f32x4(x0, x0 + 1.0, x0 + 2.0, x0 + 3.0), f32x4_splat(k as f32));
+            let px = f32x4_sub(f32x4_add(x, half), centre);
+            let d = f32x4_sqrt(f32x4_add(f32x4_mul(px, px), py2));
+            if filled {
+                quantise(f32x4_mul(a, clamp(f32x4_sub(rim, d))), &mut fills[k..k + 4]);
+            }
+            if let Some(w) = ring {
+                let edge = f32x4_sub(f32x4_splat(w / 2.0 + 0.5), f32x4_abs(f32x4_sub(d, f32x4_splat(radius))));
+                quantise(f32x4_mul(a, f32x4_pmin(clamp(edge), f32x4_splat(w))), &mut rings[k..k + 4]);
+            }
+        }
+        n
+    }
+
+    /// `(s·a + d·(256 − a) + 128) >> 8` per channel of four pixels, at their opacities `a`.
+    #[inline(always)]
+    pub fn over(px: &mut [u8; 16], s: &[u16; 16], a: &[u16; 4]) {
+        let packed = a.iter().rev().fold(0u64, |v, &x| v << 16 | u64::from(x));
+        let a = u16x8_min(u64x2(packed, 0), u16x8_splat(256));
+        // Each pixel's opacity in its four channels' lanes.
+        let a0 = i8x16_shuffle::<0, 1, 0, 1, 0, 1, 0, 1, 2, 3, 2, 3, 2, 3, 2, 3>(a, a);
+        let a1 = i8x16_shuffle::<4, 5, 4, 5, 4, 5, 4, 5, 6, 7, 6, 7, 6, 7, 6, 7>(a, a);
+        let (s0, s1) = load_halves(s);
+        let (full, half) = (u16x8_splat(256), u16x8_splat(128));
+        let d = load(px);
+        let blend = |s: v128, d: v128, a: v128| {
+            u16x8_shr(u16x8_add(u16x8_add(u16x8_mul(s, a), u16x8_mul(d, u16x8_sub(full, a))), half), 8)
+        };
+        let lo = blend(s0, u16x8_extend_low_u8x16(d), a0);
+        let hi = blend(s1, u16x8_extend_high_u8x16(d), a1);
+        store(px, u8x16_narrow_i16x8(lo, hi));
+    }
 }
 
 /// [`discs`] for many small discs: the coverage of a disc depends only on where its centre falls
@@ -1064,6 +1238,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
     fn stamped_discs_match_discs_drawn_one_by_one() {
         let centres: Vec<(f32, f32)> =
             (0..STAMP_AFTER * 2).map(|k| (5.0 + (k % 8) as f32 * 9.37, 5.0 + (k / 8) as f32 * 8.71)).collect();
@@ -1121,6 +1296,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
     fn discs_drawn_row_by_row_are_the_per_pixel_formula_exactly() {
         // The reference: every pixel of the disc's box, its distance to the centre, the fill
         // then the ring blended over it.
@@ -1147,6 +1323,8 @@ mod tests {
             ((1.2, 38.5), 12.0, 1.0, Some(2.0)),
             ((30.0, 20.0), 3.0, 0.35, None),
             ((39.9, 0.1), 24.0, 0.6, Some(1.5)),
+            // Only the rim on the canvas, the interior wholly off it.
+            ((-12.0, 20.0), 12.0, 1.0, Some(2.0)),
         ] {
             let mut fast = canvas(40, 40);
             let outline = ring.map(|w| ([200, 0, 0, 255], w));
@@ -1154,6 +1332,39 @@ mod tests {
             let mut exact = canvas(40, 40);
             reference(&mut exact, centre, radius, alpha, ring);
             assert!(fast.data() == exact.data(), "disc at {centre:?}, radius {radius}");
+        }
+    }
+
+    /// wasm's hand-written lanes are the portable blends exactly (the other tests run natively
+    /// only; this one runs in the browser: `cargo test --target wasm32-unknown-unknown --lib`).
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    #[wasm_bindgen_test::wasm_bindgen_test]
+    fn the_wasm_lanes_are_the_portable_blends() {
+        let mut s = 99u32;
+        let mut next = move || {
+            s = s.wrapping_mul(1_103_515_245).wrapping_add(12345);
+            (s >> 8) as u16
+        };
+        for k in 0..20_000 {
+            let px: [u8; 16] = std::array::from_fn(|_| next() as u8);
+            let colour = [next() as u8, next() as u8, next() as u8, 255];
+            let src: [u16; 16] = std::array::from_fn(|i| u16::from(colour[i % 4]));
+            // Opacities 0–256 and past it (clamped), the ends often.
+            let a: [u16; 4] = std::array::from_fn(|_| match next() % 4 {
+                0 => 0,
+                1 => 256 + next() % 300,
+                _ => next() % 257,
+            });
+            let (mut fast, mut slow) = (px, px);
+            lanes::over(&mut fast, &src, &a);
+            over_block(&mut slow, &src, &a);
+            assert_eq!(fast, slow, "over, case {k}");
+            let keep: [u16; 16] = std::array::from_fn(|i| 256 - a[i / 4].min(256));
+            let share: [u16; 16] = std::array::from_fn(|i| src[i] * a[i / 4].min(256) + 128);
+            let (mut fast, mut slow) = (px, px);
+            lanes::keep_share(&mut fast, &keep, &share);
+            keep_share_block(&mut slow, &keep, &share);
+            assert_eq!(fast, slow, "keep and share, case {k}");
         }
     }
 
