@@ -199,7 +199,14 @@ pub fn run_render(now_ms: &dyn Fn() -> f64, sizes: &[usize], say: &mut dyn FnMut
             ("particles", Layers { particles: true, lines: false, ..Layers::default() }),
             ("centroids only", Layers { particles: false, lines: false, ..Layers::default() }),
         ] {
-            let t = median_ms(now_ms, 3, || render::render(&mut pm, &a, &view, layers));
+            // Two frames first, untimed: the steady state a user pans in. The first frames of a
+            // data set fill the renderer's per-view tables, and in the browser they also run
+            // the engine's baseline code until the optimising compiler has taken over the hot
+            // functions (natively the two figures agree).
+            for _ in 0..2 {
+                render::render(&mut pm, &a, &view, layers);
+            }
+            let t = median_ms(now_ms, 5, || render::render(&mut pm, &a, &view, layers));
             say(format!("render  1200x900, {n} {name}, {} centroids: {t:.2} ms", a.counts().shown));
         }
         if n == 100_000 {
