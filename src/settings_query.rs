@@ -18,14 +18,12 @@ pub fn from_query(query: &str, base: Settings) -> (Settings, Vec<String>) {
         let v = v.replace('+', " ");
         let result: Result<(), String> = match k {
             "threshold" => crate::numfmt::parse_f64(&v)
-                .ok_or(())
-                .map_err(|_| format!("threshold `{v}` is not a number"))
+                .ok_or_else(|| format!("threshold `{v}` is not a number"))
                 .and_then(crate::session::threshold_from_control)
                 .and_then(|t| s.params.with_threshold(t).map_err(|e| e.to_string()))
                 .map(|p| s.params = p),
             "min_weight" => crate::numfmt::parse_f64(&v)
-                .ok_or(())
-                .map_err(|_| format!("min_weight `{v}` is not a number"))
+                .ok_or_else(|| format!("min_weight `{v}` is not a number"))
                 .and_then(crate::session::min_weight_from_control)
                 .and_then(|w| s.params.with_min_weight(w).map_err(|e| e.to_string()))
                 .map(|p| s.params = p),
