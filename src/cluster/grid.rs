@@ -25,29 +25,28 @@ use crate::geometry::Point;
 const KEY_LIMIT: f64 = (1u64 << 30) as f64;
 /// Added to a clamped index so that it and its neighbours two cells away are positive `u32`s.
 const KEY_BIAS: i64 = (1 << 30) + 4;
+/// Adding this to a clamped cell coordinate rounds it to an integer and leaves that integer,
+/// plus `KEY_BIAS`, in the low 32 bits of the sum: between 2⁵² and 2⁵³ a double's last bit is
+/// worth one, and the 2⁵¹ keeps the sum in that range for either sign.
+const ROUNDER: f64 = (1u64 << 52) as f64 + (1u64 << 51) as f64 + KEY_BIAS as f64;
 /// The key of a point with a non-finite coordinate.
 const NOT_FINITE: u64 = u64::MAX;
 /// Cells are at least this wide, so that point pairs whose squared distance underflows to zero
 /// (within any threshold) still fall in neighbouring cells.
 const MIN_SIDE: f64 = 1e-150;
 
-/// The packed key of cell `(column, row)`: column in the high half, so keys sort column-major.
-fn pack(column: i64, row: i64) -> u64 {
-    (((column + KEY_BIAS) as u64) << 32) | (row + KEY_BIAS) as u64
-}
-
-/// The key of the cell `(dx, dy)` away from the cell with key `key` (|dx|, |dy| ≤ 2).
+/// The key of cell `(dx, dy)` away from the cell with key `key` (|dx|, |dy| ≤ 2). Keys pack
+/// the biased column in the high half and the biased row in the low, so they sort column-major.
 pub(crate) fn offset(key: u64, dx: i64, dy: i64) -> u64 {
     key.wrapping_add((dx as u64) << 32).wrapping_add(dy as u64)
 }
 
-/// `⌊v / side⌋` (as `v · (1 / side)`, rounded: monotone in `v`, which is all the grid needs)
-/// clamped to `±KEY_LIMIT`, for finite `v`. Truncation corrected by one below zero is the floor,
-/// without a call to `floor` (a library call on x86-64 without SSE4.1).
-fn axis(v: f64, per_side: f64) -> i64 {
-    let q = (v * per_side).clamp(-KEY_LIMIT, KEY_LIMIT);
-    let t = q as i64;
-    t - i64::from((t as f64) > q)
+/// `v / side` rounded to the nearest integer, clamped to `±KEY_LIMIT` and biased by `KEY_BIAS`,
+/// for finite `v`. Monotone in `v`, which is all the grid needs (the cells are centred on
+/// multiples of the side instead of starting there): four instructions and no branch, where a
+/// floor and a saturating conversion take a dozen.
+fn axis(v: f64, per_side: f64) -> u32 {
+    ((v * per_side).clamp(-KEY_LIMIT, KEY_LIMIT) + ROUNDER).to_bits() as u32
 }
 
 /// One occupied grid cell: a run of the cell-sorted points, and their bounding box.
@@ -107,48 +106,48 @@ impl Grid {
     pub fn new(n: usize, pos: impl Fn(usize) -> Point, threshold_cm: f64) -> Grid {
         let t2 = threshold_cm * threshold_cm;
         let per_side = 1.0 / (threshold_cm / std::f64::consts::SQRT_2).max(MIN_SIDE);
-        let (mut lo, mut hi) = ((i64::MAX, i64::MAX), (i64::MIN, i64::MIN));
+        // The points' keys and the keys' bounding box.
+        let (mut lo, mut hi) = ((u32::MAX, u32::MAX), (0u32, 0u32));
+        let mut keys: Vec<u64> = Vec::with_capacity(n);
         let mut finite = 0usize;
-        let keys: Vec<u64> = (0..n)
-            .map(|i| {
-                let p = pos(i);
-                if !(p.x.is_finite() && p.y.is_finite()) {
-                    return NOT_FINITE;
-                }
-                let (cx, cy) = (axis(p.x, per_side), axis(p.y, per_side));
-                lo = (lo.0.min(cx), lo.1.min(cy));
-                hi = (hi.0.max(cx), hi.1.max(cy));
-                finite += 1;
-                pack(cx, cy)
-            })
-            .collect();
+        for i in 0..n {
+            let p = pos(i);
+            if !(p.x.is_finite() & p.y.is_finite()) {
+                keys.push(NOT_FINITE);
+                continue;
+            }
+            let (cx, cy) = (axis(p.x, per_side), axis(p.y, per_side));
+            lo = (lo.0.min(cx), lo.1.min(cy));
+            hi = (hi.0.max(cx), hi.1.max(cy));
+            finite += 1;
+            keys.push(u64::from(cx) << 32 | u64::from(cy));
+        }
         let loners: Vec<u32> =
             if finite < n { (0..n as u32).filter(|&i| keys[i as usize] == NOT_FINITE).collect() } else { Vec::new() };
         let mut grid = Grid { order: Vec::new(), pts: Vec::new(), cells: Vec::new(), nodes: 0, loners, t2 };
         if finite == 0 {
             return grid;
         }
-        // Both spans fit in 32 bits, their product in 64.
-        let (width, height) = ((hi.0 - lo.0 + 1) as u64, (hi.1 - lo.1 + 1) as u64);
+        let (width, height) = (u64::from(hi.0 - lo.0) + 1, u64::from(hi.1 - lo.1) + 1);
         let buckets = width * height;
         let mut runs: Vec<(u64, u32, u32)> = Vec::new(); // (key, start, end)
         if buckets <= (2 * n as u64).max(1 << 16) {
-            // Counting sort by cell, stable: within a cell, points stay in index order.
-            let base = pack(lo.0, lo.1);
-            let bucket =
-                |key: u64| ((key >> 32) - (base >> 32)) * height + ((key & 0xffff_ffff) - (base & 0xffff_ffff));
+            // Counting sort by cell, stable: within a cell, points stay in index order. Each key
+            // is replaced by its bucket on the counting pass, for the scatter.
+            let base = u64::from(lo.0) << 32 | u64::from(lo.1);
             let mut next = vec![0u32; buckets as usize + 1];
-            for &key in keys.iter().filter(|&&k| k != NOT_FINITE) {
-                next[bucket(key) as usize + 1] += 1;
+            for key in keys.iter_mut().filter(|k| **k != NOT_FINITE) {
+                *key = ((*key >> 32) - u64::from(lo.0)) * height + ((*key & 0xffff_ffff) - u64::from(lo.1));
+                next[*key as usize + 1] += 1;
             }
             for b in 0..buckets as usize {
                 next[b + 1] += next[b];
             }
             grid.order = vec![0; finite];
             grid.pts = vec![Point::new(0.0, 0.0); finite];
-            for (i, &key) in keys.iter().enumerate() {
-                if key != NOT_FINITE {
-                    let slot = &mut next[bucket(key) as usize];
+            for (i, &bucket) in keys.iter().enumerate() {
+                if bucket != NOT_FINITE {
+                    let slot = &mut next[bucket as usize];
                     grid.order[*slot as usize] = i as u32;
                     grid.pts[*slot as usize] = pos(i);
                     *slot += 1;
@@ -242,6 +241,38 @@ mod tests {
             assert_eq!((x.key, x.start, x.end, x.compact), (y.key, y.start, y.end, y.compact));
         }
         assert_eq!(a.order[..], b.order[..500]);
+    }
+
+    #[test]
+    fn axis_rounds_clamps_and_biases() {
+        let per_side = 1.0;
+        assert_eq!(axis(0.0, per_side), KEY_BIAS as u32);
+        assert_eq!(axis(2.4, per_side), KEY_BIAS as u32 + 2);
+        assert_eq!(axis(-2.6, per_side), KEY_BIAS as u32 - 3);
+        assert_eq!(axis(1e300, per_side), (KEY_BIAS + (1 << 30)) as u32);
+        assert_eq!(axis(-1e300, per_side), (KEY_BIAS - (1 << 30)) as u32);
+        assert_eq!(axis(f64::MAX, 1e150), (KEY_BIAS + (1 << 30)) as u32);
+    }
+
+    #[cfg(not(target_arch = "wasm32"))]
+    mod properties {
+        use super::*;
+        use proptest::prelude::*;
+
+        proptest! {
+            /// What the grid relies on: the cell index never decreases with the coordinate, and
+            /// points within the threshold are at most two cells apart, at every scale.
+            #[test]
+            fn axis_is_monotone_and_near_points_are_two_cells_apart(
+                v in -1e12f64..1e12, d in 0.0f64..1.0, t in 1e-3f64..1e3,
+            ) {
+                let per_side = 1.0 / (t / std::f64::consts::SQRT_2);
+                let w = v + d * t;
+                let (a, b) = (axis(v, per_side), axis(w, per_side));
+                prop_assert!(a <= b);
+                prop_assert!(b - a <= 2, "{v} and {w} are {b} - {a} cells apart at t = {t}");
+            }
+        }
     }
 
     #[test]
