@@ -81,44 +81,101 @@ pub fn clusters_csv(analysis: &Analysis) -> String {
     out
 }
 
-/// The shown clusters as a JSON document with the parameters, the source and its bad lines.
-pub fn clusters_json(analysis: &Analysis, log: &Log, source: &str) -> serde_json::Value {
+/// The shown clusters as a JSON document with the parameters, the source and its bad lines
+/// (serialize it with `serde_json`; its fields are written in the order below).
+pub fn clusters_json<'a>(analysis: &'a Analysis, log: &'a Log, source: &'a str) -> ClustersJson<'a> {
     let p = analysis.params();
     let counts = analysis.counts();
-    let clusters = rows(analysis);
-    let bad: Vec<serde_json::Value> = log
-        .bad_lines
-        .iter()
-        .map(|b| serde_json::json!({ "line": b.line, "reason": b.reason.to_string(), "raw": b.escaped() }))
-        .collect();
-    serde_json::json!({
-        "generator": concat!("sonarmap ", env!("CARGO_PKG_VERSION")),
-        "source": source,
-        "parameters": {
-            "threshold_cm": p.threshold_cm(),
-            "min_weight": p.min_weight(),
-            "method": p.method(),
-            "scope": analysis.scope(),
-            "min_neighbours": p.min_neighbours(),
-            "estimate": p.estimator(),
+    ClustersJson {
+        generator: concat!("sonarmap ", env!("CARGO_PKG_VERSION")),
+        source,
+        parameters: JsonParameters {
+            threshold_cm: p.threshold_cm(),
+            min_weight: p.min_weight(),
+            method: p.method(),
+            scope: analysis.scope(),
+            min_neighbours: p.min_neighbours(),
+            estimate: p.estimator(),
         },
-        "vantage_points": analysis.vantages(),
-        "input": {
-            "format": analysis.format().map(|f| f.to_string()),
-            "dialect": log.dialect.name(),
-            "lines": log.stats.lines,
-            "readings": log.stats.readings,
-            "no_echo": log.stats.no_echo,
-            "points": log.stats.points,
-            "bad_lines": log.stats.bad,
-            "sweeps": counts.sweeps,
-            "particles": counts.particles,
+        vantage_points: analysis.vantages(),
+        input: JsonInput {
+            format: analysis.format().map(|f| f.to_string()),
+            dialect: log.dialect.name(),
+            lines: log.stats.lines,
+            readings: log.stats.readings,
+            no_echo: log.stats.no_echo,
+            points: log.stats.points,
+            bad_lines: log.stats.bad,
+            sweeps: counts.sweeps,
+            particles: counts.particles,
         },
-        "clusters_total": counts.clusters,
-        "clusters_shown": counts.shown,
-        "clusters": clusters,
-        "bad_lines": bad,
-    })
+        clusters_total: counts.clusters,
+        clusters_shown: counts.shown,
+        clusters: rows(analysis),
+        bad_lines: log
+            .bad_lines
+            .iter()
+            .map(|b| JsonBadLine { line: b.line, reason: b.reason.to_string(), raw: b.escaped() })
+            .collect(),
+    }
+}
+
+/// The JSON export's document, made by [`clusters_json`]. A plain struct, not a JSON value
+/// built at run time: its fields keep their order without an ordered map, and the page's module
+/// carries no JSON value type.
+#[derive(Debug, serde::Serialize)]
+pub struct ClustersJson<'a> {
+    /// The tool and its version.
+    pub generator: &'static str,
+    /// The source's name.
+    pub source: &'a str,
+    /// Every parameter of the clustering.
+    pub parameters: JsonParameters,
+    /// Where each vantage point stood.
+    pub vantage_points: &'a [crate::pose::Pose],
+    /// What the source held.
+    pub input: JsonInput<'a>,
+    /// Clusters found, shown or not.
+    pub clusters_total: usize,
+    /// Clusters at or above the minimum weight.
+    pub clusters_shown: usize,
+    /// The shown clusters.
+    pub clusters: Vec<ClusterRow>,
+    /// The source's bad lines, with their bytes escaped.
+    pub bad_lines: Vec<JsonBadLine>,
+}
+
+/// The `parameters` of [`ClustersJson`].
+#[derive(Debug, serde::Serialize)]
+pub struct JsonParameters {
+    pub threshold_cm: f64,
+    pub min_weight: u32,
+    pub method: crate::cluster::Method,
+    pub scope: crate::analysis::Scope,
+    pub min_neighbours: u32,
+    pub estimate: crate::cluster::Estimator,
+}
+
+/// The `input` of [`ClustersJson`]: the decoder's counts.
+#[derive(Debug, serde::Serialize)]
+pub struct JsonInput<'a> {
+    pub format: Option<String>,
+    pub dialect: &'a str,
+    pub lines: u64,
+    pub readings: u64,
+    pub no_echo: u64,
+    pub points: u64,
+    pub bad_lines: u64,
+    pub sweeps: usize,
+    pub particles: usize,
+}
+
+/// One of [`ClustersJson`]'s bad lines.
+#[derive(Debug, serde::Serialize)]
+pub struct JsonBadLine {
+    pub line: u64,
+    pub reason: String,
+    pub raw: String,
 }
 
 /// One line saying what produced an export: the tool, the source and every parameter.
@@ -220,7 +277,14 @@ mod tests {
     fn json_records_parameters_and_bad_lines() {
         let log = Log::from_bytes(b"0,50\nbad\n1,50\n");
         let a = Analysis::new(&log, Scope::PerSweep, Params::default()).expect("valid");
-        let j = clusters_json(&a, &log, "x.txt");
+        let text = serde_json::to_string_pretty(&clusters_json(&a, &log, "x.txt")).expect("serializes");
+        let j: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+        // The fields in the documented order.
+        let at = |key: &str| text.find(&format!("\"{key}\"")).expect(key);
+        let order = ["generator", "source", "parameters", "vantage_points", "input", "clusters_total"];
+        assert!(order.windows(2).all(|w| at(w[0]) < at(w[1])), "{text}");
+        let list = |key: &str| text.find(&format!("\"{key}\": [")).expect(key);
+        assert!(at("clusters_shown") < list("clusters") && list("clusters") < list("bad_lines"), "{text}");
         assert_eq!(j["parameters"]["method"], "sweep");
         assert_eq!(j["parameters"]["threshold_cm"], 10.0);
         assert_eq!(j["source"], "x.txt");

@@ -61,18 +61,48 @@ pub fn write(session: &Session, data: &[u8], decoder: &DecoderConfig) -> String 
         crate::analysis::Scope::All => Some((1, usize::MAX)),
         crate::analysis::Scope::PerSweep => None,
     };
-    let doc = serde_json::json!({
-        "sonarmap_session": VERSION,
-        "generator": concat!("sonarmap ", env!("CARGO_PKG_VERSION")),
-        "source": session.source(),
-        "settings": settings.to_query(),
-        "decoder": decoder.to_words(),
-        "accumulate": accumulate,
-        "poses": session.analysis().spans(),
-        "cursor": session.cursor(),
-        "data": escape_bytes(data),
-    });
+    let doc = Written {
+        sonarmap_session: VERSION,
+        generator: concat!("sonarmap ", env!("CARGO_PKG_VERSION")),
+        source: session.source(),
+        settings: settings.to_query(),
+        decoder: decoder.to_words(),
+        accumulate,
+        poses: session.analysis().spans(),
+        cursor: session.cursor(),
+        data: escape_bytes(data),
+    };
     serde_json::to_string_pretty(&doc).unwrap_or_default()
+}
+
+/// A session file as written, fields in this order. Plain structs rather than a JSON value
+/// built at run time: the page's module then carries no JSON value type.
+#[derive(serde::Serialize)]
+struct Written<'a> {
+    sonarmap_session: u64,
+    generator: &'static str,
+    source: &'a str,
+    settings: String,
+    decoder: String,
+    accumulate: Option<(usize, usize)>,
+    poses: &'a [PoseSpan],
+    cursor: Option<usize>,
+    data: String,
+}
+
+/// A session file as read: every field optional here, so that a missing one is reported by
+/// name. Unknown fields (`generator`, or a newer build's) are ignored.
+#[derive(serde::Deserialize)]
+struct Read {
+    sonarmap_session: Option<u64>,
+    source: Option<String>,
+    settings: Option<String>,
+    decoder: Option<String>,
+    accumulate: Option<(u64, u64)>,
+    #[serde(default)]
+    poses: Vec<PoseSpan>,
+    cursor: Option<u64>,
+    data: Option<String>,
 }
 
 /// A session file read back: the session and the settings the page should show.
@@ -107,40 +137,35 @@ pub struct Parts {
 
 /// Reads a session file's parts (the CLI uses its data, decoder settings and poses).
 pub fn read_parts(bytes: &[u8]) -> Result<Parts, SessionFileError> {
-    let doc: serde_json::Value =
-        serde_json::from_slice(bytes).map_err(|e| SessionFileError::Malformed(e.to_string()))?;
-    let version = doc["sonarmap_session"].as_u64().ok_or_else(|| SessionFileError::Malformed("no version".into()))?;
+    let malformed = |why: String| SessionFileError::Malformed(why);
+    let text = std::str::from_utf8(bytes).map_err(|e| malformed(e.to_string()))?;
+    let doc: Read = serde_json::from_str(text).map_err(|e| malformed(e.to_string()))?;
+    let version = doc.sonarmap_session.ok_or_else(|| malformed("no version".into()))?;
     if version > VERSION {
         return Err(SessionFileError::Newer(version));
     }
-    let text = |k: &str| doc[k].as_str().ok_or_else(|| SessionFileError::Malformed(format!("no `{k}`")));
-    let data =
-        unescape_bytes(text("data")?).ok_or_else(|| SessionFileError::Malformed("bad escapes in `data`".into()))?;
+    let text = |v: Option<String>, k: &str| v.ok_or_else(|| malformed(format!("no `{k}`")));
+    let data = unescape_bytes(&text(doc.data, "data")?).ok_or_else(|| malformed("bad escapes in `data`".into()))?;
     let mut decoder = DecoderConfig::default();
-    for word in text("decoder")?.split_whitespace() {
+    for word in text(doc.decoder, "decoder")?.split_whitespace() {
         let (k, v) =
             word.split_once('=').ok_or_else(|| SessionFileError::Malformed(format!("decoder word `{word}`")))?;
         decoder.apply(k, v).map_err(|e| SessionFileError::Malformed(e.to_string()))?;
     }
-    let (settings, problems) = crate::settings_query::from_query(text("settings")?, Settings::default());
+    let (settings, problems) = crate::settings_query::from_query(&text(doc.settings, "settings")?, Settings::default());
     if let Some(p) = problems.first() {
         return Err(SessionFileError::Malformed(p.clone()));
     }
-    let poses: Vec<PoseSpan> = serde_json::from_value(doc["poses"].clone()).unwrap_or_default();
-    let accumulate = doc["accumulate"]
-        .as_array()
-        .map(|a| a.iter().filter_map(|v| v.as_u64()).collect::<Vec<_>>())
-        .as_deref()
-        .and_then(|a| <[u64; 2]>::try_from(a).ok())
-        .map(|[first, last]| (first as usize, last.min(usize::MAX as u64) as usize));
+    // `all` is written as the range 1..=usize::MAX, which is smaller in a 32-bit page.
+    let index = |v: u64| v.min(usize::MAX as u64) as usize;
     Ok(Parts {
-        source: text("source")?.to_string(),
+        source: text(doc.source, "source")?,
         data,
         decoder,
         settings,
-        poses,
-        accumulate,
-        cursor: doc["cursor"].as_u64().map(|c| c as usize),
+        poses: doc.poses,
+        accumulate: doc.accumulate.map(|(first, last)| (index(first), index(last))),
+        cursor: doc.cursor.map(index),
     })
 }
 
@@ -192,5 +217,15 @@ mod tests {
         let newer = file.replace("\"sonarmap_session\": 1", "\"sonarmap_session\": 7");
         assert_eq!(read(newer.as_bytes()).err(), Some(SessionFileError::Newer(7)));
         assert!(matches!(read(b"{\"sonarmap_session\": 1"), Err(SessionFileError::Malformed(_))));
+        let missing = read(b"{\"sonarmap_session\": 1, \"source\": \"x\"}").err();
+        assert_eq!(missing, Some(SessionFileError::Malformed("no `data`".into())));
+        // Hand-set poses are never dropped silently: a damaged list is an error.
+        let damaged = file.replacen("\"first\": 2", "\"first\": \"two\"", 1);
+        assert_ne!(damaged, file);
+        assert!(matches!(read(damaged.as_bytes()), Err(SessionFileError::Malformed(m)) if m.contains("invalid type")));
+        // Accumulating every sweep is written as 1..=usize::MAX and read back as such.
+        s.set_accumulate(Some((1, usize::MAX))).expect("ok");
+        let all = read(write(&s, text.as_bytes(), &DecoderConfig::default()).as_bytes()).expect("reads");
+        assert_eq!(all.session.analysis().scope(), s.analysis().scope());
     }
 }

@@ -390,8 +390,12 @@ mod tests {
             *c.field_mut(i) = i as f64 + 0.5;
         }
         let json = serde_json::to_value(c).expect("numbers");
-        let keys: Vec<&str> = json.as_object().expect("an object").keys().map(String::as_str).collect();
-        assert_eq!(keys, SONAR_FIELDS);
+        assert_eq!(json.as_object().expect("an object").len(), SONAR_FIELDS.len());
+        // Written in the order of SONAR_FIELDS.
+        let text = serde_json::to_string(&c).expect("numbers");
+        let at: Vec<usize> =
+            SONAR_FIELDS.iter().map(|k| text.find(&format!("\"{k}\":")).expect("every field")).collect();
+        assert!(at.windows(2).all(|w| w[0] < w[1]), "{text}");
         assert_eq!(serde_json::from_value::<SonarConfig>(json).expect("reads back"), c);
         let partial: SonarConfig = serde_json::from_str(r#"{"noise_cm": 2}"#).expect("one field");
         assert_eq!(partial, SonarConfig { noise_cm: 2.0, ..SonarConfig::default() });
