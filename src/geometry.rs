@@ -6,21 +6,92 @@
 
 use serde::Serialize;
 
-/// `(sin, cos)` of an angle in degrees, bit for bit `deg.to_radians().sin_cos()`.
+/// `(sin, cos)` of an angle in degrees, the same bits on every platform.
 ///
-/// A servo steps in whole degrees, so nearly every bearing is one of a few hundred values: those
-/// are looked up in a table computed once the same way. In wasm, where sine and cosine are
-/// software, they were the largest cost of turning a 100 MB log's readings into particles.
+/// Why not `to_radians().sin_cos()`: sine and cosine come from the platform's maths library
+/// (glibc natively, Rust's port of musl's in wasm), and the two differ in the last bit for 42 of
+/// the 721 whole degrees from −360 to 360 (and 6 % of other angles), so the page and the CLI
+/// would place the same reading a bit apart. Here the angle is reduced in degrees, exactly, to
+/// within 45° of a multiple of 90°, and the rest is the Taylor series (to the 17th power, within
+/// a fraction of an ulp there) in plain arithmetic, which every platform rounds alike. Multiples
+/// of 90° come out exact (`sin 180° = 0`), and the result is within 2 ulp of the correctly
+/// rounded value. A servo steps in whole degrees, so nearly every bearing is one of a few
+/// hundred values: those are looked up in a table made once.
+///
+/// ```
+/// use sonarmap::geometry::sin_cos_deg;
+/// assert_eq!(sin_cos_deg(90.0), (1.0, 0.0));
+/// assert_eq!(sin_cos_deg(180.0), (0.0, -1.0));
+/// assert!((sin_cos_deg(30.0).0 - 0.5).abs() < 1e-15);
+/// ```
 pub fn sin_cos_deg(deg: f64) -> (f64, f64) {
     static TABLE: std::sync::OnceLock<Vec<(f64, f64)>> = std::sync::OnceLock::new();
     // (−0° is left to the computation: its sine is −0.)
     if deg.fract() == 0.0 && (-360.0..=360.0).contains(&deg) && !(deg == 0.0 && deg.is_sign_negative()) {
-        let table = TABLE.get_or_init(|| (-360..=360).map(|d| f64::from(d).to_radians().sin_cos()).collect());
+        let table = TABLE.get_or_init(|| (-360..=360).map(|d| sin_cos_deg_computed(f64::from(d))).collect());
         if let Some(&sc) = table.get((deg + 360.0) as usize) {
             return sc;
         }
     }
-    deg.to_radians().sin_cos()
+    sin_cos_deg_computed(deg)
+}
+
+/// Adding and subtracting this rounds a double below 2⁵¹ to a whole number (ties to even).
+const ROUND_WHOLE: f64 = 6_755_399_441_055_744.0; // 2⁵² + 2⁵¹
+/// π / 180, and the remainder the double leaves.
+const RADIANS_PER_DEGREE: f64 = 0.017_453_292_519_943_295;
+const RADIANS_PER_DEGREE_REST: f64 = 2.948_652_270_870_168_7e-19;
+
+/// [`sin_cos_deg`] without the table.
+fn sin_cos_deg_computed(deg: f64) -> (f64, f64) {
+    // The remainder by 360 is exact, as is taking the nearest multiple of 90 off it (the two
+    // are within a factor of two of each other: Sterbenz's lemma).
+    let r = if deg.abs() < 360.0 { deg } else { deg % 360.0 };
+    let k = (r / 90.0 + ROUND_WHOLE) - ROUND_WHOLE;
+    let x = r - 90.0 * k;
+    let t = x * RADIANS_PER_DEGREE + x * RADIANS_PER_DEGREE_REST;
+    let (s, c) = sin_cos_small(t);
+    // `0.0 - v` rather than `-v`, so that an exact zero comes out as +0.
+    match (k as i64).rem_euclid(4) {
+        0 => (s, c),
+        1 => (c, 0.0 - s),
+        2 => (0.0 - s, -c),
+        _ => (-c, s),
+    }
+}
+
+/// `(sin t, cos t)` for |t| ≤ π/4 (a little more is fine): Taylor series in `t²` by Horner's
+/// rule. The first neglected terms, t¹⁹/19! and t¹⁸/18!, are below 10⁻¹⁷ there.
+fn sin_cos_small(t: f64) -> (f64, f64) {
+    // 1/n! for odd and even n, from the highest power down.
+    const SIN: [f64; 8] = [
+        1.0 / 355_687_428_096_000.0,
+        -1.0 / 1_307_674_368_000.0,
+        1.0 / 6_227_020_800.0,
+        -1.0 / 39_916_800.0,
+        1.0 / 362_880.0,
+        -1.0 / 5_040.0,
+        1.0 / 120.0,
+        -1.0 / 6.0,
+    ];
+    const COS: [f64; 7] = [
+        1.0 / 20_922_789_888_000.0,
+        -1.0 / 87_178_291_200.0,
+        1.0 / 479_001_600.0,
+        -1.0 / 3_628_800.0,
+        1.0 / 40_320.0,
+        -1.0 / 720.0,
+        1.0 / 24.0,
+    ];
+    let t2 = t * t;
+    let horner = |coefficients: &[f64]| coefficients.iter().fold(0.0, |acc, &c| acc * t2 + c);
+    // (At ±0 the sum would lose the sign of a zero.)
+    let sin = if t == 0.0 { t } else { t + t * t2 * horner(&SIN) };
+    // 1 − t²/2 rounded, and what that rounding lost added back with the smaller terms.
+    let half = 0.5 * t2;
+    let w = 1.0 - half;
+    let cos = w + (((1.0 - w) - half) + t2 * t2 * horner(&COS));
+    (sin, cos)
 }
 
 /// The length of `(dx, dy)`: the root of the sum of squares. A square root is correctly rounded
@@ -114,7 +185,7 @@ impl Point {
 /// assert!((polar_distance(3.0, 0.0, 4.0, 90.0) - 5.0).abs() < 1e-12);
 /// ```
 pub fn polar_distance(rp: f64, theta_p_deg: f64, rq: f64, theta_q_deg: f64) -> f64 {
-    let cos = (theta_p_deg - theta_q_deg).to_radians().cos();
+    let cos = sin_cos_deg(theta_p_deg - theta_q_deg).1;
     let radicand = rp * rp + rq * rq - 2.0 * rp * rq * cos;
     radicand.max(0.0).sqrt()
 }
@@ -127,11 +198,73 @@ mod tests {
     fn the_bearing_table_gives_the_computed_bits() {
         for k in -800..=800 {
             let d = f64::from(k) / 2.0;
-            let (a, b) = (sin_cos_deg(d), d.to_radians().sin_cos());
+            let (a, b) = (sin_cos_deg(d), sin_cos_deg_computed(d));
             assert_eq!((a.0.to_bits(), a.1.to_bits()), (b.0.to_bits(), b.1.to_bits()), "{d}");
         }
-        assert!(sin_cos_deg(f64::NAN).0.is_nan());
-        assert_eq!(sin_cos_deg(-0.0).0.to_bits(), (-0.0f64).to_radians().sin().to_bits());
+        assert!(sin_cos_deg(f64::NAN).0.is_nan() && sin_cos_deg(f64::INFINITY).1.is_nan());
+        assert_eq!(sin_cos_deg(-0.0).0.to_bits(), (-0.0f64).to_bits());
+    }
+
+    /// The page and the CLI place readings alike: this digest of 200,001 angles' sines and
+    /// cosines, bit for bit, is the same natively and in the browser (run there by
+    /// `cargo test --target wasm32-unknown-unknown --lib`).
+    #[test]
+    #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+    fn the_same_bits_on_every_platform() {
+        let mut digest = 0xcbf2_9ce4_8422_2325u64; // FNV-1a
+        for k in -100_000i32..=100_000 {
+            let (s, c) = sin_cos_deg(f64::from(k) * 0.0137 + 0.1);
+            for v in [s.to_bits(), c.to_bits()] {
+                digest = (digest ^ v).wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        }
+        assert_eq!(digest, 0x44a9_6d16_1a0f_f066, "digest {digest:#x}");
+    }
+
+    #[test]
+    fn right_angles_are_exact() {
+        for k in -12i32..=12 {
+            let (s, c) = sin_cos_deg(f64::from(k) * 90.0);
+            let expected = [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0)][k.rem_euclid(4) as usize];
+            assert_eq!((s, c), expected, "{}°", k * 90);
+        }
+        // Far out, the exact remainder by 360 keeps them exact.
+        assert_eq!(sin_cos_deg(360.0 * 1e12 + 90.0), (1.0, 0.0));
+        assert_eq!(sin_cos_deg(-1e300), sin_cos_deg_computed((-1e300f64) % 360.0));
+    }
+
+    /// The series within 2 ulp of the platform's sine and cosine (natively glibc's, within an
+    /// ulp of the true value) where they are used, |t| ≤ π/4, and the quadrants exactly
+    /// the series turned by right angles.
+    #[test]
+    fn close_to_the_platform_maths() {
+        let ulps = |a: f64, b: f64| (a - b).abs() / (f64::EPSILON * b.abs().max(f64::MIN_POSITIVE));
+        let mut worst = 0.0f64;
+        for k in -100_000..=100_000 {
+            let t = std::f64::consts::FRAC_PI_4 * f64::from(k) / 100_000.0;
+            let (s, c) = sin_cos_small(t);
+            let (rs, rc) = t.sin_cos();
+            worst = worst.max(ulps(s, rs)).max(ulps(c, rc));
+        }
+        assert!(worst <= 2.0, "worst {worst} ulp");
+        for k in -4_500..=4_500 {
+            let d = f64::from(k) / 100.0 + 1e-9;
+            let (s, c) = sin_cos_deg(d);
+            let (rs, rc) = d.to_radians().sin_cos();
+            assert!(ulps(c, rc) <= 2.0 && (s - rs).abs() <= 2.0 * f64::EPSILON * rs.abs().max(1e-300), "{d}°");
+            // The other quadrants, from the same series (`d ± 90k` is not always exact; whole
+            // and half degrees are). At ±45° itself the series taken is either one's.
+            let d = f64::from(k / 50) / 2.0;
+            if d.abs() == 45.0 {
+                continue;
+            }
+            let (s, c) = sin_cos_deg(d);
+            let zero = |v: f64| if v == 0.0 { 0.0 } else { v };
+            assert_eq!(sin_cos_deg(d + 90.0), (c, zero(-s)), "{d}° + 90°");
+            assert_eq!(sin_cos_deg(d + 180.0), (zero(-s), -c), "{d}° + 180°");
+            assert_eq!(sin_cos_deg(d - 90.0), (-c, s), "{d}° − 90°");
+            assert_eq!(sin_cos_deg(d + 720.0), sin_cos_deg(d), "{d}° + 720°");
+        }
     }
 
     #[test]

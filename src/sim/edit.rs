@@ -133,8 +133,8 @@ impl Scene {
             NewObject::Box => Object::Box { centre: c, width: 30.0, depth: 20.0, angle_deg: 0.0, label: None },
             NewObject::Wall => {
                 // Square to the line of sight, so it echoes.
-                let b = at.bearing_deg().to_radians();
-                let (ux, uy) = (-b.sin() * 50.0, b.cos() * 50.0);
+                let (sin, cos) = crate::geometry::sin_cos_deg(at.bearing_deg());
+                let (ux, uy) = (-sin * 50.0, cos * 50.0);
                 Object::Wall { a: [c[0] - ux, c[1] - uy], b: [c[0] + ux, c[1] + uy], label: None }
             }
         };

@@ -33,7 +33,8 @@ impl Rng {
         // 1 − u is in (0, 1], so the logarithm is finite.
         let u1 = 1.0 - self.uniform();
         let u2 = self.uniform();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+        // (The cosine in degrees: the same bits in the page and the CLI.)
+        (-2.0 * u1.ln()).sqrt() * crate::geometry::sin_cos_deg(360.0 * u2).1
     }
 }
 

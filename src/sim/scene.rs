@@ -259,7 +259,7 @@ impl Object {
         match self {
             Object::Wall { a, b, .. } => vec![(pt(*a), pt(*b))],
             Object::Box { centre, width, depth, angle_deg, .. } => {
-                let (s, c) = angle_deg.to_radians().sin_cos();
+                let (s, c) = crate::geometry::sin_cos_deg(*angle_deg);
                 let (hw, hd) = (width / 2.0, depth / 2.0);
                 let corner = |u: f64, v: f64| Point::new(centre[0] + c * u - s * v, centre[1] + s * u + c * v);
                 let k = [corner(-hw, -hd), corner(hw, -hd), corner(hw, hd), corner(-hw, hd)];

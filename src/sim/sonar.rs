@@ -215,7 +215,7 @@ impl Shapes {
     /// and still hides what is behind it, so the ray hears nothing.
     pub fn ray(&self, origin: Point, bearing_deg: f64, specular_limit_deg: f64) -> Option<f64> {
         let d = Point::from_polar(1.0, bearing_deg);
-        let cos_limit = specular_limit_deg.to_radians().cos();
+        let cos_limit = crate::geometry::sin_cos_deg(specular_limit_deg).1;
         let cross = |u: Point, v: Point| u.x * v.y - u.y * v.x;
         // The nearest surface so far, and whether it echoes.
         let mut best: Option<(f64, bool)> = None;
