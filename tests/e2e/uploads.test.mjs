@@ -92,7 +92,15 @@ test('a 2 GB file is refused at once with a clear message; the tab stays respons
 test('scenes with absurd sizes are refused with the reason, and the running scene stays', async () => {
   const { page, context, problems } = await openPage(env, { query: '' });
   await page.click('#sim-pause');
-  const source = await page.textContent('#source');
+  // The status line may still take in a tick's readings already under way: wait until it holds
+  // still (on a busy machine, a frame or two after the click).
+  let source = await page.textContent('#source');
+  for (let tries = 0; tries < 20; tries += 1) {
+    await page.waitForTimeout(150);
+    const now = await page.textContent('#source');
+    if (now === source) break;
+    source = now;
+  }
   const truth = await page.textContent('#truth-body');
   const scenes = {
     'huge.json': { name: 'huge', objects: [{ kind: 'round', centre: [0, 100], radius: 1e12 }] },
