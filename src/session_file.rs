@@ -137,9 +137,9 @@ pub struct Parts {
 
 /// Reads a session file's parts (the CLI uses its data, decoder settings and poses).
 pub fn read_parts(bytes: &[u8]) -> Result<Parts, SessionFileError> {
-    let malformed = |why: String| SessionFileError::Malformed(why);
-    let text = std::str::from_utf8(bytes).map_err(|e| malformed(e.to_string()))?;
-    let doc: Read = serde_json::from_str(text).map_err(|e| malformed(e.to_string()))?;
+    let malformed = SessionFileError::Malformed;
+    let json = std::str::from_utf8(bytes).map_err(|e| malformed(e.to_string()))?;
+    let doc: Read = serde_json::from_str(json).map_err(|e| malformed(e.to_string()))?;
     let version = doc.sonarmap_session.ok_or_else(|| malformed("no version".into()))?;
     if version > VERSION {
         return Err(SessionFileError::Newer(version));
@@ -148,13 +148,12 @@ pub fn read_parts(bytes: &[u8]) -> Result<Parts, SessionFileError> {
     let data = unescape_bytes(&text(doc.data, "data")?).ok_or_else(|| malformed("bad escapes in `data`".into()))?;
     let mut decoder = DecoderConfig::default();
     for word in text(doc.decoder, "decoder")?.split_whitespace() {
-        let (k, v) =
-            word.split_once('=').ok_or_else(|| SessionFileError::Malformed(format!("decoder word `{word}`")))?;
-        decoder.apply(k, v).map_err(|e| SessionFileError::Malformed(e.to_string()))?;
+        let (k, v) = word.split_once('=').ok_or_else(|| malformed(format!("decoder word `{word}`")))?;
+        decoder.apply(k, v).map_err(|e| malformed(e.to_string()))?;
     }
     let (settings, problems) = crate::settings_query::from_query(&text(doc.settings, "settings")?, Settings::default());
     if let Some(p) = problems.first() {
-        return Err(SessionFileError::Malformed(p.clone()));
+        return Err(malformed(p.clone()));
     }
     // `all` is written as the range 1..=usize::MAX, which is smaller in a 32-bit page.
     let index = |v: u64| v.min(usize::MAX as u64) as usize;
