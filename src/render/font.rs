@@ -150,21 +150,131 @@ pub fn draw_text(
         Anchor::Middle => x - width / 2.0,
         Anchor::End => x - width,
     };
-    let mut strokes: Vec<Vec<(f32, f32)>> = Vec::new();
-    for c in text.chars() {
-        let (lines, advance) = glyph(c).unwrap_or((BOX, 5.0));
-        for line in lines {
-            strokes.push(line.iter().map(|&(gx, gy)| (pen + gx * unit, y - gy * unit)).collect());
-        }
-        pen += advance * unit;
-    }
     let width = (size_px / 7.0).max(1.0);
     if width <= super::splat::MAX_LINE_WIDTH {
-        // Map labels by the thousand: drawn as thin lines straight into the pixels.
-        super::splat::lines(pixmap, &strokes, colour, alpha, width);
+        // Map labels by the thousand, in thin lines: each glyph stamped from its patch of
+        // opacities, drawn once per size, opacity and quarter-pixel position (see `Patches`).
+        if !(pen.is_finite() && y.is_finite() && unit.is_finite()) {
+            return;
+        }
+        PATCHES.with(|patches| {
+            let mut patches = patches.borrow_mut();
+            let set = patches.for_size(size_px, alpha);
+            for c in text.chars() {
+                let (lines, advance) = glyph(c).unwrap_or((BOX, 5.0));
+                let (px, fx) = quarters(pen);
+                let (py, fy) = quarters(y);
+                let patch = set.get(c, fx, fy, || {
+                    let origin = (MARGIN as f32 + fx as f32 / 4.0, set_top(unit) as f32 + fy as f32 / 4.0);
+                    let segments = lines.iter().flat_map(|line| {
+                        line.windows(2).map(move |s| {
+                            let at = |(gx, gy): (f32, f32)| (origin.0 + gx * unit, origin.1 - gy * unit);
+                            (at(s[0]), at(s[1]))
+                        })
+                    });
+                    let (w, h) = patch_size(unit);
+                    super::splat::coverage(w, h, segments, alpha, width)
+                });
+                super::splat::stamp_coverage(pixmap, patch, px - MARGIN, py - set_top(unit), colour);
+                pen += advance * unit;
+            }
+        });
     } else {
+        let mut strokes: Vec<Vec<(f32, f32)>> = Vec::new();
+        for c in text.chars() {
+            let (lines, advance) = glyph(c).unwrap_or((BOX, 5.0));
+            for line in lines {
+                strokes.push(line.iter().map(|&(gx, gy)| (pen + gx * unit, y - gy * unit)).collect());
+            }
+            pen += advance * unit;
+        }
         super::stroke::polylines(pixmap, &strokes, colour, alpha, width);
     }
+}
+
+/// Pixels of room a glyph's patch keeps around its strokes (their width and anti-aliasing).
+const MARGIN: i32 = 3;
+
+/// `v` to the nearest quarter pixel, as its whole pixel and its quarter (0–3). `floor` rather
+/// than `round` (a call in wasm).
+fn quarters(v: f32) -> (i32, usize) {
+    // Far off any canvas, a glyph is only clipped: kept where the pixel arithmetic cannot wrap.
+    let q = (v.clamp(-1e8, 1e8) * 4.0 + 0.5).floor();
+    let whole = (q / 4.0).floor();
+    (whole as i32, (q - whole * 4.0) as usize & 3)
+}
+
+/// The patch row of the baseline, for glyph units of `unit` px: room for the cap height above.
+fn set_top(unit: f32) -> i32 {
+    MARGIN + (CAP_UNITS * unit).ceil() as i32
+}
+
+/// A glyph patch's size: a glyph spans 4.5 units across and 2 below the baseline at most.
+fn patch_size(unit: f32) -> (i32, i32) {
+    (2 * MARGIN + (4.5 * unit).ceil() as i32 + 2, set_top(unit) + (2.0 * unit).ceil() as i32 + MARGIN + 2)
+}
+
+/// The glyph patches of one label size and opacity, by character and quarter-pixel position.
+struct PatchSet {
+    size: u32,
+    alpha: u32,
+    /// `[slot * 16 + fy * 4 + fx]`, made when first needed.
+    patches: Vec<Option<super::splat::Coverage>>,
+}
+
+/// Characters with glyphs, each a slot of [`PatchSet::patches`]; the last slot is the box that
+/// every other character is drawn as.
+const SLOTS: &str = "0123456789.-+° cmxyw";
+
+impl PatchSet {
+    fn get(
+        &mut self,
+        c: char,
+        fx: usize,
+        fy: usize,
+        make: impl FnOnce() -> super::splat::Coverage,
+    ) -> &super::splat::Coverage {
+        let slot = SLOTS.chars().position(|s| s == c).unwrap_or(SLOTS.chars().count());
+        let at = slot * 16 + fy * 4 + fx;
+        self.patches[at].get_or_insert_with(make)
+    }
+}
+
+/// The patch sets last used, newest last: a map draws its labels at one or two sizes and a few
+/// opacities (fading older sweeps).
+#[derive(Default)]
+struct Patches {
+    sets: Vec<PatchSet>,
+}
+
+impl Patches {
+    /// Sets kept; the oldest is dropped past this.
+    const KEPT: usize = 6;
+
+    fn for_size(&mut self, size_px: f32, alpha: f32) -> &mut PatchSet {
+        let key = (size_px.to_bits(), alpha.to_bits());
+        let found = self.sets.iter().position(|s| (s.size, s.alpha) == key);
+        let at = match found {
+            Some(at) => at,
+            None => {
+                if self.sets.len() == Self::KEPT {
+                    self.sets.remove(0);
+                }
+                let slots = SLOTS.chars().count() + 1;
+                self.sets.push(PatchSet {
+                    size: key.0,
+                    alpha: key.1,
+                    patches: (0..slots * 16).map(|_| None).collect(),
+                });
+                self.sets.len() - 1
+            }
+        };
+        &mut self.sets[at]
+    }
+}
+
+thread_local! {
+    static PATCHES: std::cell::RefCell<Patches> = std::cell::RefCell::default();
 }
 
 #[cfg(test)]
@@ -177,6 +287,67 @@ mod tests {
             assert!(glyph(c).is_some(), "{c:?}");
         }
         assert!(glyph('Q').is_none());
+    }
+
+    /// The labels' patches against the strokes drawn straight in (as before the patches): the
+    /// same ink to within 3 %, and no pixel off by more than a quarter-pixel shift can make.
+    #[test]
+    fn stamped_glyphs_look_like_the_strokes_drawn_directly() {
+        let background = [20u8, 30, 40, 255];
+        for (k, &(size, alpha)) in
+            [(11.0f32, 1.0f32), (11.0, 0.45), (16.5, 1.0), (8.0, 0.8), (20.0, 1.0)].iter().enumerate()
+        {
+            let (x, y) = (3.3 + k as f32 * 0.37, 25.6 - k as f32 * 0.21);
+            let text = "0123456789 .-+° cmxyw Q";
+            let (mut stamped, mut direct) = (Pixmap::new(400, 40).expect("size"), Pixmap::new(400, 40).expect("size"));
+            for pm in [&mut stamped, &mut direct] {
+                pm.fill(tiny_skia::Color::from_rgba8(background[0], background[1], background[2], 255));
+            }
+            draw_text(&mut stamped, text, x, y, size, Anchor::Start, [240, 200, 90, 255], alpha);
+            let unit = size / CAP_UNITS;
+            let mut pen = x;
+            let mut strokes: Vec<Vec<(f32, f32)>> = Vec::new();
+            for c in text.chars() {
+                let (lines, advance) = glyph(c).unwrap_or((BOX, 5.0));
+                strokes
+                    .extend(lines.iter().map(|l| l.iter().map(|&(gx, gy)| (pen + gx * unit, y - gy * unit)).collect()));
+                pen += advance * unit;
+            }
+            super::super::splat::lines(&mut direct, &strokes, [240, 200, 90, 255], alpha, (size / 7.0).max(1.0));
+            let ink = |pm: &Pixmap| -> f64 {
+                pm.data()
+                    .chunks_exact(4)
+                    .map(|p| (0..3).map(|i| f64::from(p[i].abs_diff(background[i]))).sum::<f64>())
+                    .sum()
+            };
+            let (a, b) = (ink(&stamped), ink(&direct));
+            assert!((a - b).abs() <= 0.01 * b, "size {size}, alpha {alpha}: ink {a} against {b}");
+            // Pixel by pixel a quarter-pixel shift moves a line's edge (up to half a level range
+            // where a strand's edge crosses a pixel); over 3 × 3 pixels it all but evens out.
+            let blurred = |pm: &Pixmap, x: usize, y: usize| -> i32 {
+                let mut sum = 0;
+                for (dx, dy) in (0..9).map(|k| (k % 3, k / 3)) {
+                    let i = ((y + dy) * 400 + x + dx) * 4;
+                    sum += (0..3).map(|c| i32::from(pm.data()[i + c])).sum::<i32>();
+                }
+                sum
+            };
+            let worst = (0..38 * 398)
+                .map(|k| (blurred(&stamped, k % 398, k / 398) - blurred(&direct, k % 398, k / 398)).abs())
+                .max()
+                .unwrap_or(0);
+            assert!(worst <= 9 * 3 * 255 / 10, "size {size}, alpha {alpha}: 3 × 3 pixels off by {worst}");
+        }
+    }
+
+    #[test]
+    fn labels_far_off_the_canvas_are_only_clipped() {
+        let mut pm = Pixmap::new(30, 30).expect("size");
+        for (x, y) in [(-1e30, 5.0), (5.0, 1e30), (f32::NAN, 5.0), (-20.0, -20.0), (29.5, 29.5), (f32::INFINITY, 0.0)] {
+            draw_text(&mut pm, "123", x, y, 11.0, Anchor::End, [255; 4], 1.0);
+        }
+        draw_text(&mut pm, "123", 10.0, 15.0, 11.0, Anchor::Middle, [255; 4], 1.0);
+        assert!(pm.pixels().iter().any(|p| p.alpha() > 0));
     }
 
     #[test]

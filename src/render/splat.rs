@@ -91,18 +91,90 @@ pub fn fill(pixmap: &mut Pixmap, colour: [u8; 4]) {
 pub fn lines(pixmap: &mut Pixmap, paths: &[Vec<(f32, f32)>], colour: [u8; 4], alpha: f32, width: f32) {
     let (w, h) = (pixmap.width() as i32, pixmap.height() as i32);
     let mut c = Canvas { data: pixmap.data_mut(), w, h };
+    let segments = paths.iter().flat_map(|path| path.windows(2).map(|seg| (seg[0], seg[1])));
+    segments_on(&mut c, segments, colour, alpha, width);
+}
+
+/// [`lines`]' segments, given one by one, onto `c`.
+fn segments_on(
+    c: &mut Canvas,
+    segments: impl Iterator<Item = ((f32, f32), (f32, f32))>,
+    colour: [u8; 4],
+    alpha: f32,
+    width: f32,
+) {
     // A wider line is drawn as parallel hairlines one pixel apart, sharing the alpha.
     let strands = width.ceil().max(1.0) as i32;
     let each = alpha * (width / strands as f32).min(1.0);
-    for path in paths {
-        for seg in path.windows(2) {
-            let ((x0, y0), (x1, y1)) = (seg[0], seg[1]);
-            let (dx, dy) = (x1 - x0, y1 - y0);
-            let len = (dx * dx + dy * dy).sqrt();
-            let (nx, ny) = if len > 0.0 { (-dy / len, dx / len) } else { (0.0, 0.0) };
-            for s in 0..strands {
-                let off = s as f32 - (strands - 1) as f32 / 2.0;
-                wu(&mut c, x0 + nx * off, y0 + ny * off, x1 + nx * off, y1 + ny * off, colour, each);
+    for ((x0, y0), (x1, y1)) in segments {
+        let (dx, dy) = (x1 - x0, y1 - y0);
+        let len = (dx * dx + dy * dy).sqrt();
+        let (nx, ny) = if len > 0.0 { (-dy / len, dx / len) } else { (0.0, 0.0) };
+        for s in 0..strands {
+            let off = s as f32 - (strands - 1) as f32 / 2.0;
+            wu(c, x0 + nx * off, y0 + ny * off, x1 + nx * off, y1 + ny * off, colour, each);
+        }
+    }
+}
+
+/// What thin lines leave on a `w` × `h` patch: each pixel's opacity (0–256) after the segments
+/// are drawn one over another at `alpha`, as [`lines`] would draw them in an opaque colour.
+/// Kept, such a patch is stamped many times by [`stamp_coverage`] (a label's glyphs: a map
+/// draws the same few digits a thousand times). Each row also gives the span of its inked
+/// pixels.
+pub(crate) fn coverage(
+    w: i32,
+    h: i32,
+    segments: impl Iterator<Item = ((f32, f32), (f32, f32))>,
+    alpha: f32,
+    width: f32,
+) -> Coverage {
+    let (w, h) = (w.max(0), h.max(0));
+    let mut data = vec![0u8; (w * h * 4) as usize];
+    segments_on(&mut Canvas { data: &mut data, w, h }, segments, [255; 4], alpha, width);
+    // White over black: the red channel is 255 × the opacity.
+    let opacity: Vec<u16> = data.chunks_exact(4).map(|p| ((u32::from(p[0]) * 256 + 127) / 255) as u16).collect();
+    let spans = opacity
+        .chunks_exact(w.max(1) as usize)
+        .map(|row| match (row.iter().position(|&a| a > 0), row.iter().rposition(|&a| a > 0)) {
+            (Some(first), Some(last)) => (first as u16, last as u16 + 1),
+            _ => (0, 0),
+        })
+        .collect();
+    Coverage { w, opacity, spans }
+}
+
+/// A patch of opacities made by [`coverage`].
+pub(crate) struct Coverage {
+    w: i32,
+    opacity: Vec<u16>,
+    /// Per row, the inked pixels' span `first..end`.
+    spans: Vec<(u16, u16)>,
+}
+
+/// Blends the opaque `colour` at `patch`'s opacities onto the pixmap, the patch's top left
+/// corner at pixel `(x, y)`; clipped to the pixmap.
+pub(crate) fn stamp_coverage(pixmap: &mut Pixmap, patch: &Coverage, x: i32, y: i32, colour: [u8; 4]) {
+    let (w, h) = (pixmap.width() as i32, pixmap.height() as i32);
+    let src = Packed::of(colour);
+    let data = pixmap.data_mut();
+    for (row, &(first, end)) in patch.spans.iter().enumerate() {
+        let py = y + row as i32;
+        if py < 0 || py >= h || first >= end {
+            continue;
+        }
+        // The span, cut to the pixmap's columns.
+        let from = i32::from(first).max(-x);
+        let to = i32::from(end).min(w - x);
+        if from >= to {
+            continue;
+        }
+        let opacities = &patch.opacity[(row as i32 * patch.w + from) as usize..(row as i32 * patch.w + to) as usize];
+        let start = ((py * w + x + from) * 4) as usize;
+        let Some(pixels) = data.get_mut(start..start + opacities.len() * 4) else { continue };
+        for (px, &a) in pixels.chunks_exact_mut(4).zip(opacities) {
+            if a > 0 {
+                mix(px, src, u32::from(a));
             }
         }
     }
