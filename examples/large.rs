@@ -17,7 +17,13 @@ fn main() {
     for dir in [1i32, -1] {
         for k in 0..=180 {
             let a = if dir > 0 { k } else { 180 - k };
-            let r = if a < 40 { 120 + a % 3 } else if a > 100 && a < 140 { 60 + a % 2 } else { 0 };
+            let r = if a < 40 {
+                120 + a % 3
+            } else if a > 100 && a < 140 {
+                60 + a % 2
+            } else {
+                0
+            };
             block.push_str(&format!("{a},{r}\n"));
         }
     }
