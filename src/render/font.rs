@@ -291,6 +291,11 @@ mod tests {
             assert!(glyph(c).is_some(), "{c:?}");
         }
         assert!(glyph('Q').is_none());
+        // The glyph patches' slots are exactly the characters with glyphs: any other shares the
+        // box's slot, so a glyph missing from SLOTS would be stamped as the box.
+        for c in (0..0x3000).filter_map(char::from_u32) {
+            assert_eq!(glyph(c).is_some(), SLOTS.contains(c), "{c:?}");
+        }
     }
 
     /// The labels' patches against the strokes drawn straight in (as before the patches): the
