@@ -1,6 +1,6 @@
 //! Speed figures of the core: `cargo bench` prints decode, clustering, live and render figures.
 //!
-//! The suite and its reproducible inputs live in the core (`sonarmap::bench`) so that the page's
+//! The suite and its reproducible inputs live in the core (`sonarmap_bench`) so that the page's
 //! `bench.html` measures the same work in the browser. No timing is asserted anywhere.
 //! `cargo test --all-targets` also builds this file and runs it without `--bench`: it then only
 //! checks that it starts.
@@ -15,7 +15,7 @@ fn main() {
     println!("sonarmap core benchmarks, native (medians; compare ratios within one run)\n");
     let t0 = Instant::now();
     let now_ms = move || t0.elapsed().as_secs_f64() * 1e3;
-    sonarmap::bench::run(&now_ms, sonarmap::bench::Size::Full, &mut |line| println!("{line}"));
+    sonarmap_bench::run(&now_ms, sonarmap_bench::Size::Full, &mut |line| println!("{line}"));
     cli_end_to_end();
 }
 
@@ -23,7 +23,7 @@ fn main() {
 /// a file of a million `x,y` points (reading, clustering and writing the CSV), the real binary.
 fn cli_end_to_end() {
     use std::fmt::Write;
-    let points = sonarmap::bench::accumulated(1_000_000, 11);
+    let points = sonarmap_bench::accumulated(1_000_000, 11);
     let mut text = String::from("x,y\n");
     for p in &points {
         let _ = writeln!(text, "{:.2},{:.2}", p.pos.x, p.pos.y);

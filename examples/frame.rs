@@ -41,10 +41,10 @@ mod clock {
 }
 use clock::Instant;
 
-use sonarmap::analysis::{Analysis, Scope};
-use sonarmap::cluster::{Method, Params};
-use sonarmap::log::Log;
-use sonarmap::render::{self, Layers, Mark};
+use sonarmap_core::analysis::{Analysis, Scope};
+use sonarmap_core::cluster::{Method, Params};
+use sonarmap_core::log::Log;
+use sonarmap_render::{self as render, Layers, Mark};
 
 fn median(mut t: Vec<f64>) -> f64 {
     t.sort_by(f64::total_cmp);
@@ -53,7 +53,7 @@ fn median(mut t: Vec<f64>) -> f64 {
 
 fn main() {
     let runs: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(15);
-    let ps = sonarmap::bench::accumulated(100_000, 13);
+    let ps = sonarmap_bench::accumulated(100_000, 13);
     let log = Log::from_points(ps.iter().map(|p| p.pos));
     let (Ok(params), Some(mut pm)) = (Params::new(10.0, 5, Method::Linkage), tiny_skia::Pixmap::new(1200, 900)) else {
         return;

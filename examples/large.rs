@@ -5,10 +5,10 @@
 
 use std::time::Instant;
 
-use sonarmap::cluster::Params;
-use sonarmap::decode::DecoderConfig;
-use sonarmap::loader::Loader;
-use sonarmap::session::Session;
+use sonarmap_core::cluster::Params;
+use sonarmap_core::decode::DecoderConfig;
+use sonarmap_core::loader::Loader;
+use sonarmap_state::session::Session;
 
 fn main() {
     let mb: f64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(100.0);

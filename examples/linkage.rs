@@ -6,7 +6,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use sonarmap::cluster::{self, estimate, linkage, Estimator, Method, Params};
+use sonarmap_core::cluster::{self, estimate, linkage, Estimator, Method, Params};
 
 fn median(mut t: Vec<f64>) -> f64 {
     t.sort_by(f64::total_cmp);
@@ -29,7 +29,7 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let runs: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(7);
     let n: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
-    let ps = sonarmap::bench::accumulated(n, 11);
+    let ps = sonarmap_bench::accumulated(n, 11);
     let pts: Vec<_> = ps.iter().map(|p| p.pos).collect();
     if std::env::var_os("ONLY").is_some() {
         // Profiling: the whole clustering call only, `runs` times.

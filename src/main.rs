@@ -1,4 +1,5 @@
-//! The `sonarmap` command-line tool: a thin user of the library core (see `src/cli/`).
+//! The `sonarmap` command-line tool: a thin user of the same crates as the page (see `src/cli/`
+//! and ARCHITECTURE.md).
 
 #[cfg(not(target_arch = "wasm32"))]
 mod cli;

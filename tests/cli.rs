@@ -248,10 +248,10 @@ fn real_recorded_sweeps_keep_plateaus_weighty() {
 
 #[test]
 fn reads_the_page_s_session_files_with_their_decoder_settings_and_poses() {
-    use sonarmap::cluster::Params;
-    use sonarmap::decode::DecoderConfig;
-    use sonarmap::pose::{Pose, PoseSpan};
-    use sonarmap::session::Session;
+    use sonarmap_core::cluster::Params;
+    use sonarmap_core::decode::DecoderConfig;
+    use sonarmap_core::pose::{Pose, PoseSpan};
+    use sonarmap_state::session::Session;
     // Millimetres, so the session's decoder settings matter.
     let data = b"10,1000\n11,1005\n12,1000\n";
     let mut config = DecoderConfig::default();
@@ -259,7 +259,7 @@ fn reads_the_page_s_session_files_with_their_decoder_settings_and_poses() {
     let mut s = Session::open_with("mm.txt", data, Params::default(), config).expect("opens");
     s.set_pose(PoseSpan { first: 1, last: 1, pose: Pose { x: 500.0, y: 0.0, heading_deg: 0.0 } }).expect("ok");
     let file = std::env::temp_dir().join(format!("sonarmap-session-{}.json", std::process::id()));
-    fs::write(&file, sonarmap::session_file::write(&s, data, &config)).expect("write");
+    fs::write(&file, sonarmap_state::session_file::write(&s, data, &config)).expect("write");
     let out = sonarmap(&["analyze", file.to_str().expect("utf-8"), "--json"]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");

@@ -18,14 +18,14 @@ use std::collections::BTreeSet;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-use sonarmap::analysis::{Analysis, Scope};
-use sonarmap::cluster::Params;
-use sonarmap::decode::{DecoderConfig, Dialect};
-use sonarmap::geometry::Point;
-use sonarmap::log::Log;
-use sonarmap::recording::Recording;
-use sonarmap::sim::{log_bytes, Scene};
-use sonarmap::truth::{compare, TrueObject, MATCH_CM};
+use sonarmap_core::analysis::{Analysis, Scope};
+use sonarmap_core::cluster::Params;
+use sonarmap_core::decode::{DecoderConfig, Dialect};
+use sonarmap_core::geometry::Point;
+use sonarmap_core::log::Log;
+use sonarmap_core::recording::Recording;
+use sonarmap_core::truth::{compare, TrueObject, MATCH_CM};
+use sonarmap_sim::{log_bytes, Scene};
 
 /// How far the firmware's angle may be from the servo's, read from the pulse width (degrees).
 /// The sketch rounds the pulse down to whole µs (≤ 0.1°) and interrupts move its edges by a few µs

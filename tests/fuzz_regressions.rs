@@ -1,6 +1,6 @@
 //! Replays the fuzz targets' seed corpus (`fuzz/seeds/`) and every saved crash
 //! (`fuzz/regressions/`) through the same checks the fuzz targets run
-//! ([`sonarmap::fuzzing`]), so a crash found once stays fixed with a plain `cargo test`:
+//! ([`sonarmap_fuzzing`]), so a crash found once stays fixed with a plain `cargo test`:
 //! no cargo-fuzz, no nightly flags. To keep a new crash, copy its artifact into
 //! `fuzz/regressions/<target>/` (see `fuzz/README.md`).
 #![cfg(not(target_arch = "wasm32"))]
@@ -8,7 +8,7 @@
 use std::fs;
 use std::path::Path;
 
-use sonarmap::fuzzing::{check, TARGETS};
+use sonarmap_fuzzing::{check, TARGETS};
 
 /// Every file under `fuzz/<folder>/<target>/`, with its target.
 fn inputs(folder: &str) -> Vec<(&'static str, std::path::PathBuf)> {

@@ -5,7 +5,7 @@
 //! - recording → upload → identical clusters: a live session's recording, opened as an upload
 //!   and by the CLI, clusters exactly as the live map did, however the bytes were chunked;
 //! - the full clustering pipeline under linkage is invariant under permutation of its input;
-//! - the fuzz targets' checks ([`sonarmap::fuzzing`]) hold on structured inputs too: any bytes in
+//! - the fuzz targets' checks ([`sonarmap_fuzzing`]) hold on structured inputs too: any bytes in
 //!   any dialect split anywhere, generated recordings, generated point clouds.
 //!
 //! The unit-level properties (decoder chunking, linkage = brute force, the loader = the
@@ -16,14 +16,14 @@ use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use proptest::prelude::*;
-use sonarmap::analysis::{Analysis, Scope};
-use sonarmap::cluster::{cluster, Estimator, Method, Params};
-use sonarmap::decode::{DecoderConfig, Dialect};
-use sonarmap::export;
-use sonarmap::geometry::Point;
-use sonarmap::log::Log;
-use sonarmap::reading::Particle;
-use sonarmap::session::Session;
+use sonarmap_core::analysis::{Analysis, Scope};
+use sonarmap_core::cluster::{cluster, Estimator, Method, Params};
+use sonarmap_core::decode::{DecoderConfig, Dialect};
+use sonarmap_core::export;
+use sonarmap_core::geometry::Point;
+use sonarmap_core::log::Log;
+use sonarmap_core::reading::Particle;
+use sonarmap_state::session::Session;
 
 /// A log of `sweeps` back-and-forth sweeps in our firmware's text, with plateaus, gaps, no-echo
 /// readings and the odd bad line, from a list of ranges.
@@ -235,7 +235,7 @@ proptest! {
     /// every record counted) on arbitrary bytes under every dialect and setting.
     #[test]
     fn decode_check_holds_on_any_bytes(data in proptest::collection::vec(any::<u8>(), 0..600)) {
-        prop_assert_eq!(sonarmap::fuzzing::check_decode(&data), Ok(()));
+        prop_assert_eq!(sonarmap_fuzzing::check_decode(&data), Ok(()));
     }
 
     /// The same check on text that looks like every dialect, mixed.
@@ -253,7 +253,7 @@ proptest! {
         data.truncate(3 + 2 * usize::from(data[2]));
         data.resize(3 + 2 * usize::from(data[2]), 7);
         data.extend(parts.concat().into_bytes());
-        prop_assert_eq!(sonarmap::fuzzing::check_decode(&data), Ok(()));
+        prop_assert_eq!(sonarmap_fuzzing::check_decode(&data), Ok(()));
     }
 }
 
@@ -275,6 +275,6 @@ fn recording_check_holds_on_page_recordings() {
         let rec = live.recording().expect("recorded").to_text();
         let mut data = vec![0u8, 0, 0, 3, 9, 0, 40, 0, 200, 0];
         data.extend_from_slice(rec.as_bytes());
-        assert_eq!(sonarmap::fuzzing::check_recording(&data), Ok(()), "{dialect}");
+        assert_eq!(sonarmap_fuzzing::check_recording(&data), Ok(()), "{dialect}");
     }
 }

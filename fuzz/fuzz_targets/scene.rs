@@ -1,11 +1,11 @@
-//! Fuzz target `scene`: the check is [`sonarmap::fuzzing::check_scene`], shared with the replay test
+//! Fuzz target `scene`: the check is [`sonarmap_fuzzing::check_scene`], shared with the replay test
 //! (`tests/fuzz_regressions.rs`) so every crash saved in `fuzz/regressions/scene/` stays fixed.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    if let Err(v) = sonarmap::fuzzing::check_scene(data) {
+    if let Err(v) = sonarmap_fuzzing::check_scene(data) {
         panic!("{v}");
     }
 });

@@ -4,9 +4,9 @@ use std::ffi::OsString;
 use std::fmt;
 use std::path::PathBuf;
 
-use sonarmap::cluster::{Estimator, Method, ParamError, Params};
-use sonarmap::decode::{ConfigError, DecoderConfig, Dialect};
-use sonarmap::pose::PoseSpan;
+use sonarmap_core::cluster::{Estimator, Method, ParamError, Params};
+use sonarmap_core::decode::{ConfigError, DecoderConfig, Dialect};
+use sonarmap_core::pose::PoseSpan;
 
 /// What the user asked for.
 #[derive(Debug, PartialEq)]
@@ -337,7 +337,7 @@ fn parse_simulate(words: Vec<OsString>) -> Result<Command, UsageError> {
             "--dialect" | "-d" => {
                 let v = value("--dialect")?;
                 a.dialect = Dialect::parse(&v).map_err(UsageError::Decoder)?;
-                if !sonarmap::sim::writes(a.dialect) {
+                if !sonarmap_sim::writes(a.dialect) {
                     return Err(UsageError::Shape {
                         option: "--dialect",
                         value: v,
@@ -511,8 +511,8 @@ mod tests {
             panic!()
         };
         let d = a.decoder;
-        assert_eq!(d.dialect, sonarmap::decode::Dialect::PerSweep);
-        assert_eq!(d.units, sonarmap::decode::Units::Mm);
+        assert_eq!(d.dialect, sonarmap_core::decode::Dialect::PerSweep);
+        assert_eq!(d.units, sonarmap_core::decode::Units::Mm);
         assert_eq!(d.no_echo.sentinel, Some(308.7));
         assert_eq!(d.no_echo.max_range_cm, 300.0);
         assert_eq!((d.angle.offset_deg, d.angle.direction), (90.0, -1.0));

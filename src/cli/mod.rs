@@ -12,10 +12,10 @@ use std::io::{Read, Write};
 use std::process::ExitCode;
 
 use args::{AnalyzeArgs, Command, SimulateArgs};
-use sonarmap::analysis::{Analysis, Scope};
-use sonarmap::decode::DecoderConfig;
-use sonarmap::export;
-use sonarmap::log::Log;
+use sonarmap_core::analysis::{Analysis, Scope};
+use sonarmap_core::decode::DecoderConfig;
+use sonarmap_core::export;
+use sonarmap_core::log::Log;
 
 const HELP: &str = "\
 sonarmap — turn a rotating sonar's readings into a map of objects
@@ -206,8 +206,8 @@ fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
     };
     // A page's session file: its data, decoder settings and poses (the clustering options are
     // this command line's).
-    let (bytes, decoder, mut poses) = if sonarmap::session_file::is_session_file(&bytes) {
-        match sonarmap::session_file::read_parts(&bytes) {
+    let (bytes, decoder, mut poses) = if sonarmap_state::session_file::is_session_file(&bytes) {
+        match sonarmap_state::session_file::read_parts(&bytes) {
             Ok(p) => (p.data, DecoderConfig { live: false, ..p.decoder }, p.poses),
             Err(e) => {
                 let _ = writeln!(err, "sonarmap: cannot read {name}: {e}");
@@ -266,8 +266,8 @@ fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
 }
 
 /// The scene a `--scene` names: a preset, else a file. Errors carry their exit code.
-fn load_scene(name: &str) -> Result<sonarmap::sim::Scene, (u8, String)> {
-    use sonarmap::sim::{Scene, PRESETS};
+fn load_scene(name: &str) -> Result<sonarmap_sim::Scene, (u8, String)> {
+    use sonarmap_sim::{Scene, PRESETS};
     if let Some(scene) = Scene::preset(name) {
         return Ok(scene);
     }
@@ -300,9 +300,9 @@ fn simulate(a: &SimulateArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
     let bytes = if a.print_scene {
         (scene.to_json() + "\n").into_bytes()
     } else if a.print_shapes {
-        sonarmap::sim::plain::plain_text(&scene).into_bytes()
+        sonarmap_sim::plain::plain_text(&scene).into_bytes()
     } else {
-        match sonarmap::sim::log_bytes(&scene, a.sweeps, a.dialect, a.seed) {
+        match sonarmap_sim::log_bytes(&scene, a.sweeps, a.dialect, a.seed) {
             Ok(b) => b,
             Err(e) => {
                 let _ = writeln!(err, "sonarmap: {e}");
@@ -328,13 +328,13 @@ fn simulate(a: &SimulateArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
 /// Writes the requested PNG, SVG and particles files.
 fn write_files(a: &AnalyzeArgs, analysis: &Analysis, name: &str) -> Result<(), String> {
     let (w, h) = a.size;
-    let layers = sonarmap::render::Layers::default();
+    let layers = sonarmap_render::Layers::default();
     let about = export::provenance(analysis, name);
     let write = |path: &std::path::Path, bytes: &[u8]| {
         std::fs::write(path, bytes).map_err(|e| format!("cannot write {}: {e}", path.display()))
     };
     if let Some(path) = &a.png {
-        let pm = sonarmap::render::export_pixmap(analysis, w, h, layers)
+        let pm = sonarmap_render::export_pixmap(analysis, w, h, layers)
             .ok_or_else(|| format!("cannot draw a {w}x{h} map"))?;
         let png = pm.encode_png().map_err(|e| format!("cannot encode {}: {e}", path.display()))?;
         write(path, &png)?;
@@ -342,7 +342,7 @@ fn write_files(a: &AnalyzeArgs, analysis: &Analysis, name: &str) -> Result<(), S
     if let Some(path) = &a.svg {
         write(
             path,
-            sonarmap::render::export_svg(analysis, w, h, layers, &format!("sonarmap map of {name}"), &about).as_bytes(),
+            sonarmap_render::export_svg(analysis, w, h, layers, &format!("sonarmap map of {name}"), &about).as_bytes(),
         )?;
     }
     if let Some(path) = &a.particles {

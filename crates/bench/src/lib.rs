@@ -1,0 +1,269 @@
+//! The benchmark suite and its reproducible inputs, shared by `cargo bench` (native) and the
+//! page's `bench.html` (wasm in the browser), so the two sets of figures measure the same work.
+//!
+//! Inputs are generated from a fixed seed: sonar-like sweeps of a room with walls and objects,
+//! range noise and no-echo gaps (as text, for the decoder), and particles accumulated in one
+//! world frame from many poses (walls and clutter, for linkage). The suite takes its clock from
+//! the caller (the core reads no clock) and returns lines of figures; nothing is asserted — the
+//! machine is shared and noisy, so compare ratios within one run.
+
+use std::hint::black_box;
+
+use sonarmap_core::analysis::{Analysis, Scope};
+use sonarmap_core::cluster::{self, Method, Params};
+use sonarmap_core::decode::DecoderConfig;
+use sonarmap_core::geometry::Point;
+use sonarmap_core::log::Log;
+use sonarmap_core::reading::Particle;
+use sonarmap_render::{self as render, Layers};
+use sonarmap_state::session::Session;
+
+/// xorshift64*: small, fast, reproducible.
+pub struct Rng(u64);
+
+impl Rng {
+    /// A generator; any seed (0 is made odd).
+    pub fn new(seed: u64) -> Self {
+        Rng(seed | 1)
+    }
+
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// `sweeps` sweeps of 181 readings as `angle,distance` text: a room seen from random poses (the
+/// walls' distance changes), four round objects per sweep, 1 cm noise, 5 % no echo.
+pub fn sonar_log(sweeps: usize, seed: u64) -> String {
+    let mut rng = Rng::new(seed);
+    let mut out = String::from("angle,distance\n");
+    for s in 0..sweeps {
+        let base = 60.0 + 150.0 * rng.unit();
+        let objects: Vec<(f64, f64)> = (0..4).map(|_| (180.0 * rng.unit(), 30.0 + 150.0 * rng.unit())).collect();
+        for k in 0..=180 {
+            let a = if s % 2 == 0 { k } else { 180 - k } as f64;
+            let mut r = base + 40.0 * ((a / 30.0).sin());
+            for &(oa, or) in &objects {
+                if (a - oa).abs() < 8.0 {
+                    r = r.min(or);
+                }
+            }
+            r += (rng.unit() - 0.5) * 1.0;
+            let d = if rng.unit() < 0.05 { 0.0 } else { (r * 10.0).round() / 10.0 };
+            out.push_str(&format!("{a},{d}\n"));
+        }
+    }
+    out
+}
+
+/// `n` particles accumulated in one world frame: the walls of a 20 × 20 m area seen from many
+/// poses, and clutter, with 0.5 cm noise.
+pub fn accumulated(n: usize, seed: u64) -> Vec<Particle> {
+    let mut rng = Rng::new(seed);
+    (0..n)
+        .map(|i| {
+            let t = rng.unit();
+            let p = match i % 5 {
+                0 => Point::new(t * 2000.0, 0.0),
+                1 => Point::new(t * 2000.0, 2000.0),
+                2 => Point::new(0.0, t * 2000.0),
+                3 => Point::new(2000.0, t * 2000.0),
+                _ => Point::new(rng.unit() * 2000.0, rng.unit() * 2000.0),
+            };
+            let p = Point::new(p.x + (rng.unit() - 0.5), p.y + (rng.unit() - 0.5));
+            Particle::from_point(p, 0, i, 0)
+        })
+        .collect()
+}
+
+/// How much of the suite to run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Size {
+    /// Up to 1M particles (the browser's page).
+    Standard,
+    /// Up to 4M particles (native).
+    Full,
+}
+
+/// Median milliseconds of `runs` runs of `f`, timed with `now_ms`.
+fn median_ms(now_ms: &dyn Fn() -> f64, runs: usize, mut f: impl FnMut()) -> f64 {
+    let mut t: Vec<f64> = (0..runs.max(1))
+        .map(|_| {
+            let s = now_ms();
+            f();
+            now_ms() - s
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    t[t.len() / 2]
+}
+
+/// Runs the suite, timing with `now_ms` (a clock in ms); `say` gets each line of figures as it
+/// is measured.
+pub fn run(now_ms: &dyn Fn() -> f64, size: Size, say: &mut dyn FnMut(String)) {
+    let sizes: &[usize] = match size {
+        Size::Standard => &[10_000, 100_000, 1_000_000],
+        Size::Full => &[10_000, 100_000, 1_000_000, 4_000_000],
+    };
+    for sweeps in [100, 1000, 10_000] {
+        let text = sonar_log(sweeps, 7);
+        let t = median_ms(now_ms, 5, || {
+            black_box(Log::from_bytes(black_box(text.as_bytes())));
+        });
+        let mb = text.len() as f64 / 1e6;
+        say(format!("decode  {sweeps:>5} sweeps  {mb:>6.2} MB  {t:>8.2} ms  {:>7.1} MB/s", mb / (t / 1e3)));
+    }
+
+    let log = Log::from_bytes(sonar_log(1000, 9).as_bytes());
+    let sweep_params = Params::default();
+    if let Ok(analysis) = Analysis::new(&log, Scope::PerSweep, sweep_params) {
+        let groups = analysis.groups().len();
+        let t = median_ms(now_ms, 5, || {
+            for g in analysis.groups() {
+                black_box(cluster::cluster(&g.particles, &sweep_params));
+            }
+        });
+        say(format!("sweep method  {groups} sweeps of ~172 particles: {:.2} µs per sweep", t * 1e3 / groups as f64));
+    }
+    // The sweep method over logs of 10k to 4M particles (each sweep on its own, as the page does).
+    for &n in sizes {
+        let log = Log::from_bytes(sonar_log(n.div_ceil(172), 21).as_bytes());
+        let Ok(analysis) = Analysis::new(&log, Scope::PerSweep, sweep_params) else { continue };
+        let particles: usize = analysis.groups().iter().map(|g| g.particles.len()).sum();
+        let t = median_ms(now_ms, 3, || {
+            for g in analysis.groups() {
+                black_box(cluster::cluster(&g.particles, &sweep_params));
+            }
+        });
+        say(format!(
+            "sweep method  {particles:>9} particles  {:>6} sweeps  {t:>9.2} ms  {:>6.1} ns/particle",
+            analysis.groups().len(),
+            t * 1e6 / particles as f64
+        ));
+    }
+
+    // A live rig with ~100,000 particles already in: each new reading re-clusters its sweep.
+    let mut live = Session::live("bench", DecoderConfig::default(), Params::default());
+    let history = sonar_log(600, 3);
+    live.push_bytes(history.as_bytes(), 0.0);
+    let particles = live.log().particle_count();
+    let next = sonar_log(10, 4);
+    let lines: Vec<&str> = next.lines().skip(1).collect();
+    let start = now_ms();
+    for (k, line) in lines.iter().enumerate() {
+        live.push_bytes(format!("{line}\n").as_bytes(), 1.0 + k as f64);
+    }
+    let per = (now_ms() - start) * 1e3 / lines.len() as f64;
+    say(format!("live   {particles} particles present: {per:.1} µs per new reading (incremental)"));
+
+    for &n in sizes {
+        let ps = accumulated(n, 11);
+        for threshold in [10.0, 20.0] {
+            let Ok(p) = Params::new(threshold, 1, Method::Linkage) else { continue };
+            let mut clusters = 0;
+            let t = median_ms(now_ms, if n >= 1_000_000 { 3 } else { 5 }, || {
+                clusters = cluster::cluster(black_box(&ps), &p).len();
+            });
+            say(format!(
+                "linkage  {n:>9} particles  t={threshold:>4} cm  {t:>9.2} ms  {:>6.1} ns/particle  {clusters} clusters",
+                t * 1e6 / n as f64
+            ));
+        }
+    }
+
+    run_render(now_ms, sizes, say);
+}
+
+/// The suite's render cases of maps of `sizes` particles, with and without their lines (the
+/// page's `bench.html?render` runs the 100,000 alone: the frame the targets describe).
+pub fn run_render(now_ms: &dyn Fn() -> f64, sizes: &[usize], say: &mut dyn FnMut(String)) {
+    for &n in sizes {
+        let ps = accumulated(n, 13);
+        let log = Log::from_points(ps.iter().map(|p| p.pos));
+        // Minimum weight 5: at 100,000 particles about 1,000 centroids shown, as in the frame
+        // the targets describe.
+        let Ok(params) = Params::new(10.0, 5, Method::Linkage) else { return };
+        let Ok(a) = Analysis::new(&log, Scope::PerSweep, params) else { return };
+        let Some(mut pm) = tiny_skia::Pixmap::new(1200, 900) else { return };
+        let view = render::fit_view(&a, 1200, 900, 1.0);
+        for (name, layers) in [
+            ("particles + lines", Layers::default()),
+            ("particles", Layers { particles: true, lines: false, ..Layers::default() }),
+            ("centroids only", Layers { particles: false, lines: false, ..Layers::default() }),
+        ] {
+            // Two frames first, untimed: the steady state a user pans in. The first frames of a
+            // data set fill the renderer's per-view tables, and in the browser they also run
+            // the engine's baseline code until the optimising compiler has taken over the hot
+            // functions (natively the two figures agree).
+            for _ in 0..2 {
+                render::render(&mut pm, &a, &view, layers);
+            }
+            let t = median_ms(now_ms, 5, || render::render(&mut pm, &a, &view, layers));
+            say(format!("render  1200x900, {n} {name}, {} centroids: {t:.2} ms", a.counts().shown));
+        }
+        if n == 100_000 {
+            render_parts(now_ms, &mut pm, &a, &view, say);
+        }
+    }
+}
+
+/// The full frame's parts: building its marks, drawing them all, and each kind of mark on its own
+/// (medians of 5).
+fn render_parts(
+    now_ms: &dyn Fn() -> f64,
+    pm: &mut tiny_skia::Pixmap,
+    a: &Analysis,
+    view: &render::View,
+    say: &mut dyn FnMut(String),
+) {
+    use render::Mark;
+    let layers = Layers::default();
+    let build = median_ms(now_ms, 5, || {
+        black_box(render::marks(a, view, layers));
+    });
+    let marks = render::marks(a, view, layers);
+    type Kind = (&'static str, fn(&Mark) -> bool);
+    let kinds: [Kind; 5] = [
+        ("fan", |m| matches!(m, Mark::Fan { .. })),
+        ("particles", |m| matches!(m, Mark::Discs { centres, .. } if centres.len() > 1)),
+        ("centroids", |m| matches!(m, Mark::Discs { centres, .. } if centres.len() <= 1)),
+        ("labels", |m| matches!(m, Mark::Text { .. })),
+        ("lines", |m| matches!(m, Mark::Lines { .. })),
+    ];
+    let all = median_ms(now_ms, 5, || render::rasterize(pm, &marks));
+    let mut line = format!("render parts  100000 particles + lines: marks {build:.2} ms, rasterize {all:.2} (");
+    for (name, is) in kinds {
+        let t = median_ms(now_ms, 5, || {
+            for m in marks.iter().filter(|m| is(m)) {
+                render::rasterize_one(pm, m);
+            }
+        });
+        line.push_str(&format!("{}{name} {t:.2}", if name == "fan" { "" } else { ", " }));
+    }
+    say(line + ")");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_inputs_are_reproducible_and_sonar_like() {
+        assert_eq!(sonar_log(3, 5), sonar_log(3, 5));
+        let log = Log::from_bytes(sonar_log(4, 5).as_bytes());
+        assert_eq!((log.readings.len(), log.stats.bad), (4 * 181, 0));
+        let a = Analysis::new(&log, Scope::PerSweep, Params::default()).expect("clusters");
+        assert_eq!(a.groups().len(), 4);
+        let ps = accumulated(1000, 2);
+        assert_eq!(ps.len(), 1000);
+        assert!(ps.iter().all(|p| (-1.0..=2001.0).contains(&p.pos.x) && (-1.0..=2001.0).contains(&p.pos.y)));
+    }
+}

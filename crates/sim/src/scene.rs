@@ -1,0 +1,617 @@
+//! A 2D scene for the simulated rig: walls, boxes and round objects in cm, and where the rig stands.
+//!
+//! The frame is the world frame of [`sonarmap_core::pose`]: with the default pose the rig is at the
+//! origin facing +y, and bearings follow the crate's convention (0° = +x, 90° = ahead,
+//! counter-clockwise). A scene is JSON, each object tagged by `"kind"`:
+//!
+//! ```json
+//! { "name": "my desk",
+//!   "objects": [
+//!     { "kind": "wall", "a": [-150, 120], "b": [150, 120] },
+//!     { "kind": "box", "centre": [0, 100], "width": 50, "depth": 4, "angle_deg": 0, "label": "monitor" },
+//!     { "kind": "round", "centre": [-60, 60], "radius": 4, "label": "mug" } ],
+//!   "poses": [ { "x": 0, "y": 0, "heading_deg": 0 } ],
+//!   "sonar": { "noise_cm": 0.5 } }
+//! ```
+//!
+//! `poses` (optional) is the rig's path, one pose per sweep; `sonar` (optional) overrides
+//! [`SonarConfig`] fields. [`Scene::from_json`] refuses what no room holds (see [`LIMIT_CM`]).
+
+use std::fmt;
+
+use serde::{Deserialize, Serialize};
+
+use super::sonar::SonarConfig;
+use sonarmap_core::geometry::Point;
+use sonarmap_core::pose::Pose;
+
+/// No coordinate or size may lie beyond ±this many cm (100 m: far past the sensor's 4 m).
+pub const LIMIT_CM: f64 = 10_000.0;
+/// At most this many objects in a scene (each reading casts every ray at every object).
+pub const MAX_OBJECTS: usize = 1_000;
+/// At most this many poses in a path.
+pub const MAX_POSES: usize = 10_000;
+
+/// One thing in the scene.
+///
+/// Read by a hand-written visitor (below) rather than serde's derive: an internally tagged enum's
+/// derive buffers every object through serde's generic `Content` first, which cost the page's
+/// module about 20 kB of code. The visitor gives serde's own messages (unknown variant, unknown,
+/// missing or duplicate field), and serde_json adds the line and column as before.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Object {
+    /// A flat segment from `a` to `b` (cm): a wall, a shelf front. Echoes only near its normal.
+    Wall {
+        /// One end, `[x, y]` cm.
+        a: [f64; 2],
+        /// The other end, `[x, y]` cm.
+        b: [f64; 2],
+        /// A name for the ground truth (optional).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        label: Option<String>,
+    },
+    /// A rectangle: `width` along its own x axis, `depth` along its y, turned `angle_deg`
+    /// counter-clockwise about `centre`. Its four faces are flat like walls.
+    Box {
+        /// Centre, `[x, y]` cm.
+        centre: [f64; 2],
+        /// Size along the box's x axis, cm.
+        width: f64,
+        /// Size along the box's y axis, cm.
+        depth: f64,
+        /// Turn of the box, degrees counter-clockwise (0 when a scene leaves it out).
+        angle_deg: f64,
+        /// A name for the ground truth (optional).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        label: Option<String>,
+    },
+    /// A cylinder seen from above: a can (r ≈ 3–4 cm), a table leg (2–3), a person (≈ 20).
+    /// Round objects scatter back from any direction.
+    Round {
+        /// Centre, `[x, y]` cm.
+        centre: [f64; 2],
+        /// Radius, cm.
+        radius: f64,
+        /// A name for the ground truth (optional).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        label: Option<String>,
+    },
+}
+
+/// What kind of object a truth belongs to (matching usually ignores walls).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TruthKind {
+    /// A wall: not an "object" to find.
+    Wall,
+    /// A box.
+    Box,
+    /// A round object.
+    Round,
+}
+
+/// Where an object really is, to compare cluster estimates with.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Truth {
+    /// The centre (round objects and boxes) or the midpoint (walls), world frame, cm.
+    pub point: Point,
+    /// Half the object's largest extent: the radius, half a box's diagonal, half a wall's length.
+    pub size_cm: f64,
+    /// The object's label, or its kind.
+    pub label: String,
+    /// What it is.
+    pub kind: TruthKind,
+}
+
+/// The kinds of object, as `"kind"` names them.
+const KINDS: &[&str] = &["wall", "box", "round"];
+/// Every key an object may have (each kind takes some: see [`fields_of`]).
+const KEYS: &[&str] = &["kind", "a", "b", "centre", "width", "depth", "angle_deg", "radius", "label"];
+
+/// The fields of the kind `KINDS[kind]`, in the order serde's messages list them.
+fn fields_of(kind: usize) -> &'static [&'static str] {
+    match kind {
+        0 => &["a", "b", "label"],
+        1 => &["centre", "width", "depth", "angle_deg", "label"],
+        _ => &["centre", "radius", "label"],
+    }
+}
+
+impl<'de> Deserialize<'de> for Object {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_map(ObjectVisitor)
+    }
+}
+
+/// An `[x, y]` pair, read with serde's messages for a wrong length (serde_json alone would call a
+/// third number "trailing characters").
+struct Pair([f64; 2]);
+
+impl<'de> Deserialize<'de> for Pair {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_seq(PairVisitor)
+    }
+}
+
+struct PairVisitor;
+
+impl<'de> serde::de::Visitor<'de> for PairVisitor {
+    type Value = Pair;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("an array of length 2")
+    }
+
+    fn visit_seq<S: serde::de::SeqAccess<'de>>(self, mut seq: S) -> Result<Pair, S::Error> {
+        use serde::de::Error;
+        let x = seq.next_element()?.ok_or_else(|| S::Error::invalid_length(0, &self))?;
+        let y = seq.next_element()?.ok_or_else(|| S::Error::invalid_length(1, &self))?;
+        let mut n = 2;
+        while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+            n += 1;
+        }
+        if n > 2 {
+            return Err(S::Error::invalid_length(n, &"2 elements in sequence"));
+        }
+        Ok(Pair([x, y]))
+    }
+}
+
+/// Reads one object's keys in any order (`"kind"` may come last), then builds its variant.
+struct ObjectVisitor;
+
+impl<'de> serde::de::Visitor<'de> for ObjectVisitor {
+    type Value = Object;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("an object with a \"kind\" (wall, box or round)")
+    }
+
+    fn visit_map<M: serde::de::MapAccess<'de>>(self, mut map: M) -> Result<Object, M::Error> {
+        use serde::de::Error;
+        let mut kind: Option<String> = None;
+        let mut a: Option<[f64; 2]> = None;
+        let mut b: Option<[f64; 2]> = None;
+        let mut centre: Option<[f64; 2]> = None;
+        let (mut width, mut depth, mut angle_deg, mut radius) = (None, None, None, None);
+        let mut label: Option<Option<String>> = None;
+        // Keys given, checked against the kind's fields once the kind is known.
+        let mut given: Vec<&'static str> = Vec::new();
+        while let Some(key) = map.next_key::<String>()? {
+            let Some(&field) = KEYS.iter().find(|k| **k == key) else {
+                // Named against the kind's fields when it is known by the end.
+                let _: serde::de::IgnoredAny = map.next_value()?;
+                let fields = kind.as_deref().and_then(|k| KINDS.iter().position(|n| *n == k)).map_or(KEYS, fields_of);
+                return Err(M::Error::unknown_field(&key, fields));
+            };
+            if given.contains(&field) {
+                return Err(M::Error::duplicate_field(field));
+            }
+            given.push(field);
+            match field {
+                "kind" => kind = Some(map.next_value()?),
+                "a" => a = Some(map.next_value::<Pair>()?.0),
+                "b" => b = Some(map.next_value::<Pair>()?.0),
+                "centre" => centre = Some(map.next_value::<Pair>()?.0),
+                "width" => width = Some(map.next_value()?),
+                "depth" => depth = Some(map.next_value()?),
+                "angle_deg" => angle_deg = Some(map.next_value()?),
+                "radius" => radius = Some(map.next_value()?),
+                _ => label = Some(map.next_value()?),
+            }
+        }
+        let kind = kind.ok_or_else(|| M::Error::missing_field("kind"))?;
+        let k = KINDS.iter().position(|n| *n == kind).ok_or_else(|| M::Error::unknown_variant(&kind, KINDS))?;
+        let fields = fields_of(k);
+        if let Some(extra) = given.iter().find(|g| **g != "kind" && !fields.contains(g)) {
+            return Err(M::Error::unknown_field(extra, fields));
+        }
+        let label = label.flatten();
+        fn need<T, E: serde::de::Error>(v: Option<T>, name: &'static str) -> Result<T, E> {
+            v.ok_or_else(|| E::missing_field(name))
+        }
+        Ok(match k {
+            0 => Object::Wall { a: need(a, "a")?, b: need(b, "b")?, label },
+            1 => Object::Box {
+                centre: need(centre, "centre")?,
+                width: need(width, "width")?,
+                depth: need(depth, "depth")?,
+                angle_deg: angle_deg.unwrap_or(0.0),
+                label,
+            },
+            _ => Object::Round { centre: need(centre, "centre")?, radius: need(radius, "radius")?, label },
+        })
+    }
+}
+
+fn pt(p: [f64; 2]) -> Point {
+    Point::new(p[0], p[1])
+}
+
+impl Object {
+    /// The kind's name as in JSON.
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            Object::Wall { .. } => "wall",
+            Object::Box { .. } => "box",
+            Object::Round { .. } => "round",
+        }
+    }
+
+    /// The ground truth of this object.
+    pub fn truth(&self) -> Truth {
+        let (point, size_cm, kind, label) = match self {
+            Object::Wall { a, b, label } => {
+                let (a, b) = (pt(*a), pt(*b));
+                (Point::new((a.x + b.x) / 2.0, (a.y + b.y) / 2.0), a.distance(b) / 2.0, TruthKind::Wall, label)
+            }
+            Object::Box { centre, width, depth, label, .. } => {
+                (pt(*centre), width.hypot(*depth) / 2.0, TruthKind::Box, label)
+            }
+            Object::Round { centre, radius, label } => (pt(*centre), *radius, TruthKind::Round, label),
+        };
+        Truth { point, size_cm, label: label.clone().unwrap_or_else(|| self.kind_name().to_string()), kind }
+    }
+
+    /// The flat faces of a wall or box as segments (a box's in order around it); none for round.
+    pub fn segments(&self) -> Vec<(Point, Point)> {
+        match self {
+            Object::Wall { a, b, .. } => vec![(pt(*a), pt(*b))],
+            Object::Box { centre, width, depth, angle_deg, .. } => {
+                let (s, c) = sonarmap_core::geometry::sin_cos_deg(*angle_deg);
+                let (hw, hd) = (width / 2.0, depth / 2.0);
+                let corner = |u: f64, v: f64| Point::new(centre[0] + c * u - s * v, centre[1] + s * u + c * v);
+                let k = [corner(-hw, -hd), corner(hw, -hd), corner(hw, hd), corner(-hw, hd)];
+                (0..4).map(|i| (k[i], k[(i + 1) % 4])).collect()
+            }
+            Object::Round { .. } => Vec::new(),
+        }
+    }
+
+    /// Checks the numbers of this object; `index` names it in the error.
+    fn validate(&self, index: usize) -> Result<(), SceneError> {
+        let kind = self.kind_name();
+        let err = |problem| Err(SceneError::Object { index, kind, problem });
+        let coords: Vec<(&'static str, f64)> = match self {
+            Object::Wall { a, b, .. } => vec![("a", a[0]), ("a", a[1]), ("b", b[0]), ("b", b[1])],
+            Object::Box { centre, .. } | Object::Round { centre, .. } => {
+                vec![("centre", centre[0]), ("centre", centre[1])]
+            }
+        };
+        let sizes: Vec<(&'static str, f64)> = match self {
+            Object::Wall { .. } => Vec::new(),
+            Object::Box { width, depth, .. } => vec![("width", *width), ("depth", *depth)],
+            Object::Round { radius, .. } => vec![("radius", *radius)],
+        };
+        for &(field, v) in coords.iter().chain(&sizes) {
+            if !v.is_finite() {
+                return err(Problem::NotFinite { field });
+            }
+            if v.abs() > LIMIT_CM {
+                return err(Problem::TooLarge { field, value: v });
+            }
+        }
+        for &(field, v) in &sizes {
+            if v <= 0.0 {
+                return err(Problem::NotPositive { field, value: v });
+            }
+        }
+        match self {
+            Object::Wall { a, b, .. } if a == b => err(Problem::ZeroLength),
+            Object::Box { angle_deg, .. } if !angle_deg.is_finite() => err(Problem::NotFinite { field: "angle_deg" }),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// A room, the rig's path through it, and the sensor.
+///
+/// Read by [`SceneVisitor`] (serde's messages, a smaller module than the derive's).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Scene {
+    /// A short name (shown in the rig's hello line and the page).
+    pub name: String,
+    /// What is in the room.
+    pub objects: Vec<Object>,
+    /// The rig's path: the pose of sweep 1, 2, …; the last is kept after the path ends. Empty:
+    /// the rig stays at the origin facing +y.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub poses: Vec<Pose>,
+    /// The sensor model.
+    pub sonar: SonarConfig,
+}
+
+/// A scene's keys, as serde's unknown-field message lists them.
+const SCENE_FIELDS: &[&str] = &["name", "objects", "poses", "sonar"];
+
+impl<'de> Deserialize<'de> for Scene {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_map(SceneVisitor)
+    }
+}
+
+/// Reads a scene's keys in any order; only `objects` is required.
+struct SceneVisitor;
+
+impl<'de> serde::de::Visitor<'de> for SceneVisitor {
+    type Value = Scene;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("struct Scene")
+    }
+
+    fn visit_map<M: serde::de::MapAccess<'de>>(self, mut map: M) -> Result<Scene, M::Error> {
+        use serde::de::Error;
+        let mut scene = Scene::new("", Vec::new());
+        let mut given = [false; 4];
+        while let Some(key) = map.next_key::<String>()? {
+            let i = SCENE_FIELDS
+                .iter()
+                .position(|f| *f == key)
+                .ok_or_else(|| M::Error::unknown_field(&key, SCENE_FIELDS))?;
+            if std::mem::replace(&mut given[i], true) {
+                return Err(M::Error::duplicate_field(SCENE_FIELDS[i]));
+            }
+            match i {
+                0 => scene.name = map.next_value()?,
+                1 => scene.objects = map.next_value()?,
+                2 => scene.poses = map.next_value()?,
+                _ => scene.sonar = map.next_value()?,
+            }
+        }
+        if !given[1] {
+            return Err(M::Error::missing_field("objects"));
+        }
+        Ok(scene)
+    }
+}
+
+impl Scene {
+    /// A scene with these objects, the rig at the origin and the default sensor.
+    pub fn new(name: &str, objects: Vec<Object>) -> Self {
+        Scene { name: name.to_string(), objects, poses: Vec::new(), sonar: SonarConfig::default() }
+    }
+
+    /// Reads and checks a scene from JSON (see the module docs).
+    pub fn from_json(text: &str) -> Result<Scene, SceneError> {
+        let scene: Scene = serde_json::from_str(text).map_err(|e| SceneError::Json(e.to_string()))?;
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    /// The scene as pretty JSON (what [`Self::from_json`] reads back).
+    pub fn to_json(&self) -> String {
+        // A scene is plain numbers, strings and lists: serialising it cannot fail.
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// Checks every number: finite, within [`LIMIT_CM`], sizes above zero, at most
+    /// [`MAX_OBJECTS`] objects; the sensor's settings in range.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        if self.objects.len() > MAX_OBJECTS {
+            return Err(SceneError::TooManyObjects(self.objects.len()));
+        }
+        if self.poses.len() > MAX_POSES {
+            return Err(SceneError::TooManyPoses(self.poses.len()));
+        }
+        for (i, o) in self.objects.iter().enumerate() {
+            o.validate(i)?;
+        }
+        for (index, p) in self.poses.iter().enumerate() {
+            for (field, v) in [("x", p.x), ("y", p.y), ("heading_deg", p.heading_deg)] {
+                if !v.is_finite() {
+                    return Err(SceneError::Pose { index, problem: Problem::NotFinite { field } });
+                }
+                if v.abs() > LIMIT_CM {
+                    return Err(SceneError::Pose { index, problem: Problem::TooLarge { field, value: v } });
+                }
+            }
+        }
+        self.sonar.validate()
+    }
+
+    /// The ground truth of every object, in order.
+    pub fn truths(&self) -> Vec<Truth> {
+        self.objects.iter().map(Object::truth).collect()
+    }
+
+    /// The pose of sweep `sweep` (0-based): the path's, the last one after it ends, or the origin.
+    pub fn pose_for_sweep(&self, sweep: usize) -> Pose {
+        self.poses.get(sweep).or(self.poses.last()).copied().unwrap_or(Pose::ORIGIN)
+    }
+}
+
+/// What is wrong with one number of a scene.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Problem {
+    /// Not a finite number.
+    NotFinite {
+        /// The field.
+        field: &'static str,
+    },
+    /// Beyond ±[`LIMIT_CM`].
+    TooLarge {
+        /// The field.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A size of zero or less.
+    NotPositive {
+        /// The field.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A wall whose two ends are the same point.
+    ZeroLength,
+}
+
+impl fmt::Display for Problem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Problem::NotFinite { field } => write!(f, "`{field}` must be a finite number"),
+            Problem::TooLarge { field, value } => {
+                write!(f, "`{field}` is {value} cm, beyond ±{LIMIT_CM} cm (scenes are in centimetres)")
+            }
+            Problem::NotPositive { field, value } => {
+                write!(f, "`{field}` must be greater than 0 cm, not {value}")
+            }
+            Problem::ZeroLength => write!(f, "its ends `a` and `b` are the same point"),
+        }
+    }
+}
+
+/// A scene that cannot be used; the message says what to change.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SceneError {
+    /// Not JSON of a scene (serde's message, with line and column).
+    Json(String),
+    /// More than [`MAX_OBJECTS`] objects.
+    TooManyObjects(usize),
+    /// More than [`MAX_POSES`] poses.
+    TooManyPoses(usize),
+    /// An object with a bad number; `index` is its 0-based place in `objects`.
+    Object {
+        /// 0-based index in `objects`.
+        index: usize,
+        /// Its kind.
+        kind: &'static str,
+        /// What is wrong.
+        problem: Problem,
+    },
+    /// A pose with a bad number; `index` is its 0-based place in `poses`.
+    Pose {
+        /// 0-based index in `poses`.
+        index: usize,
+        /// What is wrong.
+        problem: Problem,
+    },
+    /// A sensor setting out of range.
+    Sonar {
+        /// The field of `sonar`.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it may be.
+        expected: &'static str,
+    },
+}
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SceneError::Json(m) => write!(f, "not a scene: {m}"),
+            SceneError::TooManyObjects(n) => write!(f, "{n} objects is too many: a scene holds at most {MAX_OBJECTS}"),
+            SceneError::TooManyPoses(n) => write!(f, "{n} poses is too many: a path holds at most {MAX_POSES}"),
+            SceneError::Object { index, kind, problem } => write!(f, "objects[{index}] ({kind}): {problem}"),
+            SceneError::Pose { index, problem } => write!(f, "poses[{index}]: {problem}"),
+            SceneError::Sonar { field, value, expected } => {
+                write!(f, "sonar.{field} is {value}: it must be {expected}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn round(x: f64, y: f64, r: f64) -> Object {
+        Object::Round { centre: [x, y], radius: r, label: None }
+    }
+
+    #[test]
+    fn json_round_trip_with_defaults() {
+        let text = r#"{ "name": "t", "objects": [
+            { "kind": "wall", "a": [-100, 100], "b": [100, 100] },
+            { "kind": "box", "centre": [0, 50], "width": 20, "depth": 10, "label": "crate" },
+            { "kind": "round", "centre": [30, 40], "radius": 3.5 } ] }"#;
+        let s = Scene::from_json(text).expect("valid scene");
+        assert_eq!(s.objects.len(), 3);
+        assert_eq!(s.sonar, SonarConfig::default());
+        assert!(s.poses.is_empty());
+        assert_eq!(Scene::from_json(&s.to_json()), Ok(s.clone()));
+        let t = s.truths();
+        assert_eq!((t[0].point, t[0].size_cm, t[0].kind), (Point::new(0.0, 100.0), 100.0, TruthKind::Wall));
+        assert_eq!((t[1].label.as_str(), t[1].kind), ("crate", TruthKind::Box));
+        assert!((t[1].size_cm - 125f64.sqrt()).abs() < 1e-12);
+        assert_eq!((t[2].point, t[2].size_cm, t[2].label.as_str()), (Point::new(30.0, 40.0), 3.5, "round"));
+    }
+
+    #[test]
+    fn box_faces_go_round_the_rectangle() {
+        let b = Object::Box { centre: [0.0, 0.0], width: 4.0, depth: 2.0, angle_deg: 90.0, label: None };
+        let s = b.segments();
+        assert_eq!(s.len(), 4);
+        // Turned a quarter: the 4 cm side now runs along y.
+        assert!((s[0].0.x - 1.0).abs() < 1e-12 && (s[0].0.y + 2.0).abs() < 1e-12, "{:?}", s[0]);
+        for i in 0..4 {
+            assert_eq!(s[i].1, s[(i + 1) % 4].0);
+        }
+    }
+
+    #[test]
+    fn refuses_absurd_scenes_naming_the_object() {
+        let msg = |text: &str| Scene::from_json(text).expect_err("refused").to_string();
+        let m = msg(
+            r#"{"objects":[{"kind":"round","centre":[0,50],"radius":3},{"kind":"round","centre":[0,50],"radius":-2}]}"#,
+        );
+        assert!(m.contains("objects[1] (round)") && m.contains("radius") && m.contains("greater than 0"), "{m}");
+        let m = msg(r#"{"objects":[{"kind":"wall","a":[0,0],"b":[20000,0]}]}"#);
+        assert!(m.contains("objects[0] (wall)") && m.contains("10000"), "{m}");
+        let m = msg(r#"{"objects":[{"kind":"box","centre":[0,50],"width":0,"depth":3}]}"#);
+        assert!(m.contains("width"), "{m}");
+        let m = msg(r#"{"objects":[{"kind":"wall","a":[5,5],"b":[5,5]}]}"#);
+        assert!(m.contains("same point"), "{m}");
+        let m = msg(r#"{"objects":[{"kind":"round","centre":[0,50],"radius":1e400}]}"#);
+        assert!(m.contains("not a scene") || m.contains("finite"), "{m}");
+        let m = msg(r#"{"objects":[{"kind":"blob","centre":[0,50]}]}"#);
+        assert!(m.contains("blob") && m.contains("line"), "{m}");
+        let m = msg(r#"{"objects":[{"kind":"round","centre":[0,50],"radious":3}]}"#);
+        assert!(m.contains("radious"), "{m}");
+        let m = msg(r#"{"objects":[], "poses":[{"x":0,"y":0,"heading_deg":1e9}]}"#);
+        assert!(m.contains("poses[0]") && m.contains("heading_deg"), "{m}");
+        let m = msg(r#"{"objects":[], "sonar":{"max_range_cm":-1}}"#);
+        assert!(m.contains("sonar.max_range_cm"), "{m}");
+        let many = Scene::new("many", (0..=MAX_OBJECTS).map(|i| round(i as f64, 100.0, 1.0)).collect());
+        assert_eq!(many.validate(), Err(SceneError::TooManyObjects(MAX_OBJECTS + 1)));
+        assert!(Scene::from_json(&many.to_json()).expect_err("too many").to_string().contains("at most 1000"));
+    }
+
+    #[test]
+    fn objects_read_in_any_key_order_with_serdes_messages() {
+        let s = Scene::from_json(r#"{"objects":[{"a":[0,50],"b":[1,2],"label":null,"kind":"wall"}]}"#);
+        assert_eq!(s.map(|s| s.objects), Ok(vec![Object::Wall { a: [0.0, 50.0], b: [1.0, 2.0], label: None }]));
+        let msg = |text: &str| Scene::from_json(text).expect_err("refused").to_string();
+        for (text, says) in [
+            (r#"{"objects":[{"centre":[0,50],"radius":3}]}"#, "missing field `kind`"),
+            (r#"{"objects":[{"kind":"round","centre":[0,50]}]}"#, "missing field `radius`"),
+            (
+                r#"{"objects":[{"kind":"wall","a":[0,5],"b":[1,2],"radius":3}]}"#,
+                "unknown field `radius`, expected one of `a`, `b`, `label`",
+            ),
+            (r#"{"objects":[{"kind":"wall","a":[0,5],"a":[1,2]}]}"#, "duplicate field `a`"),
+            (r#"{"objects":[{"kind":"wall","a":[0,5,3],"b":[1,2]}]}"#, "invalid length 3, expected 2 elements"),
+            (r#"{"objects":[{"kind":"box","centre":"x","width":1,"depth":2}]}"#, "expected an array of length 2"),
+            (r#"{"name":"no objects"}"#, "missing field `objects`"),
+            (r#"{"objects":[],"object":[]}"#, "unknown field `object`, expected one of `name`, `objects`"),
+            (r#"{"objects":[],"objects":[]}"#, "duplicate field `objects`"),
+        ] {
+            let m = msg(text);
+            assert!(m.contains(says) && m.contains("line 1 column"), "{m}");
+        }
+    }
+
+    #[test]
+    fn the_path_holds_its_last_pose() {
+        let mut s = Scene::new("p", vec![round(0.0, 50.0, 3.0)]);
+        assert_eq!(s.pose_for_sweep(5), Pose::ORIGIN);
+        let p = |y| Pose { x: 0.0, y, heading_deg: 0.0 };
+        s.poses = vec![p(0.0), p(10.0)];
+        assert_eq!((s.pose_for_sweep(1), s.pose_for_sweep(9)), (p(10.0), p(10.0)));
+    }
+}

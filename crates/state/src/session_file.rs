@@ -1,0 +1,230 @@
+//! The session file: one file holding the data (a recording or the log as uploaded), the decoder
+//! settings, the page's settings, the accumulation range, hand-set poses and the timeline's
+//! place — everything needed to reopen exactly the same view.
+//!
+//! JSON, with the data's bytes escaped (lossless for any bytes):
+//! `{"sonarmap_session": 1, "source": …, "settings": "threshold=…", "decoder": "dialect=… …",
+//!   "accumulate": [1, 12] | null, "poses": [{first, last, pose}], "cursor": 3 | null,
+//!   "data": "escaped bytes"}`
+
+use std::fmt;
+
+use crate::session::{Session, SessionError};
+use crate::settings::Settings;
+use sonarmap_core::decode::{escape_bytes, unescape_bytes, DecoderConfig};
+use sonarmap_core::pose::PoseSpan;
+
+/// The format version this build writes and reads.
+pub const VERSION: u64 = 1;
+
+/// A session file that cannot be opened.
+#[derive(Debug, PartialEq)]
+pub enum SessionFileError {
+    /// Not JSON, or not a session file.
+    Malformed(String),
+    /// Written by a newer sonarmap.
+    Newer(u64),
+    /// The data inside it could not be opened.
+    Data(String),
+}
+
+impl fmt::Display for SessionFileError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SessionFileError::Malformed(why) => write!(f, "not a readable sonarmap session file: {why}"),
+            SessionFileError::Newer(v) => {
+                write!(
+                    f,
+                    "this session file is format {v}, newer than this sonarmap reads ({VERSION}): update sonarmap"
+                )
+            }
+            SessionFileError::Data(why) => write!(f, "the session's data cannot be opened: {why}"),
+        }
+    }
+}
+
+impl std::error::Error for SessionFileError {}
+
+/// True when `bytes` look like a session file.
+pub fn is_session_file(bytes: &[u8]) -> bool {
+    let head = &bytes[..bytes.len().min(200)];
+    let text = String::from_utf8_lossy(head);
+    text.trim_start().starts_with('{') && text.contains("\"sonarmap_session\"")
+}
+
+/// Writes a session file of `session`, whose data is `data` (the uploaded bytes, or the
+/// recording's text), decoded with `decoder`.
+pub fn write(session: &Session, data: &[u8], decoder: &DecoderConfig) -> String {
+    let settings = session.settings(decoder);
+    let accumulate = match session.analysis().scope() {
+        sonarmap_core::analysis::Scope::Range { first, last } => Some((first, last)),
+        sonarmap_core::analysis::Scope::All => Some((1, usize::MAX)),
+        sonarmap_core::analysis::Scope::PerSweep => None,
+    };
+    let doc = Written {
+        sonarmap_session: VERSION,
+        generator: concat!("sonarmap ", env!("CARGO_PKG_VERSION")),
+        source: session.source(),
+        settings: settings.to_query(),
+        decoder: decoder.to_words(),
+        accumulate,
+        poses: session.analysis().spans(),
+        cursor: session.cursor(),
+        data: escape_bytes(data),
+    };
+    serde_json::to_string_pretty(&doc).unwrap_or_default()
+}
+
+/// A session file as written, fields in this order. Plain structs rather than a JSON value
+/// built at run time: the page's module then carries no JSON value type.
+#[derive(serde::Serialize)]
+struct Written<'a> {
+    sonarmap_session: u64,
+    generator: &'static str,
+    source: &'a str,
+    settings: String,
+    decoder: String,
+    accumulate: Option<(usize, usize)>,
+    poses: &'a [PoseSpan],
+    cursor: Option<usize>,
+    data: String,
+}
+
+/// A session file as read: every field optional here, so that a missing one is reported by
+/// name. Unknown fields (`generator`, or a newer build's) are ignored.
+#[derive(serde::Deserialize)]
+struct Read {
+    sonarmap_session: Option<u64>,
+    source: Option<String>,
+    settings: Option<String>,
+    decoder: Option<String>,
+    accumulate: Option<(u64, u64)>,
+    #[serde(default)]
+    poses: Vec<PoseSpan>,
+    cursor: Option<u64>,
+    data: Option<String>,
+}
+
+/// A session file read back: the session and the settings the page should show.
+pub struct Opened {
+    /// The session, at the saved view.
+    pub session: Session,
+    /// The decoder settings it used.
+    pub decoder: DecoderConfig,
+    /// The page's settings.
+    pub settings: Settings,
+    /// The data bytes (to keep for re-decoding and saving again).
+    pub data: Vec<u8>,
+}
+
+/// What a session file holds, before it is opened.
+pub struct Parts {
+    /// The source's name.
+    pub source: String,
+    /// The data bytes.
+    pub data: Vec<u8>,
+    /// Its decoder settings.
+    pub decoder: DecoderConfig,
+    /// The page's settings.
+    pub settings: Settings,
+    /// Poses set by hand.
+    pub poses: Vec<PoseSpan>,
+    /// The accumulated sweep range, if any.
+    pub accumulate: Option<(usize, usize)>,
+    /// The timeline's sweep, if set.
+    pub cursor: Option<usize>,
+}
+
+/// Reads a session file's parts (the CLI uses its data, decoder settings and poses).
+pub fn read_parts(bytes: &[u8]) -> Result<Parts, SessionFileError> {
+    let malformed = SessionFileError::Malformed;
+    let json = std::str::from_utf8(bytes).map_err(|e| malformed(e.to_string()))?;
+    let doc: Read = serde_json::from_str(json).map_err(|e| malformed(e.to_string()))?;
+    let version = doc.sonarmap_session.ok_or_else(|| malformed("no version".into()))?;
+    if version > VERSION {
+        return Err(SessionFileError::Newer(version));
+    }
+    let text = |v: Option<String>, k: &str| v.ok_or_else(|| malformed(format!("no `{k}`")));
+    let data = unescape_bytes(&text(doc.data, "data")?).ok_or_else(|| malformed("bad escapes in `data`".into()))?;
+    let mut decoder = DecoderConfig::default();
+    for word in text(doc.decoder, "decoder")?.split_whitespace() {
+        let (k, v) = word.split_once('=').ok_or_else(|| malformed(format!("decoder word `{word}`")))?;
+        decoder.apply(k, v).map_err(|e| malformed(e.to_string()))?;
+    }
+    let (settings, problems) = crate::settings_query::from_query(&text(doc.settings, "settings")?, Settings::default());
+    if let Some(p) = problems.first() {
+        return Err(malformed(p.clone()));
+    }
+    // `all` is written as the range 1..=usize::MAX, which is smaller in a 32-bit page.
+    let index = |v: u64| v.min(usize::MAX as u64) as usize;
+    Ok(Parts {
+        source: text(doc.source, "source")?,
+        data,
+        decoder,
+        settings,
+        poses: doc.poses,
+        accumulate: doc.accumulate.map(|(first, last)| (index(first), index(last))),
+        cursor: doc.cursor.map(index),
+    })
+}
+
+/// Reads a session file and rebuilds its view.
+pub fn read(bytes: &[u8]) -> Result<Opened, SessionFileError> {
+    let Parts { source, data, decoder, settings, poses, accumulate, cursor } = read_parts(bytes)?;
+    let data_err = |e: SessionError| SessionFileError::Data(e.to_string());
+    let mut session = Session::open_with(&source, &data, settings.params, DecoderConfig { live: false, ..decoder })
+        .map_err(data_err)?;
+    session.apply_settings(&settings).map_err(data_err)?;
+    for span in poses {
+        session.set_pose(span).map_err(data_err)?;
+    }
+    if let Some(range) = accumulate {
+        session.set_accumulate(Some(range)).map_err(data_err)?;
+        session.apply_settings(&settings).map_err(data_err)?;
+    }
+    session.set_cursor(cursor);
+    Ok(Opened { session, decoder, settings, data })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sonarmap_core::cluster::{Method, Params};
+    use sonarmap_core::pose::Pose;
+
+    #[test]
+    fn a_session_reopens_to_the_same_view() {
+        let mut text = String::from("9junk\u{1}\n");
+        for k in 0..3 {
+            let angles: Vec<i32> = if k % 2 == 0 { (0..=20).collect() } else { (0..=20).rev().collect() };
+            for a in angles {
+                text.push_str(&format!("{a},{}\n", if a < 10 { 50 } else { 0 }));
+            }
+        }
+        let mut s = Session::open("three.txt", text.as_bytes(), Params::default()).expect("opens");
+        s.set_pose(PoseSpan { first: 2, last: 2, pose: Pose { x: 10.0, y: 5.0, heading_deg: 3.0 } }).expect("ok");
+        s.set_accumulate(Some((1, 3))).expect("ok");
+        s.set_min_neighbours(2).expect("ok");
+        let file = write(&s, text.as_bytes(), &DecoderConfig::default());
+        assert!(is_session_file(file.as_bytes()));
+        let back = read(file.as_bytes()).expect("reads");
+        assert_eq!(back.session.rows(), s.rows());
+        assert_eq!(back.session.params(), s.params());
+        assert_eq!(back.session.params().method(), Method::Linkage);
+        assert_eq!(back.data, text.as_bytes());
+        assert_eq!(back.session.log().stats.bad, 1, "bad lines come back too");
+        let newer = file.replace("\"sonarmap_session\": 1", "\"sonarmap_session\": 7");
+        assert_eq!(read(newer.as_bytes()).err(), Some(SessionFileError::Newer(7)));
+        assert!(matches!(read(b"{\"sonarmap_session\": 1"), Err(SessionFileError::Malformed(_))));
+        let missing = read(b"{\"sonarmap_session\": 1, \"source\": \"x\"}").err();
+        assert_eq!(missing, Some(SessionFileError::Malformed("no `data`".into())));
+        // Hand-set poses are never dropped silently: a damaged list is an error.
+        let damaged = file.replacen("\"first\": 2", "\"first\": \"two\"", 1);
+        assert_ne!(damaged, file);
+        assert!(matches!(read(damaged.as_bytes()), Err(SessionFileError::Malformed(m)) if m.contains("invalid type")));
+        // Accumulating every sweep is written as 1..=usize::MAX and read back as such.
+        s.set_accumulate(Some((1, usize::MAX))).expect("ok");
+        let all = read(write(&s, text.as_bytes(), &DecoderConfig::default()).as_bytes()).expect("reads");
+        assert_eq!(all.session.analysis().scope(), s.analysis().scope());
+    }
+}

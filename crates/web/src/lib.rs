@@ -1,0 +1,544 @@
+//! The browser shell: the only code that touches the DOM, the canvas and browser APIs.
+//!
+//! JavaScript gets one handle, [`App`]. `App::mount` binds the page's controls, table and canvas;
+//! `new App(canvas)` drives a bare canvas (tests, embedding). All state lives in the core's
+//! [`Session`]; this shell forwards control events to it, draws the core's pixmap onto the
+//! canvas and writes the table as text. Listeners and observers are owned by the `App` and
+//! detached when it is dropped.
+#![cfg(target_arch = "wasm32")]
+
+#[cfg(feature = "bench")]
+mod bench;
+mod canvas;
+mod compare;
+mod controls;
+mod dom;
+mod error;
+mod explain;
+mod exports;
+mod inspect;
+mod js;
+mod keys;
+mod loading;
+mod panic;
+mod rig;
+mod serial;
+mod sim;
+mod storage;
+mod table;
+mod timeline;
+
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use tiny_skia::Pixmap;
+use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
+use web_sys::{CanvasRenderingContext2d, Document, Element, HtmlCanvasElement};
+
+pub use error::ShellError;
+use sonarmap_core::cluster::{Method, Params};
+use sonarmap_state::session::Session;
+
+/// Where the page keeps its settings between visits.
+const SETTINGS_KEY: &str = "sonarmap.settings";
+
+/// What the page's handlers share.
+struct Inner {
+    session: Session,
+    canvas: HtmlCanvasElement,
+    ctx: CanvasRenderingContext2d,
+    pixmap: Option<Pixmap>,
+    buffer: Vec<u8>,
+    dpr: f32,
+    document: Option<Document>,
+    results: Option<table::ResultsView>,
+    rig: rig::Rig,
+    /// The second map of before / after and compare mode.
+    compare: Option<compare::Compare>,
+    /// The settings query last saved to localStorage.
+    saved_settings: String,
+    raf_pending: bool,
+    raf: Option<Closure<dyn FnMut()>>,
+    /// A large file being read by the worker.
+    loading: Option<loading::Load>,
+    /// How big the map's marks and labels are (1; larger in projector mode).
+    ink: f32,
+    /// The simulated rig, while it runs.
+    sim: Option<sim::SimRig>,
+    /// The scene chosen (a preset, a scene's JSON, or `off`), kept in the settings and links.
+    scene_choice: String,
+    /// The scene editor is on: the map's pointer picks and drags objects.
+    editing: bool,
+    /// The object picked in the editor.
+    selected: Option<usize>,
+    /// An object being dragged: its index and the last pointer position (cm).
+    dragging: Option<(usize, sonarmap_core::geometry::Point)>,
+    /// True objects drawn (simulated scenes).
+    show_truth: bool,
+}
+
+impl Inner {
+    /// Draws the session at the canvas's backing size and refreshes the table.
+    fn redraw(&mut self) -> Result<(), ShellError> {
+        let (w, h) = (self.canvas.width(), self.canvas.height());
+        if self.pixmap.as_ref().map(|p| (p.width(), p.height())) != Some((w, h)) {
+            self.pixmap = Pixmap::new(w, h); // None for a zero-sized (hidden) canvas
+        }
+        let dpr = self.map_dpr();
+        if let Some(pixmap) = self.pixmap.as_mut() {
+            let compared = match self.compare.as_mut() {
+                Some(c) => c.draw(&self.session, pixmap, dpr)?,
+                None => false,
+            };
+            if !compared {
+                self.session.render(pixmap, dpr);
+            }
+            canvas::blit(&self.ctx, pixmap, &mut self.buffer)?;
+        }
+        if let (Some(doc), Some(results)) = (&self.document, &self.results) {
+            results.update(doc, &self.session);
+            if let Some(root) = doc.document_element() {
+                sim::update_truth(&root, &self.session);
+            }
+            self.save_settings();
+        }
+        Ok(())
+    }
+
+    /// The pixel ratio the map is drawn (and hit-tested) at: the screen's, times the ink.
+    fn map_dpr(&self) -> f32 {
+        self.dpr * self.ink
+    }
+
+    /// The page's settings: the session's, the decoder's and the scene.
+    fn settings(&self) -> sonarmap_state::settings::Settings {
+        sonarmap_state::settings::Settings {
+            scene: Some(self.scene_choice.clone()),
+            ..self.session.settings(&self.rig.config)
+        }
+    }
+
+    /// A link to this page carrying the current settings.
+    fn share_link(&self) -> String {
+        let q = self.settings().to_query();
+        let base = web_sys::window()
+            .and_then(|w| {
+                let l = w.location();
+                Some(format!("{}{}", l.origin().ok()?, l.pathname().ok()?))
+            })
+            .unwrap_or_default();
+        format!("{base}?{q}")
+    }
+
+    /// Saves the settings for the next visit when they changed (mounted pages only).
+    fn save_settings(&mut self) {
+        let q = self.settings().to_query();
+        if q != self.saved_settings {
+            if let Some(store) = web_sys::window().and_then(|w| w.local_storage().ok().flatten()) {
+                let _ = store.set_item(SETTINGS_KEY, &q);
+            }
+            self.saved_settings = q;
+        }
+    }
+
+    /// Applies the saved settings, then the page address's (a shared link wins); returns the
+    /// values that could not be used.
+    fn restore_settings(&mut self) -> Vec<String> {
+        let window = web_sys::window();
+        let stored = window
+            .as_ref()
+            .and_then(|w| w.local_storage().ok().flatten())
+            .and_then(|s| s.get_item(SETTINGS_KEY).ok().flatten())
+            .unwrap_or_default();
+        let query = window.as_ref().and_then(|w| w.location().search().ok()).unwrap_or_default();
+        let (saved, _) =
+            sonarmap_state::settings_query::from_query(&stored, sonarmap_state::settings::Settings::default());
+        let (settings, problems) = sonarmap_state::settings_query::from_query(&query, saved);
+        let mut problems: Vec<String> = problems.into_iter().map(|p| format!("Link setting skipped: {p}")).collect();
+        if let Err(e) = self.session.apply_settings(&settings) {
+            problems.push(e.to_string());
+        }
+        self.rig.config = settings.decoder(self.rig.config);
+        if let Some(scene) = settings.scene {
+            self.scene_choice = scene;
+        }
+        problems
+    }
+
+    /// Replaces the session with a file's contents (any dialect, or a recording), keeping the
+    /// parameters, layers and the Sweeps choice; refused while a rig streams.
+    fn open_file(&mut self, name: &str, bytes: Vec<u8>) -> Result<(), String> {
+        if self.rig.connected {
+            return Err("Disconnect the rig before opening a file.".into());
+        }
+        if sonarmap_state::session_file::is_session_file(&bytes) {
+            // A saved session: its own data, decoder settings and view.
+            let opened = sonarmap_state::session_file::read(&bytes).map_err(|e| format!("{name}: {e}"))?;
+            self.rig.config = opened.decoder;
+            self.rig.set_file(opened.session.source(), loading::Source::Bytes(opened.data));
+            self.sim = None;
+            self.session = opened.session;
+            return Ok(());
+        }
+        let config = sonarmap_core::decode::DecoderConfig { live: false, ..self.rig.config };
+        let s = Session::open_with(name, &bytes, self.session.params(), config).map_err(|e| format!("{name}: {e}"))?;
+        self.install(name, s, loading::Source::Bytes(bytes))
+    }
+
+    /// Shows a file's new session, keeping the layers and the Sweeps choice; refused while a
+    /// rig streams.
+    fn install(&mut self, name: &str, mut s: Session, source: loading::Source) -> Result<(), String> {
+        if self.rig.connected {
+            return Err("Disconnect the rig before opening a file.".into());
+        }
+        s.set_persistence(self.rig.chosen_persistence().unwrap_or_else(|| s.file_persistence()));
+        s.set_layers(self.session.layers().particles, self.session.layers().lines);
+        self.session = s;
+        self.sim = None;
+        self.rig.set_file(name, source);
+        Ok(())
+    }
+
+    /// The bytes behind the session on show: the file, the rig's recording, or the demo;
+    /// `None` for a large file, which only the browser holds (read it from [`Self::file_blob`]).
+    fn session_data(&self) -> Option<Vec<u8>> {
+        match self.rig.file() {
+            Some((_, loading::Source::Bytes(bytes))) => Some(bytes.clone()),
+            Some((_, loading::Source::Blob(_))) => None,
+            None => Some(match self.session.recording() {
+                Some(r) => r.to_text().into_bytes(),
+                None => sonarmap_core::demo::DEMO_SWEEP.as_bytes().to_vec(),
+            }),
+        }
+    }
+
+    /// The browser's handle to the large file on show, if it is one.
+    fn file_blob(&self) -> Option<web_sys::File> {
+        match self.rig.file() {
+            Some((_, loading::Source::Blob(f))) => Some(f.clone()),
+            _ => None,
+        }
+    }
+
+    /// Redraws at the next animation frame (many serial chunks arrive per frame).
+    fn request_redraw(this: &Rc<RefCell<Inner>>) {
+        let mut i = this.borrow_mut();
+        if i.raf_pending {
+            return;
+        }
+        i.raf_pending = true;
+        if i.raf.is_none() {
+            let weak = Rc::downgrade(this);
+            i.raf = Some(Closure::new(move || {
+                if let Some(inner) = weak.upgrade() {
+                    let mut i = inner.borrow_mut();
+                    i.raf_pending = false;
+                    if let Err(e) = i.redraw() {
+                        web_sys::console::error_1(&e.to_string().into());
+                    }
+                }
+            }));
+        }
+        if let (Some(w), Some(cb)) = (web_sys::window(), i.raf.as_ref()) {
+            let _ = w.request_animation_frame(cb.as_ref().unchecked_ref());
+        }
+    }
+
+    /// Matches the backing store to the canvas's content box (inside its border) at the
+    /// screen's pixel ratio, so one map pixel is one device pixel.
+    fn fit_to_css_box(&mut self) -> Result<(), ShellError> {
+        let dpr = web_sys::window().map_or(1.0, |w| w.device_pixel_ratio()) as f32;
+        let css = |v: i32| v.max(0) as f32;
+        let w = (css(self.canvas.client_width()) * dpr).round() as u32;
+        let h = (css(self.canvas.client_height()) * dpr).round() as u32;
+        let changed = canvas::set_backing_size(&self.canvas, w, h) || dpr != self.dpr;
+        self.dpr = dpr;
+        if changed {
+            self.redraw()?;
+        }
+        Ok(())
+    }
+}
+
+/// The sonarmap page, or a map on a bare canvas.
+#[wasm_bindgen]
+pub struct App {
+    inner: Rc<RefCell<Inner>>,
+    _wiring: Option<controls::Wiring>,
+    _rig: Option<rig::RigWiring>,
+    _exports: Option<exports::ExportWiring>,
+    _timeline: Option<timeline::TimelineWiring>,
+    _inspect: Option<inspect::InspectWiring>,
+    _compare: Option<compare::CompareWiring>,
+    _explain: Option<explain::ExplainWiring>,
+    _keys: Option<keys::KeyWiring>,
+    _scene: Option<sim::SceneWiring>,
+}
+
+fn js(e: impl std::fmt::Display) -> JsError {
+    JsError::new(&e.to_string())
+}
+
+#[wasm_bindgen]
+impl App {
+    /// A map of the built-in demo on `canvas`, drawn at the canvas's current size, with no
+    /// controls bound. The canvas need not be in the document.
+    #[wasm_bindgen(constructor)]
+    pub fn new(canvas: HtmlCanvasElement) -> Result<App, JsError> {
+        panic::install();
+        let ctx = canvas::context_2d(&canvas).map_err(js)?;
+        let inner = Inner {
+            session: Session::demo(),
+            canvas,
+            ctx,
+            pixmap: None,
+            buffer: Vec::new(),
+            dpr: 1.0,
+            document: None,
+            results: None,
+            rig: rig::Rig::default(),
+            compare: None,
+            saved_settings: String::new(),
+            raf_pending: false,
+            raf: None,
+            loading: None,
+            ink: 1.0,
+            sim: None,
+            scene_choice: sim::DEFAULT.into(),
+            editing: false,
+            selected: None,
+            dragging: None,
+            show_truth: true,
+        };
+        let app = App {
+            inner: Rc::new(RefCell::new(inner)),
+            _wiring: None,
+            _rig: None,
+            _exports: None,
+            _timeline: None,
+            _inspect: None,
+            _compare: None,
+            _explain: None,
+            _keys: None,
+            _scene: None,
+        };
+        app.render()?;
+        Ok(app)
+    }
+
+    /// Binds the page under `root`: the `#map` canvas, the controls, the Clusters table and the
+    /// status line (see `www/index.html`), sizes the canvas to its box and keeps it sized.
+    pub fn mount(root: Element) -> Result<App, JsError> {
+        panic::install();
+        let canvas: HtmlCanvasElement = dom::find(&root, "map").map_err(js)?;
+        let mut app = App::new(canvas)?;
+        let document = dom::document().map_err(js)?;
+        {
+            let mut inner = app.inner.borrow_mut();
+            inner.results = Some(table::ResultsView {
+                body: dom::find(&root, "clusters-body").map_err(js)?,
+                status: dom::find(&root, "status").map_err(js)?,
+                announce: dom::find_optional(&root, "announce"),
+                source: dom::find_optional(&root, "source"),
+                method: dom::find_optional(&root, "method"),
+                timeline: None,
+                persistence: dom::find_optional(&root, "persistence"),
+                numbers: [
+                    ("threshold", (|s: &Session| s.params().threshold_cm()) as fn(&Session) -> f64),
+                    ("threshold-number", |s: &Session| s.params().threshold_cm()),
+                    ("min-weight", |s: &Session| f64::from(s.params().min_weight())),
+                    ("min-weight-number", |s: &Session| f64::from(s.params().min_weight())),
+                    ("min-neighbours", |s: &Session| f64::from(s.params().min_neighbours())),
+                ]
+                .into_iter()
+                .filter_map(|(id, f)| dom::find_optional(&root, id).map(|e| (e, f)))
+                .collect(),
+                checks: [
+                    ("show-particles", (|s: &Session| s.layers().particles) as fn(&Session) -> bool),
+                    ("show-lines", |s: &Session| s.layers().lines),
+                ]
+                .into_iter()
+                .filter_map(|(id, f)| dom::find_optional(&root, id).map(|e| (e, f)))
+                .collect(),
+            });
+            inner.document = Some(document);
+            let problems = inner.restore_settings();
+            if let (false, Some(el)) = (problems.is_empty(), dom::find_optional::<web_sys::HtmlElement>(&root, "error"))
+            {
+                el.set_text_content(Some(&problems.join(" · ")));
+                el.set_hidden(false);
+            }
+            inner.fit_to_css_box().map_err(js)?;
+            inner.redraw().map_err(js)?;
+        }
+        app._wiring = Some(controls::Wiring::bind(&root, &app.inner).map_err(js)?);
+        // The Rig panel is optional: an embedding may show only the map and its controls.
+        if dom::find_optional::<web_sys::Element>(&root, "connect").is_some() {
+            app._rig = Some(rig::RigWiring::bind(&root, &app.inner).map_err(js)?);
+        }
+        if dom::find_optional::<web_sys::Element>(&root, "timeline").is_some() {
+            let (wiring, view) = timeline::TimelineWiring::bind(&root, &app.inner).map_err(js)?;
+            app._timeline = Some(wiring);
+            let mut i = app.inner.borrow_mut();
+            if let Some(r) = i.results.as_mut() {
+                r.timeline = Some(view);
+            }
+            i.redraw().map_err(js)?;
+        }
+        if dom::find_optional::<web_sys::Element>(&root, "map-b").is_some() {
+            app._compare = Some(compare::CompareWiring::bind(&root, &app.inner).map_err(js)?);
+        }
+        if dom::find_optional::<web_sys::Element>(&root, "card").is_some() {
+            app._inspect = Some(inspect::InspectWiring::bind(&root, &app.inner).map_err(js)?);
+        }
+        if dom::find_optional::<web_sys::Element>(&root, "export-csv").is_some() {
+            app._exports = Some(exports::ExportWiring::bind(&root, &app.inner).map_err(js)?);
+        }
+        if dom::find_optional::<web_sys::Element>(&root, "explain-panel").is_some() {
+            app._explain = Some(explain::ExplainWiring::bind(&root, &app.inner).map_err(js)?);
+        }
+        if dom::find_optional::<web_sys::Element>(&root, "help").is_some() {
+            app._keys = Some(keys::KeyWiring::bind(&root, &app.inner).map_err(js)?);
+        }
+        if dom::find_optional::<web_sys::Element>(&root, "scene-preset").is_some() {
+            app._scene = Some(sim::SceneWiring::bind(&root, &app.inner).map_err(js)?);
+            // The simulated rig runs from the first open (unless the settings say `off`).
+            let choice = app.inner.borrow().scene_choice.clone();
+            if choice != sim::OFF {
+                let started =
+                    sim::scene_of(&choice).map_err(ShellError::new).and_then(|s| sim::start(&app.inner, s, &choice));
+                if let (Err(e), Some(el)) = (started, dom::find_optional::<web_sys::HtmlElement>(&root, "error")) {
+                    el.set_text_content(Some(&format!("Link setting skipped: {e}")));
+                    el.set_hidden(false);
+                    app.inner.borrow_mut().scene_choice = sim::OFF.into();
+                }
+            }
+            let choice = app.inner.borrow().scene_choice.clone();
+            sim::fill_presets(&root, &choice).map_err(js)?;
+        }
+        Ok(app)
+    }
+
+    /// Sets the clustering threshold in cm (> 0) and redraws.
+    pub fn set_threshold(&self, cm: f64) -> Result<(), JsError> {
+        self.change(|s| s.set_threshold(cm).map_err(|e| e.to_string()))
+    }
+
+    /// Sets the minimum weight (a whole number ≥ 1) and redraws.
+    pub fn set_min_weight(&self, weight: f64) -> Result<(), JsError> {
+        if !(weight.is_finite() && weight.fract() == 0.0 && weight >= 0.0) {
+            return Err(JsError::new(&format!("minimum weight must be a whole number, at least 1, not {weight}")));
+        }
+        self.change(|s| s.set_min_weight(weight as u64).map_err(|e| e.to_string()))
+    }
+
+    /// Sets the method, `sweep` or `linkage`, and redraws.
+    pub fn set_method(&self, name: &str) -> Result<(), JsError> {
+        self.change(|s| {
+            let m = Method::parse(name).map_err(|e| e.to_string())?;
+            s.set_method(m).map_err(|e| e.to_string())
+        })
+    }
+
+    /// Shows or hides the raw particles and the detection lines, and redraws.
+    pub fn set_layers(&self, particles: bool, lines: bool) -> Result<(), JsError> {
+        self.change(|s| {
+            s.set_layers(particles, lines);
+            Ok(())
+        })
+    }
+
+    /// Opens a log from its bytes (a file's contents), with the current parameters and the
+    /// page's decoder settings, as the Open a log control does. Refused while a rig streams.
+    pub fn open_bytes(&self, name: &str, bytes: &[u8]) -> Result<(), JsError> {
+        let mut inner = self.inner.borrow_mut();
+        inner.open_file(name, bytes.to_vec()).map_err(|e| JsError::new(&e))?;
+        inner.redraw().map_err(js)
+    }
+
+    /// Resizes the canvas's backing store to `width` × `height` device pixels at pixel ratio
+    /// `dpr`, and redraws.
+    pub fn resize(&self, width: u32, height: u32, dpr: f32) -> Result<(), JsError> {
+        let mut inner = self.inner.borrow_mut();
+        canvas::set_backing_size(&inner.canvas, width, height);
+        inner.dpr = if dpr.is_finite() && dpr > 0.0 { dpr } else { 1.0 };
+        inner.redraw().map_err(js)
+    }
+
+    /// Draws the map again.
+    pub fn render(&self) -> Result<(), JsError> {
+        self.inner.borrow_mut().redraw().map_err(js)
+    }
+
+    /// The shown clusters as an array of objects with the CSV's column names.
+    pub fn clusters(&self) -> Result<JsValue, JsError> {
+        serde_wasm_bindgen::to_value(&self.inner.borrow().session.rows()).map_err(js)
+    }
+
+    /// The recording of the current session as text (what Download recording saves), if any.
+    pub fn recording_text(&self) -> Option<String> {
+        self.inner.borrow().session.recording().map(|r| r.to_text())
+    }
+
+    /// The rig's numbers (dialect, readings, readings/s, sweeps, bad, bytes, hello).
+    pub fn rig_status(&self) -> Result<JsValue, JsError> {
+        let i = self.inner.borrow();
+        let now = js::now_ms() - i.rig.t0_ms();
+        serde_wasm_bindgen::to_value(&i.session.rig_status(now)).map_err(js)
+    }
+
+    /// A link to this page with the current settings, to share a setup.
+    pub fn share_link(&self) -> String {
+        self.inner.borrow().share_link()
+    }
+
+    /// Where the sensor-frame point `(x_cm, y_cm)` is drawn, in CSS pixels from the canvas's
+    /// top-left corner (for tests and for pointing at things).
+    pub fn css_px_of(&self, x_cm: f64, y_cm: f64) -> Vec<f32> {
+        let i = self.inner.borrow();
+        let view = i.session.view(i.canvas.width(), i.canvas.height(), i.map_dpr());
+        let (x, y) = view.to_px(sonarmap_core::geometry::Point::new(x_cm, y_cm));
+        vec![x / i.dpr, y / i.dpr]
+    }
+
+    /// The current zoom (1 = fitted).
+    pub fn zoom(&self) -> f64 {
+        self.inner.borrow().session.zoom()
+    }
+
+    /// The status line's text.
+    pub fn status(&self) -> String {
+        self.inner.borrow().session.status()
+    }
+
+    /// The current parameters as `{ threshold_cm, min_weight, method }`.
+    pub fn params(&self) -> Result<JsValue, JsError> {
+        serde_wasm_bindgen::to_value(&self.inner.borrow().session.params()).map_err(js)
+    }
+
+    /// The canvas's pixels as RGBA bytes, read back from the canvas (for tests and diagnostics).
+    pub fn canvas_pixels(&self) -> Result<Vec<u8>, JsError> {
+        let inner = self.inner.borrow();
+        canvas::read_back(&inner.ctx, inner.canvas.width(), inner.canvas.height())
+            .map_err(|e| js(error::context("could not read the canvas")(e)))
+    }
+}
+
+impl App {
+    /// The pixels last drawn by the core (straight RGBA), to compare with the canvas.
+    pub fn rendered_pixels(&self) -> Vec<u8> {
+        self.inner.borrow().buffer.clone()
+    }
+
+    /// The current parameters.
+    pub fn current_params(&self) -> Params {
+        self.inner.borrow().session.params()
+    }
+
+    fn change(&self, f: impl FnOnce(&mut Session) -> Result<(), String>) -> Result<(), JsError> {
+        let mut inner = self.inner.borrow_mut();
+        f(&mut inner.session).map_err(|e| JsError::new(&e))?;
+        inner.redraw().map_err(js)
+    }
+}

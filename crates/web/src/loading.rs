@@ -1,0 +1,233 @@
+//! Large files read off the page's thread, with progress and Cancel.
+//!
+//! A 100 MB log takes seconds to decode; on the page's thread that would freeze it. Instead a
+//! module Web Worker (`www/worker.js`) loads this same wasm and runs [`read_in_worker`]: it
+//! reads the file a slice at a time with the core's [`Loader`], and posts each slice's records
+//! back as a compact [`Batch`] (a transferred buffer, no copying of millions of JS objects).
+//! The page adds each batch to a loading [`Session`], which clusters sweeps as they complete,
+//! so its own work is spread over many short tasks. The session replaces the one on show only
+//! when the whole file is in; Cancel stops the worker and leaves the page as it was. The worker
+//! waits for the page's acknowledgements, so batches never pile up in memory.
+
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use js_sys::Uint8Array;
+use wasm_bindgen::closure::Closure;
+use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
+use web_sys::{HtmlButtonElement, HtmlElement, MessageEvent, Worker, WorkerOptions, WorkerType};
+
+use super::dom;
+use super::error::ShellError;
+use super::js;
+use super::Inner;
+use sonarmap_core::batch::Batch;
+use sonarmap_core::decode::DecoderConfig;
+use sonarmap_core::loader::Loader;
+use sonarmap_state::session::Session;
+
+/// Files at least this large are read by the worker; smaller ones at once on the page.
+pub const LARGE_FILE_BYTES: f64 = 4.0 * 1024.0 * 1024.0;
+/// The slice the worker reads and decodes at a time.
+const SLICE_BYTES: f64 = 256.0 * 1024.0;
+
+type Shared = Rc<RefCell<Inner>>;
+
+/// The bytes behind a file on show: in memory, or (a large file) the browser's handle to it.
+#[derive(Clone)]
+pub enum Source {
+    /// Read whole.
+    Bytes(Vec<u8>),
+    /// Read by the worker; read again when the settings change or a session is saved.
+    Blob(web_sys::File),
+}
+
+/// A file the worker is reading. Dropping it stops the worker.
+pub struct Load {
+    worker: Worker,
+    _on_message: Closure<dyn FnMut(MessageEvent)>,
+    _on_error: Closure<dyn FnMut(web_sys::Event)>,
+}
+
+impl Drop for Load {
+    fn drop(&mut self) {
+        self.worker.set_onmessage(None);
+        self.worker.set_onerror(None);
+        self.worker.terminate();
+    }
+}
+
+/// What the page does when a load ends: `Ok` once the new session is on show, or the message.
+pub type Done = Rc<dyn Fn(&Shared, Result<(), String>)>;
+
+/// The progress panel's elements.
+#[derive(Clone)]
+struct Panel {
+    panel: HtmlElement,
+    bar: HtmlElement,
+    label: HtmlElement,
+}
+
+impl Panel {
+    fn find() -> Result<Panel, ShellError> {
+        let doc = dom::document()?;
+        let el = |id: &str| -> Result<HtmlElement, ShellError> {
+            doc.get_element_by_id(id)
+                .and_then(|e| e.dyn_into().ok())
+                .ok_or_else(|| ShellError::new(format!("the page has no #{id}")))
+        };
+        Ok(Panel { panel: el("load-panel")?, bar: el("load-progress")?, label: el("load-label")? })
+    }
+
+    fn show(&self, name: &str, read: f64, size: f64) {
+        let _ = self.bar.set_attribute("value", &format!("{}", if size > 0.0 { read / size } else { 1.0 }));
+        let mb = |b: f64| b / 1_048_576.0;
+        self.label.set_text_content(Some(&format!("Reading {name}: {:.1} of {:.1} MB", mb(read), mb(size))));
+        self.panel.set_hidden(false);
+    }
+}
+
+/// Starts reading `file` in the worker with the page's decoder settings; `done` is called
+/// when it is on show or has failed. A load already running is stopped first.
+pub fn start(inner: &Shared, file: web_sys::File, done: Done) -> Result<(), ShellError> {
+    let panel = Panel::find()?;
+    let name = file.name();
+    let size = file.size();
+    let (params, config) = {
+        let i = inner.borrow();
+        (i.session.params(), i.rig.config)
+    };
+    inner.borrow_mut().loading = None;
+    let options = WorkerOptions::new();
+    options.set_type(WorkerType::Module);
+    let worker = Worker::new_with_options("worker.js", &options)
+        .map_err(|e| ShellError::new(format!("could not start the file reader: {}", js::error_message(&e))))?;
+
+    let pending = Rc::new(RefCell::new(Some(Session::loading(&name, params))));
+    let weak = Rc::downgrade(inner);
+    let (w2, name2, file2, done2, panel2) = (worker.clone(), name.clone(), file.clone(), done.clone(), panel.clone());
+    let mut acked = 0u32;
+    let on_message = Closure::<dyn FnMut(MessageEvent)>::new(move |e: MessageEvent| {
+        let Some(inner) = weak.upgrade() else { return };
+        let data = e.data();
+        let outcome = if let Some(message) = js::get(&data, "error").as_string() {
+            Some(Err(format!("{name2}: {message}")))
+        } else if let Ok(bytes) = js::get(&data, "batch").dyn_into::<Uint8Array>() {
+            let absorbed = match pending.borrow_mut().as_mut() {
+                Some(s) => s.absorb_encoded(&bytes.to_vec(), size).map(|(_, read)| read),
+                None => Ok(0),
+            };
+            match absorbed {
+                Ok(read) => {
+                    panel2.show(&name2, read as f64, size);
+                    acked += 1;
+                    let _ = w2.post_message(&js::object(&[("ack", acked.into())]));
+                    None
+                }
+                Err(e) => Some(Err(format!("{name2}: {e}"))),
+            }
+        } else if js::get(&data, "end").is_truthy() {
+            match pending.borrow_mut().take() {
+                Some(mut s) => match s.finish_loading() {
+                    Ok(()) => Some(inner.borrow_mut().install(&name2, s, Source::Blob(file2.clone()))),
+                    Err(e) => Some(Err(e.to_string())),
+                },
+                None => None,
+            }
+        } else {
+            None
+        };
+        if let Some(result) = outcome {
+            finish(&inner, &panel2);
+            done2(&inner, result);
+        }
+    });
+    let weak = Rc::downgrade(inner);
+    let (panel3, name3) = (panel.clone(), name.clone());
+    let on_error = Closure::<dyn FnMut(web_sys::Event)>::new(move |e: web_sys::Event| {
+        let Some(inner) = weak.upgrade() else { return };
+        let detail = js::get(&e, "message").as_string().unwrap_or_else(|| "the file reader stopped".into());
+        finish(&inner, &panel3);
+        done(&inner, Err(format!("{name3}: {detail}")));
+    });
+    worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
+    worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
+    let words = DecoderConfig { live: false, ..config }.to_words();
+    let request = js::object(&[("file", file.clone().into()), ("config", words.into())]);
+    worker
+        .post_message(&request)
+        .map_err(|e| ShellError::new(format!("could not hand the file over: {}", js::error_message(&e))))?;
+    panel.show(&name, 0.0, size);
+    inner.borrow_mut().loading = Some(Load { worker, _on_message: on_message, _on_error: on_error });
+    Ok(())
+}
+
+/// Stops the load running, if any; returns whether there was one.
+pub fn cancel(inner: &Shared) -> bool {
+    let stopped = inner.borrow_mut().loading.take().is_some();
+    if let Ok(panel) = Panel::find() {
+        panel.panel.set_hidden(true);
+    }
+    stopped
+}
+
+/// Hides the panel and drops the load once the handler that ended it has returned (a closure
+/// must not be freed while it runs).
+fn finish(inner: &Shared, panel: &Panel) {
+    panel.panel.set_hidden(true);
+    let load = inner.borrow_mut().loading.take();
+    wasm_bindgen_futures::spawn_local(async move { drop(load) });
+}
+
+/// Binds the Cancel button.
+pub fn bind_cancel(inner: &Shared, root: &web_sys::Element, said: Done) -> Result<dom::Listener, ShellError> {
+    let button: HtmlButtonElement = dom::find(root, "load-cancel")?;
+    let inner = inner.clone();
+    dom::Listener::new(&button.into(), "click", move |_| {
+        if cancel(&inner) {
+            said(&inner, Err("Loading cancelled; the map shows what it showed before.".into()));
+        }
+    })
+}
+
+/// Runs in the worker (`www/worker.js`): reads `file` slice by slice with the decoder settings
+/// `config` (`key=value` words) and hands each batch's bytes to `post`, awaiting what it
+/// returns (the worker's wait for the page to keep up).
+#[wasm_bindgen(js_name = readInWorker)]
+pub async fn read_in_worker(file: web_sys::Blob, config: String, post: js_sys::Function) -> Result<(), JsError> {
+    let config = DecoderConfig::from_words(&config).map_err(|e| JsError::new(&e.to_string()))?;
+    let mut loader = Loader::new(config);
+    let size = file.size();
+    // The next slice is read while this one is decoded: reading is the browser's work, off
+    // this thread, and waiting for it each time left the decoder idle.
+    let read = |at: f64| -> Result<js_sys::Promise, JsError> {
+        let end = (at + SLICE_BYTES).min(size);
+        let part = file.slice_with_f64_and_f64(at, end).map_err(|e| JsError::new(&js::error_message(&e)))?;
+        Ok(part.array_buffer())
+    };
+    let mut at = 0.0;
+    let mut next = if size > 0.0 { Some(read(0.0)?) } else { None };
+    while let Some(reading) = next.take() {
+        let buffer = js::resolve(reading.into())
+            .await
+            .map_err(|e| JsError::new(&format!("could not read the file: {}", js::error_message(&e))))?;
+        at += SLICE_BYTES;
+        if at < size {
+            next = Some(read(at)?);
+        }
+        loader.push(&Uint8Array::new(&buffer).to_vec()).map_err(|e| JsError::new(&e.to_string()))?;
+        send(&post, loader.take_batch()).await?;
+    }
+    loader.finish().map_err(|e| JsError::new(&e.to_string()))?;
+    send(&post, loader.take_batch()).await
+}
+
+async fn send(post: &js_sys::Function, batch: Batch) -> Result<(), JsError> {
+    let bytes = Uint8Array::from(&batch.encode()[..]);
+    let waited = post.call1(&JsValue::NULL, &bytes).map_err(|e| JsError::new(&js::error_message(&e)))?;
+    if waited.is_instance_of::<js_sys::Promise>() {
+        js::resolve(waited).await.map_err(|e| JsError::new(&js::error_message(&e)))?;
+    }
+    Ok(())
+}
