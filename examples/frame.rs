@@ -1,6 +1,8 @@
 //! The bench's render case (1200×900, 100,000 particles, their lines, ~1,000 centroids), timed
 //! in parts: `cargo run --release --example frame [runs]`. Medians of this thread's CPU time
-//! (Linux); for profiling the frame.
+//! (Linux); for profiling the frame. One `Rasterizer` draws every frame, as the page holds one,
+//! and two untimed frames come first: the steady state (`FRESH=1`: the full frame through the
+//! free `render`, a fresh one each frame).
 
 /// This thread's CPU time on 64-bit Linux (the machine is shared: wall time counts other jobs'
 /// slices too); elsewhere, wall time.
@@ -60,15 +62,26 @@ fn main() {
     };
     let Ok(a) = Analysis::new(&log, Scope::PerSweep, params) else { return };
     let view = render::fit_view(&a, 1200, 900, 1.0);
+    let mut raster = render::Rasterizer::new();
+    // FRESH=1: the full frame through the free `render`, a fresh Rasterizer each frame (what a
+    // caller that holds none pays).
+    let fresh = std::env::var_os("FRESH").is_some();
     for (name, layers) in [
         ("particles + lines", Layers::default()),
         ("particles", Layers { particles: true, lines: false, ..Layers::default() }),
     ] {
+        for _ in 0..2 {
+            raster.render(&mut pm, &a, &view, layers);
+        }
         let full = median(
             (0..runs)
                 .map(|_| {
                     let t = Instant::now();
-                    render::render(&mut pm, &a, &view, layers);
+                    if fresh {
+                        render::render(&mut pm, &a, &view, layers);
+                    } else {
+                        raster.render(&mut pm, &a, &view, layers);
+                    }
                     t.elapsed().as_secs_f64() * 1e3
                 })
                 .collect(),
@@ -95,7 +108,7 @@ fn main() {
             // Profiling one kind of mark: draw only those, many times.
             for _ in 0..runs * 10 {
                 for m in marks.iter().filter(|m| kind(m) == n) {
-                    render::rasterize_one(&mut pm, m);
+                    raster.rasterize_one(&mut pm, m);
                 }
             }
             return;
@@ -111,7 +124,7 @@ fn main() {
             sums[5] = t.elapsed().as_secs_f64() * 1e3;
             for m in &marks {
                 let t = Instant::now();
-                render::rasterize_one(&mut pm, m);
+                raster.rasterize_one(&mut pm, m);
                 sums[kind(m)] += t.elapsed().as_secs_f64() * 1e3;
             }
             for (p, s) in parts.iter_mut().zip(sums) {

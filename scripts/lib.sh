@@ -89,17 +89,19 @@ ensure_node_packages() {
 bindgen_and_optimise() {
   local out="$1"
   wasm-bindgen --target web --no-typescript --out-dir "$out" --out-name sonarmap \
-    "$ROOT/target/wasm32-unknown-unknown/web/sonarmap_page.wasm"
-  # Size: binaryen's optimiser from npm (no binary download) takes a third off the module. Tried
-  # and left out: --converge (0.3 kB gzipped for a minute more), -O3 and -O4 (larger), -Os (0.2 kB
-  # smaller gzipped, 2.6 kB larger raw: a wash). --low-memory-unused (3.3 kB raw, 0.9 kB
+    "$ROOT/target/wasm32-unknown-unknown/web/sonarmap_web.wasm"
+  # Size: binaryen's optimiser from npm (no binary download) takes a third off the module.
+  # --converge (optimise again until nothing changes) takes 0.4 kB more off the gzipped module for
+  # about ten seconds more. Tried and left out: -O3 and -O4 (larger), -Os (0.4 kB larger
+  # gzipped), --gufa, --zero-filled-memory, --memory-packing (nothing), --flatten --rereloop
+  # (0.7 kB smaller, but it restructures the hot loops' control flow). --low-memory-unused (3.3 kB raw, 0.9 kB
   # gzipped): lets it fold constant offsets into loads and stores, on the promise that nothing
   # lives in the first 1 KB of memory; there rustc's layout puts the far end of the 1 MB stack,
   # which a run reaches only by overflowing it (already a crash).
   local opt="$ROOT/tests/e2e/node_modules/.bin/wasm-opt"
   if [ -x "$opt" ]; then
     say "optimising ${out#"$ROOT/"}/sonarmap_bg.wasm for size (wasm-opt -Oz)"
-    "$opt" --low-memory-unused -Oz --strip-producers --strip-debug \
+    "$opt" --low-memory-unused -Oz --converge --strip-producers --strip-debug \
       --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext --enable-simd \
       --enable-reference-types --enable-multivalue --enable-mutable-globals \
       "$out/sonarmap_bg.wasm" -o "$out/sonarmap_bg.wasm"
@@ -122,17 +124,19 @@ bindgen_and_optimise() {
   fi
 }
 
-# Builds the page's wasm module (crate sonarmap-page in page/: the web shell over the core) and its
-# JS glue into www/pkg, and the benchmark page's module (the same with the `bench` feature: the
-# suite stays out of the page's download) into www/pkg/bench. The second build recompiles only
-# the two crates.
+# Builds the page's wasm module (crate sonarmap-web in crates/web: the web shell over the other
+# crates) and its JS glue into www/pkg, and the benchmark page's module (the same with the `bench`
+# feature: the suite stays out of the page's download) into www/pkg/bench. The second build
+# recompiles only the web crate and the bench crate.
 build_web() {
   say "building the page (release wasm + wasm-bindgen)"
-  (cd "$ROOT" && cargo build --profile web -p sonarmap-page --target wasm32-unknown-unknown)
+  # `cargo rustc --crate-type cdylib`: the crate is also an rlib (for its browser tests), and
+  # cargo builds a crate that is an rlib without LTO, which costs the page 85 kB (raw).
+  (cd "$ROOT" && cargo rustc --profile web -p sonarmap-web --lib --target wasm32-unknown-unknown --crate-type cdylib)
   rm -rf "$ROOT/www/pkg"
   bindgen_and_optimise "$ROOT/www/pkg"
   say "building the benchmark page's module (feature bench)"
-  (cd "$ROOT" && cargo build --profile web -p sonarmap-page --target wasm32-unknown-unknown --features bench)
+  (cd "$ROOT" && cargo rustc --profile web -p sonarmap-web --lib --target wasm32-unknown-unknown --crate-type cdylib --features bench)
   bindgen_and_optimise "$ROOT/www/pkg/bench"
   # The build's version for the service worker (www/sw.js imports it): a new build is a new
   # worker and a new cache, and the old cache is deleted.

@@ -397,3 +397,32 @@ fn simulate_prints_a_presets_surfaces_for_the_firmware_harness() {
     assert_eq!(lines.iter().filter(|l| l.starts_with("segment ")).count(), 5, "{printed}");
     assert!(text(&sonarmap(&["simulate", "--help"]).stdout).contains("--print-shapes"));
 }
+
+/// The command line as the parser splits it: values attached or apart, short options, `--`,
+/// and the messages for a value given to a flag and a scene given without `--scene`.
+#[test]
+fn options_are_read_in_every_spelling() {
+    let input = fixtures().join("min-weight/input.txt");
+    let path = input.to_str().expect("utf-8 path");
+    let want = sonarmap(&["analyze", path, "--threshold", "1", "--min-weight", "2"]);
+    assert!(want.status.success(), "{}", text(&want.stderr));
+    for args in [
+        vec!["analyze", "--threshold=1", "--min-weight=2", path],
+        vec!["analyze", path, "-t", "1", "-w2"],
+        vec!["analyze", "-t=1", "-w", "2", "--", path],
+    ] {
+        let out = sonarmap(&args);
+        assert_eq!(out.stdout, want.stdout, "{args:?}: {}", text(&out.stderr));
+    }
+    for (args, says) in [
+        (vec!["analyze", path, "--json=yes"], "--json takes no value"),
+        (vec!["analyze", path, "-q"], "unknown option `-q`"),
+        (vec!["simulate", "three-cans"], "--scene three-cans"),
+        (vec!["simulate", "--print-scene=1"], "--print-scene takes no value"),
+    ] {
+        let out = sonarmap(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = text(&out.stderr);
+        assert!(err.starts_with("sonarmap: ") && err.contains(says) && err.contains("--help"), "{args:?}: {err}");
+    }
+}

@@ -1,9 +1,15 @@
 //! Command-line parsing: words in, a typed command out, or a usage error that says what to fix.
+//!
+//! The words are split by [`lexopt`] (long options with `=` or a separate value, short options
+//! with the value attached or not, `--` to end the options, `-` as a file); what each option
+//! means, its default and its checks are here. Every option's value is taken whole, even when it
+//! starts with `-` (`--sweep-step -1`).
 
 use std::ffi::OsString;
 use std::fmt;
 use std::path::PathBuf;
 
+use lexopt::{Arg, Parser};
 use sonarmap_core::cluster::{Estimator, Method, ParamError, Params};
 use sonarmap_core::decode::{ConfigError, DecoderConfig, Dialect};
 use sonarmap_core::pose::PoseSpan;
@@ -86,19 +92,42 @@ pub enum UsageError {
     /// An option given without its value.
     MissingValue(&'static str),
     /// A value that is not a number.
-    NotANumber { option: &'static str, value: String },
+    NotANumber {
+        /// The option, as `--name`.
+        option: &'static str,
+        /// What was given.
+        value: String,
+    },
     /// A parameter out of range.
     Param(ParamError),
     /// `analyze` without a file.
     MissingFile,
     /// More than one file.
     ExtraArgument(String),
+    /// A word after `simulate` that is not an option (it reads no file).
+    SimulateArgument(String),
     /// An argument that is not valid Unicode (file names are fine; options must be text).
     NotUnicode(String),
     /// A decoder setting that cannot be used.
     Decoder(ConfigError),
     /// A value of the wrong shape.
-    Shape { option: &'static str, value: String, expected: &'static str },
+    Shape {
+        /// The option, as `--name`.
+        option: &'static str,
+        /// What was given.
+        value: String,
+        /// What it takes, e.g. "a range like 1-12 (1-based)".
+        expected: &'static str,
+    },
+    /// A value given to an option that takes none (`--json=yes`).
+    FlagValue {
+        /// The option, as `--name`.
+        option: String,
+        /// The value given.
+        value: String,
+    },
+    /// Anything else the command-line splitter refuses (its own message).
+    Unreadable(String),
 }
 
 impl fmt::Display for UsageError {
@@ -115,14 +144,34 @@ impl fmt::Display for UsageError {
             UsageError::NotANumber { option, value } => {
                 write!(f, "{option} takes a number, not `{value}` (e.g. `{option} {}`)", example(option))
             }
-            UsageError::Param(e) => e.fmt(f),
+            UsageError::Param(e) => write!(f, "{e}"),
             UsageError::MissingFile => write!(f, "analyze needs a FILE to read (or `-` for standard input)"),
             UsageError::ExtraArgument(a) => {
                 write!(f, "unexpected extra argument `{a}`: analyze reads one FILE")
             }
+            UsageError::SimulateArgument(a) => {
+                write!(f, "unexpected argument `{a}`: simulate reads no FILE (a scene is `--scene {a}`)")
+            }
             UsageError::NotUnicode(a) => write!(f, "argument `{a}` is not valid text"),
             UsageError::Decoder(e) => write!(f, "{e}"),
             UsageError::Shape { option, value, expected } => write!(f, "{option} takes {expected}, not `{value}`"),
+            UsageError::FlagValue { option, value } => {
+                write!(f, "{option} takes no value, not `{value}` (write just `{option}`)")
+            }
+            UsageError::Unreadable(message) => write!(f, "{message}"),
+        }
+    }
+}
+
+impl From<lexopt::Error> for UsageError {
+    fn from(e: lexopt::Error) -> Self {
+        match e {
+            lexopt::Error::UnexpectedOption(o) => UsageError::UnknownOption(o),
+            lexopt::Error::UnexpectedValue { option, value } => {
+                UsageError::FlagValue { option, value: value.to_string_lossy().into_owned() }
+            }
+            lexopt::Error::NonUnicodeValue(v) => UsageError::NotUnicode(v.to_string_lossy().into_owned()),
+            other => UsageError::Unreadable(other.to_string()),
         }
     }
 }
@@ -142,160 +191,270 @@ fn example(option: &str) -> &'static str {
     }
 }
 
+/// One option of a command: its long name, its one-letter short name if any, and the name it
+/// is known by in messages (`--min-neighbors` is `--min-neighbours`).
+struct Opt {
+    long: &'static str,
+    short: Option<char>,
+    name: &'static str,
+}
+
+const fn opt(long: &'static str, short: Option<char>, name: &'static str) -> Opt {
+    Opt { long, short, name }
+}
+
+/// `analyze`'s options (besides `-h`, `--help`).
+const ANALYZE_OPTIONS: &[Opt] = &[
+    opt("threshold", Some('t'), "--threshold"),
+    opt("min-weight", Some('w'), "--min-weight"),
+    opt("method", Some('m'), "--method"),
+    opt("estimate", None, "--estimate"),
+    opt("all", None, "--all"),
+    opt("json", None, "--json"),
+    opt("sweeps", None, "--sweeps"),
+    opt("pose", None, "--pose"),
+    opt("png", None, "--png"),
+    opt("svg", None, "--svg"),
+    opt("particles", None, "--particles"),
+    opt("size", None, "--size"),
+    opt("min-neighbours", None, "--min-neighbours"),
+    opt("min-neighbors", None, "--min-neighbours"),
+    opt("dialect", None, "--dialect"),
+    opt("units", None, "--units"),
+    opt("no-echo", None, "--no-echo"),
+    opt("max-range", None, "--max-range"),
+    opt("angle-offset", None, "--angle-offset"),
+    opt("angle-direction", None, "--angle-direction"),
+    opt("sweep-start", None, "--sweep-start"),
+    opt("sweep-step", None, "--sweep-step"),
+];
+
+/// `simulate`'s options (besides `-h`, `--help`).
+const SIMULATE_OPTIONS: &[Opt] = &[
+    opt("scene", Some('s'), "--scene"),
+    opt("sweeps", Some('n'), "--sweeps"),
+    opt("dialect", Some('d'), "--dialect"),
+    opt("seed", None, "--seed"),
+    opt("output", Some('o'), "--output"),
+    opt("print-scene", None, "--print-scene"),
+    opt("print-shapes", None, "--print-shapes"),
+];
+
+/// A word of a command's command line, its option looked up in the command's table.
+enum Word {
+    /// `-h` or `--help`.
+    Help,
+    /// An option of the table, by its name in messages.
+    Option(&'static str),
+    /// A word that is not an option (after `--`, every word is one).
+    Value(OsString),
+}
+
+/// The next word of a command whose options are `options`; an option not among them is an error.
+fn next_word(parser: &mut Parser, options: &[Opt]) -> Result<Option<Word>, UsageError> {
+    let found = match parser.next()? {
+        None => return Ok(None),
+        Some(Arg::Value(v)) => return Ok(Some(Word::Value(v))),
+        Some(Arg::Short('h') | Arg::Long("help")) => return Ok(Some(Word::Help)),
+        Some(Arg::Short(c)) => options.iter().find(|o| o.short == Some(c)).ok_or(format!("-{c}")),
+        Some(Arg::Long(l)) => options.iter().find(|o| o.long == l).ok_or(format!("--{l}")),
+    };
+    found.map(|o| Some(Word::Option(o.name))).map_err(UsageError::UnknownOption)
+}
+
+/// The value of `option`, as text.
+fn text(parser: &mut Parser, option: &'static str) -> Result<String, UsageError> {
+    let v = parser.value().map_err(|_| UsageError::MissingValue(option))?;
+    v.into_string().map_err(|v| UsageError::NotUnicode(v.to_string_lossy().into_owned()))
+}
+
+/// The value of `option`, as a path (any bytes the system allows).
+fn path(parser: &mut Parser, option: &'static str) -> Result<PathBuf, UsageError> {
+    parser.value().map(PathBuf::from).map_err(|_| UsageError::MissingValue(option))
+}
+
+/// Refuses a value attached to a flag (`--json=yes`).
+fn flag(parser: &mut Parser, option: &'static str) -> Result<bool, UsageError> {
+    match parser.optional_value() {
+        Some(v) => Err(UsageError::FlagValue { option: option.into(), value: v.to_string_lossy().into_owned() }),
+        None => Ok(true),
+    }
+}
+
+/// A number of the option's type (spaces around it allowed): `u64` for counts, `f64` for cm.
+fn number<T: std::str::FromStr>(option: &'static str, v: &str) -> Result<T, UsageError> {
+    v.trim().parse().map_err(|_| UsageError::NotANumber { option, value: v.to_string() })
+}
+
 /// Parses the arguments after the program name.
 pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
-    let mut words = args.iter();
-    let Some(first) = words.next() else {
-        return Err(UsageError::NoCommand);
-    };
-    match first.to_str() {
-        Some("-h" | "--help" | "help") => return Ok(Command::Help),
-        Some("-V" | "--version") => return Ok(Command::Version),
-        Some("analyze" | "analyse") => {}
-        Some("simulate") => return parse_simulate(words.cloned().collect()),
-        Some(other) if other.starts_with('-') => return Err(UsageError::UnknownOption(other.into())),
-        Some(other) => return Err(UsageError::UnknownCommand(other.into())),
-        None => return Err(UsageError::NotUnicode(first.to_string_lossy().into())),
+    let mut parser = Parser::from_args(args.iter().cloned());
+    match parser.next()?.ok_or(UsageError::NoCommand)? {
+        Arg::Short('h') | Arg::Long("help") => Ok(Command::Help),
+        Arg::Short('V') | Arg::Long("version") => Ok(Command::Version),
+        Arg::Short(c) => Err(UsageError::UnknownOption(format!("-{c}"))),
+        Arg::Long(l) => Err(UsageError::UnknownOption(format!("--{l}"))),
+        Arg::Value(word) => match word.to_str() {
+            Some("help") => Ok(Command::Help),
+            Some("analyze" | "analyse") => parse_analyze(&mut parser),
+            Some("simulate") => parse_simulate(&mut parser),
+            Some(other) => Err(UsageError::UnknownCommand(other.into())),
+            None => Err(UsageError::NotUnicode(word.to_string_lossy().into())),
+        },
+    }
+}
+
+/// `analyze`'s options as they are read; the clustering ones are checked together at the end.
+struct AnalyzeDraft {
+    file: Option<PathBuf>,
+    threshold: f64,
+    min_weight: u64,
+    method: Method,
+    estimator: Estimator,
+    min_neighbours: u64,
+    all: bool,
+    json: bool,
+    decoder: DecoderConfig,
+    sweeps: Option<(usize, usize)>,
+    poses: Vec<PoseSpan>,
+    png: Option<PathBuf>,
+    svg: Option<PathBuf>,
+    particles: Option<PathBuf>,
+    size: (u32, u32),
+}
+
+impl AnalyzeDraft {
+    /// The defaults: the core's clustering parameters, a 1200×900 map, no file yet.
+    fn new() -> Self {
+        let p = Params::default();
+        AnalyzeDraft {
+            file: None,
+            threshold: p.threshold_cm(),
+            min_weight: u64::from(p.min_weight()),
+            method: p.method(),
+            estimator: p.estimator(),
+            min_neighbours: u64::from(p.min_neighbours()),
+            all: false,
+            json: false,
+            decoder: DecoderConfig::default(),
+            sweeps: None,
+            poses: Vec::new(),
+            png: None,
+            svg: None,
+            particles: None,
+            size: (1200, 900),
+        }
     }
 
-    let mut file: Option<PathBuf> = None;
-    let (mut threshold, mut min_weight, mut method) = (10.0, 1u64, Method::Sweep);
-    let (mut all, mut json) = (false, false);
-    let mut decoder = DecoderConfig::default();
-    let (mut sweeps, mut poses, mut png, mut svg, mut particles) = (None, Vec::new(), None, None, None);
-    let mut size = (1200u32, 900u32);
-    let mut min_neighbours = 1u64;
-    let mut estimator = Estimator::Mean;
-    let mut rest: Vec<OsString> = words.cloned().collect();
-    rest.reverse();
-    while let Some(word) = rest.pop() {
-        let Some(text) = word.to_str() else {
-            // Only a file name may be non-Unicode.
-            set_file(&mut file, PathBuf::from(word))?;
-            continue;
-        };
-        if text == "-" || !text.starts_with('-') {
-            set_file(&mut file, PathBuf::from(text))?;
-            continue;
+    fn set_file(&mut self, path: PathBuf) -> Result<(), UsageError> {
+        if self.file.is_some() {
+            return Err(UsageError::ExtraArgument(path.to_string_lossy().into()));
         }
-        if text == "--" {
-            while let Some(w) = rest.pop() {
-                set_file(&mut file, PathBuf::from(w))?;
-            }
-            break;
-        }
-        let (name, inline) = match text.split_once('=') {
-            Some((n, v)) => (n, Some(v.to_string())),
-            None => (text, None),
-        };
-        let mut value = |option: &'static str| -> Result<String, UsageError> {
-            match inline.clone() {
-                Some(v) => Ok(v),
-                None => rest.pop().map(|v| v.to_string_lossy().into_owned()).ok_or(UsageError::MissingValue(option)),
-            }
-        };
-        match name {
-            "-h" | "--help" => return Ok(Command::AnalyzeHelp),
-            "--threshold" | "-t" => threshold = number("--threshold", &value("--threshold")?)?,
-            "--min-weight" | "-w" => {
-                let v = value("--min-weight")?;
-                min_weight = v
-                    .trim()
-                    .parse()
-                    .map_err(|_| UsageError::NotANumber { option: "--min-weight", value: v.clone() })?;
-            }
-            "--method" | "-m" => method = Method::parse(&value("--method")?).map_err(UsageError::Param)?,
-            "--estimate" => estimator = Estimator::parse(&value("--estimate")?).map_err(UsageError::Param)?,
-            "--dialect" | "--units" | "--no-echo" | "--max-range" | "--angle-offset" | "--angle-direction"
-            | "--sweep-start" | "--sweep-step" => {
-                let key = &name[2..];
-                let option: &'static str = match name {
-                    "--dialect" => "--dialect",
-                    "--units" => "--units",
-                    "--no-echo" => "--no-echo",
-                    "--max-range" => "--max-range",
-                    "--angle-offset" => "--angle-offset",
-                    "--angle-direction" => "--angle-direction",
-                    "--sweep-start" => "--sweep-start",
-                    _ => "--sweep-step",
-                };
-                let v = value(option)?;
-                decoder.apply(key, &v).map_err(UsageError::Decoder)?;
-            }
-            "--sweeps" => {
-                let v = value("--sweeps")?;
-                let bad = || UsageError::Shape {
-                    option: "--sweeps",
-                    value: v.clone(),
-                    expected: "a range like 1-12 (1-based)",
-                };
-                let (a, b) = v.split_once('-').map_or((v.as_str(), v.as_str()), |(a, b)| (a, b));
-                let (a, b): (usize, usize) =
-                    (a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?);
-                if a == 0 || b < a {
-                    return Err(bad());
-                }
-                sweeps = Some((a, b));
-            }
+        self.file = Some(path);
+        Ok(())
+    }
+
+    /// Reads `option`'s value (if it takes one) from `parser` and sets it.
+    fn set(&mut self, option: &'static str, parser: &mut Parser) -> Result<(), UsageError> {
+        match option {
+            "--all" => self.all = flag(parser, option)?,
+            "--json" => self.json = flag(parser, option)?,
+            "--threshold" => self.threshold = number(option, &text(parser, option)?)?,
+            "--min-weight" => self.min_weight = number(option, &text(parser, option)?)?,
+            "--min-neighbours" => self.min_neighbours = number(option, &text(parser, option)?)?,
+            "--method" => self.method = Method::parse(&text(parser, option)?).map_err(UsageError::Param)?,
+            "--estimate" => self.estimator = Estimator::parse(&text(parser, option)?).map_err(UsageError::Param)?,
+            "--sweeps" => self.sweeps = Some(sweep_range(&text(parser, option)?)?),
             "--pose" => {
-                let v = value("--pose")?;
-                poses.push(PoseSpan::parse(&v).ok_or(UsageError::Shape {
-                    option: "--pose",
+                let v = text(parser, option)?;
+                let span = PoseSpan::parse(&v).ok_or(UsageError::Shape {
+                    option,
                     value: v.clone(),
                     expected: "SWEEPS:X,Y,HEADING like 1-12:100,0,90 (cm, cm, degrees)",
-                })?);
+                })?;
+                self.poses.push(span);
             }
-            "--png" => png = Some(PathBuf::from(value("--png")?)),
-            "--svg" => svg = Some(PathBuf::from(value("--svg")?)),
-            "--particles" => particles = Some(PathBuf::from(value("--particles")?)),
-            "--size" => {
-                let v = value("--size")?;
-                let bad = || UsageError::Shape {
-                    option: "--size",
-                    value: v.clone(),
-                    expected: "WIDTHxHEIGHT in px, like 1600x1200 (at most 8192)",
-                };
-                let (w, h) = v.split_once(['x', 'X']).ok_or_else(bad)?;
-                let (w, h): (u32, u32) = (w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?);
-                if w == 0 || h == 0 || w > 8192 || h > 8192 {
-                    return Err(bad());
-                }
-                size = (w, h);
+            "--png" => self.png = Some(path(parser, option)?),
+            "--svg" => self.svg = Some(path(parser, option)?),
+            "--particles" => self.particles = Some(path(parser, option)?),
+            "--size" => self.size = map_size(&text(parser, option)?)?,
+            // The decoder's settings, by the names `DecoderConfig::apply` takes.
+            "--dialect" | "--units" | "--no-echo" | "--max-range" | "--angle-offset" | "--angle-direction"
+            | "--sweep-start" | "--sweep-step" => {
+                let v = text(parser, option)?;
+                self.decoder.apply(&option[2..], &v).map_err(UsageError::Decoder)?;
             }
-            "--min-neighbours" | "--min-neighbors" => {
-                let v = value("--min-neighbours")?;
-                min_neighbours = v
-                    .trim()
-                    .parse()
-                    .map_err(|_| UsageError::NotANumber { option: "--min-neighbours", value: v.clone() })?;
-            }
-            "--all" if inline.is_none() => all = true,
-            "--json" if inline.is_none() => json = true,
-            _ => return Err(UsageError::UnknownOption(text.to_string())),
+            _ => return Err(UsageError::UnknownOption(option.into())),
+        }
+        Ok(())
+    }
+
+    /// The command, once every word is read: a file is needed, and the parameters must hold.
+    fn finish(self) -> Result<Command, UsageError> {
+        let file = self.file.ok_or(UsageError::MissingFile)?;
+        let params = Params::new(self.threshold, self.min_weight, self.method)
+            .and_then(|p| p.with_min_neighbours(self.min_neighbours))
+            .map(|p| p.with_estimator(self.estimator))
+            .map_err(UsageError::Param)?;
+        Ok(Command::Analyze(Box::new(AnalyzeArgs {
+            file,
+            params,
+            all: self.all,
+            json: self.json,
+            decoder: self.decoder,
+            sweeps: self.sweeps,
+            poses: self.poses,
+            png: self.png,
+            svg: self.svg,
+            particles: self.particles,
+            size: self.size,
+        })))
+    }
+}
+
+/// Parses the words after `analyze`.
+fn parse_analyze(parser: &mut Parser) -> Result<Command, UsageError> {
+    let mut draft = AnalyzeDraft::new();
+    while let Some(word) = next_word(parser, ANALYZE_OPTIONS)? {
+        match word {
+            Word::Help => return Ok(Command::AnalyzeHelp),
+            // Any bytes make a file name (`-` is standard input).
+            Word::Value(v) => draft.set_file(PathBuf::from(v))?,
+            Word::Option(option) => draft.set(option, parser)?,
         }
     }
-    let file = file.ok_or(UsageError::MissingFile)?;
-    let params = Params::new(threshold, min_weight, method)
-        .and_then(|p| p.with_min_neighbours(min_neighbours))
-        .map(|p| p.with_estimator(estimator))
-        .map_err(UsageError::Param)?;
-    Ok(Command::Analyze(Box::new(AnalyzeArgs {
-        file,
-        params,
-        all,
-        json,
-        decoder,
-        sweeps,
-        poses,
-        png,
-        svg,
-        particles,
-        size,
-    })))
+    draft.finish()
+}
+
+/// `--sweeps A-B` (or `N`) of `analyze`: 1-based, A ≤ B.
+fn sweep_range(v: &str) -> Result<(usize, usize), UsageError> {
+    let bad =
+        || UsageError::Shape { option: "--sweeps", value: v.to_string(), expected: "a range like 1-12 (1-based)" };
+    let (a, b) = v.split_once('-').unwrap_or((v, v));
+    let (a, b): (usize, usize) = (a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?);
+    if a == 0 || b < a {
+        return Err(bad());
+    }
+    Ok((a, b))
+}
+
+/// `--size WxH`: each side 1 to 8192 px.
+fn map_size(v: &str) -> Result<(u32, u32), UsageError> {
+    let bad = || UsageError::Shape {
+        option: "--size",
+        value: v.to_string(),
+        expected: "WIDTHxHEIGHT in px, like 1600x1200 (at most 8192)",
+    };
+    let (w, h) = v.split_once(['x', 'X']).ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?);
+    if w == 0 || h == 0 || w > 8192 || h > 8192 {
+        return Err(bad());
+    }
+    Ok((w, h))
 }
 
 /// Parses the words after `simulate`.
-fn parse_simulate(words: Vec<OsString>) -> Result<Command, UsageError> {
+fn parse_simulate(parser: &mut Parser) -> Result<Command, UsageError> {
     let mut a = SimulateArgs {
         scene: "demo".into(),
         sweeps: 2,
@@ -305,71 +464,45 @@ fn parse_simulate(words: Vec<OsString>) -> Result<Command, UsageError> {
         print_scene: false,
         print_shapes: false,
     };
-    let mut rest = words;
-    rest.reverse();
-    while let Some(word) = rest.pop() {
-        let text = word.to_str().ok_or_else(|| UsageError::NotUnicode(word.to_string_lossy().into()))?;
-        let (name, inline) = match text.split_once('=') {
-            Some((n, v)) if n.starts_with("--") => (n, Some(v.to_string())),
-            _ => (text, None),
+    while let Some(word) = next_word(parser, SIMULATE_OPTIONS)? {
+        let option = match word {
+            Word::Help => return Ok(Command::SimulateHelp),
+            Word::Value(v) => return Err(UsageError::SimulateArgument(v.to_string_lossy().into())),
+            Word::Option(option) => option,
         };
-        let mut value = |option: &'static str| -> Result<String, UsageError> {
-            match inline.clone() {
-                Some(v) => Ok(v),
-                None => rest.pop().map(|v| v.to_string_lossy().into_owned()).ok_or(UsageError::MissingValue(option)),
-            }
-        };
-        match name {
-            "-h" | "--help" => return Ok(Command::SimulateHelp),
-            "--scene" | "-s" => a.scene = value("--scene")?,
-            "--sweeps" | "-n" => {
-                let v = value("--sweeps")?;
-                a.sweeps =
-                    v.trim().parse().map_err(|_| UsageError::NotANumber { option: "--sweeps", value: v.clone() })?;
+        match option {
+            "--scene" => a.scene = text(parser, option)?,
+            "--sweeps" => {
+                let v = text(parser, option)?;
+                a.sweeps = number(option, &v)?;
                 if a.sweeps == 0 || a.sweeps > MAX_SWEEPS {
                     return Err(UsageError::Shape {
-                        option: "--sweeps",
+                        option,
                         value: v,
                         expected: "a whole number of sweeps from 1 to 10000",
                     });
                 }
             }
-            "--dialect" | "-d" => {
-                let v = value("--dialect")?;
+            "--dialect" => {
+                let v = text(parser, option)?;
                 a.dialect = Dialect::parse(&v).map_err(UsageError::Decoder)?;
                 if !sonarmap_sim::writes(a.dialect) {
                     return Err(UsageError::Shape {
-                        option: "--dialect",
+                        option,
                         value: v,
                         expected: "a dialect the simulator writes: sonarmap, lines, period, star, semicolon, colon, \
                                    paren or labelled",
                     });
                 }
             }
-            "--seed" => {
-                let v = value("--seed")?;
-                a.seed = v.trim().parse().map_err(|_| UsageError::NotANumber { option: "--seed", value: v.clone() })?;
-            }
-            "--output" | "-o" => a.output = Some(PathBuf::from(value("--output")?)),
-            "--print-scene" if inline.is_none() => a.print_scene = true,
-            "--print-shapes" if inline.is_none() => a.print_shapes = true,
-            _ if !text.starts_with('-') => return Err(UsageError::ExtraArgument(text.to_string())),
-            _ => return Err(UsageError::UnknownOption(text.to_string())),
+            "--seed" => a.seed = number(option, &text(parser, option)?)?,
+            "--output" => a.output = Some(path(parser, option)?),
+            "--print-scene" => a.print_scene = flag(parser, option)?,
+            "--print-shapes" => a.print_shapes = flag(parser, option)?,
+            _ => return Err(UsageError::UnknownOption(option.into())),
         }
     }
     Ok(Command::Simulate(a))
-}
-
-fn set_file(slot: &mut Option<PathBuf>, path: PathBuf) -> Result<(), UsageError> {
-    if slot.is_some() {
-        return Err(UsageError::ExtraArgument(path.to_string_lossy().into()));
-    }
-    *slot = Some(path);
-    Ok(())
-}
-
-fn number(option: &'static str, v: &str) -> Result<f64, UsageError> {
-    v.trim().parse().map_err(|_| UsageError::NotANumber { option, value: v.to_string() })
 }
 
 #[cfg(test)]
@@ -386,6 +519,7 @@ mod tests {
         assert_eq!(a.params, Params::default());
         assert_eq!(a.file, PathBuf::from("f.txt"));
         assert!(!a.all && !a.json);
+        assert_eq!(a.size, (1200, 900));
     }
 
     #[test]
@@ -397,6 +531,13 @@ mod tests {
         };
         assert_eq!(a.params, Params::new(12.5, 3, Method::Linkage).expect("valid"));
         assert!(a.all && a.json);
+        // Short options, with the value apart, attached, or after `=`.
+        for words in [["-t", "12.5", "-w3", "-m=linkage"], ["-t12.5", "-w", "3", "-mlinkage"]] {
+            let mut line = vec!["analyze", "f"];
+            line.extend(words);
+            let Ok(Command::Analyze(a)) = p(&line) else { panic!("{line:?}") };
+            assert_eq!(a.params, Params::new(12.5, 3, Method::Linkage).expect("valid"), "{line:?}");
+        }
     }
 
     #[test]
@@ -416,6 +557,54 @@ mod tests {
         assert_eq!(p(&["--help"]), Ok(Command::Help));
         assert!(matches!(p(&["analyze", "a", "--dialect", "morse"]), Err(UsageError::Decoder(_))));
         assert!(matches!(p(&["analyze", "a", "--sweep-step", "0"]), Err(UsageError::Decoder(_))));
+    }
+
+    #[test]
+    fn the_words_lexopt_splits() {
+        assert_eq!(p(&["help"]), Ok(Command::Help));
+        assert_eq!(p(&["-h"]), Ok(Command::Help));
+        assert_eq!(p(&["-V"]), Ok(Command::Version));
+        assert_eq!(p(&["--version"]), Ok(Command::Version));
+        assert_eq!(p(&["--frobnicate"]), Err(UsageError::UnknownOption("--frobnicate".into())));
+        assert_eq!(p(&["analyze", "a", "-x"]), Err(UsageError::UnknownOption("-x".into())));
+        assert_eq!(p(&["analyze", "-h", "a"]), Ok(Command::AnalyzeHelp));
+        // A flag takes no value; an option's value may start with `-`.
+        assert_eq!(
+            p(&["analyze", "a", "--json=yes"]),
+            Err(UsageError::FlagValue { option: "--json".into(), value: "yes".into() })
+        );
+        let Ok(Command::Analyze(a)) = p(&["analyze", "a", "--angle-offset", "-90"]) else { panic!() };
+        assert_eq!(a.decoder.angle.offset_deg, -90.0);
+        // `-` is standard input; after `--` every word is a file.
+        let Ok(Command::Analyze(a)) = p(&["analyze", "-"]) else { panic!() };
+        assert_eq!(a.file, PathBuf::from("-"));
+        let Ok(Command::Analyze(a)) = p(&["analyze", "--json", "--", "--all"]) else { panic!() };
+        assert_eq!((a.file, a.json, a.all), (PathBuf::from("--all"), true, false));
+        assert_eq!(p(&["analyze", "--", "a", "b"]), Err(UsageError::ExtraArgument("b".into())));
+        assert_eq!(p(&["analyze", "--min-neighbors", "3", "a"]).map(|c| matches!(c, Command::Analyze(_))), Ok(true));
+        let message = p(&["analyze", "a", "--all=1"]).expect_err("refused").to_string();
+        assert_eq!(message, "--all takes no value, not `1` (write just `--all`)");
+    }
+
+    /// File names need not be text; option values must be, except paths.
+    #[cfg(unix)]
+    #[test]
+    fn file_names_may_be_any_bytes() {
+        use std::os::unix::ffi::OsStringExt;
+        let odd = OsString::from_vec(b"log-\xff.txt".to_vec());
+        let words = |w: &[OsString]| parse(w);
+        let Ok(Command::Analyze(a)) = words(&["analyze".into(), odd.clone(), "--png".into(), odd.clone()]) else {
+            panic!()
+        };
+        assert_eq!(
+            (a.file.as_os_str(), a.png.as_deref().map(|p| p.as_os_str())),
+            (odd.as_os_str(), Some(odd.as_os_str()))
+        );
+        assert!(matches!(
+            words(&["analyze".into(), "a".into(), "--method".into(), odd.clone()]),
+            Err(UsageError::NotUnicode(_))
+        ));
+        assert!(matches!(words(&[odd]), Err(UsageError::NotUnicode(_))));
     }
 
     #[test]
@@ -449,6 +638,8 @@ mod tests {
         assert_eq!(a.size, (800, 600));
         assert_eq!(a.params.min_neighbours(), 4);
         assert_eq!(a.png, Some(PathBuf::from("m.png")));
+        let Ok(Command::Analyze(a)) = p(&["analyze", "f", "--sweeps", "3"]) else { panic!() };
+        assert_eq!(a.sweeps, Some((3, 3)));
         for bad in [
             vec!["analyze", "f", "--sweeps", "5-2"],
             vec!["analyze", "f", "--sweeps", "0-2"],
@@ -472,6 +663,11 @@ mod tests {
         };
         assert_eq!((a.scene.as_str(), a.sweeps, a.dialect, a.seed), ("two-close", 5, Dialect::Period, 9));
         assert_eq!(a.output, Some(PathBuf::from("x.txt")));
+        let Ok(Command::Simulate(a)) = p(&["simulate", "-s", "corridor", "-n4", "-d", "lines", "--print-shapes"])
+        else {
+            panic!()
+        };
+        assert_eq!((a.scene.as_str(), a.sweeps, a.dialect, a.print_shapes), ("corridor", 4, Dialect::Lines, true));
         assert_eq!(p(&["simulate", "--help"]), Ok(Command::SimulateHelp));
         for bad in [
             vec!["simulate", "--sweeps", "0"],
@@ -482,9 +678,12 @@ mod tests {
             vec!["simulate", "--scene"],
             vec!["simulate", "three-cans"],
             vec!["simulate", "--fast"],
+            vec!["simulate", "--print-scene=no"],
         ] {
             assert!(p(&bad).is_err(), "{bad:?}");
         }
+        let message = p(&["simulate", "three-cans"]).expect_err("refused").to_string();
+        assert!(message.contains("--scene three-cans"), "{message}");
     }
 
     #[test]

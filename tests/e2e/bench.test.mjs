@@ -1,5 +1,6 @@
 // Runs the in-browser benchmark page headless and prints its wasm figures, and prints the page's
-// gzipped weight (weight.mjs). No timing or size is asserted.
+// gzipped weight (weight.mjs), holding it to its budget. No timing is asserted (timings are
+// figures to read, on a shared machine; a size is the same on every machine).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { start } from './harness.mjs';
@@ -9,10 +10,18 @@ let env;
 before(async () => { env = await start(); });
 after(async () => { await env?.close(); });
 
-test("the page's gzipped weight, file by file (printed)", async () => {
+/** What a first visit may download, gzipped (kB of 1000 bytes): the page's budget. */
+const PAGE_BUDGET_BYTES = 250_000;
+
+test("the page's gzipped weight, file by file, within its 250 kB budget", async () => {
   const weight = await measureWeight(env);
   for (const line of weightLines(weight)) console.log(line);
   assert.ok(weight.rows.some((r) => r.file === 'pkg/sonarmap_bg.wasm'), 'the page fetched its module');
+  assert.ok(
+    weight.page.gz <= PAGE_BUDGET_BYTES,
+    `the page at load is ${weight.page.gz} bytes gzipped, over its budget of ${PAGE_BUDGET_BYTES}: ` +
+      'see the README\'s "Page weight" for what was cut before and how to measure a build (tests/e2e/weight.mjs)',
+  );
 });
 
 test('the benchmark page runs the suite in wasm and prints its figures', async () => {

@@ -1,7 +1,7 @@
 // The page's weight as a first visit downloads it: every file the server is asked for while the
 // page loads, shows its first map and installs its service worker, each gzipped (zlib, level 9,
-// as a static server would precompress it). Printed, never asserted: the issue's target (the
-// page ≤ 250 KB gzipped) is a figure to watch, and the files' sizes change with every build.
+// as a static server would precompress it). bench.test.mjs asserts the page at load within its
+// budget (250 kB gzipped).
 //
 // Run alone (after `build_web`) with `node tests/e2e/weight.mjs`; bench.test.mjs prints it too.
 import { readFileSync } from 'node:fs';

@@ -50,7 +50,8 @@ pub fn sonar_log(sweeps: usize, seed: u64) -> String {
         let objects: Vec<(f64, f64)> = (0..4).map(|_| (180.0 * rng.unit(), 30.0 + 150.0 * rng.unit())).collect();
         for k in 0..=180 {
             let a = if s % 2 == 0 { k } else { 180 - k } as f64;
-            let mut r = base + 40.0 * ((a / 30.0).sin());
+            // libm: the same inputs natively and in the benchmark page (the platforms differ).
+            let mut r = base + 40.0 * libm::sin(a / 30.0);
             for &(oa, or) in &objects {
                 if (a - oa).abs() < 8.0 {
                     r = r.min(or);
@@ -185,6 +186,8 @@ pub fn run(now_ms: &dyn Fn() -> f64, size: Size, say: &mut dyn FnMut(String)) {
 /// The suite's render cases of maps of `sizes` particles, with and without their lines (the
 /// page's `bench.html?render` runs the 100,000 alone: the frame the targets describe).
 pub fn run_render(now_ms: &dyn Fn() -> f64, sizes: &[usize], say: &mut dyn FnMut(String)) {
+    // One rasteriser for every frame, as the page holds one: the steady state keeps its tables.
+    let mut raster = render::Rasterizer::new();
     for &n in sizes {
         let ps = accumulated(n, 13);
         let log = Log::from_points(ps.iter().map(|p| p.pos));
@@ -200,25 +203,26 @@ pub fn run_render(now_ms: &dyn Fn() -> f64, sizes: &[usize], say: &mut dyn FnMut
             ("centroids only", Layers { particles: false, lines: false, ..Layers::default() }),
         ] {
             // Two frames first, untimed: the steady state a user pans in. The first frames of a
-            // data set fill the renderer's per-view tables, and in the browser they also run
+            // data set fill the rasteriser's per-view tables, and in the browser they also run
             // the engine's baseline code until the optimising compiler has taken over the hot
             // functions (natively the two figures agree).
             for _ in 0..2 {
-                render::render(&mut pm, &a, &view, layers);
+                raster.render(&mut pm, &a, &view, layers);
             }
-            let t = median_ms(now_ms, 5, || render::render(&mut pm, &a, &view, layers));
+            let t = median_ms(now_ms, 5, || raster.render(&mut pm, &a, &view, layers));
             say(format!("render  1200x900, {n} {name}, {} centroids: {t:.2} ms", a.counts().shown));
         }
         if n == 100_000 {
-            render_parts(now_ms, &mut pm, &a, &view, say);
+            render_parts(now_ms, &mut raster, &mut pm, &a, &view, say);
         }
     }
 }
 
 /// The full frame's parts: building its marks, drawing them all, and each kind of mark on its own
-/// (medians of 5).
+/// (medians of 5), with `raster` (held across the frames, after two untimed ones).
 fn render_parts(
     now_ms: &dyn Fn() -> f64,
+    raster: &mut render::Rasterizer,
     pm: &mut tiny_skia::Pixmap,
     a: &Analysis,
     view: &render::View,
@@ -238,12 +242,15 @@ fn render_parts(
         ("labels", |m| matches!(m, Mark::Text { .. })),
         ("lines", |m| matches!(m, Mark::Lines { .. })),
     ];
-    let all = median_ms(now_ms, 5, || render::rasterize(pm, &marks));
+    for _ in 0..2 {
+        raster.rasterize(pm, &marks);
+    }
+    let all = median_ms(now_ms, 5, || raster.rasterize(pm, &marks));
     let mut line = format!("render parts  100000 particles + lines: marks {build:.2} ms, rasterize {all:.2} (");
     for (name, is) in kinds {
         let t = median_ms(now_ms, 5, || {
             for m in marks.iter().filter(|m| is(m)) {
-                render::rasterize_one(pm, m);
+                raster.rasterize_one(pm, m);
             }
         });
         line.push_str(&format!("{}{name} {t:.2}", if name == "fan" { "" } else { ", " }));

@@ -500,7 +500,7 @@ mod tests {
             }
             for a in angles {
                 // The nearest object within 1° of the beam, in the rig frame.
-                let (s, c) = (-pose.heading_deg).to_radians().sin_cos();
+                let (s, c) = crate::geometry::sin_cos_deg(-pose.heading_deg);
                 let mut d = 0.0;
                 for o in objects {
                     let (dx, dy) = (o.x - pose.x, o.y - pose.y);

@@ -1,7 +1,7 @@
 //! Exports of an analysis: the clusters as CSV and as JSON.
 //!
-//! The CLI prints these and the page will offer them as downloads, so both always write the
-//! same bytes for the same analysis.
+//! The CLI prints these and the page offers them as downloads, so both always write the same
+//! bytes for the same analysis.
 
 use crate::analysis::{Analysis, Group, SweepLabel};
 use crate::log::Log;
@@ -148,33 +148,51 @@ pub struct ClustersJson<'a> {
 /// The `parameters` of [`ClustersJson`].
 #[derive(Debug, serde::Serialize)]
 pub struct JsonParameters {
+    /// The join threshold, cm.
     pub threshold_cm: f64,
+    /// The minimum weight of a shown cluster.
     pub min_weight: u32,
+    /// The clustering method.
     pub method: crate::cluster::Method,
+    /// Which sweeps were clustered together.
     pub scope: crate::analysis::Scope,
+    /// Linkage's density rule (1 = plain single linkage).
     pub min_neighbours: u32,
+    /// Where each cluster's object is placed.
     pub estimate: crate::cluster::Estimator,
 }
 
 /// The `input` of [`ClustersJson`]: the decoder's counts.
 #[derive(Debug, serde::Serialize)]
 pub struct JsonInput<'a> {
+    /// Polar readings or Cartesian points (none for an empty source).
     pub format: Option<String>,
+    /// The dialect decoded (the one detected, under `auto`).
     pub dialect: &'a str,
+    /// Records (lines) read.
     pub lines: u64,
+    /// Polar readings, with or without an echo.
     pub readings: u64,
+    /// Polar readings without an echo.
     pub no_echo: u64,
+    /// Cartesian points.
     pub points: u64,
+    /// Rejected records.
     pub bad_lines: u64,
+    /// Sweeps analysed.
     pub sweeps: usize,
+    /// Particles (readings with an echo, and points) clustered.
     pub particles: usize,
 }
 
 /// One of [`ClustersJson`]'s bad lines.
 #[derive(Debug, serde::Serialize)]
 pub struct JsonBadLine {
+    /// Its 1-based line number.
     pub line: u64,
+    /// Why it was rejected.
     pub reason: String,
+    /// Its bytes, escaped as text.
     pub raw: String,
 }
 

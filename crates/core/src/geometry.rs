@@ -3,6 +3,11 @@
 //! Convention (fixed for the whole crate): the sensor is at the origin, bearings are in degrees,
 //! 0° points along +x (to the right), angles grow counter-clockwise, so 90° is +y (straight ahead).
 //! Ranges and coordinates are in centimetres.
+//!
+//! The same bits natively and in the browser: the platform's maths functions differ between
+//! glibc (the CLI) and Rust's port of musl's libm (wasm32), so none is called here. Sine and
+//! cosine are [`sin_cos_deg`]'s own; `atan2` and `hypot` are the `libm` crate's (portable Rust,
+//! the same code on every target); square roots are the CPU's, correctly rounded everywhere.
 
 use serde::Serialize;
 
@@ -17,6 +22,11 @@ use serde::Serialize;
 /// of 90° come out exact (`sin 180° = 0`), and the result is within 2 ulp of the correctly
 /// rounded value. A servo steps in whole degrees, so nearly every bearing is one of a few
 /// hundred values: those are looked up in a table made once.
+///
+/// Why not the `libm` crate's `sin` and `cos`, as for `atan2` and `hypot` (which would also
+/// give the same bits everywhere): the reduction here is exact in degrees, so multiples of 90°
+/// come out exact and a servo's whole degrees hit the table, and the digest test below pins
+/// these bits; a radian reduction of `deg.to_radians()` would round the angle first.
 ///
 /// ```
 /// use sonarmap_core::geometry::sin_cos_deg;
@@ -97,19 +107,20 @@ fn sin_cos_small(t: f64) -> (f64, f64) {
 /// The length of `(dx, dy)`: the root of the sum of squares. A square root is correctly rounded
 /// on every platform (unlike `hypot`, whose last bit differs between C libraries and Rust's
 /// wasm maths), so the page and the CLI agree to the bit; it is also several times cheaper.
-/// `hypot` is kept for the lengths whose squares would overflow or underflow.
+/// The `libm` crate's `hypot` (portable: the same bits on every platform) is kept for the
+/// lengths whose squares would overflow or underflow.
 ///
 /// ```
-/// assert_eq!(crate::geometry::length(3.0, 4.0), 5.0);
+/// assert_eq!(sonarmap_core::geometry::length(3.0, 4.0), 5.0);
 /// // Squares that would overflow still give the length.
-/// assert!((crate::geometry::length(3e200, 4e200) / 5e200 - 1.0).abs() < 1e-15);
+/// assert!((sonarmap_core::geometry::length(3e200, 4e200) / 5e200 - 1.0).abs() < 1e-15);
 /// ```
 pub fn length(dx: f64, dy: f64) -> f64 {
     let s = dx * dx + dy * dy;
     if s.is_finite() && s > 1e-290 {
         s.sqrt()
     } else {
-        dx.hypot(dy)
+        libm::hypot(dx, dy)
     }
 }
 
@@ -131,7 +142,7 @@ impl Point {
     /// The point at `range` cm along bearing `bearing_deg`.
     ///
     /// ```
-    /// let p = crate::geometry::Point::from_polar(10.0, 90.0);
+    /// let p = sonarmap_core::geometry::Point::from_polar(10.0, 90.0);
     /// assert!(p.x.abs() < 1e-12 && (p.y - 10.0).abs() < 1e-12);
     /// ```
     pub fn from_polar(range: f64, bearing_deg: f64) -> Self {
@@ -144,9 +155,11 @@ impl Point {
         length(self.x, self.y)
     }
 
-    /// Bearing from the sensor in degrees, in `[0, 360)`; 0 for the origin itself.
+    /// Bearing from the sensor in degrees, in `[0, 360)`; 0 for the origin itself. The
+    /// arctangent is the `libm` crate's, so a point's bearing has the same bits natively and in
+    /// the browser (the platforms' own `atan2`s differ in the last bit).
     pub fn bearing_deg(self) -> f64 {
-        let b = self.y.atan2(self.x).to_degrees();
+        let b = libm::atan2(self.y, self.x).to_degrees();
         if b < 0.0 {
             // `b + 360` can round up to exactly 360 for tiny negative angles.
             let wrapped = b + 360.0;
@@ -219,6 +232,42 @@ mod tests {
             }
         }
         assert_eq!(digest, 0x44a9_6d16_1a0f_f066, "digest {digest:#x}");
+    }
+
+    /// The functions taken from the `libm` crate give these bits natively and in the browser
+    /// (where the platforms' own differ): bearings of points (every Cartesian particle's and
+    /// every cluster's), the overflow-safe length, and the simulator's logarithm.
+    #[test]
+    #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+    fn the_portable_maths_gives_the_same_bits_everywhere() {
+        let points = [
+            Point::new(3.0, 4.0),
+            Point::new(-12.5, 7.25),
+            Point::new(100.0, -0.001),
+            Point::new(-1e-3, -250.0),
+            Point::new(57.3, 57.3),
+            // glibc's atan2 gives this one's arctangent an ulp away from the libm crate's.
+            Point::new(-387.91, -218.9),
+        ];
+        let bits: Vec<u64> = points.iter().map(|p| p.bearing_deg().to_bits()).collect();
+        let want = [
+            0x404a_90a7_31a6_1dc4u64, // 53.13010235415598°
+            0x4062_bc5c_4c4b_81e7,
+            0x4076_7ffd_a735_d021,
+            0x4070_dfff_0faf_200d,
+            0x4046_8000_0000_0000, // 45° exactly
+            0x406a_2df6_3510_69c6,
+        ];
+        assert_eq!(bits, want, "bearings {bits:x?}");
+        let mut digest = 0xcbf2_9ce4_8422_2325u64; // FNV-1a
+        for k in 1..=20_000i32 {
+            let v = f64::from(k) * 0.0371;
+            let p = Point::from_polar(v * 3.0, v * 17.0);
+            for b in [Point::new(p.x, p.y + 0.5).bearing_deg(), length(3e200 * v, 4e200), libm::log(v)] {
+                digest = (digest ^ b.to_bits()).wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        }
+        assert_eq!(digest, 0xd26c_cbc6_3a6a_b987, "digest {digest:#x}");
     }
 
     #[test]

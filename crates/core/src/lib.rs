@@ -1,4 +1,4 @@
-//! # sonarmap
+//! # sonarmap-core
 //!
 //! Turns a rotating hobby sonar (an HC-SR04 on a servo) into a map of objects. Every reading is a
 //! *detection particle* (range, bearing); the particles of a sweep are grouped into clusters when
@@ -10,38 +10,34 @@
 //! ```text
 //! bytes ─decode─▶ records ─log─▶ readings ─sweep─▶ sweeps ─▶ particles ─cluster─▶ clusters
 //!                                                                          │
-//!                            export (CSV, JSON) ◀─ analysis ─▶ render (tiny-skia Pixmap)
+//!                            export (CSV, JSON) ◀─ analysis ─▶ (sonarmap-render: the map)
 //! ```
 //!
 //! ## Modules, lowest first (a module uses only those above it)
 //!
 //! | module | holds |
 //! |---|---|
-//! | [`numfmt`] | number formatting shared by exports, recordings and labels |
-//! | [`geometry`] | points, polar ↔ Cartesian, the paper's particle distance (eq. 2) |
+//! | [`numfmt`] | numbers as text both ways: the formatting of exports, recordings and labels, and the one float reader |
+//! | [`geometry`] | points, polar ↔ Cartesian, the paper's particle distance (eq. 2); maths with the same bits on every platform |
 //! | [`reading`] | readings (angle, maybe an echo) and particles |
+//! | [`pose`] | vantage points: where the rig stood; rig frame → world frame |
+//! | [`truth`] | ground truth: a simulated scene's objects against the clusters found |
 //! | [`decode`] | the sans-IO push decoder: bytes in, records (or bad lines) out |
 //! | [`recording`] | every byte a rig sent with its arrival time; the downloadable session log |
 //! | [`batch`] | decoded records in a compact binary form (worker → page) |
-//! | [`loader`] | a source decoded as it streams in, slice by slice, into batches |
 //! | [`log`] | a decoded source (text or recording): readings or points, sweep marks, bad lines |
+//! | [`loader`] | a source decoded as it streams in, slice by slice, into batches |
 //! | [`sweep`] | splitting readings into servo sweeps at direction changes |
-//! | [`pose`] | vantage points: where the rig stood; rig frame → world frame |
 //! | [`cluster`] | the sweep and linkage methods, parameters, estimates |
+//! | [`demo`] | the built-in demo sweep |
 //! | [`analysis`] | a log grouped by sweep and clustered; what the CLI and page share |
 //! | [`explain`] | the sweep method one comparison at a time (the page's explain mode) |
 //! | [`export`] | CSV and JSON of an analysis |
-//! | [`render`] | the map drawn into a tiny-skia pixmap (grid, particles, lines, centroids, labels) |
-//! | [`truth`] | ground truth: a simulated scene's objects against the clusters found |
-//! | [`bench`](mod@bench) | the benchmark suite and its reproducible inputs (native and in the browser) |
-//! | [`demo`] | the built-in demo sweep |
-//! | [`sim`] | the simulated rig: a scene, an HC-SR04-like sensor model, a servo writing a dialect's bytes |
-//! | [`session`] | what the page shows: a source, its analysis, the controls' values |
-//! | [`settings`] | the page's settings as a query string (reloads, share links) |
-//! | [`settings_query`] | reading them from a query string (its own module: see page/lib.rs) |
-//! | [`session_file`] | data + settings + poses in one file that reopens to the same view |
-//! | `fuzzing` (hidden) | the invariant checks of the fuzz targets (`fuzz/`), replayed by `cargo test` |
-//! | `web` (wasm32 only) | the browser shell: the only code that touches the DOM and canvas (the page's module builds it in `page/`) |
+//!
+//! Inside a module with children the same holds between siblings (`decode::text` uses
+//! `decode::config`, never the other way). The layers above this crate are crates of their own
+//! (see ARCHITECTURE.md): `sonarmap-render` (the map drawn), `sonarmap-sim` (the simulated rig),
+//! `sonarmap-state` (the page's session and settings), `sonarmap-web` (the browser shell).
 //!
 //! The native command-line tool (`src/main.rs`, `src/cli/`) is a thin user of the same core, so
 //! the page and the CLI give identical results. Nothing here reads a clock or does I/O.
@@ -62,3 +58,8 @@ pub mod reading;
 pub mod recording;
 pub mod sweep;
 pub mod truth;
+
+// The wasm32 tests (`cargo test --target wasm32-unknown-unknown --lib`) run in a headless
+// browser, where the page runs: the bit-for-bit tests compare its results with the native ones.
+#[cfg(all(test, target_arch = "wasm32"))]
+wasm_bindgen_test::wasm_bindgen_test_configure!(run_in_browser);

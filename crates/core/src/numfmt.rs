@@ -1,4 +1,8 @@
-//! Number formatting shared by exports, recordings and map labels.
+//! Numbers as text, both ways: the formatting shared by exports, recordings and map labels, and
+//! the one float reader of the decoder, the decoder settings, recordings and the page's controls.
+//!
+//! The lowest module of the crate: it uses no other, so everything that reads or writes a
+//! number may use it.
 
 /// A number with up to `decimals` decimals: trailing zeros and a lone `.` dropped, never `-0`.
 ///
@@ -22,14 +26,20 @@ pub fn fmt_num(v: f64, decimals: usize) -> String {
 }
 
 /// A decimal number read the way `str::parse::<f64>` reads it: the same strings accepted, the
-/// same value (the nearest `f64`) returned.
+/// same value (the nearest `f64`) returned. The numbers a rig or a control writes
+/// (`-?digits[.digits]`) take a quick path (the digits and a power of ten, one correctly
+/// rounded division); the rest go to `str::parse`, or in the page to its host's reader.
 ///
-/// Why not `parse` itself: in the page it is the only caller of the standard library's float
-/// parser, whose code and tables (some 14 kB of the module) the page need not carry, since the
-/// browser has a correctly rounded parser of its own. So on wasm32 the text is checked against
-/// the standard library's grammar here ([`rust_float_syntax`]) and its value taken from
-/// JavaScript's `parseFloat`: both round to nearest, ties to even, so they give the same `f64`
-/// (and the CLI, which uses `parse`, the same results as the page).
+/// Why a host reader: the standard library's float parser carries a 128-bit power-of-five
+/// table and its code, 13 kB of the page's module that compress poorly (about 10 kB of its
+/// gzipped weight), while the browser has a correctly rounded parser of its own. With the
+/// feature `host-float` on wasm32 (the page's module, crates/web, turns it on and supplies the
+/// reader), a string is checked against the standard library's grammar here
+/// ([`rust_float_syntax`]) and its value taken from JavaScript's `parseFloat`: both round to
+/// nearest, ties to even, so they give the same `f64`, and the page reads every number to the
+/// same bits as the CLI (the web crate's browser tests compare the two on halfway cases, range
+/// edges and 40,000 generated strings). The core itself stays free of the browser: the reader
+/// is a plain Rust function the page's crate links in.
 ///
 /// ```
 /// use sonarmap_core::numfmt::parse_f64;
@@ -38,12 +48,73 @@ pub fn fmt_num(v: f64, decimals: usize) -> String {
 /// assert_eq!(parse_f64("1 "), None);
 /// ```
 pub fn parse_f64(s: &str) -> Option<f64> {
-    // The numbers a rig or a control writes, read here without a call out.
-    if let Some(v) = crate::decode::text::plain_decimal(s) {
+    if let Some(v) = plain_decimal(s) {
         return Some(v);
     }
-    s.parse().ok()
+    #[cfg(not(all(target_arch = "wasm32", feature = "host-float")))]
+    {
+        s.parse().ok()
+    }
+    #[cfg(all(target_arch = "wasm32", feature = "host-float"))]
+    {
+        match rust_float_syntax(s)? {
+            // SAFETY: the page's crate defines this function with exactly this signature (see
+            // `host::sonarmap_host_parse_decimal` in crates/web); it reads the string and
+            // returns a number, with no other effect.
+            FloatSyntax::Decimal => Some(unsafe { sonarmap_host_parse_decimal(s) }),
+            FloatSyntax::Infinity { negative } => Some(if negative { f64::NEG_INFINITY } else { f64::INFINITY }),
+            FloatSyntax::NaN => Some(f64::NAN),
+        }
+    }
 }
+
+#[cfg(all(target_arch = "wasm32", feature = "host-float"))]
+extern "Rust" {
+    /// The host's decimal reader (JavaScript's `parseFloat` in the page), for a string that
+    /// [`rust_float_syntax`] found to be a decimal. Defined by the crate that turns the feature
+    /// `host-float` on; linking fails without it.
+    fn sonarmap_host_parse_decimal(s: &str) -> f64;
+}
+
+/// The number a rig prints (`-?digits[.digits]`, at most 15 digits), read quickly; `None` for
+/// anything else, which the library's parser then reads. The digits as an integer and the power
+/// of ten are both exact doubles, so their one division is correctly rounded: the same value
+/// `str::parse` gives, at a fraction of its cost (it was a fifth of decoding).
+pub(crate) fn plain_decimal(s: &str) -> Option<f64> {
+    plain_decimal_bytes(s.as_bytes())
+}
+
+/// [`plain_decimal`] of bytes (the decoder reads fields straight from the bytes it framed).
+#[inline]
+pub(crate) fn plain_decimal_bytes(b: &[u8]) -> Option<f64> {
+    let (negative, b) = match b {
+        [b'-', rest @ ..] => (true, rest),
+        b => (false, b),
+    };
+    if b.is_empty() || b.len() > 16 {
+        return None;
+    }
+    let (mut m, mut digits, mut decimals, mut dot) = (0u64, 0usize, 0usize, false);
+    for &c in b {
+        if c.is_ascii_digit() {
+            m = m * 10 + u64::from(c - b'0');
+            digits += 1;
+            decimals += usize::from(dot);
+        } else if c == b'.' && !dot {
+            dot = true;
+        } else {
+            return None;
+        }
+    }
+    if digits == 0 || digits > 15 {
+        return None;
+    }
+    let v = m as f64 / POW10[decimals];
+    Some(if negative { -v } else { v })
+}
+
+/// Powers of ten that doubles hold exactly.
+const POW10: [f64; 16] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15];
 
 /// What [`rust_float_syntax`] found a string to be.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -51,7 +122,10 @@ pub enum FloatSyntax {
     /// Digits, with an optional sign, point and exponent: `-1.5e3`, `.5`, `2.`.
     Decimal,
     /// `inf` or `infinity`, in any case, with an optional sign.
-    Infinity { negative: bool },
+    Infinity {
+        /// Written with a `-`.
+        negative: bool,
+    },
     /// `nan`, in any case, with an optional sign.
     NaN,
 }
@@ -60,7 +134,7 @@ pub enum FloatSyntax {
 /// `infinity` or `nan` (any case), or digits with an optional `.` (at least one digit on either
 /// side of it) and an optional exponent (`e` or `E`, an optional sign, at least one digit).
 /// Nothing else: no spaces, no `_`, no hexadecimal. A decimal's grammar is also JavaScript's
-/// (`parseFloat` reads such a string whole), which [`parse_f64`] relies on.
+/// (`parseFloat` reads such a string whole).
 pub fn rust_float_syntax(s: &str) -> Option<FloatSyntax> {
     let b = s.as_bytes();
     let (negative, b) = match b.first() {
@@ -99,10 +173,29 @@ pub fn rust_float_syntax(s: &str) -> Option<FloatSyntax> {
     (i == b.len()).then_some(FloatSyntax::Decimal)
 }
 
-// Native only: proptest is a native dev-dependency (the page's reader is checked against std in
-// the browser by tests/web.rs).
-#[cfg(all(test, not(target_arch = "wasm32")))]
+#[cfg(test)]
 mod tests {
+    use super::*;
+
+    #[test]
+    #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+    fn the_quick_reader_agrees_with_the_library() {
+        for s in ["0", "-0", "12", "123.4", "-5.25", "0.1", ".5", "5.", "-.5", "999999999999999", "0.00000000000001"] {
+            assert_eq!(plain_decimal(s).map(f64::to_bits), s.parse::<f64>().ok().map(f64::to_bits), "{s}");
+            assert_eq!(parse_f64(s).map(f64::to_bits), s.parse::<f64>().ok().map(f64::to_bits), "{s}");
+        }
+        for s in ["", "-", ".", "1.2.3", "1e3", "+5", "1 2", "9999999999999999", "١٢"] {
+            assert_eq!(plain_decimal(s), None, "{s}");
+        }
+        for s in ["1e3", "+5", "9999999999999999", "inf", "-NaN", "1 2", ""] {
+            assert_eq!(parse_f64(s).map(f64::to_bits), s.parse::<f64>().ok().map(f64::to_bits), "{s}");
+        }
+    }
+}
+
+// Native only: proptest is a native dev-dependency.
+#[cfg(all(test, not(target_arch = "wasm32")))]
+mod properties {
     use super::*;
     use proptest::prelude::*;
 

@@ -48,7 +48,12 @@ pub enum RecordingError {
     /// Written by a newer sonarmap.
     NewerVersion(String),
     /// A line that is neither metadata nor a well-formed chunk.
-    BadLine { line: usize, why: String },
+    BadLine {
+        /// Its 1-based line number.
+        line: usize,
+        /// What is wrong with it.
+        why: String,
+    },
 }
 
 impl fmt::Display for RecordingError {

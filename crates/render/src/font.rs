@@ -7,10 +7,15 @@
 //! glyph is visible rather than silently dropped.
 //!
 //! A map draws a thousand labels of the same ten digits, so in thin strokes each glyph is drawn
-//! once per size, opacity and quarter-pixel position into a patch of opacities, kept, and
-//! stamped from then on: a fifth of the time of drawing every stroke of every label.
+//! once per size, opacity and quarter-pixel position into a patch of opacities, kept
+//! (by the [`Rasterizer`](crate::Rasterizer) that draws the labels), and stamped from then on: a fifth
+//! of the time of drawing every stroke of every label.
 
 use tiny_skia::Pixmap;
+
+use crate::patch::Patch;
+use crate::stroke::Coverage;
+use crate::wu::MAX_LINE_WIDTH;
 
 /// Where the anchor point sits on the text's baseline.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -136,12 +141,32 @@ pub fn text_width(text: &str, size_px: f32) -> f32 {
 
 /// Draws `text` with its baseline at `y` and cap height `size_px`, in the opaque `colour` at
 /// opacity `alpha`.
+///
+/// For a one-off label: it starts with no glyph patches (see [`crate::Rasterizer`], which keeps
+/// them from label to label and frame to frame; the pixels are the same either way).
 #[allow(clippy::too_many_arguments)]
 pub fn draw_text(
     pixmap: &mut Pixmap,
     text: &str,
     x: f32,
     y: f32,
+    size_px: f32,
+    anchor: Anchor,
+    colour: [u8; 4],
+    alpha: f32,
+) {
+    let caches = (&mut GlyphPatches::default(), &mut Coverage::default());
+    draw_text_with(pixmap, caches, text, (x, y), size_px, anchor, colour, alpha);
+}
+
+/// [`draw_text`] with the glyph patches kept in `patches` and wide strokes' coverage gathered
+/// in `cov`, the text's anchor at `(x, y)`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn draw_text_with(
+    pixmap: &mut Pixmap,
+    (patches, cov): (&mut GlyphPatches, &mut Coverage),
+    text: &str,
+    (x, y): (f32, f32),
     size_px: f32,
     anchor: Anchor,
     colour: [u8; 4],
@@ -155,34 +180,31 @@ pub fn draw_text(
         Anchor::End => x - width,
     };
     let width = (size_px / 7.0).max(1.0);
-    if width <= super::splat::MAX_LINE_WIDTH {
+    if width <= MAX_LINE_WIDTH {
         // Map labels by the thousand, in thin lines: each glyph stamped from its patch of
-        // opacities, drawn once per size, opacity and quarter-pixel position (see `Patches`).
+        // opacities, drawn once per size, opacity and quarter-pixel position (see `GlyphPatches`).
         if !(pen.is_finite() && y.is_finite() && unit.is_finite()) {
             return;
         }
-        PATCHES.with(|patches| {
-            let mut patches = patches.borrow_mut();
-            let set = patches.for_size(size_px, alpha);
-            for c in text.chars() {
-                let (lines, advance) = glyph(c).unwrap_or((BOX, 5.0));
-                let (px, fx) = quarters(pen);
-                let (py, fy) = quarters(y);
-                let patch = set.get(c, fx, fy, || {
-                    let origin = (MARGIN as f32 + fx as f32 / 4.0, set_top(unit) as f32 + fy as f32 / 4.0);
-                    let segments = lines.iter().flat_map(|line| {
-                        line.windows(2).map(move |s| {
-                            let at = |(gx, gy): (f32, f32)| (origin.0 + gx * unit, origin.1 - gy * unit);
-                            (at(s[0]), at(s[1]))
-                        })
-                    });
-                    let (w, h) = patch_size(unit);
-                    super::splat::coverage(w, h, segments, alpha, width)
+        let set = patches.for_size(size_px, alpha);
+        for c in text.chars() {
+            let (lines, advance) = glyph(c).unwrap_or((BOX, 5.0));
+            let (px, fx) = quarters(pen);
+            let (py, fy) = quarters(y);
+            let patch = set.get(c, fx, fy, || {
+                let origin = (MARGIN as f32 + fx as f32 / 4.0, set_top(unit) as f32 + fy as f32 / 4.0);
+                let segments = lines.iter().flat_map(|line| {
+                    line.windows(2).map(move |s| {
+                        let at = |(gx, gy): (f32, f32)| (origin.0 + gx * unit, origin.1 - gy * unit);
+                        (at(s[0]), at(s[1]))
+                    })
                 });
-                super::splat::stamp_coverage(pixmap, patch, px - MARGIN, py - set_top(unit), colour);
-                pen += advance * unit;
-            }
-        });
+                let (w, h) = patch_size(unit);
+                Patch::of_lines(w, h, segments, alpha, width)
+            });
+            patch.stamp(pixmap, px - MARGIN, py - set_top(unit), colour);
+            pen += advance * unit;
+        }
     } else {
         let mut strokes: Vec<Vec<(f32, f32)>> = Vec::new();
         for c in text.chars() {
@@ -192,7 +214,7 @@ pub fn draw_text(
             }
             pen += advance * unit;
         }
-        super::stroke::polylines(pixmap, &strokes, colour, alpha, width);
+        crate::stroke::polylines(pixmap, cov, &strokes, colour, alpha, width);
     }
 }
 
@@ -219,11 +241,12 @@ fn patch_size(unit: f32) -> (i32, i32) {
 }
 
 /// The glyph patches of one label size and opacity, by character and quarter-pixel position.
+#[derive(Clone)]
 struct PatchSet {
     size: u32,
     alpha: u32,
     /// `[slot * 16 + fy * 4 + fx]`, made when first needed.
-    patches: Vec<Option<super::splat::Coverage>>,
+    patches: Vec<Option<Patch>>,
 }
 
 /// Characters with glyphs, each a slot of [`PatchSet::patches`]; the last slot is the box that
@@ -231,29 +254,30 @@ struct PatchSet {
 const SLOTS: &str = "0123456789.-+° cmxyw";
 
 impl PatchSet {
-    fn get(
-        &mut self,
-        c: char,
-        fx: usize,
-        fy: usize,
-        make: impl FnOnce() -> super::splat::Coverage,
-    ) -> &super::splat::Coverage {
+    fn get(&mut self, c: char, fx: usize, fy: usize, make: impl FnOnce() -> Patch) -> &Patch {
         let slot = SLOTS.chars().position(|s| s == c).unwrap_or(SLOTS.chars().count());
         let at = slot * 16 + fy * 4 + fx;
         self.patches[at].get_or_insert_with(make)
     }
 }
 
-/// The patch sets last used, newest last: a map draws its labels at one or two sizes and a few
-/// opacities (fading older sweeps).
-#[derive(Default)]
-struct Patches {
+/// The glyph patches of the label sizes and opacities last used, newest last: a map draws its
+/// labels at one or two sizes and a few opacities (fading older sweeps). A patch is a pure
+/// function of its glyph, size, opacity and quarter-pixel position, so what is kept never
+/// changes the pixels; past [`GlyphPatches::KEPT`] sizes and opacities the oldest is dropped.
+#[derive(Clone, Default)]
+pub(crate) struct GlyphPatches {
     sets: Vec<PatchSet>,
 }
 
-impl Patches {
+impl GlyphPatches {
     /// Sets kept; the oldest is dropped past this.
     const KEPT: usize = 6;
+
+    /// How many label sizes and opacities have patches kept.
+    pub(crate) fn kept(&self) -> usize {
+        self.sets.len()
+    }
 
     fn for_size(&mut self, size_px: f32, alpha: f32) -> &mut PatchSet {
         let key = (size_px.to_bits(), alpha.to_bits());
@@ -275,10 +299,6 @@ impl Patches {
         };
         &mut self.sets[at]
     }
-}
-
-thread_local! {
-    static PATCHES: std::cell::RefCell<Patches> = std::cell::RefCell::default();
 }
 
 #[cfg(test)]
@@ -322,7 +342,7 @@ mod tests {
                     .extend(lines.iter().map(|l| l.iter().map(|&(gx, gy)| (pen + gx * unit, y - gy * unit)).collect()));
                 pen += advance * unit;
             }
-            super::super::splat::lines(&mut direct, &strokes, [240, 200, 90, 255], alpha, (size / 7.0).max(1.0));
+            crate::wu::lines(&mut direct, &strokes, [240, 200, 90, 255], alpha, (size / 7.0).max(1.0));
             let ink = |pm: &Pixmap| -> f64 {
                 pm.data()
                     .chunks_exact(4)

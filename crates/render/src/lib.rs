@@ -1,7 +1,9 @@
 //! The map, drawn by the core into a tiny-skia [`Pixmap`].
 //!
-//! One function, [`render`], draws every map the product shows — the page's canvas, the CLI's
-//! images, the render tests — so they cannot drift apart. It draws, back to front: the polar
+//! One function, [`Rasterizer::render`] (or [`render`] for a one-off image), draws every map the
+//! product shows — the page's canvas, the CLI's images, the render tests — so they cannot drift
+//! apart. A frame loop holds a [`Rasterizer`]: it keeps the tables a frame works out (see its
+//! doc) for the next frame, so the steady state is fast. It draws, back to front: the polar
 //! grid (range rings labelled in cm, bearing spokes every 30°), detection lines from the sensor to
 //! each particle (as in the paper's figures), the particles (coloured by their shown cluster,
 //! grey when their cluster is below the minimum weight), each shown cluster's centroid as a disc
@@ -10,19 +12,36 @@
 //! Everything is drawn opaque over an opaque background, so the premultiplied pixmap is also
 //! straight alpha; [`to_straight_rgba`] demultiplies anyway, so a future translucent background
 //! stays correct on a canvas.
+//!
+//! The rasteriser's modules, one job each: `blend` (pixel arithmetic; `lanes`, its wasm SIMD),
+//! `wu` (thin lines), `fan` and `dense` (detection lines, one by one or as a density), `disc` and
+//! `stamp` (discs, row by row or stamped), `patch` (stamped opacity patches, for `font`'s
+//! labels), `stroke` (wide strokes and large discs) and `rasterizer` (the caches, and which path
+//! draws each mark).
 
+mod blend;
+mod disc;
+mod fan;
 pub mod font;
-mod splat;
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+mod lanes;
+mod patch;
+mod rasterizer;
+mod stamp;
 mod stroke;
-
-pub use splat::Ray;
 pub mod style;
 pub mod svg;
+#[cfg(test)]
+mod testing;
 pub mod view;
+mod wu;
+
+pub use fan::Ray;
+pub use rasterizer::Rasterizer;
 
 use tiny_skia::Pixmap;
 
-use font::{draw_text, Anchor};
+use font::Anchor;
 use sonarmap_core::analysis::{Analysis, Group};
 use sonarmap_core::geometry::Point;
 use sonarmap_core::reading::Particle;
@@ -139,8 +158,12 @@ pub fn fit_view(analysis: &Analysis, width: u32, height: u32, dpr: f32) -> View 
 }
 
 /// Draws `analysis` into `pixmap` with `view` (whose size should match the pixmap's).
+///
+/// For one-off drawings (an exported image): it draws with a fresh [`Rasterizer`], whose caches
+/// are dropped after the call. A frame loop should hold a [`Rasterizer`] and call
+/// [`Rasterizer::render`] (the same pixels, without recomputing the caches every frame).
 pub fn render(pixmap: &mut Pixmap, analysis: &Analysis, view: &View, layers: Layers) {
-    rasterize(pixmap, &marks(analysis, view, layers));
+    Rasterizer::new().render(pixmap, analysis, view, layers);
 }
 
 /// The view of an exported map `width` × `height` px: marks and text scale with the size
@@ -196,7 +219,7 @@ pub enum Mark {
         /// Where every line starts.
         origin: (f32, f32),
         /// The lines.
-        rays: Vec<splat::Ray>,
+        rays: Vec<Ray>,
         /// Stroke width, device px.
         width: f32,
     },
@@ -268,51 +291,11 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
     if let Some(beam) = layers.beam.or(live_beam).filter(|_| layers.beam_cone) {
         out.push(beam_mark(view, &beam));
     }
-    // Every visible particle's colour, group by group.
-    let mut coloured_groups = Vec::with_capacity(visible.len());
-    for &(g, opacity) in &visible {
-        // Each particle's colour: its shown cluster's, or grey.
-        let base = if layers.raw { style::LABEL } else { style::HIDDEN };
-        let mut colours = vec![base; g.particles.len()];
-        match explained {
-            Some((eg, step, t)) if std::ptr::eq(eg, g) => {
-                for s in sonarmap_core::explain::steps(&g.particles, t).iter().take(step + 1) {
-                    colours[s.index] = style::cluster_colour(s.cluster + 1);
-                }
-            }
-            _ => {
-                for c in g.clusters.iter().filter(|c| c.shown && !layers.raw) {
-                    for &m in &c.members {
-                        colours[m as usize] = style::cluster_colour(c.id);
-                    }
-                }
-            }
-        }
-        let coloured: Vec<(&Particle, [u8; 4])> = g.particles.iter().zip(colours).collect();
-        coloured_groups.push((coloured, opacity));
-    }
+    let coloured_groups = colour_particles(&visible, explained, layers.raw);
     // The detection lines, one fan per vantage point (the last: the view's sensor), under all
     // the particles.
     if layers.lines {
-        // Each fan's size first: a hundred thousand rays pushed one by one would be copied
-        // over and over as their vector grows.
-        let mut sizes = vec![0usize; origins.len() + 1];
-        for (coloured, _) in &coloured_groups {
-            for (p, _) in coloured {
-                sizes[(p.vantage as usize).min(origins.len())] += 1;
-            }
-        }
-        let mut fans: Vec<Vec<splat::Ray>> = sizes.into_iter().map(Vec::with_capacity).collect();
-        for (coloured, opacity) in &coloured_groups {
-            for &(p, colour) in coloured {
-                let k = (p.vantage as usize).min(origins.len());
-                fans[k].push(splat::Ray { end: view.to_px(p.pos), colour, alpha: 0.28 * opacity });
-            }
-        }
-        for (k, rays) in fans.into_iter().enumerate().filter(|(_, rays)| !rays.is_empty()) {
-            let origin = origins.get(k).copied().unwrap_or(view.origin);
-            out.push(Mark::Fan { origin, rays, width: d });
-        }
+        out.extend(detection_fans(view, &origins, &coloured_groups));
     }
     for (coloured, opacity) in &coloured_groups {
         let opacity = *opacity;
@@ -367,30 +350,7 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
 
     // The highlighted cluster: its members ringed, its centroid outlined boldly.
     if let Some((label, id)) = layers.highlight.filter(|_| !layers.raw) {
-        if let Some((g, c)) = visible
-            .iter()
-            .find(|(g, _)| g.sweep == label)
-            .and_then(|(g, _)| g.clusters.iter().find(|c| c.id == id).map(|c| (g, c)))
-        {
-            let centres = c.members.iter().map(|&m| view.to_px(g.particles[m as usize].pos)).collect();
-            out.push(Mark::Discs {
-                centres,
-                radius: 4.0 * d,
-                colour: style::INK,
-                alpha: 1.0,
-                filled: false,
-                outline: Some((style::INK, 1.5 * d)),
-            });
-            let r = style::centroid_radius(c.weight) * d + 4.0 * d;
-            out.push(Mark::Discs {
-                centres: vec![view.to_px(c.centroid)],
-                radius: r,
-                colour: style::INK,
-                alpha: 1.0,
-                filled: false,
-                outline: Some((style::SWEEP, 2.5 * d)),
-            });
-        }
+        out.extend(highlight_marks(view, &visible, label, id));
     }
 
     if let Some(b) = layers.sweep_angle {
@@ -415,6 +375,107 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
     let centres = if origins.is_empty() { vec![view.origin] } else { origins };
     out.push(Mark::Discs { centres, radius: 4.0 * d, colour: style::INK, alpha: 1.0, filled: true, outline: None });
     out
+}
+
+/// A visible group's particles with their colours, and the group's opacity.
+type Coloured<'a> = (Vec<(&'a Particle, [u8; 4])>, f32);
+
+/// Every visible particle's colour, group by group: its shown cluster's, or grey (`raw`: all in
+/// the label colour); in the group `explained` (its clustering shown up to a step, at a
+/// threshold), the clusters made so far.
+// Inlined into `marks_over`, as is `detection_fans` (called once a frame): on their own, building
+// a hundred thousand rays measured a tenth slower natively.
+#[inline(always)]
+fn colour_particles<'a>(
+    visible: &[(&'a Group, f32)],
+    explained: Option<(&Group, usize, f64)>,
+    raw: bool,
+) -> Vec<Coloured<'a>> {
+    let mut coloured_groups = Vec::with_capacity(visible.len());
+    for &(g, opacity) in visible {
+        // Each particle's colour: its shown cluster's, or grey.
+        let base = if raw { style::LABEL } else { style::HIDDEN };
+        let mut colours = vec![base; g.particles.len()];
+        match explained {
+            Some((eg, step, t)) if std::ptr::eq(eg, g) => {
+                for s in sonarmap_core::explain::steps(&g.particles, t).iter().take(step + 1) {
+                    colours[s.index] = style::cluster_colour(s.cluster + 1);
+                }
+            }
+            _ => {
+                for c in g.clusters.iter().filter(|c| c.shown && !raw) {
+                    for &m in &c.members {
+                        colours[m as usize] = style::cluster_colour(c.id);
+                    }
+                }
+            }
+        }
+        let coloured: Vec<(&Particle, [u8; 4])> = g.particles.iter().zip(colours).collect();
+        coloured_groups.push((coloured, opacity));
+    }
+    coloured_groups
+}
+
+/// The detection lines of the coloured particles, one fan per vantage point at `origins` (the
+/// last: the view's sensor, for particles of no known vantage point).
+#[inline(always)]
+fn detection_fans(view: &View, origins: &[(f32, f32)], coloured_groups: &[Coloured]) -> Vec<Mark> {
+    // Each fan's size first: a hundred thousand rays pushed one by one would be copied
+    // over and over as their vector grows.
+    let mut sizes = vec![0usize; origins.len() + 1];
+    for (coloured, _) in coloured_groups {
+        for (p, _) in coloured {
+            sizes[(p.vantage as usize).min(origins.len())] += 1;
+        }
+    }
+    let mut fans: Vec<Vec<Ray>> = sizes.into_iter().map(Vec::with_capacity).collect();
+    for (coloured, opacity) in coloured_groups {
+        for &(p, colour) in coloured {
+            let k = (p.vantage as usize).min(origins.len());
+            fans[k].push(Ray { end: view.to_px(p.pos), colour, alpha: 0.28 * opacity });
+        }
+    }
+    let width = view.dpr;
+    let fans = fans.into_iter().enumerate().filter(|(_, rays)| !rays.is_empty());
+    fans.map(|(k, rays)| Mark::Fan { origin: origins.get(k).copied().unwrap_or(view.origin), rays, width }).collect()
+}
+
+/// The cluster `id` of the visible sweep `label`, highlighted: its members ringed, its centroid
+/// outlined boldly (nothing if it is not shown).
+fn highlight_marks(
+    view: &View,
+    visible: &[(&Group, f32)],
+    label: sonarmap_core::analysis::SweepLabel,
+    id: u32,
+) -> Vec<Mark> {
+    let d = view.dpr;
+    let Some((g, c)) = visible
+        .iter()
+        .find(|(g, _)| g.sweep == label)
+        .and_then(|(g, _)| g.clusters.iter().find(|c| c.id == id).map(|c| (g, c)))
+    else {
+        return Vec::new();
+    };
+    let centres = c.members.iter().map(|&m| view.to_px(g.particles[m as usize].pos)).collect();
+    let r = style::centroid_radius(c.weight) * d + 4.0 * d;
+    vec![
+        Mark::Discs {
+            centres,
+            radius: 4.0 * d,
+            colour: style::INK,
+            alpha: 1.0,
+            filled: false,
+            outline: Some((style::INK, 1.5 * d)),
+        },
+        Mark::Discs {
+            centres: vec![view.to_px(c.centroid)],
+            radius: r,
+            colour: style::INK,
+            alpha: 1.0,
+            filled: false,
+            outline: Some((style::SWEEP, 2.5 * d)),
+        },
+    ]
 }
 
 /// A simulated scene's true objects, drawn faintly: round objects as circles, boxes and walls
@@ -533,33 +594,20 @@ fn grid_marks(view: &View) -> Vec<Mark> {
 }
 
 /// Draws `marks` into `pixmap` over the map's background.
+///
+/// For one-off drawings: a fresh [`Rasterizer`] each call (see [`render`]); a frame loop should
+/// hold one and call [`Rasterizer::rasterize`].
 pub fn rasterize(pixmap: &mut Pixmap, marks: &[Mark]) {
-    splat::fill(pixmap, style::BACKGROUND);
-    for m in marks {
-        rasterize_one(pixmap, m);
-    }
+    Rasterizer::new().rasterize(pixmap, marks);
 }
 
 /// Draws one mark.
+///
+/// For one-off drawings: a fresh [`Rasterizer`] each call (see [`render`]), so a dense fan or a
+/// label pays for its tables every time; drawing marks one by one should go through a held
+/// [`Rasterizer::rasterize_one`].
 pub fn rasterize_one(pixmap: &mut Pixmap, m: &Mark) {
-    {
-        match m {
-            Mark::Lines { paths, colour, alpha, width } if *width <= splat::MAX_LINE_WIDTH => {
-                splat::lines(pixmap, paths, *colour, *alpha, *width);
-            }
-            Mark::Fan { origin, rays, width } => splat::fan(pixmap, *origin, rays, *width),
-            Mark::Discs { centres, radius, colour, alpha, filled, outline } if *radius <= splat::MAX_DISC_RADIUS => {
-                splat::discs(pixmap, centres, *radius, *colour, *alpha, *filled, *outline);
-            }
-            Mark::Lines { paths, colour, alpha, width } => stroke::polylines(pixmap, paths, *colour, *alpha, *width),
-            Mark::Discs { centres, radius, colour, alpha, filled, outline } => {
-                stroke::discs(pixmap, centres, *radius, *colour, *alpha, *filled, *outline);
-            }
-            Mark::Text { at, text, size, anchor, colour, alpha } => {
-                draw_text(pixmap, text, at.0, at.1, *size, *anchor, *colour, *alpha);
-            }
-        }
-    }
+    Rasterizer::new().rasterize_one(pixmap, m);
 }
 
 /// Copies `pixmap` as straight-alpha RGBA (what a canvas `ImageData` wants) into `out`.

@@ -1,6 +1,6 @@
 //! Wide strokes and large discs, drawn from each pixel's distance to the shape.
 //!
-//! The fast paths in `splat` draw thin lines and small discs: nearly every mark of a map. What
+//! The fast paths ([`crate::wu`], [`crate::disc`]) draw thin lines and small discs: nearly every mark of a map. What
 //! is left is a few marks a frame: the live sweep line and the true outlines on high-density
 //! screens, labels at projector sizes, centroid discs when zoomed far in. They used to go
 //! through tiny-skia's general path rasteriser, which was a sixth of the page's module for
@@ -11,12 +11,13 @@
 //! self-overlaps are inked once, as a stroked path's are. Only the rows and columns a shape can
 //! reach are visited, so the cost follows the ink, not the canvas.
 
-use std::cell::RefCell;
-
 use tiny_skia::Pixmap;
 
-/// Coverage of one mark, gathered before it is blended once.
-struct Coverage {
+/// Coverage of one mark, gathered before it is blended once: one buffer the size of the pixmap,
+/// reused from mark to mark (and, held by a [`crate::Rasterizer`], from frame to frame). A mark
+/// leaves it all zeros; a pixmap of another size refits it.
+#[derive(Clone, Default)]
+pub(crate) struct Coverage {
     w: i32,
     h: i32,
     /// Per pixel, in 255ths (a byte a pixel: a quarter of the pixmap's size at most).
@@ -25,12 +26,12 @@ struct Coverage {
     spans: Vec<(i32, i32)>,
 }
 
-thread_local! {
-    /// One buffer, reused: a mark leaves it all zeros.
-    static COVERAGE: RefCell<Coverage> = const { RefCell::new(Coverage { w: 0, h: 0, cov: Vec::new(), spans: Vec::new() }) };
-}
-
 impl Coverage {
+    /// The size of pixmap the buffer is fitted to.
+    pub(crate) fn size(&self) -> (i32, i32) {
+        (self.w, self.h)
+    }
+
     fn fit(&mut self, w: i32, h: i32) {
         if (self.w, self.h) != (w, h) {
             self.w = w;
@@ -104,16 +105,17 @@ fn over(px: &mut [u8], colour: [u8; 4], a: f32) {
     }
 }
 
-/// Runs `draw` on the shared coverage buffer fitted to `pixmap`, then blends what it gathered.
-fn with_coverage(pixmap: &mut Pixmap, colour: [u8; 4], alpha: f32, draw: impl FnOnce(&mut Coverage)) {
-    let (w, h) = (pixmap.width() as i32, pixmap.height() as i32);
-    COVERAGE.with(|cell| {
-        // A re-entrant call cannot happen (drawing never calls back), but fail safe: skip.
-        let Ok(mut cov) = cell.try_borrow_mut() else { return };
-        cov.fit(w, h);
-        draw(&mut cov);
-        cov.flush(pixmap.data_mut(), colour, alpha);
-    });
+/// Runs `draw` on the coverage buffer `cov` fitted to `pixmap`, then blends what it gathered.
+fn with_coverage(
+    pixmap: &mut Pixmap,
+    cov: &mut Coverage,
+    colour: [u8; 4],
+    alpha: f32,
+    draw: impl FnOnce(&mut Coverage),
+) {
+    cov.fit(pixmap.width() as i32, pixmap.height() as i32);
+    draw(cov);
+    cov.flush(pixmap.data_mut(), colour, alpha);
 }
 
 /// The x extent `[lo, hi]`, on the horizontal line `y`, of the points within `r` of the segment
@@ -175,15 +177,22 @@ fn finite(p: (f32, f32)) -> bool {
     p.0.is_finite() && p.1.is_finite()
 }
 
-/// Strokes polylines `width` px wide with round caps and joins.
-pub fn polylines(pixmap: &mut Pixmap, paths: &[Vec<(f32, f32)>], colour: [u8; 4], alpha: f32, width: f32) {
+/// Strokes polylines `width` px wide with round caps and joins, gathering coverage in `cov`.
+pub(crate) fn polylines(
+    pixmap: &mut Pixmap,
+    cov: &mut Coverage,
+    paths: &[Vec<(f32, f32)>],
+    colour: [u8; 4],
+    alpha: f32,
+    width: f32,
+) {
     if width.is_nan() || width <= 0.0 || alpha.is_nan() || alpha <= 0.0 {
         return;
     }
     let half = width / 2.0;
     // Pixels whose centres are farther than this from the line get no ink.
     let reach = half + 0.5;
-    with_coverage(pixmap, colour, alpha, |cov| {
+    with_coverage(pixmap, cov, colour, alpha, |cov| {
         for path in paths {
             // A lone point draws nothing, as with thin lines and tiny-skia's paths.
             for pair in path.windows(2) {
@@ -203,9 +212,11 @@ pub fn polylines(pixmap: &mut Pixmap, paths: &[Vec<(f32, f32)>], colour: [u8; 4]
 }
 
 /// Draws discs of `radius` px at `centres`: filled in `colour` when `filled`, and ringed by an
-/// `outline` (colour, width) centred on the rim.
-pub fn discs(
+/// `outline` (colour, width) centred on the rim, gathering coverage in `cov`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn discs(
     pixmap: &mut Pixmap,
+    cov: &mut Coverage,
     centres: &[(f32, f32)],
     radius: f32,
     colour: [u8; 4],
@@ -219,7 +230,7 @@ pub fn discs(
     let centres: Vec<(f32, f32)> = centres.iter().copied().filter(|&c| finite(c)).collect();
     if filled {
         let reach = radius + 0.5;
-        with_coverage(pixmap, colour, alpha, |cov| {
+        with_coverage(pixmap, cov, colour, alpha, |cov| {
             for &(cx, cy) in &centres {
                 for y in cov.rows(cy - reach, cy + reach) {
                     let dy = y as f32 + 0.5 - cy;
@@ -234,7 +245,7 @@ pub fn discs(
     if let Some((ring, w)) = outline.filter(|o| o.1 > 0.0) {
         let half_w = w / 2.0 + 0.5;
         let (outer, inner) = (radius + half_w, radius - half_w);
-        with_coverage(pixmap, ring, alpha, |cov| {
+        with_coverage(pixmap, cov, ring, alpha, |cov| {
             for &(cx, cy) in &centres {
                 for y in cov.rows(cy - outer, cy + outer) {
                     let dy = y as f32 + 0.5 - cy;
@@ -293,7 +304,7 @@ mod tests {
     fn a_wide_polyline_matches_tiny_skias_round_stroke() {
         let path = vec![(10.3, 12.7), (70.2, 40.9), (30.5, 75.1), (88.0, 88.0)];
         let mut ours = canvas(100, 100);
-        polylines(&mut ours, std::slice::from_ref(&path), [255, 0, 0, 255], 1.0, 6.0);
+        polylines(&mut ours, &mut Coverage::default(), std::slice::from_ref(&path), [255, 0, 0, 255], 1.0, 6.0);
         let theirs = reference(100, 100, |pm, paint| {
             let mut pb = tiny_skia::PathBuilder::new();
             pb.move_to(path[0].0, path[0].1);
@@ -319,7 +330,14 @@ mod tests {
     fn joins_and_overlaps_are_inked_once() {
         // A path doubling back over itself at half opacity: stacked strokes would darken it.
         let mut pm = canvas(60, 20);
-        polylines(&mut pm, &[vec![(5.0, 10.0), (55.0, 10.0), (5.0, 10.0)]], [255, 0, 0, 255], 0.5, 8.0);
+        polylines(
+            &mut pm,
+            &mut Coverage::default(),
+            &[vec![(5.0, 10.0), (55.0, 10.0), (5.0, 10.0)]],
+            [255, 0, 0, 255],
+            0.5,
+            8.0,
+        );
         let mid = pm.pixel(30, 10).expect("pixel");
         assert!((i32::from(mid.red()) - 128).abs() <= 1, "{}", mid.red());
     }
@@ -328,7 +346,7 @@ mod tests {
     fn a_big_disc_and_ring_match_tiny_skia() {
         let (cx, cy, r) = (60.4, 55.8, 47.3);
         let mut ours = canvas(120, 120);
-        discs(&mut ours, &[(cx, cy)], r, [255, 0, 0, 255], 1.0, true, None);
+        discs(&mut ours, &mut Coverage::default(), &[(cx, cy)], r, [255, 0, 0, 255], 1.0, true, None);
         let theirs = reference(120, 120, |pm, paint| {
             let path = tiny_skia::PathBuilder::from_circle(cx, cy, r).expect("circle");
             pm.fill_path(&path, paint, tiny_skia::FillRule::Winding, tiny_skia::Transform::identity(), None);
@@ -338,7 +356,16 @@ mod tests {
         assert!(ink < 0.005, "disc: total ink differs by {:.2} %", ink * 100.0);
 
         let mut ours = canvas(120, 120);
-        discs(&mut ours, &[(cx, cy)], r, [0, 0, 0, 255], 1.0, false, Some(([255, 0, 0, 255], 5.0)));
+        discs(
+            &mut ours,
+            &mut Coverage::default(),
+            &[(cx, cy)],
+            r,
+            [0, 0, 0, 255],
+            1.0,
+            false,
+            Some(([255, 0, 0, 255], 5.0)),
+        );
         let theirs = reference(120, 120, |pm, paint| {
             let path = tiny_skia::PathBuilder::from_circle(cx, cy, r).expect("circle");
             let stroke = tiny_skia::Stroke { width: 5.0, ..tiny_skia::Stroke::default() };
@@ -355,12 +382,35 @@ mod tests {
     fn shapes_off_the_canvas_or_not_finite_are_safe() {
         let mut pm = canvas(40, 30);
         let before = red(&pm);
-        polylines(&mut pm, &[vec![(-1e9, -1e9), (-1e9 + 1.0, -1e9)]], [255, 0, 0, 255], 1.0, 8.0);
-        polylines(&mut pm, &[vec![(f32::NAN, 3.0), (10.0, f32::INFINITY)]], [255, 0, 0, 255], 1.0, 8.0);
-        discs(&mut pm, &[(f32::NAN, 1.0), (500.0, 500.0)], 50.0, [255, 0, 0, 255], 1.0, true, Some(([255; 4], 3.0)));
+        polylines(
+            &mut pm,
+            &mut Coverage::default(),
+            &[vec![(-1e9, -1e9), (-1e9 + 1.0, -1e9)]],
+            [255, 0, 0, 255],
+            1.0,
+            8.0,
+        );
+        polylines(
+            &mut pm,
+            &mut Coverage::default(),
+            &[vec![(f32::NAN, 3.0), (10.0, f32::INFINITY)]],
+            [255, 0, 0, 255],
+            1.0,
+            8.0,
+        );
+        discs(
+            &mut pm,
+            &mut Coverage::default(),
+            &[(f32::NAN, 1.0), (500.0, 500.0)],
+            50.0,
+            [255, 0, 0, 255],
+            1.0,
+            true,
+            Some(([255; 4], 3.0)),
+        );
         assert_eq!(red(&pm), before);
         // A line crossing the whole canvas from far outside still draws where it passes.
-        polylines(&mut pm, &[vec![(-1e6, 15.0), (1e6, 15.0)]], [255, 0, 0, 255], 1.0, 6.0);
+        polylines(&mut pm, &mut Coverage::default(), &[vec![(-1e6, 15.0), (1e6, 15.0)]], [255, 0, 0, 255], 1.0, 6.0);
         assert_eq!(pm.pixel(20, 15).expect("pixel").red(), 255);
         assert_eq!(pm.pixel(20, 2).expect("pixel").red(), 0);
     }

@@ -104,8 +104,8 @@ impl ViewAdjust {
 /// Rounds a range up to a "nice" outer ring and picks a ring spacing giving 3–6 rings.
 ///
 /// ```
-/// assert_eq!(crate::view::nice_range(178.0), (200.0, 50.0));
-/// assert_eq!(crate::view::nice_range(0.0), (50.0, 10.0));
+/// assert_eq!(sonarmap_render::view::nice_range(178.0), (200.0, 50.0));
+/// assert_eq!(sonarmap_render::view::nice_range(0.0), (50.0, 10.0));
 /// ```
 pub fn nice_range(range_cm: f64) -> (f64, f64) {
     let r = if range_cm.is_finite() && range_cm > 0.0 { range_cm.min(1e12) } else { 50.0 };

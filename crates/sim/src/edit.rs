@@ -169,7 +169,7 @@ mod tests {
         assert_eq!(truth[can].shape, Shape::Round { centre: Point::new(10.0, 80.0), radius: 6.6 });
         assert_eq!(truth[wall].label, "wall 2");
         // A wall faces the rig: a ray straight at it echoes.
-        let sonar = super::super::SonarConfig::default();
+        let sonar = crate::sonar_config::SonarConfig::default();
         assert_eq!(sonar.true_range(&s, sonarmap_core::pose::Pose::ORIGIN, 90.0).map(|r| r.round()), Some(74.0));
         s.remove_object(can);
         assert_eq!(s.objects.len(), 1);

@@ -8,13 +8,17 @@
 //!
 //! - [`scene`]: walls, boxes and round objects (JSON), the rig's path, ground truth;
 //! - [`presets`]: named scenes for the page and the CLI;
+//! - [`sonar_config`]: the sensor's settings, their defaults, JSON form and checks;
 //! - [`sonar`]: the HC-SR04-like sensor model (lobes, specular faces, noise), pure given a seed;
 //! - [`rig`]: the servo sweeping back and forth, the clock, and the text of each dialect;
 //! - [`plain`]: a scene's surfaces as plain lines, for the firmware-in-the-loop harness (C);
 //! - [`rng`]: the seeded random numbers.
 //!
 //! Pure like the rest of the core: no clock (the settle time is a number the caller paces by),
-//! no I/O. Uses [`sonarmap_core::geometry`], [`sonarmap_core::pose`] and [`sonarmap_core::decode`] (for [`Dialect`]) only.
+//! no I/O. Uses [`sonarmap_core::geometry`], [`sonarmap_core::pose`], [`sonarmap_core::truth`] (the
+//! scene's true objects) and [`sonarmap_core::decode`] (for [`Dialect`]) only, and the `libm`
+//! crate for its logarithm (the noise) and `hypot` (a box's size), so that a seed gives the same bytes natively and in
+//! the browser.
 //!
 //! ```
 //! use sonarmap_core::decode::{DecoderConfig, Dialect};
@@ -32,13 +36,20 @@ pub mod rig;
 pub mod rng;
 pub mod scene;
 pub mod sonar;
+pub mod sonar_config;
+
+// The wasm32 tests (`cargo test --target wasm32-unknown-unknown --lib`) run in a headless
+// browser, where the page runs: the bit-for-bit tests compare its results with the native ones.
+#[cfg(all(test, target_arch = "wasm32"))]
+wasm_bindgen_test::wasm_bindgen_test_configure!(run_in_browser);
 
 pub use edit::NewObject;
 pub use presets::PRESETS;
 pub use rig::{log_bytes, SimError, Simulator, Step, DIALECTS};
 pub use rng::Rng;
 pub use scene::{Object, Scene, SceneError, Truth, TruthKind};
-pub use sonar::{Shapes, SonarConfig};
+pub use sonar::Shapes;
+pub use sonar_config::{SonarConfig, SonarError};
 use sonarmap_core::decode::Dialect;
 
 /// True when the simulator can write `dialect`.

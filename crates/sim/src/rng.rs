@@ -1,5 +1,6 @@
 //! A small deterministic random number generator (SplitMix64), so a seed always gives the same
-//! simulated rig, on every platform, with no dependency.
+//! simulated rig, on every platform (the generator itself needs no dependency; its normal
+//! numbers take their logarithm from the `libm` crate, the same code natively and in wasm).
 
 /// SplitMix64: a 64-bit state advanced by a constant and mixed; fast, tiny, and good enough for
 /// sensor noise (it passes BigCrush). Not for anything secret.
@@ -33,8 +34,9 @@ impl Rng {
         // 1 − u is in (0, 1], so the logarithm is finite.
         let u1 = 1.0 - self.uniform();
         let u2 = self.uniform();
-        // (The cosine in degrees: the same bits in the page and the CLI.)
-        (-2.0 * u1.ln()).sqrt() * sonarmap_core::geometry::sin_cos_deg(360.0 * u2).1
+        // (The logarithm from the `libm` crate and the cosine in degrees: the same bits in the
+        // page and the CLI, whose platforms' own maths libraries differ in the last bit.)
+        (-2.0 * libm::log(u1)).sqrt() * sonarmap_core::geometry::sin_cos_deg(360.0 * u2).1
     }
 }
 
@@ -49,6 +51,26 @@ mod tests {
             assert_eq!(a.next_u64(), b.next_u64());
         }
         assert_ne!(Rng::new(1).next_u64(), Rng::new(2).next_u64());
+    }
+
+    /// The noise is the same natively and in the browser (run there by `cargo test -p
+    /// sonarmap-sim --target wasm32-unknown-unknown --lib`), so a seed gives the same log: these
+    /// normal numbers' bits, and a digest of many more.
+    #[test]
+    #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+    fn the_noise_has_the_same_bits_everywhere() {
+        let mut r = Rng::new(42);
+        let first: Vec<u64> = (0..4).map(|_| r.normal().to_bits()).collect();
+        assert_eq!(
+            first,
+            [0x3fec_3b62_0ee5_015b, 0xbfdc_dab9_6fe7_9015, 0x3fc8_1bf0_69d2_5a47, 0x3fcc_1b68_0ea2_bc6c],
+            "{first:x?}"
+        );
+        let mut digest = 0xcbf2_9ce4_8422_2325u64; // FNV-1a
+        for _ in 0..50_000 {
+            digest = (digest ^ r.normal().to_bits()).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        assert_eq!(digest, 0x533f_2bff_262e_a85f, "digest {digest:#x}");
     }
 
     #[test]

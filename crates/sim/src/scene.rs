@@ -21,7 +21,7 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use super::sonar::SonarConfig;
+use crate::sonar_config::{SonarConfig, SonarError};
 use sonarmap_core::geometry::Point;
 use sonarmap_core::pose::Pose;
 
@@ -247,7 +247,7 @@ impl Object {
                 (Point::new((a.x + b.x) / 2.0, (a.y + b.y) / 2.0), a.distance(b) / 2.0, TruthKind::Wall, label)
             }
             Object::Box { centre, width, depth, label, .. } => {
-                (pt(*centre), width.hypot(*depth) / 2.0, TruthKind::Box, label)
+                (pt(*centre), libm::hypot(*width, *depth) / 2.0, TruthKind::Box, label)
             }
             Object::Round { centre, radius, label } => (pt(*centre), *radius, TruthKind::Round, label),
         };
@@ -307,7 +307,7 @@ impl Object {
 
 /// A room, the rig's path through it, and the sensor.
 ///
-/// Read by [`SceneVisitor`] (serde's messages, a smaller module than the derive's).
+/// Read by a hand-written visitor (serde's messages, a smaller module than the derive's).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Scene {
     /// A short name (shown in the rig's hello line and the page).
@@ -408,7 +408,7 @@ impl Scene {
                 }
             }
         }
-        self.sonar.validate()
+        self.sonar.validate().map_err(SceneError::Sonar)
     }
 
     /// The ground truth of every object, in order.
@@ -489,14 +489,7 @@ pub enum SceneError {
         problem: Problem,
     },
     /// A sensor setting out of range.
-    Sonar {
-        /// The field of `sonar`.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-        /// What it may be.
-        expected: &'static str,
-    },
+    Sonar(SonarError),
 }
 
 impl fmt::Display for SceneError {
@@ -507,9 +500,7 @@ impl fmt::Display for SceneError {
             SceneError::TooManyPoses(n) => write!(f, "{n} poses is too many: a path holds at most {MAX_POSES}"),
             SceneError::Object { index, kind, problem } => write!(f, "objects[{index}] ({kind}): {problem}"),
             SceneError::Pose { index, problem } => write!(f, "poses[{index}]: {problem}"),
-            SceneError::Sonar { field, value, expected } => {
-                write!(f, "sonar.{field} is {value}: it must be {expected}")
-            }
+            SceneError::Sonar(e) => write!(f, "{e}"),
         }
     }
 }

@@ -25,147 +25,17 @@
 //!    the reading by a spurious near return, uniform between the minimum range and
 //!    [`spurious_max_cm`](SonarConfig::spurious_max_cm) (cross-talk, a cable knock).
 //!
+//! The settings themselves, and their checks, are [`crate::sonar_config`]'s; this module is
+//! what the sensor does with them.
+//!
 //! Not modelled: multipath (echoes off two walls), corner reflectors, the echo's strength
 //! falling with range inside the main lobe, temperature.
 
-use serde::{Deserialize, Serialize};
-
-use super::rng::Rng;
-use super::scene::{Object, Scene, SceneError};
+use crate::rng::Rng;
+use crate::scene::{Object, Scene};
+use crate::sonar_config::SonarConfig;
 use sonarmap_core::geometry::Point;
 use sonarmap_core::pose::Pose;
-
-/// The sensor's settings; every field has an HC-SR04-like default, so a scene's JSON can set
-/// only the ones it changes.
-///
-/// Read by a small table-driven visitor (below) rather than serde's derive, which spent some
-/// 4 kB of the page's module on these fourteen numbers; the messages are serde's own.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct SonarConfig {
-    /// Half the main lobe's width, degrees (HC-SR04: ≈ 15° full width → 7.5).
-    pub half_width_deg: f64,
-    /// Spacing of the rays cast across the lobes, degrees.
-    pub ray_step_deg: f64,
-    /// Inner edge of each side lobe, degrees off the axis.
-    pub side_lobe_from_deg: f64,
-    /// Outer edge of each side lobe, degrees off the axis.
-    pub side_lobe_to_deg: f64,
-    /// The side lobes only hear hits this near, cm.
-    pub side_lobe_range_cm: f64,
-    /// Chance that a reading hears its side lobes at all (0 turns them off).
-    pub side_lobe_probability: f64,
-    /// Nearer than this there is no echo, cm.
-    pub min_range_cm: f64,
-    /// Farther than this there is no echo, cm.
-    pub max_range_cm: f64,
-    /// Range noise σ at zero range, cm.
-    pub noise_cm: f64,
-    /// Range noise σ added per metre of range, cm.
-    pub noise_per_m_cm: f64,
-    /// Chance that an echo is lost.
-    pub dropout_probability: f64,
-    /// Chance that a reading is a spurious near return instead.
-    pub spurious_probability: f64,
-    /// Spurious returns are at most this far, cm.
-    pub spurious_max_cm: f64,
-    /// A flat face echoes only when a ray meets it within this angle of its normal, degrees.
-    pub specular_limit_deg: f64,
-}
-
-impl Default for SonarConfig {
-    fn default() -> Self {
-        SonarConfig {
-            half_width_deg: 7.5,
-            ray_step_deg: 0.5,
-            side_lobe_from_deg: 20.0,
-            side_lobe_to_deg: 30.0,
-            side_lobe_range_cm: 100.0,
-            side_lobe_probability: 0.15,
-            min_range_cm: 2.0,
-            max_range_cm: 400.0,
-            noise_cm: 0.3,
-            noise_per_m_cm: 0.3,
-            dropout_probability: 0.02,
-            spurious_probability: 0.01,
-            spurious_max_cm: 30.0,
-            specular_limit_deg: 37.5,
-        }
-    }
-}
-
-/// Every field of [`SonarConfig`] by its JSON name (serde's unknown-field message lists them).
-const SONAR_FIELDS: &[&str] = &[
-    "half_width_deg",
-    "ray_step_deg",
-    "side_lobe_from_deg",
-    "side_lobe_to_deg",
-    "side_lobe_range_cm",
-    "side_lobe_probability",
-    "min_range_cm",
-    "max_range_cm",
-    "noise_cm",
-    "noise_per_m_cm",
-    "dropout_probability",
-    "spurious_probability",
-    "spurious_max_cm",
-    "specular_limit_deg",
-];
-
-impl SonarConfig {
-    /// The field `SONAR_FIELDS[i]`.
-    fn field_mut(&mut self, i: usize) -> &mut f64 {
-        match i {
-            0 => &mut self.half_width_deg,
-            1 => &mut self.ray_step_deg,
-            2 => &mut self.side_lobe_from_deg,
-            3 => &mut self.side_lobe_to_deg,
-            4 => &mut self.side_lobe_range_cm,
-            5 => &mut self.side_lobe_probability,
-            6 => &mut self.min_range_cm,
-            7 => &mut self.max_range_cm,
-            8 => &mut self.noise_cm,
-            9 => &mut self.noise_per_m_cm,
-            10 => &mut self.dropout_probability,
-            11 => &mut self.spurious_probability,
-            12 => &mut self.spurious_max_cm,
-            _ => &mut self.specular_limit_deg,
-        }
-    }
-}
-
-impl<'de> Deserialize<'de> for SonarConfig {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        d.deserialize_map(SonarVisitor)
-    }
-}
-
-/// Starts from the defaults and sets the fields given; refuses unknown and repeated ones.
-struct SonarVisitor;
-
-impl<'de> serde::de::Visitor<'de> for SonarVisitor {
-    type Value = SonarConfig;
-
-    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("struct SonarConfig")
-    }
-
-    fn visit_map<M: serde::de::MapAccess<'de>>(self, mut map: M) -> Result<SonarConfig, M::Error> {
-        use serde::de::Error;
-        let mut config = SonarConfig::default();
-        let mut given = [false; 14];
-        while let Some(key) = map.next_key::<String>()? {
-            let i = SONAR_FIELDS
-                .iter()
-                .position(|f| *f == key)
-                .ok_or_else(|| M::Error::unknown_field(&key, SONAR_FIELDS))?;
-            if std::mem::replace(&mut given[i], true) {
-                return Err(M::Error::duplicate_field(SONAR_FIELDS[i]));
-            }
-            *config.field_mut(i) = map.next_value()?;
-        }
-        Ok(config)
-    }
-}
 
 /// The scene's surfaces in the world frame, ready for ray casting.
 #[derive(Clone, Debug, Default)]
@@ -250,61 +120,8 @@ impl Shapes {
     }
 }
 
+/// The model: what the sensor hears with these settings.
 impl SonarConfig {
-    /// Checks that every setting is a finite number in a sensible range.
-    pub fn validate(&self) -> Result<(), SceneError> {
-        let check = |field: &'static str, value: f64, ok: bool, expected: &'static str| {
-            if value.is_finite() && ok {
-                Ok(())
-            } else {
-                Err(SceneError::Sonar { field, value, expected })
-            }
-        };
-        let p = |v: f64| (0.0..=1.0).contains(&v);
-        check("half_width_deg", self.half_width_deg, self.half_width_deg > 0.0 && self.half_width_deg <= 60.0, "0–60")?;
-        check("ray_step_deg", self.ray_step_deg, self.ray_step_deg >= 0.05 && self.ray_step_deg <= 5.0, "0.05–5")?;
-        let (from, to) = (self.side_lobe_from_deg, self.side_lobe_to_deg);
-        check(
-            "side_lobe_from_deg",
-            from,
-            from >= self.half_width_deg && from <= 90.0,
-            "between half_width_deg and 90",
-        )?;
-        check("side_lobe_to_deg", to, to >= from && to <= 90.0, "between side_lobe_from_deg and 90")?;
-        check("side_lobe_range_cm", self.side_lobe_range_cm, self.side_lobe_range_cm >= 0.0, "0 or more")?;
-        check("side_lobe_probability", self.side_lobe_probability, p(self.side_lobe_probability), "0–1")?;
-        check("min_range_cm", self.min_range_cm, self.min_range_cm >= 0.0, "0 or more")?;
-        check(
-            "max_range_cm",
-            self.max_range_cm,
-            self.max_range_cm > self.min_range_cm && self.max_range_cm <= 10_000.0,
-            "above min_range_cm and at most 10000",
-        )?;
-        check("noise_cm", self.noise_cm, (0.0..=100.0).contains(&self.noise_cm), "0–100")?;
-        check("noise_per_m_cm", self.noise_per_m_cm, (0.0..=100.0).contains(&self.noise_per_m_cm), "0–100")?;
-        check("dropout_probability", self.dropout_probability, p(self.dropout_probability), "0–1")?;
-        check("spurious_probability", self.spurious_probability, p(self.spurious_probability), "0–1")?;
-        check(
-            "spurious_max_cm",
-            self.spurious_max_cm,
-            self.spurious_max_cm >= self.min_range_cm && self.spurious_max_cm <= self.max_range_cm,
-            "between min_range_cm and max_range_cm",
-        )?;
-        check("specular_limit_deg", self.specular_limit_deg, (0.0..=90.0).contains(&self.specular_limit_deg), "0–90")
-    }
-
-    /// The same sensor without side lobes, noise, dropouts or spurious returns: the geometry alone.
-    pub fn ideal(&self) -> SonarConfig {
-        SonarConfig {
-            side_lobe_probability: 0.0,
-            noise_cm: 0.0,
-            noise_per_m_cm: 0.0,
-            dropout_probability: 0.0,
-            spurious_probability: 0.0,
-            ..*self
-        }
-    }
-
     /// Offsets (degrees off the axis) of the rays cast from `from` to `to` on both sides.
     fn offsets(&self, from: f64, to: f64) -> impl Iterator<Item = f64> + '_ {
         let step = self.ray_step_deg;
@@ -383,30 +200,6 @@ impl SonarConfig {
 mod tests {
     use super::*;
 
-    #[test]
-    fn the_config_reads_back_every_field_by_name() {
-        let mut c = SonarConfig::default();
-        for i in 0..SONAR_FIELDS.len() {
-            *c.field_mut(i) = i as f64 + 0.5;
-        }
-        let json = serde_json::to_value(c).expect("numbers");
-        assert_eq!(json.as_object().expect("an object").len(), SONAR_FIELDS.len());
-        // Written in the order of SONAR_FIELDS.
-        let text = serde_json::to_string(&c).expect("numbers");
-        let at: Vec<usize> =
-            SONAR_FIELDS.iter().map(|k| text.find(&format!("\"{k}\":")).expect("every field")).collect();
-        assert!(at.windows(2).all(|w| w[0] < w[1]), "{text}");
-        assert_eq!(serde_json::from_value::<SonarConfig>(json).expect("reads back"), c);
-        let partial: SonarConfig = serde_json::from_str(r#"{"noise_cm": 2}"#).expect("one field");
-        assert_eq!(partial, SonarConfig { noise_cm: 2.0, ..SonarConfig::default() });
-        for (text, says) in
-            [(r#"{"nois_cm": 2}"#, "unknown field `nois_cm`"), (r#"{"noise_cm": 2, "noise_cm": 3}"#, "duplicate field")]
-        {
-            let e = serde_json::from_str::<SonarConfig>(text).expect_err("refused").to_string();
-            assert!(e.contains(says), "{e}");
-        }
-    }
-
     fn wall(a: [f64; 2], b: [f64; 2]) -> Object {
         Object::Wall { a, b, label: None }
     }
@@ -426,22 +219,13 @@ mod tests {
     }
 
     #[test]
-    fn defaults_are_valid() {
-        assert_eq!(SonarConfig::default().validate(), Ok(()));
-        let bad = SonarConfig { dropout_probability: 1.5, ..SonarConfig::default() };
-        assert!(bad.validate().expect_err("refused").to_string().contains("dropout_probability"));
-        let bad = SonarConfig { noise_cm: f64::NAN, ..SonarConfig::default() };
-        assert!(bad.validate().is_err());
-    }
-
-    #[test]
     fn a_wall_straight_ahead_is_its_distance() {
         let s = scene(vec![wall([-200.0, 100.0], [200.0, 100.0])]);
         let sonar = SonarConfig::default();
         // The ray along the axis meets the wall square on at 100 cm; every other ray is longer.
         assert!(close(sonar.true_range(&s, ORIGIN, 90.0), 100.0, 1e-9));
         // 30° off the normal: the lobe's nearest ray is 22.5° off, at 100 / cos 22.5°.
-        assert!(close(sonar.true_range(&s, ORIGIN, 120.0), 100.0 / 22.5f64.to_radians().cos(), 1e-9));
+        assert!(close(sonar.true_range(&s, ORIGIN, 120.0), 100.0 / libm::cos(22.5f64.to_radians()), 1e-9));
     }
 
     #[test]
@@ -452,7 +236,7 @@ mod tests {
         // 42.5° off it: past the 37.5° limit, the sound glances off.
         assert_eq!(sonar.true_range(&s, ORIGIN, 40.0), None);
         // At 50° the lobe's edge is 32.5° off the normal: within the limit.
-        assert!(close(sonar.true_range(&s, ORIGIN, 50.0), 100.0 / 32.5f64.to_radians().cos(), 1e-9));
+        assert!(close(sonar.true_range(&s, ORIGIN, 50.0), 100.0 / libm::cos(32.5f64.to_radians()), 1e-9));
     }
 
     #[test]

@@ -6,11 +6,17 @@
 //! `{"sonarmap_session": 1, "source": …, "settings": "threshold=…", "decoder": "dialect=… …",
 //!   "accumulate": [1, 12] | null, "poses": [{first, last, pose}], "cursor": 3 | null,
 //!   "data": "escaped bytes"}`
+//!
+//! Opening one in the page ([`open_in`]) replaces the source through the session's one way,
+//! [`Session::replace_source`], then restores the saved view: the file's settings and decoder
+//! settings become the preferences (the user asked for that view); the preferences it does not
+//! hold (beam cone, ground truth, zoom and pan) stay as they were.
 
 use std::fmt;
 
 use crate::session::{Session, SessionError};
 use crate::settings::Settings;
+use crate::source::Source;
 use sonarmap_core::decode::{escape_bytes, unescape_bytes, DecoderConfig};
 use sonarmap_core::pose::PoseSpan;
 
@@ -53,9 +59,16 @@ pub fn is_session_file(bytes: &[u8]) -> bool {
 }
 
 /// Writes a session file of `session`, whose data is `data` (the uploaded bytes, or the
-/// recording's text), decoded with `decoder`.
+/// recording's text), decoded with `decoder`. The Sweeps shown are written as chosen, even
+/// when they were the source's default: a live session's reopens as a file, whose default
+/// differs, and must show the same sweeps.
 pub fn write(session: &Session, data: &[u8], decoder: &DecoderConfig) -> String {
-    let settings = session.settings(decoder);
+    let settings = Settings {
+        persistence: Some(session.persistence()),
+        dialect: decoder.dialect,
+        units: decoder.units,
+        ..session.settings()
+    };
     let accumulate = match session.analysis().scope() {
         sonarmap_core::analysis::Scope::Range { first, last } => Some((first, last)),
         sonarmap_core::analysis::Scope::All => Some((1, usize::MAX)),
@@ -168,21 +181,47 @@ pub fn read_parts(bytes: &[u8]) -> Result<Parts, SessionFileError> {
     })
 }
 
-/// Reads a session file and rebuilds its view.
+impl Parts {
+    /// The data as a source, decoded with the file's decoder settings (never as a live port).
+    pub fn open_source(&self) -> Result<Source, SessionFileError> {
+        Source::open(&self.source, &self.data, DecoderConfig { live: false, ..self.decoder }).map_err(data_error)
+    }
+
+    /// Brings `session`, showing this file's source, to the saved view: the file's settings
+    /// and decoder settings become the preferences, and its poses, accumulated range and
+    /// timeline place are set.
+    pub fn restore_view(&self, session: &mut Session) -> Result<(), SessionFileError> {
+        session.set_decoder(self.decoder);
+        session.apply_settings(&self.settings).map_err(data_error)?;
+        for span in &self.poses {
+            session.set_pose(*span).map_err(data_error)?;
+        }
+        if let Some(range) = self.accumulate {
+            session.set_accumulate(Some(range)).map_err(data_error)?;
+        }
+        session.set_cursor(self.cursor);
+        Ok(())
+    }
+}
+
+fn data_error(e: SessionError) -> SessionFileError {
+    SessionFileError::Data(e.to_string())
+}
+
+/// Opens a session file in `session`: its data replaces the source on show (keeping the
+/// preferences, see the module docs), then the saved view is restored. Returns what the file
+/// held. Nothing changes if the file or its data cannot be read.
+pub fn open_in(session: &mut Session, bytes: &[u8]) -> Result<Parts, SessionFileError> {
+    let parts = read_parts(bytes)?;
+    session.replace_source(parts.open_source()?).map_err(data_error)?;
+    parts.restore_view(session)?;
+    Ok(parts)
+}
+
+/// Reads a session file and rebuilds its view in a session of its own.
 pub fn read(bytes: &[u8]) -> Result<Opened, SessionFileError> {
-    let Parts { source, data, decoder, settings, poses, accumulate, cursor } = read_parts(bytes)?;
-    let data_err = |e: SessionError| SessionFileError::Data(e.to_string());
-    let mut session = Session::open_with(&source, &data, settings.params, DecoderConfig { live: false, ..decoder })
-        .map_err(data_err)?;
-    session.apply_settings(&settings).map_err(data_err)?;
-    for span in poses {
-        session.set_pose(span).map_err(data_err)?;
-    }
-    if let Some(range) = accumulate {
-        session.set_accumulate(Some(range)).map_err(data_err)?;
-        session.apply_settings(&settings).map_err(data_err)?;
-    }
-    session.set_cursor(cursor);
+    let mut session = Session::demo();
+    let Parts { decoder, settings, data, .. } = open_in(&mut session, bytes)?;
     Ok(Opened { session, decoder, settings, data })
 }
 

@@ -1,8 +1,8 @@
 //! The page's settings as a short query string: saved across reloads and carried by share links.
 //!
-//! `threshold=10&min_weight=1&method=sweep&min_neighbours=1&estimate=mean&particles=1&lines=1&sweeps=all&dialect=auto&units=cm`
-//! Unknown keys are ignored (links from newer versions still open); a bad value is skipped and
-//! reported, the others still apply.
+//! `threshold=10&min_weight=1&method=sweep&min_neighbours=1&estimate=mean&particles=1&lines=1&sweeps=auto&dialect=auto&units=cm`
+//! Writing is here; reading ([`Settings::from_query`]) is [`crate::settings_query`]'s, which
+//! imports this module (never the other way). Values are percent-encoded ([`crate::percent`]).
 
 use sonarmap_core::cluster::Params;
 use sonarmap_core::decode::{DecoderConfig, Dialect, Units};
@@ -17,8 +17,8 @@ pub struct Settings {
     pub particles: bool,
     /// Detection lines shown.
     pub lines: bool,
-    /// Which sweeps are shown.
-    pub persistence: Persistence,
+    /// Which sweeps are shown; `None` (`sweeps=auto`): the source's default.
+    pub persistence: Option<Persistence>,
     /// Decoder dialect.
     pub dialect: Dialect,
     /// Decoder units.
@@ -34,7 +34,7 @@ impl Default for Settings {
             params: Params::default(),
             particles: true,
             lines: true,
-            persistence: Persistence::All,
+            persistence: None,
             dialect: Dialect::Auto,
             units: Units::Cm,
             scene: None,
@@ -42,43 +42,29 @@ impl Default for Settings {
     }
 }
 
-/// Percent-encodes everything but unreserved characters (for a scene's JSON in a link).
-pub fn percent_encode(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for b in s.bytes() {
-        if b.is_ascii_alphanumeric() || b"-_.~".contains(&b) {
-            out.push(b as char);
-        } else {
-            out.push_str(&format!("%{b:02X}"));
-        }
-    }
-    out
-}
-
-/// Undoes [`percent_encode`] (and any `%XX`); `None` for a malformed escape or bytes that are
-/// not UTF-8.
-pub fn percent_decode(s: &str) -> Option<String> {
-    let b = s.as_bytes();
-    let mut out = Vec::with_capacity(b.len());
-    let mut k = 0;
-    while k < b.len() {
-        if b[k] == b'%' {
-            let hex = s.get(k + 1..k + 3)?;
-            out.push(u8::from_str_radix(hex, 16).ok()?);
-            k += 3;
-        } else {
-            out.push(b[k]);
-            k += 1;
-        }
-    }
-    String::from_utf8(out).ok()
-}
-
-fn persistence_word(p: Persistence) -> String {
+/// The `sweeps=` word for a Sweeps choice (`auto`: none made).
+pub fn persistence_word(p: Option<Persistence>) -> String {
     match p {
-        Persistence::All => "all".into(),
-        Persistence::Current => "current".into(),
-        Persistence::Last(n) => format!("last{n}"),
+        None => "auto".into(),
+        Some(Persistence::All) => "all".into(),
+        Some(Persistence::Current) => "current".into(),
+        Some(Persistence::Last(n)) => format!("last{n}"),
+    }
+}
+
+/// Reads a `sweeps=` word: `auto`, `all`, `current` or `lastN` (N from 1 to 1000).
+pub fn parse_persistence(word: &str) -> Result<Option<Persistence>, String> {
+    match word {
+        "auto" => Ok(None),
+        "all" => Ok(Some(Persistence::All)),
+        "current" => Ok(Some(Persistence::Current)),
+        w => w
+            .strip_prefix("last")
+            .filter(|n| n.bytes().all(|b| b.is_ascii_digit()))
+            .and_then(|n| n.parse::<u32>().ok())
+            .filter(|n| (1..=1000).contains(n))
+            .map(|n| Some(Persistence::Last(n)))
+            .ok_or_else(|| format!("sweeps `{w}`: use auto, all, current or lastN (N from 1 to 1000)")),
     }
 }
 
@@ -100,57 +86,13 @@ impl Settings {
             self.units
         );
         match &self.scene {
-            Some(scene) => format!("{q}&scene={}", percent_encode(scene)),
+            Some(scene) => format!("{q}&scene={}", crate::percent::encode(scene)),
             None => q,
         }
-    }
-
-    /// Reads a query string (with or without `?`) over `base`; returns the result and a message
-    /// for each value that could not be used. (The reading is [`crate::settings_query`]'s.)
-    pub fn from_query(query: &str, base: Settings) -> (Settings, Vec<String>) {
-        crate::settings_query::from_query(query, base)
     }
 
     /// The decoder settings with this dialect and units.
     pub fn decoder(&self, base: DecoderConfig) -> DecoderConfig {
         DecoderConfig { dialect: self.dialect, units: self.units, ..base }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use sonarmap_core::cluster::Method;
-
-    #[test]
-    fn a_scene_travels_in_a_link() {
-        let json = r#"{"name":"my desk & co","objects":[{"kind":"round","centre":[0,100],"radius":3.3}]}"#;
-        let s = Settings { scene: Some(json.into()), ..Settings::default() };
-        let q = s.to_query();
-        assert!(!q.contains('{') && !q.contains('"') && !q.contains(' ') && q.contains("&scene=%7B"), "{q}");
-        assert_eq!(Settings::from_query(&q, Settings::default()), (s, vec![]));
-        let (t, problems) = Settings::from_query("scene=%zz", Settings::default());
-        assert_eq!(t.scene, None);
-        assert!(problems[0].contains("scene"));
-        assert_eq!(percent_decode("caf%C3%A9"), Some("café".into()));
-    }
-
-    #[test]
-    fn round_trip_and_bad_values() {
-        let s = Settings {
-            params: Params::new(12.5, 3, Method::Linkage).and_then(|p| p.with_min_neighbours(4)).expect("valid"),
-            lines: false,
-            persistence: Persistence::Last(10),
-            dialect: Dialect::Period,
-            units: Units::Mm,
-            ..Settings::default()
-        };
-        let q = s.to_query();
-        assert_eq!(Settings::from_query(&format!("?{q}"), Settings::default()), (s, vec![]));
-        let (t, problems) =
-            Settings::from_query("threshold=0&min_weight=abc&method=sweep&future=1&sweeps=last0", Settings::default());
-        assert_eq!(problems.len(), 3, "{problems:?}");
-        assert_eq!(t.params.threshold_cm(), 10.0);
-        assert_eq!(t.params.method(), Method::Sweep);
     }
 }

@@ -1,12 +1,25 @@
-//! Reading the page's settings from a query string ([`Settings::from_query`]), in a module of its
-//! own: no other core module uses it, so the page's module compiles this file itself, for size
-//! (it runs on a load and on a session file's opening, not per reading; see page/lib.rs), while
-//! the CLI and the tests take it from the core.
+//! Reading the page's settings from a query string ([`Settings::from_query`]): a reload's saved
+//! settings, then a shared link's over them.
+//!
+//! Unknown keys are ignored (links from newer versions still open); a bad value is skipped and
+//! reported, the others still apply. Each value is percent-decoded first (`+` is a space, as in
+//! a form); a damaged escape is reported for its key. This module imports the settings, the
+//! control ranges and the codec; none of them imports it.
 
-use crate::settings::{percent_decode, Settings};
-use sonarmap_core::cluster::Method;
+use crate::controls::{min_weight_from_control, threshold_from_control};
+use crate::percent;
+use crate::settings::{parse_persistence, Settings};
+use sonarmap_core::cluster::{Estimator, Method};
 use sonarmap_core::decode::{Dialect, Units};
-use sonarmap_render::Persistence;
+use sonarmap_core::numfmt::parse_f64;
+
+impl Settings {
+    /// Reads a query string (with or without `?`) over `base`; returns the result and a message
+    /// for each value that could not be used.
+    pub fn from_query(query: &str, base: Settings) -> (Settings, Vec<String>) {
+        from_query(query, base)
+    }
+}
 
 /// Reads a query string (with or without `?`) over `base`; returns the result and a message
 /// for each value that could not be used.
@@ -14,63 +27,156 @@ pub fn from_query(query: &str, base: Settings) -> (Settings, Vec<String>) {
     let mut s = base;
     let mut problems = Vec::new();
     for pair in query.trim_start_matches('?').split('&').filter(|p| !p.is_empty()) {
-        let (k, v) = pair.split_once('=').unwrap_or((pair, ""));
-        let v = v.replace('+', " ");
-        let result: Result<(), String> = match k {
-            "threshold" => sonarmap_core::numfmt::parse_f64(&v)
-                .ok_or_else(|| format!("threshold `{v}` is not a number"))
-                .and_then(crate::session::threshold_from_control)
-                .and_then(|t| s.params.with_threshold(t).map_err(|e| e.to_string()))
-                .map(|p| s.params = p),
-            "min_weight" => sonarmap_core::numfmt::parse_f64(&v)
-                .ok_or_else(|| format!("min_weight `{v}` is not a number"))
-                .and_then(crate::session::min_weight_from_control)
-                .and_then(|w| s.params.with_min_weight(w).map_err(|e| e.to_string()))
-                .map(|p| s.params = p),
-            "method" => Method::parse(&v).map(|m| s.params = s.params.with_method(m)).map_err(|e| e.to_string()),
-            "min_neighbours" => v
-                .parse::<u64>()
-                .map_err(|_| format!("min_neighbours `{v}` is not a whole number"))
-                .and_then(|n| s.params.with_min_neighbours(n).map_err(|e| e.to_string()))
-                .map(|p| s.params = p),
-            "estimate" => sonarmap_core::cluster::Estimator::parse(&v)
-                .map(|e| s.params = s.params.with_estimator(e))
-                .map_err(|e| e.to_string()),
-            "particles" => {
-                s.particles = v != "0";
-                Ok(())
-            }
-            "lines" => {
-                s.lines = v != "0";
-                Ok(())
-            }
-            "sweeps" => match v.as_str() {
-                "all" => {
-                    s.persistence = Persistence::All;
-                    Ok(())
-                }
-                "current" => {
-                    s.persistence = Persistence::Current;
-                    Ok(())
-                }
-                w => w
-                    .strip_prefix("last")
-                    .and_then(|n| n.parse::<u32>().ok())
-                    .filter(|&n| (1..=1000).contains(&n))
-                    .map(|n| s.persistence = Persistence::Last(n))
-                    .ok_or_else(|| format!("sweeps `{w}`: use all, current or lastN")),
-            },
-            "dialect" => Dialect::parse(&v).map(|d| s.dialect = d).map_err(|e| e.to_string()),
-            "units" => Units::parse(&v).map(|u| s.units = u).map_err(|e| e.to_string()),
-            "scene" => percent_decode(&v)
-                .filter(|v| !v.trim().is_empty())
-                .map(|v| s.scene = Some(v))
-                .ok_or_else(|| "scene: the link's scene is damaged (a bad % escape)".to_string()),
-            _ => Ok(()),
+        let (k, raw) = pair.split_once('=').unwrap_or((pair, ""));
+        let result = match percent::decode(&raw.replace('+', " ")) {
+            Ok(v) => apply(&mut s, k, &v),
+            Err(e) if k == "scene" => Err(format!("scene: the link's scene is damaged: {e}")),
+            Err(e) => Err(format!("{k}: {e}")),
         };
         if let Err(e) = result {
             problems.push(e);
         }
     }
     (s, problems)
+}
+
+/// Sets the setting `k` from its decoded value `v`; unknown keys are ignored.
+fn apply(s: &mut Settings, k: &str, v: &str) -> Result<(), String> {
+    let p = s.params;
+    match k {
+        "threshold" => {
+            let t = parse_f64(v).ok_or_else(|| format!("threshold `{v}` is not a number"))?;
+            s.params = p.with_threshold(threshold_from_control(t)?).map_err(|e| e.to_string())?;
+        }
+        "min_weight" => {
+            let w = parse_f64(v).ok_or_else(|| format!("min_weight `{v}` is not a number"))?;
+            s.params = p.with_min_weight(min_weight_from_control(w)?).map_err(|e| e.to_string())?;
+        }
+        "method" => s.params = p.with_method(Method::parse(v).map_err(|e| e.to_string())?),
+        "min_neighbours" => {
+            let n = v.parse::<u64>().map_err(|_| format!("min_neighbours `{v}` is not a whole number"))?;
+            s.params = p.with_min_neighbours(n).map_err(|e| e.to_string())?;
+        }
+        "estimate" => s.params = p.with_estimator(Estimator::parse(v).map_err(|e| e.to_string())?),
+        "particles" => s.particles = v != "0",
+        "lines" => s.lines = v != "0",
+        "sweeps" => s.persistence = parse_persistence(v)?,
+        "dialect" => s.dialect = Dialect::parse(v).map_err(|e| e.to_string())?,
+        "units" => s.units = Units::parse(v).map_err(|e| e.to_string())?,
+        "scene" if v.trim().is_empty() => return Err("scene: the link names no scene".into()),
+        "scene" => s.scene = Some(v.to_string()),
+        _ => {}
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sonarmap_core::cluster::Params;
+    use sonarmap_render::Persistence;
+
+    #[test]
+    fn a_scene_travels_in_a_link() {
+        let json = r#"{"name":"my desk & co 100%+","objects":[{"kind":"round","centre":[0,100],"radius":3.3}]}"#;
+        let s = Settings { scene: Some(json.into()), ..Settings::default() };
+        let q = s.to_query();
+        assert!(!q.contains('{') && !q.contains('"') && !q.contains(' ') && q.contains("&scene=%7B"), "{q}");
+        assert_eq!(Settings::from_query(&q, Settings::default()), (s, vec![]));
+    }
+
+    /// A damaged escape is refused for its key, with the escape named; the rest still applies.
+    #[test]
+    fn damaged_escapes_are_refused_by_name() {
+        for bad in ["%+5", "%", "%4", "%zz"] {
+            let (t, problems) = Settings::from_query(&format!("scene={bad}&min_weight=4"), Settings::default());
+            assert_eq!(t.scene, None, "{bad}");
+            assert_eq!(t.params.min_weight(), 4, "{bad}: the other settings apply");
+            assert_eq!(problems.len(), 1, "{bad}: {problems:?}");
+            assert!(problems[0].starts_with("scene: the link's scene is damaged: `%"), "{}", problems[0]);
+            let (t, problems) = Settings::from_query(&format!("threshold=2{bad}"), Settings::default());
+            assert_eq!(t.params.threshold_cm(), 10.0, "{bad}");
+            assert!(problems[0].starts_with("threshold: `%"), "{bad}: {problems:?}");
+        }
+        // `+` is a space before decoding (a form's rule), so `%+5` is the escape `% 5`.
+        let (_, problems) = Settings::from_query("scene=%+5", Settings::default());
+        assert!(problems[0].contains("`% 5`"), "{problems:?}");
+        let (t, problems) = Settings::from_query("scene=%C3%A9t%C3%A9+room", Settings::default());
+        assert_eq!((t.scene.as_deref(), problems), (Some("été room"), vec![]));
+        let (t, problems) = Settings::from_query("scene=%FF", Settings::default());
+        assert_eq!(t.scene, None);
+        assert!(problems[0].contains("not UTF-8"), "{problems:?}");
+    }
+
+    #[test]
+    fn bad_values_are_skipped_and_reported() {
+        let (t, problems) = Settings::from_query(
+            "threshold=0&min_weight=abc&method=sweep&future=1&sweeps=last0&sweeps=last+3&scene=",
+            Settings::default(),
+        );
+        assert_eq!(problems.len(), 5, "{problems:?}");
+        assert!(problems[0].contains("Threshold: enter a distance from 1 to 100 cm"), "{problems:?}");
+        assert_eq!(t.params.threshold_cm(), 10.0);
+        assert_eq!(t.params.method(), Method::Sweep);
+        assert_eq!(t.persistence, None);
+    }
+
+    /// Every setting, each at every value it takes (or a spread of them), survives a query.
+    #[test]
+    fn every_setting_round_trips() {
+        let base = Settings::default();
+        let mut cases = vec![base.clone()];
+        for t in [1.0, 2.5, 10.0, 12.345, 99.5, 100.0] {
+            cases.push(Settings { params: base.params.with_threshold(t).expect("valid"), ..base.clone() });
+        }
+        for w in [1, 2, 49, 50] {
+            cases.push(Settings { params: base.params.with_min_weight(w).expect("valid"), ..base.clone() });
+        }
+        for m in [Method::Sweep, Method::Linkage] {
+            cases.push(Settings { params: base.params.with_method(m), ..base.clone() });
+        }
+        for n in [1, 2, 1000] {
+            cases.push(Settings { params: base.params.with_min_neighbours(n).expect("valid"), ..base.clone() });
+        }
+        for e in [Estimator::Mean, Estimator::Arc] {
+            cases.push(Settings { params: base.params.with_estimator(e), ..base.clone() });
+        }
+        for (particles, lines) in [(false, true), (true, false), (false, false)] {
+            cases.push(Settings { particles, lines, ..base.clone() });
+        }
+        let sweeps = [None, Some(Persistence::All), Some(Persistence::Current)];
+        for persistence in sweeps.into_iter().chain([1, 3, 10, 1000].map(|n| Some(Persistence::Last(n)))) {
+            cases.push(Settings { persistence, ..base.clone() });
+        }
+        for &dialect in Dialect::ALL.iter() {
+            cases.push(Settings { dialect, ..base.clone() });
+        }
+        for &units in Units::ALL.iter() {
+            cases.push(Settings { units, ..base.clone() });
+        }
+        for scene in ["off", "demo", "two-close", "%+5", "100% & more", "a+b=c", "é{\"x\":[1,2]}"] {
+            cases.push(Settings { scene: Some(scene.into()), ..base.clone() });
+        }
+        let all = Settings {
+            params: Params::new(12.5, 3, Method::Linkage)
+                .and_then(|p| p.with_min_neighbours(4))
+                .map(|p| p.with_estimator(Estimator::Arc))
+                .expect("valid"),
+            particles: false,
+            lines: false,
+            persistence: Some(Persistence::Last(10)),
+            dialect: Dialect::Period,
+            units: Units::Mm,
+            scene: Some("{\"objects\":[]}".into()),
+        };
+        cases.push(all);
+        for s in cases {
+            let q = s.to_query();
+            assert_eq!(Settings::from_query(&format!("?{q}"), Settings::default()), (s.clone(), vec![]), "{q}");
+            // Over other settings, too: every value is written, none left to the base.
+            let (over, _) = Settings::from_query("sweeps=current&particles=0&scene=demo", Settings::default());
+            let expected = Settings { scene: s.scene.clone().or(over.scene.clone()), ..s.clone() };
+            assert_eq!(Settings::from_query(&q, over), (expected, vec![]), "{q}");
+        }
+    }
 }

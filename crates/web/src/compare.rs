@@ -1,5 +1,6 @@
 //! Before / after and compare mode: a second map beside the first, at the same scale and centre
-//! — the raw particles against the clustered map, or two parameter sets side by side.
+//! — the raw particles against the clustered map, or two parameter sets side by side. Both are
+//! drawn in the map's one redraw, at most once per animation frame.
 
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -30,6 +31,7 @@ impl Compare {
     pub fn draw(
         &mut self,
         session: &sonarmap_state::session::Session,
+        raster: &mut sonarmap_render::Rasterizer,
         main: &mut Pixmap,
         dpr: f32,
     ) -> Result<bool, ShellError> {
@@ -44,7 +46,8 @@ impl Compare {
             self.pixmap = Pixmap::new(w, h);
         }
         let Some(b) = self.pixmap.as_mut() else { return Ok(false) };
-        let (la, lb) = session.render_compare(other, main, b, dpr).map_err(|e| ShellError::new(e.to_string()))?;
+        let (la, lb) =
+            session.render_compare(raster, other, main, b, dpr).map_err(|e| ShellError::new(e.to_string()))?;
         super::canvas::blit(&self.ctx, b, &mut self.buffer)?;
         self.label_a.set_text_content(Some(&la));
         self.label_b.set_text_content(Some(&lb));
@@ -73,11 +76,19 @@ impl CompareWiring {
         inner.borrow_mut().compare =
             Some(Compare { canvas, ctx, pixmap: None, buffer: Vec::new(), mode: None, label_a, label_b, section });
         let error: Option<HtmlElement> = dom::find_optional(root, "error");
+        let redraw = super::controls::redraw_gate(inner, error.clone());
         let mut l = Vec::new();
         for target in [mode.clone().into(), threshold.clone().into(), weight.clone().into()] {
             let target: web_sys::EventTarget = target;
-            let (inner, mode, threshold, weight, params_box, error) =
-                (inner.clone(), mode.clone(), threshold.clone(), weight.clone(), params_box.clone(), error.clone());
+            let (inner, mode, threshold, weight, params_box, error, redraw) = (
+                inner.clone(),
+                mode.clone(),
+                threshold.clone(),
+                weight.clone(),
+                params_box.clone(),
+                error.clone(),
+                redraw.clone(),
+            );
             l.push(Listener::new(&target, "change", move |_| {
                 let mut i = inner.borrow_mut();
                 let chosen = match mode.value().as_str() {
@@ -105,7 +116,8 @@ impl CompareWiring {
                         if let Some(e) = &error {
                             e.set_hidden(true);
                         }
-                        let _ = i.redraw();
+                        drop(i);
+                        redraw.push(());
                     }
                     Err(msg) => {
                         if let Some(e) = &error {

@@ -2,7 +2,8 @@
 //!
 //! The steps and their words come from the core ([`sonarmap_core::explain`], via
 //! [`sonarmap_state::session::Session::set_explain`]); this binds the panel's buttons and its play timer.
-//! Opening the panel starts at step 1; closing it shows the finished clustering again.
+//! Opening the panel starts at step 1; closing it shows the finished clustering again. The map
+//! is drawn again at most once per animation frame (a [`super::dom::FrameGate`]).
 
 use std::cell::{Cell, RefCell};
 use std::rc::Rc;
@@ -11,7 +12,7 @@ use wasm_bindgen::closure::Closure;
 use wasm_bindgen::JsCast;
 use web_sys::{Element, HtmlButtonElement, HtmlElement};
 
-use super::dom::{self, Listener};
+use super::dom::{self, FrameGate, Listener};
 use super::error::ShellError;
 use super::Inner;
 
@@ -45,12 +46,13 @@ struct View {
     text: HtmlElement,
     count: HtmlElement,
     play: HtmlButtonElement,
+    redraw: FrameGate<()>,
 }
 
 /// Moves explain mode to `step` (or ends it), redraws and writes the words.
 fn show(inner: &Shared, view: &View, step: Option<usize>) -> Option<usize> {
     let shown = inner.borrow_mut().session.set_explain(step);
-    let _ = inner.borrow_mut().redraw();
+    view.redraw.push(());
     let words = inner.borrow().session.explain_text();
     let (text, count) = words.unwrap_or_else(|| {
         let idle = if step.is_some() { "This sweep has no particles to explain." } else { "" };
@@ -69,6 +71,7 @@ impl ExplainWiring {
             text: dom::find(root, "explain-text")?,
             count: dom::find(root, "explain-count")?,
             play: dom::find(root, "explain-play")?,
+            redraw: super::controls::redraw_gate(inner, None),
         };
         let timer: Rc<Cell<Option<i32>>> = Rc::new(Cell::new(None));
         let current = move |inner: &Shared| inner.borrow().session.layers().explain;

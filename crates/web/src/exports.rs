@@ -95,7 +95,7 @@ fn png(inner: &Rc<RefCell<Inner>>, size: &str) -> Result<(), JsValue> {
 /// Offers the session file; a large file's bytes are read back from the browser first.
 fn session(inner: &Rc<RefCell<Inner>>) -> Result<(), JsValue> {
     let offer_session = |i: &Inner, data: &[u8]| {
-        let text = sonarmap_state::session_file::write(&i.session, data, &i.rig.config);
+        let text = sonarmap_state::session_file::write(&i.session, data, &i.session.preferences().decoder);
         offer_text(&format!("{}.json", file_name(i.session.source(), "session")), &text, "application/json")
     };
     let i = inner.borrow();

@@ -1,6 +1,7 @@
 //! Inspecting the map: hover or tap a centroid to highlight its particles and read its numbers,
 //! click a table row to find it on the map, pan with a drag, zoom with the wheel or a pinch,
-//! reset, and read the cursor's position in cm.
+//! reset, and read the cursor's position in cm. A pointer gives many events per frame: the map
+//! is drawn again at most once per animation frame (a [`super::dom::FrameGate`]).
 
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -39,6 +40,83 @@ pub fn parse_label(s: &str) -> Option<SweepLabel> {
     }
 }
 
+/// Shows the highlighted cluster's numbers on the card, or hides it.
+fn show_card(card: &HtmlElement, inner: &Inner) {
+    match inner.session.card() {
+        Some(text) => {
+            card.set_text_content(Some(&text));
+            card.set_hidden(false);
+        }
+        None => card.set_hidden(true),
+    }
+}
+
+/// The pointer `e` moved over the map: drags a scene object (the editor), pans with one pointer
+/// down, zooms with two (a pinch), or hovers (highlight, beam cone, card); writes the cursor's
+/// position. True when the picture changed and needs drawing.
+fn pointer_moved(
+    inner: &Rc<RefCell<Inner>>,
+    e: &PointerEvent,
+    pointers: &Pointers,
+    card: &HtmlElement,
+    position: &HtmlElement,
+) -> bool {
+    let mut i = inner.borrow_mut();
+    let p = at(&i, e);
+    let (w, h, dpr) = (i.canvas.width(), i.canvas.height(), i.map_dpr());
+    if let Some((object, last)) = i.dragging {
+        let cm = i.session.view(w, h, dpr).to_cm(p.0, p.1);
+        i.dragging = Some((object, cm));
+        drop(i);
+        super::sim::drag(inner, object, cm.x - last.x, cm.y - last.y);
+        return false;
+    }
+    let down: Vec<(i32, (f32, f32))> = pointers.borrow().iter().map(|(k, v)| (*k, *v)).collect();
+    // A big map takes a while to draw: only what changes the picture redraws it.
+    let mut changed = true;
+    match down.len() {
+        1 if down[0].0 == e.pointer_id() => {
+            let (px, py) = down[0].1;
+            i.session.pan_by(w, h, dpr, p.0 - px, p.1 - py);
+        }
+        2 => {
+            // A pinch: zoom by how much the two fingers' distance changed.
+            let other = down.iter().find(|(k, _)| *k != e.pointer_id()).map(|(_, v)| *v);
+            let me = down.iter().find(|(k, _)| *k == e.pointer_id()).map(|(_, v)| *v);
+            if let (Some(o), Some(m)) = (other, me) {
+                let before = ((m.0 - o.0).powi(2) + (m.1 - o.1).powi(2)).sqrt();
+                let after = ((p.0 - o.0).powi(2) + (p.1 - o.1).powi(2)).sqrt();
+                if before > 1.0 {
+                    let mid = ((p.0 + o.0) / 2.0, (p.1 + o.1) / 2.0);
+                    i.session.zoom_at(w, h, dpr, f64::from(after / before), mid.0, mid.1);
+                }
+            }
+        }
+        _ => {
+            let view = i.session.view(w, h, dpr);
+            let hit = i.session.hit(&view, p.0, p.1);
+            let highlight_changed = i.session.layers().highlight != hit;
+            i.session.set_highlight(hit);
+            let beam_changed = i.session.hover_beam(&view, p.0, p.1);
+            changed = highlight_changed || beam_changed;
+            if highlight_changed {
+                show_card(card, &i);
+            }
+        }
+    }
+    if let Some(slot) = pointers.borrow_mut().get_mut(&e.pointer_id()) {
+        *slot = p;
+    }
+    let cm: Point = i.session.view(w, h, dpr).to_cm(p.0, p.1);
+    position.set_text_content(Some(&format!(
+        "cursor: x {:.1} cm, y {:.1} cm · zoom {:.2}×",
+        cm.x,
+        cm.y,
+        i.session.zoom()
+    )));
+    changed
+}
+
 impl InspectWiring {
     /// Binds the canvas, the card and the table under `root`.
     pub fn bind(root: &Element, inner: &Rc<RefCell<Inner>>) -> Result<InspectWiring, ShellError> {
@@ -48,83 +126,26 @@ impl InspectWiring {
         let reset: HtmlButtonElement = dom::find(root, "reset-view")?;
         let body: HtmlElement = dom::find(root, "clusters-body")?;
         let pointers: Pointers = Rc::default();
+        let redraw = super::controls::redraw_gate(inner, None);
         let mut l = Vec::new();
 
         let show = {
             let card = card.clone();
-            move |inner: &Inner| match inner.session.card() {
-                Some(text) => {
-                    card.set_text_content(Some(&text));
-                    card.set_hidden(false);
-                }
-                None => card.set_hidden(true),
-            }
+            move |inner: &Inner| show_card(&card, inner)
         };
         {
-            let (inner, pointers, position, show) = (inner.clone(), pointers.clone(), position.clone(), show.clone());
+            let (inner, pointers, position, card, redraw) =
+                (inner.clone(), pointers.clone(), position.clone(), card.clone(), redraw.clone());
             l.push(Listener::new(&canvas, "pointermove", move |e| {
                 let Some(e) = e.dyn_ref::<PointerEvent>() else { return };
-                let mut i = inner.borrow_mut();
-                let p = at(&i, e);
-                let (w, h, dpr) = (i.canvas.width(), i.canvas.height(), i.map_dpr());
-                if let Some((object, last)) = i.dragging {
-                    let cm = i.session.view(w, h, dpr).to_cm(p.0, p.1);
-                    i.dragging = Some((object, cm));
-                    drop(i);
-                    super::sim::drag(&inner, object, cm.x - last.x, cm.y - last.y);
-                    return;
-                }
-                let down: Vec<(i32, (f32, f32))> = pointers.borrow().iter().map(|(k, v)| (*k, *v)).collect();
-                // A big map takes a while to draw: only what changes the picture redraws it.
-                let mut changed = true;
-                match down.len() {
-                    1 if down[0].0 == e.pointer_id() => {
-                        let (px, py) = down[0].1;
-                        i.session.pan_by(w, h, dpr, p.0 - px, p.1 - py);
-                    }
-                    2 => {
-                        // A pinch: zoom by how much the two fingers' distance changed.
-                        let other = down.iter().find(|(k, _)| *k != e.pointer_id()).map(|(_, v)| *v);
-                        let me = down.iter().find(|(k, _)| *k == e.pointer_id()).map(|(_, v)| *v);
-                        if let (Some(o), Some(m)) = (other, me) {
-                            let before = ((m.0 - o.0).powi(2) + (m.1 - o.1).powi(2)).sqrt();
-                            let after = ((p.0 - o.0).powi(2) + (p.1 - o.1).powi(2)).sqrt();
-                            if before > 1.0 {
-                                let mid = ((p.0 + o.0) / 2.0, (p.1 + o.1) / 2.0);
-                                i.session.zoom_at(w, h, dpr, f64::from(after / before), mid.0, mid.1);
-                            }
-                        }
-                    }
-                    _ => {
-                        let view = i.session.view(w, h, dpr);
-                        let hit = i.session.hit(&view, p.0, p.1);
-                        let highlight_changed = i.session.layers().highlight != hit;
-                        i.session.set_highlight(hit);
-                        let beam_changed = i.session.hover_beam(&view, p.0, p.1);
-                        changed = highlight_changed || beam_changed;
-                        if highlight_changed {
-                            show(&i);
-                        }
-                    }
-                }
-                if let Some(slot) = pointers.borrow_mut().get_mut(&e.pointer_id()) {
-                    *slot = p;
-                }
-                let view = i.session.view(w, h, dpr);
-                let cm: Point = view.to_cm(p.0, p.1);
-                position.set_text_content(Some(&format!(
-                    "cursor: x {:.1} cm, y {:.1} cm · zoom {:.2}×",
-                    cm.x,
-                    cm.y,
-                    i.session.zoom()
-                )));
-                if changed {
-                    let _ = i.redraw();
+                if pointer_moved(&inner, e, &pointers, &card, &position) {
+                    redraw.push(());
                 }
             })?);
         }
         {
-            let (inner, pointers, canvas2, show) = (inner.clone(), pointers.clone(), canvas.clone(), show.clone());
+            let (inner, pointers, canvas2, show, redraw) =
+                (inner.clone(), pointers.clone(), canvas.clone(), show.clone(), redraw.clone());
             l.push(Listener::new(&canvas, "pointerdown", move |e| {
                 let Some(e) = e.dyn_ref::<PointerEvent>() else { return };
                 let mut i = inner.borrow_mut();
@@ -147,7 +168,8 @@ impl InspectWiring {
                 if let Some(hit) = i.session.hit(&view, p.0, p.1) {
                     i.session.set_highlight(Some(hit));
                     show(&i);
-                    let _ = i.redraw();
+                    drop(i);
+                    redraw.push(());
                 }
             })?);
         }
@@ -161,7 +183,7 @@ impl InspectWiring {
             })?);
         }
         {
-            let inner = inner.clone();
+            let (inner, redraw) = (inner.clone(), redraw.clone());
             l.push(Listener::new(&canvas, "wheel", move |e| {
                 let Some(w) = e.dyn_ref::<WheelEvent>() else { return };
                 e.prevent_default();
@@ -176,15 +198,15 @@ impl InspectWiring {
                 let factor = (-w.delta_y() * 0.0015).exp();
                 let (cw, ch, dpr) = (i.canvas.width(), i.canvas.height(), i.map_dpr());
                 i.session.zoom_at(cw, ch, dpr, factor, p.0, p.1);
-                let _ = i.redraw();
+                drop(i);
+                redraw.push(());
             })?);
         }
         {
-            let inner = inner.clone();
+            let (inner, redraw) = (inner.clone(), redraw.clone());
             l.push(Listener::new(&reset, "click", move |_| {
-                let mut i = inner.borrow_mut();
-                i.session.reset_view();
-                let _ = i.redraw();
+                inner.borrow_mut().session.reset_view();
+                redraw.push(());
             })?);
         }
         {
@@ -201,7 +223,8 @@ impl InspectWiring {
                 let mut i = inner.borrow_mut();
                 i.session.set_highlight(Some((label, id)));
                 show(&i);
-                let _ = i.redraw();
+                drop(i);
+                redraw.push(());
                 true
             });
             let (inner2, pick2) = (inner.clone(), pick.clone());

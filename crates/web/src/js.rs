@@ -1,11 +1,28 @@
-//! Small, checked helpers for calling browser APIs that web-sys binds only behind unstable flags
-//! (Web Serial) or that fakes in tests replace: property reads, method calls, awaiting promises,
-//! and error names. A fake `navigator.serial` is not an `instanceof SerialPort`, so everything
-//! here works on plain `JsValue`s.
+//! Small, checked helpers for browser objects that web-sys does not bind (or binds only behind
+//! unstable flags) or that fakes in tests replace: property reads, method calls, awaiting
+//! promises, and errors' names and messages. Web Serial has typed bindings of its own
+//! ([`super::serial`]); what is left here works on plain `JsValue`s.
 
 use js_sys::{Function, Promise, Reflect};
-use wasm_bindgen::{JsCast, JsValue};
+use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
 use wasm_bindgen_futures::JsFuture;
+
+#[wasm_bindgen]
+extern "C" {
+    /// Anything thrown or rejected that has a `name` and a `message`: an `Error`, a
+    /// `DOMException`, or a test's fake of either.
+    #[wasm_bindgen(extends = js_sys::Object)]
+    type Thrown;
+
+    /// `e.name`, e.g. `NotFoundError`.
+    #[wasm_bindgen(method, getter)]
+    fn name(this: &Thrown) -> Option<String>;
+
+    /// `e.message`.
+    #[wasm_bindgen(method, getter)]
+    fn message(this: &Thrown) -> Option<String>;
+}
 
 /// `obj[key]`, or `undefined`.
 pub fn get(obj: &JsValue, key: &str) -> JsValue {
@@ -34,19 +51,20 @@ pub async fn resolve(v: JsValue) -> Result<JsValue, JsValue> {
     JsFuture::from(Promise::resolve(&v)).await
 }
 
-/// Calls `obj.method(...args)` and awaits its promise.
-pub async fn call_async(obj: &JsValue, method: &str, args: &[JsValue]) -> Result<JsValue, JsValue> {
-    resolve(call(obj, method, args)?).await
+/// `e` as something with a name and a message, if it is an object (reading a property of
+/// `undefined` would throw).
+fn thrown(e: &JsValue) -> Option<&Thrown> {
+    (e.is_object() || e.is_function()).then(|| e.unchecked_ref())
 }
 
 /// A DOMException's or Error's `name` (e.g. `NotFoundError`), or "".
 pub fn error_name(e: &JsValue) -> String {
-    get(e, "name").as_string().unwrap_or_default()
+    thrown(e).and_then(Thrown::name).unwrap_or_default()
 }
 
 /// An error's message, or its text.
 pub fn error_message(e: &JsValue) -> String {
-    get(e, "message").as_string().or_else(|| e.as_string()).unwrap_or_else(|| format!("{e:?}"))
+    thrown(e).and_then(Thrown::message).or_else(|| e.as_string()).unwrap_or_else(|| format!("{e:?}"))
 }
 
 /// A plain object from key/value pairs.

@@ -1,10 +1,13 @@
 //! The browser shell: the only code that touches the DOM, the canvas and browser APIs.
 //!
 //! JavaScript gets one handle, [`App`]. `App::mount` binds the page's controls, table and canvas;
-//! `new App(canvas)` drives a bare canvas (tests, embedding). All state lives in the core's
-//! [`Session`]; this shell forwards control events to it, draws the core's pixmap onto the
-//! canvas and writes the table as text. Listeners and observers are owned by the `App` and
-//! detached when it is dropped.
+//! `new App(canvas)` drives a bare canvas (tests, embedding). All the page's state lives in the
+//! state crate's [`Session`] (the source on show and the user's preferences); this shell
+//! forwards control events to it, draws the core's pixmap onto the canvas and writes the table
+//! as text. Every replacement of the source, whoever asks for it (a file, the demo, a scene, a
+//! rig, a restore), goes through [`Inner::replace_source`] and so the session's one
+//! [`Session::replace_source`]. Listeners and observers are owned by the `App` and detached
+//! when it is dropped.
 #![cfg(target_arch = "wasm32")]
 
 #[cfg(feature = "bench")]
@@ -16,6 +19,7 @@ mod dom;
 mod error;
 mod explain;
 mod exports;
+mod host;
 mod inspect;
 mod js;
 mod keys;
@@ -39,6 +43,7 @@ use web_sys::{CanvasRenderingContext2d, Document, Element, HtmlCanvasElement};
 pub use error::ShellError;
 use sonarmap_core::cluster::{Method, Params};
 use sonarmap_state::session::Session;
+use sonarmap_state::source::Source;
 
 /// Where the page keeps its settings between visits.
 const SETTINGS_KEY: &str = "sonarmap.settings";
@@ -49,6 +54,9 @@ struct Inner {
     canvas: HtmlCanvasElement,
     ctx: CanvasRenderingContext2d,
     pixmap: Option<Pixmap>,
+    /// The map's rasteriser: its scratch buffers and caches (the dense fan's polar table, the
+    /// glyph patches) live from one frame to the next.
+    raster: sonarmap_render::Rasterizer,
     buffer: Vec<u8>,
     dpr: f32,
     document: Option<Document>,
@@ -74,8 +82,9 @@ struct Inner {
     selected: Option<usize>,
     /// An object being dragged: its index and the last pointer position (cm).
     dragging: Option<(usize, sonarmap_core::geometry::Point)>,
-    /// True objects drawn (simulated scenes).
-    show_truth: bool,
+    /// The bytes of the file on show (its name, and the bytes or the browser's handle to them),
+    /// decoded again when the decoder settings change; `None` for the demo, a rig or a scene.
+    file: Option<(String, loading::FileData)>,
 }
 
 impl Inner {
@@ -88,11 +97,11 @@ impl Inner {
         let dpr = self.map_dpr();
         if let Some(pixmap) = self.pixmap.as_mut() {
             let compared = match self.compare.as_mut() {
-                Some(c) => c.draw(&self.session, pixmap, dpr)?,
+                Some(c) => c.draw(&self.session, &mut self.raster, pixmap, dpr)?,
                 None => false,
             };
             if !compared {
-                self.session.render(pixmap, dpr);
+                self.session.render(&mut self.raster, pixmap, dpr);
             }
             canvas::blit(&self.ctx, pixmap, &mut self.buffer)?;
         }
@@ -111,12 +120,9 @@ impl Inner {
         self.dpr * self.ink
     }
 
-    /// The page's settings: the session's, the decoder's and the scene.
+    /// The page's settings: the session's and the scene.
     fn settings(&self) -> sonarmap_state::settings::Settings {
-        sonarmap_state::settings::Settings {
-            scene: Some(self.scene_choice.clone()),
-            ..self.session.settings(&self.rig.config)
-        }
+        sonarmap_state::settings::Settings { scene: Some(self.scene_choice.clone()), ..self.session.settings() }
     }
 
     /// A link to this page carrying the current settings.
@@ -159,53 +165,47 @@ impl Inner {
         if let Err(e) = self.session.apply_settings(&settings) {
             problems.push(e.to_string());
         }
-        self.rig.config = settings.decoder(self.rig.config);
         if let Some(scene) = settings.scene {
             self.scene_choice = scene;
         }
         problems
     }
 
-    /// Replaces the session with a file's contents (any dialect, or a recording), keeping the
-    /// parameters, layers and the Sweeps choice; refused while a rig streams.
+    /// Puts `source` on show through the session's one replacement, which keeps every
+    /// preference; `file` is the file behind it, if any. The simulator stops (a scene restarts
+    /// it after). On an error nothing changes.
+    fn replace_source(&mut self, source: Source, file: Option<(String, loading::FileData)>) -> Result<(), String> {
+        self.session.replace_source(source).map_err(|e| e.to_string())?;
+        self.sim = None;
+        self.file = file;
+        Ok(())
+    }
+
+    /// Opens a file's bytes with the preferred decoder settings: a log in any dialect, a
+    /// recording (one restored from storage too), or a saved session (its data, then its saved
+    /// view). Refused while a rig streams.
     fn open_file(&mut self, name: &str, bytes: Vec<u8>) -> Result<(), String> {
         if self.rig.connected {
             return Err("Disconnect the rig before opening a file.".into());
         }
+        let named = |e: &dyn std::fmt::Display| format!("{name}: {e}");
         if sonarmap_state::session_file::is_session_file(&bytes) {
-            // A saved session: its own data, decoder settings and view.
-            let opened = sonarmap_state::session_file::read(&bytes).map_err(|e| format!("{name}: {e}"))?;
-            self.rig.config = opened.decoder;
-            self.rig.set_file(opened.session.source(), loading::Source::Bytes(opened.data));
-            self.sim = None;
-            self.session = opened.session;
-            return Ok(());
+            let parts = sonarmap_state::session_file::read_parts(&bytes).map_err(|e| named(&e))?;
+            let source = parts.open_source().map_err(|e| named(&e))?;
+            let file = (parts.source.clone(), loading::FileData::Bytes(parts.data.clone()));
+            self.replace_source(source, Some(file))?;
+            return parts.restore_view(&mut self.session).map_err(|e| named(&e));
         }
-        let config = sonarmap_core::decode::DecoderConfig { live: false, ..self.rig.config };
-        let s = Session::open_with(name, &bytes, self.session.params(), config).map_err(|e| format!("{name}: {e}"))?;
-        self.install(name, s, loading::Source::Bytes(bytes))
-    }
-
-    /// Shows a file's new session, keeping the layers and the Sweeps choice; refused while a
-    /// rig streams.
-    fn install(&mut self, name: &str, mut s: Session, source: loading::Source) -> Result<(), String> {
-        if self.rig.connected {
-            return Err("Disconnect the rig before opening a file.".into());
-        }
-        s.set_persistence(self.rig.chosen_persistence().unwrap_or_else(|| s.file_persistence()));
-        s.set_layers(self.session.layers().particles, self.session.layers().lines);
-        self.session = s;
-        self.sim = None;
-        self.rig.set_file(name, source);
-        Ok(())
+        let source = Source::open(name, &bytes, self.session.preferences().decoder).map_err(|e| named(&e))?;
+        self.replace_source(source, Some((name.to_string(), loading::FileData::Bytes(bytes))))
     }
 
     /// The bytes behind the session on show: the file, the rig's recording, or the demo;
     /// `None` for a large file, which only the browser holds (read it from [`Self::file_blob`]).
     fn session_data(&self) -> Option<Vec<u8>> {
-        match self.rig.file() {
-            Some((_, loading::Source::Bytes(bytes))) => Some(bytes.clone()),
-            Some((_, loading::Source::Blob(_))) => None,
+        match &self.file {
+            Some((_, loading::FileData::Bytes(bytes))) => Some(bytes.clone()),
+            Some((_, loading::FileData::Blob(_))) => None,
             None => Some(match self.session.recording() {
                 Some(r) => r.to_text().into_bytes(),
                 None => sonarmap_core::demo::DEMO_SWEEP.as_bytes().to_vec(),
@@ -215,8 +215,8 @@ impl Inner {
 
     /// The browser's handle to the large file on show, if it is one.
     fn file_blob(&self) -> Option<web_sys::File> {
-        match self.rig.file() {
-            Some((_, loading::Source::Blob(f))) => Some(f.clone()),
+        match &self.file {
+            Some((_, loading::FileData::Blob(f))) => Some(f.clone()),
             _ => None,
         }
     }
@@ -293,6 +293,7 @@ impl App {
             canvas,
             ctx,
             pixmap: None,
+            raster: sonarmap_render::Rasterizer::new(),
             buffer: Vec::new(),
             dpr: 1.0,
             document: None,
@@ -309,7 +310,7 @@ impl App {
             editing: false,
             selected: None,
             dragging: None,
-            show_truth: true,
+            file: None,
         };
         let app = App {
             inner: Rc::new(RefCell::new(inner)),
@@ -357,6 +358,8 @@ impl App {
                 checks: [
                     ("show-particles", (|s: &Session| s.layers().particles) as fn(&Session) -> bool),
                     ("show-lines", |s: &Session| s.layers().lines),
+                    ("show-beam", |s: &Session| s.layers().beam_cone),
+                    ("show-truth", |s: &Session| s.preferences().show_truth),
                 ]
                 .into_iter()
                 .filter_map(|(id, f)| dom::find_optional(&root, id).map(|e| (e, f)))

@@ -5,9 +5,10 @@
 //! reads the file a slice at a time with the core's [`Loader`], and posts each slice's records
 //! back as a compact [`Batch`] (a transferred buffer, no copying of millions of JS objects).
 //! The page adds each batch to a loading [`Session`], which clusters sweeps as they complete,
-//! so its own work is spread over many short tasks. The session replaces the one on show only
-//! when the whole file is in; Cancel stops the worker and leaves the page as it was. The worker
-//! waits for the page's acknowledgements, so batches never pile up in memory.
+//! so its own work is spread over many short tasks. Its source (with that analysis) replaces
+//! the one on show only when the whole file is in, through [`Inner::replace_source`] like any
+//! other file, so every preference stays; Cancel stops the worker and leaves the page as it
+//! was. The worker waits for the page's acknowledgements, so batches never pile up in memory.
 
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -36,7 +37,7 @@ type Shared = Rc<RefCell<Inner>>;
 
 /// The bytes behind a file on show: in memory, or (a large file) the browser's handle to it.
 #[derive(Clone)]
-pub enum Source {
+pub enum FileData {
     /// Read whole.
     Bytes(Vec<u8>),
     /// Read by the worker; read again when the settings change or a session is saved.
@@ -94,10 +95,8 @@ pub fn start(inner: &Shared, file: web_sys::File, done: Done) -> Result<(), Shel
     let panel = Panel::find()?;
     let name = file.name();
     let size = file.size();
-    let (params, config) = {
-        let i = inner.borrow();
-        (i.session.params(), i.rig.config)
-    };
+    let prefs = *inner.borrow().session.preferences();
+    let (params, config) = (prefs.params, prefs.decoder);
     inner.borrow_mut().loading = None;
     let options = WorkerOptions::new();
     options.set_type(WorkerType::Module);
@@ -128,13 +127,14 @@ pub fn start(inner: &Shared, file: web_sys::File, done: Done) -> Result<(), Shel
                 Err(e) => Some(Err(format!("{name2}: {e}"))),
             }
         } else if js::get(&data, "end").is_truthy() {
-            match pending.borrow_mut().take() {
-                Some(mut s) => match s.finish_loading() {
-                    Ok(()) => Some(inner.borrow_mut().install(&name2, s, Source::Blob(file2.clone()))),
-                    Err(e) => Some(Err(e.to_string())),
-                },
-                None => None,
-            }
+            pending.borrow_mut().take().map(|mut s| {
+                s.finish_loading().map_err(|e| e.to_string())?;
+                let mut i = inner.borrow_mut();
+                if i.rig.connected {
+                    return Err("Disconnect the rig before opening a file.".into());
+                }
+                i.replace_source(s.into_source(), Some((name2.clone(), FileData::Blob(file2.clone()))))
+            })
         } else {
             None
         };

@@ -2,11 +2,13 @@
 //!
 //! The core's [`Simulator`] plays the rig: a timer asks it for the readings that are due (its
 //! servo's settle time per step) as the bytes of our firmware's dialect, and they go into a
-//! live session through [`Session::push_bytes`], the path a real rig's bytes take. The page
+//! simulated source through [`Session::push_bytes`], the path a real rig's bytes take. The page
 //! starts it on first open, so a classroom's map moves at once; opening a file or connecting a
 //! rig stops it. The editor changes the scene (the rules are the core's [`sonarmap_sim::edit`])
 //! and restarts the rig on the new scene with one sweep drawn at once, so the map and the
-//! Clusters table follow every change.
+//! Clusters table follow every change. A new scene, or the demo when the scene is turned off,
+//! replaces the source like a file does ([`Inner::replace_source`]): the user's parameters,
+//! layers, Sweeps, ground-truth toggle and zoom all stay.
 
 use std::cell::RefCell;
 use std::rc::{Rc, Weak};
@@ -20,9 +22,9 @@ use super::error::ShellError;
 use super::js;
 use super::Inner;
 use sonarmap_core::decode::{DecoderConfig, Dialect};
-use sonarmap_render::Persistence;
 use sonarmap_sim::{NewObject, Scene, Simulator, PRESETS};
 use sonarmap_state::session::Session;
+use sonarmap_state::source::Source;
 
 /// How often the timer runs, ms.
 const TICK_MS: i32 = 50;
@@ -71,17 +73,12 @@ pub fn start(inner: &Shared, scene: Scene, choice: &str) -> Result<(), ShellErro
     let emitted_ms = sim.settle_ms() * FIRST_BURST as f64;
     {
         let mut i = inner.borrow_mut();
-        i.sim = None;
+        // The simulator speaks our firmware's dialect in cm, whatever the decoder preferences.
         let config = DecoderConfig { dialect: Dialect::Sonarmap, ..DecoderConfig::default() };
         let title = if scene.name.is_empty() { "custom scene".to_string() } else { scene.name.clone() };
-        let mut s = Session::live(&format!("simulated rig · {title}"), config, i.session.params());
-        s.set_persistence(i.rig.chosen_persistence().unwrap_or(Persistence::Last(3)));
-        s.set_layers(i.session.layers().particles, i.session.layers().lines);
-        s.set_beam_cone(i.session.layers().beam_cone);
-        s.set_show_truth(i.show_truth);
-        s.set_truth(scene.true_objects());
-        s.push_bytes(&burst, 0.0);
-        i.session = s;
+        let source = Source::simulated(&format!("simulated rig · {title}"), config, scene.true_objects());
+        i.replace_source(source, None).map_err(ShellError::new)?;
+        i.session.push_bytes(&burst, 0.0);
         i.scene_choice = choice.to_string();
     }
     let weak: Weak<RefCell<Inner>> = Rc::downgrade(inner);
@@ -228,10 +225,10 @@ impl SceneWiring {
                 let choice = select.value();
                 if choice == OFF {
                     let mut i = inner.borrow_mut();
-                    i.sim = None;
-                    i.session = Session::demo();
+                    let shown = i.replace_source(Source::demo(), None);
                     i.scene_choice = OFF.into();
                     let _ = i.redraw();
+                    say(shown.err().as_deref());
                     return;
                 }
                 match scene_of(&choice).map_err(ShellError::new).and_then(|s| start(&inner, s, &choice)) {
@@ -317,7 +314,6 @@ impl SceneWiring {
             let (inner2, b) = (inner.clone(), truth.clone());
             l.push(Listener::new(&truth, "change", move |_| {
                 let mut i = inner2.borrow_mut();
-                i.show_truth = b.checked();
                 i.session.set_show_truth(b.checked());
                 let _ = i.redraw();
             })?);

@@ -133,8 +133,8 @@ impl ResultsView {
             }
         }
         if let Some(source) = &self.source {
-            let s = session.log().stats;
-            source.set_text_content(Some(&format!("{} · {} readings", session.source(), s.readings + s.points)));
+            // The name, the count, and why the data overrides a choice (x,y points: linkage).
+            source.set_text_content(Some(&session.source_line()));
         }
     }
 }

@@ -24,6 +24,9 @@ pub struct TimelineView {
     pub label: HtmlElement,
     pub play: HtmlButtonElement,
     pub poses: HtmlElement,
+    /// The view mode (each sweep, or accumulated), kept in step with the session: a new source
+    /// starts sweep by sweep, a session file may start accumulated.
+    pub mode: HtmlSelectElement,
 }
 
 impl TimelineView {
@@ -35,6 +38,10 @@ impl TimelineView {
         self.scrubber.set_value_as_number(at as f64);
         let follow = if session.cursor().is_none() { " (newest)" } else { "" };
         self.label.set_text_content(Some(&format!("Sweep {at} of {n}{follow}")));
+        let mode = if session.analysis().scope().accumulates() { "accumulate" } else { "sweep" };
+        if self.mode.value() != mode {
+            self.mode.set_value(mode);
+        }
         let spans = session.analysis().spans();
         let text = if spans.is_empty() {
             "No poses set: sweeps use the log's #pose records, or the origin.".to_string()
@@ -77,23 +84,10 @@ impl TimelineWiring {
             label: dom::find(root, "timeline-label")?,
             play: dom::find(root, "play")?,
             poses: dom::find(root, "pose-list")?,
+            mode: dom::find(root, "view-mode")?,
         };
         let speed: HtmlSelectElement = dom::find(root, "speed")?;
-        let mode: HtmlSelectElement = dom::find(root, "view-mode")?;
-        let (acc_first, acc_last) = (number(root, "acc-first")?, number(root, "acc-last")?);
-        let min_neighbours = number(root, "min-neighbours")?;
-        let message: Option<HtmlElement> = dom::find_optional(root, "error");
-        let say = move |m: Option<String>| {
-            if let Some(el) = &message {
-                el.set_text_content(m.as_deref());
-                el.set_hidden(m.is_none());
-            }
-        };
-
         let mut l = Vec::new();
-        let redraw = |inner: &Shared| {
-            let _ = inner.borrow_mut().redraw();
-        };
         {
             let (inner, scrubber) = (inner.clone(), view.scrubber.clone());
             l.push(Listener::new(&view.scrubber, "input", move |_| {
@@ -175,75 +169,104 @@ impl TimelineWiring {
                 }
             })?);
         }
-        for target in [mode.clone().unchecked_into::<HtmlElement>(), acc_first.clone().into(), acc_last.clone().into()]
-        {
-            let (inner, mode, acc_first, acc_last, say) =
-                (inner.clone(), mode.clone(), acc_first.clone(), acc_last.clone(), say.clone());
-            l.push(Listener::new(&target, "change", move |_| {
-                let range = match mode.value().as_str() {
-                    "accumulate" => {
-                        let n = inner.borrow().session.sweep_count().max(1) as f64;
-                        let first = acc_first.value_as_number();
-                        let last = acc_last.value_as_number();
-                        let first = if first.is_finite() { first as usize } else { 1 };
-                        let last = if last.is_finite() { last as usize } else { n as usize };
-                        Some((first, last))
-                    }
-                    _ => None,
-                };
-                let result = inner.borrow_mut().session.set_accumulate(range).map_err(|e| e.to_string());
-                say(result.err());
-                redraw(&inner);
-            })?);
-        }
-        {
-            let (inner, input, say) = (inner.clone(), min_neighbours.clone(), say.clone());
-            l.push(Listener::new(&min_neighbours, "change", move |_| {
-                let v = input.value_as_number();
-                let result = if v.is_finite() && v >= 1.0 && v.fract() == 0.0 && v <= 1000.0 {
-                    inner.borrow_mut().session.set_min_neighbours(v as u64).map_err(|e| e.to_string())
-                } else {
-                    Err("Minimum neighbours: enter a whole number from 1 to 1000 (1 = plain linkage)".into())
-                };
-                say(result.err());
-                redraw(&inner);
-            })?);
-        }
-        {
-            let ids = ["pose-first", "pose-last", "pose-x", "pose-y", "pose-heading"];
-            let inputs: Vec<HtmlInputElement> = ids.iter().map(|id| number(root, id)).collect::<Result<_, _>>()?;
-            let add: HtmlButtonElement = dom::find(root, "pose-add")?;
-            let (inner, say) = (inner.clone(), say.clone());
-            l.push(Listener::new(&add, "click", move |_| {
-                let v: Vec<f64> = inputs.iter().map(HtmlInputElement::value_as_number).collect();
-                let ok = v.iter().all(|x| x.is_finite())
-                    && v[0] >= 1.0
-                    && v[1] >= v[0]
-                    && v[0].fract() == 0.0
-                    && v[1].fract() == 0.0;
-                let result = if ok {
-                    let span = PoseSpan {
-                        first: v[0] as usize,
-                        last: v[1] as usize,
-                        pose: Pose { x: v[2], y: v[3], heading_deg: v[4] },
-                    };
-                    inner.borrow_mut().session.set_pose(span).map_err(|e| e.to_string())
-                } else {
-                    Err("Pose: enter whole sweep numbers (first ≤ last, from 1) and x, y (cm) and heading (°)".into())
-                };
-                say(result.err());
-                redraw(&inner);
-            })?);
-        }
-        {
-            let clear: HtmlButtonElement = dom::find(root, "pose-clear")?;
-            let (inner, say) = (inner.clone(), say.clone());
-            l.push(Listener::new(&clear, "click", move |_| {
-                let result = inner.borrow_mut().session.clear_poses().map_err(|e| e.to_string());
-                say(result.err());
-                redraw(&inner);
-            })?);
-        }
+        bind_fusion(root, inner, &view.mode, &mut l)?;
         Ok((TimelineWiring { _listeners: l, _step: step }, view))
     }
+}
+
+/// The page's message line: `Some` shows a message, `None` hides it.
+fn message_line(root: &Element) -> impl Fn(Option<String>) + Clone {
+    let message: Option<HtmlElement> = dom::find_optional(root, "error");
+    move |m: Option<String>| {
+        if let Some(el) = &message {
+            el.set_text_content(m.as_deref());
+            el.set_hidden(m.is_none());
+        }
+    }
+}
+
+fn redraw(inner: &Shared) {
+    let _ = inner.borrow_mut().redraw();
+}
+
+/// Fusing vantage points: the view mode (a range of sweeps accumulated), linkage's density
+/// rule, and poses set by hand.
+fn bind_fusion(
+    root: &Element,
+    inner: &Shared,
+    mode: &HtmlSelectElement,
+    l: &mut Vec<Listener>,
+) -> Result<(), ShellError> {
+    let (acc_first, acc_last) = (number(root, "acc-first")?, number(root, "acc-last")?);
+    let min_neighbours = number(root, "min-neighbours")?;
+    let say = message_line(root);
+    for target in [mode.clone().unchecked_into::<HtmlElement>(), acc_first.clone().into(), acc_last.clone().into()] {
+        let (inner, mode, acc_first, acc_last, say) =
+            (inner.clone(), mode.clone(), acc_first.clone(), acc_last.clone(), say.clone());
+        l.push(Listener::new(&target, "change", move |_| {
+            let range = match mode.value().as_str() {
+                "accumulate" => {
+                    let n = inner.borrow().session.sweep_count().max(1) as f64;
+                    let first = acc_first.value_as_number();
+                    let last = acc_last.value_as_number();
+                    let first = if first.is_finite() { first as usize } else { 1 };
+                    let last = if last.is_finite() { last as usize } else { n as usize };
+                    Some((first, last))
+                }
+                _ => None,
+            };
+            let result = inner.borrow_mut().session.set_accumulate(range).map_err(|e| e.to_string());
+            say(result.err());
+            redraw(&inner);
+        })?);
+    }
+    {
+        let (inner, input, say) = (inner.clone(), min_neighbours.clone(), say.clone());
+        l.push(Listener::new(&min_neighbours, "change", move |_| {
+            let v = input.value_as_number();
+            let result = if v.is_finite() && v >= 1.0 && v.fract() == 0.0 && v <= 1000.0 {
+                inner.borrow_mut().session.set_min_neighbours(v as u64).map_err(|e| e.to_string())
+            } else {
+                Err("Minimum neighbours: enter a whole number from 1 to 1000 (1 = plain linkage)".into())
+            };
+            say(result.err());
+            redraw(&inner);
+        })?);
+    }
+    {
+        let ids = ["pose-first", "pose-last", "pose-x", "pose-y", "pose-heading"];
+        let inputs: Vec<HtmlInputElement> = ids.iter().map(|id| number(root, id)).collect::<Result<_, _>>()?;
+        let add: HtmlButtonElement = dom::find(root, "pose-add")?;
+        let (inner, say) = (inner.clone(), say.clone());
+        l.push(Listener::new(&add, "click", move |_| {
+            let v: Vec<f64> = inputs.iter().map(HtmlInputElement::value_as_number).collect();
+            let ok = v.iter().all(|x| x.is_finite())
+                && v[0] >= 1.0
+                && v[1] >= v[0]
+                && v[0].fract() == 0.0
+                && v[1].fract() == 0.0;
+            let result = if ok {
+                let span = PoseSpan {
+                    first: v[0] as usize,
+                    last: v[1] as usize,
+                    pose: Pose { x: v[2], y: v[3], heading_deg: v[4] },
+                };
+                inner.borrow_mut().session.set_pose(span).map_err(|e| e.to_string())
+            } else {
+                Err("Pose: enter whole sweep numbers (first ≤ last, from 1) and x, y (cm) and heading (°)".into())
+            };
+            say(result.err());
+            redraw(&inner);
+        })?);
+    }
+    {
+        let clear: HtmlButtonElement = dom::find(root, "pose-clear")?;
+        let (inner, say) = (inner.clone(), say.clone());
+        l.push(Listener::new(&clear, "click", move |_| {
+            let result = inner.borrow_mut().session.clear_poses().map_err(|e| e.to_string());
+            say(result.err());
+            redraw(&inner);
+        })?);
+    }
+    Ok(())
 }

@@ -87,6 +87,22 @@ fn opening_bytes_replaces_the_source_or_explains_why_not() {
     assert_eq!(cluster_count(&app), 2, "a failed open keeps the current map");
 }
 
+/// Opening a file replaces the source and keeps the parameters chosen; an x,y file is
+/// clustered by linkage meanwhile, and the chosen method comes back with the next log.
+#[wasm_bindgen_test]
+fn opening_bytes_keeps_the_chosen_parameters() {
+    let app = App::new(detached_canvas(200, 120)).expect("app");
+    app.set_threshold(20.0).expect("20 cm");
+    app.set_min_weight(2.0).expect("2");
+    app.open_bytes("pts.csv", b"x,y\n0,50\n3,50\n100,100\n").expect("x,y opens");
+    let p = app.current_params();
+    assert_eq!((p.method(), p.threshold_cm(), p.min_weight()), (Method::Linkage, 20.0, 2));
+    app.open_bytes("walls.txt", b"10,100\n11,100\n12,100\n80,60\n81,60\n82,60\n").expect("opens");
+    let p = app.current_params();
+    assert_eq!((p.method(), p.threshold_cm(), p.min_weight()), (Method::Sweep, 20.0, 2));
+    assert_eq!(cluster_count(&app), 2);
+}
+
 fn page_fixture() -> Element {
     let root = document().create_element("div").expect("div");
     // The same ids as www/index.html.

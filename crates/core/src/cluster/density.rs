@@ -143,7 +143,7 @@ pub fn brute_force_density_labels(points: &[Point], threshold_cm: f64, min_neigh
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cluster::linkage::linkage_labels;
+    use crate::cluster::linkage::{brute_force_labels, linkage_labels};
 
     #[test]
     fn a_thin_chain_between_two_dense_blobs_is_cut() {
@@ -169,6 +169,19 @@ mod tests {
         assert_eq!(density_labels(&pts, 4.0, 1), linkage_labels(&pts, 4.0));
     }
 
+    #[test]
+    fn non_finite_points_join_nothing() {
+        let pts = [
+            Point::new(0.0, 0.0),
+            Point::new(f64::NAN, 0.0),
+            Point::new(0.5, 0.0),
+            Point::new(f64::INFINITY, 0.0),
+            Point::new(f64::INFINITY, 0.0),
+            Point::new(0.0, f64::NEG_INFINITY),
+        ];
+        assert_eq!(density_labels(&pts, 1.0, 2), brute_force_density_labels(&pts, 1.0, 2));
+    }
+
     /// Found by fuzzing (`cluster` target): a NaN point in a grid cell with close points fell
     /// outside the cell's NaN-skipping box, so the cell was joined whole, NaN point included.
     #[test]
@@ -184,7 +197,7 @@ mod tests {
             Point::new(nan, 1.0),
         ];
         assert_eq!(linkage_labels(&pts, 5.0), vec![0, 0, 0, 0, 0, 1, 2]);
-        assert_eq!(linkage_labels(&pts, 5.0), super::super::linkage::brute_force_labels(&pts, 5.0));
+        assert_eq!(linkage_labels(&pts, 5.0), brute_force_labels(&pts, 5.0));
         for min in 1..4 {
             assert_eq!(density_labels(&pts, 5.0, min), brute_force_density_labels(&pts, 5.0, min), "min {min}");
         }

@@ -289,7 +289,7 @@ mod arc_tests {
         let mean = &estimate(&ps, &labels, 1, Estimator::Mean, &[])[0];
         let on_arc = &estimate(&ps, &labels, 1, Estimator::Arc, &[])[0];
         // A 60° arc's mean, 61 particles: r·mean(sin a) = 95.34 cm, 4.7 cm short.
-        let expected = (60..=120).map(|a| 100.0 * (a as f64).to_radians().sin()).sum::<f64>() / 61.0;
+        let expected = (60..=120).map(|a| 100.0 * libm::sin((a as f64).to_radians())).sum::<f64>() / 61.0;
         assert!((mean.centroid.y - expected).abs() < 1e-9 && expected < 95.4, "{:?}", mean.centroid);
         assert!(on_arc.centroid.distance(Point::new(0.0, 100.0)) < 1e-9, "{:?}", on_arc.centroid);
         assert_eq!((mean.mean, mean.arc), (on_arc.mean, on_arc.arc));

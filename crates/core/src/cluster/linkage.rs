@@ -214,8 +214,6 @@ mod tests {
         ];
         assert_eq!(linkage_labels(&pts, 1.0), brute_force_labels(&pts, 1.0));
         assert_eq!(linkage_labels(&pts, 1.0), vec![0, 1, 0, 2, 3, 4]);
-        let density = super::super::density::density_labels(&pts, 1.0, 2);
-        assert_eq!(density, super::super::density::brute_force_density_labels(&pts, 1.0, 2));
     }
 
     #[test]

@@ -365,11 +365,28 @@ fn names<const N: usize>(list: [&'static str; N]) -> String {
 #[derive(Clone, Debug, PartialEq)]
 pub enum ConfigError {
     /// A name not among the choices.
-    Unknown { what: &'static str, value: String, choices: String },
+    Unknown {
+        /// The setting, e.g. "dialect".
+        what: &'static str,
+        /// The name given.
+        value: String,
+        /// The names it may be, comma-separated.
+        choices: String,
+    },
     /// Not a number.
-    NotANumber { what: &'static str, value: String },
+    NotANumber {
+        /// The setting, e.g. "max-range".
+        what: &'static str,
+        /// The text given.
+        value: String,
+    },
     /// A number out of range.
-    Value { what: &'static str, value: f64 },
+    Value {
+        /// The setting, e.g. "sweep-step".
+        what: &'static str,
+        /// The number given.
+        value: f64,
+    },
     /// A setting we do not have.
     UnknownSetting(String),
 }

@@ -277,7 +277,7 @@ mod properties {
     proptest! {
         #[test]
         fn the_quick_number_reader_gives_the_librarys_value(s in "-?[0-9]{0,17}(\\.[0-9]{0,17})?") {
-            let quick = crate::decode::text::plain_decimal(&s);
+            let quick = crate::numfmt::plain_decimal(&s);
             let library = s.parse::<f64>().ok();
             if let Some(v) = quick {
                 prop_assert_eq!(Some(v.to_bits()), library.map(f64::to_bits));

@@ -6,6 +6,7 @@
 use std::fmt;
 
 use super::config::{Dialect, Units};
+use crate::numfmt::{parse_f64, plain_decimal_bytes};
 
 /// The shape of the data of a stream.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -53,17 +54,43 @@ pub enum Unit {
     /// Our firmware's end-of-sweep marker, with its sweep number.
     SweepEnd(Option<u64>),
     /// The rig's pose for the sweeps that follow: x and y (cm) and heading (degrees).
-    Pose { x: f64, y: f64, heading_deg: f64 },
+    Pose {
+        /// Where the rig stands, cm.
+        x: f64,
+        /// Where the rig stands, cm.
+        y: f64,
+        /// The world bearing of the rig's 0° axis, degrees.
+        heading_deg: f64,
+    },
     /// Our firmware acknowledging a command.
     Ack(String),
     /// Our firmware refusing a command.
     DeviceError(String),
     /// An angle and a distance (or, after an `x,y` header, x and y), maybe with a tag.
-    Pair { a: f64, b: Value, tag: Option<String> },
+    Pair {
+        /// The angle (degrees), or x (cm).
+        a: f64,
+        /// The distance, or y (cm).
+        b: Value,
+        /// An optional third field, kept as it was written.
+        tag: Option<String>,
+    },
     /// A labelled reading, with the unit it named, if any.
-    Labelled { angle: f64, distance: Value, units: Option<Units> },
+    Labelled {
+        /// The angle, degrees.
+        angle: f64,
+        /// The distance, in `units` (or the decoder's units when none is named).
+        distance: Value,
+        /// The unit written after the distance, if any.
+        units: Option<Units>,
+    },
     /// A per-sweep record: a label and the distances.
-    Row { label: String, values: Vec<Value> },
+    Row {
+        /// The record's first field (a sweep number or a name).
+        label: String,
+        /// The distances, in the sweep layout's angle order.
+        values: Vec<Value>,
+    },
     /// Not understood.
     Bad(BadReason),
 }
@@ -85,19 +112,44 @@ pub enum BadReason {
     /// The bytes are not UTF-8 text (binary data, or a wrong baud rate on a serial port).
     NotText,
     /// The record was longer than the decoder keeps; `dropped` bytes were cut off.
-    TooLong { dropped: u64 },
+    TooLong {
+        /// How many bytes were cut off.
+        dropped: u64,
+    },
     /// The record did not have the fields its dialect has.
-    FieldCount { found: usize, dialect: std::borrow::Cow<'static, str> },
+    FieldCount {
+        /// How many fields the record had.
+        found: usize,
+        /// The dialect's record, as the message shows it (e.g. `angle,distance`).
+        dialect: std::borrow::Cow<'static, str>,
+    },
     /// A field was not a finite number.
-    NotANumber { field: String },
+    NotANumber {
+        /// The field's text (shortened when long).
+        field: String,
+    },
     /// A range below zero.
-    NegativeRange { value: f64 },
+    NegativeRange {
+        /// The range, cm.
+        value: f64,
+    },
     /// An angle outside −360…360° (after the angle convention).
-    AngleOutOfRange { value: f64 },
+    AngleOutOfRange {
+        /// The angle, degrees.
+        value: f64,
+    },
     /// A header line that does not match the stream's format (e.g. `x,y` inside an angle log).
-    UnexpectedHeader { found: Format, expected: Format },
+    UnexpectedHeader {
+        /// The header's format.
+        found: Format,
+        /// The stream's format.
+        expected: Format,
+    },
     /// Not the shape of the dialect at all.
-    NotARecord { dialect: std::borrow::Cow<'static, str> },
+    NotARecord {
+        /// The dialect's record, as the message shows it.
+        dialect: std::borrow::Cow<'static, str>,
+    },
 }
 
 impl fmt::Display for BadReason {
@@ -329,16 +381,13 @@ fn value(s: &str) -> Option<Value> {
 /// A finite decimal number; `inf`, `NaN` and friends are refused.
 fn number(s: &str) -> Option<f64> {
     let s = trim(s);
-    if let Some(v) = plain_decimal(s) {
-        return Some(v);
-    }
-    let v = crate::numfmt::parse_f64(s)?;
+    let v = parse_f64(s)?;
     v.is_finite().then_some(v)
 }
 
 /// The commonest record of all, `angle,distance` (two plain numbers, or a number and `-`, with
 /// spaces or tabs around them) read straight from the bytes: no UTF-8 check, no trimming, no
-/// splitting. `None` for anything else, which [`parse_unit`] then reads; for what it accepts it
+/// splitting; its numbers are [`crate::numfmt`]'s quick reader's. `None` for anything else, which [`parse_unit`] then reads; for what it accepts it
 /// gives exactly what [`parse_unit`] gives (a property test holds it to that). Half of decoding's
 /// time went on the steps it skips.
 pub fn quick_pair(dialect: Dialect, bytes: &[u8]) -> Option<Unit> {
@@ -358,46 +407,6 @@ pub fn quick_pair(dialect: Dialect, bytes: &[u8]) -> Option<Unit> {
     let b = &b[rb];
     let value = if b == b"-" { Value::NoEcho } else { Value::Number(plain_decimal_bytes(b)?) };
     Some(Unit::Pair { a: angle, b: value, tag: None })
-}
-
-/// [`plain_decimal`] of bytes.
-#[inline]
-fn plain_decimal_bytes(b: &[u8]) -> Option<f64> {
-    let (negative, b) = match b {
-        [b'-', rest @ ..] => (true, rest),
-        b => (false, b),
-    };
-    if b.is_empty() || b.len() > 16 {
-        return None;
-    }
-    let (mut m, mut digits, mut decimals, mut dot) = (0u64, 0usize, 0usize, false);
-    for &c in b {
-        if c.is_ascii_digit() {
-            m = m * 10 + u64::from(c - b'0');
-            digits += 1;
-            decimals += usize::from(dot);
-        } else if c == b'.' && !dot {
-            dot = true;
-        } else {
-            return None;
-        }
-    }
-    if digits == 0 || digits > 15 {
-        return None;
-    }
-    let v = m as f64 / POW10[decimals];
-    Some(if negative { -v } else { v })
-}
-
-/// Powers of ten that doubles hold exactly.
-const POW10: [f64; 16] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15];
-
-/// The number a rig prints (`-?digits[.digits]`, at most 15 digits), read quickly; `None` for
-/// anything else, which the library's parser then reads. The digits as an integer and the power
-/// of ten are both exact doubles, so their one division is correctly rounded: the same value
-/// `str::parse` gives, at a fraction of its cost (it was a fifth of decoding).
-pub(crate) fn plain_decimal(s: &str) -> Option<f64> {
-    plain_decimal_bytes(s.as_bytes())
 }
 
 /// `str::trim`, quick on ASCII ends: ASCII whitespace is stripped byte by byte, and only a
@@ -441,13 +450,7 @@ mod tests {
     }
 
     #[test]
-    fn the_quick_readers_agree_with_the_library() {
-        for s in ["0", "-0", "12", "123.4", "-5.25", "0.1", ".5", "5.", "-.5", "999999999999999", "0.00000000000001"] {
-            assert_eq!(plain_decimal(s).map(f64::to_bits), s.parse::<f64>().ok().map(f64::to_bits), "{s}");
-        }
-        for s in ["", "-", ".", "1.2.3", "1e3", "+5", "1 2", "9999999999999999", "١٢"] {
-            assert_eq!(plain_decimal(s), None, "{s}");
-        }
+    fn the_quick_trim_agrees_with_the_library() {
         for s in ["", " ", " a ", "\t\x0b12\r\n", "\u{2003}x\u{2003}", " \u{a0}y", "é", " é ", "a\u{85}"] {
             assert_eq!(trim(s), s.trim(), "{s:?}");
         }

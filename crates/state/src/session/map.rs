@@ -1,0 +1,170 @@
+//! The map: its view (fitted to the data, then the user's zoom and pan), what is under the
+//! pointer (a cluster's centroid, a particle's beam), drawing it, the ground truth of a
+//! simulated scene, and comparisons of two maps at the same scale.
+
+use tiny_skia::Pixmap;
+
+use sonarmap_core::analysis::{Analysis, SweepLabel};
+use sonarmap_core::cluster::{Cluster, Params};
+use sonarmap_core::geometry::Point;
+use sonarmap_core::truth::{TrueObject, TruthReport};
+use sonarmap_render::{self as render, Beam, Layers, Rasterizer, View};
+
+use super::text::{compare_label, shown_clusters};
+use super::{Session, SessionError};
+
+impl Session {
+    /// The view for a canvas of this size, with the user's zoom and pan.
+    pub fn view(&self, width: u32, height: u32, dpr: f32) -> View {
+        self.prefs.view.apply(&render::fit_view(&self.analysis, width, height, dpr))
+    }
+
+    /// Zooms by `factor` about the canvas pixel `(x, y)` (a wheel turn or a pinch).
+    pub fn zoom_at(&mut self, width: u32, height: u32, dpr: f32, factor: f64, x: f32, y: f32) {
+        let base = render::fit_view(&self.analysis, width, height, dpr);
+        self.prefs.view.zoom_at(&base, factor, x, y);
+    }
+
+    /// Moves the map by a drag of `(dx, dy)` canvas pixels.
+    pub fn pan_by(&mut self, width: u32, height: u32, dpr: f32, dx: f32, dy: f32) {
+        let base = render::fit_view(&self.analysis, width, height, dpr);
+        self.prefs.view.pan_by(&base, dx, dy);
+    }
+
+    /// Back to the fitted view.
+    pub fn reset_view(&mut self) {
+        self.prefs.view = render::ViewAdjust::default();
+    }
+
+    /// The current zoom (1 = fitted).
+    pub fn zoom(&self) -> f64 {
+        self.prefs.view.zoom
+    }
+
+    /// The shown cluster whose centroid disc is under the canvas pixel `(x, y)` of `view`, if any
+    /// (the nearest, with a few pixels of slack for fingers).
+    pub fn hit(&self, view: &View, x: f32, y: f32) -> Option<(SweepLabel, u32)> {
+        let mut best: Option<(f32, SweepLabel, u32)> = None;
+        for (g, _) in render::visible_groups(&self.analysis, &self.layers()) {
+            for c in g.clusters.iter().filter(|c| c.shown) {
+                let (cx, cy) = view.to_px(c.centroid);
+                let d = ((cx - x).powi(2) + (cy - y).powi(2)).sqrt();
+                let reach = render::style::centroid_radius(c.weight) * view.dpr + 6.0 * view.dpr;
+                if d <= reach && best.map_or(true, |(bd, _, _)| d < bd) {
+                    best = Some((d, g.sweep, c.id));
+                }
+            }
+        }
+        best.map(|(_, s, id)| (s, id))
+    }
+
+    /// Shows the beam cone a particle near canvas pixel `(x, y)` came from (within 8 px), or
+    /// none; returns whether the drawing changed.
+    pub fn hover_beam(&mut self, view: &View, x: f32, y: f32) -> bool {
+        let before = self.focus.beam;
+        self.focus.beam = if self.prefs.beam_cone { self.beam_near(view, x, y) } else { None };
+        self.focus.beam != before
+    }
+
+    fn beam_near(&self, view: &View, x: f32, y: f32) -> Option<Beam> {
+        let mut best: Option<(f32, Beam)> = None;
+        let vantages = self.analysis.vantages();
+        for (g, _) in render::visible_groups(&self.analysis, &self.layers()) {
+            for p in &g.particles {
+                let (px, py) = view.to_px(p.pos);
+                let d = ((px - x).powi(2) + (py - y).powi(2)).sqrt();
+                if d <= 8.0 * view.dpr && best.map_or(true, |(bd, _)| d < bd) {
+                    let pose = vantages.get(p.vantage as usize).copied().unwrap_or_default();
+                    let origin = Point::new(pose.x, pose.y);
+                    let bearing_deg = Point::new(p.pos.x - origin.x, p.pos.y - origin.y).bearing_deg();
+                    best = Some((d, Beam { origin, bearing_deg, width_deg: render::BEAM_WIDTH_DEG }));
+                }
+            }
+        }
+        best.map(|(_, b)| b)
+    }
+
+    /// Highlights a cluster (its particles ringed on the map), or none.
+    pub fn set_highlight(&mut self, target: Option<(SweepLabel, u32)>) {
+        self.focus.highlight = target;
+    }
+
+    /// Draws the map into `pixmap` at pixel ratio `dpr` with the caller's `raster` (which keeps
+    /// its scratch buffers and caches from one frame to the next: hold one per canvas).
+    pub fn render(&self, raster: &mut Rasterizer, pixmap: &mut Pixmap, dpr: f32) -> View {
+        let view = self.view(pixmap.width(), pixmap.height(), dpr);
+        let truth = self.source.truth();
+        let underlay = if self.prefs.show_truth { render::truth_marks(&view, truth) } else { Vec::new() };
+        raster.rasterize(pixmap, &render::marks_over(&self.analysis, &view, self.layers(), underlay));
+        view
+    }
+
+    /// Replaces a simulated scene's true objects (drawn while [`Self::set_show_truth`] is on).
+    pub fn set_truth(&mut self, objects: Vec<TrueObject>) {
+        self.source.set_truth(objects);
+    }
+
+    /// The true objects, if the data is simulated.
+    pub fn truth(&self) -> &[TrueObject] {
+        self.source.truth()
+    }
+
+    /// The clusters on show against the true objects, with the chosen estimate, the mean and
+    /// the arc estimate (for the ground-truth panel); `None` without a scene.
+    pub fn truth_reports(&self) -> Option<[TruthReport; 3]> {
+        let truth = self.source.truth();
+        if truth.is_empty() {
+            return None;
+        }
+        let layers = self.layers();
+        let visible = render::visible_groups(&self.analysis, &layers);
+        // The newest sweep on show: the per-vantage view the panel describes; while a rig
+        // streams, the newest complete one (the last is still being swept).
+        let following = self.is_live() && self.focus.cursor.is_none() && visible.len() >= 2;
+        let (g, _) = if following { visible.get(visible.len() - 2)? } else { visible.last()? };
+        let shown: Vec<&Cluster> = g.clusters.iter().filter(|c| c.shown).collect();
+        let report = |f: &dyn Fn(&Cluster) -> Point| {
+            sonarmap_core::truth::compare(truth, &shown.iter().map(|c| f(c)).collect::<Vec<_>>())
+        };
+        Some([report(&|c| c.centroid), report(&|c| c.mean), report(&|c| c.arc)])
+    }
+
+    /// Draws the two maps of a comparison at the same scale and centre, and says what each is:
+    /// the raw particles against the clustered map (the paper's figures 4 and 6), or the clusters
+    /// with the current parameters against those with `other`.
+    pub fn render_compare(
+        &self,
+        raster: &mut Rasterizer,
+        other: Option<Params>,
+        a: &mut Pixmap,
+        b: &mut Pixmap,
+        dpr: f32,
+    ) -> Result<(String, String), SessionError> {
+        let view = self.view(a.width(), a.height(), dpr);
+        let view_b = View { width: b.width(), height: b.height(), ..view };
+        let layers = self.layers();
+        let shown = |an: &Analysis| shown_clusters(an, &layers);
+        match other {
+            None => {
+                raster.render(a, &self.analysis, &view, Layers { raw: true, ..layers });
+                raster.render(b, &self.analysis, &view_b, layers);
+                let particles: usize =
+                    render::visible_groups(&self.analysis, &layers).iter().map(|(g, _)| g.particles.len()).sum();
+                Ok((
+                    format!("Before: {particles} raw particles"),
+                    format!("After: {}", compare_label(&self.params(), shown(&self.analysis))),
+                ))
+            }
+            Some(p) => {
+                let mut second = self.analysis.clone();
+                second.recluster(p)?;
+                raster.render(a, &self.analysis, &view, layers);
+                raster.render(b, &second, &view_b, layers);
+                Ok((
+                    format!("A: {}", compare_label(&self.params(), shown(&self.analysis))),
+                    format!("B: {}", compare_label(&p, shown(&second))),
+                ))
+            }
+        }
+    }
+}

@@ -1,0 +1,141 @@
+// End-to-end test of coalesced redraws: on a 100,000-particle map, a dragged Threshold slider and
+// a burst of input events re-cluster and redraw at most once per animation frame, and the table
+// and status line end on the last value. No rate is asserted (timings live in the benchmarks);
+// the frames per second seen during the drag are printed.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { writeFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { start, openLive, tableRows } from './harness.mjs';
+
+const FILE = join(tmpdir(), `sonarmap-redraw-${process.pid}.txt`);
+const SWEEPS = 553; // × 181 readings, every one an echo: 100,093 particles
+let env;
+
+/** Counters, before the page's own scripts: animation frames, blits onto the map, re-clusters. */
+const COUNTERS = `(() => {
+  window.__counts = { frames: 0, blits: 0 };
+  const tick = () => { window.__counts.frames += 1; requestAnimationFrame(tick); };
+  requestAnimationFrame(tick);
+  const put = CanvasRenderingContext2D.prototype.putImageData;
+  CanvasRenderingContext2D.prototype.putImageData = function (...args) {
+    if (this.canvas && this.canvas.id === 'map') window.__counts.blits += 1;
+    return put.apply(this, args);
+  };
+})();`;
+
+before(async () => {
+  // Sweeps up and down in 1° steps; walls at steps of the angle, wobbling from sweep to sweep,
+  // so the clusters change all along the threshold's range.
+  const lines = [];
+  for (let s = 0; s < SWEEPS; s += 1) {
+    for (let k = 0; k <= 180; k += 1) {
+      const a = s % 2 === 0 ? k : 180 - k;
+      const r = 60 + 25 * Math.floor(a / 15) + ((a * 7 + s * 3) % 11) * 0.8;
+      lines.push(`${a},${r.toFixed(1)}`);
+    }
+  }
+  writeFileSync(FILE, `${lines.join('\n')}\n`);
+  env = await start();
+});
+after(async () => {
+  await env?.close();
+  rmSync(FILE, { force: true });
+});
+
+/** The counters now, with the page's clock and the re-clusters marked so far. */
+const counts = (page) => page.evaluate(() => ({
+  ...window.__counts,
+  reclusters: performance.getEntriesByName('sonarmap:recluster').length,
+  at: performance.now(),
+}));
+
+/** Waits for three more animation frames: anything a burst left for a frame is applied. */
+const settle = (page) => page.evaluate(() => new Promise((done) => {
+  let n = 0;
+  const next = () => { n += 1; if (n === 3) done(); else requestAnimationFrame(next); };
+  requestAnimationFrame(next);
+}));
+
+/** What happened between two readings of the counters. */
+const between = (a, b) => ({
+  frames: b.frames - a.frames,
+  blits: b.blits - a.blits,
+  reclusters: b.reclusters - a.reclusters,
+  ms: b.at - a.at,
+});
+
+/** The table and status as they are, then as a fresh re-cluster at `cm` makes them. */
+async function shownAndFresh(page, cm) {
+  const shown = { rows: await tableRows(page), status: await page.textContent('#status') };
+  await page.evaluate((t) => window.sonarmap.set_threshold(t), cm);
+  const fresh = { rows: await tableRows(page), status: await page.textContent('#status') };
+  return { shown, fresh };
+}
+
+test('a dragged slider on a 100,000-particle map re-clusters at most once per frame and ends on its last value', async () => {
+  const { page, context, problems } = await openLive(env, [COUNTERS]);
+  await page.setInputFiles('#open-file', FILE);
+  await page.waitForFunction(() => document.getElementById('source').textContent.includes('sonarmap-redraw'));
+  await page.selectOption('#persistence', 'all');
+  assert.match(await page.textContent('#status'), /^100,?093 particles in 553 sweeps/);
+
+  // A drag across the whole range, right to left to right: many input events.
+  const slider = page.locator('#threshold');
+  await slider.scrollIntoViewIfNeeded();
+  const box = await slider.boundingBox();
+  const y = box.y + box.height / 2;
+  await settle(page);
+  const c0 = await counts(page);
+  await page.mouse.move(box.x + box.width * (9 / 99), y);
+  await page.mouse.down();
+  await page.mouse.move(box.x - 10, y, { steps: 20 });
+  await page.mouse.move(box.x + box.width + 10, y, { steps: 80 });
+  await page.mouse.up();
+  const c1 = await counts(page);
+  await settle(page);
+  const c2 = await counts(page);
+  const drag = between(c0, c2);
+  const fps = (between(c0, c1).frames * 1000) / between(c0, c1).ms;
+  console.log(`# 100k-particle drag: ${drag.reclusters} re-clusters, ${drag.blits} redraws in ${drag.frames} frames; ${fps.toFixed(1)} frames/s while dragging`);
+  assert.ok(drag.reclusters >= 2, `the drag re-clustered: ${JSON.stringify(drag)}`);
+  assert.ok(drag.reclusters <= drag.frames, `at most one re-cluster per frame: ${JSON.stringify(drag)}`);
+  assert.ok(drag.blits <= drag.frames, `at most one redraw per frame: ${JSON.stringify(drag)}`);
+  assert.equal(await page.inputValue('#threshold'), '100');
+  assert.equal(await page.inputValue('#threshold-number'), '100', 'the number box follows the slider');
+  assert.equal((await page.evaluate(() => window.sonarmap.params())).threshold_cm, 100);
+  const afterDrag = await shownAndFresh(page, 100);
+  assert.deepEqual(afterDrag.shown, afterDrag.fresh, 'the table and status show the last value');
+
+  // A burst in one task (199 values, 1 → 100 cm and back to 7): the first applies at once, the
+  // rest wait for a frame and only the last is applied. A refusal in the middle is said at once.
+  await settle(page);
+  const b0 = await counts(page);
+  const refused = await page.evaluate(() => {
+    const s = document.getElementById('threshold');
+    const n = document.getElementById('threshold-number');
+    const fire = (el, v) => { el.value = String(v); el.dispatchEvent(new Event('input', { bubbles: true })); };
+    for (let v = 1; v <= 100; v += 1) fire(s, v);
+    fire(n, 0);
+    const said = { text: document.getElementById('error').textContent, hidden: document.getElementById('error').hidden };
+    for (let v = 99; v >= 7; v -= 1) fire(n, v);
+    return said;
+  });
+  assert.match(refused.text, /Threshold: enter a distance from 1 to 100 cm/);
+  assert.equal(refused.hidden, false, 'the refusal is shown at once');
+  await settle(page);
+  const b1 = await counts(page);
+  const burst = between(b0, b1);
+  console.log(`# 100k-particle burst of 193 values: ${burst.reclusters} re-clusters, ${burst.blits} redraws in ${burst.frames} frames`);
+  assert.ok(burst.reclusters >= 1 && burst.reclusters <= 3, `a burst re-clusters once or twice: ${JSON.stringify(burst)}`);
+  assert.ok(burst.reclusters <= burst.frames && burst.blits <= burst.frames, JSON.stringify(burst));
+  assert.equal(await page.inputValue('#threshold'), '7');
+  assert.equal(await page.isHidden('#error'), true, 'a good value after the refusal clears it');
+  assert.equal((await page.evaluate(() => window.sonarmap.params())).threshold_cm, 7);
+  const afterBurst = await shownAndFresh(page, 7);
+  assert.deepEqual(afterBurst.shown, afterBurst.fresh, 'the table and status show the last value');
+  assert.notDeepEqual(afterBurst.shown.rows, afterDrag.shown.rows, 'the map changed with the threshold');
+  assert.deepEqual(problems, []);
+  await context.close();
+});
