@@ -4,7 +4,9 @@
 //   - no glob that re-exports another of our crates (`pub use sonarmap_core::*`);
 //   - web-sys, js-sys and the wasm-bindgen runtime only in the web crate's manifest (the browser
 //     stays out of every other layer; wasm-bindgen-test as a dev-dependency is fine);
-//   - no source file over 800 lines (inline tests included);
+//   - no source file over 800 lines (inline tests included), no function over 150 (counted from
+//     its `fn` line to its closing brace, comments and blank lines included: clippy's
+//     too_many_lines, also on, counts only code);
 //   - no import cycle between the modules of a crate: two sibling modules never use each other,
 //     directly or round a loop (a module may use its parent's items and its children's). A
 //     module's inline tests (`#[cfg(test)] mod …` to the end of its file) are not counted: a
@@ -18,6 +20,31 @@ import { join, relative, sep } from 'node:path';
 
 const ROOT = process.argv[2] ?? new URL('..', import.meta.url).pathname;
 const MAX_LINES = 800;
+const MAX_FN_LINES = 150;
+
+/** Functions longer than MAX_FN_LINES in a file's lines, as [name, first line, length]. */
+function longFunctions(lines) {
+  const out = [];
+  const strip = (l) => l.replace(/"(\\.|[^"\\])*"/g, '""').replace(/'(\\.|[^'\\])'/g, "''").split('//')[0];
+  lines.forEach((line, i) => {
+    const m = line.match(/^\s*(pub(\([^)]*\))?\s+)?(const\s+)?(async\s+)?(unsafe\s+)?fn\s+(\w+)/);
+    if (!m) return;
+    let depth = 0;
+    let started = false;
+    for (let j = i; j < lines.length; j++) {
+      const code = strip(lines[j]);
+      for (const ch of code) {
+        if (ch === '{') { depth++; started = true; } else if (ch === '}') depth--;
+      }
+      if (!started && code.trimEnd().endsWith(';')) return; // a declaration without a body
+      if (started && depth <= 0) {
+        if (j - i + 1 > MAX_FN_LINES) out.push([m[6], i + 1, j - i + 1]);
+        return;
+      }
+    }
+  });
+  return out;
+}
 const SKIP = new Set(['target', 'node_modules', '.git', 'pkg', 'artifacts', 'corpus', 'baseline']);
 const problems = [];
 
@@ -45,6 +72,9 @@ for (const file of rustFiles) {
   });
   const count = text.endsWith('\n') ? lines.length - 1 : lines.length;
   if (count > MAX_LINES) problems.push(`${rel(file)}: ${count} lines (at most ${MAX_LINES}: split it by concept)`);
+  for (const [name, at, length] of longFunctions(lines)) {
+    problems.push(`${rel(file)}:${at}: fn ${name} is ${length} lines (at most ${MAX_FN_LINES}: give its parts names)`);
+  }
 }
 
 // Manifests: the browser's crates only in the web crate.
@@ -142,4 +172,4 @@ if (problems.length) {
   console.error(`check-layers: ${problems.length} problem(s):\n  ${problems.join('\n  ')}`);
   process.exit(1);
 }
-console.log(`check-layers: ${rustFiles.length} Rust files: no #[path], no crate globs, none over ${MAX_LINES} lines, no module cycles; the browser only in crates/web`);
+console.log(`check-layers: ${rustFiles.length} Rust files: no #[path], no crate globs, no file over ${MAX_LINES} lines or function over ${MAX_FN_LINES}, no module cycles; the browser only in crates/web`);
