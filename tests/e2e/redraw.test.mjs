@@ -1,7 +1,8 @@
-// End-to-end test of coalesced redraws: on a 100,000-particle map, a dragged Threshold slider and
-// a burst of input events re-cluster and redraw at most once per animation frame, and the table
-// and status line end on the last value. No rate is asserted (timings live in the benchmarks);
-// the frames per second seen during the drag are printed.
+// End-to-end test of coalesced redraws: on a 100,000-particle map, a dragged Threshold slider, a
+// burst of input events, and a burst that moves two controls at once re-cluster and redraw at most
+// once per animation frame (the page has one frame queue for every redraw), and the table and
+// status line end on the last values. No rate is asserted (timings live in the benchmarks); the
+// frames per second seen during the drag are printed.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { writeFileSync, rmSync } from 'node:fs';
@@ -13,15 +14,50 @@ const FILE = join(tmpdir(), `sonarmap-redraw-${process.pid}.txt`);
 const SWEEPS = 553; // × 181 readings, every one an echo: 100,093 particles
 let env;
 
-/** Counters, before the page's own scripts: animation frames, blits onto the map, re-clusters. */
+/**
+ * Counters, before the page's own scripts: animation frames, blits onto the map, re-clusters, and
+ * both per painted frame. Every animation frame callback (the page's too) is wrapped to know when
+ * one runs: a re-cluster or blit made inside a frame's callbacks shows in that frame, one made by
+ * an event in the next.
+ */
 const COUNTERS = `(() => {
   window.__counts = { frames: 0, blits: 0 };
+  const perFrame = new Map();
+  let frame = 0, inFrame = false, lastTs = -1;
+  const raf = window.requestAnimationFrame.bind(window);
+  window.requestAnimationFrame = (cb) => raf((ts) => {
+    if (ts !== lastTs) { lastTs = ts; frame += 1; }
+    inFrame = true;
+    try { cb(ts); } finally { inFrame = false; }
+  });
+  const note = (kind) => {
+    const f = inFrame ? frame : frame + 1;
+    const c = perFrame.get(f) ?? { reclusters: 0, blits: 0 };
+    c[kind] += 1;
+    perFrame.set(f, c);
+  };
+  window.__frame = () => frame;
+  // The most re-clusters and blits any one painted frame of frames first..last carried.
+  window.__mostPerFrame = (first, last) => {
+    const most = { reclusters: 0, blits: 0 };
+    for (const [f, c] of perFrame) {
+      if (f < first || f > last) continue;
+      most.reclusters = Math.max(most.reclusters, c.reclusters);
+      most.blits = Math.max(most.blits, c.blits);
+    }
+    return most;
+  };
   const tick = () => { window.__counts.frames += 1; requestAnimationFrame(tick); };
   requestAnimationFrame(tick);
   const put = CanvasRenderingContext2D.prototype.putImageData;
   CanvasRenderingContext2D.prototype.putImageData = function (...args) {
-    if (this.canvas && this.canvas.id === 'map') window.__counts.blits += 1;
+    if (this.canvas && this.canvas.id === 'map') { window.__counts.blits += 1; note('blits'); }
     return put.apply(this, args);
+  };
+  const mark = performance.mark.bind(performance);
+  performance.mark = (name, ...rest) => {
+    if (name === 'sonarmap:recluster') note('reclusters');
+    return mark(name, ...rest);
   };
 })();`;
 
@@ -49,7 +85,11 @@ const counts = (page) => page.evaluate(() => ({
   ...window.__counts,
   reclusters: performance.getEntriesByName('sonarmap:recluster').length,
   at: performance.now(),
+  frame: window.__frame(),
 }));
+
+/** The most re-clusters and blits one painted frame carried between two readings of the counters. */
+const mostPerFrame = (page, a, b) => page.evaluate(([first, last]) => window.__mostPerFrame(first, last), [a.frame, b.frame + 1]);
 
 /** Waits for three more animation frames: anything a burst left for a frame is applied. */
 const settle = (page) => page.evaluate(() => new Promise((done) => {
@@ -102,6 +142,7 @@ test('a dragged slider on a 100,000-particle map re-clusters at most once per fr
   assert.ok(drag.reclusters >= 2, `the drag re-clustered: ${JSON.stringify(drag)}`);
   assert.ok(drag.reclusters <= drag.frames, `at most one re-cluster per frame: ${JSON.stringify(drag)}`);
   assert.ok(drag.blits <= drag.frames, `at most one redraw per frame: ${JSON.stringify(drag)}`);
+  assert.deepEqual(await mostPerFrame(page, c0, c2), { reclusters: 1, blits: 1 }, 'never two in one frame');
   assert.equal(await page.inputValue('#threshold'), '100');
   assert.equal(await page.inputValue('#threshold-number'), '100', 'the number box follows the slider');
   assert.equal((await page.evaluate(() => window.sonarmap.params())).threshold_cm, 100);
@@ -130,12 +171,48 @@ test('a dragged slider on a 100,000-particle map re-clusters at most once per fr
   console.log(`# 100k-particle burst of 193 values: ${burst.reclusters} re-clusters, ${burst.blits} redraws in ${burst.frames} frames`);
   assert.ok(burst.reclusters >= 1 && burst.reclusters <= 3, `a burst re-clusters once or twice: ${JSON.stringify(burst)}`);
   assert.ok(burst.reclusters <= burst.frames && burst.blits <= burst.frames, JSON.stringify(burst));
+  assert.deepEqual(await mostPerFrame(page, b0, b1), { reclusters: 1, blits: 1 }, 'never two in one frame');
   assert.equal(await page.inputValue('#threshold'), '7');
   assert.equal(await page.isHidden('#error'), true, 'a good value after the refusal clears it');
   assert.equal((await page.evaluate(() => window.sonarmap.params())).threshold_cm, 7);
   const afterBurst = await shownAndFresh(page, 7);
   assert.deepEqual(afterBurst.shown, afterBurst.fresh, 'the table and status show the last value');
   assert.notDeepEqual(afterBurst.shown.rows, afterDrag.shown.rows, 'the map changed with the threshold');
+
+  // Two controls in one burst (one task): the threshold and the minimum weight, many values
+  // each. The first change applies at once; the rest wait, and one re-cluster in a later frame
+  // applies both controls' last values.
+  await settle(page);
+  const t0 = await counts(page);
+  const atOnce = await page.evaluate(() => {
+    const fire = (id, v) => {
+      const el = document.getElementById(id);
+      el.value = String(v);
+      el.dispatchEvent(new Event('input', { bubbles: true }));
+    };
+    fire('threshold', 30);
+    const first = performance.getEntriesByName('sonarmap:recluster').length;
+    for (let k = 1; k <= 40; k += 1) {
+      fire(k % 2 ? 'threshold-number' : 'threshold', 30 + k);
+      fire(k % 2 ? 'min-weight' : 'min-weight-number', 1 + (k % 9));
+    }
+    fire('min-weight', 5);
+    return { first, last: performance.getEntriesByName('sonarmap:recluster').length };
+  });
+  await settle(page);
+  const t1 = await counts(page);
+  const both = between(t0, t1);
+  console.log(`# 100k-particle burst on two controls: ${both.reclusters} re-clusters, ${both.blits} redraws in ${both.frames} frames`);
+  assert.equal(atOnce.first - t0.reclusters, 1, 'the first change re-clusters at once');
+  assert.equal(atOnce.last, atOnce.first, 'the rest of the burst waits for a frame');
+  assert.equal(both.reclusters, 2, `one more re-cluster for both controls: ${JSON.stringify(both)}`);
+  assert.deepEqual(await mostPerFrame(page, t0, t1), { reclusters: 1, blits: 1 }, 'never two in one frame');
+  assert.equal(await page.inputValue('#threshold-number'), '70');
+  assert.equal(await page.inputValue('#min-weight-number'), '5');
+  const p = await page.evaluate(() => window.sonarmap.params());
+  assert.deepEqual([p.threshold_cm, p.min_weight], [70, 5]);
+  const afterBoth = await shownAndFresh(page, 70);
+  assert.deepEqual(afterBoth.shown, afterBoth.fresh, 'the table and status show both last values');
   assert.deepEqual(problems, []);
   await context.close();
 });

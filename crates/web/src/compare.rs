@@ -1,6 +1,6 @@
 //! Before / after and compare mode: a second map beside the first, at the same scale and centre
 //! — the raw particles against the clustered map, or two parameter sets side by side. Both are
-//! drawn in the map's one redraw, at most once per animation frame.
+//! drawn in the map's one redraw, through the page's frame queue ([`super::frames`]).
 
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -76,19 +76,11 @@ impl CompareWiring {
         inner.borrow_mut().compare =
             Some(Compare { canvas, ctx, pixmap: None, buffer: Vec::new(), mode: None, label_a, label_b, section });
         let error: Option<HtmlElement> = dom::find_optional(root, "error");
-        let redraw = super::controls::redraw_gate(inner, error.clone());
         let mut l = Vec::new();
         for target in [mode.clone().into(), threshold.clone().into(), weight.clone().into()] {
             let target: web_sys::EventTarget = target;
-            let (inner, mode, threshold, weight, params_box, error, redraw) = (
-                inner.clone(),
-                mode.clone(),
-                threshold.clone(),
-                weight.clone(),
-                params_box.clone(),
-                error.clone(),
-                redraw.clone(),
-            );
+            let (inner, mode, threshold, weight, params_box, error) =
+                (inner.clone(), mode.clone(), threshold.clone(), weight.clone(), params_box.clone(), error.clone());
             l.push(Listener::new(&target, "change", move |_| {
                 let mut i = inner.borrow_mut();
                 let chosen = match mode.value().as_str() {
@@ -113,11 +105,9 @@ impl CompareWiring {
                         if let Some(c) = i.compare.as_mut() {
                             c.mode = m;
                         }
-                        if let Some(e) = &error {
-                            e.set_hidden(true);
-                        }
+                        let drawn = i.redraw().map_err(|e| e.to_string());
                         drop(i);
-                        redraw.push(());
+                        super::controls::show_error(&error, drawn.err());
                     }
                     Err(msg) => {
                         if let Some(e) = &error {

@@ -1,12 +1,11 @@
-//! Binding the page's controls to the session, with at most one re-cluster and redraw per
-//! animation frame.
+//! Binding the page's controls to the session.
 //!
 //! Each slider has a number box beside it; both stay in step. A value typed out of range is not
 //! applied: the last good value stays and the page says what is allowed, at once. A good value
-//! goes through the control's [`FrameGate`]: a lone change re-clusters and redraws straight away,
-//! a burst (a dragged slider, a held arrow key) re-clusters in the animation frame callback with
-//! its last value only. Each re-cluster leaves a User Timing mark, [`RECLUSTER_MARK`], for the
-//! browser's performance panel and the tests.
+//! is recorded in the session (`Session::choose`) and the map drawn again through the page's one
+//! frame queue ([`super::frames`]): a lone change re-clusters and redraws straight away; the rest
+//! of a burst (a dragged slider, a held arrow key, several controls moved at once) re-clusters
+//! once, in a later animation frame, with every control's last value.
 
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -15,14 +14,11 @@ use wasm_bindgen::closure::Closure;
 use wasm_bindgen::JsCast;
 use web_sys::{Element, HtmlElement, HtmlInputElement, HtmlSelectElement, ResizeObserver};
 
-use super::dom::{self, FrameGate, Listener};
+use super::dom::{self, Listener};
 use super::error::ShellError;
 use super::Inner;
 use sonarmap_core::cluster::{Estimator, Method};
-use sonarmap_state::session::{min_weight_from_control, threshold_from_control, Session};
-
-/// The User Timing mark left by every re-cluster a control asks for.
-pub const RECLUSTER_MARK: &str = "sonarmap:recluster";
+use sonarmap_state::session::{min_weight_from_control, threshold_from_control, Choice};
 
 type Shared = Rc<RefCell<Inner>>;
 
@@ -46,87 +42,38 @@ struct Pair {
     number: HtmlInputElement,
 }
 
-/// A clustering parameter a control sets, checked and ready to apply.
-#[derive(Clone, Copy)]
-enum Change {
-    Threshold(f64),
-    MinWeight(u64),
-    Method(Method),
-    Estimator(Estimator),
+/// Reads a slider pair's value into a choice, or says what is allowed.
+type Check = fn(f64) -> Result<Choice, String>;
+
+fn check_threshold(v: f64) -> Result<Choice, String> {
+    threshold_from_control(v).map(Choice::Threshold)
 }
 
-impl Change {
-    /// Re-clusters `s` with the change.
-    fn apply(self, s: &mut Session) -> Result<(), String> {
-        match self {
-            Change::Threshold(t) => s.set_threshold(t),
-            Change::MinWeight(w) => s.set_min_weight(w),
-            Change::Method(m) => s.set_method(m),
-            Change::Estimator(e) => s.set_estimator(e),
-        }
-        .map_err(|e| e.to_string())
+fn check_min_weight(v: f64) -> Result<Choice, String> {
+    min_weight_from_control(v).map(Choice::MinWeight)
+}
+
+/// Draws the map and the table again through the frame queue; a failure goes to `error`.
+pub fn redraw(inner: &Shared, error: &Option<HtmlElement>) {
+    let drawn = inner.borrow_mut().redraw();
+    if let Err(e) = drawn {
+        show_error(error, Some(e.to_string()));
     }
 }
 
-/// Reads a slider pair's value into a change, or says what is allowed.
-type Check = fn(&Session, f64) -> Result<Change, String>;
-
-fn check_threshold(s: &Session, v: f64) -> Result<Change, String> {
-    let t = threshold_from_control(v)?;
-    s.params().with_threshold(t).map_err(|e| e.to_string())?;
-    Ok(Change::Threshold(t))
-}
-
-fn check_min_weight(s: &Session, v: f64) -> Result<Change, String> {
-    let w = min_weight_from_control(v)?;
-    s.params().with_min_weight(w).map_err(|e| e.to_string())?;
-    Ok(Change::MinWeight(w))
-}
-
-/// Draws the map and the table again, unless the page's frame queue
-/// ([`Inner::request_redraw`]) is about to: then the change shows in that frame.
-pub fn draw(inner: &Shared) -> Result<(), ShellError> {
+/// Records `choice` and redraws; a refusal puts the method select back and is said in `error`,
+/// at once. Returns whether the choice was taken.
+fn choose(inner: &Shared, error: &Option<HtmlElement>, method: &HtmlSelectElement, choice: Choice) -> bool {
     let mut i = inner.borrow_mut();
-    if i.raf_pending {
-        return Ok(());
+    let result = i.session.choose(choice).map_err(|e| e.to_string());
+    let taken = result.is_ok();
+    if !taken {
+        method.set_value(i.session.params().method().name());
     }
-    i.redraw()
-}
-
-/// A gate for changes that only need the map drawn again (layers, hover, zoom, explain steps):
-/// at most one redraw per frame. A failure goes to `error`, if given.
-pub fn redraw_gate(inner: &Shared, error: Option<HtmlElement>) -> FrameGate<()> {
-    let inner = inner.clone();
-    FrameGate::new(move |()| {
-        if let Err(e) = draw(&inner) {
-            show_error(&error, Some(e.to_string()));
-        }
-    })
-}
-
-/// A gate that re-clusters with each change it lets through and redraws; a refusal puts the
-/// method and estimator selects back and is said in `error`.
-fn change_gate(
-    inner: &Shared,
-    error: &Option<HtmlElement>,
-    selects: [Option<HtmlSelectElement>; 2],
-) -> FrameGate<Change> {
-    let (inner, error) = (inner.clone(), error.clone());
-    FrameGate::new(move |change: Change| {
-        let result = change.apply(&mut inner.borrow_mut().session);
-        mark(RECLUSTER_MARK);
-        if result.is_err() {
-            let p = inner.borrow().session.params();
-            let [method, estimate] = &selects;
-            if let Some(m) = method {
-                m.set_value(p.method().name());
-            }
-            if let Some(e) = estimate {
-                e.set_value(p.estimator().name());
-            }
-        }
-        finish(&inner, &error, result);
-    })
+    let result = result.and_then(|()| i.redraw().map_err(|e| e.to_string()));
+    drop(i);
+    show_error(error, result.err());
+    taken
 }
 
 impl Wiring {
@@ -155,23 +102,19 @@ impl Wiring {
             lines.set_checked(l.lines);
         }
 
-        let selects = [Some(method.clone()), estimate.clone()];
         let mut listeners = Vec::new();
         for (pair, check) in [(threshold, check_threshold as Check), (weight, check_min_weight as Check)] {
-            // One gate per pair: the slider and its box are one control.
-            let gate = change_gate(inner, &error, selects.clone());
             for (source, other) in
                 [(pair.slider.clone(), pair.number.clone()), (pair.number.clone(), pair.slider.clone())]
             {
-                let (inner, error, src, gate) = (inner.clone(), error.clone(), source.clone(), gate.clone());
+                let (inner, error, src, method) = (inner.clone(), error.clone(), source.clone(), method.clone());
                 listeners.push(Listener::new(&source, "input", move |_| {
                     let v = src.value_as_number();
-                    let checked = check(&inner.borrow().session, v);
-                    match checked {
-                        Ok(change) => {
-                            other.set_value_as_number(v);
-                            show_error(&error, None);
-                            gate.push(change);
+                    match check(v) {
+                        Ok(choice) => {
+                            if choose(&inner, &error, &method, choice) {
+                                other.set_value_as_number(v);
+                            }
                         }
                         Err(m) => show_error(&error, Some(m)),
                     }
@@ -179,36 +122,38 @@ impl Wiring {
             }
         }
         {
-            let (gate, error, select) = (change_gate(inner, &error, selects.clone()), error.clone(), method.clone());
+            let (inner, error, select) = (inner.clone(), error.clone(), method.clone());
             listeners.push(Listener::new(&method, "change", move |_| match Method::parse(&select.value()) {
-                Ok(m) => gate.push(Change::Method(m)),
+                Ok(m) => {
+                    choose(&inner, &error, &select, Choice::Method(m));
+                }
                 Err(e) => show_error(&error, Some(e.to_string())),
             })?);
         }
         if let Some(estimate) = &estimate {
-            let (gate, error, select) = (change_gate(inner, &error, selects.clone()), error.clone(), estimate.clone());
+            let (inner, error, select, method) = (inner.clone(), error.clone(), estimate.clone(), method.clone());
             listeners.push(Listener::new(estimate, "change", move |_| match Estimator::parse(&select.value()) {
-                Ok(e) => gate.push(Change::Estimator(e)),
+                Ok(e) => {
+                    choose(&inner, &error, &method, Choice::Estimator(e));
+                }
                 Err(e) => show_error(&error, Some(e.to_string())),
             })?);
         }
-        let redraw = redraw_gate(inner, error.clone());
         if let Some(beam) = dom::find_optional::<HtmlInputElement>(root, "show-beam") {
             beam.set_checked(inner.borrow().session.layers().beam_cone);
-            let (inner, error, box_, redraw) = (inner.clone(), error.clone(), beam.clone(), redraw.clone());
+            let (inner, error, box_) = (inner.clone(), error.clone(), beam.clone());
             listeners.push(Listener::new(&beam, "change", move |_| {
                 inner.borrow_mut().session.set_beam_cone(box_.checked());
                 show_error(&error, None);
-                redraw.push(());
+                redraw(&inner, &error);
             })?);
         }
         for target in [particles.clone(), lines.clone()] {
-            let (inner, error, particles, lines, redraw) =
-                (inner.clone(), error.clone(), particles.clone(), lines.clone(), redraw.clone());
+            let (inner, error, particles, lines) = (inner.clone(), error.clone(), particles.clone(), lines.clone());
             listeners.push(Listener::new(&target, "change", move |_| {
                 inner.borrow_mut().session.set_layers(particles.checked(), lines.checked());
                 show_error(&error, None);
-                redraw.push(());
+                redraw(&inner, &error);
             })?);
         }
 
@@ -233,20 +178,8 @@ fn set_pair(pair: &Pair, v: f64) {
     pair.number.set_value_as_number(v);
 }
 
-/// Redraws after a successful change and shows or clears the error line.
-fn finish(inner: &Shared, error: &Option<HtmlElement>, result: Result<(), String>) {
-    let result = result.and_then(|_| draw(inner).map_err(|e| e.to_string()));
-    show_error(error, result.err());
-}
-
-/// Leaves a User Timing mark named `name` (for the performance panel and the tests).
-fn mark(name: &str) {
-    if let Some(p) = web_sys::window().and_then(|w| w.performance()) {
-        let _ = p.mark(name);
-    }
-}
-
-fn show_error(error: &Option<HtmlElement>, message: Option<String>) {
+/// Shows `message` on the error line, or clears and hides it.
+pub fn show_error(error: &Option<HtmlElement>, message: Option<String>) {
     let Some(el) = error else { return };
     match message {
         Some(m) => {

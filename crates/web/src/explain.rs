@@ -3,7 +3,7 @@
 //! The steps and their words come from the core ([`sonarmap_core::explain`], via
 //! [`sonarmap_state::session::Session::set_explain`]); this binds the panel's buttons and its play timer.
 //! Opening the panel starts at step 1; closing it shows the finished clustering again. The map
-//! is drawn again at most once per animation frame (a [`super::dom::FrameGate`]).
+//! is drawn again through the page's frame queue ([`super::frames`]), at most once per frame.
 
 use std::cell::{Cell, RefCell};
 use std::rc::Rc;
@@ -12,7 +12,7 @@ use wasm_bindgen::closure::Closure;
 use wasm_bindgen::JsCast;
 use web_sys::{Element, HtmlButtonElement, HtmlElement};
 
-use super::dom::{self, FrameGate, Listener};
+use super::dom::{self, Listener};
 use super::error::ShellError;
 use super::Inner;
 
@@ -46,13 +46,16 @@ struct View {
     text: HtmlElement,
     count: HtmlElement,
     play: HtmlButtonElement,
-    redraw: FrameGate<()>,
 }
 
 /// Moves explain mode to `step` (or ends it), redraws and writes the words.
 fn show(inner: &Shared, view: &View, step: Option<usize>) -> Option<usize> {
-    let shown = inner.borrow_mut().session.set_explain(step);
-    view.redraw.push(());
+    let shown = {
+        let mut i = inner.borrow_mut();
+        let shown = i.session.set_explain(step);
+        let _ = i.redraw();
+        shown
+    };
     let words = inner.borrow().session.explain_text();
     let (text, count) = words.unwrap_or_else(|| {
         let idle = if step.is_some() { "This sweep has no particles to explain." } else { "" };
@@ -71,7 +74,6 @@ impl ExplainWiring {
             text: dom::find(root, "explain-text")?,
             count: dom::find(root, "explain-count")?,
             play: dom::find(root, "explain-play")?,
-            redraw: super::controls::redraw_gate(inner, None),
         };
         let timer: Rc<Cell<Option<i32>>> = Rc::new(Cell::new(None));
         let current = move |inner: &Shared| inner.borrow().session.layers().explain;

@@ -1,7 +1,7 @@
 //! Inspecting the map: hover or tap a centroid to highlight its particles and read its numbers,
 //! click a table row to find it on the map, pan with a drag, zoom with the wheel or a pinch,
 //! reset, and read the cursor's position in cm. A pointer gives many events per frame: the map
-//! is drawn again at most once per animation frame (a [`super::dom::FrameGate`]).
+//! is drawn again through the page's frame queue ([`super::frames`]), at most once per frame.
 
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -126,7 +126,6 @@ impl InspectWiring {
         let reset: HtmlButtonElement = dom::find(root, "reset-view")?;
         let body: HtmlElement = dom::find(root, "clusters-body")?;
         let pointers: Pointers = Rc::default();
-        let redraw = super::controls::redraw_gate(inner, None);
         let mut l = Vec::new();
 
         let show = {
@@ -134,18 +133,16 @@ impl InspectWiring {
             move |inner: &Inner| show_card(&card, inner)
         };
         {
-            let (inner, pointers, position, card, redraw) =
-                (inner.clone(), pointers.clone(), position.clone(), card.clone(), redraw.clone());
+            let (inner, pointers, position, card) = (inner.clone(), pointers.clone(), position.clone(), card.clone());
             l.push(Listener::new(&canvas, "pointermove", move |e| {
                 let Some(e) = e.dyn_ref::<PointerEvent>() else { return };
                 if pointer_moved(&inner, e, &pointers, &card, &position) {
-                    redraw.push(());
+                    let _ = inner.borrow_mut().redraw();
                 }
             })?);
         }
         {
-            let (inner, pointers, canvas2, show, redraw) =
-                (inner.clone(), pointers.clone(), canvas.clone(), show.clone(), redraw.clone());
+            let (inner, pointers, canvas2, show) = (inner.clone(), pointers.clone(), canvas.clone(), show.clone());
             l.push(Listener::new(&canvas, "pointerdown", move |e| {
                 let Some(e) = e.dyn_ref::<PointerEvent>() else { return };
                 let mut i = inner.borrow_mut();
@@ -168,8 +165,7 @@ impl InspectWiring {
                 if let Some(hit) = i.session.hit(&view, p.0, p.1) {
                     i.session.set_highlight(Some(hit));
                     show(&i);
-                    drop(i);
-                    redraw.push(());
+                    let _ = i.redraw();
                 }
             })?);
         }
@@ -183,7 +179,7 @@ impl InspectWiring {
             })?);
         }
         {
-            let (inner, redraw) = (inner.clone(), redraw.clone());
+            let inner = inner.clone();
             l.push(Listener::new(&canvas, "wheel", move |e| {
                 let Some(w) = e.dyn_ref::<WheelEvent>() else { return };
                 e.prevent_default();
@@ -198,15 +194,15 @@ impl InspectWiring {
                 let factor = (-w.delta_y() * 0.0015).exp();
                 let (cw, ch, dpr) = (i.canvas.width(), i.canvas.height(), i.map_dpr());
                 i.session.zoom_at(cw, ch, dpr, factor, p.0, p.1);
-                drop(i);
-                redraw.push(());
+                let _ = i.redraw();
             })?);
         }
         {
-            let (inner, redraw) = (inner.clone(), redraw.clone());
+            let inner = inner.clone();
             l.push(Listener::new(&reset, "click", move |_| {
-                inner.borrow_mut().session.reset_view();
-                redraw.push(());
+                let mut i = inner.borrow_mut();
+                i.session.reset_view();
+                let _ = i.redraw();
             })?);
         }
         {
@@ -223,8 +219,7 @@ impl InspectWiring {
                 let mut i = inner.borrow_mut();
                 i.session.set_highlight(Some((label, id)));
                 show(&i);
-                drop(i);
-                redraw.push(());
+                let _ = i.redraw();
                 true
             });
             let (inner2, pick2) = (inner.clone(), pick.clone());

@@ -6,8 +6,9 @@
 //! forwards control events to it, draws the core's pixmap onto the canvas and writes the table
 //! as text. Every replacement of the source, whoever asks for it (a file, the demo, a scene, a
 //! rig, a restore), goes through [`Inner::replace_source`] and so the session's one
-//! [`Session::replace_source`]. Listeners and observers are owned by the `App` and detached
-//! when it is dropped.
+//! [`Session::replace_source`]. Every redraw, whoever asks for it, goes through one frame queue
+//! ([`frames`]): at most one re-cluster and one draw per animation frame. Listeners and
+//! observers are owned by the `App` and detached when it is dropped.
 #![cfg(target_arch = "wasm32")]
 
 #[cfg(feature = "bench")]
@@ -19,6 +20,7 @@ mod dom;
 mod error;
 mod explain;
 mod exports;
+mod frames;
 mod host;
 mod inspect;
 mod js;
@@ -37,12 +39,11 @@ use std::rc::Rc;
 
 use tiny_skia::Pixmap;
 use wasm_bindgen::prelude::*;
-use wasm_bindgen::JsCast;
 use web_sys::{CanvasRenderingContext2d, Document, Element, HtmlCanvasElement};
 
 pub use error::ShellError;
 use sonarmap_core::cluster::{Method, Params};
-use sonarmap_state::session::Session;
+use sonarmap_state::session::{Choice, Session};
 use sonarmap_state::source::Source;
 
 /// Where the page keeps its settings between visits.
@@ -66,8 +67,8 @@ struct Inner {
     compare: Option<compare::Compare>,
     /// The settings query last saved to localStorage.
     saved_settings: String,
-    raf_pending: bool,
-    raf: Option<Closure<dyn FnMut()>>,
+    /// The page's one frame queue: every redraw goes through it ([`frames`]).
+    frames: frames::Frames,
     /// A large file being read by the worker.
     loading: Option<loading::Load>,
     /// How big the map's marks and labels are (1; larger in projector mode).
@@ -88,33 +89,6 @@ struct Inner {
 }
 
 impl Inner {
-    /// Draws the session at the canvas's backing size and refreshes the table.
-    fn redraw(&mut self) -> Result<(), ShellError> {
-        let (w, h) = (self.canvas.width(), self.canvas.height());
-        if self.pixmap.as_ref().map(|p| (p.width(), p.height())) != Some((w, h)) {
-            self.pixmap = Pixmap::new(w, h); // None for a zero-sized (hidden) canvas
-        }
-        let dpr = self.map_dpr();
-        if let Some(pixmap) = self.pixmap.as_mut() {
-            let compared = match self.compare.as_mut() {
-                Some(c) => c.draw(&self.session, &mut self.raster, pixmap, dpr)?,
-                None => false,
-            };
-            if !compared {
-                self.session.render(&mut self.raster, pixmap, dpr);
-            }
-            canvas::blit(&self.ctx, pixmap, &mut self.buffer)?;
-        }
-        if let (Some(doc), Some(results)) = (&self.document, &self.results) {
-            results.update(doc, &self.session);
-            if let Some(root) = doc.document_element() {
-                sim::update_truth(&root, &self.session);
-            }
-            self.save_settings();
-        }
-        Ok(())
-    }
-
     /// The pixel ratio the map is drawn (and hit-tested) at: the screen's, times the ink.
     fn map_dpr(&self) -> f32 {
         self.dpr * self.ink
@@ -221,30 +195,6 @@ impl Inner {
         }
     }
 
-    /// Redraws at the next animation frame (many serial chunks arrive per frame).
-    fn request_redraw(this: &Rc<RefCell<Inner>>) {
-        let mut i = this.borrow_mut();
-        if i.raf_pending {
-            return;
-        }
-        i.raf_pending = true;
-        if i.raf.is_none() {
-            let weak = Rc::downgrade(this);
-            i.raf = Some(Closure::new(move || {
-                if let Some(inner) = weak.upgrade() {
-                    let mut i = inner.borrow_mut();
-                    i.raf_pending = false;
-                    if let Err(e) = i.redraw() {
-                        web_sys::console::error_1(&e.to_string().into());
-                    }
-                }
-            }));
-        }
-        if let (Some(w), Some(cb)) = (web_sys::window(), i.raf.as_ref()) {
-            let _ = w.request_animation_frame(cb.as_ref().unchecked_ref());
-        }
-    }
-
     /// Matches the backing store to the canvas's content box (inside its border) at the
     /// screen's pixel ratio, so one map pixel is one device pixel.
     fn fit_to_css_box(&mut self) -> Result<(), ShellError> {
@@ -255,7 +205,8 @@ impl Inner {
         let changed = canvas::set_backing_size(&self.canvas, w, h) || dpr != self.dpr;
         self.dpr = dpr;
         if changed {
-            self.redraw()?;
+            // At once: a resized canvas is blank until drawn.
+            self.draw_now()?;
         }
         Ok(())
     }
@@ -301,8 +252,7 @@ impl App {
             rig: rig::Rig::default(),
             compare: None,
             saved_settings: String::new(),
-            raf_pending: false,
-            raf: None,
+            frames: frames::Frames::default(),
             loading: None,
             ink: 1.0,
             sim: None,
@@ -312,8 +262,10 @@ impl App {
             dragging: None,
             file: None,
         };
+        let inner = Rc::new(RefCell::new(inner));
+        frames::attach(&inner);
         let app = App {
-            inner: Rc::new(RefCell::new(inner)),
+            inner,
             _wiring: None,
             _rig: None,
             _exports: None,
@@ -373,7 +325,7 @@ impl App {
                 el.set_hidden(false);
             }
             inner.fit_to_css_box().map_err(js)?;
-            inner.redraw().map_err(js)?;
+            inner.draw_now().map_err(js)?;
         }
         app._wiring = Some(controls::Wiring::bind(&root, &app.inner).map_err(js)?);
         // The Rig panel is optional: an embedding may show only the map and its controls.
@@ -387,7 +339,7 @@ impl App {
             if let Some(r) = i.results.as_mut() {
                 r.timeline = Some(view);
             }
-            i.redraw().map_err(js)?;
+            i.draw_now().map_err(js)?;
         }
         if dom::find_optional::<web_sys::Element>(&root, "map-b").is_some() {
             app._compare = Some(compare::CompareWiring::bind(&root, &app.inner).map_err(js)?);
@@ -425,7 +377,7 @@ impl App {
 
     /// Sets the clustering threshold in cm (> 0) and redraws.
     pub fn set_threshold(&self, cm: f64) -> Result<(), JsError> {
-        self.change(|s| s.set_threshold(cm).map_err(|e| e.to_string()))
+        self.change(|s| s.choose(Choice::Threshold(cm)).map_err(|e| e.to_string()))
     }
 
     /// Sets the minimum weight (a whole number ≥ 1) and redraws.
@@ -433,14 +385,14 @@ impl App {
         if !(weight.is_finite() && weight.fract() == 0.0 && weight >= 0.0) {
             return Err(JsError::new(&format!("minimum weight must be a whole number, at least 1, not {weight}")));
         }
-        self.change(|s| s.set_min_weight(weight as u64).map_err(|e| e.to_string()))
+        self.change(|s| s.choose(Choice::MinWeight(weight as u64)).map_err(|e| e.to_string()))
     }
 
     /// Sets the method, `sweep` or `linkage`, and redraws.
     pub fn set_method(&self, name: &str) -> Result<(), JsError> {
         self.change(|s| {
             let m = Method::parse(name).map_err(|e| e.to_string())?;
-            s.set_method(m).map_err(|e| e.to_string())
+            s.choose(Choice::Method(m)).map_err(|e| e.to_string())
         })
     }
 
@@ -457,7 +409,7 @@ impl App {
     pub fn open_bytes(&self, name: &str, bytes: &[u8]) -> Result<(), JsError> {
         let mut inner = self.inner.borrow_mut();
         inner.open_file(name, bytes.to_vec()).map_err(|e| JsError::new(&e))?;
-        inner.redraw().map_err(js)
+        inner.draw_now().map_err(js)
     }
 
     /// Resizes the canvas's backing store to `width` × `height` device pixels at pixel ratio
@@ -466,17 +418,17 @@ impl App {
         let mut inner = self.inner.borrow_mut();
         canvas::set_backing_size(&inner.canvas, width, height);
         inner.dpr = if dpr.is_finite() && dpr > 0.0 { dpr } else { 1.0 };
-        inner.redraw().map_err(js)
+        inner.draw_now().map_err(js)
     }
 
     /// Draws the map again.
     pub fn render(&self) -> Result<(), JsError> {
-        self.inner.borrow_mut().redraw().map_err(js)
+        self.inner.borrow_mut().draw_now().map_err(js)
     }
 
     /// The shown clusters as an array of objects with the CSV's column names.
     pub fn clusters(&self) -> Result<JsValue, JsError> {
-        serde_wasm_bindgen::to_value(&self.inner.borrow().session.rows()).map_err(js)
+        serde_wasm_bindgen::to_value(&self.flushed().session.rows()).map_err(js)
     }
 
     /// The recording of the current session as text (what Download recording saves), if any.
@@ -512,17 +464,17 @@ impl App {
 
     /// The status line's text.
     pub fn status(&self) -> String {
-        self.inner.borrow().session.status()
+        self.flushed().session.status()
     }
 
     /// The current parameters as `{ threshold_cm, min_weight, method }`.
     pub fn params(&self) -> Result<JsValue, JsError> {
-        serde_wasm_bindgen::to_value(&self.inner.borrow().session.params()).map_err(js)
+        serde_wasm_bindgen::to_value(&self.flushed().session.params()).map_err(js)
     }
 
     /// The canvas's pixels as RGBA bytes, read back from the canvas (for tests and diagnostics).
     pub fn canvas_pixels(&self) -> Result<Vec<u8>, JsError> {
-        let inner = self.inner.borrow();
+        let inner = self.flushed();
         canvas::read_back(&inner.ctx, inner.canvas.width(), inner.canvas.height())
             .map_err(|e| js(error::context("could not read the canvas")(e)))
     }
@@ -531,17 +483,24 @@ impl App {
 impl App {
     /// The pixels last drawn by the core (straight RGBA), to compare with the canvas.
     pub fn rendered_pixels(&self) -> Vec<u8> {
-        self.inner.borrow().buffer.clone()
+        self.flushed().buffer.clone()
     }
 
     /// The current parameters.
     pub fn current_params(&self) -> Params {
-        self.inner.borrow().session.params()
+        self.flushed().session.params()
+    }
+
+    /// The shared state with every change made so far drawn: a redraw the frame queue holds
+    /// is done first, so what the API reads matches what was asked of the page.
+    fn flushed(&self) -> std::cell::Ref<'_, Inner> {
+        self.inner.borrow_mut().flush();
+        self.inner.borrow()
     }
 
     fn change(&self, f: impl FnOnce(&mut Session) -> Result<(), String>) -> Result<(), JsError> {
         let mut inner = self.inner.borrow_mut();
         f(&mut inner.session).map_err(|e| JsError::new(&e))?;
-        inner.redraw().map_err(js)
+        inner.draw_now().map_err(js)
     }
 }

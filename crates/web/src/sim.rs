@@ -100,7 +100,7 @@ pub fn start(inner: &Shared, scene: Scene, choice: &str) -> Result<(), ShellErro
             b.set_text_content(Some(if paused { "Resume" } else { "Pause" }));
         }
     }
-    Inner::request_redraw(inner);
+    inner.borrow_mut().redraw_next_frame();
     Ok(())
 }
 
@@ -126,8 +126,7 @@ fn step(inner: &Shared) {
     rig.emitted_ms = rig.emitted_ms.max(now - settle * MOST_PER_TICK as f64) + settle * due as f64;
     let t = rig.emitted_ms;
     i.session.push_bytes(&bytes, t);
-    drop(i);
-    Inner::request_redraw(inner);
+    i.redraw_next_frame();
 }
 
 /// The scene the simulator plays, if it runs.

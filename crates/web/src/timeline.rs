@@ -13,6 +13,7 @@ use super::dom::{self, Listener};
 use super::error::ShellError;
 use super::Inner;
 use sonarmap_core::pose::{Pose, PoseSpan};
+use sonarmap_state::session::Choice;
 
 /// Milliseconds per sweep when the log has no times.
 const DEFAULT_SWEEP_MS: f64 = 1000.0;
@@ -185,6 +186,7 @@ fn message_line(root: &Element) -> impl Fn(Option<String>) + Clone {
     }
 }
 
+/// Draws again, through the page's frame queue (a scrubbed timeline gives many events a frame).
 fn redraw(inner: &Shared) {
     let _ = inner.borrow_mut().redraw();
 }
@@ -225,7 +227,7 @@ fn bind_fusion(
         l.push(Listener::new(&min_neighbours, "change", move |_| {
             let v = input.value_as_number();
             let result = if v.is_finite() && v >= 1.0 && v.fract() == 0.0 && v <= 1000.0 {
-                inner.borrow_mut().session.set_min_neighbours(v as u64).map_err(|e| e.to_string())
+                inner.borrow_mut().session.choose(Choice::MinNeighbours(v as u64)).map_err(|e| e.to_string())
             } else {
                 Err("Minimum neighbours: enter a whole number from 1 to 1000 (1 = plain linkage)".into())
             };

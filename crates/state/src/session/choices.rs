@@ -2,6 +2,10 @@
 //! layers in line with it. A choice the data cannot honour is kept, and the value in force
 //! reported ([`Session::overrides`]); only an explicit choice of the sweep method where the
 //! data needs linkage is refused, with the reason.
+//!
+//! The clustering parameters can also be recorded without re-clustering ([`Session::choose`])
+//! and the analysis brought in line once for all of them ([`Session::refresh`]): the page
+//! records every control moved within one animation frame, then re-clusters once.
 
 use sonarmap_core::analysis::AnalysisError;
 use sonarmap_core::cluster::{Estimator, Method, Params};
@@ -12,55 +16,117 @@ use super::{Session, SessionError};
 use crate::preferences::{Override, Preferences};
 use crate::settings::Settings;
 
+/// One clustering parameter as a control sets it, for [`Session::choose`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Choice {
+    /// The threshold, cm.
+    Threshold(f64),
+    /// The minimum weight.
+    MinWeight(u64),
+    /// The method.
+    Method(Method),
+    /// Linkage's density rule.
+    MinNeighbours(u64),
+    /// Where each cluster's object is placed.
+    Estimator(Estimator),
+}
+
+impl Choice {
+    /// `params` with this choice made, or why the value is refused.
+    fn applied_to(self, params: Params) -> Result<Params, SessionError> {
+        Ok(match self {
+            Choice::Threshold(t) => params.with_threshold(t)?,
+            Choice::MinWeight(w) => params.with_min_weight(w)?,
+            Choice::Method(m) => params.with_method(m),
+            Choice::MinNeighbours(n) => params.with_min_neighbours(n)?,
+            Choice::Estimator(e) => params.with_estimator(e),
+        })
+    }
+}
+
 impl Session {
-    /// Makes `prefs` the preferences, re-clustering when the parameters in force change; on an
+    /// Makes `prefs` the preferences, re-clustering when the parameters in force change (and
+    /// so catching up with every [`Self::choose`] since the last [`Self::refresh`]); on an
     /// error nothing changes.
     pub fn set_preferences(&mut self, prefs: Preferences) -> Result<(), SessionError> {
-        let params = self.effective_with(&prefs).params;
-        if params != self.analysis.params() {
-            self.analysis.recluster(params)?;
+        let before = std::mem::replace(&mut self.prefs, prefs);
+        if let Err(e) = self.refresh() {
+            self.prefs = before;
+            return Err(e);
         }
         if !prefs.beam_cone {
             self.focus.beam = None;
         }
-        self.prefs = prefs;
         Ok(())
     }
 
-    fn set_params(&mut self, params: Params) -> Result<(), SessionError> {
-        self.set_preferences(Preferences { params, ..self.prefs })
+    /// Records `choice` as the user's without re-clustering: the analysis, and whatever reads
+    /// it ([`Self::params`], the rows, the status, the map), stays as it was until the next
+    /// [`Self::refresh`] (or any other re-analysis), which makes one re-clustering for every
+    /// choice recorded meanwhile. The value is checked now, so a refusal is never late: a value
+    /// out of range, or the sweep method where the data needs linkage. On an error nothing
+    /// changes.
+    pub fn choose(&mut self, choice: Choice) -> Result<(), SessionError> {
+        self.prefs = self.chosen(choice)?;
+        Ok(())
+    }
+
+    /// Brings the analysis in line with the chosen parameters: re-clusters once if any choice
+    /// was recorded since it was made ([`Self::choose`]), else does nothing. Returns whether it
+    /// re-clustered.
+    pub fn refresh(&mut self) -> Result<bool, SessionError> {
+        let params = self.effective().params;
+        if params == self.analysis.params() {
+            return Ok(false);
+        }
+        self.analysis.recluster(params)?;
+        Ok(true)
+    }
+
+    /// The preferences with `choice` made, or why it is refused.
+    fn chosen(&self, choice: Choice) -> Result<Preferences, SessionError> {
+        let prefs = Preferences { params: choice.applied_to(self.prefs.params)?, ..self.prefs };
+        // Kept silently when the source changes; chosen now, the sweep method is refused with
+        // the reason where the data needs linkage.
+        if let Choice::Method(_) = choice {
+            match self.effective_with(&prefs).overrides {
+                Some(Override::LinkageForPoints) => return Err(AnalysisError::CartesianNeedsLinkage.into()),
+                Some(Override::LinkageForAccumulation) => return Err(AnalysisError::AllNeedsLinkage.into()),
+                None => {}
+            }
+        }
+        Ok(prefs)
+    }
+
+    /// Makes `choice` and re-clusters at once; on an error nothing changes.
+    fn set(&mut self, choice: Choice) -> Result<(), SessionError> {
+        self.set_preferences(self.chosen(choice)?)
     }
 
     /// Sets the threshold (cm) and re-clusters.
     pub fn set_threshold(&mut self, threshold_cm: f64) -> Result<(), SessionError> {
-        self.set_params(self.prefs.params.with_threshold(threshold_cm)?)
+        self.set(Choice::Threshold(threshold_cm))
     }
 
     /// Sets the minimum weight and re-flags the clusters.
     pub fn set_min_weight(&mut self, min_weight: u64) -> Result<(), SessionError> {
-        self.set_params(self.prefs.params.with_min_weight(min_weight)?)
+        self.set(Choice::MinWeight(min_weight))
     }
 
     /// Sets the method and re-clusters. The sweep method is refused, with the reason, where
     /// the data needs linkage (`x,y` points, accumulated sweeps).
     pub fn set_method(&mut self, method: Method) -> Result<(), SessionError> {
-        let prefs = Preferences { params: self.prefs.params.with_method(method), ..self.prefs };
-        // Kept silently when the source changes; chosen now, it is refused with the reason.
-        match self.effective_with(&prefs).overrides {
-            Some(Override::LinkageForPoints) => Err(AnalysisError::CartesianNeedsLinkage.into()),
-            Some(Override::LinkageForAccumulation) => Err(AnalysisError::AllNeedsLinkage.into()),
-            None => self.set_preferences(prefs),
-        }
+        self.set(Choice::Method(method))
     }
 
     /// Sets linkage's density rule and re-clusters.
     pub fn set_min_neighbours(&mut self, n: u64) -> Result<(), SessionError> {
-        self.set_params(self.prefs.params.with_min_neighbours(n)?)
+        self.set(Choice::MinNeighbours(n))
     }
 
     /// Sets where each cluster's object is placed and re-estimates.
     pub fn set_estimator(&mut self, estimator: Estimator) -> Result<(), SessionError> {
-        self.set_params(self.prefs.params.with_estimator(estimator))
+        self.set(Choice::Estimator(estimator))
     }
 
     /// Chooses the optional layers (particles, lines).

@@ -10,8 +10,9 @@
 //! scene, a rig connecting, or a recording restored from the browser's storage. It keeps
 //! every preference; see its docs for what goes with the old source.
 //!
-//! The methods are grouped by concern in the child modules: the preference setters
-//! (`choices`), the live stream and loading in batches (`feed`), the timeline and explain mode
+//! The methods are grouped by concern in the child modules: the preference setters and the
+//! choices recorded for one re-clustering later ([`Session::choose`], [`Session::refresh`]) in
+//! `choices`, the live stream and loading in batches (`feed`), the timeline and explain mode
 //! (`timeline`), the map's view, drawing and comparisons (`map`) and the status texts (`text`).
 
 mod choices;
@@ -22,6 +23,8 @@ mod timeline;
 
 #[cfg(test)]
 mod tests;
+
+pub use self::choices::Choice;
 
 use sonarmap_core::analysis::{Analysis, Scope, SweepLabel};
 use sonarmap_core::cluster::Params;

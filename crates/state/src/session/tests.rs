@@ -103,6 +103,45 @@ fn controls_change_the_clusters() {
     assert_eq!(s.params().method(), Method::Linkage);
 }
 
+/// Choices recorded without re-clustering are all applied by one refresh, which ends where
+/// the eager setters end; a refused choice is refused at once and changes nothing.
+#[test]
+fn choices_wait_for_one_refresh_and_are_checked_at_once() {
+    let mut s = Session::demo();
+    let before = s.rows();
+    for t in [3.0, 4.0, 5.0] {
+        s.choose(Choice::Threshold(t)).expect("valid");
+    }
+    s.choose(Choice::MinWeight(2)).expect("valid");
+    s.choose(Choice::Estimator(sonarmap_core::cluster::Estimator::Arc)).expect("valid");
+    assert_eq!(s.params(), Params::default(), "nothing re-clustered yet");
+    assert_eq!(s.rows(), before);
+    assert_eq!(s.preferences().params.threshold_cm(), 5.0, "the last value is the choice");
+    assert!(s.choose(Choice::Threshold(0.0)).is_err(), "a bad value is refused at once");
+    assert!(s.choose(Choice::MinNeighbours(0)).is_err());
+    assert_eq!(s.preferences().params.threshold_cm(), 5.0, "a refusal changes nothing");
+    assert_eq!(s.refresh().map_err(|e| e.to_string()), Ok(true), "one re-cluster for all of them");
+    assert_eq!(s.refresh().map_err(|e| e.to_string()), Ok(false), "then nothing is stale");
+    let mut eager = Session::demo();
+    eager.set_threshold(5.0).expect("valid");
+    eager.set_min_weight(2).expect("valid");
+    eager.set_estimator(sonarmap_core::cluster::Estimator::Arc).expect("valid");
+    assert_eq!(s.params(), eager.params());
+    assert_eq!(s.rows(), eager.rows());
+    assert_eq!(s.status(), eager.status());
+
+    // The sweep method where the data needs linkage is refused when chosen, as when set.
+    let mut points = Session::open("pts.csv", b"x,y\n0,0\n1,0\n", Params::default()).expect("opens");
+    let chose = points.choose(Choice::Method(Method::Sweep)).map_err(|e| e.to_string());
+    assert_eq!(chose, points.set_method(Method::Sweep).map_err(|e| e.to_string()));
+    assert!(chose.is_err());
+    points.choose(Choice::Threshold(2.0)).expect("valid");
+    // Any re-analysis catches up with the choices too (here a source replaced).
+    points.replace_source(crate::source::Source::demo()).expect("the demo suits linkage");
+    assert_eq!(points.params().threshold_cm(), 2.0);
+    assert_eq!(points.refresh().map_err(|e| e.to_string()), Ok(false));
+}
+
 #[test]
 fn xy_files_open_with_linkage() {
     let s = Session::open("pts.csv", b"x,y\n0,0\n1,0\n", Params::default()).expect("opens");

@@ -256,9 +256,9 @@ fn on_bytes(inner: &Shared, bytes: &[u8]) {
             i.rig.pending.push_str(&line);
         }
         i.rig.quiet_said = false;
+        i.redraw_next_frame();
         (added, i.rig.host_byte.clone())
     };
-    Inner::request_redraw(inner);
     if let Some(b) = reply {
         let out: Vec<u8> = (0..added).flat_map(|_| b.iter().copied()).collect();
         if !out.is_empty() {

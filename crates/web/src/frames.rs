@@ -1,0 +1,227 @@
+//! The page's one frame queue: every redraw of the map and the table goes through it (a control
+//! moved, the pointer hovering, panning or zooming, explain's steps, compare, the timeline, a
+//! rig's bytes, a file opened, the simulator), so the page re-clusters and draws at most once per
+//! animation frame in all, however many controls change and data arrive within one.
+//!
+//! A change asks for [`Inner::redraw`]: drawn at once if nothing was drawn at once since the
+//! last frame (a typed value, a key press or a click answers straight away, and whatever reads
+//! the page next, a screen reader or a test, sees it), else in a later frame. Data that arrives
+//! many times a frame asks for [`Inner::redraw_next_frame`]. A frame's callback draws what waits,
+//! unless that frame already shows a draw made at once: then it waits one frame more. A
+//! control's value is checked and recorded in the session as it changes (`Session::choose`: a
+//! refusal is said at once), and the draw re-clusters once for every value recorded meanwhile
+//! (`Session::refresh`), leaving the User Timing mark [`RECLUSTER_MARK`]. The JavaScript API,
+//! which answers synchronously, and a resized canvas (blank until drawn) use the flush,
+//! [`Inner::draw_now`].
+
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use tiny_skia::Pixmap;
+use wasm_bindgen::closure::Closure;
+use wasm_bindgen::JsCast;
+
+use super::error::ShellError;
+use super::Inner;
+
+/// The User Timing mark left by every re-cluster (for the performance panel and the tests).
+pub const RECLUSTER_MARK: &str = "sonarmap:recluster";
+
+/// The queue's state, held by [`Inner`].
+#[derive(Default)]
+pub struct Frames {
+    /// Drawn at once since the last frame callback: later changes wait for a frame.
+    drawn_at_once: bool,
+    /// A draw waits for a frame.
+    due: bool,
+    /// The animation frame requested, if any.
+    requested: Option<i32>,
+    /// The frame callback ([`attach`] makes it once the shared `Inner` exists).
+    callback: Option<Closure<dyn FnMut()>>,
+}
+
+impl Drop for Frames {
+    fn drop(&mut self) {
+        if let (Some(id), Some(w)) = (self.requested.take(), web_sys::window()) {
+            let _ = w.cancel_animation_frame(id);
+        }
+    }
+}
+
+/// Gives `inner`'s queue its frame callback (once, when the app is made).
+pub fn attach(inner: &Rc<RefCell<Inner>>) {
+    let weak = Rc::downgrade(inner);
+    inner.borrow_mut().frames.callback = Some(Closure::new(move || {
+        if let Some(inner) = weak.upgrade() {
+            inner.borrow_mut().on_frame();
+        }
+    }));
+}
+
+impl Inner {
+    /// Draws the map and the table again: at once if nothing was drawn at once since the last
+    /// frame, else in a later frame (errors then go to the console).
+    pub fn redraw(&mut self) -> Result<(), ShellError> {
+        // Always a frame: it ends the window in which later changes wait.
+        self.request_frame();
+        if std::mem::replace(&mut self.frames.drawn_at_once, true) {
+            self.frames.due = true;
+            return Ok(());
+        }
+        self.draw_now()
+    }
+
+    /// Draws again at the next animation frame (serial chunks, the simulator's ticks: many per
+    /// frame).
+    pub fn redraw_next_frame(&mut self) {
+        self.frames.due = true;
+        self.request_frame();
+    }
+
+    /// Draws now, even if something was drawn this frame, taking whatever waits: the queue's
+    /// flush, for callers that need the picture before they return (the JavaScript API,
+    /// mounting, a resized canvas).
+    pub fn draw_now(&mut self) -> Result<(), ShellError> {
+        self.frames.due = false;
+        if self.session.refresh().map_err(|e| ShellError::new(e.to_string()))? {
+            if let Some(p) = web_sys::window().and_then(|w| w.performance()) {
+                let _ = p.mark(RECLUSTER_MARK);
+            }
+        }
+        self.paint()
+    }
+
+    /// Draws what waits for a frame, now (what the JavaScript API reads is then up to date).
+    pub fn flush(&mut self) {
+        if self.frames.due {
+            if let Err(e) = self.draw_now() {
+                web_sys::console::error_1(&e.to_string().into());
+            }
+        }
+    }
+
+    fn request_frame(&mut self) {
+        if self.frames.requested.is_some() {
+            return;
+        }
+        if let (Some(w), Some(cb)) = (web_sys::window(), self.frames.callback.as_ref()) {
+            self.frames.requested = w.request_animation_frame(cb.as_ref().unchecked_ref()).ok();
+        }
+    }
+
+    /// The frame callback: draws what waits, unless this frame shows a draw made at once.
+    fn on_frame(&mut self) {
+        self.frames.requested = None;
+        if std::mem::take(&mut self.frames.drawn_at_once) {
+            if self.frames.due {
+                self.request_frame();
+            }
+        } else {
+            self.flush();
+        }
+    }
+
+    /// Draws the session at the canvas's backing size and refreshes the table (only the queue
+    /// calls this).
+    fn paint(&mut self) -> Result<(), ShellError> {
+        let (w, h) = (self.canvas.width(), self.canvas.height());
+        if self.pixmap.as_ref().map(|p| (p.width(), p.height())) != Some((w, h)) {
+            self.pixmap = Pixmap::new(w, h); // None for a zero-sized (hidden) canvas
+        }
+        let dpr = self.map_dpr();
+        if let Some(pixmap) = self.pixmap.as_mut() {
+            let compared = match self.compare.as_mut() {
+                Some(c) => c.draw(&self.session, &mut self.raster, pixmap, dpr)?,
+                None => false,
+            };
+            if !compared {
+                self.session.render(&mut self.raster, pixmap, dpr);
+            }
+            super::canvas::blit(&self.ctx, pixmap, &mut self.buffer)?;
+        }
+        if let (Some(doc), Some(results)) = (&self.document, &self.results) {
+            results.update(doc, &self.session);
+            if let Some(root) = doc.document_element() {
+                super::sim::update_truth(&root, &self.session);
+            }
+            self.save_settings();
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use wasm_bindgen_test::*;
+
+    wasm_bindgen_test_configure!(run_in_browser);
+
+    /// Resolves in the next animation frame's callbacks (after those requested before it).
+    async fn next_frame() {
+        let frame = js_sys::Promise::new(&mut |resolve, _| {
+            let _ = web_sys::window().expect("a window").request_animation_frame(&resolve);
+        });
+        let _ = wasm_bindgen_futures::JsFuture::from(frame).await;
+    }
+
+    fn reclusters() -> u32 {
+        let p = web_sys::window().and_then(|w| w.performance()).expect("performance");
+        p.get_entries_by_name(super::RECLUSTER_MARK).length()
+    }
+
+    fn set(root: &web_sys::Element, id: &str, value: &str) {
+        let el: web_sys::HtmlInputElement = super::super::dom::find(root, id).expect(id);
+        el.set_value(value);
+        el.dispatch_event(&web_sys::Event::new("input").expect("event")).expect("dispatch");
+    }
+
+    fn text(root: &web_sys::Element, id: &str) -> String {
+        super::super::dom::find::<web_sys::Element>(root, id).expect(id).text_content().unwrap_or_default()
+    }
+
+    #[wasm_bindgen_test]
+    async fn two_controls_changed_in_one_burst_cost_one_recluster() {
+        let document = super::super::dom::document().expect("document");
+        let root = document.create_element("div").expect("div");
+        root.set_inner_html(
+            r#"<canvas id="map" style="width:300px;height:200px"></canvas>
+            <p id="status"></p><p id="error" hidden></p>
+            <input type="range" id="threshold" min="1" max="100" step="0.5">
+            <input type="number" id="threshold-number" min="1" max="100" step="0.5">
+            <input type="range" id="min-weight" min="1" max="50"><input type="number" id="min-weight-number">
+            <select id="method"><option value="sweep">sweep</option><option value="linkage">linkage</option></select>
+            <input type="checkbox" id="show-particles"><input type="checkbox" id="show-lines">
+            <table><tbody id="clusters-body"></tbody></table>"#,
+        );
+        document.body().expect("body").append_child(&root).expect("attach");
+        let app = super::super::App::mount(root.clone()).expect("mount");
+        next_frame().await;
+        let start = reclusters();
+
+        // The first change is drawn at once; in the same task the rest of the burst moves two
+        // controls, which wait and are applied together.
+        let shown = |app: &super::super::App| {
+            let i = app.inner.borrow();
+            let p = i.session.params();
+            assert_eq!(text(&root, "status"), i.session.status(), "the status line shows the session");
+            (p.threshold_cm(), p.min_weight())
+        };
+        let (_, weight) = shown(&app);
+        set(&root, "threshold", "2");
+        assert_eq!(reclusters(), start + 1, "a lone change re-clusters at once");
+        assert_eq!(shown(&app), (2.0, weight), "and is drawn at once");
+        for (t, w) in [("3", "2"), ("4", "3"), ("5", "4")] {
+            set(&root, "threshold-number", t);
+            set(&root, "min-weight", w);
+        }
+        assert_eq!(reclusters(), start + 1, "the rest waits for a frame");
+        assert_eq!(shown(&app), (2.0, weight));
+        for _ in 0..3 {
+            next_frame().await;
+        }
+        assert_eq!(reclusters(), start + 2, "both controls' last values in one re-cluster");
+        assert_eq!(shown(&app), (5.0, 4));
+        drop(app);
+        root.remove();
+    }
+}
