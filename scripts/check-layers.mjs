@@ -85,7 +85,7 @@ for (const file of filesUnder(ROOT, 'Cargo.toml')) {
   readFileSync(file, 'utf8').split('\n').forEach((line, i) => {
     const header = line.match(/^\s*\[([^\]]+)\]/);
     if (header) section = header[1];
-    if (section === 'workspace.dependencies' || !/dependencies/.test(section)) return;
+    if (!/dependencies/.test(section)) return;
     const dep = line.match(/^\s*([A-Za-z0-9_-]+)\s*[=.]/)?.[1];
     if (dep && BROWSER_CRATES.includes(dep) && !/dev-dependencies/.test(section)) {
       problems.push(`${rel(file)}:${i + 1}: ${dep} outside the web crate (crates/web)`);

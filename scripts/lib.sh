@@ -47,7 +47,7 @@ ensure_rust_target() {
 }
 
 # The wasm-bindgen CLI version the build expects. It must equal the crate's version in
-# Cargo.lock (pinned with `=` in Cargo.toml): bump both together.
+# Cargo.lock (pinned with `=` in crates/web/Cargo.toml): bump both together.
 WASM_BINDGEN_VERSION=0.2.130
 
 ensure_wasm_bindgen() {
