@@ -1,4 +1,4 @@
-// Loads the wasm module and hands the page to it. All logic lives in Rust (src/web, src/session).
+// Loads the wasm module and hands the page to it. All logic lives in Rust (crates/web, crates/state).
 import init, { App } from './pkg/sonarmap.js';
 
 const fail = (message) => {

@@ -1,4 +1,4 @@
-// Reads a large file off the page's thread with the same wasm core (src/web/loading.rs):
+// Reads a large file off the page's thread with the same wasm core (crates/web/src/loading.rs):
 // posts each slice's decoded records as a transferred buffer and waits when the page lags.
 import init, { readInWorker } from './pkg/sonarmap.js';
 

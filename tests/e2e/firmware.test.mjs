@@ -39,7 +39,7 @@ function capture() {
   return readFileSync(CAPTURE, 'utf8');
 }
 
-/** The recording's chunks as [ms, bytes]: `@TIME ESCAPED` lines (see src/recording.rs). */
+/** The recording's chunks as [ms, bytes]: `@TIME ESCAPED` lines (see crates/core/src/recording.rs). */
 function chunks(text) {
   const out = [];
   for (const line of text.split('\n')) {
