@@ -199,7 +199,7 @@ pub fn export_svg(
 }
 
 /// What a map is made of, in device pixels, back to front: the one description that both the
-/// raster ([`rasterize`]) and the vector ([`svg::to_svg`]) back ends draw, so they cannot differ.
+/// raster ([`Rasterizer::rasterize`]) and the vector ([`svg::to_svg`]) back ends draw, so they cannot differ.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Mark {
     /// Polylines sharing one stroke.
@@ -591,23 +591,6 @@ fn grid_marks(view: &View) -> Vec<Mark> {
         out.push(label((x, baseline), format!("{b}°"), anchor));
     }
     out
-}
-
-/// Draws `marks` into `pixmap` over the map's background.
-///
-/// For one-off drawings: a fresh [`Rasterizer`] each call (see [`render`]); a frame loop should
-/// hold one and call [`Rasterizer::rasterize`].
-pub fn rasterize(pixmap: &mut Pixmap, marks: &[Mark]) {
-    Rasterizer::new().rasterize(pixmap, marks);
-}
-
-/// Draws one mark.
-///
-/// For one-off drawings: a fresh [`Rasterizer`] each call (see [`render`]), so a dense fan or a
-/// label pays for its tables every time; drawing marks one by one should go through a held
-/// [`Rasterizer::rasterize_one`].
-pub fn rasterize_one(pixmap: &mut Pixmap, m: &Mark) {
-    Rasterizer::new().rasterize_one(pixmap, m);
 }
 
 /// Copies `pixmap` as straight-alpha RGBA (what a canvas `ImageData` wants) into `out`.

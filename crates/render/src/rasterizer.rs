@@ -34,10 +34,9 @@ use crate::{blend, disc, fan, marks, stroke, style, wu, Layers, Mark, View};
 ///
 /// None of it changes the pixels: a fresh `Rasterizer` draws every frame exactly as a used one
 /// does, only slower (the first frame of a view pays for the tables). So a frame loop should
-/// hold one `Rasterizer` and draw every frame with it; the free functions
-/// [`render`](crate::render), [`rasterize`](crate::rasterize) and
-/// [`rasterize_one`](crate::rasterize_one) use a fresh one each call, for one-off drawings (an
-/// exported image). A clone copies the caches (they are valid for any pixmap); one `Rasterizer`
+/// hold one `Rasterizer` and draw every frame with it; the free function
+/// [`render`](crate::render) uses a fresh one each call, for one-off drawings (an exported
+/// image). A clone copies the caches (they are valid for any pixmap); one `Rasterizer`
 /// may draw into pixmaps of different sizes, at the cost of recomputing on each switch.
 #[derive(Clone, Default)]
 pub struct Rasterizer {
