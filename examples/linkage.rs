@@ -49,7 +49,7 @@ fn main() {
         });
         let labels = linkage::linkage_labels(&pts, threshold);
         let est = time(runs, || {
-            black_box(estimate::estimate(&ps, &labels, 1, Estimator::Mean, &[]));
+            black_box(estimate::estimate(&ps, &labels, 1, Estimator::Mean, Default::default()));
         });
         println!("t={threshold:>4}: cluster {whole:.1} ms | labels {labels_t:.1} | estimate {est:.1}");
     }

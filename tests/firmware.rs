@@ -344,10 +344,11 @@ fn no_echo_never_becomes_a_particle() {
             ticks += g.no_echo_bearings.len();
             for p in &g.particles {
                 particles += 1;
-                let line = usize::try_from(p.line).ok().and_then(|n| run.lines.get(n.wrapping_sub(1)));
+                let from = log.source_of(p);
+                let line = usize::try_from(from.line).ok().and_then(|n| run.lines.get(n.wrapping_sub(1)));
                 let text = line.map_or("", |l| l.text.as_str());
                 let distance = text.split_once(',').and_then(|(_, d)| d.parse::<f64>().ok());
-                assert_eq!(distance, Some(p.range_cm), "{name}: a particle from line {} `{text}`", p.line);
+                assert_eq!(distance, Some(from.range_cm), "{name}: a particle from line {} `{text}`", from.line);
             }
         }
         assert_eq!((particles, ticks), (numbers, dashes), "{name}: particles and no-echo ticks");

@@ -205,17 +205,17 @@ proptest! {
             perm.swap(i, (s % (i as u64 + 1)) as usize);
         }
         let particles = |order: &[usize]| -> Vec<Particle> {
-            order.iter().enumerate().map(|(seq, &i)| Particle::from_point(Point::new(pts[i].0, pts[i].1), 0, seq, i as u64)).collect()
+            order.iter().map(|&i| Particle::new(Point::new(pts[i].0, pts[i].1), i, 0)).collect()
         };
         let identity: Vec<usize> = (0..n).collect();
         let params = Params::new(t, 1, Method::Linkage).expect("valid").with_min_neighbours(min_n).expect("valid");
-        // Members as original point indices (the `line` field carries them), sorted.
+        // Members as original point indices (the `reading` field carries them), sorted.
         let groups = |order: &[usize]| {
             let ps = particles(order);
-            let mut g: Vec<(Vec<u64>, f64, f64)> = cluster(&ps, &params)
+            let mut g: Vec<(Vec<u32>, f64, f64)> = cluster(&ps, &params)
                 .iter()
                 .map(|c| {
-                    let mut m: Vec<u64> = c.members.iter().map(|&k| ps[k as usize].line).collect();
+                    let mut m: Vec<u32> = c.members.iter().map(|&k| ps[k as usize].reading).collect();
                     m.sort_unstable();
                     (m, c.centroid.x, c.centroid.y)
                 })

@@ -13,9 +13,11 @@ use std::process::ExitCode;
 
 use args::{AnalyzeArgs, Command, SimulateArgs};
 use sonarmap_core::analysis::{Analysis, Scope};
-use sonarmap_core::decode::DecoderConfig;
+use sonarmap_core::decode::{Decoder, DecoderConfig};
 use sonarmap_core::export;
 use sonarmap_core::log::Log;
+use sonarmap_core::pose::PoseSpan;
+use sonarmap_core::recording::Recording;
 
 const HELP: &str = "\
 sonarmap — turn a rotating sonar's readings into a map of objects
@@ -197,34 +199,24 @@ fn write_all(out: &mut dyn Write, text: &str) -> u8 {
 
 fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
     let name = a.file.display().to_string();
-    let bytes = match read_input(a) {
-        Ok(b) => b,
+    let input = match read_input(a) {
+        Ok(input) => input,
         Err(e) => {
             let _ = writeln!(err, "sonarmap: cannot read {name}: {e}");
             return 1;
         }
     };
-    // A page's session file: its data, decoder settings and poses (the clustering options are
-    // this command line's).
-    let (bytes, decoder, mut poses) = if sonarmap_state::session_file::is_session_file(&bytes) {
-        match sonarmap_state::session_file::read_parts(&bytes) {
-            Ok(p) => (p.data, DecoderConfig { live: false, ..p.decoder }, p.poses),
+    let (mut log, mut poses) = match input {
+        Input::Decoded(log) => (*log, Vec::new()),
+        Input::Whole(bytes) => match decode_whole(&bytes, a.decoder) {
+            Ok(parts) => parts,
             Err(e) => {
                 let _ = writeln!(err, "sonarmap: cannot read {name}: {e}");
                 return 1;
             }
-        }
-    } else {
-        (bytes, a.decoder, Vec::new())
+        },
     };
     poses.extend(a.poses.iter().copied());
-    let log = match Log::from_source(&bytes, decoder) {
-        Ok(log) => log,
-        Err(e) => {
-            let _ = writeln!(err, "sonarmap: cannot read {name}: {e}");
-            return 1;
-        }
-    };
     report_bad_lines(&log, &name, err);
     if log.is_empty() {
         let _ = writeln!(
@@ -239,14 +231,22 @@ fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
         (true, None) => Scope::All,
         (false, None) => Scope::PerSweep,
     };
-    let analysis = match Analysis::with_poses(&log, scope, a.params, poses) {
+    let analysis = Analysis::prepared(&log, scope, a.params, poses).and_then(|mut analysis| {
+        // Only the particles file looks at the readings again (their lines): otherwise they
+        // go before the clustering takes its working memory (a million points: 8 MB).
+        if a.particles.is_none() {
+            log.forget_data();
+        }
+        analysis.recluster(a.params).map(|()| analysis)
+    });
+    let analysis = match analysis {
         Ok(an) => an,
         Err(e) => {
             let _ = writeln!(err, "sonarmap: {e}");
             return 2;
         }
     };
-    if let Err(message) = write_files(a, &analysis, &name) {
+    if let Err(message) = write_files(a, &analysis, &log, &name) {
         let _ = writeln!(err, "sonarmap: {message}");
         return 1;
     }
@@ -326,7 +326,7 @@ fn simulate(a: &SimulateArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
 }
 
 /// Writes the requested PNG, SVG and particles files.
-fn write_files(a: &AnalyzeArgs, analysis: &Analysis, name: &str) -> Result<(), String> {
+fn write_files(a: &AnalyzeArgs, analysis: &Analysis, log: &Log, name: &str) -> Result<(), String> {
     let (w, h) = a.size;
     let layers = sonarmap_render::Layers::default();
     let about = export::provenance(analysis, name);
@@ -346,19 +346,74 @@ fn write_files(a: &AnalyzeArgs, analysis: &Analysis, name: &str) -> Result<(), S
         )?;
     }
     if let Some(path) = &a.particles {
-        write(path, export::particles_csv(analysis, name).as_bytes())?;
+        write(path, export::particles_csv(analysis, log, name).as_bytes())?;
     }
     Ok(())
 }
 
-fn read_input(a: &AnalyzeArgs) -> std::io::Result<Vec<u8>> {
-    if a.file.as_os_str() == "-" {
-        let mut buf = Vec::new();
-        std::io::stdin().lock().read_to_end(&mut buf)?;
-        Ok(buf)
+/// The analysed input: a recording or a page's session file whole (each is parsed as one
+/// document), anything else already decoded.
+enum Input {
+    Whole(Vec<u8>),
+    Decoded(Box<Log>),
+}
+
+/// How much of the input is read and decoded at a time.
+const READ_SLICE: usize = 256 * 1024;
+
+/// Reads the input (`-`: standard input). A text log is decoded as it is read, a slice at a
+/// time (the decoder gives the same records however its input is cut), so its bytes are never
+/// all in memory: a 19 MB file of points no longer costs 19 MB before its points do.
+fn read_input(a: &AnalyzeArgs) -> std::io::Result<Input> {
+    let mut reader: Box<dyn Read> = if a.file.as_os_str() == "-" {
+        Box::new(std::io::stdin().lock())
     } else {
-        std::fs::read(&a.file)
+        Box::new(std::fs::File::open(&a.file)?)
+    };
+    let mut buf = vec![0u8; READ_SLICE];
+    let first = read_slice(&mut reader, &mut buf)?;
+    let head = &buf[..first];
+    if Recording::is_recording(head) || sonarmap_state::session_file::is_session_file(head) {
+        let mut whole = head.to_vec();
+        reader.read_to_end(&mut whole)?;
+        return Ok(Input::Whole(whole));
     }
+    let mut decoder = Decoder::new(a.decoder);
+    let mut log = Log::default();
+    let mut n = first;
+    while n > 0 {
+        log.push(&mut decoder, &buf[..n], None);
+        n = read_slice(&mut reader, &mut buf)?;
+    }
+    log.finish(&mut decoder);
+    Ok(Input::Decoded(Box::new(log)))
+}
+
+/// Fills `buf` as far as the input goes (short only at its end); returns the bytes read.
+fn read_slice(reader: &mut dyn Read, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut filled = 0;
+    while filled < buf.len() {
+        match reader.read(&mut buf[filled..]) {
+            Ok(0) => break,
+            Ok(k) => filled += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(filled)
+}
+
+/// A recording or a session file: its log, and a session file's poses (its decoder settings
+/// are its own; the clustering options are this command line's).
+fn decode_whole(bytes: &[u8], decoder: DecoderConfig) -> Result<(Log, Vec<PoseSpan>), String> {
+    let (data, decoder, poses) = if sonarmap_state::session_file::is_session_file(bytes) {
+        let p = sonarmap_state::session_file::read_parts(bytes).map_err(|e| e.to_string())?;
+        (std::borrow::Cow::Owned(p.data), DecoderConfig { live: false, ..p.decoder }, p.poses)
+    } else {
+        (std::borrow::Cow::Borrowed(bytes), decoder, Vec::new())
+    };
+    let log = Log::from_source(&data, decoder).map_err(|e| e.to_string())?;
+    Ok((log, poses))
 }
 
 /// How many bad lines are listed on standard error; the count covers all of them.

@@ -80,7 +80,7 @@ pub fn accumulated(n: usize, seed: u64) -> Vec<Particle> {
                 _ => Point::new(rng.unit() * 2000.0, rng.unit() * 2000.0),
             };
             let p = Point::new(p.x + (rng.unit() - 0.5), p.y + (rng.unit() - 0.5));
-            Particle::from_point(p, 0, i, 0)
+            Particle::new(p, i, 0)
         })
         .collect()
 }

@@ -6,13 +6,13 @@
 
 use std::fmt;
 
-use crate::cluster::{self, Cluster, Method, Params};
+use crate::cluster::{self, Cluster, Method, Params, Seen};
 use crate::decode::Format;
 use crate::geometry::Point;
 use crate::log::Log;
 use crate::pose::{Pose, PoseSpan};
 use crate::reading::Particle;
-use crate::sweep::split_sweeps_marked;
+use crate::sweep::split_sweeps_marked_of;
 
 /// Which particles are clustered together.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
@@ -123,8 +123,12 @@ pub struct Analysis {
     groups: Vec<Group>,
     /// Poses set by hand for ranges of sweeps; they win over the log's pose records.
     spans: Vec<PoseSpan>,
-    /// The distinct poses seen, in order; a particle's `vantage` indexes this.
+    /// The distinct poses seen, in order ([`Self::vantage_of`] indexes this).
     vantages: Vec<Pose>,
+    /// Where each vantage point stood (the positions of `vantages`).
+    origins: Vec<Point>,
+    /// The vantage point of each sweep, by sweep index.
+    sweep_vantage: Vec<u32>,
     /// Sweeps in the log (before any accumulation merged them).
     sweeps: usize,
     /// The farthest particle's distance from the origin, cm (kept: maps fit it every frame).
@@ -139,6 +143,15 @@ impl Analysis {
 
     /// Like [`Self::new`], with poses set by hand for ranges of sweeps.
     pub fn with_poses(log: &Log, scope: Scope, params: Params, spans: Vec<PoseSpan>) -> Result<Self, AnalysisError> {
+        let mut a = Self::prepared(log, scope, params, spans)?;
+        a.recluster(params)?;
+        Ok(a)
+    }
+
+    /// Like [`Self::with_poses`], but not clustered yet (every group's clusters are empty until
+    /// [`Self::recluster`]): the groups hold their own particles, so a caller with a large log
+    /// can let go of its readings before the clustering's working memory is taken (the CLI).
+    pub fn prepared(log: &Log, scope: Scope, params: Params, spans: Vec<PoseSpan>) -> Result<Self, AnalysisError> {
         let mut a = Analysis {
             format: log.format,
             scope,
@@ -146,13 +159,15 @@ impl Analysis {
             groups: Vec::new(),
             spans,
             vantages: Vec::new(),
+            origins: Vec::new(),
+            sweep_vantage: Vec::new(),
             sweeps: 0,
             reach_cm: 0.0,
         };
         a.check(params)?;
-        (a.groups, a.sweeps) = prepare(log, scope, &a.spans, &mut a.vantages);
+        (a.groups, a.sweeps) = prepare(log, scope, &a.spans, &mut a.vantages, &mut a.sweep_vantage);
+        a.origins = origins(&a.vantages);
         a.reach_cm = reach(&a.groups);
-        a.recluster(params)?;
         Ok(a)
     }
 
@@ -171,9 +186,19 @@ impl Analysis {
         &self.spans
     }
 
-    /// The distinct poses (vantage points) seen, indexed by [`Particle::vantage`].
+    /// The distinct poses (vantage points) seen, indexed by [`Self::vantage_of`].
     pub fn vantages(&self) -> &[Pose] {
         &self.vantages
+    }
+
+    /// Which vantage point (an index of [`Self::vantages`]) particle `p` was seen from.
+    pub fn vantage_of(&self, p: &Particle) -> u32 {
+        self.seen().vantage(p)
+    }
+
+    /// Where the particles were seen from, for the clustering's estimates.
+    pub fn seen(&self) -> Seen<'_> {
+        Seen { by_sweep: &self.sweep_vantage, origins: &self.origins }
     }
 
     /// Brings the analysis up to date with `log`, which has grown since (a live rig): only the
@@ -187,10 +212,14 @@ impl Analysis {
         let incremental = self.scope == Scope::PerSweep && log.format != Some(Format::Cartesian);
         let Some(last) = self.groups.pop().filter(|_| incremental) else {
             self.vantages.clear();
-            (self.groups, self.sweeps) = prepare(log, self.scope, &self.spans, &mut self.vantages);
+            self.sweep_vantage.clear();
+            (self.groups, self.sweeps) =
+                prepare(log, self.scope, &self.spans, &mut self.vantages, &mut self.sweep_vantage);
+            self.origins = origins(&self.vantages);
             self.reach_cm = reach(&self.groups);
+            let seen = Seen { by_sweep: &self.sweep_vantage, origins: &self.origins };
             for g in &mut self.groups {
-                g.clusters = cluster::cluster_seen_from(&g.particles, &self.params, &origins(&self.vantages));
+                g.clusters = cluster::cluster_seen_from(&g.particles, &self.params, seen);
             }
             return;
         };
@@ -198,12 +227,21 @@ impl Analysis {
             SweepLabel::Index(i) => i,
             SweepLabel::All | SweepLabel::Range(..) => 0,
         };
-        let seq = self.groups.iter().map(|g| g.particles.len()).sum();
-        let fresh = polar_groups(log, last.first_reading, first_sweep, seq, &self.spans, &mut self.vantages);
+        self.sweep_vantage.truncate(first_sweep);
+        let fresh = polar_groups(
+            log,
+            last.first_reading,
+            first_sweep,
+            &self.spans,
+            &mut self.vantages,
+            &mut self.sweep_vantage,
+        );
+        self.origins = origins(&self.vantages);
         // The rebuilt last sweep holds every particle it held before, so the reach only grows.
         self.reach_cm = self.reach_cm.max(reach(&fresh));
+        let seen = Seen { by_sweep: &self.sweep_vantage, origins: &self.origins };
         for mut g in fresh {
-            g.clusters = cluster::cluster_seen_from(&g.particles, &self.params, &origins(&self.vantages));
+            g.clusters = cluster::cluster_seen_from(&g.particles, &self.params, seen);
             self.groups.push(g);
         }
         self.sweeps = self.groups.len();
@@ -213,8 +251,9 @@ impl Analysis {
     pub fn recluster(&mut self, params: Params) -> Result<(), AnalysisError> {
         self.check(params)?;
         self.params = params;
+        let seen = Seen { by_sweep: &self.sweep_vantage, origins: &self.origins };
         for g in &mut self.groups {
-            g.clusters = cluster::cluster_seen_from(&g.particles, &params, &origins(&self.vantages));
+            g.clusters = cluster::cluster_seen_from(&g.particles, &params, seen);
         }
         Ok(())
     }
@@ -303,13 +342,19 @@ fn reach(groups: &[Group]) -> f64 {
     }
 }
 
-fn prepare(log: &Log, scope: Scope, spans: &[PoseSpan], vantages: &mut Vec<Pose>) -> (Vec<Group>, usize) {
+fn prepare(
+    log: &Log,
+    scope: Scope,
+    spans: &[PoseSpan],
+    vantages: &mut Vec<Pose>,
+    sweep_vantage: &mut Vec<u32>,
+) -> (Vec<Group>, usize) {
     let mut groups: Vec<Group> = if log.format == Some(Format::Cartesian) {
         if vantages.is_empty() {
             vantages.push(Pose::ORIGIN);
         }
-        let particles: Vec<Particle> =
-            log.points.iter().enumerate().map(|(seq, &(pos, line))| Particle::from_point(pos, 0, seq, line)).collect();
+        sweep_vantage.push(0);
+        let particles: Vec<Particle> = (0..log.points.len()).map(|i| Particle::new(log.points.get(i), i, 0)).collect();
         if particles.is_empty() {
             Vec::new()
         } else {
@@ -324,7 +369,7 @@ fn prepare(log: &Log, scope: Scope, spans: &[PoseSpan], vantages: &mut Vec<Pose>
             }]
         }
     } else {
-        polar_groups(log, 0, 0, 0, spans, vantages)
+        polar_groups(log, 0, 0, spans, vantages, sweep_vantage)
     };
     let sweeps = groups.len();
     let (label, range) = match scope {
@@ -367,43 +412,39 @@ fn vantage_of(vantages: &mut Vec<Pose>, pose: Pose) -> u32 {
     }
 }
 
-/// The sweeps of `log.readings[from..]`, numbered from `first_sweep`, particles from `seq`,
-/// placed in the world frame by their poses.
+/// The sweeps of `log.readings[from..]`, numbered from `first_sweep`, placed in the world frame
+/// by their poses; each sweep's vantage point is pushed onto `sweep_vantage`.
 fn polar_groups(
     log: &Log,
     from: usize,
     first_sweep: usize,
-    mut seq: usize,
     spans: &[PoseSpan],
     vantages: &mut Vec<Pose>,
+    sweep_vantage: &mut Vec<u32>,
 ) -> Vec<Group> {
-    let from = from.min(log.readings.len());
+    let store = &log.readings;
+    let from = from.min(store.len());
     let marks: Vec<usize> = log.sweep_marks.iter().filter(|&&m| m > from).map(|m| m - from).collect();
-    split_sweeps_marked(&log.readings[from..], &marks)
+    split_sweeps_marked_of(store.len() - from, |i| store.angle_deg(from + i), &marks)
         .into_iter()
         .enumerate()
         .map(|(k, range)| {
             let sweep = first_sweep + k;
             let first_reading = from + range.start;
-            let readings = &log.readings[from + range.start..from + range.end];
+            let readings = from + range.start..from + range.end;
             let pose = pose_of(log, spans, sweep, first_reading);
-            let vantage = vantage_of(vantages, pose);
+            sweep_vantage.push(vantage_of(vantages, pose));
             let mut no_echo_bearings = Vec::new();
             // Sized at once (readings with an echo): grown by doubling, a 100 MB log's 90,000
             // sweeps spent a tenth of their loading time reallocating.
-            let mut particles = Vec::with_capacity(readings.iter().filter(|r| r.range_cm().is_some()).count());
-            particles.extend(readings.iter().filter_map(|r| {
-                let p = r.particle(sweep, seq).map(|mut p| {
-                    p.pos = pose.to_world(p.pos);
-                    p.vantage = vantage;
-                    p
-                });
-                match p {
-                    Some(_) => seq += 1,
+            let mut particles = Vec::with_capacity(readings.clone().filter(|&i| store.has_echo(i)).count());
+            for i in readings.clone() {
+                let r = store.get(i);
+                match r.echo_position() {
+                    Some(pos) => particles.push(Particle::new(pose.to_world(pos), i, sweep)),
                     None => no_echo_bearings.push(r.angle_deg + pose.heading_deg),
                 }
-                p
-            }));
+            }
             Group {
                 sweep: SweepLabel::Index(sweep),
                 readings: readings.len(),
@@ -432,7 +473,7 @@ mod tests {
         assert_eq!((g[0].readings, g[0].particles.len()), (4, 3));
         assert_eq!((g[1].readings, g[1].particles.len()), (3, 2));
         assert_eq!(g[1].sweep.to_string(), "2");
-        assert_eq!(g[1].particles[0].seq, 3);
+        assert_eq!(g[1].particles[0].reading, 4);
         assert_eq!(a.counts().sweeps, 2);
     }
 

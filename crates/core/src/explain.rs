@@ -6,6 +6,7 @@
 //! a test holds the final labels to the method's), and the equation's value is shown beside it.
 
 use crate::geometry::polar_distance;
+use crate::log::Log;
 use crate::numfmt::fmt_num;
 use crate::reading::Particle;
 
@@ -26,7 +27,9 @@ pub struct Step {
     pub cluster_size: usize,
 }
 
-/// Every step of clustering `particles` (one sweep, in reading order) at `threshold_cm`.
+/// Every step of clustering `particles` (one sweep, in reading order) at `threshold_cm`. The
+/// distance is the particles' (equation (2)'s, to the rounding: [`describe`] fills the
+/// equation in with the readings' own numbers).
 pub fn steps(particles: &[Particle], threshold_cm: f64) -> Vec<Step> {
     let t2 = threshold_cm * threshold_cm;
     let mut out: Vec<Step> = Vec::with_capacity(particles.len());
@@ -39,7 +42,7 @@ pub fn steps(particles: &[Particle], threshold_cm: f64) -> Vec<Step> {
                 Step {
                     index: i,
                     previous: Some(i - 1),
-                    distance_cm: Some(polar_distance(p.range_cm, p.bearing_deg, q.range_cm, q.bearing_deg)),
+                    distance_cm: Some(p.pos.distance(q.pos)),
                     joined,
                     cluster: if joined { last.cluster } else { last.cluster + 1 },
                     cluster_size: if joined { last.cluster_size + 1 } else { 1 },
@@ -52,8 +55,8 @@ pub fn steps(particles: &[Particle], threshold_cm: f64) -> Vec<Step> {
 }
 
 /// The step in words, with equation (2) filled in, for the explain panel.
-pub fn describe(step: &Step, particles: &[Particle], threshold_cm: f64) -> String {
-    let p = &particles[step.index];
+pub fn describe(step: &Step, log: &Log, particles: &[Particle], threshold_cm: f64) -> String {
+    let p = log.source_of(&particles[step.index]);
     let n = |v: f64| fmt_num(v, 1);
     let Some(j) = step.previous else {
         return format!(
@@ -62,8 +65,8 @@ pub fn describe(step: &Step, particles: &[Particle], threshold_cm: f64) -> Strin
             n(p.bearing_deg)
         );
     };
-    let q = &particles[j];
-    let d = step.distance_cm.unwrap_or(0.0);
+    let q = log.source_of(&particles[j]);
+    let d = polar_distance(p.range_cm, p.bearing_deg, q.range_cm, q.bearing_deg);
     let verdict = if step.joined {
         format!(
             "≤ {} cm: it joins cluster {} (now {} particles).",
@@ -97,16 +100,21 @@ pub fn describe(step: &Step, particles: &[Particle], threshold_cm: f64) -> Strin
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::log::Log;
 
-    fn particles(text: &str) -> Vec<Particle> {
+    fn particles(text: &str) -> (Log, Vec<Particle>) {
         let log = Log::from_bytes(text.as_bytes());
-        log.readings.iter().enumerate().filter_map(|(k, r)| r.particle(0, k)).collect()
+        let ps = log
+            .readings
+            .iter()
+            .enumerate()
+            .filter_map(|(k, r)| Some(Particle::new(r.echo_position()?, k, 0)))
+            .collect();
+        (log, ps)
     }
 
     #[test]
     fn the_steps_tell_the_clustering_that_is_done() {
-        let ps = particles(crate::demo::DEMO_SWEEP);
+        let (_, ps) = particles(crate::demo::DEMO_SWEEP);
         for t in [2.0, 5.0, 10.0, 20.0, 50.0] {
             let labels: Vec<u32> = steps(&ps, t).iter().map(|s| s.cluster).collect();
             assert_eq!(labels, crate::cluster::chain::sweep_labels(&ps, t), "threshold {t}");
@@ -115,17 +123,17 @@ mod tests {
 
     #[test]
     fn a_step_reads_as_the_equation_with_its_numbers() {
-        let ps = particles("90,100\n91,100\n120,100\n");
+        let (log, ps) = particles("90,100\n91,100\n120,100\n");
         let s = steps(&ps, 10.0);
         assert_eq!(s.len(), 3);
         assert!(s[1].joined && s[1].cluster_size == 2);
         assert!(!s[2].joined && s[2].cluster == 1);
         // Two echoes at 100 cm, 1° apart: 2·100·sin(0.5°) = 1.75 cm.
         assert!((s[1].distance_cm.unwrap_or(0.0) - 1.745).abs() < 1e-3);
-        let text = describe(&s[1], &ps, 10.0);
+        let text = describe(&s[1], &log, &ps, 10.0);
         assert!(text.contains("d = √(100² + 100² − 2·100·100·cos(91° − 90°)) = 1.75 cm"), "{text}");
         assert!(text.contains("joins cluster 1 (now 2 particles)"), "{text}");
-        assert!(describe(&s[2], &ps, 10.0).contains("> 10 cm: it starts cluster 2"));
-        assert!(describe(&s[0], &ps, 10.0).contains("starts cluster 1"));
+        assert!(describe(&s[2], &log, &ps, 10.0).contains("> 10 cm: it starts cluster 2"));
+        assert!(describe(&s[0], &log, &ps, 10.0).contains("starts cluster 1"));
     }
 }

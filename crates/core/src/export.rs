@@ -226,8 +226,10 @@ pub fn clusters_csv_file(analysis: &Analysis, source: &str) -> String {
 pub const PARTICLES_HEADER: &str = "sweep,particle,x_cm,y_cm,range_cm,bearing_deg,line,vantage,cluster,shown";
 
 /// Every particle with its cluster id (and whether that cluster is shown), provenance first.
-pub fn particles_csv(analysis: &Analysis, source: &str) -> String {
+pub fn particles_csv(analysis: &Analysis, log: &Log, source: &str) -> String {
     let mut out = format!("# {}\n{PARTICLES_HEADER}\n", provenance(analysis, source));
+    // Particles are numbered from 1 across the groups, in reading order.
+    let mut number = 0usize;
     for g in analysis.groups() {
         let mut cluster_of = vec![(0u32, false); g.particles.len()];
         for c in &g.clusters {
@@ -236,16 +238,18 @@ pub fn particles_csv(analysis: &Analysis, source: &str) -> String {
             }
         }
         for (p, (id, shown)) in g.particles.iter().zip(cluster_of) {
+            number += 1;
+            let from = log.source_of(p);
             out.push_str(&format!(
                 "{},{},{},{},{},{},{},{},{id},{}\n",
                 g.sweep,
-                p.seq + 1,
+                number,
                 fmt_num(p.pos.x, 3),
                 fmt_num(p.pos.y, 3),
-                fmt_num(p.range_cm, 3),
-                fmt_num(p.bearing_deg, 3),
-                p.line,
-                p.vantage + 1,
+                fmt_num(from.range_cm, 3),
+                fmt_num(from.bearing_deg, 3),
+                from.line,
+                analysis.vantage_of(p) + 1,
                 u8::from(shown)
             ));
         }
@@ -277,7 +281,7 @@ mod tests {
         let log = Log::from_bytes(b"0,50\n1,50\n2,0\n90,20\n");
         let a =
             Analysis::new(&log, Scope::PerSweep, Params::default().with_min_weight(2).expect("valid")).expect("valid");
-        let csv = particles_csv(&a, "t.txt");
+        let csv = particles_csv(&a, &log, "t.txt");
         let lines: Vec<&str> = csv.lines().collect();
         assert!(
             lines[0].starts_with("# sonarmap ")

@@ -20,6 +20,7 @@
 //! | [`numfmt`] | numbers as text both ways: the formatting of exports, recordings and labels, and the one float reader |
 //! | [`geometry`] | points, polar ↔ Cartesian, the paper's particle distance (eq. 2); maths with the same bits on every platform |
 //! | [`reading`] | readings (angle, maybe an echo) and particles |
+//! | [`store`] | the compact, lossless store of readings and points (8 bytes each) |
 //! | [`pose`] | vantage points: where the rig stood; rig frame → world frame |
 //! | [`truth`] | ground truth: a simulated scene's objects against the clusters found |
 //! | [`decode`] | the sans-IO push decoder: bytes in, records (or bad lines) out |
@@ -56,6 +57,7 @@ pub mod numfmt;
 pub mod pose;
 pub mod reading;
 pub mod recording;
+pub mod store;
 pub mod sweep;
 pub mod truth;
 

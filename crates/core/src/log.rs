@@ -6,8 +6,8 @@
 
 use crate::decode::{BadLine, DecodeStats, Decoder, DecoderConfig, Dialect, Format, Meta, Record};
 use crate::geometry::Point;
-use crate::reading::Reading;
 use crate::recording::{Recording, RecordingError};
+use crate::store::{Points, Readings};
 
 /// How many bad lines a log keeps in full (number, reason, raw bytes). The rest are counted.
 pub const KEPT_BAD_LINES: usize = 100;
@@ -16,13 +16,24 @@ pub const KEPT_METAS: usize = 100;
 /// How many of the most recent bad lines a log keeps (for "show the last bad records").
 pub const RECENT_BAD_LINES: usize = 20;
 
+/// What a particle was read as (see [`Log::source_of`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParticleSource {
+    /// The range reported, cm.
+    pub range_cm: f64,
+    /// The bearing reported, degrees, in the rig's frame.
+    pub bearing_deg: f64,
+    /// The source line (0 when unknown).
+    pub line: u64,
+}
+
 /// The decoded content of one source.
 #[derive(Clone, Debug, Default)]
 pub struct Log {
-    /// Polar readings in arrival order (empty for a Cartesian source).
-    pub readings: Vec<Reading>,
-    /// Cartesian points with their source line (empty for a polar source).
-    pub points: Vec<(Point, u64)>,
+    /// Polar readings in arrival order (empty for a Cartesian source), 8 bytes each.
+    pub readings: Readings,
+    /// Cartesian points with their source line (empty for a polar source), 8 bytes each.
+    pub points: Points,
     /// The first [`KEPT_BAD_LINES`] bad lines.
     pub bad_lines: Vec<BadLine>,
     /// The latest [`RECENT_BAD_LINES`] bad lines, oldest first.
@@ -50,7 +61,7 @@ pub struct Log {
 impl Log {
     /// A log of Cartesian points (cm) already in one frame, e.g. generated ones.
     pub fn from_points(points: impl IntoIterator<Item = Point>) -> Self {
-        let points: Vec<(Point, u64)> = points.into_iter().map(|p| (p, 0)).collect();
+        let points: Points = points.into_iter().map(|p| (p, 0)).collect();
         let stats = DecodeStats { points: points.len() as u64, ..DecodeStats::default() };
         Log { points, stats, format: Some(Format::Cartesian), ..Log::default() }
     }
@@ -179,7 +190,7 @@ impl Log {
         for r in records {
             match r {
                 Record::Reading(reading) => self.readings.push(reading),
-                Record::Point { pos, line } => self.points.push((pos, line)),
+                Record::Point { pos, line } => self.points.push(pos, line),
                 Record::Tag { label, readings } => {
                     let end = self.readings.len();
                     self.tags.push((end.saturating_sub(readings)..end, label));
@@ -208,6 +219,37 @@ impl Log {
         }
     }
 
+    /// What particle `p` of this log was read as: its range (cm) and bearing (degrees) as the
+    /// rig reported them (in its own frame), and its source line. For a Cartesian point, the
+    /// range and bearing of the point.
+    pub fn source_of(&self, p: &crate::reading::Particle) -> ParticleSource {
+        let i = p.reading as usize;
+        if self.format == Some(Format::Cartesian) || i >= self.readings.len() {
+            let pos = if i < self.points.len() { self.points.get(i) } else { p.pos };
+            let line = if i < self.points.len() { self.points.line(i) } else { 0 };
+            return ParticleSource { range_cm: pos.range(), bearing_deg: pos.bearing_deg(), line };
+        }
+        ParticleSource {
+            range_cm: self.readings.range_cm(i).unwrap_or(f64::NAN),
+            bearing_deg: self.readings.angle_deg(i),
+            line: self.readings.line(i),
+        }
+    }
+
+    /// Forgets the readings and points, keeping everything else (counts, bad lines, marks,
+    /// metadata): for a caller that has made its analysis (whose groups hold their own
+    /// particles) and will not look at a reading again. What a particle was read as is then
+    /// its position's range and bearing, on no known line.
+    pub fn forget_data(&mut self) {
+        self.readings = Readings::default();
+        self.points = Points::default();
+    }
+
+    /// The heap the readings and points hold, bytes.
+    pub fn heap_bytes(&self) -> usize {
+        self.readings.heap_bytes() + self.points.heap_bytes()
+    }
+
     /// True when the source held no reading and no point.
     pub fn is_empty(&self) -> bool {
         self.readings.is_empty() && self.points.is_empty()
@@ -215,7 +257,7 @@ impl Log {
 
     /// Number of particles (readings with an echo, or points).
     pub fn particle_count(&self) -> usize {
-        self.points.len() + self.readings.iter().filter(|r| r.range_cm().is_some()).count()
+        self.points.len() + self.readings.echoes()
     }
 
     /// True when the log holds more than `n` particles: it stops counting there (a 100 MB log's
@@ -223,7 +265,7 @@ impl Log {
     pub fn has_more_particles_than(&self, n: usize) -> bool {
         let enough = n.saturating_add(1);
         let points = self.points.len().min(enough);
-        points + self.readings.iter().filter(|r| r.range_cm().is_some()).take(enough - points).count() > n
+        points + (0..self.readings.len()).filter(|&i| self.readings.has_echo(i)).take(enough - points).count() > n
     }
 }
 
@@ -266,12 +308,12 @@ mod tests {
         assert_eq!(replayed.readings, direct.readings);
         assert_eq!(replayed.sweep_marks, vec![3]);
         assert_eq!(replayed.stats.partial_start, 1);
-        assert_eq!(replayed.readings[0].t_ms(), Some(10.0));
+        assert_eq!(replayed.readings.get(0).t_ms(), Some(10.0));
     }
 
     #[test]
     fn tags_are_kept_beside_small_readings() {
-        assert_eq!(std::mem::size_of::<Reading>(), 32);
+        assert_eq!(std::mem::size_of::<crate::reading::Reading>(), 32);
         let log = Log::from_bytes(b"90,12,left\n91,-\n92,oops,x\n93,14,right\n");
         assert_eq!(log.readings.len(), 3);
         assert_eq!(log.tags, [(0..1, "left".to_string()), (2..3, "right".to_string())]);

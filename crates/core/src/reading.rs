@@ -39,17 +39,9 @@ impl Reading {
         Some(self.t).filter(|t| !t.is_nan())
     }
 
-    /// The particle this reading makes, if it heard an echo.
-    pub fn particle(&self, sweep: usize, seq: usize) -> Option<Particle> {
-        self.range_cm().map(|r| Particle {
-            pos: Point::from_polar(r, self.angle_deg),
-            range_cm: r,
-            bearing_deg: self.angle_deg,
-            sweep,
-            seq,
-            line: self.line,
-            vantage: 0,
-        })
+    /// Where this reading's echo lies in the sensor's frame, if it heard one.
+    pub fn echo_position(&self) -> Option<Point> {
+        self.range_cm().map(|r| Point::from_polar(r, self.angle_deg))
     }
 }
 
@@ -85,28 +77,25 @@ impl Serialize for Reading {
     }
 }
 
-/// A detection particle: a reading with an echo, placed in the sensor's frame.
+/// A detection particle: a reading with an echo, placed in the world frame.
+///
+/// 24 bytes, because an accumulated map holds millions: what it was read as (range, bearing,
+/// line, time) is its reading's, found by [`Self::reading`] in the log
+/// ([`crate::log::Log::source_of`]); where the rig stood is its sweep's pose
+/// ([`crate::analysis::Analysis::vantage_of`]).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Particle {
-    /// Cartesian position, cm.
+    /// Cartesian position in the world frame, cm.
     pub pos: Point,
-    /// Range as reported (cm). For Cartesian input, the range of `pos`.
-    pub range_cm: f64,
-    /// Bearing as reported (degrees). For Cartesian input, the bearing of `pos`.
-    pub bearing_deg: f64,
+    /// 0-based index of its reading in the log's readings (of its point, for Cartesian input).
+    pub reading: u32,
     /// 0-based index of the sweep it belongs to.
-    pub sweep: usize,
-    /// 0-based position among all particles of the source, in reading order.
-    pub seq: usize,
-    /// 1-based source line (0 when unknown).
-    pub line: u64,
-    /// Which distinct pose (vantage point) it was seen from, numbered from 0.
-    pub vantage: u32,
+    pub sweep: u32,
 }
 
 impl Particle {
-    /// A particle from a point already in the sensor's frame (Cartesian input).
-    pub fn from_point(pos: Point, sweep: usize, seq: usize, line: u64) -> Self {
-        Particle { pos, range_cm: pos.range(), bearing_deg: pos.bearing_deg(), sweep, seq, line, vantage: 0 }
+    /// A particle at `pos` made from reading (or point) `reading` of sweep `sweep`.
+    pub fn new(pos: Point, reading: usize, sweep: usize) -> Self {
+        Particle { pos, reading: reading as u32, sweep: sweep as u32 }
     }
 }

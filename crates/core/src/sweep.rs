@@ -21,12 +21,20 @@ use crate::reading::Reading;
 /// assert_eq!(sweeps, vec![0..3, 3..5]);
 /// ```
 pub fn split_sweeps_marked(readings: &[Reading], marks: &[usize]) -> Vec<Range<usize>> {
+    split_sweeps_marked_of(readings.len(), |i| readings[i].angle_deg, marks)
+}
+
+/// Like [`split_sweeps_marked`], for `len` readings whose angles `angle(i)` gives (a log's
+/// compact [`crate::store::Readings`], without copying them out).
+pub fn split_sweeps_marked_of(len: usize, angle: impl Fn(usize) -> f64, marks: &[usize]) -> Vec<Range<usize>> {
     let mut out = Vec::new();
     let mut start = 0;
-    for &m in marks.iter().chain(std::iter::once(&readings.len())) {
-        let m = m.min(readings.len());
+    for &m in marks.iter().chain(std::iter::once(&len)) {
+        let m = m.min(len);
         if m > start {
-            out.extend(split_sweeps(&readings[start..m]).into_iter().map(|r| r.start + start..r.end + start));
+            out.extend(
+                split_sweeps_of(m - start, |i| angle(start + i)).into_iter().map(|r| r.start + start..r.end + start),
+            );
             start = m;
         }
     }
@@ -42,12 +50,20 @@ pub fn split_sweeps_marked(readings: &[Reading], marks: &[usize]) -> Vec<Range<u
 /// assert_eq!(sweeps, vec![0..3, 3..5]);
 /// ```
 pub fn split_sweeps(readings: &[Reading]) -> Vec<Range<usize>> {
+    split_sweeps_of(readings.len(), |i| readings[i].angle_deg)
+}
+
+/// Like [`split_sweeps`], for `len` readings whose angles `angle(i)` gives.
+fn split_sweeps_of(len: usize, angle: impl Fn(usize) -> f64) -> Vec<Range<usize>> {
     let mut sweeps = Vec::new();
     let mut start = 0;
     // +1 rising, -1 falling, 0 not known yet in this sweep.
     let mut direction = 0i8;
-    for i in 1..readings.len() {
-        let delta = readings[i].angle_deg - readings[i - 1].angle_deg;
+    let mut previous = if len > 0 { angle(0) } else { 0.0 };
+    for i in 1..len {
+        let now = angle(i);
+        let delta = now - previous;
+        previous = now;
         let step = if delta > 0.0 {
             1
         } else if delta < 0.0 {
@@ -66,8 +82,8 @@ pub fn split_sweeps(readings: &[Reading]) -> Vec<Range<usize>> {
             direction = step;
         }
     }
-    if start < readings.len() {
-        sweeps.push(start..readings.len());
+    if start < len {
+        sweeps.push(start..len);
     }
     sweeps
 }

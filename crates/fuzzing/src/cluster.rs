@@ -10,7 +10,7 @@ use super::{ensure, Input, Violation};
 use sonarmap_core::analysis::{Analysis, Scope};
 use sonarmap_core::cluster::density::{brute_force_density_labels, density_labels};
 use sonarmap_core::cluster::linkage::{brute_force_labels, linkage_labels};
-use sonarmap_core::cluster::{cluster_seen_from, Cluster, Estimator, Method, Params};
+use sonarmap_core::cluster::{cluster_seen_from, Cluster, Estimator, Method, Params, Seen};
 use sonarmap_core::geometry::Point;
 use sonarmap_core::log::Log;
 use sonarmap_core::reading::Particle;
@@ -62,16 +62,11 @@ pub fn check_cluster(data: &[u8]) -> Result<(), Violation> {
     let params = with_n.unwrap_or(params);
     let t = params.threshold_cm();
 
-    let particles: Vec<Particle> = points
-        .iter()
-        .enumerate()
-        .map(|(i, &p)| Particle {
-            sweep: i / 40,
-            vantage: (i % 3) as u32,
-            ..Particle::from_point(p, i / 40, i, i as u64 + 1)
-        })
-        .collect();
-    let clusters = cluster_seen_from(&particles, &params, &[Point::new(0.0, 0.0), origin]);
+    let particles: Vec<Particle> = points.iter().enumerate().map(|(i, &p)| Particle::new(p, i, i / 40)).collect();
+    // Sweeps seen from three vantage points in turn, the third with no known origin.
+    let by_sweep: Vec<u32> = (0..=points.len() / 40).map(|s| (s % 3) as u32).collect();
+    let seen = Seen { by_sweep: &by_sweep, origins: &[Point::new(0.0, 0.0), origin] };
+    let clusters = cluster_seen_from(&particles, &params, seen);
     partition(&clusters, particles.len(), params)?;
     if method == Method::Sweep {
         sweep_runs(&clusters, &particles, t)?;

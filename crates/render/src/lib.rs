@@ -43,6 +43,7 @@ use tiny_skia::Pixmap;
 
 use font::Anchor;
 use sonarmap_core::analysis::{Analysis, Group};
+use sonarmap_core::cluster::Seen;
 use sonarmap_core::geometry::Point;
 use sonarmap_core::reading::Particle;
 pub use view::{View, ViewAdjust};
@@ -295,7 +296,7 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
     // The detection lines, one fan per vantage point (the last: the view's sensor), under all
     // the particles.
     if layers.lines {
-        out.extend(detection_fans(view, &origins, &coloured_groups));
+        out.extend(detection_fans(view, analysis.seen(), &origins, &coloured_groups));
     }
     for (coloured, opacity) in &coloured_groups {
         let opacity = *opacity;
@@ -419,19 +420,19 @@ fn colour_particles<'a>(
 /// The detection lines of the coloured particles, one fan per vantage point at `origins` (the
 /// last: the view's sensor, for particles of no known vantage point).
 #[inline(always)]
-fn detection_fans(view: &View, origins: &[(f32, f32)], coloured_groups: &[Coloured]) -> Vec<Mark> {
+fn detection_fans(view: &View, seen: Seen<'_>, origins: &[(f32, f32)], coloured_groups: &[Coloured]) -> Vec<Mark> {
     // Each fan's size first: a hundred thousand rays pushed one by one would be copied
     // over and over as their vector grows.
     let mut sizes = vec![0usize; origins.len() + 1];
     for (coloured, _) in coloured_groups {
         for (p, _) in coloured {
-            sizes[(p.vantage as usize).min(origins.len())] += 1;
+            sizes[(seen.vantage(p) as usize).min(origins.len())] += 1;
         }
     }
     let mut fans: Vec<Vec<Ray>> = sizes.into_iter().map(Vec::with_capacity).collect();
     for (coloured, opacity) in coloured_groups {
         for &(p, colour) in coloured {
-            let k = (p.vantage as usize).min(origins.len());
+            let k = (seen.vantage(p) as usize).min(origins.len());
             fans[k].push(Ray { end: view.to_px(p.pos), colour, alpha: 0.28 * opacity });
         }
     }

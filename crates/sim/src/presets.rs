@@ -190,7 +190,7 @@ mod tests {
             let analysis = Analysis::new(&log, Scope::PerSweep, params).expect("analyses");
             for g in analysis.groups() {
                 let holds = |c: &Cluster| {
-                    let m = c.members.iter().map(|&i| of(g.particles[i as usize].range_cm));
+                    let m = c.members.iter().map(|&i| of(log.source_of(&g.particles[i as usize]).range_cm));
                     m.fold((false, false), |(x, y), (p, q)| (x || p, y || q))
                 };
                 let both = g.clusters.iter().filter(|c| holds(c) == (true, true)).count();

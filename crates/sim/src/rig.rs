@@ -277,7 +277,7 @@ mod tests {
     use crate::scene::Object;
     use sonarmap_core::decode::DecoderConfig;
     use sonarmap_core::log::Log;
-    use sonarmap_core::sweep::split_sweeps_marked;
+    use sonarmap_core::sweep::split_sweeps_marked_of;
 
     fn three_cans() -> Scene {
         Scene::preset("three-cans").expect("preset")
@@ -328,7 +328,11 @@ mod tests {
             let log = Log::from_bytes_with(&bytes, DecoderConfig { dialect: d, ..Default::default() });
             assert_eq!(log.stats.bad, 0, "{d}: {:?}", log.bad_lines.first());
             assert_eq!(log.readings.len(), 361, "{d}");
-            assert_eq!(split_sweeps_marked(&log.readings, &log.sweep_marks).len(), 2, "{d}");
+            assert_eq!(
+                split_sweeps_marked_of(log.readings.len(), |i| log.readings.angle_deg(i), &log.sweep_marks).len(),
+                2,
+                "{d}"
+            );
             // Integers in the hobby dialects, tenths in the others.
             let tol = if matches!(d, Dialect::Period | Dialect::Star | Dialect::Semicolon | Dialect::Labelled) {
                 0.5

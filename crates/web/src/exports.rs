@@ -152,7 +152,7 @@ impl ExportWiring {
 
                             "export-particles" => offer_text(
                                 &format!("{}.csv", file_name(source, "particles")),
-                                &export::particles_csv(a, source),
+                                &export::particles_csv(a, i.session.log(), source),
                                 "text/csv",
                             ),
                             _ => {

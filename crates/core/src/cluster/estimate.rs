@@ -4,6 +4,28 @@ use super::params::Estimator;
 use crate::geometry::{length, Point};
 use crate::reading::Particle;
 
+/// Where the particles were seen from: each sweep's vantage point (`by_sweep[p.sweep]`, 0 when
+/// missing) and where each vantage point stood (`origins[v]`, the origin when missing).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Seen<'a> {
+    /// The vantage point of each sweep, by sweep index.
+    pub by_sweep: &'a [u32],
+    /// Where each vantage point stood, cm.
+    pub origins: &'a [Point],
+}
+
+impl Seen<'_> {
+    /// The vantage point particle `p` was seen from.
+    pub fn vantage(&self, p: &Particle) -> u32 {
+        self.by_sweep.get(p.sweep as usize).copied().unwrap_or(0)
+    }
+
+    /// Where vantage point `v` stood.
+    pub fn origin(&self, v: u32) -> Point {
+        self.origins.get(v as usize).copied().unwrap_or(Point::new(0.0, 0.0))
+    }
+}
+
 /// One cluster of particles and the object estimate made from it.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Cluster {
@@ -37,8 +59,8 @@ pub struct Cluster {
 }
 
 /// Builds one [`Cluster`] per label. `labels[i]` is particle `i`'s cluster, numbered from 0 in
-/// order of first appearance (as the labelling functions return them). `origins[v]` is where
-/// vantage point `v` stood (the sensor, for the arc estimate; the origin when missing).
+/// order of first appearance (as the labelling functions return them). `seen` tells where each
+/// particle was seen from (the sensor, for the arc estimate).
 ///
 /// Two passes in reading order, whatever the number of clusters: the first fills every
 /// cluster's members (each list allocated once, at its size) and feeds each cluster's sums, arc
@@ -50,7 +72,7 @@ pub fn estimate(
     labels: &[u32],
     min_weight: u32,
     estimator: Estimator,
-    origins: &[Point],
+    seen: Seen<'_>,
 ) -> Vec<Cluster> {
     debug_assert_eq!(particles.len(), labels.len());
     let count = labels.iter().max().map_or(0, |&m| m as usize + 1);
@@ -62,7 +84,7 @@ pub fn estimate(
         a.members.reserve_exact(a.size);
     }
     for (i, (&l, p)) in labels.iter().zip(particles).enumerate() {
-        acc[l as usize].add(i as u32, p, origins);
+        acc[l as usize].add(i as u32, p, seen);
     }
     let means: Vec<Point> = acc.iter().map(|a| Point::new(a.sum.0 / a.size as f64, a.sum.1 / a.size as f64)).collect();
     // The largest distance is the root of the largest squared distance (the root is monotone and
@@ -80,11 +102,11 @@ pub fn estimate(
         .enumerate()
         .map(|(label, ((a, mean), far))| {
             let Accumulator { members, arc, sweeps, vantages, .. } = a;
-            let arc = arc.finish(particles, &members, origins, &mut ranges).unwrap_or(mean);
+            let arc = arc.finish(particles, &members, seen, &mut ranges).unwrap_or(mean);
             let centroid = if estimator == Estimator::Arc { arc } else { mean };
-            let sweeps = sweeps.count(|| members.iter().map(|&i| particles[i as usize].sweep).collect());
+            let sweeps = sweeps.count(|| members.iter().map(|&i| particles[i as usize].sweep as usize).collect());
             let vantage_points =
-                vantages.count(|| members.iter().map(|&i| particles[i as usize].vantage as usize).collect());
+                vantages.count(|| members.iter().map(|&i| seen.vantage(&particles[i as usize]) as usize).collect());
             Cluster {
                 id: label as u32 + 1,
                 mean,
@@ -115,12 +137,13 @@ struct Accumulator {
 }
 
 impl Accumulator {
-    fn add(&mut self, i: u32, p: &Particle, origins: &[Point]) {
+    fn add(&mut self, i: u32, p: &Particle, seen: Seen<'_>) {
         self.members.push(i);
         self.sum = (self.sum.0 + p.pos.x, self.sum.1 + p.pos.y);
-        self.arc.add(p, origins);
-        self.sweeps.see(p.sweep);
-        self.vantages.see(p.vantage as usize);
+        let v = seen.vantage(p);
+        self.arc.add(p, v, seen.origin(v));
+        self.sweeps.see(p.sweep as usize);
+        self.vantages.see(v as usize);
     }
 }
 
@@ -167,12 +190,14 @@ impl Distinct {
 /// direction of the sum of their unit vectors), both seen from the vantage point each was
 /// measured from; with several vantage points, their estimates are averaged, weighted by their
 /// member counts.
-pub fn arc_estimate(particles: &[Particle], members: &[u32], origins: &[Point]) -> Option<Point> {
+pub fn arc_estimate(particles: &[Particle], members: &[u32], seen: Seen<'_>) -> Option<Point> {
     let mut arc = ArcSum::default();
     for &i in members {
-        arc.add(&particles[i as usize], origins);
+        let p = &particles[i as usize];
+        let v = seen.vantage(p);
+        arc.add(p, v, seen.origin(v));
     }
-    arc.finish(particles, members, origins, &mut Vec::new())
+    arc.finish(particles, members, seen, &mut Vec::new())
 }
 
 /// The arc estimate's sums, fed one member at a time in member order. The ranges are not kept:
@@ -196,15 +221,14 @@ struct Vantage {
 }
 
 impl ArcSum {
-    fn add(&mut self, p: &Particle, origins: &[Point]) {
-        let o = origins.get(p.vantage as usize).copied().unwrap_or(Point::new(0.0, 0.0));
+    fn add(&mut self, p: &Particle, vantage: u32, o: Point) {
         let (dx, dy) = (p.pos.x - o.x, p.pos.y - o.y);
         let len = length(dx, dy);
-        let fresh = Vantage { id: p.vantage, count: 0, ux: 0.0, uy: 0.0 };
+        let fresh = Vantage { id: vantage, count: 0, ux: 0.0, uy: 0.0 };
         let v = match &mut self.first {
             None => self.first.insert(fresh),
-            Some(v) if v.id == p.vantage => v,
-            Some(_) => match self.others.iter().position(|v| v.id == p.vantage) {
+            Some(v) if v.id == vantage => v,
+            Some(_) => match self.others.iter().position(|v| v.id == vantage) {
                 Some(k) => &mut self.others[k],
                 None => {
                     self.others.push(fresh);
@@ -222,23 +246,20 @@ impl ArcSum {
 
     /// The estimate, from the sums and the members' ranges (gathered into `ranges`, a scratch
     /// buffer the caller reuses across clusters).
-    fn finish(
-        self,
-        particles: &[Particle],
-        members: &[u32],
-        origins: &[Point],
-        ranges: &mut Vec<f64>,
-    ) -> Option<Point> {
+    fn finish(self, particles: &[Particle], members: &[u32], seen: Seen<'_>, ranges: &mut Vec<f64>) -> Option<Point> {
         let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
         let several = !self.others.is_empty();
         for v in self.first.into_iter().chain(self.others) {
-            let o = origins.get(v.id as usize).copied().unwrap_or(Point::new(0.0, 0.0));
+            let o = seen.origin(v.id);
             ranges.clear();
+            // The range of each member from where it was seen (its reading's range, to the
+            // rounding of placing it in the world frame).
+            let range = |p: &Particle| length(p.pos.x - o.x, p.pos.y - o.y);
             let of_v = members.iter().map(|&i| &particles[i as usize]);
             if several {
-                ranges.extend(of_v.filter(|p| p.vantage == v.id).map(|p| p.range_cm));
+                ranges.extend(of_v.filter(|p| seen.vantage(p) == v.id).map(range));
             } else {
-                ranges.extend(of_v.map(|p| p.range_cm));
+                ranges.extend(of_v.map(range));
             }
             let m = ranges.len();
             if m == 0 {
@@ -268,16 +289,13 @@ impl ArcSum {
 mod arc_tests {
     use super::*;
 
-    /// Particles on an arc of radius `r` about `o`, bearings `from..=to` every degree.
-    fn arc(o: Point, r: f64, from: i32, to: i32, vantage: u32) -> Vec<Particle> {
+    /// Particles on an arc of radius `r` about `o`, bearings `from..=to` every degree, seen in
+    /// sweep `sweep`.
+    fn arc(o: Point, r: f64, from: i32, to: i32, sweep: u32) -> Vec<Particle> {
         (from..=to)
             .map(|a| {
                 let rel = Point::from_polar(r, a as f64);
-                let mut p = Particle::from_point(Point::new(o.x + rel.x, o.y + rel.y), 0, 0, 0);
-                p.range_cm = r;
-                p.bearing_deg = a as f64;
-                p.vantage = vantage;
-                p
+                Particle::new(Point::new(o.x + rel.x, o.y + rel.y), 0, sweep as usize)
             })
             .collect()
     }
@@ -286,8 +304,8 @@ mod arc_tests {
     fn the_arc_estimate_sits_on_the_arc_where_the_mean_falls_short() {
         let ps = arc(Point::new(0.0, 0.0), 100.0, 60, 120, 0);
         let labels = vec![0; ps.len()];
-        let mean = &estimate(&ps, &labels, 1, Estimator::Mean, &[])[0];
-        let on_arc = &estimate(&ps, &labels, 1, Estimator::Arc, &[])[0];
+        let mean = &estimate(&ps, &labels, 1, Estimator::Mean, Seen::default())[0];
+        let on_arc = &estimate(&ps, &labels, 1, Estimator::Arc, Seen::default())[0];
         // A 60° arc's mean, 61 particles: r·mean(sin a) = 95.34 cm, 4.7 cm short.
         let expected = (60..=120).map(|a| 100.0 * libm::sin((a as f64).to_radians())).sum::<f64>() / 61.0;
         assert!((mean.centroid.y - expected).abs() < 1e-9 && expected < 95.4, "{:?}", mean.centroid);
@@ -299,10 +317,9 @@ mod arc_tests {
     #[test]
     fn a_stray_echo_does_not_move_the_arc_estimate() {
         let mut ps = arc(Point::new(0.0, 0.0), 100.0, 80, 100, 0);
-        ps[3].range_cm = 140.0;
         ps[3].pos = Point::from_polar(140.0, 83.0);
         let labels = vec![0; ps.len()];
-        let c = &estimate(&ps, &labels, 1, Estimator::Arc, &[])[0];
+        let c = &estimate(&ps, &labels, 1, Estimator::Arc, Seen::default())[0];
         assert!((c.centroid.range() - 100.0).abs() < 1e-9);
         assert!((c.centroid.bearing_deg() - 90.0).abs() < 0.2);
     }
@@ -315,7 +332,8 @@ mod arc_tests {
         ps.extend(arc(Point::new(100.0, 0.0), far, 125, 145, 1));
         let labels = vec![0; ps.len()];
         let origins = [Point::new(0.0, 0.0), Point::new(100.0, 0.0)];
-        let c = &estimate(&ps, &labels, 1, Estimator::Arc, &origins)[0];
+        let seen = Seen { by_sweep: &[0, 1], origins: &origins };
+        let c = &estimate(&ps, &labels, 1, Estimator::Arc, seen)[0];
         assert!(c.centroid.distance(Point::new(0.0, 100.0)) < 1e-6, "{:?}", c.centroid);
         assert!(c.mean.distance(Point::new(0.0, 100.0)) > 0.2);
     }

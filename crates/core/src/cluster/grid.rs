@@ -29,8 +29,6 @@ const KEY_BIAS: i64 = (1 << 30) + 4;
 /// plus `KEY_BIAS`, in the low 32 bits of the sum: between 2⁵² and 2⁵³ a double's last bit is
 /// worth one, and the 2⁵¹ keeps the sum in that range for either sign.
 const ROUNDER: f64 = (1u64 << 52) as f64 + (1u64 << 51) as f64 + KEY_BIAS as f64;
-/// The key of a point with a non-finite coordinate.
-const NOT_FINITE: u64 = u64::MAX;
 /// Cells are at least this wide, so that point pairs whose squared distance underflows to zero
 /// (within any threshold) still fall in neighbouring cells.
 const MIN_SIDE: f64 = 1e-150;
@@ -102,28 +100,29 @@ pub(crate) fn box_gap_squared(a_min: Point, a_max: Point, b_min: Point, b_max: P
 
 impl Grid {
     /// Buckets the `n` points `pos(0..n)` for `threshold_cm` (> 0, finite). Reads each point
-    /// twice, in index order.
+    /// three times, in index order.
     pub fn new(n: usize, pos: impl Fn(usize) -> Point, threshold_cm: f64) -> Grid {
         let t2 = threshold_cm * threshold_cm;
         let per_side = 1.0 / (threshold_cm / std::f64::consts::SQRT_2).max(MIN_SIDE);
-        // The points' keys and the keys' bounding box.
+        // The cells' bounding box first, so that the usual case (a room's worth of cells) keeps
+        // one `u32` bucket a point, not a `u64` key: half the memory of the sort's input.
         let (mut lo, mut hi) = ((u32::MAX, u32::MAX), (0u32, 0u32));
-        let mut keys: Vec<u64> = Vec::with_capacity(n);
         let mut finite = 0usize;
         for i in 0..n {
             let p = pos(i);
-            if !(p.x.is_finite() & p.y.is_finite()) {
-                keys.push(NOT_FINITE);
-                continue;
+            if p.x.is_finite() & p.y.is_finite() {
+                let (cx, cy) = (axis(p.x, per_side), axis(p.y, per_side));
+                lo = (lo.0.min(cx), lo.1.min(cy));
+                hi = (hi.0.max(cx), hi.1.max(cy));
+                finite += 1;
             }
-            let (cx, cy) = (axis(p.x, per_side), axis(p.y, per_side));
-            lo = (lo.0.min(cx), lo.1.min(cy));
-            hi = (hi.0.max(cx), hi.1.max(cy));
-            finite += 1;
-            keys.push(u64::from(cx) << 32 | u64::from(cy));
         }
+        let finite_at = |i: usize| {
+            let p = pos(i);
+            p.x.is_finite() & p.y.is_finite()
+        };
         let loners: Vec<u32> =
-            if finite < n { (0..n as u32).filter(|&i| keys[i as usize] == NOT_FINITE).collect() } else { Vec::new() };
+            if finite < n { (0..n as u32).filter(|&i| !finite_at(i as usize)).collect() } else { Vec::new() };
         let mut grid = Grid { order: Vec::new(), pts: Vec::new(), cells: Vec::new(), nodes: 0, loners, t2 };
         if finite == 0 {
             return grid;
@@ -132,13 +131,21 @@ impl Grid {
         let buckets = width * height;
         let mut runs: Vec<(u64, u32, u32)> = Vec::new(); // (key, start, end)
         if buckets <= (2 * n as u64).max(1 << 16) {
-            // Counting sort by cell, stable: within a cell, points stay in index order. Each key
-            // is replaced by its bucket on the counting pass, for the scatter.
+            // Counting sort by cell, stable: within a cell, points stay in index order.
             let base = u64::from(lo.0) << 32 | u64::from(lo.1);
+            let bucket_of = |p: Point| {
+                let (cx, cy) = (axis(p.x, per_side), axis(p.y, per_side));
+                (u64::from(cx - lo.0) * height + u64::from(cy - lo.1)) as u32
+            };
             let mut next = vec![0u32; buckets as usize + 1];
-            for key in keys.iter_mut().filter(|k| **k != NOT_FINITE) {
-                *key = ((*key >> 32) - u64::from(lo.0)) * height + ((*key & 0xffff_ffff) - u64::from(lo.1));
-                next[*key as usize + 1] += 1;
+            let mut keys: Vec<u32> = Vec::with_capacity(n);
+            for i in 0..n {
+                let p = pos(i);
+                let bucket = if p.x.is_finite() & p.y.is_finite() { bucket_of(p) } else { u32::MAX };
+                if bucket != u32::MAX {
+                    next[bucket as usize + 1] += 1;
+                }
+                keys.push(bucket);
             }
             for b in 0..buckets as usize {
                 next[b + 1] += next[b];
@@ -146,7 +153,7 @@ impl Grid {
             grid.order = vec![0; finite];
             grid.pts = vec![Point::new(0.0, 0.0); finite];
             for (i, &bucket) in keys.iter().enumerate() {
-                if bucket != NOT_FINITE {
+                if bucket != u32::MAX {
                     let slot = &mut next[bucket as usize];
                     grid.order[*slot as usize] = i as u32;
                     grid.pts[*slot as usize] = pos(i);
@@ -166,9 +173,9 @@ impl Grid {
                 }
             }
         } else {
+            let key_of = |p: Point| u64::from(axis(p.x, per_side)) << 32 | u64::from(axis(p.y, per_side));
             let mut keyed: Vec<(u64, u32)> =
-                keys.iter().enumerate().filter(|&(_, &k)| k != NOT_FINITE).map(|(i, &k)| (k, i as u32)).collect();
-            drop(keys);
+                (0..n).filter(|&i| finite_at(i)).map(|i| (key_of(pos(i)), i as u32)).collect();
             keyed.sort_unstable();
             grid.order = keyed.iter().map(|&(_, i)| i).collect();
             grid.pts = grid.order.iter().map(|&i| pos(i as usize)).collect();

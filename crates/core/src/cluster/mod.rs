@@ -13,10 +13,9 @@ pub mod linkage;
 pub mod params;
 pub mod union_find;
 
-pub use estimate::Cluster;
+pub use estimate::{Cluster, Seen};
 pub use params::{Estimator, Method, ParamError, Params};
 
-use crate::geometry::Point;
 use crate::reading::Particle;
 
 /// The one test of "these two particles belong together", shared by every method: squared
@@ -28,12 +27,12 @@ pub fn within(p: &Particle, q: &Particle, t2: f64) -> bool {
 /// Clusters `particles` (given in reading order) with `params`; one [`Cluster`] per group, in
 /// order of each group's first particle.
 pub fn cluster(particles: &[Particle], params: &Params) -> Vec<Cluster> {
-    cluster_seen_from(particles, params, &[])
+    cluster_seen_from(particles, params, Seen::default())
 }
 
-/// Like [`cluster`], with where each vantage point stood (`origins[p.vantage]`; the origin
-/// when missing), which the arc estimate measures ranges from.
-pub fn cluster_seen_from(particles: &[Particle], params: &Params, origins: &[Point]) -> Vec<Cluster> {
+/// Like [`cluster`], with where each particle was seen from (see [`Seen`]), which the arc
+/// estimate measures ranges from.
+pub fn cluster_seen_from(particles: &[Particle], params: &Params, seen: Seen<'_>) -> Vec<Cluster> {
     let labels = match params.method() {
         Method::Sweep => chain::sweep_labels(particles, params.threshold_cm()),
         Method::Linkage => density::density_labels_of(
@@ -43,26 +42,16 @@ pub fn cluster_seen_from(particles: &[Particle], params: &Params, origins: &[Poi
             params.min_neighbours(),
         ),
     };
-    estimate::estimate(particles, &labels, params.min_weight(), params.estimator(), origins)
+    estimate::estimate(particles, &labels, params.min_weight(), params.estimator(), seen)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::Point;
 
     fn polar(list: &[(f64, f64)]) -> Vec<Particle> {
-        list.iter()
-            .enumerate()
-            .map(|(i, &(r, a))| Particle {
-                pos: Point::from_polar(r, a),
-                range_cm: r,
-                bearing_deg: a,
-                sweep: 0,
-                seq: i,
-                line: i as u64 + 1,
-                vantage: 0,
-            })
-            .collect()
+        list.iter().enumerate().map(|(i, &(r, a))| Particle::new(Point::from_polar(r, a), i, 0)).collect()
     }
 
     fn params(t: f64, w: u64, m: Method) -> Params {

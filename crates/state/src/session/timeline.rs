@@ -29,9 +29,13 @@ impl Session {
     /// When sweep `sweep` (1-based) began, ms since the stream began, if the log has times.
     pub fn sweep_time_ms(&self, sweep: usize) -> Option<f64> {
         let log = self.source.log();
-        let ranges = sonarmap_core::sweep::split_sweeps_marked(&log.readings, &log.sweep_marks);
+        let ranges = sonarmap_core::sweep::split_sweeps_marked_of(
+            log.readings.len(),
+            |i| log.readings.angle_deg(i),
+            &log.sweep_marks,
+        );
         let r = ranges.get(sweep.checked_sub(1)?)?;
-        log.readings.get(r.start)?.t_ms()
+        log.readings.get(r.start).t_ms()
     }
 
     /// Re-analyses with `scope` and `spans`, with the parameters the preferences give for them.
@@ -94,6 +98,9 @@ impl Session {
         let t = self.params().threshold_cm();
         let steps = sonarmap_core::explain::steps(ps, t);
         let s = steps.get(step)?;
-        Some((sonarmap_core::explain::describe(s, ps, t), format!("Step {} of {}", step + 1, steps.len())))
+        Some((
+            sonarmap_core::explain::describe(s, self.source.log(), ps, t),
+            format!("Step {} of {}", step + 1, steps.len()),
+        ))
     }
 }

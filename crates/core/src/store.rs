@@ -1,0 +1,403 @@
+//! The compact, lossless store of a log's readings and points: 8 bytes an item.
+//!
+//! A long session holds millions of readings, and the page and the CLI keep them all (the timeline,
+//! re-analysis, exports). A decoded [`Reading`] is 32 bytes (two `f64`s, a line number and a
+//! time); stored here it is two `i32`s. The trick that keeps it *exact*: what rigs and files
+//! print are decimals with a few digits, and a decimal `d / 10⁴` read by a correctly rounded float
+//! parser is the double nearest to it, which is exactly what `d as f64 / 1e4` (one correctly
+//! rounded division) gives back. So a value is kept as the integer `d` when that round trip gives
+//! its very bits, and every value that would not (more than four decimals, a huge number, −0) is
+//! kept whole in a short side list. Nothing is rounded: a stored reading reads back bit for bit
+//! as it was decoded, which is why the page and the CLI still agree bit for bit with every test
+//! written before this store.
+//!
+//! Line numbers are not stored per item: readings follow their lines one for one almost always, so
+//! only where that breaks (a comment, a bad line, a second number on one line) is a run start
+//! kept. Arrival times exist only for a live stream (and its recording) and are kept apart, so a
+//! file's readings pay nothing for them.
+
+use crate::geometry::Point;
+use crate::reading::Reading;
+
+/// Stored values are integers in units of `1 / SCALE`.
+const SCALE: f64 = 10_000.0;
+/// The stored value of an absent range (no echo).
+const NONE: i32 = i32::MIN;
+/// The stored value of a number kept whole in the side list.
+const WIDE: i32 = i32::MIN + 1;
+
+/// `v` as a stored integer, if it reads back with the very same bits.
+fn narrow(v: f64) -> Option<i32> {
+    let k = (v * SCALE).round();
+    // Within the i32s that are not markers (the round trip below refuses the rest anyway).
+    if !(k > f64::from(WIDE) && k <= f64::from(i32::MAX)) {
+        return None;
+    }
+    let i = k as i32;
+    (wide_of(i).to_bits() == v.to_bits()).then_some(i)
+}
+
+/// The number a stored integer stands for.
+fn wide_of(i: i32) -> f64 {
+    f64::from(i) / SCALE
+}
+
+/// Line numbers of a sequence of items, kept as runs of consecutive lines.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+struct LineRuns {
+    /// `(first item, its line)`: item `i` of a run is on line `line + (i - first)`.
+    starts: Vec<(u32, u64)>,
+}
+
+impl LineRuns {
+    /// Notes that item `i` (the next one) is on `line`.
+    fn push(&mut self, i: u32, line: u64) {
+        let predicted = self.starts.last().map(|&(first, l)| l.wrapping_add(u64::from(i - first)));
+        if predicted != Some(line) {
+            self.starts.push((i, line));
+        }
+    }
+
+    /// The line of item `i` (which was pushed).
+    fn get(&self, i: u32) -> u64 {
+        let run = self.starts.partition_point(|&(first, _)| first <= i);
+        match run.checked_sub(1).map(|r| self.starts[r]) {
+            Some((first, line)) => line.wrapping_add(u64::from(i - first)),
+            None => 0,
+        }
+    }
+
+    /// Forgets items `len..`.
+    fn truncate(&mut self, len: u32) {
+        let keep = self.starts.partition_point(|&(first, _)| first < len);
+        self.starts.truncate(keep);
+    }
+
+    fn heap_bytes(&self) -> usize {
+        self.starts.capacity() * std::mem::size_of::<(u32, u64)>()
+    }
+}
+
+/// Pairs of numbers, each pair in 8 bytes unless it needs to be kept whole.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Pairs {
+    cells: Vec<[i32; 2]>,
+    /// The pairs kept whole: `(index, first, second)`, by index.
+    wide: Vec<(u32, f64, f64)>,
+}
+
+impl Pairs {
+    fn len(&self) -> usize {
+        self.cells.len()
+    }
+
+    /// Adds `(a, b)`; a `b` of `None` is stored as absent.
+    fn push(&mut self, a: f64, b: Option<f64>) {
+        let i = self.cells.len() as u32;
+        let nb = match b {
+            None => Some(NONE),
+            Some(b) => narrow(b),
+        };
+        match (narrow(a), nb) {
+            (Some(na), Some(nb)) => self.cells.push([na, nb]),
+            _ => {
+                self.cells.push([WIDE, WIDE]);
+                self.wide.push((i, a, b.unwrap_or(f64::NAN)));
+            }
+        }
+    }
+
+    /// Pair `i` (`b` NaN when absent).
+    fn get(&self, i: usize) -> (f64, f64) {
+        let [a, b] = self.cells[i];
+        if a == WIDE {
+            return self.wide_at(i);
+        }
+        (wide_of(a), if b == NONE { f64::NAN } else { wide_of(b) })
+    }
+
+    /// True when pair `i` has a second number (fast: no division).
+    fn has_second(&self, i: usize) -> bool {
+        let [a, b] = self.cells[i];
+        if a == WIDE {
+            !self.wide_at(i).1.is_nan()
+        } else {
+            b != NONE
+        }
+    }
+
+    fn wide_at(&self, i: usize) -> (f64, f64) {
+        let k = self.wide.partition_point(|&(j, ..)| (j as usize) < i);
+        self.wide.get(k).map_or((f64::NAN, f64::NAN), |&(_, a, b)| (a, b))
+    }
+
+    fn truncate(&mut self, len: usize) {
+        self.cells.truncate(len);
+        let keep = self.wide.partition_point(|&(j, ..)| (j as usize) < len);
+        self.wide.truncate(keep);
+    }
+
+    fn heap_bytes(&self) -> usize {
+        self.cells.capacity() * 8 + self.wide.capacity() * std::mem::size_of::<(u32, f64, f64)>()
+    }
+}
+
+/// A log's polar readings, in arrival order, 8 bytes each (plus 8 for a live stream's times).
+#[derive(Clone, Debug, Default)]
+pub struct Readings {
+    pairs: Pairs,
+    lines: LineRuns,
+    /// Arrival times (ms), one per reading, NaN where unknown; empty until a reading has one.
+    times: Vec<f64>,
+}
+
+impl Readings {
+    /// How many readings.
+    pub fn len(&self) -> usize {
+        self.pairs.len()
+    }
+
+    /// True when there is none.
+    pub fn is_empty(&self) -> bool {
+        self.pairs.len() == 0
+    }
+
+    /// Adds a reading at the end.
+    pub fn push(&mut self, r: Reading) {
+        let i = self.pairs.len() as u32;
+        self.pairs.push(r.angle_deg, r.range_cm());
+        self.lines.push(i, r.line);
+        match r.t_ms() {
+            Some(t) => {
+                if self.times.len() < i as usize {
+                    self.times.resize(i as usize, f64::NAN);
+                }
+                self.times.push(t);
+            }
+            None if !self.times.is_empty() => self.times.push(f64::NAN),
+            None => {}
+        }
+    }
+
+    /// Reading `i`, as it was decoded. Panics past the end, like a slice.
+    pub fn get(&self, i: usize) -> Reading {
+        let (angle, range) = self.pairs.get(i);
+        let range = Some(range).filter(|r| !r.is_nan());
+        Reading::new(angle, range, self.lines.get(i as u32)).at(self.times.get(i).copied().filter(|t| !t.is_nan()))
+    }
+
+    /// The bearing of reading `i`, degrees.
+    pub fn angle_deg(&self, i: usize) -> f64 {
+        self.pairs.get(i).0
+    }
+
+    /// The range of reading `i`, cm, if it heard an echo.
+    pub fn range_cm(&self, i: usize) -> Option<f64> {
+        Some(self.pairs.get(i).1).filter(|r| !r.is_nan())
+    }
+
+    /// True when reading `i` heard an echo (no division: for counting).
+    pub fn has_echo(&self, i: usize) -> bool {
+        self.pairs.has_second(i)
+    }
+
+    /// The source line of reading `i`.
+    pub fn line(&self, i: usize) -> u64 {
+        self.lines.get(i as u32)
+    }
+
+    /// The last reading, if any.
+    pub fn last(&self) -> Option<Reading> {
+        self.len().checked_sub(1).map(|i| self.get(i))
+    }
+
+    /// Every reading in order.
+    pub fn iter(&self) -> impl DoubleEndedIterator<Item = Reading> + ExactSizeIterator + '_ {
+        (0..self.len()).map(|i| self.get(i))
+    }
+
+    /// The readings `range`, in order.
+    pub fn range(&self, range: std::ops::Range<usize>) -> impl DoubleEndedIterator<Item = Reading> + '_ {
+        range.map(|i| self.get(i))
+    }
+
+    /// Readings with an echo (counted without decoding them).
+    pub fn echoes(&self) -> usize {
+        (0..self.len()).filter(|&i| self.has_echo(i)).count()
+    }
+
+    /// Makes room for `additional` more readings at once, if that much memory is to be had.
+    pub fn try_reserve(&mut self, additional: usize) -> Result<(), std::collections::TryReserveError> {
+        self.pairs.cells.try_reserve(additional)
+    }
+
+    /// Forgets readings `len..`.
+    pub fn truncate(&mut self, len: usize) {
+        self.pairs.truncate(len);
+        self.lines.truncate(len as u32);
+        self.times.truncate(len);
+    }
+
+    /// The heap this store holds, bytes (its capacity, not just its length).
+    pub fn heap_bytes(&self) -> usize {
+        self.pairs.heap_bytes() + self.lines.heap_bytes() + self.times.capacity() * 8
+    }
+}
+
+impl PartialEq for Readings {
+    fn eq(&self, o: &Self) -> bool {
+        self.len() == o.len() && self.iter().eq(o.iter())
+    }
+}
+
+impl PartialEq<[Reading]> for Readings {
+    fn eq(&self, o: &[Reading]) -> bool {
+        self.len() == o.len() && self.iter().eq(o.iter().copied())
+    }
+}
+
+impl<const N: usize> PartialEq<[Reading; N]> for Readings {
+    fn eq(&self, o: &[Reading; N]) -> bool {
+        *self == o[..]
+    }
+}
+
+impl PartialEq<Vec<Reading>> for Readings {
+    fn eq(&self, o: &Vec<Reading>) -> bool {
+        *self == o[..]
+    }
+}
+
+impl FromIterator<Reading> for Readings {
+    fn from_iter<I: IntoIterator<Item = Reading>>(iter: I) -> Self {
+        let mut s = Readings::default();
+        for r in iter {
+            s.push(r);
+        }
+        s
+    }
+}
+
+impl serde::Serialize for Readings {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.iter())
+    }
+}
+
+/// A log's Cartesian points (cm) with their source lines, 8 bytes each.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Points {
+    pairs: Pairs,
+    lines: LineRuns,
+}
+
+impl Points {
+    /// How many points.
+    pub fn len(&self) -> usize {
+        self.pairs.len()
+    }
+
+    /// True when there is none.
+    pub fn is_empty(&self) -> bool {
+        self.pairs.len() == 0
+    }
+
+    /// Adds a point read on `line`.
+    pub fn push(&mut self, pos: Point, line: u64) {
+        let i = self.pairs.len() as u32;
+        self.pairs.push(pos.x, Some(pos.y));
+        self.lines.push(i, line);
+    }
+
+    /// Point `i`. Panics past the end, like a slice.
+    pub fn get(&self, i: usize) -> Point {
+        let (x, y) = self.pairs.get(i);
+        Point::new(x, y)
+    }
+
+    /// The source line of point `i`.
+    pub fn line(&self, i: usize) -> u64 {
+        self.lines.get(i as u32)
+    }
+
+    /// Every point with its line, in order.
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = (Point, u64)> + '_ {
+        (0..self.len()).map(|i| (self.get(i), self.line(i)))
+    }
+
+    /// The heap this store holds, bytes.
+    pub fn heap_bytes(&self) -> usize {
+        self.pairs.heap_bytes() + self.lines.heap_bytes()
+    }
+}
+
+impl FromIterator<(Point, u64)> for Points {
+    fn from_iter<I: IntoIterator<Item = (Point, u64)>>(iter: I) -> Self {
+        let mut s = Points::default();
+        for (p, line) in iter {
+            s.push(p, line);
+        }
+        s
+    }
+}
+
+impl PartialEq<Vec<(Point, u64)>> for Points {
+    fn eq(&self, o: &Vec<(Point, u64)>) -> bool {
+        self.len() == o.len() && self.iter().eq(o.iter().copied())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimals_read_back_bit_for_bit() {
+        for text in ["0", "1", "42.5", "123.45", "3490.0736", "-17.0001", "0.0001", "214748.3647", "179.9"] {
+            let v: f64 = text.parse().expect("a number");
+            assert_eq!(narrow(v).map(wide_of).map(f64::to_bits), Some(v.to_bits()), "{text}");
+        }
+        for v in [-0.0, 1e-9, 12.345678, 1e12, f64::NAN, f64::INFINITY, 214748.3648, 0.1 + 0.2] {
+            assert_eq!(narrow(v), None, "{v}");
+        }
+    }
+
+    #[test]
+    fn readings_keep_every_field() {
+        let rs = [
+            Reading::new(90.0, Some(42.5), 3),
+            Reading::new(91.0, None, 4),
+            Reading::new(92.0, Some(12.345678), 5).at(Some(1.5)),
+            Reading::new(-0.0, Some(1e12), 9),
+            Reading::new(93.25, Some(0.0), 9).at(Some(7.0)),
+            Reading::new(94.0, Some(-0.0), 10),
+        ];
+        let store: Readings = rs.iter().copied().collect();
+        assert!(store == rs);
+        assert_eq!(store.get(5).range_cm().map(f64::to_bits), Some((-0.0f64).to_bits()));
+        assert_eq!(store.get(0).t_ms(), None);
+        assert_eq!(store.get(2).t_ms(), Some(1.5));
+        assert_eq!((store.echoes(), store.has_echo(1), store.has_echo(3)), (5, false, true));
+        assert_eq!(store.lines.starts, vec![(0, 3), (3, 9), (4, 9)]);
+        let mut short = store.clone();
+        short.truncate(3);
+        assert!(short == rs[..3]);
+        assert_eq!(short.pairs.wide.len(), 1);
+    }
+
+    #[test]
+    fn a_clean_file_costs_eight_bytes_a_reading() {
+        let store: Readings =
+            (0..100_000u32).map(|i| Reading::new(f64::from(i % 181), Some(50.5), u64::from(i) + 2)).collect();
+        assert_eq!(store.lines.starts.len(), 1);
+        assert!(store.heap_bytes() <= 8 * 131_072 + 64, "{}", store.heap_bytes());
+    }
+
+    #[test]
+    fn points_keep_their_lines() {
+        let pts: Points =
+            [(Point::new(1.5, -2.25), 2), (Point::new(1e-9, 3.0), 3), (Point::new(0.0, 0.0), 7)].into_iter().collect();
+        assert_eq!(pts.get(1).x, 1e-9);
+        assert_eq!(pts.iter().map(|(_, l)| l).collect::<Vec<_>>(), vec![2, 3, 7]);
+    }
+}
