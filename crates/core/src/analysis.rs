@@ -324,7 +324,6 @@ pub struct Counts {
     pub shown_particles: usize,
 }
 
-/// The groups to cluster, and how many sweeps the log holds.
 /// Where each vantage point stood.
 fn origins(vantages: &[Pose]) -> Vec<Point> {
     vantages.iter().map(|v| Point::new(v.x, v.y)).collect()
@@ -333,8 +332,17 @@ fn origins(vantages: &[Pose]) -> Vec<Point> {
 /// The farthest particle's distance from the origin among `groups`, cm.
 fn reach(groups: &[Group]) -> f64 {
     // The root of the largest square (the root is monotone): one root, not one per particle.
-    let far = groups.iter().flat_map(|g| g.particles.iter().map(|p| p.pos.x * p.pos.x + p.pos.y * p.pos.y));
-    let far = far.fold(0.0, f64::max);
+    // A plain loop and comparison (a NaN never wins it): a flattened iterator folded with
+    // `f64::max` took 45 instructions a particle.
+    let mut far = 0.0f64;
+    for g in groups {
+        for p in &g.particles {
+            let d = p.pos.x * p.pos.x + p.pos.y * p.pos.y;
+            if d > far {
+                far = d;
+            }
+        }
+    }
     if far.is_finite() {
         far.sqrt()
     } else {
@@ -385,7 +393,13 @@ fn prepare(
     let readings = chosen.iter().map(|g| g.readings).sum();
     let no_echo_bearings = chosen.iter().flat_map(|g| g.no_echo_bearings.iter().copied()).collect();
     let (pose, first_reading) = (chosen[0].pose, chosen[0].first_reading);
-    let particles = chosen.into_iter().flat_map(|g| g.particles).collect();
+    // Moved, not copied, when there is one group (a point file); else appended at one size.
+    let mut chosen = chosen.into_iter();
+    let mut particles = chosen.next().map(|g| g.particles).unwrap_or_default();
+    particles.reserve_exact(chosen.as_slice().iter().map(|g| g.particles.len()).sum());
+    for g in chosen {
+        particles.extend_from_slice(&g.particles);
+    }
     (
         vec![Group { sweep: label, readings, particles, no_echo_bearings, pose, first_reading, clusters: Vec::new() }],
         sweeps,

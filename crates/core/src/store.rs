@@ -28,12 +28,16 @@ const WIDE: i32 = i32::MIN + 1;
 
 /// `v` as a stored integer, if it reads back with the very same bits.
 fn narrow(v: f64) -> Option<i32> {
-    let k = (v * SCALE).round();
-    // Within the i32s that are not markers (the round trip below refuses the rest anyway).
-    if !(k > f64::from(WIDE) && k <= f64::from(i32::MAX)) {
+    let k = v * SCALE;
+    // To the nearest integer by hand (`round` is a library call on the baseline x86-64, a
+    // tenth of decoding): a wrong neighbour in a tie cannot pass the round trip below. The
+    // conversion saturates (NaN gives 0), so only the range check is needed.
+    let i = if k >= 0.0 { (k + 0.5) as i64 } else { (k - 0.5) as i64 };
+    // Within the i32s that are not markers.
+    if !(i > i64::from(WIDE) && i <= i64::from(i32::MAX)) {
         return None;
     }
-    let i = k as i32;
+    let i = i as i32;
     (wide_of(i).to_bits() == v.to_bits()).then_some(i)
 }
 

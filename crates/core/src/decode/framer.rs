@@ -18,6 +18,28 @@ pub struct Line<'a> {
     pub dropped: u64,
 }
 
+/// The first `\n` in `s`, eight bytes at a time: a word has a zero byte where it had a newline,
+/// and `(w - 0x01…) & !w & 0x80…` is non-zero exactly when some byte of `w` is zero (the lowest
+/// set bit marks the first). A third of decoding a file went to finding its newlines one byte
+/// at a time.
+fn find_newline(s: &[u8]) -> Option<usize> {
+    const ONES: u64 = 0x0101_0101_0101_0101;
+    const HIGHS: u64 = 0x8080_8080_8080_8080;
+    let mut words = s.chunks_exact(8);
+    let mut at = 0;
+    for word in &mut words {
+        let mut bytes = [0u8; 8];
+        bytes.copy_from_slice(word);
+        let w = u64::from_le_bytes(bytes) ^ (ONES * u64::from(b'\n'));
+        let zero = w.wrapping_sub(ONES) & !w & HIGHS;
+        if zero != 0 {
+            return Some(at + (zero.trailing_zeros() / 8) as usize);
+        }
+        at += 8;
+    }
+    words.remainder().iter().position(|&b| b == b'\n').map(|k| at + k)
+}
+
 /// Incremental line splitter. See the module docs.
 #[derive(Clone, Debug)]
 pub struct LineFramer {
@@ -55,7 +77,7 @@ impl LineFramer {
         let extra = std::mem::take(&mut self.extra);
         let end_of_line = |s: &[u8]| {
             if extra.is_empty() {
-                s.iter().position(|&b| b == b'\n')
+                find_newline(s)
             } else {
                 s.iter().position(|&b| b == b'\n' || extra.contains(&b))
             }
@@ -118,6 +140,21 @@ impl LineFramer {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn newlines_are_found_wherever_they_are() {
+        for len in 0..40 {
+            for nl in 0..=len {
+                let mut s: Vec<u8> = (0..len).map(|i| b"ab\x0b\t,9\xff\x8a"[i % 8]).collect();
+                if nl < len {
+                    s[nl] = b'\n';
+                }
+                let want = s.iter().position(|&b| b == b'\n');
+                assert_eq!(find_newline(&s), want, "{s:?}");
+            }
+        }
+        assert_eq!(find_newline(b"\x0b\x0b\x0b\x0b\x0b\x0b\x0b\n"), Some(7));
+    }
 
     fn lines(framer: &mut LineFramer, chunks: &[&[u8]]) -> Vec<(u64, String, u64)> {
         let mut out = Vec::new();
