@@ -104,8 +104,9 @@ pub struct Group {
     pub readings: usize,
     /// The group's particles in reading order.
     pub particles: Vec<Particle>,
-    /// Bearings of the group's no-echo readings (drawn as ticks at the rim).
-    pub no_echo_bearings: Vec<f64>,
+    /// World bearings (degrees) of the group's no-echo readings, drawn as ticks at the rim:
+    /// `f32`, enough to draw with and half the memory (a 100 MB log holds ten million).
+    pub no_echo_bearings: Vec<f32>,
     /// Where the rig stood (the first sweep's pose for an accumulated group).
     pub pose: Pose,
     /// Index of the group's first reading in the log (for incremental updates).
@@ -456,7 +457,7 @@ fn polar_groups(
                 let r = store.get(i);
                 match r.echo_position() {
                     Some(pos) => particles.push(Particle::new(pose.to_world(pos), i, sweep)),
-                    None => no_echo_bearings.push(r.angle_deg + pose.heading_deg),
+                    None => no_echo_bearings.push((r.angle_deg + pose.heading_deg) as f32),
                 }
             }
             Group {
@@ -536,7 +537,7 @@ mod tests {
             assert_eq!(a.no_echo_bearings, b.no_echo_bearings);
             assert_eq!(a.first_reading, b.first_reading);
         }
-        assert_eq!(whole.groups()[0].no_echo_bearings, vec![2.0]);
+        assert_eq!(whole.groups()[0].no_echo_bearings, vec![2.0f32]);
     }
 
     /// Two vantage points see the same two objects: accumulated in the world frame, each object

@@ -1,15 +1,18 @@
-//! The compact, lossless store of a log's readings and points: 8 bytes an item.
+//! The compact, lossless store of a log's readings and points: 4 or 8 bytes an item.
 //!
 //! A long session holds millions of readings, and the page and the CLI keep them all (the timeline,
 //! re-analysis, exports). A decoded [`Reading`] is 32 bytes (two `f64`s, a line number and a
-//! time); stored here it is two `i32`s. The trick that keeps it *exact*: what rigs and files
-//! print are decimals with a few digits, and a decimal `d / 10⁴` read by a correctly rounded float
-//! parser is the double nearest to it, which is exactly what `d as f64 / 1e4` (one correctly
-//! rounded division) gives back. So a value is kept as the integer `d` when that round trip gives
-//! its very bits, and every value that would not (more than four decimals, a huge number, −0) is
-//! kept whole in a short side list. Nothing is rounded: a stored reading reads back bit for bit
-//! as it was decoded, which is why the page and the CLI still agree bit for bit with every test
-//! written before this store.
+//! time); stored here it is two `u16`s, or two `i32`s. The trick that keeps it *exact*: what rigs
+//! and files print are decimals with a few digits, and a decimal `d / 10ᵏ` read by a correctly
+//! rounded float parser is the double nearest to it, which is exactly what `d as f64 / 10ᵏ` (one
+//! correctly rounded division) gives back. So a value is kept as the integer `d` when that round
+//! trip gives its very bits. While every reading is small (a bearing to a tenth of a degree
+//! within ±3276.7°, a range to a hundredth of a centimetre up to 655 cm: every rig we know), a
+//! reading takes 4 bytes; the first that is not moves the store to 8 bytes a reading (values to
+//! four decimals, within ±214 km); and every value that would not fit even so (more decimals, a
+//! huge number, −0) is kept whole in a short side list. Nothing is rounded: a stored reading
+//! reads back bit for bit as it was decoded, which is why the page and the CLI still agree bit for
+//! bit with every test written before this store. Points (any sign) start at 8 bytes.
 //!
 //! Line numbers are not stored per item: readings follow their lines one for one almost always, so
 //! only where that breaks (a comment, a bad line, a second number on one line) is a run start
@@ -28,17 +31,8 @@ const WIDE: i32 = i32::MIN + 1;
 
 /// `v` as a stored integer, if it reads back with the very same bits.
 fn narrow(v: f64) -> Option<i32> {
-    let k = v * SCALE;
-    // To the nearest integer by hand (`round` is a library call on the baseline x86-64, a
-    // tenth of decoding): a wrong neighbour in a tie cannot pass the round trip below. The
-    // conversion saturates (NaN gives 0), so only the range check is needed.
-    let i = if k >= 0.0 { (k + 0.5) as i64 } else { (k - 0.5) as i64 };
     // Within the i32s that are not markers.
-    if !(i > i64::from(WIDE) && i <= i64::from(i32::MAX)) {
-        return None;
-    }
-    let i = i as i32;
-    (wide_of(i).to_bits() == v.to_bits()).then_some(i)
+    narrow_to(v, SCALE, i64::from(WIDE) + 1, i64::from(i32::MAX)).map(|i| i as i32)
 }
 
 /// The number a stored integer stands for.
@@ -82,21 +76,72 @@ impl LineRuns {
     }
 }
 
-/// Pairs of numbers, each pair in 8 bytes unless it needs to be kept whole.
-#[derive(Clone, Debug, Default, PartialEq)]
+/// A small pair's first number is kept in units of `1 / SMALL_A` (an `i16`: ±3276.7, a bearing
+/// to a tenth of a degree), its second in units of `1 / SMALL_B` (a `u16`: 0 to 655.34, an
+/// HC-SR04's ranges to a hundredth of a centimetre, which reaches 400).
+const SMALL_A: f64 = 10.0;
+const SMALL_B: f64 = 100.0;
+/// A small pair's absent second number.
+const SMALL_NONE: u16 = u16::MAX;
+
+/// `v` in units of `1 / scale`, within `lo..=hi`, if it reads back with the very same bits.
+fn narrow_to(v: f64, scale: f64, lo: i64, hi: i64) -> Option<i64> {
+    let k = v * scale;
+    // To the nearest integer by hand (`round` is a library call on the baseline x86-64, a
+    // tenth of decoding): a wrong neighbour in a tie cannot pass the round trip below. The
+    // conversion saturates (NaN gives 0), so only the range check is needed.
+    let i = if k >= 0.0 { (k + 0.5) as i64 } else { (k - 0.5) as i64 };
+    ((lo..=hi).contains(&i) && (i as f64 / scale).to_bits() == v.to_bits()).then_some(i)
+}
+
+/// `(a, b)` as a small pair, if both fit exactly.
+fn small_of(a: f64, b: Option<f64>) -> Option<[u16; 2]> {
+    let a = narrow_to(a, SMALL_A, i64::from(i16::MIN), i64::from(i16::MAX))? as i16;
+    let b = match b {
+        None => SMALL_NONE,
+        Some(b) => narrow_to(b, SMALL_B, 0, i64::from(SMALL_NONE) - 1)? as u16,
+    };
+    Some([a as u16, b])
+}
+
+/// Pairs of numbers, kept as small as they allow, always exactly: 4 bytes a pair while every
+/// pair is small (a rig's bearings to a tenth of a degree and ranges to a hundredth of a cm:
+/// nearly every rig), else 8 (decimals to four places), and whole for the rare rest.
+#[derive(Clone, Debug, PartialEq)]
 struct Pairs {
+    /// Every pair so far, while all are small (`small_ok`).
+    small: Vec<[u16; 2]>,
+    /// Every pair, once one was not small (or from the start, for points).
     cells: Vec<[i32; 2]>,
     /// The pairs kept whole: `(index, first, second)`, by index.
     wide: Vec<(u32, f64, f64)>,
+    /// True while the pairs are kept in `small`.
+    small_ok: bool,
 }
 
 impl Pairs {
+    /// Pairs that start small (readings) or not (points, whose numbers are any sign).
+    fn new(small_ok: bool) -> Self {
+        Pairs { small: Vec::new(), cells: Vec::new(), wide: Vec::new(), small_ok }
+    }
+
     fn len(&self) -> usize {
-        self.cells.len()
+        if self.small_ok {
+            self.small.len()
+        } else {
+            self.cells.len()
+        }
     }
 
     /// Adds `(a, b)`; a `b` of `None` is stored as absent.
     fn push(&mut self, a: f64, b: Option<f64>) {
+        if self.small_ok {
+            if let Some(pair) = small_of(a, b) {
+                self.small.push(pair);
+                return;
+            }
+            self.widen();
+        }
         let i = self.cells.len() as u32;
         let nb = match b {
             None => Some(NONE),
@@ -111,8 +156,24 @@ impl Pairs {
         }
     }
 
+    /// Moves the small pairs to `cells` (exactly: a tenth is 1000 units there, a hundredth
+    /// 100, and both read back as the same nearest double).
+    fn widen(&mut self) {
+        self.cells = Vec::with_capacity(self.small.len() * 2);
+        self.cells.extend(self.small.iter().map(|&[a, b]| {
+            [i32::from(a as i16) * 1000, if b == SMALL_NONE { NONE } else { i32::from(b) * 100 }]
+        }));
+        self.small = Vec::new();
+        self.small_ok = false;
+    }
+
     /// Pair `i` (`b` NaN when absent).
     fn get(&self, i: usize) -> (f64, f64) {
+        if self.small_ok {
+            let [a, b] = self.small[i];
+            let b = if b == SMALL_NONE { f64::NAN } else { f64::from(b) / SMALL_B };
+            return (f64::from(a as i16) / SMALL_A, b);
+        }
         let [a, b] = self.cells[i];
         if a == WIDE {
             return self.wide_at(i);
@@ -122,6 +183,9 @@ impl Pairs {
 
     /// True when pair `i` has a second number (fast: no division).
     fn has_second(&self, i: usize) -> bool {
+        if self.small_ok {
+            return self.small[i][1] != SMALL_NONE;
+        }
         let [a, b] = self.cells[i];
         if a == WIDE {
             !self.wide_at(i).1.is_nan()
@@ -135,24 +199,42 @@ impl Pairs {
         self.wide.get(k).map_or((f64::NAN, f64::NAN), |&(_, a, b)| (a, b))
     }
 
+    fn try_reserve(&mut self, additional: usize) -> Result<(), std::collections::TryReserveError> {
+        if self.small_ok {
+            self.small.try_reserve(additional)
+        } else {
+            self.cells.try_reserve(additional)
+        }
+    }
+
     fn truncate(&mut self, len: usize) {
+        self.small.truncate(len);
         self.cells.truncate(len);
         let keep = self.wide.partition_point(|&(j, ..)| (j as usize) < len);
         self.wide.truncate(keep);
     }
 
     fn heap_bytes(&self) -> usize {
-        self.cells.capacity() * 8 + self.wide.capacity() * std::mem::size_of::<(u32, f64, f64)>()
+        self.small.capacity() * 4
+            + self.cells.capacity() * 8
+            + self.wide.capacity() * std::mem::size_of::<(u32, f64, f64)>()
     }
 }
 
-/// A log's polar readings, in arrival order, 8 bytes each (plus 8 for a live stream's times).
-#[derive(Clone, Debug, Default)]
+/// A log's polar readings, in arrival order: 4 bytes each from nearly every rig, 8 from the rest
+/// (plus 8 for a live stream's times).
+#[derive(Clone, Debug)]
 pub struct Readings {
     pairs: Pairs,
     lines: LineRuns,
     /// Arrival times (ms), one per reading, NaN where unknown; empty until a reading has one.
     times: Vec<f64>,
+}
+
+impl Default for Readings {
+    fn default() -> Self {
+        Readings { pairs: Pairs::new(true), lines: LineRuns::default(), times: Vec::new() }
+    }
 }
 
 impl Readings {
@@ -232,7 +314,7 @@ impl Readings {
 
     /// Makes room for `additional` more readings at once, if that much memory is to be had.
     pub fn try_reserve(&mut self, additional: usize) -> Result<(), std::collections::TryReserveError> {
-        self.pairs.cells.try_reserve(additional)
+        self.pairs.try_reserve(additional)
     }
 
     /// Forgets readings `len..`.
@@ -289,10 +371,16 @@ impl serde::Serialize for Readings {
 }
 
 /// A log's Cartesian points (cm) with their source lines, 8 bytes each.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Points {
     pairs: Pairs,
     lines: LineRuns,
+}
+
+impl Default for Points {
+    fn default() -> Self {
+        Points { pairs: Pairs::new(false), lines: LineRuns::default() }
+    }
 }
 
 impl Points {
@@ -390,11 +478,60 @@ mod tests {
     }
 
     #[test]
-    fn a_clean_file_costs_eight_bytes_a_reading() {
+    fn a_rig_costs_four_bytes_a_reading() {
         let store: Readings =
-            (0..100_000u32).map(|i| Reading::new(f64::from(i % 181), Some(50.5), u64::from(i) + 2)).collect();
+            (0..100_000u32).map(|i| Reading::new(f64::from(i % 181), Some(50.25), u64::from(i) + 2)).collect();
         assert_eq!(store.lines.starts.len(), 1);
-        assert!(store.heap_bytes() <= 8 * 131_072 + 64, "{}", store.heap_bytes());
+        assert!(store.pairs.small_ok);
+        assert!(store.heap_bytes() <= 4 * 131_072 + 64, "{}", store.heap_bytes());
+    }
+
+    #[test]
+    fn the_first_reading_that_is_not_small_widens_the_store_exactly() {
+        // Decimals as a parser reads them (not `i * 0.1`, whose sums are not decimals).
+        let number = |t: String| t.parse::<f64>().unwrap_or(0.0);
+        let mut rs: Vec<Reading> = (0..50)
+            .map(|i| Reading::new(number(format!("{}e-1", i - 20)), Some(number(format!("{}e-2", i * 37))), 1))
+            .collect();
+        rs.push(Reading::new(90.0, None, 1));
+        rs.push(Reading::new(-3276.9, Some(12.5), 1));
+        rs.push(Reading::new(45.0, Some(700.0), 1));
+        let mut store = Readings::default();
+        for (k, r) in rs.iter().enumerate() {
+            store.push(*r);
+            assert_eq!(store.pairs.small_ok, k < 51, "{k}");
+            assert!(store == rs[..=k], "{k}");
+        }
+        let bits = |r: Reading| (r.angle_deg.to_bits(), r.range_cm().map(f64::to_bits));
+        assert_eq!(store.iter().map(bits).collect::<Vec<_>>(), rs.iter().copied().map(bits).collect::<Vec<_>>());
+    }
+
+    #[cfg(not(target_arch = "wasm32"))]
+    mod properties {
+        use super::*;
+        use proptest::prelude::*;
+
+        proptest! {
+            /// Whatever the numbers (decimals of any length, as a parser reads them), a stored
+            /// reading reads back with the same bits.
+            #[test]
+            fn every_reading_reads_back_bit_for_bit(
+                v in proptest::collection::vec(
+                    (-4000i64..4000, 0u32..5, proptest::option::of((0i64..900_000, 0u32..6))),
+                    1..200,
+                ),
+            ) {
+                let number = |d: i64, places: u32| format!("{d}e-{places}").parse::<f64>().unwrap_or(0.0);
+                let rs: Vec<Reading> =
+                    v.iter().map(|&(a, da, r)| Reading::new(number(a, da), r.map(|(r, dr)| number(r, dr)), 1)).collect();
+                let store: Readings = rs.iter().copied().collect();
+                for (k, r) in rs.iter().enumerate() {
+                    let s = store.get(k);
+                    prop_assert_eq!(s.angle_deg.to_bits(), r.angle_deg.to_bits());
+                    prop_assert_eq!(s.range_cm().map(f64::to_bits), r.range_cm().map(f64::to_bits));
+                }
+            }
+        }
     }
 
     #[test]

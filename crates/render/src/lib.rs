@@ -272,8 +272,8 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
     // No-echo readings: faint ticks at the rim, never particles.
     let ticks: Vec<Vec<(f32, f32)>> = visible
         .iter()
-        .flat_map(|(g, _)| g.no_echo_bearings.iter())
-        .map(|&b| {
+        .flat_map(|(g, _)| g.no_echo_bearings.iter().map(|&b| f64::from(b)))
+        .map(|b| {
             vec![
                 view.to_px(Point::from_polar(view.max_range_cm * 0.97, b)),
                 view.to_px(Point::from_polar(view.max_range_cm, b)),

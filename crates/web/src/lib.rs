@@ -472,6 +472,12 @@ impl App {
         serde_wasm_bindgen::to_value(&self.flushed().session.params()).map_err(js)
     }
 
+    /// The page module's memory in bytes (its wasm linear memory, which only grows): with the
+    /// JS heap, what the page holds (for the memory benchmarks and the curious).
+    pub fn memory_bytes(&self) -> f64 {
+        (core::arch::wasm32::memory_size(0) * 65_536) as f64
+    }
+
     /// The canvas's pixels as RGBA bytes, read back from the canvas (for tests and diagnostics).
     pub fn canvas_pixels(&self) -> Result<Vec<u8>, JsError> {
         let inner = self.flushed();
