@@ -453,11 +453,12 @@ fn polar_groups(
             // Sized at once (readings with an echo): grown by doubling, a 100 MB log's 90,000
             // sweeps spent a tenth of their loading time reallocating.
             let mut particles = Vec::with_capacity(readings.clone().filter(|&i| store.has_echo(i)).count());
+            // Angle and range only (a whole reading would look its line up too).
             for i in readings.clone() {
-                let r = store.get(i);
-                match r.echo_position() {
-                    Some(pos) => particles.push(Particle::new(pose.to_world(pos), i, sweep)),
-                    None => no_echo_bearings.push((r.angle_deg + pose.heading_deg) as f32),
+                let angle = store.angle_deg(i);
+                match store.range_cm(i) {
+                    Some(r) => particles.push(Particle::new(pose.to_world(Point::from_polar(r, angle)), i, sweep)),
+                    None => no_echo_bearings.push((angle + pose.heading_deg) as f32),
                 }
             }
             Group {

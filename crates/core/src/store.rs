@@ -160,9 +160,11 @@ impl Pairs {
     /// 100, and both read back as the same nearest double).
     fn widen(&mut self) {
         self.cells = Vec::with_capacity(self.small.len() * 2);
-        self.cells.extend(self.small.iter().map(|&[a, b]| {
-            [i32::from(a as i16) * 1000, if b == SMALL_NONE { NONE } else { i32::from(b) * 100 }]
-        }));
+        self.cells.extend(
+            self.small
+                .iter()
+                .map(|&[a, b]| [i32::from(a as i16) * 1000, if b == SMALL_NONE { NONE } else { i32::from(b) * 100 }]),
+        );
         self.small = Vec::new();
         self.small_ok = false;
     }
