@@ -163,11 +163,11 @@ fn capture_lines(path: &Path, bytes: &[u8]) -> Result<Vec<Line>, LoadError> {
     let rec = Recording::parse(bytes).map_err(|e| LoadError::BadCapture(path.to_path_buf(), e.to_string()))?;
     let mut lines = Vec::new();
     let mut partial = Vec::new();
-    for (t, chunk) in &rec.chunks {
+    for (t, chunk) in rec.chunks.iter() {
         for &b in chunk {
             if b == b'\n' {
                 let text = String::from_utf8_lossy(&partial).into_owned();
-                lines.push(Line { number: lines.len() as u64 + 1, t_ms: *t, text });
+                lines.push(Line { number: lines.len() as u64 + 1, t_ms: t, text });
                 partial.clear();
             } else {
                 partial.push(b);

@@ -440,7 +440,7 @@ fn polar_groups(
     let store = &log.readings;
     let from = from.min(store.len());
     let marks: Vec<usize> = log.sweep_marks.iter().filter(|&&m| m > from).map(|m| m - from).collect();
-    split_sweeps_marked_of(store.len() - from, |i| store.angle_deg(from + i), &marks)
+    split_sweeps_marked_of(store.len() - from, &|i| store.angle_deg(from + i), &marks)
         .into_iter()
         .enumerate()
         .map(|(k, range)| {

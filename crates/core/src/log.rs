@@ -97,7 +97,7 @@ impl Log {
                 log.restart();
                 decoder = Decoder::new(rec.config.continued(decoder.dialect()));
             }
-            log.push(&mut decoder, chunk, Some(*t));
+            log.push(&mut decoder, chunk, Some(t));
         }
         log.finish(&mut decoder);
         Ok(log)

@@ -37,9 +37,55 @@ pub struct Recording {
     /// How the bytes are to be decoded.
     pub config: DecoderConfig,
     /// The chunks: arrival time (ms) and bytes.
-    pub chunks: Vec<(f64, Vec<u8>)>,
+    pub chunks: Chunks,
     /// `(chunk index, time)` where the stream restarted (a reconnect): written `!TIME restart`.
     pub restarts: Vec<(usize, f64)>,
+}
+
+/// A recording's chunks, their bytes end to end in one buffer: a live day is half a million
+/// chunks of a few bytes each, and a buffer of its own per chunk cost four times the bytes.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Chunks {
+    bytes: Vec<u8>,
+    /// Each chunk's arrival time (ms).
+    times: Vec<f64>,
+    /// Where each chunk ends in `bytes`.
+    ends: Vec<u32>,
+}
+
+impl Chunks {
+    /// How many chunks.
+    pub fn len(&self) -> usize {
+        self.times.len()
+    }
+
+    /// True when there is none.
+    pub fn is_empty(&self) -> bool {
+        self.times.is_empty()
+    }
+
+    /// Adds a chunk that arrived at `t_ms`.
+    pub fn push(&mut self, t_ms: f64, bytes: &[u8]) {
+        self.bytes.extend_from_slice(bytes);
+        self.times.push(t_ms);
+        self.ends.push(self.bytes.len() as u32);
+    }
+
+    /// Chunk `i`: its time and bytes.
+    pub fn get(&self, i: usize) -> (f64, &[u8]) {
+        let start = i.checked_sub(1).map_or(0, |k| self.ends[k] as usize);
+        (self.times[i], &self.bytes[start..self.ends[i] as usize])
+    }
+
+    /// Every chunk in order, with its time.
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = (f64, &[u8])> + '_ {
+        (0..self.len()).map(|i| self.get(i))
+    }
+
+    /// Every byte, in order.
+    pub fn bytes(&self) -> &[u8] {
+        &self.bytes
+    }
 }
 
 /// A recording that cannot be read; says where and why.
@@ -84,7 +130,7 @@ impl Recording {
     /// Adds a chunk that arrived at `t_ms`.
     pub fn push(&mut self, t_ms: f64, bytes: &[u8]) {
         if !bytes.is_empty() {
-            self.chunks.push((t_ms, bytes.to_vec()));
+            self.chunks.push(t_ms, bytes);
         }
     }
 
@@ -110,12 +156,12 @@ impl Recording {
 
     /// Bytes recorded.
     pub fn byte_count(&self) -> usize {
-        self.chunks.iter().map(|(_, b)| b.len()).sum()
+        self.chunks.bytes().len()
     }
 
     /// All the bytes, in order.
     pub fn bytes(&self) -> Vec<u8> {
-        self.chunks.iter().flat_map(|(_, b)| b.iter().copied()).collect()
+        self.chunks.bytes().to_vec()
     }
 
     /// The header lines (everything before the first chunk).
@@ -150,7 +196,7 @@ impl Recording {
                 s.push_str(&Self::restart_line(rt));
                 restarts.next();
             }
-            s.push_str(&Self::chunk_line(*t, b));
+            s.push_str(&Self::chunk_line(t, b));
         }
         for &(_, rt) in restarts {
             s.push_str(&Self::restart_line(rt));
@@ -167,7 +213,7 @@ impl Recording {
         for (i, line) in text.split_terminator('\n').enumerate() {
             let started = !rec.chunks.is_empty();
             match Entry::parse(i + 1, line, &mut rec, started)? {
-                Entry::Chunk(t, data) => rec.chunks.push((t, data)),
+                Entry::Chunk(t, data) => rec.chunks.push(t, &data),
                 Entry::Restart(t) => rec.restarts.push((rec.chunks.len(), t)),
                 Entry::Header => {}
             }
@@ -266,7 +312,7 @@ mod tests {
     #[test]
     fn only_one_carriage_return_ends_a_line() {
         let r = Recording::parse(b"# sonarmap recording v1\r\n@0 1,2\r\r\n@1 3\r\r\r\n@2 4\r\r").expect("parses");
-        let chunks: Vec<&[u8]> = r.chunks.iter().map(|(_, b)| &b[..]).collect();
+        let chunks: Vec<&[u8]> = r.chunks.iter().map(|(_, b)| b).collect();
         assert_eq!(chunks, [&b"1,2\r"[..], b"3\r\r", b"4\r"]);
         assert_eq!(Recording::parse(b""), Ok(Recording::default()));
         assert_eq!(Recording::parse(b"# sonarmap recording v1\n\n").map(|r| r.chunks.len()), Ok(0));

@@ -21,12 +21,13 @@ use crate::reading::Reading;
 /// assert_eq!(sweeps, vec![0..3, 3..5]);
 /// ```
 pub fn split_sweeps_marked(readings: &[Reading], marks: &[usize]) -> Vec<Range<usize>> {
-    split_sweeps_marked_of(readings.len(), |i| readings[i].angle_deg, marks)
+    split_sweeps_marked_of(readings.len(), &|i| readings[i].angle_deg, marks)
 }
 
 /// Like [`split_sweeps_marked`], for `len` readings whose angles `angle(i)` gives (a log's
-/// compact [`crate::store::Readings`], without copying them out).
-pub fn split_sweeps_marked_of(len: usize, angle: impl Fn(usize) -> f64, marks: &[usize]) -> Vec<Range<usize>> {
+/// compact [`crate::store::Readings`], without copying them out). One copy of the code for
+/// every caller (a `dyn` angle: the call costs less than reading the angle).
+pub fn split_sweeps_marked_of(len: usize, angle: &dyn Fn(usize) -> f64, marks: &[usize]) -> Vec<Range<usize>> {
     let mut out = Vec::new();
     let mut start = 0;
     for &m in marks.iter().chain(std::iter::once(&len)) {

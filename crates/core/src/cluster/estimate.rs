@@ -247,7 +247,9 @@ impl ArcSum {
     }
 
     /// The estimate, from the sums and the members' ranges (gathered into `ranges`, a scratch
-    /// buffer the caller reuses across clusters).
+    /// buffer the caller reuses across clusters). Never inlined: the estimate and the truth
+    /// panel share one copy (2.7 kB of the page's module).
+    #[inline(never)]
     fn finish(self, particles: &[Particle], members: &[u32], seen: Seen<'_>, ranges: &mut Vec<f64>) -> Option<Point> {
         let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
         let several = !self.others.is_empty();

@@ -31,7 +31,7 @@ impl Session {
         let log = self.source.log();
         let ranges = sonarmap_core::sweep::split_sweeps_marked_of(
             log.readings.len(),
-            |i| log.readings.angle_deg(i),
+            &|i| log.readings.angle_deg(i),
             &log.sweep_marks,
         );
         let r = ranges.get(sweep.checked_sub(1)?)?;
