@@ -40,7 +40,7 @@ enum Mode {
 /// first chunk came.
 #[derive(Debug)]
 struct Replay {
-    header: Recording,
+    header: Box<Recording>,
     line: Vec<u8>,
     number: usize,
     decoder: Option<Decoder>,
@@ -126,7 +126,7 @@ impl Loader {
     fn decide(&mut self, first: &[u8]) {
         self.mode = if Recording::is_recording(first) {
             Mode::Recording(Replay {
-                header: Recording::default(),
+                header: Box::default(),
                 line: Vec::new(),
                 number: 0,
                 decoder: None,
