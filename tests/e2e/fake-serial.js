@@ -14,6 +14,8 @@
       this.openError = null;
       this.controller = null;
       this.baud = null;
+      this.sentBytes = 0;
+      this.sentHash = 0x811c9dc5;
     }
     getInfo() { return this.info; }
     async open(options) {
@@ -44,7 +46,18 @@
     // Test controls.
     feed(data) {
       if (!this.controller) throw new Error('port not open or not being read');
-      this.controller.enqueue(typeof data === 'string' ? encoder.encode(data) : new Uint8Array(data));
+      const bytes = typeof data === 'string' ? encoder.encode(data) : new Uint8Array(data);
+      // What was sent, as a count and a digest (FNV-1a, 32 bits): a long run's bytes are
+      // checked against the recording without the port keeping them all.
+      let h = this.sentHash;
+      for (let i = 0; i < bytes.length; i += 1) h = Math.imul(h ^ bytes[i], 16777619) >>> 0;
+      this.sentHash = h;
+      this.sentBytes += bytes.length;
+      this.controller.enqueue(bytes);
+    }
+    // Chunks fed but not yet read by the page (the stream's queue).
+    backlog() {
+      return this.controller ? Math.max(0, -this.controller.desiredSize + 1) : 0;
     }
     glitch(name) {
       const c = this.controller;

@@ -12,6 +12,35 @@ export const ARTIFACTS = join(here, 'artifacts');
 /** The fake `navigator.serial` (fake-serial.js), as a script to inject before the page's own. */
 export const FAKE_SERIAL = readFileSync(join(here, 'fake-serial.js'), 'utf8');
 
+/**
+ * A probe for long runs, injected before the page's scripts: keeps the wasm module's memory
+ * (`window.__probe.memory()`, its byte length; the page does not expose it) and counts the
+ * animation frames that ran a callback of the page's and the map's blits (`putImageData`), so
+ * a test can tell that frames keep coming.
+ */
+export const PAGE_PROBE = `(() => {
+  const probe = { memories: [], frames: 0, blits: 0 };
+  probe.memory = () => probe.memories.reduce((n, m) => n + m.buffer.byteLength, 0);
+  const keep = (result) => {
+    const instance = result instanceof WebAssembly.Instance ? result : result && result.instance;
+    const memory = instance && instance.exports && instance.exports.memory;
+    if (memory instanceof WebAssembly.Memory) probe.memories.push(memory);
+    return result;
+  };
+  for (const name of ['instantiate', 'instantiateStreaming']) {
+    const original = WebAssembly[name];
+    if (original) WebAssembly[name] = function (...args) { return original.apply(this, args).then(keep); };
+  }
+  const raf = window.requestAnimationFrame.bind(window);
+  window.requestAnimationFrame = (cb) => raf((t) => { probe.frames += 1; cb(t); });
+  const put = CanvasRenderingContext2D.prototype.putImageData;
+  CanvasRenderingContext2D.prototype.putImageData = function (...args) {
+    if (this.canvas && this.canvas.id === 'map') probe.blits += 1;
+    return put.apply(this, args);
+  };
+  window.__probe = probe;
+})();`;
+
 const CHROMIUM_FLAGS = [
   '--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
   '--disable-component-update', '--disable-sync', '--no-first-run', '--disable-quic',
