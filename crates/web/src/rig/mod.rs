@@ -6,13 +6,14 @@
 //! buttons to them and run the asynchronous parts, one concern each: the panel's elements and
 //! status line (`view`), the serial connection and its read loop (`connection`), commands and
 //! the host-paced request byte (`commands`), files (`files`), the decoder settings and the bad
-//! records list (`decoder`), and the stored recording (`store`). No `RefCell` borrow is ever
-//! held across an `await`. A rig connecting replaces the source like any other
-//! ([`super::Inner::replace_source`]), so the user's preferences stay.
+//! records list (`decoder`), the stored recording (`store`) and its download in pieces
+//! (`download`). No `RefCell` borrow is ever held across an `await`. A rig connecting replaces
+//! the source like any other ([`super::Inner::replace_source`]), so the user's preferences stay.
 
 mod commands;
 mod connection;
 mod decoder;
+mod download;
 mod files;
 mod store;
 mod view;

@@ -22,10 +22,10 @@ pub(super) fn bind(root: &Element, inner: &Shared, view: &View, l: &mut Vec<List
     {
         let inner = inner.clone();
         l.push(Listener::new(&view.download, "click", move |_| {
-            let text = inner.borrow().session.recording().map(Recording::to_text);
-            if let Some(text) = text {
+            let i = inner.borrow();
+            if let Some(rec) = i.session.recording() {
                 let name = format!("sonarmap-recording-{}.txt", storage::iso_now().replace([':', '.'], "-"));
-                let _ = crate::exports::offer_text(&name, &text, "text/plain");
+                let _ = super::download::offer(&name, rec);
             }
         })?);
     }
