@@ -186,22 +186,25 @@ impl Recording {
 
     /// The whole recording as text.
     pub fn to_text(&self) -> String {
-        let mut s = self.header_text();
+        let mut s = String::new();
+        self.write_text(&mut |line| s.push_str(line));
+        s
+    }
+
+    /// The recording's text, a line at a time (the header first): for a caller that hands a
+    /// long recording on in pieces rather than as one string (the page's download).
+    pub fn write_text(&self, out: &mut dyn FnMut(&str)) {
+        out(&self.header_text());
         let mut restarts = self.restarts.iter().peekable();
         for (i, (t, b)) in self.chunks.iter().enumerate() {
-            while let Some(&&(at, rt)) = restarts.peek() {
-                if at > i {
-                    break;
-                }
-                s.push_str(&Self::restart_line(rt));
-                restarts.next();
+            while let Some(&(_, rt)) = restarts.next_if(|&&(at, _)| at <= i) {
+                out(&Self::restart_line(rt));
             }
-            s.push_str(&Self::chunk_line(t, b));
+            out(&Self::chunk_line(t, b));
         }
         for &(_, rt) in restarts {
-            s.push_str(&Self::restart_line(rt));
+            out(&Self::restart_line(rt));
         }
-        s
     }
 
     /// Reads a recording.

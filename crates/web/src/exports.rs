@@ -53,10 +53,14 @@ fn offer(href: &str, name: &str) -> Result<(), JsValue> {
 
 /// Offers text as a download.
 pub fn offer_text(name: &str, text: &str, mime: &str) -> Result<(), JsValue> {
-    let parts = js_sys::Array::of1(&JsValue::from_str(text));
+    offer_parts(name, &js_sys::Array::of1(&JsValue::from_str(text)), mime)
+}
+
+/// Offers a text made of `parts` (strings) as a download: a long text need never be one string.
+pub fn offer_parts(name: &str, parts: &js_sys::Array, mime: &str) -> Result<(), JsValue> {
     let options = web_sys::BlobPropertyBag::new();
     options.set_type(mime);
-    let blob = web_sys::Blob::new_with_str_sequence_and_options(&parts, &options)?;
+    let blob = web_sys::Blob::new_with_str_sequence_and_options(parts, &options)?;
     let url = web_sys::Url::create_object_url_with_blob(&blob)?;
     offer(&url, name)?;
     // Revoke later: the download may still be reading the blob.
