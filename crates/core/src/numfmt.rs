@@ -94,18 +94,20 @@ pub(crate) fn plain_decimal_bytes(b: &[u8]) -> Option<f64> {
     if b.is_empty() || b.len() > 16 {
         return None;
     }
-    let (mut m, mut digits, mut decimals, mut dot) = (0u64, 0usize, 0usize, false);
-    for &c in b {
-        if c.is_ascii_digit() {
-            m = m * 10 + u64::from(c - b'0');
-            digits += 1;
-            decimals += usize::from(dot);
-        } else if c == b'.' && !dot {
-            dot = true;
+    // One test a byte in the usual case: a digit is a byte less than ten above `0`. The
+    // point's place gives the decimals; the length gives the digits.
+    let (mut m, mut dot) = (0u64, usize::MAX);
+    for (i, &c) in b.iter().enumerate() {
+        let d = c.wrapping_sub(b'0');
+        if d < 10 {
+            m = m * 10 + u64::from(d);
+        } else if c == b'.' && dot == usize::MAX {
+            dot = i;
         } else {
             return None;
         }
     }
+    let (digits, decimals) = if dot == usize::MAX { (b.len(), 0) } else { (b.len() - 1, b.len() - 1 - dot) };
     if digits == 0 || digits > 15 {
         return None;
     }
@@ -189,6 +191,23 @@ mod tests {
         }
         for s in ["1e3", "+5", "9999999999999999", "inf", "-NaN", "1 2", ""] {
             assert_eq!(parse_f64(s).map(f64::to_bits), s.parse::<f64>().ok().map(f64::to_bits), "{s}");
+        }
+    }
+
+    #[cfg(not(target_arch = "wasm32"))]
+    mod properties {
+        use super::*;
+        use proptest::prelude::*;
+
+        proptest! {
+            /// Any string of digits, points and signs: the quick reader gives the library's
+            /// bits, or leaves it to the library.
+            #[test]
+            fn the_quick_reader_never_disagrees(s in "-?[0-9.]{0,18}") {
+                if let Some(v) = plain_decimal(&s) {
+                    prop_assert_eq!(Some(v.to_bits()), s.parse::<f64>().ok().map(f64::to_bits), "{}", s);
+                }
+            }
         }
     }
 }

@@ -18,11 +18,16 @@ pub struct Line<'a> {
     pub dropped: u64,
 }
 
-/// The first `\n` in `s`, eight bytes at a time: a word has a zero byte where it had a newline,
-/// and `(w - 0x01…) & !w & 0x80…` is non-zero exactly when some byte of `w` is zero (the lowest
-/// set bit marks the first). A third of decoding a file went to finding its newlines one byte
-/// at a time.
+/// The first `\n` in `s` (see [`find_byte`]).
 fn find_newline(s: &[u8]) -> Option<usize> {
+    find_byte(s, b'\n')
+}
+
+/// The first `byte` in `s`, eight bytes at a time: a word XORed with `byte` in every lane has a
+/// zero byte where it had `byte`, and `(w - 0x01…) & !w & 0x80…` is non-zero exactly when some
+/// byte of `w` is zero (the lowest set bit marks the first). A third of decoding a file went to
+/// finding its newlines one byte at a time.
+pub(crate) fn find_byte(s: &[u8], byte: u8) -> Option<usize> {
     const ONES: u64 = 0x0101_0101_0101_0101;
     const HIGHS: u64 = 0x8080_8080_8080_8080;
     let mut words = s.chunks_exact(8);
@@ -30,14 +35,14 @@ fn find_newline(s: &[u8]) -> Option<usize> {
     for word in &mut words {
         let mut bytes = [0u8; 8];
         bytes.copy_from_slice(word);
-        let w = u64::from_le_bytes(bytes) ^ (ONES * u64::from(b'\n'));
+        let w = u64::from_le_bytes(bytes) ^ (ONES * u64::from(byte));
         let zero = w.wrapping_sub(ONES) & !w & HIGHS;
         if zero != 0 {
             return Some(at + (zero.trailing_zeros() / 8) as usize);
         }
         at += 8;
     }
-    words.remainder().iter().position(|&b| b == b'\n').map(|k| at + k)
+    words.remainder().iter().position(|&b| b == byte).map(|k| at + k)
 }
 
 /// Incremental line splitter. See the module docs.

@@ -357,6 +357,13 @@ impl Decoder {
             State::Detecting(_) => return,
         };
         self.stats.lines += 1;
+        // Data lines once the data has started: straight to a record (what the full path below
+        // does with a `Unit::Pair` without a tag, without making one).
+        if self.data_started && dropped == 0 {
+            if let (Some(format), Some((a, b))) = (self.format, text::quick_numbers(dialect, raw)) {
+                return self.pair(format, a, b, number, t_ms, raw, out);
+            }
+        }
         let first = !self.first_unit_done;
         self.first_unit_done = true;
         let bytes = if number == 1 { raw.strip_prefix(UTF8_BOM).unwrap_or(raw) } else { raw };
@@ -437,20 +444,12 @@ impl Decoder {
                 Some(expected) if expected == found => self.stats.headers += 1,
                 Some(expected) => bad(&mut self.stats, out, BadReason::UnexpectedHeader { found, expected }),
             },
-            Unit::Pair { a, b, tag } => match *self.format.get_or_insert(Format::Polar) {
-                Format::Polar => {
-                    let before = out.len();
-                    self.reading(a, b, self.config.units, number, t_ms, raw, out);
-                    tag_readings(out, before, tag);
-                }
-                Format::Cartesian => match b {
-                    Value::Number(y) => {
-                        self.stats.points += 1;
-                        out.push(Record::Point { pos: Point::new(a, y), line: number });
-                    }
-                    Value::NoEcho => bad(&mut self.stats, out, BadReason::NotANumber { field: "-".into() }),
-                },
-            },
+            Unit::Pair { a, b, tag } => {
+                let format = *self.format.get_or_insert(Format::Polar);
+                let before = out.len();
+                self.pair(format, a, b, number, t_ms, raw, out);
+                tag_readings(out, before, tag);
+            }
             Unit::Labelled { angle, distance, units } => {
                 self.format.get_or_insert(Format::Polar);
                 self.reading(angle, distance, units.unwrap_or(self.config.units), number, t_ms, raw, out);
@@ -469,6 +468,32 @@ impl Decoder {
                 out.push(Record::SweepEnd { line: number, number: None });
             }
             Unit::Bad(reason) => bad(&mut self.stats, out, reason),
+        }
+    }
+
+    /// A pair of fields in `format`: a reading, or an `x,y` point (whose `-` is a bad line).
+    #[allow(clippy::too_many_arguments)]
+    fn pair(
+        &mut self,
+        format: Format,
+        a: f64,
+        b: Value,
+        line: u64,
+        t_ms: Option<f64>,
+        raw: &[u8],
+        out: &mut Vec<Record>,
+    ) {
+        match (format, b) {
+            (Format::Polar, b) => self.reading(a, b, self.config.units, line, t_ms, raw, out),
+            (Format::Cartesian, Value::Number(y)) => {
+                self.stats.points += 1;
+                out.push(Record::Point { pos: Point::new(a, y), line });
+            }
+            (Format::Cartesian, Value::NoEcho) => {
+                self.stats.bad += 1;
+                let reason = BadReason::NotANumber { field: "-".into() };
+                out.push(Record::Bad(BadLine { line, reason, raw: raw.to_vec() }));
+            }
         }
     }
 

@@ -391,22 +391,34 @@ fn number(s: &str) -> Option<f64> {
 /// gives exactly what [`parse_unit`] gives (a property test holds it to that). Half of decoding's
 /// time went on the steps it skips.
 pub fn quick_pair(dialect: Dialect, bytes: &[u8]) -> Option<Unit> {
+    quick_numbers(dialect, bytes).map(|(a, b)| Unit::Pair { a, b, tag: None })
+}
+
+/// [`quick_pair`]'s two fields, without making a [`Unit`] of them: the decoder's path for the
+/// millions of data lines after the first.
+pub fn quick_numbers(dialect: Dialect, bytes: &[u8]) -> Option<(f64, Value)> {
     if !matches!(dialect, Dialect::Auto | Dialect::Sonarmap | Dialect::Lines) {
         return None;
     }
-    let comma = bytes.iter().position(|&b| b == b',')?;
+    let comma = super::framer::find_byte(bytes, b',')?;
     let (a, b) = (&bytes[..comma], &bytes[comma + 1..]);
     let blank = |c: &u8| *c == b' ' || *c == b'\t';
+    // Nothing to strip, the usual case, is told by the ends alone.
     let strip = |f: &[u8]| -> Option<std::ops::Range<usize>> {
-        let start = f.iter().position(|c| !blank(c))?;
-        let end = f.iter().rposition(|c| !blank(c))? + 1;
-        Some(start..end)
+        match (f.first(), f.last()) {
+            (Some(first), Some(last)) if !blank(first) && !blank(last) => Some(0..f.len()),
+            _ => {
+                let start = f.iter().position(|c| !blank(c))?;
+                let end = f.iter().rposition(|c| !blank(c))? + 1;
+                Some(start..end)
+            }
+        }
     };
     let (ra, rb) = (strip(a)?, strip(b)?);
     let angle = plain_decimal_bytes(&a[ra])?;
     let b = &b[rb];
     let value = if b == b"-" { Value::NoEcho } else { Value::Number(plain_decimal_bytes(b)?) };
-    Some(Unit::Pair { a: angle, b: value, tag: None })
+    Some((angle, value))
 }
 
 /// `str::trim`, quick on ASCII ends: ASCII whitespace is stripped byte by byte, and only a
