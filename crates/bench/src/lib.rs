@@ -108,8 +108,14 @@ fn median_ms(now_ms: &dyn Fn() -> f64, runs: usize, mut f: impl FnMut()) -> f64 
 }
 
 /// Runs the suite, timing with `now_ms` (a clock in ms); `say` gets each line of figures as it
-/// is measured.
+/// is measured. The render cases' floor is a copy of the pixmap ([`copy_floor`]).
 pub fn run(now_ms: &dyn Fn() -> f64, size: Size, say: &mut dyn FnMut(String)) {
+    let mut buffer = Vec::new();
+    run_with(now_ms, size, &mut Floor { name: "memcpy", blit: &mut copy_floor(&mut buffer) }, say);
+}
+
+/// [`run`] with the render cases' `floor` (the page's: `putImageData`).
+pub fn run_with(now_ms: &dyn Fn() -> f64, size: Size, floor: &mut Floor, say: &mut dyn FnMut(String)) {
     let sizes: &[usize] = match size {
         Size::Standard => &[10_000, 100_000, 1_000_000],
         Size::Full => &[10_000, 100_000, 1_000_000, 4_000_000],
@@ -180,12 +186,41 @@ pub fn run(now_ms: &dyn Fn() -> f64, size: Size, say: &mut dyn FnMut(String)) {
         }
     }
 
-    run_render(now_ms, sizes, say);
+    run_render(now_ms, sizes, floor, say);
+}
+
+/// The bound below any frame: one blit of a pixmap the frame's size onto the screen, and what
+/// it is (the page's `putImageData` of an `ImageData` that size; natively, a `memcpy` of the
+/// pixmap, the least a blit does).
+pub struct Floor<'a> {
+    /// What the blit is, for the printed line.
+    pub name: &'a str,
+    /// One blit of the pixmap.
+    pub blit: &'a mut dyn FnMut(&tiny_skia::Pixmap),
+}
+
+impl Floor<'_> {
+    /// Median ms of five blits of `pm`, after one untimed.
+    fn time(&mut self, now_ms: &dyn Fn() -> f64, pm: &tiny_skia::Pixmap) -> f64 {
+        (self.blit)(pm);
+        median_ms(now_ms, 5, || (self.blit)(pm))
+    }
+}
+
+/// A copy of the pixmap's bytes into `buffer` (a `memcpy`): the native floor (see [`Floor`]).
+pub fn copy_floor(buffer: &mut Vec<u8>) -> impl FnMut(&tiny_skia::Pixmap) + '_ {
+    move |pm| {
+        buffer.clear();
+        buffer.extend_from_slice(black_box(pm.data()));
+        black_box(buffer.as_ptr());
+    }
 }
 
 /// The suite's render cases of maps of `sizes` particles, with and without their lines (the
-/// page's `bench.html?render` runs the 100,000 alone: the frame the targets describe).
-pub fn run_render(now_ms: &dyn Fn() -> f64, sizes: &[usize], say: &mut dyn FnMut(String)) {
+/// page's `bench.html?render` runs the 100,000 alone: the frame the targets describe), each
+/// beside the `floor` (one blit of a pixmap that size) and its ratio to it; then the page's
+/// map zoomed and panned ([`run_zoom`]).
+pub fn run_render(now_ms: &dyn Fn() -> f64, sizes: &[usize], floor: &mut Floor, say: &mut dyn FnMut(String)) {
     // One rasteriser for every frame, as the page holds one: the steady state keeps its tables.
     let mut raster = render::Rasterizer::new();
     for &n in sizes {
@@ -197,6 +232,8 @@ pub fn run_render(now_ms: &dyn Fn() -> f64, sizes: &[usize], say: &mut dyn FnMut
         let Ok(a) = Analysis::new(&log, Scope::PerSweep, params) else { return };
         let Some(mut pm) = tiny_skia::Pixmap::new(1200, 900) else { return };
         let view = render::fit_view(&a, 1200, 900, 1.0);
+        let blit = floor.time(now_ms, &pm);
+        say(format!("render  floor, {}, 1200x900: {blit:.2} ms", floor.name));
         for (name, layers) in [
             ("particles + lines", Layers::default()),
             ("particles", Layers { particles: true, lines: false, ..Layers::default() }),
@@ -210,26 +247,88 @@ pub fn run_render(now_ms: &dyn Fn() -> f64, sizes: &[usize], say: &mut dyn FnMut
                 raster.render(&mut pm, &a, &view, layers);
             }
             let t = median_ms(now_ms, 5, || raster.render(&mut pm, &a, &view, layers));
-            say(format!("render  1200x900, {n} {name}, {} centroids: {t:.2} ms", a.counts().shown));
+            say(format!(
+                "render  1200x900, {n} {name}, {} centroids: {t:.2} ms ({:.1}x the floor)",
+                a.counts().shown,
+                t / blit
+            ));
         }
         if n == 100_000 {
-            render_parts(now_ms, &mut raster, &mut pm, &a, &view, say);
+            render_parts(now_ms, &mut raster, &mut pm, (&a, &view, Layers::default()), "100000 particles + lines", say);
         }
     }
+    run_zoom(now_ms, floor, say);
 }
 
-/// The full frame's parts: building its marks, drawing them all, and each kind of mark on its own
-/// (medians of 5), with `raster` (held across the frames, after two untimed ones).
+/// The page's map of the zoom test (tests/e2e/zoom.test.mjs): a log of 553 sweeps of 181
+/// echoes (100,093 particles), every sweep shown with its detection lines, on the page's canvas
+/// (868 × 543 at a 1280 px wide window), zoomed and panned: every frame is of another view, so
+/// nothing a view keeps is reused. Medians of 9 frames, beside the floor.
+pub fn run_zoom(now_ms: &dyn Fn() -> f64, floor: &mut Floor, say: &mut dyn FnMut(String)) {
+    let (w, h) = (868, 543);
+    let Ok(mut session) = Session::open("zoom", zoom_log().as_bytes(), Params::default()) else { return };
+    session.set_persistence(render::Persistence::All);
+    let Some(mut pm) = tiny_skia::Pixmap::new(w, h) else { return };
+    let mut raster = render::Rasterizer::new();
+    let blit = floor.time(now_ms, &pm);
+    let particles = session.log().particle_count();
+    for (name, step) in [("zoomed", 0), ("panned", 1)] {
+        let mut k = 0;
+        let mut frame = || {
+            k += 1;
+            // In and out by turns about a point above the sensor, or round a circle.
+            if step == 0 {
+                let factor = if k % 8 < 4 { 1.07 } else { 1.0 / 1.07 };
+                session.zoom_at(w, h, 1.0, factor, w as f32 * 0.5, h as f32 * 0.6);
+            } else {
+                let t = k as f32 * 0.4;
+                session.pan_by(w, h, 1.0, 12.0 * t.cos(), 12.0 * t.sin());
+            }
+            session.render(&mut raster, &mut pm, 1.0);
+        };
+        for _ in 0..2 {
+            frame();
+        }
+        let t = median_ms(now_ms, 9, &mut frame);
+        say(format!(
+            "render  {w}x{h}, the page's {particles} particles in {} sweeps + lines, {name}: {t:.2} ms \
+             ({:.0} frames/s; floor {blit:.2} ms, {:.1}x)",
+            session.sweep_count(),
+            1e3 / t,
+            t / blit
+        ));
+    }
+    // The parts of the last view's frame (its marks as the session draws them, less a scene's).
+    let view = session.view(w, h, 1.0);
+    render_parts(now_ms, &mut raster, &mut pm, (session.analysis(), &view, session.layers()), "the page's map", say);
+}
+
+/// The zoom test's log: 553 sweeps up and down in 1° steps, walls at steps of the angle that
+/// wobble from sweep to sweep (tests/e2e/redraw.test.mjs's).
+pub fn zoom_log() -> String {
+    let mut out = String::new();
+    for s in 0..553u32 {
+        for k in 0..=180u32 {
+            let a = if s % 2 == 0 { k } else { 180 - k };
+            let r = 60.0 + 25.0 * f64::from(a / 15) + f64::from((a * 7 + s * 3) % 11) * 0.8;
+            out.push_str(&format!("{a},{r:.1}\n"));
+        }
+    }
+    out
+}
+
+/// A frame's parts: building its marks, drawing them all, and each kind of mark on its own
+/// (medians of 5), with `raster` (held across the frames, after two untimed ones); `what` names
+/// the frame.
 fn render_parts(
     now_ms: &dyn Fn() -> f64,
     raster: &mut render::Rasterizer,
     pm: &mut tiny_skia::Pixmap,
-    a: &Analysis,
-    view: &render::View,
+    (a, view, layers): (&Analysis, &render::View, Layers),
+    what: &str,
     say: &mut dyn FnMut(String),
 ) {
     use render::Mark;
-    let layers = Layers::default();
     let build = median_ms(now_ms, 5, || {
         black_box(render::marks(a, view, layers));
     });
@@ -246,7 +345,7 @@ fn render_parts(
         raster.rasterize(pm, &marks);
     }
     let all = median_ms(now_ms, 5, || raster.rasterize(pm, &marks));
-    let mut line = format!("render parts  100000 particles + lines: marks {build:.2} ms, rasterize {all:.2} (");
+    let mut line = format!("render parts  {what}: marks {build:.2} ms, rasterize {all:.2} (");
     for (name, is) in kinds {
         let t = median_ms(now_ms, 5, || {
             for m in marks.iter().filter(|m| is(m)) {

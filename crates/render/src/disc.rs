@@ -8,7 +8,8 @@
 use tiny_skia::Pixmap;
 
 use crate::blend::{blend_run, lesser, Canvas, Packed};
-use crate::stamp::{stamp_discs, MAX_STAMP_REACH, STAMP_AFTER};
+use crate::mask::{mask_discs, Masks, MAX_MASK_REACH};
+use crate::stamp::{stamp_discs, Stamps, KEPT_STAMP_AFTER, MAX_STAMP_REACH, STAMP_AFTER};
 
 /// Discs up to this radius (device px) take the fast path (particles, centroids, rings).
 pub(crate) const MAX_DISC_RADIUS: f32 = 40.0;
@@ -16,8 +17,26 @@ pub(crate) const MAX_DISC_RADIUS: f32 = 40.0;
 /// Stamps anti-aliased discs of `radius` device px (≤ [`MAX_DISC_RADIUS`]): filled with
 /// `colour` if `filled`, then ringed with `outline` (colour, width) if given, as tiny-skia
 /// strokes an outline: centred on the rim.
+#[cfg(test)]
 pub(crate) fn discs(
     pixmap: &mut Pixmap,
+    centres: &[(f32, f32)],
+    radius: f32,
+    colour: [u8; 4],
+    alpha: f32,
+    filled: bool,
+    outline: Option<([u8; 4], f32)>,
+) {
+    discs_kept(pixmap, None, centres, radius, colour, alpha, filled, outline);
+}
+
+/// [`discs`], with the stamps and masks kept in `kept` if given: then marks of a few small
+/// discs are stamped too, and single discs (centroids) drawn from masks (making a look's
+/// stamps or masks is paid once, not per mark).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn discs_kept(
+    pixmap: &mut Pixmap,
+    kept: Option<(&mut Stamps, &mut Masks)>,
     centres: &[(f32, f32)],
     radius: f32,
     colour: [u8; 4],
@@ -29,9 +48,17 @@ pub(crate) fn discs(
     let mut c = Canvas { data: pixmap.data_mut(), w, h };
     let ring = outline.map_or(0.0, |(_, w)| w / 2.0);
     let reach = (radius + ring + 1.0).ceil() as i32;
-    if centres.len() >= STAMP_AFTER && reach <= MAX_STAMP_REACH {
-        stamp_discs(&mut c, centres, radius, colour, alpha, filled, outline, reach);
-        return;
+    match kept {
+        Some((stamps, _)) if centres.len() >= KEPT_STAMP_AFTER && reach <= MAX_STAMP_REACH => {
+            return stamp_discs(&mut c, Some(stamps), centres, radius, colour, alpha, filled, outline, reach);
+        }
+        Some((_, masks)) if reach <= MAX_MASK_REACH => {
+            return mask_discs(&mut c, masks, centres, radius, colour, alpha, filled, outline, reach);
+        }
+        None if centres.len() >= STAMP_AFTER && reach <= MAX_STAMP_REACH => {
+            return stamp_discs(&mut c, None, centres, radius, colour, alpha, filled, outline, reach);
+        }
+        _ => {}
     }
     // Row by row: the opacities of the row's pixels the disc reaches, then the fill and the
     // ring blended over them (each pixel gets its fill, then its ring, as one by one would).

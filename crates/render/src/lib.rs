@@ -15,7 +15,7 @@
 //!
 //! The rasteriser's modules, one job each: `blend` (pixel arithmetic; `lanes`, its wasm SIMD),
 //! `wu` (thin lines), `fan` and `dense` (detection lines, one by one or as a density), `disc` and
-//! `stamp` (discs, row by row or stamped), `patch` (stamped opacity patches, for `font`'s
+//! `stamp` (discs, row by row or stamped), `mask` (single discs from kept masks), `patch` (stamped opacity patches, for `font`'s
 //! labels), `stroke` (wide strokes and large discs) and `rasterizer` (the caches, and which path
 //! draws each mark).
 
@@ -25,6 +25,7 @@ mod fan;
 pub mod font;
 #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
 mod lanes;
+mod mask;
 mod patch;
 mod rasterizer;
 mod stamp;

@@ -31,6 +31,12 @@ use crate::{blend, disc, fan, marks, stroke, style, wu, Layers, Mark, View};
 ///   patch depends only on those); the patches of the six sizes and opacities last used are kept.
 /// - the buffer in which wide strokes and large discs gather their coverage, refitted when the
 ///   pixmap's size changes.
+/// - small discs' stamps (a particle's coverage at each sub-pixel position, in its paint), for
+///   the looks last drawn: valid for ever, like the glyph patches. Because they are kept, a
+///   mark of as few as two particles is stamped (a fresh `Rasterizer` stamps it too).
+/// - single discs' (centroids') coverage masks at each sub-pixel position, for the radii,
+///   opacities and outline widths last drawn (up to a few MB): valid for ever too; a clone
+///   starts without them.
 ///
 /// None of it changes the pixels: a fresh `Rasterizer` draws every frame exactly as a used one
 /// does, only slower (the first frame of a view pays for the tables). So a frame loop should
@@ -46,6 +52,10 @@ pub struct Rasterizer {
     glyphs: GlyphPatches,
     /// Wide strokes' and large discs' coverage buffer.
     stroke: stroke::Coverage,
+    /// Small discs' stamps.
+    stamps: crate::stamp::Stamps,
+    /// Single discs' masks.
+    masks: crate::mask::Masks,
 }
 
 impl Rasterizer {
@@ -76,7 +86,8 @@ impl Rasterizer {
             }
             Mark::Fan { origin, rays, width } => fan::fan(pixmap, *origin, rays, *width, &mut self.fan),
             Mark::Discs { centres, radius, colour, alpha, filled, outline } if *radius <= MAX_DISC_RADIUS => {
-                disc::discs(pixmap, centres, *radius, *colour, *alpha, *filled, *outline);
+                let kept = Some((&mut self.stamps, &mut self.masks));
+                disc::discs_kept(pixmap, kept, centres, *radius, *colour, *alpha, *filled, *outline);
             }
             Mark::Lines { paths, colour, alpha, width } => {
                 stroke::polylines(pixmap, &mut self.stroke, paths, *colour, *alpha, *width);
@@ -100,6 +111,8 @@ impl fmt::Debug for Rasterizer {
             .field("fan_view", &self.fan.view())
             .field("glyph_sets", &self.glyphs.kept())
             .field("stroke_buffer", &self.stroke.size())
+            .field("stamp_looks", &self.stamps.kept())
+            .field("mask_looks", &self.masks.kept())
             .finish()
     }
 }

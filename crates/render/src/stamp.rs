@@ -7,11 +7,20 @@
 //! after sweep: dozens per pixel) are found by sorting the discs by place ([`radix_sort`]) and
 //! stamped once, at the opacity that many of them compound to, `1 − (1 − a)ⁿ`: what drawing
 //! them one over another gives, up to rounding.
+//!
+//! A frame loop keeps the stamps it made ([`Stamps`], in the [`crate::Rasterizer`]): a map
+//! shown sweep by sweep draws its particles as thousands of small marks of a dozen looks (the
+//! six cluster colours and grey, at two opacities), and making a look's stamps costs more than
+//! stamping a few dozen discs with them.
 
 use crate::blend::{mix, Canvas, Packed, RUN};
 
 /// Discs are stamped from precomputed masks when there are at least this many of one size.
 pub(crate) const STAMP_AFTER: usize = 32;
+/// ... or at least this many when the stamps are kept between marks ([`Stamps`]).
+pub(crate) const KEPT_STAMP_AFTER: usize = 2;
+/// How many looks' stamps [`Stamps`] keeps (the most recently used).
+const KEPT_LOOKS: usize = 24;
 /// ... and when they are at most this many pixels from centre to edge (particles, not centroids).
 pub(crate) const MAX_STAMP_REACH: i32 = 8;
 /// Stamps are computed for this many sub-pixel positions per axis (an eighth of a pixel off at
@@ -21,6 +30,7 @@ const SUBPIXEL: usize = 4;
 /// Four pixels of a stamp in one paint, laid out for [`blend_block`]: where they are from the
 /// disc's pixel (rows, pixels), and per channel the paint's share `src·a + 128` and what is
 /// left of the pixel, `256 − a`.
+#[derive(Clone)]
 struct Block {
     dy: i32,
     dx: i32,
@@ -64,7 +74,7 @@ type Shape = Vec<(i32, i32, [f32; RUN], [f32; RUN])>;
 
 /// The discs of one mark: radius, opacity (0–1), filled or not, outline (colour, width), and
 /// how many pixels they reach from their centre's pixel.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, PartialEq)]
 struct Look {
     radius: f32,
     alpha: f32,
@@ -141,6 +151,61 @@ fn blocks(shape: &Shape, n: u32, fill: Packed, ring: Packed) -> Vec<Block> {
     out
 }
 
+/// One look's stamps in one paint: for each sub-pixel position, the blocks of one disc, and of
+/// `n` coincident ones for the counts met so far.
+#[derive(Clone)]
+struct Kept {
+    look: Look,
+    colour: [u8; 4],
+    shapes: Vec<Shape>,
+    singles: Vec<Vec<Block>>,
+    multiples: Vec<Vec<(u32, Vec<Block>)>>,
+}
+
+/// The stamps of the looks last drawn ([`KEPT_LOOKS`] of them), kept between marks and frames.
+/// A stamp depends only on its look and paint, so they stay valid for ever: what is kept never
+/// changes the pixels.
+#[derive(Clone, Default)]
+pub(crate) struct Stamps {
+    /// Most recently used last.
+    kept: Vec<Kept>,
+}
+
+impl Stamps {
+    /// How many looks' stamps are kept.
+    pub(crate) fn kept(&self) -> usize {
+        self.kept.len()
+    }
+
+    /// The stamps of `look` in `colour`, made if need be (the least recently used dropped).
+    fn of(&mut self, look: &Look, colour: [u8; 4]) -> &mut Kept {
+        let at = match self.kept.iter().position(|k| k.look == *look && k.colour == colour) {
+            Some(at) => {
+                let k = self.kept.remove(at);
+                self.kept.push(k);
+                self.kept.len() - 1
+            }
+            None => {
+                if self.kept.len() >= KEPT_LOOKS {
+                    self.kept.remove(0);
+                }
+                let (fill, ring) = paints(look, colour);
+                let shapes = shapes(look);
+                let singles = shapes.iter().map(|s| blocks(s, 1, fill, ring)).collect();
+                let multiples = shapes.iter().map(|_| Vec::new()).collect();
+                self.kept.push(Kept { look: *look, colour, shapes, singles, multiples });
+                self.kept.len() - 1
+            }
+        };
+        &mut self.kept[at]
+    }
+}
+
+/// A look's fill and ring paints.
+fn paints(look: &Look, colour: [u8; 4]) -> (Packed, Packed) {
+    (Packed::of(colour), Packed::of(look.outline.map_or([0; 4], |(c, _)| c)))
+}
+
 /// How a disc's place is packed into one number: its pixel on a grid `gw` wide (the canvas
 /// widened by the discs' reach each side), shifted past `sub_bits` bits of sub-pixel position.
 #[derive(Clone, Copy)]
@@ -180,12 +245,14 @@ impl Keys {
     }
 }
 
-/// [`crate::disc::discs`] for many small discs (at least [`STAMP_AFTER`], reaching at most
-/// `reach` ≤ [`MAX_STAMP_REACH`] pixels from their centre's): stamped, and merged where they
-/// coincide (see the module's doc).
+/// [`crate::disc::discs`] for many small discs (at least [`STAMP_AFTER`], or
+/// [`KEPT_STAMP_AFTER`] with `kept`; reaching at most `reach` ≤ [`MAX_STAMP_REACH`] pixels from
+/// their centre's): stamped, and merged where they coincide (see the module's doc). The stamps
+/// come from `kept` (made there if need be), or are made for this call.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn stamp_discs(
     c: &mut Canvas,
+    kept: Option<&mut Stamps>,
     centres: &[(f32, f32)],
     radius: f32,
     colour: [u8; 4],
@@ -195,9 +262,9 @@ pub(crate) fn stamp_discs(
     reach: i32,
 ) {
     let look = Look { radius, alpha: alpha.clamp(0.0, 1.0), filled, outline, reach };
-    let fill_src = Packed::of(colour);
-    let ring_src = Packed::of(outline.map_or([0; 4], |(c, _)| c));
-    let shapes = shapes(&look);
+    let mut own = Stamps::default();
+    let stamps = kept.unwrap_or(&mut own).of(&look, colour);
+    let (fill_src, ring_src) = paints(&look, colour);
     let (w, h) = (c.w, c.h);
     // Each disc as its pixel and sub-pixel position, in one number.
     let keys = Keys { gw: (w + 2 * reach) as u32, sub_bits: (SUBPIXEL * SUBPIXEL).trailing_zeros(), reach };
@@ -205,11 +272,8 @@ pub(crate) fn stamp_discs(
     // Only discs that compound by their count are merged: filled, no ring.
     let merge = outline.is_none();
     if merge {
-        radix_sort(&mut sorted);
+        sort_keys(&mut sorted);
     }
-    let singles: Vec<Vec<Block>> = shapes.iter().map(|s| blocks(s, 1, fill_src, ring_src)).collect();
-    // Stamps for n discs at once, made as counts turn up: (shape, n) → blocks.
-    let mut multiples: Vec<Vec<(u32, Vec<Block>)>> = shapes.iter().map(|_| Vec::new()).collect();
     let mut k = 0;
     while k < sorted.len() {
         let key = sorted[k];
@@ -217,13 +281,14 @@ pub(crate) fn stamp_discs(
         k += n;
         let ((ix, iy), sub) = keys.split(key);
         let stamp = match n {
-            1 => &singles[sub],
+            1 => &stamps.singles[sub],
             _ => {
-                let made = &mut multiples[sub];
+                // Stamps for n discs at once, made as counts turn up.
+                let made = &mut stamps.multiples[sub];
                 let at = match made.iter().position(|(m, _)| *m == n as u32) {
                     Some(at) => at,
                     None => {
-                        made.push((n as u32, blocks(&shapes[sub], n as u32, fill_src, ring_src)));
+                        made.push((n as u32, blocks(&stamps.shapes[sub], n as u32, fill_src, ring_src)));
                         made.len() - 1
                     }
                 };
@@ -263,6 +328,15 @@ fn stamp_one(c: &mut Canvas, stamp: &[Block], (ix, iy): (i32, i32), reach: i32) 
                 mix(px, b.src, b.alpha(k));
             }
         }
+    }
+}
+
+/// Sorts `keys`: a comparison sort for a few, [`radix_sort`] for many.
+fn sort_keys(keys: &mut Vec<u32>) {
+    if keys.len() < 1024 {
+        keys.sort_unstable();
+    } else {
+        radix_sort(keys);
     }
 }
 

@@ -13,6 +13,10 @@
 //! (`Session::refresh`), leaving the User Timing mark [`RECLUSTER_MARK`]. The JavaScript API,
 //! which answers synchronously, and a resized canvas (blank until drawn) use the flush,
 //! [`Inner::draw_now`].
+//!
+//! A draw rewrites the table and the panels only when what they show changed ([`Shown`]): a
+//! zoom or a pan redraws the map alone, where rebuilding a table of hundreds of rows (and the
+//! browser laying it out again) cost several times the map's own frame.
 
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -38,6 +42,42 @@ pub struct Frames {
     requested: Option<i32>,
     /// The frame callback ([`attach`] makes it once the shared `Inner` exists).
     callback: Option<Closure<dyn FnMut()>>,
+    /// What the table and panels showed when last written.
+    shown: Option<Shown>,
+}
+
+/// Everything the table, the status line, the controls, the timeline and the ground-truth panel
+/// show, less the map's zoom and pan: while it stays the same, a draw leaves them as they are.
+#[derive(PartialEq)]
+struct Shown {
+    rows: Vec<sonarmap_core::export::ClusterRow>,
+    status: String,
+    source: String,
+    layers: sonarmap_render::Layers,
+    preferences: sonarmap_state::preferences::Preferences,
+    sweeps: usize,
+    scope: sonarmap_core::analysis::Scope,
+    spans: Vec<sonarmap_core::pose::PoseSpan>,
+    truth: Vec<sonarmap_core::truth::TrueObject>,
+}
+
+impl Shown {
+    /// What `session` shows outside the map.
+    fn of(session: &sonarmap_state::session::Session) -> Shown {
+        let preferences =
+            sonarmap_state::preferences::Preferences { view: Default::default(), ..*session.preferences() };
+        Shown {
+            rows: session.rows(),
+            status: session.status(),
+            source: session.source_line(),
+            layers: session.layers(),
+            preferences,
+            sweeps: session.sweep_count(),
+            scope: session.analysis().scope(),
+            spans: session.analysis().spans().to_vec(),
+            truth: session.truth().to_vec(),
+        }
+    }
 }
 
 impl Drop for Frames {
@@ -139,6 +179,12 @@ impl Inner {
             }
             super::canvas::blit(&self.ctx, pixmap, &mut self.buffer)?;
         }
+        let shown = Some(Shown::of(&self.session));
+        if shown == self.frames.shown {
+            // Only the view moved: the table and panels are as they were.
+            return Ok(());
+        }
+        self.frames.shown = shown;
         if let (Some(doc), Some(results)) = (&self.document, &self.results) {
             results.update(doc, &self.session);
             if let Some(root) = doc.document_element() {

@@ -1,0 +1,204 @@
+//! Discs drawn one at a time from kept coverage masks: a map's centroids, thousands of them when
+//! every sweep is shown, each a disc of its own colour with an outline.
+//!
+//! A disc's coverage depends only on its radius, opacity, outline width and where its centre
+//! falls within its pixel, not on its colours, so a mask of its fill and ring opacities (row by
+//! row, in 1/256ths) is made once per look and sub-pixel position and kept ([`Masks`], in the
+//! [`crate::Rasterizer`]); drawing a disc is then two [`blend_run`]s a row, in its colours. The
+//! centre is taken to the nearest quarter pixel (an eighth of a pixel off at most: invisible),
+//! as [`crate::stamp`] does; the opacities are those of [`crate::disc::discs`]'s per-pixel formula
+//! for that centre.
+
+use crate::blend::{blend_run, lesser, Canvas, Packed};
+
+/// Discs reaching at most this many pixels from their centre's are drawn from masks (every
+/// centroid: their radius is capped at 24 CSS px); bigger ones row by row.
+pub(crate) const MAX_MASK_REACH: i32 = 32;
+/// Sub-pixel positions per axis.
+const SUBPIXEL: usize = 4;
+/// The masks kept at most, in bytes (the least recently used are dropped past it).
+const KEPT_BYTES: usize = 4 << 20;
+
+/// What a mask depends on: radius, opacity, filled, outline width (their bits), and reach.
+type Key = (u32, u32, bool, Option<u32>, i32);
+
+/// One row of a mask: its offset from the centre's pixel (rows, first pixel), and its pixels'
+/// fill and ring opacities (0–256).
+struct Row {
+    dy: i32,
+    dx: i32,
+    fill: Vec<u16>,
+    ring: Vec<u16>,
+}
+
+/// The masks of one look, one per sub-pixel position.
+struct Look {
+    key: Key,
+    masks: Vec<Vec<Row>>,
+    bytes: usize,
+}
+
+/// The discs' masks of the looks last drawn, kept between marks and frames. A mask depends only
+/// on its look, so it stays valid for ever: what is kept never changes the pixels.
+#[derive(Default)]
+pub(crate) struct Masks {
+    /// Most recently used last.
+    kept: Vec<Look>,
+}
+
+impl Clone for Masks {
+    /// An empty set: masks are cheap to make again, and a clone draws the same.
+    fn clone(&self) -> Masks {
+        Masks::default()
+    }
+}
+
+impl Masks {
+    /// How many looks' masks are kept.
+    pub(crate) fn kept(&self) -> usize {
+        self.kept.len()
+    }
+
+    /// The masks of `key`, made if need be.
+    fn of(&mut self, key: Key) -> &Look {
+        if let Some(at) = self.kept.iter().position(|l| l.key == key) {
+            let l = self.kept.remove(at);
+            self.kept.push(l);
+        } else {
+            let look = make(key);
+            let mut total: usize = self.kept.iter().map(|l| l.bytes).sum::<usize>() + look.bytes;
+            while total > KEPT_BYTES && !self.kept.is_empty() {
+                total -= self.kept.remove(0).bytes;
+            }
+            self.kept.push(look);
+        }
+        &self.kept[self.kept.len() - 1]
+    }
+}
+
+/// The masks of a look at each sub-pixel position.
+fn make(key: Key) -> Look {
+    let (radius, alpha, filled, width, reach) = key;
+    let (radius, alpha, width) = (f32::from_bits(radius), f32::from_bits(alpha), width.map(f32::from_bits));
+    let quantise = |a: f32| (lesser(a, 1.0) * 256.0) as u16;
+    let mut bytes = 0;
+    let masks = (0..SUBPIXEL * SUBPIXEL)
+        .map(|k| {
+            let fx = ((k % SUBPIXEL) as f32 + 0.5) / SUBPIXEL as f32;
+            let fy = ((k / SUBPIXEL) as f32 + 0.5) / SUBPIXEL as f32;
+            let mut rows = Vec::new();
+            for dy in -reach..=reach {
+                let py = dy as f32 + 0.5 - fy;
+                let cover: Vec<(u16, u16)> = (-reach..=reach)
+                    .map(|dx| {
+                        let px = dx as f32 + 0.5 - fx;
+                        let d = (px * px + py * py).sqrt();
+                        let fill = if filled { quantise(alpha * (radius + 0.5 - d).clamp(0.0, 1.0)) } else { 0 };
+                        let ring = width.map_or(0, |w| {
+                            quantise(alpha * lesser((w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0), w))
+                        });
+                        (fill, ring)
+                    })
+                    .collect();
+                let inked = |c: &(u16, u16)| *c != (0, 0);
+                let (Some(first), Some(last)) = (cover.iter().position(inked), cover.iter().rposition(inked)) else {
+                    continue;
+                };
+                let span = &cover[first..=last];
+                bytes += span.len() * 4 + std::mem::size_of::<Row>();
+                rows.push(Row {
+                    dy,
+                    dx: first as i32 - reach,
+                    fill: span.iter().map(|c| c.0).collect(),
+                    ring: if width.is_some() { span.iter().map(|c| c.1).collect() } else { Vec::new() },
+                });
+            }
+            rows
+        })
+        .collect();
+    Look { key, masks, bytes }
+}
+
+/// Draws discs of `radius` (reaching `reach` ≤ [`MAX_MASK_REACH`] pixels from their centre's)
+/// from the masks of `kept`: filled with `colour` if `filled`, then ringed with `outline`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn mask_discs(
+    c: &mut Canvas,
+    kept: &mut Masks,
+    centres: &[(f32, f32)],
+    radius: f32,
+    colour: [u8; 4],
+    alpha: f32,
+    filled: bool,
+    outline: Option<([u8; 4], f32)>,
+    reach: i32,
+) {
+    let key = (radius.to_bits(), alpha.to_bits(), filled, outline.map(|(_, w)| w.to_bits()), reach);
+    let look = kept.of(key);
+    let (fill_src, ring_src) = (Packed::of(colour), Packed::of(outline.map_or([0; 4], |(c, _)| c)));
+    let (w, h) = (c.w, c.h);
+    for &(cx, cy) in centres {
+        if !(cx.is_finite() && cy.is_finite()) {
+            continue;
+        }
+        let (fx, fy) = (cx.floor(), cy.floor());
+        let (ix, iy) = (fx as i32, fy as i32);
+        if ix + reach < 0 || iy + reach < 0 || ix - reach >= w || iy - reach >= h {
+            continue;
+        }
+        let sx = (((cx - fx) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
+        let sy = (((cy - fy) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
+        for row in &look.masks[sy * SUBPIXEL + sx] {
+            let y = iy + row.dy;
+            if y < 0 || y >= h {
+                continue;
+            }
+            // The row's pixels on the canvas.
+            let x0 = ix + row.dx;
+            let skip = (-x0).max(0) as usize;
+            let end = (row.fill.len() as i32).min(w - x0);
+            if end <= skip as i32 {
+                continue;
+            }
+            let end = end as usize;
+            let start = ((y * w + x0) * 4) as usize + skip * 4;
+            let Some(line) = c.data.get_mut(start..start + (end - skip) * 4) else { continue };
+            if filled {
+                blend_run(line, fill_src, &row.fill[skip..end]);
+            }
+            if outline.is_some() {
+                blend_run(line, ring_src, &row.ring[skip..end]);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::disc::discs;
+    use crate::testing::canvas;
+
+    #[test]
+    fn masked_discs_are_the_per_pixel_formula_at_quarter_pixel_centres() {
+        // At a centre on the quarter-pixel grid the mask is the formula exactly; off it, within
+        // an eighth of a pixel's worth of coverage.
+        for (centre, radius, alpha, ring) in [
+            ((20.375, 17.875), 7.4f32, 0.8f32, Some(1.5f32)),
+            ((1.125, 38.625), 12.0, 1.0, Some(2.0)),
+            ((30.625, 20.125), 3.0, 0.35, None),
+            ((39.875, 0.125), 24.0, 0.6, Some(1.5)),
+            ((-11.875, 20.375), 12.0, 1.0, Some(2.0)),
+        ] {
+            let outline = ring.map(|w| ([200, 0, 0, 255], w));
+            let reach = (radius + ring.unwrap_or(0.0f32) / 2.0 + 1.0).ceil() as i32;
+            let mut masked = canvas(40, 40);
+            let (w, h) = (40, 40);
+            let mut c = Canvas { data: masked.data_mut(), w, h };
+            mask_discs(&mut c, &mut Masks::default(), &[centre], radius, [255; 4], alpha, true, outline, reach);
+            let mut exact = canvas(40, 40);
+            discs(&mut exact, &[centre], radius, [255; 4], alpha, true, outline);
+            assert!(masked.data() == exact.data(), "disc at {centre:?}, radius {radius}");
+        }
+    }
+}

@@ -1,0 +1,130 @@
+// End-to-end figure of zooming and panning a 100,000-particle map (issue 16's "50 frames/s"): the
+// real page opens a log of 553 sweeps × 181 readings (every one an echo, all sweeps shown, their
+// detection lines on), then the wheel zooms the map in and out over it for about two seconds and a
+// drag pans it round a circle for about two seconds, while counters count the painted frames
+// (animation frames) and the blits onto the map (putImageData). It PRINTS the frames and blits per
+// second of each; it asserts only that frames came, the map was redrawn and the view changed,
+// never a rate (the machine is shared: rates are figures to read, see the README's benchmarks).
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { writeFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { start, openLive, canvasSummary } from './harness.mjs';
+
+const FILE = join(tmpdir(), `sonarmap-zoom-${process.pid}.txt`);
+const SWEEPS = 553; // × 181 readings: 100,093 particles
+/** How long each gesture lasts, ms. */
+const GESTURE_MS = 2000;
+let env;
+
+/**
+ * Counters, before the page's own scripts: animation frames (a callback of ours every frame),
+ * blits onto the map, and the time each blit's frame took (from one of our frame callbacks to
+ * the next, the frames in which a blit landed).
+ */
+const COUNTERS = `(() => {
+  window.__counts = { frames: 0, blits: 0 };
+  const tick = () => { window.__counts.frames += 1; requestAnimationFrame(tick); };
+  requestAnimationFrame(tick);
+  const put = CanvasRenderingContext2D.prototype.putImageData;
+  CanvasRenderingContext2D.prototype.putImageData = function (...args) {
+    if (this.canvas && this.canvas.id === 'map') window.__counts.blits += 1;
+    return put.apply(this, args);
+  };
+})();`;
+
+before(async () => {
+  // The redraw test's log: sweeps up and down in 1° steps, walls at steps of the angle.
+  const lines = [];
+  for (let s = 0; s < SWEEPS; s += 1) {
+    for (let k = 0; k <= 180; k += 1) {
+      const a = s % 2 === 0 ? k : 180 - k;
+      const r = 60 + 25 * Math.floor(a / 15) + ((a * 7 + s * 3) % 11) * 0.8;
+      lines.push(`${a},${r.toFixed(1)}`);
+    }
+  }
+  writeFileSync(FILE, `${lines.join('\n')}\n`);
+  env = await start();
+});
+after(async () => {
+  await env?.close();
+  rmSync(FILE, { force: true });
+});
+
+/** The counters now, with the page's clock. */
+const counts = (page) => page.evaluate(() => ({ ...window.__counts, at: performance.now() }));
+
+/** Waits for three more animation frames: anything a gesture left for a frame is drawn. */
+const settle = (page) => page.evaluate(() => new Promise((done) => {
+  let n = 0;
+  const next = () => { n += 1; if (n === 3) done(); else requestAnimationFrame(next); };
+  requestAnimationFrame(next);
+}));
+
+/** Frames and blits per second between two readings of the counters, as a printable line. */
+function rates(what, a, b) {
+  const s = (b.at - a.at) / 1000;
+  const frames = b.frames - a.frames;
+  const blits = b.blits - a.blits;
+  const line = `# 100k-particle ${what}: ${frames} frames, ${blits} blits in ${s.toFixed(2)} s: ` +
+    `${(frames / s).toFixed(1)} frames/s, ${(blits / s).toFixed(1)} blits/s`;
+  return { frames, blits, line };
+}
+
+test('zooming and panning a 100,000-particle map redraws it (frames/s printed)', async () => {
+  const { page, context, problems } = await openLive(env, [COUNTERS]);
+  await page.setInputFiles('#open-file', FILE);
+  await page.waitForFunction(() => document.getElementById('source').textContent.includes('sonarmap-zoom'));
+  await page.selectOption('#persistence', 'all');
+  assert.match(await page.textContent('#status'), /^100,?093 particles in 553 sweeps/);
+  assert.ok(await page.isChecked('#show-lines'), 'the detection lines are drawn');
+  const map = page.locator('#map');
+  await map.scrollIntoViewIfNeeded();
+  const box = await map.boundingBox();
+  const centre = { x: box.x + box.width / 2, y: box.y + box.height * 0.6 };
+
+  // The wheel: in, then out, then in again, a notch at a time, for about two seconds.
+  await page.mouse.move(centre.x, centre.y);
+  await settle(page);
+  const zoomBefore = await page.evaluate(() => window.sonarmap.zoom());
+  const z0 = await counts(page);
+  const began = Date.now();
+  let notches = 0;
+  while (Date.now() - began < GESTURE_MS) {
+    const phase = Math.floor((Date.now() - began) / 500) % 2;
+    await page.mouse.wheel(0, phase === 0 ? -12 : 10);
+    notches += 1;
+  }
+  const z1 = await counts(page);
+  await settle(page);
+  const zoomAfter = await page.evaluate(() => window.sonarmap.zoom());
+  const wheel = rates(`zoom (${notches} wheel notches)`, z0, z1);
+  console.log(wheel.line);
+  assert.ok(wheel.frames > 0, 'frames came while zooming');
+  assert.ok(wheel.blits > 0, 'the map was redrawn while zooming');
+  assert.notEqual(zoomAfter, zoomBefore, 'the wheel zoomed the map');
+
+  // The drag: round a circle of 120 px, for about two seconds.
+  const before = await canvasSummary(page);
+  const p0 = await counts(page);
+  await page.mouse.down();
+  const dragBegan = Date.now();
+  let moves = 0;
+  while (Date.now() - dragBegan < GESTURE_MS) {
+    const t = (Date.now() - dragBegan) / 1000;
+    await page.mouse.move(centre.x + 120 * Math.sin(t * 3), centre.y - 120 + 120 * Math.cos(t * 3));
+    moves += 1;
+  }
+  const p1 = await counts(page);
+  await page.mouse.up();
+  await settle(page);
+  const pan = rates(`pan (${moves} pointer moves)`, p0, p1);
+  console.log(pan.line);
+  assert.ok(pan.frames > 0, 'frames came while panning');
+  assert.ok(pan.blits > 0, 'the map was redrawn while panning');
+  const afterPan = await canvasSummary(page);
+  assert.notEqual(afterPan.hash, before.hash, 'the drag moved the map');
+  assert.deepEqual(problems, []);
+  await context.close();
+});
