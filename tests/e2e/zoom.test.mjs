@@ -2,7 +2,8 @@
 // real page opens a log of 553 sweeps × 181 readings (every one an echo, all sweeps shown, their
 // detection lines on), then the wheel zooms the map in and out over it for about two seconds and a
 // drag pans it round a circle for about two seconds, while counters count the painted frames
-// (animation frames) and the blits onto the map (putImageData). It PRINTS the frames and blits per
+// (animation frames) and the blits onto the map (putImageData); the events come faster than
+// frames (from a timer in the page), so the blits per second are the map's frame rate. It PRINTS the frames and blits per
 // second of each; it asserts only that frames came, the map was redrawn and the view changed,
 // never a rate (the machine is shared: rates are figures to read, see the README's benchmarks).
 import { test, before, after } from 'node:test';
@@ -19,9 +20,8 @@ const GESTURE_MS = 2000;
 let env;
 
 /**
- * Counters, before the page's own scripts: animation frames (a callback of ours every frame),
- * blits onto the map, and the time each blit's frame took (from one of our frame callbacks to
- * the next, the frames in which a blit landed).
+ * Counters, before the page's own scripts: animation frames (a callback of ours every frame)
+ * and blits onto the map.
  */
 const COUNTERS = `(() => {
   window.__counts = { frames: 0, blits: 0 };
@@ -62,6 +62,39 @@ const settle = (page) => page.evaluate(() => new Promise((done) => {
   requestAnimationFrame(next);
 }));
 
+/**
+ * Runs a gesture on the map for GESTURE_MS, an event every 4 ms from a timer in the page: the
+ * wheel (in and out by turns every half second) or a drag round a circle of 120 px (pointer
+ * down, moves, up). Resolves to the number of events sent.
+ */
+const gesture = (page, kind, centre) => page.evaluate(({ kind, ms, x, y }) => new Promise((done) => {
+  const map = document.getElementById('map');
+  const began = performance.now();
+  const pointer = (type, px, py) => map.dispatchEvent(new PointerEvent(type, {
+    pointerId: 1, isPrimary: true, pointerType: 'mouse', button: 0, buttons: type === 'pointerup' ? 0 : 1,
+    clientX: px, clientY: py, bubbles: true, cancelable: true,
+  }));
+  let sent = 0;
+  if (kind === 'drag') pointer('pointerdown', x, y - 120 + 120);
+  const timer = setInterval(() => {
+    const t = performance.now() - began;
+    if (t >= ms) {
+      clearInterval(timer);
+      if (kind === 'drag') pointer('pointerup', x, y);
+      done(sent);
+      return;
+    }
+    sent += 1;
+    if (kind === 'wheel') {
+      const deltaY = Math.floor(t / 500) % 2 === 0 ? -12 : 10;
+      map.dispatchEvent(new WheelEvent('wheel', { deltaY, clientX: x, clientY: y, bubbles: true, cancelable: true }));
+    } else {
+      const s = t / 1000;
+      pointer('pointermove', x + 120 * Math.sin(s * 3), y - 120 + 120 * Math.cos(s * 3));
+    }
+  }, 4);
+}), { kind, ms: GESTURE_MS, x: centre.x, y: centre.y });
+
 /** Frames and blits per second between two readings of the counters, as a printable line. */
 function rates(what, a, b) {
   const s = (b.at - a.at) / 1000;
@@ -84,22 +117,24 @@ test('zooming and panning a 100,000-particle map redraws it (frames/s printed)',
   const box = await map.boundingBox();
   const centre = { x: box.x + box.width / 2, y: box.y + box.height * 0.6 };
 
-  // The wheel: in, then out, then in again, a notch at a time, for about two seconds.
+  // Input faster than frames: events are dispatched in the page every 4 ms (driven from here,
+  // each would wait for a round trip through the browser, a few per frame at most). One real
+  // wheel notch and one real drag first, so that the browser's own input reaches the map too.
   await page.mouse.move(centre.x, centre.y);
+  await page.mouse.wheel(0, -40);
+  await page.mouse.down();
+  await page.mouse.move(centre.x + 5, centre.y + 5, { steps: 3 });
+  await page.mouse.up();
   await settle(page);
+
+  // The wheel: in, then out, by turns every half second, for about two seconds.
   const zoomBefore = await page.evaluate(() => window.sonarmap.zoom());
   const z0 = await counts(page);
-  const began = Date.now();
-  let notches = 0;
-  while (Date.now() - began < GESTURE_MS) {
-    const phase = Math.floor((Date.now() - began) / 500) % 2;
-    await page.mouse.wheel(0, phase === 0 ? -12 : 10);
-    notches += 1;
-  }
+  const notches = await gesture(page, 'wheel', centre);
   const z1 = await counts(page);
   await settle(page);
   const zoomAfter = await page.evaluate(() => window.sonarmap.zoom());
-  const wheel = rates(`zoom (${notches} wheel notches)`, z0, z1);
+  const wheel = rates(`zoom (${notches} wheel events)`, z0, z1);
   console.log(wheel.line);
   assert.ok(wheel.frames > 0, 'frames came while zooming');
   assert.ok(wheel.blits > 0, 'the map was redrawn while zooming');
@@ -108,16 +143,8 @@ test('zooming and panning a 100,000-particle map redraws it (frames/s printed)',
   // The drag: round a circle of 120 px, for about two seconds.
   const before = await canvasSummary(page);
   const p0 = await counts(page);
-  await page.mouse.down();
-  const dragBegan = Date.now();
-  let moves = 0;
-  while (Date.now() - dragBegan < GESTURE_MS) {
-    const t = (Date.now() - dragBegan) / 1000;
-    await page.mouse.move(centre.x + 120 * Math.sin(t * 3), centre.y - 120 + 120 * Math.cos(t * 3));
-    moves += 1;
-  }
+  const moves = await gesture(page, 'drag', centre);
   const p1 = await counts(page);
-  await page.mouse.up();
   await settle(page);
   const pan = rates(`pan (${moves} pointer moves)`, p0, p1);
   console.log(pan.line);

@@ -45,7 +45,6 @@ use tiny_skia::Pixmap;
 use font::Anchor;
 use sonarmap_core::analysis::{Analysis, Group};
 use sonarmap_core::geometry::Point;
-use sonarmap_core::reading::Particle;
 pub use view::{View, ViewAdjust};
 
 /// Which sweeps a map shows: the live view's persistence.
@@ -292,19 +291,24 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
     if let Some(beam) = layers.beam.or(live_beam).filter(|_| layers.beam_cone) {
         out.push(beam_mark(view, &beam));
     }
-    let coloured_groups = colour_particles(&visible, explained, layers.raw);
+    let coloured_groups = colour_particles(view, &visible, explained, layers.raw);
     // The detection lines, one fan per vantage point (the last: the view's sensor), under all
     // the particles.
     if layers.lines {
         out.extend(detection_fans(view, &origins, &coloured_groups));
     }
-    for (coloured, opacity) in &coloured_groups {
-        let opacity = *opacity;
-        if layers.particles {
-            for_each_colour(coloured, |colour, pts| {
-                let centres = pts.iter().map(|p| view.to_px(p.pos)).collect();
-                out.push(Mark::Discs { centres, radius: 2.2 * d, colour, alpha: opacity, filled: true, outline: None });
-            });
+    if layers.particles {
+        for group in &coloured_groups {
+            for (colour, centres) in by_colour(group) {
+                out.push(Mark::Discs {
+                    centres,
+                    radius: 2.2 * d,
+                    colour,
+                    alpha: group.opacity,
+                    filled: true,
+                    outline: None,
+                });
+            }
         }
     }
 
@@ -378,20 +382,25 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
     out
 }
 
-/// A visible group's particles with their colours, and the group's opacity.
-type Coloured<'a> = (Vec<(&'a Particle, [u8; 4])>, f32);
+/// A visible group's particles where they land on the canvas, with their colours and vantage
+/// points (each particle read once a frame: a hundred thousand of them are megabytes), and the
+/// group's opacity.
+struct Coloured {
+    px: Vec<(f32, f32)>,
+    colours: Vec<[u8; 4]>,
+    vantages: Vec<u32>,
+    opacity: f32,
+}
 
-/// Every visible particle's colour, group by group: its shown cluster's, or grey (`raw`: all in
-/// the label colour); in the group `explained` (its clustering shown up to a step, at a
-/// threshold), the clusters made so far.
-// Inlined into `marks_over`, as is `detection_fans` (called once a frame): on their own, building
-// a hundred thousand rays measured a tenth slower natively.
-#[inline(always)]
-fn colour_particles<'a>(
-    visible: &[(&'a Group, f32)],
+/// Every visible particle's place and colour, group by group: its shown cluster's colour, or
+/// grey (`raw`: all in the label colour); in the group `explained` (its clustering shown up to a
+/// step, at a threshold), the clusters made so far.
+fn colour_particles(
+    view: &View,
+    visible: &[(&Group, f32)],
     explained: Option<(&Group, usize, f64)>,
     raw: bool,
-) -> Vec<Coloured<'a>> {
+) -> Vec<Coloured> {
     let mut coloured_groups = Vec::with_capacity(visible.len());
     for &(g, opacity) in visible {
         // Each particle's colour: its shown cluster's, or grey.
@@ -406,34 +415,37 @@ fn colour_particles<'a>(
             _ => {
                 for c in g.clusters.iter().filter(|c| c.shown && !raw) {
                     for &m in &c.members {
-                        colours[m as usize] = style::cluster_colour(c.id);
+                        if let Some(slot) = colours.get_mut(m as usize) {
+                            *slot = style::cluster_colour(c.id);
+                        }
                     }
                 }
             }
         }
-        let coloured: Vec<(&Particle, [u8; 4])> = g.particles.iter().zip(colours).collect();
-        coloured_groups.push((coloured, opacity));
+        let px = g.particles.iter().map(|p| view.to_px(p.pos)).collect();
+        let vantages = g.particles.iter().map(|p| p.vantage).collect();
+        coloured_groups.push(Coloured { px, colours, vantages, opacity });
     }
     coloured_groups
 }
 
 /// The detection lines of the coloured particles, one fan per vantage point at `origins` (the
 /// last: the view's sensor, for particles of no known vantage point).
-#[inline(always)]
 fn detection_fans(view: &View, origins: &[(f32, f32)], coloured_groups: &[Coloured]) -> Vec<Mark> {
     // Each fan's size first: a hundred thousand rays pushed one by one would be copied
     // over and over as their vector grows.
     let mut sizes = vec![0usize; origins.len() + 1];
-    for (coloured, _) in coloured_groups {
-        for (p, _) in coloured {
-            sizes[(p.vantage as usize).min(origins.len())] += 1;
+    for g in coloured_groups {
+        for &v in &g.vantages {
+            sizes[(v as usize).min(origins.len())] += 1;
         }
     }
     let mut fans: Vec<Vec<Ray>> = sizes.into_iter().map(Vec::with_capacity).collect();
-    for (coloured, opacity) in coloured_groups {
-        for &(p, colour) in coloured {
-            let k = (p.vantage as usize).min(origins.len());
-            fans[k].push(Ray { end: view.to_px(p.pos), colour, alpha: 0.28 * opacity });
+    for g in coloured_groups {
+        let alpha = 0.28 * g.opacity;
+        for ((&end, &colour), &v) in g.px.iter().zip(&g.colours).zip(&g.vantages) {
+            let k = (v as usize).min(origins.len());
+            fans[k].push(Ray { end, colour, alpha });
         }
     }
     let width = view.dpr;
@@ -532,18 +544,20 @@ fn beam_mark(view: &View, beam: &Beam) -> Mark {
     Mark::Lines { paths: vec![outline], colour: style::SWEEP, alpha: 0.7, width: 1.5 * view.dpr }
 }
 
-/// Calls `draw` once per distinct colour with that colour's particles (keeps paths few and big).
-fn for_each_colour<'a>(points: &[(&'a Particle, [u8; 4])], mut draw: impl FnMut([u8; 4], &[&'a Particle])) {
-    let mut by_colour: Vec<([u8; 4], Vec<&'a Particle>)> = Vec::new();
-    for &(p, c) in points {
-        match by_colour.iter_mut().find(|(k, _)| *k == c) {
-            Some((_, v)) => v.push(p),
-            None => by_colour.push((c, vec![p])),
+/// Particle centres in one colour.
+type Painted = ([u8; 4], Vec<(f32, f32)>);
+
+/// A group's particle centres by colour, in the order the colours first appear (keeps marks
+/// few and big).
+fn by_colour(group: &Coloured) -> Vec<Painted> {
+    let mut out: Vec<Painted> = Vec::new();
+    for (&at, &c) in group.px.iter().zip(&group.colours) {
+        match out.iter_mut().find(|(k, _)| *k == c) {
+            Some((_, v)) => v.push(at),
+            None => out.push((c, vec![at])),
         }
     }
-    for (c, pts) in &by_colour {
-        draw(*c, pts);
-    }
+    out
 }
 
 /// The polar grid: range rings labelled in cm and bearing spokes every 30°.

@@ -9,7 +9,7 @@
 //! as [`crate::stamp`] does; the opacities are those of [`crate::disc::discs`]'s per-pixel formula
 //! for that centre.
 
-use crate::blend::{blend_run, lesser, Canvas, Packed};
+use crate::blend::{blend_run, lesser, Canvas, Packed, RUN};
 
 /// Discs reaching at most this many pixels from their centre's are drawn from masks (every
 /// centroid: their radius is capped at 24 CSS px); bigger ones row by row.
@@ -104,13 +104,16 @@ fn make(key: Key) -> Look {
                 let (Some(first), Some(last)) = (cover.iter().position(inked), cover.iter().rposition(inked)) else {
                     continue;
                 };
-                let span = &cover[first..=last];
-                bytes += span.len() * 4 + std::mem::size_of::<Row>();
+                // Whole blocks of pixels (the ones past the ink paint nothing): no pixel-by-pixel
+                // tail for `blend_run`.
+                let len = (last - first + RUN) / RUN * RUN;
+                let span = (first..first + len).map(|i| cover.get(i).copied().unwrap_or((0, 0)));
+                bytes += len * 4 + std::mem::size_of::<Row>();
                 rows.push(Row {
                     dy,
                     dx: first as i32 - reach,
-                    fill: span.iter().map(|c| c.0).collect(),
-                    ring: if width.is_some() { span.iter().map(|c| c.1).collect() } else { Vec::new() },
+                    fill: span.clone().map(|c| c.0).collect(),
+                    ring: if width.is_some() { span.map(|c| c.1).collect() } else { Vec::new() },
                 });
             }
             rows

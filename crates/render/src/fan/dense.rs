@@ -32,11 +32,22 @@ const MAX_CELLS: f32 = 0.3e6;
 /// (zooming, panning, resizing); a new sweep or a slider reuses them. The other buffers are
 /// reused for their memory only (a fresh table is fresh pages to fault in, every frame). What
 /// the cache holds never changes the pixels: a fresh one draws the same fan.
+///
+/// It also keeps the last fan's sampled opacities, with what they were worked out from (the
+/// canvas size, the origin, the line width and every ray's end and opacity, but not its colour,
+/// which a density does not show): a frame that draws the same fan again (the pointer
+/// highlighting a cluster, a slider that re-colours the particles) only blends them.
 #[derive(Clone, Default)]
 pub(crate) struct FanCache {
     /// Canvas width and height, origin x and y (their bits) of [`Self::places`].
     view: [u32; 4],
     places: Vec<Place>,
+    /// Canvas width and height, origin x and y, line width (their bits) of [`Self::samples`].
+    drawn_view: Option<[u32; 5]>,
+    /// The rays of [`Self::samples`]: their ends' and opacities' bits.
+    drawn: Vec<[u32; 3]>,
+    /// The last fan's opacities (1/256ths), sample row by sample row.
+    samples: Vec<u32>,
     polar: Vec<(f32, f32, u32)>,
     table: Vec<u32>,
     /// Opacity by optical depth (see [`LUT_STEP`]), made once.
@@ -146,20 +157,36 @@ impl Frame {
 /// The density drawing of [`crate::fan::fan`], keeping its tables in `cache`.
 pub(crate) fn density(c: &mut Canvas, origin: (f32, f32), rays: &[Ray], width: f32, cache: &mut FanCache) {
     let Some(frame) = Frame::new(c, origin) else { return };
-    let FanCache { view, places, polar, table, lut } = cache;
-    let Some(reach) = to_polar(&frame, rays, width, polar) else { return };
-    let bins = fill_table(&frame, polar, reach, table);
     let columns = (frame.w as usize) / 2 + 2;
     let sample_rows = (frame.h as usize).div_ceil(2) + 1;
-    let key = [frame.w as u32, frame.h as u32, origin.0.to_bits(), origin.1.to_bits()];
-    if *view != key || places.len() != sample_rows * columns {
-        find_places(&frame, columns, sample_rows, places);
-        *view = key;
+    let drawn_view = [frame.w as u32, frame.h as u32, origin.0.to_bits(), origin.1.to_bits(), width.to_bits()];
+    let bits = |r: &Ray| [r.end.0.to_bits(), r.end.1.to_bits(), r.alpha.to_bits()];
+    let same = cache.drawn_view == Some(drawn_view)
+        && cache.drawn.len() == rays.len()
+        && cache.drawn.iter().zip(rays).all(|(d, r)| *d == bits(r));
+    if !same {
+        cache.drawn_view = None;
+        let FanCache { view, places, polar, table, lut, samples, .. } = &mut *cache;
+        let Some(reach) = to_polar(&frame, rays, width, polar) else { return };
+        let bins = fill_table(&frame, polar, reach, table);
+        let key = [frame.w as u32, frame.h as u32, origin.0.to_bits(), origin.1.to_bits()];
+        if *view != key || places.len() != sample_rows * columns {
+            find_places(&frame, columns, sample_rows, places);
+            *view = key;
+        }
+        if lut.len() != LUT_LEN {
+            *lut = (0..LUT_LEN).map(|k| ((1.0 - (-(k as f32) / LUT_STEP).exp()) * 256.0).round() as u32).collect();
+        }
+        sample_density(&frame, &bins, table, places, lut, samples);
+        cache.drawn.clear();
+        cache.drawn.extend(rays.iter().map(bits));
+        cache.drawn_view = Some(drawn_view);
     }
-    if lut.len() != LUT_LEN {
-        *lut = (0..LUT_LEN).map(|k| ((1.0 - (-(k as f32) / LUT_STEP).exp()) * 256.0).round() as u32).collect();
-    }
-    blend_density(c, &frame, &bins, table, places, lut, columns);
+    let samples = &cache.samples;
+    blend_samples(c, Packed::of(DENSE_COLOUR), columns, |sy, out| {
+        out.clear();
+        out.extend_from_slice(&samples[sy * columns..(sy + 1) * columns]);
+    });
 }
 
 /// The rays in polar form (bearing, length, optical depth) into `polar`, and the span they
@@ -298,17 +325,9 @@ fn find_places(frame: &Frame, columns: usize, sample_rows: usize, places: &mut V
     }
 }
 
-/// Reads each sample's opacity from the summed `table` and blends the fan's colour at those
-/// opacities over the canvas.
-fn blend_density(
-    c: &mut Canvas,
-    frame: &Frame,
-    bins: &Bins,
-    table: &[u32],
-    places: &[Place],
-    lut: &[u32],
-    columns: usize,
-) {
+/// Reads each sample's opacity (1/256ths) from the summed `table` into `samples`, sample row by
+/// sample row.
+fn sample_density(frame: &Frame, bins: &Bins, table: &[u32], places: &[Place], lut: &[u32], samples: &mut Vec<u32>) {
     let &Bins { lo, bins, per_bin, rows, step, stride, scale } = bins;
     let near = frame.near;
     let to_lut = LUT_STEP * scale as f32 / DEPTH_UNIT;
@@ -335,19 +354,16 @@ fn blend_density(
         let (pi, pj) = (row[i + 1].wrapping_sub(row[i]), row[j + 1].wrapping_sub(row[j]));
         0.5 * (row[j].wrapping_sub(row[i]) as f32 + fq * pj as f32 - fp * pi as f32)
     };
-    // Opacity (in 1/256ths) is sampled, and interpolated between samples.
-    let sample_row = |sy: usize, out: &mut Vec<u32>| {
-        out.clear();
-        out.extend(places[sy * columns..(sy + 1) * columns].iter().map(|p| {
-            let depth = depth_of(p);
-            if depth <= 0.5 {
-                0
-            } else {
-                lut[((depth * to_lut + 0.5) as usize).min(LUT_LEN - 1)]
-            }
-        }));
-    };
-    blend_samples(c, Packed::of(DENSE_COLOUR), columns, sample_row);
+    // Opacity (in 1/256ths) is sampled here, and interpolated between samples when blended.
+    samples.clear();
+    samples.extend(places.iter().map(|p| {
+        let depth = depth_of(p);
+        if depth <= 0.5 {
+            0
+        } else {
+            lut[((depth * to_lut + 0.5) as usize).min(LUT_LEN - 1)]
+        }
+    }));
 }
 
 /// Blends `src` over the canvas at the opacities sampled every other pixel each way by
@@ -476,5 +492,19 @@ mod tests {
         // A clone carries the kept places and draws the same.
         let mut copy = cache.clone();
         assert!(draw(160, (60.0, 110.0), &mut copy).data() == moved.data());
+        // Other rays in the same view are drawn anew, not from the last fan's samples; the same
+        // rays in other colours are the same density.
+        let mut other = many.clone();
+        other[7].end.0 += 3.0;
+        other[9].alpha = 0.2;
+        let mut pm = canvas(160, 120);
+        fan(&mut pm, (60.0, 110.0), &other, 1.0, &mut cache);
+        let mut fresh = canvas(160, 120);
+        fan(&mut fresh, (60.0, 110.0), &other, 1.0, &mut FanCache::default());
+        assert!(pm.data() == fresh.data() && pm.data() != moved.data());
+        let recoloured: Vec<Ray> = many.iter().map(|r| Ray { colour: [9, 9, 9, 255], ..*r }).collect();
+        let mut pm = canvas(160, 120);
+        fan(&mut pm, (60.0, 110.0), &recoloured, 1.0, &mut cache);
+        assert!(pm.data() == moved.data());
     }
 }
