@@ -1,22 +1,58 @@
 //! Discs: the particles (by the hundred thousand), the centroids and the rings that mark a
 //! highlight, anti-aliased from each pixel's distance to the centre and blended source-over.
 //!
-//! Discs up to [`MAX_DISC_RADIUS`] are drawn here, row by row; many small ones of one size are
-//! stamped from precomputed masks instead ([`crate::stamp`]). Bigger ones (a centroid when
-//! zoomed far in) go to [`crate::stroke`].
+//! Discs up to [`MAX_DISC_RADIUS`] are drawn here: marks of small ones stamped
+//! ([`crate::stamp`]), single ones from coverage masks ([`crate::mask`]), both kept by the
+//! [`crate::Rasterizer`]; the per-pixel formula row by row ([`discs`], tests only) is the
+//! reference they are tested against. Bigger ones (a centroid when zoomed far in) go to
+//! [`crate::stroke`].
 
 use tiny_skia::Pixmap;
 
-use crate::blend::{blend_run, lesser, Canvas, Packed};
-use crate::mask::{mask_discs, Masks, MAX_MASK_REACH};
-use crate::stamp::{stamp_discs, Stamps, KEPT_STAMP_AFTER, MAX_STAMP_REACH, STAMP_AFTER};
+use crate::blend::Canvas;
+#[cfg(test)]
+use crate::blend::{blend_run, lesser, Packed};
+use crate::mask::{mask_discs, Masks};
+#[cfg(test)]
+use crate::stamp::STAMP_AFTER;
+use crate::stamp::{stamp_discs, Stamps, KEPT_STAMP_AFTER, MAX_STAMP_REACH};
 
 /// Discs up to this radius (device px) take the fast path (particles, centroids, rings).
 pub(crate) const MAX_DISC_RADIUS: f32 = 40.0;
 
-/// Stamps anti-aliased discs of `radius` device px (≤ [`MAX_DISC_RADIUS`]): filled with
-/// `colour` if `filled`, then ringed with `outline` (colour, width) if given, as tiny-skia
-/// strokes an outline: centred on the rim.
+/// Anti-aliased discs of `radius` device px (≤ [`MAX_DISC_RADIUS`]): filled with `colour` if
+/// `filled`, then ringed with `outline` (colour, width) if given, as tiny-skia strokes an
+/// outline: centred on the rim. Marks of a few small discs (particles) are stamped, the others
+/// (centroids, rings) drawn from masks, both kept in `kept` (making a look's stamps or masks is
+/// paid once, not per mark).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn discs_kept(
+    pixmap: &mut Pixmap,
+    (stamps, masks): (&mut Stamps, &mut Masks),
+    centres: &[(f32, f32)],
+    radius: f32,
+    colour: [u8; 4],
+    alpha: f32,
+    filled: bool,
+    outline: Option<([u8; 4], f32)>,
+) {
+    let (w, h) = (pixmap.width() as i32, pixmap.height() as i32);
+    let mut c = Canvas { data: pixmap.data_mut(), w, h };
+    let reach = reach(radius, outline);
+    if centres.len() >= KEPT_STAMP_AFTER && reach <= MAX_STAMP_REACH {
+        stamp_discs(&mut c, Some(stamps), centres, radius, colour, alpha, filled, outline, reach);
+    } else {
+        mask_discs(&mut c, masks, centres, radius, colour, alpha, filled, outline, reach);
+    }
+}
+
+/// How many pixels a disc reaches from its centre's.
+fn reach(radius: f32, outline: Option<([u8; 4], f32)>) -> i32 {
+    (radius + outline.map_or(0.0, |(_, w)| w / 2.0) + 1.0).ceil() as i32
+}
+
+/// The discs of [`discs_kept`] without kept stamps or masks, by the per-pixel formula row by
+/// row (many small ones stamped): the reference the kept paths are tested against.
 #[cfg(test)]
 pub(crate) fn discs(
     pixmap: &mut Pixmap,
@@ -27,38 +63,12 @@ pub(crate) fn discs(
     filled: bool,
     outline: Option<([u8; 4], f32)>,
 ) {
-    discs_kept(pixmap, None, centres, radius, colour, alpha, filled, outline);
-}
-
-/// [`discs`], with the stamps and masks kept in `kept` if given: then marks of a few small
-/// discs are stamped too, and single discs (centroids) drawn from masks (making a look's
-/// stamps or masks is paid once, not per mark).
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn discs_kept(
-    pixmap: &mut Pixmap,
-    kept: Option<(&mut Stamps, &mut Masks)>,
-    centres: &[(f32, f32)],
-    radius: f32,
-    colour: [u8; 4],
-    alpha: f32,
-    filled: bool,
-    outline: Option<([u8; 4], f32)>,
-) {
     let (w, h) = (pixmap.width() as i32, pixmap.height() as i32);
     let mut c = Canvas { data: pixmap.data_mut(), w, h };
     let ring = outline.map_or(0.0, |(_, w)| w / 2.0);
-    let reach = (radius + ring + 1.0).ceil() as i32;
-    match kept {
-        Some((stamps, _)) if centres.len() >= KEPT_STAMP_AFTER && reach <= MAX_STAMP_REACH => {
-            return stamp_discs(&mut c, Some(stamps), centres, radius, colour, alpha, filled, outline, reach);
-        }
-        Some((_, masks)) if reach <= MAX_MASK_REACH => {
-            return mask_discs(&mut c, masks, centres, radius, colour, alpha, filled, outline, reach);
-        }
-        None if centres.len() >= STAMP_AFTER && reach <= MAX_STAMP_REACH => {
-            return stamp_discs(&mut c, None, centres, radius, colour, alpha, filled, outline, reach);
-        }
-        _ => {}
+    let reach = reach(radius, outline);
+    if centres.len() >= STAMP_AFTER && reach <= MAX_STAMP_REACH {
+        return stamp_discs(&mut c, None, centres, radius, colour, alpha, filled, outline, reach);
     }
     // Row by row: the opacities of the row's pixels the disc reaches, then the fill and the
     // ring blended over them (each pixel gets its fill, then its ring, as one by one would).

@@ -44,6 +44,7 @@ pub(crate) fn keep_share(px: &mut [u8; 16], keep: &[u16; 16], share: &[u16; 16])
 /// pixel's column, the centre's x and the row's offset from it, `(radius, alpha, filled,
 /// ring width)` the disc's. Returns how many pixels it did (a multiple of four; the caller
 /// does the rest).
+#[cfg(test)]
 pub(crate) fn disc_row(
     fills: &mut [u16],
     rings: &mut [u16],

@@ -11,13 +11,13 @@
 
 use crate::blend::{blend_run, lesser, Canvas, Packed, RUN};
 
-/// Discs reaching at most this many pixels from their centre's are drawn from masks (every
-/// centroid: their radius is capped at 24 CSS px); bigger ones row by row.
-pub(crate) const MAX_MASK_REACH: i32 = 32;
 /// Sub-pixel positions per axis.
 const SUBPIXEL: usize = 4;
-/// The masks kept at most, in bytes (the least recently used are dropped past it).
-const KEPT_BYTES: usize = 4 << 20;
+/// How many looks' masks are kept at most (the oldest are dropped past it): a
+/// map's centroids have a few dozen radii. A look is 16 masks of at most 2·reach + 1 rows of
+/// as many pixels (rounded up to whole blocks), 4 bytes a pixel (fill and ring): for a centroid
+/// of 24 px (reach 26), at most 53 × 56 × 4 × 16 B = 190 kB; for one of 8 px, 29 kB.
+const KEPT_LOOKS: usize = 48;
 
 /// What a mask depends on: radius, opacity, filled, outline width (their bits), and reach.
 type Key = (u32, u32, bool, Option<u32>, i32);
@@ -35,14 +35,13 @@ struct Row {
 struct Look {
     key: Key,
     masks: Vec<Vec<Row>>,
-    bytes: usize,
 }
 
 /// The discs' masks of the looks last drawn, kept between marks and frames. A mask depends only
 /// on its look, so it stays valid for ever: what is kept never changes the pixels.
 #[derive(Default)]
 pub(crate) struct Masks {
-    /// Most recently used last.
+    /// Most recently made last.
     kept: Vec<Look>,
 }
 
@@ -61,18 +60,17 @@ impl Masks {
 
     /// The masks of `key`, made if need be.
     fn of(&mut self, key: Key) -> &Look {
-        if let Some(at) = self.kept.iter().position(|l| l.key == key) {
-            let l = self.kept.remove(at);
-            self.kept.push(l);
-        } else {
-            let look = make(key);
-            let mut total: usize = self.kept.iter().map(|l| l.bytes).sum::<usize>() + look.bytes;
-            while total > KEPT_BYTES && !self.kept.is_empty() {
-                total -= self.kept.remove(0).bytes;
+        let at = match self.kept.iter().position(|l| l.key == key) {
+            Some(at) => at,
+            None => {
+                if self.kept.len() >= KEPT_LOOKS {
+                    self.kept.remove(0);
+                }
+                self.kept.push(make(key));
+                self.kept.len() - 1
             }
-            self.kept.push(look);
-        }
-        &self.kept[self.kept.len() - 1]
+        };
+        &self.kept[at]
     }
 }
 
@@ -81,7 +79,6 @@ fn make(key: Key) -> Look {
     let (radius, alpha, filled, width, reach) = key;
     let (radius, alpha, width) = (f32::from_bits(radius), f32::from_bits(alpha), width.map(f32::from_bits));
     let quantise = |a: f32| (lesser(a, 1.0) * 256.0) as u16;
-    let mut bytes = 0;
     let masks = (0..SUBPIXEL * SUBPIXEL)
         .map(|k| {
             let fx = ((k % SUBPIXEL) as f32 + 0.5) / SUBPIXEL as f32;
@@ -108,7 +105,6 @@ fn make(key: Key) -> Look {
                 // tail for `blend_run`.
                 let len = (last - first + RUN) / RUN * RUN;
                 let span = (first..first + len).map(|i| cover.get(i).copied().unwrap_or((0, 0)));
-                bytes += len * 4 + std::mem::size_of::<Row>();
                 rows.push(Row {
                     dy,
                     dx: first as i32 - reach,
@@ -119,11 +115,11 @@ fn make(key: Key) -> Look {
             rows
         })
         .collect();
-    Look { key, masks, bytes }
+    Look { key, masks }
 }
 
-/// Draws discs of `radius` (reaching `reach` ≤ [`MAX_MASK_REACH`] pixels from their centre's)
-/// from the masks of `kept`: filled with `colour` if `filled`, then ringed with `outline`.
+/// Draws discs of `radius` (reaching `reach` pixels from their centre's) from the masks of
+/// `kept`: filled with `colour` if `filled`, then ringed with `outline`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn mask_discs(
     c: &mut Canvas,

@@ -35,7 +35,7 @@ use crate::{blend, disc, fan, marks, stroke, style, wu, Layers, Mark, View};
 ///   the looks last drawn: valid for ever, like the glyph patches. Because they are kept, a
 ///   mark of as few as two particles is stamped (a fresh `Rasterizer` stamps it too).
 /// - single discs' (centroids') coverage masks at each sub-pixel position, for the radii,
-///   opacities and outline widths last drawn (up to a few MB): valid for ever too; a clone
+///   opacities and outline widths last drawn (48 of them): valid for ever too; a clone
 ///   starts without them.
 ///
 /// None of it changes the pixels: a fresh `Rasterizer` draws every frame exactly as a used one
@@ -86,7 +86,7 @@ impl Rasterizer {
             }
             Mark::Fan { origin, rays, width } => fan::fan(pixmap, *origin, rays, *width, &mut self.fan),
             Mark::Discs { centres, radius, colour, alpha, filled, outline } if *radius <= MAX_DISC_RADIUS => {
-                let kept = Some((&mut self.stamps, &mut self.masks));
+                let kept = (&mut self.stamps, &mut self.masks);
                 disc::discs_kept(pixmap, kept, centres, *radius, *colour, *alpha, *filled, *outline);
             }
             Mark::Lines { paths, colour, alpha, width } => {

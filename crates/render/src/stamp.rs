@@ -15,9 +15,11 @@
 
 use crate::blend::{mix, Canvas, Packed, RUN};
 
-/// Discs are stamped from precomputed masks when there are at least this many of one size.
+/// Without kept stamps, discs are stamped when there are at least this many of one size (the
+/// tests' reference, [`crate::disc::discs`]).
+#[cfg(test)]
 pub(crate) const STAMP_AFTER: usize = 32;
-/// ... or at least this many when the stamps are kept between marks ([`Stamps`]).
+/// With kept stamps ([`Stamps`]), marks of at least this many discs are stamped.
 pub(crate) const KEPT_STAMP_AFTER: usize = 2;
 /// How many looks' stamps [`Stamps`] keeps (the most recently used).
 const KEPT_LOOKS: usize = 24;
@@ -331,12 +333,20 @@ fn stamp_one(c: &mut Canvas, stamp: &[Block], (ix, iy): (i32, i32), reach: i32) 
     }
 }
 
-/// Sorts `keys`: a comparison sort for a few, [`radix_sort`] for many.
+/// Sorts `keys`: by insertion for a few (a sweep's particles of one colour: a radix sort's
+/// tables would cost more than the sort), by [`radix_sort`] for many.
 fn sort_keys(keys: &mut Vec<u32>) {
-    if keys.len() < 1024 {
-        keys.sort_unstable();
-    } else {
-        radix_sort(keys);
+    if keys.len() >= 256 {
+        return radix_sort(keys);
+    }
+    for i in 1..keys.len() {
+        let k = keys[i];
+        let mut j = i;
+        while j > 0 && keys[j - 1] > k {
+            keys[j] = keys[j - 1];
+            j -= 1;
+        }
+        keys[j] = k;
     }
 }
 
@@ -369,6 +379,17 @@ mod tests {
     use super::*;
     use crate::disc::discs;
     use crate::testing::{at, canvas, red_ink};
+
+    #[test]
+    fn the_keys_are_sorted_few_or_many() {
+        for n in [0, 1, 2, 7, 255, 256, 3000] {
+            let mut keys: Vec<u32> = (0..n as u32).map(|k| k.wrapping_mul(2_654_435_761) >> 7).collect();
+            let mut expected = keys.clone();
+            expected.sort_unstable();
+            sort_keys(&mut keys);
+            assert_eq!(keys, expected, "{n} keys");
+        }
+    }
 
     #[test]
     fn the_radix_sort_sorts() {

@@ -48,6 +48,8 @@ pub struct Frames {
 
 /// Everything the table, the status line, the controls, the timeline and the ground-truth panel
 /// show, less the map's zoom and pan: while it stays the same, a draw leaves them as they are.
+/// (The timeline's sweep count, scope and poses are not compared on their own: the status
+/// counts the sweeps, and changing the scope or a pose re-analyses, which moves the rows.)
 #[derive(PartialEq)]
 struct Shown {
     rows: Vec<sonarmap_core::export::ClusterRow>,
@@ -55,10 +57,7 @@ struct Shown {
     source: String,
     layers: sonarmap_render::Layers,
     preferences: sonarmap_state::preferences::Preferences,
-    sweeps: usize,
-    scope: sonarmap_core::analysis::Scope,
-    spans: Vec<sonarmap_core::pose::PoseSpan>,
-    truth: Vec<sonarmap_core::truth::TrueObject>,
+    truth: Option<[sonarmap_core::truth::TruthReport; 3]>,
 }
 
 impl Shown {
@@ -72,10 +71,7 @@ impl Shown {
             source: session.source_line(),
             layers: session.layers(),
             preferences,
-            sweeps: session.sweep_count(),
-            scope: session.analysis().scope(),
-            spans: session.analysis().spans().to_vec(),
-            truth: session.truth().to_vec(),
+            truth: session.truth_reports(),
         }
     }
 }
