@@ -395,7 +395,8 @@ pub fn quick_pair(dialect: Dialect, bytes: &[u8]) -> Option<Unit> {
 }
 
 /// [`quick_pair`]'s two fields, without making a [`Unit`] of them: the decoder's path for the
-/// millions of data lines after the first.
+/// millions of data lines after the first. Never inlined: one copy serves both paths.
+#[inline(never)]
 pub fn quick_numbers(dialect: Dialect, bytes: &[u8]) -> Option<(f64, Value)> {
     if !matches!(dialect, Dialect::Auto | Dialect::Sonarmap | Dialect::Lines) {
         return None;
