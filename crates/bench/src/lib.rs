@@ -7,6 +7,8 @@
 //! the caller (the core reads no clock) and returns lines of figures; nothing is asserted — the
 //! machine is shared and noisy, so compare ratios within one run.
 
+pub mod floors;
+
 use std::hint::black_box;
 
 use sonarmap_core::analysis::{Analysis, Scope};
@@ -125,8 +127,15 @@ pub fn run_with(now_ms: &dyn Fn() -> f64, size: Size, floor: &mut Floor, say: &m
         let t = median_ms(now_ms, 5, || {
             black_box(Log::from_bytes(black_box(text.as_bytes())));
         });
+        let least = median_ms(now_ms, 5, || {
+            black_box(floors::split_and_parse(black_box(&text)));
+        });
         let mb = text.len() as f64 / 1e6;
-        say(format!("decode  {sweeps:>5} sweeps  {mb:>6.2} MB  {t:>8.2} ms  {:>7.1} MB/s", mb / (t / 1e3)));
+        say(format!(
+            "decode  {sweeps:>5} sweeps  {mb:>6.2} MB  {t:>8.2} ms  {:>7.1} MB/s  (floor, split and parse: {least:.2} ms; {:.2}x)",
+            mb / (t / 1e3),
+            t / least
+        ));
     }
 
     let log = Log::from_bytes(sonar_log(1000, 9).as_bytes());
@@ -150,10 +159,17 @@ pub fn run_with(now_ms: &dyn Fn() -> f64, size: Size, floor: &mut Floor, say: &m
                 black_box(cluster::cluster(&g.particles, &sweep_params));
             }
         });
+        let t_cm = sweep_params.threshold_cm();
+        let least = median_ms(now_ms, 3, || {
+            for g in analysis.groups() {
+                black_box(floors::chain_pass(&g.particles, t_cm));
+            }
+        });
         say(format!(
-            "sweep method  {particles:>9} particles  {:>6} sweeps  {t:>9.2} ms  {:>6.1} ns/particle",
+            "sweep method  {particles:>9} particles  {:>6} sweeps  {t:>9.2} ms  {:>6.1} ns/particle  (floor, one compare a particle: {least:.2} ms; {:.1}x)",
             analysis.groups().len(),
-            t * 1e6 / particles as f64
+            t * 1e6 / particles as f64,
+            t / least
         ));
     }
 
@@ -169,19 +185,33 @@ pub fn run_with(now_ms: &dyn Fn() -> f64, size: Size, floor: &mut Floor, say: &m
         live.push_bytes(format!("{line}\n").as_bytes(), 1.0 + k as f64);
     }
     let per = (now_ms() - start) * 1e3 / lines.len() as f64;
-    say(format!("live   {particles} particles present: {per:.1} µs per new reading (incremental)"));
+    let mut decoder = floors::warmed_decoder(history.as_bytes());
+    let start = now_ms();
+    for line in &lines {
+        black_box(floors::decode_line(&mut decoder, format!("{line}\n").as_bytes()));
+    }
+    let least = (now_ms() - start) * 1e3 / lines.len() as f64;
+    say(format!(
+        "live   {particles} particles present: {per:.1} µs per new reading (incremental)  (floor, decoding it: {least:.2} µs; {:.0}x)",
+        per / least.max(1e-3)
+    ));
 
     for &n in sizes {
         let ps = accumulated(n, 11);
         for threshold in [10.0, 20.0] {
             let Ok(p) = Params::new(threshold, 1, Method::Linkage) else { continue };
             let mut clusters = 0;
-            let t = median_ms(now_ms, if n >= 1_000_000 { 3 } else { 5 }, || {
+            let runs = if n >= 1_000_000 { 3 } else { 5 };
+            let t = median_ms(now_ms, runs, || {
                 clusters = cluster::cluster(black_box(&ps), &p).len();
             });
+            let least = median_ms(now_ms, runs, || {
+                black_box(floors::sort_by_cell(black_box(&ps), threshold));
+            });
             say(format!(
-                "linkage  {n:>9} particles  t={threshold:>4} cm  {t:>9.2} ms  {:>6.1} ns/particle  {clusters} clusters",
-                t * 1e6 / n as f64
+                "linkage  {n:>9} particles  t={threshold:>4} cm  {t:>9.2} ms  {:>6.1} ns/particle  {clusters} clusters  (floor, cells sorted: {least:.2} ms; {:.1}x)",
+                t * 1e6 / n as f64,
+                t / least
             ));
         }
     }
