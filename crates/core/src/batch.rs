@@ -8,8 +8,11 @@
 //! checked when reading a batch back: a damaged batch is an error, never a panic.
 //!
 //! Layout (little-endian): `SMB1`, bytes read so far (u64), the stats (11 × u64), the format
-//! (u8), the dialect's name, the hello (u8 flag + string), the record count (u64), then each
-//! record as a kind byte and its fields. A reading takes 33 bytes.
+//! (u8), the dialect's name, the hello (u8 flag + string), the item count (u64), then each item
+//! as a kind byte and its fields: a record, or a *run* of readings on consecutive lines without
+//! times whose values are small (see [`crate::store`]), which takes 4 bytes a reading in the
+//! store's own form, so the worker writes it and the page appends it with no value read or
+//! checked (a reading on its own takes 33 bytes).
 
 use std::borrow::Cow;
 use std::fmt;
@@ -71,10 +74,18 @@ impl Batch {
         });
         put_str(&mut w, self.dialect.name());
         put_opt_str(&mut w, self.hello.as_deref());
-        put_u64(&mut w, self.records.len() as u64);
-        for r in &self.records {
-            put_record(&mut w, r);
+        let count_at = w.len();
+        put_u64(&mut w, 0);
+        let mut items = 0u64;
+        let mut k = 0;
+        while k < self.records.len() {
+            k += put_run(&mut w, &self.records[k..]).unwrap_or_else(|| {
+                put_record(&mut w, &self.records[k]);
+                1
+            });
+            items += 1;
         }
+        w[count_at..count_at + 8].copy_from_slice(&items.to_le_bytes());
         w
     }
 
@@ -118,22 +129,54 @@ impl Batch {
             return Err(r.fail("more records than bytes"));
         }
         let header = Batch { records: Vec::new(), stats: stats_from(s), format, dialect, hello, bytes_read };
-        Ok(Decoding { header, count: n as usize, left: n as usize, reader: r })
+        Ok(Decoding { header, count: n as usize, left: n as usize, reader: r, run: None })
     }
 }
 
-/// A batch being read: its header, then its records as an iterator. A damaged record ends it
-/// with an error; [`Decoding::finish`] checks that nothing follows the last record.
+/// A batch being read: its header, then its records as an iterator (or its items, runs of
+/// readings whole: [`Decoding::next_item`]). A damaged record ends it with an error;
+/// [`Decoding::finish`] checks that nothing follows the last record.
 pub struct Decoding<'a> {
     /// The batch's header (its `records` empty).
     pub header: Batch,
-    /// How many records it holds.
+    /// How many items (records and runs of readings) it holds.
     pub count: usize,
     left: usize,
     reader: Reader<'a>,
+    /// What is left of a run the record iterator is handing out: the next line, the pairs.
+    run: Option<(u64, &'a [u8])>,
 }
 
-impl Decoding<'_> {
+/// One item of a batch.
+#[derive(Debug, PartialEq)]
+pub enum Item<'a> {
+    /// A record.
+    Record(Record),
+    /// Readings on consecutive lines from `first_line`, without times, as small pairs (4 bytes
+    /// each: see [`crate::store::Readings`]).
+    Run {
+        /// The first reading's line.
+        first_line: u64,
+        /// The pairs, 4 bytes each.
+        pairs: &'a [u8],
+    },
+}
+
+impl<'a> Decoding<'a> {
+    /// The next item, or `None` after the last (or after damage, which it reports once).
+    pub fn next_item(&mut self) -> Option<Result<Item<'a>, BatchError>> {
+        if self.left == 0 {
+            return None;
+        }
+        self.left -= 1;
+        let item = self.reader.item();
+        if item.is_err() {
+            // Nothing after damage is read.
+            self.left = 0;
+        }
+        Some(item)
+    }
+
     /// After the last record: an error if bytes are left over or records are missing.
     pub fn finish(&self) -> Result<(), BatchError> {
         if self.left > 0 {
@@ -150,17 +193,53 @@ impl Iterator for Decoding<'_> {
     type Item = Result<Record, BatchError>;
 
     fn next(&mut self) -> Option<Self::Item> {
-        if self.left == 0 {
-            return None;
+        loop {
+            if let Some((line, pairs)) = self.run.take() {
+                if let Some((pair, rest)) = pairs.split_first_chunk::<4>() {
+                    let (a, b) = crate::store::small_values([
+                        u16::from_le_bytes([pair[0], pair[1]]),
+                        u16::from_le_bytes([pair[2], pair[3]]),
+                    ]);
+                    self.run = Some((line + 1, rest));
+                    return Some(Ok(Record::Reading(Reading::new(a, Some(b).filter(|b| !b.is_nan()), line))));
+                }
+            }
+            match self.next_item()? {
+                Ok(Item::Record(r)) => return Some(Ok(r)),
+                Ok(Item::Run { first_line, pairs }) => self.run = Some((first_line, pairs)),
+                Err(e) => return Some(Err(e)),
+            }
         }
-        self.left -= 1;
-        let r = self.reader.record();
-        if r.is_err() {
-            // Nothing after damage is read.
-            self.left = 0;
-        }
-        Some(r)
     }
+}
+
+/// The item kind of a run of readings.
+const RUN: u8 = 7;
+
+/// Writes the run of readings `records` starts with, if it starts with one (a reading without
+/// time whose values are small); returns how many records it took.
+fn put_run(w: &mut Vec<u8>, records: &[Record]) -> Option<usize> {
+    let small = |r: &Record, line: Option<u64>| match r {
+        Record::Reading(x) if x.t_ms().is_none() && line.map_or(true, |l| x.line == l) => {
+            crate::store::small_of(x.angle_deg, x.range_cm()).map(|p| (p, x.line))
+        }
+        _ => None,
+    };
+    let (first, first_line) = small(records.first()?, None)?;
+    w.push(RUN);
+    let count_at = w.len();
+    put_u64(w, 0);
+    put_u64(w, first_line);
+    let mut n = 0u64;
+    let mut pair = Some(first);
+    while let Some([a, b]) = pair {
+        w.extend_from_slice(&a.to_le_bytes());
+        w.extend_from_slice(&b.to_le_bytes());
+        n += 1;
+        pair = records.get(n as usize).and_then(|r| small(r, Some(first_line + n))).map(|(p, _)| p);
+    }
+    w[count_at..count_at + 8].copy_from_slice(&n.to_le_bytes());
+    Some(n as usize)
 }
 
 fn stats_fields(s: &DecodeStats) -> [u64; 11] {
@@ -383,6 +462,17 @@ impl<'a> Reader<'a> {
         }
     }
 
+    fn item(&mut self) -> Result<Item<'a>, BatchError> {
+        if self.b.get(self.at) != Some(&RUN) {
+            return self.record().map(Item::Record);
+        }
+        self.at += 1;
+        let n = self.usize()?;
+        let first_line = self.u64()?;
+        let len = n.checked_mul(4).ok_or_else(|| self.fail("a count too large"))?;
+        Ok(Item::Run { first_line, pairs: self.take(len)? })
+    }
+
     fn record(&mut self) -> Result<Record, BatchError> {
         Ok(match self.u8()? {
             0 => {
@@ -479,9 +569,54 @@ mod tests {
     }
 
     #[test]
-    fn a_reading_takes_33_bytes() {
-        let one = Batch { records: vec![Record::Reading(Reading::new(1.0, Some(2.0), 3))], ..Batch::default() };
-        assert_eq!(one.encode().len() - Batch::default().encode().len(), 33);
+    fn a_timed_reading_takes_33_bytes_and_a_run_4_a_reading() {
+        let size = |records: Vec<Record>| {
+            Batch { records, ..Batch::default() }.encode().len() - Batch::default().encode().len()
+        };
+        assert_eq!(size(vec![Record::Reading(Reading::new(1.0, Some(2.0), 3).at(Some(5.0)))]), 33);
+        let run: Vec<Record> = (0..1000u32)
+            .map(|i| Record::Reading(Reading::new(f64::from(i % 181), Some(50.25), 3 + u64::from(i))))
+            .collect();
+        assert_eq!(size(run), 17 + 4 * 1000);
+    }
+
+    /// Runs break where a reading has a time, a value that is not small, or a line out of step,
+    /// and come back whole, bit for bit, through both readers.
+    #[test]
+    fn runs_break_where_they_must_and_read_back_exactly() {
+        let r = |a: f64, d: Option<f64>, line: u64| Record::Reading(Reading::new(a, d, line));
+        let records = vec![
+            r(0.0, Some(10.5), 2),
+            r(1.0, None, 3),
+            r(2.0, Some(12.345), 4),
+            r(3.0, Some(13.0), 5),
+            Record::SweepEnd { line: 6, number: None },
+            r(4.0, Some(14.0), 8),
+            Record::Reading(Reading::new(5.0, Some(15.0), 9).at(Some(1.0))),
+            r(-6.5, Some(655.34), 10),
+            r(7.0, Some(655.35), 11),
+        ];
+        let b = Batch { records, ..Batch::default() };
+        let bytes = b.encode();
+        assert_eq!(Batch::decode(&bytes), Ok(b.clone()));
+        let mut d = Batch::decoding(&bytes).expect("a batch");
+        let mut kinds = Vec::new();
+        while let Some(item) = d.next_item() {
+            kinds.push(match item.expect("whole") {
+                Item::Run { pairs, .. } => pairs.len() / 4,
+                Item::Record(_) => 0,
+            });
+        }
+        // [0 1] run, 2 alone (three decimals), [3] run, the mark, [4] run, the timed one,
+        // [-6.5 at 655.34] run, 655.35 alone.
+        assert_eq!(kinds, [2, 0, 1, 0, 1, 0, 1, 0]);
+        let mut log = crate::log::Log::default();
+        let mut d = Batch::decoding(&bytes).expect("a batch");
+        log.absorb_encoded(&mut d).expect("whole");
+        let readings: Vec<Reading> =
+            b.records.iter().filter_map(|r| if let Record::Reading(x) = r { Some(*x) } else { None }).collect();
+        assert!(log.readings == readings);
+        assert_eq!(log.sweep_marks, vec![4]);
     }
 
     #[test]

@@ -167,8 +167,11 @@ impl Log {
         decoding: &mut crate::batch::Decoding<'_>,
     ) -> Result<usize, crate::batch::BatchError> {
         let before = self.readings.len() + self.points.len();
-        for r in &mut *decoding {
-            self.extend([r?]);
+        while let Some(item) = decoding.next_item() {
+            match item? {
+                crate::batch::Item::Record(r) => self.extend([r]),
+                crate::batch::Item::Run { first_line, pairs } => self.readings.extend_small(first_line, pairs),
+            }
         }
         decoding.finish()?;
         self.absorb_header(std::mem::take(&mut decoding.header));

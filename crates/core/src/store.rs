@@ -95,13 +95,19 @@ fn narrow_to(v: f64, scale: f64, lo: i64, hi: i64) -> Option<i64> {
 }
 
 /// `(a, b)` as a small pair, if both fit exactly.
-fn small_of(a: f64, b: Option<f64>) -> Option<[u16; 2]> {
+pub(crate) fn small_of(a: f64, b: Option<f64>) -> Option<[u16; 2]> {
     let a = narrow_to(a, SMALL_A, i64::from(i16::MIN), i64::from(i16::MAX))? as i16;
     let b = match b {
         None => SMALL_NONE,
         Some(b) => narrow_to(b, SMALL_B, 0, i64::from(SMALL_NONE) - 1)? as u16,
     };
     Some([a as u16, b])
+}
+
+/// The numbers a small pair stands for (`b` NaN when absent).
+pub(crate) fn small_values([a, b]: [u16; 2]) -> (f64, f64) {
+    let b = if b == SMALL_NONE { f64::NAN } else { f64::from(b) / SMALL_B };
+    (f64::from(a as i16) / SMALL_A, b)
 }
 
 /// Pairs of numbers, kept as small as they allow, always exactly: 4 bytes a pair while every
@@ -172,9 +178,7 @@ impl Pairs {
     /// Pair `i` (`b` NaN when absent).
     fn get(&self, i: usize) -> (f64, f64) {
         if self.small_ok {
-            let [a, b] = self.small[i];
-            let b = if b == SMALL_NONE { f64::NAN } else { f64::from(b) / SMALL_B };
-            return (f64::from(a as i16) / SMALL_A, b);
+            return small_values(self.small[i]);
         }
         let [a, b] = self.cells[i];
         if a == WIDE {
@@ -312,6 +316,28 @@ impl Readings {
     /// Readings with an echo (counted without decoding them).
     pub fn echoes(&self) -> usize {
         (0..self.len()).filter(|&i| self.has_echo(i)).count()
+    }
+
+    /// Appends readings given as small pairs (4 bytes each, little-endian `u16`s, as a batch
+    /// carries them) on consecutive lines from `first_line`, without time: straight into the
+    /// store while it is small (no value is read or checked: every small pair is a reading).
+    pub(crate) fn extend_small(&mut self, first_line: u64, pairs: &[u8]) {
+        let first = self.pairs.len();
+        let pair = |c: &[u8]| [u16::from_le_bytes([c[0], c[1]]), u16::from_le_bytes([c[2], c[3]])];
+        if self.pairs.small_ok {
+            self.pairs.small.extend(pairs.chunks_exact(4).map(pair));
+        } else {
+            for c in pairs.chunks_exact(4) {
+                let (a, b) = small_values(pair(c));
+                self.pairs.push(a, Some(b).filter(|b| !b.is_nan()));
+            }
+        }
+        if self.pairs.len() > first {
+            self.lines.push(first as u32, first_line);
+        }
+        if !self.times.is_empty() {
+            self.times.resize(self.pairs.len(), f64::NAN);
+        }
     }
 
     /// Makes room for `additional` more readings at once, if that much memory is to be had.

@@ -226,8 +226,9 @@ impl Source {
     /// and how many bytes of the file are read.
     pub(crate) fn absorb_encoded(&mut self, bytes: &[u8], size_bytes: f64) -> Result<(usize, u64), BatchError> {
         let mut decoding = Batch::decoding(bytes)?;
-        let (count, read, format) = (decoding.count, decoding.header.bytes_read, decoding.header.format);
-        self.reserve(count, read, size_bytes, format);
+        let (stats, read, format) = (decoding.header.stats, decoding.header.bytes_read, decoding.header.format);
+        // The decoder's counts so far (a batch's items may be runs of many readings).
+        self.reserve((stats.readings + stats.points) as usize, read, size_bytes, format);
         Ok((self.log.absorb_encoded(&mut decoding)?, read))
     }
 
