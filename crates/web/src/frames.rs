@@ -13,6 +13,11 @@
 //! (`Session::refresh`), leaving the User Timing mark [`RECLUSTER_MARK`]. The JavaScript API,
 //! which answers synchronously, and a resized canvas (blank until drawn) use the flush,
 //! [`Inner::draw_now`].
+//!
+//! While the page redraws frame after frame (a drag, a held key: a draw since the last frame
+//! that drew nothing), a draw writes only the first changed rows of the Clusters table
+//! ([`super::table::ROWS_PER_BURST_DRAW`]) with the whole map and status line; the first frame
+//! with nothing to draw writes the rest, and so does the flush. A lone change is written whole.
 
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -34,6 +39,11 @@ pub struct Frames {
     drawn_at_once: bool,
     /// A draw waits for a frame.
     due: bool,
+    /// A draw was made since the last frame that drew nothing: later draws write the table in
+    /// part.
+    busy: bool,
+    /// The table awaits the rows a draw in a burst left out.
+    table_behind: bool,
     /// The animation frame requested, if any.
     requested: Option<i32>,
     /// The frame callback ([`attach`] makes it once the shared `Inner` exists).
@@ -68,7 +78,7 @@ impl Inner {
             self.frames.due = true;
             return Ok(());
         }
-        self.draw_now()
+        self.draw_queued()
     }
 
     /// Draws again at the next animation frame (serial chunks, the simulator's ticks: many per
@@ -82,20 +92,44 @@ impl Inner {
     /// flush, for callers that need the picture before they return (the JavaScript API,
     /// mounting, a resized canvas).
     pub fn draw_now(&mut self) -> Result<(), ShellError> {
+        self.draw(None)
+    }
+
+    /// Draws for the queue: the table in part in the middle of a burst.
+    fn draw_queued(&mut self) -> Result<(), ShellError> {
+        let budget = self.frames.busy.then_some(super::table::ROWS_PER_BURST_DRAW);
+        self.frames.busy = true;
+        self.draw(budget)
+    }
+
+    /// Re-clusters if a choice waits, then draws, writing at most `budget` changed table rows.
+    fn draw(&mut self, budget: Option<usize>) -> Result<(), ShellError> {
         self.frames.due = false;
         if self.session.refresh().map_err(|e| ShellError::new(e.to_string()))? {
             if let Some(p) = web_sys::window().and_then(|w| w.performance()) {
                 let _ = p.mark(RECLUSTER_MARK);
             }
         }
-        self.paint()
+        self.paint(budget)
     }
 
-    /// Draws what waits for a frame, now (what the JavaScript API reads is then up to date).
+    /// Draws what waits for a frame, and the table's rows left out, now (what the JavaScript API
+    /// reads is then up to date).
     pub fn flush(&mut self) {
         if self.frames.due {
             if let Err(e) = self.draw_now() {
                 web_sys::console::error_1(&e.to_string().into());
+            }
+        } else {
+            self.finish_table();
+        }
+    }
+
+    /// Writes the table's rows that a draw in a burst left out.
+    fn finish_table(&mut self) {
+        if std::mem::take(&mut self.frames.table_behind) {
+            if let (Some(doc), Some(results)) = (&self.document, &mut self.results) {
+                results.finish_table(doc, &self.session);
             }
         }
     }
@@ -109,21 +143,27 @@ impl Inner {
         }
     }
 
-    /// The frame callback: draws what waits, unless this frame shows a draw made at once.
+    /// The frame callback: draws what waits, unless this frame shows a draw made at once; a
+    /// frame with nothing to draw ends the burst and writes the table's rows left out.
     fn on_frame(&mut self) {
         self.frames.requested = None;
         if std::mem::take(&mut self.frames.drawn_at_once) {
-            if self.frames.due {
-                self.request_frame();
+            // What waits is drawn in a later frame; without it, that frame ends the burst.
+            self.request_frame();
+        } else if self.frames.due {
+            if let Err(e) = self.draw_queued() {
+                web_sys::console::error_1(&e.to_string().into());
             }
+            self.request_frame();
         } else {
-            self.flush();
+            self.frames.busy = false;
+            self.finish_table();
         }
     }
 
-    /// Draws the session at the canvas's backing size and refreshes the table (only the queue
-    /// calls this).
-    fn paint(&mut self) -> Result<(), ShellError> {
+    /// Draws the session at the canvas's backing size and refreshes the table, at most `budget`
+    /// of its changed rows (only the queue calls this).
+    fn paint(&mut self, budget: Option<usize>) -> Result<(), ShellError> {
         let (w, h) = (self.canvas.width(), self.canvas.height());
         if self.pixmap.as_ref().map(|p| (p.width(), p.height())) != Some((w, h)) {
             self.pixmap = Pixmap::new(w, h); // None for a zero-sized (hidden) canvas
@@ -139,8 +179,8 @@ impl Inner {
             }
             super::canvas::blit(&self.ctx, pixmap, &mut self.buffer)?;
         }
-        if let (Some(doc), Some(results)) = (&self.document, &self.results) {
-            results.update(doc, &self.session);
+        if let (Some(doc), Some(results)) = (&self.document, &mut self.results) {
+            self.frames.table_behind = !results.update(doc, &self.session, budget);
             if let Some(root) = doc.document_element() {
                 super::sim::update_truth(&root, &self.session);
             }

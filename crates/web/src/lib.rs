@@ -316,6 +316,7 @@ impl App {
                 .into_iter()
                 .filter_map(|(id, f)| dom::find_optional(&root, id).map(|e| (e, f)))
                 .collect(),
+                written: table::Written::default(),
             });
             inner.document = Some(document);
             let problems = inner.restore_settings();

@@ -1,13 +1,28 @@
 //! The Clusters table and the status line: the text alternative to the map.
+//!
+//! The table is written in place: each row keeps its element and its cells' text nodes, and a
+//! redraw changes only the cells whose text changed (a dragged slider on a large map used to
+//! rebuild five hundred rows, nine cells each, every frame, and the page then laid them all out
+//! again). While the page redraws frame after frame (a drag, a held key) a draw may write only
+//! the first rows that changed, [`ROWS_PER_BURST_DRAW`]; the frame queue writes the rest in the
+//! first frame with nothing new to draw ([`ResultsView::finish_table`]), so the table always ends
+//! on the last value, and the status line is exact at every draw.
 
 use wasm_bindgen::JsCast;
-use web_sys::{Document, Element, HtmlTableSectionElement};
+use web_sys::{Document, Element, HtmlTableSectionElement, Node};
 
+use sonarmap_core::export::ClusterRow;
 use sonarmap_state::session::Session;
 
 /// Most rows the Clusters table lists.
 pub const MAX_ROWS: usize = 500;
 
+/// Most changed rows a draw in the middle of a burst of redraws writes (more than a screen
+/// shows); the rest wait for a frame with nothing new to draw.
+pub const ROWS_PER_BURST_DRAW: usize = 40;
+
+/// The table's columns.
+const COLUMNS: usize = 9;
 /// Reads a number control's value from the session.
 pub type NumberOf = fn(&Session) -> f64;
 /// Reads a checkbox's value from the session.
@@ -31,38 +46,22 @@ pub struct ResultsView {
     /// when a session file or a link changes them.
     pub numbers: Vec<(web_sys::HtmlInputElement, NumberOf)>,
     pub checks: Vec<(web_sys::HtmlInputElement, FlagOf)>,
+    /// The rows as written (start with the default: an empty body).
+    pub written: Written,
 }
 
-impl ResultsView {
-    /// Writes the shown clusters and the summary.
-    pub fn update(&self, document: &Document, session: &Session) {
-        // A row with the keyboard focus keeps it across the rebuild (its cluster's new row).
-        let focused = document
-            .active_element()
-            .filter(|el| self.body.contains(Some(el)))
-            .map(|el| (el.get_attribute("data-sweep"), el.get_attribute("data-cluster")));
-        super::dom::clear(&self.body);
-        let highlight = session.layers().highlight;
-        let rows = session.rows();
-        let total = rows.len();
-        // A long session can show thousands of clusters: the table lists the first ones (the
-        // exports have them all), so a redraw stays cheap.
-        for row in rows.into_iter().take(MAX_ROWS) {
-            let Ok(tr) = document.create_element("tr") else {
-                continue;
-            };
-            let _ = tr.set_attribute("data-sweep", &row.sweep.to_string());
-            let _ = tr.set_attribute("data-cluster", &row.cluster.to_string());
-            // Reachable from the keyboard: Enter or Space finds the cluster on the map.
-            let _ = tr.set_attribute("tabindex", "0");
-            let refocus = focused.as_ref().is_some_and(|(s, c)| {
-                s.as_deref() == Some(&row.sweep.to_string()) && c.as_deref() == Some(&row.cluster.to_string())
-            });
-            if highlight == Some((row.sweep, row.cluster)) {
-                let _ = tr.set_attribute("class", "highlight");
-                let _ = tr.set_attribute("aria-selected", "true");
-            }
-            let cells = [
+/// One row's texts as written: its cells (the first two name the cluster: `data-sweep` and
+/// `data-cluster`) and whether it is the highlighted cluster's.
+#[derive(Clone, Debug, PartialEq)]
+struct RowText {
+    cells: [String; COLUMNS],
+    highlight: bool,
+}
+
+impl RowText {
+    fn of(row: &ClusterRow, highlighted: bool) -> RowText {
+        RowText {
+            cells: [
                 row.sweep.to_string(),
                 row.cluster.to_string(),
                 format!("{:.1}", row.x_cm),
@@ -72,32 +71,178 @@ impl ResultsView {
                 row.weight.to_string(),
                 row.sweeps.to_string(),
                 row.vantage_points.to_string(),
-            ];
-            for text in cells {
-                if let Ok(td) = document.create_element("td") {
-                    td.set_text_content(Some(&text));
-                    let _ = tr.append_child(&td);
+            ],
+            highlight: highlighted,
+        }
+    }
+}
+
+/// A row of the table body: its element, its cells' text nodes and what they say.
+struct Row {
+    tr: Element,
+    texts: Vec<Node>,
+    shown: RowText,
+}
+
+impl Row {
+    /// A new row saying `text` (not yet in the table).
+    fn new(document: &Document, text: RowText) -> Option<Row> {
+        let tr = document.create_element("tr").ok()?;
+        // Reachable from the keyboard: Enter or Space finds the cluster on the map.
+        let _ = tr.set_attribute("tabindex", "0");
+        let mut texts = Vec::with_capacity(COLUMNS);
+        for cell in &text.cells {
+            let td = document.create_element("td").ok()?;
+            td.set_text_content(Some(cell));
+            texts.push(td.first_child()?);
+            let _ = tr.append_child(&td);
+        }
+        let row = Row { tr, texts, shown: text };
+        row.name(&row.shown);
+        if row.shown.highlight {
+            row.mark(true);
+        }
+        Some(row)
+    }
+
+    /// Makes the row say `text`, touching only what changed.
+    fn set(&mut self, text: RowText) {
+        if self.shown.cells[..2] != text.cells[..2] {
+            self.name(&text);
+        }
+        if self.shown.highlight != text.highlight {
+            self.mark(text.highlight);
+        }
+        for ((node, old), new) in self.texts.iter().zip(&self.shown.cells).zip(&text.cells) {
+            if old != new {
+                node.set_node_value(Some(new));
+            }
+        }
+        self.shown = text;
+    }
+
+    /// The attributes naming the row's cluster (read when a row is clicked).
+    fn name(&self, text: &RowText) {
+        let _ = self.tr.set_attribute("data-sweep", &text.cells[0]);
+        let _ = self.tr.set_attribute("data-cluster", &text.cells[1]);
+    }
+
+    fn mark(&self, highlight: bool) {
+        if highlight {
+            let _ = self.tr.set_attribute("class", "highlight");
+            let _ = self.tr.set_attribute("aria-selected", "true");
+        } else {
+            let _ = self.tr.remove_attribute("class");
+            let _ = self.tr.remove_attribute("aria-selected");
+        }
+    }
+}
+
+/// The table body as written, so a redraw changes only what changed.
+#[derive(Default)]
+pub struct Written {
+    rows: Vec<Row>,
+    /// The last row, "… and N more clusters", while the table is cut short, and its N.
+    more: Option<(Element, usize)>,
+    /// The status line and the source line as written.
+    status: String,
+    source: String,
+}
+
+/// Sets `el`'s text to `text` unless `written` says it already is.
+fn set_text(el: &Element, written: &mut String, text: String) {
+    if *written != text {
+        el.set_text_content(Some(&text));
+        *written = text;
+    }
+}
+
+impl Written {
+    /// Writes the session's rows (the first [`MAX_ROWS`]) into `body`, changing at most
+    /// `budget` rows; returns whether the table now says all of them, and how many there are.
+    fn write(
+        &mut self,
+        document: &Document,
+        body: &HtmlTableSectionElement,
+        session: &Session,
+        budget: usize,
+    ) -> (bool, usize) {
+        let rows = session.rows();
+        let highlight = session.layers().highlight;
+        // A row with the keyboard focus: the focus follows its cluster to its new row.
+        let focused = document
+            .active_element()
+            .filter(|el| body.contains(Some(el)))
+            .map(|el| (el.get_attribute("data-sweep"), el.get_attribute("data-cluster")));
+        let mut left = budget;
+        let mut done = true;
+        for (i, row) in rows.iter().take(MAX_ROWS).enumerate() {
+            let text = RowText::of(row, highlight == Some((row.sweep, row.cluster)));
+            if self.rows.get(i).is_some_and(|r| r.shown == text) {
+                continue;
+            }
+            if left == 0 {
+                done = false;
+                break;
+            }
+            left -= 1;
+            match self.rows.get_mut(i) {
+                Some(r) => r.set(text),
+                None => {
+                    let Some(r) = Row::new(document, text) else { continue };
+                    let before: Option<Node> = self.more.as_ref().map(|(el, _)| el.clone().into());
+                    let _ = body.insert_before(&r.tr, before.as_ref());
+                    self.rows.push(r);
                 }
             }
-            let _ = self.body.append_child(&tr);
-            if refocus {
-                if let Some(tr) = tr.dyn_ref::<web_sys::HtmlElement>() {
+        }
+        if done {
+            let kept = rows.len().min(MAX_ROWS);
+            for r in self.rows.drain(kept.min(self.rows.len())..) {
+                r.tr.remove();
+            }
+            self.write_more(document, body, rows.len().saturating_sub(MAX_ROWS));
+        }
+        if let Some((Some(s), Some(c))) = focused {
+            let target = self.rows.iter().find(|r| r.shown.cells[0] == s && r.shown.cells[1] == c);
+            if let Some(tr) = target.and_then(|r| r.tr.dyn_ref::<web_sys::HtmlElement>()) {
+                if document.active_element().as_ref() != Some(tr.as_ref()) {
                     let _ = tr.focus();
                 }
             }
         }
-        if total > MAX_ROWS {
-            if let (Ok(tr), Ok(td)) = (document.create_element("tr"), document.create_element("td")) {
-                td.set_text_content(Some(&format!(
-                    "… and {} more clusters: export the CSV to see them all",
-                    total - MAX_ROWS
-                )));
-                let _ = td.set_attribute("colspan", "9");
-                let _ = tr.append_child(&td);
-                let _ = self.body.append_child(&tr);
-            }
+        (done, rows.len())
+    }
+
+    /// The last row saying how many more clusters there are (`more` of them), or none.
+    fn write_more(&mut self, document: &Document, body: &HtmlTableSectionElement, more: usize) {
+        if self.more.as_ref().map(|(_, n)| *n) == Some(more) {
+            return;
         }
-        self.status.set_text_content(Some(&session.status()));
+        if let Some((el, _)) = self.more.take() {
+            el.remove();
+        }
+        if more == 0 {
+            return;
+        }
+        if let (Ok(tr), Ok(td)) = (document.create_element("tr"), document.create_element("td")) {
+            td.set_text_content(Some(&format!("… and {more} more clusters: export the CSV to see them all")));
+            let _ = td.set_attribute("colspan", "9");
+            let _ = tr.append_child(&td);
+            let _ = body.append_child(&tr);
+            self.more = Some((tr, more));
+        }
+    }
+}
+
+impl ResultsView {
+    /// Writes the shown clusters and the summary: every row, or with `budget` at most that many
+    /// changed rows (the rest by [`Self::finish_table`]). Returns whether the table is complete.
+    pub fn update(&mut self, document: &Document, session: &Session, budget: Option<usize>) -> bool {
+        // A long session can show thousands of clusters: the table lists the first ones (the
+        // exports have them all), so a redraw stays cheap.
+        let (complete, total) = self.written.write(document, &self.body, session, budget.unwrap_or(usize::MAX));
+        set_text(&self.status, &mut self.written.status, session.status());
         if let Some(announce) = &self.announce {
             let said = format!("{total} cluster{} found", if total == 1 { "" } else { "s" });
             if announce.text_content().as_deref() != Some(said.as_str()) {
@@ -134,7 +279,13 @@ impl ResultsView {
         }
         if let Some(source) = &self.source {
             // The name, the count, and why the data overrides a choice (x,y points: linkage).
-            source.set_text_content(Some(&session.source_line()));
+            set_text(source, &mut self.written.source, session.source_line());
         }
+        complete
+    }
+
+    /// Writes the rows a draw in a burst left out ([`Self::update`] with a budget).
+    pub fn finish_table(&mut self, document: &Document, session: &Session) {
+        self.written.write(document, &self.body, session, usize::MAX);
     }
 }
