@@ -2,7 +2,7 @@
 // burst of input events, and a burst that moves two controls at once re-cluster and redraw at most
 // once per animation frame (the page has one frame queue for every redraw), and the table and
 // status line end on the last values. No rate is asserted (timings live in the benchmarks); the
-// frames per second seen during the drag are printed.
+// frames per second seen during the drag are printed, with Sweeps = all, last 10 and this sweep.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { writeFileSync, rmSync } from 'node:fs';
@@ -114,14 +114,9 @@ async function shownAndFresh(page, cm) {
   return { shown, fresh };
 }
 
-test('a dragged slider on a 100,000-particle map re-clusters at most once per frame and ends on its last value', async () => {
-  const { page, context, problems } = await openLive(env, [COUNTERS]);
-  await page.setInputFiles('#open-file', FILE);
-  await page.waitForFunction(() => document.getElementById('source').textContent.includes('sonarmap-redraw'));
-  await page.selectOption('#persistence', 'all');
-  assert.match(await page.textContent('#status'), /^100,?093 particles in 553 sweeps/);
-
-  // A drag across the whole range, right to left to right: many input events.
+/** Drags the Threshold slider across its whole range, right to left to right: many input
+ * events. Resolves with the counters before, at the release, and after the page settled. */
+async function drag(page) {
   const slider = page.locator('#threshold');
   await slider.scrollIntoViewIfNeeded();
   const box = await slider.boundingBox();
@@ -135,13 +130,26 @@ test('a dragged slider on a 100,000-particle map re-clusters at most once per fr
   await page.mouse.up();
   const c1 = await counts(page);
   await settle(page);
-  const c2 = await counts(page);
-  const drag = between(c0, c2);
-  const fps = (between(c0, c1).frames * 1000) / between(c0, c1).ms;
-  console.log(`# 100k-particle drag: ${drag.reclusters} re-clusters, ${drag.blits} redraws in ${drag.frames} frames; ${fps.toFixed(1)} frames/s while dragging`);
-  assert.ok(drag.reclusters >= 2, `the drag re-clustered: ${JSON.stringify(drag)}`);
-  assert.ok(drag.reclusters <= drag.frames, `at most one re-cluster per frame: ${JSON.stringify(drag)}`);
-  assert.ok(drag.blits <= drag.frames, `at most one redraw per frame: ${JSON.stringify(drag)}`);
+  return [c0, c1, await counts(page)];
+}
+
+/** Frames per second between two readings of the counters. */
+const fpsOf = (a, b) => (between(a, b).frames * 1000) / between(a, b).ms;
+
+test('a dragged slider on a 100,000-particle map re-clusters at most once per frame and ends on its last value', async () => {
+  const { page, context, problems } = await openLive(env, [COUNTERS]);
+  await page.setInputFiles('#open-file', FILE);
+  await page.waitForFunction(() => document.getElementById('source').textContent.includes('sonarmap-redraw'));
+  await page.selectOption('#persistence', 'all');
+  assert.match(await page.textContent('#status'), /^100,?093 particles in 553 sweeps/);
+
+  // A drag across the whole range, right to left to right: many input events.
+  const [c0, c1, c2] = await drag(page);
+  const dragged = between(c0, c2);
+  console.log(`# 100k-particle drag (Sweeps: all): ${dragged.reclusters} re-clusters, ${dragged.blits} redraws in ${dragged.frames} frames; ${fpsOf(c0, c1).toFixed(1)} frames/s while dragging`);
+  assert.ok(dragged.reclusters >= 2, `the drag re-clustered: ${JSON.stringify(dragged)}`);
+  assert.ok(dragged.reclusters <= dragged.frames, `at most one re-cluster per frame: ${JSON.stringify(dragged)}`);
+  assert.ok(dragged.blits <= dragged.frames, `at most one redraw per frame: ${JSON.stringify(dragged)}`);
   assert.deepEqual(await mostPerFrame(page, c0, c2), { reclusters: 1, blits: 1 }, 'never two in one frame');
   assert.equal(await page.inputValue('#threshold'), '100');
   assert.equal(await page.inputValue('#threshold-number'), '100', 'the number box follows the slider');
@@ -213,6 +221,17 @@ test('a dragged slider on a 100,000-particle map re-clusters at most once per fr
   assert.deepEqual([p.threshold_cm, p.min_weight], [70, 5]);
   const afterBoth = await shownAndFresh(page, 70);
   assert.deepEqual(afterBoth.shown, afterBoth.fresh, 'the table and status show both last values');
+
+  // The same drag with fewer sweeps on show: printed, and the table ends on the last value.
+  for (const [choice, name] of [['last10', 'last 10'], ['current', 'this sweep']]) {
+    await page.selectOption('#persistence', choice);
+    const [d0, d1, d2] = await drag(page);
+    const d = between(d0, d2);
+    console.log(`# 100k-particle drag (Sweeps: ${name}): ${d.reclusters} re-clusters, ${d.blits} redraws in ${d.frames} frames; ${fpsOf(d0, d1).toFixed(1)} frames/s while dragging`);
+    assert.deepEqual(await mostPerFrame(page, d0, d2), { reclusters: 1, blits: 1 }, `never two in one frame (${name})`);
+    const ended = await shownAndFresh(page, 100);
+    assert.deepEqual(ended.shown, ended.fresh, `the table and status show the last value (${name})`);
+  }
   assert.deepEqual(problems, []);
   await context.close();
 });

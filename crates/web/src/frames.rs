@@ -175,7 +175,7 @@ impl Inner {
                 None => false,
             };
             if !compared {
-                self.session.render(&mut self.raster, pixmap, dpr);
+                self.session.render_with(&mut self.raster, &mut self.backdrop, pixmap, dpr);
             }
             super::canvas::blit(&self.ctx, pixmap, &mut self.buffer)?;
         }

@@ -58,6 +58,9 @@ struct Inner {
     /// The map's rasteriser: its scratch buffers and caches (the dense fan's polar table, the
     /// glyph patches) live from one frame to the next.
     raster: sonarmap_render::Rasterizer,
+    /// The map's first marks as the last frame drew them (the grid; while a slider moves, often
+    /// the whole map): a frame that begins the same way starts from their pixels.
+    backdrop: sonarmap_state::session::Backdrop,
     buffer: Vec<u8>,
     dpr: f32,
     document: Option<Document>,
@@ -245,6 +248,7 @@ impl App {
             ctx,
             pixmap: None,
             raster: sonarmap_render::Rasterizer::new(),
+            backdrop: Default::default(),
             buffer: Vec::new(),
             dpr: 1.0,
             document: None,

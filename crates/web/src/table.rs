@@ -1,6 +1,6 @@
 //! The Clusters table and the status line: the text alternative to the map.
 //!
-//! The table is written in place: each row keeps its element and its cells' text nodes, and a
+//! The table is written in place: each row keeps its element and its cells, and a
 //! redraw changes only the cells whose text changed (a dragged slider on a large map used to
 //! rebuild five hundred rows, nine cells each, every frame, and the page then laid them all out
 //! again). While the page redraws frame after frame (a drag, a held key) a draw may write only
@@ -77,64 +77,47 @@ impl RowText {
     }
 }
 
-/// A row of the table body: its element, its cells' text nodes and what they say.
+/// A row of the table body: its element, its cells and what they say.
 struct Row {
     tr: Element,
-    texts: Vec<Node>,
+    cells: Vec<Element>,
     shown: RowText,
 }
 
 impl Row {
-    /// A new row saying `text` (not yet in the table).
-    fn new(document: &Document, text: RowText) -> Option<Row> {
+    /// A new row with empty cells (not yet in the table).
+    fn blank(document: &Document) -> Option<Row> {
         let tr = document.create_element("tr").ok()?;
         // Reachable from the keyboard: Enter or Space finds the cluster on the map.
         let _ = tr.set_attribute("tabindex", "0");
-        let mut texts = Vec::with_capacity(COLUMNS);
-        for cell in &text.cells {
+        let mut cells = Vec::with_capacity(COLUMNS);
+        for _ in 0..COLUMNS {
             let td = document.create_element("td").ok()?;
-            td.set_text_content(Some(cell));
-            texts.push(td.first_child()?);
             let _ = tr.append_child(&td);
+            cells.push(td);
         }
-        let row = Row { tr, texts, shown: text };
-        row.name(&row.shown);
-        if row.shown.highlight {
-            row.mark(true);
-        }
-        Some(row)
+        Some(Row { tr, cells, shown: RowText { cells: Default::default(), highlight: false } })
     }
 
     /// Makes the row say `text`, touching only what changed.
     fn set(&mut self, text: RowText) {
         if self.shown.cells[..2] != text.cells[..2] {
-            self.name(&text);
+            // The attributes naming the row's cluster (read when a row is clicked).
+            let _ = self.tr.set_attribute("data-sweep", &text.cells[0]);
+            let _ = self.tr.set_attribute("data-cluster", &text.cells[1]);
         }
         if self.shown.highlight != text.highlight {
-            self.mark(text.highlight);
+            for (name, value) in [("class", "highlight"), ("aria-selected", "true")] {
+                let _ =
+                    if text.highlight { self.tr.set_attribute(name, value) } else { self.tr.remove_attribute(name) };
+            }
         }
-        for ((node, old), new) in self.texts.iter().zip(&self.shown.cells).zip(&text.cells) {
+        for ((td, old), new) in self.cells.iter().zip(&self.shown.cells).zip(&text.cells) {
             if old != new {
-                node.set_node_value(Some(new));
+                td.set_text_content(Some(new));
             }
         }
         self.shown = text;
-    }
-
-    /// The attributes naming the row's cluster (read when a row is clicked).
-    fn name(&self, text: &RowText) {
-        let _ = self.tr.set_attribute("data-sweep", &text.cells[0]);
-        let _ = self.tr.set_attribute("data-cluster", &text.cells[1]);
-    }
-
-    fn mark(&self, highlight: bool) {
-        if highlight {
-            let _ = self.tr.set_attribute("class", "highlight");
-            let _ = self.tr.set_attribute("aria-selected", "true");
-        } else {
-            let _ = self.tr.remove_attribute("class");
-            let _ = self.tr.remove_attribute("aria-selected");
-        }
     }
 }
 
@@ -186,15 +169,13 @@ impl Written {
                 break;
             }
             left -= 1;
-            match self.rows.get_mut(i) {
-                Some(r) => r.set(text),
-                None => {
-                    let Some(r) = Row::new(document, text) else { continue };
-                    let before: Option<Node> = self.more.as_ref().map(|(el, _)| el.clone().into());
-                    let _ = body.insert_before(&r.tr, before.as_ref());
-                    self.rows.push(r);
-                }
+            if i == self.rows.len() {
+                let Some(r) = Row::blank(document) else { break };
+                let before: Option<Node> = self.more.as_ref().map(|(el, _)| el.clone().into());
+                let _ = body.insert_before(&r.tr, before.as_ref());
+                self.rows.push(r);
             }
+            self.rows[i].set(text);
         }
         if done {
             let kept = rows.len().min(MAX_ROWS);

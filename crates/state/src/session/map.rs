@@ -1,6 +1,9 @@
 //! The map: its view (fitted to the data, then the user's zoom and pan), what is under the
 //! pointer (a cluster's centroid, a particle's beam), drawing it, the ground truth of a
 //! simulated scene, and comparisons of two maps at the same scale.
+//!
+//! A frame loop draws with a [`Backdrop`]: the marks a frame begins with as the last one did
+//! (the grid while the view stays) are drawn once and copied from then on.
 
 use tiny_skia::Pixmap;
 
@@ -9,7 +12,7 @@ use sonarmap_core::cluster::estimate::arc_estimate;
 use sonarmap_core::cluster::{Cluster, Params};
 use sonarmap_core::geometry::Point;
 use sonarmap_core::truth::{TrueObject, TruthReport};
-use sonarmap_render::{self as render, Beam, Layers, Rasterizer, View};
+use sonarmap_render::{self as render, Beam, Layers, Mark, Rasterizer, View};
 
 use super::text::{compare_label, shown_clusters};
 use super::{Session, SessionError};
@@ -93,11 +96,26 @@ impl Session {
     /// Draws the map into `pixmap` at pixel ratio `dpr` with the caller's `raster` (which keeps
     /// its scratch buffers and caches from one frame to the next: hold one per canvas).
     pub fn render(&self, raster: &mut Rasterizer, pixmap: &mut Pixmap, dpr: f32) -> View {
+        let (view, marks) = self.marks(pixmap, dpr);
+        raster.rasterize(pixmap, &marks);
+        view
+    }
+
+    /// Like [`Self::render`], the same pixels, starting from the `backdrop` the last frames
+    /// drew (hold one per canvas, with its `raster`).
+    pub fn render_with(&self, raster: &mut Rasterizer, backdrop: &mut Backdrop, pixmap: &mut Pixmap, dpr: f32) -> View {
+        let (view, marks) = self.marks(pixmap, dpr);
+        backdrop.draw(raster, pixmap, marks);
+        view
+    }
+
+    /// The view and the map's marks for `pixmap` at pixel ratio `dpr`.
+    fn marks(&self, pixmap: &Pixmap, dpr: f32) -> (View, Vec<Mark>) {
         let view = self.view(pixmap.width(), pixmap.height(), dpr);
         let truth = self.source.truth();
         let underlay = if self.prefs.show_truth { render::truth_marks(&view, truth) } else { Vec::new() };
-        raster.rasterize(pixmap, &render::marks_over(&self.analysis, &view, self.layers(), underlay));
-        view
+        let marks = render::marks_over(&self.analysis, &view, self.layers(), underlay);
+        (view, marks)
     }
 
     /// Replaces a simulated scene's true objects (drawn while [`Self::set_show_truth`] is on).
@@ -169,5 +187,63 @@ impl Session {
                 ))
             }
         }
+    }
+}
+
+/// The first marks of a canvas's frames, drawn once: while a frame begins as the last one did
+/// (the same view, so the same grid; while a slider moves, often the same clusters too), it
+/// starts from a copy of those marks' pixels and draws only the rest. The pixels are those of
+/// drawing every mark, since the marks are drawn one after the other over what the pixmap holds.
+///
+/// It holds the last frame's marks, the length of the beginning drawn, and those pixels (one
+/// pixmap the canvas's size).
+#[derive(Default)]
+pub struct Backdrop {
+    /// The last frame's marks.
+    last: Vec<Mark>,
+    /// How many of them `pixels` holds, drawn over the map's background.
+    kept: usize,
+    pixels: Option<Pixmap>,
+}
+
+impl Backdrop {
+    /// Draws `marks` into `pixmap` with `raster`, from the kept pixels as far as the marks
+    /// begin as the last frame's did.
+    fn draw(&mut self, raster: &mut Rasterizer, pixmap: &mut Pixmap, marks: Vec<Mark>) {
+        let same = marks.iter().zip(&self.last).take_while(|(a, b)| a == b).count();
+        let size = (pixmap.width(), pixmap.height());
+        if same < self.kept || self.pixels.as_ref().map(|p| (p.width(), p.height())) != Some(size) {
+            self.kept = 0;
+        }
+        if same > self.kept {
+            if self.kept == 0 {
+                self.pixels = Pixmap::new(size.0, size.1);
+            }
+            if let Some(pixels) = self.pixels.as_mut() {
+                if self.kept == 0 {
+                    raster.rasterize(pixels, &[]);
+                }
+                for m in &marks[self.kept..same] {
+                    raster.rasterize_one(pixels, m);
+                }
+                self.kept = same;
+            }
+        }
+        match self.pixels.as_ref().filter(|_| self.kept > 0) {
+            Some(pixels) => {
+                pixmap.data_mut().copy_from_slice(pixels.data());
+                for m in &marks[self.kept..] {
+                    raster.rasterize_one(pixmap, m);
+                }
+            }
+            None => raster.rasterize(pixmap, &marks),
+        }
+        self.last = marks;
+    }
+}
+
+impl std::fmt::Debug for Backdrop {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Backdrop").field("kept_marks", &self.kept).finish()
     }
 }

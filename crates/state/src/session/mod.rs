@@ -25,6 +25,7 @@ mod timeline;
 mod tests;
 
 pub use self::choices::Choice;
+pub use self::map::Backdrop;
 
 use sonarmap_core::analysis::{Analysis, Scope, SweepLabel};
 use sonarmap_core::cluster::Params;

@@ -292,3 +292,37 @@ fn render_fills_the_pixmap() {
     assert_eq!(v.max_range_cm, 200.0);
     assert!(pm.pixels().iter().all(|p| p.alpha() == 255));
 }
+
+/// Frames drawn from a backdrop are the frames drawn whole, through threshold changes, a zoom,
+/// another canvas size, a scene's true objects shown and hidden.
+#[test]
+fn frames_drawn_from_a_backdrop_are_the_frames_drawn_whole() {
+    let mut s = Session::demo();
+    let (mut raster, mut fresh) = (sonarmap_render::Rasterizer::new(), sonarmap_render::Rasterizer::new());
+    let mut backdrop = Backdrop::default();
+    let centre = sonarmap_core::geometry::Point::new(40.0, 80.0);
+    let shape = sonarmap_core::truth::Shape::Round { centre, radius: 5.0 };
+    let truth = vec![sonarmap_core::truth::TrueObject { label: "can 1".into(), shape }];
+    for step in 0..14 {
+        let (w, h) = if step == 9 { (320, 240) } else { (400, 300) };
+        s.choose(Choice::Threshold(2.0 + (step % 5) as f64 * 3.0)).expect("valid");
+        s.refresh().expect("re-clusters");
+        match step {
+            5 => s.zoom_at(w, h, 1.0, 1.5, 100.0, 80.0),
+            11 => {
+                s.set_truth(truth.clone());
+                s.set_show_truth(true);
+            }
+            13 => s.set_show_truth(false),
+            _ => {}
+        }
+        let (mut a, mut b) = (Pixmap::new(w, h).expect("size"), Pixmap::new(w, h).expect("size"));
+        let va = s.render_with(&mut raster, &mut backdrop, &mut a, 1.0);
+        let vb = s.render(&mut fresh, &mut b, 1.0);
+        assert_eq!(va, vb);
+        assert!(a.data() == b.data(), "frame {step}");
+        if step == 3 {
+            assert!(!format!("{backdrop:?}").contains("kept_marks: 0"), "{backdrop:?}");
+        }
+    }
+}
