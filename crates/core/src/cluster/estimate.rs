@@ -32,10 +32,13 @@ pub struct Cluster {
     /// 1-based id, in order of the cluster's first particle in reading order; stable whatever the
     /// minimum weight, so hiding clusters never renumbers the others.
     pub id: u32,
-    /// The object's estimated position (cm): [`Self::mean`] or the [`arc_estimate`], as chosen.
+    /// The object's estimated position (cm): [`Self::mean`] or [`Self::arc`], as chosen.
     pub centroid: Point,
     /// Mean of the members' Cartesian positions (cm): the paper's estimate.
     pub mean: Point,
+    /// On the echo arc: the members' median range at their middle bearing (cm); see
+    /// [`arc_estimate`].
+    pub arc: Point,
     /// Range of the centroid from the sensor (cm).
     pub range_cm: f64,
     /// Bearing of the centroid (degrees, `[0, 360)`).
@@ -80,12 +83,8 @@ pub fn estimate(
     for a in &mut acc {
         a.members.reserve_exact(a.size);
     }
-    // The arc estimate's sums only when it is the estimate shown (a cluster's mean is always
-    // made: the spread is measured about it); the ground truth panel asks for the other one
-    // with `arc_estimate`.
-    let on_arc = estimator == Estimator::Arc;
     for (i, (&l, p)) in labels.iter().zip(particles).enumerate() {
-        acc[l as usize].add(i as u32, p, seen, on_arc);
+        acc[l as usize].add(i as u32, p, seen);
     }
     let means: Vec<Point> = acc.iter().map(|a| Point::new(a.sum.0 / a.size as f64, a.sum.1 / a.size as f64)).collect();
     // The largest distance is the root of the largest squared distance (the root is monotone and
@@ -103,14 +102,15 @@ pub fn estimate(
         .enumerate()
         .map(|(label, ((a, mean), far))| {
             let Accumulator { members, arc, sweeps, vantages, .. } = a;
-            let centroid =
-                if on_arc { arc.finish(particles, &members, seen, &mut ranges).unwrap_or(mean) } else { mean };
+            let arc = arc.finish(particles, &members, seen, &mut ranges).unwrap_or(mean);
+            let centroid = if estimator == Estimator::Arc { arc } else { mean };
             let sweeps = sweeps.count(|| members.iter().map(|&i| particles[i as usize].sweep as usize).collect());
             let vantage_points =
                 vantages.count(|| members.iter().map(|&i| seen.vantage(&particles[i as usize]) as usize).collect());
             Cluster {
                 id: label as u32 + 1,
                 mean,
+                arc,
                 sweeps,
                 vantage_points,
                 centroid,
@@ -137,13 +137,11 @@ struct Accumulator {
 }
 
 impl Accumulator {
-    fn add(&mut self, i: u32, p: &Particle, seen: Seen<'_>, on_arc: bool) {
+    fn add(&mut self, i: u32, p: &Particle, seen: Seen<'_>) {
         self.members.push(i);
         self.sum = (self.sum.0 + p.pos.x, self.sum.1 + p.pos.y);
         let v = seen.vantage(p);
-        if on_arc {
-            self.arc.add(p, v, seen.origin(v));
-        }
+        self.arc.add(p, v, seen.origin(v));
         self.sweeps.see(p.sweep as usize);
         self.vantages.see(v as usize);
     }
@@ -314,8 +312,7 @@ mod arc_tests {
         let expected = (60..=120).map(|a| 100.0 * libm::sin((a as f64).to_radians())).sum::<f64>() / 61.0;
         assert!((mean.centroid.y - expected).abs() < 1e-9 && expected < 95.4, "{:?}", mean.centroid);
         assert!(on_arc.centroid.distance(Point::new(0.0, 100.0)) < 1e-9, "{:?}", on_arc.centroid);
-        assert_eq!(mean.mean, on_arc.mean);
-        assert_eq!(arc_estimate(&ps, &mean.members, Seen::default()), Some(on_arc.centroid));
+        assert_eq!((mean.mean, mean.arc), (on_arc.mean, on_arc.arc));
         assert_eq!(on_arc.spread_cm, mean.spread_cm);
     }
 

@@ -8,7 +8,6 @@
 use tiny_skia::Pixmap;
 
 use sonarmap_core::analysis::{Analysis, SweepLabel};
-use sonarmap_core::cluster::estimate::arc_estimate;
 use sonarmap_core::cluster::{Cluster, Params};
 use sonarmap_core::geometry::Point;
 use sonarmap_core::truth::{TrueObject, TruthReport};
@@ -145,9 +144,7 @@ impl Session {
         let report = |f: &dyn Fn(&Cluster) -> Point| {
             sonarmap_core::truth::compare(truth, &shown.iter().map(|c| f(c)).collect::<Vec<_>>())
         };
-        let seen = self.analysis.seen();
-        let arc = |c: &Cluster| arc_estimate(&g.particles, &c.members, seen).unwrap_or(c.mean);
-        Some([report(&|c| c.centroid), report(&|c| c.mean), report(&arc)])
+        Some([report(&|c| c.centroid), report(&|c| c.mean), report(&|c| c.arc)])
     }
 
     /// Draws the two maps of a comparison at the same scale and centre, and says what each is:
