@@ -221,8 +221,10 @@ impl Inner {
             // out are written by the next frame with nothing to draw).
             return Ok(());
         }
-        self.frames.shown = shown;
         if let (Some(doc), Some(results)) = (&self.document, &mut self.results) {
+            // Noted as shown only once written (a draw before the page's panels are wired
+            // must not keep them from their first writing).
+            self.frames.shown = shown;
             self.frames.table_behind = !results.update(doc, &self.session, budget);
             if let Some(root) = doc.document_element() {
                 super::sim::update_truth(&root, &self.session);
