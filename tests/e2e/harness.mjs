@@ -49,6 +49,23 @@ const CHROMIUM_FLAGS = [
 /** Starts the server and the browser; returns { url, browser, server, served, close }
  * (`server.close()` takes the site offline while the browser runs; `served` lists every request
  * the server answered, as { path, dest } with the browser's `Sec-Fetch-Dest`, oldest first). */
+/**
+ * The 100,000-particle log the redraw and zoom tests share: `sweeps` sweeps up and down in 1°
+ * steps, every reading an echo, walls at steps of the angle that wobble from sweep to sweep (so
+ * the clusters change all along the threshold's range). 553 sweeps give 100,093 particles.
+ */
+export function wobblyWallsLog(sweeps) {
+  const lines = [];
+  for (let s = 0; s < sweeps; s += 1) {
+    for (let k = 0; k <= 180; k += 1) {
+      const a = s % 2 === 0 ? k : 180 - k;
+      const r = 60 + 25 * Math.floor(a / 15) + ((a * 7 + s * 3) % 11) * 0.8;
+      lines.push(`${a},${r.toFixed(1)}`);
+    }
+  }
+  return `${lines.join('\n')}\n`;
+}
+
 export async function start() {
   if (!existsSync(join(WWW, 'pkg', 'sonarmap_bg.wasm'))) {
     throw new Error('www/pkg is missing: build the page first (scripts/test does it)');

@@ -11,7 +11,7 @@ import assert from 'node:assert/strict';
 import { writeFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { start, openLive, canvasSummary } from './harness.mjs';
+import { start, openLive, canvasSummary, wobblyWallsLog } from './harness.mjs';
 
 const FILE = join(tmpdir(), `sonarmap-zoom-${process.pid}.txt`);
 const SWEEPS = 553; // × 181 readings: 100,093 particles
@@ -35,16 +35,7 @@ const COUNTERS = `(() => {
 })();`;
 
 before(async () => {
-  // The redraw test's log: sweeps up and down in 1° steps, walls at steps of the angle.
-  const lines = [];
-  for (let s = 0; s < SWEEPS; s += 1) {
-    for (let k = 0; k <= 180; k += 1) {
-      const a = s % 2 === 0 ? k : 180 - k;
-      const r = 60 + 25 * Math.floor(a / 15) + ((a * 7 + s * 3) % 11) * 0.8;
-      lines.push(`${a},${r.toFixed(1)}`);
-    }
-  }
-  writeFileSync(FILE, `${lines.join('\n')}\n`);
+  writeFileSync(FILE, wobblyWallsLog(SWEEPS));
   env = await start();
 });
 after(async () => {
