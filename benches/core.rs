@@ -26,7 +26,7 @@ fn cli_end_to_end() {
     let points = sonarmap_bench::accumulated(1_000_000, 11);
     let mut text = String::from("x,y\n");
     for p in &points {
-        let _ = writeln!(text, "{:.2},{:.2}", p.pos.x, p.pos.y);
+        let _ = writeln!(text, "{:.2},{:.2}", p.pos().x, p.pos().y);
     }
     let dir = std::env::temp_dir().join(format!("sonarmap-bench-{}", std::process::id()));
     let file = dir.join("points.csv");

@@ -56,7 +56,7 @@ fn median(mut t: Vec<f64>) -> f64 {
 fn main() {
     let runs: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(15);
     let ps = sonarmap_bench::accumulated(100_000, 13);
-    let log = Log::from_points(ps.iter().map(|p| p.pos));
+    let log = Log::from_points(ps.iter().map(|p| p.pos()));
     let (Ok(params), Some(mut pm)) = (Params::new(10.0, 5, Method::Linkage), tiny_skia::Pixmap::new(1200, 900)) else {
         return;
     };

@@ -30,7 +30,7 @@ fn main() {
     let runs: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(7);
     let n: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
     let ps = sonarmap_bench::accumulated(n, 11);
-    let pts: Vec<_> = ps.iter().map(|p| p.pos).collect();
+    let pts: Vec<_> = ps.iter().map(|p| p.pos()).collect();
     if std::env::var_os("ONLY").is_some() {
         // Profiling: the whole clustering call only, `runs` times.
         let Ok(params) = Params::new(10.0, 1, Method::Linkage) else { return };

@@ -33,7 +33,7 @@ pub fn split_and_parse(text: &str) -> (usize, f64) {
 /// number of breaks (the sweep method's clusters less one).
 pub fn chain_pass(particles: &[Particle], threshold_cm: f64) -> usize {
     let t2 = threshold_cm * threshold_cm;
-    particles.windows(2).filter(|w| w[0].pos.distance_squared(w[1].pos) > t2).count()
+    particles.windows(2).filter(|w| w[0].pos().distance_squared(w[1].pos()) > t2).count()
 }
 
 /// Every particle's grid cell key (cells `threshold / √2` wide), sorted; returns the number of
@@ -43,7 +43,7 @@ pub fn sort_by_cell(particles: &[Particle], threshold_cm: f64) -> usize {
     let mut keys: Vec<u64> = particles
         .iter()
         .map(|p| {
-            let (cx, cy) = ((p.pos.x * per_side).floor() as i32, (p.pos.y * per_side).floor() as i32);
+            let (cx, cy) = ((p.pos().x * per_side).floor() as i32, (p.pos().y * per_side).floor() as i32);
             u64::from(cx as u32) << 32 | u64::from(cy as u32)
         })
         .collect();

@@ -255,7 +255,7 @@ pub fn run_render(now_ms: &dyn Fn() -> f64, sizes: &[usize], floor: &mut Floor, 
     let mut raster = render::Rasterizer::new();
     for &n in sizes {
         let ps = accumulated(n, 13);
-        let log = Log::from_points(ps.iter().map(|p| p.pos));
+        let log = Log::from_points(ps.iter().map(|p| p.pos()));
         // Minimum weight 5: at 100,000 particles about 1,000 centroids shown, as in the frame
         // the targets describe.
         let Ok(params) = Params::new(10.0, 5, Method::Linkage) else { return };
@@ -400,6 +400,6 @@ mod tests {
         assert_eq!(a.groups().len(), 4);
         let ps = accumulated(1000, 2);
         assert_eq!(ps.len(), 1000);
-        assert!(ps.iter().all(|p| (-1.0..=2001.0).contains(&p.pos.x) && (-1.0..=2001.0).contains(&p.pos.y)));
+        assert!(ps.iter().all(|p| (-1.0..=2001.0).contains(&p.pos().x) && (-1.0..=2001.0).contains(&p.pos().y)));
     }
 }

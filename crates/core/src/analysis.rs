@@ -6,6 +6,7 @@
 
 use std::fmt;
 
+use crate::bearings::Bearings;
 use crate::cluster::{self, Cluster, Method, Params, Seen};
 use crate::decode::Format;
 use crate::geometry::Point;
@@ -104,9 +105,9 @@ pub struct Group {
     pub readings: usize,
     /// The group's particles in reading order.
     pub particles: Vec<Particle>,
-    /// World bearings (degrees) of the group's no-echo readings, drawn as ticks at the rim:
-    /// `f32`, enough to draw with and half the memory (a 100 MB log holds ten million).
-    pub no_echo_bearings: Vec<f32>,
+    /// World bearings (degrees, `f32`: enough to draw with) of the group's no-echo readings,
+    /// drawn as ticks at the rim; stored as runs (a 100 MB log holds ten million).
+    pub no_echo_bearings: Bearings,
     /// Where the rig stood (the first sweep's pose for an accumulated group).
     pub pose: Pose,
     /// Index of the group's first reading in the log (for incremental updates).
@@ -338,7 +339,7 @@ fn reach(groups: &[Group]) -> f64 {
     let mut far = 0.0f64;
     for g in groups {
         for p in &g.particles {
-            let d = p.pos.x * p.pos.x + p.pos.y * p.pos.y;
+            let d = p.pos().x * p.pos().x + p.pos().y * p.pos().y;
             if d > far {
                 far = d;
             }
@@ -347,7 +348,7 @@ fn reach(groups: &[Group]) -> f64 {
     if far.is_finite() {
         far.sqrt()
     } else {
-        groups.iter().flat_map(|g| g.particles.iter().map(|p| p.pos.range())).fold(0.0, f64::max)
+        groups.iter().flat_map(|g| g.particles.iter().map(|p| p.pos().range())).fold(0.0, f64::max)
     }
 }
 
@@ -371,7 +372,7 @@ fn prepare(
                 sweep: SweepLabel::Index(0),
                 readings: particles.len(),
                 particles,
-                no_echo_bearings: Vec::new(),
+                no_echo_bearings: Bearings::new(),
                 pose: Pose::ORIGIN,
                 first_reading: 0,
                 clusters: Vec::new(),
@@ -392,7 +393,7 @@ fn prepare(
         return (Vec::new(), sweeps);
     }
     let readings = chosen.iter().map(|g| g.readings).sum();
-    let no_echo_bearings = chosen.iter().flat_map(|g| g.no_echo_bearings.iter().copied()).collect();
+    let no_echo_bearings = chosen.iter().flat_map(|g| g.no_echo_bearings.iter()).collect();
     let (pose, first_reading) = (chosen[0].pose, chosen[0].first_reading);
     // Moved, not copied, when there is one group (a point file); else appended at one size.
     let mut chosen = chosen.into_iter();
@@ -440,6 +441,7 @@ fn polar_groups(
     let store = &log.readings;
     let from = from.min(store.len());
     let marks: Vec<usize> = log.sweep_marks.iter().filter(|&&m| m > from).map(|m| m - from).collect();
+    let mut no_echo = Vec::new();
     split_sweeps_marked_of(store.len() - from, &|i| store.angle_deg(from + i), &marks)
         .into_iter()
         .enumerate()
@@ -449,7 +451,7 @@ fn polar_groups(
             let readings = from + range.start..from + range.end;
             let pose = pose_of(log, spans, sweep, first_reading);
             sweep_vantage.push(vantage_of(vantages, pose));
-            let mut no_echo_bearings = Vec::new();
+            no_echo.clear();
             // Sized at once (readings with an echo): grown by doubling, a 100 MB log's 90,000
             // sweeps spent a tenth of their loading time reallocating.
             let mut particles = Vec::with_capacity(readings.clone().filter(|&i| store.has_echo(i)).count());
@@ -458,9 +460,12 @@ fn polar_groups(
                 let angle = store.angle_deg(i);
                 match store.range_cm(i) {
                     Some(r) => particles.push(Particle::new(pose.to_world(Point::from_polar(r, angle)), i, sweep)),
-                    None => no_echo_bearings.push((angle + pose.heading_deg) as f32),
+                    None => no_echo.push((angle + pose.heading_deg) as f32),
                 }
             }
+            let mut no_echo_bearings = Bearings::new();
+            no_echo_bearings.extend_from_slice(&no_echo);
+            no_echo_bearings.shrink_to_fit();
             Group {
                 sweep: SweepLabel::Index(sweep),
                 readings: readings.len(),
@@ -538,7 +543,7 @@ mod tests {
             assert_eq!(a.no_echo_bearings, b.no_echo_bearings);
             assert_eq!(a.first_reading, b.first_reading);
         }
-        assert_eq!(whole.groups()[0].no_echo_bearings, vec![2.0f32]);
+        assert_eq!(whole.groups()[0].no_echo_bearings.iter().collect::<Vec<_>>(), vec![2.0f32]);
     }
 
     /// Two vantage points see the same two objects: accumulated in the world frame, each object

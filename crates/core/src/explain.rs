@@ -42,7 +42,7 @@ pub fn steps(particles: &[Particle], threshold_cm: f64) -> Vec<Step> {
                 Step {
                     index: i,
                     previous: Some(i - 1),
-                    distance_cm: Some(p.pos.distance(q.pos)),
+                    distance_cm: Some(p.pos().distance(q.pos())),
                     joined,
                     cluster: if joined { last.cluster } else { last.cluster + 1 },
                     cluster_size: if joined { last.cluster_size + 1 } else { 1 },

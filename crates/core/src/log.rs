@@ -228,7 +228,7 @@ impl Log {
     pub fn source_of(&self, p: &crate::reading::Particle) -> ParticleSource {
         let i = p.reading as usize;
         if self.format == Some(Format::Cartesian) || i >= self.readings.len() {
-            let pos = if i < self.points.len() { self.points.get(i) } else { p.pos };
+            let pos = if i < self.points.len() { self.points.get(i) } else { p.pos() };
             let line = if i < self.points.len() { self.points.line(i) } else { 0 };
             return ParticleSource { range_cm: pos.range(), bearing_deg: pos.bearing_deg(), line };
         }

@@ -79,23 +79,48 @@ impl Serialize for Reading {
 
 /// A detection particle: a reading with an echo, placed in the world frame.
 ///
-/// 24 bytes, because an accumulated map holds millions: what it was read as (range, bearing,
-/// line, time) is its reading's, found by [`Self::reading`] in the log
-/// ([`crate::log::Log::source_of`]); where the rig stood is its sweep's pose
-/// ([`crate::analysis::Analysis::vantage_of`]).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+/// 16 bytes, because an accumulated map holds millions (a 100 MB log, seven million): its
+/// position is kept as two `f32`s (within 0.00013 cm of the `f64` it was computed as anywhere
+/// within 20 m of the origin, far below the sensor's 0.3 cm), and every use of it — clustering,
+/// estimates, drawing, exports — reads the same `f32`s, so the page, the CLI and every replay
+/// still agree bit for bit. What it was read as (range, bearing, line, time) is its reading's,
+/// found by [`Self::reading`] in the log ([`crate::log::Log::source_of`]), exactly; where the
+/// rig stood is its sweep's pose ([`crate::analysis::Analysis::vantage_of`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Particle {
-    /// Cartesian position in the world frame, cm.
-    pub pos: Point,
+    x: f32,
+    y: f32,
     /// 0-based index of its reading in the log's readings (of its point, for Cartesian input).
     pub reading: u32,
     /// 0-based index of the sweep it belongs to.
     pub sweep: u32,
 }
 
+impl Serialize for Particle {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("Particle", 3)?;
+        st.serialize_field("pos", &self.pos())?;
+        st.serialize_field("reading", &self.reading)?;
+        st.serialize_field("sweep", &self.sweep)?;
+        st.end()
+    }
+}
+
 impl Particle {
     /// A particle at `pos` made from reading (or point) `reading` of sweep `sweep`.
     pub fn new(pos: Point, reading: usize, sweep: usize) -> Self {
-        Particle { pos, reading: reading as u32, sweep: sweep as u32 }
+        Particle { x: pos.x as f32, y: pos.y as f32, reading: reading as u32, sweep: sweep as u32 }
+    }
+
+    /// Cartesian position in the world frame, cm (the stored `f32`s, widened exactly).
+    #[inline]
+    pub fn pos(&self) -> Point {
+        Point::new(f64::from(self.x), f64::from(self.y))
+    }
+
+    /// Moves the particle to `pos` (rounded to the stored `f32`s).
+    pub fn set_pos(&mut self, pos: Point) {
+        (self.x, self.y) = (pos.x as f32, pos.y as f32);
     }
 }

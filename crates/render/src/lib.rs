@@ -272,7 +272,7 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
     // No-echo readings: faint ticks at the rim, never particles.
     let ticks: Vec<Vec<(f32, f32)>> = visible
         .iter()
-        .flat_map(|(g, _)| g.no_echo_bearings.iter().map(|&b| f64::from(b)))
+        .flat_map(|(g, _)| g.no_echo_bearings.iter().map(f64::from))
         .map(|b| {
             vec![
                 view.to_px(Point::from_polar(view.max_range_cm * 0.97, b)),
@@ -316,9 +316,9 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
     if let Some((g, step, _)) = explained {
         // The particle placed, ringed, and the one it was compared with.
         if let Some(p) = g.particles.get(step) {
-            let here = view.to_px(p.pos);
+            let here = view.to_px(p.pos());
             if let Some(q) = step.checked_sub(1).and_then(|k| g.particles.get(k)) {
-                let paths = vec![vec![view.to_px(q.pos), here]];
+                let paths = vec![vec![view.to_px(q.pos()), here]];
                 out.push(Mark::Lines { paths, colour: style::SWEEP, alpha: 1.0, width: 2.0 * d });
             }
             out.push(Mark::Discs {
@@ -424,7 +424,7 @@ fn colour_particles(
                 }
             }
         }
-        let px = g.particles.iter().map(|p| view.to_px(p.pos)).collect();
+        let px = g.particles.iter().map(|p| view.to_px(p.pos())).collect();
         let vantages = g.particles.iter().map(|p| seen.vantage(p)).collect();
         coloured_groups.push(Coloured { px, colours, vantages, opacity });
     }
@@ -471,7 +471,7 @@ fn highlight_marks(
     else {
         return Vec::new();
     };
-    let centres = c.members.iter().map(|&m| view.to_px(g.particles[m as usize].pos)).collect();
+    let centres = c.members.iter().map(|&m| view.to_px(g.particles[m as usize].pos())).collect();
     let r = style::centroid_radius(c.weight) * d + 4.0 * d;
     vec![
         Mark::Discs {
@@ -661,7 +661,7 @@ mod tests {
         let view = fit_view(&a, 400, 260, 1.0);
         render(&mut pm, &a, &view, Layers { particles: true, lines: false, ..Layers::default() });
         let p = &a.groups()[0].particles[1];
-        let (x, y) = view.to_px(p.pos);
+        let (x, y) = view.to_px(p.pos());
         assert_eq!(pixel(&pm, x, y), style::HIDDEN);
     }
 
@@ -671,7 +671,7 @@ mod tests {
         let mut pm = Pixmap::new(400, 260).expect("size");
         let view = fit_view(&a, 400, 260, 1.0);
         render(&mut pm, &a, &view, Layers { particles: false, lines: false, ..Layers::default() });
-        let (x, y) = view.to_px(a.groups()[0].particles[1].pos);
+        let (x, y) = view.to_px(a.groups()[0].particles[1].pos());
         assert_ne!(pixel(&pm, x, y), style::HIDDEN);
     }
 
@@ -690,7 +690,7 @@ mod tests {
         let mut pm = Pixmap::new(400, 260).expect("size");
         let view = fit_view(&a, 400, 260, 1.0);
         render(&mut pm, &a, &view, layers);
-        let (x, y) = view.to_px(a.groups()[0].particles[1].pos);
+        let (x, y) = view.to_px(a.groups()[0].particles[1].pos());
         assert_ne!(pixel(&pm, x, y), style::cluster_colour(2));
     }
 

@@ -92,7 +92,7 @@ pub fn estimate(
     let mut far = vec![0.0f64; count];
     for (&l, p) in labels.iter().zip(particles) {
         let f = &mut far[l as usize];
-        *f = f.max(p.pos.distance_squared(means[l as usize]));
+        *f = f.max(p.pos().distance_squared(means[l as usize]));
     }
     // The arc estimate's ranges, one cluster at a time.
     let mut ranges = Vec::new();
@@ -139,7 +139,7 @@ struct Accumulator {
 impl Accumulator {
     fn add(&mut self, i: u32, p: &Particle, seen: Seen<'_>) {
         self.members.push(i);
-        self.sum = (self.sum.0 + p.pos.x, self.sum.1 + p.pos.y);
+        self.sum = (self.sum.0 + p.pos().x, self.sum.1 + p.pos().y);
         let v = seen.vantage(p);
         self.arc.add(p, v, seen.origin(v));
         self.sweeps.see(p.sweep as usize);
@@ -222,7 +222,7 @@ struct Vantage {
 
 impl ArcSum {
     fn add(&mut self, p: &Particle, vantage: u32, o: Point) {
-        let (dx, dy) = (p.pos.x - o.x, p.pos.y - o.y);
+        let (dx, dy) = (p.pos().x - o.x, p.pos().y - o.y);
         let len = length(dx, dy);
         let fresh = Vantage { id: vantage, count: 0, ux: 0.0, uy: 0.0 };
         let v = match &mut self.first {
@@ -256,7 +256,7 @@ impl ArcSum {
             ranges.clear();
             // The range of each member from where it was seen (its reading's range, to the
             // rounding of placing it in the world frame).
-            let range = |p: &Particle| length(p.pos.x - o.x, p.pos.y - o.y);
+            let range = |p: &Particle| length(p.pos().x - o.x, p.pos().y - o.y);
             let of_v = members.iter().map(|&i| &particles[i as usize]);
             if several {
                 ranges.extend(of_v.filter(|p| seen.vantage(p) == v.id).map(range));
@@ -310,8 +310,9 @@ mod arc_tests {
         let on_arc = &estimate(&ps, &labels, 1, Estimator::Arc, Seen::default())[0];
         // A 60° arc's mean, 61 particles: r·mean(sin a) = 95.34 cm, 4.7 cm short.
         let expected = (60..=120).map(|a| 100.0 * libm::sin((a as f64).to_radians())).sum::<f64>() / 61.0;
-        assert!((mean.centroid.y - expected).abs() < 1e-9 && expected < 95.4, "{:?}", mean.centroid);
-        assert!(on_arc.centroid.distance(Point::new(0.0, 100.0)) < 1e-9, "{:?}", on_arc.centroid);
+        // Within 1e-5 cm: particles keep their positions as `f32`s (see `Particle`).
+        assert!((mean.centroid.y - expected).abs() < 1e-5 && expected < 95.4, "{:?}", mean.centroid);
+        assert!(on_arc.centroid.distance(Point::new(0.0, 100.0)) < 1e-5, "{:?}", on_arc.centroid);
         assert_eq!((mean.mean, mean.arc), (on_arc.mean, on_arc.arc));
         assert_eq!(on_arc.spread_cm, mean.spread_cm);
     }
@@ -319,10 +320,10 @@ mod arc_tests {
     #[test]
     fn a_stray_echo_does_not_move_the_arc_estimate() {
         let mut ps = arc(Point::new(0.0, 0.0), 100.0, 80, 100, 0);
-        ps[3].pos = Point::from_polar(140.0, 83.0);
+        ps[3].set_pos(Point::from_polar(140.0, 83.0));
         let labels = vec![0; ps.len()];
         let c = &estimate(&ps, &labels, 1, Estimator::Arc, Seen::default())[0];
-        assert!((c.centroid.range() - 100.0).abs() < 1e-9);
+        assert!((c.centroid.range() - 100.0).abs() < 1e-5);
         assert!((c.centroid.bearing_deg() - 90.0).abs() < 0.2);
     }
 

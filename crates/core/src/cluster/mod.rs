@@ -21,7 +21,7 @@ use crate::reading::Particle;
 /// The one test of "these two particles belong together", shared by every method: squared
 /// Cartesian distance within the squared threshold.
 pub fn within(p: &Particle, q: &Particle, t2: f64) -> bool {
-    p.pos.distance_squared(q.pos) <= t2
+    p.pos().distance_squared(q.pos()) <= t2
 }
 
 /// Clusters `particles` (given in reading order) with `params`; one [`Cluster`] per group, in
@@ -37,7 +37,7 @@ pub fn cluster_seen_from(particles: &[Particle], params: &Params, seen: Seen<'_>
         Method::Sweep => chain::sweep_labels(particles, params.threshold_cm()),
         Method::Linkage => density::density_labels_of(
             particles.len(),
-            |i| particles[i].pos,
+            |i| particles[i].pos(),
             params.threshold_cm(),
             params.min_neighbours(),
         ),
@@ -69,11 +69,11 @@ mod tests {
         assert_eq!(c.iter().map(|c| c.shown).collect::<Vec<_>>(), vec![true, false, true]);
         assert_eq!(c[0].members, vec![0, 1, 2]);
         // Centroid = mean of the three Cartesian positions.
-        let mean_x = ps[..3].iter().map(|p| p.pos.x).sum::<f64>() / 3.0;
-        let mean_y = ps[..3].iter().map(|p| p.pos.y).sum::<f64>() / 3.0;
+        let mean_x = ps[..3].iter().map(|p| p.pos().x).sum::<f64>() / 3.0;
+        let mean_y = ps[..3].iter().map(|p| p.pos().y).sum::<f64>() / 3.0;
         assert!((c[0].centroid.x - mean_x).abs() < 1e-12 && (c[0].centroid.y - mean_y).abs() < 1e-12);
         assert!((c[0].range_cm - c[0].centroid.range()).abs() < 1e-12);
-        let far = ps[..3].iter().map(|p| p.pos.distance(c[0].centroid)).fold(0.0, f64::max);
+        let far = ps[..3].iter().map(|p| p.pos().distance(c[0].centroid)).fold(0.0, f64::max);
         assert_eq!(c[0].spread_cm, far);
         assert_eq!(c[1].spread_cm, 0.0);
     }
@@ -142,12 +142,12 @@ mod tests {
                     for w in cl.members.windows(2) {
                         prop_assert_eq!(w[1], w[0] + 1);
                         let (p, q) = (&ps[w[0] as usize], &ps[w[1] as usize]);
-                        prop_assert!(p.pos.distance(q.pos) <= t + 1e-9);
+                        prop_assert!(p.pos().distance(q.pos()) <= t + 1e-9);
                     }
                 }
                 for pair in c.windows(2) {
                     let (last, first) = (*pair[0].members.last().unwrap(), pair[1].members[0]);
-                    prop_assert!(ps[last as usize].pos.distance(ps[first as usize].pos) > t - 1e-9);
+                    prop_assert!(ps[last as usize].pos().distance(ps[first as usize].pos()) > t - 1e-9);
                 }
             }
 

@@ -74,12 +74,12 @@ impl Session {
         let (vantages, seen) = (self.analysis.vantages(), self.analysis.seen());
         for (g, _) in render::visible_groups(&self.analysis, &self.layers()) {
             for p in &g.particles {
-                let (px, py) = view.to_px(p.pos);
+                let (px, py) = view.to_px(p.pos());
                 let d = ((px - x).powi(2) + (py - y).powi(2)).sqrt();
                 if d <= 8.0 * view.dpr && best.map_or(true, |(bd, _)| d < bd) {
                     let pose = vantages.get(seen.vantage(p) as usize).copied().unwrap_or_default();
                     let origin = Point::new(pose.x, pose.y);
-                    let bearing_deg = Point::new(p.pos.x - origin.x, p.pos.y - origin.y).bearing_deg();
+                    let bearing_deg = Point::new(p.pos().x - origin.x, p.pos().y - origin.y).bearing_deg();
                     best = Some((d, Beam { origin, bearing_deg, width_deg: render::BEAM_WIDTH_DEG }));
                 }
             }
