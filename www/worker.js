@@ -1,5 +1,6 @@
 // Reads a large file off the page's thread with the same wasm core (crates/web/src/loading.rs):
-// posts each slice's decoded records as a transferred buffer and waits when the page lags.
+// posts each slice's decoded records and its finished sweeps' clusters as transferred buffers,
+// and waits when the page lags.
 import init, { readInWorker } from './pkg/sonarmap.js';
 
 const AHEAD = 4; // batches in flight before the reader waits for the page
@@ -14,13 +15,13 @@ self.onmessage = async ({ data }) => {
     return;
   }
   try {
-    await init();
-    await readInWorker(data.file, data.config, async (batch) => {
-      self.postMessage({ batch }, [batch.buffer]);
+    const wasm = await init();
+    await readInWorker(data.file, data.config, data.params, async (batch, clusters) => {
+      self.postMessage({ batch, clusters }, [batch.buffer, clusters.buffer]);
       sent += 1;
       while (sent - acked > AHEAD) await new Promise((resolve) => { wake = resolve; });
     });
-    self.postMessage({ end: true });
+    self.postMessage({ end: true, memory: wasm.memory.buffer.byteLength });
   } catch (e) {
     self.postMessage({ error: String(e && e.message ? e.message : e) });
   }

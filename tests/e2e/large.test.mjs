@@ -2,7 +2,7 @@
 // Cancel, while the page keeps drawing frames and answering.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { writeFileSync, rmSync } from 'node:fs';
+import { writeFileSync, rmSync, statSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { start, openPage, tableRows } from './harness.mjs';
@@ -74,6 +74,13 @@ test('a 100 MB log loads in a worker with progress; the page stays responsive; a
   // Not a timing target (those live in the benchmarks): the page must never freeze.
   assert.ok(longest < 1000, `no main-thread task froze the page: longest ${longest} ms`);
   console.log(`# 100 MB load: ${seconds.toFixed(1)} s; ${long.length} tasks over 50 ms, longest ${Math.round(longest)} ms; ${frames} frames in ${Math.round(span)} ms`);
+  // The worker clustered the sweeps: the page only clustered the sweep still open at each
+  // batch (the worker's slice is 256 KiB).
+  const [ahead, here, workerBytes] = await page.evaluate(() => window.sonarmap.load_report());
+  const batches = Math.ceil(statSync(FILE).size / 262144) + 1;
+  assert.ok(ahead >= 2 * blocks - batches && here <= batches, `${ahead} sweeps clustered in the worker, ${here} on the page, ${batches} batches`);
+  assert.ok(workerBytes > 0 && workerBytes < 64e6, `the worker held a window, not the file: ${workerBytes} bytes`);
+  console.log(`# clustered in the worker: ${ahead} of ${2 * blocks} sweeps; on the page: ${here} (the open sweep of each batch); worker memory ${(workerBytes / 1e6).toFixed(1)} MB`);
 
   // Everything arrived: every sweep on the timeline, every bad line counted, the first listed.
   assert.equal(await page.textContent('#timeline-label'), `Sweep ${2 * blocks} of ${2 * blocks} (newest)`);

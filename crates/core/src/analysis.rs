@@ -6,6 +6,7 @@
 
 use std::fmt;
 
+use crate::ahead::ClusteredSweeps;
 use crate::bearings::Bearings;
 use crate::cluster::{self, Cluster, Method, Params, Seen};
 use crate::decode::Format;
@@ -206,6 +207,38 @@ impl Analysis {
     /// Brings the analysis up to date with `log`, which has grown since (a live rig): only the
     /// last sweep and the new ones are rebuilt and re-clustered; finished sweeps are kept.
     pub fn refresh(&mut self, log: &Log) {
+        self.refresh_from(log, &mut |_, _| None);
+    }
+
+    /// Like [`Self::refresh`], taking the clusters of sweeps clustered ahead (the page's
+    /// worker, [`crate::ahead`]) instead of clustering them again, when they were made with
+    /// these parameters and fit the sweep's particles. Returns how many sweeps were taken.
+    pub fn refresh_ahead(&mut self, log: &Log, ahead: ClusteredSweeps) -> usize {
+        if ahead.params != self.params || self.scope != Scope::PerSweep {
+            self.refresh(log);
+            return 0;
+        }
+        let mut offered = ahead.sweeps.into_iter().peekable();
+        let mut taken = 0;
+        self.refresh_from(log, &mut |sweep, g| {
+            while offered.next_if(|(k, _)| (*k as usize) < sweep).is_some() {}
+            let (_, clusters) = offered.next_if(|(k, _)| *k as usize == sweep)?;
+            let fits = clusters.iter().map(|c| c.members.len()).sum::<usize>() == g.particles.len()
+                && clusters.iter().all(|c| c.weight == c.members.len())
+                && clusters.iter().flat_map(|c| &c.members).all(|&m| (m as usize) < g.particles.len());
+            taken += usize::from(fits);
+            fits.then_some(clusters)
+        });
+        taken
+    }
+
+    /// The groups, given up (a worker hands their clusters on).
+    pub fn into_groups(self) -> Vec<Group> {
+        self.groups
+    }
+
+    /// [`Self::refresh`], where `ahead(sweep, group)` may give a new sweep's clusters.
+    fn refresh_from(&mut self, log: &Log, ahead: &mut dyn FnMut(usize, &Group) -> Option<Vec<Cluster>>) {
         self.format = log.format;
         // Points without a reading order (a live x,y stream) can only be clustered by linkage.
         if self.format == Some(Format::Cartesian) && self.params.method() == Method::Sweep {
@@ -221,7 +254,11 @@ impl Analysis {
             self.reach_cm = reach(&self.groups);
             let seen = Seen { by_sweep: &self.sweep_vantage, origins: &self.origins };
             for g in &mut self.groups {
-                g.clusters = cluster::cluster_seen_from(&g.particles, &self.params, seen);
+                let offered = match g.sweep {
+                    SweepLabel::Index(k) => ahead(k, g),
+                    SweepLabel::All | SweepLabel::Range(..) => None,
+                };
+                g.clusters = offered.unwrap_or_else(|| cluster::cluster_seen_from(&g.particles, &self.params, seen));
             }
             return;
         };
@@ -243,7 +280,11 @@ impl Analysis {
         self.reach_cm = self.reach_cm.max(reach(&fresh));
         let seen = Seen { by_sweep: &self.sweep_vantage, origins: &self.origins };
         for mut g in fresh {
-            g.clusters = cluster::cluster_seen_from(&g.particles, &self.params, seen);
+            let k = match g.sweep {
+                SweepLabel::Index(k) => k,
+                SweepLabel::All | SweepLabel::Range(..) => usize::MAX,
+            };
+            g.clusters = ahead(k, &g).unwrap_or_else(|| cluster::cluster_seen_from(&g.particles, &self.params, seen));
             self.groups.push(g);
         }
         self.sweeps = self.groups.len();

@@ -43,6 +43,7 @@
 //! The native command-line tool (`src/main.rs`, `src/cli/`) is a thin user of the same core, so
 //! the page and the CLI give identical results. Nothing here reads a clock or does I/O.
 
+pub mod ahead;
 pub mod analysis;
 pub mod batch;
 pub mod bearings;

@@ -74,6 +74,9 @@ struct Inner {
     frames: frames::Frames,
     /// A large file being read by the worker.
     loading: Option<loading::Load>,
+    /// Of the last file the worker read: sweeps it clustered, sweeps the page clustered, and
+    /// the worker's wasm memory at the end (bytes).
+    load_report: [f64; 3],
     /// How big the map's marks and labels are (1; larger in projector mode).
     ink: f32,
     /// The simulated rig, while it runs.
@@ -258,6 +261,7 @@ impl App {
             saved_settings: String::new(),
             frames: frames::Frames::default(),
             loading: None,
+            load_report: [0.0; 3],
             ink: 1.0,
             sim: None,
             scene_choice: sim::DEFAULT.into(),
@@ -481,6 +485,13 @@ impl App {
     /// JS heap, what the page holds (for the memory benchmarks and the curious).
     pub fn memory_bytes(&self) -> f64 {
         (core::arch::wasm32::memory_size(0) * 65_536) as f64
+    }
+
+    /// Of the last large file read by the worker: `[sweeps the worker clustered, sweep
+    /// clusterings the page did, the worker's wasm memory in bytes]` (for the load tests and
+    /// benchmarks; the second counts the sweep still open at each batch).
+    pub fn load_report(&self) -> Vec<f64> {
+        self.inner.borrow().load_report.to_vec()
     }
 
     /// The canvas's pixels as RGBA bytes, read back from the canvas (for tests and diagnostics).

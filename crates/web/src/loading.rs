@@ -3,9 +3,10 @@
 //! A 100 MB log takes seconds to decode; on the page's thread that would freeze it. Instead a
 //! module Web Worker (`www/worker.js`) loads this same wasm and runs [`read_in_worker`]: it
 //! reads the file a slice at a time with the core's [`Loader`], and posts each slice's records
-//! back as a compact [`Batch`] (a transferred buffer, no copying of millions of JS objects).
-//! The page adds each batch to a loading [`Session`], which clusters sweeps as they complete,
-//! so its own work is spread over many short tasks. Its source (with that analysis) replaces
+//! back as a compact [`Batch`] (a transferred buffer, no copying of millions of JS objects),
+//! with the sweeps that slice finished already clustered ([`ClusterAhead`], the same core
+//! code). The page adds each batch to a loading [`Session`], which builds the sweeps and takes
+//! their clusters, clustering only the sweep still open, so its own tasks stay short. Its source (with that analysis) replaces
 //! the one on show only when the whole file is in, through [`Inner::replace_source`] like any
 //! other file, so every preference stays; Cancel stops the worker and leaves the page as it
 //! was. The worker waits for the page's acknowledgements, so batches never pile up in memory.
@@ -23,7 +24,9 @@ use super::dom;
 use super::error::ShellError;
 use super::js;
 use super::Inner;
+use sonarmap_core::ahead::ClusterAhead;
 use sonarmap_core::batch::Batch;
+use sonarmap_core::cluster::Params;
 use sonarmap_core::decode::DecoderConfig;
 use sonarmap_core::loader::Loader;
 use sonarmap_state::session::Session;
@@ -113,8 +116,9 @@ pub fn start(inner: &Shared, file: web_sys::File, done: Done) -> Result<(), Shel
         let outcome = if let Some(message) = js::get(&data, "error").as_string() {
             Some(Err(format!("{name2}: {message}")))
         } else if let Ok(bytes) = js::get(&data, "batch").dyn_into::<Uint8Array>() {
+            let clustered = js::get(&data, "clusters").dyn_into::<Uint8Array>().map(|c| c.to_vec()).unwrap_or_default();
             let absorbed = match pending.borrow_mut().as_mut() {
-                Some(s) => s.absorb_encoded(&bytes.to_vec(), size).map(|(_, read)| read),
+                Some(s) => s.absorb_encoded_ahead(&bytes.to_vec(), &clustered, size).map(|(_, read)| read),
                 None => Ok(0),
             };
             match absorbed {
@@ -130,6 +134,8 @@ pub fn start(inner: &Shared, file: web_sys::File, done: Done) -> Result<(), Shel
             pending.borrow_mut().take().map(|mut s| {
                 s.finish_loading().map_err(|e| e.to_string())?;
                 let mut i = inner.borrow_mut();
+                let (ahead, here) = s.clustered_ahead();
+                i.load_report = [ahead as f64, here as f64, js::get(&data, "memory").as_f64().unwrap_or(0.0)];
                 if i.rig.connected {
                     return Err("Disconnect the rig before opening a file.".into());
                 }
@@ -154,7 +160,8 @@ pub fn start(inner: &Shared, file: web_sys::File, done: Done) -> Result<(), Shel
     worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
     worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
     let words = DecoderConfig { live: false, ..config }.to_words();
-    let request = js::object(&[("file", file.clone().into()), ("config", words.into())]);
+    let request =
+        js::object(&[("file", file.clone().into()), ("config", words.into()), ("params", params.to_words().into())]);
     worker
         .post_message(&request)
         .map_err(|e| ShellError::new(format!("could not hand the file over: {}", js::error_message(&e))))?;
@@ -192,12 +199,20 @@ pub fn bind_cancel(inner: &Shared, root: &web_sys::Element, said: Done) -> Resul
 }
 
 /// Runs in the worker (`www/worker.js`): reads `file` slice by slice with the decoder settings
-/// `config` (`key=value` words) and hands each batch's bytes to `post`, awaiting what it
-/// returns (the worker's wait for the page to keep up).
+/// `config` (`key=value` words), clusters each finished sweep with `params` (the
+/// [`Params::to_words`] of the page's), and hands each batch's bytes and its clustered sweeps'
+/// bytes to `post`, awaiting what it returns (the worker's wait for the page to keep up).
 #[wasm_bindgen(js_name = readInWorker)]
-pub async fn read_in_worker(file: web_sys::Blob, config: String, post: js_sys::Function) -> Result<(), JsError> {
+pub async fn read_in_worker(
+    file: web_sys::Blob,
+    config: String,
+    params: String,
+    post: js_sys::Function,
+) -> Result<(), JsError> {
     let config = DecoderConfig::from_words(&config).map_err(|e| JsError::new(&e.to_string()))?;
+    let params = Params::from_words(&params).map_err(|e| JsError::new(&e.to_string()))?;
     let mut loader = Loader::new(config);
+    let mut ahead = ClusterAhead::new(params);
     let size = file.size();
     // The next slice is read while this one is decoded: reading is the browser's work, off
     // this thread, and waiting for it each time left the decoder idle.
@@ -217,15 +232,21 @@ pub async fn read_in_worker(file: web_sys::Blob, config: String, post: js_sys::F
             next = Some(read(at)?);
         }
         loader.push(&Uint8Array::new(&buffer).to_vec()).map_err(|e| JsError::new(&e.to_string()))?;
-        send(&post, loader.take_batch()).await?;
+        send(&post, loader.take_batch(), &mut ahead, false).await?;
     }
     loader.finish().map_err(|e| JsError::new(&e.to_string()))?;
-    send(&post, loader.take_batch()).await
+    send(&post, loader.take_batch(), &mut ahead, true).await
 }
 
-async fn send(post: &js_sys::Function, batch: Batch) -> Result<(), JsError> {
+/// Posts `batch` and the sweeps it finished, clustered (all of them when `last`).
+async fn send(post: &js_sys::Function, batch: Batch, ahead: &mut ClusterAhead, last: bool) -> Result<(), JsError> {
     let bytes = Uint8Array::from(&batch.encode()[..]);
-    let waited = post.call1(&JsValue::NULL, &bytes).map_err(|e| JsError::new(&js::error_message(&e)))?;
+    ahead.absorb(batch);
+    if last {
+        ahead.finish();
+    }
+    let clustered = Uint8Array::from(&ahead.take().encode()[..]);
+    let waited = post.call2(&JsValue::NULL, &bytes, &clustered).map_err(|e| JsError::new(&js::error_message(&e)))?;
     if waited.is_instance_of::<js_sys::Promise>() {
         js::resolve(waited).await.map_err(|e| JsError::new(&js::error_message(&e)))?;
     }

@@ -91,6 +91,8 @@ pub enum ParamError {
     MinNeighbours(u64),
     /// Not `mean` or `arc`.
     UnknownEstimator(String),
+    /// A parameter word that is not `key=value` with a known key and a readable value.
+    Word(String),
 }
 
 impl fmt::Display for ParamError {
@@ -115,6 +117,7 @@ impl fmt::Display for ParamError {
                 f,
                 "minimum neighbours must be a whole number of particles, at least 1 (1 = plain linkage), not {v}"
             ),
+            ParamError::Word(w) => write!(f, "unreadable clustering parameter `{w}`"),
         }
     }
 }
@@ -222,11 +225,63 @@ impl Params {
     pub fn method(&self) -> Method {
         self.method
     }
+
+    /// Every parameter as `key=value` words (the page hands them to its file-reading worker,
+    /// which clusters with them): [`Self::from_words`] reads them back to equal parameters.
+    pub fn to_words(&self) -> String {
+        format!(
+            "threshold={} min-weight={} method={} min-neighbours={} estimate={}",
+            self.threshold_cm, self.min_weight, self.method, self.min_neighbours, self.estimator
+        )
+    }
+
+    /// Reads [`Self::to_words`]' words; a missing key keeps its default, an unknown one is an
+    /// error (so parameters added later are never silently dropped on the way).
+    pub fn from_words(words: &str) -> Result<Self, ParamError> {
+        let mut p = Params::default();
+        for word in words.split_whitespace() {
+            let (key, value) = word.split_once('=').unwrap_or((word, ""));
+            // The core's own number reader: `str::parse` would add its tables to the page.
+            let number = || crate::numfmt::parse_f64(value).ok_or_else(|| ParamError::Word(word.to_string()));
+            let count = || {
+                number().and_then(|v| {
+                    (v >= 0.0 && v.fract() == 0.0 && v < 1e18)
+                        .then_some(v as u64)
+                        .ok_or(ParamError::Word(word.to_string()))
+                })
+            };
+            p = match key {
+                "threshold" => p.with_threshold(number()?)?,
+                "min-weight" => p.with_min_weight(count()?)?,
+                "method" => p.with_method(Method::parse(value)?),
+                "min-neighbours" => p.with_min_neighbours(count()?)?,
+                "estimate" => p.with_estimator(Estimator::parse(value)?),
+                _ => return Err(ParamError::Word(word.to_string())),
+            };
+        }
+        Ok(p)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn parameters_survive_their_words() {
+        let base = Params::new(7.25, 3, Method::Linkage).expect("valid");
+        for p in [
+            Params::default(),
+            base,
+            base.with_min_neighbours(4).expect("valid"),
+            base.with_estimator(Estimator::Arc),
+            base.with_threshold(0.1 + 0.2).expect("valid"),
+        ] {
+            assert_eq!(Params::from_words(&p.to_words()), Ok(p), "{}", p.to_words());
+        }
+        assert!(matches!(Params::from_words("threshold=x"), Err(ParamError::Word(_))));
+        assert!(matches!(Params::from_words("colour=red"), Err(ParamError::Word(_))));
+    }
 
     #[test]
     fn rejects_bad_values_with_actionable_messages() {

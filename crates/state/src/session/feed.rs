@@ -2,6 +2,7 @@
 //! and a large file's batches from the page's worker. The analysis follows as sweeps complete,
 //! so the work is spread over the arrivals.
 
+use sonarmap_core::ahead::ClusteredSweeps;
 use sonarmap_core::batch::{Batch, BatchError};
 use sonarmap_core::decode::{Dialect, Format};
 use sonarmap_core::recording::Recording;
@@ -28,6 +29,33 @@ impl Session {
         let (added, read) = self.source.absorb_encoded(bytes, size_bytes)?;
         self.follow_loading(added);
         Ok((added, read))
+    }
+
+    /// [`Self::absorb_encoded`] with the sweeps the worker clustered ahead of this batch (the
+    /// bytes of a [`ClusteredSweeps`]): the page takes their clusters instead of clustering
+    /// them ([`Analysis::refresh_ahead`](sonarmap_core::analysis::Analysis::refresh_ahead)).
+    pub fn absorb_encoded_ahead(
+        &mut self,
+        bytes: &[u8],
+        clustered: &[u8],
+        size_bytes: f64,
+    ) -> Result<(usize, u64), BatchError> {
+        let ahead = ClusteredSweeps::decode(clustered).map_err(|e| BatchError { at: e.at, why: e.why })?;
+        let (added, read) = self.source.absorb_encoded(bytes, size_bytes)?;
+        if added > 0 && self.source.log().format != Some(Format::Cartesian) {
+            let before = self.analysis.groups().len().saturating_sub(1);
+            let taken = self.analysis.refresh_ahead(self.source.log(), ahead);
+            let made = self.analysis.groups().len().saturating_sub(before);
+            self.ahead = (self.ahead.0 + taken, self.ahead.1 + made.saturating_sub(taken));
+        }
+        Ok((added, read))
+    }
+
+    /// Of a file loaded through [`Self::absorb_encoded_ahead`]: how many sweep clusterings the
+    /// worker did, and how many the page did (the sweep still open at a batch is clustered
+    /// again when more of it arrives).
+    pub fn clustered_ahead(&self) -> (usize, usize) {
+        self.ahead
     }
 
     fn follow_loading(&mut self, added: usize) {

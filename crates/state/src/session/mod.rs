@@ -62,6 +62,10 @@ pub struct Session {
     prefs: Preferences,
     analysis: Analysis,
     focus: Focus,
+    /// Sweeps of a file being loaded whose clusters came from the worker, and those the page
+    /// clustered itself (the sweep still open at each batch, or all, when the worker's
+    /// parameters were not the page's).
+    ahead: (usize, usize),
 }
 
 /// Analyses `source` sweep by sweep with the parameters `prefs` give for it, taking over the
@@ -84,7 +88,7 @@ impl Session {
     /// A session showing `source` with `preferences`.
     pub fn new(mut source: Source, preferences: Preferences) -> Result<Self, SessionError> {
         let analysis = analyse(&mut source, &preferences)?;
-        Ok(Session { source, prefs: preferences, analysis, focus: Focus::default() })
+        Ok(Session { source, prefs: preferences, analysis, focus: Focus::default(), ahead: (0, 0) })
     }
 
     /// Like [`Self::new`] for a source that suits any parameters (an empty one, the demo).

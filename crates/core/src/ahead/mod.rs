@@ -1,0 +1,262 @@
+//! Sweeps clustered where a file is decoded (the page's worker), ahead of the page.
+//!
+//! A large file is decoded in a Web Worker; the page only appends the decoded readings. So that
+//! the page does not cluster either, the worker runs a [`ClusterAhead`] beside its decoder: it
+//! keeps a window of the readings from the sweep still open onwards (never the whole log, so
+//! the worker's memory stays a slice's), splits and clusters the window exactly as
+//! [`Analysis`] does sweep by sweep, and hands over each finished sweep's clusters as
+//! [`ClusteredSweeps`]. The page builds the same sweeps from its log and takes their clusters
+//! instead of computing them ([`Analysis::refresh_ahead`]), after checking that they fit.
+//!
+//! Why the window gives the page's result: sweeps are split from the open sweep's first
+//! reading on in both, with the same sweep marks and the pose in effect there, and a sweep's
+//! clusters depend only on its own particles and pose.
+
+mod wire;
+
+pub use wire::{ClusteredSweeps, WireError};
+
+use crate::analysis::{Analysis, Scope};
+use crate::batch::Batch;
+use crate::cluster::Params;
+use crate::decode::Format;
+use crate::log::Log;
+
+/// Clusters a file's sweeps as its batches are decoded; see the module docs.
+#[derive(Debug)]
+pub struct ClusterAhead {
+    /// The readings from the open sweep's first reading on, with their marks and poses.
+    window: Log,
+    /// The log-wide index of the window's first sweep.
+    first_sweep: usize,
+    params: Params,
+    ready: ClusteredSweeps,
+}
+
+impl ClusterAhead {
+    /// Clusters with `params`.
+    pub fn new(params: Params) -> Self {
+        ClusterAhead {
+            window: Log::default(),
+            first_sweep: 0,
+            params,
+            ready: ClusteredSweeps { params, sweeps: Vec::new() },
+        }
+    }
+
+    /// Adds a decoded batch and clusters the sweeps it finished.
+    pub fn absorb(&mut self, batch: Batch) {
+        self.window.absorb(batch);
+        self.cluster(false);
+    }
+
+    /// The file has ended: the open sweep is finished too.
+    pub fn finish(&mut self) {
+        self.cluster(true);
+    }
+
+    /// The sweeps clustered since the last call.
+    pub fn take(&mut self) -> ClusteredSweeps {
+        ClusteredSweeps { params: self.params, sweeps: std::mem::take(&mut self.ready.sweeps) }
+    }
+
+    fn cluster(&mut self, all: bool) {
+        // Points (`x,y`) are clustered all together, by the page, once the file is in.
+        if self.window.format == Some(Format::Cartesian) {
+            self.window.points = Default::default();
+            return;
+        }
+        // Parameters that cannot cluster these sweeps (none can fail per sweep) send nothing;
+        // the page then clusters, and says why, as it would have anyway.
+        let Ok(analysis) = Analysis::new(&self.window, Scope::PerSweep, self.params) else { return };
+        let mut groups = analysis.into_groups();
+        let open = if all { None } else { groups.pop() };
+        let finished = groups.len();
+        for (k, g) in groups.into_iter().enumerate() {
+            self.ready.sweeps.push(((self.first_sweep + k) as u32, g.clusters));
+        }
+        self.first_sweep += finished;
+        match open {
+            Some(g) => self.rebase(g.first_reading),
+            None if all => self.rebase(self.window.readings.len()),
+            None => {}
+        }
+    }
+
+    /// Keeps only the readings from `at` on, with the marks after it and the pose in effect.
+    fn rebase(&mut self, at: usize) {
+        if at == 0 {
+            return;
+        }
+        let old = std::mem::take(&mut self.window);
+        let mut w = Log::default();
+        w.format = old.format;
+        w.dialect = old.dialect;
+        for i in at..old.readings.len() {
+            w.readings.push(old.readings.get(i));
+        }
+        w.sweep_marks = old.sweep_marks.iter().filter(|&&m| m > at).map(|m| m - at).collect();
+        if let Some(&(_, pose)) = old.poses.iter().rev().find(|(t, _)| *t <= at) {
+            w.poses.push((0, pose));
+        }
+        w.poses.extend(old.poses.iter().filter(|(t, _)| *t > at).map(|&(t, p)| (t - at, p)));
+        self.window = w;
+    }
+
+    /// Readings held in the window (a sweep and a batch at most).
+    pub fn window_len(&self) -> usize {
+        self.window.readings.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::loader::Loader;
+    use proptest::prelude::*;
+
+    /// A log with uneven sweeps, no-echo readings, a sweep-end marker and poses mid-file.
+    fn text(sweeps: usize) -> String {
+        let mut t = String::new();
+        for s in 0..sweeps {
+            if s % 4 == 2 {
+                t += &format!("#pose {},{},{}\n", s * 10, -(s as i64), s * 3);
+            }
+            let (from, to, step) = if s % 2 == 0 { (0, 180, 1) } else { (180, 0, -1) };
+            let mut a: i64 = from;
+            while a != to + step {
+                let r = match a % 37 {
+                    0..=3 => 0,
+                    k => 40 + (k * 7 + s as i64) % 90,
+                };
+                t += &format!("{a},{r}\n");
+                a += step;
+            }
+            if s == 5 {
+                t += "#sweep\n";
+            }
+        }
+        t
+    }
+
+    /// Clusters `bytes` ahead, sliced at `cuts`, and what the page's own analysis gives.
+    fn both(bytes: &[u8], cuts: &[usize], params: Params) -> (Vec<(u32, Vec<crate::cluster::Cluster>)>, Analysis) {
+        let mut loader = Loader::new(Default::default());
+        let mut ahead = ClusterAhead::new(params);
+        let mut sweeps = Vec::new();
+        let mut at = 0;
+        for &cut in cuts.iter().chain([bytes.len()].iter()) {
+            let cut = cut.clamp(at, bytes.len());
+            loader.push(&bytes[at..cut]).expect("text");
+            ahead.absorb(loader.take_batch());
+            sweeps.extend(ahead.take().sweeps);
+            at = cut;
+        }
+        loader.finish().expect("text");
+        ahead.absorb(loader.take_batch());
+        ahead.finish();
+        sweeps.extend(ahead.take().sweeps);
+        let whole = Analysis::new(&Log::from_bytes(bytes), Scope::PerSweep, params).expect("clusters");
+        (sweeps, whole)
+    }
+
+    #[test]
+    fn every_sweep_is_clustered_once_as_the_whole_log_clusters_it() {
+        let t = text(12);
+        let params = Params::default().with_threshold(6.0).expect("valid");
+        let (sweeps, whole) = both(t.as_bytes(), &[1000, 1001, 7000, 20_000], params);
+        assert_eq!(sweeps.len(), whole.groups().len());
+        for ((k, clusters), g) in sweeps.iter().zip(whole.groups()) {
+            assert_eq!(g.sweep, crate::analysis::SweepLabel::Index(*k as usize));
+            assert_eq!(clusters, &g.clusters, "sweep {k}");
+        }
+    }
+
+    /// The page's side: a log filled batch by batch, refreshed with the worker's clusters.
+    fn page(bytes: &[u8], slice: usize, page_params: Params, worker_params: Params) -> (Analysis, usize) {
+        let mut loader = Loader::new(Default::default());
+        let mut ahead = ClusterAhead::new(worker_params);
+        let mut log = Log::default();
+        let mut analysis = Analysis::new(&log, Scope::PerSweep, page_params).expect("empty");
+        let mut taken = 0;
+        let parts: Vec<&[u8]> = bytes.chunks(slice).collect();
+        for (i, part) in parts.iter().enumerate() {
+            loader.push(part).expect("text");
+            if i + 1 == parts.len() {
+                loader.finish().expect("text");
+            }
+            let batch = loader.take_batch();
+            ahead.absorb(batch.clone());
+            if i + 1 == parts.len() {
+                ahead.finish();
+            }
+            log.absorb(batch);
+            taken += analysis.refresh_ahead(&log, ahead.take());
+        }
+        (analysis, taken)
+    }
+
+    #[test]
+    fn the_page_takes_every_sweep_and_ends_with_its_own_result() {
+        let t = text(30);
+        let params = Params::default().with_threshold(6.0).expect("valid");
+        let whole = Analysis::new(&Log::from_bytes(t.as_bytes()), Scope::PerSweep, params).expect("clusters");
+        let (a, taken) = page(t.as_bytes(), 3000, params, params);
+        assert_eq!(a.groups().len(), whole.groups().len());
+        for (g, w) in a.groups().iter().zip(whole.groups()) {
+            assert_eq!((&g.particles, &g.clusters), (&w.particles, &w.clusters));
+        }
+        // Every sweep but the one still open when each batch came was the worker's.
+        assert!(
+            taken + t.len() / 3000 + 1 >= whole.groups().len() && taken > 20,
+            "{taken} of {}",
+            whole.groups().len()
+        );
+        // Clusters made with other parameters are not taken: the page clusters itself.
+        let other = params.with_threshold(9.0).expect("valid");
+        let (b, none) = page(t.as_bytes(), 3000, params, other);
+        assert_eq!(none, 0);
+        assert_eq!(
+            b.groups().iter().map(|g| &g.clusters).collect::<Vec<_>>(),
+            whole.groups().iter().map(|g| &g.clusters).collect::<Vec<_>>()
+        );
+    }
+
+    #[test]
+    fn the_window_holds_a_slice_not_the_file() {
+        let t = text(40);
+        let mut loader = Loader::new(Default::default());
+        let mut ahead = ClusterAhead::new(Params::default());
+        let mut most = 0;
+        for part in t.as_bytes().chunks(4096) {
+            loader.push(part).expect("text");
+            ahead.absorb(loader.take_batch());
+            most = most.max(ahead.window_len());
+        }
+        assert!(most < 181 + 4096 / 4, "{most} readings held");
+    }
+
+    #[test]
+    fn points_are_left_to_the_page() {
+        let (sweeps, _) =
+            both(b"x,y\n1,2\n3,4\n", &[5], Params::default().with_method(crate::cluster::Method::Linkage));
+        assert!(sweeps.is_empty());
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+        #[test]
+        fn any_slicing_gives_the_whole_logs_clusters(mut cuts in proptest::collection::vec(0usize..30_000, 0..8),
+                                                      linkage in any::<bool>()) {
+            cuts.sort_unstable();
+            let t = text(14);
+            let mut params = Params::default().with_threshold(8.0).expect("valid");
+            if linkage {
+                params = params.with_method(crate::cluster::Method::Linkage);
+            }
+            let (sweeps, whole) = both(t.as_bytes(), &cuts, params);
+            let want: Vec<_> = whole.groups().iter().enumerate().map(|(k, g)| (k as u32, g.clusters.clone())).collect();
+            prop_assert_eq!(sweeps, want);
+        }
+    }
+}
