@@ -361,12 +361,18 @@ enum Input {
 /// How much of the input is read and decoded at a time.
 const READ_SLICE: usize = 256 * 1024;
 
+/// Slices read ahead of the decoder: the reader thread fills one while the decoder works on
+/// another, and the slices go back and forth instead of being allocated anew.
+const SLICES_AHEAD: usize = 2;
+
 /// Reads the input (`-`: standard input). A text log is decoded as it is read, a slice at a
 /// time (the decoder gives the same records however its input is cut), so its bytes are never
-/// all in memory: a 19 MB file of points no longer costs 19 MB before its points do.
+/// all in memory: a 19 MB file of points no longer costs 19 MB before its points do. The reading
+/// (the system's copy of the bytes) runs on a second thread, ahead of the decoding: on a machine
+/// with two cores the copy is off the decoder's path (see [`read_ahead`]).
 fn read_input(a: &AnalyzeArgs) -> std::io::Result<Input> {
-    let mut reader: Box<dyn Read> = if a.file.as_os_str() == "-" {
-        Box::new(std::io::stdin().lock())
+    let mut reader: Box<dyn Read + Send> = if a.file.as_os_str() == "-" {
+        Box::new(std::io::stdin())
     } else {
         Box::new(std::fs::File::open(&a.file)?)
     };
@@ -380,13 +386,57 @@ fn read_input(a: &AnalyzeArgs) -> std::io::Result<Input> {
     }
     let mut decoder = Decoder::new(a.decoder);
     let mut log = Log::default();
-    let mut n = first;
-    while n > 0 {
-        log.push(&mut decoder, &buf[..n], None);
-        n = read_slice(&mut reader, &mut buf)?;
+    if first > 0 {
+        log.push(&mut decoder, head, None);
+    }
+    if first == READ_SLICE {
+        read_ahead(reader, buf, |slice| {
+            log.push(&mut decoder, slice, None);
+        })?;
     }
     log.finish(&mut decoder);
     Ok(Input::Decoded(Box::new(log)))
+}
+
+/// Reads the rest of `reader` on a second thread, a slice at a time into `SLICES_AHEAD + 1`
+/// buffers (`spare` among them) that go back and forth, and hands each slice to `take` here, in
+/// order. The first read error ends the input and is returned after the slices read before it.
+fn read_ahead(
+    mut reader: Box<dyn Read + Send>,
+    spare: Vec<u8>,
+    mut take: impl FnMut(&[u8]),
+) -> std::io::Result<()> {
+    use std::sync::mpsc::sync_channel;
+    let (full_tx, full_rx) = sync_channel::<std::io::Result<(Vec<u8>, usize)>>(SLICES_AHEAD);
+    let (empty_tx, empty_rx) = sync_channel::<Vec<u8>>(SLICES_AHEAD + 1);
+    for _ in 0..SLICES_AHEAD {
+        // Cannot fail: the channel has room for every buffer and its receiver is alive.
+        let _ = empty_tx.send(vec![0u8; READ_SLICE]);
+    }
+    let _ = empty_tx.send(spare);
+    // Everything moves in, so that however the decoding side ends (a panic included), its
+    // channel ends drop and the reader, blocked on them, stops.
+    std::thread::scope(move |scope| {
+        scope.spawn(move || {
+            // Ends when the input does, at an error, or when the decoder side is gone.
+            while let Ok(mut buf) = empty_rx.recv() {
+                let read = read_slice(&mut reader, &mut buf);
+                let last = !matches!(read, Ok(n) if n == READ_SLICE);
+                if full_tx.send(read.map(|n| (buf, n))).is_err() || last {
+                    break;
+                }
+            }
+        });
+        for slice in full_rx {
+            let (buf, n) = slice?;
+            if n > 0 {
+                take(&buf[..n]);
+            }
+            // The reader may have finished: then the buffer is simply dropped.
+            let _ = empty_tx.send(buf);
+        }
+        Ok(())
+    })
 }
 
 /// Fills `buf` as far as the input goes (short only at its end); returns the bytes read.
