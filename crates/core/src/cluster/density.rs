@@ -29,7 +29,9 @@ pub(crate) fn density_labels_of(
     if min_neighbours <= 1 || n == 0 {
         return linkage_labels_of(n, pos, threshold_cm);
     }
-    let grid = Grid::new(n, pos, threshold_cm);
+    let mut grid = Grid::new(n, pos, threshold_cm);
+    // Not kept through the core linkage below (it builds a grid of its own).
+    grid.spare = Vec::new();
     let t2 = grid.t2;
     let need = min_neighbours as usize;
     let mut block = Vec::new();

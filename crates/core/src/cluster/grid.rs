@@ -88,6 +88,9 @@ pub(crate) struct Grid {
     pub loners: Vec<u32>,
     /// The threshold squared.
     pub t2: f64,
+    /// A buffer of `u32`s the grid used while it was built (empty, or with room for a label a
+    /// point), for the caller to reuse: fresh memory costs a page fault every 4 kB.
+    pub spare: Vec<u32>,
 }
 
 /// Smallest squared distance any point of box `a` can have to any point of box `b`, computed
@@ -123,13 +126,13 @@ impl Grid {
         };
         let loners: Vec<u32> =
             if finite < n { (0..n as u32).filter(|&i| !finite_at(i as usize)).collect() } else { Vec::new() };
-        let mut grid = Grid { order: Vec::new(), pts: Vec::new(), cells: Vec::new(), nodes: 0, loners, t2 };
+        let mut grid =
+            Grid { order: Vec::new(), pts: Vec::new(), cells: Vec::new(), nodes: 0, loners, t2, spare: Vec::new() };
         if finite == 0 {
             return grid;
         }
         let (width, height) = (u64::from(hi.0 - lo.0) + 1, u64::from(hi.1 - lo.1) + 1);
         let buckets = width * height;
-        let mut runs: Vec<(u64, u32, u32)> = Vec::new(); // (key, start, end)
         if buckets <= (2 * n as u64).max(1 << 16) {
             // Counting sort by cell, stable: within a cell, points stay in index order.
             let base = u64::from(lo.0) << 32 | u64::from(lo.1);
@@ -147,7 +150,9 @@ impl Grid {
                 }
                 keys.push(bucket);
             }
+            let mut occupied = 0;
             for b in 0..buckets as usize {
+                occupied += usize::from(next[b + 1] > 0);
                 next[b + 1] += next[b];
             }
             grid.order = vec![0; finite];
@@ -160,14 +165,17 @@ impl Grid {
                     *slot += 1;
                 }
             }
-            drop(keys);
+            // The keys' buffer is a label a point: the linkage reuses it (memory already
+            // mapped, not fresh pages).
+            grid.spare = keys;
             // `next[b]` is now the end of bucket `b`, and the start of bucket `b + 1`.
+            grid.cells.reserve_exact(occupied);
             let mut start = 0;
             for column in 0..width {
                 for row in 0..height {
                     let end = next[(column * height + row) as usize];
                     if end > start {
-                        runs.push((offset(base, column as i64, 0) + row, start, end));
+                        grid.push_cell(offset(base, column as i64, 0) + row, start, end);
                         start = end;
                     }
                 }
@@ -182,33 +190,35 @@ impl Grid {
             let mut start = 0;
             for k in 1..=keyed.len() {
                 if k == keyed.len() || keyed[k].0 != keyed[start].0 {
-                    runs.push((keyed[start].0, start as u32, k as u32));
+                    grid.push_cell(keyed[start].0, start as u32, k as u32);
                     start = k;
                 }
             }
         }
-        grid.cells.reserve_exact(runs.len());
-        for (key, start, end) in runs {
-            let run = &grid.pts[start as usize..end as usize];
-            let (mut min, mut max) = (run[0], run[0]);
-            // Plain comparisons: the grid's points are all finite (no NaN to ignore).
-            for p in &run[1..] {
-                if p.x < min.x {
-                    min.x = p.x;
-                } else if p.x > max.x {
-                    max.x = p.x;
-                }
-                if p.y < min.y {
-                    min.y = p.y;
-                } else if p.y > max.y {
-                    max.y = p.y;
-                }
-            }
-            let compact = min.distance_squared(max) <= t2;
-            grid.cells.push(Cell { key, start, end, node: grid.nodes, compact, min, max });
-            grid.nodes += if compact { 1 } else { end - start };
-        }
         grid
+    }
+
+    /// Appends the cell `key`, the points `start..end` of [`Self::pts`] (already in place), with
+    /// its bounding box and union-find node.
+    fn push_cell(&mut self, key: u64, start: u32, end: u32) {
+        let run = &self.pts[start as usize..end as usize];
+        let (mut min, mut max) = (run[0], run[0]);
+        // Plain comparisons: the grid's points are all finite (no NaN to ignore).
+        for p in &run[1..] {
+            if p.x < min.x {
+                min.x = p.x;
+            } else if p.x > max.x {
+                max.x = p.x;
+            }
+            if p.y < min.y {
+                min.y = p.y;
+            } else if p.y > max.y {
+                max.y = p.y;
+            }
+        }
+        let compact = min.distance_squared(max) <= self.t2;
+        self.cells.push(Cell { key, start, end, node: self.nodes, compact, min, max });
+        self.nodes += if compact { 1 } else { end - start };
     }
 
     /// The indices of the cells in the 5 × 5 block around cell `c`, `c` itself first, into `out`.

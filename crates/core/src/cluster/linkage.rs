@@ -30,7 +30,7 @@ pub(crate) fn linkage_labels_of(n: usize, pos: impl Fn(usize) -> Point, threshol
     if n == 0 {
         return Vec::new();
     }
-    let grid = Grid::new(n, pos, threshold_cm);
+    let mut grid = Grid::new(n, pos, threshold_cm);
     let mut sets = UnionFind::new(grid.nodes as usize + grid.loners.len());
     for cell in grid.cells.iter().filter(|c| !c.compact) {
         let run = &grid.pts[cell.range()];
@@ -45,7 +45,10 @@ pub(crate) fn linkage_labels_of(n: usize, pos: impl Fn(usize) -> Point, threshol
     for offsets in [&NEAR[..], &FAR[..]] {
         join_forward(&grid, &mut sets, offsets);
     }
-    let mut labels = vec![0u32; n];
+    // Every label is written below (each point is in one cell or a loner).
+    let mut labels = std::mem::take(&mut grid.spare);
+    labels.clear();
+    labels.resize(n, 0);
     for cell in &grid.cells {
         let run = &grid.order[cell.range()];
         if cell.compact {
