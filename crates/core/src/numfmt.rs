@@ -14,6 +14,10 @@
 /// assert_eq!(fmt_num(1.23456, 3), "1.235");
 /// ```
 pub fn fmt_num(v: f64, decimals: usize) -> String {
+    #[cfg(not(target_arch = "wasm32"))]
+    if let Some(s) = fmt_num_quick(v, decimals) {
+        return s;
+    }
     let mut s = format!("{v:.decimals$}");
     if s.contains('.') {
         let trimmed = s.trim_end_matches('0').trim_end_matches('.').len();
@@ -23,6 +27,49 @@ pub fn fmt_num(v: f64, decimals: usize) -> String {
         s = "0".into();
     }
     s
+}
+
+/// [`fmt_num`] without the library's exact float formatting, which costs about a microsecond a
+/// number (a CLI table of 40,000 clusters spent 3 % of its run there); `None` where it cannot
+/// be sure, and the library decides. Why it is exact: `w = v · 10^decimals` is one correctly
+/// rounded product (the power is an exact double), within `|w| · 2⁻⁵³` of the exact product, so
+/// where `w`'s fraction is further than that from ½ both round to the same integer, which is
+/// what the library prints, digit for digit. Near ½ (ties included, whatever their rule), for
+/// `|w| ≥ 2⁵²` and for NaN and infinities it gives up. Native only: the page formats few numbers
+/// and keeps its module small.
+#[cfg(not(target_arch = "wasm32"))]
+fn fmt_num_quick(v: f64, decimals: usize) -> Option<String> {
+    use std::fmt::Write;
+    let w = (v * POW10.get(decimals)?).abs();
+    if w.is_nan() || w >= 4_503_599_627_370_496.0 {
+        return None;
+    }
+    let whole = w.floor();
+    let fraction = w - whole; // exact below 2⁵²
+    if (fraction - 0.5).abs() <= w * f64::EPSILON {
+        return None;
+    }
+    let n = whole as u64 + u64::from(fraction > 0.5);
+    if n == 0 {
+        // Never `-0`.
+        return Some("0".into());
+    }
+    let unit = 10u64.pow(decimals as u32);
+    let (int, mut frac, mut places) = (n / unit, n % unit, decimals);
+    let mut s = String::with_capacity(24);
+    if v < 0.0 {
+        s.push('-');
+    }
+    // Writing to a String cannot fail.
+    let _ = write!(s, "{int}");
+    if frac != 0 {
+        while frac % 10 == 0 {
+            frac /= 10;
+            places -= 1;
+        }
+        let _ = write!(s, ".{frac:0places$}");
+    }
+    Some(s)
 }
 
 /// A decimal number read the way `str::parse::<f64>` reads it: the same strings accepted, the
@@ -194,10 +241,54 @@ mod tests {
         }
     }
 
+    /// [`fmt_num`] as it was before its quick path: the library's formatting, trimmed.
+    #[cfg(not(target_arch = "wasm32"))]
+    fn fmt_num_library(v: f64, decimals: usize) -> String {
+        let mut s = format!("{v:.decimals$}");
+        if s.contains('.') {
+            let trimmed = s.trim_end_matches('0').trim_end_matches('.').len();
+            s.truncate(trimmed);
+        }
+        if s == "-0" {
+            s = "0".into();
+        }
+        s
+    }
+
+    #[test]
+    #[cfg(not(target_arch = "wasm32"))]
+    fn the_quick_formatting_agrees_with_the_library_at_the_edges() {
+        let mut cases = vec![0.0, -0.0, 0.0005, -0.0005, 0.0004999, -0.0006, 1.0005, 2.675, 1e12, -1e15, 4.5e12];
+        cases.extend([0.5, 1.5, 2.5, -2.5, 1e-300, f64::MAX, f64::MIN_POSITIVE, f64::NAN, f64::INFINITY]);
+        // Halfway decimals and their neighbours, at every scale the exports use.
+        for k in [1u64, 7, 125, 99_999, 123_456_789, 4_503_599_627_370_000] {
+            for d in [0usize, 1, 3, 6] {
+                let half = (k as f64 + 0.5) / 10f64.powi(d as i32);
+                cases.extend([half, f64::from_bits(half.to_bits() + 1), f64::from_bits(half.to_bits() - 1), -half]);
+            }
+        }
+        for &v in &cases {
+            for d in 0..=8 {
+                assert_eq!(fmt_num(v, d), fmt_num_library(v, d), "{v:e} to {d} decimals");
+            }
+        }
+    }
+
     #[cfg(not(target_arch = "wasm32"))]
     mod properties {
         use super::*;
         use proptest::prelude::*;
+
+        proptest! {
+            /// The quick formatting prints what the library prints, at any scale and place.
+            #[test]
+            fn the_quick_formatting_never_disagrees(m in -1e7f64..1e7, e in -12i32..12, d in 0usize..8, bits in any::<u64>()) {
+                let v = m * 10f64.powi(e);
+                prop_assert_eq!(fmt_num(v, d), fmt_num_library(v, d), "{:e}", v);
+                let w = f64::from_bits(bits);
+                prop_assert_eq!(fmt_num(w, d), fmt_num_library(w, d), "{:e}", w);
+            }
+        }
 
         proptest! {
             /// Any string of digits, points and signs: the quick reader gives the library's
