@@ -15,6 +15,13 @@ self.onmessage = async ({ data }) => {
     return;
   }
   try {
+    if (data.floor) {
+      // The benchmark module's decoder alone on the same file: the load's floor (bench.rs).
+      const bench = await import('./pkg/bench/sonarmap.js');
+      await bench.default();
+      self.postMessage({ floor: await bench.decodeFloor(data.file, data.config) });
+      return;
+    }
     const wasm = await init();
     await readInWorker(data.file, data.config, data.params, async (batch, clusters) => {
       self.postMessage({ batch, clusters }, [batch.buffer, clusters.buffer]);

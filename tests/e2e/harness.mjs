@@ -141,3 +141,25 @@ export function canvasSummary(page) {
     return { width: c.width, height: c.height, cssWidth: c.clientWidth, ink, hash };
   });
 }
+
+/**
+ * The floor of loading `file` (a path): the same file decoded alone, nothing kept, by the
+ * benchmark module's decoder in a worker like the load's (`www/worker.js` with `floor: true`).
+ * Resolves to milliseconds.
+ */
+export async function decodeFloor(page, file) {
+  await page.evaluate(() => {
+    if (document.getElementById('floor-file')) return;
+    const input = Object.assign(document.createElement('input'), { type: 'file', id: 'floor-file', hidden: true });
+    document.body.append(input);
+  });
+  await page.setInputFiles('#floor-file', file);
+  return page.evaluate(() => new Promise((resolve, reject) => {
+    const worker = new Worker('worker.js', { type: 'module' });
+    worker.onmessage = ({ data }) => {
+      worker.terminate();
+      if (data.floor !== undefined) resolve(data.floor); else reject(new Error(data.error));
+    };
+    worker.postMessage({ floor: true, file: document.getElementById('floor-file').files[0], config: '' });
+  }));
+}

@@ -5,7 +5,7 @@ import assert from 'node:assert/strict';
 import { writeFileSync, rmSync, statSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { start, openPage, tableRows } from './harness.mjs';
+import { start, openPage, tableRows, decodeFloor } from './harness.mjs';
 
 const FILE = join(tmpdir(), `sonarmap-large-${process.pid}.txt`);
 let env;
@@ -81,6 +81,10 @@ test('a 100 MB log loads in a worker with progress; the page stays responsive; a
   assert.ok(ahead >= 2 * blocks - batches && here <= batches, `${ahead} sweeps clustered in the worker, ${here} on the page, ${batches} batches`);
   assert.ok(workerBytes > 0 && workerBytes < 64e6, `the worker held a window, not the file: ${workerBytes} bytes`);
   console.log(`# clustered in the worker: ${ahead} of ${2 * blocks} sweeps; on the page: ${here} (the open sweep of each batch); worker memory ${(workerBytes / 1e6).toFixed(1)} MB`);
+  // The load beside its floor: the same bytes decoded alone by the same decoder (a figure).
+  const floor = (await decodeFloor(page, FILE)) / 1000;
+  assert.ok(floor > 0, 'the floor was measured');
+  console.log(`# load ${seconds.toFixed(1)} s against decoding the same bytes alone ${floor.toFixed(1)} s: ${(seconds / floor).toFixed(2)}x (target 1.5x)`);
 
   // Everything arrived: every sweep on the timeline, every bad line counted, the first listed.
   assert.equal(await page.textContent('#timeline-label'), `Sweep ${2 * blocks} of ${2 * blocks} (newest)`);

@@ -1,7 +1,8 @@
 //! The in-browser benchmark page (`www/bench.html`): the core's suite ([`sonarmap_bench`]) run in
 //! wasm, timed with `performance.now()`, each line written to the page as it is measured. Its
 //! render cases stand beside their floor here: a bare `putImageData` of an `ImageData` of the
-//! frame's size (what no frame can beat, since every frame ends with one).
+//! frame's size (what no frame can beat, since every frame ends with one). A large file's load
+//! stands beside its own floor, [`decode_floor`]: the same decoder on the same bytes.
 
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
@@ -72,4 +73,24 @@ pub fn run_benchmarks(out: &web_sys::HtmlElement, render_only: bool) -> String {
     }
     let _ = out.unchecked_ref::<web_sys::Element>().set_attribute("data-done", "true");
     all
+}
+
+/// The floor of a large file's load: reads `file` in the worker's slices and decodes it with
+/// the decoder settings `config` (`key=value` words), as the load's worker does, keeping
+/// nothing (no batch, no clustering, no page). Returns the milliseconds it took. Run in a
+/// worker (`www/worker.js` with `floor: true`), like the load it is the floor of.
+#[wasm_bindgen(js_name = decodeFloor)]
+pub async fn decode_floor(file: web_sys::Blob, config: String) -> Result<f64, JsError> {
+    let config =
+        sonarmap_core::decode::DecoderConfig::from_words(&config).map_err(|e| JsError::new(&e.to_string()))?;
+    let t0 = js_sys::Date::now();
+    let mut loader = sonarmap_core::loader::Loader::new(config);
+    let mut slices = super::loading::Slices::new(file)?;
+    while let Some(slice) = slices.next().await? {
+        loader.push(&slice).map_err(|e| JsError::new(&e.to_string()))?;
+        drop(loader.take_batch());
+    }
+    loader.finish().map_err(|e| JsError::new(&e.to_string()))?;
+    drop(loader.take_batch());
+    Ok(js_sys::Date::now() - t0)
 }

@@ -213,29 +213,51 @@ pub async fn read_in_worker(
     let params = Params::from_words(&params).map_err(|e| JsError::new(&e.to_string()))?;
     let mut loader = Loader::new(config);
     let mut ahead = ClusterAhead::new(params);
-    let size = file.size();
-    // The next slice is read while this one is decoded: reading is the browser's work, off
-    // this thread, and waiting for it each time left the decoder idle.
-    let read = |at: f64| -> Result<js_sys::Promise, JsError> {
-        let end = (at + SLICE_BYTES).min(size);
-        let part = file.slice_with_f64_and_f64(at, end).map_err(|e| JsError::new(&js::error_message(&e)))?;
-        Ok(part.array_buffer())
-    };
-    let mut at = 0.0;
-    let mut next = if size > 0.0 { Some(read(0.0)?) } else { None };
-    while let Some(reading) = next.take() {
-        let buffer = js::resolve(reading.into())
-            .await
-            .map_err(|e| JsError::new(&format!("could not read the file: {}", js::error_message(&e))))?;
-        at += SLICE_BYTES;
-        if at < size {
-            next = Some(read(at)?);
-        }
-        loader.push(&Uint8Array::new(&buffer).to_vec()).map_err(|e| JsError::new(&e.to_string()))?;
+    let mut slices = Slices::new(file)?;
+    while let Some(slice) = slices.next().await? {
+        loader.push(&slice).map_err(|e| JsError::new(&e.to_string()))?;
         send(&post, loader.take_batch(), &mut ahead, false).await?;
     }
     loader.finish().map_err(|e| JsError::new(&e.to_string()))?;
     send(&post, loader.take_batch(), &mut ahead, true).await
+}
+
+/// A file read a slice at a time, the next slice read while this one is worked on: reading is
+/// the browser's work, off this thread, and waiting for it each time left the decoder idle.
+pub(crate) struct Slices {
+    file: web_sys::Blob,
+    at: f64,
+    next: Option<js_sys::Promise>,
+}
+
+impl Slices {
+    /// Starts reading `file`'s first slice.
+    pub(crate) fn new(file: web_sys::Blob) -> Result<Slices, JsError> {
+        let mut s = Slices { file, at: 0.0, next: None };
+        if s.file.size() > 0.0 {
+            s.next = Some(s.read(0.0)?);
+        }
+        Ok(s)
+    }
+
+    fn read(&self, at: f64) -> Result<js_sys::Promise, JsError> {
+        let end = (at + SLICE_BYTES).min(self.file.size());
+        let part = self.file.slice_with_f64_and_f64(at, end).map_err(|e| JsError::new(&js::error_message(&e)))?;
+        Ok(part.array_buffer())
+    }
+
+    /// The next slice's bytes, or `None` at the end.
+    pub(crate) async fn next(&mut self) -> Result<Option<Vec<u8>>, JsError> {
+        let Some(reading) = self.next.take() else { return Ok(None) };
+        let buffer = js::resolve(reading.into())
+            .await
+            .map_err(|e| JsError::new(&format!("could not read the file: {}", js::error_message(&e))))?;
+        self.at += SLICE_BYTES;
+        if self.at < self.file.size() {
+            self.next = Some(self.read(self.at)?);
+        }
+        Ok(Some(Uint8Array::new(&buffer).to_vec()))
+    }
 }
 
 /// Posts `batch` and the sweeps it finished, clustered (all of them when `last`).
