@@ -18,6 +18,12 @@ pub fn fmt_num(v: f64, decimals: usize) -> String {
     if let Some(s) = fmt_num_quick(v, decimals) {
         return s;
     }
+    fmt_num_library(v, decimals)
+}
+
+/// [`fmt_num`] by the library's formatting, trimmed (exact for every value; the quick path
+/// hands it what it cannot prove).
+fn fmt_num_library(v: f64, decimals: usize) -> String {
     let mut s = format!("{v:.decimals$}");
     if s.contains('.') {
         let trimmed = s.trim_end_matches('0').trim_end_matches('.').len();
@@ -241,19 +247,6 @@ mod tests {
         }
     }
 
-    /// [`fmt_num`] as it was before its quick path: the library's formatting, trimmed.
-    #[cfg(not(target_arch = "wasm32"))]
-    fn fmt_num_library(v: f64, decimals: usize) -> String {
-        let mut s = format!("{v:.decimals$}");
-        if s.contains('.') {
-            let trimmed = s.trim_end_matches('0').trim_end_matches('.').len();
-            s.truncate(trimmed);
-        }
-        if s == "-0" {
-            s = "0".into();
-        }
-        s
-    }
 
     #[test]
     #[cfg(not(target_arch = "wasm32"))]
