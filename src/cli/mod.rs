@@ -371,11 +371,8 @@ const SLICES_AHEAD: usize = 2;
 /// (the system's copy of the bytes) runs on a second thread, ahead of the decoding: on a machine
 /// with two cores the copy is off the decoder's path (see [`read_ahead`]).
 fn read_input(a: &AnalyzeArgs) -> std::io::Result<Input> {
-    let mut reader: Box<dyn Read + Send> = if a.file.as_os_str() == "-" {
-        Box::new(std::io::stdin())
-    } else {
-        Box::new(std::fs::File::open(&a.file)?)
-    };
+    let mut reader: Box<dyn Read + Send> =
+        if a.file.as_os_str() == "-" { Box::new(std::io::stdin()) } else { Box::new(std::fs::File::open(&a.file)?) };
     let mut buf = vec![0u8; READ_SLICE];
     let first = read_slice(&mut reader, &mut buf)?;
     let head = &buf[..first];
@@ -401,11 +398,7 @@ fn read_input(a: &AnalyzeArgs) -> std::io::Result<Input> {
 /// Reads the rest of `reader` on a second thread, a slice at a time into `SLICES_AHEAD + 1`
 /// buffers (`spare` among them) that go back and forth, and hands each slice to `take` here, in
 /// order. The first read error ends the input and is returned after the slices read before it.
-fn read_ahead(
-    mut reader: Box<dyn Read + Send>,
-    spare: Vec<u8>,
-    mut take: impl FnMut(&[u8]),
-) -> std::io::Result<()> {
+fn read_ahead(mut reader: Box<dyn Read + Send>, spare: Vec<u8>, mut take: impl FnMut(&[u8])) -> std::io::Result<()> {
     use std::sync::mpsc::sync_channel;
     let (full_tx, full_rx) = sync_channel::<std::io::Result<(Vec<u8>, usize)>>(SLICES_AHEAD);
     let (empty_tx, empty_rx) = sync_channel::<Vec<u8>>(SLICES_AHEAD + 1);

@@ -247,7 +247,6 @@ mod tests {
         }
     }
 
-
     #[test]
     #[cfg(not(target_arch = "wasm32"))]
     fn the_quick_formatting_agrees_with_the_library_at_the_edges() {

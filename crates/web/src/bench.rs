@@ -81,8 +81,7 @@ pub fn run_benchmarks(out: &web_sys::HtmlElement, render_only: bool) -> String {
 /// worker (`www/worker.js` with `floor: true`), like the load it is the floor of.
 #[wasm_bindgen(js_name = decodeFloor)]
 pub async fn decode_floor(file: web_sys::Blob, config: String) -> Result<f64, JsError> {
-    let config =
-        sonarmap_core::decode::DecoderConfig::from_words(&config).map_err(|e| JsError::new(&e.to_string()))?;
+    let config = sonarmap_core::decode::DecoderConfig::from_words(&config).map_err(|e| JsError::new(&e.to_string()))?;
     let t0 = js_sys::Date::now();
     let mut loader = sonarmap_core::loader::Loader::new(config);
     let mut slices = super::loading::Slices::new(file)?;

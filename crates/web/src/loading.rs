@@ -262,8 +262,9 @@ impl Slices {
 
 /// Posts `batch` and the sweeps it finished, clustered (all of them when `last`).
 async fn send(post: &js_sys::Function, batch: Batch, ahead: &mut ClusterAhead, last: bool) -> Result<(), JsError> {
-    let bytes = Uint8Array::from(&batch.encode()[..]);
-    ahead.absorb(batch);
+    let encoded = batch.encode();
+    ahead.absorb_encoded(&encoded).map_err(|e| JsError::new(&e.to_string()))?;
+    let bytes = Uint8Array::from(&encoded[..]);
     if last {
         ahead.finish();
     }

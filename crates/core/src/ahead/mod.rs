@@ -17,7 +17,7 @@ mod wire;
 pub use wire::{ClusteredSweeps, WireError};
 
 use crate::analysis::{Analysis, Scope};
-use crate::batch::Batch;
+use crate::batch::{Batch, BatchError};
 use crate::cluster::Params;
 use crate::decode::Format;
 use crate::log::Log;
@@ -44,10 +44,12 @@ impl ClusterAhead {
         }
     }
 
-    /// Adds a decoded batch and clusters the sweeps it finished.
-    pub fn absorb(&mut self, batch: Batch) {
-        self.window.absorb(batch);
+    /// Adds an encoded batch (what the worker posts to the page, read the page's way: runs of
+    /// readings appended whole) and clusters the sweeps it finished.
+    pub fn absorb_encoded(&mut self, bytes: &[u8]) -> Result<(), BatchError> {
+        self.window.absorb_encoded(&mut Batch::decoding(bytes)?)?;
         self.cluster(false);
+        Ok(())
     }
 
     /// The file has ended: the open sweep is finished too.
@@ -148,12 +150,12 @@ mod tests {
         for &cut in cuts.iter().chain([bytes.len()].iter()) {
             let cut = cut.clamp(at, bytes.len());
             loader.push(&bytes[at..cut]).expect("text");
-            ahead.absorb(loader.take_batch());
+            ahead.absorb_encoded(&loader.take_batch().encode()).expect("own batch");
             sweeps.extend(ahead.take().sweeps);
             at = cut;
         }
         loader.finish().expect("text");
-        ahead.absorb(loader.take_batch());
+        ahead.absorb_encoded(&loader.take_batch().encode()).expect("own batch");
         ahead.finish();
         sweeps.extend(ahead.take().sweeps);
         let whole = Analysis::new(&Log::from_bytes(bytes), Scope::PerSweep, params).expect("clusters");
@@ -186,7 +188,7 @@ mod tests {
                 loader.finish().expect("text");
             }
             let batch = loader.take_batch();
-            ahead.absorb(batch.clone());
+            ahead.absorb_encoded(&batch.encode()).expect("own batch");
             if i + 1 == parts.len() {
                 ahead.finish();
             }
@@ -230,7 +232,7 @@ mod tests {
         let mut most = 0;
         for part in t.as_bytes().chunks(4096) {
             loader.push(part).expect("text");
-            ahead.absorb(loader.take_batch());
+            ahead.absorb_encoded(&loader.take_batch().encode()).expect("own batch");
             most = most.max(ahead.window_len());
         }
         assert!(most < 181 + 4096 / 4, "{most} readings held");
