@@ -16,6 +16,34 @@ pub(crate) struct Canvas<'a> {
     pub(crate) h: i32,
 }
 
+impl Canvas<'_> {
+    /// The pixels of row `y` from column `x` on for `len` pixels, clipped to the canvas: their
+    /// bytes, and which of the `len` they are; `None` when none is on the canvas. Every mark's
+    /// row of coverage reaches the pixmap through here.
+    pub(crate) fn row(&mut self, x: i32, y: i32, len: usize) -> Option<(&mut [u8], std::ops::Range<usize>)> {
+        if y < 0 || y >= self.h {
+            return None;
+        }
+        let skip = (-i64::from(x)).max(0) as usize;
+        let end = (len as i64).min(i64::from(self.w) - i64::from(x));
+        if end <= skip as i64 {
+            return None;
+        }
+        let end = end as usize;
+        let start = (y as usize * self.w as usize + (i64::from(x) + skip as i64) as usize) * 4;
+        let line = self.data.get_mut(start..start + (end - skip) * 4)?;
+        Some((line, skip..end))
+    }
+
+    /// Blends `src` at the opacities `alphas` (0–256) onto row `y` from column `x` on
+    /// ([`blend_run`]), clipped to the canvas.
+    pub(crate) fn blend_row(&mut self, x: i32, y: i32, src: Packed, alphas: &[u16]) {
+        if let Some((line, on)) = self.row(x, y, alphas.len()) {
+            blend_run(line, src, &alphas[on]);
+        }
+    }
+}
+
 /// `a.min(b)` as one comparison (`b` never NaN). wasm has no instruction with `f32::min`'s NaN
 /// rule, so that is a call to `fminf`: in a per-pixel loop, a large part of its time.
 #[inline(always)]

@@ -11,7 +11,7 @@ use tiny_skia::Pixmap;
 
 use crate::blend::Canvas;
 #[cfg(test)]
-use crate::blend::{blend_run, lesser, Packed};
+use crate::blend::{lesser, Packed};
 use crate::mask::{mask_discs, Masks};
 #[cfg(test)]
 use crate::stamp::STAMP_AFTER;
@@ -114,7 +114,6 @@ pub(crate) fn discs(
                     (i0, i1) = (a.max(x0), b.min(x1));
                 }
             }
-            let row = (y * w) as usize * 4;
             // The pixels either side of the interior (all of them if it is empty), in one loop: one
             // copy of its body in the module.
             for (x0, x1) in [(x0, i0 - 1), (i1 + 1, x1)] {
@@ -147,29 +146,26 @@ pub(crate) fn discs(
                         *r = quantise(alpha * lesser((w / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0), w));
                     }
                 }
-                let start = row + x0 as usize * 4;
-                let Some(line) = c.data.get_mut(start..start + 4 * n) else { continue };
                 if filled {
-                    blend_run(line, fill_src, &fills[..n]);
+                    c.blend_row(x0, y, fill_src, &fills[..n]);
                 }
                 if outline.is_some() {
-                    blend_run(line, ring_src, &rings[..n]);
+                    c.blend_row(x0, y, ring_src, &rings[..n]);
                 }
             }
             if i0 > i1 {
                 continue;
             }
             let n = (i1 - i0 + 1) as usize;
-            let start = row + i0 as usize * 4;
-            let Some(line) = c.data.get_mut(start..start + 4 * n) else { continue };
             if solid >= 256 {
                 // `mix` at full opacity is the colour itself (the map is opaque).
+                let Some((line, _)) = c.row(i0, y, n) else { continue };
                 for px in line.chunks_exact_mut(4) {
                     px.copy_from_slice(&[opaque.0, opaque.1, opaque.2, 255]);
                 }
             } else {
                 fills[..n].fill(solid);
-                blend_run(line, fill_src, &fills[..n]);
+                c.blend_row(i0, y, fill_src, &fills[..n]);
             }
         }
     }

@@ -4,12 +4,12 @@
 //! A disc's coverage depends only on its radius, opacity, outline width and where its centre
 //! falls within its pixel, not on its colours, so a mask of its fill and ring opacities (row by
 //! row, in 1/256ths) is made once per look and sub-pixel position and kept ([`Masks`], in the
-//! [`crate::Rasterizer`]); drawing a disc is then two [`blend_run`]s a row, in its colours. The
+//! [`crate::Rasterizer`]); drawing a disc is then two [`Canvas::blend_row`]s a row, in its colours. The
 //! centre is taken to the nearest quarter pixel (an eighth of a pixel off at most: invisible),
 //! as [`crate::stamp`] does; the opacities are those of [`crate::disc::discs`]'s per-pixel formula
 //! for that centre.
 
-use crate::blend::{blend_run, lesser, Canvas, Packed, RUN};
+use crate::blend::{lesser, Canvas, Packed, RUN};
 
 /// Sub-pixel positions per axis.
 const SUBPIXEL: usize = 4;
@@ -148,25 +148,12 @@ pub(crate) fn mask_discs(
         let sx = (((cx - fx) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
         let sy = (((cy - fy) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
         for row in &look.masks[sy * SUBPIXEL + sx] {
-            let y = iy + row.dy;
-            if y < 0 || y >= h {
-                continue;
-            }
-            // The row's pixels on the canvas.
-            let x0 = ix + row.dx;
-            let skip = (-x0).max(0) as usize;
-            let end = (row.fill.len() as i32).min(w - x0);
-            if end <= skip as i32 {
-                continue;
-            }
-            let end = end as usize;
-            let start = ((y * w + x0) * 4) as usize + skip * 4;
-            let Some(line) = c.data.get_mut(start..start + (end - skip) * 4) else { continue };
+            let (x, y) = (ix + row.dx, iy + row.dy);
             if filled {
-                blend_run(line, fill_src, &row.fill[skip..end]);
+                c.blend_row(x, y, fill_src, &row.fill);
             }
             if outline.is_some() {
-                blend_run(line, ring_src, &row.ring[skip..end]);
+                c.blend_row(x, y, ring_src, &row.ring);
             }
         }
     }

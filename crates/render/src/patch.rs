@@ -8,7 +8,7 @@
 
 use tiny_skia::Pixmap;
 
-use crate::blend::{mix, Canvas, Packed};
+use crate::blend::{Canvas, Packed};
 use crate::wu::segments_on;
 
 /// A patch of opacities (0–256) made by [`Patch::of_lines`].
@@ -53,25 +53,11 @@ impl Patch {
     pub(crate) fn stamp(&self, pixmap: &mut Pixmap, x: i32, y: i32, colour: [u8; 4]) {
         let (w, h) = (pixmap.width() as i32, pixmap.height() as i32);
         let src = Packed::of(colour);
-        let data = pixmap.data_mut();
+        let mut c = Canvas { data: pixmap.data_mut(), w, h };
         for (row, &(first, end)) in self.spans.iter().enumerate() {
-            let py = y + row as i32;
-            if py < 0 || py >= h || first >= end {
-                continue;
-            }
-            // The span, cut to the pixmap's columns.
-            let from = i32::from(first).max(-x);
-            let to = i32::from(end).min(w - x);
-            if from >= to {
-                continue;
-            }
-            let opacities = &self.opacity[(row as i32 * self.w + from) as usize..(row as i32 * self.w + to) as usize];
-            let start = ((py * w + x + from) * 4) as usize;
-            let Some(pixels) = data.get_mut(start..start + opacities.len() * 4) else { continue };
-            for (px, &a) in pixels.chunks_exact_mut(4).zip(opacities) {
-                if a > 0 {
-                    mix(px, src, u32::from(a));
-                }
+            let at = row * self.w as usize;
+            if let Some(opacities) = self.opacity.get(at + usize::from(first)..at + usize::from(end)) {
+                c.blend_row(x + i32::from(first), y + row as i32, src, opacities);
             }
         }
     }

@@ -13,7 +13,7 @@
 //! six cluster colours and grey, at two opacities), and making a look's stamps costs more than
 //! stamping a few dozen discs with them.
 
-use crate::blend::{mix, Canvas, Packed, RUN};
+use crate::blend::{Canvas, Packed, RUN};
 
 /// Without kept stamps, discs are stamped when there are at least this many of one size (the
 /// tests' reference, [`crate::disc::discs`]).
@@ -60,7 +60,7 @@ impl Block {
     }
 }
 
-/// [`mix`] of a [`Block`] onto its four pixels: `(dst·(256 − a) + src·a + 128) / 256` per
+/// [`crate::blend::mix`] of a [`Block`] onto its four pixels: `(dst·(256 − a) + src·a + 128) / 256` per
 /// channel in 16-bit lanes (it never passes 16 bits): a few vector instructions.
 #[inline(always)]
 fn blend_block(px: &mut [u8; 4 * RUN], b: &Block) {
@@ -317,19 +317,8 @@ fn stamp_one(c: &mut Canvas, stamp: &[Block], (ix, iy): (i32, i32), reach: i32) 
             }
             continue;
         }
-        // Cut by the canvas edge: pixel by pixel, clipped.
-        if y < 0 || y >= h {
-            continue;
-        }
-        for k in 0..RUN {
-            let x = x + k as i32;
-            if x < 0 || x >= w {
-                continue;
-            }
-            if let Some(px) = c.data.get_mut(((y * w + x) * 4) as usize..) {
-                mix(px, b.src, b.alpha(k));
-            }
-        }
+        // Cut by the canvas edge: clipped.
+        c.blend_row(x, y, b.src, &std::array::from_fn::<u16, RUN, _>(|k| b.alpha(k) as u16));
     }
 }
 

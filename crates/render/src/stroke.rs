@@ -13,6 +13,8 @@
 
 use tiny_skia::Pixmap;
 
+use crate::blend::Canvas;
+
 /// Coverage of one mark, gathered before it is blended once: one buffer the size of the pixmap,
 /// reused from mark to mark (and, held by a [`crate::Rasterizer`], from frame to frame). A mark
 /// leaves it all zeros; a pixmap of another size refits it.
@@ -76,20 +78,19 @@ impl Coverage {
     /// Blends the gathered coverage in `colour` at opacity `alpha` and clears it.
     fn flush(&mut self, data: &mut [u8], colour: [u8; 4], alpha: f32) {
         let w = self.w.max(0) as usize;
+        let mut c = Canvas { data, w: self.w, h: self.h };
         for (y, span) in self.spans.iter_mut().enumerate() {
-            let (x0, x1) = *span;
+            let (x0, x1) = std::mem::replace(span, (i32::MAX, i32::MIN));
             if x0 >= x1 {
                 continue;
             }
-            *span = (i32::MAX, i32::MIN);
-            for x in x0 as usize..x1 as usize {
-                let i = y * w + x;
-                let Some(slot) = self.cov.get_mut(i) else { continue };
+            let Some((line, on)) = c.row(x0, y as i32, (x1 - x0) as usize) else { continue };
+            let first = y * w + x0 as usize;
+            let Some(row) = self.cov.get_mut(first + on.start..first + on.end) else { continue };
+            for (px, slot) in line.chunks_exact_mut(4).zip(row) {
                 let c = std::mem::take(slot);
                 if c > 0 {
-                    if let Some(px) = data.get_mut(i * 4..i * 4 + 4) {
-                        over(px, colour, f32::from(c) / 255.0 * alpha);
-                    }
+                    over(px, colour, f32::from(c) / 255.0 * alpha);
                 }
             }
         }
