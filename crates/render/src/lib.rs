@@ -13,20 +13,24 @@
 //! straight alpha; [`to_straight_rgba`] demultiplies anyway, so a future translucent background
 //! stays correct on a canvas.
 //!
-//! The rasteriser's modules, one job each: `blend` (pixel arithmetic; `lanes`, its wasm SIMD),
-//! `wu` (thin lines), `fan` and `dense` (detection lines, one by one or as a density), `disc` and
-//! `stamp` (discs, row by row or stamped), `mask` (single discs from kept masks), `patch` (stamped opacity patches, for `font`'s
-//! labels), `stroke` (wide strokes and large discs) and `rasterizer` (the caches, and which path
-//! draws each mark).
+//! The rasteriser's modules, one job each: `blend` (pixel arithmetic, and the one way a row of
+//! coverage reaches the pixmap; `lanes`, its wasm SIMD), `wu` (thin lines), `fan` and `dense`
+//! (detection lines, one by one or as a density), `disc` and `stamp` (discs, row by row or
+//! stamped), `mask` (single discs from kept masks), `patch` (stamped opacity patches, for
+//! `font`'s labels), `labels` (which centroid labels are written), `preview` (a whole frame moved
+//! to another view), `stroke` (wide strokes and large discs) and `rasterizer` (the caches, and
+//! which path draws each mark).
 
 mod blend;
 mod disc;
 mod fan;
 pub mod font;
+mod labels;
 #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
 mod lanes;
 mod mask;
 mod patch;
+mod preview;
 mod rasterizer;
 mod stamp;
 mod stroke;
@@ -38,6 +42,7 @@ pub mod view;
 mod wu;
 
 pub use fan::Ray;
+pub use preview::reproject;
 pub use rasterizer::Rasterizer;
 
 use tiny_skia::Pixmap;
@@ -299,13 +304,17 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
         out.extend(detection_fans(view, &origins, &coloured_groups));
     }
     if layers.particles {
-        for group in &coloured_groups {
-            for (colour, centres) in by_colour(group) {
+        // One mark per colour of each run of sweeps at one opacity (every old sweep with Sweeps =
+        // all): coincident particles of the run, a wall seen sweep after sweep, are stamped once
+        // by their count. Within such a run the particles are drawn colour by colour, not sweep by
+        // sweep: the sweeps are alike faded, none is meant to be on top.
+        for run in coloured_groups.chunk_by(|a, b| a.opacity == b.opacity) {
+            for (colour, centres) in by_colour(run) {
                 out.push(Mark::Discs {
                     centres,
                     radius: 2.2 * d,
                     colour,
-                    alpha: group.opacity,
+                    alpha: run[0].opacity,
                     filled: true,
                     outline: None,
                 });
@@ -331,27 +340,8 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
             });
         }
     }
-    for &(g, opacity) in visible.iter().filter(|_| explained.is_none()) {
-        for c in g.clusters.iter().filter(|c| c.shown && !layers.raw) {
-            let (x, y) = view.to_px(c.centroid);
-            let r = style::centroid_radius(c.weight) * d;
-            out.push(Mark::Discs {
-                centres: vec![(x, y)],
-                radius: r,
-                colour: style::cluster_colour(c.id),
-                alpha: opacity,
-                filled: true,
-                outline: Some((style::INK, 1.5 * d)),
-            });
-            out.push(Mark::Text {
-                at: (x + r + 3.0 * d, y - r * 0.4),
-                text: c.weight.to_string(),
-                size: 11.0 * d,
-                anchor: Anchor::Start,
-                colour: style::INK,
-                alpha: opacity,
-            });
-        }
+    if explained.is_none() && !layers.raw {
+        out.extend(centroid_marks(view, &visible));
     }
 
     // The highlighted cluster: its members ringed, its centroid outlined boldly.
@@ -380,6 +370,39 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
     }
     let centres = if origins.is_empty() { vec![view.origin] } else { origins };
     out.push(Mark::Discs { centres, radius: 4.0 * d, colour: style::INK, alpha: 1.0, filled: true, outline: None });
+    out
+}
+
+/// Each shown cluster's centroid, with its weight written beside it unless the label would
+/// overlap a newer sweep's (see [`labels`]).
+fn centroid_marks(view: &View, visible: &[(&Group, f32)]) -> Vec<Mark> {
+    let d = view.dpr;
+    let size = 11.0 * d;
+    let mut out = Vec::new();
+    // Each label's box, with a pixel of room round it, sweep by sweep.
+    let mut boxes = Vec::with_capacity(visible.len());
+    for &(g, opacity) in visible {
+        let mut sweep = Vec::new();
+        for c in g.clusters.iter().filter(|c| c.shown) {
+            let (x, y) = view.to_px(c.centroid);
+            let r = style::centroid_radius(c.weight) * d;
+            out.push(Mark::Discs {
+                centres: vec![(x, y)],
+                radius: r,
+                colour: style::cluster_colour(c.id),
+                alpha: opacity,
+                filled: true,
+                outline: Some((style::INK, 1.5 * d)),
+            });
+            let text = c.weight.to_string();
+            let at = (x + r + 3.0 * d, y - r * 0.4);
+            sweep.push([at.0 - d, at.1 - size - d, at.0 + font::text_width(&text, size) + d, at.1 + d]);
+            out.push(Mark::Text { at, text, size, anchor: Anchor::Start, colour: style::INK, alpha: opacity });
+        }
+        boxes.push(sweep);
+    }
+    let mut written = labels::written(&boxes, view.width, view.height).into_iter();
+    out.retain(|m| !matches!(m, Mark::Text { .. }) || written.next().unwrap_or(true));
     out
 }
 
@@ -549,14 +572,24 @@ fn beam_mark(view: &View, beam: &Beam) -> Mark {
 /// Particle centres in one colour.
 type Painted = ([u8; 4], Vec<(f32, f32)>);
 
-/// A group's particle centres by colour, in the order the colours first appear (keeps marks
+/// Some groups' particle centres by colour, in the order the colours first appear (keeps marks
 /// few and big).
-fn by_colour(group: &Coloured) -> Vec<Painted> {
+fn by_colour(groups: &[Coloured]) -> Vec<Painted> {
     let mut out: Vec<Painted> = Vec::new();
-    for (&at, &c) in group.px.iter().zip(&group.colours) {
-        match out.iter_mut().find(|(k, _)| *k == c) {
-            Some((_, v)) => v.push(at),
-            None => out.push((c, vec![at])),
+    // The last colour's place: a sweep's particles come cluster by cluster, in runs of a colour.
+    let mut last = 0;
+    for group in groups {
+        for (&at, &c) in group.px.iter().zip(&group.colours) {
+            if out.get(last).map(|(k, _)| *k) != Some(c) {
+                last = match out.iter().position(|(k, _)| *k == c) {
+                    Some(i) => i,
+                    None => {
+                        out.push((c, Vec::new()));
+                        out.len() - 1
+                    }
+                };
+            }
+            out[last].1.push(at);
         }
     }
     out
