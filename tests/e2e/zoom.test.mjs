@@ -3,9 +3,13 @@
 // detection lines on), then the wheel zooms the map in and out over it for about two seconds and a
 // drag pans it round a circle for about two seconds, while counters count the painted frames
 // (animation frames) and the blits onto the map (putImageData); the events come faster than
-// frames (from a timer in the page), so the blits per second are the map's frame rate. It PRINTS the frames and blits per
-// second of each; it asserts only that frames came, the map was redrawn and the view changed,
-// never a rate (the machine is shared: rates are figures to read, see the README's benchmarks).
+// frames (from a timer in the page), so the blits per second are the map's frame rate. While a
+// gesture runs, a map this large is mostly previewed (its last whole frame moved and scaled, a
+// whole frame every half second; see crates/web/src/frames.rs): the figures say how many blits
+// were previews and how many whole frames, and once the gesture rests the map must be the whole
+// frame. It PRINTS the frames and blits per second of each; it asserts only that frames came, the
+// map was redrawn, the view changed and the rested map is whole, never a rate (the machine is
+// shared: rates are figures to read, see the README's benchmarks).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { writeFileSync, rmSync } from 'node:fs';
@@ -43,8 +47,12 @@ after(async () => {
   rmSync(FILE, { force: true });
 });
 
-/** The counters now, with the page's clock. */
-const counts = (page) => page.evaluate(() => ({ ...window.__counts, at: performance.now() }));
+/** The counters now, with the page's clock and the previews marked so far. */
+const counts = (page) => page.evaluate(() => ({
+  ...window.__counts,
+  previews: performance.getEntriesByName('sonarmap:preview').length,
+  at: performance.now(),
+}));
 
 /** Waits for three more animation frames: anything a gesture left for a frame is drawn. */
 const settle = (page) => page.evaluate(() => new Promise((done) => {
@@ -91,8 +99,11 @@ function rates(what, a, b) {
   const s = (b.at - a.at) / 1000;
   const frames = b.frames - a.frames;
   const blits = b.blits - a.blits;
-  const line = `# 100k-particle ${what}: ${frames} frames, ${blits} blits in ${s.toFixed(2)} s: ` +
-    `${(frames / s).toFixed(1)} frames/s, ${(blits / s).toFixed(1)} blits/s`;
+  const previews = b.previews - a.previews;
+  const whole = blits - previews;
+  const line = `# 100k-particle ${what}: ${frames} frames, ${blits} blits (${previews} previews, ${whole} whole) ` +
+    `in ${s.toFixed(2)} s: ${(frames / s).toFixed(1)} frames/s, ${(blits / s).toFixed(1)} blits/s ` +
+    `(${(whole / s).toFixed(1)} whole frames/s)`;
   return { frames, blits, line };
 }
 
@@ -125,6 +136,10 @@ test('zooming and panning a 100,000-particle map redraws it (frames/s printed)',
   const z1 = await counts(page);
   await settle(page);
   const zoomAfter = await page.evaluate(() => window.sonarmap.zoom());
+  await settle(page); // the burst's end, a frame or two after its last draw, draws the whole frame
+  const zoomed = await canvasSummary(page);
+  await page.evaluate(() => window.sonarmap.render());
+  assert.equal((await canvasSummary(page)).hash, zoomed.hash, 'the map at rest after the wheel is the whole frame');
   const wheel = rates(`zoom (${notches} wheel events)`, z0, z1);
   console.log(wheel.line);
   assert.ok(wheel.frames > 0, 'frames came while zooming');
@@ -143,6 +158,11 @@ test('zooming and panning a 100,000-particle map redraws it (frames/s printed)',
   assert.ok(pan.blits > 0, 'the map was redrawn while panning');
   const afterPan = await canvasSummary(page);
   assert.notEqual(afterPan.hash, before.hash, 'the drag moved the map');
+  // At rest the map is the whole frame, not a preview.
+  await settle(page);
+  const rested = await canvasSummary(page);
+  await page.evaluate(() => window.sonarmap.render());
+  assert.equal((await canvasSummary(page)).hash, rested.hash, 'the rested map is the whole frame');
   assert.deepEqual(problems, []);
   await context.close();
 });

@@ -22,6 +22,12 @@
 //! that drew nothing), a draw writes only the first changed rows of the Clusters table
 //! ([`super::table::ROWS_PER_BURST_DRAW`]) with the whole map and status line; the first frame
 //! with nothing to draw writes the rest, and so does the flush. A lone change is written whole.
+//!
+//! In such a burst, when only the view moves (a zoom or a pan) and a whole frame of the map takes
+//! longer than a frame can give it (a hundred thousand particles), a draw shows a preview: the
+//! last whole frame moved and scaled (`Session::render_preview`, marked [`PREVIEW_MARK`]), and
+//! a whole frame every [`WHOLE_EVERY_MS`]; the first frame with nothing to draw (the gesture
+//! rests) draws the whole frame, so what stays on screen is always exact.
 
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -35,6 +41,17 @@ use super::Inner;
 
 /// The User Timing mark left by every re-cluster (for the performance panel and the tests).
 pub const RECLUSTER_MARK: &str = "sonarmap:recluster";
+
+/// The User Timing mark left by every preview of the map (for the tests' figures).
+pub const PREVIEW_MARK: &str = "sonarmap:preview";
+
+/// A whole frame slower than this (ms) is previewed in a burst that moves only the view: a
+/// whole frame and a blit would not fit in a 60 Hz frame.
+const PREVIEW_AFTER_MS: f64 = 12.0;
+
+/// In a burst of previews, a whole frame at least this often (ms), so that a long gesture shows
+/// what it uncovers.
+const WHOLE_EVERY_MS: f64 = 500.0;
 
 /// The queue's state, held by [`Inner`].
 #[derive(Default)]
@@ -54,6 +71,13 @@ pub struct Frames {
     callback: Option<Closure<dyn FnMut()>>,
     /// What the table and panels showed when last written.
     shown: Option<Shown>,
+    /// The backdrop's last whole frame shows `shown` (but for the view).
+    whole_fresh: bool,
+    /// How long the last whole frame took to draw, ms, and when it was drawn.
+    whole_ms: f64,
+    whole_at: f64,
+    /// The map shows a preview: the burst's end draws the whole frame.
+    previewed: bool,
 }
 
 /// Everything the table, the status line, the controls, the timeline and the ground-truth panel
@@ -186,14 +210,23 @@ impl Inner {
         if std::mem::take(&mut self.frames.drawn_at_once) {
             // What waits is drawn in a later frame; without it, that frame ends the burst.
             self.request_frame();
-        } else if self.frames.due {
+            return;
+        }
+        // Nothing waits: the burst ends (a preview on show is drawn whole, the table finished).
+        let rest = !self.frames.due;
+        if rest {
+            self.frames.busy = false;
+        }
+        if !rest || self.frames.previewed {
             if let Err(e) = self.draw_queued() {
                 web_sys::console::error_1(&e.to_string().into());
             }
-            self.request_frame();
-        } else {
+        }
+        if rest {
             self.frames.busy = false;
             self.finish_table();
+        } else {
+            self.request_frame();
         }
     }
 
@@ -205,26 +238,51 @@ impl Inner {
             self.pixmap = Pixmap::new(w, h); // None for a zero-sized (hidden) canvas
         }
         let dpr = self.map_dpr();
+        let shown = Some(Shown::of(&self.session));
+        let same = shown == self.frames.shown;
+        let performance = web_sys::window().and_then(|w| w.performance());
+        let now = || performance.as_ref().map_or(0.0, |p| p.now());
+        let mut whole = false;
         if let Some(pixmap) = self.pixmap.as_mut() {
+            let f = &mut self.frames;
+            // In a burst that moved only the view, a slow map is previewed from its last whole
+            // frame (moved and scaled), now and then drawn whole; the burst's end draws it whole.
+            let preview = budget.is_some()
+                && same
+                && f.whole_fresh
+                && f.whole_ms > PREVIEW_AFTER_MS
+                && now() - f.whole_at < WHOLE_EVERY_MS;
             let compared = match self.compare.as_mut() {
                 Some(c) => c.draw(&self.session, &mut self.raster, pixmap, dpr)?,
                 None => false,
             };
-            if !compared {
+            if compared {
+                f.whole_fresh = false;
+            } else if preview && self.session.render_preview(&self.backdrop, pixmap, dpr).is_some() {
+                f.previewed = true;
+                if let Some(p) = performance.as_ref() {
+                    let _ = p.mark(PREVIEW_MARK);
+                }
+            } else {
+                let began = now();
                 self.session.render_with(&mut self.raster, &mut self.backdrop, pixmap, dpr);
+                (f.whole_at, f.previewed, whole) = (now(), false, true);
+                f.whole_ms = f.whole_at - began;
             }
             super::canvas::blit(&self.ctx, pixmap, &mut self.buffer)?;
         }
-        let shown = Some(Shown::of(&self.session));
-        if shown == self.frames.shown {
+        if same {
             // Only the view moved: the table and panels are as they were (rows a burst left
             // out are written by the next frame with nothing to draw).
+            self.frames.whole_fresh |= whole;
             return Ok(());
         }
+        self.frames.whole_fresh = false;
         if let (Some(doc), Some(results)) = (&self.document, &mut self.results) {
             // Noted as shown only once written (a draw before the page's panels are wired
             // must not keep them from their first writing).
             self.frames.shown = shown;
+            self.frames.whole_fresh = whole;
             self.frames.table_behind = !results.update(doc, &self.session, budget);
             if let Some(root) = doc.document_element() {
                 super::sim::update_truth(&root, &self.session);

@@ -3,7 +3,8 @@
 //! simulated scene, and comparisons of two maps at the same scale.
 //!
 //! A frame loop draws with a [`Backdrop`]: the marks a frame begins with as the last one did
-//! (the grid while the view stays) are drawn once and copied from then on.
+//! (the grid while the view stays) are drawn once and copied from then on; while only the view
+//! moves, it can show the last whole frame moved and scaled ([`Session::render_preview`]).
 
 use tiny_skia::Pixmap;
 
@@ -105,7 +106,22 @@ impl Session {
     pub fn render_with(&self, raster: &mut Rasterizer, backdrop: &mut Backdrop, pixmap: &mut Pixmap, dpr: f32) -> View {
         let (view, marks) = self.marks(pixmap, dpr);
         backdrop.draw(raster, pixmap, marks);
+        backdrop.keep_whole(view, pixmap);
         view
+    }
+
+    /// A preview of the map in the current view (zoom and pan), made from the last whole frame
+    /// [`Self::render_with`] drew with `backdrop` ([`render::reproject`]: that frame moved and
+    /// scaled, nothing drawn), for a caller that knows only the view changed since. `None`, and
+    /// nothing drawn, without a whole frame of this canvas's size and pixel ratio.
+    pub fn render_preview(&self, backdrop: &Backdrop, pixmap: &mut Pixmap, dpr: f32) -> Option<View> {
+        let view = self.view(pixmap.width(), pixmap.height(), dpr);
+        let (whole_view, whole) = backdrop.whole.as_ref()?;
+        if (whole.width(), whole.height(), whole_view.dpr) != (pixmap.width(), pixmap.height(), view.dpr) {
+            return None;
+        }
+        render::reproject(whole, whole_view, pixmap, &view);
+        Some(view)
     }
 
     /// The view and the map's marks for `pixmap` at pixel ratio `dpr`.
@@ -193,7 +209,8 @@ impl Session {
 /// drawing every mark, since the marks are drawn one after the other over what the pixmap holds.
 ///
 /// It holds the last frame's marks, the length of the beginning drawn, and those pixels (one
-/// pixmap the canvas's size).
+/// pixmap the canvas's size); and the last whole frame with its view, for previews
+/// ([`Session::render_preview`]; another pixmap the canvas's size).
 #[derive(Default)]
 pub struct Backdrop {
     /// The last frame's marks.
@@ -201,6 +218,8 @@ pub struct Backdrop {
     /// How many of them `pixels` holds, drawn over the map's background.
     kept: usize,
     pixels: Option<Pixmap>,
+    /// The last whole frame and its view.
+    whole: Option<(View, Pixmap)>,
 }
 
 impl Backdrop {
@@ -236,6 +255,19 @@ impl Backdrop {
             None => raster.rasterize(pixmap, &marks),
         }
         self.last = marks;
+    }
+}
+
+impl Backdrop {
+    /// Keeps `pixmap`, a whole frame of `view`, for previews.
+    fn keep_whole(&mut self, view: View, pixmap: &Pixmap) {
+        match self.whole.as_mut() {
+            Some((v, pm)) if (pm.width(), pm.height()) == (pixmap.width(), pixmap.height()) => {
+                pm.data_mut().copy_from_slice(pixmap.data());
+                *v = view;
+            }
+            _ => self.whole = Some((view, pixmap.clone())),
+        }
     }
 }
 

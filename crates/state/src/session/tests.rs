@@ -326,3 +326,25 @@ fn frames_drawn_from_a_backdrop_are_the_frames_drawn_whole() {
         }
     }
 }
+
+/// A preview is the last whole frame moved to the current view: the frame itself while the view
+/// stays; none before a whole frame or for another canvas size; the next whole frame is exact.
+#[test]
+fn previews_move_the_last_whole_frame() {
+    let mut s = Session::demo();
+    let (mut raster, mut fresh) = (sonarmap_render::Rasterizer::new(), sonarmap_render::Rasterizer::new());
+    let mut backdrop = Backdrop::default();
+    let (mut a, mut b) = (Pixmap::new(400, 300).expect("size"), Pixmap::new(400, 300).expect("size"));
+    assert_eq!(s.render_preview(&backdrop, &mut a, 1.0), None, "no whole frame yet");
+    let whole = s.render_with(&mut raster, &mut backdrop, &mut a, 1.0);
+    assert_eq!(s.render_preview(&backdrop, &mut b, 1.0), Some(whole));
+    assert!(a.data() == b.data(), "the view stayed: the whole frame");
+    assert_eq!(s.render_preview(&backdrop, &mut Pixmap::new(320, 240).expect("size"), 1.0), None);
+    s.zoom_at(400, 300, 1.0, 1.5, 100.0, 80.0);
+    let zoomed = s.render_preview(&backdrop, &mut b, 1.0).expect("a preview");
+    assert_ne!(zoomed, whole);
+    assert!(a.data() != b.data(), "moved");
+    s.render_with(&mut raster, &mut backdrop, &mut a, 1.0);
+    s.render(&mut fresh, &mut b, 1.0);
+    assert!(a.data() == b.data(), "the next whole frame is exact");
+}
