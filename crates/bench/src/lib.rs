@@ -333,6 +333,40 @@ pub fn run_zoom(now_ms: &dyn Fn() -> f64, floor: &mut Floor, say: &mut dyn FnMut
     render_parts(now_ms, &mut raster, &mut pm, (session.analysis(), &view, session.layers()), "the page's map", say);
 }
 
+/// The Threshold slider dragged on the zoom test's map (tests/e2e/redraw.test.mjs's drag,
+/// Sweeps = all): every frame re-clusters at the next of 33 thresholds from 1 to 100 cm and
+/// draws through a [`sonarmap_state::session::Backdrop`], as the page does. Medians of the
+/// frames (re-cluster and draw), beside the floor; then the parts of the last frame.
+pub fn run_drag(now_ms: &dyn Fn() -> f64, floor: &mut Floor, say: &mut dyn FnMut(String)) {
+    use sonarmap_state::session::{Backdrop, Choice};
+    let (w, h) = (868, 543);
+    let Ok(mut session) = Session::open("drag", zoom_log().as_bytes(), Params::default()) else { return };
+    session.set_persistence(render::Persistence::All);
+    let Some(mut pm) = tiny_skia::Pixmap::new(w, h) else { return };
+    let (mut raster, mut backdrop) = (render::Rasterizer::new(), Backdrop::default());
+    let blit = floor.time(now_ms, &pm);
+    let mut k = 0u32;
+    let mut frame = || {
+        k += 1;
+        let t = 1.0 + f64::from(k * 3 % 100);
+        if session.choose(Choice::Threshold(t)).is_ok() && session.refresh().is_ok() {
+            session.render_with(&mut raster, &mut backdrop, &mut pm, 1.0);
+        }
+    };
+    for _ in 0..2 {
+        frame();
+    }
+    let t = median_ms(now_ms, 15, &mut frame);
+    say(format!(
+        "render  {w}x{h}, the page's map, the Threshold dragged (Sweeps: all): {t:.2} ms a frame \
+         ({:.0} frames/s; floor {blit:.2} ms, {:.1}x)",
+        1e3 / t,
+        t / blit
+    ));
+    let view = session.view(w, h, 1.0);
+    render_parts(now_ms, &mut raster, &mut pm, (session.analysis(), &view, session.layers()), "the dragged map", say);
+}
+
 /// The zoom test's log: 553 sweeps up and down in 1° steps, walls at steps of the angle that
 /// wobble from sweep to sweep (tests/e2e/redraw.test.mjs's).
 pub fn zoom_log() -> String {
@@ -375,6 +409,20 @@ fn render_parts(
         raster.rasterize(pm, &marks);
     }
     let all = median_ms(now_ms, 5, || raster.rasterize(pm, &marks));
+    if std::env::var_os("INORDER").is_some() {
+        let mut acc = [0.0f64; 5];
+        for _ in 0..5 {
+            for m in &marks {
+                let s = now_ms();
+                raster.rasterize_one(pm, m);
+                let d = now_ms() - s;
+                if let Some(i) = kinds.iter().position(|(_, is)| is(m)) {
+                    acc[i] += d / 5.0;
+                }
+            }
+        }
+        say(format!("in order: {acc:.2?}"));
+    }
     let mut line = format!("render parts  {what}: marks {build:.2} ms, rasterize {all:.2} (");
     for (name, is) in kinds {
         let t = median_ms(now_ms, 5, || {
