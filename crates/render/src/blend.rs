@@ -19,7 +19,9 @@ pub(crate) struct Canvas<'a> {
 impl Canvas<'_> {
     /// The pixels of row `y` from column `x` on for `len` pixels, clipped to the canvas: their
     /// bytes, and which of the `len` they are; `None` when none is on the canvas. Every mark's
-    /// row of coverage reaches the pixmap through here.
+    /// row of coverage reaches the pixmap through here (one copy of it in the page's module: a
+    /// call a row costs nothing beside the row's blend).
+    #[inline(never)]
     pub(crate) fn row(&mut self, x: i32, y: i32, len: usize) -> Option<(&mut [u8], std::ops::Range<usize>)> {
         if y < 0 || y >= self.h {
             return None;

@@ -7,8 +7,9 @@
 /// A label's box in device px: left, top, right, bottom.
 pub(crate) type LabelBox = [f32; 4];
 
-/// Side of the cells the written boxes are filed in, device px.
-const CELL: f32 = 32.0;
+/// Side of the cells a written label takes, device px: a label takes every cell its box
+/// touches, and overlaps the labels of the cells it would take.
+const CELL: f32 = 4.0;
 
 /// Of the label boxes of each sweep (oldest sweep first, as drawn), which are written on a
 /// `width` × `height` canvas, in that order: those on it that overlap no written label of a
@@ -17,28 +18,24 @@ pub(crate) fn written(sweeps: &[Vec<LabelBox>], width: u32, height: u32) -> Vec<
     let (w, h) = (width as f32, height as f32);
     let cols = (w / CELL).ceil().max(1.0) as usize;
     let rows = (h / CELL).ceil().max(1.0) as usize;
-    // The written boxes, filed by the cells they touch.
-    let mut cells: Vec<Vec<LabelBox>> = (0..cols * rows).map(|_| Vec::new()).collect();
-    let cell = |v: f32, n: usize| ((v / CELL).max(0.0) as usize).min(n - 1);
+    let mut taken = vec![false; cols * rows];
+    // The cells a box touches, as the range of each of its rows' cells.
+    let cells = |b: &LabelBox| {
+        let cell = |v: f32, n: usize| ((v / CELL).max(0.0) as usize).min(n - 1);
+        let (c0, c1) = (cell(b[0], cols), cell(b[2], cols));
+        (cell(b[1], rows)..=cell(b[3], rows)).map(move |r| r * cols + c0..=r * cols + c1)
+    };
     let mut out = vec![false; sweeps.iter().map(Vec::len).sum()];
     let mut end = out.len();
     for boxes in sweeps.iter().rev() {
         let start = end - boxes.len();
         for (b, keep) in boxes.iter().zip(&mut out[start..end]) {
             let on = b.iter().all(|v| v.is_finite()) && b[0] < w && b[2] > 0.0 && b[1] < h && b[3] > 0.0;
-            *keep = on;
-            for r in cell(b[1], rows)..=cell(b[3], rows) {
-                for c in cell(b[0], cols)..=cell(b[2], cols) {
-                    let overlaps = |o: &LabelBox| b[0] < o[2] && o[0] < b[2] && b[1] < o[3] && o[1] < b[3];
-                    *keep &= !cells[r * cols + c].iter().any(overlaps);
-                }
-            }
+            *keep = on && !cells(b).any(|row| taken[row].contains(&true));
         }
         for (b, _) in boxes.iter().zip(&out[start..end]).filter(|(_, k)| **k) {
-            for r in cell(b[1], rows)..=cell(b[3], rows) {
-                for c in cell(b[0], cols)..=cell(b[2], cols) {
-                    cells[r * cols + c].push(*b);
-                }
+            for row in cells(b) {
+                taken[row].fill(true);
             }
         }
         end = start;
@@ -53,13 +50,13 @@ mod tests {
     #[test]
     fn newer_labels_hide_the_older_ones_they_overlap() {
         let a = [10.0, 10.0, 30.0, 20.0];
-        let near = [25.0, 15.0, 45.0, 25.0];
-        let apart = [100.0, 10.0, 120.0, 20.0];
+        let near = [26.0, 16.0, 45.0, 25.0];
+        let apart = [100.0, 30.0, 120.0, 40.0];
         let off = [-40.0, 10.0, -20.0, 20.0];
         // Oldest first: the oldest sweep's `a` is under the newest's `near`; `apart` is clear.
         let sweeps = vec![vec![a, apart, off], vec![], vec![near, a]];
         assert_eq!(written(&sweeps, 200, 100), vec![false, true, false, true, true]);
-        // Across cells and at the canvas's edge.
+        // At the canvas's edge.
         let wide = [0.0, 0.0, 200.0, 100.0];
         assert_eq!(written(&[vec![apart], vec![wide]], 200, 100), vec![false, true]);
     }
