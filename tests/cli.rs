@@ -426,3 +426,30 @@ fn options_are_read_in_every_spelling() {
         assert!(err.starts_with("sonarmap: ") && err.contains(says) && err.contains("--help"), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn csv_outputs_start_with_their_header() {
+    // Issue 17: a `#` provenance line first was read as the header by pandas and csv.DictReader.
+    let input = fixtures().join("there-and-back/input.txt");
+    let dir = std::env::temp_dir().join(format!("sonarmap-csv-{}", std::process::id()));
+    fs::create_dir_all(&dir).expect("temp dir");
+    let particles = dir.join("particles.csv");
+    let out = sonarmap(&[
+        "analyze",
+        input.to_str().expect("utf-8 path"),
+        "--particles",
+        particles.to_str().expect("utf-8 path"),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let written = fs::read_to_string(&particles).expect("particles file");
+    for (csv, header) in [
+        (text(&out.stdout), "sweep,cluster,x_cm,y_cm,range_cm,bearing_deg,weight,spread_cm"),
+        (written, "sweep,particle,x_cm,y_cm,range_cm,bearing_deg,line,vantage,cluster,shown"),
+    ] {
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines[0], header);
+        let columns = header.split(',').count();
+        assert!(lines.len() > 1 && lines.iter().all(|l| l.split(',').count() == columns), "{csv}");
+    }
+    let _ = fs::remove_dir_all(&dir);
+}

@@ -346,7 +346,7 @@ fn write_files(a: &AnalyzeArgs, analysis: &Analysis, log: &Log, name: &str) -> R
         )?;
     }
     if let Some(path) = &a.particles {
-        write(path, export::particles_csv(analysis, log, name).as_bytes())?;
+        write(path, export::particles_csv(analysis, log).as_bytes())?;
     }
     Ok(())
 }

@@ -29,19 +29,24 @@ test('every export opens and matches the table', async () => {
   const csv = await save(page, '#export-csv');
   assert.equal(csv.name, 'built-in-demo-sweep-clusters.csv');
   const lines = csv.bytes.toString().trim().split('\n');
-  assert.match(lines[0], /^# sonarmap .* · source: built-in demo sweep · threshold 10 cm · minimum weight 1 · method sweep/);
-  assert.equal(lines[1], 'sweep,cluster,x_cm,y_cm,range_cm,bearing_deg,weight,spread_cm');
-  assert.deepEqual(lines.slice(2).map((l) => l.split(',')[6]), rows.map((r) => r[6]));
+  // The header first (issue 17: the `#` provenance line that came first was read as the header
+  // by pandas and csv.DictReader); the provenance is in the JSON export (newuser.test.mjs reads
+  // every CSV export with Python's csv module).
+  assert.equal(lines[0], 'sweep,cluster,x_cm,y_cm,range_cm,bearing_deg,weight,spread_cm');
+  assert.deepEqual(lines.slice(1).map((l) => l.split(',')[6]), rows.map((r) => r[6]));
 
   const json = JSON.parse((await save(page, '#export-json')).bytes.toString());
   assert.equal(json.source, 'built-in demo sweep');
   assert.equal(json.parameters.threshold_cm, 10);
+  assert.equal(json.parameters.min_weight, 1);
+  assert.equal(json.parameters.method, 'sweep');
+  assert.match(json.generator, /^sonarmap /);
   assert.deepEqual(json.clusters.map((c) => c.x_cm.toFixed(1)), rows.map((r) => r[2]));
 
   const particles = (await save(page, '#export-particles')).bytes.toString().trim().split('\n');
   const status = await page.getByRole('status').textContent();
-  assert.equal(particles.length - 2, Number(status.match(/^(\d+) particles/)[1]));
-  assert.equal(particles[1], 'sweep,particle,x_cm,y_cm,range_cm,bearing_deg,line,vantage,cluster,shown');
+  assert.equal(particles.length - 1, Number(status.match(/^(\d+) particles/)[1]));
+  assert.equal(particles[0], 'sweep,particle,x_cm,y_cm,range_cm,bearing_deg,line,vantage,cluster,shown');
 
   await page.selectOption('#export-size', '2400x1800');
   const png = await save(page, '#export-png');

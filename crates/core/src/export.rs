@@ -61,6 +61,8 @@ pub const CSV_HEADER: &str = "sweep,cluster,x_cm,y_cm,range_cm,bearing_deg,weigh
 pub use crate::numfmt::fmt_num;
 
 /// The shown clusters as CSV: [`CSV_HEADER`], then one row per cluster, numbers to 3 decimals.
+/// No comment line: the header comes first, so any CSV reader opens it with no options (the
+/// parameters and the source are in the JSON export, [`clusters_json`]).
 pub fn clusters_csv(analysis: &Analysis) -> String {
     let mut out = String::from(CSV_HEADER);
     out.push('\n');
@@ -216,18 +218,14 @@ pub fn provenance(analysis: &Analysis, source: &str) -> String {
     )
 }
 
-/// The clusters CSV with the provenance as a `#` comment line first (for saved files; the
-/// decoder and most CSV tools skip `#` lines).
-pub fn clusters_csv_file(analysis: &Analysis, source: &str) -> String {
-    format!("# {}\n{}", provenance(analysis, source), clusters_csv(analysis))
-}
-
 /// The particles CSV header.
 pub const PARTICLES_HEADER: &str = "sweep,particle,x_cm,y_cm,range_cm,bearing_deg,line,vantage,cluster,shown";
 
-/// Every particle with its cluster id (and whether that cluster is shown), provenance first.
-pub fn particles_csv(analysis: &Analysis, log: &Log, source: &str) -> String {
-    let mut out = format!("# {}\n{PARTICLES_HEADER}\n", provenance(analysis, source));
+/// Every particle with its cluster id (and whether that cluster is shown): [`PARTICLES_HEADER`]
+/// first, so pandas, R's `read.csv` and a spreadsheet open it with no options (the parameters
+/// and the source are in the JSON export, [`clusters_json`]).
+pub fn particles_csv(analysis: &Analysis, log: &Log) -> String {
+    let mut out = format!("{PARTICLES_HEADER}\n");
     // Particles are numbered from 1 across the groups, in reading order.
     let mut number = 0usize;
     for g in analysis.groups() {
@@ -281,18 +279,15 @@ mod tests {
         let log = Log::from_bytes(b"0,50\n1,50\n2,0\n90,20\n");
         let a =
             Analysis::new(&log, Scope::PerSweep, Params::default().with_min_weight(2).expect("valid")).expect("valid");
-        let csv = particles_csv(&a, &log, "t.txt");
+        let csv = particles_csv(&a, &log);
         let lines: Vec<&str> = csv.lines().collect();
-        assert!(
-            lines[0].starts_with("# sonarmap ")
-                && lines[0].contains("source: t.txt")
-                && lines[0].contains("threshold 10 cm")
-        );
-        assert_eq!(lines[1], PARTICLES_HEADER);
-        assert_eq!(lines.len(), 5);
-        assert!(lines[2].ends_with(",1,1,1"), "{}", lines[2]);
-        assert!(lines[4].ends_with(",4,1,2,0"), "{}", lines[4]);
-        assert!(clusters_csv_file(&a, "t.txt").lines().nth(1) == Some(CSV_HEADER));
+        // The header first (issue 17: a `#` provenance line was read as the header by pandas
+        // and csv.DictReader; the provenance is in the JSON export).
+        assert_eq!(lines[0], PARTICLES_HEADER);
+        assert_eq!(lines.len(), 4);
+        assert!(lines[1].ends_with(",1,1,1"), "{}", lines[1]);
+        assert!(lines[3].ends_with(",4,1,2,0"), "{}", lines[3]);
+        assert!(lines.iter().all(|l| !l.starts_with('#')));
     }
 
     #[test]

@@ -140,7 +140,7 @@ impl ExportWiring {
                         match id {
                             "export-csv" => offer_text(
                                 &format!("{}.csv", file_name(source, "clusters")),
-                                &export::clusters_csv_file(a, source),
+                                &export::clusters_csv(a),
                                 "text/csv",
                             ),
                             "export-json" => {
@@ -156,7 +156,7 @@ impl ExportWiring {
 
                             "export-particles" => offer_text(
                                 &format!("{}.csv", file_name(source, "particles")),
-                                &export::particles_csv(a, i.session.log(), source),
+                                &export::particles_csv(a, i.session.log()),
                                 "text/csv",
                             ),
                             _ => {

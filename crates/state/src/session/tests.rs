@@ -50,8 +50,8 @@ fn a_file_loaded_in_batches_equals_it_opened_whole() {
             }
             assert_eq!(s.sweep_count(), whole.sweep_count(), "{name}");
             assert_eq!(
-                sonarmap_core::export::particles_csv(s.analysis(), s.log(), name),
-                sonarmap_core::export::particles_csv(whole.analysis(), whole.log(), name),
+                sonarmap_core::export::particles_csv(s.analysis(), s.log()),
+                sonarmap_core::export::particles_csv(whole.analysis(), whole.log()),
                 "{name}"
             );
             assert_eq!(

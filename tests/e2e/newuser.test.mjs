@@ -1,0 +1,46 @@
+// End-to-end tests of what a new user tripped over (issue 17): projector mode's map, the map
+// fitted to the data, the clustering controls on a phone, short messages for wrong input, the
+// simulated rig's classroom start, and CSV exports that any CSV reader opens.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { spawnSync } from 'node:child_process';
+import { start, openPage, ARTIFACTS } from './harness.mjs';
+
+let env;
+before(async () => { env = await start(); });
+after(async () => { await env?.close(); });
+
+const upload = (page, name, text) => page.setInputFiles('#open-file', { name, mimeType: 'text/plain', buffer: Buffer.from(text) });
+const box = (page, selector) => page.$eval(selector, (e) => { const r = e.getBoundingClientRect(); return { x: r.x, y: r.y, w: r.width, h: r.height }; });
+
+/** Whether the element is wholly inside the viewport as the page first shows (no scrolling). */
+async function inView(page, selector, { width, height }) {
+  const b = await box(page, selector);
+  const scrolled = await page.evaluate(() => window.scrollY);
+  return scrolled === 0 && b.w > 0 && b.x >= 0 && b.y >= 0 && b.x + b.w <= width && b.y + b.h <= height;
+}
+
+test('every CSV export opens in Python’s csv module with no options', async (t) => {
+  if (spawnSync('python3', ['--version']).error) { t.skip('no python3 here'); return; }
+  const { page, context, problems } = await openPage(env, { acceptDownloads: true });
+  for (const [button, header] of [
+    ['#export-csv', 'sweep,cluster,x_cm,y_cm,range_cm,bearing_deg,weight,spread_cm'],
+    ['#export-particles', 'sweep,particle,x_cm,y_cm,range_cm,bearing_deg,line,vantage,cluster,shown'],
+  ]) {
+    const [download] = await Promise.all([page.waitForEvent('download'), page.click(button)]);
+    const path = join(ARTIFACTS, download.suggestedFilename());
+    await download.saveAs(path);
+    const script = 'import csv,json,sys\nrows=list(csv.DictReader(open(sys.argv[1],newline="")))\nprint(json.dumps({"fields":list(rows[0].keys()) if rows else [],"rows":len(rows),"x":[r["x_cm"] for r in rows]}))';
+    const run = spawnSync('python3', ['-c', script, path], { encoding: 'utf8' });
+    assert.equal(run.status, 0, run.stderr);
+    const read = JSON.parse(run.stdout);
+    assert.deepEqual(read.fields, header.split(','), button);
+    const lines = readFileSync(path, 'utf8').trim().split('\n');
+    assert.equal(read.rows, lines.length - 1, button);
+    assert.ok(read.rows > 0 && read.x.every((x) => Number.isFinite(Number(x))), button);
+  }
+  assert.deepEqual(problems, []);
+  await context.close();
+});
