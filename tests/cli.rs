@@ -428,6 +428,24 @@ fn options_are_read_in_every_spelling() {
 }
 
 #[test]
+fn one_sweep_range_is_clustered_by_the_sweep_method() {
+    // Issue 17: `--sweeps 2-2` (one sweep) with the sweep method was refused as "several sweeps".
+    let input = fixtures().join("there-and-back/input.txt");
+    let path = input.to_str().expect("utf-8 path");
+    let one = sonarmap(&["analyze", path, "--sweeps", "2-2"]);
+    assert!(one.status.success(), "{}", text(&one.stderr));
+    let each = text(&sonarmap(&["analyze", path]).stdout);
+    let want: Vec<String> =
+        each.lines().skip(1).filter(|l| l.starts_with("2,")).map(|l| l.replacen("2,", "2-2,", 1)).collect();
+    let got: Vec<String> = text(&one.stdout).lines().skip(1).map(str::to_string).collect();
+    assert!(!want.is_empty());
+    assert_eq!(got, want);
+    let several = sonarmap(&["analyze", path, "--sweeps", "1-2"]);
+    assert_eq!(several.status.code(), Some(2), "{}", text(&several.stderr));
+    assert!(text(&several.stderr).contains("several sweeps"));
+}
+
+#[test]
 fn csv_outputs_start_with_their_header() {
     // Issue 17: a `#` provenance line first was read as the header by pandas and csv.DictReader.
     let input = fixtures().join("there-and-back/input.txt");

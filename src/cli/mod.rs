@@ -109,8 +109,9 @@ OPTIONS:
                             falls short of it.
         --all               Cluster every particle of the file together instead of sweep by
                             sweep (needs --method linkage); the sweep column then reads `all`.
-        --sweeps A-B        Cluster sweeps A to B (1-based) together (needs --method linkage); the
-                            sweep column reads `A-B`. --all is every sweep.
+        --sweeps A-B        Cluster sweeps A to B (1-based) together (two or more need --method
+                            linkage; one, e.g. 5-5, either method); the sweep column reads `A-B`.
+                            --all is every sweep.
         --pose SWEEPS:X,Y,H Where the rig stood for those sweeps: SWEEPS is N or A-B, X and Y in cm,
                             H the world bearing of the rig's 0° axis in degrees, e.g. 1-12:100,0,90.
                             Wins over `#pose,X,Y,H` records in the log. Sweeps are moved into one

@@ -37,6 +37,16 @@ impl Scope {
     pub fn accumulates(self) -> bool {
         !matches!(self, Scope::PerSweep)
     }
+
+    /// True for the scopes that can hold particles of more than one sweep, which only linkage
+    /// can cluster (`--sweeps 5-5`, one sweep, is walked by the sweep method like any sweep).
+    pub fn needs_linkage(self) -> bool {
+        match self {
+            Scope::PerSweep => false,
+            Scope::All => true,
+            Scope::Range { first, last } => first != last,
+        }
+    }
 }
 
 /// The sweep a group of clusters belongs to, as reported in exports.
@@ -261,7 +271,7 @@ impl Analysis {
 
     fn check(&self, params: Params) -> Result<(), AnalysisError> {
         if params.method() == Method::Sweep {
-            if self.scope.accumulates() {
+            if self.scope.needs_linkage() {
                 return Err(AnalysisError::AllNeedsLinkage);
             }
             if self.format == Some(Format::Cartesian) {
@@ -503,6 +513,19 @@ mod tests {
         assert_eq!(a.groups()[0].sweep.to_string(), "all");
         assert_eq!(a.counts().particles, 5);
         assert_eq!(a.counts().sweeps, 2);
+    }
+
+    #[test]
+    fn a_range_of_one_sweep_is_walked_by_the_sweep_method() {
+        // Issue 17: `--sweeps 2-2` with the sweep method was refused as "several sweeps".
+        let log = Log::from_bytes(THERE_AND_BACK);
+        let one = Analysis::new(&log, Scope::Range { first: 2, last: 2 }, Params::default()).expect("one sweep");
+        let each = Analysis::new(&log, Scope::PerSweep, Params::default()).expect("valid");
+        let centroids = |g: &Group| g.clusters.iter().map(|c| (c.centroid, c.weight)).collect::<Vec<_>>();
+        assert_eq!(centroids(&one.groups()[0]), centroids(&each.groups()[1]));
+        let two = Analysis::new(&log, Scope::Range { first: 1, last: 2 }, Params::default());
+        assert_eq!(two.unwrap_err(), AnalysisError::AllNeedsLinkage);
+        assert!(!Scope::PerSweep.needs_linkage() && Scope::All.needs_linkage());
     }
 
     #[test]

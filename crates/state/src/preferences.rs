@@ -91,7 +91,7 @@ impl Preferences {
         let overrides = match self.params.method() {
             Method::Linkage => None,
             Method::Sweep if format == Some(Format::Cartesian) => Some(Override::LinkageForPoints),
-            Method::Sweep if scope.accumulates() => Some(Override::LinkageForAccumulation),
+            Method::Sweep if scope.needs_linkage() => Some(Override::LinkageForAccumulation),
             Method::Sweep => None,
         };
         let params = if overrides.is_some() { self.params.with_method(Method::Linkage) } else { self.params };
