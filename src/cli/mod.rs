@@ -433,7 +433,7 @@ fn report_bad_lines(log: &Log, name: &str, err: &mut dyn Write) {
         if kept == 1 { "" } else { "s" },
     );
     for b in log.bad_lines.iter().take(LISTED_BAD_LINES) {
-        let _ = writeln!(err, "  line {}: {} — `{}`", b.line, b.reason, b.escaped());
+        let _ = writeln!(err, "  line {}: {} — `{}`", b.line, b.reason, sonarmap_core::excerpt::excerpt_bytes(&b.raw));
     }
     if total as usize > LISTED_BAD_LINES {
         let _ = writeln!(err, "  … and {} more", total as usize - LISTED_BAD_LINES);

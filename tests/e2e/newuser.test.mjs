@@ -22,6 +22,29 @@ async function inView(page, selector, { width, height }) {
   return scrolled === 0 && b.w > 0 && b.x >= 0 && b.y >= 0 && b.x + b.w <= width && b.y + b.h <= height;
 }
 
+test('a wrong file in Load scene, and a long value in a link, are quoted as short excerpts', async () => {
+  const { page, context, problems } = await openPage(env);
+  // The real rig's CSV a user picked by mistake: 70 KB.
+  const row = Array.from({ length: 90 }, (_, k) => `${60 + (k % 30)}`).join(',');
+  const csv = `Type,${Array.from({ length: 90 }, (_, k) => `Distance${k}`).join(',')}\n${`0,${row}\n`.repeat(300)}`;
+  assert.ok(csv.length > 60000);
+  await page.setInputFiles('#scene-file', { name: 'final_dataset.csv', mimeType: 'text/csv', buffer: Buffer.from(csv) });
+  await page.waitForSelector('#scene-message:not([hidden])');
+  const message = await page.textContent('#scene-message');
+  assert.match(message, /^final_dataset\.csv is not a scene file .* it begins `Type,Distance0,Distance1,/);
+  assert.ok(message.length < 300, `${message.length} characters: ${message}`);
+  await context.close();
+
+  const long = `${'9'.repeat(3000)}x\n`;
+  const { page: p2, context: c2 } = await openPage(env, { query: `?scene=off&threshold=${encodeURIComponent(long)}&method=${'z'.repeat(5000)}` });
+  await p2.waitForSelector('#error:not([hidden])');
+  const error = await p2.textContent('#error');
+  assert.match(error, /Link setting skipped: threshold `9+…` is not a number/);
+  assert.ok(error.length < 600 && !error.includes('\n'), `${error.length} characters: ${error}`);
+  assert.deepEqual(problems, []);
+  await c2.close();
+});
+
 test('every CSV export opens in Python’s csv module with no options', async (t) => {
   if (spawnSync('python3', ['--version']).error) { t.skip('no python3 here'); return; }
   const { page, context, problems } = await openPage(env, { acceptDownloads: true });

@@ -48,6 +48,7 @@ pub mod batch;
 pub mod cluster;
 pub mod decode;
 pub mod demo;
+pub mod excerpt;
 pub mod explain;
 pub mod export;
 pub mod geometry;

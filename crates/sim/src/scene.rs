@@ -495,7 +495,8 @@ pub enum SceneError {
 impl fmt::Display for SceneError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            SceneError::Json(m) => write!(f, "not a scene: {m}"),
+            // The JSON reader quotes a bad value whole (a 70 KB string): bounded here.
+            SceneError::Json(m) => write!(f, "not a scene: {}", sonarmap_core::excerpt::excerpt_to(m, 200)),
             SceneError::TooManyObjects(n) => write!(f, "{n} objects is too many: a scene holds at most {MAX_OBJECTS}"),
             SceneError::TooManyPoses(n) => write!(f, "{n} poses is too many: a path holds at most {MAX_POSES}"),
             SceneError::Object { index, kind, problem } => write!(f, "objects[{index}] ({kind}): {problem}"),

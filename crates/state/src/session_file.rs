@@ -161,7 +161,9 @@ pub fn read_parts(bytes: &[u8]) -> Result<Parts, SessionFileError> {
     let data = unescape_bytes(&text(doc.data, "data")?).ok_or_else(|| malformed("bad escapes in `data`".into()))?;
     let mut decoder = DecoderConfig::default();
     for word in text(doc.decoder, "decoder")?.split_whitespace() {
-        let (k, v) = word.split_once('=').ok_or_else(|| malformed(format!("decoder word `{word}`")))?;
+        let (k, v) = word
+            .split_once('=')
+            .ok_or_else(|| malformed(format!("decoder word `{}`", sonarmap_core::excerpt::excerpt(word))))?;
         decoder.apply(k, v).map_err(|e| malformed(e.to_string()))?;
     }
     let (settings, problems) = crate::settings_query::from_query(&text(doc.settings, "settings")?, Settings::default());

@@ -11,6 +11,7 @@ use crate::percent;
 use crate::settings::{parse_persistence, Settings};
 use sonarmap_core::cluster::{Estimator, Method};
 use sonarmap_core::decode::{Dialect, Units};
+use sonarmap_core::excerpt::excerpt;
 use sonarmap_core::numfmt::parse_f64;
 
 impl Settings {
@@ -31,7 +32,7 @@ pub fn from_query(query: &str, base: Settings) -> (Settings, Vec<String>) {
         let result = match percent::decode(&raw.replace('+', " ")) {
             Ok(v) => apply(&mut s, k, &v),
             Err(e) if k == "scene" => Err(format!("scene: the link's scene is damaged: {e}")),
-            Err(e) => Err(format!("{k}: {e}")),
+            Err(e) => Err(format!("{}: {e}", excerpt(k))),
         };
         if let Err(e) = result {
             problems.push(e);
@@ -45,29 +46,40 @@ fn apply(s: &mut Settings, k: &str, v: &str) -> Result<(), String> {
     let p = s.params;
     match k {
         "threshold" => {
-            let t = parse_f64(v).ok_or_else(|| format!("threshold `{v}` is not a number"))?;
+            let t = parse_f64(v).ok_or_else(|| format!("threshold `{}` is not a number", excerpt(v)))?;
             s.params = p.with_threshold(threshold_from_control(t)?).map_err(|e| e.to_string())?;
         }
         "min_weight" => {
-            let w = parse_f64(v).ok_or_else(|| format!("min_weight `{v}` is not a number"))?;
+            let w = parse_f64(v).ok_or_else(|| format!("min_weight `{}` is not a number", excerpt(v)))?;
             s.params = p.with_min_weight(min_weight_from_control(w)?).map_err(|e| e.to_string())?;
         }
-        "method" => s.params = p.with_method(Method::parse(v).map_err(|e| e.to_string())?),
+        "method" => s.params = p.with_method(Method::parse(v).map_err(|e| quoting("method", &e, v))?),
         "min_neighbours" => {
-            let n = v.parse::<u64>().map_err(|_| format!("min_neighbours `{v}` is not a whole number"))?;
+            let n = v.parse::<u64>().map_err(|_| format!("min_neighbours `{}` is not a whole number", excerpt(v)))?;
             s.params = p.with_min_neighbours(n).map_err(|e| e.to_string())?;
         }
-        "estimate" => s.params = p.with_estimator(Estimator::parse(v).map_err(|e| e.to_string())?),
+        "estimate" => s.params = p.with_estimator(Estimator::parse(v).map_err(|e| quoting("estimate", &e, v))?),
         "particles" => s.particles = v != "0",
         "lines" => s.lines = v != "0",
         "sweeps" => s.persistence = parse_persistence(v)?,
-        "dialect" => s.dialect = Dialect::parse(v).map_err(|e| e.to_string())?,
-        "units" => s.units = Units::parse(v).map_err(|e| e.to_string())?,
+        "dialect" => s.dialect = Dialect::parse(v).map_err(|e| quoting("dialect", &e, v))?,
+        "units" => s.units = Units::parse(v).map_err(|e| quoting("units", &e, v))?,
         "scene" if v.trim().is_empty() => return Err("scene: the link names no scene".into()),
         "scene" => s.scene = Some(v.to_string()),
         _ => {}
     }
     Ok(())
+}
+
+/// `e`'s message, which quotes the link's value `v`, or a shorter one quoting an excerpt of it
+/// when `v` is long or holds control characters (a link is anyone's text).
+fn quoting(key: &str, e: &dyn std::fmt::Display, v: &str) -> String {
+    let short = excerpt(v);
+    if short == v {
+        e.to_string()
+    } else {
+        format!("{key} `{short}` is not one of the choices")
+    }
 }
 
 #[cfg(test)]
@@ -106,6 +118,24 @@ mod tests {
         let (t, problems) = Settings::from_query("scene=%FF", Settings::default());
         assert_eq!(t.scene, None);
         assert!(problems[0].contains("not UTF-8"), "{problems:?}");
+    }
+
+    #[test]
+    fn long_values_are_quoted_as_short_excerpts() {
+        // Issue 17: every message quotes at most a short escaped excerpt of what it was given.
+        let long = "x\n".repeat(5000);
+        for key in ["threshold", "min_weight", "min_neighbours", "method", "estimate", "sweeps", "dialect", "units"] {
+            let (_, problems) = Settings::from_query(&format!("{key}={}", percent_encode(&long)), Settings::default());
+            assert_eq!(problems.len(), 1, "{key}: {problems:?}");
+            assert!(problems[0].len() < 300 && !problems[0].contains('\n'), "{key}: {}", problems[0]);
+            assert!(problems[0].contains("x\\nx"), "{key}: {}", problems[0]);
+        }
+        let (_, problems) = Settings::from_query(&format!("{}=%zz", "k".repeat(5000)), Settings::default());
+        assert!(problems[0].len() < 300, "{}", problems[0]);
+    }
+
+    fn percent_encode(s: &str) -> String {
+        crate::percent::encode(s)
     }
 
     #[test]

@@ -19,6 +19,7 @@ use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
 use super::js::{self, error_message, error_name};
+use sonarmap_core::excerpt::excerpt;
 
 #[wasm_bindgen]
 extern "C" {
@@ -217,9 +218,10 @@ impl std::fmt::Display for SerialError {
             SerialError::InUse(detail) => write!(
                 f,
                 "The port could not be opened — another program is probably using it (the Arduino IDE's Serial \
-                 Monitor or Plotter, another tab). Close it and press Connect again. ({detail})"
+                 Monitor or Plotter, another tab). Close it and press Connect again. ({})",
+                excerpt(detail)
             ),
-            SerialError::Other(detail) => write!(f, "The port could not be used: {detail}"),
+            SerialError::Other(detail) => write!(f, "The port could not be used: {}", excerpt(detail)),
         }
     }
 }

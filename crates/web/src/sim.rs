@@ -22,6 +22,7 @@ use super::error::ShellError;
 use super::js;
 use super::Inner;
 use sonarmap_core::decode::{DecoderConfig, Dialect};
+use sonarmap_core::excerpt::excerpt;
 use sonarmap_sim::{NewObject, Scene, Simulator, PRESETS};
 use sonarmap_state::session::Session;
 use sonarmap_state::source::Source;
@@ -62,7 +63,20 @@ pub fn scene_of(choice: &str) -> Result<Scene, String> {
     if choice.trim_start().starts_with('{') {
         return Scene::from_json(choice).map_err(|e| format!("The scene could not be used: {e}"));
     }
-    Scene::preset(choice).ok_or_else(|| format!("No scene called `{choice}`: the presets are {}.", PRESETS.join(", ")))
+    Scene::preset(choice)
+        .ok_or_else(|| format!("No scene called `{}`: the presets are {}.", excerpt(choice), PRESETS.join(", ")))
+}
+
+/// A Load scene file's text as a scene, or the message why not (quoting only its start).
+fn scene_from_file(name: &str, text: &str) -> Result<Scene, String> {
+    if text.trim_start().starts_with('{') {
+        return scene_of(text);
+    }
+    Err(format!(
+        "{} is not a scene file (Save scene writes one: a JSON object); it begins `{}`.",
+        excerpt(name),
+        excerpt(text)
+    ))
 }
 
 /// Starts the simulated rig on `scene` (stopping one already running), remembered as `choice`.
@@ -337,8 +351,8 @@ impl SceneWiring {
                 wasm_bindgen_futures::spawn_local(async move {
                     let text = js::resolve(file.text().into()).await.ok().and_then(|t| t.as_string());
                     let result = text
-                        .ok_or_else(|| format!("Could not read {}.", file.name()))
-                        .and_then(|t| scene_of(&t).map(|s| (s, t)))
+                        .ok_or_else(|| format!("Could not read {}.", excerpt(&file.name())))
+                        .and_then(|t| scene_from_file(&file.name(), &t).map(|s| (s, t)))
                         .and_then(|(s, t)| start(&inner3, s, &t).map_err(|e| e.to_string()));
                     say(result.err().as_deref());
                 });

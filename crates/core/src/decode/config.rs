@@ -5,6 +5,8 @@
 
 use std::fmt;
 
+use crate::excerpt::excerpt;
+
 /// The record syntax of a stream.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -392,14 +394,15 @@ pub enum ConfigError {
 }
 
 impl fmt::Display for ConfigError {
+    // The values quoted come from users (links, session files, recordings): excerpts only.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ConfigError::Unknown { what, value, choices } => {
-                write!(f, "unknown {what} `{value}`: choose one of {choices}")
+                write!(f, "unknown {what} `{}`: choose one of {choices}", excerpt(value))
             }
-            ConfigError::NotANumber { what, value } => write!(f, "{what} takes a number, not `{value}`"),
+            ConfigError::NotANumber { what, value } => write!(f, "{what} takes a number, not `{}`", excerpt(value)),
             ConfigError::Value { what, value } => write!(f, "{what} cannot be {value}"),
-            ConfigError::UnknownSetting(k) => write!(f, "unknown decoder setting `{k}`"),
+            ConfigError::UnknownSetting(k) => write!(f, "unknown decoder setting `{}`", excerpt(k)),
         }
     }
 }

@@ -10,6 +10,7 @@ use super::Shared;
 use crate::dom::{self, Listener};
 use crate::error::ShellError;
 use sonarmap_core::decode::{BadLine, DecoderConfig, Dialect, Units};
+use sonarmap_core::excerpt::excerpt_bytes;
 
 /// Bad records listed when the count is clicked (a live rig's latest).
 const LISTED_BAD: usize = 20;
@@ -105,7 +106,8 @@ fn toggle_bad_list(inner: &Shared, view: &View) {
     }
     let text: String = {
         let i = inner.borrow();
-        let line = |b: &BadLine| format!("#{} {}: {}\n", b.line, b.reason, b.escaped());
+        // A record is up to 4 KB of whatever the rig or file sent: an excerpt each (issue 17).
+        let line = |b: &BadLine| format!("#{} {}: {}\n", b.line, b.reason, excerpt_bytes(&b.raw));
         if i.session.is_live() || i.session.is_rig() {
             let bad = &i.session.log().recent_bad;
             bad.iter().skip(bad.len().saturating_sub(LISTED_BAD)).map(line).collect()

@@ -14,6 +14,7 @@ use crate::dom::{self, Listener};
 use crate::error::ShellError;
 use crate::js;
 use crate::loading::{self, FileData};
+use sonarmap_core::excerpt::excerpt;
 
 /// The largest file the page opens. Every reading is kept in memory (a few times the log's
 /// size), and the tab's wasm memory is at most 4 GB: past this a load would fail near its end,
@@ -23,6 +24,7 @@ pub const MAX_FILE_BYTES: f64 = 1024.0 * 1024.0 * 1024.0;
 /// Why a file is refused before it is read, if it is.
 fn refuse(name: &str, size: f64) -> Option<String> {
     (size > MAX_FILE_BYTES).then(|| {
+        let name = excerpt(name);
         format!(
             "{name} is {:.1} GB: the page opens logs of up to 1 GB (it keeps every reading in memory). \
              Split it into parts (e.g. `split -l 20000000 {name}`) and open them one at a time. \
@@ -93,7 +95,10 @@ fn read_files(inner: &Shared, view: &View, list: &HtmlSelectElement, files: web_
             }
             match js::resolve(file.array_buffer().into()).await {
                 Ok(buf) => read.push((name, size, FileData::Bytes(js_sys::Uint8Array::new(&buf).to_vec()))),
-                Err(e) => say(&view, Some(&format!("Could not read {name}: {}", js::error_message(&e)))),
+                Err(e) => {
+                    let why = excerpt(&js::error_message(&e));
+                    say(&view, Some(&format!("Could not read {}: {why}", excerpt(&name))));
+                }
             }
         }
         let names: Vec<(String, String)> =
