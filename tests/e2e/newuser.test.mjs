@@ -22,6 +22,42 @@ async function inView(page, selector, { width, height }) {
   return scrolled === 0 && b.w > 0 && b.x >= 0 && b.y >= 0 && b.x + b.w <= width && b.y + b.h <= height;
 }
 
+test('projector mode: the map fills most of a 1440 × 900 screen, Threshold and Minimum weight in view', async () => {
+  const viewport = { width: 1440, height: 900 };
+  const { page, context, problems } = await openPage(env, { viewport });
+  await page.click('#projector');
+  await page.waitForFunction(() => document.documentElement.classList.contains('projector'));
+  await page.waitForTimeout(300); // the layout settles, the canvas is refitted
+  await page.evaluate(() => window.scrollTo(0, 0));
+  const map = await box(page, '#map');
+  assert.ok(map.w >= 0.65 * viewport.width, `map ${map.w} px wide of ${viewport.width}`);
+  assert.ok(map.w * map.h >= 0.45 * viewport.width * viewport.height, `map ${map.w} × ${map.h}`);
+  for (const s of ['#threshold', '#threshold-number', '#min-weight', '#min-weight-number']) {
+    assert.ok(await inView(page, s, viewport), `${s} in view: ${JSON.stringify(await box(page, s))}`);
+  }
+  await page.screenshot({ path: `${ARTIFACTS}/projector-1440.png` });
+  assert.deepEqual(problems, []);
+  await context.close();
+});
+
+test('on a phone (390 × 844) the clustering controls sit right under the map', async () => {
+  const viewport = { width: 390, height: 844 };
+  const { page, context, problems } = await openPage(env, { viewport, isMobile: true, hasTouch: true, deviceScaleFactor: 2 });
+  const map = await box(page, '#map');
+  assert.ok(map.x >= 0 && map.x + map.w <= viewport.width && map.w >= 0.85 * viewport.width, JSON.stringify(map));
+  for (const s of ['#threshold', '#min-weight']) {
+    const b = await box(page, s);
+    assert.ok(b.y > map.y + map.h, `${s} below the map`);
+    assert.ok(await inView(page, s, viewport), `${s} in view without scrolling: ${JSON.stringify(b)}`);
+  }
+  // Before the rig panels.
+  const rig = await box(page, '#scene');
+  assert.ok((await box(page, '#controls')).y < rig.y);
+  await page.screenshot({ path: `${ARTIFACTS}/phone-390.png` });
+  assert.deepEqual(problems, []);
+  await context.close();
+});
+
 test('a wrong file in Load scene, and a long value in a link, are quoted as short excerpts', async () => {
   const { page, context, problems } = await openPage(env);
   // The real rig's CSV a user picked by mistake: 70 KB.
