@@ -58,6 +58,40 @@ test('on a phone (390 × 844) the clustering controls sit right under the map', 
   await context.close();
 });
 
+test('the first view and Reset view fit a desk-sized log', async () => {
+  const { page, context, problems } = await openPage(env);
+  // Objects between 30 and 90 cm, ahead and to the right of the rig: a desk.
+  const readings = [];
+  for (let a = 20; a <= 110; a += 1) readings.push([a, 30 + 60 * Math.abs(Math.sin(a / 9))]);
+  await upload(page, 'desk.txt', readings.map(([a, r]) => `${a},${r.toFixed(1)}\n`).join(''));
+  await page.waitForFunction(() => document.getElementById('source').textContent.includes('desk.txt'));
+  // Where the particles are drawn, from their bearings and ranges (equation 2).
+  const spread = () => page.evaluate((points) => {
+    const canvas = document.getElementById('map').getBoundingClientRect();
+    let [x0, x1, y0, y1] = [Infinity, -Infinity, Infinity, -Infinity];
+    for (const [a, r] of points) {
+      const [x, y] = window.sonarmap.css_px_of(r * Math.cos(a * Math.PI / 180), r * Math.sin(a * Math.PI / 180));
+      x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y);
+    }
+    return { w: (x1 - x0) / canvas.width, h: (y1 - y0) / canvas.height, x0, x1, y0, y1, cw: canvas.width, ch: canvas.height };
+  }, readings);
+  const first = await spread();
+  // The particles span most of the map, and a metre is a good part of its width (the half-disc
+  // of the rig's range about a sensor at the bottom centre gave a fraction).
+  assert.ok(first.w > 0.4 && first.h > 0.4, JSON.stringify(first));
+  const metre = await page.evaluate(() => window.sonarmap.css_px_of(100, 0)[0] - window.sonarmap.css_px_of(0, 0)[0]);
+  assert.ok(metre > 0.4 * first.cw, `1 m is ${metre} px of ${first.cw}`);
+  assert.ok(first.x0 >= 0 && first.x1 <= first.cw && first.y0 >= 0 && first.y1 <= first.ch, JSON.stringify(first));
+  await page.mouse.move(640, 300);
+  await page.mouse.wheel(0, -600);
+  await page.waitForFunction(() => window.sonarmap.zoom() > 1.5);
+  await page.click('#reset-view');
+  await page.waitForFunction(() => window.sonarmap.zoom() === 1);
+  assert.deepEqual(await spread(), first, 'Reset view is the fitted view again');
+  assert.deepEqual(problems, []);
+  await context.close();
+});
+
 test('a wrong file in Load scene, and a long value in a link, are quoted as short excerpts', async () => {
   const { page, context, problems } = await openPage(env);
   // The real rig's CSV a user picked by mistake: 70 KB.

@@ -153,9 +153,47 @@ pub fn needed_range(analysis: &Analysis) -> f64 {
     analysis.reach_cm() * 1.05
 }
 
-/// The view that fits `analysis` into a `width` × `height` canvas at pixel ratio `dpr`.
+/// The view that fits `analysis` into a `width` × `height` canvas at pixel ratio `dpr`: its
+/// particles and the sensors that saw them, with a margin ([`View::fit_box`]); a map with no
+/// particles yet shows the half-disc of 50 cm.
+#[inline(never)]
 pub fn fit_view(analysis: &Analysis, width: u32, height: u32, dpr: f32) -> View {
-    View::fit(width, height, dpr, needed_range(analysis))
+    match extent(analysis) {
+        Some((lo, hi)) => View::fit_box(width, height, dpr, lo, hi, needed_range(analysis)),
+        None => View::fit(width, height, dpr, needed_range(analysis)),
+    }
+}
+
+/// The box holding every particle of `analysis` and its vantage points (the origin among
+/// them), cm; `None` without particles.
+fn extent(analysis: &Analysis) -> Option<(Point, Point)> {
+    let (mut lo, mut hi) = (Point::new(0.0, 0.0), Point::new(0.0, 0.0));
+    let mut any = false;
+    let mut take = |p: Point| {
+        // A plain comparison: a NaN never widens the box.
+        if p.x < lo.x {
+            lo.x = p.x;
+        }
+        if p.x > hi.x {
+            hi.x = p.x;
+        }
+        if p.y < lo.y {
+            lo.y = p.y;
+        }
+        if p.y > hi.y {
+            hi.y = p.y;
+        }
+    };
+    for g in analysis.groups() {
+        any |= !g.particles.is_empty();
+        for p in &g.particles {
+            take(p.pos);
+        }
+    }
+    for v in analysis.vantages() {
+        take(Point::new(v.x, v.y));
+    }
+    any.then_some((lo, hi))
 }
 
 /// Draws `analysis` into `pixmap` with `view` (whose size should match the pixmap's).
@@ -582,18 +620,18 @@ fn grid_marks(view: &View) -> Vec<Mark> {
         colour: style::LABEL,
         alpha: 1.0,
     };
-    // On a small map the ring labels would run into each other: label every other ring then.
-    let widest = font::text_width(&format!("{} cm", sonarmap_core::numfmt::fmt_num(view.max_range_cm, 1)), text);
-    let spacing = view.ring_step_cm as f32 * view.px_per_cm;
-    let every = if spacing > widest + 6.0 * d { 1 } else { 2 };
-    for k in (1..=rings).filter(|k| k % every == 0 || *k == rings) {
+    // On the side of the sensor with more of the map (a fitted view may put it off centre).
+    let side = if view.origin.0 * 2.0 < view.width as f32 { 1.0 } else { -1.0 };
+    // The rings are at least 70 px apart (view::rings_for): every one is labelled.
+    for k in 1..=rings {
         let r = k as f64 * view.ring_step_cm;
-        let (x, y) = view.to_px(Point::new(-r, 0.0));
-        out.push(label(
-            (x, y + text + 6.0 * d),
-            format!("{} cm", sonarmap_core::numfmt::fmt_num(r, 1)),
-            Anchor::Middle,
-        ));
+        let (x, y) = view.to_px(Point::new(side * r, 0.0));
+        let t = format!("{} cm", sonarmap_core::numfmt::fmt_num(r, 1));
+        // A ring whose label would be cut by the canvas's edge goes unlabelled.
+        let half = font::text_width(&t, text) / 2.0;
+        if x >= half && x + half <= view.width as f32 {
+            out.push(label((x, y + text + 6.0 * d), t, Anchor::Middle));
+        }
     }
     for b in (0..=180).step_by(30) {
         let p = Point::from_polar(view.max_range_cm + 8.0 * f64::from(d) / f64::from(view.px_per_cm), b as f64);
@@ -605,7 +643,16 @@ fn grid_marks(view: &View) -> Vec<Mark> {
         };
         // The end labels sit above the baseline, clear of the ring labels below it.
         let baseline = if b == 0 || b == 180 { y - 4.0 * d } else { y };
-        out.push(label((x, baseline), format!("{b}°"), anchor));
+        // Kept on the canvas: a view fitted to the data may end inside the outer ring.
+        let t = format!("{b}°");
+        let (w, h) = (view.width as f32, view.height as f32);
+        let half = font::text_width(&t, text) / 2.0;
+        let x = match anchor {
+            Anchor::Start => x.min(w - 2.0 * half - 2.0 * d),
+            Anchor::End => x.max(2.0 * half + 2.0 * d),
+            Anchor::Middle => x.clamp(half + 2.0 * d, (w - half - 2.0 * d).max(half + 2.0 * d)),
+        };
+        out.push(label((x, baseline.clamp(text + 2.0 * d, (h - 2.0 * d).max(text + 2.0 * d))), t, anchor));
     }
     out
 }
