@@ -115,6 +115,25 @@ test('a wrong file in Load scene, and a long value in a link, are quoted as shor
   await c2.close();
 });
 
+test('the simulated rig starts from the classroom settings; the recorded demo keeps the paper’s', async () => {
+  const { page, context, problems } = await openPage(env, { query: '' });
+  await page.waitForFunction(() => document.getElementById('source').textContent.includes('simulated'));
+  assert.equal(await page.inputValue('#min-weight-number'), '3');
+  assert.equal(await page.inputValue('#threshold-number'), '10');
+  assert.equal(await page.inputValue('#persistence'), 'current');
+  await page.waitForTimeout(1500); // a few hundred readings
+  const summary = await page.textContent('#truth-summary');
+  const falses = Number(summary.match(/(\d+) false cluster/)[1]);
+  assert.ok(falses <= 3, summary);
+  await page.screenshot({ path: `${ARTIFACTS}/first-view.png` });
+  assert.deepEqual(problems, []);
+  await context.close();
+
+  const { page: p2, context: c2 } = await openPage(env);
+  assert.equal(await p2.inputValue('#min-weight-number'), '1');
+  await c2.close();
+});
+
 test('every CSV export opens in Python’s csv module with no options', async (t) => {
   if (spawnSync('python3', ['--version']).error) { t.skip('no python3 here'); return; }
   const { page, context, problems } = await openPage(env, { acceptDownloads: true });

@@ -7,7 +7,8 @@
 //! grid (range rings labelled in cm, bearing spokes every 30°), detection lines from the sensor to
 //! each particle (as in the paper's figures), the particles (coloured by their shown cluster,
 //! grey when their cluster is below the minimum weight), each shown cluster's centroid as a disc
-//! whose area grows with its weight, with the weight written beside it, and the sensor.
+//! whose area grows with its weight, with the weight written beside it where it falls on no other
+//! label (`declutter`), and the sensor.
 //!
 //! Everything is drawn opaque over an opaque background, so the premultiplied pixmap is also
 //! straight alpha; [`to_straight_rgba`] demultiplies anyway, so a future translucent background
@@ -16,10 +17,11 @@
 //! The rasteriser's modules, one job each: `blend` (pixel arithmetic; `lanes`, its wasm SIMD),
 //! `wu` (thin lines), `fan` and `dense` (detection lines, one by one or as a density), `disc` and
 //! `stamp` (discs, row by row or stamped), `mask` (single discs from kept masks), `patch` (stamped opacity patches, for `font`'s
-//! labels), `stroke` (wide strokes and large discs) and `rasterizer` (the caches, and which path
-//! draws each mark).
+//! labels), `stroke` (wide strokes and large discs), `declutter` (which weight labels are written)
+//! and `rasterizer` (the caches, and which path draws each mark).
 
 mod blend;
+mod declutter;
 mod disc;
 mod fan;
 pub mod font;
@@ -369,8 +371,9 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
             });
         }
     }
-    for &(g, opacity) in visible.iter().filter(|_| explained.is_none()) {
-        for c in g.clusters.iter().filter(|c| c.shown && !layers.raw) {
+    let clustered = explained.is_none() && !layers.raw;
+    for &(g, opacity) in visible.iter().filter(|_| clustered) {
+        for c in g.clusters.iter().filter(|c| c.shown) {
             let (x, y) = view.to_px(c.centroid);
             let r = style::centroid_radius(c.weight) * d;
             out.push(Mark::Discs {
@@ -381,15 +384,11 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
                 filled: true,
                 outline: Some((style::INK, 1.5 * d)),
             });
-            out.push(Mark::Text {
-                at: (x + r + 3.0 * d, y - r * 0.4),
-                text: c.weight.to_string(),
-                size: 11.0 * d,
-                anchor: Anchor::Start,
-                colour: style::INK,
-                alpha: opacity,
-            });
         }
+    }
+    // The weights over every centroid, where they do not fall on each other (declutter.rs).
+    if clustered {
+        declutter::label_marks(view, &visible, &mut out);
     }
 
     // The highlighted cluster: its members ringed, its centroid outlined boldly.

@@ -42,6 +42,31 @@ impl Default for Settings {
     }
 }
 
+/// The minimum weight a first visit to the simulated rig starts from: [`Settings::start_classroom`].
+pub const CLASSROOM_MIN_WEIGHT: u64 = 3;
+
+impl Settings {
+    /// Where a first visit to the page's simulated rig starts (issue 17: at the paper's
+    /// defaults the demo showed 58 clusters, 18 of them false, for 4 objects): the paper's
+    /// threshold and method, a minimum weight of [`CLASSROOM_MIN_WEIGHT`] — so lone spurious
+    /// echoes stay grey specks and what is left is the objects — and the latest sweep on its
+    /// own, each unless the page's address (`query`) sets it. The CLI, files and the recorded
+    /// demo sweep keep the paper's defaults ([`Settings::default`]).
+    pub fn start_classroom(&mut self, query: &str) {
+        if !sets(query, "min_weight=") {
+            self.params = self.params.with_min_weight(CLASSROOM_MIN_WEIGHT).unwrap_or(self.params);
+        }
+        if !sets(query, "sweeps=") {
+            self.persistence = Some(Persistence::Current);
+        }
+    }
+}
+
+/// Whether the query string sets `key` (given with its `=`).
+fn sets(query: &str, key: &str) -> bool {
+    query.split('&').any(|p| p.trim_start_matches('?').starts_with(key))
+}
+
 /// The `sweeps=` word for a Sweeps choice (`auto`: none made).
 pub fn persistence_word(p: Option<Persistence>) -> String {
     match p {
@@ -64,7 +89,12 @@ pub fn parse_persistence(word: &str) -> Result<Option<Persistence>, String> {
             .and_then(|n| n.parse::<u32>().ok())
             .filter(|n| (1..=1000).contains(n))
             .map(|n| Some(Persistence::Last(n)))
-            .ok_or_else(|| format!("sweeps `{w}`: use auto, all, current or lastN (N from 1 to 1000)")),
+            .ok_or_else(|| {
+                format!(
+                    "sweeps `{}`: use auto, all, current or lastN (N from 1 to 1000)",
+                    sonarmap_core::excerpt::excerpt(w)
+                )
+            }),
     }
 }
 
@@ -94,5 +124,22 @@ impl Settings {
     /// The decoder settings with this dialect and units.
     pub fn decoder(&self, base: DecoderConfig) -> DecoderConfig {
         DecoderConfig { dialect: self.dialect, units: self.units, ..base }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_classroom_start_keeps_what_a_link_sets() {
+        let mut s = Settings::default();
+        s.start_classroom("");
+        assert_eq!((s.params.min_weight(), s.persistence), (CLASSROOM_MIN_WEIGHT, Some(Persistence::Current)));
+        assert_eq!(s.params.threshold_cm(), Settings::default().params.threshold_cm());
+        // What the address sets wins (the settings were read from it before).
+        let mut linked = Settings::default();
+        linked.start_classroom("?threshold=12&min_weight=1&sweeps=auto");
+        assert_eq!((linked.params.min_weight(), linked.persistence), (1, None));
     }
 }

@@ -137,7 +137,13 @@ impl Inner {
         let query = window.as_ref().and_then(|w| w.location().search().ok()).unwrap_or_default();
         let (saved, _) =
             sonarmap_state::settings_query::from_query(&stored, sonarmap_state::settings::Settings::default());
-        let (settings, problems) = sonarmap_state::settings_query::from_query(&query, saved);
+        let (mut settings, problems) = sonarmap_state::settings_query::from_query(&query, saved);
+        // A first visit to the simulated rig starts from the classroom's settings; the CLI, a
+        // file and the recorded demo sweep keep the paper's.
+        let scene = settings.scene.as_deref().unwrap_or(&self.scene_choice);
+        if stored.is_empty() && scene != sim::OFF {
+            settings.start_classroom(&query);
+        }
         let mut problems: Vec<String> = problems.into_iter().map(|p| format!("Link setting skipped: {p}")).collect();
         if let Err(e) = self.session.apply_settings(&settings) {
             problems.push(e.to_string());
