@@ -120,7 +120,6 @@ test('the simulated rig starts from the classroom settings; the recorded demo ke
   await page.waitForFunction(() => document.getElementById('source').textContent.includes('simulated'));
   assert.equal(await page.inputValue('#min-weight-number'), '3');
   assert.equal(await page.inputValue('#threshold-number'), '10');
-  assert.equal(await page.inputValue('#persistence'), 'current');
   await page.waitForTimeout(1500); // a few hundred readings
   const summary = await page.textContent('#truth-summary');
   const falses = Number(summary.match(/(\d+) false cluster/)[1]);

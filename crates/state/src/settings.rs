@@ -48,16 +48,13 @@ pub const CLASSROOM_MIN_WEIGHT: u64 = 3;
 impl Settings {
     /// Where a first visit to the page's simulated rig starts (issue 17: at the paper's
     /// defaults the demo showed 58 clusters, 18 of them false, for 4 objects): the paper's
-    /// threshold and method, a minimum weight of [`CLASSROOM_MIN_WEIGHT`] — so lone spurious
-    /// echoes stay grey specks and what is left is the objects — and the latest sweep on its
-    /// own, each unless the page's address (`query`) sets it. The CLI, files and the recorded
-    /// demo sweep keep the paper's defaults ([`Settings::default`]).
+    /// threshold, method and Sweeps, with a minimum weight of [`CLASSROOM_MIN_WEIGHT`] — so lone
+    /// spurious echoes stay grey specks and what is left is the objects — unless the page's
+    /// address (`query`) sets one. The CLI, files and the recorded demo sweep keep the paper's
+    /// defaults ([`Settings::default`]).
     pub fn start_classroom(&mut self, query: &str) {
         if !sets(query, "min_weight=") {
             self.params = self.params.with_min_weight(CLASSROOM_MIN_WEIGHT).unwrap_or(self.params);
-        }
-        if !sets(query, "sweeps=") {
-            self.persistence = Some(Persistence::Current);
         }
     }
 }
@@ -135,11 +132,11 @@ mod tests {
     fn the_classroom_start_keeps_what_a_link_sets() {
         let mut s = Settings::default();
         s.start_classroom("");
-        assert_eq!((s.params.min_weight(), s.persistence), (CLASSROOM_MIN_WEIGHT, Some(Persistence::Current)));
-        assert_eq!(s.params.threshold_cm(), Settings::default().params.threshold_cm());
+        assert_eq!(u64::from(s.params.min_weight()), CLASSROOM_MIN_WEIGHT);
+        assert_eq!(Settings { params: Settings::default().params, ..s }, Settings::default());
         // What the address sets wins (the settings were read from it before).
         let mut linked = Settings::default();
-        linked.start_classroom("?threshold=12&min_weight=1&sweeps=auto");
-        assert_eq!((linked.params.min_weight(), linked.persistence), (1, None));
+        linked.start_classroom("?threshold=12&min_weight=1");
+        assert_eq!(linked, Settings::default());
     }
 }
