@@ -50,6 +50,7 @@ pub mod bearings;
 pub mod cluster;
 pub mod decode;
 pub mod demo;
+pub mod excerpt;
 pub mod explain;
 pub mod export;
 pub mod geometry;
