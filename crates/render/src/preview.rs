@@ -63,7 +63,8 @@ mod tests {
 
     #[test]
     fn a_frame_reprojected_to_its_own_view_is_itself_and_a_pan_shifts_it() {
-        let base = View::fit(120, 80, 1.0, 200.0);
+        // The sensor on a whole pixel, so whole-pixel pans and a zoom about it sample exactly.
+        let base = View { origin: (60.0, 70.0), ..View::fit(120, 80, 1.0, 200.0) };
         let from = frame(&base);
         let mut to = Pixmap::new(120, 80).expect("size");
         reproject(&from, &base, &mut to, &base);
