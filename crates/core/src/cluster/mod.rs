@@ -3,18 +3,22 @@
 //! Two methods share one output: [`chain`] (the paper's per-sweep flow) and [`linkage`]
 //! (order-free single linkage, with the [`density`] rule for accumulations). Both return labels;
 //! [`estimate`] turns labels into [`Cluster`]s with centroid, weight, spread and how many sweeps
-//! and vantage points saw each.
+//! and vantage points saw each. The sweep method's threshold may grow with range ([`rule`]), and
+//! [`beam`] places an object whose arc a nearer one cuts.
 
+pub mod beam;
 pub mod chain;
 pub mod density;
 pub mod estimate;
 pub(crate) mod grid;
 pub mod linkage;
 pub mod params;
+pub mod rule;
 pub mod union_find;
 
 pub use estimate::{Cluster, Seen};
 pub use params::{Estimator, Method, ParamError, Params};
+pub use rule::ThresholdRule;
 
 use crate::reading::Particle;
 
@@ -34,7 +38,7 @@ pub fn cluster(particles: &[Particle], params: &Params) -> Vec<Cluster> {
 /// estimate measures ranges from.
 pub fn cluster_seen_from(particles: &[Particle], params: &Params, seen: Seen<'_>) -> Vec<Cluster> {
     let labels = match params.method() {
-        Method::Sweep => chain::sweep_labels(particles, params.threshold_cm()),
+        Method::Sweep => chain::labels(particles, params, seen),
         Method::Linkage => density::density_labels_of(
             particles.len(),
             |i| particles[i].pos,
@@ -42,7 +46,7 @@ pub fn cluster_seen_from(particles: &[Particle], params: &Params, seen: Seen<'_>
             params.min_neighbours(),
         ),
     };
-    estimate::estimate(particles, &labels, params.min_weight(), params.estimator(), seen)
+    estimate::estimate_with(particles, &labels, params, seen)
 }
 
 #[cfg(test)]

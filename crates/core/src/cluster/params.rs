@@ -46,21 +46,25 @@ pub enum Estimator {
     /// On the arc: the members' median range (from where they were seen), at their middle
     /// bearing. See [`crate::cluster::estimate`].
     Arc,
+    /// Beam-aware: the arc's, except that an arc cut on one side by a nearer cluster puts the
+    /// object half a beam inside its free edge. See [`crate::cluster::beam`].
+    Beam,
 }
 
 impl Estimator {
     /// Both, in the order the page lists them.
-    pub const ALL: [Estimator; 2] = [Estimator::Mean, Estimator::Arc];
+    pub const ALL: [Estimator; 3] = [Estimator::Mean, Estimator::Arc, Estimator::Beam];
 
     /// The name used on the command line, in the page and in exports.
     pub fn name(self) -> &'static str {
         match self {
             Estimator::Mean => "mean",
             Estimator::Arc => "arc",
+            Estimator::Beam => "beam",
         }
     }
 
-    /// Parses `mean` or `arc`.
+    /// Parses `mean`, `arc` or `beam`.
     pub fn parse(s: &str) -> Result<Self, ParamError> {
         Estimator::ALL.into_iter().find(|e| e.name() == s).ok_or_else(|| ParamError::UnknownEstimator(s.to_string()))
     }
@@ -89,8 +93,14 @@ pub enum ParamError {
     UnknownMethod(String),
     /// The density rule's neighbour count must be at least 1.
     MinNeighbours(u64),
-    /// Not `mean` or `arc`.
+    /// Not `mean`, `arc` or `beam`.
     UnknownEstimator(String),
+    /// Not `fixed` or `range`.
+    UnknownRule(String),
+    /// The bridge is a whole number of particles, at most [`MAX_BRIDGE`].
+    Bridge(u64),
+    /// The beam width is a number of degrees above 0 and below 180.
+    BeamWidth(f64),
 }
 
 impl fmt::Display for ParamError {
@@ -109,7 +119,16 @@ impl fmt::Display for ParamError {
                 write!(f, "unknown method `{m}`: use `sweep` or `linkage`")
             }
             ParamError::UnknownEstimator(e) => {
-                write!(f, "unknown estimate `{e}`: use `mean` (the members' average) or `arc` (on the echo arc)")
+                write!(f, "unknown estimate `{e}`: use `mean` (the members' average), `arc` (on the echo arc) or `beam` (beam-aware)")
+            }
+            ParamError::UnknownRule(r) => {
+                write!(f, "unknown threshold rule `{r}`: use `fixed` (the paper's) or `range` (grows with range)")
+            }
+            ParamError::Bridge(v) => {
+                write!(f, "bridge must be a whole number of particles from 0 (none) to {MAX_BRIDGE}, not {v}")
+            }
+            ParamError::BeamWidth(v) => {
+                write!(f, "beam width must be a number of degrees above 0 and below 180 (HC-SR04: 15), not {v}")
             }
             ParamError::MinNeighbours(v) => write!(
                 f,
@@ -127,6 +146,10 @@ pub const MAX_THRESHOLD_CM: f64 = 1e150;
 /// The smallest threshold accepted, cm: its square must not underflow to 0 either (then distinct
 /// points whose `d²` underflows too would be "within" it in one test and not in another).
 pub const MIN_THRESHOLD_CM: f64 = 1e-150;
+/// The longest bridge: how many particles that break a chain may be skipped.
+pub const MAX_BRIDGE: u64 = 10;
+/// The HC-SR04's beam, degrees: the beam estimate's default.
+pub const DEFAULT_BEAM_DEG: f64 = 15.0;
 
 /// Validated clustering parameters.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -139,6 +162,12 @@ pub struct Params {
     min_neighbours: u32,
     /// Where each cluster's object is placed.
     estimator: Estimator,
+    /// Which threshold joins two neighbours (the sweep method's).
+    rule: super::rule::ThresholdRule,
+    /// How many particles that break a chain the sweep method may skip when the next rejoins.
+    bridge: u32,
+    /// The sonar's full beam width (degrees), for the beam estimate.
+    beam_width_deg: f64,
 }
 
 impl Default for Params {
@@ -150,6 +179,9 @@ impl Default for Params {
             method: Method::Sweep,
             min_neighbours: 1,
             estimator: Estimator::Mean,
+            rule: super::rule::ThresholdRule::Fixed,
+            bridge: 0,
+            beam_width_deg: DEFAULT_BEAM_DEG,
         }
     }
 }
@@ -169,7 +201,7 @@ impl Params {
             return Err(ParamError::Threshold(threshold_cm));
         }
         let min_weight = u32::try_from(min_weight).ok().filter(|&w| w >= 1).ok_or(ParamError::MinWeight(min_weight))?;
-        Ok(Params { threshold_cm, min_weight, method, min_neighbours: 1, estimator: Estimator::Mean })
+        Ok(Params { threshold_cm, min_weight, method, ..Params::default() })
     }
 
     /// The same parameters with another density rule (see [`crate::cluster::density`]).
@@ -201,6 +233,42 @@ impl Params {
     /// Where each cluster's object is placed.
     pub fn estimator(&self) -> Estimator {
         self.estimator
+    }
+
+    /// The same parameters with another threshold rule (see [`crate::cluster::rule`]).
+    pub fn with_rule(self, rule: super::rule::ThresholdRule) -> Self {
+        Params { rule, ..self }
+    }
+
+    /// Which threshold joins two neighbours.
+    pub fn rule(&self) -> super::rule::ThresholdRule {
+        self.rule
+    }
+
+    /// The same parameters with another bridge (0 to [`MAX_BRIDGE`] particles; see
+    /// [`crate::cluster::chain`]).
+    pub fn with_bridge(self, bridge: u64) -> Result<Self, ParamError> {
+        let bridge =
+            u32::try_from(bridge).ok().filter(|&b| u64::from(b) <= MAX_BRIDGE).ok_or(ParamError::Bridge(bridge))?;
+        Ok(Params { bridge, ..self })
+    }
+
+    /// How many particles that break a chain may be skipped (0: the paper's flow).
+    pub fn bridge(&self) -> u32 {
+        self.bridge
+    }
+
+    /// The same parameters with another beam width (degrees, above 0 and below 180).
+    pub fn with_beam_width(self, deg: f64) -> Result<Self, ParamError> {
+        if !(deg > 0.0 && deg < 180.0) {
+            return Err(ParamError::BeamWidth(deg));
+        }
+        Ok(Params { beam_width_deg: deg, ..self })
+    }
+
+    /// The sonar's full beam width, degrees.
+    pub fn beam_width_deg(&self) -> f64 {
+        self.beam_width_deg
     }
 
     /// The same parameters with another method.

@@ -1,0 +1,116 @@
+//! The threshold rule: the paper's fixed number, or a threshold that grows with range.
+//!
+//! The paper: the threshold "can be defined as fix number or dynamically change along with the
+//! maturity of the data". A rotating sonar samples far objects sparsely (1° at 300 cm is 5.2 cm
+//! between neighbours), so a fixed threshold small enough to keep near objects apart splits far
+//! ones. The range rule is the adaptive breakpoint detector's (Borges and Aldon, 2004): two
+//! neighbours seen Δφ apart from the rig, the earlier at range r, are joined within
+//!
+//! ```text
+//! D(r, Δφ) = max(T, r · sin Δφ / sin(λ − Δφ) + 3σ)
+//! ```
+//!
+//! where T is the fixed threshold (the rule never joins less than the paper's), λ = 30° the
+//! shallowest incidence at which a surface still counts as one (a surface seen more obliquely is
+//! split), and 3σ = 3 cm the noise margin (σ = 1 cm: rigs print whole centimetres). Δφ is capped
+//! at 10°, so a long gap of no-echo readings does not open an unbounded threshold.
+
+use std::fmt;
+
+use super::params::ParamError;
+use crate::geometry::Point;
+
+/// Which threshold joins two neighbours.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ThresholdRule {
+    /// The paper's: the same threshold at every range.
+    #[default]
+    Fixed,
+    /// The threshold grows with range and the angular step ([`range_threshold`]), never below
+    /// the fixed one.
+    Range,
+}
+
+impl ThresholdRule {
+    /// Both, in the order the page lists them.
+    pub const ALL: [ThresholdRule; 2] = [ThresholdRule::Fixed, ThresholdRule::Range];
+
+    /// The name used on the command line, in the page and in exports.
+    pub fn name(self) -> &'static str {
+        match self {
+            ThresholdRule::Fixed => "fixed",
+            ThresholdRule::Range => "range",
+        }
+    }
+
+    /// Parses `fixed` or `range`.
+    pub fn parse(s: &str) -> Result<Self, ParamError> {
+        ThresholdRule::ALL.into_iter().find(|r| r.name() == s).ok_or_else(|| ParamError::UnknownRule(s.to_string()))
+    }
+}
+
+impl fmt::Display for ThresholdRule {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// λ: the shallowest incidence (degrees) at which a surface still counts as one.
+pub const INCIDENCE_DEG: f64 = 30.0;
+/// 3σ: the noise margin (cm), σ = 1 cm.
+pub const NOISE_MARGIN_CM: f64 = 3.0;
+/// The largest angular step (degrees) the rule grows with.
+pub const MAX_STEP_DEG: f64 = 10.0;
+
+/// The range rule's numbers for one comparison: what explain mode shows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RangeThreshold {
+    /// The earlier particle's range from where it was seen, cm.
+    pub range_cm: f64,
+    /// The angle between the two particles seen from there, degrees (capped at
+    /// [`MAX_STEP_DEG`]).
+    pub step_deg: f64,
+    /// `r · sin Δφ / sin(λ − Δφ) + 3σ`, cm.
+    pub grown_cm: f64,
+    /// The threshold in force: the larger of `grown_cm` and the fixed threshold, cm.
+    pub threshold_cm: f64,
+}
+
+/// The range rule's threshold for joining `p` to `q` (read before it), both seen from `o`, with
+/// the fixed threshold `fixed_cm` as its floor.
+///
+/// ```
+/// use sonarmap_core::{cluster::rule::range_threshold, geometry::Point};
+/// let (o, q, p) = (Point::new(0.0, 0.0), Point::from_polar(300.0, 90.0), Point::from_polar(300.0, 91.0));
+/// let t = range_threshold(q, p, o, 6.0);
+/// // 300 · sin 1° / sin 29° + 3 = 13.8 cm.
+/// assert!((t.threshold_cm - 13.80).abs() < 0.01);
+/// ```
+pub fn range_threshold(q: Point, p: Point, o: Point, fixed_cm: f64) -> RangeThreshold {
+    let (qx, qy, px, py) = (q.x - o.x, q.y - o.y, p.x - o.x, p.y - o.y);
+    let range_cm = crate::geometry::length(qx, qy);
+    let angle = libm::atan2((qx * py - qy * px).abs(), qx * px + qy * py);
+    let step = angle.min(MAX_STEP_DEG.to_radians());
+    let grown_cm = range_cm * libm::sin(step) / libm::sin(INCIDENCE_DEG.to_radians() - step) + NOISE_MARGIN_CM;
+    RangeThreshold { range_cm, step_deg: step.to_degrees(), grown_cm, threshold_cm: grown_cm.max(fixed_cm) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grows_with_range_and_step_and_never_falls_below_the_fixed_threshold() {
+        let o = Point::new(0.0, 0.0);
+        let at = |r: f64, a: f64| Point::from_polar(r, a);
+        let t = |r: f64, step: f64, fixed: f64| range_threshold(at(r, 90.0), at(r, 90.0 + step), o, fixed).threshold_cm;
+        assert!((t(100.0, 1.0, 1.0) - (100.0 * 1f64.to_radians().sin() / 29f64.to_radians().sin() + 3.0)).abs() < 1e-9);
+        assert!(t(300.0, 1.0, 1.0) > t(200.0, 1.0, 1.0) && t(200.0, 2.0, 1.0) > t(200.0, 1.0, 1.0));
+        assert_eq!(t(50.0, 1.0, 10.0), 10.0);
+        // Capped at 10°: a long gap does not open the threshold further.
+        assert_eq!(t(100.0, 40.0, 1.0), t(100.0, 10.0, 1.0));
+        assert_eq!(ThresholdRule::parse("range"), Ok(ThresholdRule::Range));
+        assert!(ThresholdRule::parse("adaptive").is_err());
+    }
+}
