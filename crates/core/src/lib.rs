@@ -45,6 +45,7 @@
 
 pub mod analysis;
 pub mod batch;
+pub mod calibrate;
 pub mod cluster;
 pub mod decode;
 pub mod demo;

@@ -73,6 +73,8 @@ pub struct RangeThreshold {
     pub step_deg: f64,
     /// `r · sin Δφ / sin(λ − Δφ) + 3σ`, cm.
     pub grown_cm: f64,
+    /// The fixed threshold, the rule's floor, cm.
+    pub fixed_cm: f64,
     /// The threshold in force: the larger of `grown_cm` and the fixed threshold, cm.
     pub threshold_cm: f64,
 }
@@ -93,7 +95,7 @@ pub fn range_threshold(q: Point, p: Point, o: Point, fixed_cm: f64) -> RangeThre
     let angle = libm::atan2((qx * py - qy * px).abs(), qx * px + qy * py);
     let step = angle.min(MAX_STEP_DEG.to_radians());
     let grown_cm = range_cm * libm::sin(step) / libm::sin(INCIDENCE_DEG.to_radians() - step) + NOISE_MARGIN_CM;
-    RangeThreshold { range_cm, step_deg: step.to_degrees(), grown_cm, threshold_cm: grown_cm.max(fixed_cm) }
+    RangeThreshold { range_cm, step_deg: step.to_degrees(), grown_cm, fixed_cm, threshold_cm: grown_cm.max(fixed_cm) }
 }
 
 #[cfg(test)]

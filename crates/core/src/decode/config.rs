@@ -235,6 +235,48 @@ impl Default for SweepLayout {
     }
 }
 
+/// A rig's range calibration: `range' = scale · range + offset` (cm, after the units), for
+/// rigs whose firmware reads short (`duration * 0.034 / 2` truncated to whole cm is 1–2 % low).
+/// `sonarmap calibrate` fits it from objects at known distances.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RangeCalibration {
+    /// The factor, above 0 (1: none).
+    pub scale: f64,
+    /// Added after scaling, cm (0: none).
+    pub offset_cm: f64,
+}
+
+impl Default for RangeCalibration {
+    fn default() -> Self {
+        RangeCalibration { scale: 1.0, offset_cm: 0.0 }
+    }
+}
+
+impl RangeCalibration {
+    /// The largest scale accepted (and 1 / it the smallest).
+    pub const MAX_SCALE: f64 = 10.0;
+    /// The largest offset accepted, either way, cm.
+    pub const MAX_OFFSET_CM: f64 = 1000.0;
+
+    /// True when it changes nothing.
+    pub fn is_identity(&self) -> bool {
+        self.scale == 1.0 && self.offset_cm == 0.0
+    }
+
+    /// A range, calibrated; `None` when it falls to 0 or below (no echo).
+    pub fn apply(&self, range_cm: f64) -> Option<f64> {
+        if self.is_identity() {
+            return Some(range_cm);
+        }
+        Some(self.scale * range_cm + self.offset_cm).filter(|&r| r > 0.0)
+    }
+
+    /// This calibration followed by `then`: `then(self(r))`.
+    pub fn then(&self, then: RangeCalibration) -> RangeCalibration {
+        RangeCalibration { scale: then.scale * self.scale, offset_cm: then.scale * self.offset_cm + then.offset_cm }
+    }
+}
+
 /// Every decoder setting.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DecoderConfig {
@@ -248,6 +290,9 @@ pub struct DecoderConfig {
     pub angle: AngleConvention,
     /// Angles of per-sweep records.
     pub sweep_layout: SweepLayout,
+    /// The range calibration, applied after the units and the no-echo rules.
+    #[serde(default)]
+    pub range: RangeCalibration,
     /// Drop the first record as partial (a live port joined mid-record), unless it is our
     /// firmware's hello. Counted apart from bad records.
     pub live: bool,
@@ -277,6 +322,13 @@ impl DecoderConfig {
         if !(self.sweep_layout.step_deg.is_finite() && self.sweep_layout.step_deg != 0.0) {
             return bad("sweep step (degrees, not 0)", self.sweep_layout.step_deg);
         }
+        let max = RangeCalibration::MAX_SCALE;
+        if !(1.0 / max..=max).contains(&self.range.scale) {
+            return bad("range scale (from 0.1 to 10)", self.range.scale);
+        }
+        if !(self.range.offset_cm.abs() <= RangeCalibration::MAX_OFFSET_CM) {
+            return bad("range offset (cm, from -1000 to 1000)", self.range.offset_cm);
+        }
         Ok(())
     }
 
@@ -301,6 +353,9 @@ impl DecoderConfig {
         );
         if let Some(v) = self.no_echo.sentinel {
             s.push_str(&format!(" no-echo={v}"));
+        }
+        if !self.range.is_identity() {
+            s.push_str(&format!(" range-scale={} range-offset={}", self.range.scale, self.range.offset_cm));
         }
         if self.live {
             s.push_str(" live=true");
@@ -348,6 +403,8 @@ impl DecoderConfig {
             }
             "sweep-start" => next.sweep_layout.start_deg = num("sweep-start")?,
             "sweep-step" => next.sweep_layout.step_deg = num("sweep-step")?,
+            "range-scale" => next.range.scale = num("range-scale")?,
+            "range-offset" => next.range.offset_cm = num("range-offset")?,
             "live" => next.live = value.trim() == "true",
             _ => return Err(ConfigError::UnknownSetting(key.to_string())),
         }

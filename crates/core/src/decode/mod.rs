@@ -16,7 +16,7 @@ pub mod text;
 
 use crate::geometry::Point;
 use crate::reading::Reading;
-pub use config::{AngleConvention, ConfigError, DecoderConfig, Dialect, NoEcho, SweepLayout, Units};
+pub use config::{AngleConvention, ConfigError, DecoderConfig, Dialect, NoEcho, RangeCalibration, SweepLayout, Units};
 pub use detect::DETECT_LIMIT;
 pub use framer::{LineFramer, DEFAULT_MAX_LINE};
 pub use text::{BadReason, Format};
@@ -521,7 +521,9 @@ impl Decoder {
             Value::NoEcho => None,
             Value::Number(v) if v < 0.0 => return fail(&mut self.stats, out, BadReason::NegativeRange { value: v }),
             Value::Number(v) if v == 0.0 || self.config.no_echo.sentinel.is_some_and(|s| (s - v).abs() < 1e-9) => None,
-            Value::Number(v) => Some(units.to_cm(v)).filter(|&cm| cm <= self.config.no_echo.max_range_cm),
+            Value::Number(v) => Some(units.to_cm(v))
+                .filter(|&cm| cm <= self.config.no_echo.max_range_cm)
+                .and_then(|cm| self.config.range.apply(cm)),
         };
         self.stats.readings += 1;
         self.stats.no_echo += u64::from(range_cm.is_none());

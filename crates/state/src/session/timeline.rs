@@ -95,11 +95,11 @@ impl Session {
     pub fn explain_text(&self) -> Option<(String, String)> {
         let step = self.focus.explain?;
         let ps = self.explained_particles();
-        let t = self.params().threshold_cm();
-        let steps = sonarmap_core::explain::steps(ps, t);
+        let params = self.analysis.params();
+        let steps = sonarmap_core::explain::steps(ps, &params, self.analysis.seen());
         let s = steps.get(step)?;
         Some((
-            sonarmap_core::explain::describe(s, self.source.log(), ps, t),
+            sonarmap_core::explain::describe(s, self.source.log(), ps),
             format!("Step {} of {}", step + 1, steps.len()),
         ))
     }
