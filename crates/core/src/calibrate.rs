@@ -3,8 +3,8 @@
 //! Hobby rigs read short: the most copied sketches compute `duration * 0.034 / 2` (0.9 % short
 //! of 343 m/s) and truncate it to whole centimetres, and `pulseIn` reads a little short again.
 //! Given targets (a true distance, and optionally the bearing the object is at), each group's
-//! shown cluster nearest each target is found (nearest in bearing when the target has one,
-//! else nearest in range), and its measured range is the interquartile mean of its members'
+//! shown cluster nearest each target is found (with a bearing: within 10° of it, the one
+//! nearest the target's place; without: the one nearest its range), and its measured range is the interquartile mean of its members'
 //! ranges from where they were seen (robust to a stray echo, and unlike a median of whole
 //! centimetres it keeps the fractions that many readings' noise dithers in). Then, over every
 //! (measured, true) pair, least squares fits
@@ -21,7 +21,7 @@ use std::fmt;
 
 use crate::analysis::Analysis;
 use crate::decode::RangeCalibration;
-use crate::geometry::length;
+use crate::geometry::{length, Point};
 
 /// An object at a known distance: `RANGE` or `RANGE@BEARING` (cm, degrees).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -154,7 +154,7 @@ pub fn pairs(analysis: &Analysis, targets: &[Target]) -> Result<Vec<Pair>, Calib
                     let p = g.particles[i as usize].pos;
                     length(p.x - o.x, p.y - o.y)
                 }));
-                let d = crate::geometry::Point::new(c.arc.x - o.x, c.arc.y - o.y);
+                let d = Point::new(c.arc.x - o.x, c.arc.y - o.y);
                 Some((d.bearing_deg(), middle_mean(&mut ranges)))
             })
             .collect();
@@ -163,15 +163,16 @@ pub fn pairs(analysis: &Analysis, targets: &[Target]) -> Result<Vec<Pair>, Calib
                 let d = (b - t.bearing_deg.unwrap_or(b)).rem_euclid(360.0);
                 d.min(360.0 - d)
             };
-            let best = measured.iter().filter(|&&(b, _)| off(b) <= BEARING_WINDOW_DEG).min_by(|x, y| {
-                let key = |&(b, r): &(f64, f64)| (off(b), (r - t.range_cm).abs());
-                let (kx, ky) = (key(x), key(y));
-                if t.bearing_deg.is_some() {
-                    kx.0.total_cmp(&ky.0)
-                } else {
-                    kx.1.total_cmp(&ky.1)
-                }
-            });
+            // With a bearing: the cluster nearest the target's place (within the window);
+            // without: the one nearest its range.
+            let key = |&(b, r): &(f64, f64)| match t.bearing_deg {
+                Some(tb) => Point::from_polar(r, b).distance(Point::from_polar(t.range_cm, tb)),
+                None => (r - t.range_cm).abs(),
+            };
+            let best = measured
+                .iter()
+                .filter(|&&(b, _)| off(b) <= BEARING_WINDOW_DEG)
+                .min_by(|x, y| key(x).total_cmp(&key(y)));
             if let Some(&(_, m)) = best {
                 out.push(Pair { target: k, measured_cm: m, true_cm: t.range_cm });
             }

@@ -55,7 +55,13 @@ pub fn steps(particles: &[Particle], params: &Params, seen: Seen<'_>) -> Vec<Ste
             sizes[label] += 1;
             let range_rule = l.previous.filter(|_| params.rule() == ThresholdRule::Range).map(|j| {
                 let (q, p) = (&particles[j], &particles[i]);
-                range_threshold(q.pos, p.pos, seen.origin(seen.vantage(q)), params.threshold_cm())
+                range_threshold(
+                    q.pos,
+                    p.pos,
+                    seen.origin(seen.vantage(q)),
+                    p.reading.abs_diff(q.reading),
+                    params.threshold_cm(),
+                )
             });
             Step {
                 index: i,

@@ -285,7 +285,7 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
     }
 
     let origins: Vec<(f32, f32)> = analysis.vantages().iter().map(|v| view.to_px(Point::new(v.x, v.y))).collect();
-    let t = analysis.params().threshold_cm();
+    let t = analysis.params();
     let explained = layers.explain.and_then(|step| visible.last().map(|(g, _)| (*g, step, t)));
     let live_beam =
         layers.sweep_angle.map(|b| Beam { origin: Point::new(0.0, 0.0), bearing_deg: b, width_deg: BEAM_WIDTH_DEG });
@@ -400,7 +400,7 @@ fn colour_particles(
     view: &View,
     seen: Seen<'_>,
     visible: &[(&Group, f32)],
-    explained: Option<(&Group, usize, f64)>,
+    explained: Option<(&Group, usize, sonarmap_core::cluster::Params)>,
     raw: bool,
 ) -> Vec<Coloured> {
     let mut coloured_groups = Vec::with_capacity(visible.len());
@@ -409,8 +409,8 @@ fn colour_particles(
         let base = if raw { style::LABEL } else { style::HIDDEN };
         let mut colours = vec![base; g.particles.len()];
         match explained {
-            Some((eg, step, t)) if std::ptr::eq(eg, g) => {
-                for s in sonarmap_core::explain::steps(&g.particles, t).iter().take(step + 1) {
+            Some((eg, step, params)) if std::ptr::eq(eg, g) => {
+                for s in sonarmap_core::explain::steps(&g.particles, &params, seen).iter().take(step + 1) {
                     colours[s.index] = style::cluster_colour(s.cluster + 1);
                 }
             }

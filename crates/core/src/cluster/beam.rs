@@ -11,7 +11,8 @@
 //! θ = θ_free − h (the far end cut)    θ = θ_free + h (the near end cut)
 //! ```
 //!
-//! kept within the arc, at the members' median range (the arc estimate's). An arc free at both
+//! at the members' median range (the arc estimate's). The object may lie beyond the visible part
+//! of its arc, behind the nearer one: that is what hid it. An arc free at both
 //! ends, or cut at both, is placed as by the arc estimate, and so is a cluster seen from several
 //! vantage points.
 
@@ -88,8 +89,8 @@ pub fn beam_estimate(
     };
     let h = beam_width_deg / 2.0;
     let theta = match (hidden(lo.1, lo.0, -1.0), hidden(hi.1, hi.0, 1.0)) {
-        (true, false) => (hi.0 - h).max(lo.0),
-        (false, true) => (lo.0 + h).min(hi.0),
+        (true, false) => hi.0 - h,
+        (false, true) => lo.0 + h,
         _ => return arc,
     };
     let (s, c) = (libm::sin(theta.to_radians()), libm::cos(theta.to_radians()));

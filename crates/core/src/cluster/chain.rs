@@ -65,7 +65,7 @@ pub fn threshold(q: &Particle, p: &Particle, params: &Params, seen: Seen<'_>) ->
         ThresholdRule::Fixed => params.threshold_cm(),
         ThresholdRule::Range => {
             let o = seen.origin(seen.vantage(q));
-            range_threshold(q.pos, p.pos, o, params.threshold_cm()).threshold_cm
+            range_threshold(q.pos, p.pos, o, p.reading.abs_diff(q.reading), params.threshold_cm()).threshold_cm
         }
     }
 }
