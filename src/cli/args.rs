@@ -10,7 +10,8 @@ use std::fmt;
 use std::path::PathBuf;
 
 use lexopt::{Arg, Parser};
-use sonarmap_core::cluster::{Estimator, Method, ParamError, Params};
+use sonarmap_core::calibrate::{CalibrationError, Target};
+use sonarmap_core::cluster::{Estimator, Method, ParamError, Params, ThresholdRule};
 use sonarmap_core::decode::{ConfigError, DecoderConfig, Dialect};
 use sonarmap_core::pose::PoseSpan;
 
@@ -29,6 +30,19 @@ pub enum Command {
     SimulateHelp,
     /// Write a simulated rig's log.
     Simulate(SimulateArgs),
+    /// Print the help of `calibrate`.
+    CalibrateHelp,
+    /// Fit a range calibration from objects at known distances.
+    Calibrate(Box<CalibrateArgs>),
+}
+
+/// The options of `sonarmap calibrate`: `analyze`'s, and the targets.
+#[derive(Debug, PartialEq)]
+pub struct CalibrateArgs {
+    /// The file and how to decode and cluster it.
+    pub analyze: AnalyzeArgs,
+    /// The objects at known distances.
+    pub targets: Vec<Target>,
 }
 
 /// The options of `sonarmap simulate`.
@@ -128,6 +142,10 @@ pub enum UsageError {
     },
     /// Anything else the command-line splitter refuses (its own message).
     Unreadable(String),
+    /// A calibration target that cannot be used (or none).
+    Target(CalibrationError),
+    /// A sweep-method option given with `--method linkage`.
+    SweepOnly(&'static str),
 }
 
 impl fmt::Display for UsageError {
@@ -135,7 +153,7 @@ impl fmt::Display for UsageError {
         match self {
             UsageError::NoCommand => write!(f, "no command given: try `sonarmap analyze FILE`"),
             UsageError::UnknownCommand(c) => {
-                write!(f, "unknown command `{c}`: the commands are `analyze` and `simulate`")
+                write!(f, "unknown command `{c}`: the commands are `analyze`, `calibrate` and `simulate`")
             }
             UsageError::UnknownOption(o) => write!(f, "unknown option `{o}`"),
             UsageError::MissingValue(o) => {
@@ -159,6 +177,11 @@ impl fmt::Display for UsageError {
                 write!(f, "{option} takes no value, not `{value}` (write just `{option}`)")
             }
             UsageError::Unreadable(message) => write!(f, "{message}"),
+            UsageError::Target(e) => write!(f, "{e}"),
+            UsageError::SweepOnly(o) => write!(
+                f,
+                "{o} is the sweep method's (linkage compares every pair, so it needs neither): drop it or use --method sweep"
+            ),
         }
     }
 }
@@ -182,7 +205,11 @@ fn example(option: &str) -> &'static str {
         "--min-weight" => "3",
         "--min-neighbours" => "5",
         "--method" => "linkage",
-        "--estimate" => "arc",
+        "--estimate" => "beam",
+        "--threshold-rule" => "range",
+        "--bridge" => "1",
+        "--beam-width" => "15",
+        "--target" => "100@90",
         "--sweeps" => "4",
         "--seed" => "7",
         "--scene" => "three-cans",
@@ -209,6 +236,10 @@ const ANALYZE_OPTIONS: &[Opt] = &[
     opt("min-weight", Some('w'), "--min-weight"),
     opt("method", Some('m'), "--method"),
     opt("estimate", None, "--estimate"),
+    opt("threshold-rule", None, "--threshold-rule"),
+    opt("bridge", None, "--bridge"),
+    opt("beam-width", None, "--beam-width"),
+    opt("target", None, "--target"),
     opt("all", None, "--all"),
     opt("json", None, "--json"),
     opt("sweeps", None, "--sweeps"),
@@ -227,6 +258,8 @@ const ANALYZE_OPTIONS: &[Opt] = &[
     opt("angle-direction", None, "--angle-direction"),
     opt("sweep-start", None, "--sweep-start"),
     opt("sweep-step", None, "--sweep-step"),
+    opt("range-scale", None, "--range-scale"),
+    opt("range-offset", None, "--range-offset"),
 ];
 
 /// `simulate`'s options (besides `-h`, `--help`).
@@ -298,6 +331,7 @@ pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
             Some("help") => Ok(Command::Help),
             Some("analyze" | "analyse") => parse_analyze(&mut parser),
             Some("simulate") => parse_simulate(&mut parser),
+            Some("calibrate") => parse_calibrate(&mut parser),
             Some(other) => Err(UsageError::UnknownCommand(other.into())),
             None => Err(UsageError::NotUnicode(word.to_string_lossy().into())),
         },
@@ -311,6 +345,9 @@ struct AnalyzeDraft {
     min_weight: u64,
     method: Method,
     estimator: Estimator,
+    rule: ThresholdRule,
+    bridge: u64,
+    beam_width: f64,
     min_neighbours: u64,
     all: bool,
     json: bool,
@@ -333,6 +370,9 @@ impl AnalyzeDraft {
             min_weight: u64::from(p.min_weight()),
             method: p.method(),
             estimator: p.estimator(),
+            rule: p.rule(),
+            bridge: u64::from(p.bridge()),
+            beam_width: p.beam_width_deg(),
             min_neighbours: u64::from(p.min_neighbours()),
             all: false,
             json: false,
@@ -364,6 +404,11 @@ impl AnalyzeDraft {
             "--min-neighbours" => self.min_neighbours = number(option, &text(parser, option)?)?,
             "--method" => self.method = Method::parse(&text(parser, option)?).map_err(UsageError::Param)?,
             "--estimate" => self.estimator = Estimator::parse(&text(parser, option)?).map_err(UsageError::Param)?,
+            "--threshold-rule" => {
+                self.rule = ThresholdRule::parse(&text(parser, option)?).map_err(UsageError::Param)?
+            }
+            "--bridge" => self.bridge = number(option, &text(parser, option)?)?,
+            "--beam-width" => self.beam_width = number(option, &text(parser, option)?)?,
             "--sweeps" => self.sweeps = Some(sweep_range(&text(parser, option)?)?),
             "--pose" => {
                 let v = text(parser, option)?;
@@ -380,7 +425,7 @@ impl AnalyzeDraft {
             "--size" => self.size = map_size(&text(parser, option)?)?,
             // The decoder's settings, by the names `DecoderConfig::apply` takes.
             "--dialect" | "--units" | "--no-echo" | "--max-range" | "--angle-offset" | "--angle-direction"
-            | "--sweep-start" | "--sweep-step" => {
+            | "--sweep-start" | "--sweep-step" | "--range-scale" | "--range-offset" => {
                 let v = text(parser, option)?;
                 self.decoder.apply(&option[2..], &v).map_err(UsageError::Decoder)?;
             }
@@ -394,8 +439,18 @@ impl AnalyzeDraft {
         let file = self.file.ok_or(UsageError::MissingFile)?;
         let params = Params::new(self.threshold, self.min_weight, self.method)
             .and_then(|p| p.with_min_neighbours(self.min_neighbours))
-            .map(|p| p.with_estimator(self.estimator))
+            .and_then(|p| p.with_bridge(self.bridge))
+            .and_then(|p| p.with_beam_width(self.beam_width))
+            .map(|p| p.with_estimator(self.estimator).with_rule(self.rule))
             .map_err(UsageError::Param)?;
+        if params.method() == Method::Linkage {
+            if params.bridge() > 0 {
+                return Err(UsageError::SweepOnly("--bridge"));
+            }
+            if params.rule() == ThresholdRule::Range {
+                return Err(UsageError::SweepOnly("--threshold-rule range"));
+            }
+        }
         Ok(Command::Analyze(Box::new(AnalyzeArgs {
             file,
             params,
@@ -424,6 +479,29 @@ fn parse_analyze(parser: &mut Parser) -> Result<Command, UsageError> {
         }
     }
     draft.finish()
+}
+
+/// Parses the words after `calibrate`: `analyze`'s, and one or more `--target RANGE[@BEARING]`.
+fn parse_calibrate(parser: &mut Parser) -> Result<Command, UsageError> {
+    let mut draft = AnalyzeDraft::new();
+    let mut targets = Vec::new();
+    while let Some(word) = next_word(parser, ANALYZE_OPTIONS)? {
+        match word {
+            Word::Help => return Ok(Command::CalibrateHelp),
+            Word::Value(v) => draft.set_file(PathBuf::from(v))?,
+            Word::Option("--target") => {
+                targets.push(Target::parse(&text(parser, "--target")?).map_err(UsageError::Target)?);
+            }
+            Word::Option(option) => draft.set(option, parser)?,
+        }
+    }
+    if targets.is_empty() {
+        return Err(UsageError::Target(CalibrationError::NoTargets));
+    }
+    match draft.finish()? {
+        Command::Analyze(analyze) => Ok(Command::Calibrate(Box::new(CalibrateArgs { analyze: *analyze, targets }))),
+        other => Ok(other),
+    }
 }
 
 /// `--sweeps A-B` (or `N`) of `analyze`: 1-based, A ≤ B.

@@ -6,6 +6,7 @@
 //! unknown preset).
 
 mod args;
+mod calibrate;
 
 use std::ffi::OsString;
 use std::io::{Read, Write};
@@ -24,16 +25,18 @@ sonarmap — turn a rotating sonar's readings into a map of objects
 
 USAGE:
     sonarmap analyze FILE [OPTIONS]
+    sonarmap calibrate FILE --target RANGE[@BEARING] [--target …] [OPTIONS]
     sonarmap simulate [--scene FILE|PRESET] [--sweeps N] [--dialect D] [--seed S] [-o FILE]
     sonarmap simulate [--scene FILE|PRESET] --print-scene | --print-shapes
     sonarmap --help | --version
 
 COMMANDS:
     analyze    Cluster the readings of FILE and print one row per object estimate
+    calibrate  Fit the rig's range calibration from objects at known distances
     simulate   Write the log a simulated rig would send (no hardware needed)
 
-Run `sonarmap analyze --help` for the options and the input formats, and
-`sonarmap simulate --help` for the scenes.
+Run `sonarmap analyze --help` for the options and the input formats,
+`sonarmap calibrate --help` for calibration, and `sonarmap simulate --help` for the scenes.
 ";
 
 const SIMULATE_HELP: &str = "\
@@ -106,7 +109,21 @@ OPTIONS:
         --estimate EST      mean (default): each object at its cluster's average location (the
                             paper's). arc: on the echo arc — the members' median range at their
                             middle bearing; a wide beam spreads one object on an arc whose mean
-                            falls short of it.
+                            falls short of it. beam: the arc's, except that an arc whose end
+                            borders a nearer cluster (a reading beyond that end is a nearer echo
+                            of a cluster of 2 or more) was cut by occlusion: the object is put
+                            half a beam inside the free end, θ = θ_free ∓ W/2.
+        --beam-width DEG    The sonar's full beam width W for --estimate beam (default 15: the
+                            HC-SR04).
+        --threshold-rule R  fixed (default): the paper's threshold T at every range. range: the
+                            adaptive breakpoint rule, max(T, r·sin Δφ / sin(30° − Δφ) + 3 cm), r
+                            the earlier particle's range, Δφ the servo's step between the two
+                            (their angle over the readings between them, at most 10°): far
+                            objects, sampled sparsely, stay whole (sweep method).
+        --bridge N          Up to N particles that break a chain are set aside when one of the
+                            next N rejoins the chain's last member (a stray echo inside an arc
+                            no longer cuts it in three); the set-aside ones form clusters of their
+                            own. Default 0: the paper's flow (sweep method).
         --all               Cluster every particle of the file together instead of sweep by
                             sweep (needs --method linkage); the sweep column then reads `all`.
         --sweeps A-B        Cluster sweeps A to B (1-based) together (needs --method linkage); the
@@ -140,6 +157,9 @@ DECODER OPTIONS (the page has the same choices):
         --sweep-start DEG, --sweep-step DEG
                             angles of per-sweep records (label,d0,d1,…): the first distance's angle
                             and the step between them (defaults 0 and 1)
+        --range-scale S, --range-offset CM
+                            the rig's range calibration: range' = S·range + CM, after the units
+                            (defaults 1 and 0); `sonarmap calibrate` fits them
 
 INPUT FORMATS (detected from the first records; see --dialect):
     angle,distance   One reading per line: servo angle in degrees (0 = right, 90 = ahead,
@@ -182,6 +202,8 @@ pub fn run(args: &[OsString], out: &mut dyn Write, err: &mut dyn Write) -> ExitC
         Ok(Command::Analyze(a)) => analyze(&a, out, err),
         Ok(Command::SimulateHelp) => write_all(out, SIMULATE_HELP),
         Ok(Command::Simulate(a)) => simulate(&a, out, err),
+        Ok(Command::CalibrateHelp) => write_all(out, calibrate::HELP),
+        Ok(Command::Calibrate(a)) => calibrate::run(&a, out, err),
         Err(e) => {
             let _ = writeln!(err, "sonarmap: {e}\nRun `sonarmap --help` for usage.");
             2
@@ -198,12 +220,39 @@ fn write_all(out: &mut dyn Write, text: &str) -> u8 {
 }
 
 fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
+    let (name, log, analysis) = match prepare(a, err) {
+        Ok(parts) => parts,
+        Err(code) => return code,
+    };
+    if let Err(message) = write_files(a, &analysis, &log, &name) {
+        let _ = writeln!(err, "sonarmap: {message}");
+        return 1;
+    }
+    let text = if a.json {
+        let mut doc = export::clusters_json(&analysis, &log, &name);
+        doc.range_calibration = Some(a.decoder.range).filter(|r| !r.is_identity());
+        match serde_json::to_string_pretty(&doc) {
+            Ok(s) => s + "\n",
+            Err(e) => {
+                let _ = writeln!(err, "sonarmap: could not format JSON: {e}");
+                return 1;
+            }
+        }
+    } else {
+        export::clusters_csv(&analysis)
+    };
+    write_all(out, &text)
+}
+
+/// Reads, decodes and clusters `a`'s file, reporting bad lines; on failure the message is
+/// written to `err` and the exit code returned.
+fn prepare(a: &AnalyzeArgs, err: &mut dyn Write) -> Result<(String, Log, Analysis), u8> {
     let name = a.file.display().to_string();
     let input = match read_input(a) {
         Ok(input) => input,
         Err(e) => {
             let _ = writeln!(err, "sonarmap: cannot read {name}: {e}");
-            return 1;
+            return Err(1);
         }
     };
     let (mut log, mut poses) = match input {
@@ -212,7 +261,7 @@ fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
             Ok(parts) => parts,
             Err(e) => {
                 let _ = writeln!(err, "sonarmap: cannot read {name}: {e}");
-                return 1;
+                return Err(1);
             }
         },
     };
@@ -224,7 +273,7 @@ fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
             "sonarmap: {name} holds no readings (expected lines like `90,42.5`: angle in degrees, distance in cm; \
              or a header `x,y` and points)"
         );
-        return 1;
+        return Err(1);
     }
     let scope = match (a.all, a.sweeps) {
         (_, Some((first, last))) => Scope::Range { first, last },
@@ -243,26 +292,10 @@ fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
         Ok(an) => an,
         Err(e) => {
             let _ = writeln!(err, "sonarmap: {e}");
-            return 2;
+            return Err(2);
         }
     };
-    if let Err(message) = write_files(a, &analysis, &log, &name) {
-        let _ = writeln!(err, "sonarmap: {message}");
-        return 1;
-    }
-    let text = if a.json {
-        let doc = export::clusters_json(&analysis, &log, &name);
-        match serde_json::to_string_pretty(&doc) {
-            Ok(s) => s + "\n",
-            Err(e) => {
-                let _ = writeln!(err, "sonarmap: could not format JSON: {e}");
-                return 1;
-            }
-        }
-    } else {
-        export::clusters_csv(&analysis)
-    };
-    write_all(out, &text)
+    Ok((name, log, analysis))
 }
 
 /// The scene a `--scene` names: a preset, else a file. Errors carry their exit code.
@@ -329,7 +362,7 @@ fn simulate(a: &SimulateArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
 fn write_files(a: &AnalyzeArgs, analysis: &Analysis, log: &Log, name: &str) -> Result<(), String> {
     let (w, h) = a.size;
     let layers = sonarmap_render::Layers::default();
-    let about = export::provenance(analysis, name);
+    let about = export::provenance_with(analysis, name, a.decoder.range);
     let write = |path: &std::path::Path, bytes: &[u8]| {
         std::fs::write(path, bytes).map_err(|e| format!("cannot write {}: {e}", path.display()))
     };

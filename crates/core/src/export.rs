@@ -96,7 +96,11 @@ pub fn clusters_json<'a>(analysis: &'a Analysis, log: &'a Log, source: &'a str) 
             scope: analysis.scope(),
             min_neighbours: p.min_neighbours(),
             estimate: p.estimator(),
+            threshold_rule: p.rule(),
+            bridge: p.bridge(),
+            beam_width_deg: p.beam_width_deg(),
         },
+        range_calibration: None,
         vantage_points: analysis.vantages(),
         input: JsonInput {
             format: analysis.format().map(|f| f.to_string()),
@@ -131,6 +135,10 @@ pub struct ClustersJson<'a> {
     pub source: &'a str,
     /// Every parameter of the clustering.
     pub parameters: JsonParameters,
+    /// The decoder's range calibration, when one was in force (the caller sets it: the
+    /// analysis does not know how its source was decoded).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub range_calibration: Option<crate::decode::RangeCalibration>,
     /// Where each vantage point stood.
     pub vantage_points: &'a [crate::pose::Pose],
     /// What the source held.
@@ -160,6 +168,12 @@ pub struct JsonParameters {
     pub min_neighbours: u32,
     /// Where each cluster's object is placed.
     pub estimate: crate::cluster::Estimator,
+    /// Which threshold joined neighbours (the sweep method's).
+    pub threshold_rule: crate::cluster::ThresholdRule,
+    /// How many particles breaking a chain the sweep method could set aside.
+    pub bridge: u32,
+    /// The beam width the beam estimate assumed, degrees.
+    pub beam_width_deg: f64,
 }
 
 /// The `input` of [`ClustersJson`]: the decoder's counts.
@@ -198,13 +212,19 @@ pub struct JsonBadLine {
 
 /// One line saying what produced an export: the tool, the source and every parameter.
 pub fn provenance(analysis: &Analysis, source: &str) -> String {
+    provenance_with(analysis, source, crate::decode::RangeCalibration::default())
+}
+
+/// Like [`provenance`], with the decoder's range calibration (named when one is in force), and
+/// the sweep method's threshold rule, bridge and beam width when they are not the paper's.
+pub fn provenance_with(analysis: &Analysis, source: &str, range: crate::decode::RangeCalibration) -> String {
     let p = analysis.params();
     let scope = match analysis.scope() {
         crate::analysis::Scope::PerSweep => "per sweep".to_string(),
         crate::analysis::Scope::All => "all sweeps together".to_string(),
         crate::analysis::Scope::Range { first, last } => format!("sweeps {first}-{last} together"),
     };
-    format!(
+    let mut line = format!(
         "sonarmap {} · source: {} · threshold {} cm · minimum weight {} · method {} · minimum neighbours {} · estimate {} · {scope}",
         env!("CARGO_PKG_VERSION"),
         source.replace(['\n', '\r'], " "),
@@ -213,7 +233,20 @@ pub fn provenance(analysis: &Analysis, source: &str) -> String {
         p.method(),
         p.min_neighbours(),
         p.estimator()
-    )
+    );
+    if p.rule() != crate::cluster::ThresholdRule::Fixed {
+        line.push_str(&format!(" · threshold rule {}", p.rule()));
+    }
+    if p.bridge() > 0 {
+        line.push_str(&format!(" · bridge {}", p.bridge()));
+    }
+    if p.estimator() == crate::cluster::Estimator::Beam {
+        line.push_str(&format!(" · beam width {}°", fmt_num(p.beam_width_deg(), 3)));
+    }
+    if !range.is_identity() {
+        line.push_str(&format!(" · range scale {} offset {} cm", fmt_num(range.scale, 6), fmt_num(range.offset_cm, 3)));
+    }
+    line
 }
 
 /// The clusters CSV with the provenance as a `#` comment line first (for saved files; the
