@@ -31,7 +31,8 @@ fn every_fixture_case() {
         let name = case.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         let args_text = fs::read_to_string(case.join("args")).unwrap_or_default();
         let input = case.join("input.txt");
-        let mut args = vec!["analyze", input.to_str().expect("utf-8 path")];
+        let command = fs::read_to_string(case.join("command")).map_or("analyze".to_string(), |c| c.trim().to_string());
+        let mut args = vec![command.as_str(), input.to_str().expect("utf-8 path")];
         args.extend(args_text.split_whitespace());
         let out = sonarmap(&args);
         let want_exit: i32 = fs::read_to_string(case.join("exit")).map_or(0, |s| s.trim().parse().expect("exit file"));
@@ -425,4 +426,56 @@ fn options_are_read_in_every_spelling() {
         let err = text(&out.stderr);
         assert!(err.starts_with("sonarmap: ") && err.contains(says) && err.contains("--help"), "{args:?}: {err}");
     }
+}
+
+#[test]
+fn issue_17s_options_are_checked_with_messages_that_say_what_to_do() {
+    let input = fixtures().join("there-and-back/input.txt");
+    let input = input.to_str().expect("utf-8 path");
+    for (args, want) in [
+        (vec!["analyze", input, "--bridge", "11"], "bridge must be a whole number of particles from 0 (none) to 10"),
+        (vec!["analyze", input, "--method", "linkage", "--bridge", "1"], "--bridge is the sweep method's"),
+        (
+            vec!["analyze", input, "--method", "linkage", "--threshold-rule", "range"],
+            "--threshold-rule range is the sweep method's",
+        ),
+        (vec!["analyze", input, "--threshold-rule", "adaptive"], "use `fixed` (the paper's) or `range`"),
+        (vec!["analyze", input, "--beam-width", "0"], "beam width must be a number of degrees above 0"),
+        (vec!["analyze", input, "--estimate", "centre"], "`beam` (beam-aware)"),
+        (vec!["analyze", input, "--range-scale", "0"], "range scale (from 0.1 to 10) cannot be 0"),
+        (vec!["analyze", input, "--target", "5"], "unknown option `--target`"),
+        (vec!["calibrate", input], "calibration needs at least one target"),
+        (vec!["calibrate", input, "--target", "abc"], "target `abc` is not RANGE or RANGE@BEARING"),
+    ] {
+        let out = sonarmap(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(text(&out.stderr).contains(want), "{args:?}: {}", text(&out.stderr));
+    }
+    // A fit that cannot be made is exit 1, with the reason.
+    let out = sonarmap(&["calibrate", input, "--target", "40@131", "--target", "80@131"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("sonarmap: "), "{}", text(&out.stderr));
+    let help = text(&sonarmap(&["calibrate", "--help"]).stdout);
+    assert!(help.contains("S = Σ m·t / Σ m²") && help.contains("--target RANGE[@BEARING]"));
+    let help = text(&sonarmap(&["analyze", "--help"]).stdout);
+    for option in ["--threshold-rule", "--bridge", "--beam-width", "--range-scale", "estimate beam"] {
+        assert!(help.contains(option.trim_start_matches("estimate ")), "{option}");
+    }
+}
+
+#[test]
+fn the_calibration_and_the_new_parameters_reach_the_json_export() {
+    let input = fixtures().join("i17-range-calibration/input.txt");
+    let input = input.to_str().expect("utf-8 path");
+    let out =
+        sonarmap(&["analyze", input, "--json", "--bridge", "2", "--range-scale", "1.015", "--threshold-rule", "range"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(doc["parameters"]["bridge"], 2);
+    assert_eq!(doc["parameters"]["threshold_rule"], "range");
+    assert_eq!(doc["parameters"]["beam_width_deg"], 15.0);
+    assert_eq!(doc["range_calibration"]["scale"], 1.015);
+    let plain = sonarmap(&["analyze", input, "--json"]);
+    let doc: serde_json::Value = serde_json::from_slice(&plain.stdout).expect("JSON");
+    assert!(doc.get("range_calibration").is_none());
 }

@@ -10,10 +10,15 @@ use std::fmt;
 use std::path::PathBuf;
 
 use lexopt::{Arg, Parser};
-use sonarmap_core::calibrate::{CalibrationError, Target};
+use sonarmap_core::calibrate::CalibrationError;
 use sonarmap_core::cluster::{Estimator, Method, ParamError, Params, ThresholdRule};
 use sonarmap_core::decode::{ConfigError, DecoderConfig, Dialect};
 use sonarmap_core::pose::PoseSpan;
+
+mod calibrate;
+
+use calibrate::parse_calibrate;
+pub use calibrate::CalibrateArgs;
 
 /// What the user asked for.
 #[derive(Debug, PartialEq)]
@@ -34,15 +39,6 @@ pub enum Command {
     CalibrateHelp,
     /// Fit a range calibration from objects at known distances.
     Calibrate(Box<CalibrateArgs>),
-}
-
-/// The options of `sonarmap calibrate`: `analyze`'s, and the targets.
-#[derive(Debug, PartialEq)]
-pub struct CalibrateArgs {
-    /// The file and how to decode and cluster it.
-    pub analyze: AnalyzeArgs,
-    /// The objects at known distances.
-    pub targets: Vec<Target>,
 }
 
 /// The options of `sonarmap simulate`.
@@ -479,29 +475,6 @@ fn parse_analyze(parser: &mut Parser) -> Result<Command, UsageError> {
         }
     }
     draft.finish()
-}
-
-/// Parses the words after `calibrate`: `analyze`'s, and one or more `--target RANGE[@BEARING]`.
-fn parse_calibrate(parser: &mut Parser) -> Result<Command, UsageError> {
-    let mut draft = AnalyzeDraft::new();
-    let mut targets = Vec::new();
-    while let Some(word) = next_word(parser, ANALYZE_OPTIONS)? {
-        match word {
-            Word::Help => return Ok(Command::CalibrateHelp),
-            Word::Value(v) => draft.set_file(PathBuf::from(v))?,
-            Word::Option("--target") => {
-                targets.push(Target::parse(&text(parser, "--target")?).map_err(UsageError::Target)?);
-            }
-            Word::Option(option) => draft.set(option, parser)?,
-        }
-    }
-    if targets.is_empty() {
-        return Err(UsageError::Target(CalibrationError::NoTargets));
-    }
-    match draft.finish()? {
-        Command::Analyze(analyze) => Ok(Command::Calibrate(Box::new(CalibrateArgs { analyze: *analyze, targets }))),
-        other => Ok(other),
-    }
 }
 
 /// `--sweeps A-B` (or `N`) of `analyze`: 1-based, A ≤ B.

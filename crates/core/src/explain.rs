@@ -5,7 +5,8 @@
 //! made by the same join test as [`crate::cluster`] (so the story told is the clustering done;
 //! a test holds the final labels to the method's), and the equation's value is shown beside it.
 
-use crate::cluster::rule::{range_threshold, RangeThreshold, ThresholdRule};
+use crate::cluster::rule::{range_threshold, RangeThreshold};
+use crate::cluster::ThresholdRule;
 use crate::cluster::{Params, Seen};
 use crate::geometry::polar_distance;
 use crate::log::Log;

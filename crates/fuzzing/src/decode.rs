@@ -7,7 +7,7 @@
 use super::{ensure, Input, Violation};
 use sonarmap_core::decode::{
     escape_bytes, unescape_bytes, AngleConvention, DecodeStats, Decoder, DecoderConfig, Dialect, MetaKind, NoEcho,
-    Record, SweepLayout, Units,
+    RangeCalibration, Record, SweepLayout, Units,
 };
 use sonarmap_core::log::Log;
 
@@ -23,6 +23,11 @@ pub(crate) fn config_from(input: &mut Input) -> DecoderConfig {
     DecoderConfig {
         dialect: Dialect::ALL[usize::from(a & 0x7f) % Dialect::ALL.len()],
         live: a & 0x80 != 0,
+        range: if b & 0x80 != 0 {
+            RangeCalibration { scale: 1.015, offset_cm: 0.5 }
+        } else {
+            RangeCalibration::default()
+        },
         units: Units::ALL[usize::from(b & 0x0f) % Units::ALL.len()],
         angle: if b & 0x10 != 0 {
             AngleConvention { offset_deg: 90.0, direction: -1.0 }

@@ -16,12 +16,26 @@
 //! ends, or cut at both, is placed as by the arc estimate, and so is a cluster seen from several
 //! vantage points.
 
-use super::estimate::Seen;
+use super::estimate::{Cluster, Seen};
 use crate::geometry::{length, Point};
 use crate::reading::Particle;
 
 /// How much nearer (cm) a bordering echo must be to count as hiding the arc's end.
 pub const NEARER_BY_CM: f64 = 3.0;
+
+/// Moves each cluster of `clusters` (made from `particles` with `labels`, as
+/// [`super::estimate::estimate`] returns them, placed by the arc estimate) to its beam-aware
+/// place, for a beam `beam_width_deg` wide.
+pub fn place(particles: &[Particle], labels: &[u32], clusters: &mut [Cluster], seen: Seen<'_>, beam_width_deg: f64) {
+    let sizes: Vec<usize> = clusters.iter().map(|c| c.weight).collect();
+    let all = Labelled { particles, labels, sizes: &sizes };
+    for (label, c) in clusters.iter_mut().enumerate() {
+        let p = beam_estimate(all, &c.members, label as u32, seen, beam_width_deg, c.arc);
+        c.centroid = p;
+        c.range_cm = p.range();
+        c.bearing_deg = p.bearing_deg();
+    }
+}
 
 /// What the beam estimate needs to know of the clustering: every particle's label and every
 /// label's size.

@@ -16,7 +16,8 @@
 
 use super::estimate::Seen;
 use super::params::Params;
-use super::rule::{range_threshold, ThresholdRule};
+use super::params::ThresholdRule;
+use super::rule::range_threshold;
 use crate::reading::Particle;
 
 /// Cluster labels (0, 1, 2, … in reading order) for particles given in reading order, with

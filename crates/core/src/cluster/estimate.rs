@@ -74,21 +74,6 @@ pub fn estimate(
     estimator: Estimator,
     seen: Seen<'_>,
 ) -> Vec<Cluster> {
-    estimate_beam(particles, labels, min_weight, (estimator, super::params::DEFAULT_BEAM_DEG), seen)
-}
-
-/// Like [`estimate`], with the minimum weight, the estimator and the beam width of `params`.
-pub fn estimate_with(particles: &[Particle], labels: &[u32], params: &super::Params, seen: Seen<'_>) -> Vec<Cluster> {
-    estimate_beam(particles, labels, params.min_weight(), (params.estimator(), params.beam_width_deg()), seen)
-}
-
-fn estimate_beam(
-    particles: &[Particle],
-    labels: &[u32],
-    min_weight: u32,
-    (estimator, beam_width_deg): (Estimator, f64),
-    seen: Seen<'_>,
-) -> Vec<Cluster> {
     debug_assert_eq!(particles.len(), labels.len());
     let count = labels.iter().max().map_or(0, |&m| m as usize + 1);
     let mut acc: Vec<Accumulator> = vec![Accumulator::default(); count];
@@ -101,8 +86,6 @@ fn estimate_beam(
     for (i, (&l, p)) in labels.iter().zip(particles).enumerate() {
         acc[l as usize].add(i as u32, p, seen);
     }
-    let sizes: Vec<usize> =
-        if estimator == Estimator::Beam { acc.iter().map(|a| a.size).collect() } else { Vec::new() };
     let means: Vec<Point> = acc.iter().map(|a| Point::new(a.sum.0 / a.size as f64, a.sum.1 / a.size as f64)).collect();
     // The largest distance is the root of the largest squared distance (the root is monotone and
     // correctly rounded): one root per cluster, not one per member.
@@ -120,14 +103,8 @@ fn estimate_beam(
         .map(|(label, ((a, mean), far))| {
             let Accumulator { members, arc, sweeps, vantages, .. } = a;
             let arc = arc.finish(particles, &members, seen, &mut ranges).unwrap_or(mean);
-            let centroid = match estimator {
-                Estimator::Mean => mean,
-                Estimator::Arc => arc,
-                Estimator::Beam => {
-                    let all = super::beam::Labelled { particles, labels, sizes: &sizes };
-                    super::beam::beam_estimate(all, &members, label as u32, seen, beam_width_deg, arc)
-                }
-            };
+            // The beam estimate starts from the arc's (`super::beam` moves it when cut).
+            let centroid = if estimator == Estimator::Mean { mean } else { arc };
             let sweeps = sweeps.count(|| members.iter().map(|&i| particles[i as usize].sweep as usize).collect());
             let vantage_points =
                 vantages.count(|| members.iter().map(|&i| seen.vantage(&particles[i as usize]) as usize).collect());

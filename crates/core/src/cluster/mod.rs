@@ -17,8 +17,7 @@ pub mod rule;
 pub mod union_find;
 
 pub use estimate::{Cluster, Seen};
-pub use params::{Estimator, Method, ParamError, Params};
-pub use rule::ThresholdRule;
+pub use params::{Estimator, Method, ParamError, Params, ThresholdRule};
 
 use crate::reading::Particle;
 
@@ -46,7 +45,11 @@ pub fn cluster_seen_from(particles: &[Particle], params: &Params, seen: Seen<'_>
             params.min_neighbours(),
         ),
     };
-    estimate::estimate_with(particles, &labels, params, seen)
+    let mut clusters = estimate::estimate(particles, &labels, params.min_weight(), params.estimator(), seen);
+    if params.estimator() == Estimator::Beam {
+        beam::place(particles, &labels, &mut clusters, seen, params.beam_width_deg());
+    }
+    clusters
 }
 
 #[cfg(test)]

@@ -70,6 +70,42 @@ impl Estimator {
     }
 }
 
+/// Which threshold joins two neighbours.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ThresholdRule {
+    /// The paper's: the same threshold at every range.
+    #[default]
+    Fixed,
+    /// The threshold grows with range and the angular step ([`crate::cluster::rule::range_threshold`]), never below
+    /// the fixed one.
+    Range,
+}
+
+impl ThresholdRule {
+    /// Both, in the order the page lists them.
+    pub const ALL: [ThresholdRule; 2] = [ThresholdRule::Fixed, ThresholdRule::Range];
+
+    /// The name used on the command line, in the page and in exports.
+    pub fn name(self) -> &'static str {
+        match self {
+            ThresholdRule::Fixed => "fixed",
+            ThresholdRule::Range => "range",
+        }
+    }
+
+    /// Parses `fixed` or `range`.
+    pub fn parse(s: &str) -> Result<Self, ParamError> {
+        ThresholdRule::ALL.into_iter().find(|r| r.name() == s).ok_or_else(|| ParamError::UnknownRule(s.to_string()))
+    }
+}
+
+impl fmt::Display for ThresholdRule {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 impl fmt::Display for Estimator {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
@@ -163,7 +199,7 @@ pub struct Params {
     /// Where each cluster's object is placed.
     estimator: Estimator,
     /// Which threshold joins two neighbours (the sweep method's).
-    rule: super::rule::ThresholdRule,
+    rule: ThresholdRule,
     /// How many particles that break a chain the sweep method may skip when the next rejoins.
     bridge: u32,
     /// The sonar's full beam width (degrees), for the beam estimate.
@@ -179,7 +215,7 @@ impl Default for Params {
             method: Method::Sweep,
             min_neighbours: 1,
             estimator: Estimator::Mean,
-            rule: super::rule::ThresholdRule::Fixed,
+            rule: ThresholdRule::Fixed,
             bridge: 0,
             beam_width_deg: DEFAULT_BEAM_DEG,
         }
@@ -236,12 +272,12 @@ impl Params {
     }
 
     /// The same parameters with another threshold rule (see [`crate::cluster::rule`]).
-    pub fn with_rule(self, rule: super::rule::ThresholdRule) -> Self {
+    pub fn with_rule(self, rule: ThresholdRule) -> Self {
         Params { rule, ..self }
     }
 
     /// Which threshold joins two neighbours.
-    pub fn rule(&self) -> super::rule::ThresholdRule {
+    pub fn rule(&self) -> ThresholdRule {
         self.rule
     }
 
@@ -314,5 +350,9 @@ mod tests {
         assert!(Params::new(1.0, u64::MAX, Method::Sweep).is_err());
         assert_eq!(Method::parse("linkage"), Ok(Method::Linkage));
         assert!(Method::parse("kmeans").unwrap_err().to_string().contains("sweep"));
+        assert_eq!(ThresholdRule::parse("range"), Ok(ThresholdRule::Range));
+        assert!(ThresholdRule::parse("adaptive").is_err());
+        assert_eq!(Params::default().with_bridge(11), Err(ParamError::Bridge(11)));
+        assert!(Params::default().with_beam_width(180.0).is_err());
     }
 }

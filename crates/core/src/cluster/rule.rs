@@ -17,46 +17,7 @@
 //! are, so no-echo readings between them do not grow the threshold (the distance alone decides
 //! across a gap, as with the fixed rule), capped at 10°.
 
-use std::fmt;
-
-use super::params::ParamError;
 use crate::geometry::Point;
-
-/// Which threshold joins two neighbours.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ThresholdRule {
-    /// The paper's: the same threshold at every range.
-    #[default]
-    Fixed,
-    /// The threshold grows with range and the angular step ([`range_threshold`]), never below
-    /// the fixed one.
-    Range,
-}
-
-impl ThresholdRule {
-    /// Both, in the order the page lists them.
-    pub const ALL: [ThresholdRule; 2] = [ThresholdRule::Fixed, ThresholdRule::Range];
-
-    /// The name used on the command line, in the page and in exports.
-    pub fn name(self) -> &'static str {
-        match self {
-            ThresholdRule::Fixed => "fixed",
-            ThresholdRule::Range => "range",
-        }
-    }
-
-    /// Parses `fixed` or `range`.
-    pub fn parse(s: &str) -> Result<Self, ParamError> {
-        ThresholdRule::ALL.into_iter().find(|r| r.name() == s).ok_or_else(|| ParamError::UnknownRule(s.to_string()))
-    }
-}
-
-impl fmt::Display for ThresholdRule {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
 
 /// λ: the shallowest incidence (degrees) at which a surface still counts as one.
 pub const INCIDENCE_DEG: f64 = 30.0;
@@ -118,7 +79,5 @@ mod tests {
         // Across a gap, the step is the servo's: 4° over 4 readings grows it as 1° does.
         let gap = range_threshold(at(100.0, 90.0), at(100.0, 94.0), o, 4, 1.0).threshold_cm;
         assert!((gap - t(100.0, 1.0, 1.0)).abs() < 1e-9);
-        assert_eq!(ThresholdRule::parse("range"), Ok(ThresholdRule::Range));
-        assert!(ThresholdRule::parse("adaptive").is_err());
     }
 }
