@@ -19,7 +19,8 @@
 
 use std::fmt;
 
-use crate::analysis::Analysis;
+use crate::analysis::{Analysis, Group};
+use crate::cluster::{Cluster, Seen};
 use crate::decode::RangeCalibration;
 use crate::geometry::{length, Point};
 
@@ -136,6 +137,19 @@ fn middle_mean(ranges: &mut [f64]) -> f64 {
     mid.iter().sum::<f64>() / mid.len() as f64
 }
 
+/// A cluster's bearing (degrees, of its arc estimate) and measured range (the interquartile
+/// mean of its members' ranges, cm), both from where it was seen; `ranges` is scratch.
+pub fn measure(g: &Group, c: &Cluster, seen: Seen<'_>, ranges: &mut Vec<f64>) -> Option<(f64, f64)> {
+    let o = seen.origin(seen.vantage(&g.particles[*c.members.first()? as usize]));
+    ranges.clear();
+    ranges.extend(c.members.iter().map(|&i| {
+        let p = g.particles[i as usize].pos;
+        length(p.x - o.x, p.y - o.y)
+    }));
+    let d = Point::new(c.arc.x - o.x, c.arc.y - o.y);
+    Some((d.bearing_deg(), middle_mean(ranges)))
+}
+
 /// Matches every target with a shown cluster in every group of `analysis`.
 pub fn pairs(analysis: &Analysis, targets: &[Target]) -> Result<Vec<Pair>, CalibrationError> {
     let seen = analysis.seen();
@@ -143,21 +157,8 @@ pub fn pairs(analysis: &Analysis, targets: &[Target]) -> Result<Vec<Pair>, Calib
     let mut ranges = Vec::new();
     for g in analysis.groups() {
         // Each shown cluster's bearing and measured range, from where it was seen.
-        let measured: Vec<(f64, f64)> = g
-            .clusters
-            .iter()
-            .filter(|c| c.shown)
-            .filter_map(|c| {
-                let o = seen.origin(seen.vantage(&g.particles[*c.members.first()? as usize]));
-                ranges.clear();
-                ranges.extend(c.members.iter().map(|&i| {
-                    let p = g.particles[i as usize].pos;
-                    length(p.x - o.x, p.y - o.y)
-                }));
-                let d = Point::new(c.arc.x - o.x, c.arc.y - o.y);
-                Some((d.bearing_deg(), middle_mean(&mut ranges)))
-            })
-            .collect();
+        let measured: Vec<(f64, f64)> =
+            g.clusters.iter().filter(|c| c.shown).filter_map(|c| measure(g, c, seen, &mut ranges)).collect();
         for (k, t) in targets.iter().enumerate() {
             let off = |b: f64| {
                 let d = (b - t.bearing_deg.unwrap_or(b)).rem_euclid(360.0);

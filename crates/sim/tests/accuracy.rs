@@ -139,6 +139,9 @@ fn the_range_rule_keeps_a_far_can_whole_and_two_close_cans_apart() {
     }
 }
 
+/// Mean and worst error (cm) of mean, arc and beam.
+type Table = [(f64, f64); 3];
+
 /// The scenes built for the beam estimate: a can half hidden behind a nearer one (on either
 /// side), and a board seen obliquely.
 fn built_scenes() -> Vec<Scene> {
@@ -165,7 +168,7 @@ fn built_scenes() -> Vec<Scene> {
 /// Mean and worst error (cm) of each estimator's found objects on `scene` (6 sweeps, or its
 /// path), and each object's mean error with the beam estimate; `k` reads short by k and
 /// truncates, `cal` decodes with the calibration fitted on the scene's round objects.
-fn errors(scene: &Scene, k: f64, cal: bool) -> ([(f64, f64); 3], Vec<(String, f64)>) {
+fn errors(scene: &Scene, k: f64, cal: bool) -> (Table, Vec<(String, f64)>) {
     let sweeps = if scene.poses.is_empty() { 6 } else { scene.poses.len() };
     let mut bytes = log_bytes(scene, sweeps, Dialect::Sonarmap, 1).expect("simulates");
     if k > 0.0 {

@@ -67,6 +67,7 @@ pub fn write(session: &Session, data: &[u8], decoder: &DecoderConfig) -> String 
         persistence: Some(session.persistence()),
         dialect: decoder.dialect,
         units: decoder.units,
+        range: decoder.range,
         ..session.settings()
     };
     let accumulate = match session.analysis().scope() {

@@ -1,11 +1,11 @@
 //! The page's settings as a short query string: saved across reloads and carried by share links.
 //!
-//! `threshold=10&min_weight=1&method=sweep&min_neighbours=1&estimate=mean&particles=1&lines=1&sweeps=auto&dialect=auto&units=cm`
+//! `threshold=10&min_weight=1&method=sweep&min_neighbours=1&estimate=mean&particles=1&lines=1&sweeps=auto&dialect=auto&units=cm&rule=fixed&bridge=0&beam=15&range_scale=1&range_offset=0`
 //! Writing is here; reading ([`Settings::from_query`]) is [`crate::settings_query`]'s, which
 //! imports this module (never the other way). Values are percent-encoded ([`crate::percent`]).
 
 use sonarmap_core::cluster::Params;
-use sonarmap_core::decode::{DecoderConfig, Dialect, Units};
+use sonarmap_core::decode::{DecoderConfig, Dialect, RangeCalibration, Units};
 use sonarmap_render::Persistence;
 
 /// Everything a shared link or a reload restores.
@@ -23,6 +23,8 @@ pub struct Settings {
     pub dialect: Dialect,
     /// Decoder units.
     pub units: Units,
+    /// The decoder's range calibration.
+    pub range: RangeCalibration,
     /// The simulated rig's scene: a preset's name, a scene's JSON, or `off` (the recorded demo
     /// sweep); `None` leaves the page's default.
     pub scene: Option<String>,
@@ -37,6 +39,7 @@ impl Default for Settings {
             persistence: None,
             dialect: Dialect::Auto,
             units: Units::Cm,
+            range: RangeCalibration::default(),
             scene: None,
         }
     }
@@ -85,14 +88,24 @@ impl Settings {
             self.dialect,
             self.units
         );
+        // Always written, like every other value: a link read over saved settings must not
+        // inherit their rule, bridge or calibration.
+        let q = format!(
+            "{q}&rule={}&bridge={}&beam={}&range_scale={}&range_offset={}",
+            p.rule(),
+            p.bridge(),
+            sonarmap_core::numfmt::fmt_num(p.beam_width_deg(), 3),
+            self.range.scale,
+            self.range.offset_cm
+        );
         match &self.scene {
             Some(scene) => format!("{q}&scene={}", crate::percent::encode(scene)),
             None => q,
         }
     }
 
-    /// The decoder settings with this dialect and units.
+    /// The decoder settings with this dialect, units and range calibration.
     pub fn decoder(&self, base: DecoderConfig) -> DecoderConfig {
-        DecoderConfig { dialect: self.dialect, units: self.units, ..base }
+        DecoderConfig { dialect: self.dialect, units: self.units, range: self.range, ..base }
     }
 }

@@ -9,7 +9,7 @@
 use crate::controls::{min_weight_from_control, threshold_from_control};
 use crate::percent;
 use crate::settings::{parse_persistence, Settings};
-use sonarmap_core::cluster::{Estimator, Method};
+use sonarmap_core::cluster::{Estimator, Method, ThresholdRule};
 use sonarmap_core::decode::{Dialect, Units};
 use sonarmap_core::numfmt::parse_f64;
 
@@ -58,6 +58,20 @@ fn apply(s: &mut Settings, k: &str, v: &str) -> Result<(), String> {
             s.params = p.with_min_neighbours(n).map_err(|e| e.to_string())?;
         }
         "estimate" => s.params = p.with_estimator(Estimator::parse(v).map_err(|e| e.to_string())?),
+        "rule" => s.params = p.with_rule(ThresholdRule::parse(v).map_err(|e| e.to_string())?),
+        "bridge" => {
+            let n = v.parse::<u64>().map_err(|_| format!("bridge `{v}` is not a whole number"))?;
+            s.params = p.with_bridge(n).map_err(|e| e.to_string())?;
+        }
+        "beam" => {
+            let w = parse_f64(v).ok_or_else(|| format!("beam `{v}` is not a number"))?;
+            s.params = p.with_beam_width(w).map_err(|e| e.to_string())?;
+        }
+        "range_scale" | "range_offset" => {
+            let mut d = s.decoder(sonarmap_core::decode::DecoderConfig::default());
+            d.apply(&k.replace('_', "-"), v).map_err(|e| e.to_string())?;
+            s.range = d.range;
+        }
         "particles" => s.particles = v != "0",
         "lines" => s.lines = v != "0",
         "sweeps" => s.persistence = parse_persistence(v)?,
@@ -138,8 +152,21 @@ mod tests {
         for n in [1, 2, 1000] {
             cases.push(Settings { params: base.params.with_min_neighbours(n).expect("valid"), ..base.clone() });
         }
-        for e in [Estimator::Mean, Estimator::Arc] {
+        for e in Estimator::ALL {
             cases.push(Settings { params: base.params.with_estimator(e), ..base.clone() });
+        }
+        for rule in ThresholdRule::ALL {
+            cases.push(Settings { params: base.params.with_rule(rule), ..base.clone() });
+        }
+        for b in [0, 1, 10] {
+            cases.push(Settings { params: base.params.with_bridge(b).expect("valid"), ..base.clone() });
+        }
+        for w in [0.5, 15.0, 22.5, 179.0] {
+            cases.push(Settings { params: base.params.with_beam_width(w).expect("valid"), ..base.clone() });
+        }
+        for (scale, offset_cm) in [(1.0153846153846153, 0.0), (0.98, -1.25), (1.0, 0.5)] {
+            let range = sonarmap_core::decode::RangeCalibration { scale, offset_cm };
+            cases.push(Settings { range, ..base.clone() });
         }
         for (particles, lines) in [(false, true), (true, false), (false, false)] {
             cases.push(Settings { particles, lines, ..base.clone() });
@@ -160,13 +187,15 @@ mod tests {
         let all = Settings {
             params: Params::new(12.5, 3, Method::Linkage)
                 .and_then(|p| p.with_min_neighbours(4))
-                .map(|p| p.with_estimator(Estimator::Arc))
+                .and_then(|p| p.with_bridge(2))
+                .map(|p| p.with_estimator(Estimator::Beam).with_rule(ThresholdRule::Range))
                 .expect("valid"),
             particles: false,
             lines: false,
             persistence: Some(Persistence::Last(10)),
             dialect: Dialect::Period,
             units: Units::Mm,
+            range: sonarmap_core::decode::RangeCalibration { scale: 1.02, offset_cm: 0.4 },
             scene: Some("{\"objects\":[]}".into()),
         };
         cases.push(all);

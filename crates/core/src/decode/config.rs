@@ -326,7 +326,7 @@ impl DecoderConfig {
         if !(1.0 / max..=max).contains(&self.range.scale) {
             return bad("range scale (from 0.1 to 10)", self.range.scale);
         }
-        if !(self.range.offset_cm.abs() <= RangeCalibration::MAX_OFFSET_CM) {
+        if !(-RangeCalibration::MAX_OFFSET_CM..=RangeCalibration::MAX_OFFSET_CM).contains(&self.range.offset_cm) {
             return bad("range offset (cm, from -1000 to 1000)", self.range.offset_cm);
         }
         Ok(())

@@ -8,7 +8,7 @@
 //! records every control moved within one animation frame, then re-clusters once.
 
 use sonarmap_core::analysis::AnalysisError;
-use sonarmap_core::cluster::{Estimator, Method, Params};
+use sonarmap_core::cluster::{Estimator, Method, Params, ThresholdRule};
 use sonarmap_core::decode::DecoderConfig;
 use sonarmap_render::Persistence;
 
@@ -29,6 +29,12 @@ pub enum Choice {
     MinNeighbours(u64),
     /// Where each cluster's object is placed.
     Estimator(Estimator),
+    /// The sweep method's threshold rule.
+    Rule(ThresholdRule),
+    /// The sweep method's bridge, particles.
+    Bridge(u64),
+    /// The beam estimate's beam width, degrees.
+    BeamWidth(f64),
 }
 
 impl Choice {
@@ -40,6 +46,9 @@ impl Choice {
             Choice::Method(m) => params.with_method(m),
             Choice::MinNeighbours(n) => params.with_min_neighbours(n)?,
             Choice::Estimator(e) => params.with_estimator(e),
+            Choice::Rule(r) => params.with_rule(r),
+            Choice::Bridge(b) => params.with_bridge(b)?,
+            Choice::BeamWidth(w) => params.with_beam_width(w)?,
         })
     }
 }
@@ -175,12 +184,13 @@ impl Session {
             persistence: p.persistence,
             dialect: p.decoder.dialect,
             units: p.decoder.units,
+            range: p.decoder.range,
             scene: None,
         }
     }
 
     /// Applies settings (a reload's, a link's, a session file's): parameters, layers, Sweeps
-    /// and the decoder's dialect and units become the preferences.
+    /// and the decoder's dialect, units and range calibration become the preferences.
     pub fn apply_settings(&mut self, s: &Settings) -> Result<(), SessionError> {
         self.set_preferences(Preferences {
             params: s.params,

@@ -15,6 +15,7 @@
 //! `choices`, the live stream and loading in batches (`feed`), the timeline and explain mode
 //! (`timeline`), the map's view, drawing and comparisons (`map`) and the status texts (`text`).
 
+mod calibration;
 mod choices;
 mod feed;
 mod map;
@@ -24,6 +25,7 @@ mod timeline;
 #[cfg(test)]
 mod tests;
 
+pub use self::calibration::Pick;
 pub use self::choices::Choice;
 pub use self::map::Backdrop;
 
