@@ -17,7 +17,7 @@ use web_sys::{Element, HtmlElement, HtmlInputElement, HtmlSelectElement, ResizeO
 use super::dom::{self, Listener};
 use super::error::ShellError;
 use super::Inner;
-use sonarmap_core::cluster::{Estimator, Method};
+use sonarmap_core::cluster::{Estimator, Method, ThresholdRule};
 use sonarmap_state::session::{min_weight_from_control, threshold_from_control, Choice};
 
 type Shared = Rc<RefCell<Inner>>;
@@ -85,6 +85,7 @@ impl Wiring {
         let method: HtmlSelectElement = dom::find(root, "method")?;
         // Optional: an embedding may offer only the paper's controls.
         let estimate: Option<HtmlSelectElement> = dom::find_optional(root, "estimate");
+        let rule: Option<HtmlSelectElement> = dom::find_optional(root, "threshold-rule");
         let particles: HtmlInputElement = dom::find(root, "show-particles")?;
         let lines: HtmlInputElement = dom::find(root, "show-lines")?;
 
@@ -96,6 +97,9 @@ impl Wiring {
             method.set_value(p.method().name());
             if let Some(e) = &estimate {
                 e.set_value(p.estimator().name());
+            }
+            if let Some(r) = &rule {
+                r.set_value(p.rule().name());
             }
             let l = inner.borrow().session.layers();
             particles.set_checked(l.particles);
@@ -137,6 +141,31 @@ impl Wiring {
                     choose(&inner, &error, &method, Choice::Estimator(e));
                 }
                 Err(e) => show_error(&error, Some(e.to_string())),
+            })?);
+        }
+        if let Some(rule) = &rule {
+            let (inner, error, select, method) = (inner.clone(), error.clone(), rule.clone(), method.clone());
+            listeners.push(Listener::new(rule, "change", move |_| match ThresholdRule::parse(&select.value()) {
+                Ok(r) => {
+                    choose(&inner, &error, &method, Choice::Rule(r));
+                }
+                Err(e) => show_error(&error, Some(e.to_string())),
+            })?);
+        }
+        // The bridge and the beam width: number boxes, checked by the core's parameters.
+        for (id, make) in [
+            ("bridge", (|v: f64| Choice::Bridge(v as u64)) as fn(f64) -> Choice),
+            ("beam-width", Choice::BeamWidth),
+        ] {
+            let Some(input) = dom::find_optional::<HtmlInputElement>(root, id) else { continue };
+            let (inner, error, src, method) = (inner.clone(), error.clone(), input.clone(), method.clone());
+            listeners.push(Listener::new(&input, "change", move |_| {
+                let v = src.value_as_number();
+                if id == "bridge" && !(v >= 0.0 && v.fract() == 0.0) {
+                    show_error(&error, Some("Bridge: a whole number of particles from 0 (none) to 10".into()));
+                    return;
+                }
+                choose(&inner, &error, &method, make(v));
             })?);
         }
         if let Some(beam) = dom::find_optional::<HtmlInputElement>(root, "show-beam") {

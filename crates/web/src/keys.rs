@@ -47,7 +47,7 @@ const SHORTCUTS: &[(&str, &str, Action)] = &[
     ("w", "Minimum weight 1 smaller", Action::Nudge("min-weight-number", -1.0)),
     ("W", "Minimum weight 1 larger", Action::Nudge("min-weight-number", 1.0)),
     ("m", "Next clustering method", Action::Cycle("method")),
-    ("a", "Next object estimate (mean, arc)", Action::Cycle("estimate")),
+    ("a", "Next object estimate (mean, arc, beam)", Action::Cycle("estimate")),
     ("o", "Particles on or off", Action::Click("show-particles")),
     ("l", "Detection lines on or off", Action::Click("show-lines")),
     ("b", "Beam cone on or off", Action::Click("show-beam")),

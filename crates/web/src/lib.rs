@@ -307,6 +307,8 @@ impl App {
                     ("min-weight", |s: &Session| f64::from(s.params().min_weight())),
                     ("min-weight-number", |s: &Session| f64::from(s.params().min_weight())),
                     ("min-neighbours", |s: &Session| f64::from(s.params().min_neighbours())),
+                    ("bridge", |s: &Session| f64::from(s.params().bridge())),
+                    ("beam-width", |s: &Session| s.params().beam_width_deg()),
                 ]
                 .into_iter()
                 .filter_map(|(id, f)| dom::find_optional(&root, id).map(|e| (e, f)))

@@ -1,5 +1,5 @@
-//! The decoder settings (dialect, units, no-echo rules, angle convention, per-sweep layout) and
-//! the list of bad records. The settings are a preference kept in the session; a file on show
+//! The decoder settings (dialect, units, range calibration, no-echo rules, angle convention,
+//! per-sweep layout) and the list of bad records. The settings are a preference kept in the session; a file on show
 //! is decoded again with them at once, a rig uses them when it connects.
 
 use web_sys::{Element, HtmlElement, HtmlSelectElement};
@@ -15,8 +15,16 @@ use sonarmap_core::decode::{BadLine, DecoderConfig, Dialect, Units};
 const LISTED_BAD: usize = 20;
 
 /// The decoder setting fields, by id (each names its `DecoderConfig` key in `data-key`).
-const FIELDS: [&str; 6] =
-    ["dec-no-echo", "dec-max-range", "dec-angle-offset", "dec-angle-direction", "dec-sweep-start", "dec-sweep-step"];
+const FIELDS: [&str; 8] = [
+    "dec-no-echo",
+    "dec-max-range",
+    "dec-angle-offset",
+    "dec-angle-direction",
+    "dec-sweep-start",
+    "dec-sweep-step",
+    "dec-range-scale",
+    "dec-range-offset",
+];
 
 /// Fills and binds the decoder settings under `root`, and the bad-records list.
 pub(super) fn bind(root: &Element, inner: &Shared, view: &View, l: &mut Vec<Listener>) -> Result<(), ShellError> {
@@ -77,6 +85,8 @@ fn show(root: &Element, dialect: &HtmlSelectElement, units: &HtmlSelectElement, 
         if c.angle.direction < 0.0 { "cw".into() } else { "ccw".into() },
         c.sweep_layout.start_deg.to_string(),
         c.sweep_layout.step_deg.to_string(),
+        c.range.scale.to_string(),
+        c.range.offset_cm.to_string(),
     ];
     for (id, v) in FIELDS.into_iter().zip(values) {
         if let Some(el) = dom::find_optional::<HtmlElement>(root, id) {

@@ -10,6 +10,7 @@
 //! (`download`). No `RefCell` borrow is ever held across an `await`. A rig connecting replaces
 //! the source like any other ([`super::Inner::replace_source`]), so the user's preferences stay.
 
+mod calibrate;
 mod commands;
 mod connection;
 mod decoder;
@@ -113,6 +114,7 @@ impl RigWiring {
         let view = View::find(root)?;
         let mut l = Vec::new();
         decoder::bind(root, inner, &view, &mut l)?;
+        calibrate::bind(root, inner, &mut l)?;
         connection::bind(inner, &view, &mut l)?;
         commands::bind(root, inner, &view, &mut l)?;
         files::bind(root, inner, &view, &mut l)?;
