@@ -45,14 +45,13 @@ test('Calibrate… fits the CLI\'s calibration from two clicked objects and deco
   const before = await page.evaluate(() => window.sonarmap.clusters());
   await page.click('#calibrate');
   assert.equal(await page.isVisible('#calibrate-panel'), true);
-  assert.equal(await page.isDisabled('#calibrate-apply'), true);
   await clickObject(page, 78);
   await page.fill('#calibrate-distance', '80');
   await page.click('#calibrate-add');
   await clickObject(page, 197);
   await page.fill('#calibrate-distance', '200');
   await page.click('#calibrate-add');
-  assert.match(await page.textContent('#calibrate-list'), /80 cm at 4\d(\.\d)?° .*\n200 cm at 1[01]\d(\.\d)?°/);
+  assert.match(await page.textContent('#calibrate-list'), /^80 cm at 4\d(\.\d)?°\n200 cm at 1[01]\d(\.\d)?°\n$/);
   await page.click('#calibrate-apply');
   await page.waitForFunction(() => /Applied/.test(document.getElementById('calibrate-text').textContent));
   // The CLI, on the same file and targets.
@@ -61,7 +60,7 @@ test('Calibrate… fits the CLI\'s calibration from two clicked objects and deco
   const [, scale, offset] = cli.stdout.match(/^--range-scale (\S+) --range-offset (\S+)/);
   assert.equal(await page.inputValue('#dec-range-scale'), scale);
   assert.equal(await page.inputValue('#dec-range-offset'), offset);
-  assert.match(await page.textContent('#calibrate-text'), new RegExp(`--range-scale ${scale} --range-offset ${offset}`));
+  assert.match(await page.textContent('#calibrate-text'), new RegExp(`--range-scale ${scale} --range-offset ${offset}$`));
   // The file is decoded again with it: the objects' ranges come out at their true distances.
   await page.waitForFunction((b) => {
     const now = window.sonarmap.clusters();

@@ -128,12 +128,18 @@ impl fmt::Display for CalibrationError {
 
 impl std::error::Error for CalibrationError {}
 
-/// The interquartile mean of `ranges` (sorted here): the mean of the middle half.
+/// The interquartile mean of `ranges` (reordered here): the mean of the middle half, found by
+/// selection (the arc estimate's, so the page carries no sort for it).
 fn middle_mean(ranges: &mut [f64]) -> f64 {
-    ranges.sort_unstable_by(f64::total_cmp);
     let n = ranges.len();
-    let (a, b) = (n / 4, n - n / 4);
-    let mid = &ranges[a..b.max(a + 1)];
+    if n == 0 {
+        return f64::NAN;
+    }
+    let (a, b) = (n / 4, (n - n / 4).max(n / 4 + 1));
+    ranges.select_nth_unstable_by(a, f64::total_cmp);
+    let rest = &mut ranges[a..];
+    rest.select_nth_unstable_by(b - a - 1, f64::total_cmp);
+    let mid = &ranges[a..b];
     mid.iter().sum::<f64>() / mid.len() as f64
 }
 

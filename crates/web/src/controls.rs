@@ -153,10 +153,9 @@ impl Wiring {
             })?);
         }
         // The bridge and the beam width: number boxes, checked by the core's parameters.
-        for (id, make) in [
-            ("bridge", (|v: f64| Choice::Bridge(v as u64)) as fn(f64) -> Choice),
-            ("beam-width", Choice::BeamWidth),
-        ] {
+        for (id, make) in
+            [("bridge", (|v: f64| Choice::Bridge(v as u64)) as fn(f64) -> Choice), ("beam-width", Choice::BeamWidth)]
+        {
             let Some(input) = dom::find_optional::<HtmlInputElement>(root, id) else { continue };
             let (inner, error, src, method) = (inner.clone(), error.clone(), input.clone(), method.clone());
             listeners.push(Listener::new(&input, "change", move |_| {

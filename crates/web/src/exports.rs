@@ -144,7 +144,9 @@ impl ExportWiring {
                                 "text/csv",
                             ),
                             "export-json" => {
-                                let doc = export::clusters_json(a, i.session.log(), source);
+                                let mut doc = export::clusters_json(a, i.session.log(), source);
+                                let range = i.session.preferences().decoder.range;
+                                doc.range_calibration = Some(range).filter(|r| !r.is_identity());
                                 let text = serde_json::to_string_pretty(&doc)
                                     .unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"));
                                 offer_text(
@@ -167,7 +169,7 @@ impl ExportWiring {
                                     h,
                                     i.session.layers(),
                                     &format!("sonarmap map of {source}"),
-                                    &export::provenance(a, source),
+                                    &export::provenance_with(a, source, i.session.preferences().decoder.range),
                                 );
                                 offer_text(&format!("{}.svg", file_name(source, "map")), &svg, "image/svg+xml")
                             }

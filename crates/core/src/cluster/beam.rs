@@ -107,7 +107,7 @@ pub fn beam_estimate(
         (false, true) => lo.0 + h,
         _ => return arc,
     };
-    let (s, c) = (libm::sin(theta.to_radians()), libm::cos(theta.to_radians()));
+    let (s, c) = crate::geometry::sin_cos_deg(theta);
     Point::new(o.x + median * (ux * c - uy * s), o.y + median * (ux * s + uy * c))
 }
 

@@ -56,9 +56,11 @@ pub fn range_threshold(q: Point, p: Point, o: Point, apart: u32, fixed_cm: f64) 
     let (qx, qy, px, py) = (q.x - o.x, q.y - o.y, p.x - o.x, p.y - o.y);
     let range_cm = crate::geometry::length(qx, qy);
     let angle = libm::atan2((qx * py - qy * px).abs(), qx * px + qy * py);
-    let step = (angle / f64::from(apart.max(1))).min(MAX_STEP_DEG.to_radians());
-    let grown_cm = range_cm * libm::sin(step) / libm::sin(INCIDENCE_DEG.to_radians() - step) + NOISE_MARGIN_CM;
-    RangeThreshold { range_cm, step_deg: step.to_degrees(), grown_cm, fixed_cm, threshold_cm: grown_cm.max(fixed_cm) }
+    let step_deg = (angle.to_degrees() / f64::from(apart.max(1))).min(MAX_STEP_DEG);
+    // The crate's degree sine (the page carries no other).
+    let sin = |deg: f64| crate::geometry::sin_cos_deg(deg).0;
+    let grown_cm = range_cm * sin(step_deg) / sin(INCIDENCE_DEG - step_deg) + NOISE_MARGIN_CM;
+    RangeThreshold { range_cm, step_deg, grown_cm, fixed_cm, threshold_cm: grown_cm.max(fixed_cm) }
 }
 
 #[cfg(test)]
