@@ -62,10 +62,8 @@ test('Calibrate… fits the CLI\'s calibration from two clicked objects and deco
   assert.equal(await page.inputValue('#dec-range-offset'), offset);
   assert.match(await page.textContent('#calibrate-text'), new RegExp(`--range-scale ${scale} --range-offset ${offset}$`));
   // The file is decoded again with it: the objects' ranges come out at their true distances.
-  await page.waitForFunction((b) => {
-    const now = window.sonarmap.clusters();
-    return now.length === b.length && now.some((c, i) => c.range_cm !== b[i].range_cm);
-  }, before);
+  await page.waitForFunction((b) => JSON.stringify(window.sonarmap.clusters().map((c) => c.range_cm)) !== b,
+    JSON.stringify(before.map((c) => c.range_cm)));
   const after = await page.evaluate(() => window.sonarmap.clusters());
   const near = (r) => after.filter((c) => c.weight >= 3).map((c) => c.range_cm).reduce((a, b) => (Math.abs(b - r) < Math.abs(a - r) ? b : a));
   assert.ok(Math.abs(near(80) - 80) < 1.0, `near can at ${near(80)}`);
@@ -79,8 +77,9 @@ test('Calibrate… fits the CLI\'s calibration from two clicked objects and deco
   // A pick on empty map says so; Close hides the panel.
   await page.click('#calibrate');
   const box = await page.locator('#map').boundingBox();
-  await page.mouse.click(box.x + 3, box.y + 3);
-  assert.match(await page.textContent('#calibrate-text'), /No object there/);
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height - 12);
+  await page.mouse.click(box.x + box.width / 2, box.y + box.height - 12);
+  await page.waitForFunction(() => /No object there/.test(document.getElementById('calibrate-text').textContent));
   await page.click('#calibrate-close');
   assert.equal(await page.isVisible('#calibrate-panel'), false);
   assert.deepEqual(problems, []);
@@ -113,9 +112,10 @@ test('the threshold rule, the bridge and the beam estimate give the CLI\'s clust
   assert.match(await page.textContent('#error'), /bridge must be a whole number of particles from 0 \(none\) to 10/);
   assert.equal((await page.evaluate(() => window.sonarmap.clusters())).length, ours.length);
   // Explain mode tells the range rule's numbers.
-  await page.keyboard.press('e');
+  await page.click('#explain-panel summary');
+  await page.waitForFunction(() => /^Step 1 of/.test(document.getElementById('explain-count').textContent));
   await page.click('#explain-step');
-  const words = await page.textContent('#explain-panel');
+  const words = await page.textContent('#explain-text');
   assert.match(words, /the range rule: [\d.]+·sin [\d.]+°\/sin\(30° − [\d.]+°\) \+ 3 = [\d.]+ cm, at least the fixed 10 cm/);
   assert.deepEqual(problems.filter((p) => !/bridge must be/.test(p)), []);
   await context.close();

@@ -82,25 +82,36 @@ pub(super) fn bind(root: &Element, inner: &Shared, l: &mut Vec<Listener>) -> Res
                     Err(_) => say("Type the true distance in cm, a number above 0."),
                 }
             }
-            "calibrate-apply" => match inner.borrow().session.fit_calibration(&f.targets) {
-                Ok(c) => {
-                    let (s, o) = (fmt_num(c.range.scale, 6), fmt_num(c.range.offset_cm, 3));
-                    say(&format!(
-                        "Applied (residual {} cm): --range-scale {s} --range-offset {o}",
-                        fmt_num(c.rms_cm, 2)
-                    ));
-                    for (field, v) in fields.iter().zip([s, o]) {
-                        field.set_value(&v);
-                        if let Ok(e) = web_sys::Event::new("change") {
-                            let _ = field.dispatch_event(&e);
-                        }
-                    }
-                }
-                Err(e) => say(&e.to_string()),
-            },
+            "calibrate-apply" => {
+                // The fit first, the session let go: the fields' change listeners borrow it.
+                let fit = inner.borrow().session.fit_calibration(&f.targets);
+                drop(f);
+                apply(fit, &fields, &say);
+            }
             "calibrate-close" => panel.set_hidden(true),
             _ => {}
         }
     })?);
     Ok(())
+}
+
+/// Says the fit (or why there is none) and writes it into the decoder's range fields.
+fn apply(
+    fit: Result<sonarmap_core::calibrate::Calibration, sonarmap_core::calibrate::CalibrationError>,
+    fields: &[HtmlInputElement; 2],
+    say: &dyn Fn(&str),
+) {
+    match fit {
+        Ok(c) => {
+            let (s, o) = (fmt_num(c.range.scale, 6), fmt_num(c.range.offset_cm, 3));
+            say(&format!("Applied (residual {} cm): --range-scale {s} --range-offset {o}", fmt_num(c.rms_cm, 2)));
+            for (field, v) in fields.iter().zip([s, o]) {
+                field.set_value(&v);
+                if let Ok(e) = web_sys::Event::new("change") {
+                    let _ = field.dispatch_event(&e);
+                }
+            }
+        }
+        Err(e) => say(&e.to_string()),
+    }
 }
