@@ -47,6 +47,7 @@ pub mod ahead;
 pub mod analysis;
 pub mod batch;
 pub mod bearings;
+pub mod calibrate;
 pub mod cluster;
 pub mod decode;
 pub mod demo;

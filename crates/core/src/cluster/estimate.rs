@@ -103,7 +103,8 @@ pub fn estimate(
         .map(|(label, ((a, mean), far))| {
             let Accumulator { members, arc, sweeps, vantages, .. } = a;
             let arc = arc.finish(particles, &members, seen, &mut ranges).unwrap_or(mean);
-            let centroid = if estimator == Estimator::Arc { arc } else { mean };
+            // The beam estimate starts from the arc's (`super::beam` moves it when cut).
+            let centroid = if estimator == Estimator::Mean { mean } else { arc };
             let sweeps = sweeps.count(|| members.iter().map(|&i| particles[i as usize].sweep as usize).collect());
             let vantage_points =
                 vantages.count(|| members.iter().map(|&i| seen.vantage(&particles[i as usize]) as usize).collect());
