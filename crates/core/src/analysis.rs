@@ -6,8 +6,8 @@
 
 use std::fmt;
 
-use crate::ahead::ClusteredSweeps;
 use crate::bearings::Bearings;
+use crate::cluster::wire::ClusteredSweeps;
 use crate::cluster::{self, Cluster, Method, Params, Seen};
 use crate::decode::Format;
 use crate::geometry::Point;
@@ -221,7 +221,7 @@ impl Analysis {
     }
 
     /// Like [`Self::refresh`], taking the clusters of sweeps clustered ahead (the page's
-    /// worker, [`crate::ahead`]) instead of clustering them again, when they were made with
+    /// worker, `crate::ahead`) instead of clustering them again, when they were made with
     /// these parameters and fit the sweep's particles. Returns how many sweeps were taken.
     pub fn refresh_ahead(&mut self, log: &Log, ahead: ClusteredSweeps) -> usize {
         if ahead.params != self.params || self.scope != Scope::PerSweep {

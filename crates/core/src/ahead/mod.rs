@@ -12,9 +12,7 @@
 //! reading on in both, with the same sweep marks and the pose in effect there, and a sweep's
 //! clusters depend only on its own particles and pose.
 
-mod wire;
-
-pub use wire::{ClusteredSweeps, WireError};
+pub use crate::cluster::wire::ClusteredSweeps;
 
 use crate::analysis::{Analysis, Scope};
 use crate::batch::{Batch, BatchError};

@@ -1,4 +1,4 @@
-//! Clustered sweeps as bytes, for the hop from the page's worker to the page.
+//! Clustered sweeps as bytes, for the hop from the page's worker (`crate::ahead`) to the page.
 //!
 //! Posted as one transferred buffer beside each batch of readings (no JS object per cluster).
 //! Every number is written whole (`f64` bits, little-endian), so the page's clusters equal the
@@ -185,14 +185,14 @@ impl<'a> Reader<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::{Analysis, Scope};
-    use crate::log::Log;
+    use crate::reading::Particle;
 
     fn sample() -> ClusteredSweeps {
-        let log = Log::from_bytes(b"10,50\n11,50.5\n12,51\n40,120\n41,121\n90,0\n100,33.3\n");
+        let readings = [(10.0, 50.0), (11.0, 50.5), (12.0, 51.0), (40.0, 120.0), (41.0, 121.0), (100.0, 33.3)];
+        let particles: Vec<Particle> =
+            readings.iter().enumerate().map(|(i, &(a, r))| Particle::new(Point::from_polar(r, a), i, 0)).collect();
         let params = Params::default().with_min_weight(2).expect("valid");
-        let a = Analysis::new(&log, Scope::PerSweep, params).expect("clusters");
-        ClusteredSweeps { params, sweeps: vec![(0, a.groups()[0].clusters.clone()), (7, Vec::new())] }
+        ClusteredSweeps { params, sweeps: vec![(0, crate::cluster::cluster(&particles, &params)), (7, Vec::new())] }
     }
 
     #[test]
