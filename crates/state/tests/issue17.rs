@@ -69,7 +69,7 @@ fn calibrate_in_the_page_is_the_clis_fit() {
     let can = g.clusters.iter().find(|c| (c.bearing_deg - 45.0).abs() < 5.0).expect("the can").id;
     s.set_highlight(Some((SweepLabel::Index(0), can)));
     let pick = s.calibration_pick().expect("a pick");
-    assert!((pick.bearing_deg - 45.0).abs() < 0.5 && (pick.measured_cm - 78.0).abs() < 1e-9, "{pick:?}");
+    assert!((pick.bearing_deg - 45.0).abs() < 0.5 && (pick.measured_cm - 78.0).abs() < 1e-5, "{pick:?}"); // f32 particle positions
     let targets = [Target { range_cm: 80.0, bearing_deg: Some(pick.bearing_deg) }];
     let page = s.fit_calibration(&targets).expect("fits");
     let cli = calibrate(s.analysis(), &targets, RangeCalibration::default()).expect("fits");

@@ -148,8 +148,9 @@ mod tests {
         assert_eq!(c.len(), 3);
         // 89–97°: the arc's middle is 93°, the beam's 97 − 7.5 = 89.5°.
         assert!((c[1].arc.bearing_deg() - 93.0).abs() < 0.01, "{:?}", c[1].arc);
-        assert!((c[1].centroid.bearing_deg() - 89.5).abs() < 1e-9, "{:?}", c[1].centroid);
-        assert!((c[1].centroid.range() - 120.0).abs() < 1e-9);
+        // Within 1e-5: particles keep their positions as `f32`s.
+        assert!((c[1].centroid.bearing_deg() - 89.5).abs() < 1e-5, "{:?}", c[1].centroid);
+        assert!((c[1].centroid.range() - 120.0).abs() < 1e-5);
         // The nearer object is unhidden: beam = arc there; the far wall's end at 98° borders a
         // nearer cluster too, but its own far end is the sweep's end: free.
         assert_eq!(c[0].centroid, c[0].arc);
