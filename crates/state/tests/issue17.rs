@@ -74,7 +74,7 @@ fn calibrate_in_the_page_is_the_clis_fit() {
     let page = s.fit_calibration(&targets).expect("fits");
     let cli = calibrate(s.analysis(), &targets, RangeCalibration::default()).expect("fits");
     assert_eq!(page, cli);
-    assert!((page.range.scale - 80.0 / 78.0).abs() < 1e-12);
+    assert!((page.range.scale - 80.0 / 78.0).abs() < 1e-7); // f32 particle positions
 }
 
 #[test]
