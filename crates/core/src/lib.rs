@@ -52,6 +52,7 @@ pub mod demo;
 pub mod explain;
 pub mod export;
 pub mod geometry;
+pub mod json;
 pub mod loader;
 pub mod log;
 pub mod numfmt;

@@ -19,7 +19,8 @@
 
 use std::fmt;
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
+use sonarmap_core::json::{self, Json, JsonError, Value};
 
 use crate::sonar_config::{SonarConfig, SonarError};
 use sonarmap_core::geometry::Point;
@@ -34,10 +35,10 @@ pub const MAX_POSES: usize = 10_000;
 
 /// One thing in the scene.
 ///
-/// Read by a hand-written visitor (below) rather than serde's derive: an internally tagged enum's
-/// derive buffers every object through serde's generic `Content` first, which cost the page's
-/// module about 20 kB of code. The visitor gives serde's own messages (unknown variant, unknown,
-/// missing or duplicate field), and serde_json adds the line and column as before.
+/// Read from the parsed JSON by hand (`Object::from_json_value`, below: core's small reader
+/// rather than serde's deserializer, whose copy for each type cost the page's module several kB),
+/// with serde's messages (unknown variant, unknown, missing or duplicate field) and the line and
+/// column.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Object {
@@ -118,109 +119,63 @@ fn fields_of(kind: usize) -> &'static [&'static str] {
     }
 }
 
-impl<'de> Deserialize<'de> for Object {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        d.deserialize_map(ObjectVisitor)
-    }
-}
-
-/// An `[x, y]` pair, read with serde's messages for a wrong length (serde_json alone would call a
-/// third number "trailing characters").
-struct Pair([f64; 2]);
-
-impl<'de> Deserialize<'de> for Pair {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        d.deserialize_seq(PairVisitor)
-    }
-}
-
-struct PairVisitor;
-
-impl<'de> serde::de::Visitor<'de> for PairVisitor {
-    type Value = Pair;
-
-    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("an array of length 2")
-    }
-
-    fn visit_seq<S: serde::de::SeqAccess<'de>>(self, mut seq: S) -> Result<Pair, S::Error> {
-        use serde::de::Error;
-        let x = seq.next_element()?.ok_or_else(|| S::Error::invalid_length(0, &self))?;
-        let y = seq.next_element()?.ok_or_else(|| S::Error::invalid_length(1, &self))?;
-        let mut n = 2;
-        while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
-            n += 1;
+/// An `[x, y]` pair, with serde's messages for a wrong length.
+fn pair(v: &Value<'_>) -> Result<[f64; 2], JsonError> {
+    const EXPECTED: &str = "an array of length 2";
+    let items = v.array().map_err(|_| v.invalid_type(EXPECTED))?;
+    match items {
+        [x, y] => Ok([x.f64()?, y.f64()?]),
+        [x, y, ..] => {
+            x.f64()?;
+            y.f64()?;
+            Err(JsonError::new(v.at, format!("invalid length {}, expected 2 elements in sequence", items.len())))
         }
-        if n > 2 {
-            return Err(S::Error::invalid_length(n, &"2 elements in sequence"));
-        }
-        Ok(Pair([x, y]))
+        _ => Err(JsonError::new(v.at, format!("invalid length {}, expected {EXPECTED}", items.len()))),
     }
 }
 
-/// Reads one object's keys in any order (`"kind"` may come last), then builds its variant.
-struct ObjectVisitor;
-
-impl<'de> serde::de::Visitor<'de> for ObjectVisitor {
-    type Value = Object;
-
-    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("an object with a \"kind\" (wall, box or round)")
-    }
-
-    fn visit_map<M: serde::de::MapAccess<'de>>(self, mut map: M) -> Result<Object, M::Error> {
-        use serde::de::Error;
-        let mut kind: Option<String> = None;
-        let mut a: Option<[f64; 2]> = None;
-        let mut b: Option<[f64; 2]> = None;
-        let mut centre: Option<[f64; 2]> = None;
-        let (mut width, mut depth, mut angle_deg, mut radius) = (None, None, None, None);
-        let mut label: Option<Option<String>> = None;
-        // Keys given, checked against the kind's fields once the kind is known.
-        let mut given: Vec<&'static str> = Vec::new();
-        while let Some(key) = map.next_key::<String>()? {
-            let Some(&field) = KEYS.iter().find(|k| **k == key) else {
-                // Named against the kind's fields when it is known by the end.
-                let _: serde::de::IgnoredAny = map.next_value()?;
-                let fields = kind.as_deref().and_then(|k| KINDS.iter().position(|n| *n == k)).map_or(KEYS, fields_of);
-                return Err(M::Error::unknown_field(&key, fields));
+impl Object {
+    /// Reads one object (keys in any order, `"kind"` may come last) from parsed JSON.
+    fn from_json_value(v: &Value<'_>) -> Result<Object, JsonError> {
+        let Json::Object(pairs) = &v.json else {
+            return Err(v.invalid_type("an object with a \"kind\" (wall, box or round)"));
+        };
+        let mut found: [Option<&Value<'_>>; 9] = [None; 9];
+        let kind_named = pairs.iter().find(|(k, _)| k == "kind").and_then(|(_, v)| v.str().ok());
+        for (key, value) in pairs {
+            let Some(i) = KEYS.iter().position(|k| *k == key) else {
+                // Named against the kind's fields when the kind is known.
+                let fields = kind_named.and_then(|k| KINDS.iter().position(|n| *n == k)).map_or(KEYS, fields_of);
+                return Err(json::unknown_field(value.at, key, fields));
             };
-            if given.contains(&field) {
-                return Err(M::Error::duplicate_field(field));
-            }
-            given.push(field);
-            match field {
-                "kind" => kind = Some(map.next_value()?),
-                "a" => a = Some(map.next_value::<Pair>()?.0),
-                "b" => b = Some(map.next_value::<Pair>()?.0),
-                "centre" => centre = Some(map.next_value::<Pair>()?.0),
-                "width" => width = Some(map.next_value()?),
-                "depth" => depth = Some(map.next_value()?),
-                "angle_deg" => angle_deg = Some(map.next_value()?),
-                "radius" => radius = Some(map.next_value()?),
-                _ => label = Some(map.next_value()?),
+            if found[i].replace(value).is_some() {
+                return Err(JsonError::new(value.at, format!("duplicate field `{}`", KEYS[i])));
             }
         }
-        let kind = kind.ok_or_else(|| M::Error::missing_field("kind"))?;
-        let k = KINDS.iter().position(|n| *n == kind).ok_or_else(|| M::Error::unknown_variant(&kind, KINDS))?;
+        let [kind, a, b, centre, width, depth, angle_deg, radius, label] = found;
+        let kind = json::required(v, kind, "kind")?.str()?;
+        let k = KINDS.iter().position(|n| *n == kind).ok_or_else(|| {
+            JsonError::new(v.at, format!("unknown variant `{kind}`, expected {}", json::one_of(KINDS)))
+        })?;
         let fields = fields_of(k);
-        if let Some(extra) = given.iter().find(|g| **g != "kind" && !fields.contains(g)) {
-            return Err(M::Error::unknown_field(extra, fields));
+        let stray = found.iter().enumerate().skip(1).find(|(i, f)| f.is_some() && !fields.contains(&KEYS[*i]));
+        if let Some((i, Some(value))) = stray {
+            return Err(json::unknown_field(value.at, KEYS[i], fields));
         }
-        let label = label.flatten();
-        fn need<T, E: serde::de::Error>(v: Option<T>, name: &'static str) -> Result<T, E> {
-            v.ok_or_else(|| E::missing_field(name))
-        }
+        let label = label.map(Value::opt_string).transpose()?.flatten();
+        let need = |value, name| json::required(v, value, name);
         Ok(match k {
-            0 => Object::Wall { a: need(a, "a")?, b: need(b, "b")?, label },
+            0 => Object::Wall { a: pair(need(a, "a")?)?, b: pair(need(b, "b")?)?, label },
             1 => Object::Box {
-                centre: need(centre, "centre")?,
-                width: need(width, "width")?,
-                depth: need(depth, "depth")?,
-                angle_deg: angle_deg.unwrap_or(0.0),
+                centre: pair(need(centre, "centre")?)?,
+                width: need(width, "width")?.f64()?,
+                depth: need(depth, "depth")?.f64()?,
+                angle_deg: angle_deg.map(Value::f64).transpose()?.unwrap_or(0.0),
                 label,
             },
-            _ => Object::Round { centre: need(centre, "centre")?, radius: need(radius, "radius")?, label },
+            _ => {
+                Object::Round { centre: pair(need(centre, "centre")?)?, radius: need(radius, "radius")?.f64()?, label }
+            }
         })
     }
 }
@@ -307,7 +262,7 @@ impl Object {
 
 /// A room, the rig's path through it, and the sensor.
 ///
-/// Read by a hand-written visitor (serde's messages, a smaller module than the derive's).
+/// Read from parsed JSON by hand (serde's messages, a smaller module than serde's deserializer).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Scene {
     /// A short name (shown in the rig's hello line and the page).
@@ -322,46 +277,37 @@ pub struct Scene {
     pub sonar: SonarConfig,
 }
 
-/// A scene's keys, as serde's unknown-field message lists them.
-const SCENE_FIELDS: &[&str] = &["name", "objects", "poses", "sonar"];
-
-impl<'de> Deserialize<'de> for Scene {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        d.deserialize_map(SceneVisitor)
+/// One pose of a path: `{"x", "y", "heading_deg"}` (other keys ignored, as serde's derive
+/// does) or `[x, y, heading_deg]`.
+fn pose(v: &Value<'_>) -> Result<Pose, JsonError> {
+    const EXPECTED: &str = "struct Pose";
+    if let Json::Array(_) = v.json {
+        let [x, y, h] = v.tuple::<3>("struct Pose with 3 elements")?;
+        return Ok(Pose { x: x.f64()?, y: y.f64()?, heading_deg: h.f64()? });
     }
+    let [x, y, h] = v.fields(&["x", "y", "heading_deg"], EXPECTED, false)?;
+    let need = |value, name| json::required(v, value, name).and_then(Value::f64);
+    Ok(Pose { x: need(x, "x")?, y: need(y, "y")?, heading_deg: need(h, "heading_deg")? })
 }
 
-/// Reads a scene's keys in any order; only `objects` is required.
-struct SceneVisitor;
-
-impl<'de> serde::de::Visitor<'de> for SceneVisitor {
-    type Value = Scene;
-
-    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("struct Scene")
-    }
-
-    fn visit_map<M: serde::de::MapAccess<'de>>(self, mut map: M) -> Result<Scene, M::Error> {
-        use serde::de::Error;
+impl Scene {
+    /// Reads a scene's keys in any order from parsed JSON; only `objects` is required.
+    fn from_json_value(v: &Value<'_>) -> Result<Scene, JsonError> {
+        let [name, objects, poses, sonar] = v.fields(&["name", "objects", "poses", "sonar"], "struct Scene", true)?;
         let mut scene = Scene::new("", Vec::new());
-        let mut given = [false; 4];
-        while let Some(key) = map.next_key::<String>()? {
-            let i = SCENE_FIELDS
-                .iter()
-                .position(|f| *f == key)
-                .ok_or_else(|| M::Error::unknown_field(&key, SCENE_FIELDS))?;
-            if std::mem::replace(&mut given[i], true) {
-                return Err(M::Error::duplicate_field(SCENE_FIELDS[i]));
-            }
-            match i {
-                0 => scene.name = map.next_value()?,
-                1 => scene.objects = map.next_value()?,
-                2 => scene.poses = map.next_value()?,
-                _ => scene.sonar = map.next_value()?,
-            }
+        if let Some(name) = name {
+            scene.name = name.str()?.to_string();
         }
-        if !given[1] {
-            return Err(M::Error::missing_field("objects"));
+        scene.objects = json::required(v, objects, "objects")?
+            .array()?
+            .iter()
+            .map(Object::from_json_value)
+            .collect::<Result<_, _>>()?;
+        if let Some(poses) = poses {
+            scene.poses = poses.array()?.iter().map(pose).collect::<Result<_, _>>()?;
+        }
+        if let Some(sonar) = sonar {
+            scene.sonar = SonarConfig::from_json_value(sonar)?;
         }
         Ok(scene)
     }
@@ -375,7 +321,8 @@ impl Scene {
 
     /// Reads and checks a scene from JSON (see the module docs).
     pub fn from_json(text: &str) -> Result<Scene, SceneError> {
-        let scene: Scene = serde_json::from_str(text).map_err(|e| SceneError::Json(e.to_string()))?;
+        let located = |e: JsonError| SceneError::Json(e.located(text));
+        let scene = json::parse(text).and_then(|v| Scene::from_json_value(&v)).map_err(located)?;
         scene.validate()?;
         Ok(scene)
     }

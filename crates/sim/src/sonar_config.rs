@@ -7,7 +7,8 @@
 
 use std::fmt;
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
+use sonarmap_core::json::{self, Json};
 
 /// The sensor's settings; every field has an HC-SR04-like default, so a scene's JSON can set
 /// only the ones it changes.
@@ -107,35 +108,22 @@ impl SonarConfig {
     }
 }
 
-impl<'de> Deserialize<'de> for SonarConfig {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        d.deserialize_map(SonarVisitor)
-    }
-}
-
-/// Starts from the defaults and sets the fields given; refuses unknown and repeated ones.
-struct SonarVisitor;
-
-impl<'de> serde::de::Visitor<'de> for SonarVisitor {
-    type Value = SonarConfig;
-
-    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("struct SonarConfig")
-    }
-
-    fn visit_map<M: serde::de::MapAccess<'de>>(self, mut map: M) -> Result<SonarConfig, M::Error> {
-        use serde::de::Error;
+impl SonarConfig {
+    /// Reads the fields a JSON object gives over the defaults; refuses unknown and repeated
+    /// ones (serde's messages).
+    pub fn from_json_value(v: &json::Value<'_>) -> Result<SonarConfig, json::JsonError> {
+        let Json::Object(pairs) = &v.json else { return Err(v.invalid_type("struct SonarConfig")) };
         let mut config = SonarConfig::default();
         let mut given = [false; 14];
-        while let Some(key) = map.next_key::<String>()? {
+        for (key, value) in pairs {
             let i = SONAR_FIELDS
                 .iter()
                 .position(|f| *f == key)
-                .ok_or_else(|| M::Error::unknown_field(&key, SONAR_FIELDS))?;
+                .ok_or_else(|| json::unknown_field(value.at, key, SONAR_FIELDS))?;
             if std::mem::replace(&mut given[i], true) {
-                return Err(M::Error::duplicate_field(SONAR_FIELDS[i]));
+                return Err(json::JsonError::new(value.at, format!("duplicate field `{}`", SONAR_FIELDS[i])));
             }
-            *config.field_mut(i) = map.next_value()?;
+            *config.field_mut(i) = value.f64()?;
         }
         Ok(config)
     }
@@ -226,20 +214,21 @@ mod tests {
         for i in 0..SONAR_FIELDS.len() {
             *c.field_mut(i) = i as f64 + 0.5;
         }
-        let json = serde_json::to_value(c).expect("numbers");
-        assert_eq!(json.as_object().expect("an object").len(), SONAR_FIELDS.len());
+        let value = serde_json::to_value(c).expect("numbers");
+        assert_eq!(value.as_object().expect("an object").len(), SONAR_FIELDS.len());
         // Written in the order of SONAR_FIELDS.
         let text = serde_json::to_string(&c).expect("numbers");
         let at: Vec<usize> =
             SONAR_FIELDS.iter().map(|k| text.find(&format!("\"{k}\":")).expect("every field")).collect();
         assert!(at.windows(2).all(|w| w[0] < w[1]), "{text}");
-        assert_eq!(serde_json::from_value::<SonarConfig>(json).expect("reads back"), c);
-        let partial: SonarConfig = serde_json::from_str(r#"{"noise_cm": 2}"#).expect("one field");
+        let read = |text: &str| json::parse(text).and_then(|v| SonarConfig::from_json_value(&v)).map_err(|e| e.message);
+        assert_eq!(read(&text), Ok(c));
+        let partial = read(r#"{"noise_cm": 2}"#).expect("one field");
         assert_eq!(partial, SonarConfig { noise_cm: 2.0, ..SonarConfig::default() });
         for (text, says) in
             [(r#"{"nois_cm": 2}"#, "unknown field `nois_cm`"), (r#"{"noise_cm": 2, "noise_cm": 3}"#, "duplicate field")]
         {
-            let e = serde_json::from_str::<SonarConfig>(text).expect_err("refused").to_string();
+            let e = read(text).expect_err("refused");
             assert!(e.contains(says), "{e}");
         }
     }

@@ -18,7 +18,8 @@ use crate::session::{Session, SessionError};
 use crate::settings::Settings;
 use crate::source::Source;
 use sonarmap_core::decode::{escape_bytes, unescape_bytes, DecoderConfig};
-use sonarmap_core::pose::PoseSpan;
+use sonarmap_core::json::{self, JsonError, Value};
+use sonarmap_core::pose::{Pose, PoseSpan};
 
 /// The format version this build writes and reads.
 pub const VERSION: u64 = 1;
@@ -103,19 +104,44 @@ struct Written<'a> {
     data: String,
 }
 
-/// A session file as read: every field optional here, so that a missing one is reported by
-/// name. Unknown fields (`generator`, or a newer build's) are ignored.
-#[derive(serde::Deserialize)]
-struct Read {
-    sonarmap_session: Option<u64>,
-    source: Option<String>,
-    settings: Option<String>,
-    decoder: Option<String>,
-    accumulate: Option<(u64, u64)>,
-    #[serde(default)]
-    poses: Vec<PoseSpan>,
-    cursor: Option<u64>,
-    data: Option<String>,
+/// The fields a session file may hold (unknown ones, `generator` or a newer build's, are
+/// ignored); every one is optional here, so that a missing one is reported by name.
+const READ_FIELDS: [&str; 8] =
+    ["sonarmap_session", "source", "settings", "decoder", "accumulate", "poses", "cursor", "data"];
+
+/// A hand-set pose span as written: `{"first", "last", "pose": {"x", "y", "heading_deg"}}`.
+fn pose_span(v: &Value<'_>) -> Result<PoseSpan, JsonError> {
+    let [first, last, pose] = v.fields(&["first", "last", "pose"], "struct PoseSpan", false)?;
+    let whole = |value, name| json::required(v, value, name).and_then(Value::u64).map(index);
+    let pose = json::required(v, pose, "pose")?;
+    let [x, y, h] = pose.fields(&["x", "y", "heading_deg"], "struct Pose", false)?;
+    let number = |value, name| json::required(pose, value, name).and_then(Value::f64);
+    Ok(PoseSpan {
+        first: whole(first, "first")?,
+        last: whole(last, "last")?,
+        pose: Pose { x: number(x, "x")?, y: number(y, "y")?, heading_deg: number(h, "heading_deg")? },
+    })
+}
+
+/// A count as written (`all` is written as the range 1..=usize::MAX, which is smaller in a
+/// 32-bit page).
+fn index(v: u64) -> usize {
+    v.min(usize::MAX as u64) as usize
+}
+
+/// A string the file must hold, or `no `{key}``.
+fn need<'s>(value: Option<&'s str>, key: &str) -> Result<&'s str, SessionFileError> {
+    value.ok_or_else(|| SessionFileError::Malformed(format!("no `{key}`")))
+}
+
+/// A string field: absent or `null` is `None`.
+fn given_str<'v>(value: Option<&'v Value<'_>>) -> Result<Option<&'v str>, JsonError> {
+    given(value).map(Value::str).transpose()
+}
+
+/// `value`, unless it is absent or `null`.
+fn given<'v, 'a>(value: Option<&'v Value<'a>>) -> Option<&'v Value<'a>> {
+    value.filter(|v| !v.is_null())
 }
 
 /// A session file read back: the session and the settings the page should show.
@@ -152,33 +178,37 @@ pub struct Parts {
 pub fn read_parts(bytes: &[u8]) -> Result<Parts, SessionFileError> {
     let malformed = SessionFileError::Malformed;
     let json = std::str::from_utf8(bytes).map_err(|e| malformed(e.to_string()))?;
-    let doc: Read = serde_json::from_str(json).map_err(|e| malformed(e.to_string()))?;
-    let version = doc.sonarmap_session.ok_or_else(|| malformed("no version".into()))?;
+    let located = |e: JsonError| malformed(e.located(json));
+    let doc = json::parse(json).map_err(located)?;
+    let [version, source, settings, decoder, accumulate, poses, cursor, data] =
+        doc.fields(&READ_FIELDS, "struct Read", false).map_err(located)?;
+    let version = given(version).map(Value::u64).transpose().map_err(located)?;
+    let version = version.ok_or_else(|| malformed("no version".into()))?;
     if version > VERSION {
         return Err(SessionFileError::Newer(version));
     }
-    let text = |v: Option<String>, k: &str| v.ok_or_else(|| malformed(format!("no `{k}`")));
-    let data = unescape_bytes(&text(doc.data, "data")?).ok_or_else(|| malformed("bad escapes in `data`".into()))?;
+    let string = |v| given_str(v).map_err(located);
+    let (source, query, words, data) = (string(source)?, string(settings)?, string(decoder)?, string(data)?);
+    let accumulate = given(accumulate)
+        .map(|v| v.tuple::<2>("a tuple of size 2").and_then(|[a, b]| Ok((index(a.u64()?), index(b.u64()?)))))
+        .transpose()
+        .map_err(located)?;
+    let poses = match poses {
+        Some(p) => p.array().and_then(|p| p.iter().map(pose_span).collect()).map_err(located)?,
+        None => Vec::new(),
+    };
+    let cursor = given(cursor).map(Value::u64).transpose().map_err(located)?.map(index);
+    let data = unescape_bytes(need(data, "data")?).ok_or_else(|| malformed("bad escapes in `data`".into()))?;
     let mut decoder = DecoderConfig::default();
-    for word in text(doc.decoder, "decoder")?.split_whitespace() {
+    for word in need(words, "decoder")?.split_whitespace() {
         let (k, v) = word.split_once('=').ok_or_else(|| malformed(format!("decoder word `{word}`")))?;
         decoder.apply(k, v).map_err(|e| malformed(e.to_string()))?;
     }
-    let (settings, problems) = crate::settings_query::from_query(&text(doc.settings, "settings")?, Settings::default());
+    let (settings, problems) = crate::settings_query::from_query(need(query, "settings")?, Settings::default());
     if let Some(p) = problems.first() {
         return Err(malformed(p.clone()));
     }
-    // `all` is written as the range 1..=usize::MAX, which is smaller in a 32-bit page.
-    let index = |v: u64| v.min(usize::MAX as u64) as usize;
-    Ok(Parts {
-        source: text(doc.source, "source")?,
-        data,
-        decoder,
-        settings,
-        poses: doc.poses,
-        accumulate: doc.accumulate.map(|(first, last)| (index(first), index(last))),
-        cursor: doc.cursor.map(index),
-    })
+    Ok(Parts { source: need(source, "source")?.to_string(), data, decoder, settings, poses, accumulate, cursor })
 }
 
 impl Parts {
