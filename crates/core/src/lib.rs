@@ -55,6 +55,7 @@ pub mod excerpt;
 pub mod explain;
 pub mod export;
 pub mod geometry;
+pub mod json;
 pub mod loader;
 pub mod log;
 pub mod numfmt;
