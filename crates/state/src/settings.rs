@@ -47,17 +47,23 @@ impl Default for Settings {
 
 /// The minimum weight a first visit to the simulated rig starts from: [`Settings::start_classroom`].
 pub const CLASSROOM_MIN_WEIGHT: u64 = 3;
+/// The bridge a first visit to the simulated rig starts from: one stray echo inside an object's
+/// arc does not cut it in three (the demo's six sweeps: 187 clusters at bridge 0, 140 at 1).
+pub const CLASSROOM_BRIDGE: u64 = 1;
 
 impl Settings {
     /// Where a first visit to the page's simulated rig starts (issue 17: at the paper's
     /// defaults the demo showed 58 clusters, 18 of them false, for 4 objects): the paper's
     /// threshold, method and Sweeps, with a minimum weight of [`CLASSROOM_MIN_WEIGHT`] — so lone
-    /// spurious echoes stay grey specks and what is left is the objects — unless the page's
-    /// address (`query`) sets one. The CLI, files and the recorded demo sweep keep the paper's
+    /// spurious echoes stay grey specks and what is left is the objects — and a bridge of
+    /// [`CLASSROOM_BRIDGE`], unless the page's address (`query`) sets them. The CLI, files and the recorded demo sweep keep the paper's
     /// defaults ([`Settings::default`]).
     pub fn start_classroom(&mut self, query: &str) {
         if !sets(query, "min_weight=") {
             self.params = self.params.with_min_weight(CLASSROOM_MIN_WEIGHT).unwrap_or(self.params);
+        }
+        if !sets(query, "bridge=") {
+            self.params = self.params.with_bridge(CLASSROOM_BRIDGE).unwrap_or(self.params);
         }
     }
 }
@@ -146,10 +152,11 @@ mod tests {
         let mut s = Settings::default();
         s.start_classroom("");
         assert_eq!(u64::from(s.params.min_weight()), CLASSROOM_MIN_WEIGHT);
+        assert_eq!(u64::from(s.params.bridge()), CLASSROOM_BRIDGE);
         assert_eq!(Settings { params: Settings::default().params, ..s }, Settings::default());
         // What the address sets wins (the settings were read from it before).
         let mut linked = Settings::default();
-        linked.start_classroom("?threshold=12&min_weight=1");
+        linked.start_classroom("?threshold=12&min_weight=1&bridge=0");
         assert_eq!(linked, Settings::default());
     }
 }
