@@ -32,6 +32,8 @@ async function clickObject(page, range) {
   const clusters = await page.evaluate(() => window.sonarmap.clusters());
   const c = clusters.filter((k) => k.weight >= 3).reduce((a, b) => (Math.abs(b.range_cm - range) < Math.abs(a.range_cm - range) ? b : a));
   const [x, y] = await page.evaluate(([cx, cy]) => window.sonarmap.css_px_of(cx, cy), [c.x_cm, c.y_cm]);
+  // The Calibrate… panel sits under Units, below the map: scroll back up to it, as a user does.
+  await page.locator('#map').scrollIntoViewIfNeeded();
   const box = await page.locator('#map').boundingBox();
   await page.mouse.move(box.x + 1 + x, box.y + 1 + y);
   await page.waitForFunction(() => !document.getElementById('card').hidden);
@@ -76,9 +78,11 @@ test('Calibrate… fits the CLI\'s calibration from two clicked objects and deco
   assert.deepEqual(after.map((c) => c.x_cm.toFixed(3)), theirs.map((c) => c.x_cm.toFixed(3)));
   // A pick on empty map says so; Close hides the panel.
   await page.click('#calibrate');
+  await page.locator('#map').scrollIntoViewIfNeeded();
   const box = await page.locator('#map').boundingBox();
-  await page.mouse.move(box.x + box.width / 2, box.y + box.height - 12);
-  await page.mouse.click(box.x + box.width / 2, box.y + box.height - 12);
+  // A corner of the fitted map: no object there.
+  await page.mouse.move(box.x + 15, box.y + 15);
+  await page.mouse.click(box.x + 15, box.y + 15);
   await page.waitForFunction(() => /No object there/.test(document.getElementById('calibrate-text').textContent));
   await page.click('#calibrate-close');
   assert.equal(await page.isVisible('#calibrate-panel'), false);
