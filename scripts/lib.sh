@@ -125,9 +125,10 @@ bindgen_and_optimise() {
 }
 
 # Builds the page's wasm module (crate sonarmap-web in crates/web: the web shell over the other
-# crates) and its JS glue into www/pkg, and the benchmark page's module (the same with the `bench`
-# feature: the suite stays out of the page's download) into www/pkg/bench. The second build
-# recompiles only the web crate and the bench crate.
+# crates) and its JS glue into www/pkg, the large-file worker's module (feature `worker`: the
+# slice-by-slice reader and clustering ahead stay out of the page's download) into
+# www/pkg/worker, and the benchmark page's module (feature `bench`: the suite) into
+# www/pkg/bench. The later builds recompile only the web crate (and the bench crate).
 build_web() {
   say "building the page (release wasm + wasm-bindgen)"
   # `cargo rustc --crate-type cdylib`: the crate is also an rlib (for its browser tests), and
@@ -135,13 +136,17 @@ build_web() {
   (cd "$ROOT" && cargo rustc --profile web -p sonarmap-web --lib --target wasm32-unknown-unknown --crate-type cdylib)
   rm -rf "$ROOT/www/pkg"
   bindgen_and_optimise "$ROOT/www/pkg"
+  say "building the large-file worker's module (feature worker)"
+  (cd "$ROOT" && cargo rustc --profile web -p sonarmap-web --lib --target wasm32-unknown-unknown --crate-type cdylib --features worker)
+  bindgen_and_optimise "$ROOT/www/pkg/worker"
   say "building the benchmark page's module (feature bench)"
   (cd "$ROOT" && cargo rustc --profile web -p sonarmap-web --lib --target wasm32-unknown-unknown --crate-type cdylib --features bench)
   bindgen_and_optimise "$ROOT/www/pkg/bench"
   # The build's version for the service worker (www/sw.js imports it): a new build is a new
   # worker and a new cache, and the old cache is deleted.
   local version
-  version="$(cat "$ROOT/www/pkg/sonarmap_bg.wasm" "$ROOT/www/pkg/sonarmap.js" | sha256sum | cut -c1-16)"
+  version="$(cat "$ROOT/www/pkg/sonarmap_bg.wasm" "$ROOT/www/pkg/sonarmap.js" "$ROOT/www/pkg/worker/sonarmap_bg.wasm" \
+    "$ROOT/www/pkg/worker/sonarmap.js" | sha256sum | cut -c1-16)"
   printf "// Written by build_web (scripts/lib.sh): this build's version, for www/sw.js.\nself.SONARMAP_BUILD = '%s';\n" \
     "$version" >"$ROOT/www/pkg/build.js"
 }

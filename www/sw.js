@@ -29,6 +29,8 @@ const SHELL = [
   'icons/icon-512.png',
   'pkg/sonarmap.js',
   'pkg/sonarmap_bg.wasm',
+  'pkg/worker/sonarmap.js',
+  'pkg/worker/sonarmap_bg.wasm',
   'pkg/build.js',
 ];
 /** How long a page load may wait for the server before the kept page is shown ("lie-fi"). */

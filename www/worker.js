@@ -1,7 +1,9 @@
-// Reads a large file off the page's thread with the same wasm core (crates/web/src/loading.rs):
+// Reads a large file off the page's thread with the same wasm core, built with the reader
+// (feature `worker`: its own module, which the page at load does not download;
+// crates/web/src/loading.rs):
 // posts each slice's decoded records and its finished sweeps' clusters as transferred buffers,
 // and waits when the page lags.
-import init, { readInWorker } from './pkg/sonarmap.js';
+import init, { readInWorker } from './pkg/worker/sonarmap.js';
 
 const AHEAD = 4; // batches in flight before the reader waits for the page
 let sent = 0;

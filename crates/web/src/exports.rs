@@ -147,8 +147,9 @@ impl ExportWiring {
                                 let mut doc = export::clusters_json(a, i.session.log(), source);
                                 let range = i.session.preferences().decoder.range;
                                 doc.range_calibration = Some(range).filter(|r| !r.is_identity());
-                                let text = serde_json::to_string_pretty(&doc)
-                                    .unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"));
+                                // Plain structs of numbers and strings: serialising cannot
+                                // fail (and its error text would cost the page a kilobyte).
+                                let text = serde_json::to_string_pretty(&doc).unwrap_or_default();
                                 offer_text(
                                     &format!("{}.json", file_name(source, "clusters")),
                                     &text,

@@ -1,7 +1,8 @@
 //! Large files read off the page's thread, with progress and Cancel.
 //!
 //! A 100 MB log takes seconds to decode; on the page's thread that would freeze it. Instead a
-//! module Web Worker (`www/worker.js`) loads this same wasm and runs [`read_in_worker`]: it
+//! module Web Worker (`www/worker.js`) loads this crate built with feature `worker` (its own
+//! module, `www/pkg/worker/`: the page at load leaves the reader out) and runs `read_in_worker`: it
 //! reads the file a slice at a time with the core's [`Loader`], and posts each slice's records
 //! back as a compact [`Batch`] (a transferred buffer, no copying of millions of JS objects),
 //! with the sweeps that slice finished already clustered ([`ClusterAhead`], the same core
@@ -16,6 +17,7 @@ use std::rc::Rc;
 
 use js_sys::Uint8Array;
 use wasm_bindgen::closure::Closure;
+#[cfg(feature = "worker")]
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 use web_sys::{HtmlButtonElement, HtmlElement, MessageEvent, Worker, WorkerOptions, WorkerType};
@@ -24,16 +26,21 @@ use super::dom;
 use super::error::ShellError;
 use super::js;
 use super::Inner;
+#[cfg(feature = "worker")]
 use sonarmap_core::ahead::ClusterAhead;
+#[cfg(feature = "worker")]
 use sonarmap_core::batch::Batch;
+#[cfg(feature = "worker")]
 use sonarmap_core::cluster::Params;
 use sonarmap_core::decode::DecoderConfig;
+#[cfg(feature = "worker")]
 use sonarmap_core::loader::Loader;
 use sonarmap_state::session::Session;
 
 /// Files at least this large are read by the worker; smaller ones at once on the page.
 pub const LARGE_FILE_BYTES: f64 = 4.0 * 1024.0 * 1024.0;
 /// The slice the worker reads and decodes at a time.
+#[cfg(feature = "worker")]
 const SLICE_BYTES: f64 = 256.0 * 1024.0;
 
 type Shared = Rc<RefCell<Inner>>;
@@ -202,6 +209,7 @@ pub fn bind_cancel(inner: &Shared, root: &web_sys::Element, said: Done) -> Resul
 /// `config` (`key=value` words), clusters each finished sweep with `params` (the
 /// [`Params::to_words`] of the page's), and hands each batch's bytes and its clustered sweeps'
 /// bytes to `post`, awaiting what it returns (the worker's wait for the page to keep up).
+#[cfg(feature = "worker")]
 #[wasm_bindgen(js_name = readInWorker)]
 pub async fn read_in_worker(
     file: web_sys::Blob,
@@ -224,12 +232,14 @@ pub async fn read_in_worker(
 
 /// A file read a slice at a time, the next slice read while this one is worked on: reading is
 /// the browser's work, off this thread, and waiting for it each time left the decoder idle.
+#[cfg(feature = "worker")]
 pub(crate) struct Slices {
     file: web_sys::Blob,
     at: f64,
     next: Option<js_sys::Promise>,
 }
 
+#[cfg(feature = "worker")]
 impl Slices {
     /// Starts reading `file`'s first slice.
     pub(crate) fn new(file: web_sys::Blob) -> Result<Slices, JsError> {
@@ -261,6 +271,7 @@ impl Slices {
 }
 
 /// Posts `batch` and the sweeps it finished, clustered (all of them when `last`).
+#[cfg(feature = "worker")]
 async fn send(post: &js_sys::Function, batch: Batch, ahead: &mut ClusterAhead, last: bool) -> Result<(), JsError> {
     let encoded = batch.encode();
     ahead.absorb_encoded(&encoded).map_err(|e| JsError::new(&e.to_string()))?;
