@@ -154,7 +154,6 @@ impl Iterator for Iter<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use proptest::prelude::*;
 
     fn round_trip(values: &[f32]) -> Bearings {
         let b: Bearings = values.iter().copied().collect();
@@ -187,11 +186,16 @@ mod tests {
         assert_eq!(round_trip(&values).bytes(), values.len() * 4);
     }
 
-    proptest! {
-        #[test]
-        fn any_sequence_round_trips(values in proptest::collection::vec(
-            prop_oneof![any::<f32>(), (0u16..3600).prop_map(|t| f32::from(t) / 10.0), Just(90.0f32)], 0..300)) {
-            round_trip(&values);
+    #[cfg(not(target_arch = "wasm32"))]
+    mod properties {
+        use proptest::prelude::*;
+
+        proptest! {
+            #[test]
+            fn any_sequence_round_trips(values in proptest::collection::vec(
+                prop_oneof![any::<f32>(), (0u16..3600).prop_map(|t| f32::from(t) / 10.0), Just(90.0f32)], 0..300)) {
+                super::round_trip(&values);
+            }
         }
     }
 }

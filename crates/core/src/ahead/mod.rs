@@ -113,7 +113,6 @@ impl ClusterAhead {
 mod tests {
     use super::*;
     use crate::loader::Loader;
-    use proptest::prelude::*;
 
     /// A log with uneven sweeps, no-echo readings, a sweep-end marker and poses mid-file.
     fn text(sweeps: usize) -> String {
@@ -243,20 +242,26 @@ mod tests {
         assert!(sweeps.is_empty());
     }
 
-    proptest! {
-        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
-        #[test]
-        fn any_slicing_gives_the_whole_logs_clusters(mut cuts in proptest::collection::vec(0usize..30_000, 0..8),
-                                                      linkage in any::<bool>()) {
-            cuts.sort_unstable();
-            let t = text(14);
-            let mut params = Params::default().with_threshold(8.0).expect("valid");
-            if linkage {
-                params = params.with_method(crate::cluster::Method::Linkage);
+    #[cfg(not(target_arch = "wasm32"))]
+    mod properties {
+        use super::*;
+        use proptest::prelude::*;
+
+        proptest! {
+            #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+            #[test]
+            fn any_slicing_gives_the_whole_logs_clusters(mut cuts in proptest::collection::vec(0usize..30_000, 0..8),
+                                                          linkage in any::<bool>()) {
+                cuts.sort_unstable();
+                let t = text(14);
+                let mut params = Params::default().with_threshold(8.0).expect("valid");
+                if linkage {
+                    params = params.with_method(crate::cluster::Method::Linkage);
+                }
+                let (sweeps, whole) = both(t.as_bytes(), &cuts, params);
+                let want: Vec<_> = whole.groups().iter().enumerate().map(|(k, g)| (k as u32, g.clusters.clone())).collect();
+                prop_assert_eq!(sweeps, want);
             }
-            let (sweeps, whole) = both(t.as_bytes(), &cuts, params);
-            let want: Vec<_> = whole.groups().iter().enumerate().map(|(k, g)| (k as u32, g.clusters.clone())).collect();
-            prop_assert_eq!(sweeps, want);
         }
     }
 }
