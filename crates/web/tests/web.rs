@@ -149,7 +149,10 @@ fn mount_binds_controls_table_and_status() {
     let slider = input(&root, "threshold");
     slider.set_value("1");
     fire(&slider, "input");
-    assert!(rows(&root) > start);
+    // The table follows at once (the classroom start's minimum weight of 3 hides most of the
+    // smaller clusters a 1 cm threshold makes, so the count changes either way).
+    assert_ne!(rows(&root), start);
+    assert_eq!(rows(&root), cluster_count(&app));
     assert_eq!(input(&root, "threshold-number").value(), "1");
 
     let number = input(&root, "min-weight-number");
