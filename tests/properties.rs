@@ -257,6 +257,15 @@ proptest! {
     }
 }
 
+/// Found by the property above: a reading at the maximum range in metres, calibrated upwards
+/// (scale 1.015, offset 0.5 cm), lies beyond the maximum, which applies to what the rig printed.
+#[test]
+fn a_calibrated_reading_at_the_maximum_range_passes_the_decode_check() {
+    let mut data = vec![47, 174, 0];
+    data.extend_from_slice(b"(0, 4)\n");
+    assert_eq!(sonarmap_fuzzing::check_decode(&data), Ok(()));
+}
+
 /// Recordings written by the page, with restarts, replay identically through the loaders'
 /// fuzz check (whole = in slices, written = read back, session files reopen).
 #[test]

@@ -72,12 +72,9 @@ pub fn run(a: &CalibrateArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
             "rms_cm": c.rms_cm,
             "pairs": pairs,
         });
-        match serde_json::to_string_pretty(&doc) {
-            Ok(s) => s + "\n",
-            Err(e) => {
-                let _ = writeln!(err, "sonarmap: could not format JSON: {e}");
-                return 1;
-            }
+        match super::pretty_json(&doc, err) {
+            Ok(s) => s,
+            Err(code) => return code,
         }
     } else {
         let mut s = format!("--range-scale {scale} --range-offset {offset}\n");

@@ -220,6 +220,15 @@ fn write_all(out: &mut dyn Write, text: &str) -> u8 {
     }
 }
 
+/// `doc` as pretty-printed JSON ending in a newline; when it cannot be written, the message goes
+/// to `err` and the exit code is returned.
+fn pretty_json(doc: &impl serde::Serialize, err: &mut dyn Write) -> Result<String, u8> {
+    serde_json::to_string_pretty(doc).map(|s| s + "\n").map_err(|e| {
+        let _ = writeln!(err, "sonarmap: could not format JSON: {e}");
+        1
+    })
+}
+
 fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
     let (name, log, analysis) = match prepare(a, err) {
         Ok(parts) => parts,
@@ -232,12 +241,9 @@ fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
     let text = if a.json {
         let mut doc = export::clusters_json(&analysis, &log, &name);
         doc.range_calibration = Some(a.decoder.range).filter(|r| !r.is_identity());
-        match serde_json::to_string_pretty(&doc) {
-            Ok(s) => s + "\n",
-            Err(e) => {
-                let _ = writeln!(err, "sonarmap: could not format JSON: {e}");
-                return 1;
-            }
+        match pretty_json(&doc, err) {
+            Ok(s) => s,
+            Err(code) => return code,
         }
     } else {
         export::clusters_csv(&analysis)

@@ -152,7 +152,8 @@ pub fn measure(g: &Group, c: &Cluster, seen: Seen<'_>, ranges: &mut Vec<f64>) ->
         let p = g.particles[i as usize].pos();
         length(p.x - o.x, p.y - o.y)
     }));
-    let d = Point::new(c.arc.x - o.x, c.arc.y - o.y);
+    let arc = c.arc(&g.particles, seen);
+    let d = Point::new(arc.x - o.x, arc.y - o.y);
     Some((d.bearing_deg(), middle_mean(ranges)))
 }
 

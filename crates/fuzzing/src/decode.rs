@@ -173,11 +173,10 @@ fn records_agree_with_stats(
             Record::Reading(x) => {
                 ensure!(T, (-360.0..=360.0).contains(&x.angle_deg), "reading at angle {}", x.angle_deg);
                 if let Some(cm) = x.range_cm() {
-                    ensure!(
-                        T,
-                        cm.is_finite() && cm >= 0.0 && cm <= config.no_echo.max_range_cm,
-                        "reading with range {cm} cm"
-                    );
+                    // The maximum applies to the range the rig printed, before the range
+                    // calibration (a monotone map, so the calibrated maximum bounds the rest).
+                    let max = config.range.apply(config.no_echo.max_range_cm).unwrap_or(0.0);
+                    ensure!(T, cm.is_finite() && cm >= 0.0 && cm <= max, "reading with range {cm} cm");
                 }
                 x.line
             }

@@ -30,7 +30,8 @@ pub fn place(particles: &[Particle], labels: &[u32], clusters: &mut [Cluster], s
     let sizes: Vec<usize> = clusters.iter().map(|c| c.weight).collect();
     let all = Labelled { particles, labels, sizes: &sizes };
     for (label, c) in clusters.iter_mut().enumerate() {
-        let p = beam_estimate(all, &c.members, label as u32, seen, beam_width_deg, c.arc);
+        let arc = c.arc(particles, seen);
+        let p = beam_estimate(all, &c.members, label as u32, seen, beam_width_deg, arc);
         c.centroid = p;
         c.range_cm = p.range();
         c.bearing_deg = p.bearing_deg();
@@ -147,13 +148,13 @@ mod tests {
         let c = cluster(&ps, &p);
         assert_eq!(c.len(), 3);
         // 89–97°: the arc's middle is 93°, the beam's 97 − 7.5 = 89.5°.
-        assert!((c[1].arc.bearing_deg() - 93.0).abs() < 0.01, "{:?}", c[1].arc);
+        assert!((c[1].arc.unwrap().bearing_deg() - 93.0).abs() < 0.01, "{:?}", c[1].arc);
         // Within 1e-5: particles keep their positions as `f32`s.
         assert!((c[1].centroid.bearing_deg() - 89.5).abs() < 1e-5, "{:?}", c[1].centroid);
         assert!((c[1].centroid.range() - 120.0).abs() < 1e-5);
         // The nearer object is unhidden: beam = arc there; the far wall's end at 98° borders a
         // nearer cluster too, but its own far end is the sweep's end: free.
-        assert_eq!(c[0].centroid, c[0].arc);
+        assert_eq!(Some(c[0].centroid), c[0].arc);
     }
 
     #[test]
@@ -171,6 +172,6 @@ mod tests {
         let p = Params::new(10.0, 1, Method::Sweep).expect("valid").with_estimator(Estimator::Beam);
         let c = cluster(&ps, &p);
         let far = c.iter().find(|c| (c.range_cm - 120.0).abs() < 1.0).expect("the arc");
-        assert_eq!(far.centroid, far.arc);
+        assert_eq!(Some(far.centroid), far.arc);
     }
 }

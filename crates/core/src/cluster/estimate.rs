@@ -32,13 +32,16 @@ pub struct Cluster {
     /// 1-based id, in order of the cluster's first particle in reading order; stable whatever the
     /// minimum weight, so hiding clusters never renumbers the others.
     pub id: u32,
-    /// The object's estimated position (cm): [`Self::mean`] or [`Self::arc`], as chosen.
+    /// The object's estimated position (cm): [`Self::mean`], the arc estimate or the beam
+    /// estimate, as chosen.
     pub centroid: Point,
     /// Mean of the members' Cartesian positions (cm): the paper's estimate.
     pub mean: Point,
     /// On the echo arc: the members' median range at their middle bearing (cm); see
-    /// [`arc_estimate`].
-    pub arc: Point,
+    /// [`arc_estimate`]. Worked out while clustering only when the arc or beam estimate is
+    /// chosen (`None` with the mean: a median per cluster is a sixth of a large log's run);
+    /// [`Cluster::arc`] gives it either way.
+    pub arc: Option<Point>,
     /// Range of the centroid from the sensor (cm).
     pub range_cm: f64,
     /// Bearing of the centroid (degrees, `[0, 360)`).
@@ -56,6 +59,14 @@ pub struct Cluster {
     /// Indices of the members in the particle slice that was clustered, ascending.
     #[serde(skip)]
     pub members: Vec<u32>,
+}
+
+impl Cluster {
+    /// The arc estimate: the one worked out while clustering, or else worked out now from the
+    /// members (`particles` and `seen` are what the cluster was made from), to the same bits.
+    pub fn arc(&self, particles: &[Particle], seen: Seen<'_>) -> Point {
+        self.arc.unwrap_or_else(|| arc_estimate(particles, &self.members, seen).unwrap_or(self.mean))
+    }
 }
 
 /// Builds one [`Cluster`] per label. `labels[i]` is particle `i`'s cluster, numbered from 0 in
@@ -83,8 +94,9 @@ pub fn estimate(
     for a in &mut acc {
         a.members.reserve_exact(a.size);
     }
+    let arcs = estimator != Estimator::Mean;
     for (i, (&l, p)) in labels.iter().zip(particles).enumerate() {
-        acc[l as usize].add(i as u32, p, seen);
+        acc[l as usize].add(i as u32, p, seen, arcs);
     }
     let means: Vec<Point> = acc.iter().map(|a| Point::new(a.sum.0 / a.size as f64, a.sum.1 / a.size as f64)).collect();
     // The largest distance is the root of the largest squared distance (the root is monotone and
@@ -102,9 +114,9 @@ pub fn estimate(
         .enumerate()
         .map(|(label, ((a, mean), far))| {
             let Accumulator { members, arc, sweeps, vantages, .. } = a;
-            let arc = arc.finish(particles, &members, seen, &mut ranges).unwrap_or(mean);
+            let arc = arcs.then(|| arc.finish(particles, &members, seen, &mut ranges).unwrap_or(mean));
             // The beam estimate starts from the arc's (`super::beam` moves it when cut).
-            let centroid = if estimator == Estimator::Mean { mean } else { arc };
+            let centroid = arc.unwrap_or(mean);
             let sweeps = sweeps.count(|| members.iter().map(|&i| particles[i as usize].sweep as usize).collect());
             let vantage_points =
                 vantages.count(|| members.iter().map(|&i| seen.vantage(&particles[i as usize]) as usize).collect());
@@ -138,11 +150,13 @@ struct Accumulator {
 }
 
 impl Accumulator {
-    fn add(&mut self, i: u32, p: &Particle, seen: Seen<'_>) {
+    fn add(&mut self, i: u32, p: &Particle, seen: Seen<'_>, arc: bool) {
         self.members.push(i);
         self.sum = (self.sum.0 + p.pos().x, self.sum.1 + p.pos().y);
         let v = seen.vantage(p);
-        self.arc.add(p, v, seen.origin(v));
+        if arc {
+            self.arc.add(p, v, seen.origin(v));
+        }
         self.sweeps.see(p.sweep as usize);
         self.vantages.see(v as usize);
     }
@@ -314,7 +328,9 @@ mod arc_tests {
         // Within 1e-5 cm: particles keep their positions as `f32`s (see `Particle`).
         assert!((mean.centroid.y - expected).abs() < 1e-5 && expected < 95.4, "{:?}", mean.centroid);
         assert!(on_arc.centroid.distance(Point::new(0.0, 100.0)) < 1e-5, "{:?}", on_arc.centroid);
-        assert_eq!((mean.mean, mean.arc), (on_arc.mean, on_arc.arc));
+        // The mean estimate leaves the arc to be asked for, and then gives the same bits.
+        assert_eq!((mean.mean, mean.arc), (on_arc.mean, None));
+        assert_eq!(Some(mean.arc(&ps, Seen::default())), on_arc.arc);
         assert_eq!(on_arc.spread_cm, mean.spread_cm);
     }
 

@@ -11,7 +11,7 @@ use crate::cluster::{Cluster, Params};
 use crate::geometry::Point;
 
 const MAGIC: &[u8; 4] = b"SMCL";
-const VERSION: u8 = 1;
+const VERSION: u8 = 2;
 
 /// Finished sweeps' clusters, by sweep index (0-based, log-wide), and the parameters used.
 #[derive(Clone, Debug, PartialEq)]
@@ -102,8 +102,12 @@ fn put_point(out: &mut Vec<u8>, p: Point) {
 
 fn put_cluster(out: &mut Vec<u8>, c: &Cluster) {
     put_u32(out, c.id);
-    for p in [c.centroid, c.mean, c.arc] {
+    for p in [c.centroid, c.mean] {
         put_point(out, p);
+    }
+    out.push(u8::from(c.arc.is_some()));
+    if let Some(arc) = c.arc {
+        put_point(out, arc);
     }
     for v in [c.range_cm, c.bearing_deg, c.spread_cm] {
         put_f64(out, v);
@@ -148,20 +152,25 @@ impl<'a> Reader<'a> {
         Ok(f64::from_bits(u64::from_le_bytes(b)))
     }
 
+    fn flag(&mut self) -> Result<bool, WireError> {
+        match self.u8()? {
+            0 => Ok(false),
+            1 => Ok(true),
+            _ => Err(WireError { at: self.at - 1, why: "a flag that is neither 0 nor 1" }),
+        }
+    }
+
     fn point(&mut self) -> Result<Point, WireError> {
         Ok(Point::new(self.f64()?, self.f64()?))
     }
 
     fn cluster(&mut self) -> Result<Cluster, WireError> {
         let id = self.u32()?;
-        let (centroid, mean, arc) = (self.point()?, self.point()?, self.point()?);
+        let (centroid, mean) = (self.point()?, self.point()?);
+        let arc = if self.flag()? { Some(self.point()?) } else { None };
         let (range_cm, bearing_deg, spread_cm) = (self.f64()?, self.f64()?, self.f64()?);
         let (weight, sweeps, vantage_points) = (self.u32()? as usize, self.u32()? as usize, self.u32()? as usize);
-        let shown = match self.u8()? {
-            0 => false,
-            1 => true,
-            _ => return Err(WireError { at: self.at - 1, why: "a flag that is neither 0 nor 1" }),
-        };
+        let shown = self.flag()?;
         let n = self.u32()? as usize;
         let raw = self.take(n.checked_mul(4).ok_or(WireError { at: self.at, why: "too many members" })?)?;
         let members = raw.chunks_exact(4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();

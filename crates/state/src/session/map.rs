@@ -160,7 +160,8 @@ impl Session {
         let report = |f: &dyn Fn(&Cluster) -> Point| {
             sonarmap_core::truth::compare(truth, &shown.iter().map(|c| f(c)).collect::<Vec<_>>())
         };
-        Some([report(&|c| c.centroid), report(&|c| c.mean), report(&|c| c.arc)])
+        let seen = self.analysis.seen();
+        Some([report(&|c| c.centroid), report(&|c| c.mean), report(&|c| c.arc(&g.particles, seen))])
     }
 
     /// Draws the two maps of a comparison at the same scale and centre, and says what each is:
