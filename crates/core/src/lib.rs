@@ -62,6 +62,7 @@ pub mod numfmt;
 pub mod pose;
 pub mod reading;
 pub mod recording;
+pub mod register;
 pub mod store;
 pub mod sweep;
 pub mod truth;
