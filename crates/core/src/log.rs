@@ -54,6 +54,9 @@ pub struct Log {
     pub tags: Vec<(std::ops::Range<usize>, String)>,
     /// Pose records: the reading count at which each took effect, and the pose.
     pub poses: Vec<(usize, crate::pose::Pose)>,
+    /// Reading counts at which a `#stop` record said the rig was moved (see
+    /// [`crate::pose::is_stop_mark`]).
+    pub stops: Vec<usize>,
     /// Counts of the streams before the last restart (see [`Self::restart`]).
     stats_before: DecodeStats,
 }
@@ -214,6 +217,9 @@ impl Log {
                 }
                 Record::Pose { pose, .. } => self.poses.push((self.readings.len(), pose)),
                 Record::Meta(m) => {
+                    if m.kind == crate::decode::MetaKind::Comment && crate::pose::is_stop_mark(&m.text) {
+                        self.stops.push(self.readings.len());
+                    }
                     if self.metas.len() < KEPT_METAS {
                         self.metas.push(m);
                     }

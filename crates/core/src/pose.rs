@@ -45,6 +45,13 @@ impl Pose {
     }
 }
 
+/// True for the text of a `#stop` record (`#stop`, or `#stop,` and a note): the rig was moved
+/// and the sweeps that follow are a new stop, its pose unknown (see `crate::register`).
+pub fn is_stop_mark(comment: &str) -> bool {
+    let head = comment.split(',').next().unwrap_or("");
+    head.trim() == "stop"
+}
+
 /// A pose set by hand for sweeps `first..=last` (1-based, as shown).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PoseSpan {
@@ -75,6 +82,12 @@ impl PoseSpan {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn stop_records_are_recognised() {
+        assert!(is_stop_mark("stop") && is_stop_mark("stop,by the door") && is_stop_mark(" stop "));
+        assert!(!is_stop_mark("stopped") && !is_stop_mark("a stop") && !is_stop_mark(""));
+    }
 
     #[test]
     fn transforms_points_into_the_world() {

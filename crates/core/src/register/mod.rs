@@ -16,8 +16,10 @@
 
 pub mod fit;
 pub mod search;
+pub mod stops;
 
 pub use search::{register, Fit, Landmark, Outcome, Settings, MIN_LANDMARKS};
+pub use stops::{estimate_poses, Stop, StopEstimate, StopOutcome};
 
 #[cfg(test)]
 mod tests {
