@@ -47,7 +47,7 @@ EXIT STATUS:
 
 /// Runs `calibrate`: the fit on standard output, or the reason on standard error.
 pub fn run(a: &CalibrateArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
-    let (_, _, analysis) = match super::prepare(&a.analyze, err) {
+    let super::Prepared { analysis, .. } = match super::prepare(&a.analyze, err) {
         Ok(parts) => parts,
         Err(code) => return code,
     };

@@ -7,6 +7,7 @@
 
 mod args;
 mod calibrate;
+mod stops;
 
 use std::ffi::OsString;
 use std::io::{Read, Write};
@@ -19,6 +20,7 @@ use sonarmap_core::export;
 use sonarmap_core::log::Log;
 use sonarmap_core::pose::PoseSpan;
 use sonarmap_core::recording::Recording;
+use sonarmap_core::register::StopEstimate;
 
 const HELP: &str = "\
 sonarmap — turn a rotating sonar's readings into a map of objects
@@ -134,6 +136,16 @@ OPTIONS:
                             Wins over `#pose,X,Y,H` records in the log. Sweeps are moved into one
                             world frame; JSON reports how many sweeps and vantage points saw each
                             cluster.
+        --estimate-poses    Find where the rig stood at each stop from the sweeps themselves: each
+                            stop's objects (its landmarks) are laid onto the map of the stops
+                            before (pairs of landmarks matched by their distance, a weighted
+                            least-squares fit, a check); the first stop is the world frame (the
+                            log's first #pose, or the origin). A stop with fewer than 3 landmarks
+                            to rest on, or that fits two ways (a symmetric room), is reported on
+                            standard error and keeps the log's pose. --pose wins. JSON lists each
+                            stop in vantage_points with its pose, residual and landmarks.
+        --stops A-B,C-D     The stops for --estimate-poses, as sweep ranges (default: the log's
+                            #stop records, each starting a stop at the next sweep).
         --min-neighbours N  Linkage's density rule (DBSCAN-style): a particle with fewer than N
                             particles (itself included) within the threshold only joins a cluster
                             as its border; it cannot chain two clusters. 1 (default) = plain
@@ -230,7 +242,7 @@ fn pretty_json(doc: &impl serde::Serialize, err: &mut dyn Write) -> Result<Strin
 }
 
 fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
-    let (name, log, analysis) = match prepare(a, err) {
+    let Prepared { name, log, analysis, stops } = match prepare(a, err) {
         Ok(parts) => parts,
         Err(code) => return code,
     };
@@ -241,7 +253,12 @@ fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
     let text = if a.json {
         let mut doc = export::clusters_json(&analysis, &log, &name);
         doc.range_calibration = Some(a.decoder.range).filter(|r| !r.is_identity());
-        match pretty_json(&doc, err) {
+        let written = match stops {
+            // Each stop's estimate in place of the distinct poses.
+            Some(stops) => pretty_json(&doc.with_vantage_points(stops::to_json(&stops)), err),
+            None => pretty_json(&doc, err),
+        };
+        match written {
             Ok(s) => s,
             Err(code) => return code,
         }
@@ -251,9 +268,17 @@ fn analyze(a: &AnalyzeArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
     write_all(out, &text)
 }
 
+/// A file read, decoded and clustered, with its stops' estimates when they were asked for.
+struct Prepared {
+    name: String,
+    log: Log,
+    analysis: Analysis,
+    stops: Option<Vec<StopEstimate>>,
+}
+
 /// Reads, decodes and clusters `a`'s file, reporting bad lines; on failure the message is
 /// written to `err` and the exit code returned.
-fn prepare(a: &AnalyzeArgs, err: &mut dyn Write) -> Result<(String, Log, Analysis), u8> {
+fn prepare(a: &AnalyzeArgs, err: &mut dyn Write) -> Result<Prepared, u8> {
     let name = a.file.display().to_string();
     let input = match read_input(a) {
         Ok(input) => input,
@@ -272,7 +297,6 @@ fn prepare(a: &AnalyzeArgs, err: &mut dyn Write) -> Result<(String, Log, Analysi
             }
         },
     };
-    poses.extend(a.poses.iter().copied());
     report_bad_lines(&log, &name, err);
     if log.is_empty() {
         let _ = writeln!(
@@ -282,6 +306,23 @@ fn prepare(a: &AnalyzeArgs, err: &mut dyn Write) -> Result<(String, Log, Analysi
         );
         return Err(1);
     }
+    let stops = if a.estimate_poses {
+        let estimates = match stops::estimate(a, &log) {
+            Ok(e) => e,
+            Err((code, message)) => {
+                let _ = writeln!(err, "sonarmap: {message}");
+                return Err(code);
+            }
+        };
+        stops::report(&estimates, err);
+        // The estimates win over the log's pose records; a pose set by hand (a session file's,
+        // then --pose) wins over them: later spans win.
+        poses.splice(0..0, sonarmap_core::register::stops::spans(&estimates));
+        Some(estimates)
+    } else {
+        None
+    };
+    poses.extend(a.poses.iter().copied());
     let scope = match (a.all, a.sweeps) {
         (_, Some((first, last))) => Scope::Range { first, last },
         (true, None) => Scope::All,
@@ -302,7 +343,7 @@ fn prepare(a: &AnalyzeArgs, err: &mut dyn Write) -> Result<(String, Log, Analysi
             return Err(2);
         }
     };
-    Ok((name, log, analysis))
+    Ok(Prepared { name, log, analysis, stops })
 }
 
 /// The scene a `--scene` names: a preset, else a file. Errors carry their exit code.

@@ -129,8 +129,11 @@ pub fn clusters_json<'a>(analysis: &'a Analysis, log: &'a Log, source: &'a str) 
 /// The JSON export's document, made by [`clusters_json`]. A plain struct, not a JSON value
 /// built at run time: its fields keep their order without an ordered map, and the page's module
 /// carries no JSON value type.
+///
+/// `V` is what `vantage_points` holds: the distinct poses (`&[Pose]`), or, when the poses were
+/// estimated from the sweeps, each stop's estimate ([`ClustersJson::with_vantage_points`]).
 #[derive(Debug, serde::Serialize)]
-pub struct ClustersJson<'a> {
+pub struct ClustersJson<'a, V = &'a [crate::pose::Pose]> {
     /// The tool and its version.
     pub generator: &'static str,
     /// The source's name.
@@ -142,7 +145,7 @@ pub struct ClustersJson<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub range_calibration: Option<crate::decode::RangeCalibration>,
     /// Where each vantage point stood.
-    pub vantage_points: &'a [crate::pose::Pose],
+    pub vantage_points: V,
     /// What the source held.
     pub input: JsonInput<'a>,
     /// Clusters found, shown or not.
@@ -153,6 +156,24 @@ pub struct ClustersJson<'a> {
     pub clusters: Vec<ClusterRow>,
     /// The source's bad lines, with their bytes escaped.
     pub bad_lines: Vec<JsonBadLine>,
+}
+
+impl<'a, V> ClustersJson<'a, V> {
+    /// The same document with other `vantage_points`.
+    pub fn with_vantage_points<W>(self, vantage_points: W) -> ClustersJson<'a, W> {
+        ClustersJson {
+            generator: self.generator,
+            source: self.source,
+            parameters: self.parameters,
+            range_calibration: self.range_calibration,
+            vantage_points,
+            input: self.input,
+            clusters_total: self.clusters_total,
+            clusters_shown: self.clusters_shown,
+            clusters: self.clusters,
+            bad_lines: self.bad_lines,
+        }
+    }
 }
 
 /// The `parameters` of [`ClustersJson`].

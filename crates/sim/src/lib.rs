@@ -37,6 +37,7 @@ pub mod rng;
 pub mod scene;
 pub mod sonar;
 pub mod sonar_config;
+pub mod tours;
 
 // The wasm32 tests (`cargo test --target wasm32-unknown-unknown --lib`) run in a headless
 // browser, where the page runs: the bit-for-bit tests compare its results with the native ones.
@@ -47,10 +48,11 @@ pub use edit::NewObject;
 pub use presets::PRESETS;
 pub use rig::{log_bytes, SimError, Simulator, Step, DIALECTS};
 pub use rng::Rng;
-pub use scene::{Object, Scene, SceneError, Truth, TruthKind};
+pub use scene::{Announce, Object, Scene, SceneError, Truth, TruthKind};
 pub use sonar::Shapes;
 pub use sonar_config::{SonarConfig, SonarError};
 use sonarmap_core::decode::Dialect;
+pub use tours::TOURS;
 
 /// True when the simulator can write `dialect`.
 pub fn writes(dialect: Dialect) -> bool {

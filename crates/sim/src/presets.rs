@@ -67,7 +67,8 @@ impl Scene {
                 round("table leg", [-100.0, 20.0], 2.5),
             ],
             "corridor" => return Some(corridor()),
-            _ => return None,
+            // The scenes of a rig carried from stop to stop unannounced.
+            other => return crate::tours::tour(other),
         };
         Some(Scene::new(name.trim(), objects))
     }

@@ -8,7 +8,7 @@
 use std::fmt;
 
 use super::rng::Rng;
-use super::scene::{Scene, SceneError};
+use super::scene::{Announce, Scene, SceneError};
 use super::sonar::Shapes;
 use sonarmap_core::decode::Dialect;
 use sonarmap_core::pose::Pose;
@@ -193,7 +193,8 @@ impl Simulator {
 
     /// The next `steps` readings as the bytes a rig speaking `dialect` would send. Our
     /// firmware's dialect also carries the hello line (first), `#pose` lines (before a sweep
-    /// from a new pose) and `#sweep,N` marks; the hobby dialects carry only readings, with no
+    /// from a new pose; `#stop` lines instead after the first, or nothing, as the scene's
+    /// [`crate::Announce`] says) and `#sweep,N` marks; the hobby dialects carry only readings, with no
     /// echo as 0 and whole centimetres where their sketches print integers.
     pub fn bytes_for(&mut self, dialect: Dialect, steps: usize) -> Result<Vec<u8>, SimError> {
         if !DIALECTS.contains(&dialect) {
@@ -209,7 +210,15 @@ impl Simulator {
         for _ in 0..steps {
             if ours && !self.scene.poses.is_empty() && self.pose_sent != Some(self.pose()) {
                 let p = self.pose();
-                out.push_str(&format!("#pose,{},{},{}\n", p.x, p.y, p.heading_deg));
+                // With stops, the first pose is still given: it sets the world frame the
+                // estimated poses are found in.
+                match self.scene.announce {
+                    Announce::Stops if self.pose_sent.is_some() => out.push_str("#stop\n"),
+                    Announce::Poses | Announce::Stops => {
+                        out.push_str(&format!("#pose,{},{},{}\n", p.x, p.y, p.heading_deg))
+                    }
+                    Announce::Nothing => {}
+                }
                 self.pose_sent = Some(p);
             }
             let s = self.next();

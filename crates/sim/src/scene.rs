@@ -14,7 +14,9 @@
 //!   "sonar": { "noise_cm": 0.5 } }
 //! ```
 //!
-//! `poses` (optional) is the rig's path, one pose per sweep; `sonar` (optional) overrides
+//! `poses` (optional) is the rig's path, one pose per sweep; `announce` (optional: `"poses"`,
+//! the default, `"stops"` or `"nothing"`) is what the rig prints when it is moved along it (see
+//! [`Announce`]); `sonar` (optional) overrides
 //! [`SonarConfig`] fields. [`Scene::from_json`] refuses what no room holds (see [`LIMIT_CM`]).
 
 use std::fmt;
@@ -273,8 +275,43 @@ pub struct Scene {
     /// the rig stays at the origin facing +y.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub poses: Vec<Pose>,
+    /// What the rig says when it is moved along its path (our firmware's dialect only).
+    #[serde(skip_serializing_if = "Announce::is_default")]
+    pub announce: Announce,
     /// The sensor model.
     pub sonar: SonarConfig,
+}
+
+/// What a rig carried to a new pose prints before its next sweep: the pose (a robot that knows
+/// where it is), only that it moved (`#stop`: carried by hand, its pose to be estimated from
+/// the sweeps), or nothing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Announce {
+    /// `#pose,x,y,heading`.
+    #[default]
+    Poses,
+    /// `#stop`.
+    Stops,
+    /// Nothing.
+    Nothing,
+}
+
+impl Announce {
+    fn is_default(&self) -> bool {
+        *self == Announce::Poses
+    }
+
+    /// The names, as JSON writes them.
+    const NAMES: [&'static str; 3] = ["poses", "stops", "nothing"];
+
+    fn from_json_value(v: &Value<'_>) -> Result<Announce, JsonError> {
+        let name = v.str()?;
+        let at = Self::NAMES.iter().position(|n| *n == name).ok_or_else(|| {
+            JsonError::new(v.at, format!("unknown variant `{name}`, expected {}", json::one_of(&Self::NAMES)))
+        })?;
+        Ok([Announce::Poses, Announce::Stops, Announce::Nothing][at])
+    }
 }
 
 /// One pose of a path: `{"x", "y", "heading_deg"}` (other keys ignored, as serde's derive
@@ -293,7 +330,8 @@ fn pose(v: &Value<'_>) -> Result<Pose, JsonError> {
 impl Scene {
     /// Reads a scene's keys in any order from parsed JSON; only `objects` is required.
     fn from_json_value(v: &Value<'_>) -> Result<Scene, JsonError> {
-        let [name, objects, poses, sonar] = v.fields(&["name", "objects", "poses", "sonar"], "struct Scene", true)?;
+        let [name, objects, poses, announce, sonar] =
+            v.fields(&["name", "objects", "poses", "announce", "sonar"], "struct Scene", true)?;
         let mut scene = Scene::new("", Vec::new());
         if let Some(name) = name {
             scene.name = name.str()?.to_string();
@@ -306,6 +344,9 @@ impl Scene {
         if let Some(poses) = poses {
             scene.poses = poses.array()?.iter().map(pose).collect::<Result<_, _>>()?;
         }
+        if let Some(announce) = announce {
+            scene.announce = Announce::from_json_value(announce)?;
+        }
         if let Some(sonar) = sonar {
             scene.sonar = SonarConfig::from_json_value(sonar)?;
         }
@@ -316,7 +357,13 @@ impl Scene {
 impl Scene {
     /// A scene with these objects, the rig at the origin and the default sensor.
     pub fn new(name: &str, objects: Vec<Object>) -> Self {
-        Scene { name: name.to_string(), objects, poses: Vec::new(), sonar: SonarConfig::default() }
+        Scene {
+            name: name.to_string(),
+            objects,
+            poses: Vec::new(),
+            announce: Announce::Poses,
+            sonar: SonarConfig::default(),
+        }
     }
 
     /// Reads and checks a scene from JSON (see the module docs).

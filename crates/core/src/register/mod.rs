@@ -17,9 +17,11 @@
 pub mod fit;
 pub mod search;
 pub mod stops;
+pub mod view;
 
 pub use search::{register, Fit, Landmark, Outcome, Settings, MIN_LANDMARKS};
 pub use stops::{estimate_poses, Stop, StopEstimate, StopOutcome};
+pub use view::View;
 
 #[cfg(test)]
 mod tests {
@@ -83,7 +85,7 @@ mod tests {
     fn recovers_a_stop_from_exact_landmarks() {
         let map = room();
         let truth = Pose { x: 55.0, y: -30.0, heading_deg: 63.0 };
-        let fit = placed(register(&seen_from(&truth, &map), &map, &Settings::default()));
+        let fit = placed(register(&seen_from(&truth, &map), &map, &[], &Settings::default()));
         assert!((fit.pose.x - truth.x).abs() < 1e-6 && (fit.pose.y - truth.y).abs() < 1e-6, "{:?}", fit.pose);
         assert!(heading_error(fit.pose.heading_deg, truth.heading_deg) < 1e-6);
         assert_eq!(fit.matches, (0..map.len()).map(|i| (i, i)).collect::<Vec<_>>());
@@ -99,7 +101,7 @@ mod tests {
             for l in &mut stop {
                 l.pos = Point::new(l.pos.x + 2.0 * g.normal(), l.pos.y + 2.0 * g.normal());
             }
-            let fit = placed(register(&stop, &map, &Settings::default()));
+            let fit = placed(register(&stop, &map, &[], &Settings::default()));
             let off = Point::new(fit.pose.x, fit.pose.y).distance(Point::new(truth.x, truth.y));
             assert!(off < 5.0, "trial {trial}: {off} cm off ({:?} against {truth:?})", fit.pose);
             assert!(heading_error(fit.pose.heading_deg, truth.heading_deg) < 2.0, "trial {trial}");
@@ -114,7 +116,7 @@ mod tests {
         let mut stop = seen_from(&truth, &map[2..8]);
         stop.push(lm(0.0, 75.0));
         stop.push(lm(-60.0, 5.0));
-        let fit = placed(register(&stop, &map, &Settings::default()));
+        let fit = placed(register(&stop, &map, &[], &Settings::default()));
         assert!(Point::new(fit.pose.x, fit.pose.y).distance(Point::new(truth.x, truth.y)) < 1e-6, "{:?}", fit.pose);
         assert_eq!(fit.matches.len(), 6);
         assert!(fit.matches.iter().all(|&(i, k)| k == i + 2), "{:?}", fit.matches);
@@ -125,7 +127,7 @@ mod tests {
         // Four cans at the corners of a 160 × 100 cm rectangle: turned half round, it fits as well.
         let map = vec![lm(-80.0, 50.0), lm(80.0, 50.0), lm(80.0, 150.0), lm(-80.0, 150.0)];
         let truth = Pose { x: 0.0, y: -20.0, heading_deg: 10.0 };
-        match register(&seen_from(&truth, &map), &map, &Settings::default()) {
+        match register(&seen_from(&truth, &map), &map, &[], &Settings::default()) {
             Outcome::Ambiguous { best, rival } => {
                 assert_eq!(best.matches.len(), 4);
                 assert_eq!(rival.matches.len(), 4);
@@ -141,12 +143,12 @@ mod tests {
         let truth = Pose { x: 10.0, y: 10.0, heading_deg: 5.0 };
         for n in 0..3 {
             let stop = seen_from(&truth, &map[..n]);
-            assert_eq!(register(&stop, &map, &Settings::default()), Outcome::NotEnoughLandmarks { usable: n });
+            assert_eq!(register(&stop, &map, &[], &Settings::default()), Outcome::NotEnoughLandmarks { usable: n });
         }
         // Three landmarks, but only two of them on the map: two agree, and two are not enough.
         let mut stop = seen_from(&truth, &map[..2]);
         stop.push(lm(300.0, 300.0));
-        assert_eq!(register(&stop, &map, &Settings::default()), Outcome::NotEnoughLandmarks { usable: 2 });
+        assert_eq!(register(&stop, &map, &[], &Settings::default()), Outcome::NotEnoughLandmarks { usable: 2 });
     }
 
     #[cfg(not(target_arch = "wasm32"))]
@@ -170,7 +172,7 @@ mod tests {
                     }
                 }
                 let truth = Pose { x, y, heading_deg: heading };
-                match register(&seen_from(&truth, &map), &map, &Settings::default()) {
+                match register(&seen_from(&truth, &map), &map, &[], &Settings::default()) {
                     Outcome::Placed(fit) => {
                         prop_assert!((fit.pose.x - x).abs() < 1e-6 && (fit.pose.y - y).abs() < 1e-6, "{:?}", fit.pose);
                         prop_assert!(heading_error(fit.pose.heading_deg, heading) < 1e-6);

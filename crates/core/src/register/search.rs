@@ -7,11 +7,18 @@
 //! the gate of a map landmark (one to one), refined by the fit on those, and re-scored. This is
 //! RANSAC with every seed tried instead of random ones: the stop's heaviest landmarks seed it
 //! (the most certain objects, and a bounded number of pairs), so the result is the same on
-//! every run and in the page and the CLI. Two candidates that lay the landmarks in clearly
-//! different places yet agree as well are a symmetric layout: the search says "ambiguous" and
-//! gives both, rather than choose.
+//! every run and in the page and the CLI.
+//!
+//! The check: landmarks agree by chance too, and a sonar's landmarks include liars (a wall
+//! echoes from the foot of the perpendicular from the rig, which moves with the rig). So a
+//! placement is believed only when its agreement is more than chance would line up among all
+//! the seeds tried ([`Fit::chance`]: a Poisson count of lucky landmarks, from how close its
+//! matches are and how densely the map is filled). Two believable placements that lay the
+//! landmarks in clearly different places are a symmetric layout: the search says "ambiguous"
+//! and gives both, rather than choose.
 
 use super::fit::{fit, residual, Pair};
+use super::view::View;
 use crate::geometry::Point;
 use crate::pose::Pose;
 
@@ -35,13 +42,15 @@ pub struct Settings {
     pub min_separation_cm: f64,
     /// How many of the stop's heaviest landmarks seed candidates.
     pub seeds: usize,
+    /// The most placements expected by chance for one to be believed (see [`Fit::chance`]).
+    pub chance: f64,
 }
 
 impl Default for Settings {
     /// Tolerances for an HC-SR04's estimates: ranges good to ~1–2 cm, an object's estimate
     /// within ~3 cm from one stop, so 12 cm gates a match and 8 cm a distance.
     fn default() -> Self {
-        Settings { gate_cm: 12.0, pair_tolerance_cm: 8.0, min_separation_cm: 20.0, seeds: 10 }
+        Settings { gate_cm: 12.0, pair_tolerance_cm: 8.0, min_separation_cm: 20.0, seeds: 10, chance: 0.05 }
     }
 }
 
@@ -57,6 +66,27 @@ pub struct Fit {
     pub residual_cm: f64,
     /// The landmarks it rests on: (the stop's index, the map's index), by the stop's index.
     pub matches: Vec<(usize, usize)>,
+    /// How many of the stop's landmarks it puts where a stop on the map could have seen them.
+    pub observable: usize,
+    /// Its score: each match counts 1 − (d / gate)², d its distance (a close match nearly 1,
+    /// one at the gate 0), so a tight fit on four beats a loose one on five.
+    pub score: f64,
+    /// How many placements resting on as many landmarks as closely the search would expect to
+    /// find by chance among all it tried (see [`chance`]); a placement is believed only below
+    /// [`Settings::chance`].
+    pub chance: f64,
+}
+
+impl Fit {
+    /// How many landmarks it rests on.
+    pub fn support(&self) -> usize {
+        self.matches.len()
+    }
+
+    /// The share of the stop's landmarks the map could have shown (see [`View`]) that agree.
+    pub fn agreement(&self) -> f64 {
+        self.matches.len() as f64 / self.observable.max(1) as f64
+    }
 }
 
 /// What the search found for one stop.
@@ -64,7 +94,8 @@ pub struct Fit {
 pub enum Outcome {
     /// One placement, clearly better than any other.
     Placed(Fit),
-    /// Fewer than [`MIN_LANDMARKS`] landmarks to rest on: `usable` is the most found.
+    /// Too few landmarks to rest on: fewer than [`MIN_LANDMARKS`], or so few that chance could
+    /// line them up ([`Fit::chance`]); `usable` is the most any placement rested on.
     NotEnoughLandmarks {
         /// The most landmarks any placement rested on (or the fewer landmarks given).
         usable: usize,
@@ -79,8 +110,9 @@ pub enum Outcome {
     },
 }
 
-/// Places `stop` (landmarks in the stop's rig frame) on `map` (landmarks in the world).
-pub fn register(stop: &[Landmark], map: &[Landmark], s: &Settings) -> Outcome {
+/// Places `stop` (landmarks in the stop's rig frame) on `map` (landmarks in the world), which the
+/// stops seen through `views` built (empty: every landmark could have been seen).
+pub fn register(stop: &[Landmark], map: &[Landmark], views: &[View], s: &Settings) -> Outcome {
     let usable = stop.len().min(map.len());
     if usable < MIN_LANDMARKS {
         return Outcome::NotEnoughLandmarks { usable };
@@ -102,7 +134,7 @@ pub fn register(stop: &[Landmark], map: &[Landmark], s: &Settings) -> Outcome {
     order.truncate(s.seeds.max(2));
 
     let mut candidates: Vec<Fit> = Vec::new();
-    let mut most = 0;
+    let (mut most, mut tried) = (0, 0usize);
     for (n, &i) in order.iter().enumerate() {
         for &j in &order[n + 1..] {
             let d = stop[i].pos.distance(stop[j].pos);
@@ -119,7 +151,8 @@ pub fn register(stop: &[Landmark], map: &[Landmark], s: &Settings) -> Outcome {
                         Pair { from: stop[i].pos, to: map[k].pos, weight: 1.0 },
                         Pair { from: stop[j].pos, to: map[l].pos, weight: 1.0 },
                     ];
-                    match fit(&seed).map(|pose| refine(pose, stop, map, s)) {
+                    tried += 1;
+                    match fit(&seed).map(|pose| refine(pose, stop, map, views, s)) {
                         Some(Ok(c)) => keep(&mut candidates, c, stop, s),
                         Some(Err(agreed)) => most = most.max(agreed),
                         None => {}
@@ -128,12 +161,58 @@ pub fn register(stop: &[Landmark], map: &[Landmark], s: &Settings) -> Outcome {
             }
         }
     }
-    decide(candidates, most, stop, s)
+    // Only placements more than chance would line up among all those tried.
+    let area = spread_area(map, s.gate_cm);
+    for c in &mut candidates {
+        c.chance = tried as f64 * chance(c, stop, map, area);
+    }
+    let (believed, refused): (Vec<Fit>, Vec<Fit>) = candidates.into_iter().partition(|c| c.chance <= s.chance);
+    let most = refused.iter().map(Fit::support).fold(most, usize::max);
+    decide(believed, most, stop, s)
+}
+
+/// The area (cm²) the map's landmarks spread over: their bounding box grown by `margin` on
+/// every side.
+fn spread_area(map: &[Landmark], margin: f64) -> f64 {
+    let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for l in map {
+        (x0, y0, x1, y1) = (x0.min(l.pos.x), y0.min(l.pos.y), x1.max(l.pos.x), y1.max(l.pos.y));
+    }
+    (x1 - x0 + 2.0 * margin).max(2.0 * margin) * (y1 - y0 + 2.0 * margin).max(2.0 * margin)
+}
+
+/// The chance that one tried seed lines up `fit`'s agreement: beyond the seed's two, each of
+/// the stop's other landmarks lands within the placement's worst match distance ρ (at least
+/// 2 cm: the estimates' own scatter) of one of the map's by luck with probability
+/// m·πρ²/area, so the count of lucky ones is about Poisson with mean λ = (n − 2)·m·πρ²/area;
+/// the chance is P(X ≥ support − 2).
+fn chance(fit: &Fit, stop: &[Landmark], map: &[Landmark], area: f64) -> f64 {
+    let worst =
+        fit.matches.iter().map(|&(i, k)| fit.pose.to_world(stop[i].pos).distance(map[k].pos)).fold(2.0, f64::max);
+    let lambda = (fit.observable.saturating_sub(2) * map.len()) as f64 * std::f64::consts::PI * worst * worst / area;
+    poisson_tail(lambda, fit.support().saturating_sub(2))
+}
+
+/// P(X ≥ j) for X Poisson with mean `lambda`, summed from j up (no cancellation for small λ).
+fn poisson_tail(lambda: f64, j: usize) -> f64 {
+    if j == 0 {
+        return 1.0;
+    }
+    let mut term = libm::exp(-lambda);
+    for i in 1..=j {
+        term *= lambda / i as f64;
+    }
+    let mut sum = 0.0;
+    for i in j..j + 60 {
+        sum += term;
+        term *= lambda / (i + 1) as f64;
+    }
+    sum.min(1.0)
 }
 
 /// The candidate from `pose`: matched, fitted on its matches and matched again until the matches
 /// settle (at most four rounds); `Err` with how many agreed when fewer than [`MIN_LANDMARKS`].
-fn refine(mut pose: Pose, stop: &[Landmark], map: &[Landmark], s: &Settings) -> Result<Fit, usize> {
+fn refine(mut pose: Pose, stop: &[Landmark], map: &[Landmark], views: &[View], s: &Settings) -> Result<Fit, usize> {
     let mut matches = associate(&pose, stop, map, s.gate_cm);
     for _ in 0..4 {
         if matches.len() < MIN_LANDMARKS {
@@ -146,12 +225,31 @@ fn refine(mut pose: Pose, stop: &[Landmark], map: &[Landmark], s: &Settings) -> 
         }
         matches = next;
     }
+    // A wrong partner within the gate pulls the fit: drop matches far beyond the rest (three
+    // times their median distance, and at least 4 cm: the estimates' own scatter) and fit again.
+    let far = |pose: &Pose, &(i, k): &(usize, usize)| pose.to_world(stop[i].pos).distance(map[k].pos);
+    let mut d: Vec<f64> = matches.iter().map(|m| far(&pose, m)).collect();
+    d.sort_by(f64::total_cmp);
+    let limit = (3.0 * d.get(d.len() / 2).copied().unwrap_or(0.0)).max(TRIM_FLOOR_CM);
+    let kept: Vec<(usize, usize)> = matches.iter().copied().filter(|m| far(&pose, m) <= limit).collect();
+    if kept.len() < matches.len() && kept.len() >= MIN_LANDMARKS {
+        if let Some(p) = fit(&pairs(&kept, stop, map)) {
+            (pose, matches) = (p, kept);
+        }
+    }
     if matches.len() < MIN_LANDMARKS {
         return Err(matches.len());
     }
     let residual_cm = residual(&pose, &pairs(&matches, stop, map));
-    Ok(Fit { pose, residual_cm, matches })
+    // The truncated quadratic (MSAC): each match counts less the farther it lies.
+    let score = matches.iter().map(|m| 1.0 - (far(&pose, m) / s.gate_cm).powi(2).min(1.0)).sum();
+    let seen = |l: &Landmark| views.is_empty() || views.iter().any(|v| v.sees(pose.to_world(l.pos)));
+    let observable = stop.iter().filter(|l| seen(l)).count().max(matches.len());
+    Ok(Fit { pose, residual_cm, matches, score, observable, chance: 0.0 })
 }
+
+/// The least distance a match is trimmed at, cm.
+const TRIM_FLOOR_CM: f64 = 4.0;
 
 /// The fit's pairs for `matches`, each weighted by the lesser certainty of its two landmarks.
 fn pairs(matches: &[(usize, usize)], stop: &[Landmark], map: &[Landmark]) -> Vec<Pair> {
@@ -193,9 +291,9 @@ fn apart(a: &Pose, b: &Pose, stop: &[Landmark]) -> f64 {
     stop.iter().map(|l| a.to_world(l.pos).distance(b.to_world(l.pos))).fold(0.0, f64::max)
 }
 
-/// Better first: more landmarks, then the smaller residual.
+/// Better first: the higher score, then the smaller residual.
 fn better(a: &Fit, b: &Fit) -> bool {
-    (a.matches.len(), -a.residual_cm) > (b.matches.len(), -b.residual_cm)
+    (a.score, -a.residual_cm) > (b.score, -b.residual_cm)
 }
 
 /// Adds `c` to the distinct candidates: one that lays the landmarks where a kept one does
@@ -208,10 +306,12 @@ fn keep(candidates: &mut Vec<Fit>, c: Fit, stop: &[Landmark], s: &Settings) {
     }
 }
 
-/// The outcome from the distinct candidates: the best, unless a rival rests on as many
-/// landmarks about as closely (within the larger of twice the best's residual and a quarter of
-/// the gate) yet lays them more than a gate away. `most` is the most landmarks a refused
-/// candidate agreed on.
+/// The outcome from the distinct believable candidates: the best, unless another, with at least
+/// two thirds of its agreement ([`Fit::agreement`]: against what the map could have shown, see
+/// [`View`]), lays them more than two gates away (nearer, it is the same placement with a wrong
+/// partner or two). A rival agreeing on far less is a symmetric part of a larger layout that
+/// the best explains whole.
+/// `most` is the most landmarks a refused candidate agreed on.
 fn decide(candidates: Vec<Fit>, most: usize, stop: &[Landmark], s: &Settings) -> Outcome {
     let best = candidates.iter().fold(None, |b: Option<&Fit>, c| match b {
         Some(b) if !better(c, b) => Some(b),
@@ -220,11 +320,9 @@ fn decide(candidates: Vec<Fit>, most: usize, stop: &[Landmark], s: &Settings) ->
     let Some(best) = best.cloned() else {
         return Outcome::NotEnoughLandmarks { usable: most };
     };
-    let close = (2.0 * best.residual_cm).max(s.gate_cm / 4.0);
     let rival = candidates
         .into_iter()
-        .filter(|c| apart(&c.pose, &best.pose, stop) > s.gate_cm)
-        .filter(|c| c.matches.len() >= best.matches.len() && c.residual_cm <= close)
+        .filter(|c| apart(&c.pose, &best.pose, stop) > 2.0 * s.gate_cm && 3.0 * c.agreement() >= 2.0 * best.agreement())
         .reduce(|a, b| if better(&b, &a) { b } else { a });
     match rival {
         Some(rival) => Outcome::Ambiguous { best, rival },

@@ -11,6 +11,7 @@
 //! that cannot be placed is reported and left out of the map: its pose stays what the log says.
 
 use super::search::{register, Fit, Landmark, Outcome, Settings};
+use super::view::View;
 use crate::analysis::{Analysis, AnalysisError, Scope};
 use crate::cluster::{Method, Params};
 use crate::log::Log;
@@ -117,9 +118,66 @@ impl StopEstimate {
     }
 }
 
+/// One stop in the JSON export's `vantage_points`, when the poses were estimated.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct StopJson {
+    /// 1-based, in stop order.
+    pub stop: usize,
+    /// Its first and last sweep, 1-based.
+    pub sweeps: [usize; 2],
+    /// `world`, `placed`, `not enough landmarks` or `ambiguous`.
+    pub status: &'static str,
+    /// Its pose, when it has one.
+    pub pose: Option<Pose>,
+    /// The placement's residual, cm (the weighted RMS distance of its landmarks from the map's).
+    pub residual_cm: Option<f64>,
+    /// Its landmarks: the shown clusters of its own sweeps.
+    pub landmarks: usize,
+    /// The landmarks a placement rests on, placed in the world (cm), with their weights.
+    pub rests_on: Vec<[f64; 3]>,
+    /// For an ambiguous stop: the two placements that fit as well (neither is used).
+    pub candidates: Vec<Pose>,
+}
+
+impl StopEstimate {
+    /// The stop as the JSON export lists it; `index` is its 0-based place in stop order.
+    pub fn to_json(&self, index: usize) -> StopJson {
+        let placed = |f: &Fit| -> Vec<[f64; 3]> {
+            let placed = f.matches.iter().map(|&(i, _)| (f.pose.to_world(self.landmarks[i].pos), self.landmarks[i]));
+            placed.map(|(p, l)| [p.x, p.y, l.weight]).collect()
+        };
+        let (residual_cm, rests_on, candidates) = match &self.outcome {
+            StopOutcome::Placed(f) => (Some(f.residual_cm), placed(f), Vec::new()),
+            StopOutcome::Ambiguous { best, rival } => (None, Vec::new(), vec![best.pose, rival.pose]),
+            StopOutcome::World(_) | StopOutcome::NotEnoughLandmarks { .. } => (None, Vec::new(), Vec::new()),
+        };
+        StopJson {
+            stop: index + 1,
+            sweeps: [self.stop.first, self.stop.last],
+            status: self.status(),
+            pose: self.pose(),
+            residual_cm,
+            landmarks: self.landmarks.len(),
+            rests_on,
+            candidates,
+        }
+    }
+}
+
+/// The fewest particles a sweep must give a cluster for it to be a landmark: fewer is a stray
+/// echo or an object barely heard, whose estimate wanders (a small object in the beam gives one
+/// a degree across 15° or more).
+pub const LANDMARK_PARTICLES_PER_SWEEP: f64 = 4.0;
+
+/// A cluster reaching within this of either end of the stop's sweep (degrees) is cut by it: no
+/// landmark. Its arc is cut short, so its estimate is pulled inwards, and there the side walls
+/// echo square on (a wall's echo moves with the rig).
+pub const CUT_DEG: f64 = 2.0;
+
 /// A stop's landmarks: its sweeps clustered together in its own rig frame with `params` (by
-/// linkage when it holds more than one sweep), one per shown cluster, at its estimate.
-pub fn landmarks(log: &Log, stop: Stop, params: Params) -> Result<Vec<Landmark>, AnalysisError> {
+/// linkage when it holds more than one sweep), one per shown cluster that is neither faint
+/// ([`LANDMARK_PARTICLES_PER_SWEEP`]) nor cut by the sweep's ends ([`CUT_DEG`]), at its estimate.
+pub fn landmarks(log: &Log, stop: Stop, params: Params) -> Result<(Vec<Landmark>, View), AnalysisError> {
     let params = if stop.first == stop.last {
         params
     } else {
@@ -130,8 +188,29 @@ pub fn landmarks(log: &Log, stop: Stop, params: Params) -> Result<Vec<Landmark>,
     let scope = Scope::Range { first: stop.first, last: stop.last };
     let here = vec![PoseSpan { first: stop.first, last: stop.last, pose: Pose::ORIGIN }];
     let a = Analysis::with_poses(log, scope, params, here)?;
-    let shown = a.groups().iter().flat_map(|g| g.clusters.iter().filter(|c| c.shown));
-    Ok(shown.map(|c| Landmark { pos: c.centroid, weight: c.weight as f64 }).collect())
+    let sweeps = (stop.last - stop.first + 1) as f64;
+    let mut out = Vec::new();
+    let mut view = View { pose: Pose::ORIGIN, from_deg: 0.0, to_deg: 0.0, reach_cm: 0.0 };
+    for g in a.groups() {
+        // Bearings in the rig frame, -180° to 180° (a sweep of 0–180° does not wrap).
+        let bearing = |i: u32| {
+            let p = g.particles[i as usize].pos();
+            libm::atan2(p.y, p.x).to_degrees()
+        };
+        let span = |it: &mut dyn Iterator<Item = f64>| {
+            it.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), b| (lo.min(b), hi.max(b)))
+        };
+        let (lo, hi) = span(&mut (0..g.particles.len() as u32).map(bearing));
+        let reach = g.particles.iter().map(|p| p.pos().range()).fold(0.0, f64::max);
+        view = View { pose: Pose::ORIGIN, from_deg: lo + CUT_DEG, to_deg: hi - CUT_DEG, reach_cm: reach };
+        for c in g.clusters.iter().filter(|c| c.shown && c.weight as f64 >= LANDMARK_PARTICLES_PER_SWEEP * sweeps) {
+            let (a, b) = span(&mut c.members.iter().map(|&i| bearing(i)));
+            if a - lo > CUT_DEG && hi - b > CUT_DEG {
+                out.push(Landmark { pos: c.centroid, weight: c.weight as f64 });
+            }
+        }
+    }
+    Ok((out, view))
 }
 
 /// Places `stops` in order (the first is the world frame); see the module docs.
@@ -142,17 +221,21 @@ pub fn estimate_poses(
     settings: &Settings,
 ) -> Result<Vec<StopEstimate>, AnalysisError> {
     let mut map: Vec<Landmark> = Vec::new();
+    // Where the stops on the map could see.
+    let mut views: Vec<View> = Vec::new();
     let mut out = Vec::with_capacity(stops.len());
     for (k, &stop) in stops.iter().enumerate() {
-        let landmarks = landmarks(log, stop, params)?;
+        let (landmarks, view) = landmarks(log, stop, params)?;
         let outcome = if k == 0 {
             let pose = log.poses.first().map_or(Pose::ORIGIN, |&(_, p)| p);
             map = landmarks.iter().map(|l| Landmark { pos: pose.to_world(l.pos), ..*l }).collect();
+            views.push(View { pose, ..view });
             StopOutcome::World(pose)
         } else {
-            match register(&landmarks, &map, settings) {
+            match register(&landmarks, &map, &views, settings) {
                 Outcome::Placed(fit) => {
                     join(&mut map, &landmarks, &fit);
+                    views.push(View { pose: fit.pose, ..view });
                     StopOutcome::Placed(fit)
                 }
                 Outcome::NotEnoughLandmarks { usable } => StopOutcome::NotEnoughLandmarks { usable },
@@ -166,7 +249,10 @@ pub fn estimate_poses(
 
 /// The estimated poses as spans for the analysis: one per stop that has a pose.
 pub fn spans(estimates: &[StopEstimate]) -> Vec<PoseSpan> {
-    estimates.iter().filter_map(|e| Some(PoseSpan { first: e.stop.first, last: e.stop.last, pose: e.pose()? })).collect()
+    estimates
+        .iter()
+        .filter_map(|e| Some(PoseSpan { first: e.stop.first, last: e.stop.last, pose: e.pose()? }))
+        .collect()
 }
 
 /// Adds a placed stop's landmarks to the map: a matched one moves its partner to their
@@ -219,7 +305,10 @@ mod tests {
         );
         assert_eq!(Stop::from_marks(&[], &starts), vec![]);
         // A mark before any reading, or two marks between the same sweeps, start nothing new.
-        assert_eq!(Stop::from_marks(&[0, 20, 20], &starts), vec![Stop { first: 1, last: 2 }, Stop { first: 3, last: 6 }]);
+        assert_eq!(
+            Stop::from_marks(&[0, 20, 20], &starts),
+            vec![Stop { first: 1, last: 2 }, Stop { first: 3, last: 6 }]
+        );
         // A mark after the last sweep began starts no stop.
         assert_eq!(Stop::from_marks(&[55], &starts), vec![Stop { first: 1, last: 6 }]);
     }
