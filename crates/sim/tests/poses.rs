@@ -1,0 +1,178 @@
+//! Issue 19's claims on simulated rigs carried from stop to stop without being told where: each
+//! placed stop is within 5 cm and 2° of where it stood, the map fused with the estimated poses is
+//! as good as with the true ones, the symmetric room is reported ambiguous, a stop facing a wall
+//! with one can is refused, and no stop is ever placed wrongly (the corridor preset included).
+//! `pose_table` prints the figures (run with `--nocapture`).
+
+use sonarmap_core::analysis::{Analysis, Scope};
+use sonarmap_core::cluster::{Method, Params};
+use sonarmap_core::decode::Dialect;
+use sonarmap_core::log::Log;
+use sonarmap_core::pose::{Pose, PoseSpan};
+use sonarmap_core::register::{estimate_poses, Settings, Stop, StopEstimate, StopOutcome};
+use sonarmap_core::sweep::split_sweeps_marked_of;
+use sonarmap_core::truth::compare;
+use sonarmap_sim::tours::{true_stops, SWEEPS_PER_STOP};
+use sonarmap_sim::{log_bytes, Scene};
+
+/// The limits the issue sets.
+const POSE_CM: f64 = 5.0;
+const POSE_DEG: f64 = 2.0;
+
+fn params() -> Params {
+    Params::default().with_min_weight(3).expect("valid")
+}
+
+fn heading_error(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(360.0);
+    d.min(360.0 - d)
+}
+
+fn off(p: &Pose, truth: &Pose) -> (f64, f64) {
+    (libm::hypot(p.x - truth.x, p.y - truth.y), heading_error(p.heading_deg, truth.heading_deg))
+}
+
+/// A tour's log with `seed`, its stops (from its `#stop` records) and their estimates.
+fn run(scene: &Scene, seed: u64) -> (Log, Vec<Stop>, Vec<StopEstimate>) {
+    let sweeps = true_stops(scene).len() * SWEEPS_PER_STOP;
+    let log = Log::from_bytes(&log_bytes(scene, sweeps, Dialect::Sonarmap, seed).expect("simulates"));
+    let split = split_sweeps_marked_of(log.readings.len(), &|i| log.readings.angle_deg(i), &log.sweep_marks);
+    let starts: Vec<usize> = split.iter().map(|r| r.start).collect();
+    let stops = Stop::from_marks(&log.stops, &starts);
+    assert_eq!(stops.len(), true_stops(scene).len(), "{}", scene.name);
+    let estimates = estimate_poses(&log, &stops, params(), &Settings::default()).expect("estimates");
+    (log, stops, estimates)
+}
+
+/// The mean error (cm) of the map of `stops` fused with `poses` (one per stop) by linkage.
+fn fused_error(scene: &Scene, log: &Log, stops: &[Stop], poses: &[Pose]) -> f64 {
+    let spans: Vec<PoseSpan> =
+        stops.iter().zip(poses).map(|(s, &pose)| PoseSpan { first: s.first, last: s.last, pose }).collect();
+    let last = stops.last().expect("stops").last;
+    let p = params().with_method(Method::Linkage).with_min_neighbours(3).expect("valid");
+    let a = Analysis::with_poses(log, Scope::Range { first: 1, last }, p, spans).expect("fuses");
+    let shown: Vec<_> = a.groups()[0].clusters.iter().filter(|c| c.shown).map(|c| c.centroid).collect();
+    compare(&scene.true_objects(), &shown).mean_error_cm().expect("objects found")
+}
+
+#[test]
+fn placed_stops_are_within_5_cm_and_2_degrees_and_the_fused_map_holds() {
+    for name in ["room-tour", "table-walk"] {
+        let scene = Scene::preset(name).expect("a tour");
+        let truth = true_stops(&scene);
+        for seed in 1..=6 {
+            let (log, stops, estimates) = run(&scene, seed);
+            let mut placed = Vec::new();
+            for (k, e) in estimates.iter().enumerate().skip(1) {
+                if let StopOutcome::Placed(f) = &e.outcome {
+                    let (cm, deg) = off(&f.pose, &truth[k]);
+                    assert!(
+                        cm <= POSE_CM && deg <= POSE_DEG,
+                        "{name} seed {seed} stop {}: {cm:.1} cm, {deg:.1}°",
+                        k + 1
+                    );
+                    placed.push(k);
+                }
+            }
+            // Every stop but room-tour's last (facing a wall with one can) is placed.
+            let expected: Vec<usize> = (1..truth.len()).filter(|&k| !(name == "room-tour" && k == 3)).collect();
+            assert_eq!(placed, expected, "{name} seed {seed}");
+            // The stops placed, fused with the estimates and with the truth.
+            let n = 1 + placed.len();
+            let estimated: Vec<Pose> = estimates[..n].iter().map(|e| e.pose().expect("placed")).collect();
+            let (with_estimates, with_truth) = (
+                fused_error(&scene, &log, &stops[..n], &estimated),
+                fused_error(&scene, &log, &stops[..n], &truth[..n]),
+            );
+            assert!(
+                with_estimates <= 1.2 * with_truth + 0.5,
+                "{name} seed {seed}: {with_estimates:.2} cm against {with_truth:.2}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_symmetric_room_is_ambiguous_and_the_lone_can_not_enough() {
+    let scene = Scene::preset("symmetric-room").expect("a tour");
+    for seed in 1..=6 {
+        let (_, _, estimates) = run(&scene, seed);
+        assert!(
+            matches!(estimates[1].outcome, StopOutcome::Ambiguous { .. }),
+            "seed {seed}: {:?}",
+            estimates[1].outcome
+        );
+    }
+    let scene = Scene::preset("room-tour").expect("a tour");
+    for seed in 1..=6 {
+        let (_, _, estimates) = run(&scene, seed);
+        assert!(
+            matches!(estimates[3].outcome, StopOutcome::NotEnoughLandmarks { .. }),
+            "seed {seed}: {:?}",
+            estimates[3].outcome
+        );
+    }
+}
+
+#[test]
+fn the_corridor_is_never_placed_wrongly() {
+    // Its sweeps see walls (whose echoes move with the rig) and one person: not enough to place
+    // a stop by, and a placement, were one made, must be the truth.
+    let scene = Scene::preset("corridor").expect("preset");
+    for seed in 1..=6 {
+        let log = Log::from_bytes(&log_bytes(&scene, scene.poses.len(), Dialect::Sonarmap, seed).expect("simulates"));
+        let stops: Vec<Stop> = (1..=scene.poses.len()).map(|k| Stop { first: k, last: k }).collect();
+        let estimates = estimate_poses(&log, &stops, params(), &Settings::default()).expect("estimates");
+        for (k, e) in estimates.iter().enumerate().skip(1) {
+            if let StopOutcome::Placed(f) = &e.outcome {
+                let (cm, deg) = off(&f.pose, &scene.poses[k]);
+                assert!(
+                    cm <= POSE_CM && deg <= POSE_DEG,
+                    "seed {seed} stop {}: placed {cm:.1} cm, {deg:.1}° off",
+                    k + 1
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn pose_table() {
+    println!("| scene | stop | outcome (6 seeds) | pose error cm, mean / worst | heading error °, mean / worst |");
+    println!("|---|---|---|---|---|");
+    for name in ["room-tour", "table-walk", "symmetric-room"] {
+        let scene = Scene::preset(name).expect("a tour");
+        let truth = true_stops(&scene);
+        let runs: Vec<Vec<StopEstimate>> = (1..=6).map(|seed| run(&scene, seed).2).collect();
+        for k in 1..truth.len() {
+            let outcomes: Vec<&str> = runs.iter().map(|r| r[k].status()).collect();
+            let errors: Vec<(f64, f64)> = runs.iter().filter_map(|r| r[k].pose()).map(|p| off(&p, &truth[k])).collect();
+            let stat = |f: &dyn Fn(&(f64, f64)) -> f64| {
+                if errors.is_empty() {
+                    return "—".to_string();
+                }
+                let v: Vec<f64> = errors.iter().map(f).collect();
+                format!("{:.2} / {:.2}", v.iter().sum::<f64>() / v.len() as f64, v.iter().copied().fold(0.0, f64::max))
+            };
+            let mut kinds = outcomes.clone();
+            kinds.dedup();
+            println!("| {name} | {} | {} | {} | {} |", k + 1, kinds.join(", "), stat(&|e| e.0), stat(&|e| e.1));
+        }
+    }
+    println!();
+    println!("| scene | fused map error cm with true poses | with estimated poses | ratio |");
+    println!("|---|---|---|---|");
+    for name in ["room-tour", "table-walk"] {
+        let scene = Scene::preset(name).expect("a tour");
+        let truth = true_stops(&scene);
+        let (mut t, mut e) = (0.0, 0.0);
+        for seed in 1..=6 {
+            let (log, stops, estimates) = run(&scene, seed);
+            let n = estimates.iter().take_while(|x| x.pose().is_some()).count();
+            let estimated: Vec<Pose> = estimates[..n].iter().filter_map(StopEstimate::pose).collect();
+            t += fused_error(&scene, &log, &stops[..n], &truth[..n]) / 6.0;
+            e += fused_error(&scene, &log, &stops[..n], &estimated) / 6.0;
+        }
+        println!("| {name} | {t:.2} | {e:.2} | {:.2} |", e / t);
+    }
+}
