@@ -216,7 +216,62 @@ pub fn run_with(now_ms: &dyn Fn() -> f64, size: Size, floor: &mut Floor, say: &m
         }
     }
 
+    run_register(now_ms, say);
     run_render(now_ms, sizes, floor, say);
+}
+
+/// A stop's pose from 20 landmarks against a map of 20 (issue 19's "under 10 ms in wasm"): the
+/// same objects seen from a pose turned and shifted, each estimate off by ~1.5 cm. The floor is
+/// the least any pair search does: every pair's distance in both sets, once.
+pub fn run_register(now_ms: &dyn Fn() -> f64, say: &mut dyn FnMut(String)) {
+    use sonarmap_core::pose::Pose;
+    use sonarmap_core::register::{register, Landmark, Outcome, Settings};
+    let mut rng = Rng::new(19);
+    let mut map: Vec<Landmark> = Vec::new();
+    while map.len() < 20 {
+        let p = Point::new(400.0 * rng.unit() - 200.0, 300.0 * rng.unit() + 40.0);
+        if map.iter().all(|l| l.pos.distance(p) >= 30.0) {
+            map.push(Landmark { pos: p, weight: 10.0 + 30.0 * rng.unit() });
+        }
+    }
+    let truth = Pose { x: 35.0, y: -20.0, heading_deg: 17.0 };
+    let (s, c) = sonarmap_core::geometry::sin_cos_deg(truth.heading_deg);
+    let stop: Vec<Landmark> = map
+        .iter()
+        .map(|l| {
+            let (dx, dy) = (l.pos.x - truth.x, l.pos.y - truth.y);
+            let jitter = Point::new(3.0 * rng.unit() - 1.5, 3.0 * rng.unit() - 1.5);
+            Landmark { pos: Point::new(c * dx + s * dy + jitter.x, -s * dx + c * dy + jitter.y), weight: l.weight }
+        })
+        .collect();
+    let settings = Settings::default();
+    let mut outcome = None;
+    let t = median_ms(now_ms, 5, || outcome = Some(register(black_box(&stop), black_box(&map), &[], &settings)));
+    let least = median_ms(now_ms, 5, || {
+        let pairs = |ls: &[Landmark]| -> f64 {
+            let mut sum = 0.0;
+            for (i, a) in ls.iter().enumerate() {
+                for b in &ls[i + 1..] {
+                    sum += a.pos.distance(b.pos);
+                }
+            }
+            sum
+        };
+        black_box(pairs(black_box(&stop)) + pairs(black_box(&map)));
+    });
+    let placed = match outcome {
+        Some(Outcome::Placed(f)) => format!(
+            "placed {:.1} cm, {:.2}° off on {} landmarks",
+            libm::hypot(f.pose.x - truth.x, f.pose.y - truth.y),
+            (f.pose.heading_deg - truth.heading_deg).abs(),
+            f.matches.len()
+        ),
+        other => format!("not placed: {other:?}"),
+    };
+    say(format!(
+        "register  20 landmarks on a map of 20: {t:.3} ms, {placed}  (floor, every pair's distance: {least:.4} ms; {:.0}x)",
+        t / least.max(1e-6)
+    ));
 }
 
 /// The bound below any frame: one blit of a pixmap the frame's size onto the screen, and what
@@ -438,6 +493,19 @@ fn render_parts(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_register_case_places_its_stop() {
+        let t = std::cell::Cell::new(0.0);
+        let clock = || {
+            t.set(t.get() + 1.0);
+            t.get()
+        };
+        let mut lines = Vec::new();
+        run_register(&clock, &mut |l| lines.push(l));
+        assert_eq!(lines.len(), 1);
+        assert!(lines[0].contains("placed") && lines[0].contains("on 20 landmarks"), "{}", lines[0]);
+    }
 
     #[test]
     fn the_inputs_are_reproducible_and_sonar_like() {

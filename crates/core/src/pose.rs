@@ -25,8 +25,14 @@ impl Pose {
 
     /// A rig-frame point in the world frame.
     pub fn to_world(&self, p: Point) -> Point {
+        self.placer().place(p)
+    }
+
+    /// The pose's turn worked out once, for placing many points (as [`Self::to_world`] does,
+    /// to the same bits).
+    pub fn placer(&self) -> Placer {
         let (s, c) = crate::geometry::sin_cos_deg(self.heading_deg);
-        Point::new(self.x + c * p.x - s * p.y, self.y + s * p.x + c * p.y)
+        Placer { x: self.x, y: self.y, s, c }
     }
 
     /// True when every number is finite.
@@ -42,6 +48,22 @@ impl Pose {
             [x, y, h] => Some(Pose { x: *x, y: *y, heading_deg: *h }),
             _ => None,
         }
+    }
+}
+
+/// A [`Pose`] with its sine and cosine worked out: [`Pose::placer`].
+#[derive(Clone, Copy, Debug)]
+pub struct Placer {
+    x: f64,
+    y: f64,
+    s: f64,
+    c: f64,
+}
+
+impl Placer {
+    /// A rig-frame point in the world frame.
+    pub fn place(&self, p: Point) -> Point {
+        Point::new(self.x + self.c * p.x - self.s * p.y, self.y + self.s * p.x + self.c * p.y)
     }
 }
 

@@ -133,8 +133,9 @@ pub fn register(stop: &[Landmark], map: &[Landmark], views: &[View], s: &Setting
     order.sort_by(|&a, &b| stop[b].weight.total_cmp(&stop[a].weight).then(a.cmp(&b)));
     order.truncate(s.seeds.max(2));
 
-    let mut candidates: Vec<Fit> = Vec::new();
-    let (mut most, mut tried) = (0, 0usize);
+    // Every seed: two of the stop's landmarks and two of the map's about as far apart, both
+    // ways round; counted first, for the chance test.
+    let mut seeds: Vec<[usize; 4]> = Vec::new();
     for (n, &i) in order.iter().enumerate() {
         for &j in &order[n + 1..] {
             let d = stop[i].pos.distance(stop[j].pos);
@@ -142,33 +143,34 @@ pub fn register(stop: &[Landmark], map: &[Landmark], views: &[View], s: &Setting
                 continue;
             }
             let from = map_pairs.partition_point(|m| m.0 < d - s.pair_tolerance_cm);
-            for &(dm, k, l) in &map_pairs[from..] {
-                if dm > d + s.pair_tolerance_cm {
-                    break;
-                }
-                for (k, l) in [(k, l), (l, k)] {
-                    let seed = [
-                        Pair { from: stop[i].pos, to: map[k].pos, weight: 1.0 },
-                        Pair { from: stop[j].pos, to: map[l].pos, weight: 1.0 },
-                    ];
-                    tried += 1;
-                    match fit(&seed).map(|pose| refine(pose, stop, map, views, s)) {
-                        Some(Ok(c)) => keep(&mut candidates, c, stop, s),
-                        Some(Err(agreed)) => most = most.max(agreed),
-                        None => {}
-                    }
-                }
+            for &(_, k, l) in map_pairs[from..].iter().take_while(|m| m.0 <= d + s.pair_tolerance_cm) {
+                seeds.extend([[i, j, k, l], [i, j, l, k]]);
             }
         }
     }
-    // Only placements more than chance would line up among all those tried.
-    let area = spread_area(map, s.gate_cm);
-    for c in &mut candidates {
-        c.chance = tried as f64 * chance(c, stop, map, area);
+    // Only placements more than chance would line up among all those tried are kept.
+    let (tried, area) = (seeds.len(), spread_area(map, s.gate_cm));
+    let mut candidates: Vec<Fit> = Vec::new();
+    let mut most = 0;
+    for [i, j, k, l] in seeds {
+        let seed = [
+            Pair { from: stop[i].pos, to: map[k].pos, weight: 1.0 },
+            Pair { from: stop[j].pos, to: map[l].pos, weight: 1.0 },
+        ];
+        match fit(&seed).map(|pose| refine(pose, stop, map, views, s)) {
+            Some(Ok(mut c)) => {
+                c.chance = tried as f64 * chance(&c, stop, map, area);
+                if c.chance <= s.chance {
+                    keep(&mut candidates, c, stop, s);
+                } else {
+                    most = most.max(c.support());
+                }
+            }
+            Some(Err(agreed)) => most = most.max(agreed),
+            None => {}
+        }
     }
-    let (believed, refused): (Vec<Fit>, Vec<Fit>) = candidates.into_iter().partition(|c| c.chance <= s.chance);
-    let most = refused.iter().map(Fit::support).fold(most, usize::max);
-    decide(believed, most, stop, s)
+    decide(candidates, most, stop, s)
 }
 
 /// The area (cm²) the map's landmarks spread over: their bounding box grown by `margin` on
@@ -263,8 +265,9 @@ fn pairs(matches: &[(usize, usize)], stop: &[Landmark], map: &[Landmark]) -> Vec
 /// within `gate` of it, the closest pairs taken first; sorted by the stop's index.
 fn associate(pose: &Pose, stop: &[Landmark], map: &[Landmark], gate: f64) -> Vec<(usize, usize)> {
     let mut near: Vec<(f64, usize, usize)> = Vec::new();
+    let placer = pose.placer();
     for (i, a) in stop.iter().enumerate() {
-        let p = pose.to_world(a.pos);
+        let p = placer.place(a.pos);
         for (k, b) in map.iter().enumerate() {
             let d = p.distance(b.pos);
             if d <= gate {
@@ -288,7 +291,8 @@ fn associate(pose: &Pose, stop: &[Landmark], map: &[Landmark], gate: f64) -> Vec
 
 /// How far apart two poses lay the stop's landmarks: the largest displacement of any, cm.
 fn apart(a: &Pose, b: &Pose, stop: &[Landmark]) -> f64 {
-    stop.iter().map(|l| a.to_world(l.pos).distance(b.to_world(l.pos))).fold(0.0, f64::max)
+    let (a, b) = (a.placer(), b.placer());
+    stop.iter().map(|l| a.place(l.pos).distance(b.place(l.pos))).fold(0.0, f64::max)
 }
 
 /// Better first: the higher score, then the smaller residual.
