@@ -361,11 +361,13 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
         }
     }
 
-    if let Some((g, step, _)) = explained {
-        // The particle placed, ringed, and the one it was compared with.
+    if let Some((g, step, params)) = explained {
+        // The particle placed, ringed, and the one it was compared with: the chain's last
+        // member (not the one read before it when the bridge set some aside).
         if let Some(p) = g.particles.get(step) {
             let here = view.to_px(p.pos());
-            if let Some(q) = step.checked_sub(1).and_then(|k| g.particles.get(k)) {
+            let steps = sonarmap_core::explain::steps(&g.particles, &params, analysis.seen());
+            if let Some(q) = steps.get(step).and_then(|s| s.previous).and_then(|k| g.particles.get(k)) {
                 let paths = vec![vec![view.to_px(q.pos()), here]];
                 out.push(Mark::Lines { paths, colour: style::SWEEP, alpha: 1.0, width: 2.0 * d });
             }
