@@ -14,7 +14,8 @@ fn sonarmap(args: &[&str], input: &[u8]) -> Output {
         .stderr(Stdio::piped())
         .spawn()
         .expect("the binary runs");
-    child.stdin.take().expect("stdin").write_all(input).expect("writes");
+    // A refused command line may exit before reading its input: a broken pipe is no failure.
+    let _ = child.stdin.take().expect("stdin").write_all(input);
     child.wait_with_output().expect("finishes")
 }
 
