@@ -64,6 +64,7 @@ pub mod reading;
 pub mod recording;
 pub mod store;
 pub mod sweep;
+pub mod track;
 pub mod truth;
 
 // The wasm32 tests (`cargo test --target wasm32-unknown-unknown --lib`) run in a headless

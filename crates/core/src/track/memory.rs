@@ -1,0 +1,342 @@
+//! The objects remembered across sweeps and the rule that updates them after each sweep.
+//!
+//! After each sweep:
+//!
+//! 1. Last sweep's `gone` objects are dropped (each is reported `gone` for one sweep).
+//! 2. Every known object is predicted to each detection's time — where it was, if it is not
+//!    known to move ([`Filter::predict_still`]), else by its velocity; a pair inside the gate
+//!    ([`super::gate`]) costs `d² + ln det S` (the negative log-likelihood: the Mahalanobis
+//!    distance plus a penalty for an uncertain prediction, so a settled object wins a
+//!    detection over a newborn one equally close). The global assignment ([`super::assign`])
+//!    takes the cheapest matching of the most pairs. The objects and detections left over are
+//!    then assigned again with every object predicted by its velocity: a newborn object whose
+//!    second sighting is a walk away (its velocity σ is [`super::filter::START_SPEED_SIGMA`]).
+//! 3. A detection left over but inside the gate of an object matched this sweep is a second
+//!    cluster of that object (an arc cut in two): it joins it instead of making a duplicate.
+//! 4. Each matched object takes its detections: their particle-weighted mean updates its filter
+//!    and its fused position, and their particles add to its **certainty** (the paper's weight,
+//!    summed over sweeps and vantage points).
+//! 5. Each object not matched is looked for ([`super::evidence`]): a **miss** multiplies its
+//!    certainty by [`DECAY`]; after [`MISSES_TO_GONE`] misses it is `gone`. Occlusion or a
+//!    sweep that did not look changes nothing. An object seen once (`tentative`) is gone at its
+//!    first miss or when the next [`TENTATIVE_SWEEPS`] sweeps do not see it (a stray echo); a
+//!    moving object unseen for [`COAST_SWEEPS`] sweeps has walked away.
+//! 6. Each detection still left starts a new object with the next id.
+//!
+//! An object's shown position is its fused position (the particle-weighted mean of every
+//! estimate that was assigned to it) while it stands still, and its filter's once it moves
+//! (speed at least [`MOVING_CM_S`] and twice its σ, after [`MOVING_AFTER`] sightings).
+
+use super::assign::assign;
+use super::evidence::{look, Look};
+use super::filter::{Cov2, Filter};
+use super::gate::{distance2, measurement_cov, GATE_CHI2};
+use super::{SweepInput, TrackParams};
+use crate::geometry::Point;
+
+/// The certainty kept at each miss.
+pub const DECAY: f64 = 0.5;
+/// Misses after which an object is gone.
+pub const MISSES_TO_GONE: u32 = 3;
+/// Sweeps a tentative object may go unseen before it is dropped as a stray echo.
+pub const TENTATIVE_SWEEPS: usize = 2;
+/// Sweeps a moving object may go unseen before it is taken to have left.
+pub const COAST_SWEEPS: usize = 4;
+/// The least speed shown as moving, cm/s.
+pub const MOVING_CM_S: f64 = 8.0;
+/// Sightings before an object can be moving (two give a velocity; the third confirms it).
+pub const MOVING_AFTER: u32 = 3;
+/// Trail points kept per object (the latest).
+pub const TRAIL_POINTS: usize = 64;
+/// The cost of leaving a detection or an object unmatched: above any gated pair's cost, so the
+/// assignment matches all it can.
+const UNMATCHED: f64 = 1e6;
+
+/// Where an object stands in the memory.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObjectState {
+    /// Seen in one sweep only so far.
+    Tentative,
+    /// Seen in this sweep (and before).
+    Tracked,
+    /// Not seen in this sweep, but not missed either (occluded, or not looked at).
+    Unseen,
+    /// Missed in this sweep: looked at, and nothing there; its certainty decays.
+    Missing,
+    /// Missed too often (or a stray echo): shown this sweep, dropped at the next.
+    Gone,
+}
+
+impl ObjectState {
+    /// The state's name in exports.
+    pub fn name(self) -> &'static str {
+        match self {
+            ObjectState::Tentative => "tentative",
+            ObjectState::Tracked => "tracked",
+            ObjectState::Unseen => "unseen",
+            ObjectState::Missing => "missing",
+            ObjectState::Gone => "gone",
+        }
+    }
+}
+
+/// One remembered object.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrackedObject {
+    /// Its id: 1, 2, … in order of first sighting, never reused.
+    pub id: u32,
+    /// Its state after the latest sweep.
+    pub state: ObjectState,
+    /// The motion filter.
+    pub filter: Filter,
+    /// The particle-weighted mean of every estimate assigned to it, cm.
+    pub fused: Point,
+    /// The particles behind `fused` (every one ever assigned; not decayed).
+    pub particles: usize,
+    /// The certainty: particles summed over the sweeps that saw it, halved at each miss.
+    pub certainty: f64,
+    /// Sweeps that saw it.
+    pub sightings: u32,
+    /// The vantage points that saw it, ascending.
+    pub vantages: Vec<u32>,
+    /// The first and the latest sweep (0-based) that saw it.
+    pub first_sweep: usize,
+    /// The latest sweep (0-based) that saw it.
+    pub last_sweep: usize,
+    /// When it was first and last seen, s.
+    pub first_t_s: f64,
+    /// When it was last seen, s.
+    pub last_t_s: f64,
+    /// Misses since it was last seen.
+    pub misses: u32,
+    /// The cluster (id in its sweep) it took in the latest sweep, if it was seen.
+    pub cluster: Option<u32>,
+    /// Its shown positions at its latest sightings, oldest first.
+    pub trail: Vec<Point>,
+}
+
+impl TrackedObject {
+    /// True when it moves: fast enough, surely, and seen often enough to tell.
+    pub fn moving(&self) -> bool {
+        let v = self.filter.speed();
+        self.sightings >= MOVING_AFTER && v >= MOVING_CM_S && v >= 2.0 * self.filter.speed_sigma()
+    }
+
+    /// True when the filter's velocity is worth predicting with: seen twice or more, and at
+    /// least [`MOVING_CM_S`] (a looser test than [`Self::moving`]: a walker's third sighting is
+    /// looked for where the first two lead).
+    fn goes(&self) -> bool {
+        self.sightings >= 2 && self.filter.speed() >= MOVING_CM_S
+    }
+
+    /// Its shown position: the fused one while still, the filter's once it moves.
+    pub fn position(&self) -> Point {
+        if self.moving() {
+            self.filter.pos()
+        } else {
+            self.fused
+        }
+    }
+
+    /// Its speed, cm/s (the filter's; near zero for a still object).
+    pub fn speed(&self) -> f64 {
+        self.filter.speed()
+    }
+
+    /// The heading of its motion, degrees in `[0, 360)`.
+    pub fn heading_deg(&self) -> f64 {
+        self.filter.heading_deg()
+    }
+}
+
+/// The objects, fed one sweep at a time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjectMemory {
+    params: TrackParams,
+    objects: Vec<TrackedObject>,
+    next_id: u32,
+}
+
+/// A detection's share of an object's update this sweep.
+struct Taken {
+    /// The detection's index.
+    det: usize,
+    /// The object's index.
+    obj: usize,
+}
+
+impl ObjectMemory {
+    /// An empty memory.
+    pub fn new(params: TrackParams) -> Self {
+        ObjectMemory { params, objects: Vec::new(), next_id: 1 }
+    }
+
+    /// The objects after the latest sweep, by id (this sweep's `gone` ones included).
+    pub fn objects(&self) -> &[TrackedObject] {
+        &self.objects
+    }
+
+    /// The settings.
+    pub fn params(&self) -> TrackParams {
+        self.params
+    }
+
+    /// The cheapest assignment of the detections `dets` (indices) to the objects `objs`, as
+    /// pairs of indices into the memory's objects and the sweep's detections, and every
+    /// object's squared distance to every detection (objects × detections of the sweep;
+    /// infinite for pairs not considered). `still`: a newborn object is predicted standing
+    /// still.
+    fn associate(
+        &self,
+        objs: &[usize],
+        dets: &[usize],
+        sweep: &SweepInput,
+        r_of: &[Cov2],
+        still: bool,
+    ) -> (Vec<(usize, usize)>, Vec<f64>) {
+        let m = sweep.detections.len();
+        let mut d2s = vec![f64::INFINITY; self.objects.len() * m];
+        let mut costs = vec![None; objs.len() * dets.len()];
+        for (a, &i) in objs.iter().enumerate() {
+            let o = &self.objects[i];
+            for (b, &j) in dets.iter().enumerate() {
+                let d = &sweep.detections[j];
+                let pred = if still && !o.goes() { o.filter.predict_still(d.t_s) } else { o.filter.predict(d.t_s) };
+                let s = pred.cov.plus(r_of[j]);
+                let d2 = distance2(d.pos, pred.pos, s);
+                d2s[i * m + j] = d2;
+                if d2 <= GATE_CHI2 {
+                    costs[a * dets.len() + b] = Some(d2 + s.det().max(1.0).ln());
+                }
+            }
+        }
+        let pairs = assign(objs.len(), dets.len(), &costs, UNMATCHED);
+        (pairs.into_iter().map(|(a, b)| (objs[a], dets[b])).collect(), d2s)
+    }
+
+    /// Takes one sweep (see the module docs for the rule).
+    pub fn update(&mut self, sweep: &SweepInput) {
+        self.objects.retain(|o| o.state != ObjectState::Gone);
+        let dets = &sweep.detections;
+        let beam = self.params.beam_width_deg;
+        let r_of: Vec<Cov2> = dets.iter().map(|d| measurement_cov(sweep.origin, d.pos, beam)).collect();
+        let (n, m) = (self.objects.len(), dets.len());
+        // Pass 1: every object, where it was unless it is known to move.
+        let all: Vec<usize> = (0..n).collect();
+        let free: Vec<usize> = (0..m).collect();
+        let (pairs, d2s) = self.associate(&all, &free, sweep, &r_of, true);
+        let mut obj_of_det: Vec<Option<usize>> = vec![None; m];
+        let mut primary = vec![None; n];
+        for &(i, j) in &pairs {
+            obj_of_det[j] = Some(i);
+            primary[i] = Some(j);
+        }
+        // Step 3: leftovers inside a matched object's gate join it.
+        let mut taken: Vec<Taken> = pairs.iter().map(|&(i, j)| Taken { det: j, obj: i }).collect();
+        for j in 0..m {
+            if obj_of_det[j].is_some() {
+                continue;
+            }
+            let best = (0..n)
+                .filter(|&i| primary[i].is_some() && d2s[i * m + j] <= GATE_CHI2)
+                .min_by(|&a, &b| d2s[a * m + j].total_cmp(&d2s[b * m + j]));
+            if let Some(i) = best {
+                obj_of_det[j] = Some(i);
+                taken.push(Taken { det: j, obj: i });
+            }
+        }
+        // Pass 2: objects left over may have walked: the rest, with the filter's velocity.
+        let newborn: Vec<usize> = (0..n).filter(|&i| primary[i].is_none()).collect();
+        let free: Vec<usize> = (0..m).filter(|&j| obj_of_det[j].is_none()).collect();
+        let (walked, _) = self.associate(&newborn, &free, sweep, &r_of, false);
+        for &(i, j) in &walked {
+            obj_of_det[j] = Some(i);
+            primary[i] = Some(j);
+            taken.push(Taken { det: j, obj: i });
+        }
+        let matched: Vec<bool> = primary.iter().map(Option::is_some).collect();
+        // Step 4.
+        for (i, o) in self.objects.iter_mut().enumerate() {
+            let Some(first) = primary[i] else { continue };
+            let mine: Vec<usize> = taken.iter().filter(|t| t.obj == i).map(|t| t.det).collect();
+            let w: usize = mine.iter().map(|&j| dets[j].weight).sum();
+            let wf = w.max(1) as f64;
+            let (mut zx, mut zy, mut t) = (0.0, 0.0, 0.0);
+            for &j in &mine {
+                let k = dets[j].weight.max(1) as f64 / wf;
+                zx += k * dets[j].pos.x;
+                zy += k * dets[j].pos.y;
+                t += k * dets[j].t_s;
+            }
+            let z = Point::new(zx, zy);
+            o.filter.update(z, r_of[first], t);
+            let total = o.particles + w;
+            let (a, b) = (o.particles as f64 / total.max(1) as f64, w as f64 / total.max(1) as f64);
+            o.fused = Point::new(a * o.fused.x + b * z.x, a * o.fused.y + b * z.y);
+            o.particles = total;
+            o.certainty += w as f64;
+            o.sightings += 1;
+            if let Err(at) = o.vantages.binary_search(&sweep.vantage) {
+                o.vantages.insert(at, sweep.vantage);
+            }
+            o.last_sweep = sweep.index;
+            o.last_t_s = t;
+            o.misses = 0;
+            o.cluster = Some(dets[first].cluster);
+            o.state = ObjectState::Tracked;
+            let shown = o.position();
+            if o.trail.len() == TRAIL_POINTS {
+                o.trail.remove(0);
+            }
+            o.trail.push(shown);
+        }
+        // Step 5.
+        for (i, o) in self.objects.iter_mut().enumerate() {
+            if matched[i] {
+                continue;
+            }
+            o.cluster = None;
+            let expected = o.filter.predict(sweep.t_s).pos;
+            let seen = look(&sweep.rays, sweep.origin, expected, beam, self.params.max_range_cm);
+            let unseen_for = sweep.index.saturating_sub(o.last_sweep);
+            if seen == Look::Missed {
+                o.misses += 1;
+                o.certainty *= DECAY;
+                o.state = ObjectState::Missing;
+            } else if o.state != ObjectState::Missing {
+                o.state = ObjectState::Unseen;
+            }
+            let stray = o.sightings == 1 && (seen == Look::Missed || unseen_for >= TENTATIVE_SWEEPS);
+            let left = o.moving() && unseen_for >= COAST_SWEEPS;
+            if o.misses >= MISSES_TO_GONE || stray || left {
+                o.state = ObjectState::Gone;
+            }
+        }
+        // Step 6.
+        for (j, d) in dets.iter().enumerate() {
+            if obj_of_det[j].is_some() {
+                continue;
+            }
+            let id = self.next_id;
+            self.next_id += 1;
+            self.objects.push(TrackedObject {
+                id,
+                state: ObjectState::Tentative,
+                filter: Filter::start(d.pos, r_of[j], d.t_s),
+                fused: d.pos,
+                particles: d.weight,
+                certainty: d.weight as f64,
+                sightings: 1,
+                vantages: vec![sweep.vantage],
+                first_sweep: sweep.index,
+                last_sweep: sweep.index,
+                first_t_s: d.t_s,
+                last_t_s: d.t_s,
+                misses: 0,
+                cluster: Some(d.cluster),
+                trail: vec![d.pos],
+            });
+        }
+    }
+}
