@@ -61,6 +61,9 @@ OPTIONS:
                               cluttered-desk  a monitor, a mug, a pen pot, a can, a table leg, a wall
                               corridor        a corridor walked along in four sweeps, a doorway on
                                               the left, a person at the far end (#pose lines)
+                              person-crossing a person walking across the room at 35 cm/s
+                                              behind two cans (for `sonarmap track`)
+                              two-crossing    two people crossing each other's path at 35 cm/s
     -n, --sweeps N          How many sweeps (1–10000). Default 2.
     -d, --dialect D         sonarmap (default: our firmware's, with the hello line, #sweep,N and
                             #pose lines), lines (no echo as 0), period, star, semicolon, colon,
@@ -77,9 +80,13 @@ SCENE FILES:
       { \"name\": \"desk\", \"objects\": [
           { \"kind\": \"wall\", \"a\": [-150, 120], \"b\": [150, 120] },
           { \"kind\": \"box\", \"centre\": [0, 100], \"width\": 50, \"depth\": 4, \"angle_deg\": 0 },
-          { \"kind\": \"round\", \"centre\": [-60, 60], \"radius\": 4, \"label\": \"mug\" } ],
+          { \"kind\": \"round\", \"centre\": [-60, 60], \"radius\": 4, \"label\": \"mug\" },
+          { \"kind\": \"round\", \"centre\": [-200, 150], \"radius\": 20, \"label\": \"walker\",
+            \"path\": { \"points\": [[200, 150]], \"speed_cm_s\": 40 } } ],
         \"poses\": [ { \"x\": 0, \"y\": 0, \"heading_deg\": 0 } ],
         \"sonar\": { \"noise_cm\": 0.5, \"dropout_probability\": 0.05 } }
+    A round object's path (optional) makes it walk from its centre through the points at the
+    speed (cm/s), from when the rig starts, then stand at the last point.
     poses (optional) is the rig's path, one pose per sweep; sonar (optional) changes the sensor
     model (see --print-scene for every setting). Coordinates and sizes are limited to ±10000 cm,
     a scene to 1000 objects.
@@ -301,7 +308,7 @@ fn prepare(a: &AnalyzeArgs, err: &mut dyn Write) -> Result<(String, Log, Analysi
 
 /// The scene a `--scene` names: a preset, else a file. Errors carry their exit code.
 fn load_scene(name: &str) -> Result<sonarmap_sim::Scene, (u8, String)> {
-    use sonarmap_sim::{Scene, PRESETS};
+    use sonarmap_sim::{Scene, MOVING_PRESETS, PRESETS};
     if let Some(scene) = Scene::preset(name) {
         return Ok(scene);
     }
@@ -310,8 +317,10 @@ fn load_scene(name: &str) -> Result<sonarmap_sim::Scene, (u8, String)> {
     let text = match std::fs::read(path) {
         Ok(bytes) => bytes,
         Err(_) if looks_like_a_name => {
-            let msg =
-                format!("unknown preset `{name}`: choose one of {}, or give a scene file (.json)", PRESETS.join(", "));
+            let msg = format!(
+                "unknown preset `{name}`: choose one of {}, or give a scene file (.json)",
+                PRESETS.iter().chain(MOVING_PRESETS).copied().collect::<Vec<_>>().join(", ")
+            );
             return Err((2, msg));
         }
         Err(e) => return Err((1, format!("cannot read scene file {name}: {e}"))),

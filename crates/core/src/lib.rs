@@ -58,6 +58,7 @@ pub mod geometry;
 pub mod json;
 pub mod loader;
 pub mod log;
+pub mod mot;
 pub mod numfmt;
 pub mod pose;
 pub mod reading;

@@ -128,8 +128,8 @@ impl Scene {
         }
         let c = [at.x.clamp(-LIMIT_CM, LIMIT_CM), at.y.clamp(-LIMIT_CM, LIMIT_CM)];
         let object = match kind {
-            NewObject::Can => Object::Round { centre: c, radius: 3.3, label: None },
-            NewObject::Person => Object::Round { centre: c, radius: 20.0, label: None },
+            NewObject::Can => Object::Round { centre: c, radius: 3.3, label: None, path: None },
+            NewObject::Person => Object::Round { centre: c, radius: 20.0, label: None, path: None },
             NewObject::Box => Object::Box { centre: c, width: 30.0, depth: 20.0, angle_deg: 0.0, label: None },
             NewObject::Wall => {
                 // Square to the line of sight, so it echoes.

@@ -12,7 +12,8 @@
 //! - [`sonar`]: the HC-SR04-like sensor model (lobes, specular faces, noise), pure given a seed;
 //! - [`rig`]: the servo sweeping back and forth, the clock, and the text of each dialect;
 //! - [`plain`]: a scene's surfaces as plain lines, for the firmware-in-the-loop harness (C);
-//! - [`rng`]: the seeded random numbers.
+//! - [`rng`]: the seeded random numbers;
+//! - [`walk`]: objects walking a path at a speed (the ground truth per reading).
 //!
 //! Pure like the rest of the core: no clock (the settle time is a number the caller paces by),
 //! no I/O. Uses [`sonarmap_core::geometry`], [`sonarmap_core::pose`], [`sonarmap_core::truth`] (the
@@ -37,6 +38,7 @@ pub mod rng;
 pub mod scene;
 pub mod sonar;
 pub mod sonar_config;
+pub mod walk;
 
 // The wasm32 tests (`cargo test --target wasm32-unknown-unknown --lib`) run in a headless
 // browser, where the page runs: the bit-for-bit tests compare its results with the native ones.
@@ -44,7 +46,7 @@ pub mod sonar_config;
 wasm_bindgen_test::wasm_bindgen_test_configure!(run_in_browser);
 
 pub use edit::NewObject;
-pub use presets::PRESETS;
+pub use presets::{MOVING_PRESETS, PRESETS};
 pub use rig::{log_bytes, SimError, Simulator, Step, DIALECTS};
 pub use rng::Rng;
 pub use scene::{Object, Scene, SceneError, Truth, TruthKind};

@@ -7,15 +7,28 @@
 use super::scene::{Object, Scene};
 use sonarmap_core::pose::Pose;
 
-/// The presets' names, the first open's demo first.
+/// The presets' names, the first open's demo first. Everything in them stands still.
 pub const PRESETS: &[&str] = &["demo", "empty-room", "three-cans", "two-close", "cluttered-desk", "corridor"];
+
+/// The presets where people walk (for the tracker: `sonarmap track`), listed apart so the
+/// static presets' claims (every object found in every sweep where it stands) stay theirs.
+pub const MOVING_PRESETS: &[&str] = &["person-crossing", "two-crossing"];
+
+/// A walking person's radius, cm (a body seen from above).
+const PERSON_R: f64 = 20.0;
+
+/// A person starting at `from` and walking to `to` at `speed_cm_s`.
+fn walker(label: &str, from: [f64; 2], to: [f64; 2], speed_cm_s: f64) -> Object {
+    let path = Some(crate::walk::Path { points: vec![to], speed_cm_s });
+    Object::Round { centre: from, radius: PERSON_R, label: Some(label.to_string()), path }
+}
 
 fn wall(a: [f64; 2], b: [f64; 2]) -> Object {
     Object::Wall { a, b, label: None }
 }
 
 fn round(label: &str, centre: [f64; 2], radius: f64) -> Object {
-    Object::Round { centre, radius, label: Some(label.to_string()) }
+    Object::Round { centre, radius, label: Some(label.to_string()), path: None }
 }
 
 /// A round object `range` cm out at bearing `bearing_deg` from the origin.
@@ -67,6 +80,21 @@ impl Scene {
                 round("table leg", [-100.0, 20.0], 2.5),
             ],
             "corridor" => return Some(corridor()),
+            // A person crossing the room at 35 cm/s, 150 cm ahead, behind two cans, in front of
+            // the back wall: about 19 s, three and a half sweeps.
+            "person-crossing" => vec![
+                wall([-400.0, 330.0], [400.0, 330.0]),
+                round("can 1", [-70.0, 60.0], CAN_R),
+                round("can 2", [90.0, 80.0], CAN_R),
+                walker("person", [-340.0, 150.0], [340.0, 150.0], 35.0),
+            ],
+            // Two people crossing each other's path at 35 cm/s: they meet 160 cm ahead.
+            "two-crossing" => vec![
+                wall([-400.0, 330.0], [400.0, 330.0]),
+                round("can", [90.0, 70.0], CAN_R),
+                walker("person A", [-330.0, 110.0], [330.0, 210.0], 35.0),
+                walker("person B", [330.0, 110.0], [-330.0, 210.0], 35.0),
+            ],
             _ => return None,
         };
         Some(Scene::new(name.trim(), objects))

@@ -141,6 +141,13 @@ impl Simulator {
         &self.scene
     }
 
+    /// Replaces the scene while the rig runs (an object deleted, moved or added), keeping the
+    /// servo, the clock and the random stream: the next reading sees the new scene.
+    pub fn set_scene(&mut self, scene: Scene) {
+        self.shapes = Shapes::of(&scene);
+        self.scene = scene;
+    }
+
     /// The settle time per step, ms: how long the page waits between readings.
     pub fn settle_ms(&self) -> f64 {
         self.settle_ms
@@ -177,6 +184,10 @@ impl Simulator {
     pub fn next(&mut self) -> Step {
         let pose = self.pose();
         let angle_deg = f64::from(self.angle);
+        if self.scene.moves() {
+            // Where the walkers are when this reading is taken (the time it is stamped with).
+            self.shapes = Shapes::at(&self.scene, (self.readings + 1) as f64 * self.settle_ms / 1000.0);
+        }
         let range_cm = self.scene.sonar.measure(&self.shapes, pose, angle_deg, &mut self.rng);
         self.readings += 1;
         let t_ms = self.readings as f64 * self.settle_ms;
@@ -381,7 +392,7 @@ mod tests {
             assert!(e.to_string().contains("choose one of sonarmap, lines, period"), "{e}");
             assert!(Simulator::new(three_cans(), 1).bytes_for(d, 3).is_err());
         }
-        let bad = Scene::new("bad", vec![Object::Round { centre: [0.0, 50.0], radius: 0.0, label: None }]);
+        let bad = Scene::new("bad", vec![Object::Round { centre: [0.0, 50.0], radius: 0.0, label: None, path: None }]);
         assert!(matches!(log_bytes(&bad, 1, Dialect::Lines, 1), Err(SimError::Scene(_))));
     }
 }

@@ -23,6 +23,7 @@ use serde::Serialize;
 use sonarmap_core::json::{self, Json, JsonError, Value};
 
 use crate::sonar_config::{SonarConfig, SonarError};
+use crate::walk::Path;
 use sonarmap_core::geometry::Point;
 use sonarmap_core::pose::Pose;
 
@@ -70,13 +71,16 @@ pub enum Object {
     /// A cylinder seen from above: a can (r ≈ 3–4 cm), a table leg (2–3), a person (≈ 20).
     /// Round objects scatter back from any direction.
     Round {
-        /// Centre, `[x, y]` cm.
+        /// Centre, `[x, y]` cm: where it stands (or, with a path, where it starts).
         centre: [f64; 2],
         /// Radius, cm.
         radius: f64,
         /// A name for the ground truth (optional).
         #[serde(skip_serializing_if = "Option::is_none")]
         label: Option<String>,
+        /// A walk from the centre (optional; see [`crate::walk`]).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        path: Option<Path>,
     },
 }
 
@@ -108,14 +112,14 @@ pub struct Truth {
 /// The kinds of object, as `"kind"` names them.
 const KINDS: &[&str] = &["wall", "box", "round"];
 /// Every key an object may have (each kind takes some: see [`fields_of`]).
-const KEYS: &[&str] = &["kind", "a", "b", "centre", "width", "depth", "angle_deg", "radius", "label"];
+const KEYS: &[&str] = &["kind", "a", "b", "centre", "width", "depth", "angle_deg", "radius", "label", "path"];
 
 /// The fields of the kind `KINDS[kind]`, in the order serde's messages list them.
 fn fields_of(kind: usize) -> &'static [&'static str] {
     match kind {
         0 => &["a", "b", "label"],
         1 => &["centre", "width", "depth", "angle_deg", "label"],
-        _ => &["centre", "radius", "label"],
+        _ => &["centre", "radius", "label", "path"],
     }
 }
 
@@ -140,7 +144,7 @@ impl Object {
         let Json::Object(pairs) = &v.json else {
             return Err(v.invalid_type("an object with a \"kind\" (wall, box or round)"));
         };
-        let mut found: [Option<&Value<'_>>; 9] = [None; 9];
+        let mut found: [Option<&Value<'_>>; 10] = [None; 10];
         let kind_named = pairs.iter().find(|(k, _)| k == "kind").and_then(|(_, v)| v.str().ok());
         for (key, value) in pairs {
             let Some(i) = KEYS.iter().position(|k| *k == key) else {
@@ -152,7 +156,7 @@ impl Object {
                 return Err(JsonError::new(value.at, format!("duplicate field `{}`", KEYS[i])));
             }
         }
-        let [kind, a, b, centre, width, depth, angle_deg, radius, label] = found;
+        let [kind, a, b, centre, width, depth, angle_deg, radius, label, path] = found;
         let kind = json::required(v, kind, "kind")?.str()?;
         let k = KINDS.iter().position(|n| *n == kind).ok_or_else(|| {
             JsonError::new(v.at, format!("unknown variant `{kind}`, expected {}", json::one_of(KINDS)))
@@ -173,9 +177,12 @@ impl Object {
                 angle_deg: angle_deg.map(Value::f64).transpose()?.unwrap_or(0.0),
                 label,
             },
-            _ => {
-                Object::Round { centre: pair(need(centre, "centre")?)?, radius: need(radius, "radius")?.f64()?, label }
-            }
+            _ => Object::Round {
+                centre: pair(need(centre, "centre")?)?,
+                radius: need(radius, "radius")?.f64()?,
+                label,
+                path: path.map(|p| Path::from_json_value(p, pair)).transpose()?,
+            },
         })
     }
 }
@@ -204,9 +211,32 @@ impl Object {
             Object::Box { centre, width, depth, label, .. } => {
                 (pt(*centre), libm::hypot(*width, *depth) / 2.0, TruthKind::Box, label)
             }
-            Object::Round { centre, radius, label } => (pt(*centre), *radius, TruthKind::Round, label),
+            Object::Round { centre, radius, label, .. } => (pt(*centre), *radius, TruthKind::Round, label),
         };
         Truth { point, size_cm, label: label.clone().unwrap_or_else(|| self.kind_name().to_string()), kind }
+    }
+
+    /// Where the object is `t_s` seconds after the rig started (its centre unless it walks).
+    pub fn centre_at(&self, t_s: f64) -> Option<Point> {
+        match self {
+            Object::Round { centre, path: Some(p), .. } => Some(p.at(*centre, t_s)),
+            Object::Round { centre, .. } | Object::Box { centre, .. } => Some(pt(*centre)),
+            Object::Wall { .. } => None,
+        }
+    }
+
+    /// True when it walks a path.
+    pub fn walks(&self) -> bool {
+        matches!(self, Object::Round { path: Some(_), .. })
+    }
+
+    /// The ground truth of this object `t_s` seconds after the rig started.
+    pub fn truth_at(&self, t_s: f64) -> Truth {
+        let mut t = self.truth();
+        if let (true, Some(c)) = (self.walks(), self.centre_at(t_s)) {
+            t.point = c;
+        }
+        t
     }
 
     /// The flat faces of a wall or box as segments (a box's in order around it); none for round.
@@ -250,6 +280,11 @@ impl Object {
         for &(field, v) in &sizes {
             if v <= 0.0 {
                 return err(Problem::NotPositive { field, value: v });
+            }
+        }
+        if let Object::Round { path: Some(p), .. } = self {
+            if let Some(why) = p.problem(LIMIT_CM) {
+                return err(Problem::Path(why));
             }
         }
         match self {
@@ -363,6 +398,17 @@ impl Scene {
         self.objects.iter().map(Object::truth).collect()
     }
 
+    /// The ground truth of every object `t_s` seconds after the rig started: where each
+    /// walking object was then (the rig's clock gives each reading's time).
+    pub fn truths_at(&self, t_s: f64) -> Vec<Truth> {
+        self.objects.iter().map(|o| o.truth_at(t_s)).collect()
+    }
+
+    /// True when some object walks.
+    pub fn moves(&self) -> bool {
+        self.objects.iter().any(Object::walks)
+    }
+
     /// The pose of sweep `sweep` (0-based): the path's, the last one after it ends, or the origin.
     pub fn pose_for_sweep(&self, sweep: usize) -> Pose {
         self.poses.get(sweep).or(self.poses.last()).copied().unwrap_or(Pose::ORIGIN)
@@ -393,6 +439,8 @@ pub enum Problem {
     },
     /// A wall whose two ends are the same point.
     ZeroLength,
+    /// A path that cannot be walked (the message says why).
+    Path(String),
 }
 
 impl fmt::Display for Problem {
@@ -406,6 +454,7 @@ impl fmt::Display for Problem {
                 write!(f, "`{field}` must be greater than 0 cm, not {value}")
             }
             Problem::ZeroLength => write!(f, "its ends `a` and `b` are the same point"),
+            Problem::Path(why) => f.write_str(why),
         }
     }
 }
@@ -460,7 +509,7 @@ mod tests {
     use super::*;
 
     fn round(x: f64, y: f64, r: f64) -> Object {
-        Object::Round { centre: [x, y], radius: r, label: None }
+        Object::Round { centre: [x, y], radius: r, label: None, path: None }
     }
 
     #[test]

@@ -50,12 +50,22 @@ pub struct Shapes {
 const EPS: f64 = 1e-9;
 
 impl Shapes {
-    /// The surfaces of `scene`.
+    /// The surfaces of `scene` (walking objects where they start).
     pub fn of(scene: &Scene) -> Shapes {
+        Shapes::at(scene, 0.0)
+    }
+
+    /// The surfaces of `scene` `t_s` seconds after the rig started (walking objects where they
+    /// are then).
+    pub fn at(scene: &Scene, t_s: f64) -> Shapes {
         let mut s = Shapes::default();
         for o in &scene.objects {
             match o {
-                Object::Round { centre, radius, .. } => s.circles.push((Point::new(centre[0], centre[1]), *radius)),
+                Object::Round { radius, .. } => {
+                    if let Some(c) = o.centre_at(t_s) {
+                        s.circles.push((c, *radius));
+                    }
+                }
                 _ => {
                     for (a, b) in o.segments() {
                         let len = a.distance(b);
@@ -205,7 +215,7 @@ mod tests {
     }
 
     fn round(x: f64, y: f64, r: f64) -> Object {
-        Object::Round { centre: [x, y], radius: r, label: None }
+        Object::Round { centre: [x, y], radius: r, label: None, path: None }
     }
 
     fn scene(objects: Vec<Object>) -> Scene {

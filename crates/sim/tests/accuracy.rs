@@ -30,7 +30,7 @@ fn short(bytes: &[u8], k: f64) -> Vec<u8> {
 }
 
 fn round(centre: Point, radius: f64, label: &str) -> Object {
-    Object::Round { centre: [centre.x, centre.y], radius, label: Some(label.into()) }
+    Object::Round { centre: [centre.x, centre.y], radius, label: Some(label.into()), path: None }
 }
 
 /// A quiet sensor: only Gaussian noise of `sigma` cm, no lobes, dropouts or spurious echoes.

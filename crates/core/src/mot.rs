@@ -1,0 +1,196 @@
+//! Tracking against the truth: the CLEAR MOT measures (the MOT Challenge's) of a tracker's
+//! objects, sweep by sweep, against a simulated scene's true objects.
+//!
+//! Each sweep is a frame. A true object and a track correspond when the track is within
+//! [`MATCH_CM`] of the object's outline. A correspondence of the frame before is kept while it
+//! holds (so a track is not re-counted each frame); the rest are paired by the optimal
+//! assignment on the distances ([`crate::track::assign`]). Then:
+//!
+//! - a **miss** is a true object with no track, a **false object** a track with no true object
+//!   (tracks on walls are not counted either way: walls are not objects to find);
+//! - an **identity switch** is a true object matched to a different track than the one it was
+//!   last matched to;
+//! - **MOTA** = 1 − (misses + false objects + switches) / (true objects summed over frames);
+//! - each true object's **position error** is the mean distance of its track from its outline
+//!   over the frames it was matched.
+//!
+//! The truth is given per frame (where each object was when the sweep saw it), so moving
+//! objects are judged where they were.
+
+use crate::geometry::Point;
+use crate::track::assign::assign;
+
+/// A track within this many cm of a true object's outline corresponds to it.
+pub const MATCH_CM: f64 = 30.0;
+
+/// One true object in one frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TruthAt {
+    /// Which true object (stable across frames).
+    pub id: u32,
+    /// Where it was, cm.
+    pub centre: Point,
+    /// Its radius (half its extent), cm: errors are measured to its outline.
+    pub size_cm: f64,
+}
+
+/// One track in one frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackAt {
+    /// The tracker's id.
+    pub id: u32,
+    /// Where the tracker says it is, cm.
+    pub pos: Point,
+}
+
+/// One true object's record.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TruthRecord {
+    /// Frames it was present.
+    pub frames: usize,
+    /// Frames a track corresponded to it.
+    pub matched: usize,
+    /// The tracks that did, in order of first correspondence.
+    pub tracks: Vec<u32>,
+    /// Summed distance of its track from its outline over the matched frames, cm.
+    pub error_sum_cm: f64,
+    /// Identity switches on it.
+    pub switches: usize,
+}
+
+impl TruthRecord {
+    /// Mean position error over the matched frames, cm.
+    pub fn mean_error_cm(&self) -> Option<f64> {
+        (self.matched > 0).then(|| self.error_sum_cm / self.matched as f64)
+    }
+}
+
+/// The measures so far, fed one frame at a time.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mot {
+    /// True objects summed over frames.
+    pub truths: usize,
+    /// Misses summed over frames.
+    pub misses: usize,
+    /// False objects summed over frames.
+    pub false_objects: usize,
+    /// Identity switches.
+    pub switches: usize,
+    /// Each true object's record, by its id.
+    pub records: Vec<(u32, TruthRecord)>,
+    /// The correspondences of the last frame: (true id, track id).
+    last: Vec<(u32, u32)>,
+    /// The track each true object was last matched to.
+    last_track: Vec<(u32, u32)>,
+}
+
+fn outline_distance(t: &TruthAt, p: Point) -> f64 {
+    (t.centre.distance(p) - t.size_cm).max(0.0)
+}
+
+impl Mot {
+    /// Nothing measured yet.
+    pub fn new() -> Self {
+        Mot::default()
+    }
+
+    /// One frame: the true objects present, the tracks shown, and `ignored` telling which
+    /// tracks to leave out (on a wall).
+    pub fn frame(&mut self, truths: &[TruthAt], tracks: &[TrackAt], ignored: &dyn Fn(Point) -> bool) {
+        let mut pair: Vec<Option<usize>> = vec![None; truths.len()];
+        let mut used = vec![false; tracks.len()];
+        // Keep last frame's correspondences that still hold.
+        for (i, t) in truths.iter().enumerate() {
+            let kept = self.last.iter().find(|(g, _)| *g == t.id).map(|&(_, h)| h);
+            let at = kept.and_then(|h| tracks.iter().position(|k| k.id == h));
+            if let Some(j) = at.filter(|&j| !used[j] && outline_distance(t, tracks[j].pos) <= MATCH_CM) {
+                pair[i] = Some(j);
+                used[j] = true;
+            }
+        }
+        let rows: Vec<usize> = (0..truths.len()).filter(|&i| pair[i].is_none()).collect();
+        let cols: Vec<usize> = (0..tracks.len()).filter(|&j| !used[j]).collect();
+        let costs: Vec<Option<f64>> = rows
+            .iter()
+            .flat_map(|&i| {
+                cols.iter().map(move |&j| {
+                    let d = outline_distance(&truths[i], tracks[j].pos);
+                    (d <= MATCH_CM).then_some(d)
+                })
+            })
+            .collect();
+        for (a, b) in assign(rows.len(), cols.len(), &costs, 1e6) {
+            pair[rows[a]] = Some(cols[b]);
+            used[cols[b]] = true;
+        }
+        self.last.clear();
+        for (i, t) in truths.iter().enumerate() {
+            let at = match self.records.iter().position(|(g, _)| *g == t.id) {
+                Some(k) => k,
+                None => {
+                    self.records.push((t.id, TruthRecord::default()));
+                    self.records.len() - 1
+                }
+            };
+            let rec = &mut self.records[at].1;
+            rec.frames += 1;
+            self.truths += 1;
+            let Some(j) = pair[i] else {
+                self.misses += 1;
+                continue;
+            };
+            let h = tracks[j].id;
+            rec.matched += 1;
+            rec.error_sum_cm += outline_distance(t, tracks[j].pos);
+            if !rec.tracks.contains(&h) {
+                rec.tracks.push(h);
+            }
+            match self.last_track.iter_mut().find(|(g, _)| *g == t.id) {
+                Some((_, before)) if *before != h => {
+                    rec.switches += 1;
+                    self.switches += 1;
+                    *before = h;
+                }
+                Some(_) => {}
+                None => self.last_track.push((t.id, h)),
+            }
+            self.last.push((t.id, h));
+        }
+        self.false_objects += tracks.iter().enumerate().filter(|&(j, k)| !used[j] && !ignored(k.pos)).count();
+    }
+
+    /// MOTA: 1 − (misses + false objects + switches) / true objects (1 with no true objects).
+    pub fn mota(&self) -> f64 {
+        if self.truths == 0 {
+            return 1.0;
+        }
+        1.0 - (self.misses + self.false_objects + self.switches) as f64 / self.truths as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn t(id: u32, x: f64) -> TruthAt {
+        TruthAt { id, centre: Point::new(x, 100.0), size_cm: 3.0 }
+    }
+    fn k(id: u32, x: f64) -> TrackAt {
+        TrackAt { id, pos: Point::new(x, 100.0) }
+    }
+
+    #[test]
+    fn counts_misses_false_objects_and_switches() {
+        let mut m = Mot::new();
+        let never = |_: Point| false;
+        m.frame(&[t(1, 0.0), t(2, 100.0)], &[k(7, 2.0), k(8, 104.0)], &never);
+        m.frame(&[t(1, 0.0), t(2, 100.0)], &[k(7, 1.0)], &never); // 2 missed
+        m.frame(&[t(1, 0.0), t(2, 100.0)], &[k(7, 1.0), k(9, 101.0), k(5, 300.0)], &never); // 2 switches to 9, one false
+        m.frame(&[t(1, 0.0)], &[k(7, 0.0), k(6, 500.0)], &|p: Point| p.x > 400.0); // on a wall: ignored
+        assert_eq!((m.truths, m.misses, m.false_objects, m.switches), (7, 1, 1, 1));
+        assert!((m.mota() - (1.0 - 3.0 / 7.0)).abs() < 1e-12);
+        let two = &m.records.iter().find(|(g, _)| *g == 2).expect("recorded").1;
+        assert_eq!((two.frames, two.matched, two.tracks.clone()), (3, 2, vec![8, 9]));
+        assert!((two.mean_error_cm().expect("matched") - 0.5).abs() < 1e-12);
+    }
+}
