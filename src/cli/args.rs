@@ -17,8 +17,12 @@ use sonarmap_core::pose::PoseSpan;
 
 mod calibrate;
 
+mod track;
+
 use calibrate::parse_calibrate;
 pub use calibrate::CalibrateArgs;
+use track::parse_track;
+pub use track::TrackArgs;
 
 /// What the user asked for.
 #[derive(Debug, PartialEq)]
@@ -39,6 +43,10 @@ pub enum Command {
     CalibrateHelp,
     /// Fit a range calibration from objects at known distances.
     Calibrate(Box<CalibrateArgs>),
+    /// Print the help of `track`.
+    TrackHelp,
+    /// Follow the objects across sweeps.
+    Track(Box<TrackArgs>),
 }
 
 /// The options of `sonarmap simulate`.
@@ -142,6 +150,8 @@ pub enum UsageError {
     Target(CalibrationError),
     /// A sweep-method option given with `--method linkage`.
     SweepOnly(&'static str),
+    /// `--all` or `--sweeps` given to `track`, which follows the sweeps one by one.
+    TrackScope(&'static str),
 }
 
 impl fmt::Display for UsageError {
@@ -149,7 +159,7 @@ impl fmt::Display for UsageError {
         match self {
             UsageError::NoCommand => write!(f, "no command given: try `sonarmap analyze FILE`"),
             UsageError::UnknownCommand(c) => {
-                write!(f, "unknown command `{c}`: the commands are `analyze`, `calibrate` and `simulate`")
+                write!(f, "unknown command `{c}`: the commands are `analyze`, `track`, `calibrate` and `simulate`")
             }
             UsageError::UnknownOption(o) => write!(f, "unknown option `{o}`"),
             UsageError::MissingValue(o) => {
@@ -174,6 +184,10 @@ impl fmt::Display for UsageError {
             }
             UsageError::Unreadable(message) => write!(f, "{message}"),
             UsageError::Target(e) => write!(f, "{e}"),
+            UsageError::TrackScope(o) => write!(
+                f,
+                "{o} clusters sweeps together, but track follows the objects sweep by sweep: drop {o}"
+            ),
             UsageError::SweepOnly(o) => write!(
                 f,
                 "{o} is the sweep method's (linkage compares every pair, so it needs neither): drop it or use --method sweep"
@@ -206,6 +220,7 @@ fn example(option: &str) -> &'static str {
         "--bridge" => "1",
         "--beam-width" => "15",
         "--target" => "100@90",
+        "--reading-ms" => "30",
         "--sweeps" => "4",
         "--seed" => "7",
         "--scene" => "three-cans",
@@ -256,6 +271,7 @@ const ANALYZE_OPTIONS: &[Opt] = &[
     opt("sweep-step", None, "--sweep-step"),
     opt("range-scale", None, "--range-scale"),
     opt("range-offset", None, "--range-offset"),
+    opt("reading-ms", None, "--reading-ms"),
 ];
 
 /// `simulate`'s options (besides `-h`, `--help`).
@@ -328,6 +344,7 @@ pub fn parse(args: &[OsString]) -> Result<Command, UsageError> {
             Some("analyze" | "analyse") => parse_analyze(&mut parser),
             Some("simulate") => parse_simulate(&mut parser),
             Some("calibrate") => parse_calibrate(&mut parser),
+            Some("track") => parse_track(&mut parser),
             Some(other) => Err(UsageError::UnknownCommand(other.into())),
             None => Err(UsageError::NotUnicode(word.to_string_lossy().into())),
         },

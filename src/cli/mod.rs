@@ -7,6 +7,7 @@
 
 mod args;
 mod calibrate;
+mod track;
 
 use std::ffi::OsString;
 use std::io::{Read, Write};
@@ -25,6 +26,7 @@ sonarmap — turn a rotating sonar's readings into a map of objects
 
 USAGE:
     sonarmap analyze FILE [OPTIONS]
+    sonarmap track FILE [OPTIONS] [--json]
     sonarmap calibrate FILE --target RANGE[@BEARING] [--target …] [OPTIONS]
     sonarmap simulate [--scene FILE|PRESET] [--sweeps N] [--dialect D] [--seed S] [-o FILE]
     sonarmap simulate [--scene FILE|PRESET] --print-scene | --print-shapes
@@ -32,11 +34,12 @@ USAGE:
 
 COMMANDS:
     analyze    Cluster the readings of FILE and print one row per object estimate
+    track      Follow the objects across sweeps: stable ids, certainty, speed
     calibrate  Fit the rig's range calibration from objects at known distances
     simulate   Write the log a simulated rig would send (no hardware needed)
 
 Run `sonarmap analyze --help` for the options and the input formats,
-`sonarmap calibrate --help` for calibration, and `sonarmap simulate --help` for the scenes.
+`sonarmap track --help` for object memory, `sonarmap calibrate --help` for calibration, and `sonarmap simulate --help` for the scenes.
 ";
 
 const SIMULATE_HELP: &str = "\
@@ -212,6 +215,8 @@ pub fn run(args: &[OsString], out: &mut dyn Write, err: &mut dyn Write) -> ExitC
         Ok(Command::Simulate(a)) => simulate(&a, out, err),
         Ok(Command::CalibrateHelp) => write_all(out, calibrate::HELP),
         Ok(Command::Calibrate(a)) => calibrate::run(&a, out, err),
+        Ok(Command::TrackHelp) => write_all(out, track::HELP),
+        Ok(Command::Track(a)) => track::run(&a, out, err),
         Err(e) => {
             let _ = writeln!(err, "sonarmap: {e}\nRun `sonarmap --help` for usage.");
             2

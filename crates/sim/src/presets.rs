@@ -81,19 +81,21 @@ impl Scene {
             ],
             "corridor" => return Some(corridor()),
             // A person crossing the room at 35 cm/s, 150 cm ahead, behind two cans, in front of
-            // the back wall: about 19 s, three and a half sweeps.
+            // the back wall, and out of the sensor's reach: 19 s in reach, three and a half
+            // sweeps.
             "person-crossing" => vec![
                 wall([-400.0, 330.0], [400.0, 330.0]),
                 round("can 1", [-70.0, 60.0], CAN_R),
                 round("can 2", [90.0, 80.0], CAN_R),
-                walker("person", [-340.0, 150.0], [340.0, 150.0], 35.0),
+                walker("person", [-340.0, 150.0], [500.0, 150.0], 35.0),
             ],
-            // Two people crossing each other's path at 35 cm/s: they meet 160 cm ahead.
+            // Two people crossing each other's path at 35 cm/s: they meet 160 cm ahead, then
+            // walk out of reach.
             "two-crossing" => vec![
                 wall([-400.0, 330.0], [400.0, 330.0]),
                 round("can", [90.0, 70.0], CAN_R),
-                walker("person A", [-330.0, 110.0], [330.0, 210.0], 35.0),
-                walker("person B", [330.0, 110.0], [-330.0, 210.0], 35.0),
+                walker("person A", [-330.0, 110.0], [495.0, 235.0], 35.0),
+                walker("person B", [330.0, 110.0], [-495.0, 235.0], 35.0),
             ],
             _ => return None,
         };

@@ -33,7 +33,10 @@ pub struct Path {
 
 impl Path {
     /// Reads `{"points": [[x, y], …], "speed_cm_s": v}` (both required).
-    pub fn from_json_value(v: &Value<'_>, pair: fn(&Value<'_>) -> Result<[f64; 2], JsonError>) -> Result<Path, JsonError> {
+    pub fn from_json_value(
+        v: &Value<'_>,
+        pair: fn(&Value<'_>) -> Result<[f64; 2], JsonError>,
+    ) -> Result<Path, JsonError> {
         let [points, speed] = v.fields(&["points", "speed_cm_s"], "struct Path", true)?;
         let points = json::required(v, points, "points")?.array()?.iter().map(pair).collect::<Result<_, _>>()?;
         let speed_cm_s = json::required(v, speed, "speed_cm_s")?.f64()?;
@@ -44,7 +47,10 @@ impl Path {
     /// [`MAX_SPEED_CM_S`], at most [`MAX_POINTS`] finite points within `limit_cm`.
     pub fn problem(&self, limit_cm: f64) -> Option<String> {
         if !(self.speed_cm_s.is_finite() && self.speed_cm_s > 0.0 && self.speed_cm_s <= MAX_SPEED_CM_S) {
-            return Some(format!("`path.speed_cm_s` must be above 0 and at most {MAX_SPEED_CM_S} cm/s, not {}", self.speed_cm_s));
+            return Some(format!(
+                "`path.speed_cm_s` must be above 0 and at most {MAX_SPEED_CM_S} cm/s, not {}",
+                self.speed_cm_s
+            ));
         }
         if self.points.len() > MAX_POINTS {
             return Some(format!("`path.points` holds {} points; at most {MAX_POINTS}", self.points.len()));

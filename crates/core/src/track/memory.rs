@@ -20,12 +20,15 @@
 //!    certainty by [`DECAY`]; after [`MISSES_TO_GONE`] misses it is `gone`. Occlusion or a
 //!    sweep that did not look changes nothing. An object seen once (`tentative`) is gone at its
 //!    first miss or when the next [`TENTATIVE_SWEEPS`] sweeps do not see it (a stray echo); a
-//!    moving object unseen for [`COAST_SWEEPS`] sweeps has walked away.
-//! 6. Each detection still left starts a new object with the next id.
+//!    moving object unseen for [`COAST_SWEEPS`] sweeps has walked away. A moving object is
+//!    looked for where its velocity takes it, any other where it was.
+//! 6. Each detection still left starts a new object with the next id, unless it looks like a
+//!    side lobe's ghost of a heavier detection of the sweep ([`LOBE_DEG`]).
 //!
 //! An object's shown position is its fused position (the particle-weighted mean of every
-//! estimate that was assigned to it) while it stands still, and its filter's once it moves
-//! (speed at least [`MOVING_CM_S`] and twice its σ, after [`MOVING_AFTER`] sightings).
+//! estimate that was assigned to it) while it stands still, and its filter's once it goes
+//! (seen twice, at least [`MOVING_CM_S`]); it is reported **moving** once that speed is also
+//! twice its σ, after [`MOVING_AFTER`] sightings.
 
 use super::assign::assign;
 use super::evidence::{look, Look};
@@ -40,7 +43,8 @@ pub const DECAY: f64 = 0.5;
 pub const MISSES_TO_GONE: u32 = 3;
 /// Sweeps a tentative object may go unseen before it is dropped as a stray echo.
 pub const TENTATIVE_SWEEPS: usize = 2;
-/// Sweeps a moving object may go unseen before it is taken to have left.
+/// Sweeps a moving object (or one whose velocity says it may be) may go unseen before it is
+/// taken to have left.
 pub const COAST_SWEEPS: usize = 4;
 /// The least speed shown as moving, cm/s.
 pub const MOVING_CM_S: f64 = 8.0;
@@ -51,6 +55,39 @@ pub const TRAIL_POINTS: usize = 64;
 /// The cost of leaving a detection or an object unmatched: above any gated pair's cost, so the
 /// assignment matches all it can.
 const UNMATCHED: f64 = 1e6;
+
+/// How far off an object's bearing a side lobe hears it, degrees (the HC-SR04's lobes lie
+/// 20–30° off its axis).
+pub const LOBE_DEG: f64 = 35.0;
+/// Side lobes hear only near objects (their sound is weak): beyond this range, cm, no
+/// detection is taken for a lobe's ghost.
+pub const LOBE_RANGE_CM: f64 = 120.0;
+/// How many times lighter than the main arc a side lobe's arc is taken to be, at least.
+pub const LOBE_WEIGHT_RATIO: usize = 2;
+
+/// True when detection `j` looks like a side lobe's echo of another detection of the sweep:
+/// at the same range (within 3 range σ and 2 cm), within [`LOBE_DEG`] of its bearing, and at
+/// most a [`LOBE_WEIGHT_RATIO`]th of its weight. A side lobe hears a near object as the beam
+/// passes 20–30° beside it, which draws a light ghost arc at the object's range; sweep after
+/// sweep it would become an object of its own. (Two real objects at one range a few tens of
+/// degrees apart, one much lighter, are taken the same way: the lighter is not remembered
+/// until the heavier is gone or the ranges part.)
+fn side_lobe_echo(dets: &[super::Detection], j: usize, origin: Point) -> bool {
+    let rel = |p: Point| Point::new(p.x - origin.x, p.y - origin.y);
+    let (r, b) = (rel(dets[j].pos).range(), rel(dets[j].pos).bearing_deg());
+    if r > LOBE_RANGE_CM {
+        return false;
+    }
+    let tol = 3.0 * (super::gate::RANGE_SIGMA_CM + super::gate::RANGE_SIGMA_FRACTION * r) + 2.0;
+    dets.iter().enumerate().any(|(k, d)| {
+        let q = rel(d.pos);
+        let off = (q.bearing_deg() - b).rem_euclid(360.0);
+        k != j
+            && d.weight >= LOBE_WEIGHT_RATIO * dets[j].weight
+            && (q.range() - r).abs() <= tol
+            && off.min(360.0 - off) <= LOBE_DEG
+    })
+}
 
 /// Where an object stands in the memory.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -130,9 +167,9 @@ impl TrackedObject {
         self.sightings >= 2 && self.filter.speed() >= MOVING_CM_S
     }
 
-    /// Its shown position: the fused one while still, the filter's once it moves.
+    /// Its shown position: the fused one while still, the filter's once its velocity counts.
     pub fn position(&self) -> Point {
-        if self.moving() {
+        if self.goes() {
             self.filter.pos()
         } else {
             self.fused
@@ -183,10 +220,8 @@ impl ObjectMemory {
     }
 
     /// The cheapest assignment of the detections `dets` (indices) to the objects `objs`, as
-    /// pairs of indices into the memory's objects and the sweep's detections, and every
-    /// object's squared distance to every detection (objects × detections of the sweep;
-    /// infinite for pairs not considered). `still`: a newborn object is predicted standing
-    /// still.
+    /// pairs of indices into the memory's objects and the sweep's detections. `still`: an
+    /// object not known to move is predicted standing still.
     fn associate(
         &self,
         objs: &[usize],
@@ -194,9 +229,7 @@ impl ObjectMemory {
         sweep: &SweepInput,
         r_of: &[Cov2],
         still: bool,
-    ) -> (Vec<(usize, usize)>, Vec<f64>) {
-        let m = sweep.detections.len();
-        let mut d2s = vec![f64::INFINITY; self.objects.len() * m];
+    ) -> Vec<(usize, usize)> {
         let mut costs = vec![None; objs.len() * dets.len()];
         for (a, &i) in objs.iter().enumerate() {
             let o = &self.objects[i];
@@ -205,14 +238,13 @@ impl ObjectMemory {
                 let pred = if still && !o.goes() { o.filter.predict_still(d.t_s) } else { o.filter.predict(d.t_s) };
                 let s = pred.cov.plus(r_of[j]);
                 let d2 = distance2(d.pos, pred.pos, s);
-                d2s[i * m + j] = d2;
                 if d2 <= GATE_CHI2 {
                     costs[a * dets.len() + b] = Some(d2 + s.det().max(1.0).ln());
                 }
             }
         }
         let pairs = assign(objs.len(), dets.len(), &costs, UNMATCHED);
-        (pairs.into_iter().map(|(a, b)| (objs[a], dets[b])).collect(), d2s)
+        pairs.into_iter().map(|(a, b)| (objs[a], dets[b])).collect()
     }
 
     /// Takes one sweep (see the module docs for the rule).
@@ -225,35 +257,48 @@ impl ObjectMemory {
         // Pass 1: every object, where it was unless it is known to move.
         let all: Vec<usize> = (0..n).collect();
         let free: Vec<usize> = (0..m).collect();
-        let (pairs, d2s) = self.associate(&all, &free, sweep, &r_of, true);
+        let pairs = self.associate(&all, &free, sweep, &r_of, true);
         let mut obj_of_det: Vec<Option<usize>> = vec![None; m];
         let mut primary = vec![None; n];
         for &(i, j) in &pairs {
             obj_of_det[j] = Some(i);
             primary[i] = Some(j);
         }
-        // Step 3: leftovers inside a matched object's gate join it.
         let mut taken: Vec<Taken> = pairs.iter().map(|&(i, j)| Taken { det: j, obj: i }).collect();
-        for j in 0..m {
-            if obj_of_det[j].is_some() {
-                continue;
-            }
-            let best = (0..n)
-                .filter(|&i| primary[i].is_some() && d2s[i * m + j] <= GATE_CHI2)
-                .min_by(|&a, &b| d2s[a * m + j].total_cmp(&d2s[b * m + j]));
-            if let Some(i) = best {
-                obj_of_det[j] = Some(i);
-                taken.push(Taken { det: j, obj: i });
-            }
-        }
-        // Pass 2: objects left over may have walked: the rest, with the filter's velocity.
-        let newborn: Vec<usize> = (0..n).filter(|&i| primary[i].is_none()).collect();
+        // Pass 2: a newborn object left over may have walked: the rest, with the filter's
+        // velocity σ (an object seen twice already moves by its velocity in pass 1).
+        let newborn: Vec<usize> = (0..n).filter(|&i| primary[i].is_none() && self.objects[i].sightings == 1).collect();
         let free: Vec<usize> = (0..m).filter(|&j| obj_of_det[j].is_none()).collect();
-        let (walked, _) = self.associate(&newborn, &free, sweep, &r_of, false);
+        let walked = self.associate(&newborn, &free, sweep, &r_of, false);
         for &(i, j) in &walked {
             obj_of_det[j] = Some(i);
             primary[i] = Some(j);
             taken.push(Taken { det: j, obj: i });
+        }
+        // Step 3: leftovers inside a matched object's gate join it (predicted as it was matched).
+        let mut walkers = vec![false; n];
+        for &(i, _) in &walked {
+            walkers[i] = true;
+        }
+        for j in 0..m {
+            if obj_of_det[j].is_some() {
+                continue;
+            }
+            let d = &dets[j];
+            let best = (0..n)
+                .filter(|&i| primary[i].is_some())
+                .map(|i| {
+                    let o = &self.objects[i];
+                    let pred =
+                        if walkers[i] || o.goes() { o.filter.predict(d.t_s) } else { o.filter.predict_still(d.t_s) };
+                    (i, distance2(d.pos, pred.pos, pred.cov.plus(r_of[j])))
+                })
+                .filter(|&(_, d2)| d2 <= GATE_CHI2)
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((i, _)) = best {
+                obj_of_det[j] = Some(i);
+                taken.push(Taken { det: j, obj: i });
+            }
         }
         let matched: Vec<bool> = primary.iter().map(Option::is_some).collect();
         // Step 4.
@@ -297,7 +342,8 @@ impl ObjectMemory {
                 continue;
             }
             o.cluster = None;
-            let expected = o.filter.predict(sweep.t_s).pos;
+            // Looked for where it is expected: by its velocity only if it surely moves.
+            let expected = if o.moving() { o.filter.predict(sweep.t_s).pos } else { o.filter.pos() };
             let seen = look(&sweep.rays, sweep.origin, expected, beam, self.params.max_range_cm);
             let unseen_for = sweep.index.saturating_sub(o.last_sweep);
             if seen == Look::Missed {
@@ -308,14 +354,14 @@ impl ObjectMemory {
                 o.state = ObjectState::Unseen;
             }
             let stray = o.sightings == 1 && (seen == Look::Missed || unseen_for >= TENTATIVE_SWEEPS);
-            let left = o.moving() && unseen_for >= COAST_SWEEPS;
+            let left = o.goes() && unseen_for >= COAST_SWEEPS;
             if o.misses >= MISSES_TO_GONE || stray || left {
                 o.state = ObjectState::Gone;
             }
         }
         // Step 6.
         for (j, d) in dets.iter().enumerate() {
-            if obj_of_det[j].is_some() {
+            if obj_of_det[j].is_some() || side_lobe_echo(dets, j, sweep.origin) {
                 continue;
             }
             let id = self.next_id;

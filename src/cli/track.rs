@@ -1,0 +1,173 @@
+//! `sonarmap track`: follow the objects across sweeps (the core's object memory, fed each
+//! sweep's shown clusters in turn) and print one row per object per sweep.
+
+use std::io::Write;
+
+use super::args::TrackArgs;
+use sonarmap_core::numfmt::fmt_num;
+use sonarmap_core::track::{replay, Clock, ObjectMemory, TrackParams, TrackedObject};
+
+/// `sonarmap track --help`.
+pub const HELP: &str = "\
+sonarmap track — follow the objects across sweeps: stable ids, certainty, motion
+
+USAGE:
+    sonarmap track FILE [ANALYZE OPTIONS] [--reading-ms MS] [--json]
+
+Each sweep is clustered as `analyze` clusters it; its shown clusters (after --min-weight) are
+then matched to the objects already known, so an object keeps its id from sweep to sweep:
+
+  gate        a cluster may be an object when it lies within the sonar's uncertainty of where
+              the object was predicted to be: range σ = 2 cm + 1 % of the range, bearing
+              σ = W/√12 (W the --beam-width), so the gate widens across the beam with range
+              (Mahalanobis distance, χ² 99 %: d² ≤ 9.21)
+  assignment  the cheapest global matching of clusters to objects (the Hungarian method), not
+              first come; a second cluster inside a matched object's gate joins it
+  certainty   the particles of every cluster an object took, summed over the sweeps and
+              vantage points that saw it (the paper's weight, carried forward)
+  decay       a sweep that looked at an object's bearing (within W/2) and heard only farther
+              echoes or none missed it: its certainty halves; after 3 misses it is gone (shown
+              `gone` once, then dropped). A nearer echo there (occlusion) is not a miss. An
+              object seen only once is dropped at its first miss, or after 2 sweeps unseen.
+  motion      a constant-velocity Kalman filter per object (x, y, vx, vy; random acceleration
+              σ 0.5 cm/s², velocity σ 60 cm/s at the first sighting); an object is moving when
+              its speed is at least 8 cm/s and twice its σ after 3 sightings; its position is
+              then the filter's, else the particle-weighted mean of its estimates
+
+    sonarmap simulate --scene person-crossing --sweeps 5 | sonarmap track - --min-weight 3
+
+OPTIONS:
+        --reading-ms MS     Time between readings, ms: how the rig's clock is known (speeds are
+                            in cm/s). Default: the settle time our firmware's hello line states,
+                            else 30 (the firmware's default: a 181-reading sweep in 5.4 s).
+        --json              Print JSON instead: the rows, and the final objects with their trails.
+    Every option of `analyze` that clusters one sweep (threshold, minimum weight, method,
+    estimate, beam width, poses, decoder settings, …) is taken too; not --all or --sweeps.
+
+OUTPUT:
+    CSV on standard output with the header
+        sweep,object,x_cm,y_cm,certainty,state,speed_cm_s,heading_deg,moving,sightings,
+        vantage_points,first_seen,last_seen,cluster
+    (one line), one row per remembered object after each sweep, by id. state is tentative
+    (seen in one sweep), tracked (seen in this sweep), unseen (not seen, not missed), missing
+    (missed in this sweep) or gone; first_seen and last_seen are sweep numbers (1-based);
+    cluster is the id (as `analyze` prints it) of the sweep's cluster the object took, empty
+    when it took none. Numbers to at most 3 decimals.
+
+EXIT STATUS:
+    0  success (even with bad lines)    1  unreadable input, or no readings in it
+    2  bad usage
+";
+
+/// The CSV header.
+const HEADER: &str = "sweep,object,x_cm,y_cm,certainty,state,speed_cm_s,heading_deg,moving,sightings,vantage_points,first_seen,last_seen,cluster";
+
+/// One object's row after sweep `sweep` (0-based).
+fn row(out: &mut String, sweep: usize, o: &TrackedObject) {
+    let p = o.position();
+    let cluster = o.cluster.map(|c| c.to_string()).unwrap_or_default();
+    out.push_str(&format!(
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+        sweep + 1,
+        o.id,
+        fmt_num(p.x, 3),
+        fmt_num(p.y, 3),
+        fmt_num(o.certainty, 3),
+        o.state.name(),
+        fmt_num(o.speed(), 3),
+        fmt_num(o.heading_deg(), 3),
+        o.moving(),
+        o.sightings,
+        o.vantages.len(),
+        o.first_sweep + 1,
+        o.last_sweep + 1,
+        cluster
+    ));
+}
+
+/// One object as JSON.
+fn object_json(sweep: usize, o: &TrackedObject) -> serde_json::Value {
+    let p = o.position();
+    serde_json::json!({
+        "sweep": sweep + 1,
+        "object": o.id,
+        "x_cm": p.x,
+        "y_cm": p.y,
+        "certainty": o.certainty,
+        "state": o.state,
+        "speed_cm_s": o.speed(),
+        "heading_deg": o.heading_deg(),
+        "moving": o.moving(),
+        "sightings": o.sightings,
+        "vantage_points": o.vantages.len(),
+        "first_seen": o.first_sweep + 1,
+        "last_seen": o.last_sweep + 1,
+        "first_seen_s": o.first_t_s,
+        "last_seen_s": o.last_t_s,
+        "cluster": o.cluster,
+    })
+}
+
+/// Runs `track`: the rows on standard output, or the reason on standard error.
+pub fn run(a: &TrackArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
+    let (name, log, analysis) = match super::prepare(&a.analyze, err) {
+        Ok(parts) => parts,
+        Err(code) => return code,
+    };
+    if let Err(message) = super::write_files(&a.analyze, &analysis, &log, &name) {
+        let _ = writeln!(err, "sonarmap: {message}");
+        return 1;
+    }
+    let clock = match a.reading_ms {
+        Some(ms) => Clock { reading_s: ms / 1000.0 },
+        None => log.hello.as_deref().and_then(Clock::from_hello).unwrap_or(Clock::DEFAULT),
+    };
+    let params = TrackParams {
+        beam_width_deg: a.analyze.params.beam_width_deg(),
+        max_range_cm: a.analyze.decoder.no_echo.max_range_cm,
+    };
+    let mut csv = format!("{HEADER}\n");
+    let mut rows = Vec::new();
+    let mut last = 0;
+    let memory: ObjectMemory = replay(&analysis, params, clock, |k, memory| {
+        last = k;
+        for o in memory.objects() {
+            if a.analyze.json {
+                rows.push(object_json(k, o));
+            } else {
+                row(&mut csv, k, o);
+            }
+        }
+    });
+    let text = if a.analyze.json {
+        let objects: Vec<serde_json::Value> = memory
+            .objects()
+            .iter()
+            .map(|o| {
+                let mut v = object_json(last, o);
+                let trail: Vec<[f64; 2]> = o.trail.iter().map(|p| [p.x, p.y]).collect();
+                v["trail"] = serde_json::json!(trail);
+                v
+            })
+            .collect();
+        let doc = serde_json::json!({
+            "source": name,
+            "reading_ms": clock.reading_s * 1000.0,
+            "beam_width_deg": params.beam_width_deg,
+            "max_range_cm": params.max_range_cm,
+            "sweeps": analysis.sweep_count(),
+            "rows": rows,
+            "objects": objects,
+        });
+        match serde_json::to_string_pretty(&doc) {
+            Ok(s) => s + "\n",
+            Err(e) => {
+                let _ = writeln!(err, "sonarmap: could not format JSON: {e}");
+                return 1;
+            }
+        }
+    } else {
+        csv
+    };
+    super::write_all(out, &text)
+}
