@@ -52,7 +52,8 @@ OUTPUT:
     (seen in one sweep), tracked (seen in this sweep), unseen (not seen, not missed), missing
     (missed in this sweep) or gone; first_seen and last_seen are sweep numbers (1-based);
     cluster is the id (as `analyze` prints it) of the sweep's cluster the object took, empty
-    when it took none. Numbers to at most 3 decimals.
+    when it took none; heading_deg (the direction of motion, 0 = +x, counter-clockwise) is
+    empty unless the object is moving. Numbers to at most 3 decimals.
 
 EXIT STATUS:
     0  success (even with bad lines)    1  unreadable input, or no readings in it
@@ -66,6 +67,8 @@ const HEADER: &str = "sweep,object,x_cm,y_cm,certainty,state,speed_cm_s,heading_
 fn row(out: &mut String, sweep: usize, o: &TrackedObject) {
     let p = o.position();
     let cluster = o.cluster.map(|c| c.to_string()).unwrap_or_default();
+    // A still object's velocity is noise: its heading says nothing.
+    let heading = if o.moving() { fmt_num(o.heading_deg(), 3) } else { String::new() };
     out.push_str(&format!(
         "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
         sweep + 1,
@@ -75,7 +78,7 @@ fn row(out: &mut String, sweep: usize, o: &TrackedObject) {
         fmt_num(o.certainty, 3),
         o.state.name(),
         fmt_num(o.speed(), 3),
-        fmt_num(o.heading_deg(), 3),
+        heading,
         o.moving(),
         o.sightings,
         o.vantages.len(),
@@ -96,7 +99,7 @@ fn object_json(sweep: usize, o: &TrackedObject) -> serde_json::Value {
         "certainty": o.certainty,
         "state": o.state,
         "speed_cm_s": o.speed(),
-        "heading_deg": o.heading_deg(),
+        "heading_deg": o.moving().then(|| o.heading_deg()),
         "moving": o.moving(),
         "sightings": o.sightings,
         "vantage_points": o.vantages.len(),

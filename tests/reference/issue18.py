@@ -1,0 +1,379 @@
+#!/usr/bin/env python3
+"""An independent reference for issue 18's CLI fixtures (`sonarmap track`), written from the
+specification (the README's method section and `sonarmap track --help`), not from sonarmap's
+code. Its assignment is brute force over every matching (sonarmap's is the Hungarian method);
+the clustering is issue17.py's reference.
+
+    python3 tests/reference/issue18.py            # rewrite the tests/fixtures/i18-* cases
+    python3 tests/reference/issue18.py CASE_DIR   # print the expected output of one case
+
+The spec, in short. Each sweep's shown clusters are detections (estimate, weight, time = the
+mean of the members' reading times, reading k at (k + 1) * 30 ms). Measurement covariance at
+range r from the vantage point: sigma_r = 2 + 0.01 r, sigma_c = r * W / sqrt(12) (W in rad),
+turned to the bearing. Filter: constant velocity, random acceleration 0.5 cm/s^2, a new
+object's velocity sigma 60 cm/s; a still prediction keeps the position and adds (1 cm/s * dt)^2.
+Gate d^2 <= 9.21 with S = P + R; cost d^2 + ln(max(det S, 1)); most pairs, then cheapest. Pass 1
+all objects (velocity prediction only for objects seen twice and at least 8 cm/s), pass 2 the
+newborn ones left with the full prediction; leftovers inside a matched object's gate join it;
+decay 0.5 per miss, gone at 3 misses; a tentative object gone at its first miss or 2 sweeps
+unseen; a goer unseen 4 sweeps gone; side-lobe ghosts (same range within 3 sigma_r + 2 cm,
+within 35 deg, at most half the weight, within 120 cm) are not remembered.
+"""
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import issue17  # noqa: E402  (the clustering reference)
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+FIXTURES = os.path.join(HERE, "..", "fixtures")
+fmt = issue17.fmt
+
+ACCEL, START_V, STILL_V, GATE = 0.5, 60.0, 1.0, 9.21
+DECAY, MISSES, TENTATIVE, COAST, MOVING, MOVING_AFTER = 0.5, 3, 2, 4, 8.0, 3
+
+
+def parse(words):
+    rest, reading_ms = [], 30.0
+    it = iter(words)
+    for w in it:
+        if w == "--reading-ms":
+            reading_ms = float(next(it))
+        elif w != "track":
+            rest.append(w)
+    o = issue17.parse_args(rest)
+    o["reading_s"] = reading_ms / 1000.0
+    return o
+
+
+def meas_cov(r_vec, beam):
+    dx, dy = r_vec
+    r = max(math.hypot(dx, dy), 5.0)
+    c, s = dx / r, dy / r
+    sr = 2.0 + 0.01 * r
+    sc = r * math.radians(beam) / math.sqrt(12.0)
+    vr, vc = sr * sr, sc * sc
+    return (vr * c * c + vc * s * s, (vr - vc) * c * s, vr * s * s + vc * c * c)
+
+
+def det(m):
+    return m[0] * m[2] - m[1] * m[1]
+
+
+def d2(z, mean, m):
+    a, b, d = m
+    dt = det(m)
+    if not (dt > 0):
+        return math.inf
+    ia, ib, id_ = d / dt, -b / dt, a / dt
+    x, y = z[0] - mean[0], z[1] - mean[1]
+    return ia * x * x + 2 * ib * x * y + id_ * y * y
+
+
+class Obj:
+    pass
+
+
+def predicted(o, t):
+    dt = max(t - o.t, 0.0)
+    x = [o.x[0] + dt * o.x[2], o.x[1] + dt * o.x[3], o.x[2], o.x[3]]
+    F = [[1, 0, dt, 0], [0, 1, 0, dt], [0, 0, 1, 0], [0, 0, 0, 1]]
+    P = [[sum(F[i][k] * sum(o.P[k][l] * F[j][l] for l in range(4)) for k in range(4)) for j in range(4)]
+         for i in range(4)]
+    q = ACCEL * ACCEL
+    pp, pv, vv = dt ** 4 / 4 * q, dt ** 3 / 2 * q, dt * dt * q
+    for a in range(2):
+        P[a][a] += pp
+        P[a][a + 2] += pv
+        P[a + 2][a] += pv
+        P[a + 2][a + 2] += vv
+    return x, P
+
+
+def predict(o, t):
+    x, P = predicted(o, t)
+    return (x[0], x[1]), (P[0][0], P[0][1], P[1][1])
+
+
+def predict_still(o, t):
+    g = (STILL_V * max(t - o.t, 0.0)) ** 2
+    return (o.x[0], o.x[1]), (o.P[0][0] + g, o.P[0][1], o.P[1][1] + g)
+
+
+def update(o, z, R, t):
+    x, P = predicted(o, t)
+    S = (P[0][0] + R[0], P[0][1] + R[1], P[1][1] + R[2])
+    dS = det(S)
+    Si = (S[2] / dS, -S[1] / dS, S[0] / dS)
+    K = [(P[i][0] * Si[0] + P[i][1] * Si[1], P[i][0] * Si[1] + P[i][1] * Si[2]) for i in range(4)]
+    nu = (z[0] - x[0], z[1] - x[1])
+    o.x = [x[i] + K[i][0] * nu[0] + K[i][1] * nu[1] for i in range(4)]
+    NP = [[P[i][j] - (K[i][0] * P[0][j] + K[i][1] * P[1][j]) for j in range(4)] for i in range(4)]
+    for i in range(4):
+        for j in range(i + 1, 4):
+            m = (NP[i][j] + NP[j][i]) / 2
+            NP[i][j] = NP[j][i] = m
+    o.P, o.t = NP, max(t, o.t)
+
+
+def speed(o):
+    return math.hypot(o.x[2], o.x[3])
+
+
+def speed_sigma(o):
+    a, b, d = o.P[2][2], o.P[2][3], o.P[3][3]
+    return math.sqrt(max((a + d) / 2 + math.sqrt(((a - d) / 2) ** 2 + b * b), 0.0))
+
+
+def goes(o):
+    return o.sightings >= 2 and speed(o) >= MOVING
+
+
+def moving(o):
+    v = speed(o)
+    return o.sightings >= MOVING_AFTER and v >= MOVING and v >= 2 * speed_sigma(o)
+
+
+def position(o):
+    return (o.x[0], o.x[1]) if goes(o) else o.fused
+
+
+def best_matching(rows, cols, cost):
+    """Every partial matching by brute force: the most pairs, then the cheapest."""
+    best = (0, 0.0, [])
+
+    def go(i, used, pairs, total):
+        nonlocal best
+        if i == len(rows):
+            key = (len(pairs), total)
+            if key[0] > best[0] or (key[0] == best[0] and total < best[1] - 1e-12) or (key[0] == 0 and not best[2]):
+                best = (len(pairs), total, list(pairs))
+            return
+        go(i + 1, used, pairs, total)
+        for c in cols:
+            if c not in used and cost(rows[i], c) is not None:
+                used.add(c)
+                pairs.append((rows[i], c))
+                go(i + 1, used, pairs, total + cost(rows[i], c))
+                pairs.pop()
+                used.discard(c)
+
+    go(0, set(), [], 0.0)
+    return best[2]
+
+
+def bearing(dx, dy):
+    return issue17.bearing(dx, dy)
+
+
+def look(rays, p, beam):
+    r = math.hypot(p[0], p[1])
+    margin = 3.0 * (2.0 + 0.01 * r) + 10.0
+    if r + margin > 400.0:
+        return "not"
+    b = bearing(p[0], p[1])
+
+    def near(half):
+        return [rr for (bb, rr) in rays if min((bb - b) % 360, (b - bb) % 360) <= half]
+
+    if not near(beam / 4):
+        return "not"
+    return "echoed" if any(rr is not None and rr <= r + margin for rr in near(beam / 2)) else "missed"
+
+
+def lobe(dets, j):
+    x, y, w = dets[j]["pos"][0], dets[j]["pos"][1], dets[j]["w"]
+    r, b = math.hypot(x, y), bearing(x, y)
+    if r > 120.0:
+        return False
+    tol = 3 * (2.0 + 0.01 * r) + 2.0
+    for k, d in enumerate(dets):
+        q = d["pos"]
+        off = (bearing(q[0], q[1]) - b) % 360
+        if k != j and d["w"] >= 2 * w and abs(math.hypot(q[0], q[1]) - r) <= tol and min(off, 360 - off) <= 35.0:
+            return True
+    return False
+
+
+def track(text, o):
+    rs = issue17.readings(text, o)
+    beam = o["beam"]
+    at = lambda k: (k + 1) * o["reading_s"]  # noqa: E731
+    objects, next_id, lines = [], 1, []
+    lines.append("sweep,object,x_cm,y_cm,certainty,state,speed_cm_s,heading_deg,moving,sightings,"
+                 "vantage_points,first_seen,last_seen,cluster")
+    sweeps = issue17.sweeps(rs)
+    for (k, ps, cl), (a, b) in zip(issue17.clusters(text, o), sweeps):
+        index = k - 1
+        dets = [{"pos": cen, "w": len(idx), "t": sum(at(ps[i][2]) for i in idx) / len(idx), "id": cid}
+                for cid, idx, cen, _, _ in cl if len(idx) >= o["min_weight"]]
+        rays = [(bearing(p[0], p[1]), math.hypot(p[0], p[1])) for p in ps]
+        rays += [(ang % 360, None) for ang, r in rs[a:b] if r is None]
+        t_mid = at(a + (b - a - 1) // 2)
+        objects = [ob for ob in objects if ob.state != "gone"]
+        R = [meas_cov(d["pos"], beam) for d in dets]
+
+        def cost_fn(still):
+            def c(i, j):
+                ob, d = objects[i], dets[j]
+                pos, P = (predict_still if still and not goes(ob) else predict)(ob, d["t"])
+                S = (P[0] + R[j][0], P[1] + R[j][1], P[2] + R[j][2])
+                dd = d2(d["pos"], pos, S)
+                return dd + math.log(max(det(S), 1.0)) if dd <= GATE else None
+            return c
+
+        pairs = best_matching(list(range(len(objects))), list(range(len(dets))), cost_fn(True))
+        owner = {j: i for i, j in pairs}
+        primary = {i: j for i, j in pairs}
+        taken = [(i, j) for i, j in pairs]
+        newborn = [i for i in range(len(objects)) if i not in primary and objects[i].sightings == 1]
+        free = [j for j in range(len(dets)) if j not in owner]
+        walked = best_matching(newborn, free, cost_fn(False))
+        for i, j in walked:
+            owner[j], primary[i] = i, j
+            taken.append((i, j))
+        walkers = {i for i, _ in walked}
+        for j in range(len(dets)):
+            if j in owner:
+                continue
+            cands = []
+            for i in primary:
+                ob, d = objects[i], dets[j]
+                pos, P = (predict if i in walkers or goes(ob) else predict_still)(ob, d["t"])
+                dd = d2(d["pos"], pos, (P[0] + R[j][0], P[1] + R[j][1], P[2] + R[j][2]))
+                if dd <= GATE:
+                    cands.append((dd, i))
+            if cands:
+                i = min(cands)[1]
+                owner[j] = i
+                taken.append((i, j))
+        for i, ob in enumerate(objects):
+            if i not in primary:
+                continue
+            mine = [j for (oi, j) in taken if oi == i]
+            mine_sorted = sorted(mine, key=lambda j: [t for t in range(len(taken)) if taken[t] == (i, j)][0])
+            w = sum(dets[j]["w"] for j in mine_sorted)
+            zx = zy = t = 0.0
+            for j in mine_sorted:
+                f = dets[j]["w"] / w
+                zx += f * dets[j]["pos"][0]
+                zy += f * dets[j]["pos"][1]
+                t += f * dets[j]["t"]
+            update(ob, (zx, zy), R[primary[i]], t)
+            total = ob.particles + w
+            fa, fb = ob.particles / total, w / total
+            ob.fused = (fa * ob.fused[0] + fb * zx, fa * ob.fused[1] + fb * zy)
+            ob.particles = total
+            ob.certainty += w
+            ob.sightings += 1
+            ob.last, ob.misses, ob.cluster, ob.state = index, 0, dets[primary[i]]["id"], "tracked"
+        for i, ob in enumerate(objects):
+            if i in primary:
+                continue
+            ob.cluster = None
+            expected = predict(ob, t_mid)[0] if moving(ob) else (ob.x[0], ob.x[1])
+            seen = look(rays, expected, beam)
+            unseen_for = index - ob.last
+            if seen == "missed":
+                ob.misses += 1
+                ob.certainty *= DECAY
+                ob.state = "missing"
+            elif ob.state != "missing":
+                ob.state = "unseen"
+            stray = ob.sightings == 1 and (seen == "missed" or unseen_for >= TENTATIVE)
+            if ob.misses >= MISSES or stray or (goes(ob) and unseen_for >= COAST):
+                ob.state = "gone"
+        for j, d in enumerate(dets):
+            if j in owner or lobe(dets, j):
+                continue
+            ob = Obj()
+            ob.id, next_id = next_id, next_id + 1
+            ob.x, ob.t = [d["pos"][0], d["pos"][1], 0.0, 0.0], d["t"]
+            r = R[j]
+            v = START_V * START_V
+            ob.P = [[r[0], r[1], 0, 0], [r[1], r[2], 0, 0], [0, 0, v, 0], [0, 0, 0, v]]
+            ob.fused, ob.particles, ob.certainty, ob.sightings = d["pos"], d["w"], float(d["w"]), 1
+            ob.first = ob.last = index
+            ob.misses, ob.cluster, ob.state = 0, d["id"], "tentative"
+            objects.append(ob)
+        for ob in objects:
+            p = position(ob)
+            head = bearing(ob.x[2], ob.x[3])
+            lines.append(",".join([str(k), str(ob.id), fmt(p[0]), fmt(p[1]), fmt(ob.certainty), ob.state,
+                                   fmt(speed(ob)), fmt(head) if moving(ob) else "", str(moving(ob)).lower(), str(ob.sightings), "1",
+                                   str(ob.first + 1), str(ob.last + 1),
+                                   "" if ob.cluster is None else str(ob.cluster)]))
+    return "\n".join(lines) + "\n"
+
+
+def expected(case):
+    text = open(os.path.join(case, "input.txt")).read()
+    return track(text, parse(open(os.path.join(case, "args")).read().split()))
+
+
+# --- The cases' inputs, made here deterministically (no random numbers). ---
+
+def scene_lines(sweeps, things):
+    """Sweeps 0..180..0 in 1-degree steps; each reading hears the nearest thing whose bearing
+    is within 7 degrees (its range less its radius, with a fixed wobble), else nothing.
+    `things(t)` lists (x, y, radius) at time t (s)."""
+    out, i = [], 0
+    for s in range(sweeps):
+        angles = range(0, 181) if s % 2 == 0 else range(179, -1, -1) if s > 0 else range(0, 181)
+        if s % 2 == 1:
+            angles = range(179, -1, -1)
+        elif s > 0:
+            angles = range(1, 181)
+        for a in angles:
+            t = (i + 1) * 0.030
+            best = None
+            for (x, y, rad) in things(t):
+                b = issue17.bearing(x, y)
+                if abs(b - a) <= 7.0:
+                    r = math.hypot(x, y) - rad + 0.4 * issue17.wobble(i)
+                    best = r if best is None else min(best, r)
+            out.append(f"{a},{0 if best is None else fmt(best, 1)}")
+            i += 1
+    return out
+
+
+def cases():
+    def room(t):
+        things = [(-60.0, 70.0, 3.3)]
+        if t < 3 * 5.43:
+            things.append((70.0, 100.0, 3.3))  # taken away after three sweeps
+        walker_x = -220.0 + 25.0 * t
+        if walker_x < 220.0:
+            things.append((walker_x, 160.0, 20.0))
+        return things
+
+    lines = scene_lines(7, room)
+    return {
+        "i18-track": ("track", lines),
+        "i18-track-arc": ("track --estimate arc --min-weight 3 --beam-width 20", lines),
+        "i18-track-slow-clock": ("track --reading-ms 60 --threshold 8", lines),
+    }
+
+
+def main():
+    if len(sys.argv) > 1:
+        sys.stdout.write(expected(sys.argv[1]))
+        return
+    for name, (args, lines) in cases().items():
+        case = os.path.join(FIXTURES, name)
+        os.makedirs(case, exist_ok=True)
+        with open(os.path.join(case, "input.txt"), "w") as f:
+            f.write("angle,distance\n" + "\n".join(lines) + "\n")
+        words = args.split()
+        with open(os.path.join(case, "command"), "w") as f:
+            f.write(words[0] + "\n")
+        with open(os.path.join(case, "args"), "w") as f:
+            f.write(" ".join(words[1:]) + "\n")
+        with open(os.path.join(case, "stdout.csv"), "w") as f:
+            f.write(expected(case))
+        print("wrote", case)
+
+
+if __name__ == "__main__":
+    main()
