@@ -94,8 +94,7 @@ fn a_simulated_person_crossing_is_one_moving_object() {
     // Its speed: the walk is 35 cm/s; the clock came from the simulator's hello line.
     let speed: f64 = csv
         .lines()
-        .filter(|l| l.split(',').nth(8) == Some("true"))
-        .last()
+        .rfind(|l| l.split(',').nth(8) == Some("true"))
         .and_then(|l| l.split(',').nth(6))
         .and_then(|v| v.parse().ok())
         .expect("a speed");

@@ -135,6 +135,8 @@ impl Filter {
         Prediction { pos: self.pos(), cov: Cov2 { a: p[0][0] + grow, b: p[0][1], d: p[1][1] + grow } }
     }
 
+    // Matrix code reads best with its indices.
+    #[allow(clippy::needless_range_loop)]
     /// Takes a measurement `z` (covariance `r`) made at `t_s`. A singular innovation (which a
     /// positive `r` never gives) leaves the filter as it was, moved to the time.
     pub fn update(&mut self, z: Point, r: Cov2, t_s: f64) {

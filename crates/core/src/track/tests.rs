@@ -52,7 +52,7 @@ fn three_cans(k: usize) -> Vec<(Point, usize)> {
 #[test]
 fn a_static_scene_keeps_its_ids_and_certainty_rises_every_sweep() {
     let mut m = ObjectMemory::new(TrackParams::default());
-    let mut last = vec![0.0; 3];
+    let mut last = [0.0; 3];
     for k in 0..12 {
         m.update(&sweep(k, &three_cans(k), None));
         let ids: Vec<u32> = m.objects().iter().map(|o| o.id).collect();
