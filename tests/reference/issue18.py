@@ -14,7 +14,9 @@ turned to the bearing. Filter: constant velocity, random acceleration 0.5 cm/s^2
 object's velocity sigma 60 cm/s; a still prediction keeps the position and adds (1 cm/s * dt)^2.
 Gate d^2 <= 9.21 with S = P + R; cost d^2 + ln(max(det S, 1)); most pairs, then cheapest. Pass 1
 all objects (velocity prediction only for objects seen twice and at least 8 cm/s), pass 2 the
-newborn ones left with the full prediction; leftovers inside a matched object's gate join it;
+newborn ones left with the full prediction; a leftover inside the gate of a matched object's
+detection (S = R + R') joins it, as does one inside the gate of a detection that made a new
+object this sweep (which then restarts at their weighted mean);
 decay 0.5 per miss, gone at 3 misses; a tentative object gone at its first miss or 2 sweeps
 unseen; a goer unseen 4 sweeps gone; side-lobe ghosts (same range within 3 sigma_r + 2 cm,
 within 35 deg, at most half the weight, within 120 cm) are not remembered.
@@ -233,15 +235,13 @@ def track(text, o):
         for i, j in walked:
             owner[j], primary[i] = i, j
             taken.append((i, j))
-        walkers = {i for i, _ in walked}
         for j in range(len(dets)):
             if j in owner:
                 continue
             cands = []
-            for i in primary:
-                ob, d = objects[i], dets[j]
-                pos, P = (predict if i in walkers or goes(ob) else predict_still)(ob, d["t"])
-                dd = d2(d["pos"], pos, (P[0] + R[j][0], P[1] + R[j][1], P[2] + R[j][2]))
+            for i, p in primary.items():
+                S = (R[p][0] + R[j][0], R[p][1] + R[j][1], R[p][2] + R[j][2])
+                dd = d2(dets[j]["pos"], dets[p]["pos"], S)
                 if dd <= GATE:
                     cands.append((dd, i))
             if cands:
@@ -284,8 +284,28 @@ def track(text, o):
             stray = ob.sightings == 1 and (seen == "missed" or unseen_for >= TENTATIVE)
             if ob.misses >= MISSES or stray or (goes(ob) and unseen_for >= COAST):
                 ob.state = "gone"
+        born = []
         for j, d in enumerate(dets):
             if j in owner or lobe(dets, j):
+                continue
+            twin = None
+            for (ob, seed) in born:
+                S = (R[seed][0] + R[j][0], R[seed][1] + R[j][1], R[seed][2] + R[j][2])
+                if d2(d["pos"], dets[seed]["pos"], S) <= GATE:
+                    twin = (ob, seed)
+                    break
+            if twin:
+                ob, seed = twin
+                total = ob.particles + d["w"]
+                fa, fb = ob.particles / total, d["w"] / total
+                ob.fused = (fa * ob.fused[0] + fb * d["pos"][0], fa * ob.fused[1] + fb * d["pos"][1])
+                t = fa * ob.t + fb * d["t"]
+                r = R[seed]
+                v = START_V * START_V
+                ob.x, ob.t = [ob.fused[0], ob.fused[1], 0.0, 0.0], t
+                ob.P = [[r[0], r[1], 0, 0], [r[1], r[2], 0, 0], [0, 0, v, 0], [0, 0, 0, v]]
+                ob.particles = total
+                ob.certainty += d["w"]
                 continue
             ob = Obj()
             ob.id, next_id = next_id, next_id + 1
@@ -297,6 +317,7 @@ def track(text, o):
             ob.first = ob.last = index
             ob.misses, ob.cluster, ob.state = 0, d["id"], "tentative"
             objects.append(ob)
+            born.append((ob, j))
         for ob in objects:
             p = position(ob)
             head = bearing(ob.x[2], ob.x[3])
@@ -314,7 +335,7 @@ def expected(case):
 
 # --- The cases' inputs, made here deterministically (no random numbers). ---
 
-def scene_lines(sweeps, things):
+def scene_lines(sweeps, things, extra=lambda a, t: None):
     """Sweeps 0..180..0 in 1-degree steps; each reading hears the nearest thing whose bearing
     is within 7 degrees (its range less its radius, with a fixed wobble), else nothing.
     `things(t)` lists (x, y, radius) at time t (s)."""
@@ -333,6 +354,7 @@ def scene_lines(sweeps, things):
                 if abs(b - a) <= 7.0:
                     r = math.hypot(x, y) - rad + 0.4 * issue17.wobble(i)
                     best = r if best is None else min(best, r)
+            best = extra(a, t) or best
             out.append(f"{a},{0 if best is None else fmt(best, 1)}")
             i += 1
     return out
@@ -349,7 +371,19 @@ def cases():
         return things
 
     lines = scene_lines(7, room)
+
+    def pieces(a, t):
+        # A stray far echo inside can B's arc cuts it in two; a light ghost at can A's range
+        # 25 degrees beside it (a side lobe's).
+        if a == 55:
+            return 300.0
+        if a in (154, 155, 156):
+            return math.hypot(-60.0, 70.0) - 3.3
+        return None
+
+    cut = scene_lines(5, lambda t: [(-60.0, 70.0, 3.3), (70.0, 100.0, 3.3)], pieces)
     return {
+        "i18-track-pieces": ("track", cut),
         "i18-track": ("track", lines),
         "i18-track-arc": ("track --estimate arc --min-weight 3 --beam-width 20", lines),
         "i18-track-slow-clock": ("track --reading-ms 60 --threshold 8", lines),

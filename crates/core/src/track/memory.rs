@@ -11,8 +11,10 @@
 //!    takes the cheapest matching of the most pairs. The objects and detections left over are
 //!    then assigned again with every object predicted by its velocity: a newborn object whose
 //!    second sighting is a walk away (its velocity σ is [`super::filter::START_SPEED_SIGMA`]).
-//! 3. A detection left over but inside the gate of an object matched this sweep is a second
-//!    cluster of that object (an arc cut in two): it joins it instead of making a duplicate.
+//! 3. A detection left over but inside the gate of the detection an object took this sweep
+//!    (`d²` under the two detections' covariances) is a second cluster of that object (an arc
+//!    cut in two, a person's wide echo in pieces): it joins it instead of making a duplicate.
+//!    (Not the object's own gate: a walker's is wide, and would swallow the wall behind it.)
 //! 4. Each matched object takes its detections: their particle-weighted mean updates its filter
 //!    and its fused position, and their particles add to its **certainty** (the paper's weight,
 //!    summed over sweeps and vantage points).
@@ -23,7 +25,9 @@
 //!    moving object unseen for [`COAST_SWEEPS`] sweeps has walked away. A moving object is
 //!    looked for where its velocity takes it, any other where it was.
 //! 6. Each detection still left starts a new object with the next id, unless it looks like a
-//!    side lobe's ghost of a heavier detection of the sweep ([`LOBE_DEG`]).
+//!    side lobe's ghost of a heavier detection of the sweep ([`LOBE_DEG`]) or lies inside the
+//!    gate of an object born from this sweep (`d²` under the two detections' covariances):
+//!    then it is a piece of that one (an arc cut in two the first time it is seen).
 //!
 //! An object's shown position is its fused position (the particle-weighted mean of every
 //! estimate that was assigned to it) while it stands still, and its filter's once it goes
@@ -275,24 +279,13 @@ impl ObjectMemory {
             primary[i] = Some(j);
             taken.push(Taken { det: j, obj: i });
         }
-        // Step 3: leftovers inside a matched object's gate join it (predicted as it was matched).
-        let mut walkers = vec![false; n];
-        for &(i, _) in &walked {
-            walkers[i] = true;
-        }
+        // Step 3: a leftover inside the gate of a matched object's detection is a piece of it.
         for j in 0..m {
             if obj_of_det[j].is_some() {
                 continue;
             }
-            let d = &dets[j];
             let best = (0..n)
-                .filter(|&i| primary[i].is_some())
-                .map(|i| {
-                    let o = &self.objects[i];
-                    let pred =
-                        if walkers[i] || o.goes() { o.filter.predict(d.t_s) } else { o.filter.predict_still(d.t_s) };
-                    (i, distance2(d.pos, pred.pos, pred.cov.plus(r_of[j])))
-                })
+                .filter_map(|i| primary[i].map(|p| (i, distance2(dets[j].pos, dets[p].pos, r_of[p].plus(r_of[j])))))
                 .filter(|&(_, d2)| d2 <= GATE_CHI2)
                 .min_by(|a, b| a.1.total_cmp(&b.1));
             if let Some((i, _)) = best {
@@ -359,11 +352,28 @@ impl ObjectMemory {
                 o.state = ObjectState::Gone;
             }
         }
-        // Step 6.
+        // Step 6; a leftover inside the gate of an object born this sweep is a piece of it.
+        let mut born: Vec<(usize, usize)> = Vec::new();
         for (j, d) in dets.iter().enumerate() {
             if obj_of_det[j].is_some() || side_lobe_echo(dets, j, sweep.origin) {
                 continue;
             }
+            let twin = born.iter().find(|&&(_, k)| distance2(d.pos, dets[k].pos, r_of[k].plus(r_of[j])) <= GATE_CHI2);
+            if let Some(&(i, k)) = twin {
+                let o = &mut self.objects[i];
+                let total = o.particles + d.weight;
+                let (a, b) = (o.particles as f64 / total as f64, d.weight as f64 / total as f64);
+                o.fused = Point::new(a * o.fused.x + b * d.pos.x, a * o.fused.y + b * d.pos.y);
+                let t = a * o.filter.t_s + b * d.t_s;
+                o.filter = Filter::start(o.fused, r_of[k], t);
+                o.particles = total;
+                o.certainty += d.weight as f64;
+                o.first_t_s = t;
+                o.last_t_s = t;
+                o.trail = vec![o.fused];
+                continue;
+            }
+            born.push((self.objects.len(), j));
             let id = self.next_id;
             self.next_id += 1;
             self.objects.push(TrackedObject {
