@@ -11,14 +11,16 @@ The spec, in short. Each sweep's shown clusters are detections (estimate, weight
 mean of the members' reading times, reading k at (k + 1) * 30 ms). Measurement covariance at
 range r from the vantage point: sigma_r = 2 + 0.01 r, sigma_c = r * W / sqrt(12) (W in rad),
 turned to the bearing. Filter: constant velocity, random acceleration 0.5 cm/s^2, a new
-object's velocity sigma 60 cm/s; a still prediction keeps the position and adds (1 cm/s * dt)^2.
+object's velocity sigma 40 cm/s; a still prediction keeps the position and adds (1 cm/s * dt)^2.
 Gate d^2 <= 9.21 with S = P + R; cost d^2 + ln(max(det S, 1)); most pairs, then cheapest. Pass 1
 all objects (velocity prediction only for objects seen twice and at least 8 cm/s), pass 2 the
 newborn ones left with the full prediction; a leftover inside the gate of a matched object's
-detection (S = R + R') joins it, as does one inside the gate of a detection that made a new
+detection (under that detection's R) joins it, as does one inside the gate of a detection that made a new
 object this sweep (which then restarts at their weighted mean);
 decay 0.5 per miss, gone at 3 misses; a tentative object gone at its first miss or 2 sweeps
-unseen; a goer unseen 4 sweeps gone; side-lobe ghosts (same range within 3 sigma_r + 2 cm,
+unseen; a goer unseen 4 sweeps gone (2 if seen twice only); an object unseen 2 sweeps whose
+place echoed, inside the gate (R + its P) of a detection another object took, gone; two still
+objects within one detection's gate (R at the older one's fused place) merge into the older; side-lobe ghosts (same range within 3 sigma_r + 2 cm,
 within 35 deg, at most half the weight, within 120 cm) are not remembered.
 """
 import math
@@ -32,7 +34,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 FIXTURES = os.path.join(HERE, "..", "fixtures")
 fmt = issue17.fmt
 
-ACCEL, START_V, STILL_V, GATE = 0.5, 60.0, 1.0, 9.21
+ACCEL, START_V, STILL_V, GATE = 0.5, 40.0, 1.0, 9.21
 DECAY, MISSES, TENTATIVE, COAST, MOVING, MOVING_AFTER = 0.5, 3, 2, 4, 8.0, 3
 
 
@@ -240,8 +242,7 @@ def track(text, o):
                 continue
             cands = []
             for i, p in primary.items():
-                S = (R[p][0] + R[j][0], R[p][1] + R[j][1], R[p][2] + R[j][2])
-                dd = d2(dets[j]["pos"], dets[p]["pos"], S)
+                dd = d2(dets[j]["pos"], dets[p]["pos"], R[p])
                 if dd <= GATE:
                     cands.append((dd, i))
             if cands:
@@ -268,6 +269,7 @@ def track(text, o):
             ob.certainty += w
             ob.sightings += 1
             ob.last, ob.misses, ob.cluster, ob.state = index, 0, dets[primary[i]]["id"], "tracked"
+        took = [(dets[p]["pos"], R[p]) for p in primary.values()]
         for i, ob in enumerate(objects):
             if i in primary:
                 continue
@@ -282,16 +284,36 @@ def track(text, o):
             elif ob.state != "missing":
                 ob.state = "unseen"
             stray = ob.sightings == 1 and (seen == "missed" or unseen_for >= TENTATIVE)
-            if ob.misses >= MISSES or stray or (goes(ob) and unseen_for >= COAST):
+            coast = TENTATIVE if ob.sightings <= 2 else COAST
+            own = (ob.P[0][0], ob.P[0][1], ob.P[1][1])
+            dup = seen == "echoed" and unseen_for >= TENTATIVE and any(
+                d2(position(ob), z, (r[0] + own[0], r[1] + own[1], r[2] + own[2])) <= GATE for z, r in took)
+            if ob.misses >= MISSES or stray or (goes(ob) and unseen_for >= coast) or dup:
                 ob.state = "gone"
+        for i, a_ in enumerate(objects):
+            for b_ in objects[i + 1:]:
+                if "gone" in (a_.state, b_.state) or goes(a_) or goes(b_):
+                    continue
+                if d2(b_.fused, a_.fused, meas_cov(a_.fused, beam)) > GATE:
+                    continue
+                total = a_.particles + b_.particles
+                ka, kb = a_.particles / total, b_.particles / total
+                a_.fused = (ka * a_.fused[0] + kb * b_.fused[0], ka * a_.fused[1] + kb * b_.fused[1])
+                a_.particles = total
+                a_.certainty += b_.certainty
+                a_.sightings = max(a_.sightings, b_.sightings)
+                a_.last = max(a_.last, b_.last)
+                if b_.state == "tracked":
+                    a_.state, a_.misses = "tracked", 0
+                    a_.cluster = a_.cluster if a_.cluster is not None else b_.cluster
+                b_.state = "gone"
         born = []
         for j, d in enumerate(dets):
             if j in owner or lobe(dets, j):
                 continue
             twin = None
             for (ob, seed) in born:
-                S = (R[seed][0] + R[j][0], R[seed][1] + R[j][1], R[seed][2] + R[j][2])
-                if d2(d["pos"], dets[seed]["pos"], S) <= GATE:
+                if d2(d["pos"], dets[seed]["pos"], R[seed]) <= GATE:
                     twin = (ob, seed)
                     break
             if twin:

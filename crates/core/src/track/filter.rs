@@ -10,7 +10,7 @@
 //! - Measurement: the position only (`H = [I 0]`), its covariance `R` from the sonar's
 //!   uncertainty at that range and bearing ([`super::gate::measurement_cov`]).
 //! - Start: the first position with that `R`, velocity zero with σ = [`START_SPEED_SIGMA`] cm/s
-//!   (a walking person's pace is within it), so the second sighting sets the velocity.
+//!   (a person walking at up to 120 cm/s is within 3σ), so the second sighting sets the velocity.
 //!
 //! Plain `f64` arithmetic in a fixed order: the page and the CLI get the same bits.
 
@@ -19,7 +19,7 @@ use crate::geometry::Point;
 /// The random acceleration's σ, cm/s² per axis.
 pub const ACCEL_SIGMA: f64 = 0.5;
 /// The velocity's σ at the first sighting, cm/s per axis.
-pub const START_SPEED_SIGMA: f64 = 60.0;
+pub const START_SPEED_SIGMA: f64 = 40.0;
 /// How fast a still object's place may drift, cm/s per axis (see [`Filter::predict_still`]).
 pub const STILL_SPEED_SIGMA: f64 = 1.0;
 

@@ -12,7 +12,7 @@
 //!    then assigned again with every object predicted by its velocity: a newborn object whose
 //!    second sighting is a walk away (its velocity σ is [`super::filter::START_SPEED_SIGMA`]).
 //! 3. A detection left over but inside the gate of the detection an object took this sweep
-//!    (`d²` under the two detections' covariances) is a second cluster of that object (an arc
+//!    (`d²` under that detection's covariance) is a second cluster of that object (an arc
 //!    cut in two, a person's wide echo in pieces): it joins it instead of making a duplicate.
 //!    (Not the object's own gate: a walker's is wide, and would swallow the wall behind it.)
 //! 4. Each matched object takes its detections: their particle-weighted mean updates its filter
@@ -22,11 +22,16 @@
 //!    certainty by [`DECAY`]; after [`MISSES_TO_GONE`] misses it is `gone`. Occlusion or a
 //!    sweep that did not look changes nothing. An object seen once (`tentative`) is gone at its
 //!    first miss or when the next [`TENTATIVE_SWEEPS`] sweeps do not see it (a stray echo); a
-//!    moving object unseen for [`COAST_SWEEPS`] sweeps has walked away. A moving object is
-//!    looked for where its velocity takes it, any other where it was.
+//!    moving object unseen for [`COAST_SWEEPS`] sweeps has walked away ([`TENTATIVE_SWEEPS`]
+//!    if it was seen twice only). A moving object is
+//!    looked for where its velocity takes it, any other where it was. An object unseen for
+//!    [`TENTATIVE_SWEEPS`] sweeps whose place echoed and lies inside the gate of a cluster
+//!    another object took is a duplicate of that one: gone.
+//!    Two still objects within one detection's gate of each other are then merged, the
+//!    younger into the older (an arc cut one way in one sweep and another way in the next).
 //! 6. Each detection still left starts a new object with the next id, unless it looks like a
 //!    side lobe's ghost of a heavier detection of the sweep ([`LOBE_DEG`]) or lies inside the
-//!    gate of an object born from this sweep (`d²` under the two detections' covariances):
+//!    gate of the detection an object was born from this sweep (under its covariance):
 //!    then it is a piece of that one (an arc cut in two the first time it is seen).
 //!
 //! An object's shown position is its fused position (the particle-weighted mean of every
@@ -251,6 +256,46 @@ impl ObjectMemory {
         pairs.into_iter().map(|(a, b)| (objs[a], dets[b])).collect()
     }
 
+    /// Two still objects within one detection's gate of each other (under the covariance of a
+    /// detection at the older one's place) are one object whose arc was cut differently from
+    /// sweep to sweep: the younger joins the older (its particles, certainty and vantage
+    /// points; the more sightings of the two, as both may have seen the same sweeps) and is gone.
+    fn merge_twins(&mut self, origin: Point) {
+        let beam = self.params.beam_width_deg;
+        for i in 0..self.objects.len() {
+            for j in (i + 1)..self.objects.len() {
+                let (a, b) = (&self.objects[i], &self.objects[j]);
+                if a.state == ObjectState::Gone || b.state == ObjectState::Gone || a.goes() || b.goes() {
+                    continue;
+                }
+                let r = measurement_cov(origin, a.fused, beam);
+                if distance2(b.fused, a.fused, r) > GATE_CHI2 {
+                    continue;
+                }
+                let young = self.objects[j].clone();
+                let o = &mut self.objects[i];
+                let total = o.particles + young.particles;
+                let (ka, kb) = (o.particles as f64 / total as f64, young.particles as f64 / total as f64);
+                o.fused = Point::new(ka * o.fused.x + kb * young.fused.x, ka * o.fused.y + kb * young.fused.y);
+                o.particles = total;
+                o.certainty += young.certainty;
+                o.sightings = o.sightings.max(young.sightings);
+                for v in young.vantages {
+                    if let Err(at) = o.vantages.binary_search(&v) {
+                        o.vantages.insert(at, v);
+                    }
+                }
+                o.last_sweep = o.last_sweep.max(young.last_sweep);
+                if young.state == ObjectState::Tracked {
+                    o.state = ObjectState::Tracked;
+                    o.misses = 0;
+                    o.cluster = o.cluster.or(young.cluster);
+                }
+                self.objects[j].state = ObjectState::Gone;
+            }
+        }
+    }
+
     /// Takes one sweep (see the module docs for the rule).
     pub fn update(&mut self, sweep: &SweepInput) {
         self.objects.retain(|o| o.state != ObjectState::Gone);
@@ -285,7 +330,7 @@ impl ObjectMemory {
                 continue;
             }
             let best = (0..n)
-                .filter_map(|i| primary[i].map(|p| (i, distance2(dets[j].pos, dets[p].pos, r_of[p].plus(r_of[j])))))
+                .filter_map(|i| primary[i].map(|p| (i, distance2(dets[j].pos, dets[p].pos, r_of[p]))))
                 .filter(|&(_, d2)| d2 <= GATE_CHI2)
                 .min_by(|a, b| a.1.total_cmp(&b.1));
             if let Some((i, _)) = best {
@@ -330,6 +375,7 @@ impl ObjectMemory {
             o.trail.push(shown);
         }
         // Step 5.
+        let took: Vec<(Point, Cov2)> = primary.iter().flatten().map(|&p| (dets[p].pos, r_of[p])).collect();
         for (i, o) in self.objects.iter_mut().enumerate() {
             if matched[i] {
                 continue;
@@ -347,18 +393,27 @@ impl ObjectMemory {
                 o.state = ObjectState::Unseen;
             }
             let stray = o.sightings == 1 && (seen == Look::Missed || unseen_for >= TENTATIVE_SWEEPS);
-            let left = o.goes() && unseen_for >= COAST_SWEEPS;
-            if o.misses >= MISSES_TO_GONE || stray || left {
+            // A walker seen twice only may be two stray echoes paired: it coasts less.
+            let coast = if o.sightings <= 2 { TENTATIVE_SWEEPS } else { COAST_SWEEPS };
+            let left = o.goes() && unseen_for >= coast;
+            // Echoed at its place, unseen for a while, and another object took a cluster there:
+            // it is a duplicate waiting on the other's echo.
+            let own = Cov2 { a: o.filter.p[0][0], b: o.filter.p[0][1], d: o.filter.p[1][1] };
+            let duplicate = seen == Look::Echoed
+                && unseen_for >= TENTATIVE_SWEEPS
+                && took.iter().any(|&(z, r)| distance2(o.position(), z, r.plus(own)) <= GATE_CHI2);
+            if o.misses >= MISSES_TO_GONE || stray || left || duplicate {
                 o.state = ObjectState::Gone;
             }
         }
+        self.merge_twins(sweep.origin);
         // Step 6; a leftover inside the gate of an object born this sweep is a piece of it.
         let mut born: Vec<(usize, usize)> = Vec::new();
         for (j, d) in dets.iter().enumerate() {
             if obj_of_det[j].is_some() || side_lobe_echo(dets, j, sweep.origin) {
                 continue;
             }
-            let twin = born.iter().find(|&&(_, k)| distance2(d.pos, dets[k].pos, r_of[k].plus(r_of[j])) <= GATE_CHI2);
+            let twin = born.iter().find(|&&(_, k)| distance2(d.pos, dets[k].pos, r_of[k]) <= GATE_CHI2);
             if let Some(&(i, k)) = twin {
                 let o = &mut self.objects[i];
                 let total = o.particles + d.weight;

@@ -149,14 +149,16 @@ mod props {
     use proptest::prelude::*;
 
     proptest! {
-        /// However still objects are placed (at least 40 cm apart), every sweep keeps one id
-        /// each, and the certainty never falls while they are seen.
+        /// However still objects are placed (at least 40 cm apart, and farther apart than the
+        /// 15° beam is wide at their range: nearer, the sonar itself hears one), every sweep
+        /// keeps one id each.
         #[test]
         fn still_objects_never_switch_ids(places in proptest::collection::vec((40.0f64..300.0, 10.0f64..170.0), 1..5), sweeps in 2usize..8) {
             let pts: Vec<Point> = places.iter().map(|&(r, b)| Point::from_polar(r, b)).collect();
             for i in 0..pts.len() {
                 for j in 0..i {
-                    prop_assume!(pts[i].distance(pts[j]) >= 40.0);
+                    let wide = pts[i].range().max(pts[j].range()) * 15f64.to_radians();
+                    prop_assume!(pts[i].distance(pts[j]) >= wide.max(40.0));
                 }
             }
             let mut m = ObjectMemory::new(TrackParams::default());
