@@ -33,6 +33,8 @@
 //! | [`demo`] | the built-in demo sweep |
 //! | [`analysis`] | a log grouped by sweep and clustered; what the CLI and page share |
 //! | [`explain`] | the sweep method one comparison at a time (the page's explain mode) |
+//! | [`track`] | object memory across sweeps: stable ids, certainty carried forward, negative evidence, motion |
+//! | [`mot`] | the CLEAR MOT measures (MOTA, identity switches) of tracked objects against the truth |
 //! | [`export`] | CSV and JSON of an analysis |
 //!
 //! Inside a module with children the same holds between siblings (`decode::text` uses

@@ -595,6 +595,26 @@ mod tests {
     }
 
     #[test]
+    fn a_walking_object_reads_writes_and_moves() {
+        let text = r#"{"objects":[{"kind":"round","centre":[-100,150],"radius":20,
+            "path":{"points":[[100,150]],"speed_cm_s":50}}]}"#;
+        let s = Scene::from_json(text).expect("a walker");
+        assert!(s.moves());
+        assert_eq!(Scene::from_json(&s.to_json()), Ok(s.clone()));
+        assert_eq!(s.truths_at(2.0)[0].point, Point::new(0.0, 150.0));
+        assert_eq!(s.truths()[0].point, Point::new(-100.0, 150.0));
+        // Scenes without paths write as before.
+        assert!(!Scene::new("still", vec![round(0.0, 50.0, 3.0)]).to_json().contains("path"));
+        let msg = |text: &str| Scene::from_json(text).expect_err("refused").to_string();
+        let m = msg(r#"{"objects":[{"kind":"round","centre":[0,50],"radius":3,"path":{"points":[],"speed_cm_s":0}}]}"#);
+        assert!(m.contains("objects[0] (round)") && m.contains("speed_cm_s"), "{m}");
+        let m = msg(r#"{"objects":[{"kind":"round","centre":[0,50],"radius":3,"path":{"points":[[1,2]]}}]}"#);
+        assert!(m.contains("missing field `speed_cm_s`"), "{m}");
+        let m = msg(r#"{"objects":[{"kind":"wall","a":[0,5],"b":[1,2],"path":{}}]}"#);
+        assert!(m.contains("unknown field `path`"), "{m}");
+    }
+
+    #[test]
     fn the_path_holds_its_last_pose() {
         let mut s = Scene::new("p", vec![round(0.0, 50.0, 3.0)]);
         assert_eq!(s.pose_for_sweep(5), Pose::ORIGIN);
