@@ -440,7 +440,7 @@ pub enum Problem {
     /// A wall whose two ends are the same point.
     ZeroLength,
     /// A path that cannot be walked (the message says why).
-    Path(String),
+    Path(&'static str),
 }
 
 impl fmt::Display for Problem {

@@ -44,19 +44,17 @@ impl Path {
     }
 
     /// What is wrong with the path, if anything: a speed above 0 and at most
-    /// [`MAX_SPEED_CM_S`], at most [`MAX_POINTS`] finite points within `limit_cm`.
-    pub fn problem(&self, limit_cm: f64) -> Option<String> {
+    /// [`MAX_SPEED_CM_S`], at most [`MAX_POINTS`] finite points within `limit_cm`. (Fixed
+    /// messages: the page carries this code, and each formatted one costs it bytes.)
+    pub fn problem(&self, limit_cm: f64) -> Option<&'static str> {
         if !(self.speed_cm_s.is_finite() && self.speed_cm_s > 0.0 && self.speed_cm_s <= MAX_SPEED_CM_S) {
-            return Some(format!(
-                "`path.speed_cm_s` must be above 0 and at most {MAX_SPEED_CM_S} cm/s, not {}",
-                self.speed_cm_s
-            ));
+            return Some("`path.speed_cm_s` must be above 0 and at most 1000 cm/s");
         }
         if self.points.len() > MAX_POINTS {
-            return Some(format!("`path.points` holds {} points; at most {MAX_POINTS}", self.points.len()));
+            return Some("`path.points` holds more than 1000 points");
         }
-        let bad = self.points.iter().flatten().find(|v| !v.is_finite() || v.abs() > limit_cm);
-        bad.map(|v| format!("`path.points` has {v}, which is not a finite number within ±{limit_cm} cm"))
+        let bad = self.points.iter().flatten().any(|v| !v.is_finite() || v.abs() > limit_cm);
+        bad.then_some("`path.points` must be finite numbers within ±10000 cm")
     }
 
     /// Where an object that started at `start` is at `t_s` seconds.
