@@ -145,7 +145,11 @@ fn measure(name: &str, bytes: &[u8], scene_of_sweep: &dyn Fn(usize) -> Scene, se
 }
 
 fn run(name: &str, scene: &Scene, sweeps: usize, settle_ms: f64) -> Figures {
-    let mut sim = Simulator::new(scene.clone(), 1).with_settle_ms(settle_ms).expect("valid settle time");
+    run_seed(name, scene, sweeps, settle_ms, 1)
+}
+
+fn run_seed(name: &str, scene: &Scene, sweeps: usize, settle_ms: f64, seed: u64) -> Figures {
+    let mut sim = Simulator::new(scene.clone(), seed).with_settle_ms(settle_ms).expect("valid settle time");
     let bytes = sim.sweeps_for(Dialect::Sonarmap, sweeps).expect("simulates");
     measure(name, &bytes, &|_| scene.clone(), settle_ms)
 }
@@ -276,4 +280,35 @@ fn tracking_table() {
         let sweeps = (680.0 / speed / sweeps_s).ceil() as usize + 1;
         print_row(&run(&format!("crossing {speed} cm/s, {settle} ms"), &crossing_at(speed), sweeps, settle));
     }
+    // Over seeds 1–20 (the sensor's noise, lobes and dropouts differ): the person's tracks, the
+    // speed errors once seen three times, and the two crossing people's identity switches.
+    println!("\nover seeds 1-20:");
+    for (speed, settle) in [(30.0f64, 30.0f64), (35.0, 30.0), (50.0, 30.0), (100.0, 10.0)] {
+        let sweeps = (680.0 / speed / (181.0 * settle / 1000.0)).ceil() as usize + 1;
+        let scene = crossing_at(speed);
+        let person = scene.objects.len() as u32 - 1;
+        let (mut one, mut errors, mut mota) = (0, Vec::new(), 0.0);
+        for seed in 1..=20 {
+            let f = run_seed("seed", &scene, sweeps, settle, seed);
+            let tracks = f.mot.records.iter().find(|(g, _)| *g == person).map_or(0, |(_, r)| r.tracks.len());
+            one += usize::from(tracks == 1);
+            errors.extend(f.speed_errors.iter().copied());
+            mota += f.mot.mota() / 20.0;
+        }
+        errors.sort_by(f64::total_cmp);
+        let within = errors.iter().filter(|&&e| e <= 0.2).count();
+        let median = errors.get(errors.len() / 2).copied().unwrap_or(f64::NAN);
+        println!(
+            "  crossing {speed} cm/s, {settle} ms: one track in {one}/20; speed error once seen 3 times: median {:.0}%, within 20% in {within}/{}; mean MOTA {mota:.3}",
+            100.0 * median,
+            errors.len()
+        );
+    }
+    let two = Scene::preset("two-crossing").expect("preset");
+    let switches: Vec<usize> = (1..=20).map(|seed| run_seed("seed", &two, 5, 30.0, seed).mot.switches).collect();
+    println!(
+        "  two-crossing: identity switches per run {:?} (at most one in {}/20)",
+        switches,
+        switches.iter().filter(|&&n| n <= 1).count()
+    );
 }
