@@ -425,6 +425,13 @@ impl ObjectMemory {
             }
         }
         self.merge_twins(sweep.origin);
+        self.bear(sweep, &r_of, &obj_of_det);
+    }
+
+    /// Step 6: each detection no object took starts a new one, unless it is a side lobe's
+    /// ghost or a piece of a detection an object was just born from.
+    fn bear(&mut self, sweep: &SweepInput, r_of: &[Cov2], obj_of_det: &[Option<usize>]) {
+        let dets = &sweep.detections;
         // Step 6; a leftover inside the gate of an object born this sweep is a piece of it.
         let mut born: Vec<(usize, usize)> = Vec::new();
         for (j, d) in dets.iter().enumerate() {
