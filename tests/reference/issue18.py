@@ -14,8 +14,7 @@ turned to the bearing. Filter: constant velocity, random acceleration 0.5 cm/s^2
 object's velocity sigma 40 cm/s; a still prediction keeps the position and adds (1 cm/s * dt)^2.
 Gate d^2 <= 9.21 with S = P + R; cost d^2 + ln(max(det S, 1)); most pairs, then cheapest. Pass 1
 all objects (velocity prediction only for objects seen twice and at least 8 cm/s), pass 2 the
-newborn ones left with the full prediction, and the goers seen at most 3 times with their
-velocity sigma widened by 15 cm/s; a leftover inside the gate of a matched object's
+newborn ones left with the full prediction; a leftover inside the gate of a matched object's
 detection (under that detection's R) joins it, as does one inside the gate of a detection that made a new
 object this sweep (which then restarts at their weighted mean);
 decay 0.5 per miss, gone at 3 misses; a tentative object gone at its first miss or 2 sweeps
@@ -99,15 +98,6 @@ def predicted(o, t):
 def predict(o, t):
     x, P = predicted(o, t)
     return (x[0], x[1]), (P[0][0], P[0][1], P[1][1])
-
-
-def predict_loose(o, t):
-    saved = [row[:] for row in o.P]
-    o.P[2][2] += 15.0 * 15.0
-    o.P[3][3] += 15.0 * 15.0
-    out = predict(o, t)
-    o.P = saved
-    return out
 
 
 def predict_still(o, t):
@@ -231,12 +221,7 @@ def track(text, o):
         def cost_fn(still):
             def c(i, j):
                 ob, d = objects[i], dets[j]
-                if still and not goes(ob):
-                    pos, P = predict_still(ob, d["t"])
-                elif not still and ob.sightings > 1:
-                    pos, P = predict_loose(ob, d["t"])
-                else:
-                    pos, P = predict(ob, d["t"])
+                pos, P = (predict_still if still and not goes(ob) else predict)(ob, d["t"])
                 S = (P[0] + R[j][0], P[1] + R[j][1], P[2] + R[j][2])
                 dd = d2(d["pos"], pos, S)
                 return dd + math.log(max(det(S), 1.0)) if dd <= GATE else None
@@ -246,8 +231,7 @@ def track(text, o):
         owner = {j: i for i, j in pairs}
         primary = {i: j for i, j in pairs}
         taken = [(i, j) for i, j in pairs]
-        newborn = [i for i in range(len(objects)) if i not in primary
-                   and (objects[i].sightings == 1 or (goes(objects[i]) and objects[i].sightings <= 3))]
+        newborn = [i for i in range(len(objects)) if i not in primary and objects[i].sightings == 1]
         free = [j for j in range(len(dets)) if j not in owner]
         walked = best_matching(newborn, free, cost_fn(False))
         for i, j in walked:

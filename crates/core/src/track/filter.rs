@@ -124,16 +124,6 @@ impl Filter {
         Prediction { pos: Point::new(x[0], x[1]), cov: Cov2 { a: p[0][0], b: p[0][1], d: p[1][1] } }
     }
 
-    /// Where the object will be if its velocity is less sure than the filter holds: the
-    /// velocity's σ widened by `extra_cm_s` on each axis (a walker lost after a few sightings,
-    /// whose first velocity was read from a wide echo).
-    pub fn predict_loose(&self, t_s: f64, extra_cm_s: f64) -> Prediction {
-        let mut loose = self.clone();
-        loose.p[2][2] += extra_cm_s * extra_cm_s;
-        loose.p[3][3] += extra_cm_s * extra_cm_s;
-        loose.predict(t_s)
-    }
-
     /// Where the object will be if it stands still, as most things in a room do: where it
     /// was, the position's covariance grown by [`STILL_SPEED_SIGMA`]·dt on each axis (a slow
     /// drift, not the filter's random acceleration, whose dt⁴ would open the gate wide after a

@@ -9,10 +9,8 @@
 //!    distance plus a penalty for an uncertain prediction, so a settled object wins a
 //!    detection over a newborn one equally close). The global assignment ([`super::assign`])
 //!    takes the cheapest matching of the most pairs. The objects and detections left over are
-//!    then assigned again, each newborn object predicted by its velocity (a newborn whose
-//!    second sighting is a walk away: its velocity σ is [`super::filter::START_SPEED_SIGMA`])
-//!    and each walker seen at most [`LOOSE_SIGHTINGS`] times with its velocity σ widened by
-//!    [`LOOSE_SPEED_CM_S`] (its first velocity, read from a wide echo, may be off).
+//!    then assigned again with every object predicted by its velocity: a newborn object whose
+//!    second sighting is a walk away (its velocity σ is [`super::filter::START_SPEED_SIGMA`]).
 //! 3. A detection left over but inside the gate of the detection an object took this sweep
 //!    (`d²` under that detection's covariance) is a second cluster of that object (an arc
 //!    cut in two, a person's wide echo in pieces): it joins it instead of making a duplicate.
@@ -61,11 +59,6 @@ pub const COAST_SWEEPS: usize = 4;
 pub const MOVING_CM_S: f64 = 8.0;
 /// Sightings before an object can be moving (two give a velocity; the third confirms it).
 pub const MOVING_AFTER: u32 = 3;
-/// A walker seen this few times, missed by pass 1, is looked for again in pass 2 with its
-/// velocity's σ widened by [`LOOSE_SPEED_CM_S`].
-pub const LOOSE_SIGHTINGS: u32 = 3;
-/// How much wider, cm/s per axis.
-pub const LOOSE_SPEED_CM_S: f64 = 15.0;
 /// Trail points kept per object (the latest).
 pub const TRAIL_POINTS: usize = 64;
 /// The cost of leaving a detection or an object unmatched: above any gated pair's cost, so the
@@ -251,13 +244,7 @@ impl ObjectMemory {
             let o = &self.objects[i];
             for (b, &j) in dets.iter().enumerate() {
                 let d = &sweep.detections[j];
-                let pred = if still && !o.goes() {
-                    o.filter.predict_still(d.t_s)
-                } else if !still && o.sightings > 1 {
-                    o.filter.predict_loose(d.t_s, LOOSE_SPEED_CM_S)
-                } else {
-                    o.filter.predict(d.t_s)
-                };
+                let pred = if still && !o.goes() { o.filter.predict_still(d.t_s) } else { o.filter.predict(d.t_s) };
                 let s = pred.cov.plus(r_of[j]);
                 let d2 = distance2(d.pos, pred.pos, s);
                 if d2 <= GATE_CHI2 {
@@ -329,12 +316,7 @@ impl ObjectMemory {
         let mut taken: Vec<Taken> = pairs.iter().map(|&(i, j)| Taken { det: j, obj: i }).collect();
         // Pass 2: a newborn object left over may have walked: the rest, with the filter's
         // velocity σ (an object seen twice already moves by its velocity in pass 1).
-        let newborn: Vec<usize> = (0..n)
-            .filter(|&i| {
-                let o = &self.objects[i];
-                primary[i].is_none() && (o.sightings == 1 || (o.goes() && o.sightings <= LOOSE_SIGHTINGS))
-            })
-            .collect();
+        let newborn: Vec<usize> = (0..n).filter(|&i| primary[i].is_none() && self.objects[i].sightings == 1).collect();
         let free: Vec<usize> = (0..m).filter(|&j| obj_of_det[j].is_none()).collect();
         let walked = self.associate(&newborn, &free, sweep, &r_of, false);
         for &(i, j) in &walked {
