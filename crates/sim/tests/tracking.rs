@@ -175,8 +175,10 @@ fn print_row(f: &Figures) {
         let mean = f.speed_errors.iter().sum::<f64>() / f.speed_errors.len() as f64;
         format!("{:.0}% / {:.0}% (n={})", 100.0 * mean, 100.0 * max, f.speed_errors.len())
     };
+    // With no true object MOTA is undefined: every track is false.
+    let mota = if m.truths == 0 { "-".to_string() } else { format!("{:.3}", m.mota()) };
     println!(
-        "{:<26} {:>3} {:>4} {:>5} {:>4} {:>4} {:>4} {:>6.3} {:>22}  {}",
+        "{:<26} {:>3} {:>4} {:>5} {:>4} {:>4} {:>4} {:>6} {:>22}  {}",
         f.name,
         f.sweeps,
         m.truths,
@@ -184,7 +186,7 @@ fn print_row(f: &Figures) {
         m.switches,
         m.misses,
         m.false_objects,
-        m.mota(),
+        mota,
         speed,
         errors.join(" ")
     );

@@ -7,8 +7,9 @@
 //! [`Detection`]s and its readings as [`Ray`]s, in the world frame — and keeps the objects.
 //! It is sans-IO and deterministic: the CLI, the page and a replay after the timeline rewinds
 //! get the same ids and numbers from the same sweeps. Each update costs the assignment on the
-//! small matrix of known objects by the sweep's clusters, and one binary search per unmatched
-//! object in the sweep's readings.
+//! small matrix of known objects by the sweep's clusters (cubic in their number, which is the
+//! room's objects: tens), one binary search per unmatched object in the sweep's readings, and a
+//! pairwise check of the still objects for twins; nothing grows with the sweeps gone by.
 //!
 //! | module | job |
 //! |---|---|
