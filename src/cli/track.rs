@@ -22,7 +22,7 @@ then matched to the objects already known, so an object keeps its id from sweep 
               σ = W/√12 (W the --beam-width), so the gate widens across the beam with range
               (Mahalanobis distance, χ² 99 %: d² ≤ 9.21)
   assignment  the cheapest global matching of clusters to objects (the Hungarian method), not
-              first come; a second cluster inside a matched object's gate joins it
+              first come; a second cluster inside the gate of the one an object took joins it
   certainty   the particles of every cluster an object took, summed over the sweeps and
               vantage points that saw it (the paper's weight, carried forward)
   decay       a sweep that looked at an object's bearing (within W/2) and heard only farther
@@ -30,9 +30,10 @@ then matched to the objects already known, so an object keeps its id from sweep 
               `gone` once, then dropped). A nearer echo there (occlusion) is not a miss. An
               object seen only once is dropped at its first miss, or after 2 sweeps unseen.
   motion      a constant-velocity Kalman filter per object (x, y, vx, vy; random acceleration
-              σ 0.5 cm/s², velocity σ 60 cm/s at the first sighting); an object is moving when
+              σ 0.5 cm/s², velocity σ 40 cm/s at the first sighting); an object is moving when
               its speed is at least 8 cm/s and twice its σ after 3 sightings; its position is
-              then the filter's, else the particle-weighted mean of its estimates
+              the filter's once it is seen twice at 8 cm/s or more, else the particle-weighted
+              mean of its estimates
 
     sonarmap simulate --scene person-crossing --sweeps 5 | sonarmap track - --min-weight 3
 
