@@ -31,8 +31,8 @@ then matched to the objects already known, so an object keeps its id from sweep 
               object seen only once is dropped at its first miss, or after 2 sweeps unseen.
   motion      a constant-velocity Kalman filter per object (x, y, vx, vy; random acceleration
               σ 0.5 cm/s², velocity σ 40 cm/s at the first sighting); an object is moving when
-              its speed is at least 8 cm/s and twice its σ after 3 sightings; its position is
-              the filter's once it is seen twice at 8 cm/s or more, else the particle-weighted
+              its speed is at least 15 cm/s and twice its σ after 3 sightings; its position is
+              the filter's once it is seen twice at 15 cm/s or more, else the particle-weighted
               mean of its estimates
 
     sonarmap simulate --scene person-crossing --sweeps 5 | sonarmap track - --min-weight 3

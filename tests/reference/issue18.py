@@ -13,7 +13,7 @@ range r from the vantage point: sigma_r = 2 + 0.01 r, sigma_c = r * W / sqrt(12)
 turned to the bearing. Filter: constant velocity, random acceleration 0.5 cm/s^2, a new
 object's velocity sigma 40 cm/s; a still prediction keeps the position and adds (1 cm/s * dt)^2.
 Gate d^2 <= 9.21 with S = P + R; cost d^2 + ln(max(det S, 1)); most pairs, then cheapest. Pass 1
-all objects (velocity prediction only for objects seen twice and at least 8 cm/s), pass 2 the
+all objects (velocity prediction only for objects seen twice and at least 15 cm/s), pass 2 the
 newborn ones left with the full prediction; a leftover inside the gate of a matched object's
 detection (under that detection's R) joins it, as does one inside the gate of a detection that made a new
 object this sweep (which then restarts at their weighted mean);
@@ -35,7 +35,7 @@ FIXTURES = os.path.join(HERE, "..", "fixtures")
 fmt = issue17.fmt
 
 ACCEL, START_V, STILL_V, GATE = 0.5, 40.0, 1.0, 9.21
-DECAY, MISSES, TENTATIVE, COAST, MOVING, MOVING_AFTER = 0.5, 3, 2, 4, 8.0, 3
+DECAY, MISSES, TENTATIVE, COAST, MOVING, MOVING_AFTER = 0.5, 3, 2, 4, 15.0, 3
 
 
 def parse(words):

@@ -55,8 +55,9 @@ pub const TENTATIVE_SWEEPS: usize = 2;
 /// Sweeps a moving object (or one whose velocity says it may be) may go unseen before it is
 /// taken to have left.
 pub const COAST_SWEEPS: usize = 4;
-/// The least speed shown as moving, cm/s.
-pub const MOVING_CM_S: f64 = 8.0;
+/// The least speed shown as moving, cm/s: people walk at 30 and more; slower drifts are a
+/// long face's clusters shifting along it as something passes in front (a wall's pieces).
+pub const MOVING_CM_S: f64 = 15.0;
 /// Sightings before an object can be moving (two give a velocity; the third confirms it).
 pub const MOVING_AFTER: u32 = 3;
 /// Trail points kept per object (the latest).
