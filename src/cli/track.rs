@@ -114,7 +114,7 @@ fn object_json(sweep: usize, o: &TrackedObject) -> serde_json::Value {
 
 /// Runs `track`: the rows on standard output, or the reason on standard error.
 pub fn run(a: &TrackArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
-    let (name, log, analysis) = match super::prepare(&a.analyze, err) {
+    let super::Prepared { name, log, analysis, .. } = match super::prepare(&a.analyze, err) {
         Ok(parts) => parts,
         Err(code) => return code,
     };

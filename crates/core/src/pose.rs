@@ -25,8 +25,14 @@ impl Pose {
 
     /// A rig-frame point in the world frame.
     pub fn to_world(&self, p: Point) -> Point {
+        self.placer().place(p)
+    }
+
+    /// The pose's turn worked out once, for placing many points (as [`Self::to_world`] does,
+    /// to the same bits).
+    pub fn placer(&self) -> Placer {
         let (s, c) = crate::geometry::sin_cos_deg(self.heading_deg);
-        Point::new(self.x + c * p.x - s * p.y, self.y + s * p.x + c * p.y)
+        Placer { x: self.x, y: self.y, s, c }
     }
 
     /// True when every number is finite.
@@ -43,6 +49,29 @@ impl Pose {
             _ => None,
         }
     }
+}
+
+/// A [`Pose`] with its sine and cosine worked out: [`Pose::placer`].
+#[derive(Clone, Copy, Debug)]
+pub struct Placer {
+    x: f64,
+    y: f64,
+    s: f64,
+    c: f64,
+}
+
+impl Placer {
+    /// A rig-frame point in the world frame.
+    pub fn place(&self, p: Point) -> Point {
+        Point::new(self.x + self.c * p.x - self.s * p.y, self.y + self.s * p.x + self.c * p.y)
+    }
+}
+
+/// True for the text of a `#stop` record (`#stop`, or `#stop,` and a note): the rig was moved
+/// and the sweeps that follow are a new stop, its pose unknown (see `crate::register`).
+pub fn is_stop_mark(comment: &str) -> bool {
+    let head = comment.split(',').next().unwrap_or("");
+    head.trim() == "stop"
 }
 
 /// A pose set by hand for sweeps `first..=last` (1-based, as shown).
@@ -75,6 +104,12 @@ impl PoseSpan {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn stop_records_are_recognised() {
+        assert!(is_stop_mark("stop") && is_stop_mark("stop,by the door") && is_stop_mark(" stop "));
+        assert!(!is_stop_mark("stopped") && !is_stop_mark("a stop") && !is_stop_mark(""));
+    }
 
     #[test]
     fn transforms_points_into_the_world() {

@@ -97,7 +97,8 @@ impl Scene {
                 walker("person A", [-330.0, 110.0], [495.0, 235.0], 35.0),
                 walker("person B", [330.0, 110.0], [-495.0, 235.0], 35.0),
             ],
-            _ => return None,
+            // The scenes of a rig carried from stop to stop unannounced.
+            other => return crate::tours::tour(other),
         };
         Some(Scene::new(name.trim(), objects))
     }

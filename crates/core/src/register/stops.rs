@@ -1,0 +1,315 @@
+//! A log's stops placed one after another: each stop's landmarks from its own sweeps, laid onto
+//! the map the earlier stops built.
+//!
+//! A stop is a run of sweeps taken without moving the rig: from `#stop` records (each starts a
+//! new stop with the next sweep) or from sweep ranges the user gives (`--stops 1-2,3-4`). The
+//! first stop is the world frame: its pose is the log's first `#pose` record, or the origin.
+//! Each later stop is clustered alone in its own rig frame (linkage when it holds several
+//! sweeps, so one object is one landmark), its shown clusters are its landmarks, and
+//! [`super::register`] places them on the map; a placed stop's landmarks then join the map
+//! (matched ones averaged by weight, the rest added), so the map grows with every stop. A stop
+//! that cannot be placed is reported and left out of the map: its pose stays what the log says.
+
+use super::search::{register, Fit, Landmark, Outcome, Settings};
+use super::view::View;
+use crate::analysis::{Analysis, AnalysisError, Scope};
+use crate::cluster::{Method, Params};
+use crate::log::Log;
+use crate::pose::{Pose, PoseSpan};
+
+/// A stop: sweeps `first..=last`, 1-based as shown.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Stop {
+    /// First sweep, 1-based.
+    pub first: usize,
+    /// Last sweep, 1-based, inclusive.
+    pub last: usize,
+}
+
+impl Stop {
+    /// Parses `1-2,3-4,5` (the CLI's `--stops`): ranges or single sweeps, in order, none
+    /// overlapping an earlier one.
+    pub fn parse_list(s: &str) -> Result<Vec<Stop>, String> {
+        let mut out: Vec<Stop> = Vec::new();
+        for part in s.split(',') {
+            let part = part.trim();
+            let (a, b) = part.split_once('-').unwrap_or((part, part));
+            let stop = match (a.trim().parse::<usize>(), b.trim().parse::<usize>()) {
+                (Ok(first), Ok(last)) if first >= 1 && last >= first => Stop { first, last },
+                _ => return Err(format!("'{part}' is not a sweep range like 3-4 (sweeps count from 1)")),
+            };
+            if let Some(o) = out.iter().find(|o| stop.first <= o.last && o.first <= stop.last) {
+                return Err(format!("stop {}-{} overlaps stop {}-{}", stop.first, stop.last, o.first, o.last));
+            }
+            out.push(stop);
+        }
+        Ok(out)
+    }
+
+    /// The stops marked in `log` by `#stop` records: each mark starts a stop at the first sweep
+    /// that begins at or after it; the sweeps before the first mark are the first stop. Empty
+    /// when the log has no marks (or no sweeps). `sweep_starts` is each sweep's first reading.
+    pub fn from_marks(marks: &[usize], sweep_starts: &[usize]) -> Vec<Stop> {
+        if marks.is_empty() || sweep_starts.is_empty() {
+            return Vec::new();
+        }
+        let mut firsts: Vec<usize> = vec![0];
+        for &m in marks {
+            let s = sweep_starts.partition_point(|&start| start < m);
+            if s < sweep_starts.len() && firsts.last() != Some(&s) {
+                firsts.push(s);
+            }
+        }
+        let ends = firsts.iter().skip(1).copied().chain([sweep_starts.len()]);
+        firsts.iter().zip(ends).map(|(&a, b)| Stop { first: a + 1, last: b }).collect()
+    }
+}
+
+/// What became of one stop.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StopOutcome {
+    /// The first stop: the world frame, at this pose.
+    World(Pose),
+    /// Placed on the map.
+    Placed(Fit),
+    /// Too few landmarks to rest on ([`Outcome::NotEnoughLandmarks`]).
+    NotEnoughLandmarks {
+        /// The most landmarks a placement rested on.
+        usable: usize,
+    },
+    /// Two placements fit as well ([`Outcome::Ambiguous`]).
+    Ambiguous {
+        /// The better by its score.
+        best: Fit,
+        /// The other.
+        rival: Fit,
+    },
+}
+
+/// One stop's estimate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StopEstimate {
+    /// Its sweeps.
+    pub stop: Stop,
+    /// Its landmarks (in its rig frame).
+    pub landmarks: Vec<Landmark>,
+    /// Where it was placed, or why not.
+    pub outcome: StopOutcome,
+}
+
+impl StopEstimate {
+    /// The stop's pose, when it has one (the world stop's or a placement's).
+    pub fn pose(&self) -> Option<Pose> {
+        match &self.outcome {
+            StopOutcome::World(p) => Some(*p),
+            StopOutcome::Placed(f) => Some(f.pose),
+            _ => None,
+        }
+    }
+
+    /// The word for its outcome: `world`, `placed`, `not enough landmarks` or `ambiguous`.
+    pub fn status(&self) -> &'static str {
+        match self.outcome {
+            StopOutcome::World(_) => "world",
+            StopOutcome::Placed(_) => "placed",
+            StopOutcome::NotEnoughLandmarks { .. } => "not enough landmarks",
+            StopOutcome::Ambiguous { .. } => "ambiguous",
+        }
+    }
+}
+
+/// One stop in the JSON export's `vantage_points`, when the poses were estimated.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct StopJson {
+    /// 1-based, in stop order.
+    pub stop: usize,
+    /// Its first and last sweep, 1-based.
+    pub sweeps: [usize; 2],
+    /// `world`, `placed`, `not enough landmarks` or `ambiguous`.
+    pub status: &'static str,
+    /// Its pose, when it has one.
+    pub pose: Option<Pose>,
+    /// The placement's residual, cm (the weighted RMS distance of its landmarks from the map's).
+    pub residual_cm: Option<f64>,
+    /// Its landmarks: the shown clusters of its own sweeps.
+    pub landmarks: usize,
+    /// The landmarks a placement rests on, placed in the world (cm), with their weights.
+    pub rests_on: Vec<[f64; 3]>,
+    /// For an ambiguous stop: the two placements that fit as well (neither is used).
+    pub candidates: Vec<Pose>,
+}
+
+impl StopEstimate {
+    /// The stop as the JSON export lists it; `index` is its 0-based place in stop order.
+    pub fn to_json(&self, index: usize) -> StopJson {
+        let placed = |f: &Fit| -> Vec<[f64; 3]> {
+            let placed = f.matches.iter().map(|&(i, _)| (f.pose.to_world(self.landmarks[i].pos), self.landmarks[i]));
+            placed.map(|(p, l)| [p.x, p.y, l.weight]).collect()
+        };
+        let (residual_cm, rests_on, candidates) = match &self.outcome {
+            StopOutcome::Placed(f) => (Some(f.residual_cm), placed(f), Vec::new()),
+            StopOutcome::Ambiguous { best, rival } => (None, Vec::new(), vec![best.pose, rival.pose]),
+            StopOutcome::World(_) | StopOutcome::NotEnoughLandmarks { .. } => (None, Vec::new(), Vec::new()),
+        };
+        StopJson {
+            stop: index + 1,
+            sweeps: [self.stop.first, self.stop.last],
+            status: self.status(),
+            pose: self.pose(),
+            residual_cm,
+            landmarks: self.landmarks.len(),
+            rests_on,
+            candidates,
+        }
+    }
+}
+
+/// The fewest particles a sweep must give a cluster for it to be a landmark: fewer is a stray
+/// echo or an object barely heard, whose estimate wanders (a small object in the beam gives one
+/// a degree across 15° or more).
+pub const LANDMARK_PARTICLES_PER_SWEEP: f64 = 4.0;
+
+/// A cluster reaching within this of either end of the stop's sweep (degrees) is cut by it: no
+/// landmark. Its arc is cut short, so its estimate is pulled inwards, and there the side walls
+/// echo square on (a wall's echo moves with the rig).
+pub const CUT_DEG: f64 = 2.0;
+
+/// A stop's landmarks: its sweeps clustered together in its own rig frame with `params` (by
+/// linkage when it holds more than one sweep), one per shown cluster that is neither faint
+/// ([`LANDMARK_PARTICLES_PER_SWEEP`]) nor cut by the sweep's ends ([`CUT_DEG`]), at its estimate.
+pub fn landmarks(log: &Log, stop: Stop, params: Params) -> Result<(Vec<Landmark>, View), AnalysisError> {
+    let params = if stop.first == stop.last {
+        params
+    } else {
+        // Linkage has no bridge (it joins across any gap already).
+        let linkage = params.with_method(Method::Linkage);
+        linkage.with_bridge(0).unwrap_or(linkage)
+    };
+    let scope = Scope::Range { first: stop.first, last: stop.last };
+    let here = vec![PoseSpan { first: stop.first, last: stop.last, pose: Pose::ORIGIN }];
+    let a = Analysis::with_poses(log, scope, params, here)?;
+    let sweeps = (stop.last - stop.first + 1) as f64;
+    let mut out = Vec::new();
+    let mut view = View { pose: Pose::ORIGIN, from_deg: 0.0, to_deg: 0.0, reach_cm: 0.0 };
+    for g in a.groups() {
+        // Bearings in the rig frame, -180° to 180° (a sweep of 0–180° does not wrap).
+        let bearing = |i: u32| {
+            let p = g.particles[i as usize].pos();
+            libm::atan2(p.y, p.x).to_degrees()
+        };
+        let span = |it: &mut dyn Iterator<Item = f64>| {
+            it.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), b| (lo.min(b), hi.max(b)))
+        };
+        let (lo, hi) = span(&mut (0..g.particles.len() as u32).map(bearing));
+        let reach = g.particles.iter().map(|p| p.pos().range()).fold(0.0, f64::max);
+        view = View { pose: Pose::ORIGIN, from_deg: lo + CUT_DEG, to_deg: hi - CUT_DEG, reach_cm: reach };
+        for c in g.clusters.iter().filter(|c| c.shown && c.weight as f64 >= LANDMARK_PARTICLES_PER_SWEEP * sweeps) {
+            let (a, b) = span(&mut c.members.iter().map(|&i| bearing(i)));
+            if a - lo > CUT_DEG && hi - b > CUT_DEG {
+                out.push(Landmark { pos: c.centroid, weight: c.weight as f64 });
+            }
+        }
+    }
+    Ok((out, view))
+}
+
+/// Places `stops` in order (the first is the world frame); see the module docs.
+pub fn estimate_poses(
+    log: &Log,
+    stops: &[Stop],
+    params: Params,
+    settings: &Settings,
+) -> Result<Vec<StopEstimate>, AnalysisError> {
+    let mut map: Vec<Landmark> = Vec::new();
+    // Where the stops on the map could see.
+    let mut views: Vec<View> = Vec::new();
+    let mut out = Vec::with_capacity(stops.len());
+    for (k, &stop) in stops.iter().enumerate() {
+        let (landmarks, view) = landmarks(log, stop, params)?;
+        let outcome = if k == 0 {
+            let pose = log.poses.first().map_or(Pose::ORIGIN, |&(_, p)| p);
+            map = landmarks.iter().map(|l| Landmark { pos: pose.to_world(l.pos), ..*l }).collect();
+            views.push(View { pose, ..view });
+            StopOutcome::World(pose)
+        } else {
+            match register(&landmarks, &map, &views, settings) {
+                Outcome::Placed(fit) => {
+                    join(&mut map, &landmarks, &fit);
+                    views.push(View { pose: fit.pose, ..view });
+                    StopOutcome::Placed(fit)
+                }
+                Outcome::NotEnoughLandmarks { usable } => StopOutcome::NotEnoughLandmarks { usable },
+                Outcome::Ambiguous { best, rival } => StopOutcome::Ambiguous { best, rival },
+            }
+        };
+        out.push(StopEstimate { stop, landmarks, outcome });
+    }
+    Ok(out)
+}
+
+/// The estimated poses as spans for the analysis: one per stop that has a pose.
+pub fn spans(estimates: &[StopEstimate]) -> Vec<PoseSpan> {
+    estimates
+        .iter()
+        .filter_map(|e| Some(PoseSpan { first: e.stop.first, last: e.stop.last, pose: e.pose()? }))
+        .collect()
+}
+
+/// Adds a placed stop's landmarks to the map: a matched one moves its partner to their
+/// weighted mean and adds its weight; the others are new landmarks.
+fn join(map: &mut Vec<Landmark>, landmarks: &[Landmark], fit: &Fit) {
+    let mut matched = vec![false; landmarks.len()];
+    for &(i, k) in &fit.matches {
+        matched[i] = true;
+        let (a, b) = (fit.pose.to_world(landmarks[i].pos), map[k]);
+        // The new estimate's share of the pair: its weight against the landmark's.
+        let w = landmarks[i].weight / (landmarks[i].weight + b.weight);
+        map[k].pos = crate::geometry::Point::new(b.pos.x + w * (a.x - b.pos.x), b.pos.y + w * (a.y - b.pos.y));
+        map[k].weight += landmarks[i].weight;
+    }
+    for (l, _) in landmarks.iter().zip(&matched).filter(|(_, &m)| !m) {
+        map.push(Landmark { pos: fit.pose.to_world(l.pos), weight: l.weight });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stop_lists_parse_and_refuse_overlaps() {
+        assert_eq!(
+            Stop::parse_list("1-2, 3-4,5"),
+            Ok(vec![Stop { first: 1, last: 2 }, Stop { first: 3, last: 4 }, Stop { first: 5, last: 5 }])
+        );
+        assert!(Stop::parse_list("1-2,2-3").unwrap_err().contains("overlaps"));
+        assert!(Stop::parse_list("0-1").unwrap_err().contains("count from 1"));
+        assert!(Stop::parse_list("3-1").is_err());
+        assert!(Stop::parse_list("a").is_err());
+    }
+
+    #[test]
+    fn stop_records_are_kept_in_the_log() {
+        let log = Log::from_bytes(b"0,10\n1,10\n#stop\n2,10\n#stop,by the door\n# stopped\n3,10\n");
+        assert_eq!(log.stops, vec![2, 3]);
+        assert_eq!(log.stats.bad, 0);
+    }
+
+    #[test]
+    fn stop_marks_start_stops_at_the_next_sweep() {
+        // Six sweeps of 10 readings; marks after sweep 2 (at reading 20) and inside sweep 4.
+        let starts = [0, 10, 20, 30, 40, 50];
+        assert_eq!(
+            Stop::from_marks(&[20, 35], &starts),
+            vec![Stop { first: 1, last: 2 }, Stop { first: 3, last: 4 }, Stop { first: 5, last: 6 }]
+        );
+        assert_eq!(Stop::from_marks(&[], &starts), vec![]);
+        // A mark before any reading, or two marks between the same sweeps, start nothing new.
+        assert_eq!(
+            Stop::from_marks(&[0, 20, 20], &starts),
+            vec![Stop { first: 1, last: 2 }, Stop { first: 3, last: 6 }]
+        );
+        // A mark after the last sweep began starts no stop.
+        assert_eq!(Stop::from_marks(&[55], &starts), vec![Stop { first: 1, last: 6 }]);
+    }
+}
