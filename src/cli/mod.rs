@@ -371,7 +371,13 @@ fn load_scene(name: &str) -> Result<sonarmap_sim::Scene, (u8, String)> {
         Err(_) if looks_like_a_name => {
             let msg = format!(
                 "unknown preset `{name}`: choose one of {}, or give a scene file (.json)",
-                PRESETS.iter().chain(MOVING_PRESETS).copied().collect::<Vec<_>>().join(", ")
+                PRESETS
+                    .iter()
+                    .chain(MOVING_PRESETS)
+                    .chain(sonarmap_sim::tours::TOURS)
+                    .copied()
+                    .collect::<Vec<_>>()
+                    .join(", ")
             );
             return Err((2, msg));
         }
