@@ -25,7 +25,7 @@ fn room(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<Object> {
 }
 
 fn round(label: &str, x: f64, y: f64, radius: f64) -> Object {
-    Object::Round { centre: [x, y], radius, label: Some(label.to_string()) }
+    Object::Round { centre: [x, y], radius, label: Some(label.to_string()), path: None }
 }
 
 /// The tour called `name`, if there is one (see [`TOURS`]).
