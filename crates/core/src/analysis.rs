@@ -6,8 +6,8 @@
 
 use std::fmt;
 
+use crate::ahead::ClusteredSweeps;
 use crate::bearings::Bearings;
-use crate::cluster::wire::ClusteredSweeps;
 use crate::cluster::{self, Cluster, Method, Params, Seen};
 use crate::decode::Format;
 use crate::geometry::Point;
@@ -217,38 +217,6 @@ impl Analysis {
     /// Brings the analysis up to date with `log`, which has grown since (a live rig): only the
     /// last sweep and the new ones are rebuilt and re-clustered; finished sweeps are kept.
     pub fn refresh(&mut self, log: &Log) {
-        self.refresh_from(log, &mut |_, _| None);
-    }
-
-    /// Like [`Self::refresh`], taking the clusters of sweeps clustered ahead (the page's
-    /// worker, `crate::ahead`) instead of clustering them again, when they were made with
-    /// these parameters and fit the sweep's particles. Returns how many sweeps were taken.
-    pub fn refresh_ahead(&mut self, log: &Log, ahead: ClusteredSweeps) -> usize {
-        if ahead.params != self.params || self.scope != Scope::PerSweep {
-            self.refresh(log);
-            return 0;
-        }
-        let mut offered = ahead.sweeps.into_iter().peekable();
-        let mut taken = 0;
-        self.refresh_from(log, &mut |sweep, g| {
-            while offered.next_if(|(k, _)| (*k as usize) < sweep).is_some() {}
-            let (_, clusters) = offered.next_if(|(k, _)| *k as usize == sweep)?;
-            let fits = clusters.iter().map(|c| c.members.len()).sum::<usize>() == g.particles.len()
-                && clusters.iter().all(|c| c.weight == c.members.len())
-                && clusters.iter().flat_map(|c| &c.members).all(|&m| (m as usize) < g.particles.len());
-            taken += usize::from(fits);
-            fits.then_some(clusters)
-        });
-        taken
-    }
-
-    /// The groups, given up (a worker hands their clusters on).
-    pub fn into_groups(self) -> Vec<Group> {
-        self.groups
-    }
-
-    /// [`Self::refresh`], where `ahead(sweep, group)` may give a new sweep's clusters.
-    fn refresh_from(&mut self, log: &Log, ahead: &mut dyn FnMut(usize, &Group) -> Option<Vec<Cluster>>) {
         self.format = log.format;
         // Points without a reading order (a live x,y stream) can only be clustered by linkage.
         if self.format == Some(Format::Cartesian) && self.params.method() == Method::Sweep {
@@ -264,11 +232,7 @@ impl Analysis {
             self.reach_cm = reach(&self.groups);
             let seen = Seen { by_sweep: &self.sweep_vantage, origins: &self.origins };
             for g in &mut self.groups {
-                let offered = match g.sweep {
-                    SweepLabel::Index(k) => ahead(k, g),
-                    SweepLabel::All | SweepLabel::Range(..) => None,
-                };
-                g.clusters = offered.unwrap_or_else(|| cluster::cluster_seen_from(&g.particles, &self.params, seen));
+                g.clusters = cluster::cluster_seen_from(&g.particles, &self.params, seen);
             }
             return;
         };
@@ -290,14 +254,76 @@ impl Analysis {
         self.reach_cm = self.reach_cm.max(reach(&fresh));
         let seen = Seen { by_sweep: &self.sweep_vantage, origins: &self.origins };
         for mut g in fresh {
-            let k = match g.sweep {
-                SweepLabel::Index(k) => k,
-                SweepLabel::All | SweepLabel::Range(..) => usize::MAX,
-            };
-            g.clusters = ahead(k, &g).unwrap_or_else(|| cluster::cluster_seen_from(&g.particles, &self.params, seen));
+            g.clusters = cluster::cluster_seen_from(&g.particles, &self.params, seen);
             self.groups.push(g);
         }
         self.sweeps = self.groups.len();
+    }
+
+    /// Appends sweeps made ahead (the page's worker, `crate::ahead`: particles, bearings, pose
+    /// and clusters) to the analysis of a log being loaded, instead of building and clustering
+    /// them again. They are taken only if made with these parameters, one sweep at a time with
+    /// no hand-set poses, and they continue this analysis where `log` stands: each the next
+    /// sweep, from the reading after the last one's (the page's own last sweep, still open when
+    /// it was made, is replaced by the worker's finished one), with its pose, its particles its
+    /// own readings' and its clusters fitting them. Returns how many were taken, or `None` (and
+    /// nothing changed) when they do not fit: the caller then refreshes as it would have.
+    pub fn append_ahead(&mut self, log: &Log, ahead: ClusteredSweeps) -> Option<usize> {
+        if ahead.params != self.params
+            || self.scope != Scope::PerSweep
+            || !self.spans.is_empty()
+            || log.format == Some(Format::Cartesian)
+        {
+            return None;
+        }
+        let Some(first) = ahead.sweeps.first() else { return Some(0) };
+        let replaces = self.groups.last().is_some_and(|g| {
+            g.sweep == SweepLabel::Index(self.groups.len() - 1)
+                && g.sweep == first.sweep
+                && g.first_reading == first.first_reading
+        });
+        let base = self.groups.len() - usize::from(replaces);
+        let mut next =
+            if replaces { first.first_reading } else { self.groups.last().map_or(0, |g| g.first_reading + g.readings) };
+        for (k, g) in ahead.sweeps.iter().enumerate() {
+            let sweep = base + k;
+            let readings = next..next.checked_add(g.readings)?;
+            let fits = g.sweep == SweepLabel::Index(sweep)
+                && g.first_reading == next
+                && readings.end <= log.readings.len()
+                && g.pose == pose_in(log, next)
+                && g.particles.len() <= g.readings
+                && g.particles.iter().all(|p| readings.contains(&(p.reading as usize)) && p.sweep as usize == sweep)
+                && g.clusters.iter().map(|c| c.members.len()).sum::<usize>() == g.particles.len()
+                && g.clusters.iter().all(|c| c.weight == c.members.len())
+                && g.clusters.iter().flat_map(|c| &c.members).all(|&m| (m as usize) < g.particles.len());
+            if !fits {
+                return None;
+            }
+            next = readings.end;
+        }
+        if replaces {
+            self.groups.pop();
+        }
+        self.format = log.format;
+        self.sweep_vantage.truncate(base);
+        let known = self.vantages.len();
+        for g in &ahead.sweeps {
+            self.sweep_vantage.push(vantage_of(&mut self.vantages, g.pose));
+        }
+        if self.vantages.len() != known {
+            self.origins = origins(&self.vantages);
+        }
+        self.reach_cm = self.reach_cm.max(reach(&ahead.sweeps));
+        let taken = ahead.sweeps.len();
+        self.groups.extend(ahead.sweeps);
+        self.sweeps = self.groups.len();
+        Some(taken)
+    }
+
+    /// The groups, given up (a worker hands their clusters on).
+    pub fn into_groups(self) -> Vec<Group> {
+        self.groups
     }
 
     /// Re-clusters every group with new parameters. On error the previous result stays.
@@ -466,6 +492,13 @@ fn pose_of(log: &Log, spans: &[PoseSpan], sweep: usize, first_reading: usize) ->
         return s.pose;
     }
     log.poses.iter().rev().find(|(at, _)| *at <= first_reading).map_or(Pose::ORIGIN, |(_, p)| *p)
+}
+
+/// The pose of a sweep starting at reading `first_reading` without hand-set poses: the last pose
+/// record before it (a binary search: records are in reading order), else the origin.
+fn pose_in(log: &Log, first_reading: usize) -> Pose {
+    let before = log.poses.partition_point(|(at, _)| *at <= first_reading);
+    before.checked_sub(1).map_or(Pose::ORIGIN, |k| log.poses[k].1)
 }
 
 /// The index of `pose` among the distinct poses, adding it when new.

@@ -94,6 +94,36 @@ impl Bearings {
         Iter { words: &self.words, at: 0, run: None }
     }
 
+    /// The stored words (for the worker's wire, `crate::ahead::wire`).
+    pub(crate) fn words(&self) -> &[u32] {
+        &self.words
+    }
+
+    /// Bearings from [`Self::words`]' words, counted as [`Self::iter`] reads them; `None` for
+    /// words it would not read whole (an escape or a run marker without its second word).
+    pub(crate) fn from_words(words: Vec<u32>) -> Option<Self> {
+        let (mut at, mut len) = (0, 0usize);
+        while let Some(&w) = words.get(at) {
+            if w == MARK {
+                words.get(at + 1)?;
+                at += 2;
+                len += 1;
+                continue;
+            }
+            at += 1;
+            len += 1;
+            if let (Some(&m), Some(_)) = (words.get(at), words.get(at + 1)) {
+                if m & MARK == MARK && m != MARK {
+                    at += 2;
+                    len += (m & MAX_RUN) as usize;
+                }
+            } else if words.get(at).is_some_and(|&m| m & MARK == MARK && m != MARK) {
+                return None;
+            }
+        }
+        Some(Bearings { words, len })
+    }
+
     /// Releases spare capacity (a finished group keeps only what it holds).
     pub fn shrink_to_fit(&mut self) {
         self.words.shrink_to_fit();

@@ -119,6 +119,16 @@ impl Particle {
         Point::new(f64::from(self.x), f64::from(self.y))
     }
 
+    /// The stored position, `(x, y)` (for the worker's wire, `crate::ahead::wire`).
+    pub(crate) fn xy(&self) -> (f32, f32) {
+        (self.x, self.y)
+    }
+
+    /// A particle from its stored parts (the wire's inverse of [`Self::xy`]).
+    pub(crate) fn from_xy(x: f32, y: f32, reading: u32, sweep: u32) -> Self {
+        Particle { x, y, reading, sweep }
+    }
+
     /// Moves the particle to `pos` (rounded to the stored `f32`s).
     pub fn set_pos(&mut self, pos: Point) {
         (self.x, self.y) = (pos.x as f32, pos.y as f32);

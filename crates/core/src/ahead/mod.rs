@@ -4,17 +4,21 @@
 //! the page does not cluster either, the worker runs a [`ClusterAhead`] beside its decoder: it
 //! keeps a window of the readings from the sweep still open onwards (never the whole log, so
 //! the worker's memory stays a slice's), splits and clusters the window exactly as
-//! [`Analysis`] does sweep by sweep, and hands over each finished sweep's clusters as
-//! [`ClusteredSweeps`]. The page builds the same sweeps from its log and takes their clusters
-//! instead of computing them ([`Analysis::refresh_ahead`]), after checking that they fit.
+//! [`Analysis`] does sweep by sweep, and hands over each finished sweep whole — particles,
+//! no-echo bearings, pose and clusters — as [`ClusteredSweeps`]. The page appends them to its
+//! analysis instead of building them again ([`Analysis::append_ahead`], after checking that they
+//! were made with its parameters and continue its sweeps), so it neither places particles nor
+//! clusters while a file loads.
 //!
 //! Why the window gives the page's result: sweeps are split from the open sweep's first
 //! reading on in both, with the same sweep marks and the pose in effect there, and a sweep's
 //! clusters depend only on its own particles and pose.
 
-pub use crate::cluster::wire::ClusteredSweeps;
+mod wire;
 
-use crate::analysis::{Analysis, Scope};
+pub use wire::{ClusteredSweeps, WireError};
+
+use crate::analysis::{Analysis, Scope, SweepLabel};
 use crate::batch::{Batch, BatchError};
 use crate::cluster::Params;
 use crate::decode::Format;
@@ -27,6 +31,8 @@ pub struct ClusterAhead {
     window: Log,
     /// The log-wide index of the window's first sweep.
     first_sweep: usize,
+    /// The log-wide index of the window's first reading.
+    first_reading: usize,
     params: Params,
     ready: ClusteredSweeps,
 }
@@ -37,6 +43,7 @@ impl ClusterAhead {
         ClusterAhead {
             window: Log::default(),
             first_sweep: 0,
+            first_reading: 0,
             params,
             ready: ClusteredSweeps { params, sweeps: Vec::new() },
         }
@@ -72,8 +79,16 @@ impl ClusterAhead {
         let mut groups = analysis.into_groups();
         let open = if all { None } else { groups.pop() };
         let finished = groups.len();
-        for (k, g) in groups.into_iter().enumerate() {
-            self.ready.sweeps.push(((self.first_sweep + k) as u32, g.clusters));
+        for (k, mut g) in groups.into_iter().enumerate() {
+            // Numbered log-wide, as the page's own analysis numbers them.
+            let sweep = self.first_sweep + k;
+            g.sweep = SweepLabel::Index(sweep);
+            g.first_reading += self.first_reading;
+            for p in &mut g.particles {
+                p.sweep = sweep as u32;
+                p.reading += self.first_reading as u32;
+            }
+            self.ready.sweeps.push(g);
         }
         self.first_sweep += finished;
         match open {
@@ -88,6 +103,7 @@ impl ClusterAhead {
         if at == 0 {
             return;
         }
+        self.first_reading += at;
         let old = std::mem::take(&mut self.window);
         let mut w = Log::default();
         w.format = old.format;
@@ -112,6 +128,7 @@ impl ClusterAhead {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::analysis::Group;
     use crate::loader::Loader;
 
     /// A log with uneven sweeps, no-echo readings, a sweep-end marker and poses mid-file.
@@ -139,7 +156,7 @@ mod tests {
     }
 
     /// Clusters `bytes` ahead, sliced at `cuts`, and what the page's own analysis gives.
-    fn both(bytes: &[u8], cuts: &[usize], params: Params) -> (Vec<(u32, Vec<crate::cluster::Cluster>)>, Analysis) {
+    fn both(bytes: &[u8], cuts: &[usize], params: Params) -> (Vec<Group>, Analysis) {
         let mut loader = Loader::new(Default::default());
         let mut ahead = ClusterAhead::new(params);
         let mut sweeps = Vec::new();
@@ -159,20 +176,35 @@ mod tests {
         (sweeps, whole)
     }
 
+    /// Every field of two groups, the same (a sweep crossed whole equals the page's own).
+    fn same(a: &[Group], b: &[Group]) -> Result<(), String> {
+        if a.len() != b.len() {
+            return Err(format!("{} sweeps against {}", a.len(), b.len()));
+        }
+        for (g, h) in a.iter().zip(b) {
+            let key = |g: &Group| (g.sweep, g.readings, g.first_reading, g.pose);
+            if key(g) != key(h) || g.particles != h.particles || g.no_echo_bearings != h.no_echo_bearings {
+                return Err(format!("sweep {:?}: {:?} against {:?}", g.sweep, key(g), key(h)));
+            }
+            if g.clusters != h.clusters {
+                return Err(format!("sweep {:?}: other clusters", g.sweep));
+            }
+        }
+        Ok(())
+    }
+
     #[test]
-    fn every_sweep_is_clustered_once_as_the_whole_log_clusters_it() {
+    fn every_sweep_is_made_once_as_the_whole_log_makes_it() {
         let t = text(12);
         let params = Params::default().with_threshold(6.0).expect("valid");
         let (sweeps, whole) = both(t.as_bytes(), &[1000, 1001, 7000, 20_000], params);
-        assert_eq!(sweeps.len(), whole.groups().len());
-        for ((k, clusters), g) in sweeps.iter().zip(whole.groups()) {
-            assert_eq!(g.sweep, crate::analysis::SweepLabel::Index(*k as usize));
-            assert_eq!(clusters, &g.clusters, "sweep {k}");
-        }
+        same(&sweeps, whole.groups()).expect("the whole log's sweeps");
     }
 
-    /// The page's side: a log filled batch by batch, refreshed with the worker's clusters.
-    fn page(bytes: &[u8], slice: usize, page_params: Params, worker_params: Params) -> (Analysis, usize) {
+    /// The page's side: a log filled batch by batch, appending the worker's sweeps (refreshing
+    /// itself where they are refused, and for its first `own` batches), then refreshed once
+    /// as the load's end does.
+    fn page(bytes: &[u8], slice: usize, page_params: Params, worker_params: Params, own: usize) -> (Analysis, usize) {
         let mut loader = Loader::new(Default::default());
         let mut ahead = ClusterAhead::new(worker_params);
         let mut log = Log::default();
@@ -190,8 +222,13 @@ mod tests {
                 ahead.finish();
             }
             log.absorb(batch);
-            taken += analysis.refresh_ahead(&log, ahead.take());
+            let sweeps = ahead.take();
+            match (i >= own).then(|| analysis.append_ahead(&log, sweeps)).flatten() {
+                Some(n) => taken += n,
+                None => analysis.refresh(&log),
+            }
         }
+        analysis.refresh(&log);
         (analysis, taken)
     }
 
@@ -200,25 +237,46 @@ mod tests {
         let t = text(30);
         let params = Params::default().with_threshold(6.0).expect("valid");
         let whole = Analysis::new(&Log::from_bytes(t.as_bytes()), Scope::PerSweep, params).expect("clusters");
-        let (a, taken) = page(t.as_bytes(), 3000, params, params);
-        assert_eq!(a.groups().len(), whole.groups().len());
-        for (g, w) in a.groups().iter().zip(whole.groups()) {
-            assert_eq!((&g.particles, &g.clusters), (&w.particles, &w.clusters));
-        }
-        // Every sweep but the one still open when each batch came was the worker's.
-        assert!(
-            taken + t.len() / 3000 + 1 >= whole.groups().len() && taken > 20,
-            "{taken} of {}",
-            whole.groups().len()
-        );
-        // Clusters made with other parameters are not taken: the page clusters itself.
-        let other = params.with_threshold(9.0).expect("valid");
-        let (b, none) = page(t.as_bytes(), 3000, params, other);
-        assert_eq!(none, 0);
+        let (a, taken) = page(t.as_bytes(), 3000, params, params, 0);
+        same(a.groups(), whole.groups()).expect("the page's sweeps");
+        assert_eq!(taken, whole.groups().len(), "every sweep was the worker's");
         assert_eq!(
-            b.groups().iter().map(|g| &g.clusters).collect::<Vec<_>>(),
-            whole.groups().iter().map(|g| &g.clusters).collect::<Vec<_>>()
+            (a.vantages(), a.reach_cm(), a.sweep_count()),
+            (whole.vantages(), whole.reach_cm(), whole.sweep_count())
         );
+        // The page refreshed itself first (its last sweep still open): the worker's finished
+        // one replaces it.
+        let (b, later) = page(t.as_bytes(), 3000, params, params, 3);
+        same(b.groups(), whole.groups()).expect("the page's sweeps");
+        assert!(later > 0 && later < taken, "{later}");
+        // Sweeps made with other parameters are not taken: the page clusters itself.
+        let other = params.with_threshold(9.0).expect("valid");
+        let (c, none) = page(t.as_bytes(), 3000, params, other, 0);
+        assert_eq!(none, 0);
+        same(c.groups(), whole.groups()).expect("the page's own sweeps");
+    }
+
+    #[test]
+    fn sweeps_that_do_not_continue_the_page_are_refused() {
+        let t = text(10);
+        let params = Params::default();
+        let (sweeps, _) = both(t.as_bytes(), &[], params);
+        let log = Log::from_bytes(t.as_bytes());
+        let fresh = || Analysis::new(&Log::default(), Scope::PerSweep, params).expect("empty");
+        let offer = |sweeps: Vec<Group>| fresh().append_ahead(&log, ClusteredSweeps { params, sweeps });
+        assert_eq!(offer(sweeps.clone()), Some(sweeps.len()));
+        assert_eq!(offer(sweeps[1..].to_vec()), None, "a sweep skipped");
+        let mut moved = sweeps.clone();
+        moved[3].particles[0].reading += 1000;
+        assert_eq!(offer(moved), None, "a particle of another sweep's reading");
+        let mut posed = sweeps.clone();
+        posed[2].pose.x += 1.0;
+        assert_eq!(offer(posed), None, "another pose");
+        let mut members = sweeps.clone();
+        members[0].clusters[0].members.pop();
+        assert_eq!(offer(members), None, "a particle in no cluster");
+        let short = Log::from_bytes(&t.as_bytes()[..t.len() / 2]);
+        assert_eq!(fresh().append_ahead(&short, ClusteredSweeps { params, sweeps }), None, "readings the page lacks");
     }
 
     #[test]
@@ -259,8 +317,7 @@ mod tests {
                     params = params.with_method(crate::cluster::Method::Linkage);
                 }
                 let (sweeps, whole) = both(t.as_bytes(), &cuts, params);
-                let want: Vec<_> = whole.groups().iter().enumerate().map(|(k, g)| (k as u32, g.clusters.clone())).collect();
-                prop_assert_eq!(sweeps, want);
+                prop_assert_eq!(same(&sweeps, whole.groups()), Ok(()));
             }
         }
     }

@@ -15,7 +15,6 @@ pub mod linkage;
 pub mod params;
 pub mod rule;
 pub mod union_find;
-pub mod wire;
 
 pub use estimate::{Cluster, Seen};
 pub use params::{Estimator, Method, ParamError, Params, ThresholdRule};

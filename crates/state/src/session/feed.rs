@@ -31,9 +31,11 @@ impl Session {
         Ok((added, read))
     }
 
-    /// [`Self::absorb_encoded`] with the sweeps the worker clustered ahead of this batch (the
-    /// bytes of a [`ClusteredSweeps`]): the page takes their clusters instead of clustering
-    /// them ([`Analysis::refresh_ahead`](sonarmap_core::analysis::Analysis::refresh_ahead)).
+    /// [`Self::absorb_encoded`] with the sweeps the worker made ahead of this batch (the bytes
+    /// of a [`ClusteredSweeps`]): the page appends them, particles and clusters, instead of
+    /// making them ([`Analysis::append_ahead`](sonarmap_core::analysis::Analysis::append_ahead)),
+    /// and leaves the sweep still open to the worker's next batch (the loading session is not
+    /// on show). Sweeps it refuses it makes itself, as [`Self::absorb_encoded`] does.
     pub fn absorb_encoded_ahead(
         &mut self,
         bytes: &[u8],
@@ -43,10 +45,13 @@ impl Session {
         let ahead = ClusteredSweeps::decode(clustered).map_err(|e| BatchError { at: e.at, why: e.why })?;
         let (added, read) = self.source.absorb_encoded(bytes, size_bytes)?;
         if added > 0 && self.source.log().format != Some(Format::Cartesian) {
-            let before = self.analysis.groups().len().saturating_sub(1);
-            let taken = self.analysis.refresh_ahead(self.source.log(), ahead);
-            let made = self.analysis.groups().len().saturating_sub(before);
-            self.ahead = (self.ahead.0 + taken, self.ahead.1 + made.saturating_sub(taken));
+            if let Some(taken) = self.analysis.append_ahead(self.source.log(), ahead) {
+                self.ahead.0 += taken;
+            } else {
+                let before = self.analysis.groups().len().saturating_sub(1);
+                self.analysis.refresh(self.source.log());
+                self.ahead.1 += self.analysis.groups().len().saturating_sub(before);
+            }
         }
         Ok((added, read))
     }

@@ -1,25 +1,33 @@
-//! Clustered sweeps as bytes, for the hop from the page's worker (`crate::ahead`) to the page.
+//! Sweeps made ahead as bytes, for the hop from the page's worker (`crate::ahead`) to the page.
 //!
 //! Posted as one transferred buffer beside each batch of readings (no JS object per cluster).
-//! Every number is written whole (`f64` bits, little-endian), so the page's clusters equal the
+//! A sweep crosses whole, so the page appends it instead of building it again: its particles
+//! (the stored `f32`s' bits and reading indices), its no-echo bearings (their stored words), its
+//! pose and its clusters (every `f64`'s bits, little-endian), so the page's sweeps equal the
 //! worker's bit for bit. Layout: `SMCL`, a version byte, the parameters as words, then each
-//! sweep's index and clusters; a cluster's members as a count and `u32` indices.
+//! sweep: its index, readings, first reading, pose, particles, bearings and clusters; a
+//! cluster's members as a count and `u32` indices.
 
 use std::fmt;
 
+use crate::analysis::{Group, SweepLabel};
+use crate::bearings::Bearings;
 use crate::cluster::{Cluster, Params};
 use crate::geometry::Point;
+use crate::pose::Pose;
+use crate::reading::Particle;
 
 const MAGIC: &[u8; 4] = b"SMCL";
-const VERSION: u8 = 1;
+const VERSION: u8 = 2;
 
-/// Finished sweeps' clusters, by sweep index (0-based, log-wide), and the parameters used.
-#[derive(Clone, Debug, PartialEq)]
+/// Finished sweeps, each a whole [`Group`] with its clusters (labelled with its log-wide sweep
+/// index, its particles' readings log-wide), and the parameters they were clustered with.
+#[derive(Clone, Debug, Default)]
 pub struct ClusteredSweeps {
     /// What the sweeps were clustered with (the page uses them only if its own are the same).
     pub params: Params,
-    /// `(sweep, clusters)`, in sweep order.
-    pub sweeps: Vec<(u32, Vec<Cluster>)>,
+    /// The sweeps, in order.
+    pub sweeps: Vec<Group>,
 }
 
 /// Clustered sweeps that could not be read back.
@@ -42,17 +50,36 @@ impl std::error::Error for WireError {}
 impl ClusteredSweeps {
     /// The bytes to post.
     pub fn encode(&self) -> Vec<u8> {
-        let mut out = Vec::with_capacity(64 + self.sweeps.iter().map(|(_, c)| c.len() * 120).sum::<usize>());
+        let size = |g: &Group| 64 + g.particles.len() * 12 + g.no_echo_bearings.bytes() + g.clusters.len() * 120;
+        let mut out = Vec::with_capacity(64 + self.sweeps.iter().map(size).sum::<usize>());
         out.extend_from_slice(MAGIC);
         out.push(VERSION);
         let words = self.params.to_words();
         put_u32(&mut out, words.len() as u32);
         out.extend_from_slice(words.as_bytes());
         put_u32(&mut out, self.sweeps.len() as u32);
-        for (sweep, clusters) in &self.sweeps {
-            put_u32(&mut out, *sweep);
-            put_u32(&mut out, clusters.len() as u32);
-            for c in clusters {
+        for g in &self.sweeps {
+            let SweepLabel::Index(sweep) = g.sweep else { continue };
+            put_u32(&mut out, sweep as u32);
+            put_u32(&mut out, g.readings as u32);
+            out.extend_from_slice(&(g.first_reading as u64).to_le_bytes());
+            for v in [g.pose.x, g.pose.y, g.pose.heading_deg] {
+                put_f64(&mut out, v);
+            }
+            put_u32(&mut out, g.particles.len() as u32);
+            for p in &g.particles {
+                let (x, y) = p.xy();
+                for v in [x.to_bits(), y.to_bits(), p.reading] {
+                    put_u32(&mut out, v);
+                }
+            }
+            let words = g.no_echo_bearings.words();
+            put_u32(&mut out, words.len() as u32);
+            for &w in words {
+                put_u32(&mut out, w);
+            }
+            put_u32(&mut out, g.clusters.len() as u32);
+            for c in &g.clusters {
                 put_cluster(&mut out, c);
             }
         }
@@ -70,15 +97,9 @@ impl ClusteredSweeps {
         let words = std::str::from_utf8(r.take(len)?).map_err(|_| WireError { at, why: "parameters not UTF-8" })?;
         let params = Params::from_words(words).map_err(|_| WireError { at, why: "unreadable parameters" })?;
         let n = r.u32()?;
-        let mut sweeps = Vec::with_capacity((n as usize).min(bytes.len() / 8));
+        let mut sweeps = Vec::with_capacity((n as usize).min(bytes.len() / 64));
         for _ in 0..n {
-            let sweep = r.u32()?;
-            let count = r.u32()? as usize;
-            let mut clusters = Vec::with_capacity(count.min(bytes.len() / 64));
-            for _ in 0..count {
-                clusters.push(r.cluster()?);
-            }
-            sweeps.push((sweep, clusters));
+            sweeps.push(r.group()?);
         }
         if r.at != bytes.len() {
             return Err(WireError { at: r.at, why: "bytes after the last sweep" });
@@ -152,6 +173,45 @@ impl<'a> Reader<'a> {
         Ok(Point::new(self.f64()?, self.f64()?))
     }
 
+    /// `n` items of `size` bytes each, checked against what is left before anything is reserved.
+    fn items(&mut self, size: usize) -> Result<&'a [u8], WireError> {
+        let n = self.u32()? as usize;
+        self.take(n.checked_mul(size).ok_or(WireError { at: self.at, why: "too many items" })?)
+    }
+
+    fn group(&mut self) -> Result<Group, WireError> {
+        let sweep = self.u32()?;
+        let readings = self.u32()? as usize;
+        let mut b = [0; 8];
+        b.copy_from_slice(self.take(8)?);
+        let first_reading = usize::try_from(u64::from_le_bytes(b))
+            .map_err(|_| WireError { at: self.at - 8, why: "a reading beyond this machine's reach" })?;
+        let pose = Pose { x: self.f64()?, y: self.f64()?, heading_deg: self.f64()? };
+        let word = |b: &[u8]| u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+        let particles = self
+            .items(12)?
+            .chunks_exact(12)
+            .map(|p| Particle::from_xy(f32::from_bits(word(p)), f32::from_bits(word(&p[4..])), word(&p[8..]), sweep))
+            .collect();
+        let at = self.at;
+        let words = self.items(4)?.chunks_exact(4).map(word).collect();
+        let no_echo_bearings = Bearings::from_words(words).ok_or(WireError { at, why: "damaged bearings" })?;
+        let count = self.u32()? as usize;
+        let mut clusters = Vec::with_capacity(count.min(self.bytes.len() / 64));
+        for _ in 0..count {
+            clusters.push(self.cluster()?);
+        }
+        Ok(Group {
+            sweep: SweepLabel::Index(sweep as usize),
+            readings,
+            particles,
+            no_echo_bearings,
+            pose,
+            first_reading,
+            clusters,
+        })
+    }
+
     fn cluster(&mut self) -> Result<Cluster, WireError> {
         let id = self.u32()?;
         let (centroid, mean, arc) = (self.point()?, self.point()?, self.point()?);
@@ -185,21 +245,37 @@ impl<'a> Reader<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::reading::Particle;
+    use crate::analysis::{Analysis, Scope};
+    use crate::log::Log;
 
     fn sample() -> ClusteredSweeps {
-        let readings = [(10.0, 50.0), (11.0, 50.5), (12.0, 51.0), (40.0, 120.0), (41.0, 121.0), (100.0, 33.3)];
-        let particles: Vec<Particle> =
-            readings.iter().enumerate().map(|(i, &(a, r))| Particle::new(Point::from_polar(r, a), i, 0)).collect();
+        let text =
+            "#pose,10,-5,30\n10,50\n11,50.5\n12,0\n13,51\n40,120\n41,121\n100,33.3\n101,0\n102,0\n103,0\n104,0\n\
+                    90,0\n80,40\n";
         let params = Params::default().with_min_weight(2).expect("valid");
-        ClusteredSweeps { params, sweeps: vec![(0, crate::cluster::cluster(&particles, &params)), (7, Vec::new())] }
+        let a = Analysis::new(&Log::from_bytes(text.as_bytes()), Scope::PerSweep, params).expect("clusters");
+        ClusteredSweeps { params, sweeps: a.into_groups() }
+    }
+
+    fn same(a: &ClusteredSweeps, b: &ClusteredSweeps) {
+        assert_eq!(a.params, b.params);
+        assert_eq!(a.sweeps.len(), b.sweeps.len());
+        for (g, h) in a.sweeps.iter().zip(&b.sweeps) {
+            assert_eq!((g.sweep, g.readings, g.first_reading, g.pose), (h.sweep, h.readings, h.first_reading, h.pose));
+            assert_eq!(
+                (&g.particles, &g.no_echo_bearings, &g.clusters),
+                (&h.particles, &h.no_echo_bearings, &h.clusters)
+            );
+        }
     }
 
     #[test]
-    fn clusters_cross_bit_for_bit() {
+    fn sweeps_cross_bit_for_bit() {
         let s = sample();
-        assert_eq!(s.sweeps[0].1.len(), 3);
-        assert_eq!(ClusteredSweeps::decode(&s.encode()), Ok(s));
+        assert_eq!(s.sweeps.len(), 2);
+        assert_eq!(s.sweeps[0].clusters.len(), 3);
+        assert_eq!(s.sweeps[0].no_echo_bearings.len(), 5);
+        same(&ClusteredSweeps::decode(&s.encode()).expect("own bytes"), &s);
     }
 
     #[test]
