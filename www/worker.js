@@ -1,14 +1,34 @@
 // Reads a large file off the page's thread with the same wasm core, built with the reader
 // (feature `worker`: its own module, which the page at load does not download;
-// crates/web/src/loading.rs):
-// posts each slice's decoded records and its finished sweeps' clusters as transferred buffers,
-// and waits when the page lags.
-import init, { readInWorker } from './pkg/worker/sonarmap.js';
+// crates/web/src/loading.rs), in two workers so that decoding and clustering use both cores:
+// this one, the page's, decodes slice after slice and hands each batch of records to a worker
+// of its own (this script again, started with `cluster`), which makes the sweeps the batch
+// finished (particles and clusters: the page only appends them) and hands both back; this one
+// passes them on to the page. Every buffer is transferred, never copied, and the decoder
+// waits when the page lags. Terminating this worker (Cancel) ends its clusterer too.
+import init, { readInWorker, Ahead } from './pkg/worker/sonarmap.js';
 
-const AHEAD = 4; // batches in flight before the reader waits for the page
+const AHEAD = 4; // batches in flight (with the clusterer or the page) before the reader waits
 let sent = 0;
 let acked = 0;
 let wake = null;
+let ready = null; // in a clusterer: its module and its sweeps, once loaded
+
+/**
+ * The clusterer: makes and clusters the sweeps each batch finishes (`Ahead`, loading.rs). The
+ * batches that arrive while the module loads wait for it, in order.
+ */
+function cluster(data) {
+  if (data.params !== undefined) {
+    ready = init().then((wasm) => ({ sweeps: new Ahead(data.params), wasm }));
+    return ready;
+  }
+  return ready.then(({ sweeps, wasm }) => {
+    const clusters = sweeps.absorb(data.batch, data.last);
+    const memory = data.last ? wasm.memory.buffer.byteLength : 0;
+    self.postMessage({ batch: data.batch, clusters, last: data.last, memory }, [data.batch.buffer, clusters.buffer]);
+  });
+}
 
 self.onmessage = async ({ data }) => {
   if (data.ack !== undefined) {
@@ -17,6 +37,10 @@ self.onmessage = async ({ data }) => {
     return;
   }
   try {
+    if (data.cluster) {
+      await cluster(data);
+      return;
+    }
     if (data.floor) {
       // The benchmark module's decoder alone on the same file: the load's floor (bench.rs).
       const bench = await import('./pkg/bench/sonarmap.js');
@@ -24,13 +48,23 @@ self.onmessage = async ({ data }) => {
       self.postMessage({ floor: await bench.decodeFloor(data.file, data.config) });
       return;
     }
+    const clusterer = new Worker(new URL(import.meta.url), { type: 'module' });
+    clusterer.onerror = (e) => self.postMessage({ error: e.message || 'the clusterer stopped' });
     const wasm = await init();
-    await readInWorker(data.file, data.config, data.params, async (batch, clusters) => {
-      self.postMessage({ batch, clusters }, [batch.buffer, clusters.buffer]);
+    clusterer.onmessage = ({ data: done }) => {
+      if (done.error !== undefined) {
+        self.postMessage(done);
+        return;
+      }
+      self.postMessage({ batch: done.batch, clusters: done.clusters }, [done.batch.buffer, done.clusters.buffer]);
+      if (done.last) self.postMessage({ end: true, memory: wasm.memory.buffer.byteLength + done.memory });
+    };
+    clusterer.postMessage({ cluster: true, params: data.params });
+    await readInWorker(data.file, data.config, async (batch, last) => {
+      clusterer.postMessage({ cluster: true, batch, last }, [batch.buffer]);
       sent += 1;
       while (sent - acked > AHEAD) await new Promise((resolve) => { wake = resolve; });
     });
-    self.postMessage({ end: true, memory: wasm.memory.buffer.byteLength });
   } catch (e) {
     self.postMessage({ error: String(e && e.message ? e.message : e) });
   }

@@ -74,13 +74,13 @@ test('a 100 MB log loads in a worker with progress; the page stays responsive; a
   // Not a timing target (those live in the benchmarks): the page must never freeze.
   assert.ok(longest < 1000, `no main-thread task froze the page: longest ${longest} ms`);
   console.log(`# 100 MB load: ${seconds.toFixed(1)} s; ${long.length} tasks over 50 ms, longest ${Math.round(longest)} ms; ${frames} frames in ${Math.round(span)} ms`);
-  // The worker clustered the sweeps: the page only clustered the sweep still open at each
-  // batch (the worker's slice is 256 KiB).
+  // The worker clustered the sweeps: the page appended them whole and clustered at most the
+  // sweep still open at a batch (none unless it refused the worker's; the slice is 256 KiB).
   const [ahead, here, workerBytes] = await page.evaluate(() => window.sonarmap.load_report());
   const batches = Math.ceil(statSync(FILE).size / 262144) + 1;
   assert.ok(ahead >= 2 * blocks - batches && here <= batches, `${ahead} sweeps clustered in the worker, ${here} on the page, ${batches} batches`);
   assert.ok(workerBytes > 0 && workerBytes < 64e6, `the worker held a window, not the file: ${workerBytes} bytes`);
-  console.log(`# clustered in the worker: ${ahead} of ${2 * blocks} sweeps; on the page: ${here} (the open sweep of each batch); worker memory ${(workerBytes / 1e6).toFixed(1)} MB`);
+  console.log(`# clustered in the worker: ${ahead} of ${2 * blocks} sweeps; on the page: ${here}; the workers' memory ${(workerBytes / 1e6).toFixed(1)} MB`);
   // The load beside its floor: the same bytes decoded alone by the same decoder (a figure).
   const floor = (await decodeFloor(page, FILE)) / 1000;
   assert.ok(floor > 0, 'the floor was measured');

@@ -3,14 +3,15 @@
 //! A 100 MB log takes seconds to decode; on the page's thread that would freeze it. Instead a
 //! module Web Worker (`www/worker.js`) loads this crate built with feature `worker` (its own
 //! module, `www/pkg/worker/`: the page at load leaves the reader out) and runs `read_in_worker`: it
-//! reads the file a slice at a time with the core's [`Loader`], and posts each slice's records
-//! back as a compact [`Batch`] (a transferred buffer, no copying of millions of JS objects),
-//! with the sweeps that slice finished already clustered ([`ClusterAhead`], the same core
-//! code). The page adds each batch to a loading [`Session`], which builds the sweeps and takes
-//! their clusters, clustering only the sweep still open, so its own tasks stay short. Its source (with that analysis) replaces
+//! reads the file a slice at a time with the core's [`Loader`] and encodes each slice's records
+//! as a compact [`Batch`] (a transferred buffer, no copying of millions of JS objects). A second
+//! worker of its own (the clusterer, [`Ahead`], on the other core) makes and clusters the sweeps
+//! each batch finished ([`ClusterAhead`], the same core code), and both go to the page. The page
+//! adds each batch to a loading [`Session`] and appends the sweeps whole, particles and
+//! clusters, so its own tasks stay short. Its source (with that analysis) replaces
 //! the one on show only when the whole file is in, through [`Inner::replace_source`] like any
-//! other file, so every preference stays; Cancel stops the worker and leaves the page as it
-//! was. The worker waits for the page's acknowledgements, so batches never pile up in memory.
+//! other file, so every preference stays; Cancel stops the workers and leaves the page as it
+//! was. The reader waits for the page's acknowledgements, so batches never pile up in memory.
 
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -205,29 +206,49 @@ pub fn bind_cancel(inner: &Shared, root: &web_sys::Element, said: Done) -> Resul
     })
 }
 
-/// Runs in the worker (`www/worker.js`): reads `file` slice by slice with the decoder settings
-/// `config` (`key=value` words), clusters each finished sweep with `params` (the
-/// [`Params::to_words`] of the page's), and hands each batch's bytes and its clustered sweeps'
-/// bytes to `post`, awaiting what it returns (the worker's wait for the page to keep up).
+/// Runs in the page's worker (`www/worker.js`): reads `file` slice by slice with the decoder
+/// settings `config` (`key=value` words) and hands each batch's bytes to `post` with whether it
+/// is the last, awaiting what it returns (the worker's wait for the page to keep up). The
+/// batches go to the worker's clusterer ([`Ahead`]) and on to the page.
 #[cfg(feature = "worker")]
 #[wasm_bindgen(js_name = readInWorker)]
-pub async fn read_in_worker(
-    file: web_sys::Blob,
-    config: String,
-    params: String,
-    post: js_sys::Function,
-) -> Result<(), JsError> {
+pub async fn read_in_worker(file: web_sys::Blob, config: String, post: js_sys::Function) -> Result<(), JsError> {
     let config = DecoderConfig::from_words(&config).map_err(|e| JsError::new(&e.to_string()))?;
-    let params = Params::from_words(&params).map_err(|e| JsError::new(&e.to_string()))?;
     let mut loader = Loader::new(config);
-    let mut ahead = ClusterAhead::new(params);
     let mut slices = Slices::new(file)?;
     while let Some(slice) = slices.next().await? {
         loader.push(&slice).map_err(|e| JsError::new(&e.to_string()))?;
-        send(&post, loader.take_batch(), &mut ahead, false).await?;
+        send(&post, loader.take_batch(), false).await?;
     }
     loader.finish().map_err(|e| JsError::new(&e.to_string()))?;
-    send(&post, loader.take_batch(), &mut ahead, true).await
+    send(&post, loader.take_batch(), true).await
+}
+
+/// The worker's clusterer (a worker of its own, `www/worker.js`, beside the decoding one): the
+/// sweeps each batch finishes, made and clustered ahead of the page ([`ClusterAhead`]).
+#[cfg(feature = "worker")]
+#[wasm_bindgen]
+pub struct Ahead(ClusterAhead);
+
+#[cfg(feature = "worker")]
+#[wasm_bindgen]
+impl Ahead {
+    /// Clusters with `params`, the [`Params::to_words`] of the page's.
+    #[wasm_bindgen(constructor)]
+    pub fn new(params: &str) -> Result<Ahead, JsError> {
+        let params = Params::from_words(params).map_err(|e| JsError::new(&e.to_string()))?;
+        Ok(Ahead(ClusterAhead::new(params)))
+    }
+
+    /// Takes a batch's bytes and returns the sweeps it finished (all the rest when `last`), as
+    /// the bytes of a `ClusteredSweeps`.
+    pub fn absorb(&mut self, batch: &[u8], last: bool) -> Result<Vec<u8>, JsError> {
+        self.0.absorb_encoded(batch).map_err(|e| JsError::new(&e.to_string()))?;
+        if last {
+            self.0.finish();
+        }
+        Ok(self.0.take().encode())
+    }
 }
 
 /// A file read a slice at a time, the next slice read while this one is worked on: reading is
@@ -270,17 +291,14 @@ impl Slices {
     }
 }
 
-/// Posts `batch` and the sweeps it finished, clustered (all of them when `last`).
+/// Posts `batch`'s bytes, and whether it is the last, and waits as `post` asks.
 #[cfg(feature = "worker")]
-async fn send(post: &js_sys::Function, batch: Batch, ahead: &mut ClusterAhead, last: bool) -> Result<(), JsError> {
-    let encoded = batch.encode();
-    ahead.absorb_encoded(&encoded).map_err(|e| JsError::new(&e.to_string()))?;
-    let bytes = Uint8Array::from(&encoded[..]);
-    if last {
-        ahead.finish();
-    }
-    let clustered = Uint8Array::from(&ahead.take().encode()[..]);
-    let waited = post.call2(&JsValue::NULL, &bytes, &clustered).map_err(|e| JsError::new(&js::error_message(&e)))?;
+async fn send(post: &js_sys::Function, batch: Batch, last: bool) -> Result<(), JsError> {
+    let bytes = Uint8Array::from(&batch.encode()[..]);
+    drop(batch);
+    let waited = post
+        .call2(&JsValue::NULL, &bytes, &JsValue::from_bool(last))
+        .map_err(|e| JsError::new(&js::error_message(&e)))?;
     if waited.is_instance_of::<js_sys::Promise>() {
         js::resolve(waited).await.map_err(|e| JsError::new(&js::error_message(&e)))?;
     }
