@@ -146,6 +146,9 @@ pub struct Analysis {
     sweeps: usize,
     /// The farthest particle's distance from the origin, cm (kept: maps fit it every frame).
     reach_cm: f64,
+    /// The box of every particle with the origin, cm, `None` without particles (kept: a map
+    /// fits it, and a 100 MB log's seven million particles took a long task to measure).
+    bounds: Option<(Point, Point)>,
 }
 
 impl Analysis {
@@ -176,17 +179,24 @@ impl Analysis {
             sweep_vantage: Vec::new(),
             sweeps: 0,
             reach_cm: 0.0,
+            bounds: None,
         };
         a.check(params)?;
         (a.groups, a.sweeps) = prepare(log, scope, &a.spans, &mut a.vantages, &mut a.sweep_vantage);
         a.origins = origins(&a.vantages);
         a.reach_cm = reach(&a.groups);
+        a.bounds = widen(None, &a.groups);
         Ok(a)
     }
 
     /// The farthest particle's distance from the origin, cm (0 without particles).
     pub fn reach_cm(&self) -> f64 {
         self.reach_cm
+    }
+
+    /// The box holding every particle and the origin, cm; `None` without particles.
+    pub fn bounds(&self) -> Option<(Point, Point)> {
+        self.bounds
     }
 
     /// Sweeps in the log (however many are clustered together).
@@ -230,6 +240,7 @@ impl Analysis {
                 prepare(log, self.scope, &self.spans, &mut self.vantages, &mut self.sweep_vantage);
             self.origins = origins(&self.vantages);
             self.reach_cm = reach(&self.groups);
+            self.bounds = widen(None, &self.groups);
             let seen = Seen { by_sweep: &self.sweep_vantage, origins: &self.origins };
             for g in &mut self.groups {
                 g.clusters = cluster::cluster_seen_from(&g.particles, &self.params, seen);
@@ -252,6 +263,7 @@ impl Analysis {
         self.origins = origins(&self.vantages);
         // The rebuilt last sweep holds every particle it held before, so the reach only grows.
         self.reach_cm = self.reach_cm.max(reach(&fresh));
+        self.bounds = widen(self.bounds, &fresh);
         let seen = Seen { by_sweep: &self.sweep_vantage, origins: &self.origins };
         for mut g in fresh {
             g.clusters = cluster::cluster_seen_from(&g.particles, &self.params, seen);
@@ -315,6 +327,7 @@ impl Analysis {
             self.origins = origins(&self.vantages);
         }
         self.reach_cm = self.reach_cm.max(reach(&ahead.sweeps));
+        self.bounds = widen(self.bounds, &ahead.sweeps);
         let taken = ahead.sweeps.len();
         self.groups.extend(ahead.sweeps);
         self.sweeps = self.groups.len();
@@ -369,13 +382,18 @@ impl Analysis {
         &self.groups
     }
 
+    /// [`Counts::sweeps`] alone, without walking the groups (the status line's).
+    pub fn counted_sweeps(&self) -> usize {
+        match self.scope {
+            Scope::PerSweep => self.groups.len(),
+            Scope::All | Scope::Range { .. } => self.sweeps,
+        }
+    }
+
     /// Summary counts for status lines.
     pub fn counts(&self) -> Counts {
         let mut c = Counts { sweeps: 0, particles: 0, clusters: 0, shown: 0, shown_particles: 0 };
-        c.sweeps = match self.scope {
-            Scope::PerSweep => self.groups.len(),
-            Scope::All | Scope::Range { .. } => self.sweeps,
-        };
+        c.sweeps = self.counted_sweeps();
         for g in &self.groups {
             c.particles += g.particles.len();
             c.clusters += g.clusters.len();
@@ -427,6 +445,32 @@ fn reach(groups: &[Group]) -> f64 {
     } else {
         groups.iter().flat_map(|g| g.particles.iter().map(|p| p.pos().range())).fold(0.0, f64::max)
     }
+}
+
+/// `bounds` widened by the particles of `groups` (from the origin when `None`): a plain
+/// comparison, so a NaN never widens it.
+fn widen(bounds: Option<(Point, Point)>, groups: &[Group]) -> Option<(Point, Point)> {
+    if groups.iter().all(|g| g.particles.is_empty()) {
+        return bounds;
+    }
+    let origin = Point::new(0.0, 0.0);
+    let (mut lo, mut hi) = bounds.unwrap_or((origin, origin));
+    for p in groups.iter().flat_map(|g| &g.particles) {
+        let p = p.pos();
+        if p.x < lo.x {
+            lo.x = p.x;
+        }
+        if p.x > hi.x {
+            hi.x = p.x;
+        }
+        if p.y < lo.y {
+            lo.y = p.y;
+        }
+        if p.y > hi.y {
+            hi.y = p.y;
+        }
+    }
+    Some((lo, hi))
 }
 
 fn prepare(
@@ -634,6 +678,7 @@ mod tests {
         log.finish(&mut decoder);
         live.refresh(&log);
         assert_eq!(live.groups().len(), 3);
+        assert_eq!((live.bounds(), live.reach_cm()), (whole.bounds(), whole.reach_cm()));
         for (a, b) in live.groups().iter().zip(whole.groups()) {
             assert_eq!(a.particles, b.particles);
             assert_eq!(a.clusters, b.clusters);

@@ -171,12 +171,12 @@ pub fn fit_view(analysis: &Analysis, width: u32, height: u32, dpr: f32) -> View 
 }
 
 /// The box holding every particle of `analysis` and its vantage points (the origin among
-/// them), cm; `None` without particles.
+/// them), cm; `None` without particles. The particles' box is the analysis's, kept as it grows.
 fn extent(analysis: &Analysis) -> Option<(Point, Point)> {
-    let (mut lo, mut hi) = (Point::new(0.0, 0.0), Point::new(0.0, 0.0));
-    let mut any = false;
-    let mut take = |p: Point| {
+    let (mut lo, mut hi) = analysis.bounds()?;
+    for v in analysis.vantages() {
         // A plain comparison: a NaN never widens the box.
+        let p = Point::new(v.x, v.y);
         if p.x < lo.x {
             lo.x = p.x;
         }
@@ -189,17 +189,8 @@ fn extent(analysis: &Analysis) -> Option<(Point, Point)> {
         if p.y > hi.y {
             hi.y = p.y;
         }
-    };
-    for g in analysis.groups() {
-        any |= !g.particles.is_empty();
-        for p in &g.particles {
-            take(p.pos());
-        }
     }
-    for v in analysis.vantages() {
-        take(Point::new(v.x, v.y));
-    }
-    any.then_some((lo, hi))
+    Some((lo, hi))
 }
 
 /// Draws `analysis` into `pixmap` with `view` (whose size should match the pixmap's).

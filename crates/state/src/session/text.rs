@@ -39,7 +39,7 @@ impl Session {
         let particles: usize = visible.iter().map(|(g, _)| g.particles.len()).sum();
         let clusters: usize = visible.iter().map(|(g, _)| g.clusters.len()).sum();
         let shown = shown_clusters(&self.analysis, &layers);
-        let total = self.analysis.counts().sweeps;
+        let total = self.analysis.counted_sweeps();
         let sweeps = if self.analysis.scope().accumulates() {
             format!("{} together", plural(total, "sweep", "sweeps"))
         } else if visible.len() == self.analysis.groups().len() {
