@@ -1,8 +1,12 @@
 //! The 100 MB load of the e2e test (`tests/e2e/large.test.mjs`), natively and in parts: the
-//! worker's share (decoding 256 KB slices into encoded batches, and clustering the sweeps each
-//! finished ahead of the page) and the page's (absorbing the batches and the clustered sweeps
-//! into a loading session, which clusters only the sweep open at each batch), beside the floor:
-//! decoding the same bytes alone. `cargo run --release --example large [MB]`.
+//! reader's share (decoding 256 KB slices into encoded batches), the clusterer's (making and
+//! clustering the sweeps each batch finished, ahead of the page, and encoding them) and the
+//! page's (absorbing the batches and appending the sweeps into a loading session), beside the
+//! floor: decoding the same bytes alone. Each share is timed alone, as this thread's CPU time
+//! too (Linux: `/proc/thread-self/stat`), which other work on the machine does not inflate; the
+//! page's workers run the reader on one core and the clusterer beside the page on the other, so
+//! the load's share is the larger of the reader and the clusterer with the page.
+//! `cargo run --release --example large [MB]`.
 
 use std::time::Instant;
 
@@ -11,6 +15,23 @@ use sonarmap_core::cluster::Params;
 use sonarmap_core::decode::DecoderConfig;
 use sonarmap_core::loader::Loader;
 use sonarmap_state::session::Session;
+
+/// This thread's CPU time so far, seconds (0 where `/proc` does not say).
+fn cpu_s() -> f64 {
+    let stat = std::fs::read_to_string("/proc/thread-self/stat").unwrap_or_default();
+    // After the command's closing parenthesis: state is field 3, utime and stime 14 and 15.
+    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
+    let f: Vec<f64> = rest.split_whitespace().filter_map(|v| v.parse().ok()).collect();
+    // Clock ticks: 100 a second on Linux. `rest` starts at field 3 (the state, not a number).
+    f.get(10).zip(f.get(11)).map_or(0.0, |(u, s)| (u + s) / 100.0)
+}
+
+/// Runs `f`, returning what it gave with its wall and CPU seconds.
+fn timed<T>(f: impl FnOnce() -> T) -> (T, f64, f64) {
+    let (t, c) = (Instant::now(), cpu_s());
+    let out = f();
+    (out, t.elapsed().as_secs_f64(), cpu_s() - c)
+}
 
 fn main() {
     let mb: f64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(100.0);
@@ -32,72 +53,69 @@ fn main() {
     block.push_str("not a reading\n");
     let text = block.repeat((mb * 1e6 / block.len() as f64).ceil() as usize);
     let size = text.len() as f64;
+    let slices = || text.as_bytes().chunks(256 * 1024);
 
-    let t = Instant::now();
-    let mut loader = Loader::new(DecoderConfig::default());
-    for slice in text.as_bytes().chunks(256 * 1024) {
-        if loader.push(slice).is_err() {
-            return;
+    let (ok, floor, floor_cpu) = timed(|| {
+        let mut loader = Loader::new(DecoderConfig::default());
+        for slice in slices() {
+            loader.push(slice).ok()?;
+            drop(loader.take_batch());
         }
+        loader.finish().ok()?;
         drop(loader.take_batch());
-    }
-    if loader.finish().is_err() {
+        Some(())
+    });
+    if ok.is_none() {
         return;
     }
-    drop(loader.take_batch());
-    let floor = t.elapsed().as_secs_f64();
 
-    let t = Instant::now();
-    let mut loader = Loader::new(DecoderConfig::default());
-    let mut ahead = ClusterAhead::new(Params::default());
-    let mut batches = Vec::new();
-    let mut send = |batch: sonarmap_core::batch::Batch, ahead: &mut ClusterAhead, last: bool| {
-        let bytes = batch.encode();
-        if ahead.absorb_encoded(&bytes).is_err() {
-            return;
+    let (batches, reader, reader_cpu) = timed(|| {
+        let mut loader = Loader::new(DecoderConfig::default());
+        let mut batches = Vec::new();
+        for slice in slices() {
+            loader.push(slice).ok()?;
+            batches.push(loader.take_batch().encode());
         }
-        if last {
-            ahead.finish();
-        }
-        batches.push((bytes, ahead.take().encode()));
-    };
-    for slice in text.as_bytes().chunks(256 * 1024) {
-        if loader.push(slice).is_err() {
-            return;
-        }
-        send(loader.take_batch(), &mut ahead, false);
-    }
-    if loader.finish().is_err() {
-        return;
-    }
-    send(loader.take_batch(), &mut ahead, true);
-    let worker = t.elapsed().as_secs_f64();
+        loader.finish().ok()?;
+        batches.push(loader.take_batch().encode());
+        Some(batches)
+    });
+    let Some(batches) = batches else { return };
 
-    let t = Instant::now();
+    let (sweeps, clusterer, clusterer_cpu) = timed(|| {
+        let mut ahead = ClusterAhead::new(Params::default());
+        let mut sweeps = Vec::new();
+        for (k, b) in batches.iter().enumerate() {
+            ahead.absorb_encoded(b).ok()?;
+            if k + 1 == batches.len() {
+                ahead.finish();
+            }
+            sweeps.push(ahead.take().encode());
+        }
+        Some(sweeps)
+    });
+    let Some(sweeps) = sweeps else { return };
+
     let mut session = Session::loading("large.txt", Params::default());
     let mut slowest = 0.0f64;
-    for (b, clustered) in &batches {
-        let s = Instant::now();
-        if session.absorb_encoded_ahead(b, clustered, size).is_err() {
-            return;
+    let (ok, page, page_cpu) = timed(|| {
+        for (b, clustered) in batches.iter().zip(&sweeps) {
+            let s = Instant::now();
+            session.absorb_encoded_ahead(b, clustered, size).ok()?;
+            slowest = slowest.max(s.elapsed().as_secs_f64());
         }
-        slowest = slowest.max(s.elapsed().as_secs_f64());
-    }
-    let s = Instant::now();
-    if session.finish_loading().is_err() {
+        session.finish_loading().ok()
+    });
+    if ok.is_none() {
         return;
     }
-    let finish = s.elapsed().as_secs_f64();
-    let page = t.elapsed().as_secs_f64();
+    let load_cpu = reader_cpu.max(clusterer_cpu + page_cpu);
     println!(
-        "{:.1} MB, {} batches: floor (decoding alone) {:.2} s | worker {:.2} s | page {:.2} s (slowest batch {:.1} ms, finish {:.1} ms) | {} readings, sweeps clustered ahead / on the page {:?}",
+        "{:.1} MB, {} batches: floor (decoding alone) {floor:.2} s | reader {reader:.2} s | clusterer {clusterer:.2} s | page {page:.2} s (slowest batch {:.1} ms) | CPU s: floor {floor_cpu:.2}, reader {reader_cpu:.2}, clusterer {clusterer_cpu:.2}, page {page_cpu:.2}; on two cores max(reader, clusterer + page) = {load_cpu:.2} = {:.2}x the floor | {} readings, sweeps clustered ahead / on the page {:?}",
         size / 1e6,
         batches.len(),
-        floor,
-        worker,
-        page,
         slowest * 1e3,
-        finish * 1e3,
+        load_cpu / floor_cpu.max(0.01),
         session.log().readings.len(),
         session.clustered_ahead()
     );
