@@ -6,7 +6,6 @@
 
 use std::fmt;
 
-use crate::ahead::ClusteredSweeps;
 use crate::bearings::Bearings;
 use crate::cluster::{self, Cluster, Method, Params, Seen};
 use crate::decode::Format;
@@ -272,23 +271,23 @@ impl Analysis {
         self.sweeps = self.groups.len();
     }
 
-    /// Appends sweeps made ahead (the page's worker, `crate::ahead`: particles, bearings, pose
-    /// and clusters) to the analysis of a log being loaded, instead of building and clustering
+    /// Appends sweeps made ahead with `params` (the page's worker, `crate::ahead`: particles,
+    /// bearings, pose and clusters) to the analysis of a log being loaded, instead of building and clustering
     /// them again. They are taken only if made with these parameters, one sweep at a time with
     /// no hand-set poses, and they continue this analysis where `log` stands: each the next
     /// sweep, from the reading after the last one's (the page's own last sweep, still open when
     /// it was made, is replaced by the worker's finished one), with its pose, its particles its
     /// own readings' and its clusters fitting them. Returns how many were taken, or `None` (and
     /// nothing changed) when they do not fit: the caller then refreshes as it would have.
-    pub fn append_ahead(&mut self, log: &Log, ahead: ClusteredSweeps) -> Option<usize> {
-        if ahead.params != self.params
+    pub fn append_ahead(&mut self, log: &Log, params: Params, sweeps: Vec<Group>) -> Option<usize> {
+        if params != self.params
             || self.scope != Scope::PerSweep
             || !self.spans.is_empty()
             || log.format == Some(Format::Cartesian)
         {
             return None;
         }
-        let Some(first) = ahead.sweeps.first() else { return Some(0) };
+        let Some(first) = sweeps.first() else { return Some(0) };
         let replaces = self.groups.last().is_some_and(|g| {
             g.sweep == SweepLabel::Index(self.groups.len() - 1)
                 && g.sweep == first.sweep
@@ -297,7 +296,7 @@ impl Analysis {
         let base = self.groups.len() - usize::from(replaces);
         let mut next =
             if replaces { first.first_reading } else { self.groups.last().map_or(0, |g| g.first_reading + g.readings) };
-        for (k, g) in ahead.sweeps.iter().enumerate() {
+        for (k, g) in sweeps.iter().enumerate() {
             let sweep = base + k;
             let readings = next..next.checked_add(g.readings)?;
             let fits = g.sweep == SweepLabel::Index(sweep)
@@ -320,16 +319,16 @@ impl Analysis {
         self.format = log.format;
         self.sweep_vantage.truncate(base);
         let known = self.vantages.len();
-        for g in &ahead.sweeps {
+        for g in &sweeps {
             self.sweep_vantage.push(vantage_of(&mut self.vantages, g.pose));
         }
         if self.vantages.len() != known {
             self.origins = origins(&self.vantages);
         }
-        self.reach_cm = self.reach_cm.max(reach(&ahead.sweeps));
-        self.bounds = widen(self.bounds, &ahead.sweeps);
-        let taken = ahead.sweeps.len();
-        self.groups.extend(ahead.sweeps);
+        self.reach_cm = self.reach_cm.max(reach(&sweeps));
+        self.bounds = widen(self.bounds, &sweeps);
+        let taken = sweeps.len();
+        self.groups.extend(sweeps);
         self.sweeps = self.groups.len();
         Some(taken)
     }

@@ -223,7 +223,7 @@ mod tests {
             }
             log.absorb(batch);
             let sweeps = ahead.take();
-            match (i >= own).then(|| analysis.append_ahead(&log, sweeps)).flatten() {
+            match (i >= own).then(|| analysis.append_ahead(&log, sweeps.params, sweeps.sweeps)).flatten() {
                 Some(n) => taken += n,
                 None => analysis.refresh(&log),
             }
@@ -263,7 +263,7 @@ mod tests {
         let (sweeps, _) = both(t.as_bytes(), &[], params);
         let log = Log::from_bytes(t.as_bytes());
         let fresh = || Analysis::new(&Log::default(), Scope::PerSweep, params).expect("empty");
-        let offer = |sweeps: Vec<Group>| fresh().append_ahead(&log, ClusteredSweeps { params, sweeps });
+        let offer = |sweeps: Vec<Group>| fresh().append_ahead(&log, params, sweeps);
         assert_eq!(offer(sweeps.clone()), Some(sweeps.len()));
         assert_eq!(offer(sweeps[1..].to_vec()), None, "a sweep skipped");
         let mut moved = sweeps.clone();
@@ -276,7 +276,7 @@ mod tests {
         members[0].clusters[0].members.pop();
         assert_eq!(offer(members), None, "a particle in no cluster");
         let short = Log::from_bytes(&t.as_bytes()[..t.len() / 2]);
-        assert_eq!(fresh().append_ahead(&short, ClusteredSweeps { params, sweeps }), None, "readings the page lacks");
+        assert_eq!(fresh().append_ahead(&short, params, sweeps), None, "readings the page lacks");
     }
 
     #[test]

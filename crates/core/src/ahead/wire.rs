@@ -67,11 +67,14 @@ impl ClusteredSweeps {
                 put_f64(&mut out, v);
             }
             put_u32(&mut out, g.particles.len() as u32);
+            // Twelve bytes written at once: seven million particles cross in a 100 MB load.
             for p in &g.particles {
                 let (x, y) = p.xy();
-                for v in [x.to_bits(), y.to_bits(), p.reading] {
-                    put_u32(&mut out, v);
-                }
+                let mut b = [0; 12];
+                b[..4].copy_from_slice(&x.to_bits().to_le_bytes());
+                b[4..8].copy_from_slice(&y.to_bits().to_le_bytes());
+                b[8..].copy_from_slice(&p.reading.to_le_bytes());
+                out.extend_from_slice(&b);
             }
             let words = g.no_echo_bearings.words();
             put_u32(&mut out, words.len() as u32);

@@ -45,7 +45,7 @@ impl Session {
         let ahead = ClusteredSweeps::decode(clustered).map_err(|e| BatchError { at: e.at, why: e.why })?;
         let (added, read) = self.source.absorb_encoded(bytes, size_bytes)?;
         if added > 0 && self.source.log().format != Some(Format::Cartesian) {
-            if let Some(taken) = self.analysis.append_ahead(self.source.log(), ahead) {
+            if let Some(taken) = self.analysis.append_ahead(self.source.log(), ahead.params, ahead.sweeps) {
                 self.ahead.0 += taken;
             } else {
                 let before = self.analysis.groups().len().saturating_sub(1);
