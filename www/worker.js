@@ -1,23 +1,16 @@
-// Reads a large file off the page's thread with the same wasm core, built with the reader
-// (feature `worker`: its own module, which the page at load does not download;
-// crates/web/src/loading.rs), in two workers so that decoding and clustering use both cores:
-// this one, the page's, decodes slice after slice and hands each batch of records to a worker
-// of its own (this script again, started with `cluster`), which makes the sweeps the batch
-// finished (particles and clusters: the page only appends them) and hands both back; this one
-// passes them on to the page. Every buffer is transferred, never copied, and the decoder
-// waits when the page lags. Terminating this worker (Cancel) ends its clusterer too.
+// Reads a large file off the page's thread (crates/web/src/loading.rs, feature `worker`), in
+// two workers that use both cores: this one decodes and hands each batch to its own clusterer
+// (this script again), which makes the sweeps the batch finished and hands both back to pass
+// on to the page. Buffers are transferred; the reader waits when the page lags. Terminating
+// this worker (Cancel) ends the clusterer too.
 import init, { readInWorker, Ahead } from './pkg/worker/sonarmap.js';
 
-const AHEAD = 4; // batches in flight (with the clusterer or the page) before the reader waits
+const AHEAD = 4; // batches in flight before the reader waits
 let sent = 0;
 let acked = 0;
 let wake = null;
-let ready = null; // in a clusterer: its module and its sweeps, once loaded
+let ready = null; // the clusterer's module and sweeps; batches wait for it, in order
 
-/**
- * The clusterer: makes and clusters the sweeps each batch finishes (`Ahead`, loading.rs). The
- * batches that arrive while the module loads wait for it, in order.
- */
 function cluster(data) {
   if (data.params !== undefined) {
     ready = init().then((wasm) => ({ sweeps: new Ahead(data.params), wasm }));
@@ -52,10 +45,7 @@ self.onmessage = async ({ data }) => {
     clusterer.onerror = (e) => self.postMessage({ error: e.message || 'the clusterer stopped' });
     const wasm = await init();
     clusterer.onmessage = ({ data: done }) => {
-      if (done.error !== undefined) {
-        self.postMessage(done);
-        return;
-      }
+      if (done.error !== undefined) return self.postMessage(done);
       self.postMessage({ batch: done.batch, clusters: done.clusters }, [done.batch.buffer, done.clusters.buffer]);
       if (done.last) self.postMessage({ end: true, memory: wasm.memory.buffer.byteLength + done.memory });
     };
