@@ -10,6 +10,10 @@ let sent = 0;
 let acked = 0;
 let wake = null;
 let ready = null; // the clusterer's module and sweeps; batches wait for it, in order
+// A turn of the event loop (a message to itself: no timer's clamping), so that the clusterer's
+// sweeps are passed on to the page after each batch, not only when the reader must wait.
+const turns = new MessageChannel();
+const turn = () => new Promise((resolve) => { turns.port1.onmessage = resolve; turns.port2.postMessage(0); });
 
 function cluster(data) {
   if (data.params !== undefined) {
@@ -53,6 +57,7 @@ self.onmessage = async ({ data }) => {
     await readInWorker(data.file, data.config, async (batch, last) => {
       clusterer.postMessage({ cluster: true, batch, last }, [batch.buffer]);
       sent += 1;
+      await turn();
       while (sent - acked > AHEAD) await new Promise((resolve) => { wake = resolve; });
     });
   } catch (e) {
