@@ -1,14 +1,31 @@
-// Reads a large file off the page's thread with the same wasm core, built with the reader
-// (feature `worker`: its own module, which the page at load does not download;
-// crates/web/src/loading.rs):
-// posts each slice's decoded records and its finished sweeps' clusters as transferred buffers,
-// and waits when the page lags.
-import init, { readInWorker } from './pkg/worker/sonarmap.js';
+// Reads a large file off the page's thread (crates/web/src/loading.rs, feature `worker`), in
+// two workers that use both cores: this one decodes and hands each batch to its own clusterer
+// (this script again), which makes the sweeps the batch finished and hands both back to pass
+// on to the page. Buffers are transferred; the reader waits when the page lags. Terminating
+// this worker (Cancel) ends the clusterer too.
+import init, { readInWorker, Ahead } from './pkg/worker/sonarmap.js';
 
-const AHEAD = 4; // batches in flight before the reader waits for the page
+const AHEAD = 4; // batches in flight before the reader waits
 let sent = 0;
 let acked = 0;
 let wake = null;
+let ready = null; // the clusterer's module and sweeps; batches wait for it, in order
+// A turn of the event loop (a message to itself: no timer's clamping), so that the clusterer's
+// sweeps are passed on to the page after each batch, not only when the reader must wait.
+const turns = new MessageChannel();
+const turn = () => new Promise((resolve) => { turns.port1.onmessage = resolve; turns.port2.postMessage(0); });
+
+function cluster(data) {
+  if (data.params !== undefined) {
+    ready = init().then((wasm) => ({ sweeps: new Ahead(data.params), wasm }));
+    return ready;
+  }
+  return ready.then(({ sweeps, wasm }) => {
+    const clusters = sweeps.absorb(data.batch, data.last);
+    const memory = data.last ? wasm.memory.buffer.byteLength : 0;
+    self.postMessage({ batch: data.batch, clusters, last: data.last, memory }, [data.batch.buffer, clusters.buffer]);
+  });
+}
 
 self.onmessage = async ({ data }) => {
   if (data.ack !== undefined) {
@@ -17,6 +34,10 @@ self.onmessage = async ({ data }) => {
     return;
   }
   try {
+    if (data.cluster) {
+      await cluster(data);
+      return;
+    }
     if (data.floor) {
       // The benchmark module's decoder alone on the same file: the load's floor (bench.rs).
       const bench = await import('./pkg/bench/sonarmap.js');
@@ -24,13 +45,21 @@ self.onmessage = async ({ data }) => {
       self.postMessage({ floor: await bench.decodeFloor(data.file, data.config) });
       return;
     }
+    const clusterer = new Worker(new URL(import.meta.url), { type: 'module' });
+    clusterer.onerror = (e) => self.postMessage({ error: e.message || 'the clusterer stopped' });
     const wasm = await init();
-    await readInWorker(data.file, data.config, data.params, async (batch, clusters) => {
-      self.postMessage({ batch, clusters }, [batch.buffer, clusters.buffer]);
+    clusterer.onmessage = ({ data: done }) => {
+      if (done.error !== undefined) return self.postMessage(done);
+      self.postMessage({ batch: done.batch, clusters: done.clusters }, [done.batch.buffer, done.clusters.buffer]);
+      if (done.last) self.postMessage({ end: true, memory: wasm.memory.buffer.byteLength + done.memory });
+    };
+    clusterer.postMessage({ cluster: true, params: data.params });
+    await readInWorker(data.file, data.config, async (batch, last) => {
+      clusterer.postMessage({ cluster: true, batch, last }, [batch.buffer]);
       sent += 1;
+      await turn();
       while (sent - acked > AHEAD) await new Promise((resolve) => { wake = resolve; });
     });
-    self.postMessage({ end: true, memory: wasm.memory.buffer.byteLength });
   } catch (e) {
     self.postMessage({ error: String(e && e.message ? e.message : e) });
   }
