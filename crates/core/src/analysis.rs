@@ -14,7 +14,6 @@ use crate::geometry::Point;
 use crate::log::Log;
 use crate::pose::{Pose, PoseSpan};
 use crate::reading::Particle;
-use crate::sweep::split_sweeps_marked_of;
 
 /// Which particles are clustered together.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
@@ -289,6 +288,7 @@ impl Analysis {
         // The rebuilt last sweep holds every particle it held before, so the reach only grows.
         self.reach_cm = self.reach_cm.max(reach(&fresh));
         let seen = Seen { by_sweep: &self.sweep_vantage, origins: &self.origins };
+        self.sweeps = first_sweep + fresh.len();
         for mut g in fresh {
             let k = match g.sweep {
                 SweepLabel::Index(k) => k,
@@ -297,7 +297,35 @@ impl Analysis {
             g.clusters = ahead(k, &g).unwrap_or_else(|| cluster::cluster_seen_from(&g.particles, &self.params, seen));
             self.groups.push(g);
         }
-        self.sweeps = self.groups.len();
+    }
+
+    /// Forgets every sweep but the last `n` (at least one): a live source's window. Their
+    /// particles and clusters go; the sweeps kept keep their labels, cluster ids and first
+    /// readings, and [`Self::sweep_count`] still counts the whole stream. Returns the first
+    /// reading kept and its sweep, for the log to forget the rest
+    /// ([`Log::forget_before`](crate::log::Log::forget_before)); `None` when nothing went (or
+    /// for groups that are not one sweep each: accumulated, or `x,y` points).
+    pub fn keep_last(&mut self, n: usize) -> Option<(usize, usize)> {
+        let gone = self.groups.len().checked_sub(n.max(1)).filter(|&k| k > 0)?;
+        if self.scope != Scope::PerSweep || self.format == Some(Format::Cartesian) {
+            return None;
+        }
+        self.groups.drain(..gone);
+        self.reach_cm = reach(&self.groups);
+        let g = &self.groups[0];
+        match g.sweep {
+            SweepLabel::Index(sweep) => Some((g.first_reading, sweep)),
+            SweepLabel::All | SweepLabel::Range(..) => None,
+        }
+    }
+
+    /// The sweep (0-based, over the whole stream) of the first group: 0 unless
+    /// [`Self::keep_last`] forgot some.
+    pub fn first_sweep(&self) -> usize {
+        match self.groups.first().map(|g| g.sweep) {
+            Some(SweepLabel::Index(i)) => i,
+            _ => 0,
+        }
     }
 
     /// Re-clusters every group with new parameters. On error the previous result stays.
@@ -346,10 +374,7 @@ impl Analysis {
     /// Summary counts for status lines.
     pub fn counts(&self) -> Counts {
         let mut c = Counts { sweeps: 0, particles: 0, clusters: 0, shown: 0, shown_particles: 0 };
-        c.sweeps = match self.scope {
-            Scope::PerSweep => self.groups.len(),
-            Scope::All | Scope::Range { .. } => self.sweeps,
-        };
+        c.sweeps = self.sweeps;
         for g in &self.groups {
             c.particles += g.particles.len();
             c.clusters += g.clusters.len();
@@ -430,9 +455,10 @@ fn prepare(
             }]
         }
     } else {
-        polar_groups(log, 0, 0, spans, vantages, sweep_vantage)
+        polar_groups(log, log.readings.first(), log.first_sweep(), spans, vantages, sweep_vantage)
     };
-    let sweeps = groups.len();
+    // Counted over the whole stream: a live source's window forgot the first ones.
+    let sweeps = log.first_sweep() + groups.len();
     let (label, range) = match scope {
         Scope::PerSweep => return (groups, sweeps),
         Scope::All => (SweepLabel::All, 1..=usize::MAX),
@@ -490,16 +516,16 @@ fn polar_groups(
     sweep_vantage: &mut Vec<u32>,
 ) -> Vec<Group> {
     let store = &log.readings;
-    let from = from.min(store.len());
-    let marks: Vec<usize> = log.sweep_marks.iter().filter(|&&m| m > from).map(|m| m - from).collect();
     let mut no_echo = Vec::new();
-    split_sweeps_marked_of(store.len() - from, &|i| store.angle_deg(from + i), &marks)
+    // Indexed by sweep over the whole stream: a live source's window forgot the first ones,
+    // whose vantage points nothing asks for.
+    sweep_vantage.resize(first_sweep, 0);
+    log.sweeps_from(from)
         .into_iter()
         .enumerate()
-        .map(|(k, range)| {
+        .map(|(k, readings)| {
             let sweep = first_sweep + k;
-            let first_reading = from + range.start;
-            let readings = from + range.start..from + range.end;
+            let first_reading = readings.start;
             let pose = pose_of(log, spans, sweep, first_reading);
             sweep_vantage.push(vantage_of(vantages, pose));
             no_echo.clear();

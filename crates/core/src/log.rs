@@ -56,6 +56,9 @@ pub struct Log {
     pub poses: Vec<(usize, crate::pose::Pose)>,
     /// Counts of the streams before the last restart (see [`Self::restart`]).
     stats_before: DecodeStats,
+    /// The sweep (0-based, over the whole stream) of the first reading kept: 0 unless a live
+    /// source's window forgot the older sweeps ([`Self::forget_before`]).
+    first_sweep: usize,
 }
 
 impl Log {
@@ -227,7 +230,7 @@ impl Log {
     /// range and bearing of the point.
     pub fn source_of(&self, p: &crate::reading::Particle) -> ParticleSource {
         let i = p.reading as usize;
-        if self.format == Some(Format::Cartesian) || i >= self.readings.len() {
+        if self.format == Some(Format::Cartesian) || !(self.readings.first()..self.readings.len()).contains(&i) {
             let pos = if i < self.points.len() { self.points.get(i) } else { p.pos() };
             let line = if i < self.points.len() { self.points.line(i) } else { 0 };
             return ParticleSource { range_cm: pos.range(), bearing_deg: pos.bearing_deg(), line };
@@ -246,6 +249,38 @@ impl Log {
     pub fn forget_data(&mut self) {
         self.readings = Readings::default();
         self.points = Points::default();
+    }
+
+    /// Forgets the readings before `reading`, the first reading of sweep `sweep` (0-based, over
+    /// the whole stream), with the marks, tags and poses only they needed (the pose in force at
+    /// `reading` stays): a live source's window ([`crate::analysis::Analysis::keep_last`]).
+    /// The counts, bad lines and metadata stay, and every reading kept keeps its index.
+    pub fn forget_before(&mut self, reading: usize, sweep: usize) {
+        self.readings.forget_before(reading);
+        self.first_sweep = sweep;
+        self.sweep_marks.retain(|&m| m > reading);
+        self.tags.retain(|(r, _)| r.end > reading);
+        let before = self.poses.partition_point(|&(at, _)| at <= reading);
+        self.poses.drain(..before.saturating_sub(1));
+    }
+
+    /// The sweep (0-based, over the whole stream) of the first reading kept.
+    pub fn first_sweep(&self) -> usize {
+        self.first_sweep
+    }
+
+    /// The sweeps of the readings `from..` (`from` a sweep's first reading, or the first kept):
+    /// each one's readings, by index, split at the rig's marks and at direction changes.
+    pub fn sweeps_from(&self, from: usize) -> Vec<std::ops::Range<usize>> {
+        let store = &self.readings;
+        let from = from.clamp(store.first(), store.len());
+        let marks: Vec<usize> = self.sweep_marks.iter().filter(|&&m| m > from).map(|m| m - from).collect();
+        let mut ranges =
+            crate::sweep::split_sweeps_marked_of(store.len() - from, &|i| store.angle_deg(from + i), &marks);
+        for r in &mut ranges {
+            *r = r.start + from..r.end + from;
+        }
+        ranges
     }
 
     /// The heap the readings and points hold, bytes.
@@ -268,7 +303,8 @@ impl Log {
     pub fn has_more_particles_than(&self, n: usize) -> bool {
         let enough = n.saturating_add(1);
         let points = self.points.len().min(enough);
-        points + (0..self.readings.len()).filter(|&i| self.readings.has_echo(i)).take(enough - points).count() > n
+        let readings = self.readings.first()..self.readings.len();
+        points + readings.filter(|&i| self.readings.has_echo(i)).take(enough - points).count() > n
     }
 }
 

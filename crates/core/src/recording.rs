@@ -44,6 +44,9 @@ pub struct Recording {
 
 /// A recording's chunks, their bytes end to end in one buffer: a live day is half a million
 /// chunks of a few bytes each, and a buffer of its own per chunk cost four times the bytes.
+///
+/// A live rig's chunks, once stored elsewhere (the page's IndexedDB), are forgotten here
+/// ([`Self::forget_before`]): the rest keep their indices, and the counts stay whole.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Chunks {
     bytes: Vec<u8>,
@@ -51,17 +54,20 @@ pub struct Chunks {
     times: Vec<f64>,
     /// Where each chunk ends in `bytes`.
     ends: Vec<u32>,
+    /// Chunks forgotten at the front, and their bytes.
+    first: usize,
+    bytes_before: usize,
 }
 
 impl Chunks {
-    /// How many chunks.
+    /// How many chunks, forgotten ones included: the index the next one gets.
     pub fn len(&self) -> usize {
-        self.times.len()
+        self.first + self.times.len()
     }
 
-    /// True when there is none.
+    /// True when there is none (and none was forgotten).
     pub fn is_empty(&self) -> bool {
-        self.times.is_empty()
+        self.len() == 0
     }
 
     /// Adds a chunk that arrived at `t_ms`.
@@ -71,20 +77,40 @@ impl Chunks {
         self.ends.push(self.bytes.len() as u32);
     }
 
-    /// Chunk `i`: its time and bytes.
+    /// Chunk `i` (at least [`Self::first`]): its time and bytes.
     pub fn get(&self, i: usize) -> (f64, &[u8]) {
+        let i = i - self.first;
         let start = i.checked_sub(1).map_or(0, |k| self.ends[k] as usize);
         (self.times[i], &self.bytes[start..self.ends[i] as usize])
     }
 
-    /// Every chunk in order, with its time.
+    /// Every chunk kept in order, with its time.
     pub fn iter(&self) -> impl ExactSizeIterator<Item = (f64, &[u8])> + '_ {
-        (0..self.len()).map(|i| self.get(i))
+        (self.first..self.len()).map(|i| self.get(i))
     }
 
-    /// Every byte, in order.
+    /// Every byte kept, in order.
     pub fn bytes(&self) -> &[u8] {
         &self.bytes
+    }
+
+    /// The index of the first chunk kept (0 unless [`Self::forget_before`] forgot some).
+    pub fn first(&self) -> usize {
+        self.first
+    }
+
+    /// Forgets the chunks before index `i` (kept elsewhere); the later ones keep their indices.
+    pub fn forget_before(&mut self, i: usize) {
+        let k = i.saturating_sub(self.first).min(self.times.len());
+        let Some(cut) = k.checked_sub(1).map(|k| self.ends[k]) else { return };
+        self.bytes.drain(..cut as usize);
+        self.times.drain(..k);
+        self.ends.drain(..k);
+        for e in &mut self.ends {
+            *e -= cut;
+        }
+        self.first += k;
+        self.bytes_before += cut as usize;
     }
 }
 
@@ -154,12 +180,12 @@ impl Recording {
         self.meta.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
     }
 
-    /// Bytes recorded.
+    /// Bytes recorded (forgotten ones included).
     pub fn byte_count(&self) -> usize {
-        self.chunks.bytes().len()
+        self.chunks.bytes_before + self.chunks.bytes().len()
     }
 
-    /// All the bytes, in order.
+    /// All the bytes kept, in order.
     pub fn bytes(&self) -> Vec<u8> {
         self.chunks.bytes().to_vec()
     }
@@ -192,14 +218,24 @@ impl Recording {
     }
 
     /// The recording's text, a line at a time (the header first): for a caller that hands a
-    /// long recording on in pieces rather than as one string (the page's download).
+    /// long recording on in pieces rather than as one string (the page's download). Of a
+    /// recording whose older chunks were forgotten ([`Chunks::forget_before`]), the chunks kept:
+    /// the caller puts the stored lines between the header and [`Self::write_tail`].
     pub fn write_text(&self, out: &mut dyn FnMut(&str)) {
         out(&self.header_text());
-        let mut restarts = self.restarts.iter().peekable();
-        for (i, (t, b)) in self.chunks.iter().enumerate() {
+        self.write_tail(0, 0, out);
+    }
+
+    /// The chunk lines from chunk `chunk` on (at least the first kept) and the restart lines
+    /// from restart `restart` on, in order: what follows a stored recording that holds the
+    /// chunks and restarts before those.
+    pub fn write_tail(&self, chunk: usize, restart: usize, out: &mut dyn FnMut(&str)) {
+        let mut restarts = self.restarts.iter().skip(restart).peekable();
+        for i in chunk.max(self.chunks.first())..self.chunks.len() {
             while let Some(&(_, rt)) = restarts.next_if(|&&(at, _)| at <= i) {
                 out(&Self::restart_line(rt));
             }
+            let (t, b) = self.chunks.get(i);
             out(&Self::chunk_line(t, b));
         }
         for &(_, rt) in restarts {

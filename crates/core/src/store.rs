@@ -71,6 +71,20 @@ impl LineRuns {
         self.starts.truncate(keep);
     }
 
+    /// Forgets items `..k`: item `k` becomes item 0.
+    fn forget_front(&mut self, k: u32) {
+        if self.starts.is_empty() || k == 0 {
+            return;
+        }
+        let line = self.get(k);
+        let later = self.starts.partition_point(|&(first, _)| first <= k);
+        self.starts.drain(..later);
+        for run in &mut self.starts {
+            run.0 -= k;
+        }
+        self.starts.insert(0, (0, line));
+    }
+
     fn heap_bytes(&self) -> usize {
         self.starts.capacity() * std::mem::size_of::<(u32, u64)>()
     }
@@ -220,6 +234,18 @@ impl Pairs {
         self.wide.truncate(keep);
     }
 
+    /// Forgets pairs `..k` (at most all): pair `k` becomes pair 0.
+    fn forget_front(&mut self, k: usize) {
+        let k = k.min(self.len());
+        self.small.drain(..k.min(self.small.len()));
+        self.cells.drain(..k.min(self.cells.len()));
+        let gone = self.wide.partition_point(|&(j, ..)| (j as usize) < k);
+        self.wide.drain(..gone);
+        for w in &mut self.wide {
+            w.0 -= k as u32;
+        }
+    }
+
     fn heap_bytes(&self) -> usize {
         self.small.capacity() * 4
             + self.cells.capacity() * 8
@@ -229,33 +255,55 @@ impl Pairs {
 
 /// A log's polar readings, in arrival order: 4 bytes each from nearly every rig, 8 from the rest
 /// (plus 8 for a live stream's times).
+///
+/// A live source keeps only its recent readings ([`Self::forget_before`]): the older ones are
+/// forgotten, but every reading keeps its index (its place in the whole stream), so what names a
+/// reading (a particle, a sweep mark, a pose) means the same before and after.
 #[derive(Clone, Debug)]
 pub struct Readings {
     pairs: Pairs,
     lines: LineRuns,
     /// Arrival times (ms), one per reading, NaN where unknown; empty until a reading has one.
     times: Vec<f64>,
+    /// Readings forgotten at the front: the index of the first one kept.
+    base: usize,
 }
 
 impl Default for Readings {
     fn default() -> Self {
-        Readings { pairs: Pairs::new(true), lines: LineRuns::default(), times: Vec::new() }
+        Readings { pairs: Pairs::new(true), lines: LineRuns::default(), times: Vec::new(), base: 0 }
     }
 }
 
 impl Readings {
-    /// How many readings.
+    /// How many readings, forgotten ones included: the index the next one gets.
     pub fn len(&self) -> usize {
-        self.pairs.len()
+        self.base + self.pairs.len()
     }
 
-    /// True when there is none.
+    /// True when there is none (and none was forgotten).
     pub fn is_empty(&self) -> bool {
-        self.pairs.len() == 0
+        self.len() == 0
+    }
+
+    /// The index of the first reading kept (0 unless [`Self::forget_before`] forgot some).
+    pub fn first(&self) -> usize {
+        self.base
+    }
+
+    /// Forgets the readings before index `i` (a live source's window): their indices stay
+    /// taken, so every later reading keeps its index. Reading them is then out of bounds.
+    pub fn forget_before(&mut self, i: usize) {
+        let k = i.saturating_sub(self.base).min(self.pairs.len());
+        self.pairs.forget_front(k);
+        self.lines.forget_front(k as u32);
+        self.times.drain(..k.min(self.times.len()));
+        self.base += k;
     }
 
     /// Adds a reading at the end.
     pub fn push(&mut self, r: Reading) {
+        // Indices into the kept columns start at the first reading kept.
         let i = self.pairs.len() as u32;
         self.pairs.push(r.angle_deg, r.range_cm());
         self.lines.push(i, r.line);
@@ -271,31 +319,33 @@ impl Readings {
         }
     }
 
-    /// Reading `i`, as it was decoded. Panics past the end, like a slice.
+    /// Reading `i`, as it was decoded. Panics past the end or before [`Self::first`], like a
+    /// slice.
     pub fn get(&self, i: usize) -> Reading {
-        let (angle, range) = self.pairs.get(i);
+        let k = i - self.base;
+        let (angle, range) = self.pairs.get(k);
         let range = Some(range).filter(|r| !r.is_nan());
-        Reading::new(angle, range, self.lines.get(i as u32)).at(self.times.get(i).copied().filter(|t| !t.is_nan()))
+        Reading::new(angle, range, self.lines.get(k as u32)).at(self.times.get(k).copied().filter(|t| !t.is_nan()))
     }
 
     /// The bearing of reading `i`, degrees.
     pub fn angle_deg(&self, i: usize) -> f64 {
-        self.pairs.get(i).0
+        self.pairs.get(i - self.base).0
     }
 
     /// The range of reading `i`, cm, if it heard an echo.
     pub fn range_cm(&self, i: usize) -> Option<f64> {
-        Some(self.pairs.get(i).1).filter(|r| !r.is_nan())
+        Some(self.pairs.get(i - self.base).1).filter(|r| !r.is_nan())
     }
 
     /// True when reading `i` heard an echo (no division: for counting).
     pub fn has_echo(&self, i: usize) -> bool {
-        self.pairs.has_second(i)
+        self.pairs.has_second(i - self.base)
     }
 
     /// The source line of reading `i`.
     pub fn line(&self, i: usize) -> u64 {
-        self.lines.get(i as u32)
+        self.lines.get((i - self.base) as u32)
     }
 
     /// The last reading, if any.
@@ -303,9 +353,9 @@ impl Readings {
         self.len().checked_sub(1).map(|i| self.get(i))
     }
 
-    /// Every reading in order.
+    /// Every reading kept, in order.
     pub fn iter(&self) -> impl DoubleEndedIterator<Item = Reading> + ExactSizeIterator + '_ {
-        (0..self.len()).map(|i| self.get(i))
+        (self.base..self.len()).map(|i| self.get(i))
     }
 
     /// The readings `range`, in order.
@@ -313,9 +363,9 @@ impl Readings {
         range.map(|i| self.get(i))
     }
 
-    /// Readings with an echo (counted without decoding them).
+    /// Readings kept with an echo (counted without decoding them).
     pub fn echoes(&self) -> usize {
-        (0..self.len()).filter(|&i| self.has_echo(i)).count()
+        (0..self.pairs.len()).filter(|&k| self.pairs.has_second(k)).count()
     }
 
     /// Appends readings given as small pairs (4 bytes each, little-endian `u16`s, as a batch
@@ -347,6 +397,7 @@ impl Readings {
 
     /// Forgets readings `len..`.
     pub fn truncate(&mut self, len: usize) {
+        let len = len.saturating_sub(self.base);
         self.pairs.truncate(len);
         self.lines.truncate(len as u32);
         self.times.truncate(len);
@@ -360,7 +411,7 @@ impl Readings {
 
 impl PartialEq for Readings {
     fn eq(&self, o: &Self) -> bool {
-        self.len() == o.len() && self.iter().eq(o.iter())
+        (self.base, self.len()) == (o.base, o.len()) && self.iter().eq(o.iter())
     }
 }
 
@@ -532,6 +583,30 @@ mod tests {
         }
         let bits = |r: Reading| (r.angle_deg.to_bits(), r.range_cm().map(f64::to_bits));
         assert_eq!(store.iter().map(bits).collect::<Vec<_>>(), rs.iter().copied().map(bits).collect::<Vec<_>>());
+    }
+
+    /// A live window forgets the front: every reading kept reads back with its index, line,
+    /// time and exact values (small, widened and whole ones), and the kept columns shrink.
+    #[test]
+    fn forgetting_the_front_keeps_every_later_reading_as_it_was() {
+        let mut rs: Vec<Reading> = (0..300u32)
+            .map(|i| {
+                let range = if i % 7 == 0 { None } else { Some(f64::from(i % 400) + 0.25) };
+                // A gap in the lines now and then (a comment, a bad line).
+                Reading::new(f64::from(i % 181), range, u64::from(i + i / 50)).at(Some(f64::from(i) * 28.0))
+            })
+            .collect();
+        rs[200] = Reading::new(1.0 / 3.0, Some(900.123_456), 250).at(Some(5.5));
+        let mut store: Readings = rs.iter().copied().collect();
+        for cut in [0, 1, 49, 50, 120, 199, 201, 300] {
+            store.forget_before(cut);
+            assert_eq!((store.first(), store.len()), (cut, 300));
+            assert!(store.iter().eq(rs[cut..].iter().copied()), "cut at {cut}");
+            assert_eq!(store.echoes(), rs[cut..].iter().filter(|r| r.range_cm().is_some()).count());
+        }
+        assert_eq!(store.times.len() + store.pairs.len(), 0);
+        store.push(rs[5]);
+        assert_eq!((store.first(), store.len(), store.get(300)), (300, 301, rs[5]));
     }
 
     #[cfg(not(target_arch = "wasm32"))]

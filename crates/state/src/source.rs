@@ -22,6 +22,14 @@ pub const FILE_ALL_SWEEPS_PARTICLES: usize = 20_000;
 /// The Sweeps a live source shows until the user chooses: the last three, a moving picture.
 pub const LIVE_PERSISTENCE: Persistence = Persistence::Last(3);
 
+/// The sweeps a live source keeps in memory: its window. A rig streams all day (a school day
+/// is about a million readings), and what the page shows of it is recent: the largest Sweeps
+/// but "all" is the last 10, and the timeline goes back a few minutes (50 sweeps of the
+/// firmware's 181 steps at 28 ms are 4 minutes and a half). Older sweeps' readings,
+/// particles and clusters are forgotten, so memory stays flat; they are in the recording, which
+/// the page keeps whole in IndexedDB and opens whole on request. A file keeps everything.
+pub const LIVE_SWEEPS: usize = 50;
+
 /// Where a source's data comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Origin {
@@ -50,6 +58,8 @@ pub struct Source {
     /// An analysis made while the source was filled (a file loaded in batches clusters its
     /// sweeps as they arrive); the session takes it over instead of clustering again.
     pub(crate) prepared: Option<Analysis>,
+    /// The sweeps kept in memory (a live source: [`LIVE_SWEEPS`]); `None` keeps every one.
+    window: Option<usize>,
 }
 
 impl Source {
@@ -63,6 +73,7 @@ impl Source {
             truth: Vec::new(),
             default_persistence: Persistence::All,
             prepared: None,
+            window: None,
         };
         s.settle_default_persistence();
         s
@@ -110,6 +121,7 @@ impl Source {
             recording: Some(recording),
             stream: Some(Stream::new(config, None)),
             default_persistence: LIVE_PERSISTENCE,
+            window: Some(LIVE_SWEEPS),
             ..Source::new(name, Log::default(), origin)
         }
     }
@@ -181,6 +193,31 @@ impl Source {
         match (self.stream.as_mut(), self.recording.as_mut()) {
             (Some(stream), Some(rec)) => stream.push(&mut self.log, rec, bytes, t_ms),
             _ => 0,
+        }
+    }
+
+    /// The sweeps kept in memory, if the source forgets older ones (see [`LIVE_SWEEPS`]).
+    pub fn window(&self) -> Option<usize> {
+        self.window
+    }
+
+    /// Sets the sweeps kept in memory (`None`: every one): a live source's window, for tests
+    /// and for a caller that needs a shorter or longer one.
+    pub fn with_window(self, window: Option<usize>) -> Self {
+        Source { window, ..self }
+    }
+
+    /// Forgets the sweeps older than the window, from `analysis` (sweep by sweep) and the log.
+    pub(crate) fn keep_window(&mut self, analysis: &mut Analysis) {
+        if let Some((reading, sweep)) = self.window.and_then(|n| analysis.keep_last(n)) {
+            self.log.forget_before(reading, sweep);
+        }
+    }
+
+    /// Forgets the recording's chunks before chunk `chunks`, stored elsewhere for good.
+    pub(crate) fn forget_recorded(&mut self, chunks: usize) {
+        if let Some(rec) = self.recording.as_mut().filter(|_| self.window.is_some()) {
+            rec.chunks.forget_before(chunks);
         }
     }
 

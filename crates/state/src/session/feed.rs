@@ -89,8 +89,36 @@ impl Session {
         let added = self.source.push_bytes(bytes, t_ms);
         if added > 0 {
             self.analysis.refresh(self.source.log());
+            self.keep_window();
         }
         added
+    }
+
+    /// Forgets the sweeps older than a live source's window ([`crate::source::LIVE_SWEEPS`]),
+    /// keeping the timeline's place on a sweep kept and letting a highlight on a sweep
+    /// forgotten go.
+    fn keep_window(&mut self) {
+        self.source.keep_window(&mut self.analysis);
+        let first = self.source.log().first_sweep();
+        self.focus.cursor = self.focus.cursor.map(|c| c.max(first));
+        let kept = |label| self.analysis.groups().iter().any(|g| g.sweep == label);
+        if self.focus.highlight.is_some_and(|(label, _)| !kept(label)) {
+            self.focus.highlight = None;
+        }
+    }
+
+    /// Tells a live source that its recording's chunks before chunk `chunks` are stored for
+    /// good elsewhere (the page's IndexedDB): they are forgotten here, the counts stay whole,
+    /// and the recording's text is then the stored lines followed by
+    /// [`Recording::write_tail`]. A file's recording is not touched.
+    pub fn forget_recorded(&mut self, chunks: usize) {
+        self.source.forget_recorded(chunks);
+    }
+
+    /// The first sweep still in memory, 1-based: 1 unless a live source's window forgot the
+    /// older ones, which are in the recording.
+    pub fn first_kept_sweep(&self) -> usize {
+        self.source.log().first_sweep() + 1
     }
 
     /// Ends the live stream (port closed or unplugged): keeps everything, stops the sweep line.
@@ -98,6 +126,7 @@ impl Session {
     pub fn end_live(&mut self) {
         if self.source.end_stream() {
             self.analysis.refresh(self.source.log());
+            self.keep_window();
         }
     }
 
@@ -124,7 +153,7 @@ impl Session {
             dialect: self.dialect().name(),
             readings: log.stats.readings,
             readings_per_s: self.source.stream().map_or(0.0, |s| s.readings_per_s(now_ms)),
-            sweeps: self.analysis.groups().len(),
+            sweeps: self.analysis.sweep_count(),
             bad: log.stats.bad,
             no_echo: log.stats.no_echo,
             partial: log.stats.partial_start,

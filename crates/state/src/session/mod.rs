@@ -47,7 +47,7 @@ use crate::source::{Origin, Source};
 /// it goes with the source.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Focus {
-    /// The timeline's sweep (0-based group index); `None` follows the newest.
+    /// The timeline's sweep (0-based, over the whole stream); `None` follows the newest.
     cursor: Option<usize>,
     /// The cluster ringed on the map (its sweep label and id).
     highlight: Option<(SweepLabel, u32)>,
@@ -197,7 +197,8 @@ impl Session {
             lines: self.prefs.lines,
             persistence: self.persistence(),
             sweep_angle: self.source.stream().and_then(crate::stream::Stream::sweep_angle),
-            cursor: self.focus.cursor,
+            // The group index: a live source's window forgot the first sweeps.
+            cursor: self.focus.cursor.map(|c| c.saturating_sub(self.analysis.first_sweep())),
             highlight: self.focus.highlight,
             explain: self.focus.explain,
             beam_cone: self.prefs.beam_cone,

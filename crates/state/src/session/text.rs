@@ -42,7 +42,7 @@ impl Session {
         let total = self.analysis.counts().sweeps;
         let sweeps = if self.analysis.scope().accumulates() {
             format!("{} together", plural(total, "sweep", "sweeps"))
-        } else if visible.len() == self.analysis.groups().len() {
+        } else if visible.len() == total {
             plural(total, "sweep", "sweeps")
         } else {
             format!("{} of {total} sweeps", visible.len())

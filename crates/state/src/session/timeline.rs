@@ -10,15 +10,18 @@ use sonarmap_render as render;
 use super::{Session, SessionError};
 
 impl Session {
-    /// How many sweeps the log holds.
+    /// How many sweeps the source has had (a live source's window forgot the first ones:
+    /// [`Self::first_kept_sweep`]).
     pub fn sweep_count(&self) -> usize {
         // Kept by the analysis: the timeline asks on every frame.
         self.analysis.sweep_count()
     }
 
-    /// Puts the timeline at sweep `sweep` (1-based; `None` follows the newest), clamped.
+    /// Puts the timeline at sweep `sweep` (1-based; `None` follows the newest), clamped to
+    /// the sweeps kept.
     pub fn set_cursor(&mut self, sweep: Option<usize>) {
-        self.focus.cursor = sweep.map(|s| s.clamp(1, self.sweep_count().max(1)) - 1);
+        let first = self.first_kept_sweep();
+        self.focus.cursor = sweep.map(|s| s.clamp(first, self.sweep_count().max(first)) - 1);
     }
 
     /// The timeline's sweep, 1-based (`None`: the newest).
@@ -29,12 +32,7 @@ impl Session {
     /// When sweep `sweep` (1-based) began, ms since the stream began, if the log has times.
     pub fn sweep_time_ms(&self, sweep: usize) -> Option<f64> {
         let log = self.source.log();
-        let ranges = sonarmap_core::sweep::split_sweeps_marked_of(
-            log.readings.len(),
-            &|i| log.readings.angle_deg(i),
-            &log.sweep_marks,
-        );
-        let r = ranges.get(sweep.checked_sub(1)?)?;
+        let r = log.sweeps_from(0).into_iter().nth(sweep.checked_sub(1 + log.first_sweep())?)?;
         log.readings.get(r.start).t_ms()
     }
 
