@@ -258,10 +258,13 @@ impl Log {
     pub fn forget_before(&mut self, reading: usize, sweep: usize) {
         self.readings.forget_before(reading);
         self.first_sweep = sweep;
-        self.sweep_marks.retain(|&m| m > reading);
-        self.tags.retain(|(r, _)| r.end > reading);
+        let marks = self.sweep_marks.partition_point(|&m| m <= reading);
+        crate::store::forget_front(&mut self.sweep_marks, marks);
         let before = self.poses.partition_point(|&(at, _)| at <= reading);
-        self.poses.drain(..before.saturating_sub(1));
+        crate::store::forget_front(&mut self.poses, before.saturating_sub(1));
+        if self.tags.first().is_some_and(|(r, _)| r.end <= reading) {
+            self.tags.retain(|(r, _)| r.end > reading);
+        }
     }
 
     /// The sweep (0-based, over the whole stream) of the first reading kept.

@@ -103,9 +103,9 @@ impl Chunks {
     pub fn forget_before(&mut self, i: usize) {
         let k = i.saturating_sub(self.first).min(self.times.len());
         let Some(cut) = k.checked_sub(1).map(|k| self.ends[k]) else { return };
-        self.bytes.drain(..cut as usize);
-        self.times.drain(..k);
-        self.ends.drain(..k);
+        crate::store::forget_front(&mut self.bytes, cut as usize);
+        crate::store::forget_front(&mut self.times, k);
+        crate::store::forget_front(&mut self.ends, k);
         for e in &mut self.ends {
             *e -= cut;
         }

@@ -40,6 +40,15 @@ fn wide_of(i: i32) -> f64 {
     f64::from(i) / SCALE
 }
 
+/// Forgets the first `k` items of `v` (at most all), keeping its room: a live window forgets a
+/// sweep's worth at a time and fills the room again. (For plain values: smaller code than
+/// `Vec::drain`, which the page pays for by the byte.)
+pub(crate) fn forget_front<T: Copy>(v: &mut Vec<T>, k: usize) {
+    let k = k.min(v.len());
+    v.copy_within(k.., 0);
+    v.truncate(v.len() - k);
+}
+
 /// Line numbers of a sequence of items, kept as runs of consecutive lines.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 struct LineRuns {
@@ -77,12 +86,13 @@ impl LineRuns {
             return;
         }
         let line = self.get(k);
-        let later = self.starts.partition_point(|&(first, _)| first <= k);
-        self.starts.drain(..later);
+        // The run holding item `k` starts there now; the later ones move down.
+        let at = self.starts.partition_point(|&(first, _)| first <= k) - 1;
+        self.starts[at] = (k, line);
+        forget_front(&mut self.starts, at);
         for run in &mut self.starts {
             run.0 -= k;
         }
-        self.starts.insert(0, (0, line));
     }
 
     fn heap_bytes(&self) -> usize {
@@ -237,10 +247,10 @@ impl Pairs {
     /// Forgets pairs `..k` (at most all): pair `k` becomes pair 0.
     fn forget_front(&mut self, k: usize) {
         let k = k.min(self.len());
-        self.small.drain(..k.min(self.small.len()));
-        self.cells.drain(..k.min(self.cells.len()));
+        forget_front(&mut self.small, k);
+        forget_front(&mut self.cells, k);
         let gone = self.wide.partition_point(|&(j, ..)| (j as usize) < k);
-        self.wide.drain(..gone);
+        forget_front(&mut self.wide, gone);
         for w in &mut self.wide {
             w.0 -= k as u32;
         }
@@ -297,7 +307,7 @@ impl Readings {
         let k = i.saturating_sub(self.base).min(self.pairs.len());
         self.pairs.forget_front(k);
         self.lines.forget_front(k as u32);
-        self.times.drain(..k.min(self.times.len()));
+        forget_front(&mut self.times, k);
         self.base += k;
     }
 

@@ -96,25 +96,35 @@ fn png(inner: &Rc<RefCell<Inner>>, size: &str) -> Result<(), JsValue> {
     offer(&url, &format!("{}.png", file_name(i.session.source(), "map")))
 }
 
-/// Offers the session file; a large file's bytes are read back from the browser first.
+/// Offers the session file of `i`'s session with `data`, the bytes behind it.
+fn offer_session(i: &Inner, data: &[u8]) -> Result<(), JsValue> {
+    let text = sonarmap_state::session_file::write(&i.session, data, &i.session.preferences().decoder);
+    offer_text(&format!("{}.json", file_name(i.session.source(), "session")), &text, "application/json")
+}
+
+/// Offers the session file; a large file's bytes are read back from the browser first, a live
+/// rig's recording from its storage (the session keeps only its newest part).
 fn session(inner: &Rc<RefCell<Inner>>) -> Result<(), JsValue> {
-    let offer_session = |i: &Inner, data: &[u8]| {
-        let text = sonarmap_state::session_file::write(&i.session, data, &i.session.preferences().decoder);
-        offer_text(&format!("{}.json", file_name(i.session.source(), "session")), &text, "application/json")
-    };
     let i = inner.borrow();
     if let Some(data) = i.session_data() {
         return offer_session(&i, &data);
     }
-    let Some(file) = i.file_blob() else { return Ok(()) };
+    let Some(file) = i.file_blob() else {
+        drop(i);
+        let then: super::rig::Then = Box::new(|inner, read| {
+            let text = read.ok().flatten().and_then(|p| p.join("").as_string()).unwrap_or_default();
+            if let Err(e) = offer_session(&inner.borrow(), text.as_bytes()) {
+                web_sys::console::error_1(&e);
+            }
+        });
+        super::rig::read_whole(inner, then);
+        return Ok(());
+    };
     drop(i);
     let inner = inner.clone();
     wasm_bindgen_futures::spawn_local(async move {
         let read = super::js::resolve(file.array_buffer().into()).await;
-        let result = match read {
-            Ok(buf) => offer_session(&inner.borrow(), &js_sys::Uint8Array::new(&buf).to_vec()),
-            Err(e) => Err(e),
-        };
+        let result = read.and_then(|buf| offer_session(&inner.borrow(), &js_sys::Uint8Array::new(&buf).to_vec()));
         if let Err(e) = result {
             web_sys::console::error_1(&e);
         }

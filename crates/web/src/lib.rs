@@ -192,10 +192,12 @@ impl Inner {
         match &self.file {
             Some((_, loading::FileData::Bytes(bytes))) => Some(bytes.clone()),
             Some((_, loading::FileData::Blob(_))) => None,
-            None => Some(match self.session.recording() {
-                Some(r) => r.to_text().into_bytes(),
-                None => sonarmap_core::demo::DEMO_SWEEP.as_bytes().to_vec(),
-            }),
+            None => match self.session.recording() {
+                // Forgotten in part (stored in the browser): read back whole by the caller.
+                Some(r) if r.chunks.first() > 0 => None,
+                Some(r) => Some(r.to_text().into_bytes()),
+                None => Some(sonarmap_core::demo::DEMO_SWEEP.as_bytes().to_vec()),
+            },
         }
     }
 
@@ -448,9 +450,21 @@ impl App {
         serde_wasm_bindgen::to_value(&self.flushed().session.rows()).map_err(js)
     }
 
-    /// The recording of the current session as text (what Download recording saves), if any.
-    pub fn recording_text(&self) -> Option<String> {
-        self.inner.borrow().session.recording().map(|r| r.to_text())
+    /// A promise of the recording of the current session as text (what Download recording
+    /// saves, read back from the browser's storage where the session forgot it), or of
+    /// `undefined` without one.
+    pub fn recording_text(&self) -> js_sys::Promise {
+        js_sys::Promise::new(&mut |resolve, reject| {
+            let answer: rig::Then = Box::new(move |_, read| {
+                let _ = match read {
+                    Ok(parts) => {
+                        resolve.call1(&JsValue::NULL, &parts.map_or(JsValue::UNDEFINED, |p| p.join("").into()))
+                    }
+                    Err(e) => reject.call1(&JsValue::NULL, &JsValue::from_str(&e)),
+                };
+            });
+            rig::read_whole(&self.inner, answer);
+        })
     }
 
     /// The rig's numbers (dialect, readings, readings/s, sweeps, bad, bytes, hello).

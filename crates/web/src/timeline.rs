@@ -28,17 +28,25 @@ pub struct TimelineView {
     /// The view mode (each sweep, or accumulated), kept in step with the session: a new source
     /// starts sweep by sweep, a session file may start accumulated.
     pub mode: HtmlSelectElement,
+    /// Open the whole recording: shown when a live source's older sweeps are only in its
+    /// recording (the rig panel binds it).
+    pub whole: HtmlElement,
 }
 
 impl TimelineView {
     /// Brings the scrubber, its label and the pose list up to date with the session.
     pub fn update(&self, session: &sonarmap_state::session::Session) {
         let n = session.sweep_count().max(1);
+        let first = session.first_kept_sweep();
+        self.scrubber.set_min(&first.to_string());
         self.scrubber.set_max(&n.to_string());
         let at = session.cursor().unwrap_or(n);
         self.scrubber.set_value_as_number(at as f64);
         let follow = if session.cursor().is_none() { " (newest)" } else { "" };
-        self.label.set_text_content(Some(&format!("Sweep {at} of {n}{follow}")));
+        let older =
+            if first > 1 { format!(" · sweeps 1–{} are in the recording", first - 1) } else { String::new() };
+        self.label.set_text_content(Some(&format!("Sweep {at} of {n}{follow}{older}")));
+        self.whole.set_hidden(first == 1);
         let mode = if session.analysis().scope().accumulates() { "accumulate" } else { "sweep" };
         if self.mode.value() != mode {
             self.mode.set_value(mode);
@@ -86,6 +94,7 @@ impl TimelineWiring {
             play: dom::find(root, "play")?,
             poses: dom::find(root, "pose-list")?,
             mode: dom::find(root, "view-mode")?,
+            whole: dom::find(root, "timeline-whole")?,
         };
         let speed: HtmlSelectElement = dom::find(root, "speed")?;
         let mut l = Vec::new();

@@ -187,6 +187,7 @@ fn start_source(i: &mut Inner, port: &JsValue, label: &str, baud: u32) -> Result
     i.rig.t0 = t0;
     i.rig.pending.clear();
     i.rig.batch = 0;
+    i.rig.stored = 0;
     Ok(i.session.recording().map(Recording::header_text))
 }
 
@@ -251,7 +252,9 @@ fn on_bytes(inner: &Shared, bytes: &[u8]) {
         i.session.push_bytes(bytes, t);
         // Host-paced rigs are asked again after every framed record, whatever it was.
         let added = (i.session.log().stats.lines - records_before) as usize;
-        if i.rig.db.is_some() {
+        if i.rig.db.is_some() && !bytes.is_empty() {
+            // As the recording keeps them (an empty chunk is none): the stored lines and the
+            // recording's chunks count alike.
             let line = Recording::chunk_line(t, bytes);
             i.rig.pending.push_str(&line);
         }

@@ -34,6 +34,8 @@ use super::Inner;
 use sonarmap_render::Persistence;
 use view::View;
 
+pub(crate) use download::{read_whole, Then};
+
 /// The rig's connection state, and the files opened together.
 #[derive(Default)]
 pub struct Rig {
@@ -54,6 +56,12 @@ pub struct Rig {
     pending: String,
     batch: u32,
     storing: bool,
+    /// The database holding the recording's older chunks, which the session forgot.
+    stored_in: Option<IdbDatabase>,
+    /// The recording's chunks stored for good, and how many reads of it are under way (while
+    /// one is, the session forgets nothing: see `download`).
+    stored: usize,
+    reading: u32,
     quiet_said: bool,
     /// A connection is being opened (guards double clicks).
     connecting: bool,

@@ -1,16 +1,21 @@
 //! The rig's recording: downloaded, kept in IndexedDB as it grows ([`crate::storage`]), and
 //! offered back after a reload or a crash. A restored recording opens like a file
-//! ([`crate::Inner::open_file`]), so the preferences stay.
+//! ([`crate::Inner::open_file`]), so the preferences stay; so does the whole recording when
+//! the timeline offers it (a live source keeps only its last sweeps in memory).
+//!
+//! Once a batch is stored for good, the session forgets its chunks: the memory holds only what
+//! is not stored yet, and the download reads the rest back (`download`).
 
 use wasm_bindgen_futures::spawn_local;
 use web_sys::{Element, HtmlButtonElement};
 
+use super::download::read_whole;
 use super::files::open_bytes;
 use super::view::{say, View};
 use super::Shared;
 use crate::dom::{self, Listener};
 use crate::error::ShellError;
-use crate::storage;
+use crate::{js, storage};
 use sonarmap_core::recording::Recording;
 
 /// How often stored recording batches are written, ms.
@@ -20,13 +25,40 @@ pub(super) const STORE_EVERY_MS: i32 = 500;
 /// storage and offers a recording left behind.
 pub(super) fn bind(root: &Element, inner: &Shared, view: &View, l: &mut Vec<Listener>) -> Result<(), ShellError> {
     {
-        let inner = inner.clone();
-        l.push(Listener::new(&view.download, "click", move |_| {
-            let i = inner.borrow();
-            if let Some(rec) = i.session.recording() {
-                let name = format!("sonarmap-recording-{}.txt", storage::iso_now().replace([':', '.'], "-"));
-                let _ = super::download::offer(&name, rec);
-            }
+        let (inner, view) = (inner.clone(), view.clone());
+        l.push(Listener::new(&view.download.clone(), "click", move |_| {
+            let view = view.clone();
+            read_whole(
+                &inner,
+                Box::new(move |_, read| {
+                    let name = format!("sonarmap-recording-{}.txt", storage::iso_now().replace([':', '.'], "-"));
+                    let offered = read.and_then(|parts| match parts {
+                        Some(p) => {
+                            crate::exports::offer_parts(&name, &p, "text/plain").map_err(|e| js::error_message(&e))
+                        }
+                        None => Ok(()),
+                    });
+                    say(&view, offered.err().as_deref());
+                }),
+            );
+        })?);
+    }
+    let whole_button: HtmlButtonElement = dom::find(root, "timeline-whole")?;
+    {
+        let (inner, view) = (inner.clone(), view.clone());
+        l.push(Listener::new(&whole_button, "click", move |_| {
+            let view = view.clone();
+            read_whole(
+                &inner,
+                Box::new(move |inner, read| match read {
+                    Ok(parts) => {
+                        let text = parts.and_then(|p| p.join("").as_string()).unwrap_or_default();
+                        let name = format!("whole recording of {}", inner.borrow().session.source());
+                        open_bytes(inner, &view, &name, text.into_bytes());
+                    }
+                    Err(e) => say(&view, Some(&e)),
+                }),
+            );
         })?);
     }
     let restore_button: HtmlButtonElement = dom::find(root, "restore-button")?;
@@ -91,12 +123,18 @@ fn open_and_offer(inner: &Shared, view: &View) {
 
 /// Starts storing a new recording with `header` (the offer of an old one goes).
 pub(super) async fn start(inner: &Shared, view: &View, header: &str) {
+    // Until the new recording's header is stored, nothing is forgotten (a batch of the last
+    // recording may still be on its way).
+    inner.borrow_mut().rig.stored_in = None;
     let db = inner.borrow().rig.db.clone();
     let Some(db) = db else { return };
     view.restore.set_hidden(true);
-    if let Err(e) = storage::start(&db, header, &storage::iso_now()).await {
-        say(view, Some(&storage::describe(&e)));
-        inner.borrow_mut().rig.db = None;
+    match storage::start(&db, header, &storage::iso_now()).await {
+        Ok(()) => inner.borrow_mut().rig.stored_in = Some(db),
+        Err(e) => {
+            say(view, Some(&storage::describe(&e)));
+            inner.borrow_mut().rig.db = None;
+        }
     }
 }
 
@@ -111,15 +149,25 @@ pub(super) fn flush(inner: &Shared, view: &View) {
             let lines = std::mem::take(&mut i.rig.pending);
             let n = i.rig.batch;
             i.rig.batch += 1;
-            i.rig.db.clone().map(|db| (db, n, lines))
+            // The lines queued are those of every chunk and restart recorded so far.
+            let end = i.session.recording().map_or((0, 0), |r| (r.chunks.len(), r.restarts.len()));
+            i.rig.db.clone().map(|db| (db, n, lines, end))
         }
     };
-    let Some((db, n, lines)) = job else { return };
+    let Some((db, n, lines, (chunks, restarts))) = job else { return };
     let (inner, view) = (inner.clone(), view.clone());
     spawn_local(async move {
-        let result = storage::append(&db, n, &lines).await;
+        let result = storage::append(&db, n, &lines, &format!("{chunks} {restarts}")).await;
         let mut i = inner.borrow_mut();
         i.rig.storing = false;
+        // Stored for good: the session forgets those chunks, unless a read of the whole
+        // recording is under way (it forgets them when done).
+        if result.is_ok() && i.rig.stored_in.is_some() {
+            i.rig.stored = chunks;
+            if i.rig.reading == 0 {
+                i.session.forget_recorded(chunks);
+            }
+        }
         if let Err(e) = result {
             i.rig.db = None;
             i.rig.pending.clear();
