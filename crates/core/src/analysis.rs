@@ -301,7 +301,7 @@ impl Analysis {
 
     /// Forgets every sweep but the last `n` (at least one): a live source's window. Their
     /// particles and clusters go; the sweeps kept keep their labels, cluster ids and first
-    /// readings, and [`Self::sweep_count`] still counts the whole stream. Returns the first
+    /// readings, and [`Self::sweep_count`] and [`Self::reach_cm`] are still the whole stream's. Returns the first
     /// reading kept and its sweep, for the log to forget the rest
     /// ([`Log::forget_before`](crate::log::Log::forget_before)); `None` when nothing went (or
     /// for groups that are not one sweep each: accumulated, or `x,y` points).
@@ -310,8 +310,8 @@ impl Analysis {
         if self.scope != Scope::PerSweep || self.format == Some(Format::Cartesian) {
             return None;
         }
+        // The reach stays the farthest seen: the map keeps its scale as old sweeps go.
         self.groups.drain(..gone);
-        self.reach_cm = reach(&self.groups);
         let g = &self.groups[0];
         match g.sweep {
             SweepLabel::Index(sweep) => Some((g.first_reading, sweep)),

@@ -252,9 +252,10 @@ impl Log {
     }
 
     /// Forgets the readings before `reading`, the first reading of sweep `sweep` (0-based, over
-    /// the whole stream), with the marks, tags and poses only they needed (the pose in force at
+    /// the whole stream), with the marks and poses only they needed (the pose in force at
     /// `reading` stays): a live source's window ([`crate::analysis::Analysis::keep_last`]).
-    /// The counts, bad lines and metadata stay, and every reading kept keeps its index.
+    /// The counts, bad lines (bounded), metadata (bounded) and tags (the rig's labels, rare)
+    /// stay, and every reading kept keeps its index.
     pub fn forget_before(&mut self, reading: usize, sweep: usize) {
         self.readings.forget_before(reading);
         self.first_sweep = sweep;
@@ -262,9 +263,6 @@ impl Log {
         crate::store::forget_front(&mut self.sweep_marks, marks);
         let before = self.poses.partition_point(|&(at, _)| at <= reading);
         crate::store::forget_front(&mut self.poses, before.saturating_sub(1));
-        if self.tags.first().is_some_and(|(r, _)| r.end <= reading) {
-            self.tags.retain(|(r, _)| r.end > reading);
-        }
     }
 
     /// The sweep (0-based, over the whole stream) of the first reading kept.

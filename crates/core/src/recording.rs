@@ -219,23 +219,16 @@ impl Recording {
 
     /// The recording's text, a line at a time (the header first): for a caller that hands a
     /// long recording on in pieces rather than as one string (the page's download). Of a
-    /// recording whose older chunks were forgotten ([`Chunks::forget_before`]), the chunks kept:
-    /// the caller puts the stored lines between the header and [`Self::write_tail`].
+    /// recording whose older chunks were forgotten ([`Chunks::forget_before`]: stored
+    /// elsewhere), the chunks kept and the restarts among or after them.
     pub fn write_text(&self, out: &mut dyn FnMut(&str)) {
         out(&self.header_text());
-        self.write_tail(0, 0, out);
-    }
-
-    /// The chunk lines from chunk `chunk` on (at least the first kept) and the restart lines
-    /// from restart `restart` on, in order: what follows a stored recording that holds the
-    /// chunks and restarts before those.
-    pub fn write_tail(&self, chunk: usize, restart: usize, out: &mut dyn FnMut(&str)) {
-        let mut restarts = self.restarts.iter().skip(restart).peekable();
-        for i in chunk.max(self.chunks.first())..self.chunks.len() {
-            while let Some(&(_, rt)) = restarts.next_if(|&&(at, _)| at <= i) {
+        let first = self.chunks.first();
+        let mut restarts = self.restarts.iter().filter(|&&(at, _)| at >= first).peekable();
+        for (i, (t, b)) in self.chunks.iter().enumerate() {
+            while let Some(&(_, rt)) = restarts.next_if(|&&(at, _)| at <= first + i) {
                 out(&Self::restart_line(rt));
             }
-            let (t, b) = self.chunks.get(i);
             out(&Self::chunk_line(t, b));
         }
         for &(_, rt) in restarts {

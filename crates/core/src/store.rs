@@ -44,9 +44,11 @@ fn wide_of(i: i32) -> f64 {
 /// sweep's worth at a time and fills the room again. (For plain values: smaller code than
 /// `Vec::drain`, which the page pays for by the byte.)
 pub(crate) fn forget_front<T: Copy>(v: &mut Vec<T>, k: usize) {
-    let k = k.min(v.len());
-    v.copy_within(k.., 0);
-    v.truncate(v.len() - k);
+    let n = v.len().saturating_sub(k);
+    for j in 0..n {
+        v[j] = v[j + k];
+    }
+    v.truncate(n);
 }
 
 /// Line numbers of a sequence of items, kept as runs of consecutive lines.

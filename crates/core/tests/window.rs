@@ -157,10 +157,11 @@ fn a_windowed_log_holds_a_window_of_readings() {
     assert_eq!(analysis.groups().len(), 10);
 }
 
-/// The recording's text made of a stored part (its first chunks and restarts) and the tail
-/// kept in memory is the whole recording's text.
+/// A recording whose stored chunks are forgotten counts every byte and chunk still; its text
+/// is then the chunks kept: the stored lines followed by it (its header aside) are the whole
+/// recording's text.
 #[test]
-fn a_stored_recording_and_the_tail_in_memory_are_the_whole_text() {
+fn a_recording_forgets_the_chunks_stored_elsewhere() {
     let config = DecoderConfig { live: true, ..Default::default() };
     let mut whole = Recording::new(config);
     for i in 0..40 {
@@ -169,23 +170,24 @@ fn a_stored_recording_and_the_tail_in_memory_are_the_whole_text() {
         }
         whole.push(i as f64 * 1.5, format!("{i},{}\n", i * 3).as_bytes());
     }
-    whole.push_restart(99.0);
     let text = whole.to_text();
+    let lines: Vec<&str> = text.split_inclusive('\n').collect();
+    let header = whole.header_text().lines().count();
     for cut in [0, 1, 5, 6, 17, 39, 40] {
         let mut kept = whole.clone();
-        let mut stored = whole.header_text();
-        let restarts = whole.restarts.iter().filter(|(at, _)| *at < cut).count();
-        let mut part = Recording { restarts: whole.restarts[..restarts].to_vec(), ..Recording::new(config) };
-        for i in 0..cut {
-            let (t, b) = whole.chunks.get(i);
-            part.push(t, b);
-        }
-        part.write_tail(0, 0, &mut |line| stored.push_str(line));
         kept.chunks.forget_before(cut);
         assert_eq!((kept.chunks.first(), kept.chunks.len(), kept.byte_count()), (cut, 40, whole.byte_count()));
-        kept.write_tail(cut, restarts, &mut |line| stored.push_str(line));
-        assert_eq!(stored, text, "cut at chunk {cut}");
-        assert_eq!(Recording::parse(stored.as_bytes()).as_ref(), Ok(&whole));
+        assert_eq!(kept.bytes(), &whole.bytes()[whole.bytes().len() - kept.bytes().len()..]);
+        // The lines of the chunks stored (with the restarts before them), then the rest.
+        let stored = lines.iter().skip(header).filter(|l| l.starts_with('@')).take(cut).count();
+        let at = lines.iter().enumerate().skip(header).filter(|(_, l)| l.starts_with('@')).nth(stored);
+        let split = at.map_or(lines.len(), |(k, _)| k);
+        let before_restarts = whole.restarts.iter().filter(|(at, _)| *at < cut).count();
+        let split = split - (whole.restarts.iter().filter(|(at, _)| *at == cut).count().min(1) * usize::from(cut < 40));
+        let mut joined: String = lines[..split].concat();
+        let tail = kept.to_text();
+        joined.push_str(&tail[kept.header_text().len()..]);
+        assert_eq!(joined, text, "cut at chunk {cut} ({before_restarts} restarts before)");
     }
 }
 

@@ -3,9 +3,8 @@
 //! Database `sonarmap`, store `recording`: key `header` holds the recording's header text,
 //! `started` when it began, and keys `0, 1, 2, …` hold batches of chunk lines in order (see
 //! [`sonarmap_core::recording`]). Joined, they are a complete recording that the page reopens.
-//! Key `end`, written with each batch, says how many chunks and restarts the batches hold
-//! (`CHUNKS RESTARTS`): the session forgets those from memory, and the download is the stored
-//! lines followed by the ones it still holds.
+//! The session forgets the chunks stored; the whole recording is then the stored batches and
+//! the lines still queued (see `rig::download`).
 
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -131,26 +130,25 @@ pub async fn start(db: &IdbDatabase, header: &str, started: &str) -> Result<(), 
     committed(&tx).await
 }
 
-/// Appends batch number `n` of chunk lines, which ends the stored recording's first `end`
-/// (`CHUNKS RESTARTS`); resolves once it is stored for good.
-pub async fn append(db: &IdbDatabase, n: u32, lines: &str, end: &str) -> Result<(), JsValue> {
+/// Appends batch number `n` of chunk lines; resolves once it is stored for good.
+pub async fn append(db: &IdbDatabase, n: u32, lines: &str) -> Result<(), JsValue> {
     let (tx, s) = transaction(db)?;
     s.put_with_key(&JsValue::from_str(lines), &JsValue::from(n))?;
-    s.put_with_key(&JsValue::from_str(end), &JsValue::from_str("end"))?;
     committed(&tx).await
 }
 
-/// The stored batches of chunk lines, as the browser holds them (never copied into the
-/// module: a day's are 14 MB), and the chunks and restarts they hold (`CHUNKS RESTARTS`).
-pub async fn stored_lines(db: &IdbDatabase) -> Result<(Array, String), JsValue> {
-    let s = store(db)?;
-    let (end, all) = (s.get(&JsValue::from_str("end"))?, s.get_all()?);
-    let end = done(&end).await?.as_string().unwrap_or_default();
-    // Numeric keys sort first: the batches, which start with `@` or `!`.
-    let batches = Array::from(&done(&all).await?).filter(&mut |v, _, _| {
-        v.dyn_ref::<js_sys::JsString>().is_some_and(|t| matches!(t.char_code_at(0) as u32, 33 | 64))
-    });
-    Ok((batches, end))
+/// Asks for every stored value (the batches first: numeric keys sort before strings). The
+/// request is made at once, so it sees every batch whose write began before, and no later one.
+pub fn ask_all(db: &IdbDatabase) -> Result<IdbRequest, JsValue> {
+    store(db)?.get_all()
+}
+
+/// The stored batches of chunk lines that [`ask_all`] asked for, as the browser holds them
+/// (never copied into the module: a day's are 14 MB): every value but the last two, `header`
+/// and `started`.
+pub async fn batches(all: &IdbRequest) -> Result<Array, JsValue> {
+    let values = Array::from(&done(all).await?);
+    Ok(values.slice(0, values.length().saturating_sub(2)))
 }
 
 /// The stored recording, if any: `(started, text, batches)`.

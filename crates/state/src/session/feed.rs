@@ -95,22 +95,18 @@ impl Session {
     }
 
     /// Forgets the sweeps older than a live source's window ([`crate::source::LIVE_SWEEPS`]),
-    /// keeping the timeline's place on a sweep kept and letting a highlight on a sweep
-    /// forgotten go.
+    /// keeping the timeline's place on a sweep kept (a highlight on a sweep forgotten finds no
+    /// cluster: no ring, no card).
     fn keep_window(&mut self) {
         self.source.keep_window(&mut self.analysis);
         let first = self.source.log().first_sweep();
         self.focus.cursor = self.focus.cursor.map(|c| c.max(first));
-        let kept = |label| self.analysis.groups().iter().any(|g| g.sweep == label);
-        if self.focus.highlight.is_some_and(|(label, _)| !kept(label)) {
-            self.focus.highlight = None;
-        }
     }
 
     /// Tells a live source that its recording's chunks before chunk `chunks` are stored for
-    /// good elsewhere (the page's IndexedDB): they are forgotten here, the counts stay whole,
-    /// and the recording's text is then the stored lines followed by
-    /// [`Recording::write_tail`]. A file's recording is not touched.
+    /// good elsewhere (the page's IndexedDB): they are forgotten here and the counts stay
+    /// whole; the whole recording is the stored lines and those not stored yet. A file's
+    /// recording is not touched.
     pub fn forget_recorded(&mut self, chunks: usize) {
         self.source.forget_recorded(chunks);
     }

@@ -21,7 +21,7 @@ impl Session {
     /// the sweeps kept.
     pub fn set_cursor(&mut self, sweep: Option<usize>) {
         let first = self.first_kept_sweep();
-        self.focus.cursor = sweep.map(|s| s.clamp(first, self.sweep_count().max(first)) - 1);
+        self.focus.cursor = sweep.map(|s| s.min(self.sweep_count()).max(first) - 1);
     }
 
     /// The timeline's sweep, 1-based (`None`: the newest).

@@ -187,7 +187,7 @@ fn start_source(i: &mut Inner, port: &JsValue, label: &str, baud: u32) -> Result
     i.rig.t0 = t0;
     i.rig.pending.clear();
     i.rig.batch = 0;
-    i.rig.stored = 0;
+    i.rig.storing = false;
     Ok(i.session.recording().map(Recording::header_text))
 }
 

@@ -53,15 +53,14 @@ pub struct Rig {
     outbox: VecDeque<Vec<u8>>,
     writing: bool,
     db: Option<IdbDatabase>,
+    /// The recording's lines queued for storing (and kept in memory after a failed write).
     pending: String,
     batch: u32,
+    /// A write is under way, or one failed (then nothing more is written).
     storing: bool,
-    /// The database holding the recording's older chunks, which the session forgot.
+    /// The database holding the rig's recording (its header stored): the session forgets the
+    /// chunks stored there.
     stored_in: Option<IdbDatabase>,
-    /// The recording's chunks stored for good, and how many reads of it are under way (while
-    /// one is, the session forgets nothing: see `download`).
-    stored: usize,
-    reading: u32,
     quiet_said: bool,
     /// A connection is being opened (guards double clicks).
     connecting: bool,

@@ -4,7 +4,8 @@
 //! the timeline offers it (a live source keeps only its last sweeps in memory).
 //!
 //! Once a batch is stored for good, the session forgets its chunks: the memory holds only what
-//! is not stored yet, and the download reads the rest back (`download`).
+//! is not stored yet (the queue, and the chunks of the batch being written), and the download
+//! reads the rest back (`download`).
 
 use wasm_bindgen_futures::spawn_local;
 use web_sys::{Element, HtmlButtonElement};
@@ -43,28 +44,24 @@ pub(super) fn bind(root: &Element, inner: &Shared, view: &View, l: &mut Vec<List
             );
         })?);
     }
-    let whole_button: HtmlButtonElement = dom::find(root, "timeline-whole")?;
-    {
+    // The restore offer, and the timeline's Open the whole recording (a live source keeps only
+    // its last sweeps): the recording stored in the browser opens like a file. The simulated
+    // rig's, never stored, is whole in memory.
+    for id in ["restore-button", "timeline-whole"] {
+        let button: HtmlButtonElement = dom::find(root, id)?;
         let (inner, view) = (inner.clone(), view.clone());
-        l.push(Listener::new(&whole_button, "click", move |_| {
-            let view = view.clone();
-            read_whole(
-                &inner,
-                Box::new(move |inner, read| match read {
-                    Ok(parts) => {
-                        let text = parts.and_then(|p| p.join("").as_string()).unwrap_or_default();
-                        let name = format!("whole recording of {}", inner.borrow().session.source());
-                        open_bytes(inner, &view, &name, text.into_bytes());
-                    }
-                    Err(e) => say(&view, Some(&e)),
-                }),
-            );
-        })?);
-    }
-    let restore_button: HtmlButtonElement = dom::find(root, "restore-button")?;
-    {
-        let (inner, view) = (inner.clone(), view.clone());
-        l.push(Listener::new(&restore_button, "click", move |_| {
+        l.push(Listener::new(&button, "click", move |_| {
+            let kept = inner
+                .borrow()
+                .session
+                .recording()
+                .filter(|r| id != "restore-button" && r.chunks.first() == 0)
+                .map(Recording::to_text);
+            if let Some(text) = kept {
+                return open_bytes(&inner, &view, "the whole recording", text.into_bytes());
+            }
+            // What is queued goes first (the read comes after it).
+            flush(&inner, &view);
             let (inner, view) = (inner.clone(), view.clone());
             spawn_local(async move {
                 let db = inner.borrow().rig.db.clone();
@@ -138,7 +135,10 @@ pub(super) async fn start(inner: &Shared, view: &View, header: &str) {
     }
 }
 
-/// Writes the queued recording lines to IndexedDB.
+/// Writes the queued recording lines to IndexedDB. Once a batch is stored for good, the
+/// session forgets its chunks. Should a write fail, nothing more is written (`storing` stays
+/// set) and what is queued stays in memory from then on, the failed batch first: the stored
+/// batches and the queue still make the whole recording.
 pub(super) fn flush(inner: &Shared, view: &View) {
     let job = {
         let mut i = inner.borrow_mut();
@@ -149,33 +149,32 @@ pub(super) fn flush(inner: &Shared, view: &View) {
             let lines = std::mem::take(&mut i.rig.pending);
             let n = i.rig.batch;
             i.rig.batch += 1;
-            // The lines queued are those of every chunk and restart recorded so far.
-            let end = i.session.recording().map_or((0, 0), |r| (r.chunks.len(), r.restarts.len()));
-            i.rig.db.clone().map(|db| (db, n, lines, end))
+            // The lines queued are those of every chunk recorded so far.
+            let chunks = i.session.recording().map_or(0, |r| r.chunks.len());
+            i.rig.db.clone().map(|db| (db, n, lines, chunks))
         }
     };
-    let Some((db, n, lines, (chunks, restarts))) = job else { return };
+    let Some((db, n, lines, chunks)) = job else { return };
     let (inner, view) = (inner.clone(), view.clone());
     spawn_local(async move {
-        let result = storage::append(&db, n, &lines, &format!("{chunks} {restarts}")).await;
+        let result = storage::append(&db, n, &lines).await;
         let mut i = inner.borrow_mut();
-        i.rig.storing = false;
-        // Stored for good: the session forgets those chunks, unless a read of the whole
-        // recording is under way (it forgets them when done).
-        if result.is_ok() && i.rig.stored_in.is_some() {
-            i.rig.stored = chunks;
-            if i.rig.reading == 0 {
-                i.session.forget_recorded(chunks);
+        match result {
+            Err(e) => {
+                i.rig.pending.insert_str(0, &lines);
+                drop(i);
+                say(&view, Some(&storage::describe(&e)));
             }
-        }
-        if let Err(e) = result {
-            i.rig.db = None;
-            i.rig.pending.clear();
-            drop(i);
-            say(&view, Some(&storage::describe(&e)));
-        } else if !i.rig.pending.is_empty() {
-            drop(i);
-            flush(&inner, &view);
+            Ok(()) => {
+                i.rig.storing = false;
+                if i.rig.stored_in.is_some() {
+                    i.session.forget_recorded(chunks);
+                }
+                if !i.rig.pending.is_empty() {
+                    drop(i);
+                    flush(&inner, &view);
+                }
+            }
         }
     });
 }
