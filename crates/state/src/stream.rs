@@ -85,7 +85,8 @@ pub fn baud_hint(recording: &Recording, log: &Log, baud: u32) -> Option<String> 
     if bytes < 64 || log.stats.readings > 0 {
         return None;
     }
-    let sample: Vec<u8> = recording.bytes().into_iter().take(4096).collect();
+    let kept = recording.chunks.bytes();
+    let sample = &kept[..kept.len().min(4096)];
     let printable = |b: u8| b == b'\n' || b == b'\r' || b == b'\t' || (0x20..0x7f).contains(&b);
     let odd = sample.iter().filter(|&&b| !printable(b)).count();
     if odd * 5 < sample.len() && log.stats.bad < 3 {
