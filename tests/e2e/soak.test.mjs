@@ -3,8 +3,8 @@
 // keep coming, and the stored recording and the download are byte-exact against what was sent.
 //
 // The suite runs a short soak (20 minutes of rig time, ~15 s of wall time); scripts/soak runs the
-// same test for hours of rig time (SOAK_HOURS). Figures are printed, not asserted, except one
-// generous bound on the memory kept per reading (see KEPT_BYTES_PER_READING).
+// same test for hours of rig time (SOAK_HOURS). Figures are printed, not asserted, except the
+// bound on the slope that flat means (see FLAT_BYTES_PER_READING).
 //
 // Environment: SOAK_HOURS (rig time, default 1/3), SOAK_SPEED (times real time, default 120),
 // SOAK_WARMUP_MIN (rig minutes left out of the slope, default 5, 15 for runs of 2 h or more),
@@ -26,15 +26,18 @@ const READINGS_PER_HOUR = READINGS_PER_S * 3600;
 const SEED = 16;
 
 /**
- * The bound on memory growth after the warm-up, bytes a reading. What must be kept, by design,
- * for every reading: the reading in the log (32 bytes today: the timeline goes back to any
- * sweep), its particle in its sweep's group when it had an echo (~80 bytes: the map and the
- * table of any sweep), and the raw bytes in the recording (~9 bytes, and a chunk's header of
- * ~40 bytes for every ~12 bytes: the recording downloads whole). That is about 150 bytes; vectors
- * grow by doubling and wasm memory never shrinks, so up to twice that is seen. Growth beyond
- * 600 bytes a reading means something else grows with the stream.
+ * Flat, in bytes a reading: the bound on the slope of memory (wasm + JS heap, least squares)
+ * after the warm-up. A live source keeps its last 50 sweeps in memory (the state crate's
+ * LIVE_SWEEPS: about 9,000 readings here, full after 4.3 minutes of rig time) and its
+ * recording's unstored tail; older sweeps and the stored recording live in IndexedDB. What
+ * still grows for good is a vantage index of 4 bytes a sweep (0.02 bytes a reading). The rest of
+ * the slope is noise: the wasm memory grows in 64 KB pages and never shrinks, the JS heap moves
+ * by a few hundred KB from sample to sample even after a collection. Over the short soak's
+ * 31,500 readings after its warm-up, 8 bytes a reading is 250 KB: above that noise, a sixth of
+ * the 49 bytes a reading that keeping everything cost (the log, every sweep's particles and
+ * clusters, the recording in memory).
  */
-const KEPT_BYTES_PER_READING = 600;
+const FLAT_BYTES_PER_READING = 8;
 
 /**
  * The stream of a sonarmap rig (the firmware's dialect): its hello, then readings `angle,cm` (one
@@ -249,7 +252,12 @@ test(`a rig streaming ${HOURS.toFixed(2)} h at ${SPEED}x: flat memory, frames al
   assert.equal(status.bytes, port.bytes, 'the recording holds as many bytes as were sent');
   for (const s of windows) assert.ok(s.windowBlits > 0 && s.windowFrames > 0, `frames in every window: ${JSON.stringify(s)}`);
   assert.ok(after.length >= 3, `enough samples after the warm-up: ${after.length}`);
-  assert.ok(grown < KEPT_BYTES_PER_READING, `memory grew ${grown.toFixed(1)} bytes a reading after the warm-up (bound ${KEPT_BYTES_PER_READING})`);
+  assert.ok(total_ < FLAT_BYTES_PER_READING, `memory grew ${total_.toFixed(1)} bytes a reading after the warm-up (flat: under ${FLAT_BYTES_PER_READING})`);
+  // The older sweeps are in the recording: the timeline says so and offers it whole.
+  const label = await page.textContent('#timeline-label');
+  assert.equal(await page.isVisible('#timeline-whole'), true, 'the whole recording is offered');
+  assert.equal(await page.getAttribute('#timeline', 'min'), String(status.sweeps - 49), 'the scrubber starts at the first sweep kept');
+  console.log(`timeline: ${label}, from sweep ${await page.getAttribute('#timeline', 'min')}; "${await page.textContent('#timeline-whole')}"`);
 
   // What was sent, made again here: the port's digest says it is what the page got.
   const gen = soakStream(SEED);

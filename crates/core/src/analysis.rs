@@ -310,8 +310,11 @@ impl Analysis {
         if self.scope != Scope::PerSweep || self.format == Some(Format::Cartesian) {
             return None;
         }
-        // The reach stays the farthest seen: the map keeps its scale as old sweeps go.
-        self.groups.drain(..gone);
+        // The reach stays the farthest seen: the map keeps its scale as old sweeps go. (Turned
+        // round and cut, not drained: less code in the page, for a few dozen groups a sweep.)
+        self.groups.reverse();
+        self.groups.truncate(self.groups.len() - gone);
+        self.groups.reverse();
         let g = &self.groups[0];
         match g.sweep {
             SweepLabel::Index(sweep) => Some((g.first_reading, sweep)),

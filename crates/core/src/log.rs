@@ -252,17 +252,14 @@ impl Log {
     }
 
     /// Forgets the readings before `reading`, the first reading of sweep `sweep` (0-based, over
-    /// the whole stream), with the marks and poses only they needed (the pose in force at
-    /// `reading` stays): a live source's window ([`crate::analysis::Analysis::keep_last`]).
-    /// The counts, bad lines (bounded), metadata (bounded) and tags (the rig's labels, rare)
-    /// stay, and every reading kept keeps its index.
+    /// the whole stream), with the sweep marks only they needed: a live source's window
+    /// ([`crate::analysis::Analysis::keep_last`]). The counts, bad lines (bounded), metadata
+    /// (bounded), poses and tags (the rig's, rare) stay, and every reading kept keeps its index.
     pub fn forget_before(&mut self, reading: usize, sweep: usize) {
         self.readings.forget_before(reading);
         self.first_sweep = sweep;
         let marks = self.sweep_marks.partition_point(|&m| m <= reading);
         crate::store::forget_front(&mut self.sweep_marks, marks);
-        let before = self.poses.partition_point(|&(at, _)| at <= reading);
-        crate::store::forget_front(&mut self.poses, before.saturating_sub(1));
     }
 
     /// The sweep (0-based, over the whole stream) of the first reading kept.
@@ -275,13 +272,7 @@ impl Log {
     pub fn sweeps_from(&self, from: usize) -> Vec<std::ops::Range<usize>> {
         let store = &self.readings;
         let from = from.clamp(store.first(), store.len());
-        let marks: Vec<usize> = self.sweep_marks.iter().filter(|&&m| m > from).map(|m| m - from).collect();
-        let mut ranges =
-            crate::sweep::split_sweeps_marked_of(store.len() - from, &|i| store.angle_deg(from + i), &marks);
-        for r in &mut ranges {
-            *r = r.start + from..r.end + from;
-        }
-        ranges
+        crate::sweep::split_sweeps_marked_of(from..store.len(), &|i| store.angle_deg(i), &self.sweep_marks)
     }
 
     /// The heap the readings and points hold, bytes.

@@ -42,7 +42,8 @@ fn wide_of(i: i32) -> f64 {
 
 /// Forgets the first `k` items of `v` (at most all), keeping its room: a live window forgets a
 /// sweep's worth at a time and fills the room again. (For plain values: smaller code than
-/// `Vec::drain`, which the page pays for by the byte.)
+/// `Vec::drain`, which the page pays for by the byte; never inlined, for the same reason.)
+#[inline(never)]
 pub(crate) fn forget_front<T: Copy>(v: &mut Vec<T>, k: usize) {
     let n = v.len().saturating_sub(k);
     for j in 0..n {

@@ -21,15 +21,21 @@ use crate::reading::Reading;
 /// assert_eq!(sweeps, vec![0..3, 3..5]);
 /// ```
 pub fn split_sweeps_marked(readings: &[Reading], marks: &[usize]) -> Vec<Range<usize>> {
-    split_sweeps_marked_of(readings.len(), &|i| readings[i].angle_deg, marks)
+    split_sweeps_marked_of(0..readings.len(), &|i| readings[i].angle_deg, marks)
 }
 
-/// Like [`split_sweeps_marked`], for `len` readings whose angles `angle(i)` gives (a log's
-/// compact [`crate::store::Readings`], without copying them out). One copy of the code for
-/// every caller (a `dyn` angle: the call costs less than reading the angle).
-pub fn split_sweeps_marked_of(len: usize, angle: &dyn Fn(usize) -> f64, marks: &[usize]) -> Vec<Range<usize>> {
+/// Like [`split_sweeps_marked`], for the readings `readings` (indices) whose angles `angle(i)`
+/// gives (a log's compact [`crate::store::Readings`], without copying them out; a live
+/// source's window starts past its first reading); marks are reading indices too, those
+/// before the start ignored. One copy of the code for every caller (a `dyn` angle: the call
+/// costs less than reading the angle).
+pub fn split_sweeps_marked_of(
+    readings: Range<usize>,
+    angle: &dyn Fn(usize) -> f64,
+    marks: &[usize],
+) -> Vec<Range<usize>> {
+    let (mut start, len) = (readings.start, readings.end);
     let mut out = Vec::new();
-    let mut start = 0;
     for &m in marks.iter().chain(std::iter::once(&len)) {
         let m = m.min(len);
         if m > start {

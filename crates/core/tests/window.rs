@@ -153,7 +153,7 @@ fn a_windowed_log_holds_a_window_of_readings() {
     let window_bytes = 11 * 181 * (4 + 8);
     assert!(long.heap_bytes() <= 3 * window_bytes, "{} bytes for a window of {window_bytes}", long.heap_bytes());
     assert!(long.heap_bytes() <= 2 * short.heap_bytes().max(window_bytes));
-    assert!(long.sweep_marks.len() <= 11 && long.poses.len() <= 11);
+    assert!(long.sweep_marks.len() <= 11);
     assert_eq!(analysis.groups().len(), 10);
 }
 

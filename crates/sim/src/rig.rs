@@ -329,7 +329,7 @@ mod tests {
             assert_eq!(log.stats.bad, 0, "{d}: {:?}", log.bad_lines.first());
             assert_eq!(log.readings.len(), 361, "{d}");
             assert_eq!(
-                split_sweeps_marked_of(log.readings.len(), &|i| log.readings.angle_deg(i), &log.sweep_marks).len(),
+                split_sweeps_marked_of(0..log.readings.len(), &|i| log.readings.angle_deg(i), &log.sweep_marks).len(),
                 2,
                 "{d}"
             );

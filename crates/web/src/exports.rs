@@ -97,7 +97,7 @@ fn png(inner: &Rc<RefCell<Inner>>, size: &str) -> Result<(), JsValue> {
 }
 
 /// Offers the session file of `i`'s session with `data`, the bytes behind it.
-fn offer_session(i: &Inner, data: &[u8]) -> Result<(), JsValue> {
+pub(crate) fn offer_session(i: &Inner, data: &[u8]) -> Result<(), JsValue> {
     let text = sonarmap_state::session_file::write(&i.session, data, &i.session.preferences().decoder);
     offer_text(&format!("{}.json", file_name(i.session.source(), "session")), &text, "application/json")
 }
@@ -111,13 +111,7 @@ fn session(inner: &Rc<RefCell<Inner>>) -> Result<(), JsValue> {
     }
     let Some(file) = i.file_blob() else {
         drop(i);
-        let then: super::rig::Then = Box::new(|inner, read| {
-            let text = read.ok().flatten().and_then(|p| p.join("").as_string()).unwrap_or_default();
-            if let Err(e) = offer_session(&inner.borrow(), text.as_bytes()) {
-                web_sys::console::error_1(&e);
-            }
-        });
-        super::rig::read_whole(inner, then);
+        super::rig::read_whole(inner, super::rig::Want::Session);
         return Ok(());
     };
     drop(i);

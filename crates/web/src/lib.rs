@@ -454,17 +454,7 @@ impl App {
     /// saves, read back from the browser's storage where the session forgot it), or of
     /// `undefined` without one.
     pub fn recording_text(&self) -> js_sys::Promise {
-        js_sys::Promise::new(&mut |resolve, reject| {
-            let answer: rig::Then = Box::new(move |_, read| {
-                let _ = match read {
-                    Ok(parts) => {
-                        resolve.call1(&JsValue::NULL, &parts.map_or(JsValue::UNDEFINED, |p| p.join("").into()))
-                    }
-                    Err(e) => reject.call1(&JsValue::NULL, &JsValue::from_str(&e)),
-                };
-            });
-            rig::read_whole(&self.inner, answer);
-        })
+        js_sys::Promise::new(&mut |resolve, _| rig::read_whole(&self.inner, rig::Want::Text(resolve)))
     }
 
     /// The rig's numbers (dialect, readings, readings/s, sweeps, bad, bytes, hello).

@@ -137,39 +137,28 @@ pub async fn append(db: &IdbDatabase, n: u32, lines: &str) -> Result<(), JsValue
     committed(&tx).await
 }
 
-/// Asks for every stored value (the batches first: numeric keys sort before strings). The
-/// request is made at once, so it sees every batch whose write began before, and no later one.
+/// Asks for every stored value: the batches (numeric keys sort first), then `header` and
+/// `started`. The request is made at once, so it sees every batch whose write began before, and
+/// no later one.
 pub fn ask_all(db: &IdbDatabase) -> Result<IdbRequest, JsValue> {
     store(db)?.get_all()
 }
 
-/// The stored batches of chunk lines that [`ask_all`] asked for, as the browser holds them
-/// (never copied into the module: a day's are 14 MB): every value but the last two, `header`
-/// and `started`.
-pub async fn batches(all: &IdbRequest) -> Result<Array, JsValue> {
+/// What [`ask_all`] asked for: the stored batches of chunk lines as the browser holds them
+/// (never copied into the module: a day's are 14 MB), with the header and when it started;
+/// `None` without a stored recording.
+pub async fn stored(all: &IdbRequest) -> Result<Option<(Array, String, String)>, JsValue> {
     let values = Array::from(&done(all).await?);
-    Ok(values.slice(0, values.length().saturating_sub(2)))
+    let Some(n) = values.length().checked_sub(2) else { return Ok(None) };
+    let (Some(header), started) = (values.get(n).as_string(), values.get(n + 1).as_string()) else { return Ok(None) };
+    Ok(Some((values.slice(0, n), header, started.unwrap_or_default())))
 }
 
 /// The stored recording, if any: `(started, text, batches)`.
 pub async fn load(db: &IdbDatabase) -> Result<Option<(String, String, u32)>, JsValue> {
-    let s = store(db)?;
-    let header = done(&s.get(&JsValue::from_str("header"))?).await?;
-    let Some(header) = header.as_string() else { return Ok(None) };
-    let started = done(&s.get(&JsValue::from_str("started"))?).await?.as_string().unwrap_or_default();
-    // Numeric keys sort before strings, in order.
-    let values = done(&s.get_all()?).await?;
-    let mut text = header;
-    let mut batches = 0;
-    for v in Array::from(&values).iter() {
-        if let Some(lines) = v.as_string() {
-            if lines.starts_with('@') || lines.starts_with('!') {
-                text.push_str(&lines);
-                batches += 1;
-            }
-        }
-    }
-    Ok(Some((started, text, batches)))
+    let Some((batches, header, started)) = stored(&ask_all(db)?).await? else { return Ok(None) };
+    let text = header + &String::from(batches.join(""));
+    Ok(Some((started, text, batches.length())))
 }
 
 /// Forgets the stored recording.

@@ -43,10 +43,10 @@ impl TimelineView {
         let at = session.cursor().unwrap_or(n);
         self.scrubber.set_value_as_number(at as f64);
         let follow = if session.cursor().is_none() { " (newest)" } else { "" };
-        let older =
-            if first > 1 { format!(" · sweeps 1–{} are in the recording", first - 1) } else { String::new() };
-        self.label.set_text_content(Some(&format!("Sweep {at} of {n}{follow}{older}")));
-        self.whole.set_hidden(first == 1);
+        self.label.set_text_content(Some(&format!("Sweep {at} of {n}{follow}")));
+        // The sweeps before the first kept are in the recording (the button says so): a rig's
+        // is stored in the browser and opens whole; the simulated rig's downloads whole.
+        self.whole.set_hidden(first == 1 || !session.is_rig());
         let mode = if session.analysis().scope().accumulates() { "accumulate" } else { "sweep" };
         if self.mode.value() != mode {
             self.mode.set_value(mode);

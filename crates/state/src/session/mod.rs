@@ -198,7 +198,7 @@ impl Session {
             persistence: self.persistence(),
             sweep_angle: self.source.stream().and_then(crate::stream::Stream::sweep_angle),
             // The group index: a live source's window forgot the first sweeps.
-            cursor: self.focus.cursor.map(|c| c.saturating_sub(self.analysis.first_sweep())),
+            cursor: self.focus.cursor.map(|c| c.saturating_sub(self.source.log().first_sweep())),
             highlight: self.focus.highlight,
             explain: self.focus.explain,
             beam_cone: self.prefs.beam_cone,

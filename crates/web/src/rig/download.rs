@@ -13,6 +13,7 @@
 use js_sys::Array;
 use wasm_bindgen::JsValue;
 
+use super::view::View;
 use super::Shared;
 use crate::storage;
 use sonarmap_core::recording::Recording;
@@ -45,51 +46,71 @@ impl Pieces {
 /// The recording's text, exactly as [`Recording::to_text`] writes it, as a Blob's parts; of a
 /// recording stored in the browser, its header, the stored `batches` and the `queued` lines.
 fn parts(rec: &Recording, stored: Option<(Array, String)>) -> Array {
-    let mut out = Pieces { parts: Array::new(), piece: rec.header_text() };
+    let mut out = Pieces { parts: Array::new(), piece: String::new() };
     match stored {
         Some((batches, queued)) => {
+            out.push(&rec.header_text());
             out.flush();
             out.parts = out.parts.concat(&batches);
             out.push(&queued);
         }
-        None => {
-            out.piece.clear();
-            rec.write_text(&mut |line| out.push(line));
-        }
+        None => rec.write_text(&mut |line| out.push(line)),
     }
     out.flush();
     out.parts
 }
 
-/// What to do with the whole recording ([`read_whole`]): its parts, `None` without one.
-pub(crate) type Then = Box<dyn FnOnce(&Shared, Result<Option<Array>, String>)>;
+/// What the whole recording is wanted for ([`read_whole`]).
+pub(crate) enum Want {
+    /// Download recording.
+    Download(View),
+    /// The session file (its data).
+    Session,
+    /// The API's `recording_text`: resolved with the text, or `undefined` without a recording.
+    Text(js_sys::Function),
+}
 
-/// Reads the whole recording of the session on show as a Blob's parts (from IndexedDB for a
-/// rig's, whose older chunks the session forgot), then calls `then` with them. One reader for
-/// every use (the download, the session file, the API).
-pub(crate) fn read_whole(inner: &Shared, then: Then) {
+/// Reads the whole recording of the session on show (from IndexedDB for a rig's, whose older
+/// chunks the session forgot) and does with it what is wanted.
+pub(crate) fn read_whole(inner: &Shared, want: Want) {
     let asked = {
         let i = inner.borrow();
-        let stored = i.rig.stored_in.as_ref().filter(|_| i.session.is_rig());
-        match (stored, i.session.recording()) {
-            (Some(db), Some(_)) => storage::ask_all(db).map(|all| (all, i.rig.pending.clone())),
-            (_, rec) => {
-                let parts = rec.map(|r| parts(r, None));
-                drop(i);
-                return then(inner, Ok(parts));
-            }
+        match (i.rig.stored_in.as_ref().filter(|_| i.session.is_rig()), i.session.recording()) {
+            (Some(db), Some(_)) => Some(storage::ask_all(db).map(|all| (all, i.rig.pending.clone()))),
+            _ => None,
         }
     };
     let inner = inner.clone();
     wasm_bindgen_futures::spawn_local(async move {
         let read = match asked {
-            Ok((all, queued)) => storage::batches(&all).await.map(|b| (b, queued)),
-            Err(e) => Err(e),
+            Some(Ok((all, queued))) => match storage::stored(&all).await {
+                Ok(Some((batches, ..))) => Ok(Some((batches, queued))),
+                Ok(None) => Err(JsValue::NULL),
+                Err(e) => Err(e),
+            },
+            Some(Err(e)) => Err(e),
+            None => Ok(None),
         };
-        let result = match read {
-            Ok(stored) => Ok(inner.borrow().session.recording().map(|r| parts(r, Some(stored)))),
-            Err(e) => Err(storage::describe(&e)),
-        };
-        then(&inner, result);
+        let i = inner.borrow();
+        let whole = read.map(|stored| i.session.recording().map(|r| parts(r, stored)));
+        match (want, whole) {
+            (Want::Download(view), whole) => {
+                let name = format!("sonarmap-recording-{}.txt", storage::iso_now().replace([':', '.'], "-"));
+                let offered =
+                    whole.and_then(|p| p.map_or(Ok(()), |p| crate::exports::offer_parts(&name, &p, "text/plain")));
+                super::view::say(&view, offered.err().map(|e| storage::describe(&e)).as_deref());
+            }
+            (Want::Session, Ok(Some(p))) => {
+                let data = String::from(p.join(""));
+                if let Err(e) = crate::exports::offer_session(&i, data.as_bytes()) {
+                    web_sys::console::error_1(&e);
+                }
+            }
+            (Want::Text(resolve), whole) => {
+                let text = whole.ok().flatten().map_or(JsValue::UNDEFINED, |p| p.join("").into());
+                let _ = resolve.call1(&JsValue::NULL, &text);
+            }
+            (Want::Session, _) => {}
+        }
     });
 }

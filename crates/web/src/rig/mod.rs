@@ -34,7 +34,7 @@ use super::Inner;
 use sonarmap_render::Persistence;
 use view::View;
 
-pub(crate) use download::{read_whole, Then};
+pub(crate) use download::{read_whole, Want};
 
 /// The rig's connection state, and the files opened together.
 #[derive(Default)]

@@ -10,13 +10,13 @@
 use wasm_bindgen_futures::spawn_local;
 use web_sys::{Element, HtmlButtonElement};
 
-use super::download::read_whole;
+use super::download::{read_whole, Want};
 use super::files::open_bytes;
 use super::view::{say, View};
 use super::Shared;
 use crate::dom::{self, Listener};
 use crate::error::ShellError;
-use crate::{js, storage};
+use crate::storage;
 use sonarmap_core::recording::Recording;
 
 /// How often stored recording batches are written, ms.
@@ -28,38 +28,15 @@ pub(super) fn bind(root: &Element, inner: &Shared, view: &View, l: &mut Vec<List
     {
         let (inner, view) = (inner.clone(), view.clone());
         l.push(Listener::new(&view.download.clone(), "click", move |_| {
-            let view = view.clone();
-            read_whole(
-                &inner,
-                Box::new(move |_, read| {
-                    let name = format!("sonarmap-recording-{}.txt", storage::iso_now().replace([':', '.'], "-"));
-                    let offered = read.and_then(|parts| match parts {
-                        Some(p) => {
-                            crate::exports::offer_parts(&name, &p, "text/plain").map_err(|e| js::error_message(&e))
-                        }
-                        None => Ok(()),
-                    });
-                    say(&view, offered.err().as_deref());
-                }),
-            );
+            read_whole(&inner, Want::Download(view.clone()))
         })?);
     }
-    // The restore offer, and the timeline's Open the whole recording (a live source keeps only
-    // its last sweeps): the recording stored in the browser opens like a file. The simulated
-    // rig's, never stored, is whole in memory.
+    // The restore offer, and the timeline's Open the whole recording (a live rig keeps only its
+    // last sweeps in memory): the recording stored in the browser opens like a file.
     for id in ["restore-button", "timeline-whole"] {
         let button: HtmlButtonElement = dom::find(root, id)?;
         let (inner, view) = (inner.clone(), view.clone());
         l.push(Listener::new(&button, "click", move |_| {
-            let kept = inner
-                .borrow()
-                .session
-                .recording()
-                .filter(|r| id != "restore-button" && r.chunks.first() == 0)
-                .map(Recording::to_text);
-            if let Some(text) = kept {
-                return open_bytes(&inner, &view, "the whole recording", text.into_bytes());
-            }
             // What is queued goes first (the read comes after it).
             flush(&inner, &view);
             let (inner, view) = (inner.clone(), view.clone());

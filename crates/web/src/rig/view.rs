@@ -10,7 +10,7 @@ use crate::serial;
 
 /// The panel's elements that its parts share.
 #[derive(Clone)]
-pub(super) struct View {
+pub(crate) struct View {
     pub connect: HtmlButtonElement,
     pub reconnect: HtmlButtonElement,
     pub disconnect: HtmlButtonElement,
