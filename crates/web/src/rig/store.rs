@@ -99,15 +99,21 @@ fn open_and_offer(inner: &Shared, view: &View) {
 pub(super) async fn start(inner: &Shared, view: &View, header: &str) {
     // Until the new recording's header is stored, nothing is forgotten (a batch of the last
     // recording may still be on its way).
-    inner.borrow_mut().rig.stored_in = None;
-    let db = inner.borrow().rig.db.clone();
+    let db = {
+        let mut i = inner.borrow_mut();
+        i.rig.stored_in = None;
+        i.rig.db.clone()
+    };
     let Some(db) = db else { return };
     view.restore.set_hidden(true);
-    match storage::start(&db, header, &storage::iso_now()).await {
-        Ok(()) => inner.borrow_mut().rig.stored_in = Some(db),
+    let started = storage::start(&db, header, &storage::iso_now()).await;
+    let mut i = inner.borrow_mut();
+    match started {
+        Ok(()) => i.rig.stored_in = Some(db),
         Err(e) => {
+            i.rig.db = None;
+            drop(i);
             say(view, Some(&storage::describe(&e)));
-            inner.borrow_mut().rig.db = None;
         }
     }
 }
