@@ -111,7 +111,7 @@ fn session(inner: &Rc<RefCell<Inner>>) -> Result<(), JsValue> {
     }
     let Some(file) = i.file_blob() else {
         drop(i);
-        super::rig::read_whole(inner, super::rig::Want::Session);
+        super::save_whole_session(inner);
         return Ok(());
     };
     drop(i);

@@ -226,6 +226,12 @@ impl Inner {
     }
 }
 
+/// Saves the session file of a live rig whose recording is partly stored in the browser: the
+/// rig panel reads it back whole first (for `exports`, which the rig panel uses).
+fn save_whole_session(inner: &Rc<RefCell<Inner>>) {
+    rig::read_whole(inner, rig::Want::Session);
+}
+
 /// The sonarmap page, or a map on a bare canvas.
 #[wasm_bindgen]
 pub struct App {
