@@ -4,7 +4,7 @@
 //
 // The suite runs a short soak (20 minutes of rig time, ~15 s of wall time); scripts/soak runs the
 // same test for hours of rig time (SOAK_HOURS). Figures are printed, not asserted, except the
-// bound on the slope that flat means (see FLAT_BYTES_PER_READING).
+// bounds that flat means (see FLAT_BYTES_PER_READING).
 //
 // Environment: SOAK_HOURS (rig time, default 1/3), SOAK_SPEED (times real time, default 120),
 // SOAK_WARMUP_MIN (rig minutes left out of the slope, default 5, 15 for runs of 2 h or more),
@@ -26,18 +26,21 @@ const READINGS_PER_HOUR = READINGS_PER_S * 3600;
 const SEED = 16;
 
 /**
- * Flat, in bytes a reading: the bound on the slope of memory (wasm + JS heap, least squares)
+ * Flat, in bytes a reading: the bound on the slope of the wasm module's memory (least squares)
  * after the warm-up. A live source keeps its last 50 sweeps in memory (the state crate's
  * LIVE_SWEEPS: about 9,000 readings here, full after 4.3 minutes of rig time) and its
  * recording's unstored tail; older sweeps and the stored recording live in IndexedDB. What
- * still grows for good is a vantage index of 4 bytes a sweep (0.02 bytes a reading). The rest of
- * the slope is noise: the wasm memory grows in 64 KB pages and never shrinks, the JS heap moves
- * by a few hundred KB from sample to sample even after a collection. Over the short soak's
- * 31,500 readings after its warm-up, 8 bytes a reading is 250 KB: above that noise, a sixth of
- * the 49 bytes a reading that keeping everything cost (the log, every sweep's particles and
- * clusters, the recording in memory).
+ * still grows for good is a vantage index of 4 bytes a sweep (0.02 bytes a reading). The wasm
+ * memory grows in 64 KB pages and never shrinks: one page more late in the short soak's 31,500
+ * readings after its warm-up is a slope of about 2 bytes a reading. 8 is a sixth of the 49 bytes
+ * a reading that keeping everything cost (the log, every sweep's particles and clusters, the
+ * recording in memory). The JS heap is not in this bound: it moves by a few hundred KB from
+ * sample to sample even after a collection (±6 bytes a reading over the short soak); it is
+ * held to JS_HEAP_GROWTH instead.
  */
 const FLAT_BYTES_PER_READING = 8;
+/** The JS heap after the warm-up ends within this of where it began, bytes (it holds no stream). */
+const JS_HEAP_GROWTH = 2 * 1024 * 1024;
 
 /**
  * The stream of a sonarmap rig (the firmware's dialect): its hello, then readings `angle,cm` (one
@@ -252,7 +255,8 @@ test(`a rig streaming ${HOURS.toFixed(2)} h at ${SPEED}x: flat memory, frames al
   assert.equal(status.bytes, port.bytes, 'the recording holds as many bytes as were sent');
   for (const s of windows) assert.ok(s.windowBlits > 0 && s.windowFrames > 0, `frames in every window: ${JSON.stringify(s)}`);
   assert.ok(after.length >= 3, `enough samples after the warm-up: ${after.length}`);
-  assert.ok(total_ < FLAT_BYTES_PER_READING, `memory grew ${total_.toFixed(1)} bytes a reading after the warm-up (flat: under ${FLAT_BYTES_PER_READING})`);
+  assert.ok(wasm < FLAT_BYTES_PER_READING, `wasm memory grew ${wasm.toFixed(1)} bytes a reading after the warm-up (flat: under ${FLAT_BYTES_PER_READING})`);
+  assert.ok(last.jsHeap - first.jsHeap < JS_HEAP_GROWTH, `the JS heap grew ${mb(last.jsHeap - first.jsHeap)} MB after the warm-up`);
   // The older sweeps are in the recording: the timeline says so and offers it whole.
   const label = await page.textContent('#timeline-label');
   assert.equal(await page.isVisible('#timeline-whole'), true, 'the whole recording is offered');
