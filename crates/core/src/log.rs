@@ -59,6 +59,9 @@ pub struct Log {
     pub stops: Vec<usize>,
     /// Counts of the streams before the last restart (see [`Self::restart`]).
     stats_before: DecodeStats,
+    /// The sweep (0-based, over the whole stream) of the first reading kept: 0 unless a live
+    /// source's window forgot the older sweeps ([`Self::forget_before`]).
+    first_sweep: usize,
 }
 
 impl Log {
@@ -233,7 +236,7 @@ impl Log {
     /// range and bearing of the point.
     pub fn source_of(&self, p: &crate::reading::Particle) -> ParticleSource {
         let i = p.reading as usize;
-        if self.format == Some(Format::Cartesian) || i >= self.readings.len() {
+        if self.format == Some(Format::Cartesian) || !(self.readings.first()..self.readings.len()).contains(&i) {
             let pos = if i < self.points.len() { self.points.get(i) } else { p.pos() };
             let line = if i < self.points.len() { self.points.line(i) } else { 0 };
             return ParticleSource { range_cm: pos.range(), bearing_deg: pos.bearing_deg(), line };
@@ -252,6 +255,30 @@ impl Log {
     pub fn forget_data(&mut self) {
         self.readings = Readings::default();
         self.points = Points::default();
+    }
+
+    /// Forgets the readings before `reading`, the first reading of sweep `sweep` (0-based, over
+    /// the whole stream), with the sweep marks only they needed: a live source's window
+    /// ([`crate::analysis::Analysis::keep_last`]). The counts, bad lines (bounded), metadata
+    /// (bounded), poses and tags (the rig's, rare) stay, and every reading kept keeps its index.
+    pub fn forget_before(&mut self, reading: usize, sweep: usize) {
+        self.readings.forget_before(reading);
+        self.first_sweep = sweep;
+        let marks = self.sweep_marks.partition_point(|&m| m <= reading);
+        crate::store::forget_front(&mut self.sweep_marks, marks);
+    }
+
+    /// The sweep (0-based, over the whole stream) of the first reading kept.
+    pub fn first_sweep(&self) -> usize {
+        self.first_sweep
+    }
+
+    /// The sweeps of the readings `from..` (`from` a sweep's first reading, or the first kept):
+    /// each one's readings, by index, split at the rig's marks and at direction changes.
+    pub fn sweeps_from(&self, from: usize) -> Vec<std::ops::Range<usize>> {
+        let store = &self.readings;
+        let from = from.clamp(store.first(), store.len());
+        crate::sweep::split_sweeps_marked_of(from..store.len(), &|i| store.angle_deg(i), &self.sweep_marks)
     }
 
     /// The heap the readings and points hold, bytes.
@@ -274,7 +301,8 @@ impl Log {
     pub fn has_more_particles_than(&self, n: usize) -> bool {
         let enough = n.saturating_add(1);
         let points = self.points.len().min(enough);
-        points + (0..self.readings.len()).filter(|&i| self.readings.has_echo(i)).take(enough - points).count() > n
+        let readings = self.readings.first()..self.readings.len();
+        points + readings.filter(|&i| self.readings.has_echo(i)).take(enough - points).count() > n
     }
 }
 

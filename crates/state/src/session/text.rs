@@ -39,10 +39,10 @@ impl Session {
         let particles: usize = visible.iter().map(|(g, _)| g.particles.len()).sum();
         let clusters: usize = visible.iter().map(|(g, _)| g.clusters.len()).sum();
         let shown = shown_clusters(&self.analysis, &layers);
-        let total = self.analysis.counted_sweeps();
+        let total = self.analysis.sweep_count();
         let sweeps = if self.analysis.scope().accumulates() {
             format!("{} together", plural(total, "sweep", "sweeps"))
-        } else if visible.len() == self.analysis.groups().len() {
+        } else if visible.len() == total {
             plural(total, "sweep", "sweeps")
         } else {
             format!("{} of {total} sweeps", visible.len())

@@ -34,6 +34,8 @@ use super::Inner;
 use sonarmap_render::Persistence;
 use view::View;
 
+pub(crate) use download::{read_whole, Want};
+
 /// The rig's connection state, and the files opened together.
 #[derive(Default)]
 pub struct Rig {
@@ -51,9 +53,14 @@ pub struct Rig {
     outbox: VecDeque<Vec<u8>>,
     writing: bool,
     db: Option<IdbDatabase>,
+    /// The recording's lines queued for storing (and kept in memory after a failed write).
     pending: String,
     batch: u32,
+    /// A write is under way, or one failed (then nothing more is written).
     storing: bool,
+    /// The database holding the rig's recording (its header stored): the session forgets the
+    /// chunks stored there.
+    stored_in: Option<IdbDatabase>,
     quiet_said: bool,
     /// A connection is being opened (guards double clicks).
     connecting: bool,
