@@ -9,14 +9,13 @@ use sonarmap_core::log::Log;
 use sonarmap_core::numfmt::fmt_num;
 use sonarmap_core::register::stops::StopJson;
 use sonarmap_core::register::{estimate_poses, Settings, Stop, StopEstimate, StopOutcome};
-use sonarmap_core::sweep::split_sweeps_marked_of;
 
 /// The stops of `a`'s log placed one after another; on failure, the exit code and the message.
 pub fn estimate(a: &AnalyzeArgs, log: &Log) -> Result<Vec<StopEstimate>, (u8, String)> {
     if log.format == Some(Format::Cartesian) {
         return Err((2, "--estimate-poses needs sweeps (angle,distance readings); this file holds x,y points".into()));
     }
-    let sweeps = split_sweeps_marked_of(log.readings.len(), &|i| log.readings.angle_deg(i), &log.sweep_marks);
+    let sweeps = log.sweeps_from(0);
     let stops = if a.stops.is_empty() {
         let starts: Vec<usize> = sweeps.iter().map(|s| s.start).collect();
         Stop::from_marks(&log.stops, &starts)

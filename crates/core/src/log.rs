@@ -266,6 +266,8 @@ impl Log {
         self.first_sweep = sweep;
         let marks = self.sweep_marks.partition_point(|&m| m <= reading);
         crate::store::forget_front(&mut self.sweep_marks, marks);
+        let stops = self.stops.partition_point(|&m| m <= reading);
+        crate::store::forget_front(&mut self.stops, stops);
     }
 
     /// The sweep (0-based, over the whole stream) of the first reading kept.

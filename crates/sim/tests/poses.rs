@@ -10,7 +10,6 @@ use sonarmap_core::decode::Dialect;
 use sonarmap_core::log::Log;
 use sonarmap_core::pose::{Pose, PoseSpan};
 use sonarmap_core::register::{estimate_poses, Settings, Stop, StopEstimate, StopOutcome};
-use sonarmap_core::sweep::split_sweeps_marked_of;
 use sonarmap_core::truth::compare;
 use sonarmap_sim::tours::{true_stops, SWEEPS_PER_STOP};
 use sonarmap_sim::{log_bytes, Scene};
@@ -36,7 +35,7 @@ fn off(p: &Pose, truth: &Pose) -> (f64, f64) {
 fn run(scene: &Scene, seed: u64) -> (Log, Vec<Stop>, Vec<StopEstimate>) {
     let sweeps = true_stops(scene).len() * SWEEPS_PER_STOP;
     let log = Log::from_bytes(&log_bytes(scene, sweeps, Dialect::Sonarmap, seed).expect("simulates"));
-    let split = split_sweeps_marked_of(log.readings.len(), &|i| log.readings.angle_deg(i), &log.sweep_marks);
+    let split = log.sweeps_from(0);
     let starts: Vec<usize> = split.iter().map(|r| r.start).collect();
     let stops = Stop::from_marks(&log.stops, &starts);
     assert_eq!(stops.len(), true_stops(scene).len(), "{}", scene.name);

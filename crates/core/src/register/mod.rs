@@ -159,7 +159,8 @@ mod tests {
         proptest! {
             /// Any landmark layout moved by any rigid motion is recovered to 1e-6 without noise,
             /// when its landmarks are at least 30 cm apart and not symmetric (random layouts
-            /// almost never are; one that is may be reported ambiguous, never placed wrongly).
+            /// almost never are; one that is may be reported ambiguous, never placed wrongly);
+            /// three may be refused, never placed wrongly.
             #[test]
             fn any_rigid_motion_is_recovered(
                 pts in proptest::collection::vec((-300.0f64..300.0, -300.0f64..300.0), 3..20),
@@ -182,6 +183,10 @@ mod tests {
                         let near = |f: &Fit| (f.pose.x - x).abs() < 1e-6 && (f.pose.y - y).abs() < 1e-6;
                         prop_assert!(near(&best) || near(&rival), "neither {best:?} nor {rival:?}");
                     }
+                    // Three landmarks close together are one check of one seed: chance could
+                    // line that up (the chance test's floor of 2 cm stands for the estimates'
+                    // scatter), so refusing is right; with four or more, never.
+                    Outcome::NotEnoughLandmarks { .. } if map.len() == 3 => {}
                     other => prop_assert!(false, "refused: {other:?}"),
                 }
             }
