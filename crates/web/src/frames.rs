@@ -15,13 +15,8 @@
 //! [`Inner::draw_now`].
 //!
 //! A draw rewrites the table and the panels only when what they show changed ([`Shown`]): a
-//! zoom or a pan redraws the map alone, where rebuilding a table of hundreds of rows (and the
-//! browser laying it out again) cost several times the map's own frame.
-//!
-//! While the page redraws frame after frame (a drag, a held key: a draw since the last frame
-//! that drew nothing), a draw writes only the first changed rows of the Clusters table
-//! ([`super::table::ROWS_PER_BURST_DRAW`]) with the whole map and status line; the first frame
-//! with nothing to draw writes the rest, and so does the flush. A lone change is written whole.
+//! zoom or a pan redraws the map alone. The table is virtual (`table.rs`: only the rows its scroll
+//! box shows are written), so every draw writes it whole.
 //!
 //! In such a burst, when only the view moves (a zoom or a pan) and a whole frame of the map takes
 //! longer than a frame can give it (a hundred thousand particles), a draw shows a preview: the
@@ -60,11 +55,8 @@ pub struct Frames {
     drawn_at_once: bool,
     /// A draw waits for a frame.
     due: bool,
-    /// A draw was made since the last frame that drew nothing: later draws write the table in
-    /// part.
+    /// A draw was made since the last frame that drew nothing: a burst (a drag, a held key).
     busy: bool,
-    /// The table awaits the rows a draw in a burst left out.
-    table_behind: bool,
     /// The animation frame requested, if any.
     requested: Option<i32>,
     /// The frame callback ([`attach`] makes it once the shared `Inner` exists).
@@ -152,45 +144,39 @@ impl Inner {
     /// flush, for callers that need the picture before they return (the JavaScript API,
     /// mounting, a resized canvas).
     pub fn draw_now(&mut self) -> Result<(), ShellError> {
-        self.draw(None)
+        self.draw(false)
     }
 
-    /// Draws for the queue: the table in part in the middle of a burst.
+    /// Draws for the queue (`busy` in the middle of a burst).
     fn draw_queued(&mut self) -> Result<(), ShellError> {
-        let budget = self.frames.busy.then_some(super::table::ROWS_PER_BURST_DRAW);
-        self.frames.busy = true;
-        self.draw(budget)
+        let busy = std::mem::replace(&mut self.frames.busy, true);
+        self.draw(busy)
     }
 
-    /// Re-clusters if a choice waits, then draws, writing at most `budget` changed table rows.
-    fn draw(&mut self, budget: Option<usize>) -> Result<(), ShellError> {
+    /// Re-clusters if a choice waits, then draws (`busy`: in the middle of a burst).
+    fn draw(&mut self, busy: bool) -> Result<(), ShellError> {
         self.frames.due = false;
         if self.session.refresh().map_err(|e| ShellError::new(e.to_string()))? {
             if let Some(p) = web_sys::window().and_then(|w| w.performance()) {
                 let _ = p.mark(RECLUSTER_MARK);
             }
         }
-        self.paint(budget)
+        self.paint(busy)
     }
 
-    /// Draws what waits for a frame, and the table's rows left out, now (what the JavaScript API
-    /// reads is then up to date).
+    /// Draws what waits for a frame now (what the JavaScript API reads is then up to date).
     pub fn flush(&mut self) {
         if self.frames.due {
             if let Err(e) = self.draw_now() {
                 web_sys::console::error_1(&e.to_string().into());
             }
-        } else {
-            self.finish_table();
         }
     }
 
-    /// Writes the table's rows that a draw in a burst left out.
-    fn finish_table(&mut self) {
-        if std::mem::take(&mut self.frames.table_behind) {
-            if let (Some(doc), Some(results)) = (&self.document, &mut self.results) {
-                results.finish_table(doc, &self.session);
-            }
+    /// The Clusters table's scroll box moved: the rows it now shows are written.
+    pub fn table_scrolled(&mut self) {
+        if let (Some(doc), Some(results), Some(shown)) = (&self.document, &mut self.results, &self.frames.shown) {
+            results.scrolled(doc, &self.session, &shown.rows);
         }
     }
 
@@ -204,7 +190,7 @@ impl Inner {
     }
 
     /// The frame callback: draws what waits, unless this frame shows a draw made at once; a
-    /// frame with nothing to draw ends the burst and writes the table's rows left out.
+    /// frame with nothing to draw ends the burst.
     fn on_frame(&mut self) {
         self.frames.requested = None;
         if std::mem::take(&mut self.frames.drawn_at_once) {
@@ -212,7 +198,7 @@ impl Inner {
             self.request_frame();
             return;
         }
-        // Nothing waits: the burst ends (a preview on show is drawn whole, the table finished).
+        // Nothing waits: the burst ends (a preview on show is drawn whole).
         let rest = !self.frames.due;
         if rest {
             self.frames.busy = false;
@@ -224,15 +210,14 @@ impl Inner {
         }
         if rest {
             self.frames.busy = false;
-            self.finish_table();
         } else {
             self.request_frame();
         }
     }
 
-    /// Draws the session at the canvas's backing size and refreshes the table, at most `budget`
-    /// of its changed rows (only the queue calls this).
-    fn paint(&mut self, budget: Option<usize>) -> Result<(), ShellError> {
+    /// Draws the session at the canvas's backing size and refreshes the table (`busy`: in the
+    /// middle of a burst; only the queue calls this).
+    fn paint(&mut self, busy: bool) -> Result<(), ShellError> {
         let (w, h) = (self.canvas.width(), self.canvas.height());
         if self.pixmap.as_ref().map(|p| (p.width(), p.height())) != Some((w, h)) {
             self.pixmap = Pixmap::new(w, h); // None for a zero-sized (hidden) canvas
@@ -247,11 +232,8 @@ impl Inner {
             let f = &mut self.frames;
             // In a burst that moved only the view, a slow map is previewed from its last whole
             // frame (moved and scaled), now and then drawn whole; the burst's end draws it whole.
-            let preview = budget.is_some()
-                && same
-                && f.whole_fresh
-                && f.whole_ms > PREVIEW_AFTER_MS
-                && now() - f.whole_at < WHOLE_EVERY_MS;
+            let preview =
+                busy && same && f.whole_fresh && f.whole_ms > PREVIEW_AFTER_MS && now() - f.whole_at < WHOLE_EVERY_MS;
             let compared = match self.compare.as_mut() {
                 Some(c) => c.draw(&self.session, &mut self.raster, pixmap, dpr)?,
                 None => false,
@@ -272,8 +254,7 @@ impl Inner {
             super::canvas::blit(&self.ctx, pixmap, &mut self.buffer)?;
         }
         if same {
-            // Only the view moved: the table and panels are as they were (rows a burst left
-            // out are written by the next frame with nothing to draw).
+            // Only the view moved: the table and panels are as they were.
             self.frames.whole_fresh |= whole;
             return Ok(());
         }
@@ -281,9 +262,11 @@ impl Inner {
         if let (Some(doc), Some(results)) = (&self.document, &mut self.results) {
             // Noted as shown only once written (a draw before the page's panels are wired
             // must not keep them from their first writing).
-            self.frames.shown = shown;
             self.frames.whole_fresh = whole;
-            self.frames.table_behind = !results.update(doc, &self.session, budget);
+            if let Some(shown) = &shown {
+                results.update(doc, &self.session, &shown.rows);
+            }
+            self.frames.shown = shown;
             if let Some(root) = doc.document_element() {
                 super::sim::update_truth(&root, &self.session);
             }

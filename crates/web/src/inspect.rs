@@ -226,6 +226,10 @@ impl InspectWiring {
             l.push(Listener::new(&body, "click", move |e| {
                 pick2(&inner2, &e);
             })?);
+            if let Some(scroll) = dom::find_optional::<Element>(root, "clusters-box") {
+                let inner = inner.clone();
+                l.push(Listener::new(&scroll, "scroll", move |_| inner.borrow_mut().table_scrolled())?);
+            }
             let inner = inner.clone();
             l.push(Listener::new(&body, "keydown", move |e| {
                 let key = e.dyn_ref::<web_sys::KeyboardEvent>().map(|k| k.key()).unwrap_or_default();

@@ -305,6 +305,12 @@ impl App {
             let mut inner = app.inner.borrow_mut();
             inner.results = Some(table::ResultsView {
                 body: dom::find(&root, "clusters-body").map_err(js)?,
+                scroller: match ["clusters-box", "clusters-above", "clusters-below"]
+                    .map(|id| dom::find_optional(&root, id))
+                {
+                    [Some(a), Some(b), Some(c)] => Some((a, b, c)),
+                    _ => None,
+                },
                 status: dom::find(&root, "status").map_err(js)?,
                 announce: dom::find_optional(&root, "announce"),
                 source: dom::find_optional(&root, "source"),

@@ -1,25 +1,24 @@
 //! The Clusters table and the status line: the text alternative to the map.
 //!
-//! The table is written in place: each row keeps its element and its cells, and a
-//! redraw changes only the cells whose text changed (a dragged slider on a large map used to
-//! rebuild five hundred rows, nine cells each, every frame, and the page then laid them all out
-//! again). While the page redraws frame after frame (a drag, a held key) a draw may write only
-//! the first rows that changed, [`ROWS_PER_BURST_DRAW`]; the frame queue writes the rest in the
-//! first frame with nothing new to draw ([`ResultsView::finish_table`]), so the table always ends
-//! on the last value, and the status line is exact at every draw.
+//! The table is virtual: it lists every shown cluster (thousands when every sweep of a long
+//! session is on show) but writes only the rows its scroll box shows, with [`MARGIN`] more each
+//! side, between two spacer rows as tall as the rows left out, so the browser lays out a few dozen
+//! rows instead of thousands (a dragged slider on a 100,000-particle map spent most of its frame
+//! laying out 500 rows). The rows written keep their elements and cells, and a redraw changes only
+//! the cells whose text changed; a scroll of the box writes the rows it brings into view
+//! ([`ResultsView::scrolled`]). Each row says its place among all of them (`aria-rowindex`, the
+//! table its `aria-rowcount`), so a screen reader counts the whole table; a row keeps the keyboard
+//! focus while the table is rewritten, and Tab walks through every row (a focused row is scrolled
+//! into view, and the rows past it are written before the next Tab).
 
 use wasm_bindgen::JsCast;
-use web_sys::{Document, Element, HtmlTableSectionElement, Node};
+use web_sys::{Document, Element, HtmlElement, HtmlTableSectionElement};
 
 use sonarmap_core::export::ClusterRow;
 use sonarmap_state::session::Session;
 
-/// Most rows the Clusters table lists.
-pub const MAX_ROWS: usize = 500;
-
-/// Most changed rows a draw in the middle of a burst of redraws writes (more than a screen
-/// shows); the rest wait for a frame with nothing new to draw.
-pub const ROWS_PER_BURST_DRAW: usize = 40;
+/// Rows written beyond each end of what the scroll box shows.
+const MARGIN: usize = 8;
 
 /// The table's columns.
 const COLUMNS: usize = 9;
@@ -28,9 +27,15 @@ pub type NumberOf = fn(&Session) -> f64;
 /// Reads a checkbox's value from the session.
 pub type FlagOf = fn(&Session) -> bool;
 
+/// The table's scroll box and the spacer cells above and below the rows written.
+pub type Scroller = Option<(HtmlElement, HtmlElement, HtmlElement)>;
+
 /// The table body and status elements the session's results are written into.
 pub struct ResultsView {
     pub body: HtmlTableSectionElement,
+    /// The table's scroll box and its spacer cells above and below the rows written (none: every
+    /// row is written, as in a page without them).
+    pub scroller: Scroller,
     pub status: Element,
     /// A polite live region that says how many clusters are found, only when that changes (the
     /// status line changes with every reading, too often to be read out).
@@ -51,15 +56,16 @@ pub struct ResultsView {
 }
 
 /// One row's texts as written: its cells (the first two name the cluster: `data-sweep` and
-/// `data-cluster`) and whether it is the highlighted cluster's.
+/// `data-cluster`), its place in the whole table and whether it is the highlighted cluster's.
 #[derive(Clone, Debug, PartialEq)]
 struct RowText {
     cells: [String; COLUMNS],
+    index: usize,
     highlight: bool,
 }
 
 impl RowText {
-    fn of(row: &ClusterRow, highlighted: bool) -> RowText {
+    fn of(row: &ClusterRow, index: usize, highlighted: bool) -> RowText {
         RowText {
             cells: [
                 row.sweep.to_string(),
@@ -72,6 +78,7 @@ impl RowText {
                 row.sweeps.to_string(),
                 row.vantage_points.to_string(),
             ],
+            index,
             highlight: highlighted,
         }
     }
@@ -96,7 +103,7 @@ impl Row {
             let _ = tr.append_child(&td);
             cells.push(td);
         }
-        Some(Row { tr, cells, shown: RowText { cells: Default::default(), highlight: false } })
+        Some(Row { tr, cells, shown: RowText { cells: Default::default(), index: 0, highlight: false } })
     }
 
     /// Makes the row say `text`, touching only what changed.
@@ -105,6 +112,10 @@ impl Row {
             // The attributes naming the row's cluster (read when a row is clicked).
             let _ = self.tr.set_attribute("data-sweep", &text.cells[0]);
             let _ = self.tr.set_attribute("data-cluster", &text.cells[1]);
+        }
+        if self.shown.index != text.index {
+            // The header is row 1.
+            let _ = self.tr.set_attribute("aria-rowindex", &(text.index + 2).to_string());
         }
         if self.shown.highlight != text.highlight {
             for (name, value) in [("class", "highlight"), ("aria-selected", "true")] {
@@ -121,15 +132,19 @@ impl Row {
     }
 }
 
-/// The table body as written, so a redraw changes only what changed.
+/// The table body as written, so a redraw changes only what changed, and the scroll box's
+/// place: the first row it shows, how many it holds and a row's height (px).
 #[derive(Default)]
 pub struct Written {
     rows: Vec<Row>,
-    /// The last row, "… and N more clusters", while the table is cut short, and its N.
-    more: Option<(Element, usize)>,
     /// The status line and the source line as written.
     status: String,
     source: String,
+    top: usize,
+    fits: usize,
+    row_px: f64,
+    /// The spacers' heights and the row count as written (px, px, rows).
+    spacers: (i32, i32, usize),
 }
 
 /// Sets `el`'s text to `text` unless `written` says it already is.
@@ -141,88 +156,79 @@ fn set_text(el: &Element, written: &mut String, text: String) {
 }
 
 impl Written {
-    /// Writes the session's rows (the first [`MAX_ROWS`]) into `body`, changing at most
-    /// `budget` rows; returns whether the table now says all of them, and how many there are.
+    /// Writes the rows of `rows` (the session's) that the scroll box shows into `body`.
     fn write(
         &mut self,
         document: &Document,
         body: &HtmlTableSectionElement,
+        scroller: &Scroller,
+        rows: &[ClusterRow],
         session: &Session,
-        budget: usize,
-    ) -> (bool, usize) {
-        let rows = session.rows();
+    ) {
         let highlight = session.layers().highlight;
         // A row with the keyboard focus: the focus follows its cluster to its new row.
         let focused = document
             .active_element()
             .filter(|el| body.contains(Some(el)))
             .map(|el| (el.get_attribute("data-sweep"), el.get_attribute("data-cluster")));
-        let mut left = budget;
-        let mut done = true;
-        for (i, row) in rows.iter().take(MAX_ROWS).enumerate() {
-            let text = RowText::of(row, highlight == Some((row.sweep, row.cluster)));
-            if self.rows.get(i).is_some_and(|r| r.shown == text) {
+        // The rows written: all of them without a scroll box, else those it shows and a margin.
+        let total = rows.len();
+        let (first, end) = match scroller {
+            None => (0, total),
+            Some(_) => {
+                let span = self.fits.max(24) + 2 * MARGIN;
+                let first = self.top.saturating_sub(MARGIN).min(total.saturating_sub(span));
+                (first, (first + span).min(total))
+            }
+        };
+        for (k, row) in rows[first..end].iter().enumerate() {
+            let text = RowText::of(row, first + k, highlight == Some((row.sweep, row.cluster)));
+            if self.rows.get(k).is_some_and(|r| r.shown == text) {
                 continue;
             }
-            if left == 0 {
-                done = false;
-                break;
-            }
-            left -= 1;
-            if i == self.rows.len() {
+            if k == self.rows.len() {
                 let Some(r) = Row::blank(document) else { break };
-                let before: Option<Node> = self.more.as_ref().map(|(el, _)| el.clone().into());
-                let _ = body.insert_before(&r.tr, before.as_ref());
+                let _ = body.append_child(&r.tr);
                 self.rows.push(r);
             }
-            self.rows[i].set(text);
+            self.rows[k].set(text);
         }
-        if done {
-            let kept = rows.len().min(MAX_ROWS);
-            for r in self.rows.drain(kept.min(self.rows.len())..) {
-                r.tr.remove();
+        for r in self.rows.drain((end - first).min(self.rows.len())..) {
+            r.tr.remove();
+        }
+        if let Some((_, above, below)) = scroller {
+            // Rows of one height (their cells never wrap): the first measure of them, once laid
+            // out, is kept (a scroll measures again).
+            if self.row_px <= 0.0 && !self.rows.is_empty() {
+                self.row_px = f64::from(body.offset_height()) / self.rows.len() as f64;
             }
-            self.write_more(document, body, rows.len().saturating_sub(MAX_ROWS));
+            let px = |n: usize| (n as f64 * self.row_px.max(1.0)) as i32;
+            let spacers = (px(first), px(total - end), total);
+            if spacers != self.spacers {
+                let _ = above.style().set_property("height", &format!("{}px", spacers.0));
+                let _ = below.style().set_property("height", &format!("{}px", spacers.1));
+                if let Some(table) = body.parent_element() {
+                    let _ = table.set_attribute("aria-rowcount", &(total + 1).to_string());
+                }
+                self.spacers = spacers;
+            }
         }
         if let Some((Some(s), Some(c))) = focused {
             let target = self.rows.iter().find(|r| r.shown.cells[0] == s && r.shown.cells[1] == c);
-            if let Some(tr) = target.and_then(|r| r.tr.dyn_ref::<web_sys::HtmlElement>()) {
+            if let Some(tr) = target.and_then(|r| r.tr.dyn_ref::<HtmlElement>()) {
                 if document.active_element().as_ref() != Some(tr.as_ref()) {
                     let _ = tr.focus();
                 }
             }
         }
-        (done, rows.len())
-    }
-
-    /// The last row saying how many more clusters there are (`more` of them), or none.
-    fn write_more(&mut self, document: &Document, body: &HtmlTableSectionElement, more: usize) {
-        if self.more.as_ref().map(|(_, n)| *n) == Some(more) {
-            return;
-        }
-        if let Some((el, _)) = self.more.take() {
-            el.remove();
-        }
-        if more == 0 {
-            return;
-        }
-        if let (Ok(tr), Ok(td)) = (document.create_element("tr"), document.create_element("td")) {
-            td.set_text_content(Some(&format!("… and {more} more clusters: export the CSV to see them all")));
-            let _ = td.set_attribute("colspan", "9");
-            let _ = tr.append_child(&td);
-            let _ = body.append_child(&tr);
-            self.more = Some((tr, more));
-        }
     }
 }
 
 impl ResultsView {
-    /// Writes the shown clusters and the summary: every row, or with `budget` at most that many
-    /// changed rows (the rest by [`Self::finish_table`]). Returns whether the table is complete.
-    pub fn update(&mut self, document: &Document, session: &Session, budget: Option<usize>) -> bool {
-        // A long session can show thousands of clusters: the table lists the first ones (the
-        // exports have them all), so a redraw stays cheap.
-        let (complete, total) = self.written.write(document, &self.body, session, budget.unwrap_or(usize::MAX));
+    /// Writes `rows`, the session's shown clusters, and the summary.
+    pub fn update(&mut self, document: &Document, session: &Session, rows: &[ClusterRow]) {
+        self.written.write(document, &self.body, &self.scroller, rows, session);
+        let total = rows.len();
         set_text(&self.status, &mut self.written.status, session.status());
         if let Some(announce) = &self.announce {
             let said = format!("{total} cluster{} found", if total == 1 { "" } else { "s" });
@@ -262,11 +268,19 @@ impl ResultsView {
             // The name, the count, and why the data overrides a choice (x,y points: linkage).
             set_text(source, &mut self.written.source, session.source_line());
         }
-        complete
     }
 
-    /// Writes the rows a draw in a burst left out ([`Self::update`] with a budget).
-    pub fn finish_table(&mut self, document: &Document, session: &Session) {
-        self.written.write(document, &self.body, session, usize::MAX);
+    /// The scroll box moved or was resized: measures it and writes the rows it now shows
+    /// (`rows`, the session's, as last written).
+    pub fn scrolled(&mut self, document: &Document, session: &Session, rows: &[ClusterRow]) {
+        let Some((scroll, _, _)) = &self.scroller else { return };
+        let w = &mut self.written;
+        if !w.rows.is_empty() {
+            w.row_px = f64::from(self.body.offset_height()) / w.rows.len() as f64;
+        }
+        let px = w.row_px.max(1.0);
+        (w.top, w.fits) =
+            ((f64::from(scroll.scroll_top()) / px) as usize, (f64::from(scroll.client_height()) / px) as usize + 2);
+        w.write(document, &self.body, &self.scroller, rows, session);
     }
 }
