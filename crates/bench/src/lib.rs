@@ -455,8 +455,8 @@ fn render_parts(
     type Kind = (&'static str, fn(&Mark) -> bool);
     let kinds: [Kind; 5] = [
         ("fan", |m| matches!(m, Mark::Fan { .. })),
-        ("particles", |m| matches!(m, Mark::Discs { centres, .. } if centres.len() > 1)),
-        ("centroids", |m| matches!(m, Mark::Discs { centres, .. } if centres.len() <= 1)),
+        ("particles", |m| matches!(m, Mark::Discs { outline: None, .. })),
+        ("centroids", |m| matches!(m, Mark::Discs { outline: Some(_), .. })),
         ("labels", |m| matches!(m, Mark::Text { .. })),
         ("lines", |m| matches!(m, Mark::Lines { .. })),
     ];

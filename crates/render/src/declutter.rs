@@ -161,7 +161,10 @@ mod tests {
         let heaviest = a.groups()[0].clusters.iter().map(|c| c.weight).max().expect("clusters");
         assert_eq!(heaviest, 12);
         assert!(m.iter().any(|k| matches!(k, Mark::Text { text, .. } if text == "12")));
-        let discs = m.iter().filter(|k| matches!(k, Mark::Discs { centres, .. } if centres.len() == 1)).count();
-        assert!(discs > clusters, "every centroid is drawn (and the sensor): {discs}");
+        let centroids = |k: &Mark| match k {
+            Mark::Discs { centres, outline: Some(_), .. } => centres.len(),
+            _ => 0,
+        };
+        assert_eq!(m.iter().map(centroids).sum::<usize>(), clusters, "every centroid is drawn");
     }
 }

@@ -410,20 +410,34 @@ pub fn marks_over(analysis: &Analysis, view: &View, layers: Layers, underlay: Ve
     out
 }
 
-/// Each shown cluster's centroid (their weights are written over them all: `declutter`).
+/// Each shown cluster's centroid (their weights are written over them all: `declutter`): one
+/// mark per colour and size of each run of sweeps at one opacity, as the particles, so that
+/// the centroids of a run that coincide (a still scene's objects, found sweep after sweep: at
+/// 100,000 particles in 553 sweeps, 6,913 centroids on 177 places) are drawn once by their count
+/// (`mask`). Within such a run they are drawn colour by colour and size by size, not sweep by
+/// sweep (the sweeps are alike faded, none is meant to be on top).
 fn centroid_marks(view: &View, visible: &[(&Group, f32)]) -> Vec<Mark> {
     let d = view.dpr;
     let mut out = Vec::new();
-    for &(g, opacity) in visible {
-        for c in g.clusters.iter().filter(|c| c.shown) {
-            out.push(Mark::Discs {
-                centres: vec![view.to_px(c.centroid)],
-                radius: style::centroid_radius(c.weight) * d,
-                colour: style::cluster_colour(c.id),
-                alpha: opacity,
-                filled: true,
-                outline: Some((style::INK, 1.5 * d)),
-            });
+    for run in visible.chunk_by(|a, b| a.1 == b.1) {
+        let start = out.len();
+        for &(g, opacity) in run {
+            for c in g.clusters.iter().filter(|c| c.shown) {
+                let (radius, colour) = (style::centroid_radius(c.weight) * d, style::cluster_colour(c.id));
+                let at = view.to_px(c.centroid);
+                let same = |m: &&mut Mark| matches!(m, Mark::Discs { radius: r, colour: k, .. } if *r == radius && *k == colour);
+                match out[start..].iter_mut().rev().find(same) {
+                    Some(Mark::Discs { centres, .. }) => centres.push(at),
+                    _ => out.push(Mark::Discs {
+                        centres: vec![at],
+                        radius,
+                        colour,
+                        alpha: opacity,
+                        filled: true,
+                        outline: Some((style::INK, 1.5 * d)),
+                    }),
+                }
+            }
         }
     }
     out

@@ -10,6 +10,7 @@
 //! for that centre.
 
 use crate::blend::{lesser, Canvas, Packed, RUN};
+use crate::stamp::{sort_keys, Keys};
 
 /// Sub-pixel positions per axis.
 const SUBPIXEL: usize = 4;
@@ -119,7 +120,10 @@ fn make(key: Key) -> Look {
 }
 
 /// Draws discs of `radius` (reaching `reach` pixels from their centre's) from the masks of
-/// `kept`: filled with `colour` if `filled`, then ringed with `outline`.
+/// `kept`: filled with `colour` if `filled`, then ringed with `outline`. Discs that land on the
+/// same pixel at the same sub-pixel position (a static scene's centroids, sweep after sweep)
+/// are drawn once, as many of them compound ([`compound_row`]); the discs are drawn in the
+/// order of their places.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn mask_discs(
     c: &mut Canvas,
@@ -134,27 +138,48 @@ pub(crate) fn mask_discs(
 ) {
     let key = (radius.to_bits(), alpha.to_bits(), filled, outline.map(|(_, w)| w.to_bits()), reach);
     let look = kept.of(key);
-    let (fill_src, ring_src) = (Packed::of(colour), Packed::of(outline.map_or([0; 4], |(c, _)| c)));
-    let (w, h) = (c.w, c.h);
-    for &(cx, cy) in centres {
-        if !(cx.is_finite() && cy.is_finite()) {
-            continue;
-        }
-        let (fx, fy) = (cx.floor(), cy.floor());
-        let (ix, iy) = (fx as i32, fy as i32);
-        if ix + reach < 0 || iy + reach < 0 || ix - reach >= w || iy - reach >= h {
-            continue;
-        }
-        let sx = (((cx - fx) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
-        let sy = (((cy - fy) * SUBPIXEL as f32) as usize).min(SUBPIXEL - 1);
-        for row in &look.masks[sy * SUBPIXEL + sx] {
+    let ring_colour = outline.map_or([0; 4], |(c, _)| c);
+    let (fill_src, ring_src) = (Packed::of(colour), Packed::of(ring_colour));
+    let keys = Keys::new(c.w, reach);
+    let mut sorted = keys.of(centres, c.w, c.h);
+    sort_keys(&mut sorted);
+    let mut k = 0;
+    while k < sorted.len() {
+        let place = sorted[k];
+        let n = sorted[k..].iter().take_while(|&&q| q == place).count();
+        k += n;
+        let ((ix, iy), sub) = keys.split(place);
+        for row in &look.masks[sub] {
             let (x, y) = (ix + row.dx, iy + row.dy);
+            if n > 1 {
+                compound_row(c, (x, y), n as i32, (colour, &row.fill), (ring_colour, &row.ring));
+                continue;
+            }
             if filled {
                 c.blend_row(x, y, fill_src, &row.fill);
             }
             if outline.is_some() {
                 c.blend_row(x, y, ring_src, &row.ring);
             }
+        }
+    }
+}
+
+/// `n` discs' row of a mask, one over another, in one pass: each disc takes a pixel `p` to
+/// `p·k + s` per channel (its fill, then its ring: `k = (1 − f)(1 − r)`, `s = F·f·(1 − r) + R·r`
+/// for opacities `f`, `r` and colours `F`, `R`), so `n` of them to `p·kⁿ + s·(1 − kⁿ)/(1 − k)`:
+/// what drawing them one by one gives, up to rounding.
+fn compound_row(c: &mut Canvas, (x, y): (i32, i32), n: i32, fill: ([u8; 4], &[u16]), ring: ([u8; 4], &[u16])) {
+    let Some((line, on)) = c.row(x, y, fill.1.len().max(ring.1.len())) else { return };
+    for (i, px) in on.zip(line.chunks_exact_mut(4)) {
+        let opacity = |(_, a): ([u8; 4], &[u16])| f32::from(a.get(i).copied().unwrap_or(0)) / 256.0;
+        let (f, r) = (opacity(fill), opacity(ring));
+        let k = (1.0 - f) * (1.0 - r);
+        let kn = k.powi(n);
+        let spread = if k < 1.0 { (1.0 - kn) / (1.0 - k) } else { 0.0 };
+        for ch in 0..3 {
+            let s = f32::from(fill.0[ch]) * f * (1.0 - r) + f32::from(ring.0[ch]) * r;
+            px[ch] = (f32::from(px[ch]) * kn + s * spread + 0.5) as u8;
         }
     }
 }
@@ -185,6 +210,46 @@ mod tests {
             let mut exact = canvas(40, 40);
             discs(&mut exact, &[centre], radius, [255; 4], alpha, true, outline);
             assert!(masked.data() == exact.data(), "disc at {centre:?}, radius {radius}");
+        }
+    }
+
+    #[test]
+    fn coincident_discs_drawn_once_compound_as_drawn_one_over_another() {
+        // Faded centroids with outlines, many on a few quarter-pixel places (sweep after sweep),
+        // one alone; over black.
+        let places = [(12.375f32, 14.625f32), (20.125, 18.875), (26.625, 9.125), (30.875, 20.375)];
+        let centres: Vec<(f32, f32)> = (0..40).map(|k| places[if k == 39 { 3 } else { k % 3 }]).collect();
+        let (fill, ring) = ([230u8, 120, 40, 255], [240u8, 240, 250, 255]);
+        let (radius, width) = (9.0f32, 1.5f32);
+        let reach = (radius + width / 2.0 + 1.0).ceil() as i32;
+        for alpha in [0.35f32, 1.0, 0.05] {
+            let mut merged = canvas(44, 30);
+            let mut c = Canvas { data: merged.data_mut(), w: 44, h: 30 };
+            mask_discs(&mut c, &mut Masks::default(), &centres, radius, fill, alpha, true, Some((ring, width)), reach);
+            // The reference, unrounded: each disc's fill then ring, at their opacities in
+            // 1/256ths, one over another in the order of their places (row, then column).
+            let mut sorted = centres.clone();
+            sorted.sort_by_key(|&(x, y)| (y.floor() as i32, x.floor() as i32));
+            let q = |o: f32| f64::from((lesser(alpha * o, 1.0) * 256.0) as u16) / 256.0;
+            for y in 0..30u32 {
+                for x in 0..44u32 {
+                    let mut want = [0.0f64; 3];
+                    for &(cx, cy) in &sorted {
+                        let (px, py) = (x as f32 + 0.5 - cx, y as f32 + 0.5 - cy);
+                        let d = (px * px + py * py).sqrt();
+                        let f = q((radius + 0.5 - d).clamp(0.0, 1.0));
+                        let r = q(lesser((width / 2.0 + 0.5 - (d - radius).abs()).clamp(0.0, 1.0), width));
+                        for ch in 0..3 {
+                            want[ch] = want[ch] * (1.0 - f) + f64::from(fill[ch]) * f;
+                            want[ch] = want[ch] * (1.0 - r) + f64::from(ring[ch]) * r;
+                        }
+                    }
+                    let p = merged.pixel(x, y).expect("inside");
+                    for (got, want) in [p.red(), p.green(), p.blue()].into_iter().zip(want) {
+                        assert!((f64::from(got) - want).abs() <= 1.5, "alpha {alpha} ({x}, {y}): {got} vs {want}");
+                    }
+                }
+            }
         }
     }
 }

@@ -211,15 +211,20 @@ fn paints(look: &Look, colour: [u8; 4]) -> (Packed, Packed) {
 /// How a disc's place is packed into one number: its pixel on a grid `gw` wide (the canvas
 /// widened by the discs' reach each side), shifted past `sub_bits` bits of sub-pixel position.
 #[derive(Clone, Copy)]
-struct Keys {
+pub(crate) struct Keys {
     gw: u32,
     sub_bits: u32,
     reach: i32,
 }
 
 impl Keys {
+    /// The packing for discs reaching `reach` pixels from their centre's on a canvas `w` wide.
+    pub(crate) fn new(w: i32, reach: i32) -> Keys {
+        Keys { gw: (w + 2 * reach) as u32, sub_bits: (SUBPIXEL * SUBPIXEL).trailing_zeros(), reach }
+    }
+
     /// The key of each disc that reaches the `w` × `h` canvas (others are dropped).
-    fn of(&self, centres: &[(f32, f32)], w: i32, h: i32) -> Vec<u32> {
+    pub(crate) fn of(&self, centres: &[(f32, f32)], w: i32, h: i32) -> Vec<u32> {
         let Keys { gw, sub_bits, reach } = *self;
         centres
             .iter()
@@ -241,7 +246,7 @@ impl Keys {
     }
 
     /// A key's pixel `(x, y)` and sub-pixel position.
-    fn split(&self, key: u32) -> ((i32, i32), usize) {
+    pub(crate) fn split(&self, key: u32) -> ((i32, i32), usize) {
         let (place, sub) = (key >> self.sub_bits, (key & ((1 << self.sub_bits) - 1)) as usize);
         (((place % self.gw) as i32 - self.reach, (place / self.gw) as i32 - self.reach), sub)
     }
@@ -269,7 +274,7 @@ pub(crate) fn stamp_discs(
     let (fill_src, ring_src) = paints(&look, colour);
     let (w, h) = (c.w, c.h);
     // Each disc as its pixel and sub-pixel position, in one number.
-    let keys = Keys { gw: (w + 2 * reach) as u32, sub_bits: (SUBPIXEL * SUBPIXEL).trailing_zeros(), reach };
+    let keys = Keys::new(w, reach);
     let mut sorted = keys.of(centres, w, h);
     // Only discs that compound by their count are merged: filled, no ring.
     let merge = outline.is_none();
@@ -324,7 +329,7 @@ fn stamp_one(c: &mut Canvas, stamp: &[Block], (ix, iy): (i32, i32), reach: i32) 
 
 /// Sorts `keys`: by insertion for a few (a sweep's particles of one colour: a radix sort's
 /// tables would cost more than the sort), by [`radix_sort`] for many.
-fn sort_keys(keys: &mut Vec<u32>) {
+pub(crate) fn sort_keys(keys: &mut Vec<u32>) {
     if keys.len() >= 256 {
         return radix_sort(keys);
     }
