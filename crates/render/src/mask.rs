@@ -177,9 +177,9 @@ fn compound_row(c: &mut Canvas, (x, y): (i32, i32), n: i32, fill: ([u8; 4], &[u1
         let k = (1.0 - f) * (1.0 - r);
         let kn = k.powi(n);
         let spread = if k < 1.0 { (1.0 - kn) / (1.0 - k) } else { 0.0 };
-        for ch in 0..3 {
-            let s = f32::from(fill.0[ch]) * f * (1.0 - r) + f32::from(ring.0[ch]) * r;
-            px[ch] = (f32::from(px[ch]) * kn + s * spread + 0.5) as u8;
+        for ((p, &fc), &rc) in px[..3].iter_mut().zip(&fill.0).zip(&ring.0) {
+            let s = f32::from(fc) * f * (1.0 - r) + f32::from(rc) * r;
+            *p = (f32::from(*p) * kn + s * spread + 0.5) as u8;
         }
     }
 }
