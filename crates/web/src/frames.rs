@@ -21,8 +21,9 @@
 //! In such a burst, when only the view moves (a zoom or a pan) and a whole frame of the map takes
 //! longer than a frame can give it (a hundred thousand particles), a draw shows a preview: the
 //! last whole frame moved and scaled (`Session::render_preview`, marked [`PREVIEW_MARK`]), and
-//! a whole frame every [`WHOLE_EVERY_MS`]; the first frame with nothing to draw (the gesture
-//! rests) draws the whole frame, so what stays on screen is always exact.
+//! a whole frame every [`WHOLE_EVERY_MS`]; the second frame in a row with nothing to draw (the
+//! gesture rests: a wheel or a pointer often skips a frame and goes on) draws the whole frame,
+//! so what stays on screen is always exact.
 
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -70,6 +71,9 @@ pub struct Frames {
     whole_at: f64,
     /// The map shows a preview: the burst's end draws the whole frame.
     previewed: bool,
+    /// A frame with nothing to draw passed while a preview is on show: the next one like it
+    /// ends the burst.
+    paused: bool,
 }
 
 /// Everything the table, the status line, the controls, the timeline and the ground-truth panel
@@ -198,8 +202,14 @@ impl Inner {
             self.request_frame();
             return;
         }
-        // Nothing waits: the burst ends (a preview on show is drawn whole).
+        // Nothing waits: the burst ends (a preview on show is drawn whole, after a second such
+        // frame).
         let rest = !self.frames.due;
+        if rest && self.frames.previewed && !std::mem::replace(&mut self.frames.paused, true) {
+            self.request_frame();
+            return;
+        }
+        self.frames.paused = false;
         if rest {
             self.frames.busy = false;
         }
