@@ -9,7 +9,8 @@
 //! ([`ResultsView::scrolled`]). Each row says its place among all of them (`aria-rowindex`, the
 //! table its `aria-rowcount`), so a screen reader counts the whole table; a row keeps the keyboard
 //! focus while the table is rewritten, and Tab walks through every row (a focused row is scrolled
-//! into view, and the rows past it are written before the next Tab).
+//! into view, and the rows past it are written before the next Tab). A cluster picked on the map
+//! scrolls its row into view.
 
 use wasm_bindgen::JsCast;
 use web_sys::{Document, Element, HtmlElement, HtmlTableSectionElement};
@@ -145,6 +146,8 @@ pub struct Written {
     row_px: f64,
     /// The spacers' heights and the row count as written (px, px, rows).
     spacers: (i32, i32, usize),
+    /// The highlighted cluster as written.
+    highlight: Option<(sonarmap_core::analysis::SweepLabel, u32)>,
 }
 
 /// Sets `el`'s text to `text` unless `written` says it already is.
@@ -171,6 +174,15 @@ impl Written {
             .active_element()
             .filter(|el| body.contains(Some(el)))
             .map(|el| (el.get_attribute("data-sweep"), el.get_attribute("data-cluster")));
+        // A cluster newly highlighted (picked on the map) is scrolled into view.
+        let mut scroll_to = None;
+        if highlight != std::mem::replace(&mut self.highlight, highlight) {
+            let at = rows.iter().position(|r| Some((r.sweep, r.cluster)) == highlight);
+            if let Some(i) = at.filter(|&i| i < self.top || i >= self.top + self.fits.max(MARGIN)) {
+                self.top = i.saturating_sub(self.fits / 2);
+                scroll_to = Some((self.top as f64 * self.row_px) as i32);
+            }
+        }
         // The rows written: all of them without a scroll box, else those it shows and a margin.
         let total = rows.len();
         let (first, end) = match scroller {
@@ -211,6 +223,9 @@ impl Written {
                     let _ = table.set_attribute("aria-rowcount", &(total + 1).to_string());
                 }
                 self.spacers = spacers;
+            }
+            if let (Some(y), Some((scroll, _, _))) = (scroll_to, scroller) {
+                scroll.set_scroll_top(y);
             }
         }
         if let Some((Some(s), Some(c))) = focused {
