@@ -3,6 +3,7 @@
 // once per animation frame (the page has one frame queue for every redraw), and the table and
 // status line end on the last values. No rate is asserted (timings live in the benchmarks); the
 // frames per second seen during the drag are printed, with Sweeps = all, last 10 and this sweep.
+// The Clusters table, virtual, writes a few dozen of its thousands of rows.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { writeFileSync, rmSync } from 'node:fs';
@@ -132,6 +133,18 @@ test('a dragged slider on a 100,000-particle map re-clusters at most once per fr
   await page.waitForFunction(() => document.getElementById('source').textContent.includes('sonarmap-redraw'));
   await page.selectOption('#persistence', 'all');
   assert.match(await page.textContent('#status'), /^100,?093 particles in 553 sweeps/);
+
+  // The Clusters table is virtual: thousands of clusters listed, a few dozen rows written, and
+  // the end of its scroll box shows the last of them.
+  const total = Number((await page.textContent('#announce')).match(/^\d+/)[0]);
+  const written = await page.$$eval('#clusters-body tr', (trs) => trs.length);
+  assert.ok(total > 1000 && written < 80, `${written} rows written of ${total}`);
+  assert.equal(await page.getAttribute('#clusters', 'aria-rowcount'), String(total + 1));
+  const rowIndexIs = ([which, n]) => document.querySelector(`#clusters-body tr:${which}`)?.getAttribute('aria-rowindex') === n;
+  await page.$eval('#clusters-box', (b) => { b.scrollTop = b.scrollHeight; });
+  await page.waitForFunction(rowIndexIs, ['last-child', String(total + 1)]);
+  await page.$eval('#clusters-box', (b) => { b.scrollTop = 0; });
+  await page.waitForFunction(rowIndexIs, ['first-child', '2']);
 
   // A drag across the whole range, right to left to right: many input events.
   const [c0, c1, c2] = await drag(page);
