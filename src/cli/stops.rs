@@ -8,7 +8,7 @@ use sonarmap_core::decode::Format;
 use sonarmap_core::log::Log;
 use sonarmap_core::numfmt::fmt_num;
 use sonarmap_core::register::stops::StopJson;
-use sonarmap_core::register::{estimate_poses, Settings, Stop, StopEstimate, StopOutcome};
+use sonarmap_core::register::{estimate_poses, Outcome, Settings, Stop, StopEstimate, StopOutcome};
 
 /// The stops of `a`'s log placed one after another; on failure, the exit code and the message.
 pub fn estimate(a: &AnalyzeArgs, log: &Log) -> Result<Vec<StopEstimate>, (u8, String)> {
@@ -45,17 +45,17 @@ pub fn report(estimates: &[StopEstimate], err: &mut dyn Write) {
         let at = format!("stop {} (sweeps {}-{}, {} landmarks)", k + 1, e.stop.first, e.stop.last, e.landmarks.len());
         let line = match &e.outcome {
             StopOutcome::World(p) => format!("{at}: the world frame, at {}", pose(p)),
-            StopOutcome::Placed(f) => format!(
+            StopOutcome::Registered(Outcome::Placed(f)) => format!(
                 "{at}: placed at {} (x,y cm, heading °) on {} landmarks, residual {} cm",
                 pose(&f.pose),
                 f.matches.len(),
                 fmt_num(f.residual_cm, 2)
             ),
-            StopOutcome::NotEnoughLandmarks { usable } => format!(
+            StopOutcome::Registered(Outcome::NotEnoughLandmarks { usable }) => format!(
                 "{at}: not enough landmarks (at most {usable} agree with the map: too few to tell from \
                  a chance alignment); it keeps the log's pose: set one with --pose"
             ),
-            StopOutcome::Ambiguous { best, rival } => format!(
+            StopOutcome::Registered(Outcome::Ambiguous { best, rival }) => format!(
                 "{at}: ambiguous: it fits at {} and at {} as well (a symmetric layout); \
                  it keeps the log's pose: set one with --pose",
                 pose(&best.pose),

@@ -476,23 +476,11 @@ fn widen(bounds: Option<(Point, Point)>, groups: &[Group]) -> Option<(Point, Poi
         return bounds;
     }
     let origin = Point::new(0.0, 0.0);
-    let (mut lo, mut hi) = bounds.unwrap_or((origin, origin));
+    let mut bx = bounds.unwrap_or((origin, origin));
     for p in groups.iter().flat_map(|g| &g.particles) {
-        let p = p.pos();
-        if p.x < lo.x {
-            lo.x = p.x;
-        }
-        if p.x > hi.x {
-            hi.x = p.x;
-        }
-        if p.y < lo.y {
-            lo.y = p.y;
-        }
-        if p.y > hi.y {
-            hi.y = p.y;
-        }
+        crate::geometry::widen_box(&mut bx, p.pos());
     }
-    Some((lo, hi))
+    Some(bx)
 }
 
 fn prepare(

@@ -186,6 +186,23 @@ impl Point {
     }
 }
 
+/// Widens the box `(lo, hi)` to hold `p`: a plain comparison per side, so a NaN never widens it.
+pub fn widen_box(bx: &mut (Point, Point), p: Point) {
+    let (lo, hi) = bx;
+    if p.x < lo.x {
+        lo.x = p.x;
+    }
+    if p.x > hi.x {
+        hi.x = p.x;
+    }
+    if p.y < lo.y {
+        lo.y = p.y;
+    }
+    if p.y > hi.y {
+        hi.y = p.y;
+    }
+}
+
 /// The paper's equation (2): the distance between two detections given in polar form,
 /// `d = sqrt(rp² + rq² − 2·rp·rq·cos(θp − θq))`.
 ///

@@ -173,24 +173,11 @@ pub fn fit_view(analysis: &Analysis, width: u32, height: u32, dpr: f32) -> View 
 /// The box holding every particle of `analysis` and its vantage points (the origin among
 /// them), cm; `None` without particles. The particles' box is the analysis's, kept as it grows.
 fn extent(analysis: &Analysis) -> Option<(Point, Point)> {
-    let (mut lo, mut hi) = analysis.bounds()?;
+    let mut bx = analysis.bounds()?;
     for v in analysis.vantages() {
-        // A plain comparison: a NaN never widens the box.
-        let p = Point::new(v.x, v.y);
-        if p.x < lo.x {
-            lo.x = p.x;
-        }
-        if p.x > hi.x {
-            hi.x = p.x;
-        }
-        if p.y < lo.y {
-            lo.y = p.y;
-        }
-        if p.y > hi.y {
-            hi.y = p.y;
-        }
+        sonarmap_core::geometry::widen_box(&mut bx, Point::new(v.x, v.y));
     }
-    Some((lo, hi))
+    Some(bx)
 }
 
 /// Draws `analysis` into `pixmap` with `view` (whose size should match the pixmap's).

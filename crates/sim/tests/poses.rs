@@ -9,7 +9,7 @@ use sonarmap_core::cluster::{Method, Params};
 use sonarmap_core::decode::Dialect;
 use sonarmap_core::log::Log;
 use sonarmap_core::pose::{Pose, PoseSpan};
-use sonarmap_core::register::{estimate_poses, Settings, Stop, StopEstimate, StopOutcome};
+use sonarmap_core::register::{estimate_poses, Outcome, Settings, Stop, StopEstimate, StopOutcome};
 use sonarmap_core::truth::compare;
 use sonarmap_sim::tours::{true_stops, SWEEPS_PER_STOP};
 use sonarmap_sim::{log_bytes, Scene};
@@ -63,7 +63,7 @@ fn placed_stops_are_within_5_cm_and_2_degrees_and_the_fused_map_holds() {
             let (log, stops, estimates) = run(&scene, seed);
             let mut placed = Vec::new();
             for (k, e) in estimates.iter().enumerate().skip(1) {
-                if let StopOutcome::Placed(f) = &e.outcome {
+                if let StopOutcome::Registered(Outcome::Placed(f)) = &e.outcome {
                     let (cm, deg) = off(&f.pose, &truth[k]);
                     assert!(
                         cm <= POSE_CM && deg <= POSE_DEG,
@@ -97,7 +97,7 @@ fn the_symmetric_room_is_ambiguous_and_the_lone_can_not_enough() {
     for seed in 1..=6 {
         let (_, _, estimates) = run(&scene, seed);
         assert!(
-            matches!(estimates[1].outcome, StopOutcome::Ambiguous { .. }),
+            matches!(estimates[1].outcome, StopOutcome::Registered(Outcome::Ambiguous { .. })),
             "seed {seed}: {:?}",
             estimates[1].outcome
         );
@@ -106,7 +106,7 @@ fn the_symmetric_room_is_ambiguous_and_the_lone_can_not_enough() {
     for seed in 1..=6 {
         let (_, _, estimates) = run(&scene, seed);
         assert!(
-            matches!(estimates[3].outcome, StopOutcome::NotEnoughLandmarks { .. }),
+            matches!(estimates[3].outcome, StopOutcome::Registered(Outcome::NotEnoughLandmarks { .. })),
             "seed {seed}: {:?}",
             estimates[3].outcome
         );
@@ -123,7 +123,7 @@ fn the_corridor_is_never_placed_wrongly() {
         let stops: Vec<Stop> = (1..=scene.poses.len()).map(|k| Stop { first: k, last: k }).collect();
         let estimates = estimate_poses(&log, &stops, params(), &Settings::default()).expect("estimates");
         for (k, e) in estimates.iter().enumerate().skip(1) {
-            if let StopOutcome::Placed(f) = &e.outcome {
+            if let StopOutcome::Registered(Outcome::Placed(f)) = &e.outcome {
                 let (cm, deg) = off(&f.pose, &scene.poses[k]);
                 assert!(
                     cm <= POSE_CM && deg <= POSE_DEG,

@@ -70,20 +70,8 @@ impl Stop {
 pub enum StopOutcome {
     /// The first stop: the world frame, at this pose.
     World(Pose),
-    /// Placed on the map.
-    Placed(Fit),
-    /// Too few landmarks to rest on ([`Outcome::NotEnoughLandmarks`]).
-    NotEnoughLandmarks {
-        /// The most landmarks a placement rested on.
-        usable: usize,
-    },
-    /// Two placements fit as well ([`Outcome::Ambiguous`]).
-    Ambiguous {
-        /// The better by its score.
-        best: Fit,
-        /// The other.
-        rival: Fit,
-    },
+    /// A later stop, laid onto the map: placed, or why not.
+    Registered(Outcome),
 }
 
 /// One stop's estimate.
@@ -102,7 +90,7 @@ impl StopEstimate {
     pub fn pose(&self) -> Option<Pose> {
         match &self.outcome {
             StopOutcome::World(p) => Some(*p),
-            StopOutcome::Placed(f) => Some(f.pose),
+            StopOutcome::Registered(Outcome::Placed(f)) => Some(f.pose),
             _ => None,
         }
     }
@@ -111,9 +99,9 @@ impl StopEstimate {
     pub fn status(&self) -> &'static str {
         match self.outcome {
             StopOutcome::World(_) => "world",
-            StopOutcome::Placed(_) => "placed",
-            StopOutcome::NotEnoughLandmarks { .. } => "not enough landmarks",
-            StopOutcome::Ambiguous { .. } => "ambiguous",
+            StopOutcome::Registered(Outcome::Placed(_)) => "placed",
+            StopOutcome::Registered(Outcome::NotEnoughLandmarks { .. }) => "not enough landmarks",
+            StopOutcome::Registered(Outcome::Ambiguous { .. }) => "ambiguous",
         }
     }
 }
@@ -147,9 +135,13 @@ impl StopEstimate {
             placed.map(|(p, l)| [p.x, p.y, l.weight]).collect()
         };
         let (residual_cm, rests_on, candidates) = match &self.outcome {
-            StopOutcome::Placed(f) => (Some(f.residual_cm), placed(f), Vec::new()),
-            StopOutcome::Ambiguous { best, rival } => (None, Vec::new(), vec![best.pose, rival.pose]),
-            StopOutcome::World(_) | StopOutcome::NotEnoughLandmarks { .. } => (None, Vec::new(), Vec::new()),
+            StopOutcome::Registered(Outcome::Placed(f)) => (Some(f.residual_cm), placed(f), Vec::new()),
+            StopOutcome::Registered(Outcome::Ambiguous { best, rival }) => {
+                (None, Vec::new(), vec![best.pose, rival.pose])
+            }
+            StopOutcome::World(_) | StopOutcome::Registered(Outcome::NotEnoughLandmarks { .. }) => {
+                (None, Vec::new(), Vec::new())
+            }
         };
         StopJson {
             stop: index + 1,
@@ -232,15 +224,12 @@ pub fn estimate_poses(
             views.push(View { pose, ..view });
             StopOutcome::World(pose)
         } else {
-            match register(&landmarks, &map, &views, settings) {
-                Outcome::Placed(fit) => {
-                    join(&mut map, &landmarks, &fit);
-                    views.push(View { pose: fit.pose, ..view });
-                    StopOutcome::Placed(fit)
-                }
-                Outcome::NotEnoughLandmarks { usable } => StopOutcome::NotEnoughLandmarks { usable },
-                Outcome::Ambiguous { best, rival } => StopOutcome::Ambiguous { best, rival },
+            let outcome = register(&landmarks, &map, &views, settings);
+            if let Outcome::Placed(fit) = &outcome {
+                join(&mut map, &landmarks, fit);
+                views.push(View { pose: fit.pose, ..view });
             }
+            StopOutcome::Registered(outcome)
         };
         out.push(StopEstimate { stop, landmarks, outcome });
     }
