@@ -22,6 +22,7 @@
 //! | [`reading`] | readings (angle, maybe an echo) and particles |
 //! | [`store`] | the compact, lossless store of readings and points (8 bytes each) |
 //! | [`pose`] | vantage points: where the rig stood; rig frame → world frame |
+//! | [`register`] | where the rig stood, estimated from the sweeps: a stop's landmarks laid onto the map of the stops before it |
 //! | [`truth`] | ground truth: a simulated scene's objects against the clusters found |
 //! | [`decode`] | the sans-IO push decoder: bytes in, records (or bad lines) out |
 //! | [`recording`] | every byte a rig sent with its arrival time; the downloadable session log |
