@@ -72,7 +72,7 @@ pub struct Fit {
     /// one at the gate 0), so a tight fit on four beats a loose one on five.
     pub score: f64,
     /// How many placements resting on as many landmarks as closely the search would expect to
-    /// find by chance among all it tried (see [`chance`]); a placement is believed only below
+    /// find by chance among all it tried (see the module docs); a placement is believed only below
     /// [`Settings::chance`].
     pub chance: f64,
 }

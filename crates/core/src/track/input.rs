@@ -1,7 +1,7 @@
 //! An analysis's sweeps as the memory's input, and replaying them.
 //!
 //! The page and the CLI both build each sweep's [`SweepInput`] here from the same
-//! [`Group`](crate::analysis::Group) — the shown clusters as detections, every particle and
+//! [`crate::analysis::Group`] — the shown clusters as detections, every particle and
 //! no-echo bearing as a reading — so they feed the memory the same numbers. Replaying from the
 //! first sweep is how the page's timeline rewinds: the memory is deterministic.
 //!
