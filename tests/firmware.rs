@@ -225,7 +225,7 @@ fn load(name: &str) -> Result<Run, LoadError> {
     let analysis_path = d.join(format!("{name}.analysis.json"));
     let analysis = serde_json::from_slice(&read(&analysis_path)?)
         .map_err(|e| LoadError::BadCapture(analysis_path.clone(), e.to_string()))?;
-    let scene = Scene::preset(name).ok_or_else(|| LoadError::Missing(PathBuf::from(format!("the preset {name}"))))?;
+    let scene = Scene::named(name).ok_or_else(|| LoadError::Missing(PathBuf::from(format!("the preset {name}"))))?;
     Ok(Run { scene_name: name.to_string(), scene, capture, lines, pings, sends, ignored, summary, analysis })
 }
 

@@ -1,15 +1,4 @@
-// The service worker: keeps the page's own files so that after one visit sonarmap opens and
-// runs with the network off, and can be installed as an app.
-//
-// Network first, the cache as the fallback: while the server answers, every file comes fresh
-// from it (a developer's rebuild, `./scripts/demo`, is never shown stale, and the glue and the
-// wasm always come from the same build); when it does not, the copy kept at the last visit is
-// served. The cache's name carries the build's version (written by `build_web` into
-// `pkg/build.js`, a hash of the module and its glue), so a new build installs a new worker,
-// precaches that build whole, and `activate` deletes every older cache.
-//
-// Only same-origin GETs are handled. Nothing the page reads — files, serial data — is ever
-// sent anywhere: the page makes no requests but for its own files (see tests/e2e/security).
+// sonarmap's service worker; notes: www/README.md
 /* global importScripts */
 try {
   importScripts('pkg/build.js');
@@ -62,14 +51,11 @@ self.addEventListener('fetch', (event) => {
 
 async function fresh(request, event) {
   const cache = await caches.open(CACHE);
-  // Only the page itself gives up early (then its files come from the cache or the network as
-  // they can): a slow module on a busy machine is still worth waiting for.
   const abort = new AbortController();
   const timer = request.mode === 'navigate' ? setTimeout(() => abort.abort(), PATIENCE_MS) : 0;
   try {
     const response = await fetch(request, { signal: abort.signal, cache: 'no-cache' });
     if (response.status === 200 && response.type === 'basic') {
-      // The page's address may carry settings (`?scene=off`): keep one copy per path.
       const key = new URL(request.url);
       key.search = '';
       event.waitUntil(cache.put(key.href, response.clone()));

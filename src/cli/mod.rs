@@ -361,7 +361,7 @@ fn prepare(a: &AnalyzeArgs, err: &mut dyn Write) -> Result<Prepared, u8> {
 /// The scene a `--scene` names: a preset, else a file. Errors carry their exit code.
 fn load_scene(name: &str) -> Result<sonarmap_sim::Scene, (u8, String)> {
     use sonarmap_sim::{Scene, MOVING_PRESETS, PRESETS};
-    if let Some(scene) = Scene::preset(name) {
+    if let Some(scene) = Scene::named(name) {
         return Ok(scene);
     }
     let path = std::path::Path::new(name);

@@ -15,9 +15,11 @@ pub const PRESETS: &[&str] = &["demo", "empty-room", "three-cans", "two-close", 
 pub const MOVING_PRESETS: &[&str] = &["person-crossing", "two-crossing"];
 
 /// A walking person's radius, cm (a body seen from above).
+#[cfg(feature = "paths")]
 const PERSON_R: f64 = 20.0;
 
 /// A person starting at `from` and walking to `to` at `speed_cm_s`.
+#[cfg(feature = "paths")]
 fn walker(label: &str, from: [f64; 2], to: [f64; 2], speed_cm_s: f64) -> Object {
     let path = Some(crate::walk::Path { points: vec![to], speed_cm_s });
     Object::Round { centre: from, radius: PERSON_R, label: Some(label.to_string()), path }
@@ -47,6 +49,13 @@ fn room(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<Object> {
 const CAN_R: f64 = 3.3;
 
 impl Scene {
+    /// Any scene with a name: a preset, a moving preset ([`MOVING_PRESETS`]) or a tour
+    /// ([`crate::tours::TOURS`]). The CLI's `--scene` and the tests; the page's menu offers the
+    /// presets only ([`Self::preset`]), so its module carries none of the others.
+    pub fn named(name: &str) -> Option<Scene> {
+        Self::preset(name).or_else(|| moving(name.trim())).or_else(|| crate::tours::tour(name.trim()))
+    }
+
     /// The preset called `name` (see [`PRESETS`]), if there is one.
     pub fn preset(name: &str) -> Option<Scene> {
         let objects = match name.trim() {
@@ -80,25 +89,7 @@ impl Scene {
                 round("table leg", [-100.0, 20.0], 2.5),
             ],
             "corridor" => return Some(corridor()),
-            // A person crossing the room at 35 cm/s, 150 cm ahead, behind two cans, in front of
-            // the back wall, and out of the sensor's reach: 19 s in reach, three and a half
-            // sweeps.
-            "person-crossing" => vec![
-                wall([-400.0, 330.0], [400.0, 330.0]),
-                round("can 1", [-70.0, 60.0], CAN_R),
-                round("can 2", [90.0, 80.0], CAN_R),
-                walker("person", [-340.0, 150.0], [500.0, 150.0], 35.0),
-            ],
-            // Two people crossing each other's path at 35 cm/s: they meet 160 cm ahead, then
-            // walk out of reach.
-            "two-crossing" => vec![
-                wall([-400.0, 330.0], [400.0, 330.0]),
-                round("can", [90.0, 70.0], CAN_R),
-                walker("person A", [-330.0, 110.0], [495.0, 235.0], 35.0),
-                walker("person B", [330.0, 110.0], [-495.0, 235.0], 35.0),
-            ],
-            // The scenes of a rig carried from stop to stop unannounced.
-            other => return crate::tours::tour(other),
+            _ => return None,
         };
         Some(Scene::new(name.trim(), objects))
     }
@@ -121,6 +112,39 @@ impl Scene {
         ]);
         Scene::new("demo", objects)
     }
+}
+
+/// The moving preset called `name` (see [`MOVING_PRESETS`]), if there is one (none without
+/// feature `paths`).
+#[cfg(not(feature = "paths"))]
+fn moving(_name: &str) -> Option<Scene> {
+    None
+}
+
+/// The moving preset called `name` (see [`MOVING_PRESETS`]), if there is one.
+#[cfg(feature = "paths")]
+fn moving(name: &str) -> Option<Scene> {
+    let objects = match name {
+        // A person crossing the room at 35 cm/s, 150 cm ahead, behind two cans, in front of
+        // the back wall, and out of the sensor's reach: 19 s in reach, three and a half
+        // sweeps.
+        "person-crossing" => vec![
+            wall([-400.0, 330.0], [400.0, 330.0]),
+            round("can 1", [-70.0, 60.0], CAN_R),
+            round("can 2", [90.0, 80.0], CAN_R),
+            walker("person", [-340.0, 150.0], [500.0, 150.0], 35.0),
+        ],
+        // Two people crossing each other's path at 35 cm/s: they meet 160 cm ahead, then
+        // walk out of reach.
+        "two-crossing" => vec![
+            wall([-400.0, 330.0], [400.0, 330.0]),
+            round("can", [90.0, 70.0], CAN_R),
+            walker("person A", [-330.0, 110.0], [495.0, 235.0], 35.0),
+            walker("person B", [330.0, 110.0], [-495.0, 235.0], 35.0),
+        ],
+        _ => return None,
+    };
+    Some(Scene::new(name, objects))
 }
 
 /// A corridor 120 cm wide with a doorway on the left into a room, walked along in four sweeps,

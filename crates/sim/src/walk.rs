@@ -15,14 +15,20 @@
 
 use serde::Serialize;
 use sonarmap_core::geometry::Point;
-use sonarmap_core::json::{self, JsonError, Value};
+#[cfg(feature = "paths")]
+use sonarmap_core::json;
+use sonarmap_core::json::{JsonError, Value};
 
 /// The fastest a scene object may walk, cm/s (a sprint; people walk at 30–150).
 pub const MAX_SPEED_CM_S: f64 = 1_000.0;
 /// The most points a path may hold.
 pub const MAX_POINTS: usize = 1_000;
 
+#[cfg(not(feature = "paths"))]
+pub use standing::Path;
+
 /// A walk from an object's centre through `points` at `speed_cm_s`.
+#[cfg(feature = "paths")]
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Path {
     /// The points walked to in turn, `[x, y]` cm.
@@ -31,6 +37,7 @@ pub struct Path {
     pub speed_cm_s: f64,
 }
 
+#[cfg(feature = "paths")]
 impl Path {
     /// Reads `{"points": [[x, y], …], "speed_cm_s": v}` (both required).
     pub fn from_json_value(
@@ -91,7 +98,44 @@ impl Path {
     }
 }
 
-#[cfg(test)]
+/// Without feature `paths` (the page's build: its menu offers no moving scene yet, and its
+/// budget has no room for them) nothing walks: `Path` has no value, so every walking branch is
+/// dead code the compiler drops, and a scene with a `"path"` is refused with a message.
+#[cfg(not(feature = "paths"))]
+mod standing {
+    use super::*;
+
+    /// No path: this build does not simulate moving objects.
+    #[derive(Clone, Debug, PartialEq, Serialize)]
+    pub enum Path {}
+
+    impl Path {
+        /// Refuses the path: this build does not move objects.
+        pub fn from_json_value(
+            v: &Value<'_>,
+            _pair: fn(&Value<'_>) -> Result<[f64; 2], JsonError>,
+        ) -> Result<Path, JsonError> {
+            Err(JsonError::new(v.at, "moving objects (`path`) are simulated by the command line only for now"))
+        }
+
+        /// Never called: there is no path.
+        pub fn problem(&self, _limit_cm: f64) -> Option<&'static str> {
+            match *self {}
+        }
+
+        /// Never called: there is no path.
+        pub fn at(&self, _start: [f64; 2], _t_s: f64) -> Point {
+            match *self {}
+        }
+
+        /// Never called: there is no path.
+        pub fn velocity(&self, _start: [f64; 2], _t_s: f64) -> Point {
+            match *self {}
+        }
+    }
+}
+
+#[cfg(all(test, feature = "paths"))]
 mod tests {
     use super::*;
 

@@ -120,7 +120,7 @@ fn the_range_rule_keeps_a_far_can_whole_and_two_close_cans_apart() {
     println!("clusters per sweep on the far can: fixed 6 cm {s:?}, range rule {w:?}");
     assert!(s.iter().any(|&n| n > 1), "fixed 6 cm should split it: {s:?}");
     // The two close cans (15 cm apart at 100 cm) stay apart with the rule.
-    let two = Scene::preset("two-close").expect("preset");
+    let two = Scene::named("two-close").expect("preset");
     let bytes = log_bytes(&two, 6, Dialect::Lines, 1).expect("simulates");
     let t = two.truths();
     for threshold in [6.0, 10.0] {
@@ -209,7 +209,7 @@ fn errors(scene: &Scene, k: f64, cal: bool) -> (Table, Vec<(String, f64)>) {
 
 #[test]
 fn error_table() {
-    let mut scenes: Vec<Scene> = PRESETS.iter().map(|n| Scene::preset(n).expect("preset")).collect();
+    let mut scenes: Vec<Scene> = PRESETS.iter().map(|n| Scene::named(n).expect("preset")).collect();
     scenes.extend(built_scenes());
     println!("| scene | rig | mean: mean / worst | arc: mean / worst | beam: mean / worst |");
     println!("|---|---|---|---|---|");

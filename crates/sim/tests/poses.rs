@@ -57,7 +57,7 @@ fn fused_error(scene: &Scene, log: &Log, stops: &[Stop], poses: &[Pose]) -> f64 
 #[test]
 fn placed_stops_are_within_5_cm_and_2_degrees_and_the_fused_map_holds() {
     for name in ["room-tour", "table-walk"] {
-        let scene = Scene::preset(name).expect("a tour");
+        let scene = Scene::named(name).expect("a tour");
         let truth = true_stops(&scene);
         for seed in 1..=6 {
             let (log, stops, estimates) = run(&scene, seed);
@@ -93,7 +93,7 @@ fn placed_stops_are_within_5_cm_and_2_degrees_and_the_fused_map_holds() {
 
 #[test]
 fn the_symmetric_room_is_ambiguous_and_the_lone_can_not_enough() {
-    let scene = Scene::preset("symmetric-room").expect("a tour");
+    let scene = Scene::named("symmetric-room").expect("a tour");
     for seed in 1..=6 {
         let (_, _, estimates) = run(&scene, seed);
         assert!(
@@ -102,7 +102,7 @@ fn the_symmetric_room_is_ambiguous_and_the_lone_can_not_enough() {
             estimates[1].outcome
         );
     }
-    let scene = Scene::preset("room-tour").expect("a tour");
+    let scene = Scene::named("room-tour").expect("a tour");
     for seed in 1..=6 {
         let (_, _, estimates) = run(&scene, seed);
         assert!(
@@ -117,7 +117,7 @@ fn the_symmetric_room_is_ambiguous_and_the_lone_can_not_enough() {
 fn the_corridor_is_never_placed_wrongly() {
     // Its sweeps see walls (whose echoes move with the rig) and one person: not enough to place
     // a stop by, and a placement, were one made, must be the truth.
-    let scene = Scene::preset("corridor").expect("preset");
+    let scene = Scene::named("corridor").expect("preset");
     for seed in 1..=6 {
         let log = Log::from_bytes(&log_bytes(&scene, scene.poses.len(), Dialect::Sonarmap, seed).expect("simulates"));
         let stops: Vec<Stop> = (1..=scene.poses.len()).map(|k| Stop { first: k, last: k }).collect();
@@ -140,7 +140,7 @@ fn pose_table() {
     println!("| scene | stop | outcome (6 seeds) | pose error cm, mean / worst | heading error °, mean / worst |");
     println!("|---|---|---|---|---|");
     for name in ["room-tour", "table-walk", "symmetric-room"] {
-        let scene = Scene::preset(name).expect("a tour");
+        let scene = Scene::named(name).expect("a tour");
         let truth = true_stops(&scene);
         let runs: Vec<Vec<StopEstimate>> = (1..=6).map(|seed| run(&scene, seed).2).collect();
         for k in 1..truth.len() {
@@ -162,7 +162,7 @@ fn pose_table() {
     println!("| scene | fused map error cm with true poses | with estimated poses | ratio |");
     println!("|---|---|---|---|");
     for name in ["room-tour", "table-walk"] {
-        let scene = Scene::preset(name).expect("a tour");
+        let scene = Scene::named(name).expect("a tour");
         let truth = true_stops(&scene);
         let (mut t, mut e) = (0.0, 0.0);
         for seed in 1..=6 {

@@ -5,6 +5,7 @@
 //! sweeps that look at it. `tracking_table` prints the figures (run with `--nocapture`):
 //!
 //!     cargo test -p sonarmap-sim --test tracking tracking_table -- --nocapture
+#![cfg(feature = "paths")]
 
 use sonarmap_core::analysis::{Analysis, Scope};
 use sonarmap_core::cluster::Params;
@@ -156,7 +157,7 @@ fn run_seed(name: &str, scene: &Scene, sweeps: usize, settle_ms: f64, seed: u64)
 
 /// A straight crossing at `speed` cm/s, 150 cm ahead, with a can.
 fn crossing_at(speed: f64) -> Scene {
-    let mut s = Scene::preset("person-crossing").expect("preset");
+    let mut s = Scene::named("person-crossing").expect("preset");
     if let Some(sonarmap_sim::Object::Round { path: Some(p), .. }) = s.objects.last_mut() {
         p.speed_cm_s = speed;
     }
@@ -196,7 +197,7 @@ fn static_figures() -> Vec<Figures> {
     PRESETS
         .iter()
         .map(|&name| {
-            let scene = Scene::preset(name).expect("preset");
+            let scene = Scene::named(name).expect("preset");
             let sweeps = if scene.poses.is_empty() { 8 } else { scene.poses.len() };
             run(name, &scene, sweeps, 30.0)
         })
@@ -209,7 +210,7 @@ fn static_presets_keep_one_id_per_object_and_certainty_rises() {
         // Round objects (cans, a mug, a leg, a person): one id each. A box's long face (the
         // desk's monitor, 50 cm) is cut into several clusters by the sweep method, each
         // remembered as an object on its face; which of them the truth matches can change.
-        let scene = Scene::preset(&f.name).expect("preset");
+        let scene = Scene::named(&f.name).expect("preset");
         for (i, rec) in &f.mot.records {
             if !matches!(scene.objects[*i as usize], sonarmap_sim::Object::Round { .. }) {
                 continue;
@@ -241,14 +242,14 @@ fn a_person_crossing_is_one_track_with_its_speed() {
 
 #[test]
 fn two_people_crossing_switch_at_most_once() {
-    let scene = Scene::preset("two-crossing").expect("preset");
+    let scene = Scene::named("two-crossing").expect("preset");
     let f = run("two-crossing", &scene, 5, 30.0);
     assert!(f.mot.switches <= 1, "{}", f.mot.switches);
 }
 
 #[test]
 fn a_removed_can_is_gone_within_three_sweeps_that_look_at_it() {
-    let scene = Scene::preset("three-cans").expect("preset");
+    let scene = Scene::named("three-cans").expect("preset");
     let mut without = scene.clone();
     without.remove_object(1);
     let mut sim = Simulator::new(scene.clone(), 1);
@@ -274,7 +275,7 @@ fn tracking_table() {
         print_row(&f);
     }
     for &name in MOVING_PRESETS {
-        let scene = Scene::preset(name).expect("preset");
+        let scene = Scene::named(name).expect("preset");
         print_row(&run(name, &scene, 5, 30.0));
     }
     for (speed, settle) in [(30.0f64, 30.0f64), (50.0, 30.0), (100.0, 30.0), (100.0, 10.0)] {
@@ -306,7 +307,7 @@ fn tracking_table() {
             errors.len()
         );
     }
-    let two = Scene::preset("two-crossing").expect("preset");
+    let two = Scene::named("two-crossing").expect("preset");
     let switches: Vec<usize> = (1..=20).map(|seed| run_seed("seed", &two, 5, 30.0, seed).mot.switches).collect();
     println!(
         "  two-crossing: identity switches per run {:?} (at most one in {}/20)",
