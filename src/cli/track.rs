@@ -4,8 +4,8 @@
 use std::io::Write;
 
 use super::args::TrackArgs;
-use sonarmap_core::numfmt::fmt_num;
-use sonarmap_core::track::{replay, Clock, ObjectMemory, TrackParams, TrackedObject};
+use sonarmap_core::track::report::{csv_row, ObjectRecord, TrackJson, CSV_HEADER};
+use sonarmap_core::track::{replay, Clock, ObjectMemory, TrackParams};
 
 /// `sonarmap track --help`.
 pub const HELP: &str = "\
@@ -61,57 +61,6 @@ EXIT STATUS:
     2  bad usage
 ";
 
-/// The CSV header.
-const HEADER: &str = "sweep,object,x_cm,y_cm,certainty,state,speed_cm_s,heading_deg,moving,sightings,vantage_points,first_seen,last_seen,cluster";
-
-/// One object's row after sweep `sweep` (0-based).
-fn row(out: &mut String, sweep: usize, o: &TrackedObject) {
-    let p = o.position();
-    let cluster = o.cluster.map(|c| c.to_string()).unwrap_or_default();
-    // A still object's velocity is noise: its heading says nothing.
-    let heading = if o.moving() { fmt_num(o.heading_deg(), 3) } else { String::new() };
-    out.push_str(&format!(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-        sweep + 1,
-        o.id,
-        fmt_num(p.x, 3),
-        fmt_num(p.y, 3),
-        fmt_num(o.certainty, 3),
-        o.state.name(),
-        fmt_num(o.speed(), 3),
-        heading,
-        o.moving(),
-        o.sightings,
-        o.vantages.len(),
-        o.first_sweep + 1,
-        o.last_sweep + 1,
-        cluster
-    ));
-}
-
-/// One object as JSON.
-fn object_json(sweep: usize, o: &TrackedObject) -> serde_json::Value {
-    let p = o.position();
-    serde_json::json!({
-        "sweep": sweep + 1,
-        "object": o.id,
-        "x_cm": p.x,
-        "y_cm": p.y,
-        "certainty": o.certainty,
-        "state": o.state,
-        "speed_cm_s": o.speed(),
-        "heading_deg": o.moving().then(|| o.heading_deg()),
-        "moving": o.moving(),
-        "sightings": o.sightings,
-        "vantage_points": o.vantages.len(),
-        "first_seen": o.first_sweep + 1,
-        "last_seen": o.last_sweep + 1,
-        "first_seen_s": o.first_t_s,
-        "last_seen_s": o.last_t_s,
-        "cluster": o.cluster,
-    })
-}
-
 /// Runs `track`: the rows on standard output, or the reason on standard error.
 pub fn run(a: &TrackArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
     let super::Prepared { name, log, analysis, .. } = match super::prepare(&a.analyze, err) {
@@ -130,39 +79,21 @@ pub fn run(a: &TrackArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
         beam_width_deg: a.analyze.params.beam_width_deg(),
         max_range_cm: a.analyze.decoder.no_echo.max_range_cm,
     };
-    let mut csv = format!("{HEADER}\n");
-    let mut rows = Vec::new();
+    let mut csv = format!("{CSV_HEADER}\n");
+    let mut doc = TrackJson::new(&name, params, clock, analysis.sweep_count());
     let mut last = 0;
     let memory: ObjectMemory = replay(&analysis, params, clock, |k, memory| {
         last = k;
         for o in memory.objects() {
             if a.analyze.json {
-                rows.push(object_json(k, o));
+                doc.rows.push(ObjectRecord::of(k, o, false));
             } else {
-                row(&mut csv, k, o);
+                csv_row(&mut csv, k, o);
             }
         }
     });
     let text = if a.analyze.json {
-        let objects: Vec<serde_json::Value> = memory
-            .objects()
-            .iter()
-            .map(|o| {
-                let mut v = object_json(last, o);
-                let trail: Vec<[f64; 2]> = o.trail.iter().map(|p| [p.x, p.y]).collect();
-                v["trail"] = serde_json::json!(trail);
-                v
-            })
-            .collect();
-        let doc = serde_json::json!({
-            "source": name,
-            "reading_ms": clock.reading_s * 1000.0,
-            "beam_width_deg": params.beam_width_deg,
-            "max_range_cm": params.max_range_cm,
-            "sweeps": analysis.sweep_count(),
-            "rows": rows,
-            "objects": objects,
-        });
+        doc.objects = memory.objects().iter().map(|o| ObjectRecord::of(last, o, true)).collect();
         match serde_json::to_string_pretty(&doc) {
             Ok(s) => s + "\n",
             Err(e) => {

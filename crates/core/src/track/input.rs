@@ -68,6 +68,11 @@ pub fn sweep_input(group: &Group, index: usize, vantage: u32, clock: Clock) -> S
     SweepInput { index, vantage, origin, t_s: clock.at(mid), detections, rays }
 }
 
+/// The index of the vantage point `group` was seen from, among `analysis`'s distinct poses.
+pub fn vantage_of(analysis: &Analysis, group: &Group) -> u32 {
+    analysis.vantages().iter().position(|v| *v == group.pose).unwrap_or(0) as u32
+}
+
 /// Feeds every sweep of `analysis` (clustered per sweep) to a new memory, calling `each` after
 /// each sweep with its index and the memory. Accumulated groups (`--all`, a range) are not
 /// sweeps and are skipped.
@@ -80,8 +85,7 @@ pub fn replay(
     let mut memory = ObjectMemory::new(params);
     for g in analysis.groups() {
         let SweepLabel::Index(index) = g.sweep else { continue };
-        let vantage = analysis.vantages().iter().position(|v| *v == g.pose).unwrap_or(0) as u32;
-        memory.update(&sweep_input(g, index, vantage, clock));
+        memory.update(&sweep_input(g, index, vantage_of(analysis, g), clock));
         each(index, &memory);
     }
     memory

@@ -19,6 +19,7 @@
 //! | [`evidence`] | negative evidence: a sweep that looked and heard nothing there |
 //! | [`memory`] | the objects, their ids, certainty, states and the update rule |
 //! | [`input`] | an analysis's sweeps as the memory's input, and replaying them |
+//! | [`report`] | the exports: a CSV row per object per sweep, the JSON document |
 
 pub mod assign;
 pub mod evidence;
@@ -26,11 +27,12 @@ pub mod filter;
 pub mod gate;
 pub mod input;
 pub mod memory;
+pub mod report;
 
 #[cfg(test)]
 mod tests;
 
-pub use input::{replay, sweep_input, Clock};
+pub use input::{replay, sweep_input, vantage_of, Clock};
 pub use memory::{ObjectMemory, ObjectState, TrackedObject};
 
 use crate::geometry::Point;

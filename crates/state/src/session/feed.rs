@@ -103,6 +103,8 @@ impl Session {
     /// keeping the timeline's place on a sweep kept (a highlight on a sweep forgotten finds no
     /// cluster: no ring, no card).
     fn keep_window(&mut self) {
+        // The object memory takes the finished sweeps before the window forgets them.
+        self.sync_objects();
         self.source.keep_window(&mut self.analysis);
         let first = self.source.log().first_sweep();
         self.focus.cursor = self.focus.cursor.map(|c| c.max(first));

@@ -13,12 +13,14 @@
 //! The methods are grouped by concern in the child modules: the preference setters and the
 //! choices recorded for one re-clustering later ([`Session::choose`], [`Session::refresh`]) in
 //! `choices`, the live stream and loading in batches (`feed`), the timeline and explain mode
-//! (`timeline`), the map's view, drawing and comparisons (`map`) and the status texts (`text`).
+//! (`timeline`), the map's view, drawing and comparisons (`map`), the objects that persist
+//! across sweeps (`objects`) and the status texts (`text`).
 
 mod calibration;
 mod choices;
 mod feed;
 mod map;
+mod objects;
 mod text;
 mod timeline;
 
@@ -68,6 +70,8 @@ pub struct Session {
     /// clustered itself (the sweep still open at each batch, or all, when the worker's
     /// parameters were not the page's).
     ahead: (usize, usize),
+    /// The objects that persist across sweeps (`objects`).
+    objects: objects::Objects,
 }
 
 /// Analyses `source` sweep by sweep with the parameters `prefs` give for it, taking over the
@@ -90,7 +94,14 @@ impl Session {
     /// A session showing `source` with `preferences`.
     pub fn new(mut source: Source, preferences: Preferences) -> Result<Self, SessionError> {
         let analysis = analyse(&mut source, &preferences)?;
-        Ok(Session { source, prefs: preferences, analysis, focus: Focus::default(), ahead: (0, 0) })
+        Ok(Session {
+            source,
+            prefs: preferences,
+            analysis,
+            focus: Focus::default(),
+            ahead: (0, 0),
+            objects: objects::Objects::default(),
+        })
     }
 
     /// Like [`Self::new`] for a source that suits any parameters (an empty one, the demo).
@@ -148,6 +159,7 @@ impl Session {
         self.source = source;
         self.analysis = analysis;
         self.focus = Focus::default();
+        self.objects = objects::Objects::default();
         Ok(())
     }
 
