@@ -28,7 +28,8 @@ impl Clock {
     /// The clock our firmware's hello line states (`settle_ms=30`), if it states one.
     pub fn from_hello(hello: &str) -> Option<Clock> {
         let v = hello.split(',').find_map(|f| f.trim().strip_prefix("settle_ms="))?;
-        let ms: f64 = v.trim().parse().ok()?;
+        // The core's reader: the page's keeps std's float parser out of its module.
+        let ms = crate::numfmt::parse_f64(v.trim())?;
         (ms.is_finite() && ms > 0.0).then_some(Clock { reading_s: ms / 1000.0 })
     }
 
@@ -63,7 +64,8 @@ pub fn sweep_input(group: &Group, index: usize, vantage: u32, clock: Clock) -> S
             group.no_echo_bearings.iter().map(|b| Ray { bearing_deg: f64::from(b).rem_euclid(360.0), range_cm: None }),
         )
         .collect();
-    rays.sort_by(|a, b| a.bearing_deg.total_cmp(&b.bearing_deg));
+    // Unstable: rays of one bearing are looked at together (`evidence::look`), in any order.
+    rays.sort_unstable_by(|a, b| a.bearing_deg.total_cmp(&b.bearing_deg));
     let mid = group.first_reading + group.readings.saturating_sub(1) / 2;
     SweepInput { index, vantage, origin, t_s: clock.at(mid), detections, rays }
 }

@@ -249,7 +249,8 @@ impl ObjectMemory {
                 let s = pred.cov.plus(r_of[j]);
                 let d2 = distance2(d.pos, pred.pos, s);
                 if d2 <= GATE_CHI2 {
-                    costs[a * dets.len() + b] = Some(d2 + s.det().max(1.0).ln());
+                    // libm's log: the same bits natively and in the page (std's is the platform's).
+                    costs[a * dets.len() + b] = Some(d2 + libm::log(s.det().max(1.0)));
                 }
             }
         }

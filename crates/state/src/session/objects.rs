@@ -16,7 +16,6 @@
 //! live rig shows the ids it showed then, and the window's sliding changes nothing.
 
 use std::cell::RefCell;
-use std::collections::BTreeMap;
 
 use sonarmap_core::analysis::{Analysis, Scope, SweepLabel};
 use sonarmap_core::cluster::Params;
@@ -60,8 +59,8 @@ struct Cache {
     next: usize,
     /// The last sweep fed.
     fed: Option<Fed>,
-    /// The memory after sweep k, for the timeline.
-    checkpoints: BTreeMap<usize, ObjectMemory>,
+    /// The memory after sweep k, for the timeline, by k (a vector: a map costs the page more).
+    checkpoints: Vec<(usize, ObjectMemory)>,
     /// The memory at the timeline's sweep, as last asked for.
     at: Option<(usize, ObjectMemory)>,
 }
@@ -118,17 +117,15 @@ impl Cache {
         while let Some(g) = at(self.next) {
             let memory = self.memory.get_or_insert_with(|| ObjectMemory::new(key.track));
             memory.update(&sweep_input(g, self.next, vantage_of(analysis, g), key.clock));
-            self.checkpoints.insert(self.next, memory.clone());
-            if let Some(old) = self.next.checked_sub(keep) {
-                if old % CHECKPOINT_EVERY != CHECKPOINT_EVERY - 1 {
-                    self.checkpoints.remove(&old);
-                }
+            self.checkpoints.push((self.next, memory.clone()));
+            if let Some(old) = self.next.checked_sub(keep).filter(|k| k % CHECKPOINT_EVERY != CHECKPOINT_EVERY - 1) {
+                self.checkpoints.retain(|c| c.0 != old);
             }
             self.fed = Some(Fed::of(g, self.next));
             self.next += 1;
         }
         // Checkpoints the timeline can no longer reach (their next sweep is forgotten).
-        self.checkpoints = self.checkpoints.split_off(&first.saturating_sub(1));
+        self.checkpoints.retain(|c| c.0 + 1 >= first);
     }
 
     /// The memory after sweep `sweep` (0-based), or after the last sweep fed if that is older.
@@ -145,9 +142,9 @@ impl Cache {
         }
         let groups = finished(analysis, live);
         let first = groups.first().and_then(index_of).unwrap_or(0);
-        let start = self.checkpoints.range(first.saturating_sub(1)..=sweep).next_back();
+        let start = self.checkpoints.iter().rev().find(|c| c.0 <= sweep);
         let (mut k, mut memory) = match start {
-            Some((&k, m)) if k + 1 >= first => (k + 1, m.clone()),
+            Some((k, m)) if k + 1 >= first => (k + 1, m.clone()),
             _ => (first, ObjectMemory::new(key.track)),
         };
         while k <= sweep {
@@ -163,7 +160,11 @@ impl Cache {
     /// The memory before the first sweep kept (a live source's window forgot the older ones):
     /// the checkpoint after the sweep before it, else an empty memory.
     fn before(&self, first: usize, track: TrackParams) -> ObjectMemory {
-        first.checked_sub(1).and_then(|k| self.checkpoints.get(&k)).cloned().unwrap_or_else(|| ObjectMemory::new(track))
+        first
+            .checked_sub(1)
+            .and_then(|k| self.checkpoints.iter().find(|c| c.0 == k))
+            .map(|c| c.1.clone())
+            .unwrap_or_else(|| ObjectMemory::new(track))
     }
 }
 
