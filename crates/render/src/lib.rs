@@ -30,6 +30,7 @@ pub mod font;
 #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
 mod lanes;
 mod mask;
+mod objects;
 mod patch;
 mod preview;
 mod rasterizer;
@@ -43,6 +44,7 @@ pub mod view;
 mod wu;
 
 pub use fan::Ray;
+pub use objects::object_marks;
 pub use preview::reproject;
 pub use rasterizer::Rasterizer;
 

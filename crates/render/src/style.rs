@@ -24,6 +24,10 @@ pub const INK: [u8; 4] = rgb(0xf8fafc);
 /// A simulated scene's true objects, drawn faintly under the map: a pale neutral no cluster uses.
 pub const TRUTH: [u8; 4] = rgb(0xcbd5e1);
 
+/// The objects that persist across sweeps: their rings, ids, trails and headings (a mint no
+/// cluster uses).
+pub const OBJECT: [u8; 4] = rgb(0x7ee8b5);
+
 /// Colours for shown clusters, cycled by cluster id.
 pub const PALETTE: [[u8; 4]; 6] = [
     rgb(0xe69f00), // orange

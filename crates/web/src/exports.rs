@@ -1,4 +1,5 @@
-//! The Export buttons: clusters as CSV and JSON, particles as CSV, the map as PNG (the core's
+//! The Export buttons: clusters as CSV and JSON, particles as CSV, the objects that persist
+//! across sweeps as CSV and JSON (`sonarmap track`'s formats), the map as PNG (the core's
 //! renderer at a chosen size; the browser's canvas encodes it) and as SVG.
 
 use std::cell::RefCell;
@@ -131,7 +132,16 @@ impl ExportWiring {
     pub fn bind(root: &Element, inner: &Rc<RefCell<Inner>>) -> Result<ExportWiring, ShellError> {
         let size: HtmlSelectElement = dom::find(root, "export-size")?;
         let mut listeners = Vec::new();
-        for id in ["export-csv", "export-json", "export-particles", "export-png", "export-svg", "export-session"] {
+        for id in [
+            "export-csv",
+            "export-json",
+            "export-particles",
+            "export-objects-csv",
+            "export-objects-json",
+            "export-png",
+            "export-svg",
+            "export-session",
+        ] {
             let button: HtmlButtonElement = dom::find(root, id)?;
             let (inner, size) = (inner.clone(), size.clone());
             listeners.push(Listener::new(&button, "click", move |_| {
@@ -161,6 +171,20 @@ impl ExportWiring {
                                 )
                             }
 
+                            "export-objects-csv" => offer_text(
+                                &format!("{}.csv", file_name(source, "objects")),
+                                &i.session.objects_csv(),
+                                "text/csv",
+                            ),
+                            "export-objects-json" => {
+                                // Plain structs again: serialising cannot fail.
+                                let text = serde_json::to_string_pretty(&i.session.objects_json()).unwrap_or_default();
+                                offer_text(
+                                    &format!("{}.json", file_name(source, "objects")),
+                                    &(text + "\n"),
+                                    "application/json",
+                                )
+                            }
                             "export-particles" => offer_text(
                                 &format!("{}.csv", file_name(source, "particles")),
                                 &export::particles_csv(a, i.session.log()),

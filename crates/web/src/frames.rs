@@ -88,6 +88,8 @@ struct Shown {
     layers: sonarmap_render::Layers,
     preferences: sonarmap_state::preferences::Preferences,
     truth: Option<[sonarmap_core::truth::TruthReport; 3]>,
+    /// The objects that persist across sweeps (the Objects table).
+    objects: (usize, Vec<sonarmap_core::track::TrackedObject>),
 }
 
 impl Shown {
@@ -102,6 +104,7 @@ impl Shown {
             layers: session.layers(),
             preferences,
             truth: session.truth_reports(),
+            objects: session.objects(),
         }
     }
 }

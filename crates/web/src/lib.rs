@@ -26,6 +26,7 @@ mod inspect;
 mod js;
 mod keys;
 mod loading;
+mod objects;
 mod panic;
 mod rig;
 mod serial;
@@ -347,6 +348,7 @@ impl App {
                 .filter_map(|(id, f)| dom::find_optional(&root, id).map(|e| (e, f)))
                 .collect(),
                 written: table::Written::default(),
+                objects: dom::find_optional(&root, "objects-body").map(objects::ObjectsView::new),
             });
             inner.document = Some(document);
             let problems = inner.restore_settings();

@@ -6,7 +6,8 @@
 //! starts it on first open, so a classroom's map moves at once; opening a file or connecting a
 //! rig stops it. The editor changes the scene (the rules are the core's [`sonarmap_sim::edit`])
 //! and restarts the rig on the new scene with one sweep drawn at once, so the map and the
-//! Clusters table follow every change. A new scene, or the demo when the scene is turned off,
+//! Clusters table follow every change; a deletion instead changes the scene under the running
+//! rig, so the Objects table sees the object go as it would in a room. A new scene, or the demo when the scene is turned off,
 //! replaces the source like a file does ([`Inner::replace_source`]): the user's parameters,
 //! layers, Sweeps, ground-truth toggle and zoom all stay.
 
@@ -163,6 +164,32 @@ fn edit(inner: &Shared, change: impl FnOnce(&mut Scene)) -> Result<(), ShellErro
     Ok(())
 }
 
+/// Changes the scene the rig plays without restarting it (a deletion): the simulator keeps its
+/// servo and clock and the session its sweeps, so the object memory sees the object go (missed
+/// sweep after sweep, then gone) as it would in a real room.
+fn edit_in_place(inner: &Shared, change: impl FnOnce(&mut Scene)) -> Result<(), ShellError> {
+    let Some(mut scene) = running_scene(inner) else { return Ok(()) };
+    change(&mut scene);
+    if scene.name.is_empty() || PRESETS.contains(&scene.name.as_str()) {
+        scene.name = "custom scene".into();
+    }
+    let choice = scene.to_json();
+    {
+        let mut i = inner.borrow_mut();
+        let truth = scene.true_objects();
+        if let Some(rig) = i.sim.as_mut() {
+            rig.sim.set_scene(scene);
+        }
+        i.session.set_truth(truth);
+        i.scene_choice = choice.clone();
+        i.redraw_next_frame();
+    }
+    if let Some(root) = dom::document()?.document_element() {
+        fill_presets(&root, &choice)?;
+    }
+    Ok(())
+}
+
 /// Writes the ground-truth panel: each true object's fate and errors, and the counts.
 pub fn update_truth(root: &Element, session: &Session) {
     let (Some(panel), Some(body), Some(summary)) = (
@@ -295,7 +322,7 @@ impl SceneWiring {
                 let selected = inner2.borrow_mut().selected.take();
                 match selected {
                     Some(k) => {
-                        let _ = edit(&inner2, |s| s.remove_object(k));
+                        let _ = edit_in_place(&inner2, |s| s.remove_object(k));
                     }
                     None => say(Some("Pick an object first: tick Edit the scene, then click one on the map.")),
                 }

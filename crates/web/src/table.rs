@@ -54,6 +54,8 @@ pub struct ResultsView {
     pub checks: Vec<(web_sys::HtmlInputElement, FlagOf)>,
     /// The rows as written (start with the default: an empty body).
     pub written: Written,
+    /// The Objects table, beside this one.
+    pub objects: Option<super::objects::ObjectsView>,
 }
 
 /// One row's texts as written: its cells (the first two name the cluster: `data-sweep` and
@@ -243,6 +245,9 @@ impl ResultsView {
     /// Writes `rows`, the session's shown clusters, and the summary.
     pub fn update(&mut self, document: &Document, session: &Session, rows: &[ClusterRow]) {
         self.written.write(document, &self.body, &self.scroller, rows, session);
+        if let Some(o) = &mut self.objects {
+            o.update(document, &session.objects().1);
+        }
         let total = rows.len();
         set_text(&self.status, &mut self.written.status, session.status());
         if let Some(announce) = &self.announce {

@@ -1,0 +1,75 @@
+//! The Objects table: the objects that persist across sweeps (the session's object memory), the
+//! text alternative to their rings and ids on the map, beside the Clusters table.
+//!
+//! A room holds tens of objects, so every row is written (no virtual scrolling as the Clusters
+//! table needs); a redraw changes only the cells whose text changed and adds or removes rows at
+//! the end. Numbers go through the core's formatting (`numfmt`), as the exports' do.
+
+use web_sys::{Document, Element, HtmlTableSectionElement};
+
+use sonarmap_core::numfmt::fmt_num;
+use sonarmap_core::track::TrackedObject;
+
+/// The table's columns.
+const COLUMNS: usize = 10;
+
+/// The cells of object `o`'s row.
+fn cells(o: &TrackedObject) -> [String; COLUMNS] {
+    let p = o.position();
+    [
+        o.id.to_string(),
+        o.state.name().to_string(),
+        fmt_num(o.certainty, 1),
+        fmt_num(p.x, 1),
+        fmt_num(p.y, 1),
+        // A still object's speed is its filter's noise: shown as still.
+        if o.moving() { fmt_num(o.speed(), 1) } else { "0".to_string() },
+        o.sightings.to_string(),
+        o.vantages.len().to_string(),
+        (o.first_sweep + 1).to_string(),
+        (o.last_sweep + 1).to_string(),
+    ]
+}
+
+/// The Objects table's body, as written.
+pub struct ObjectsView {
+    pub body: HtmlTableSectionElement,
+    rows: Vec<(Element, Vec<Element>, [String; COLUMNS])>,
+}
+
+impl ObjectsView {
+    /// The table whose body is `body` (written empty).
+    pub fn new(body: HtmlTableSectionElement) -> Self {
+        ObjectsView { body, rows: Vec::new() }
+    }
+
+    /// Writes `objects`, one row each by id.
+    pub fn update(&mut self, document: &Document, objects: &[TrackedObject]) {
+        for (k, o) in objects.iter().enumerate() {
+            let text = cells(o);
+            if k == self.rows.len() {
+                let Ok(tr) = document.create_element("tr") else { return };
+                let tds: Vec<Element> = (0..COLUMNS).filter_map(|_| document.create_element("td").ok()).collect();
+                for td in &tds {
+                    let _ = tr.append_child(td);
+                }
+                let _ = self.body.append_child(&tr);
+                self.rows.push((tr, tds, Default::default()));
+            }
+            let (tr, tds, shown) = &mut self.rows[k];
+            if shown[1] != text[1] {
+                // Styled by state (a fading object greyed).
+                let _ = tr.set_attribute("data-state", &text[1]);
+            }
+            for ((td, old), new) in tds.iter().zip(shown.iter()).zip(&text) {
+                if old != new {
+                    td.set_text_content(Some(new));
+                }
+            }
+            *shown = text;
+        }
+        for (tr, _, _) in self.rows.drain(objects.len().min(self.rows.len())..) {
+            tr.remove();
+        }
+    }
+}
