@@ -168,7 +168,12 @@ impl Inner {
                 let _ = p.mark(RECLUSTER_MARK);
             }
         }
-        self.paint(busy)
+        self.paint(busy)?;
+        // The object memory catches up with a long file in the next frames (`on_frame`).
+        if self.session.objects_behind() {
+            self.request_frame();
+        }
+        Ok(())
     }
 
     /// Draws what waits for a frame now (what the JavaScript API reads is then up to date).
@@ -225,6 +230,15 @@ impl Inner {
             self.frames.busy = false;
         } else {
             self.request_frame();
+        }
+        // The object memory catching up with a long file after a change: some sweeps a frame,
+        // with nothing drawn, then one draw once it has them all.
+        if self.session.objects_behind() {
+            if self.session.catch_up_objects() {
+                self.request_frame();
+            } else {
+                self.redraw_next_frame();
+            }
         }
     }
 

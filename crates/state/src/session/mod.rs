@@ -30,6 +30,7 @@ mod tests;
 pub use self::calibration::Pick;
 pub use self::choices::Choice;
 pub use self::map::Backdrop;
+pub use self::objects::{CATCH_UP_SWEEPS, CHECKPOINT_EVERY, READ_SWEEPS};
 
 use sonarmap_core::analysis::{Analysis, Scope, SweepLabel};
 use sonarmap_core::cluster::Params;

@@ -29,6 +29,17 @@ use super::Session;
 /// A checkpoint is kept every this many sweeps beyond the newest ones.
 pub const CHECKPOINT_EVERY: usize = 32;
 
+/// The most sweeps a read of the objects feeds the memory ([`Session::objects`], a few times a
+/// draw): a short file's objects are whole at its first draw, and a dragged slider on a long
+/// one (550 sweeps: 10–30 ms natively to feed them all) keeps its frames.
+pub const READ_SWEEPS: usize = 8;
+
+/// The most sweeps [`Session::catch_up_objects`] feeds at once: the page calls it in frames that
+/// draw nothing until [`Session::objects_behind`] is false, then draws (a 100 MB file's tens of
+/// thousands of sweeps over some seconds, without a frozen page). A live stream's new sweeps
+/// are always fed whole.
+pub const CATCH_UP_SWEEPS: usize = 128;
+
 /// What the memory was fed from: a change of any of it starts the memory again.
 #[derive(Clone, Debug, PartialEq)]
 struct Key {
@@ -63,6 +74,8 @@ struct Cache {
     checkpoints: Vec<(usize, ObjectMemory)>,
     /// The memory at the timeline's sweep, as last asked for.
     at: Option<(usize, ObjectMemory)>,
+    /// Finished sweeps were left to feed at the last sync.
+    behind: bool,
 }
 
 /// The session's object memory (filled when read: see the module docs).
@@ -99,8 +112,9 @@ impl Fed {
 
 impl Cache {
     /// Feeds the finished sweeps not fed yet; starts again when `key` or a fed sweep changed.
-    /// `keep`: the newest sweeps whose memory is kept for the timeline.
-    fn sync(&mut self, analysis: &Analysis, live: bool, key: Key, keep: usize) {
+    /// `keep`: the newest sweeps whose memory is kept for the timeline; `budget`: the most
+    /// sweeps fed.
+    fn sync(&mut self, analysis: &Analysis, live: bool, key: Key, keep: usize, budget: usize) {
         let groups = finished(analysis, live);
         let first = groups.first().and_then(index_of).unwrap_or(0);
         let at = |i: usize| i.checked_sub(first).and_then(|k| groups.get(k)).filter(|g| index_of(g) == Some(i));
@@ -114,16 +128,25 @@ impl Cache {
         let Some(key) = self.key.clone() else { return };
         // A memory started after the window forgot its first sweeps begins at the first kept.
         self.next = self.next.max(first);
-        while let Some(g) = at(self.next) {
+        // One past the newest sweep to feed: only the newest `keep` and every 32nd are copied.
+        let end = first + groups.len();
+        let every = |k: usize| k % CHECKPOINT_EVERY == CHECKPOINT_EVERY - 1;
+        let stop = self.next.saturating_add(budget);
+        while let Some(g) = at(self.next).filter(|_| self.next < stop) {
             let memory = self.memory.get_or_insert_with(|| ObjectMemory::new(key.track));
             memory.update(&sweep_input(g, self.next, vantage_of(analysis, g), key.clock));
-            self.checkpoints.push((self.next, memory.clone()));
-            if let Some(old) = self.next.checked_sub(keep).filter(|k| k % CHECKPOINT_EVERY != CHECKPOINT_EVERY - 1) {
-                self.checkpoints.retain(|c| c.0 != old);
+            if every(self.next) || self.next + keep >= end {
+                self.checkpoints.push((self.next, memory.clone()));
+            }
+            if let Some(old) = self.next.checked_sub(keep).filter(|&k| !every(k)) {
+                if let Some(i) = self.checkpoints.iter().rposition(|c| c.0 == old) {
+                    self.checkpoints.remove(i);
+                }
             }
             self.fed = Some(Fed::of(g, self.next));
             self.next += 1;
         }
+        self.behind = at(self.next).is_some();
         // Checkpoints the timeline can no longer reach (their next sweep is forgotten).
         self.checkpoints.retain(|c| c.0 + 1 >= first);
     }
@@ -192,18 +215,38 @@ impl Session {
         }
     }
 
-    /// Feeds the memory the sweeps finished since it was last fed.
-    pub(super) fn sync_objects(&self) {
+    /// Feeds the memory the sweeps finished since it was last fed (at most `budget`).
+    fn sync_objects_by(&self, budget: usize) {
         let keep = self.source.window().unwrap_or(0) + 1;
-        self.objects.0.borrow_mut().sync(&self.analysis, self.is_live(), self.objects_key(), keep);
+        self.objects.0.borrow_mut().sync(&self.analysis, self.is_live(), self.objects_key(), keep, budget);
+    }
+
+    /// Feeds the memory every sweep finished since it was last fed (a live chunk's).
+    pub(super) fn sync_objects(&self) {
+        self.sync_objects_by(usize::MAX);
+    }
+
+    /// True while the memory has not had every finished sweep yet (after a change on a long
+    /// file): see [`Self::catch_up_objects`].
+    pub fn objects_behind(&self) -> bool {
+        self.objects.0.borrow().behind
+    }
+
+    /// Feeds the memory up to [`CATCH_UP_SWEEPS`] of the finished sweeps it has not had;
+    /// returns whether some are still left.
+    pub fn catch_up_objects(&self) -> bool {
+        self.sync_objects_by(CATCH_UP_SWEEPS);
+        self.objects_behind()
     }
 
     /// The objects on show, and the sweep (0-based) after which they are: after the timeline's
     /// sweep, or after the newest finished sweep when the timeline follows the newest (a live
     /// sweep still being swept is not in them yet). Empty while sweeps are accumulated (they
-    /// are no longer one sweep at a time).
+    /// are no longer one sweep at a time). Feeds the memory at most [`READ_SWEEPS`] sweeps
+    /// first: after a change on a long file the objects are those of an earlier sweep (the
+    /// number says which) until [`Self::objects_behind`] is false.
     pub fn objects(&self) -> (usize, Vec<TrackedObject>) {
-        self.sync_objects();
+        self.sync_objects_by(READ_SWEEPS);
         let sweep = self.focus.cursor.unwrap_or(usize::MAX);
         self.objects.0.borrow_mut().memory_at(&self.analysis, self.is_live(), sweep)
     }
