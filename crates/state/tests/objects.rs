@@ -209,19 +209,21 @@ fn accumulated_sweeps_have_no_objects_and_per_sweep_brings_them_back() {
 #[test]
 fn a_long_file_catches_up_some_sweeps_at_a_time_and_ends_as_a_replay() {
     use sonarmap_state::session::{CATCH_UP_SWEEPS, READ_SWEEPS};
-    let sweeps = CATCH_UP_SWEEPS + 3 * READ_SWEEPS + 5;
+    let sweeps = CATCH_UP_SWEEPS + READ_SWEEPS + 5;
     let text = still_scene(sweeps);
     let s = Session::open("long", text.as_bytes(), Params::default()).expect("opens");
     let (track, clock) = s.track_setup();
     let mut after = Vec::new();
     replay(s.analysis(), track, clock, |_, m| after.push(m.objects().to_vec()));
-    // Each read shows the memory after the last sweep fed: a replay's after that sweep.
+    // The first read feeds a few sweeps, later ones none: each shows the memory after the last
+    // sweep fed, a replay's after that sweep.
     for read in 1..=3 {
         let (sweep, objects) = s.objects();
-        assert_eq!((sweep + 1, &objects), (read * READ_SWEEPS, &after[sweep]), "read {read}");
+        assert_eq!((sweep + 1, &objects), (READ_SWEEPS, &after[sweep]), "read {read}");
         assert!(s.objects_behind());
     }
-    assert!(s.catch_up_objects(), "{CATCH_UP_SWEEPS} more, 5 left");
+    assert!(s.catch_up_objects(), "{CATCH_UP_SWEEPS} more");
+    assert_eq!(s.objects().0 + 1, READ_SWEEPS + CATCH_UP_SWEEPS);
     assert!(!s.catch_up_objects());
     assert!(!s.objects_behind());
     assert_eq!(s.objects(), (sweeps - 1, after[sweeps - 1].clone()));

@@ -231,9 +231,10 @@ impl Inner {
         } else {
             self.request_frame();
         }
-        // The object memory catching up with a long file after a change: some sweeps a frame,
-        // with nothing drawn, then one draw once it has them all.
-        if self.session.objects_behind() {
+        // The object memory catching up with a long file after a change: some sweeps in each
+        // frame that draws nothing (not while a slider is dragged), then one draw once it has
+        // them all.
+        if rest && !self.frames.previewed && self.session.objects_behind() {
             if self.session.catch_up_objects() {
                 self.request_frame();
             } else {

@@ -29,9 +29,10 @@ use super::Session;
 /// A checkpoint is kept every this many sweeps beyond the newest ones.
 pub const CHECKPOINT_EVERY: usize = 32;
 
-/// The most sweeps a read of the objects feeds the memory ([`Session::objects`], a few times a
-/// draw): a short file's objects are whole at its first draw, and a dragged slider on a long
-/// one (550 sweeps: 10–30 ms natively to feed them all) keeps its frames.
+/// The most sweeps a read of the objects ([`Session::objects`]) feeds a memory that has had none
+/// yet (a later read feeds nothing): a short file's objects are whole at its first draw, and a
+/// dragged slider on a long one (550 sweeps: 10–30 ms natively to feed them all) keeps its
+/// frames.
 pub const READ_SWEEPS: usize = 8;
 
 /// The most sweeps [`Session::catch_up_objects`] feeds at once: the page calls it in frames that
@@ -126,6 +127,8 @@ impl Cache {
             *self = Cache { memory: Some(ObjectMemory::new(key.track)), key: Some(key), ..Cache::default() };
         }
         let Some(key) = self.key.clone() else { return };
+        // A read feeds only a memory that has had nothing yet (see [`READ_SWEEPS`]).
+        let budget = if budget == READ_SWEEPS && self.fed.is_some() { 0 } else { budget };
         // A memory started after the window forgot its first sweeps begins at the first kept.
         self.next = self.next.max(first);
         // One past the newest sweep to feed: only the newest `keep` and every 32nd are copied.
@@ -242,9 +245,9 @@ impl Session {
     /// The objects on show, and the sweep (0-based) after which they are: after the timeline's
     /// sweep, or after the newest finished sweep when the timeline follows the newest (a live
     /// sweep still being swept is not in them yet). Empty while sweeps are accumulated (they
-    /// are no longer one sweep at a time). Feeds the memory at most [`READ_SWEEPS`] sweeps
-    /// first: after a change on a long file the objects are those of an earlier sweep (the
-    /// number says which) until [`Self::objects_behind`] is false.
+    /// are no longer one sweep at a time). A memory that has had nothing yet is fed
+    /// [`READ_SWEEPS`] sweeps first: after a change on a long file the objects are those of an
+    /// earlier sweep (the number says which) until [`Self::catch_up_objects`] has fed the rest.
     pub fn objects(&self) -> (usize, Vec<TrackedObject>) {
         self.sync_objects_by(READ_SWEEPS);
         let sweep = self.focus.cursor.unwrap_or(usize::MAX);
