@@ -49,6 +49,10 @@ const PREVIEW_AFTER_MS: f64 = 12.0;
 /// what it uncovers.
 const WHOLE_EVERY_MS: f64 = 500.0;
 
+/// The object memory catches up with a long file (`Session::catch_up_objects`) only in frames
+/// that draw nothing this long (ms) after the last draw: not between a dragged slider's draws.
+const CATCH_UP_AFTER_MS: f64 = 150.0;
+
 /// The queue's state, held by [`Inner`].
 #[derive(Default)]
 pub struct Frames {
@@ -74,6 +78,9 @@ pub struct Frames {
     /// A frame with nothing to draw passed while a preview is on show: the next one like it
     /// ends the burst.
     paused: bool,
+    /// When the last draw was made (ms, the page's clock): the object memory catches up only
+    /// once draws have rested for [`CATCH_UP_AFTER_MS`].
+    drawn_at: f64,
 }
 
 /// Everything the table, the status line, the controls, the timeline and the ground-truth panel
@@ -169,6 +176,7 @@ impl Inner {
             }
         }
         self.paint(busy)?;
+        self.frames.drawn_at = super::js::now_ms();
         // The object memory catches up with a long file in the next frames (`on_frame`).
         if self.session.objects_behind() {
             self.request_frame();
@@ -235,7 +243,7 @@ impl Inner {
         // frame that draws nothing (not while a slider is dragged), then one draw once it has
         // them all.
         if rest && !self.frames.previewed && self.session.objects_behind() {
-            if self.session.catch_up_objects() {
+            if super::js::now_ms() - self.frames.drawn_at < CATCH_UP_AFTER_MS || self.session.catch_up_objects() {
                 self.request_frame();
             } else {
                 self.redraw_next_frame();
