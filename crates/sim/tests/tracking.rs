@@ -295,6 +295,9 @@ fn tracking_table() {
             let f = run_seed("seed", &scene, sweeps, settle, seed);
             let tracks = f.mot.records.iter().find(|(g, _)| *g == person).map_or(0, |(_, r)| r.tracks.len());
             one += usize::from(tracks == 1);
+            if tracks != 1 {
+                print!(" [{speed}: seed {seed} tracks {tracks}]");
+            }
             errors.extend(f.speed_errors.iter().copied());
             mota += f.mot.mota() / 20.0;
         }

@@ -77,6 +77,18 @@ pub fn look(rays: &[Ray], origin: Point, p: Point, beam_width_deg: f64, max_rang
     }
 }
 
+/// True when the readings `rays` (sorted by bearing; a sweep from `origin`) heard an echo at
+/// `p`: a reading within a quarter beam of its bearing at its range, within
+/// [`ECHO_MARGIN_SIGMAS`] range σ and [`ECHO_MARGIN_CM`]. Asked of the previous sweep from the
+/// same place, it says a detection is **background**: something echoed there a sweep ago, so
+/// it is a still thing (or a walker that was there then), not a walker that has just arrived.
+pub fn echoed_at(rays: &[Ray], origin: Point, p: Point, beam_width_deg: f64) -> bool {
+    let r = origin.distance(p);
+    let margin = ECHO_MARGIN_SIGMAS * (RANGE_SIGMA_CM + RANGE_SIGMA_FRACTION * r) + ECHO_MARGIN_CM;
+    within(rays, bearing(origin, p), beam_width_deg / 4.0)
+        .any(|ray| ray.range_cm.is_some_and(|got| (got - r).abs() <= margin))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -40,7 +40,7 @@
 //! twice its σ, after [`MOVING_AFTER`] sightings.
 
 use super::assign::assign;
-use super::evidence::{look, Look};
+use super::evidence::{echoed_at, look, Look};
 use super::filter::{Cov2, Filter};
 use super::gate::{distance2, measurement_cov, GATE_CHI2};
 use super::{SweepInput, TrackParams};
@@ -65,6 +65,14 @@ pub const TRAIL_POINTS: usize = 64;
 /// The cost of leaving a detection or an object unmatched: above any gated pair's cost, so the
 /// assignment matches all it can.
 const UNMATCHED: f64 = 1e6;
+/// What a moving prediction pays, on top of its cost, to take a **background** detection: one
+/// where the previous sweep from the same place heard an echo at the same range
+/// ([`super::evidence::echoed_at`]) — a still thing's (a new cut of the wall behind), which a
+/// walker that was elsewhere a sweep ago cannot be. The gate's size: any foreground detection
+/// in a walker's gate is preferred to any background one. (A classic radar clutter map; a
+/// walker seen twice in quick succession, at the sweep's turn, pays it too, on every
+/// candidate alike.)
+pub const BACKGROUND_COST: f64 = GATE_CHI2;
 
 /// How far off an object's bearing a side lobe hears it, degrees (the HC-SR04's lobes lie
 /// 20–30° off its axis).
@@ -97,6 +105,57 @@ fn side_lobe_echo(dets: &[super::Detection], j: usize, origin: Point) -> bool {
             && (q.range() - r).abs() <= tol
             && off.min(360.0 - off) <= LOBE_DEG
     })
+}
+
+/// The particle-weighted mean position and time of detections `members`.
+fn weighted(dets: &[super::Detection], members: &[usize]) -> (Point, f64) {
+    let w: usize = members.iter().map(|&j| dets[j].weight.max(1)).sum();
+    let (mut x, mut y, mut t) = (0.0, 0.0, 0.0);
+    for &j in members {
+        let k = dets[j].weight.max(1) as f64 / w.max(1) as f64;
+        x += k * dets[j].pos.x;
+        y += k * dets[j].pos.y;
+        t += k * dets[j].t_s;
+    }
+    (Point::new(x, y), t)
+}
+
+/// The detections `free` (ascending) grouped into echoes: two are pieces of one echo when
+/// either lies inside the other's gate (under its covariance), and the relation is closed
+/// transitively. Each group ascending, the groups by their first member.
+fn pieces_together(dets: &[super::Detection], r_of: &[Cov2], free: &[usize]) -> Vec<Vec<usize>> {
+    let mut group: Vec<usize> = (0..free.len()).collect();
+    let near = |a: usize, b: usize| {
+        distance2(dets[a].pos, dets[b].pos, r_of[b]) <= GATE_CHI2
+            || distance2(dets[b].pos, dets[a].pos, r_of[a]) <= GATE_CHI2
+    };
+    // Label propagation to the least index: a few passes over tens of detections.
+    let mut changed = true;
+    while changed {
+        changed = false;
+        for a in 0..free.len() {
+            for b in (a + 1)..free.len() {
+                if near(free[a], free[b]) {
+                    let g = group[a].min(group[b]);
+                    if group[a] != g || group[b] != g {
+                        group[a] = g;
+                        group[b] = g;
+                        changed = true;
+                    }
+                }
+            }
+        }
+    }
+    let mut out: Vec<Vec<usize>> = Vec::new();
+    let mut slot = vec![0; free.len()];
+    for (a, &j) in free.iter().enumerate() {
+        if group[a] == a {
+            slot[a] = out.len();
+            out.push(Vec::new());
+        }
+        out[slot[group[a]]].push(j);
+    }
+    out
 }
 
 /// Where an object stands in the memory.
@@ -203,6 +262,21 @@ pub struct ObjectMemory {
     params: TrackParams,
     objects: Vec<TrackedObject>,
     next_id: u32,
+    /// The latest sweep's vantage point and readings: the clutter map a walker's candidates
+    /// are checked against (see [`BACKGROUND_COST`]).
+    last_rays: Option<(Point, Vec<super::Ray>)>,
+}
+
+/// What an object may take in an assignment: a detection, or a walker's echo in pieces.
+struct Candidate {
+    /// Where, cm.
+    pos: Point,
+    /// When, s.
+    t_s: f64,
+    /// Its covariance.
+    r: Cov2,
+    /// Heard by the previous sweep from the same place (see [`BACKGROUND_COST`]).
+    background: bool,
 }
 
 /// A detection's share of an object's update this sweep.
@@ -216,7 +290,7 @@ struct Taken {
 impl ObjectMemory {
     /// An empty memory.
     pub fn new(params: TrackParams) -> Self {
-        ObjectMemory { params, objects: Vec::new(), next_id: 1 }
+        ObjectMemory { params, objects: Vec::new(), next_id: 1, last_rays: None }
     }
 
     /// The objects after the latest sweep, by id (this sweep's `gone` ones included).
@@ -229,32 +303,51 @@ impl ObjectMemory {
         self.params
     }
 
-    /// The cheapest assignment of the detections `dets` (indices) to the objects `objs`, as
-    /// pairs of indices into the memory's objects and the sweep's detections. `still`: an
-    /// object not known to move is predicted standing still.
-    fn associate(
-        &self,
-        objs: &[usize],
-        dets: &[usize],
-        sweep: &SweepInput,
-        r_of: &[Cov2],
-        still: bool,
-    ) -> Vec<(usize, usize)> {
-        let mut costs = vec![None; objs.len() * dets.len()];
+    /// The cheapest assignment of the candidates `cands` to the objects `objs`, as pairs of indices into the memory's objects and
+    /// `cands`. `still`: an object not known to move is predicted standing still.
+    fn associate(&self, objs: &[usize], cands: &[Candidate], still: bool) -> Vec<(usize, usize)> {
+        let mut costs = vec![None; objs.len() * cands.len()];
         for (a, &i) in objs.iter().enumerate() {
             let o = &self.objects[i];
-            for (b, &j) in dets.iter().enumerate() {
-                let d = &sweep.detections[j];
-                let pred = if still && !o.goes() { o.filter.predict_still(d.t_s) } else { o.filter.predict(d.t_s) };
-                let s = pred.cov.plus(r_of[j]);
-                let d2 = distance2(d.pos, pred.pos, s);
+            let moves = !(still && !o.goes());
+            for (b, c) in cands.iter().enumerate() {
+                let pred = if moves { o.filter.predict(c.t_s) } else { o.filter.predict_still(c.t_s) };
+                let s = pred.cov.plus(c.r);
+                let d2 = distance2(c.pos, pred.pos, s);
                 if d2 <= GATE_CHI2 {
-                    costs[a * dets.len() + b] = Some(d2 + s.det().max(1.0).ln());
+                    let clutter = if moves && c.background { BACKGROUND_COST } else { 0.0 };
+                    costs[a * cands.len() + b] = Some(d2 + s.det().max(1.0).ln() + clutter);
                 }
             }
         }
-        let pairs = assign(objs.len(), dets.len(), &costs, UNMATCHED);
-        pairs.into_iter().map(|(a, b)| (objs[a], dets[b])).collect()
+        let pairs = assign(objs.len(), cands.len(), &costs, UNMATCHED);
+        pairs.into_iter().map(|(a, b)| (objs[a], b)).collect()
+    }
+
+    /// Step 3: each detection left over but inside the gate of a detection an object took
+    /// (under that detection's covariance) joins the nearest such object: a piece of its echo.
+    fn join_pieces(
+        dets: &[super::Detection],
+        r_of: &[Cov2],
+        primary: &[Option<usize>],
+        obj_of_det: &mut [Option<usize>],
+        taken: &mut Vec<Taken>,
+    ) {
+        for j in 0..dets.len() {
+            if obj_of_det[j].is_some() {
+                continue;
+            }
+            let best = primary
+                .iter()
+                .enumerate()
+                .filter_map(|(i, p)| p.map(|p| (i, distance2(dets[j].pos, dets[p].pos, r_of[p]))))
+                .filter(|&(_, d2)| d2 <= GATE_CHI2)
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((i, _)) = best {
+                obj_of_det[j] = Some(i);
+                taken.push(Taken { det: j, obj: i });
+            }
+        }
     }
 
     /// Two still objects within one detection's gate of each other (under the covariance of a
@@ -306,8 +399,15 @@ impl ObjectMemory {
         let (n, m) = (self.objects.len(), dets.len());
         // Pass 1: every object, where it was unless it is known to move.
         let all: Vec<usize> = (0..n).collect();
-        let free: Vec<usize> = (0..m).collect();
-        let pairs = self.associate(&all, &free, sweep, &r_of, true);
+        let background = |z: Point| {
+            self.last_rays.as_ref().is_some_and(|(o, rays)| *o == sweep.origin && echoed_at(rays, *o, z, beam))
+        };
+        let every: Vec<Candidate> = dets
+            .iter()
+            .zip(&r_of)
+            .map(|(d, &r)| Candidate { pos: d.pos, t_s: d.t_s, r, background: background(d.pos) })
+            .collect();
+        let pairs = self.associate(&all, &every, true);
         let mut obj_of_det: Vec<Option<usize>> = vec![None; m];
         let mut primary = vec![None; n];
         for &(i, j) in &pairs {
@@ -315,30 +415,39 @@ impl ObjectMemory {
             primary[i] = Some(j);
         }
         let mut taken: Vec<Taken> = pairs.iter().map(|&(i, j)| Taken { det: j, obj: i }).collect();
+        // Step 3 for pass 1: the pieces of what the known objects took are theirs, not a
+        // newborn's second sighting.
+        Self::join_pieces(dets, &r_of, &primary, &mut obj_of_det, &mut taken);
         // Pass 2: a newborn object left over may have walked: the rest, with the filter's
-        // velocity σ (an object seen twice already moves by its velocity in pass 1).
+        // velocity σ (an object seen twice already moves by its velocity in pass 1). Its
+        // candidates are the echoes left, each its pieces together (a walker's echo is often
+        // cut in two or three), side lobes' ghosts left out: otherwise a newborn piece of the
+        // wall behind takes one piece of the walker and the walker's own newborn another.
         let newborn: Vec<usize> = (0..n).filter(|&i| primary[i].is_none() && self.objects[i].sightings == 1).collect();
-        let free: Vec<usize> = (0..m).filter(|&j| obj_of_det[j].is_none()).collect();
-        let walked = self.associate(&newborn, &free, sweep, &r_of, false);
-        for &(i, j) in &walked {
-            obj_of_det[j] = Some(i);
-            primary[i] = Some(j);
-            taken.push(Taken { det: j, obj: i });
-        }
-        // Step 3: a leftover inside the gate of a matched object's detection is a piece of it.
-        for j in 0..m {
-            if obj_of_det[j].is_some() {
-                continue;
-            }
-            let best = (0..n)
-                .filter_map(|i| primary[i].map(|p| (i, distance2(dets[j].pos, dets[p].pos, r_of[p]))))
-                .filter(|&(_, d2)| d2 <= GATE_CHI2)
-                .min_by(|a, b| a.1.total_cmp(&b.1));
-            if let Some((i, _)) = best {
+        let free: Vec<usize> =
+            (0..m).filter(|&j| obj_of_det[j].is_none() && !side_lobe_echo(dets, j, sweep.origin)).collect();
+        let echoes = pieces_together(dets, &r_of, &free);
+        let cands: Vec<Candidate> = echoes
+            .iter()
+            .map(|e| {
+                let (z, t) = weighted(dets, e);
+                Candidate { pos: z, t_s: t, r: measurement_cov(sweep.origin, z, beam), background: background(z) }
+            })
+            .collect();
+        let walked = self.associate(&newborn, &cands, false);
+        for &(i, e) in &walked {
+            let members = &echoes[e];
+            // The heaviest piece names the cluster taken and gives the measurement's covariance.
+            let head =
+                members.iter().copied().fold(members[0], |a, b| if dets[b].weight > dets[a].weight { b } else { a });
+            primary[i] = Some(head);
+            for &j in members {
                 obj_of_det[j] = Some(i);
                 taken.push(Taken { det: j, obj: i });
             }
         }
+        // Step 3 for pass 2.
+        Self::join_pieces(dets, &r_of, &primary, &mut obj_of_det, &mut taken);
         let matched: Vec<bool> = primary.iter().map(Option::is_some).collect();
         // Step 4.
         for (i, o) in self.objects.iter_mut().enumerate() {
@@ -409,6 +518,7 @@ impl ObjectMemory {
         }
         self.merge_twins(sweep.origin);
         self.bear(sweep, &r_of, &obj_of_det);
+        self.last_rays = Some((sweep.origin, sweep.rays.clone()));
     }
 
     /// Step 6: each detection no object took starts a new one, unless it is a side lobe's
