@@ -19,7 +19,7 @@ use crate::geometry::Point;
 /// The random acceleration's σ, cm/s² per axis.
 pub const ACCEL_SIGMA: f64 = 0.5;
 /// The velocity's σ at the first sighting, cm/s per axis.
-pub const START_SPEED_SIGMA: f64 = 40.0;
+pub const START_SPEED_SIGMA: f64 = 50.0;
 /// How fast a still object's place may drift, cm/s per axis (see [`Filter::predict_still`]).
 pub const STILL_SPEED_SIGMA: f64 = 1.0;
 
