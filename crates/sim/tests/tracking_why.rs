@@ -28,8 +28,12 @@ fn why_a_walker_track_breaks() {
     let speeds = env_list("WHY_SPEED", "30");
     let seeds = env_list("WHY_SEEDS", "1");
     let settle = env_list("WHY_SETTLE", "30")[0];
+    let quiet = std::env::var("WHY_QUIET").is_ok();
     for &speed in &speeds {
+        let mut single = 0;
         for &seed in &seeds {
+            let mut ids: std::collections::BTreeSet<u32> = std::collections::BTreeSet::new();
+            let mut seen_twice: std::collections::BTreeSet<u32> = std::collections::BTreeSet::new();
             let mut scene = Scene::named("person-crossing").expect("preset");
             if let Some(sonarmap_sim::Object::Round { path: Some(p), .. }) = scene.objects.last_mut() {
                 p.speed_cm_s = speed;
@@ -77,6 +81,7 @@ fn why_a_walker_track_breaks() {
                     }
                 }
                 memory.update(&input);
+                seen_twice.extend(memory.objects().iter().filter(|o| o.sightings >= 2).map(|o| o.id));
                 for d in &input.detections {
                     let truth = person.centre_at(d.t_s).expect("round");
                     if d.pos.distance(truth) < 45.0 {
@@ -98,6 +103,7 @@ fn why_a_walker_track_breaks() {
                         );
                         let by: Vec<u32> =
                             memory.objects().iter().filter(|o| o.cluster == Some(d.cluster)).map(|o| o.id).collect();
+                        ids.extend(by.iter().copied());
                         println!(
                             "  SUMMARY sweep {k} person det c{} t {:.2} w {} taken as primary by {by:?}",
                             d.cluster, d.t_s, d.weight
@@ -121,7 +127,15 @@ fn why_a_walker_track_breaks() {
                     );
                 }
             }
-            let _ = Point::new(0.0, 0.0);
+            ids.retain(|i| seen_twice.contains(i));
+            single += usize::from(ids.len() == 1);
+            if !quiet || ids.len() != 1 {
+                eprintln!("IDS {speed} seed {seed}: {ids:?}");
+            }
         }
+        eprintln!(
+            "IDS {speed}: one object seen twice or more took the person's detections in {single}/{}",
+            seeds.len()
+        );
     }
 }

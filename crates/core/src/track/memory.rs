@@ -41,7 +41,7 @@
 
 use super::assign::assign;
 use super::evidence::{echoed_at, look, Look};
-use super::filter::{Cov2, Filter};
+use super::filter::{Cov2, Filter, START_SPEED_SIGMA};
 use super::gate::{distance2, measurement_cov, GATE_CHI2};
 use super::{SweepInput, TrackParams};
 use crate::geometry::Point;
@@ -125,9 +125,12 @@ fn weighted(dets: &[super::Detection], members: &[usize]) -> (Point, f64) {
 /// transitively. Each group ascending, the groups by their first member.
 fn pieces_together(dets: &[super::Detection], r_of: &[Cov2], free: &[usize]) -> Vec<Vec<usize>> {
     let mut group: Vec<usize> = (0..free.len()).collect();
+    // Pieces of a walker's echo are heard a little apart in time, and it walks in between.
     let near = |a: usize, b: usize| {
-        distance2(dets[a].pos, dets[b].pos, r_of[b]) <= GATE_CHI2
-            || distance2(dets[b].pos, dets[a].pos, r_of[a]) <= GATE_CHI2
+        let walk = START_SPEED_SIGMA * (dets[a].t_s - dets[b].t_s);
+        let grow = Cov2 { a: walk * walk, b: 0.0, d: walk * walk };
+        distance2(dets[a].pos, dets[b].pos, r_of[b].plus(grow)) <= GATE_CHI2
+            || distance2(dets[b].pos, dets[a].pos, r_of[a].plus(grow)) <= GATE_CHI2
     };
     // Label propagation to the least index: a few passes over tens of detections.
     let mut changed = true;
