@@ -122,6 +122,14 @@ fn measure(name: &str, bytes: &[u8], scene_of_sweep: &dyn Fn(usize) -> Scene, se
             let Some(track) = matched.and_then(|id| memory.objects().iter().find(|o| o.id == id)) else { continue };
             if track.sightings >= 3 && track.last_sweep == k && v > 0.0 {
                 speed_errors.push((track.speed() - v).abs() / v);
+                if std::env::var("SPEED_DEBUG").is_ok() {
+                    eprintln!(
+                        "SPEEDDBG {name} sweep {k} track {} n{} speed {:.1} true {v:.1}",
+                        track.id,
+                        track.sightings,
+                        track.speed()
+                    );
+                }
             }
         }
         // Each static true object's track's certainty.

@@ -104,6 +104,14 @@ fn why_a_walker_track_breaks() {
                         let by: Vec<u32> =
                             memory.objects().iter().filter(|o| o.cluster == Some(d.cluster)).map(|o| o.id).collect();
                         ids.extend(by.iter().copied());
+                        for o in memory.objects().iter().filter(|o| o.cluster == Some(d.cluster) && o.sightings >= 3) {
+                            eprintln!(
+                                "SPEED {speed} seed {seed} sweep {k} obj {} n{} speed {:.1}",
+                                o.id,
+                                o.sightings,
+                                o.speed()
+                            );
+                        }
                         println!(
                             "  SUMMARY sweep {k} person det c{} t {:.2} w {} taken as primary by {by:?}",
                             d.cluster, d.t_s, d.weight

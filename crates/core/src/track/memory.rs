@@ -317,7 +317,8 @@ impl ObjectMemory {
                 let pred = if moves { o.filter.predict(c.t_s) } else { o.filter.predict_still(c.t_s) };
                 let s = pred.cov.plus(c.r);
                 let d2 = distance2(c.pos, pred.pos, s);
-                if d2 <= GATE_CHI2 {
+                // A newborn does not walk to the background at all (pass 2).
+                if d2 <= GATE_CHI2 && (still || !c.background) {
                     let clutter = if moves && c.background { BACKGROUND_COST } else { 0.0 };
                     costs[a * cands.len() + b] = Some(d2 + s.det().max(1.0).ln() + clutter);
                 }
