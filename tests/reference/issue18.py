@@ -11,12 +11,20 @@ The spec, in short. Each sweep's shown clusters are detections (estimate, weight
 mean of the members' reading times, reading k at (k + 1) * 30 ms). Measurement covariance at
 range r from the vantage point: sigma_r = 2 + 0.01 r, sigma_c = r * W / sqrt(12) (W in rad),
 turned to the bearing. Filter: constant velocity, random acceleration 0.5 cm/s^2, a new
-object's velocity sigma 40 cm/s; a still prediction keeps the position and adds (1 cm/s * dt)^2.
-Gate d^2 <= 9.21 with S = P + R; cost d^2 + ln(max(det S, 1)); most pairs, then cheapest. Pass 1
-all objects (velocity prediction only for objects seen twice and at least 15 cm/s), pass 2 the
-newborn ones left with the full prediction; a leftover inside the gate of a matched object's
-detection (under that detection's R) joins it, as does one inside the gate of a detection that made a new
-object this sweep (which then restarts at their weighted mean);
+object's velocity sigma 50 cm/s; a still prediction keeps the position and adds (1 cm/s * dt)^2.
+Gate d^2 <= 9.21 with S = P + R; cost d^2 + ln(max(det S, 1)); most pairs, then cheapest. A
+detection is background when the previous sweep (same vantage point; one in these cases) heard,
+within W/4 of its bearing, a range within 3 sigma_r + 10 cm of its own. Pass 1 all objects
+(velocity prediction only for objects seen twice and at least 15 cm/s; such a moving prediction
+pays 9.21 more for a background detection); then a leftover inside the gate of a pass-1 matched
+object's detection (under that detection's R) joins it; pass 2 the newborn ones left with the
+full prediction, against the leftover echoes: the leftovers that are not side-lobe ghosts,
+grouped (transitively) when one lies in the other's gate under its R plus (50 cm/s * their time
+apart)^2 on each axis, each group at its weight-mean place and time with R there, background
+ones not allowed; a group taken goes whole to its newborn, named by its heaviest piece (whose R
+updates the filter); then leftovers join pass-2 matches the same way, and one inside the gate
+of a detection that made a new object this sweep joins that (which then restarts at their
+weighted mean);
 decay 0.5 per miss, gone at 3 misses; a tentative object gone at its first miss or 2 sweeps
 unseen; a goer unseen 4 sweeps gone (2 if seen twice only); an object unseen 2 sweeps whose
 place echoed, inside the gate (R + its P) of a detection another object took, gone; two still
@@ -34,7 +42,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 FIXTURES = os.path.join(HERE, "..", "fixtures")
 fmt = issue17.fmt
 
-ACCEL, START_V, STILL_V, GATE = 0.5, 40.0, 1.0, 9.21
+ACCEL, START_V, STILL_V, GATE = 0.5, 50.0, 1.0, 9.21
 DECAY, MISSES, TENTATIVE, COAST, MOVING, MOVING_AFTER = 0.5, 3, 2, 4, 15.0, 3
 
 
@@ -171,19 +179,46 @@ def bearing(dx, dy):
     return issue17.bearing(dx, dy)
 
 
+def rays_near(rays, b, half):
+    return [rr for (bb, rr) in rays if min((bb - b) % 360, (b - bb) % 360) <= half]
+
+
 def look(rays, p, beam):
     r = math.hypot(p[0], p[1])
     margin = 3.0 * (2.0 + 0.01 * r) + 10.0
     if r + margin > 400.0:
         return "not"
     b = bearing(p[0], p[1])
-
-    def near(half):
-        return [rr for (bb, rr) in rays if min((bb - b) % 360, (b - bb) % 360) <= half]
-
-    if not near(beam / 4):
+    if not rays_near(rays, b, beam / 4):
         return "not"
-    return "echoed" if any(rr is not None and rr <= r + margin for rr in near(beam / 2)) else "missed"
+    return "echoed" if any(rr is not None and rr <= r + margin for rr in rays_near(rays, b, beam / 2)) else "missed"
+
+
+def heard_at(rays, p, beam):
+    """Did these readings hear something at p (its bearing within W/4, its range within the margin)?"""
+    r = math.hypot(p[0], p[1])
+    margin = 3.0 * (2.0 + 0.01 * r) + 10.0
+    return any(rr is not None and abs(rr - r) <= margin for rr in rays_near(rays, bearing(p[0], p[1]), beam / 4))
+
+
+def components(items, linked):
+    """The items grouped by the transitive closure of `linked`, each group ascending, the groups
+    by their least item."""
+    groups, seen = [], set()
+    for a in items:
+        if a in seen:
+            continue
+        group, todo = [], [a]
+        seen.add(a)
+        while todo:
+            x = todo.pop()
+            group.append(x)
+            for y in items:
+                if y not in seen and linked(x, y):
+                    seen.add(y)
+                    todo.append(y)
+        groups.append(sorted(group))
+    return sorted(groups, key=lambda g: g[0])
 
 
 def lobe(dets, j):
@@ -204,7 +239,7 @@ def track(text, o):
     rs = issue17.readings(text, o)
     beam = o["beam"]
     at = lambda k: (k + 1) * o["reading_s"]  # noqa: E731
-    objects, next_id, lines = [], 1, []
+    objects, next_id, lines, prev_rays = [], 1, [], None
     lines.append("sweep,object,x_cm,y_cm,certainty,state,speed_cm_s,heading_deg,moving,sightings,"
                  "vantage_points,first_seen,last_seen,cluster")
     sweeps = issue17.sweeps(rs)
@@ -218,37 +253,63 @@ def track(text, o):
         objects = [ob for ob in objects if ob.state != "gone"]
         R = [meas_cov(d["pos"], beam) for d in dets]
 
-        def cost_fn(still):
+        def bg(z):
+            return prev_rays is not None and heard_at(prev_rays, z, beam)
+
+        def cost_fn(cands, still):
             def c(i, j):
-                ob, d = objects[i], dets[j]
-                pos, P = (predict_still if still and not goes(ob) else predict)(ob, d["t"])
-                S = (P[0] + R[j][0], P[1] + R[j][1], P[2] + R[j][2])
+                ob, d = objects[i], cands[j]
+                moves = not (still and not goes(ob))
+                pos, P = (predict if moves else predict_still)(ob, d["t"])
+                S = (P[0] + d["R"][0], P[1] + d["R"][1], P[2] + d["R"][2])
                 dd = d2(d["pos"], pos, S)
-                return dd + math.log(max(det(S), 1.0)) if dd <= GATE else None
+                if dd > GATE or (not still and d["bg"]):
+                    return None
+                return dd + math.log(max(det(S), 1.0)) + (GATE if moves and d["bg"] else 0.0)
             return c
 
-        pairs = best_matching(list(range(len(objects))), list(range(len(dets))), cost_fn(True))
+        def join_leftovers():
+            for j in range(len(dets)):
+                if j in owner:
+                    continue
+                near = [(d2(dets[j]["pos"], dets[p]["pos"], R[p]), i) for i, p in primary.items()]
+                near = [x for x in near if x[0] <= GATE]
+                if near:
+                    i = min(near)[1]
+                    owner[j] = i
+                    taken.append((i, j))
+
+        every = [{"pos": d["pos"], "t": d["t"], "R": R[j], "bg": bg(d["pos"])} for j, d in enumerate(dets)]
+        pairs = best_matching(list(range(len(objects))), list(range(len(dets))), cost_fn(every, True))
         owner = {j: i for i, j in pairs}
         primary = {i: j for i, j in pairs}
         taken = [(i, j) for i, j in pairs]
+        join_leftovers()
         newborn = [i for i in range(len(objects)) if i not in primary and objects[i].sightings == 1]
-        free = [j for j in range(len(dets)) if j not in owner]
-        walked = best_matching(newborn, free, cost_fn(False))
-        for i, j in walked:
-            owner[j], primary[i] = i, j
-            taken.append((i, j))
-        for j in range(len(dets)):
-            if j in owner:
-                continue
-            cands = []
-            for i, p in primary.items():
-                dd = d2(dets[j]["pos"], dets[p]["pos"], R[p])
-                if dd <= GATE:
-                    cands.append((dd, i))
-            if cands:
-                i = min(cands)[1]
+        free = [j for j in range(len(dets)) if j not in owner and not lobe(dets, j)]
+
+        def pieces_of_one(a, b):
+            g = (START_V * (dets[a]["t"] - dets[b]["t"])) ** 2
+            Ra, Rb = R[a], R[b]
+            return (d2(dets[a]["pos"], dets[b]["pos"], (Rb[0] + g, Rb[1], Rb[2] + g)) <= GATE
+                    or d2(dets[b]["pos"], dets[a]["pos"], (Ra[0] + g, Ra[1], Ra[2] + g)) <= GATE)
+
+        echoes = components(free, pieces_of_one)
+        groups = []
+        for e in echoes:
+            w = sum(max(dets[j]["w"], 1) for j in e)
+            gx = sum(max(dets[j]["w"], 1) / w * dets[j]["pos"][0] for j in e)
+            gy = sum(max(dets[j]["w"], 1) / w * dets[j]["pos"][1] for j in e)
+            gt = sum(max(dets[j]["w"], 1) / w * dets[j]["t"] for j in e)
+            groups.append({"pos": (gx, gy), "t": gt, "R": meas_cov((gx, gy), beam), "bg": bg((gx, gy))})
+        walked = best_matching(newborn, list(range(len(groups))), cost_fn(groups, False))
+        for i, g in walked:
+            heaviest = max(dets[j]["w"] for j in echoes[g])
+            primary[i] = [j for j in echoes[g] if dets[j]["w"] == heaviest][0]
+            for j in echoes[g]:
                 owner[j] = i
                 taken.append((i, j))
+        join_leftovers()
         for i, ob in enumerate(objects):
             if i not in primary:
                 continue
@@ -340,6 +401,7 @@ def track(text, o):
             ob.misses, ob.cluster, ob.state = 0, d["id"], "tentative"
             objects.append(ob)
             born.append((ob, j))
+        prev_rays = rays
         for ob in objects:
             p = position(ob)
             head = bearing(ob.x[2], ob.x[3])
@@ -404,7 +466,20 @@ def cases():
         return None
 
     cut = scene_lines(5, lambda t: [(-60.0, 70.0, 3.3), (70.0, 100.0, 3.3)], pieces)
+
+    def posts(t):
+        # A wall of posts 300 cm ahead, a can, and a walker crossing between them at 35 cm/s.
+        things = [(float(x), 300.0, 1.0) for x in range(-300, 301, 30)] + [(-60.0, 70.0, 3.3)]
+        if -200.0 + 35.0 * t < 250.0:
+            things.append((-200.0 + 35.0 * t, 140.0, 20.0))
+        return things
+
+    def split(a, t):
+        # The walker's echo cut in two: a far reading at its centre's bearing.
+        return 350.0 if abs(a - issue17.bearing(-200.0 + 35.0 * t, 140.0)) < 1.5 else None
+
     return {
+        "i18-track-walker-wall": ("track", scene_lines(6, posts, split)),
         "i18-track-pieces": ("track", cut),
         "i18-track": ("track", lines),
         "i18-track-arc": ("track --estimate arc --min-weight 3 --beam-width 20", lines),
