@@ -159,6 +159,11 @@ impl Mot {
         self.false_objects += tracks.iter().enumerate().filter(|&(j, k)| !used[j] && !ignored(k.pos)).count();
     }
 
+    /// The track true object `truth` corresponded to in the latest frame, if any.
+    pub fn last_match(&self, truth: u32) -> Option<u32> {
+        self.last.iter().find(|(g, _)| *g == truth).map(|&(_, h)| h)
+    }
+
     /// MOTA: 1 − (misses + false objects + switches) / true objects (1 with no true objects).
     pub fn mota(&self) -> f64 {
         if self.truths == 0 {

@@ -37,6 +37,12 @@ struct Figures {
     certainties: Vec<Vec<(usize, f64, ObjectState)>>,
     /// Per sweep, the objects' (id, state).
     states: Vec<Vec<(u32, ObjectState)>>,
+    /// Each sweep a walker's track matched it and saw it: its distance from the walker's outline and the
+    /// beam's limit there (the beam's half width at the walker's range, r · tan(W/2)), cm.
+    walker_errors: Vec<(f64, f64)>,
+    /// The objects seen twice or more that took a cluster within 45 cm of a walker (as the
+    /// cluster they are named by): one, when a single object followed it.
+    walker_takers: std::collections::BTreeSet<u32>,
 }
 
 /// The time and world bearing of each reading of the log, by reading index.
@@ -60,6 +66,9 @@ fn measure(name: &str, bytes: &[u8], scene_of_sweep: &dyn Fn(usize) -> Scene, se
     let objects = first.objects.len();
     let mut certainties = vec![Vec::new(); objects];
     let mut states = Vec::new();
+    let mut walker_errors = Vec::new();
+    let mut takers = Vec::new();
+    let mut twice = std::collections::BTreeSet::new();
     let groups = analysis.groups().to_vec();
     replay(&analysis, TrackParams::default(), clock, |k, memory| {
         let scene = scene_of_sweep(k);
@@ -116,20 +125,34 @@ fn measure(name: &str, bytes: &[u8], scene_of_sweep: &dyn Fn(usize) -> Scene, se
                 mot.switches, mot.misses, mot.false_objects
             );
         }
+        // The walkers' position error, where a track matched them.
+        for t in truths.iter().filter(|t| true_speed.iter().any(|&(g, _)| g == t.id)) {
+            // Sweeps that saw it (an unseen track still shows where it was last seen), judged
+            // where the walker was at the track's own time (its estimate's: its clusters' mean
+            // reading time), not when the beam's axis crossed the walker's centre.
+            let seen_now = |id: u32| memory.objects().iter().find(|o| o.id == id && o.last_sweep == k);
+            let Some(track) = mot.last_match(t.id).and_then(seen_now) else { continue };
+            let Some(then) = scene.objects[t.id as usize].centre_at(track.filter.t_s) else { continue };
+            let error = (track.position().distance(then) - t.size_cm).max(0.0);
+            let limit = origin.distance(then) * (TrackParams::default().beam_width_deg / 2.0).to_radians().tan();
+            walker_errors.push((error, limit));
+        }
+        for o in memory.objects() {
+            if o.sightings >= 2 {
+                twice.insert(o.id);
+            }
+            let Some(c) = o.cluster.and_then(|id| g.clusters.iter().find(|c| c.id == id)) else { continue };
+            if truths.iter().any(|t| true_speed.iter().any(|&(w, _)| w == t.id) && t.centre.distance(c.centroid) < 45.0)
+            {
+                takers.push(o.id);
+            }
+        }
         // The walkers' speed once their track has been seen three times.
         for &(gt, v) in &true_speed {
             let matched = mot.records.iter().find(|(g, _)| *g == gt).and_then(|(_, r)| r.tracks.last().copied());
             let Some(track) = matched.and_then(|id| memory.objects().iter().find(|o| o.id == id)) else { continue };
             if track.sightings >= 3 && track.last_sweep == k && v > 0.0 {
                 speed_errors.push((track.speed() - v).abs() / v);
-                if std::env::var("SPEED_DEBUG").is_ok() {
-                    eprintln!(
-                        "SPEEDDBG {name} sweep {k} track {} n{} speed {:.1} true {v:.1}",
-                        track.id,
-                        track.sightings,
-                        track.speed()
-                    );
-                }
             }
         }
         // Each static true object's track's certainty.
@@ -150,6 +173,8 @@ fn measure(name: &str, bytes: &[u8], scene_of_sweep: &dyn Fn(usize) -> Scene, se
         speed_errors,
         certainties,
         states,
+        walker_errors,
+        walker_takers: takers.into_iter().filter(|id| twice.contains(id)).collect(),
     }
 }
 
@@ -271,6 +296,89 @@ fn a_removed_can_is_gone_within_three_sweeps_that_look_at_it() {
     assert!(gone_at.is_some_and(|k| k <= 3 + 2), "gone at {gone_at:?}: {:?}", f.states);
 }
 
+/// The crossings measured over seeds: speed (cm/s) and settle time (ms). At 100 cm/s with the
+/// firmware's 30 ms a sweep takes 5.4 s and the person is in reach for 6.8 s: seen twice at most,
+/// so it is measured with a 10 ms settle (a sweep in 1.8 s).
+const CROSSINGS: [(f64, f64); 4] = [(30.0, 30.0), (35.0, 30.0), (50.0, 30.0), (100.0, 10.0)];
+
+/// The person crossing at one speed over seeds 1–20.
+struct SeedRow {
+    /// Runs where one shown track followed the person for the whole crossing (MOT).
+    one_track: usize,
+    /// Runs where one object (seen twice or more) took every cluster of the person's.
+    one_object: usize,
+    /// Speed errors within 20 %, of how many (once the track was seen three times).
+    speed_within: usize,
+    speed_n: usize,
+    /// The position error (cm, to the outline) over every matched sweep of every run.
+    error_mean: f64,
+    error_max: f64,
+    /// The beam's limit at the person's ranges (r · tan(W/2)), least and most, cm.
+    limit_min: f64,
+    limit_max: f64,
+    /// Sweeps where the error exceeded the beam's limit there.
+    beyond_limit: usize,
+    /// The seeds whose person had other than one track.
+    broken: Vec<u64>,
+}
+
+fn over_seeds(speed: f64, settle: f64) -> SeedRow {
+    let sweeps = (680.0 / speed / (181.0 * settle / 1000.0)).ceil() as usize + 1;
+    let scene = crossing_at(speed);
+    let person = scene.objects.len() as u32 - 1;
+    let mut row = SeedRow {
+        one_track: 0,
+        one_object: 0,
+        speed_within: 0,
+        speed_n: 0,
+        error_mean: 0.0,
+        error_max: 0.0,
+        limit_min: f64::INFINITY,
+        limit_max: 0.0,
+        beyond_limit: 0,
+        broken: Vec::new(),
+    };
+    let mut errors = Vec::new();
+    for seed in 1..=20 {
+        let f = run_seed("seed", &scene, sweeps, settle, seed);
+        let tracks = f.mot.records.iter().find(|(g, _)| *g == person).map_or(0, |(_, r)| r.tracks.len());
+        if tracks == 1 {
+            row.one_track += 1;
+        } else {
+            row.broken.push(seed);
+        }
+        row.one_object += usize::from(f.walker_takers.len() == 1);
+        row.speed_within += f.speed_errors.iter().filter(|&&e| e <= 0.2).count();
+        row.speed_n += f.speed_errors.len();
+        for &(e, limit) in &f.walker_errors {
+            errors.push(e);
+            row.error_max = row.error_max.max(e);
+            row.limit_min = row.limit_min.min(limit);
+            row.limit_max = row.limit_max.max(limit);
+            row.beyond_limit += usize::from(e > limit);
+        }
+    }
+    row.error_mean = errors.iter().sum::<f64>() / errors.len().max(1) as f64;
+    row
+}
+
+#[test]
+fn a_person_crossing_over_twenty_seeds() {
+    for (speed, settle) in CROSSINGS {
+        let row = over_seeds(speed, settle);
+        let at = format!("{speed} cm/s, {settle} ms");
+        assert!(row.one_track >= 19, "{at}: one track in {}/20 (seeds {:?})", row.one_track, row.broken);
+        assert_eq!(row.speed_within, row.speed_n, "{at}: speed within 20 % in {}/{}", row.speed_within, row.speed_n);
+        assert!(row.speed_n > 0, "{at}: never seen three times");
+        assert_eq!(row.beyond_limit, 0, "{at}: position error beyond the beam's limit (max {:.1} cm)", row.error_max);
+    }
+    let two = Scene::named("two-crossing").expect("preset");
+    for seed in 1..=20 {
+        let switches = run_seed("seed", &two, 5, 30.0, seed).mot.switches;
+        assert!(switches <= 1, "two-crossing, seed {seed}: {switches} identity switches");
+    }
+}
+
 #[test]
 fn tracking_table() {
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
@@ -291,31 +399,32 @@ fn tracking_table() {
         let sweeps = (680.0 / speed / sweeps_s).ceil() as usize + 1;
         print_row(&run(&format!("crossing {speed} cm/s, {settle} ms"), &crossing_at(speed), sweeps, settle));
     }
-    // Over seeds 1–20 (the sensor's noise, lobes and dropouts differ): the person's tracks, the
-    // speed errors once seen three times, and the two crossing people's identity switches.
-    println!("\nover seeds 1-20:");
-    for (speed, settle) in [(30.0f64, 30.0f64), (35.0, 30.0), (50.0, 30.0), (100.0, 10.0)] {
-        let sweeps = (680.0 / speed / (181.0 * settle / 1000.0)).ceil() as usize + 1;
-        let scene = crossing_at(speed);
-        let person = scene.objects.len() as u32 - 1;
-        let (mut one, mut errors, mut mota) = (0, Vec::new(), 0.0);
-        for seed in 1..=20 {
-            let f = run_seed("seed", &scene, sweeps, settle, seed);
-            let tracks = f.mot.records.iter().find(|(g, _)| *g == person).map_or(0, |(_, r)| r.tracks.len());
-            one += usize::from(tracks == 1);
-            if tracks != 1 {
-                print!(" [{speed}: seed {seed} tracks {tracks}]");
-            }
-            errors.extend(f.speed_errors.iter().copied());
-            mota += f.mot.mota() / 20.0;
-        }
-        errors.sort_by(f64::total_cmp);
-        let within = errors.iter().filter(|&&e| e <= 0.2).count();
-        let median = errors.get(errors.len() / 2).copied().unwrap_or(f64::NAN);
+    // Over seeds 1–20 (the sensor's noise, lobes and dropouts differ).
+    println!("\nthe person crossing, over seeds 1-20 (load {}):", load.trim());
+    println!(
+        "{:<18} {:>9} {:>11} {:>12} {:>16} {:>16}  {}",
+        "speed, settle",
+        "one track",
+        "one object",
+        "speed ±20 %",
+        "error mean/max",
+        "beam limit",
+        "seeds with two tracks"
+    );
+    for (speed, settle) in CROSSINGS {
+        let row = over_seeds(speed, settle);
         println!(
-            "  crossing {speed} cm/s, {settle} ms: one track in {one}/20; speed error once seen 3 times: median {:.0}%, within 20% in {within}/{}; mean MOTA {mota:.3}",
-            100.0 * median,
-            errors.len()
+            "{:<18} {:>6}/20 {:>8}/20 {:>8}/{:<3} {:>7.1} / {:<6.1} {:>7.0}–{:<6.0}  {:?}",
+            format!("{speed} cm/s, {settle} ms"),
+            row.one_track,
+            row.one_object,
+            row.speed_within,
+            row.speed_n,
+            row.error_mean,
+            row.error_max,
+            row.limit_min,
+            row.limit_max,
+            row.broken
         );
     }
     let two = Scene::named("two-crossing").expect("preset");
