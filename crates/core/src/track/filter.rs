@@ -10,7 +10,8 @@
 //! - Measurement: the position only (`H = [I 0]`), its covariance `R` from the sonar's
 //!   uncertainty at that range and bearing ([`super::gate::measurement_cov`]).
 //! - Start: the first position with that `R`, velocity zero with σ = [`START_SPEED_SIGMA`] cm/s
-//!   (a person walking at up to 120 cm/s is within 3σ), so the second sighting sets the velocity.
+//!   (a person walking at up to 150 cm/s is within 3σ: at 40, one at 100 cm/s seen again a
+//!   second later fell outside the gate), so the second sighting sets the velocity.
 //!
 //! Plain `f64` arithmetic in a fixed order: the page and the CLI get the same bits.
 

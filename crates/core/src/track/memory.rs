@@ -7,14 +7,23 @@
 //!    known to move ([`Filter::predict_still`]), else by its velocity; a pair inside the gate
 //!    ([`super::gate`]) costs `d² + ln det S` (the negative log-likelihood: the Mahalanobis
 //!    distance plus a penalty for an uncertain prediction, so a settled object wins a
-//!    detection over a newborn one equally close). The global assignment ([`super::assign`])
-//!    takes the cheapest matching of the most pairs. The objects and detections left over are
-//!    then assigned again with every object predicted by its velocity: a newborn object whose
-//!    second sighting is a walk away (its velocity σ is [`super::filter::START_SPEED_SIGMA`]).
+//!    detection over a newborn one equally close), and a moving prediction pays
+//!    [`BACKGROUND_COST`] more for a **background** detection (one the previous sweep from the
+//!    same place heard too: a clutter map). The global assignment ([`super::assign`]) takes
+//!    the cheapest matching of the most pairs.
 //! 3. A detection left over but inside the gate of the detection an object took this sweep
 //!    (`d²` under that detection's covariance) is a second cluster of that object (an arc
 //!    cut in two, a person's wide echo in pieces): it joins it instead of making a duplicate.
 //!    (Not the object's own gate: a walker's is wide, and would swallow the wall behind it.)
+//!    Then the newborn objects left over (seen once) are assigned again, predicted by their
+//!    velocity (σ [`super::filter::START_SPEED_SIGMA`]: a second sighting a walk away), to the
+//!    **echoes** left: the leftover detections that are not side lobes' ghosts, grouped when
+//!    one lies in the other's gate grown by the walk between their times (a walker's echo
+//!    comes in pieces heard a moment apart), each at its pieces' weighted mean; background
+//!    echoes are not candidates at all. An echo taken goes whole to its newborn. The pieces
+//!    rule is applied again for these. (Why: a walker seen once competes with every newborn
+//!    piece of the wall behind it, which its shadow cuts anew each sweep; whole echoes, no
+//!    ghosts and no background keep the wall's pieces from walking off with the walker's.)
 //! 4. Each matched object takes its detections: their particle-weighted mean updates its filter
 //!    and its fused position, and their particles add to its **certainty** (the paper's weight,
 //!    summed over sweeps and vantage points).
