@@ -177,3 +177,34 @@ mod props {
         }
     }
 }
+
+#[test]
+fn a_walker_in_front_of_a_wall_keeps_its_id_and_the_walls_pieces_do_not_walk() {
+    // A wall 300 cm out (every reading that hears nothing nearer hears it), cut into a
+    // different piece each sweep, and a walker at about 29 cm/s, 150 cm ahead, its echo in two
+    // pieces in sweep 1. Sweep times follow the bearings (see `sweep`).
+    let wall = [Point::from_polar(300.0, 40.0), Point::from_polar(300.0, 100.0), Point::from_polar(300.0, 130.0)];
+    let walker = [
+        vec![(Point::new(-100.0, 150.0), 6)],
+        vec![(Point::new(10.0, 150.0), 5), (Point::new(32.0, 152.0), 7)],
+        vec![(Point::new(140.0, 150.0), 9)],
+    ];
+    let mut m = ObjectMemory::new(TrackParams::default());
+    let mut walker_ids = Vec::new();
+    for k in 0..3 {
+        let mut things = vec![(wall[k], 10)];
+        things.extend(walker[k].iter().copied());
+        m.update(&sweep(k, &things, Some(300.0)));
+        let near = |o: &&super::TrackedObject| o.cluster.is_some() && o.position().range() < 250.0;
+        walker_ids.extend(m.objects().iter().filter(near).map(|o| o.id));
+        // Nothing on the wall walks.
+        for o in m.objects().iter().filter(|o| o.position().range() >= 250.0) {
+            assert!(o.sightings == 1 || o.speed() < 15.0, "sweep {k}: a wall piece walks: {o:?}");
+        }
+    }
+    walker_ids.dedup();
+    assert_eq!(walker_ids.len(), 1, "the walker's ids: {walker_ids:?}");
+    let o = m.objects().iter().find(|o| o.id == walker_ids[0]).expect("the walker");
+    assert_eq!(o.sightings, 3);
+    assert!((o.speed() - 29.0).abs() < 6.0, "{} cm/s", o.speed());
+}
