@@ -1,9 +1,13 @@
-//! Why a walker's track breaks: per sweep, each detection (where, when, weight), where the
-//! walker truly was then, and each object of the memory before the sweep (its prediction to
-//! the detection's time and the gate's d²) and after it. Prints only (run with `--nocapture`;
-//! `WHY_SPEED=30 WHY_SEEDS=3,7`):
+//! Why a walker's track breaks (the diagnostic behind the association rules of
+//! `core::track::memory`): per sweep of the `person-crossing` preset, each detection (where,
+//! when, weight), where the walker truly was then, each object of the memory before the sweep
+//! (its prediction to the detection's time and the gate's d², moving and still) and after it;
+//! `ERR` lines: a walker detection's range and bearing error; `SUMMARY` lines: which object took
+//! each of the walker's clusters; `IDS`: the objects seen twice or more that took one (one, when
+//! one object followed it). Prints only, asserts nothing (run with `--nocapture`; `WHY_SPEED=30,35`
+//! cm/s, `WHY_SEEDS=3,7`, `WHY_SETTLE=10` ms; the `IDS` lines go to stderr, with `WHY_QUIET=1` only the seeds not followed by one object):
 //!
-//!     cargo test -p sonarmap-sim --features paths --test tracking_why -- --nocapture
+//!     WHY_SPEED=30 WHY_SEEDS=3 cargo test -p sonarmap-sim --features paths --test tracking_why -- --nocapture
 #![cfg(feature = "paths")]
 
 use sonarmap_core::analysis::{Analysis, Scope, SweepLabel};
@@ -104,14 +108,6 @@ fn why_a_walker_track_breaks() {
                         let by: Vec<u32> =
                             memory.objects().iter().filter(|o| o.cluster == Some(d.cluster)).map(|o| o.id).collect();
                         ids.extend(by.iter().copied());
-                        for o in memory.objects().iter().filter(|o| o.cluster == Some(d.cluster) && o.sightings >= 3) {
-                            eprintln!(
-                                "SPEED {speed} seed {seed} sweep {k} obj {} n{} speed {:.1}",
-                                o.id,
-                                o.sightings,
-                                o.speed()
-                            );
-                        }
                         println!(
                             "  SUMMARY sweep {k} person det c{} t {:.2} w {} taken as primary by {by:?}",
                             d.cluster, d.t_s, d.weight
