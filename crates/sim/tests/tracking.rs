@@ -402,14 +402,8 @@ fn tracking_table() {
     // Over seeds 1–20 (the sensor's noise, lobes and dropouts differ).
     println!("\nthe person crossing, over seeds 1-20 (load {}):", load.trim());
     println!(
-        "{:<18} {:>9} {:>11} {:>12} {:>16} {:>16}  {}",
-        "speed, settle",
-        "one track",
-        "one object",
-        "speed ±20 %",
-        "error mean/max",
-        "beam limit",
-        "seeds with two tracks"
+        "{:<18} {:>9} {:>11} {:>12} {:>16} {:>16}  seeds with other than one track",
+        "speed, settle", "one track", "one object", "speed ±20 %", "error mean/max", "beam limit"
     );
     for (speed, settle) in CROSSINGS {
         let row = over_seeds(speed, settle);

@@ -321,7 +321,7 @@ impl ObjectMemory {
         let mut costs = vec![None; objs.len() * cands.len()];
         for (a, &i) in objs.iter().enumerate() {
             let o = &self.objects[i];
-            let moves = !(still && !o.goes());
+            let moves = !still || o.goes();
             for (b, c) in cands.iter().enumerate() {
                 let pred = if moves { o.filter.predict(c.t_s) } else { o.filter.predict_still(c.t_s) };
                 let s = pred.cov.plus(c.r);
