@@ -7,7 +7,8 @@
 //! one object followed it). Prints only, asserts nothing (run with `--nocapture`; `WHY_SPEED=30,35`
 //! cm/s, `WHY_SEEDS=3,7`, `WHY_SETTLE=10` ms; the `IDS` lines go to stderr, with `WHY_QUIET=1` only the seeds not followed by one object):
 //!
-//!     WHY_SPEED=30 WHY_SEEDS=3 cargo test -p sonarmap-sim --features paths --test tracking_why -- --nocapture
+//!     WHY_SPEED=30 WHY_SEEDS=3 cargo test -p sonarmap-sim --features paths \
+//!         --test tracking_why -- --nocapture
 #![cfg(feature = "paths")]
 
 use sonarmap_core::analysis::{Analysis, Scope, SweepLabel};

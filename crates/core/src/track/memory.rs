@@ -80,7 +80,8 @@ const UNMATCHED: f64 = 1e6;
 /// walker that was elsewhere a sweep ago cannot be. The gate's size: any foreground detection
 /// in a walker's gate is preferred to any background one. (A classic radar clutter map; a
 /// walker seen twice in quick succession, at the sweep's turn, pays it too, on every
-/// candidate alike.)
+/// candidate alike.) A newborn's walk (pass 2) may not end on the background at all: with no
+/// velocity yet, every wall piece's gate holds the walker's echo, and the walker's the wall.
 pub const BACKGROUND_COST: f64 = GATE_CHI2;
 
 /// How far off an object's bearing a side lobe hears it, degrees (the HC-SR04's lobes lie
@@ -315,8 +316,10 @@ impl ObjectMemory {
         self.params
     }
 
-    /// The cheapest assignment of the candidates `cands` to the objects `objs`, as pairs of indices into the memory's objects and
-    /// `cands`. `still`: an object not known to move is predicted standing still.
+    /// The cheapest assignment of the candidates `cands` to the objects `objs`, as pairs of
+    /// indices into the memory's objects and `cands`. `still` (pass 1): an object not known to
+    /// move is predicted standing still; else (pass 2) every one walks, and background
+    /// candidates are not for it.
     fn associate(&self, objs: &[usize], cands: &[Candidate], still: bool) -> Vec<(usize, usize)> {
         let mut costs = vec![None; objs.len() * cands.len()];
         for (a, &i) in objs.iter().enumerate() {
@@ -326,7 +329,6 @@ impl ObjectMemory {
                 let pred = if moves { o.filter.predict(c.t_s) } else { o.filter.predict_still(c.t_s) };
                 let s = pred.cov.plus(c.r);
                 let d2 = distance2(c.pos, pred.pos, s);
-                // A newborn does not walk to the background at all (pass 2).
                 if d2 <= GATE_CHI2 && (still || !c.background) {
                     let clutter = if moves && c.background { BACKGROUND_COST } else { 0.0 };
                     costs[a * cands.len() + b] = Some(d2 + s.det().max(1.0).ln() + clutter);
