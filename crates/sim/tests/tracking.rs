@@ -1,8 +1,10 @@
 //! Issue 18's claims on simulated rigs, against the simulator's ground truth: on every static
 //! preset each true object keeps one id and its certainty rises with each sweep that sees it;
-//! a person crossing the room is one track whose speed is within 20 % once seen three times;
-//! two people crossing switch identities at most once; a removed can is gone within three
-//! sweeps that look at it. `tracking_table` prints the figures (run with `--nocapture`):
+//! a person crossing the room is one track whose speed is within 20 % once seen three times,
+//! over seeds 1–20 at 30, 35, 50 and 100 cm/s (one track in 19/20 runs or more; its position
+//! within the beam's limit r·tan(W/2)); two people crossing switch identities at most once; a
+//! removed can is gone within three sweeps that look at it. `tracking_table` prints the
+//! figures (run with `--nocapture`):
 //!
 //!     cargo test -p sonarmap-sim --test tracking tracking_table -- --nocapture
 #![cfg(feature = "paths")]
