@@ -111,11 +111,13 @@ fn main() {
     }
     let load_cpu = reader_cpu.max(clusterer_cpu + page_cpu);
     println!(
-        "{:.1} MB, {} batches: floor (decoding alone) {floor:.2} s | reader {reader:.2} s | clusterer {clusterer:.2} s | page {page:.2} s (slowest batch {:.1} ms) | CPU s: floor {floor_cpu:.2}, reader {reader_cpu:.2}, clusterer {clusterer_cpu:.2}, page {page_cpu:.2}; on two cores max(reader, clusterer + page) = {load_cpu:.2} = {:.2}x the floor | {} readings, sweeps clustered ahead / on the page {:?}",
+        "{:.1} MB, {} batches: floor (decoding alone) {floor:.2} s | reader {reader:.2} s | clusterer {clusterer:.2} s | page {page:.2} s (slowest batch {:.1} ms) | CPU s: floor {floor_cpu:.2}, reader {reader_cpu:.2}, clusterer {clusterer_cpu:.2}, page {page_cpu:.2}; on two cores max(reader, clusterer + page) = {load_cpu:.2} = {:.2}x the floor | on the wire: batches {:.1} MB, clustered sweeps {:.1} MB | {} readings, sweeps clustered ahead / on the page {:?}",
         size / 1e6,
         batches.len(),
         slowest * 1e3,
         load_cpu / floor_cpu.max(0.01),
+        batches.iter().map(Vec::len).sum::<usize>() as f64 / 1e6,
+        sweeps.iter().map(Vec::len).sum::<usize>() as f64 / 1e6,
         session.log().readings.len(),
         session.clustered_ahead()
     );
