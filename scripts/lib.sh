@@ -85,11 +85,12 @@ ensure_node_packages() {
   fi
 }
 
-# wasm-bindgen's glue for the module cargo last built, into $1, and the module made smaller.
+# wasm-bindgen's glue for the module cargo last built with profile $2 (default web), into $1,
+# and the module optimised by wasm-opt with $3 (default -Oz: made smaller).
 bindgen_and_optimise() {
-  local out="$1"
+  local out="$1" profile="${2:-web}" level="${3:--Oz --converge}"
   wasm-bindgen --target web --no-typescript --out-dir "$out" --out-name sonarmap \
-    "$ROOT/target/wasm32-unknown-unknown/web/sonarmap_web.wasm"
+    "$ROOT/target/wasm32-unknown-unknown/$profile/sonarmap_web.wasm"
   # Size: binaryen's optimiser from npm (no binary download) takes a third off the module.
   # --converge (optimise again until nothing changes) takes 0.4 kB more off the gzipped module for
   # about ten seconds more. Tried and left out: -O3 and -O4 (larger), -Os (0.4 kB larger
@@ -100,8 +101,9 @@ bindgen_and_optimise() {
   # which a run reaches only by overflowing it (already a crash).
   local opt="$ROOT/tests/e2e/node_modules/.bin/wasm-opt"
   if [ -x "$opt" ]; then
-    say "optimising ${out#"$ROOT/"}/sonarmap_bg.wasm for size (wasm-opt -Oz)"
-    "$opt" --low-memory-unused -Oz --converge --strip-producers --strip-debug \
+    say "optimising ${out#"$ROOT/"}/sonarmap_bg.wasm (wasm-opt $level)"
+    # shellcheck disable=SC2086 # $level is a list of flags
+    "$opt" --low-memory-unused $level --strip-producers --strip-debug \
       --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext --enable-simd \
       --enable-reference-types --enable-multivalue --enable-mutable-globals \
       "$out/sonarmap_bg.wasm" -o "$out/sonarmap_bg.wasm"
@@ -127,8 +129,8 @@ bindgen_and_optimise() {
 # Builds the page's wasm module (crate sonarmap-web in crates/web: the web shell over the other
 # crates) and its JS glue into www/pkg, the large-file worker's module (feature `worker`: the
 # slice-by-slice reader and clustering ahead stay out of the page's download) into
-# www/pkg/worker, and the benchmark page's module (feature `bench`: the suite) into
-# www/pkg/bench. The later builds recompile only the web crate (and the bench crate).
+# www/pkg/worker, its clusterer's (the same, built for speed) into www/pkg/ahead, and the
+# benchmark page's module (feature `bench`: the suite) into www/pkg/bench. The later builds recompile only the web crate (and the bench crate).
 build_web() {
   say "building the page (release wasm + wasm-bindgen)"
   # `cargo rustc --crate-type cdylib`: the crate is also an rlib (for its browser tests), and
@@ -139,6 +141,13 @@ build_web() {
   say "building the large-file worker's module (feature worker)"
   (cd "$ROOT" && cargo rustc --profile web -p sonarmap-web --lib --target wasm32-unknown-unknown --crate-type cdylib --features worker)
   bindgen_and_optimise "$ROOT/www/pkg/worker"
+  # The clusterer of the large-file worker (www/worker.js starts it beside the reader) is built
+  # for speed (profile release: the core at opt-level 3, wasm-opt -O3): it is not part of the
+  # page's download, and clustering at the web profile's `z` made it the load's second
+  # largest share. The reader keeps the web profile's decoder, the one the load's floor times.
+  say "building the clusterer's module (feature worker, for speed)"
+  (cd "$ROOT" && cargo rustc --profile release -p sonarmap-web --lib --target wasm32-unknown-unknown --crate-type cdylib --features worker)
+  bindgen_and_optimise "$ROOT/www/pkg/ahead" release -O3
   say "building the benchmark page's module (feature bench)"
   (cd "$ROOT" && cargo rustc --profile web -p sonarmap-web --lib --target wasm32-unknown-unknown --crate-type cdylib --features bench)
   bindgen_and_optimise "$ROOT/www/pkg/bench"
@@ -146,7 +155,8 @@ build_web() {
   # worker and a new cache, and the old cache is deleted.
   local version
   version="$(cat "$ROOT/www/pkg/sonarmap_bg.wasm" "$ROOT/www/pkg/sonarmap.js" "$ROOT/www/pkg/worker/sonarmap_bg.wasm" \
-    "$ROOT/www/pkg/worker/sonarmap.js" | sha256sum | cut -c1-16)"
+    "$ROOT/www/pkg/worker/sonarmap.js" "$ROOT/www/pkg/ahead/sonarmap_bg.wasm" "$ROOT/www/pkg/ahead/sonarmap.js" |
+    sha256sum | cut -c1-16)"
   printf "// Written by build_web (scripts/lib.sh): this build's version, for www/sw.js.\nself.SONARMAP_BUILD = '%s';\n" \
     "$version" >"$ROOT/www/pkg/build.js"
 }

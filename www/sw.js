@@ -20,6 +20,8 @@ const SHELL = [
   'pkg/sonarmap_bg.wasm',
   'pkg/worker/sonarmap.js',
   'pkg/worker/sonarmap_bg.wasm',
+  'pkg/ahead/sonarmap.js',
+  'pkg/ahead/sonarmap_bg.wasm',
   'pkg/build.js',
 ];
 /** How long a page load may wait for the server before the kept page is shown ("lie-fi"). */

@@ -1,9 +1,8 @@
 // Reads a large file off the page's thread (crates/web/src/loading.rs, feature `worker`), in
 // two workers that use both cores: this one decodes and hands each batch to its own clusterer
-// (this script again), which makes the sweeps the batch finished and hands both back to pass
-// on to the page. Buffers are transferred; the reader waits when the page lags. Terminating
-// this worker (Cancel) ends the clusterer too.
-import init, { readInWorker, Ahead } from './pkg/worker/sonarmap.js';
+// (this script again, with the module built for speed: pkg/ahead), which makes the sweeps the
+// batch finished and hands both back to pass on to the page. Buffers are transferred; the
+// reader waits when the page lags. Terminating this worker (Cancel) ends the clusterer too.
 
 const AHEAD = 4; // batches in flight before the reader waits
 let sent = 0;
@@ -17,7 +16,7 @@ const turn = () => new Promise((resolve) => { turns.port1.onmessage = resolve; t
 
 function cluster(data) {
   if (data.params !== undefined) {
-    ready = init().then((wasm) => ({ sweeps: new Ahead(data.params), wasm }));
+    ready = import('./pkg/ahead/sonarmap.js').then(async (m) => ({ wasm: await m.default(), sweeps: new m.Ahead(data.params) }));
     return ready;
   }
   return ready.then(({ sweeps, wasm }) => {
@@ -47,6 +46,7 @@ self.onmessage = async ({ data }) => {
     }
     const clusterer = new Worker(new URL(import.meta.url), { type: 'module' });
     clusterer.onerror = (e) => self.postMessage({ error: e.message || 'the clusterer stopped' });
+    const { default: init, readInWorker } = await import('./pkg/worker/sonarmap.js');
     const wasm = await init();
     clusterer.onmessage = ({ data: done }) => {
       if (done.error !== undefined) return self.postMessage(done);
