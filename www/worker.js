@@ -1,28 +1,25 @@
 // Reads a large file off the page's thread (crates/web/src/loading.rs, feature `worker`), in
 // two workers that use both cores: this one decodes and hands each batch to its own clusterer
 // (this script again, with the module built for speed: pkg/ahead), which makes the sweeps the
-// batch finished and hands both back to pass on to the page. Buffers are transferred; the
-// reader waits when the page lags. Terminating this worker (Cancel) ends the clusterer too.
-
+// batch finished and posts both straight to the page on the channel the page gave (`lane`).
+// Buffers are transferred; the reader waits when the page lags (it acks each batch to the
+// reader). Terminating this worker (Cancel) ends the clusterer too.
 const AHEAD = 4; // batches in flight before the reader waits
 let sent = 0;
 let acked = 0;
 let wake = null;
-let ready = null; // the clusterer's module and sweeps; batches wait for it, in order
-// A turn of the event loop (a message to itself: no timer's clamping), so that the clusterer's
-// sweeps are passed on to the page after each batch, not only when the reader must wait.
-const turns = new MessageChannel();
-const turn = () => new Promise((resolve) => { turns.port1.onmessage = resolve; turns.port2.postMessage(0); });
+let ready = null; // the clusterer's module, sweeps and lane to the page; batches wait for it, in order
 
 function cluster(data) {
   if (data.params !== undefined) {
-    ready = import('./pkg/ahead/sonarmap.js').then(async (m) => ({ wasm: await m.default(), sweeps: new m.Ahead(data.params) }));
+    const { lane } = data;
+    ready = import('./pkg/ahead/sonarmap.js').then(async (m) => ({ wasm: await m.default(), sweeps: new m.Ahead(data.params), lane }));
     return ready;
   }
-  return ready.then(({ sweeps, wasm }) => {
+  return ready.then(({ sweeps, wasm, lane }) => {
     const clusters = sweeps.absorb(data.batch, data.last);
-    const memory = data.last ? wasm.memory.buffer.byteLength : 0;
-    self.postMessage({ batch: data.batch, clusters, last: data.last, memory }, [data.batch.buffer, clusters.buffer]);
+    lane.postMessage({ batch: data.batch, clusters }, [data.batch.buffer, clusters.buffer]);
+    if (data.last) lane.postMessage({ end: true, memory: data.memory + wasm.memory.buffer.byteLength });
   });
 }
 
@@ -46,18 +43,14 @@ self.onmessage = async ({ data }) => {
     }
     const clusterer = new Worker(new URL(import.meta.url), { type: 'module' });
     clusterer.onerror = (e) => self.postMessage({ error: e.message || 'the clusterer stopped' });
+    clusterer.onmessage = ({ data: failed }) => self.postMessage(failed); // its errors only
+    clusterer.postMessage({ cluster: true, params: data.params, lane: data.lane }, [data.lane]);
     const { default: init, readInWorker } = await import('./pkg/worker/sonarmap.js');
     const wasm = await init();
-    clusterer.onmessage = ({ data: done }) => {
-      if (done.error !== undefined) return self.postMessage(done);
-      self.postMessage({ batch: done.batch, clusters: done.clusters }, [done.batch.buffer, done.clusters.buffer]);
-      if (done.last) self.postMessage({ end: true, memory: wasm.memory.buffer.byteLength + done.memory });
-    };
-    clusterer.postMessage({ cluster: true, params: data.params });
     await readInWorker(data.file, data.config, async (batch, last) => {
-      clusterer.postMessage({ cluster: true, batch, last }, [batch.buffer]);
+      const memory = last ? wasm.memory.buffer.byteLength : 0;
+      clusterer.postMessage({ cluster: true, batch, last, memory }, [batch.buffer]);
       sent += 1;
-      await turn();
       while (sent - acked > AHEAD) await new Promise((resolve) => { wake = resolve; });
     });
   } catch (e) {

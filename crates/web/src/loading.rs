@@ -21,7 +21,9 @@ use wasm_bindgen::closure::Closure;
 #[cfg(feature = "worker")]
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
-use web_sys::{HtmlButtonElement, HtmlElement, MessageEvent, Worker, WorkerOptions, WorkerType};
+use web_sys::{
+    HtmlButtonElement, HtmlElement, MessageChannel, MessageEvent, MessagePort, Worker, WorkerOptions, WorkerType,
+};
 
 use super::dom;
 use super::error::ShellError;
@@ -58,6 +60,9 @@ pub enum FileData {
 /// A file the worker is reading. Dropping it stops the worker.
 pub struct Load {
     worker: Worker,
+    /// The page's end of the channel the worker's clusterer posts the batches and their sweeps
+    /// on (straight to the page: the reader, the load's busiest thread, forwards nothing).
+    lane: MessagePort,
     _on_message: Closure<dyn FnMut(MessageEvent)>,
     _on_error: Closure<dyn FnMut(web_sys::Event)>,
 }
@@ -66,6 +71,8 @@ impl Drop for Load {
     fn drop(&mut self) {
         self.worker.set_onmessage(None);
         self.worker.set_onerror(None);
+        self.lane.set_onmessage(None);
+        self.lane.close();
         self.worker.terminate();
     }
 }
@@ -118,6 +125,9 @@ pub fn start(inner: &Shared, file: web_sys::File, done: Done) -> Result<(), Shel
     let weak = Rc::downgrade(inner);
     let (w2, name2, file2, done2, panel2) = (worker.clone(), name.clone(), file.clone(), done.clone(), panel.clone());
     let mut acked = 0u32;
+    // The progress panel is written at most ten times a second: written for every batch (a
+    // hundred a second), its attribute and text took a fifth of the page's thread in a load.
+    let mut shown_at = f64::NEG_INFINITY;
     let on_message = Closure::<dyn FnMut(MessageEvent)>::new(move |e: MessageEvent| {
         let Some(inner) = weak.upgrade() else { return };
         let data = e.data();
@@ -131,7 +141,11 @@ pub fn start(inner: &Shared, file: web_sys::File, done: Done) -> Result<(), Shel
             };
             match absorbed {
                 Ok(read) => {
-                    panel2.show(&name2, read as f64, size);
+                    let now = js_sys::Date::now();
+                    if now - shown_at >= 100.0 {
+                        panel2.show(&name2, read as f64, size);
+                        shown_at = now;
+                    }
                     acked += 1;
                     let _ = w2.post_message(&js::object(&[("ack", acked.into())]));
                     None
@@ -165,16 +179,25 @@ pub fn start(inner: &Shared, file: web_sys::File, done: Done) -> Result<(), Shel
         finish(&inner, &panel3);
         done(&inner, Err(format!("{name3}: {detail}")));
     });
+    let lane = MessageChannel::new()
+        .map_err(|e| ShellError::new(format!("could not start the file reader: {}", js::error_message(&e))))?;
+    // Errors and the reader's own messages come from the worker, the batches on the lane.
     worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
+    lane.port2().set_onmessage(Some(on_message.as_ref().unchecked_ref()));
     worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
     let words = DecoderConfig { live: false, ..config }.to_words();
-    let request =
-        js::object(&[("file", file.clone().into()), ("config", words.into()), ("params", params.to_words().into())]);
+    let request = js::object(&[
+        ("file", file.clone().into()),
+        ("config", words.into()),
+        ("params", params.to_words().into()),
+        ("lane", lane.port1().into()),
+    ]);
     worker
-        .post_message(&request)
+        .post_message_with_transfer(&request, &js_sys::Array::of1(&lane.port1()))
         .map_err(|e| ShellError::new(format!("could not hand the file over: {}", js::error_message(&e))))?;
     panel.show(&name, 0.0, size);
-    inner.borrow_mut().loading = Some(Load { worker, _on_message: on_message, _on_error: on_error });
+    inner.borrow_mut().loading =
+        Some(Load { worker, lane: lane.port2(), _on_message: on_message, _on_error: on_error });
     Ok(())
 }
 
