@@ -152,7 +152,7 @@ fn put_particles(out: &mut Vec<u8>, g: &Group) {
     let mut last = None;
     let in_order = ps.iter().all(|p| {
         let k = (p.reading as usize).wrapping_sub(first);
-        let ok = k < g.readings && last.is_none_or(|l| k > l);
+        let ok = k < g.readings && last.map_or(true, |l| k > l);
         last = Some(k);
         ok
     });
@@ -309,7 +309,7 @@ impl<'a> Reader<'a> {
         let at = self.at;
         let bad = WireError { at, why: "member runs that do not add up" };
         let runs = self.u32()? as usize;
-        if runs.checked_mul(8).is_none_or(|b| b > self.bytes.len() - self.at) {
+        if runs.checked_mul(8).map_or(true, |b| b > self.bytes.len() - self.at) {
             return Err(WireError { at, why: "cut short" });
         }
         if n > particles {
