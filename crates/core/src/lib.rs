@@ -62,6 +62,7 @@ pub mod json;
 pub mod loader;
 pub mod log;
 pub mod mot;
+pub mod floatfmt;
 pub mod numfmt;
 pub mod pose;
 pub mod reading;
