@@ -24,7 +24,7 @@ pub fn fmt_num(v: f64, decimals: usize) -> String {
 /// [`fmt_num`] by the library's formatting, trimmed (exact for every value; the quick path
 /// hands it what it cannot prove).
 fn fmt_num_library(v: f64, decimals: usize) -> String {
-    let mut s = format!("{v:.decimals$}");
+    let mut s = crate::floatfmt::fixed(v, decimals);
     if s.contains('.') {
         let trimmed = s.trim_end_matches('0').trim_end_matches('.').len();
         s.truncate(trimmed);

@@ -11,6 +11,7 @@ use super::rng::Rng;
 use super::scene::{Announce, Scene, SceneError};
 use super::sonar::Shapes;
 use sonarmap_core::decode::Dialect;
+use sonarmap_core::floatfmt::{fixed, shortest};
 use sonarmap_core::pose::Pose;
 
 /// The dialects the simulator can write.
@@ -67,7 +68,7 @@ impl fmt::Display for SimError {
             }
             SimError::Scene(e) => write!(f, "{e}"),
             SimError::Step(s) => write!(f, "servo step must be 1–30 degrees, not {s}"),
-            SimError::Settle(ms) => write!(f, "settle time must be 1–10000 ms, not {ms}"),
+            SimError::Settle(ms) => write!(f, "settle time must be 1–10000 ms, not {}", shortest(*ms)),
         }
     }
 }
@@ -174,7 +175,10 @@ impl Simulator {
             .collect();
         format!(
             "#sonarmap-rig,1.0,step={},settle_ms={},max_cm={},baud=115200,sim={}",
-            self.step_deg, self.settle_ms, self.scene.sonar.max_range_cm, name
+            self.step_deg,
+            shortest(self.settle_ms),
+            shortest(self.scene.sonar.max_range_cm),
+            name
         )
     }
 
@@ -225,9 +229,12 @@ impl Simulator {
                 // estimated poses are found in.
                 match self.scene.announce {
                     Announce::Stops if self.pose_sent.is_some() => out.push_str("#stop\n"),
-                    Announce::Poses | Announce::Stops => {
-                        out.push_str(&format!("#pose,{},{},{}\n", p.x, p.y, p.heading_deg))
-                    }
+                    Announce::Poses | Announce::Stops => out.push_str(&format!(
+                        "#pose,{},{},{}\n",
+                        shortest(p.x),
+                        shortest(p.y),
+                        shortest(p.heading_deg)
+                    )),
                     Announce::Nothing => {}
                 }
                 self.pose_sent = Some(p);
@@ -266,10 +273,11 @@ impl Simulator {
 /// One reading in a dialect's syntax.
 fn write_reading(out: &mut String, dialect: Dialect, angle: f64, range: Option<f64>) {
     // Our firmware prints tenths; the hobby sketches print what `pulseIn / 58` gives: integers.
-    let tenths = range.map_or("0".to_string(), |r| format!("{r:.1}"));
-    let whole = range.map_or("0".to_string(), |r| format!("{}", r.round().max(1.0)));
+    let tenths = range.map_or("0".to_string(), |r| fixed(r, 1));
+    let whole = range.map_or("0".to_string(), |r| shortest(r.round().max(1.0)));
+    let angle = shortest(angle);
     let line = match dialect {
-        Dialect::Sonarmap => format!("{angle},{}\n", range.map_or("-".to_string(), |r| format!("{r:.1}"))),
+        Dialect::Sonarmap => format!("{angle},{}\n", range.map_or("-".to_string(), |r| fixed(r, 1))),
         Dialect::Lines => format!("{angle},{tenths}\n"),
         Dialect::Period => format!("{angle},{whole}."),
         Dialect::Star => format!("{angle}*{whole}#"),

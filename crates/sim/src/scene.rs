@@ -495,10 +495,15 @@ impl fmt::Display for Problem {
         match self {
             Problem::NotFinite { field } => write!(f, "`{field}` must be a finite number"),
             Problem::TooLarge { field, value } => {
-                write!(f, "`{field}` is {value} cm, beyond ±{LIMIT_CM} cm (scenes are in centimetres)")
+                write!(
+                    f,
+                    "`{field}` is {} cm, beyond ±{} cm (scenes are in centimetres)",
+                    sonarmap_core::floatfmt::shortest(*value),
+                    sonarmap_core::floatfmt::shortest(LIMIT_CM)
+                )
             }
             Problem::NotPositive { field, value } => {
-                write!(f, "`{field}` must be greater than 0 cm, not {value}")
+                write!(f, "`{field}` must be greater than 0 cm, not {}", sonarmap_core::floatfmt::shortest(*value))
             }
             Problem::ZeroLength => write!(f, "its ends `a` and `b` are the same point"),
             Problem::Path(why) => f.write_str(why),

@@ -198,7 +198,13 @@ pub struct SonarError {
 
 impl fmt::Display for SonarError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "sonar.{} is {}: it must be {}", self.field, self.value, self.expected)
+        write!(
+            f,
+            "sonar.{} is {}: it must be {}",
+            self.field,
+            sonarmap_core::floatfmt::shortest(self.value),
+            self.expected
+        )
     }
 }
 

@@ -15,7 +15,11 @@ pub fn threshold_from_control(value: f64) -> Result<f64, String> {
     if value.is_finite() && (lo..=hi).contains(&value) {
         Ok(value)
     } else {
-        Err(format!("Threshold: enter a distance from {lo} to {hi} cm"))
+        Err(format!(
+            "Threshold: enter a distance from {} to {} cm",
+            sonarmap_core::floatfmt::shortest(lo),
+            sonarmap_core::floatfmt::shortest(hi)
+        ))
     }
 }
 

@@ -35,8 +35,8 @@ impl RigStatus {
     /// "disconnected", … as the shell knows it.
     pub fn summary(&self, port: &str, baud: u32, state: &str) -> String {
         let mut s = format!(
-            "{port} · {baud} baud · {state} · {:.1} readings/s · {} ({} no echo) · {}",
-            self.readings_per_s,
+            "{port} · {baud} baud · {state} · {} readings/s · {} ({} no echo) · {}",
+            sonarmap_core::floatfmt::fixed(self.readings_per_s, 1),
             plural(self.readings, "reading", "readings"),
             self.no_echo,
             plural(self.sweeps as u64, "sweep", "sweeps"),

@@ -109,10 +109,10 @@ fn pointer_moved(
     }
     let cm: Point = i.session.view(w, h, dpr).to_cm(p.0, p.1);
     position.set_text_content(Some(&format!(
-        "cursor: x {:.1} cm, y {:.1} cm · zoom {:.2}×",
-        cm.x,
-        cm.y,
-        i.session.zoom()
+        "cursor: x {} cm, y {} cm · zoom {}×",
+        sonarmap_core::floatfmt::fixed(cm.x, 1),
+        sonarmap_core::floatfmt::fixed(cm.y, 1),
+        sonarmap_core::floatfmt::fixed(i.session.zoom(), 2)
     )));
     changed
 }

@@ -414,7 +414,10 @@ impl App {
     /// Sets the minimum weight (a whole number ≥ 1) and redraws.
     pub fn set_min_weight(&self, weight: f64) -> Result<(), JsError> {
         if !(weight.is_finite() && weight.fract() == 0.0 && weight >= 0.0) {
-            return Err(JsError::new(&format!("minimum weight must be a whole number, at least 1, not {weight}")));
+            return Err(JsError::new(&format!(
+                "minimum weight must be a whole number, at least 1, not {}",
+                sonarmap_core::floatfmt::shortest(weight)
+            )));
         }
         self.change(|s| s.choose(Choice::MinWeight(weight as u64)).map_err(|e| e.to_string()))
     }

@@ -16,6 +16,7 @@ use wasm_bindgen::JsCast;
 use web_sys::{Document, Element, HtmlElement, HtmlTableSectionElement};
 
 use sonarmap_core::export::ClusterRow;
+use sonarmap_core::floatfmt::fixed;
 use sonarmap_state::session::Session;
 
 /// Rows written beyond each end of what the scroll box shows.
@@ -71,10 +72,10 @@ impl RowText {
             cells: [
                 row.sweep.to_string(),
                 row.cluster.to_string(),
-                format!("{:.1}", row.x_cm),
-                format!("{:.1}", row.y_cm),
-                format!("{:.1}", row.range_cm),
-                format!("{:.1}", row.bearing_deg),
+                fixed(row.x_cm, 1),
+                fixed(row.y_cm, 1),
+                fixed(row.range_cm, 1),
+                fixed(row.bearing_deg, 1),
                 row.weight.to_string(),
                 row.sweeps.to_string(),
                 row.vantage_points.to_string(),

@@ -60,7 +60,11 @@ impl TimelineView {
                 .map(|s| {
                     format!(
                         "Sweeps {}–{}: x {} cm, y {} cm, heading {}°",
-                        s.first, s.last, s.pose.x, s.pose.y, s.pose.heading_deg
+                        s.first,
+                        s.last,
+                        sonarmap_core::floatfmt::shortest(s.pose.x),
+                        sonarmap_core::floatfmt::shortest(s.pose.y),
+                        sonarmap_core::floatfmt::shortest(s.pose.heading_deg)
                     )
                 })
                 .collect::<Vec<_>>()

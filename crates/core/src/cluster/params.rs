@@ -147,7 +147,8 @@ impl fmt::Display for ParamError {
             ParamError::Threshold(v) => {
                 write!(
                     f,
-                    "threshold must be a distance in cm greater than 0 (for example 10), from 1e-150 to 1e150, not {v}"
+                    "threshold must be a distance in cm greater than 0 (for example 10), from 1e-150 to 1e150, not {}",
+                    crate::floatfmt::shortest(*v)
                 )
             }
             ParamError::MinWeight(v) => {
@@ -166,7 +167,11 @@ impl fmt::Display for ParamError {
                 write!(f, "bridge must be a whole number of particles from 0 (none) to {MAX_BRIDGE}, not {v}")
             }
             ParamError::BeamWidth(v) => {
-                write!(f, "beam width must be a number of degrees above 0 and below 180 (HC-SR04: 15), not {v}")
+                write!(
+                    f,
+                    "beam width must be a number of degrees above 0 and below 180 (HC-SR04: 15), not {}",
+                    crate::floatfmt::shortest(*v)
+                )
             }
             ParamError::MinNeighbours(v) => write!(
                 f,
@@ -335,14 +340,14 @@ impl Params {
     pub fn to_words(&self) -> String {
         format!(
             "threshold={} min-weight={} method={} min-neighbours={} estimate={} rule={} bridge={} beam-width={}",
-            self.threshold_cm,
+            crate::floatfmt::shortest(self.threshold_cm),
             self.min_weight,
             self.method,
             self.min_neighbours,
             self.estimator,
             self.rule,
             self.bridge,
-            self.beam_width_deg
+            crate::floatfmt::shortest(self.beam_width_deg)
         )
     }
 

@@ -6,6 +6,7 @@
 use std::fmt;
 
 use crate::excerpt::excerpt;
+use crate::floatfmt::shortest;
 
 /// The record syntax of a stream.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -347,17 +348,21 @@ impl DecoderConfig {
             "dialect={} units={} max-range={} angle-offset={} angle-direction={} sweep-start={} sweep-step={}",
             self.dialect,
             self.units,
-            self.no_echo.max_range_cm,
-            self.angle.offset_deg,
-            self.angle.direction,
-            self.sweep_layout.start_deg,
-            self.sweep_layout.step_deg
+            shortest(self.no_echo.max_range_cm),
+            shortest(self.angle.offset_deg),
+            shortest(self.angle.direction),
+            shortest(self.sweep_layout.start_deg),
+            shortest(self.sweep_layout.step_deg)
         );
         if let Some(v) = self.no_echo.sentinel {
-            s.push_str(&format!(" no-echo={v}"));
+            s.push_str(&format!(" no-echo={}", shortest(v)));
         }
         if !self.range.is_identity() {
-            s.push_str(&format!(" range-scale={} range-offset={}", self.range.scale, self.range.offset_cm));
+            s.push_str(&format!(
+                " range-scale={} range-offset={}",
+                shortest(self.range.scale),
+                shortest(self.range.offset_cm)
+            ));
         }
         if self.live {
             s.push_str(" live=true");
@@ -458,7 +463,7 @@ impl fmt::Display for ConfigError {
                 write!(f, "unknown {what} `{}`: choose one of {choices}", excerpt(value))
             }
             ConfigError::NotANumber { what, value } => write!(f, "{what} takes a number, not `{}`", excerpt(value)),
-            ConfigError::Value { what, value } => write!(f, "{what} cannot be {value}"),
+            ConfigError::Value { what, value } => write!(f, "{what} cannot be {}", shortest(*value)),
             ConfigError::UnknownSetting(k) => write!(f, "unknown decoder setting `{}`", excerpt(k)),
         }
     }

@@ -164,9 +164,11 @@ impl fmt::Display for BadReason {
             }
             BadReason::NotANumber { field } => write!(f, "`{field}` is not a number"),
             BadReason::NegativeRange { value } => {
-                write!(f, "range {value} cm is negative (0 means no echo)")
+                write!(f, "range {} cm is negative (0 means no echo)", crate::floatfmt::shortest(*value))
             }
-            BadReason::AngleOutOfRange { value } => write!(f, "angle {value}° is outside -360..360"),
+            BadReason::AngleOutOfRange { value } => {
+                write!(f, "angle {}° is outside -360..360", crate::floatfmt::shortest(*value))
+            }
             BadReason::UnexpectedHeader { found, expected } => {
                 write!(f, "a `{found}` header inside a `{expected}` log")
             }

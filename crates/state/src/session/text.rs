@@ -3,6 +3,7 @@
 
 use sonarmap_core::analysis::Analysis;
 use sonarmap_core::cluster::Params;
+use sonarmap_core::floatfmt::fixed;
 use sonarmap_render::{self as render, Layers};
 
 use super::Session;
@@ -80,13 +81,13 @@ impl Session {
         let g = self.analysis.groups().iter().find(|g| g.sweep == label)?;
         let c = g.clusters.iter().find(|c| c.id == id)?;
         Some(format!(
-            "Cluster {id} (sweep {label}) · x {:.1} cm, y {:.1} cm · range {:.1} cm, bearing {:.1}° · weight {} · spread {:.1} cm · {}, {}",
-            c.centroid.x,
-            c.centroid.y,
-            c.range_cm,
-            c.bearing_deg,
+            "Cluster {id} (sweep {label}) · x {} cm, y {} cm · range {} cm, bearing {}° · weight {} · spread {} cm · {}, {}",
+            fixed(c.centroid.x, 1),
+            fixed(c.centroid.y, 1),
+            fixed(c.range_cm, 1),
+            fixed(c.bearing_deg, 1),
             c.weight,
-            c.spread_cm,
+            fixed(c.spread_cm, 1),
             plural(c.sweeps, "sweep", "sweeps"),
             plural(c.vantage_points, "vantage point", "vantage points"),
         ))

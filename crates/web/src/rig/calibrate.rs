@@ -70,7 +70,11 @@ pub(super) fn bind(root: &Element, inner: &Shared, l: &mut Vec<Listener>) -> Res
         match id.as_str() {
             "calibrate-add" => {
                 let Some(k) = f.pick else { return say("Click an object on the map first.") };
-                match Target::parse(&format!("{}@{}", distance.value(), k.bearing_deg)) {
+                match Target::parse(&format!(
+                    "{}@{}",
+                    distance.value(),
+                    sonarmap_core::floatfmt::shortest(k.bearing_deg)
+                )) {
                     Ok(t) => {
                         f.targets.push(t);
                         f.pick = None;

@@ -2,6 +2,7 @@
 //! per-sweep layout) and the list of bad records. The settings are a preference kept in the session; a file on show
 //! is decoded again with them at once, a rig uses them when it connects.
 
+use sonarmap_core::floatfmt::shortest;
 use web_sys::{Element, HtmlElement, HtmlSelectElement};
 
 use super::files::open_source;
@@ -80,14 +81,14 @@ fn show(root: &Element, dialect: &HtmlSelectElement, units: &HtmlSelectElement, 
     dialect.set_value(c.dialect.name());
     units.set_value(c.units.name());
     let values = [
-        c.no_echo.sentinel.map(|v| v.to_string()).unwrap_or_default(),
-        c.no_echo.max_range_cm.to_string(),
-        c.angle.offset_deg.to_string(),
+        c.no_echo.sentinel.map(shortest).unwrap_or_default(),
+        shortest(c.no_echo.max_range_cm),
+        shortest(c.angle.offset_deg),
         if c.angle.direction < 0.0 { "cw".into() } else { "ccw".into() },
-        c.sweep_layout.start_deg.to_string(),
-        c.sweep_layout.step_deg.to_string(),
-        c.range.scale.to_string(),
-        c.range.offset_cm.to_string(),
+        shortest(c.sweep_layout.start_deg),
+        shortest(c.sweep_layout.step_deg),
+        shortest(c.range.scale),
+        shortest(c.range.offset_cm),
     ];
     for (id, v) in FIELDS.into_iter().zip(values) {
         if let Some(el) = dom::find_optional::<HtmlElement>(root, id) {

@@ -26,10 +26,10 @@ fn refuse(name: &str, size: f64) -> Option<String> {
     (size > MAX_FILE_BYTES).then(|| {
         let name = excerpt(name);
         format!(
-            "{name} is {:.1} GB: the page opens logs of up to 1 GB (it keeps every reading in memory). \
+            "{name} is {} GB: the page opens logs of up to 1 GB (it keeps every reading in memory). \
              Split it into parts (e.g. `split -l 20000000 {name}`) and open them one at a time. \
              What is on show is unchanged.",
-            size / 1e9
+            sonarmap_core::floatfmt::fixed(size / 1e9, 1)
         )
     })
 }
