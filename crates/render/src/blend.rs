@@ -67,6 +67,20 @@ pub(crate) fn greater(a: f32, b: f32) -> f32 {
     }
 }
 
+/// `v.clamp(lo, hi)` for bounds computed at run time, without its panic: `f32::clamp` asserts
+/// `lo <= hi` with a message that formats both floats, and that one message keeps the standard
+/// library's float printing (about 5 kB gzipped) in the page's module. Same result as `clamp`
+/// wherever `clamp` returns (NaN stays NaN); where it would panic, the upper bound wins.
+#[inline(always)]
+pub(crate) fn within(v: f32, lo: f32, hi: f32) -> f32 {
+    let v = if v < lo { lo } else { v };
+    if v > hi {
+        hi
+    } else {
+        v
+    }
+}
+
 /// An opaque colour laid out for [`mix`]: red and blue in one word, green and alpha in another.
 #[derive(Clone, Copy)]
 pub(crate) struct Packed {

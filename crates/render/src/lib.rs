@@ -669,9 +669,9 @@ fn grid_marks(view: &View) -> Vec<Mark> {
         let x = match anchor {
             Anchor::Start => x.min(w - 2.0 * half - 2.0 * d),
             Anchor::End => x.max(2.0 * half + 2.0 * d),
-            Anchor::Middle => x.clamp(half + 2.0 * d, (w - half - 2.0 * d).max(half + 2.0 * d)),
+            Anchor::Middle => blend::within(x, half + 2.0 * d, (w - half - 2.0 * d).max(half + 2.0 * d)),
         };
-        out.push(label((x, baseline.clamp(text + 2.0 * d, (h - 2.0 * d).max(text + 2.0 * d))), t, anchor));
+        out.push(label((x, blend::within(baseline, text + 2.0 * d, (h - 2.0 * d).max(text + 2.0 * d))), t, anchor));
     }
     out
 }

@@ -76,7 +76,9 @@ impl Scene {
             let lo = points.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min);
             let hi = points.iter().map(|p| p[k]).fold(f64::NEG_INFINITY, f64::max);
             if d.is_finite() {
-                d.clamp(-LIMIT_CM - lo, LIMIT_CM - hi)
+                // Not `f64::clamp`: its panic message (bounds crossed) formats floats, which
+                // keeps the standard library's float printing in the page's module.
+                (-LIMIT_CM - lo).max(d).min(LIMIT_CM - hi)
             } else {
                 0.0
             }

@@ -11,7 +11,7 @@
 //! of lines.
 
 use super::{Ray, DENSE_COLOUR};
-use crate::blend::{blend_run, greater, lesser, Canvas, Packed};
+use crate::blend::{blend_run, greater, lesser, within, Canvas, Packed};
 
 /// Optical depth is summed in these fractions of a unit (integers: the sums are exact).
 const DEPTH_UNIT: f32 = 256.0;
@@ -120,7 +120,7 @@ impl Frame {
         let corners = [(0.0, 0.0), (wf, 0.0), (0.0, hf), (wf, hf)];
         let dist = |(x, y): (f32, f32)| ((x - ox).powi(2) + (y - oy).powi(2)).sqrt();
         let far = corners.iter().map(|&p| dist(p)).fold(0.0, f32::max);
-        let near = dist((ox.clamp(0.0, wf), oy.clamp(0.0, hf)));
+        let near = dist((within(ox, 0.0, wf), within(oy, 0.0, hf)));
         if far.is_nan() || far <= 1.0 {
             return None;
         }
@@ -346,7 +346,7 @@ fn sample_density(frame: &Frame, bins: &Bins, table: &[u32], places: &[Place], l
         if b + half <= 0.0 || b - half >= top {
             return 0.0;
         }
-        let (from, to) = ((b - half).clamp(0.0, top), (b + half).clamp(0.0, top));
+        let (from, to) = (within(b - half, 0.0, top), within(b + half, 0.0, top));
         let start = greater(r, 0.0) as usize * stride;
         let Some(row) = table.get(start..start + stride) else { return 0.0 };
         let (i, j) = (from as usize, to as usize);

@@ -101,8 +101,13 @@ fn read_files(inner: &Shared, view: &View, list: &HtmlSelectElement, files: web_
                 }
             }
         }
-        let names: Vec<(String, String)> =
-            read.iter().enumerate().map(|(k, (n, size, _))| (k.to_string(), format!("{n} ({size} bytes)"))).collect();
+        // A file's size is a whole number of bytes, below 1 GB here: as an integer it prints as
+        // the float did, without the float's formatting code.
+        let names: Vec<(String, String)> = read
+            .iter()
+            .enumerate()
+            .map(|(k, (n, size, _))| (k.to_string(), format!("{n} ({} bytes)", *size as u64)))
+            .collect();
         let read: Vec<(String, FileData)> = read.into_iter().map(|(n, _, d)| (n, d)).collect();
         let Some(first) = read.first().cloned() else { return };
         inner.borrow_mut().rig.opened = read;
