@@ -170,7 +170,9 @@ pub fn pairs(analysis: &Analysis, targets: &[Target]) -> Result<Vec<Pair>, Calib
             g.clusters.iter().filter(|c| c.shown).filter_map(|c| measure(g, c, seen, &mut ranges)).collect();
         for (k, t) in targets.iter().enumerate() {
             let off = |b: f64| {
-                let d = (b - t.bearing_deg.unwrap_or(b)).rem_euclid(360.0);
+                // `rem_euclid(360.0)` by the exact remainder without `%` (see `rem_360`).
+                let d = crate::geometry::rem_360(b - t.bearing_deg.unwrap_or(b));
+                let d = if d < 0.0 { d + 360.0 } else { d };
                 d.min(360.0 - d)
             };
             // With a bearing: the cluster nearest the target's place (within the window);

@@ -46,6 +46,46 @@ pub fn sin_cos_deg(deg: f64) -> (f64, f64) {
     sin_cos_deg_computed(deg)
 }
 
+/// `deg % 360.0`, exactly (the remainder by 360 is always a double), without the `%` operator.
+///
+/// Why: a float `%` is a call to `fmod`, whose general long division (with a 128-bit divide)
+/// is 2 kB of the page's module; with a fixed divisor the exact remainder is a few
+/// subtractions: take off the largest `360 · 2^k` that fits, then halve it, down to 360. Each
+/// subtraction is exact (the two operands are within a factor of two: Sterbenz's lemma), so the
+/// result is `%`'s to the bit, its sign (and a zero's sign) that of `deg`; NaN for NaN and the
+/// infinities. An angle below 360° in size, nearly every one, is returned at once.
+///
+/// ```
+/// use sonarmap_core::geometry::rem_360;
+/// assert_eq!(rem_360(725.5), 5.5);
+/// assert_eq!(rem_360(-370.0), -10.0);
+/// assert_eq!(rem_360(1e300).to_bits(), (1e300f64 % 360.0).to_bits());
+/// ```
+pub fn rem_360(deg: f64) -> f64 {
+    if !deg.is_finite() {
+        return f64::NAN;
+    }
+    let mut r = deg.abs();
+    if r < 360.0 {
+        return deg;
+    }
+    let mut m = 360.0;
+    while m * 2.0 <= r {
+        m *= 2.0;
+    }
+    while r >= 360.0 {
+        if r >= m {
+            r -= m;
+        }
+        m *= 0.5;
+    }
+    if deg < 0.0 {
+        -r
+    } else {
+        r
+    }
+}
+
 /// Adding and subtracting this rounds a double below 2⁵¹ to a whole number (ties to even).
 const ROUND_WHOLE: f64 = 6_755_399_441_055_744.0; // 2⁵² + 2⁵¹
 /// π / 180, and the remainder the double leaves.
@@ -56,7 +96,7 @@ const RADIANS_PER_DEGREE_REST: f64 = 2.948_652_270_870_168_7e-19;
 fn sin_cos_deg_computed(deg: f64) -> (f64, f64) {
     // The remainder by 360 is exact, as is taking the nearest multiple of 90 off it (the two
     // are within a factor of two of each other: Sterbenz's lemma).
-    let r = if deg.abs() < 360.0 { deg } else { deg % 360.0 };
+    let r = rem_360(deg);
     let k = (r / 90.0 + ROUND_WHOLE) - ROUND_WHOLE;
     let x = r - 90.0 * k;
     let t = x * RADIANS_PER_DEGREE + x * RADIANS_PER_DEGREE_REST;
@@ -361,6 +401,15 @@ mod tests {
         use proptest::prelude::*;
 
         proptest! {
+            /// The remainder by 360 is `%`'s to the bit, at every scale and sign.
+            #[test]
+            fn rem_360_is_the_operators(m in -1.0f64..1.0, e in -1074i32..1024, bits in any::<u64>()) {
+                for v in [m * 2f64.powi(e), f64::from_bits(bits), (m * 1e6).round(), m * 720.0] {
+                    let (ours, theirs) = (rem_360(v), v % 360.0);
+                    prop_assert!(ours.to_bits() == theirs.to_bits() || (ours.is_nan() && theirs.is_nan()), "{}", v);
+                }
+            }
+
             /// Equation (2) is the law of cosines: it must equal the Cartesian distance.
             #[test]
             fn equation_two_is_cartesian_distance(
