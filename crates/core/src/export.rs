@@ -349,6 +349,13 @@ mod tests {
         let log = Log::from_bytes(b"0,50\nbad\n1,50\n");
         let a = Analysis::new(&log, Scope::PerSweep, Params::default()).expect("valid");
         let text = serde_json::to_string_pretty(&clusters_json(&a, &log, "x.txt")).expect("serializes");
+        // The page writes it with core::pretty: the same bytes.
+        assert_eq!(crate::pretty::to_string_pretty(&clusters_json(&a, &log, "x.txt")).as_deref(), Some(&*text));
+        let demo = Log::from_bytes(crate::demo::DEMO_SWEEP.as_bytes());
+        let d = Analysis::new(&demo, Scope::PerSweep, Params::default()).expect("valid");
+        let mut doc = clusters_json(&d, &demo, "demo");
+        doc.range_calibration = Some(crate::decode::RangeCalibration { scale: 1.02, offset_cm: -0.5 });
+        assert_eq!(crate::pretty::to_string_pretty(&doc), serde_json::to_string_pretty(&doc).ok());
         let j: serde_json::Value = serde_json::from_str(&text).expect("JSON");
         // The fields in the documented order.
         let at = |key: &str| text.find(&format!("\"{key}\"")).expect(key);

@@ -234,6 +234,64 @@ fn shortest_digits(v: f64) -> (Vec<u8>, i32) {
     (exact, point)
 }
 
+/// The shortest digits that read back as the finite `a > 0`, and their point
+/// (`a = 0.d₁d₂… · 10^point`), as serde_json writes them: natively from its own float writer
+/// (`zmij`), in the page from the browser's `Number.prototype.toString`. Both give the shortest
+/// digits that read back, the closest of them to `a`, and of two equally close the even one
+/// (std's `{:e}` rounds such a tie up instead: `1793064517074147.25` is `…147.2` in JSON and
+/// JavaScript, `…147.3` in Rust). Elsewhere in wasm, [`shortest_digits`]. For
+/// [`crate::pretty`]'s floats, which a large export writes by the ten thousand.
+pub(crate) fn shortest_parts(a: f64) -> (Vec<u8>, i32) {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        parts_of(zmij::Buffer::new().format_finite(a))
+    }
+    #[cfg(all(target_arch = "wasm32", feature = "host-float"))]
+    {
+        // SAFETY: the page's crate defines this function with exactly this signature (see
+        // `host::sonarmap_host_shortest` in crates/web); it formats the number, with no other
+        // effect.
+        parts_of(&unsafe { sonarmap_host_shortest(a) })
+    }
+    #[cfg(all(target_arch = "wasm32", not(feature = "host-float")))]
+    {
+        shortest_digits(a)
+    }
+}
+
+#[cfg(all(target_arch = "wasm32", feature = "host-float"))]
+extern "Rust" {
+    /// The host's shortest decimal text of a finite positive number (JavaScript's
+    /// `String(v)`: plain or with an exponent). Defined by the crate that turns the feature
+    /// `host-float` on; linking fails without it.
+    fn sonarmap_host_shortest(v: f64) -> String;
+}
+
+/// The digits (no leading or trailing zeros) and point of a decimal text such as `123.45`,
+/// `0.000001`, `1.5e-7`, `1e+21` or `1e21`.
+#[cfg_attr(all(target_arch = "wasm32", not(feature = "host-float")), allow(dead_code))]
+fn parts_of(text: &str) -> (Vec<u8>, i32) {
+    let (mantissa, exp) = text.split_once(['e', 'E']).unwrap_or((text, "0"));
+    let exp: i32 = exp.trim_start_matches('+').parse().unwrap_or(0);
+    let mut digits = Vec::new();
+    let mut point = None;
+    for b in mantissa.bytes() {
+        match b {
+            b'0'..=b'9' => digits.push(b - b'0'),
+            b'.' => point = Some(digits.len() as i32),
+            _ => {}
+        }
+    }
+    let mut point = point.unwrap_or(digits.len() as i32) + exp;
+    let lead = digits.iter().take_while(|&&d| d == 0).count();
+    digits.drain(..lead);
+    point -= lead as i32;
+    while digits.last() == Some(&0) {
+        digits.pop();
+    }
+    (digits, point)
+}
+
 /// [`shortest`] without std's float formatting.
 #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
 fn own_shortest(v: f64) -> String {

@@ -18,6 +18,7 @@
 //! | module | holds |
 //! |---|---|
 //! | [`numfmt`] | numbers as text both ways: the formatting of exports, recordings and labels, and the one float reader |
+//! | [`pretty`] | any serializable value as pretty JSON, serde_json's bytes without serde_json (the page's JSON documents) |
 //! | [`geometry`] | points, polar ↔ Cartesian, the paper's particle distance (eq. 2); maths with the same bits on every platform |
 //! | [`reading`] | readings (angle, maybe an echo) and particles |
 //! | [`store`] | the compact, lossless store of readings and points (8 bytes each) |
@@ -65,6 +66,7 @@ pub mod log;
 pub mod mot;
 pub mod numfmt;
 pub mod pose;
+pub mod pretty;
 pub mod reading;
 pub mod recording;
 pub mod register;

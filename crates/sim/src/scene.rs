@@ -412,7 +412,8 @@ impl Scene {
     /// The scene as pretty JSON (what [`Self::from_json`] reads back).
     pub fn to_json(&self) -> String {
         // A scene is plain numbers, strings and lists: serialising it cannot fail.
-        serde_json::to_string_pretty(self).unwrap_or_default()
+        // serde_json's bytes without serde_json in the page (core::pretty).
+        sonarmap_core::pretty::to_string_pretty(self).unwrap_or_default()
     }
 
     /// Checks every number: finite, within [`LIMIT_CM`], sizes above zero, at most
@@ -562,6 +563,17 @@ mod tests {
 
     fn round(x: f64, y: f64, r: f64) -> Object {
         Object::Round { centre: [x, y], radius: r, label: None, path: None }
+    }
+
+    #[test]
+    fn the_json_is_serde_jsons() {
+        // The page writes scenes with core::pretty; it must be serde_json's bytes.
+        let names = crate::presets::PRESETS.iter().chain(crate::presets::MOVING_PRESETS).chain(crate::tours::TOURS);
+        let scenes: Vec<Scene> = names.filter_map(|name| Scene::named(name)).collect();
+        assert!(scenes.len() >= crate::presets::PRESETS.len());
+        for scene in scenes {
+            assert_eq!(scene.to_json(), serde_json::to_string_pretty(&scene).expect("serializes"), "{}", scene.name);
+        }
     }
 
     #[test]

@@ -87,7 +87,8 @@ pub fn write(session: &Session, data: &[u8], decoder: &DecoderConfig) -> String 
         cursor: session.cursor(),
         data: escape_bytes(data),
     };
-    serde_json::to_string_pretty(&doc).unwrap_or_default()
+    // serde_json's bytes without serde_json in the page (core::pretty).
+    sonarmap_core::pretty::to_string_pretty(&doc).unwrap_or_default()
 }
 
 /// A session file as written, fields in this order. Plain structs rather than a JSON value

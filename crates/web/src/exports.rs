@@ -152,8 +152,8 @@ impl ExportWiring {
                                 let range = i.session.preferences().decoder.range;
                                 doc.range_calibration = Some(range).filter(|r| !r.is_identity());
                                 // Plain structs of numbers and strings: serialising cannot
-                                // fail (and its error text would cost the page a kilobyte).
-                                let text = serde_json::to_string_pretty(&doc).unwrap_or_default();
+                                // fail. serde_json's bytes without serde_json (core::pretty).
+                                let text = sonarmap_core::pretty::to_string_pretty(&doc).unwrap_or_default();
                                 offer_text(
                                     &format!("{}.json", file_name(source, "clusters")),
                                     &text,
