@@ -16,5 +16,5 @@ pub fn sonarmap_host_parse_decimal(s: &str) -> f64 {
 /// writes, the closest of the shortest that read back; see `floatfmt::shortest_parts`).
 #[no_mangle]
 pub fn sonarmap_host_shortest(v: f64) -> String {
-    js_sys::Number::from(v).to_string(10).map(String::from).unwrap_or_default()
+    js_sys::Number::from(v).to_string_with_radix(10).map(String::from).unwrap_or_default()
 }
