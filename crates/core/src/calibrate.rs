@@ -113,7 +113,7 @@ impl fmt::Display for CalibrationError {
                 f,
                 "no shown cluster was found for target {} (within {}° of its bearing): check the bearing, or lower the minimum weight",
                 i + 1,
-                crate::floatfmt::shortest(BEARING_WINDOW_DEG)
+                crate::numfmt::floatfmt::shortest(BEARING_WINDOW_DEG)
             ),
             CalibrationError::Degenerate => f.write_str(
                 "the targets were measured at one range, so a scale and an offset cannot both be fitted: use targets at different distances",
@@ -121,8 +121,8 @@ impl fmt::Display for CalibrationError {
             CalibrationError::OutOfRange(c) => write!(
                 f,
                 "the fit (scale {}, offset {} cm) is beyond what a rig is off by: check that each target is the object you meant",
-                crate::floatfmt::shortest(c.scale),
-                crate::floatfmt::shortest(c.offset_cm)
+                crate::numfmt::floatfmt::shortest(c.scale),
+                crate::numfmt::floatfmt::shortest(c.offset_cm)
             ),
         }
     }

@@ -58,7 +58,6 @@ pub mod demo;
 pub mod excerpt;
 pub mod explain;
 pub mod export;
-pub mod floatfmt;
 pub mod geometry;
 pub mod json;
 pub mod loader;

@@ -4,6 +4,8 @@
 //! The lowest module of the crate: it uses no other, so everything that reads or writes a
 //! number may use it.
 
+pub mod floatfmt;
+
 /// A number with up to `decimals` decimals: trailing zeros and a lone `.` dropped, never `-0`.
 ///
 /// ```
@@ -24,7 +26,7 @@ pub fn fmt_num(v: f64, decimals: usize) -> String {
 /// [`fmt_num`] by the library's formatting, trimmed (exact for every value; the quick path
 /// hands it what it cannot prove).
 fn fmt_num_library(v: f64, decimals: usize) -> String {
-    let mut s = crate::floatfmt::fixed(v, decimals);
+    let mut s = floatfmt::fixed(v, decimals);
     if s.contains('.') {
         let trimmed = s.trim_end_matches('0').trim_end_matches('.').len();
         s.truncate(trimmed);

@@ -7,7 +7,7 @@
 //! Why not serde_json's serializer: the page writes three documents (the clusters JSON export,
 //! session files, Save scene), and serde_json's serializer with its float writer (`zmij`) and
 //! the derived code copied for it was 7 kB of the page's gzipped module. This one is plain
-//! string pushing, and its floats take their digits from [`crate::floatfmt::shortest_parts`]
+//! string pushing, and its floats take their digits from [`crate::numfmt::floatfmt::shortest_parts`]
 //! (the standard library's natively, the browser's in the page). The CLI writes the same
 //! documents with serde_json: the tests below, and the end-to-end export tests, hold the two
 //! to the same bytes.
@@ -106,7 +106,7 @@ impl Pretty {
             return;
         }
         // v = 0.d₁d₂… · 10^point, so the first digit's power of ten is point − 1.
-        let (digits, point) = crate::floatfmt::shortest_parts(v.abs());
+        let (digits, point) = crate::numfmt::floatfmt::shortest_parts(v.abs());
         let (n, exp) = (digits.len() as i32, point - 1);
         let digit = |i: i32| (b'0' + digits[i as usize]) as char;
         if (-5..=15).contains(&exp) {

@@ -140,7 +140,7 @@ impl TruthReport {
     /// the arc estimates' reports.
     pub fn summary(&self, mean: &TruthReport, arc: &TruthReport) -> String {
         let plural = |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
-        let cm = |e: Option<f64>| e.map_or("—".to_string(), |v| crate::floatfmt::fixed(v, 1));
+        let cm = |e: Option<f64>| e.map_or("—".to_string(), |v| crate::numfmt::floatfmt::fixed(v, 1));
         format!(
             "{} · {} · {} · {} · mean error: mean {} cm, arc {} cm",
             plural(self.objects.len(), "object", "objects"),

@@ -11,7 +11,7 @@ use super::rng::Rng;
 use super::scene::{Announce, Scene, SceneError};
 use super::sonar::Shapes;
 use sonarmap_core::decode::Dialect;
-use sonarmap_core::floatfmt::{fixed, shortest};
+use sonarmap_core::numfmt::floatfmt::{fixed, shortest};
 use sonarmap_core::pose::Pose;
 
 /// The dialects the simulator can write.

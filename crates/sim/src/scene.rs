@@ -499,12 +499,16 @@ impl fmt::Display for Problem {
                 write!(
                     f,
                     "`{field}` is {} cm, beyond ±{} cm (scenes are in centimetres)",
-                    sonarmap_core::floatfmt::shortest(*value),
-                    sonarmap_core::floatfmt::shortest(LIMIT_CM)
+                    sonarmap_core::numfmt::floatfmt::shortest(*value),
+                    sonarmap_core::numfmt::floatfmt::shortest(LIMIT_CM)
                 )
             }
             Problem::NotPositive { field, value } => {
-                write!(f, "`{field}` must be greater than 0 cm, not {}", sonarmap_core::floatfmt::shortest(*value))
+                write!(
+                    f,
+                    "`{field}` must be greater than 0 cm, not {}",
+                    sonarmap_core::numfmt::floatfmt::shortest(*value)
+                )
             }
             Problem::ZeroLength => write!(f, "its ends `a` and `b` are the same point"),
             Problem::Path(why) => f.write_str(why),

@@ -202,7 +202,7 @@ impl fmt::Display for SonarError {
             f,
             "sonar.{} is {}: it must be {}",
             self.field,
-            sonarmap_core::floatfmt::shortest(self.value),
+            sonarmap_core::numfmt::floatfmt::shortest(self.value),
             self.expected
         )
     }

@@ -17,8 +17,8 @@ pub fn threshold_from_control(value: f64) -> Result<f64, String> {
     } else {
         Err(format!(
             "Threshold: enter a distance from {} to {} cm",
-            sonarmap_core::floatfmt::shortest(lo),
-            sonarmap_core::floatfmt::shortest(hi)
+            sonarmap_core::numfmt::floatfmt::shortest(lo),
+            sonarmap_core::numfmt::floatfmt::shortest(hi)
         ))
     }
 }

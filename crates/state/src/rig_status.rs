@@ -36,7 +36,7 @@ impl RigStatus {
     pub fn summary(&self, port: &str, baud: u32, state: &str) -> String {
         let mut s = format!(
             "{port} · {baud} baud · {state} · {} readings/s · {} ({} no echo) · {}",
-            sonarmap_core::floatfmt::fixed(self.readings_per_s, 1),
+            sonarmap_core::numfmt::floatfmt::fixed(self.readings_per_s, 1),
             plural(self.readings, "reading", "readings"),
             self.no_echo,
             plural(self.sweeps as u64, "sweep", "sweeps"),

@@ -128,8 +128,8 @@ impl Settings {
             p.rule(),
             p.bridge(),
             sonarmap_core::numfmt::fmt_num(p.beam_width_deg(), 3),
-            sonarmap_core::floatfmt::shortest(self.range.scale),
-            sonarmap_core::floatfmt::shortest(self.range.offset_cm)
+            sonarmap_core::numfmt::floatfmt::shortest(self.range.scale),
+            sonarmap_core::numfmt::floatfmt::shortest(self.range.offset_cm)
         );
         match &self.scene {
             Some(scene) => format!("{q}&scene={}", crate::percent::encode(scene)),

@@ -110,9 +110,9 @@ fn pointer_moved(
     let cm: Point = i.session.view(w, h, dpr).to_cm(p.0, p.1);
     position.set_text_content(Some(&format!(
         "cursor: x {} cm, y {} cm · zoom {}×",
-        sonarmap_core::floatfmt::fixed(cm.x, 1),
-        sonarmap_core::floatfmt::fixed(cm.y, 1),
-        sonarmap_core::floatfmt::fixed(i.session.zoom(), 2)
+        sonarmap_core::numfmt::floatfmt::fixed(cm.x, 1),
+        sonarmap_core::numfmt::floatfmt::fixed(cm.y, 1),
+        sonarmap_core::numfmt::floatfmt::fixed(i.session.zoom(), 2)
     )));
     changed
 }

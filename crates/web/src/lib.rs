@@ -416,7 +416,7 @@ impl App {
         if !(weight.is_finite() && weight.fract() == 0.0 && weight >= 0.0) {
             return Err(JsError::new(&format!(
                 "minimum weight must be a whole number, at least 1, not {}",
-                sonarmap_core::floatfmt::shortest(weight)
+                sonarmap_core::numfmt::floatfmt::shortest(weight)
             )));
         }
         self.change(|s| s.choose(Choice::MinWeight(weight as u64)).map_err(|e| e.to_string()))

@@ -93,14 +93,15 @@ impl Panel {
     }
 
     fn show(&self, name: &str, read: f64, size: f64) {
-        let _ = self
-            .bar
-            .set_attribute("value", &sonarmap_core::floatfmt::shortest(if size > 0.0 { read / size } else { 1.0 }));
+        let _ = self.bar.set_attribute(
+            "value",
+            &sonarmap_core::numfmt::floatfmt::shortest(if size > 0.0 { read / size } else { 1.0 }),
+        );
         let mb = |b: f64| b / 1_048_576.0;
         self.label.set_text_content(Some(&format!(
             "Reading {name}: {} of {} MB",
-            sonarmap_core::floatfmt::fixed(mb(read), 1),
-            sonarmap_core::floatfmt::fixed(mb(size), 1)
+            sonarmap_core::numfmt::floatfmt::fixed(mb(read), 1),
+            sonarmap_core::numfmt::floatfmt::fixed(mb(size), 1)
         )));
         self.panel.set_hidden(false);
     }

@@ -179,7 +179,7 @@ pub fn update_truth(root: &Element, session: &Session) {
     panel.set_hidden(false);
     let Ok(doc) = dom::document() else { return };
     dom::clear(&body);
-    let cm = |e: Option<f64>| e.map_or("—".to_string(), |v| sonarmap_core::floatfmt::fixed(v, 1));
+    let cm = |e: Option<f64>| e.map_or("—".to_string(), |v| sonarmap_core::numfmt::floatfmt::fixed(v, 1));
     for (k, o) in chosen.objects.iter().enumerate() {
         let cells = [o.label.clone(), o.fate(), cm(mean.objects[k].error_cm), cm(arc.objects[k].error_cm)];
         let Ok(tr) = doc.create_element("tr") else { return };

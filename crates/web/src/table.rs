@@ -16,7 +16,7 @@ use wasm_bindgen::JsCast;
 use web_sys::{Document, Element, HtmlElement, HtmlTableSectionElement};
 
 use sonarmap_core::export::ClusterRow;
-use sonarmap_core::floatfmt::fixed;
+use sonarmap_core::numfmt::floatfmt::fixed;
 use sonarmap_state::session::Session;
 
 /// Rows written beyond each end of what the scroll box shows.

@@ -62,9 +62,9 @@ impl TimelineView {
                         "Sweeps {}–{}: x {} cm, y {} cm, heading {}°",
                         s.first,
                         s.last,
-                        sonarmap_core::floatfmt::shortest(s.pose.x),
-                        sonarmap_core::floatfmt::shortest(s.pose.y),
-                        sonarmap_core::floatfmt::shortest(s.pose.heading_deg)
+                        sonarmap_core::numfmt::floatfmt::shortest(s.pose.x),
+                        sonarmap_core::numfmt::floatfmt::shortest(s.pose.y),
+                        sonarmap_core::numfmt::floatfmt::shortest(s.pose.heading_deg)
                     )
                 })
                 .collect::<Vec<_>>()

@@ -148,7 +148,7 @@ impl fmt::Display for ParamError {
                 write!(
                     f,
                     "threshold must be a distance in cm greater than 0 (for example 10), from 1e-150 to 1e150, not {}",
-                    crate::floatfmt::shortest(*v)
+                    crate::numfmt::floatfmt::shortest(*v)
                 )
             }
             ParamError::MinWeight(v) => {
@@ -170,7 +170,7 @@ impl fmt::Display for ParamError {
                 write!(
                     f,
                     "beam width must be a number of degrees above 0 and below 180 (HC-SR04: 15), not {}",
-                    crate::floatfmt::shortest(*v)
+                    crate::numfmt::floatfmt::shortest(*v)
                 )
             }
             ParamError::MinNeighbours(v) => write!(
@@ -340,14 +340,14 @@ impl Params {
     pub fn to_words(&self) -> String {
         format!(
             "threshold={} min-weight={} method={} min-neighbours={} estimate={} rule={} bridge={} beam-width={}",
-            crate::floatfmt::shortest(self.threshold_cm),
+            crate::numfmt::floatfmt::shortest(self.threshold_cm),
             self.min_weight,
             self.method,
             self.min_neighbours,
             self.estimator,
             self.rule,
             self.bridge,
-            crate::floatfmt::shortest(self.beam_width_deg)
+            crate::numfmt::floatfmt::shortest(self.beam_width_deg)
         )
     }
 

@@ -6,7 +6,7 @@
 use std::fmt;
 
 use crate::excerpt::excerpt;
-use crate::floatfmt::shortest;
+use crate::numfmt::floatfmt::shortest;
 
 /// The record syntax of a stream.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]

@@ -164,10 +164,10 @@ impl fmt::Display for BadReason {
             }
             BadReason::NotANumber { field } => write!(f, "`{field}` is not a number"),
             BadReason::NegativeRange { value } => {
-                write!(f, "range {} cm is negative (0 means no echo)", crate::floatfmt::shortest(*value))
+                write!(f, "range {} cm is negative (0 means no echo)", crate::numfmt::floatfmt::shortest(*value))
             }
             BadReason::AngleOutOfRange { value } => {
-                write!(f, "angle {}° is outside -360..360", crate::floatfmt::shortest(*value))
+                write!(f, "angle {}° is outside -360..360", crate::numfmt::floatfmt::shortest(*value))
             }
             BadReason::UnexpectedHeader { found, expected } => {
                 write!(f, "a `{found}` header inside a `{expected}` log")

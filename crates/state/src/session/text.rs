@@ -3,7 +3,7 @@
 
 use sonarmap_core::analysis::Analysis;
 use sonarmap_core::cluster::Params;
-use sonarmap_core::floatfmt::fixed;
+use sonarmap_core::numfmt::floatfmt::fixed;
 use sonarmap_render::{self as render, Layers};
 
 use super::Session;

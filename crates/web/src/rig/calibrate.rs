@@ -73,7 +73,7 @@ pub(super) fn bind(root: &Element, inner: &Shared, l: &mut Vec<Listener>) -> Res
                 match Target::parse(&format!(
                     "{}@{}",
                     distance.value(),
-                    sonarmap_core::floatfmt::shortest(k.bearing_deg)
+                    sonarmap_core::numfmt::floatfmt::shortest(k.bearing_deg)
                 )) {
                     Ok(t) => {
                         f.targets.push(t);

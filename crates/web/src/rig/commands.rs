@@ -27,7 +27,11 @@ pub(super) fn bind(root: &Element, inner: &Shared, view: &View, l: &mut Vec<List
         l.push(Listener::new(&button, "click", move |_| {
             let v = input.value_as_number();
             if v.is_finite() && v.fract() == 0.0 && (lo as f64..=hi as f64).contains(&v) {
-                send(&inner, &view, format!("{command} {}\n", sonarmap_core::floatfmt::shortest(v)).into_bytes());
+                send(
+                    &inner,
+                    &view,
+                    format!("{command} {}\n", sonarmap_core::numfmt::floatfmt::shortest(v)).into_bytes(),
+                );
             } else {
                 say(&view, Some(&format!("{command}: enter a whole number from {lo} to {hi}")));
             }

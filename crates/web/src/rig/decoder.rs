@@ -2,7 +2,7 @@
 //! per-sweep layout) and the list of bad records. The settings are a preference kept in the session; a file on show
 //! is decoded again with them at once, a rig uses them when it connects.
 
-use sonarmap_core::floatfmt::shortest;
+use sonarmap_core::numfmt::floatfmt::shortest;
 use web_sys::{Element, HtmlElement, HtmlSelectElement};
 
 use super::files::open_source;

@@ -29,7 +29,7 @@ fn refuse(name: &str, size: f64) -> Option<String> {
             "{name} is {} GB: the page opens logs of up to 1 GB (it keeps every reading in memory). \
              Split it into parts (e.g. `split -l 20000000 {name}`) and open them one at a time. \
              What is on show is unchanged.",
-            sonarmap_core::floatfmt::fixed(size / 1e9, 1)
+            sonarmap_core::numfmt::floatfmt::fixed(size / 1e9, 1)
         )
     })
 }

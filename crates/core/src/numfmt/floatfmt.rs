@@ -7,10 +7,10 @@
 //! in wasm it is the slow, exact method below: the binary value's exact decimal expansion (a
 //! double is `m·2^e`, whose decimal digits are those of the integer `m·2^e` or `m·5^-e`), rounded
 //! on its digits; the shortest form tries each length and keeps the first that reads back as the
-//! same double (through [`crate::numfmt::parse_f64`], correctly rounded on both targets). The
+//! same double (through [`super::parse_f64`], correctly rounded on both targets). The
 //! tests compare both ways on many values.
 
-use crate::numfmt::parse_f64;
+use super::parse_f64;
 
 /// `format!("{v:.decimals$}")`.
 pub fn fixed(v: f64, decimals: usize) -> String {
@@ -240,7 +240,7 @@ fn shortest_digits(v: f64) -> (Vec<u8>, i32) {
 /// digits that read back, the closest of them to `a`, and of two equally close the even one
 /// (std's `{:e}` rounds such a tie up instead: `1793064517074147.25` is `…147.2` in JSON and
 /// JavaScript, `…147.3` in Rust). Elsewhere in wasm, [`shortest_digits`]. For
-/// [`crate::pretty`]'s floats, which a large export writes by the ten thousand.
+/// the pretty JSON writer's floats, which a large export writes by the ten thousand.
 pub(crate) fn shortest_parts(a: f64) -> (Vec<u8>, i32) {
     #[cfg(not(target_arch = "wasm32"))]
     {
