@@ -252,3 +252,30 @@ fn the_pages_float_reader_gives_the_standard_librarys_bits() {
         assert!(both_nan || ours == std, "{s:?}: page {ours:?}, std {std:?}");
     }
 }
+
+/// In the page, `core::pretty` writes a float with the browser's shortest digits
+/// (`String(v)`); the CLI writes them with serde_json. The same text: here the format's edges,
+/// a tie between two shortest candidates (serde_json and JavaScript take the even one; Rust's
+/// `{}` would not) and the extremes.
+#[wasm_bindgen_test]
+fn the_pages_json_floats_are_serde_jsons() {
+    let cases: [(f64, &str); 14] = [
+        (0.0, "0.0"),
+        (-0.0, "-0.0"),
+        (100.0, "100.0"),
+        (0.1, "0.1"),
+        (-2.5, "-2.5"),
+        (1e-5, "0.00001"),
+        (1.5e-7, "1.5e-7"),
+        (1e15, "1000000000000000.0"),
+        (1e16, "1e+16"),
+        (1e21, "1e+21"),
+        (1_793_064_517_074_147.2, "1793064517074147.2"),
+        (f64::MAX, "1.7976931348623157e+308"),
+        (5e-324, "5e-324"),
+        (f64::NAN, "null"),
+    ];
+    for (v, want) in cases {
+        assert_eq!(sonarmap_core::pretty::to_string_pretty(&v).as_deref(), Some(want), "{v}");
+    }
+}
