@@ -111,8 +111,9 @@ impl fmt::Display for CalibrationError {
             ),
             CalibrationError::NotFound(i) => write!(
                 f,
-                "no shown cluster was found for target {} (within {BEARING_WINDOW_DEG}° of its bearing): check the bearing, or lower the minimum weight",
-                i + 1
+                "no shown cluster was found for target {} (within {}° of its bearing): check the bearing, or lower the minimum weight",
+                i + 1,
+                crate::numfmt::floatfmt::shortest(BEARING_WINDOW_DEG)
             ),
             CalibrationError::Degenerate => f.write_str(
                 "the targets were measured at one range, so a scale and an offset cannot both be fitted: use targets at different distances",
@@ -120,7 +121,8 @@ impl fmt::Display for CalibrationError {
             CalibrationError::OutOfRange(c) => write!(
                 f,
                 "the fit (scale {}, offset {} cm) is beyond what a rig is off by: check that each target is the object you meant",
-                c.scale, c.offset_cm
+                crate::numfmt::floatfmt::shortest(c.scale),
+                crate::numfmt::floatfmt::shortest(c.offset_cm)
             ),
         }
     }
@@ -168,7 +170,9 @@ pub fn pairs(analysis: &Analysis, targets: &[Target]) -> Result<Vec<Pair>, Calib
             g.clusters.iter().filter(|c| c.shown).filter_map(|c| measure(g, c, seen, &mut ranges)).collect();
         for (k, t) in targets.iter().enumerate() {
             let off = |b: f64| {
-                let d = (b - t.bearing_deg.unwrap_or(b)).rem_euclid(360.0);
+                // `rem_euclid(360.0)` by the exact remainder without `%` (see `rem_360`).
+                let d = crate::geometry::rem_360(b - t.bearing_deg.unwrap_or(b));
+                let d = if d < 0.0 { d + 360.0 } else { d };
                 d.min(360.0 - d)
             };
             // With a bearing: the cluster nearest the target's place (within the window);
