@@ -137,7 +137,11 @@ build_web() {
   # cargo builds a crate that is an rlib without LTO, which costs the page 85 kB (raw).
   (cd "$ROOT" && cargo rustc --profile web -p sonarmap-web --lib --target wasm32-unknown-unknown --crate-type cdylib)
   rm -rf "$ROOT/www/pkg"
-  bindgen_and_optimise "$ROOT/www/pkg"
+  # --ignore-implicit-traps for the page only (0.2 kB gzipped): binaryen may then move or drop
+  # a load whose only effect would be a trap, which safe Rust never relies on (its panics are
+  # explicit `unreachable`s, which stay). Not --traps-never-happen: that may drop the panic
+  # hook's call before an `unreachable`.
+  bindgen_and_optimise "$ROOT/www/pkg" web "-Oz --converge --ignore-implicit-traps"
   say "building the large-file worker's module (feature worker)"
   (cd "$ROOT" && cargo rustc --profile web -p sonarmap-web --lib --target wasm32-unknown-unknown --crate-type cdylib --features worker)
   bindgen_and_optimise "$ROOT/www/pkg/worker"
