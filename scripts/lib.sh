@@ -140,8 +140,11 @@ build_web() {
   # --ignore-implicit-traps for the page only (0.2 kB gzipped): binaryen may then move or drop
   # a load whose only effect would be a trap, which safe Rust never relies on (its panics are
   # explicit `unreachable`s, which stay). Not --traps-never-happen: that may drop the panic
-  # hook's call before an `unreachable`.
-  bindgen_and_optimise "$ROOT/www/pkg" web "-Oz --converge --ignore-implicit-traps"
+  # hook's call before an `unreachable`. -ocimfs 25 (binaryen inlines a function with one caller
+  # only up to that size; by default at any size): 0.8 kB gzipped less (2026-12-22, issue 19's
+  # poses; 15: 0.76, 20: 0.78, 30: 0.6, 50: 0.58, 100: 0.41, 0: 0.3 kB). Rust's LLVM has inlined
+  # the one-caller functions it found worth it already, so the hot loops are as they were.
+  bindgen_and_optimise "$ROOT/www/pkg" web "-Oz --converge --ignore-implicit-traps -ocimfs 25"
   say "building the large-file worker's module (feature worker)"
   (cd "$ROOT" && cargo rustc --profile web -p sonarmap-web --lib --target wasm32-unknown-unknown --crate-type cdylib --features worker)
   bindgen_and_optimise "$ROOT/www/pkg/worker"
