@@ -144,7 +144,8 @@ build_web() {
   # only up to that size; by default at any size): 0.8 kB gzipped less (2026-12-22, issue 19's
   # poses; 15: 0.76, 20: 0.78, 30: 0.6, 50: 0.58, 100: 0.41, 0: 0.3 kB). Rust's LLVM has inlined
   # the one-caller functions it found worth it already, so the hot loops are as they were.
-  bindgen_and_optimise "$ROOT/www/pkg" web "-Oz --converge --ignore-implicit-traps -ocimfs 25"
+  # --generate-global-effects first (what each function may do, for the later passes): 52 B more.
+  bindgen_and_optimise "$ROOT/www/pkg" web "--generate-global-effects -Oz --converge --ignore-implicit-traps -ocimfs 25"
   say "building the large-file worker's module (feature worker)"
   (cd "$ROOT" && cargo rustc --profile web -p sonarmap-web --lib --target wasm32-unknown-unknown --crate-type cdylib --features worker)
   bindgen_and_optimise "$ROOT/www/pkg/worker"
