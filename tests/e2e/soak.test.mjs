@@ -232,6 +232,13 @@ test(`a rig streaming ${HOURS.toFixed(2)} h at ${SPEED}x: flat memory, frames al
   const xs = after.map((s) => s.readings);
   const per = (key) => slope(xs, after.map((s) => s[key]));
   const [total_, wasm, js] = [per('total'), per('wasm'), per('jsHeap')];
+  // The wasm memory only grows, and in steps: one step after the warm-up is the allocator
+  // settling (from run to run it comes just before or just after the warm-up's end), a leak
+  // keeps stepping. So one step is allowed when the memory is flat from it on.
+  const stepAt = after.map((s, i) => i > 0 && s.wasm > after[i - 1].wasm);
+  const steps = stepAt.filter(Boolean).length;
+  const settled = after.slice(Math.max(0, stepAt.lastIndexOf(true)));
+  const wasmSettled = settled.length >= 3 ? slope(settled.map((s) => s.readings), settled.map((s) => s.wasm)) : wasm;
   const first = after[0];
   const last = samples[samples.length - 1];
   const grown = (last.total - first.total) / Math.max(1, last.readings - first.readings);
@@ -244,7 +251,8 @@ test(`a rig streaming ${HOURS.toFixed(2)} h at ${SPEED}x: flat memory, frames al
     + `from the warm-up's end (${WARMUP_MIN} min of rig time) to the end; DOM nodes ${first.nodes} -> ${last.nodes}, listeners ${first.listeners} -> ${last.listeners}`);
   console.log(`slope after the warm-up (least squares over ${after.length} samples): total ${total_.toFixed(1)} bytes/reading `
     + `= ${mb(total_ * READINGS_PER_HOUR)} MB an hour of rig time (wasm ${wasm.toFixed(1)}, JS heap ${js.toFixed(1)} bytes/reading); `
-    + `end minus warm-up: ${grown.toFixed(1)} bytes/reading`);
+    + `end minus warm-up: ${grown.toFixed(1)} bytes/reading; the wasm memory grew in ${steps} step(s) after the warm-up, `
+    + `${wasmSettled.toFixed(1)} bytes/reading from the last one on`);
   console.log(`frames: blits per second in each window min ${Math.min(...rates).toFixed(1)}, median `
     + `${rates.slice().sort((a, b) => a - b)[Math.floor(rates.length / 2)].toFixed(1)}, rAF callbacks ${last.frames}, blits ${last.blits}`);
   console.log('memory measured as: the wasm memory\'s byte length (WebAssembly.Memory kept by an init script) + CDP Performance.getMetrics JSHeapUsedSize after HeapProfiler.collectGarbage'
@@ -255,7 +263,8 @@ test(`a rig streaming ${HOURS.toFixed(2)} h at ${SPEED}x: flat memory, frames al
   assert.equal(status.bytes, port.bytes, 'the recording holds as many bytes as were sent');
   for (const s of windows) assert.ok(s.windowBlits > 0 && s.windowFrames > 0, `frames in every window: ${JSON.stringify(s)}`);
   assert.ok(after.length >= 3, `enough samples after the warm-up: ${after.length}`);
-  assert.ok(wasm < FLAT_BYTES_PER_READING, `wasm memory grew ${wasm.toFixed(1)} bytes a reading after the warm-up (flat: under ${FLAT_BYTES_PER_READING})`);
+  assert.ok(wasm < FLAT_BYTES_PER_READING || (steps <= 1 && wasmSettled < FLAT_BYTES_PER_READING),
+    `wasm memory grew ${wasm.toFixed(1)} bytes a reading after the warm-up in ${steps} steps (flat: under ${FLAT_BYTES_PER_READING}, or one step and flat after it)`);
   assert.ok(last.jsHeap - first.jsHeap < JS_HEAP_GROWTH, `the JS heap grew ${mb(last.jsHeap - first.jsHeap)} MB after the warm-up`);
   // The older sweeps are in the recording: the timeline says so and offers it whole.
   const label = await page.textContent('#timeline-label');
