@@ -157,7 +157,6 @@ fn put_particles(out: &mut Vec<u8>, g: &Group) {
         ok
     });
     out.push(u8::from(in_order));
-    let mut b = [0; 12];
     if in_order {
         let at = out.len();
         out.resize(at + g.readings.div_ceil(8), 0);
@@ -165,20 +164,16 @@ fn put_particles(out: &mut Vec<u8>, g: &Group) {
             let k = p.reading as usize - first;
             out[at + k / 8] |= 1 << (k % 8);
         }
-        for p in ps {
-            let (x, y) = p.xy();
-            b[..4].copy_from_slice(&x.to_bits().to_le_bytes());
-            b[4..8].copy_from_slice(&y.to_bits().to_le_bytes());
-            out.extend_from_slice(&b[..8]);
-        }
-    } else {
-        for p in ps {
-            let (x, y) = p.xy();
-            b[..4].copy_from_slice(&x.to_bits().to_le_bytes());
-            b[4..8].copy_from_slice(&y.to_bits().to_le_bytes());
-            b[8..].copy_from_slice(&p.reading.to_le_bytes());
-            out.extend_from_slice(&b);
-        }
+    }
+    // Each particle's bits, and its reading's index unless the bitmap gave it.
+    let size = if in_order { 8 } else { 12 };
+    let mut b = [0; 12];
+    for p in ps {
+        let (x, y) = p.xy();
+        b[..4].copy_from_slice(&x.to_bits().to_le_bytes());
+        b[4..8].copy_from_slice(&y.to_bits().to_le_bytes());
+        b[8..].copy_from_slice(&p.reading.to_le_bytes());
+        out.extend_from_slice(&b[..size]);
     }
 }
 
