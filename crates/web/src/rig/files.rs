@@ -26,10 +26,10 @@ fn refuse(name: &str, size: f64) -> Option<String> {
     (size > MAX_FILE_BYTES).then(|| {
         let name = excerpt(name);
         format!(
-            "{name} is {:.1} GB: the page opens logs of up to 1 GB (it keeps every reading in memory). \
+            "{name} is {} GB: the page opens logs of up to 1 GB (it keeps every reading in memory). \
              Split it into parts (e.g. `split -l 20000000 {name}`) and open them one at a time. \
              What is on show is unchanged.",
-            size / 1e9
+            sonarmap_core::numfmt::floatfmt::fixed(size / 1e9, 1)
         )
     })
 }
@@ -101,8 +101,13 @@ fn read_files(inner: &Shared, view: &View, list: &HtmlSelectElement, files: web_
                 }
             }
         }
-        let names: Vec<(String, String)> =
-            read.iter().enumerate().map(|(k, (n, size, _))| (k.to_string(), format!("{n} ({size} bytes)"))).collect();
+        // A file's size is a whole number of bytes, below 1 GB here: as an integer it prints as
+        // the float did, without the float's formatting code.
+        let names: Vec<(String, String)> = read
+            .iter()
+            .enumerate()
+            .map(|(k, (n, size, _))| (k.to_string(), format!("{n} ({} bytes)", *size as u64)))
+            .collect();
         let read: Vec<(String, FileData)> = read.into_iter().map(|(n, _, d)| (n, d)).collect();
         let Some(first) = read.first().cloned() else { return };
         inner.borrow_mut().rig.opened = read;
