@@ -146,8 +146,9 @@ build_web() {
   # the one-caller functions it found worth it already, so the hot loops are as they were.
   # --generate-global-effects first (what each function may do, for the later passes): 52 B more.
   bindgen_and_optimise "$ROOT/www/pkg" web "--generate-global-effects -Oz --converge --ignore-implicit-traps -ocimfs 25"
-  say "building the large-file worker's module (feature worker)"
-  (cd "$ROOT" && cargo rustc --profile web -p sonarmap-web --lib --target wasm32-unknown-unknown --crate-type cdylib --features worker)
+  # With feature objects: the objects worker (www/objects.js) runs the object memory in it.
+  say "building the large-file and objects workers' module (features worker, objects)"
+  (cd "$ROOT" && cargo rustc --profile web -p sonarmap-web --lib --target wasm32-unknown-unknown --crate-type cdylib --features worker,objects)
   bindgen_and_optimise "$ROOT/www/pkg/worker"
   # The clusterer of the large-file worker (www/worker.js starts it beside the reader) is built
   # for speed (profile release: the core at opt-level 3, wasm-opt -O3): it is not part of the

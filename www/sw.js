@@ -12,6 +12,7 @@ const SHELL = [
   'style.css',
   'main.js',
   'worker.js',
+  'objects.js',
   'favicon.svg',
   'manifest.webmanifest',
   'icons/icon-192.png',

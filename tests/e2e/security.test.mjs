@@ -16,7 +16,7 @@ const FAKE = readFileSync(join(here, 'fake-serial.js'), 'utf8');
 const LARGE = join(tmpdir(), `sonarmap-security-${process.pid}.txt`);
 
 /** The site's own files: the only addresses the page may ask for. */
-const OWN = new Set(['/', '/index.html', '/style.css', '/main.js', '/worker.js', '/favicon.svg', '/sw.js',
+const OWN = new Set(['/', '/index.html', '/style.css', '/main.js', '/worker.js', '/objects.js', '/favicon.svg', '/sw.js',
   '/manifest.webmanifest', '/icons/icon-192.png', '/icons/icon-512.png', '/pkg/sonarmap.js',
   '/pkg/sonarmap_bg.wasm', '/pkg/build.js', '/pkg/worker/sonarmap.js', '/pkg/worker/sonarmap_bg.wasm',
   '/pkg/ahead/sonarmap.js', '/pkg/ahead/sonarmap_bg.wasm']);

@@ -1,4 +1,5 @@
-//! The objects that persist across sweeps (the core's [`TrackedObject`]s) on the map: a ring at
+//! The objects that persist across sweeps (as the page gets them from its objects worker:
+//! [`ObjectView`]s) on the map: a ring at
 //! each one's position with its id beside it, and for a moving one its trail and a heading line
 //! as long as a second of its motion (never shorter than the ring, so a slow walker's heading
 //! shows).
@@ -8,7 +9,8 @@
 //! frame. An object missing or gone is drawn faintly, as it fades from the memory.
 
 use sonarmap_core::geometry::Point;
-use sonarmap_core::track::{ObjectState, TrackedObject};
+use sonarmap_core::track::wire::ObjectView;
+use sonarmap_core::track::ObjectState;
 
 use crate::font::Anchor;
 use crate::style;
@@ -20,7 +22,7 @@ const RING_PX: f32 = 9.0;
 const LABEL_PX: f32 = 9.0;
 
 /// The marks of `objects` in `view` (none without objects).
-pub fn object_marks(view: &View, objects: &[TrackedObject]) -> Vec<Mark> {
+pub fn object_marks(view: &View, objects: &[ObjectView]) -> Vec<Mark> {
     if objects.is_empty() {
         return Vec::new();
     }
@@ -28,16 +30,16 @@ pub fn object_marks(view: &View, objects: &[TrackedObject]) -> Vec<Mark> {
     let (mut sure, mut faint, mut paths) = (Vec::new(), Vec::new(), Vec::new());
     let mut labels = Vec::new();
     for o in objects {
-        let p = o.position();
+        let p = o.pos;
         let at = view.to_px(p);
         let fading = matches!(o.state, ObjectState::Missing | ObjectState::Gone);
         if fading { &mut faint } else { &mut sure }.push(at);
-        if o.moving() {
+        if o.moving {
             if o.trail.len() >= 2 {
                 paths.push(o.trail.iter().map(|q| view.to_px(*q)).collect());
             }
             // Where a second of its velocity takes it.
-            let ahead = view.to_px(Point::new(p.x + o.filter.state[2], p.y + o.filter.state[3]));
+            let ahead = view.to_px(Point::new(p.x + o.velocity.x, p.y + o.velocity.y));
             let (vx, vy) = (ahead.0 - at.0, ahead.1 - at.1);
             let len = (vx * vx + vy * vy).sqrt();
             let k = if len > 0.0 { (2.0 * RING_PX * d).max(len) / len } else { 0.0 };
@@ -78,7 +80,7 @@ mod tests {
     use sonarmap_core::track::{Detection, ObjectMemory, SweepInput, TrackParams};
 
     /// The objects after `sweeps` sweeps that each see one cluster at `at(k)`, 5.4 s apart.
-    fn objects(sweeps: usize, at: impl Fn(usize) -> Point) -> Vec<TrackedObject> {
+    fn objects(sweeps: usize, at: impl Fn(usize) -> Point) -> Vec<ObjectView> {
         let mut m = ObjectMemory::new(TrackParams::default());
         for k in 0..sweeps {
             let t_s = 5.4 * k as f64;
@@ -92,7 +94,7 @@ mod tests {
                 rays: Vec::new(),
             });
         }
-        m.objects().to_vec()
+        m.objects().iter().map(ObjectView::of).collect()
     }
 
     fn texts(marks: &[Mark]) -> Vec<&str> {
@@ -112,7 +114,7 @@ mod tests {
         assert!(still.iter().any(|m| matches!(m, Mark::Discs { centres, .. } if centres.len() == 1)));
         assert!(!still.iter().any(|m| matches!(m, Mark::Lines { .. })), "no trail for a still one");
         let walker = objects(5, |k| Point::new(-200.0 + 25.0 * 5.4 * k as f64, 150.0));
-        assert!(walker[0].moving(), "{:?}", walker[0]);
+        assert!(walker[0].moving, "{:?}", walker[0]);
         let marks = object_marks(&view, &walker);
         let Some(Mark::Lines { paths, .. }) = marks.iter().find(|m| matches!(m, Mark::Lines { .. })) else {
             panic!("a trail: {marks:?}")

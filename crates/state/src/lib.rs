@@ -10,8 +10,9 @@
 //! (`sonarmap-web`) holds one session and drives it from the DOM.
 //!
 //! Modules import one way: [`controls`], [`percent`], [`error`], [`rig_status`] at the bottom;
-//! [`stream`] → [`source`]; [`preferences`]; [`settings`] → [`settings_query`]; [`session`]
-//! over all of those; [`session_file`] on top.
+//! [`stream`] → [`source`]; [`preferences`]; [`settings`] → [`settings_query`]; [`tracker`]
+//! (the objects worker's half of the object memory); [`session`] over all of those;
+//! [`session_file`] on top.
 
 pub mod controls;
 pub mod error;
@@ -24,3 +25,4 @@ pub mod settings;
 pub mod settings_query;
 pub mod source;
 pub mod stream;
+pub mod tracker;

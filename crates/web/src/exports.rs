@@ -148,6 +148,14 @@ impl ExportWiring {
                 let result = match id {
                     "export-png" => png(&inner, &size.value()),
                     "export-session" => session(&inner),
+                    // Written by the objects worker, offered when it answers (`tracker.rs`).
+                    "export-objects-csv" | "export-objects-json" => {
+                        let mut i = inner.borrow_mut();
+                        let json = id == "export-objects-json";
+                        let name = file_name(i.session.source(), "objects") + if json { ".json" } else { ".csv" };
+                        i.request_objects_export(json, name, if json { "application/json" } else { "text/csv" });
+                        Ok(())
+                    }
                     _ => {
                         let i = inner.borrow();
                         let (a, source) = (i.session.analysis(), i.session.source());
@@ -171,20 +179,6 @@ impl ExportWiring {
                                 )
                             }
 
-                            "export-objects-csv" => offer_text(
-                                &format!("{}.csv", file_name(source, "objects")),
-                                &i.session.objects_csv(),
-                                "text/csv",
-                            ),
-                            "export-objects-json" => {
-                                // Plain structs again: serialising cannot fail.
-                                let text = serde_json::to_string_pretty(&i.session.objects_json()).unwrap_or_default();
-                                offer_text(
-                                    &format!("{}.json", file_name(source, "objects")),
-                                    &(text + "\n"),
-                                    "application/json",
-                                )
-                            }
                             "export-particles" => offer_text(
                                 &format!("{}.csv", file_name(source, "particles")),
                                 &export::particles_csv(a, i.session.log()),

@@ -95,8 +95,10 @@ struct Shown {
     layers: sonarmap_render::Layers,
     preferences: sonarmap_state::preferences::Preferences,
     truth: Option<[sonarmap_core::truth::TruthReport; 3]>,
-    /// The objects that persist across sweeps (the Objects table).
-    objects: (usize, Vec<sonarmap_core::track::TrackedObject>),
+    /// The objects that persist across sweeps (the Objects table), and whether the objects
+    /// worker's answer is awaited.
+    objects: (usize, Vec<sonarmap_core::track::wire::ObjectView>),
+    objects_pending: bool,
 }
 
 impl Shown {
@@ -112,6 +114,7 @@ impl Shown {
             preferences,
             truth: session.truth_reports(),
             objects: session.objects(),
+            objects_pending: session.objects_pending(),
         }
     }
 }
@@ -177,6 +180,8 @@ impl Inner {
         }
         self.paint(busy)?;
         self.frames.drawn_at = super::js::now_ms();
+        // What the draw asked of the objects worker (sweeps to feed, the objects to show).
+        self.post_objects();
         // The object memory catches up with a long file in the next frames (`on_frame`).
         if self.session.objects_behind() {
             self.request_frame();
@@ -243,10 +248,16 @@ impl Inner {
         // frame that draws nothing (not while a slider is dragged), then one draw once it has
         // them all.
         if rest && !self.frames.previewed && self.session.objects_behind() {
-            if super::js::now_ms() - self.frames.drawn_at < CATCH_UP_AFTER_MS || self.session.catch_up_objects() {
+            if super::js::now_ms() - self.frames.drawn_at < CATCH_UP_AFTER_MS {
                 self.request_frame();
             } else {
-                self.redraw_next_frame();
+                let behind = self.session.catch_up_objects();
+                self.post_objects();
+                if behind {
+                    self.request_frame();
+                } else {
+                    self.redraw_next_frame();
+                }
             }
         }
     }

@@ -27,6 +27,8 @@ mod js;
 mod keys;
 mod loading;
 mod objects;
+#[cfg(feature = "objects")]
+mod objects_worker;
 mod panic;
 mod rig;
 mod serial;
@@ -34,6 +36,7 @@ mod sim;
 mod storage;
 mod table;
 mod timeline;
+mod tracker;
 
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -93,6 +96,8 @@ struct Inner {
     /// The bytes of the file on show (its name, and the bytes or the browser's handle to them),
     /// decoded again when the decoder settings change; `None` for the demo, a rig or a scene.
     file: Option<(String, loading::FileData)>,
+    /// The objects worker's handle (`tracker`): the object memory runs there.
+    objects: Option<tracker::ObjectsWorker>,
 }
 
 impl Inner {
@@ -284,9 +289,11 @@ impl App {
             selected: None,
             dragging: None,
             file: None,
+            objects: None,
         };
         let inner = Rc::new(RefCell::new(inner));
         frames::attach(&inner);
+        tracker::attach(&inner);
         let app = App {
             inner,
             _wiring: None,

@@ -3,19 +3,21 @@
 //!
 //! A room holds tens of objects, so every row is written (no virtual scrolling as the Clusters
 //! table needs); a redraw changes only the cells whose text changed and adds or removes rows at
-//! the end. Numbers go through the core's formatting (`numfmt`), as the exports' do.
+//! the end. Numbers go through the core's formatting (`numfmt`), as the exports' do. The
+//! objects come from the objects worker (`tracker.rs`): the table carries the sweep they are
+//! after (`data-sweep`, 1-based) and is `aria-busy` while the worker's answer is awaited.
 
 use web_sys::{Document, Element, HtmlTableSectionElement};
 
 use sonarmap_core::numfmt::fmt_num;
-use sonarmap_core::track::TrackedObject;
+use sonarmap_core::track::wire::ObjectView;
 
 /// The table's columns.
 const COLUMNS: usize = 10;
 
 /// The cells of object `o`'s row.
-fn cells(o: &TrackedObject) -> [String; COLUMNS] {
-    let p = o.position();
+fn cells(o: &ObjectView) -> [String; COLUMNS] {
+    let p = o.pos;
     [
         o.id.to_string(),
         o.state.name().to_string(),
@@ -23,9 +25,9 @@ fn cells(o: &TrackedObject) -> [String; COLUMNS] {
         fmt_num(p.x, 1),
         fmt_num(p.y, 1),
         // A still object's speed is its filter's noise: shown as still.
-        if o.moving() { fmt_num(o.speed(), 1) } else { "0".to_string() },
+        if o.moving { fmt_num(o.speed, 1) } else { "0".to_string() },
         o.sightings.to_string(),
-        o.vantages.len().to_string(),
+        o.vantages.to_string(),
         (o.first_sweep + 1).to_string(),
         (o.last_sweep + 1).to_string(),
     ]
@@ -35,16 +37,26 @@ fn cells(o: &TrackedObject) -> [String; COLUMNS] {
 pub struct ObjectsView {
     pub body: HtmlTableSectionElement,
     rows: Vec<(Element, Vec<Element>, [String; COLUMNS])>,
+    /// The sweep and the busy flag as written on the table.
+    marked: Option<(usize, bool)>,
 }
 
 impl ObjectsView {
     /// The table whose body is `body` (written empty).
     pub fn new(body: HtmlTableSectionElement) -> Self {
-        ObjectsView { body, rows: Vec::new() }
+        ObjectsView { body, rows: Vec::new(), marked: None }
     }
 
-    /// Writes `objects`, one row each by id.
-    pub fn update(&mut self, document: &Document, objects: &[TrackedObject]) {
+    /// Writes `objects` (after sweep `sweep`, 0-based), one row each by id; `pending`: the
+    /// objects worker's answer to the latest question is awaited.
+    pub fn update(&mut self, document: &Document, (sweep, objects): &(usize, Vec<ObjectView>), pending: bool) {
+        if self.marked != Some((*sweep, pending)) {
+            if let Some(table) = self.body.parent_element() {
+                let _ = table.set_attribute("data-sweep", &(sweep + 1).to_string());
+                let _ = table.set_attribute("aria-busy", if pending { "true" } else { "false" });
+            }
+            self.marked = Some((*sweep, pending));
+        }
         for (k, o) in objects.iter().enumerate() {
             let text = cells(o);
             if k == self.rows.len() {

@@ -12,7 +12,7 @@
 use super::memory::ObjectMemory;
 use super::{Detection, Ray, SweepInput, TrackParams};
 use crate::analysis::{Analysis, Group, SweepLabel};
-use crate::geometry::Point;
+use crate::geometry::{rem_360, Point};
 
 /// The rig's clock: how far apart readings are.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -41,6 +41,14 @@ impl Clock {
 
 /// Sweep `group` (the analysis's `index`-th, seen from vantage point `vantage`) as input.
 pub fn sweep_input(group: &Group, index: usize, vantage: u32, clock: Clock) -> SweepInput {
+    let mut input = unsorted_input(group, index, vantage, clock);
+    input.sort_rays();
+    input
+}
+
+/// [`sweep_input`] before its rays are sorted: what the page makes and posts to its objects
+/// worker (`wire`), which sorts them (the sort stays out of the page's module).
+pub fn unsorted_input(group: &Group, index: usize, vantage: u32, clock: Clock) -> SweepInput {
     let origin = Point::new(group.pose.x, group.pose.y);
     let detections = group
         .clusters
@@ -52,7 +60,16 @@ pub fn sweep_input(group: &Group, index: usize, vantage: u32, clock: Clock) -> S
             Detection { pos: c.centroid, weight: c.weight, t_s: t, cluster: c.id }
         })
         .collect();
-    let mut rays: Vec<Ray> = group
+    // `rem_euclid(360.0)` to the bit, by the remainder without a float `%` (see `rem_360`).
+    let wrap = |b: f64| {
+        let r = rem_360(b);
+        if r < 0.0 {
+            r + 360.0
+        } else {
+            r
+        }
+    };
+    let rays: Vec<Ray> = group
         .particles
         .iter()
         .map(|p| {
@@ -60,14 +77,18 @@ pub fn sweep_input(group: &Group, index: usize, vantage: u32, clock: Clock) -> S
             let rel = Point::new(q.x - origin.x, q.y - origin.y);
             Ray { bearing_deg: rel.bearing_deg(), range_cm: Some(rel.range()) }
         })
-        .chain(
-            group.no_echo_bearings.iter().map(|b| Ray { bearing_deg: f64::from(b).rem_euclid(360.0), range_cm: None }),
-        )
+        .chain(group.no_echo_bearings.iter().map(|b| Ray { bearing_deg: wrap(f64::from(b)), range_cm: None }))
         .collect();
-    // Unstable: rays of one bearing are looked at together (`evidence::look`), in any order.
-    rays.sort_unstable_by(|a, b| a.bearing_deg.total_cmp(&b.bearing_deg));
     let mid = group.first_reading + group.readings.saturating_sub(1) / 2;
     SweepInput { index, vantage, origin, t_s: clock.at(mid), detections, rays }
+}
+
+impl SweepInput {
+    /// Sorts the rays by bearing, as [`super::ObjectMemory::update`] wants them. Unstable: rays
+    /// of one bearing are looked at together (`evidence::look`), in any order.
+    pub fn sort_rays(&mut self) {
+        self.rays.sort_unstable_by(|a, b| a.bearing_deg.total_cmp(&b.bearing_deg));
+    }
 }
 
 /// The index of the vantage point `group` was seen from, among `analysis`'s distinct poses.

@@ -20,6 +20,7 @@
 //! | [`memory`] | the objects, their ids, certainty, states and the update rule |
 //! | [`input`] | an analysis's sweeps as the memory's input, and replaying them |
 //! | [`report`] | the exports: a CSV row per object per sweep, the JSON document |
+//! | [`wire`] | the input and the objects as flat lists of numbers (page ↔ objects worker) |
 
 pub mod assign;
 pub mod evidence;
@@ -28,11 +29,12 @@ pub mod gate;
 pub mod input;
 pub mod memory;
 pub mod report;
+pub mod wire;
 
 #[cfg(test)]
 mod tests;
 
-pub use input::{replay, sweep_input, vantage_of, Clock};
+pub use input::{replay, sweep_input, unsorted_input, vantage_of, Clock};
 pub use memory::{ObjectMemory, ObjectState, TrackedObject};
 
 use crate::geometry::Point;

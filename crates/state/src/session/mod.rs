@@ -30,7 +30,7 @@ mod tests;
 pub use self::calibration::Pick;
 pub use self::choices::Choice;
 pub use self::map::Backdrop;
-pub use self::objects::{CATCH_UP_SWEEPS, CHECKPOINT_EVERY, READ_SWEEPS};
+pub use self::objects::{CATCH_UP_SWEEPS, READ_SWEEPS};
 
 use sonarmap_core::analysis::{Analysis, Scope, SweepLabel};
 use sonarmap_core::cluster::Params;
@@ -160,7 +160,7 @@ impl Session {
         self.source = source;
         self.analysis = analysis;
         self.focus = Focus::default();
-        self.objects = objects::Objects::default();
+        self.objects.reset();
         Ok(())
     }
 

@@ -1,19 +1,24 @@
 //! The objects that persist across sweeps: the core's object memory
 //! ([`sonarmap_core::track`]) fed, as `sonarmap track` feeds it, each finished sweep's shown
 //! clusters (after the minimum weight, with the chosen estimate, in the world frame), so the
-//! page's objects are the CLI's.
+//! page's objects are the CLI's. The memory itself runs in the objects worker
+//! ([`crate::tracker`], `www/objects.js`): this half makes each sweep's input and writes the
+//! worker's messages ([`Session::take_object_messages`]: the web shell posts them), and keeps
+//! the worker's latest answer ([`Session::receive_objects`]) for the map and the table.
 //!
-//! The memory follows the analysis by itself: it is brought up to date whenever it is read (and
-//! after every live chunk, before the window forgets old sweeps), feeding only the sweeps it has
-//! not had — O(clusters of the sweep) per new sweep. A sweep still being swept (the last, while
-//! live) waits until it ends. A change of what the sweeps are (threshold, minimum weight,
-//! estimate, beam width, method, poses, the source) starts it again from the first sweep kept.
+//! The memory follows the analysis by itself: whenever the objects are read (and after every
+//! live chunk, before the window forgets old sweeps) the sweeps finished since are posted —
+//! O(clusters and readings of the sweep) per new sweep. A sweep still being swept (the last,
+//! while live) waits until it ends. A change of what the sweeps are (threshold, minimum weight,
+//! estimate, beam width, method, poses, the source) starts a new memory (a new number, `gen`:
+//! answers about an older one are dropped) from the first sweep kept.
 //!
-//! The timeline rewinds it deterministically: the memory after each sweep is kept as a
-//! checkpoint for the newest sweeps (a live source's whole window) and for every
-//! [`CHECKPOINT_EVERY`]th sweep before them, and the memory at the timeline's sweep is the
-//! nearest checkpoint at or before it, fed on to it (at most that many sweeps), so a rewound
-//! live rig shows the ids it showed then, and the window's sliding changes nothing.
+//! The timeline rewinds it deterministically: the worker keeps the memory after the newest
+//! sweeps (a live source's whole window) and after every [`CHECKPOINT_EVERY`]th, and a read at
+//! an older sweep sends it the sweeps from the checkpoint before it on (at most that many),
+//! so a rewound live rig shows the ids it showed then, and the window's sliding changes nothing.
+//! The answer comes a moment later (the worker's next turn): until it does, the objects shown
+//! are the last answer of the same memory ([`Session::objects_pending`] says so).
 
 use std::cell::RefCell;
 
@@ -21,13 +26,11 @@ use sonarmap_core::analysis::{Analysis, Scope, SweepLabel};
 use sonarmap_core::cluster::Params;
 use sonarmap_core::geometry::Point;
 use sonarmap_core::pose::PoseSpan;
-use sonarmap_core::track::report::{csv_row, ObjectRecord, TrackJson, CSV_HEADER};
-use sonarmap_core::track::{sweep_input, vantage_of, Clock, ObjectMemory, TrackParams, TrackedObject};
+use sonarmap_core::track::wire::{push_sweep, read_objects, ObjectView, Reader, WireError};
+use sonarmap_core::track::{unsorted_input, vantage_of, Clock, TrackParams};
 
 use super::Session;
-
-/// A checkpoint is kept every this many sweeps beyond the newest ones.
-pub const CHECKPOINT_EVERY: usize = 32;
+use crate::tracker::{AT, CHECKPOINT_EVERY, FEED, OBJECTS, REPORT, START};
 
 /// The most sweeps a read of the objects ([`Session::objects`]) feeds a memory that has had none
 /// yet (a later read feeds nothing): a short file's objects are whole at its first draw, and a
@@ -61,27 +64,40 @@ struct Fed {
     origin: Point,
 }
 
-/// The memory and what it was fed.
+/// What the worker was sent, and its latest answer.
 #[derive(Clone, Debug, Default)]
 struct Cache {
     key: Option<Key>,
-    /// After every sweep before `next`.
-    memory: Option<ObjectMemory>,
-    /// The next sweep to feed (0-based, the whole stream's).
+    /// The memory's number (`gen` in the worker's messages); 0: none started yet.
+    gen: u32,
+    /// The next sweep to post (0-based, the whole stream's).
     next: usize,
-    /// The last sweep fed.
+    /// The last sweep posted.
     fed: Option<Fed>,
-    /// The memory after sweep k, for the timeline, by k (a vector: a map costs the page more).
-    checkpoints: Vec<(usize, ObjectMemory)>,
-    /// The memory at the timeline's sweep, as last asked for.
-    at: Option<(usize, ObjectMemory)>,
-    /// Finished sweeps were left to feed at the last sync.
+    /// Finished sweeps were left to post at the last sync.
     behind: bool,
+    /// The sweep the objects were last asked after (this memory's).
+    asked: Option<usize>,
+    /// The worker's latest answer about this memory: the sweep, and the objects after it.
+    shown: Option<(usize, Vec<ObjectView>)>,
+    /// The messages for the worker, oldest first.
+    outbox: Vec<Vec<f64>>,
+    /// Exports asked for so far (each one's number).
+    reports: u32,
 }
 
-/// The session's object memory (filled when read: see the module docs).
+/// The session's half of the object memory (see the module docs).
 #[derive(Clone, Debug, Default)]
 pub(super) struct Objects(RefCell<Cache>);
+
+impl Objects {
+    /// Forgets the memory (the source was replaced), keeping the numbering: an answer about
+    /// the old source's memory is dropped.
+    pub(super) fn reset(&mut self) {
+        let c = self.0.get_mut();
+        *c = Cache { gen: c.gen, reports: c.reports, outbox: std::mem::take(&mut c.outbox), ..Cache::default() };
+    }
+}
 
 /// The groups of `analysis` that are whole sweeps (0-based stream index, group), the one still
 /// being swept left out when `live`.
@@ -111,86 +127,92 @@ impl Fed {
     }
 }
 
+/// The first sweep kept (its stream index) of `groups`.
+fn first_of(groups: &[sonarmap_core::analysis::Group]) -> usize {
+    groups.first().and_then(index_of).unwrap_or(0)
+}
+
+/// Appends the inputs of the sweeps of `groups` from `from` to `to` (stream indices, both
+/// included) to `msg`, after their count.
+fn push_range(msg: &mut Vec<f64>, analysis: &Analysis, groups: &[sonarmap_core::analysis::Group], from: usize, to: usize, clock: Clock) {
+    let first = first_of(groups);
+    let at = msg.len();
+    msg.push(0.0);
+    let mut n = 0;
+    for g in groups.iter().skip(from.saturating_sub(first)) {
+        let Some(k) = index_of(g).filter(|&k| k >= from && k <= to) else { break };
+        push_sweep(msg, &unsorted_input(g, k, vantage_of(analysis, g), clock));
+        n += 1;
+    }
+    msg[at] = f64::from(n);
+}
+
 impl Cache {
-    /// Feeds the finished sweeps not fed yet; starts again when `key` or a fed sweep changed.
-    /// `keep`: the newest sweeps whose memory is kept for the timeline; `budget`: the most
-    /// sweeps fed.
+    /// Posts the finished sweeps not posted yet; starts a new memory when `key` or a posted
+    /// sweep changed. `keep`: the newest sweeps whose memory the worker keeps for the
+    /// timeline; `budget`: the most sweeps posted.
     fn sync(&mut self, analysis: &Analysis, live: bool, key: Key, keep: usize, budget: usize) {
         let groups = finished(analysis, live);
-        let first = groups.first().and_then(index_of).unwrap_or(0);
+        let first = first_of(groups);
         let at = |i: usize| i.checked_sub(first).and_then(|k| groups.get(k)).filter(|g| index_of(g) == Some(i));
         let still = self.fed.map_or(true, |f| {
-            // The last sweep fed is forgotten (the window slid past it) or unchanged.
+            // The last sweep posted is forgotten (the window slid past it) or unchanged.
             f.index < first || at(f.index).is_some_and(|g| Fed::of(g, f.index) == f)
         });
         if self.key.as_ref() != Some(&key) || !still {
-            *self = Cache { memory: Some(ObjectMemory::new(key.track)), key: Some(key), ..Cache::default() };
+            self.gen += 1;
+            self.outbox.push(vec![START, f64::from(self.gen), key.track.beam_width_deg, key.track.max_range_cm, keep as f64]);
+            *self = Cache {
+                key: Some(key),
+                gen: self.gen,
+                outbox: std::mem::take(&mut self.outbox),
+                reports: self.reports,
+                ..Cache::default()
+            };
         }
-        let Some(key) = self.key.clone() else { return };
-        // A read feeds only a memory that has had nothing yet (see [`READ_SWEEPS`]).
+        let Some(clock) = self.key.as_ref().map(|k| k.clock) else { return };
+        // A read posts only to a memory that has had nothing yet (see [`READ_SWEEPS`]).
         let budget = if budget == READ_SWEEPS && self.fed.is_some() { 0 } else { budget };
         // A memory started after the window forgot its first sweeps begins at the first kept.
         self.next = self.next.max(first);
-        // One past the newest sweep to feed: only the newest `keep` and every 32nd are copied.
         let end = first + groups.len();
-        let every = |k: usize| k % CHECKPOINT_EVERY == CHECKPOINT_EVERY - 1;
+        let mut msg = vec![FEED, f64::from(self.gen), first as f64, end as f64, 0.0];
         let stop = self.next.saturating_add(budget);
+        let mut n = 0u32;
         while let Some(g) = at(self.next).filter(|_| self.next < stop) {
-            let memory = self.memory.get_or_insert_with(|| ObjectMemory::new(key.track));
-            memory.update(&sweep_input(g, self.next, vantage_of(analysis, g), key.clock));
-            if every(self.next) || self.next + keep >= end {
-                self.checkpoints.push((self.next, memory.clone()));
-            }
-            if let Some(old) = self.next.checked_sub(keep).filter(|&k| !every(k)) {
-                if let Some(i) = self.checkpoints.iter().rposition(|c| c.0 == old) {
-                    self.checkpoints.remove(i);
-                }
-            }
+            push_sweep(&mut msg, &unsorted_input(g, self.next, vantage_of(analysis, g), clock));
             self.fed = Some(Fed::of(g, self.next));
             self.next += 1;
+            n += 1;
+        }
+        if n > 0 {
+            msg[4] = f64::from(n);
+            self.outbox.push(msg);
         }
         self.behind = at(self.next).is_some();
-        // Checkpoints the timeline can no longer reach (their next sweep is forgotten).
-        self.checkpoints.retain(|c| c.0 + 1 >= first);
     }
 
-    /// The memory after sweep `sweep` (0-based), or after the last sweep fed if that is older.
-    fn memory_at(&mut self, analysis: &Analysis, live: bool, sweep: usize) -> (usize, Vec<TrackedObject>) {
-        let Some(key) = self.key.clone() else { return (0, Vec::new()) };
-        let Some(last) = self.next.checked_sub(1) else { return (0, Vec::new()) };
-        if sweep >= last {
-            return (last, self.memory.as_ref().map(|m| m.objects().to_vec()).unwrap_or_default());
+    /// Asks the worker for the memory after sweep `want` (after the last sweep posted if that
+    /// is older), unless it was the last asked for.
+    fn ask(&mut self, analysis: &Analysis, live: bool, want: usize) {
+        let (Some(clock), Some(fed)) = (self.key.as_ref().map(|k| k.clock), self.fed) else { return };
+        let last = fed.index;
+        let sweep = want.min(last);
+        if self.asked == Some(sweep) {
+            return;
         }
-        if let Some((s, m)) = &self.at {
-            if *s == sweep {
-                return (sweep, m.objects().to_vec());
-            }
-        }
+        self.asked = Some(sweep);
         let groups = finished(analysis, live);
-        let first = groups.first().and_then(index_of).unwrap_or(0);
-        let start = self.checkpoints.iter().rev().find(|c| c.0 <= sweep);
-        let (mut k, mut memory) = match start {
-            Some((k, m)) if k + 1 >= first => (k + 1, m.clone()),
-            _ => (first, ObjectMemory::new(key.track)),
-        };
-        while k <= sweep {
-            let Some(g) = groups.get(k - first).filter(|g| index_of(g) == Some(k)) else { break };
-            memory.update(&sweep_input(g, k, vantage_of(analysis, g), key.clock));
-            k += 1;
+        let first = first_of(groups);
+        let mut msg = vec![AT, f64::from(self.gen), first as f64, sweep as f64];
+        if sweep < last {
+            // From the last checkpoint kept for good before it (or the first sweep kept) on.
+            let from = ((sweep + 1) / CHECKPOINT_EVERY * CHECKPOINT_EVERY).max(first);
+            push_range(&mut msg, analysis, groups, from, sweep, clock);
+        } else {
+            msg.push(0.0);
         }
-        let objects = memory.objects().to_vec();
-        self.at = Some((sweep, memory));
-        (sweep, objects)
-    }
-
-    /// The memory before the first sweep kept (a live source's window forgot the older ones):
-    /// the checkpoint after the sweep before it, else an empty memory.
-    fn before(&self, first: usize, track: TrackParams) -> ObjectMemory {
-        first
-            .checked_sub(1)
-            .and_then(|k| self.checkpoints.iter().find(|c| c.0 == k))
-            .map(|c| c.1.clone())
-            .unwrap_or_else(|| ObjectMemory::new(track))
+        self.outbox.push(msg);
     }
 }
 
@@ -218,80 +240,103 @@ impl Session {
         }
     }
 
-    /// Feeds the memory the sweeps finished since it was last fed (at most `budget`).
+    /// Posts the sweeps finished since the last post (at most `budget`).
     fn sync_objects_by(&self, budget: usize) {
         let keep = self.source.window().unwrap_or(0) + 1;
         self.objects.0.borrow_mut().sync(&self.analysis, self.is_live(), self.objects_key(), keep, budget);
     }
 
-    /// Feeds the memory every sweep finished since it was last fed (a live chunk's).
+    /// Posts every sweep finished since the last post (a live chunk's).
     pub(super) fn sync_objects(&self) {
         self.sync_objects_by(usize::MAX);
     }
 
-    /// True while the memory has not had every finished sweep yet (after a change on a long
-    /// file): see [`Self::catch_up_objects`].
+    /// True while the worker has not been sent every finished sweep yet (after a change on a
+    /// long file): see [`Self::catch_up_objects`].
     pub fn objects_behind(&self) -> bool {
         self.objects.0.borrow().behind
     }
 
-    /// Feeds the memory up to [`CATCH_UP_SWEEPS`] of the finished sweeps it has not had;
-    /// returns whether some are still left.
+    /// Posts up to [`CATCH_UP_SWEEPS`] of the finished sweeps not posted yet; returns whether
+    /// some are still left.
     pub fn catch_up_objects(&self) -> bool {
         self.sync_objects_by(CATCH_UP_SWEEPS);
         self.objects_behind()
     }
 
-    /// The objects on show, and the sweep (0-based) after which they are: after the timeline's
-    /// sweep, or after the newest finished sweep when the timeline follows the newest (a live
-    /// sweep still being swept is not in them yet). Empty while sweeps are accumulated (they
-    /// are no longer one sweep at a time). A memory that has had nothing yet is fed
-    /// [`READ_SWEEPS`] sweeps first: after a change on a long file the objects are those of an
-    /// earlier sweep (the number says which) until [`Self::catch_up_objects`] has fed the rest.
-    pub fn objects(&self) -> (usize, Vec<TrackedObject>) {
+    /// The objects on show, and the sweep (0-based) after which they are: the worker's latest
+    /// answer about the memory of what is shown, asked after the timeline's sweep, or after the
+    /// newest finished sweep when the timeline follows the newest (a live sweep still being
+    /// swept is not in them yet). Empty while sweeps are accumulated (they are no longer one
+    /// sweep at a time) and until the worker's first answer. A memory that has had nothing yet
+    /// is posted [`READ_SWEEPS`] sweeps first: after a change on a long file the objects are
+    /// those of an earlier sweep (the number says which) until [`Self::catch_up_objects`] has
+    /// posted the rest.
+    pub fn objects(&self) -> (usize, Vec<ObjectView>) {
         self.sync_objects_by(READ_SWEEPS);
-        let sweep = self.focus.cursor.unwrap_or(usize::MAX);
-        self.objects.0.borrow_mut().memory_at(&self.analysis, self.is_live(), sweep)
+        let want = self.focus.cursor.unwrap_or(usize::MAX);
+        let mut cache = self.objects.0.borrow_mut();
+        cache.ask(&self.analysis, self.is_live(), want);
+        cache.shown.clone().unwrap_or_default()
     }
 
-    /// Replays the finished sweeps kept into the memory (from the memory before the first one,
-    /// as the page had it), calling `each` after each sweep; returns the memory after the last.
-    fn replay_objects(&self, mut each: impl FnMut(usize, &ObjectMemory)) -> (usize, ObjectMemory) {
-        self.sync_objects();
+    /// True while the objects shown are not the answer to the last question (the worker has
+    /// not answered yet): the table says it is busy.
+    pub fn objects_pending(&self) -> bool {
         let cache = self.objects.0.borrow();
-        let (track, clock) = self.track_setup();
-        let groups = finished(&self.analysis, self.is_live());
-        let first = groups.first().and_then(index_of).unwrap_or(0);
-        let mut memory = cache.before(first, track);
-        let mut last = 0;
-        for g in groups {
-            let Some(k) = index_of(g) else { continue };
-            memory.update(&sweep_input(g, k, vantage_of(&self.analysis, g), clock));
-            each(k, &memory);
-            last = k;
+        cache.asked.is_some() && cache.shown.as_ref().map(|s| s.0) != cache.asked
+    }
+
+    /// The messages for the objects worker since the last call, oldest first (the web shell
+    /// posts each as a `Float64Array`).
+    pub fn take_object_messages(&self) -> Vec<Vec<f64>> {
+        std::mem::take(&mut self.objects.0.borrow_mut().outbox)
+    }
+
+    /// Takes the worker's answer `message` ([`crate::tracker::OBJECTS`]); returns whether the
+    /// objects on show changed (then the page draws again). An answer about an older memory is
+    /// dropped.
+    pub fn receive_objects(&self, message: &[f64]) -> Result<bool, WireError> {
+        let mut r = Reader::new(message);
+        if r.f64()? != OBJECTS {
+            return Err(WireError);
         }
-        (last, memory)
+        let mut cache = self.objects.0.borrow_mut();
+        if r.f64()? != f64::from(cache.gen) {
+            return Ok(false);
+        }
+        let sweep = r.usize()?;
+        let shown = Some((sweep, read_objects(&mut r)?));
+        let changed = cache.shown != shown;
+        cache.shown = shown;
+        Ok(changed)
     }
 
-    /// The objects after every finished sweep kept, as `sonarmap track` prints them (its CSV:
-    /// one row per object per sweep).
-    pub fn objects_csv(&self) -> String {
-        let mut csv = format!("{CSV_HEADER}\n");
-        self.replay_objects(|k, m| {
-            for o in m.objects() {
-                csv_row(&mut csv, k, o);
-            }
-        });
-        csv
-    }
-
-    /// The same as `sonarmap track --json`: the rows, and the final objects with their trails.
-    pub fn objects_json(&self) -> TrackJson<'_> {
-        let (track, clock) = self.track_setup();
-        let mut doc = TrackJson::new(self.source.name(), track, clock, self.analysis.sweep_count());
-        let (last, memory) =
-            self.replay_objects(|k, m| doc.rows.extend(m.objects().iter().map(|o| ObjectRecord::of(k, o, false))));
-        doc.objects = memory.objects().iter().map(|o| ObjectRecord::of(last, o, true)).collect();
-        doc
+    /// Asks the worker for the objects' export (`json`: `sonarmap track --json`'s document, else
+    /// its CSV: one row per object per sweep), replayed over every finished sweep kept from the
+    /// memory before the first one (as the page had it); returns the request's number, which
+    /// the worker's answer carries with the text.
+    pub fn request_objects_report(&self, json: bool) -> u32 {
+        self.sync_objects();
+        let (_, clock) = self.track_setup();
+        let mut cache = self.objects.0.borrow_mut();
+        cache.reports += 1;
+        let groups = finished(&self.analysis, self.is_live());
+        let first = first_of(groups);
+        let mut msg = vec![
+            REPORT,
+            f64::from(cache.gen),
+            f64::from(cache.reports),
+            f64::from(u8::from(json)),
+            first as f64,
+            self.analysis.sweep_count() as f64,
+            clock.reading_s,
+        ];
+        push_range(&mut msg, &self.analysis, groups, first, usize::MAX, clock);
+        let name: Vec<u16> = self.source.name().encode_utf16().collect();
+        msg.push(name.len() as f64);
+        msg.extend(name.iter().map(|&u| f64::from(u)));
+        cache.outbox.push(msg);
+        cache.reports
     }
 }

@@ -1,0 +1,107 @@
+//! The page's end of the objects worker (`www/objects.js`, which runs the state crate's
+//! [`sonarmap_state::tracker::Tracker`] in the large-file worker's module, feature `objects`):
+//! the object memory's update, checkpoints and exports run there, off the page's thread and
+//! out of the page's module at load (issue 18's weight: see README "Objects in the page").
+//!
+//! The worker is started the first time the session has a message for it (a finished sweep:
+//! the simulated rig's first after 5 s, a file's at its open), then kept. The session writes
+//! the messages ([`Session::take_object_messages`](sonarmap_state::session::Session)); each is
+//! posted here as a `Float64Array` (its buffer transferred). Its answers are the objects after
+//! a sweep (then the page draws again, in the next frame, if they changed) or an export's text
+//! (offered as a download under the name the click chose).
+
+use std::cell::RefCell;
+use std::rc::{Rc, Weak};
+
+use js_sys::Float64Array;
+use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
+use web_sys::{MessageEvent, Worker, WorkerOptions, WorkerType};
+
+use super::{js, Inner};
+
+/// The worker, once started, and what it was asked to export.
+pub struct ObjectsWorker {
+    worker: Option<Worker>,
+    on_message: Closure<dyn FnMut(MessageEvent)>,
+    /// Exports asked for and not answered yet: the request's number, the file's name and type.
+    reports: Vec<(u32, String, &'static str)>,
+}
+
+impl Drop for ObjectsWorker {
+    fn drop(&mut self) {
+        if let Some(w) = self.worker.take() {
+            w.set_onmessage(None);
+            w.terminate();
+        }
+    }
+}
+
+/// Gives `inner` its objects worker's handler (once, when the app is made; the worker itself
+/// starts with the first message).
+pub fn attach(inner: &Rc<RefCell<Inner>>) {
+    let weak: Weak<RefCell<Inner>> = Rc::downgrade(inner);
+    let on_message = Closure::<dyn FnMut(MessageEvent)>::new(move |e: MessageEvent| {
+        if let Some(inner) = weak.upgrade() {
+            inner.borrow_mut().objects_answered(&e.data());
+        }
+    });
+    inner.borrow_mut().objects = Some(ObjectsWorker { worker: None, on_message, reports: Vec::new() });
+}
+
+impl Inner {
+    /// Posts the session's messages for the objects worker, starting it if need be.
+    pub fn post_objects(&mut self) {
+        let messages = self.session.take_object_messages();
+        let Some(o) = self.objects.as_mut().filter(|_| !messages.is_empty()) else { return };
+        if o.worker.is_none() {
+            let options = WorkerOptions::new();
+            options.set_type(WorkerType::Module);
+            match Worker::new_with_options("objects.js", &options) {
+                Ok(w) => {
+                    w.set_onmessage(Some(o.on_message.as_ref().unchecked_ref()));
+                    o.worker = Some(w);
+                }
+                Err(e) => {
+                    web_sys::console::error_1(&format!("sonarmap: no objects worker ({})", js::error_message(&e)).into());
+                    return;
+                }
+            }
+        }
+        let Some(w) = &o.worker else { return };
+        for m in messages {
+            let array = Float64Array::from(&m[..]);
+            let _ = w.post_message_with_transfer(&array, &js_sys::Array::of1(&array.buffer()));
+        }
+    }
+
+    /// Asks the worker for the objects' export, offered as `name` (`mime`) when it answers.
+    pub fn request_objects_export(&mut self, json: bool, name: String, mime: &'static str) {
+        let id = self.session.request_objects_report(json);
+        if let Some(o) = self.objects.as_mut() {
+            o.reports.push((id, name, mime));
+        }
+        self.post_objects();
+    }
+
+    /// The worker's answer `data`: objects (drawn in the next frame if they changed), an
+    /// export's text (offered), or its error (on the console).
+    fn objects_answered(&mut self, data: &JsValue) {
+        if let Some(array) = data.dyn_ref::<Float64Array>() {
+            match self.session.receive_objects(&array.to_vec()) {
+                Ok(true) => self.redraw_next_frame(),
+                Ok(false) => {}
+                Err(e) => web_sys::console::error_1(&e.to_string().into()),
+            }
+        } else if let (Some(id), Some(text)) = (js::get(data, "report").as_f64(), js::get(data, "text").as_string()) {
+            let Some(o) = self.objects.as_mut() else { return };
+            if let Some(k) = o.reports.iter().position(|r| f64::from(r.0) == id) {
+                let (_, name, mime) = o.reports.remove(k);
+                let _ = super::exports::offer_text(&name, &text, mime);
+            }
+        } else {
+            let why = js::get(data, "error").as_string().unwrap_or_else(|| "an unknown answer".into());
+            web_sys::console::error_1(&format!("sonarmap: the objects worker: {why}").into());
+        }
+    }
+}

@@ -1,0 +1,20 @@
+// The page's objects worker (crates/web/src/tracker.rs starts it): the object memory across
+// sweeps (crates/state/src/tracker.rs), off the page's thread and out of its module at load,
+// in the large-file worker's module (feature `objects`). The page posts each message as a
+// Float64Array and gets back the objects after a sweep (a Float64Array) or an export's text.
+const ready = import('./pkg/worker/sonarmap.js').then(async (m) => {
+  await m.default();
+  return new m.Objects();
+});
+
+self.onmessage = async ({ data }) => {
+  try {
+    // Every message waits for the same promise: they are taken in the order they came.
+    const objects = await ready;
+    const answer = objects.handle(data);
+    if (answer instanceof Float64Array) self.postMessage(answer, [answer.buffer]);
+    else if (answer !== undefined) self.postMessage(answer);
+  } catch (e) {
+    self.postMessage({ error: String(e && e.message ? e.message : e) });
+  }
+};
