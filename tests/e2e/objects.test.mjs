@@ -1,5 +1,5 @@
 // End-to-end tests of issue 18 in the page: the Objects table (the object memory fed each
-// finished sweep), its exports equal to `sonarmap track` on the same log (a file, and the same
+// finished sweep, in the objects worker www/objects.js), its exports equal to `sonarmap track` on the same log (a file, and the same
 // bytes through the fake serial port), the timeline rewinding it, the simulator's static scene
 // keeping its ids while the certainty climbs, and an object deleted in the scene editor while the
 // rig runs shown as gone within three sweeps.
@@ -21,8 +21,18 @@ let env;
 before(async () => { env = await start(); });
 after(async () => { await env?.close(); });
 
-/** The Objects table's rows as arrays of cell texts. */
-const objectRows = (page) => page.$$eval('#objects-body tr', (trs) => trs.map((tr) => [...tr.cells].map((td) => td.textContent)));
+/** Waits until the Objects table shows the objects worker's answer (after sweep `sweep`,
+ * 1-based, when given). */
+const answered = (page, sweep = null) => page.waitForFunction((n) => {
+  const t = document.getElementById('objects');
+  return t.getAttribute('aria-busy') === 'false' && (n === null || t.dataset.sweep === String(n));
+}, sweep);
+
+/** The Objects table's rows as arrays of cell texts, once the worker has answered. */
+async function objectRows(page, sweep = null) {
+  await answered(page, sweep);
+  return page.$$eval('#objects-body tr', (trs) => trs.map((tr) => [...tr.cells].map((td) => td.textContent)));
+}
 
 async function save(page, button) {
   const [download] = await Promise.all([page.waitForEvent('download'), page.click(button)]);
@@ -57,11 +67,13 @@ function sameDoc(ours, theirs) {
 }
 
 test('a file: the Objects table and its exports are `sonarmap track`\'s, and the timeline rewinds them', { skip: noCli }, async () => {
-  const { page, context, problems } = await openPage(env, { acceptDownloads: true });
+  const { page, context, problems, requests } = await openPage(env, { acceptDownloads: true });
   await page.setInputFiles('#open-file', FIXTURE);
   await page.waitForFunction(() => document.getElementById('source').textContent.includes('input.txt'));
   const csv = track(FIXTURE);
-  assert.deepEqual(tableKey(await objectRows(page)), cliRows(csv, 7), 'after the last sweep');
+  assert.deepEqual(tableKey(await objectRows(page, 7)), cliRows(csv, 7), 'after the last sweep');
+  // The memory runs in its worker, started on demand.
+  assert.ok(requests.some((u) => u.endsWith('/objects.js')), 'the objects worker was started');
   const ours = await save(page, '#export-objects-csv');
   assert.equal(ours.name, 'input-objects.csv');
   assert.equal(ours.text, csv, 'the CSV byte for byte');
@@ -71,7 +83,7 @@ test('a file: the Objects table and its exports are `sonarmap track`\'s, and the
   await page.keyboard.press('Home');
   for (let sweep = 1; sweep <= 7; sweep += 1) {
     assert.equal(await page.textContent('#timeline-label'), `Sweep ${sweep} of 7${sweep === 7 ? ' (newest)' : ''}`);
-    assert.deepEqual(tableKey(await objectRows(page)), cliRows(csv, sweep), `sweep ${sweep}`);
+    assert.deepEqual(tableKey(await objectRows(page, sweep)), cliRows(csv, sweep), `sweep ${sweep}`);
     await page.keyboard.press('ArrowRight');
   }
   // A parameter change runs the memory again: as the CLI with that parameter.
@@ -98,10 +110,10 @@ test('the same bytes through the fake serial port: live the finished sweeps, unp
   await page.waitForFunction(() => document.getElementById('timeline-label').textContent.includes('of 7'));
   // Sweep 7 is still being swept: the table shows the memory after sweep 6.
   await page.waitForFunction(() => document.querySelectorAll('#objects-body tr').length > 0);
-  assert.deepEqual(tableKey(await objectRows(page)), cliRows(csv, 6));
+  assert.deepEqual(tableKey(await objectRows(page, 6)), cliRows(csv, 6));
   await page.click('#disconnect');
   await page.waitForFunction(() => document.getElementById('rig-status').textContent.includes('disconnected'));
-  assert.deepEqual(tableKey(await objectRows(page)), cliRows(csv, 7));
+  assert.deepEqual(tableKey(await objectRows(page, 7)), cliRows(csv, 7));
   assert.equal((await save(page, '#export-objects-csv')).text, csv);
   assert.deepEqual(problems, []);
   await context.close();

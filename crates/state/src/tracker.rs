@@ -141,8 +141,8 @@ impl Tracker {
             let (first, count, reading_s) = (r.usize()?, r.usize()?, r.f64()?);
             let inputs = sweeps(&mut r)?;
             let n = r.count(1)?;
-            let units: Vec<u16> = (0..n).map(|_| r.f64().map(|u| u as u16)).collect::<Result<_, _>>()?;
-            let name = String::from_utf16_lossy(&units);
+            let bytes: Vec<u8> = (0..n).map(|_| r.f64().map(|u| u as u8)).collect::<Result<_, _>>()?;
+            let name = String::from_utf8_lossy(&bytes);
             let text = self.report(first, &inputs, json, &name, count, Clock { reading_s });
             Ok(Some(Reply::Report { id, text }))
         } else {

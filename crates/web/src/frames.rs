@@ -95,10 +95,9 @@ struct Shown {
     layers: sonarmap_render::Layers,
     preferences: sonarmap_state::preferences::Preferences,
     truth: Option<[sonarmap_core::truth::TruthReport; 3]>,
-    /// The objects that persist across sweeps (the Objects table), and whether the objects
-    /// worker's answer is awaited.
-    objects: (usize, Vec<sonarmap_core::track::wire::ObjectView>),
-    objects_pending: bool,
+    /// The objects that persist across sweeps (the Objects table): the answers taken from
+    /// the objects worker, and whether one is awaited.
+    objects: (u32, bool),
 }
 
 impl Shown {
@@ -113,8 +112,7 @@ impl Shown {
             layers: session.layers(),
             preferences,
             truth: session.truth_reports(),
-            objects: session.objects(),
-            objects_pending: session.objects_pending(),
+            objects: (session.objects_version(), session.objects_pending()),
         }
     }
 }

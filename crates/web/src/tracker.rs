@@ -7,7 +7,7 @@
 //! the simulated rig's first after 5 s, a file's at its open), then kept. The session writes
 //! the messages ([`Session::take_object_messages`](sonarmap_state::session::Session)); each is
 //! posted here as a `Float64Array` (its buffer transferred). Its answers are the objects after
-//! a sweep (then the page draws again, in the next frame, if they changed) or an export's text
+//! a sweep (then the page draws again, in the next frame) or an export's text
 //! (offered as a download under the name the click chose).
 
 use std::cell::RefCell;
@@ -63,7 +63,7 @@ impl Inner {
                     o.worker = Some(w);
                 }
                 Err(e) => {
-                    web_sys::console::error_1(&format!("sonarmap: no objects worker ({})", js::error_message(&e)).into());
+                    web_sys::console::error_1(&("sonarmap: no objects worker: ".to_owned() + &js::error_message(&e)).into());
                     return;
                 }
             }
@@ -84,7 +84,7 @@ impl Inner {
         self.post_objects();
     }
 
-    /// The worker's answer `data`: objects (drawn in the next frame if they changed), an
+    /// The worker's answer `data`: objects (drawn in the next frame), an
     /// export's text (offered), or its error (on the console).
     fn objects_answered(&mut self, data: &JsValue) {
         if let Some(array) = data.dyn_ref::<Float64Array>() {
@@ -100,8 +100,8 @@ impl Inner {
                 let _ = super::exports::offer_text(&name, &text, mime);
             }
         } else {
-            let why = js::get(data, "error").as_string().unwrap_or_else(|| "an unknown answer".into());
-            web_sys::console::error_1(&format!("sonarmap: the objects worker: {why}").into());
+            let why = js::get(data, "error").as_string().unwrap_or_default();
+            web_sys::console::error_1(&("sonarmap: the objects worker: ".to_owned() + &why).into());
         }
     }
 }

@@ -48,7 +48,7 @@ impl<'a> Reader<'a> {
     /// The next number as a count or an index: whole, not negative, below 2⁵³.
     pub fn usize(&mut self) -> Result<usize, WireError> {
         let v = self.f64()?;
-        if v >= 0.0 && v < 9_007_199_254_740_992.0 && v == (v as u64) as f64 {
+        if (0.0..9_007_199_254_740_992.0).contains(&v) && v == (v as u64) as f64 {
             Ok(v as usize)
         } else {
             Err(WireError)

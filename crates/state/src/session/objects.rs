@@ -70,6 +70,9 @@ struct Cache {
     key: Option<Key>,
     /// The memory's number (`gen` in the worker's messages); 0: none started yet.
     gen: u32,
+    /// The message that starts this memory in the worker, until it is posted: it goes with
+    /// the first sweeps (a page with nothing to track never starts the worker).
+    start: Option<Vec<f64>>,
     /// The next sweep to post (0-based, the whole stream's).
     next: usize,
     /// The last sweep posted.
@@ -80,6 +83,8 @@ struct Cache {
     asked: Option<usize>,
     /// The worker's latest answer about this memory: the sweep, and the objects after it.
     shown: Option<(usize, Vec<ObjectView>)>,
+    /// Answers taken so far (of any memory): what is shown changes with it.
+    answers: u32,
     /// The messages for the worker, oldest first.
     outbox: Vec<Vec<f64>>,
     /// Exports asked for so far (each one's number).
@@ -160,13 +165,15 @@ impl Cache {
             f.index < first || at(f.index).is_some_and(|g| Fed::of(g, f.index) == f)
         });
         if self.key.as_ref() != Some(&key) || !still {
-            self.gen += 1;
-            self.outbox.push(vec![START, f64::from(self.gen), key.track.beam_width_deg, key.track.max_range_cm, keep as f64]);
+            let gen = self.gen + 1;
+            let start = vec![START, f64::from(gen), key.track.beam_width_deg, key.track.max_range_cm, keep as f64];
             *self = Cache {
                 key: Some(key),
-                gen: self.gen,
+                gen,
+                start: Some(start),
                 outbox: std::mem::take(&mut self.outbox),
                 reports: self.reports,
+                answers: self.answers + 1,
                 ..Cache::default()
             };
         }
@@ -187,7 +194,7 @@ impl Cache {
         }
         if n > 0 {
             msg[4] = f64::from(n);
-            self.outbox.push(msg);
+            self.post(msg);
         }
         self.behind = at(self.next).is_some();
     }
@@ -212,6 +219,13 @@ impl Cache {
         } else {
             msg.push(0.0);
         }
+        self.post(msg);
+    }
+
+    /// Queues `msg` for the worker, after the message that starts the memory if that is not
+    /// posted yet.
+    fn post(&mut self, msg: Vec<f64>) {
+        self.outbox.extend(self.start.take());
         self.outbox.push(msg);
     }
 }
@@ -293,9 +307,9 @@ impl Session {
         std::mem::take(&mut self.objects.0.borrow_mut().outbox)
     }
 
-    /// Takes the worker's answer `message` ([`crate::tracker::OBJECTS`]); returns whether the
-    /// objects on show changed (then the page draws again). An answer about an older memory is
-    /// dropped.
+    /// Takes the worker's answer `message` ([`crate::tracker::OBJECTS`]); returns whether it
+    /// was about the memory on show (then the page draws again); an answer about an older
+    /// memory is dropped.
     pub fn receive_objects(&self, message: &[f64]) -> Result<bool, WireError> {
         let mut r = Reader::new(message);
         if r.f64()? != OBJECTS {
@@ -306,10 +320,15 @@ impl Session {
             return Ok(false);
         }
         let sweep = r.usize()?;
-        let shown = Some((sweep, read_objects(&mut r)?));
-        let changed = cache.shown != shown;
-        cache.shown = shown;
-        Ok(changed)
+        cache.shown = Some((sweep, read_objects(&mut r)?));
+        cache.answers += 1;
+        Ok(true)
+    }
+
+    /// Changes whenever the objects shown may have (a new memory, an answer): the page writes
+    /// the Objects table again only then.
+    pub fn objects_version(&self) -> u32 {
+        self.objects.0.borrow().answers
     }
 
     /// Asks the worker for the objects' export (`json`: `sonarmap track --json`'s document, else
@@ -333,10 +352,10 @@ impl Session {
             clock.reading_s,
         ];
         push_range(&mut msg, &self.analysis, groups, first, usize::MAX, clock);
-        let name: Vec<u16> = self.source.name().encode_utf16().collect();
+        let name = self.source.name().as_bytes();
         msg.push(name.len() as f64);
         msg.extend(name.iter().map(|&u| f64::from(u)));
-        cache.outbox.push(msg);
+        cache.post(msg);
         cache.reports
     }
 }
