@@ -37,25 +37,20 @@ fn cells(o: &ObjectView) -> [String; COLUMNS] {
 pub struct ObjectsView {
     pub body: HtmlTableSectionElement,
     rows: Vec<(Element, Vec<Element>, [String; COLUMNS])>,
-    /// The sweep and the busy flag as written on the table.
-    marked: Option<(usize, bool)>,
 }
 
 impl ObjectsView {
     /// The table whose body is `body` (written empty).
     pub fn new(body: HtmlTableSectionElement) -> Self {
-        ObjectsView { body, rows: Vec::new(), marked: None }
+        ObjectsView { body, rows: Vec::new() }
     }
 
     /// Writes `objects` (after sweep `sweep`, 0-based), one row each by id; `pending`: the
     /// objects worker's answer to the latest question is awaited.
     pub fn update(&mut self, document: &Document, (sweep, objects): &(usize, Vec<ObjectView>), pending: bool) {
-        if self.marked != Some((*sweep, pending)) {
-            if let Some(table) = self.body.parent_element() {
-                let _ = table.set_attribute("data-sweep", &(sweep + 1).to_string());
-                let _ = table.set_attribute("aria-busy", if pending { "true" } else { "false" });
-            }
-            self.marked = Some((*sweep, pending));
+        if let Some(table) = self.body.parent_element() {
+            let _ = table.set_attribute("data-sweep", &(sweep + 1).to_string());
+            let _ = table.set_attribute("aria-busy", if pending { "true" } else { "false" });
         }
         for (k, o) in objects.iter().enumerate() {
             let text = cells(o);

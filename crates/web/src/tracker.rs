@@ -24,8 +24,9 @@ use super::{js, Inner};
 pub struct ObjectsWorker {
     worker: Option<Worker>,
     on_message: Closure<dyn FnMut(MessageEvent)>,
-    /// Exports asked for and not answered yet: the request's number, the file's name and type.
-    reports: Vec<(u32, String, &'static str)>,
+    /// The export asked for last and not answered yet: the request's number, the file's name
+    /// and type (a click before the answer replaces it).
+    report: Option<(u32, String, &'static str)>,
 }
 
 impl Drop for ObjectsWorker {
@@ -46,7 +47,7 @@ pub fn attach(inner: &Rc<RefCell<Inner>>) {
             inner.borrow_mut().objects_answered(&e.data());
         }
     });
-    inner.borrow_mut().objects = Some(ObjectsWorker { worker: None, on_message, reports: Vec::new() });
+    inner.borrow_mut().objects = Some(ObjectsWorker { worker: None, on_message, report: None });
 }
 
 impl Inner {
@@ -79,7 +80,7 @@ impl Inner {
     pub fn request_objects_export(&mut self, json: bool, name: String, mime: &'static str) {
         let id = self.session.request_objects_report(json);
         if let Some(o) = self.objects.as_mut() {
-            o.reports.push((id, name, mime));
+            o.report = Some((id, name, mime));
         }
         self.post_objects();
     }
@@ -94,9 +95,8 @@ impl Inner {
                 Err(e) => web_sys::console::error_1(&e.to_string().into()),
             }
         } else if let (Some(id), Some(text)) = (js::get(data, "report").as_f64(), js::get(data, "text").as_string()) {
-            let Some(o) = self.objects.as_mut() else { return };
-            if let Some(k) = o.reports.iter().position(|r| f64::from(r.0) == id) {
-                let (_, name, mime) = o.reports.remove(k);
+            let asked = self.objects.as_mut().and_then(|o| o.report.take_if(|r| f64::from(r.0) == id));
+            if let Some((_, name, mime)) = asked {
                 let _ = super::exports::offer_text(&name, &text, mime);
             }
         } else {

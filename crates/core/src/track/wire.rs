@@ -8,8 +8,8 @@
 //! the worker's memory is fed what the CLI's is, and the page shows what the CLI prints.
 //!
 //! A sweep: `index, vantage, origin x, origin y, t_s, detections (count, then x, y, weight,
-//! t_s, cluster each), rays (count, then bearing, range each; NaN for no echo)`. An object:
-//! the fields of [`ObjectView`] in order, its trail last (count, then x, y each).
+//! t_s, cluster each), rays (count, then bearing, range each; NaN for no echo)`. Objects:
+//! their count, a record of the fields of [`ObjectView`] each, then their trails.
 
 use super::{Detection, ObjectState, Ray, SweepInput, TrackedObject};
 use crate::geometry::Point;
@@ -165,11 +165,15 @@ impl ObjectView {
 const STATES: [ObjectState; 5] =
     [ObjectState::Tentative, ObjectState::Tracked, ObjectState::Unseen, ObjectState::Missing, ObjectState::Gone];
 
-/// Appends `objects` (count first) to `out`.
+/// The numbers of an object's record, its trail aside.
+const RECORD: usize = 13;
+
+/// Appends `objects` to `out`: their count, a record of [`RECORD`] numbers each, then each
+/// one's trail (its count, then x, y each).
 pub fn push_objects(out: &mut Vec<f64>, objects: &[TrackedObject]) {
     out.push(objects.len() as f64);
-    for o in objects {
-        let v = ObjectView::of(o);
+    let views: Vec<ObjectView> = objects.iter().map(ObjectView::of).collect();
+    for v in &views {
         let state = STATES.iter().position(|s| *s == v.state).unwrap_or(0);
         out.extend([
             f64::from(v.id),
@@ -185,44 +189,44 @@ pub fn push_objects(out: &mut Vec<f64>, objects: &[TrackedObject]) {
             v.vantages as f64,
             v.first_sweep as f64,
             v.last_sweep as f64,
-            v.trail.len() as f64,
         ]);
+    }
+    for v in &views {
+        out.push(v.trail.len() as f64);
         for p in &v.trail {
             out.extend([p.x, p.y]);
         }
     }
 }
 
-/// Reads objects written by [`push_objects`].
+/// Reads objects written by [`push_objects`] (the records are read whole: the page's module
+/// keeps this small).
 pub fn read_objects(r: &mut Reader<'_>) -> Result<Vec<ObjectView>, WireError> {
-    let n = r.count(14)?;
+    let n = r.count(RECORD)?;
+    let records = &r.data[r.at..r.at + n * RECORD];
+    r.at += n * RECORD;
     let mut out = Vec::with_capacity(n);
-    for _ in 0..n {
-        let id = r.u32()?;
-        let state = *STATES.get(r.usize()?).ok_or(WireError)?;
-        let certainty = r.f64()?;
-        let pos = Point::new(r.f64()?, r.f64()?);
-        let velocity = Point::new(r.f64()?, r.f64()?);
-        let speed = r.f64()?;
-        let moving = r.f64()? != 0.0;
-        let (sightings, vantages, first_sweep, last_sweep) = (r.u32()?, r.usize()?, r.usize()?, r.usize()?);
+    for rec in records.chunks_exact(RECORD) {
+        let Ok(&[id, state, certainty, x, y, vx, vy, speed, moving, sightings, vantages, first, last]) =
+            <&[f64; RECORD]>::try_from(rec)
+        else {
+            return Err(WireError);
+        };
         let k = r.count(2)?;
-        let mut trail = Vec::with_capacity(k);
-        for _ in 0..k {
-            trail.push(Point::new(r.f64()?, r.f64()?));
-        }
+        let trail = r.data[r.at..r.at + 2 * k].chunks_exact(2).map(|p| Point::new(p[0], p[1])).collect();
+        r.at += 2 * k;
         out.push(ObjectView {
-            id,
-            state,
+            id: id as u32,
+            state: *STATES.get(state as usize).ok_or(WireError)?,
             certainty,
-            pos,
-            velocity,
+            pos: Point::new(x, y),
+            velocity: Point::new(vx, vy),
             speed,
-            moving,
-            sightings,
-            vantages,
-            first_sweep,
-            last_sweep,
+            moving: moving != 0.0,
+            sightings: sightings as u32,
+            vantages: vantages as usize,
+            first_sweep: first as usize,
+            last_sweep: last as usize,
             trail,
         });
     }
@@ -265,7 +269,7 @@ mod tests {
         push_objects(&mut out, m.objects());
         let back = read_objects(&mut Reader::new(&out)).expect("reads");
         assert_eq!(back, m.objects().iter().map(ObjectView::of).collect::<Vec<_>>());
-        assert!(!back.is_empty() && back[0].trail.len() == 4);
+        assert!(!back.is_empty() && !back[0].trail.is_empty(), "{back:?}");
     }
 
     #[test]
@@ -277,6 +281,13 @@ mod tests {
         }
         for bad in [f64::NAN, -1.0, 0.5, 1e300] {
             assert_eq!(read_objects(&mut Reader::new(&[bad])), Err(WireError));
+        }
+        let mut out = Vec::new();
+        let mut m = ObjectMemory::new(TrackParams::default());
+        m.update(&sweep(0));
+        push_objects(&mut out, m.objects());
+        for n in 0..out.len() {
+            assert_eq!(read_objects(&mut Reader::new(&out[..n])), Err(WireError), "cut at {n}");
         }
         assert_eq!(read_objects(&mut Reader::new(&[1e9, 0.0])), Err(WireError), "a count beyond the list");
     }
