@@ -178,8 +178,12 @@ impl Inner {
         }
         self.paint(busy)?;
         self.frames.drawn_at = super::js::now_ms();
-        // What the draw asked of the objects worker (sweeps to feed, the objects to show).
-        self.post_objects();
+        // What the draw asked of the objects worker (sweeps to feed, the objects to show) is
+        // posted in the next frame (`on_frame`): not from a draw of the demo while the page
+        // mounts, which the simulated rig then replaces.
+        if self.session.has_object_messages() {
+            self.request_frame();
+        }
         // The object memory catches up with a long file in the next frames (`on_frame`).
         if self.session.objects_behind() {
             self.request_frame();
@@ -216,6 +220,7 @@ impl Inner {
     /// frame with nothing to draw ends the burst.
     fn on_frame(&mut self) {
         self.frames.requested = None;
+        self.post_objects();
         if std::mem::take(&mut self.frames.drawn_at_once) {
             // What waits is drawn in a later frame; without it, that frame ends the burst.
             self.request_frame();

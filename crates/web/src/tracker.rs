@@ -6,7 +6,8 @@
 //! The worker is started the first time the session has a message for it (a finished sweep:
 //! the simulated rig's first after 5 s, a file's at its open), then kept. The session writes
 //! the messages ([`Session::take_object_messages`](sonarmap_state::session::Session)); each is
-//! posted here as a `Float64Array` (its buffer transferred). Its answers are the objects after
+//! posted here as a `Float64Array` (its buffer transferred), in the frame after the draw that
+//! queued them. Its answers are the objects after
 //! a sweep (then the page draws again, in the next frame) or an export's text
 //! (offered as a download under the name the click chose).
 

@@ -100,7 +100,7 @@ impl Objects {
     /// the old source's memory is dropped.
     pub(super) fn reset(&mut self) {
         let c = self.0.get_mut();
-        *c = Cache { gen: c.gen, reports: c.reports, outbox: std::mem::take(&mut c.outbox), ..Cache::default() };
+        *c = Cache { gen: c.gen, reports: c.reports, answers: c.answers + 1, ..Cache::default() };
     }
 }
 
@@ -171,7 +171,8 @@ impl Cache {
                 key: Some(key),
                 gen,
                 start: Some(start),
-                outbox: std::mem::take(&mut self.outbox),
+                // What was queued for the old memory is moot (not posted yet: the page posts in
+                // its next frame, so a mount's first draws of the demo start no worker).
                 reports: self.reports,
                 answers: self.answers + 1,
                 ..Cache::default()
@@ -299,6 +300,11 @@ impl Session {
     pub fn objects_pending(&self) -> bool {
         let cache = self.objects.0.borrow();
         cache.asked.is_some() && cache.shown.as_ref().map(|s| s.0) != cache.asked
+    }
+
+    /// True when messages for the objects worker wait ([`Self::take_object_messages`]).
+    pub fn has_object_messages(&self) -> bool {
+        !self.objects.0.borrow().outbox.is_empty()
     }
 
     /// The messages for the objects worker since the last call, oldest first (the web shell
