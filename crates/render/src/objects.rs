@@ -36,7 +36,11 @@ pub fn object_marks(view: &View, objects: &[ObjectView]) -> Vec<Mark> {
         if fading { &mut faint } else { &mut sure }.push(at);
         if o.moving {
             if o.trail.len() >= 2 {
-                paths.push(o.trail.iter().map(|q| view.to_px(*q)).collect());
+                let mut trail = Vec::with_capacity(o.trail.len());
+                for q in &o.trail {
+                    trail.push(view.to_px(*q));
+                }
+                paths.push(trail);
             }
             // Where a second of its velocity takes it.
             let ahead = view.to_px(Point::new(p.x + o.velocity.x, p.y + o.velocity.y));

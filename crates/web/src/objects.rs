@@ -47,18 +47,21 @@ impl ObjectsView {
 
     /// Writes `objects` (after sweep `sweep`, 0-based), one row each by id; `pending`: the
     /// objects worker's answer to the latest question is awaited.
-    pub fn update(&mut self, document: &Document, (sweep, objects): &(usize, Vec<ObjectView>), pending: bool) {
+    pub fn update(&mut self, document: &Document, sweep: usize, objects: &[ObjectView], pending: bool) {
         if let Some(table) = self.body.parent_element() {
             let _ = table.set_attribute("data-sweep", &(sweep + 1).to_string());
             let _ = table.set_attribute("aria-busy", if pending { "true" } else { "false" });
         }
+        // Plain loops: iterator adapters would cost the page's module more.
         for (k, o) in objects.iter().enumerate() {
             let text = cells(o);
             if k == self.rows.len() {
                 let Ok(tr) = document.create_element("tr") else { return };
-                let tds: Vec<Element> = (0..COLUMNS).filter_map(|_| document.create_element("td").ok()).collect();
-                for td in &tds {
-                    let _ = tr.append_child(td);
+                let mut tds = Vec::with_capacity(COLUMNS);
+                for _ in 0..COLUMNS {
+                    let Ok(td) = document.create_element("td") else { return };
+                    let _ = tr.append_child(&td);
+                    tds.push(td);
                 }
                 let _ = self.body.append_child(&tr);
                 self.rows.push((tr, tds, Default::default()));
@@ -68,15 +71,17 @@ impl ObjectsView {
                 // Styled by state (a fading object greyed).
                 let _ = tr.set_attribute("data-state", &text[1]);
             }
-            for ((td, old), new) in tds.iter().zip(shown.iter()).zip(&text) {
-                if old != new {
-                    td.set_text_content(Some(new));
+            for c in 0..COLUMNS {
+                if shown[c] != text[c] {
+                    tds[c].set_text_content(Some(&text[c]));
                 }
             }
             *shown = text;
         }
-        for (tr, _, _) in self.rows.drain(objects.len().min(self.rows.len())..) {
-            tr.remove();
+        while self.rows.len() > objects.len() {
+            if let Some((tr, _, _)) = self.rows.pop() {
+                tr.remove();
+            }
         }
     }
 }

@@ -247,7 +247,8 @@ impl ResultsView {
     pub fn update(&mut self, document: &Document, session: &Session, rows: &[ClusterRow]) {
         self.written.write(document, &self.body, &self.scroller, rows, session);
         if let Some(o) = &mut self.objects {
-            o.update(document, &session.objects(), session.objects_pending());
+            let pending = session.objects_pending();
+            session.with_objects(|sweep, objects| o.update(document, sweep, objects, pending));
         }
         let total = rows.len();
         set_text(&self.status, &mut self.written.status, session.status());

@@ -50,35 +50,24 @@ pub fn sweep_input(group: &Group, index: usize, vantage: u32, clock: Clock) -> S
 /// worker (`wire`), which sorts them (the sort stays out of the page's module).
 pub fn unsorted_input(group: &Group, index: usize, vantage: u32, clock: Clock) -> SweepInput {
     let origin = Point::new(group.pose.x, group.pose.y);
-    let detections = group
-        .clusters
-        .iter()
-        .filter(|c| c.shown)
-        .map(|c| {
-            let n = c.members.len().max(1) as f64;
-            let t = c.members.iter().map(|&k| clock.at(group.particles[k as usize].reading as usize)).sum::<f64>() / n;
-            Detection { pos: c.centroid, weight: c.weight, t_s: t, cluster: c.id }
-        })
-        .collect();
-    // `rem_euclid(360.0)` to the bit, by the remainder without a float `%` (see `rem_360`).
-    let wrap = |b: f64| {
-        let r = rem_360(b);
-        if r < 0.0 {
-            r + 360.0
-        } else {
-            r
-        }
-    };
-    let rays: Vec<Ray> = group
-        .particles
-        .iter()
-        .map(|p| {
-            let q = p.pos();
-            let rel = Point::new(q.x - origin.x, q.y - origin.y);
-            Ray { bearing_deg: rel.bearing_deg(), range_cm: Some(rel.range()) }
-        })
-        .chain(group.no_echo_bearings.iter().map(|b| Ray { bearing_deg: wrap(f64::from(b)), range_cm: None }))
-        .collect();
+    // Plain loops: the page's module carries this, and iterator adapters cost it more.
+    let mut detections = Vec::new();
+    for c in group.clusters.iter().filter(|c| c.shown) {
+        let n = c.members.len().max(1) as f64;
+        let t = c.members.iter().map(|&k| clock.at(group.particles[k as usize].reading as usize)).sum::<f64>() / n;
+        detections.push(Detection { pos: c.centroid, weight: c.weight, t_s: t, cluster: c.id });
+    }
+    let mut rays = Vec::with_capacity(group.particles.len());
+    for p in &group.particles {
+        let q = p.pos();
+        let rel = Point::new(q.x - origin.x, q.y - origin.y);
+        rays.push(Ray { bearing_deg: rel.bearing_deg(), range_cm: Some(rel.range()) });
+    }
+    for b in group.no_echo_bearings.iter() {
+        // `rem_euclid(360.0)` to the bit, by the remainder without a float `%` (see `rem_360`).
+        let r = rem_360(f64::from(b));
+        rays.push(Ray { bearing_deg: if r < 0.0 { r + 360.0 } else { r }, range_cm: None });
+    }
     let mid = group.first_reading + group.readings.saturating_sub(1) / 2;
     SweepInput { index, vantage, origin, t_s: clock.at(mid), detections, rays }
 }

@@ -79,13 +79,15 @@ impl<'a> Reader<'a> {
 
 /// Appends sweep `s` to `out`.
 pub fn push_sweep(out: &mut Vec<f64>, s: &SweepInput) {
-    out.extend([s.index as f64, f64::from(s.vantage), s.origin.x, s.origin.y, s.t_s, s.detections.len() as f64]);
+    // Slices, not arrays, and plain loops: the page's module carries this (each array length
+    // and iterator adapter would be code of its own).
+    out.extend_from_slice(&[s.index as f64, f64::from(s.vantage), s.origin.x, s.origin.y, s.t_s, s.detections.len() as f64]);
     for d in &s.detections {
-        out.extend([d.pos.x, d.pos.y, d.weight as f64, d.t_s, f64::from(d.cluster)]);
+        out.extend_from_slice(&[d.pos.x, d.pos.y, d.weight as f64, d.t_s, f64::from(d.cluster)]);
     }
     out.push(s.rays.len() as f64);
     for r in &s.rays {
-        out.extend([r.bearing_deg, r.range_cm.unwrap_or(f64::NAN)]);
+        out.extend_from_slice(&[r.bearing_deg, r.range_cm.unwrap_or(f64::NAN)]);
     }
 }
 
@@ -213,8 +215,11 @@ pub fn read_objects(r: &mut Reader<'_>) -> Result<Vec<ObjectView>, WireError> {
             return Err(WireError);
         };
         let k = r.count(2)?;
-        let trail = r.data[r.at..r.at + 2 * k].chunks_exact(2).map(|p| Point::new(p[0], p[1])).collect();
-        r.at += 2 * k;
+        let mut trail = Vec::with_capacity(k);
+        for _ in 0..k {
+            trail.push(Point::new(r.data[r.at], r.data[r.at + 1]));
+            r.at += 2;
+        }
         out.push(ObjectView {
             id: id as u32,
             state: *STATES.get(state as usize).ok_or(WireError)?,

@@ -131,7 +131,7 @@ impl Session {
         let underlay = if self.prefs.show_truth { render::truth_marks(&view, truth) } else { Vec::new() };
         let mut marks = render::marks_over(&self.analysis, &view, self.layers(), underlay);
         // Over the clusters: the objects that persist across sweeps (none: no marks).
-        marks.extend(render::object_marks(&view, &self.objects().1));
+        marks.extend(self.with_objects(|_, objects| render::object_marks(&view, objects)));
         (view, marks)
     }
 

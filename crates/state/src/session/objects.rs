@@ -140,14 +140,17 @@ fn first_of(groups: &[sonarmap_core::analysis::Group]) -> usize {
 /// Appends the inputs of the sweeps of `groups` from `from` to `to` (stream indices, both
 /// included) to `msg`, after their count.
 fn push_range(msg: &mut Vec<f64>, analysis: &Analysis, groups: &[sonarmap_core::analysis::Group], from: usize, to: usize, clock: Clock) {
-    let first = first_of(groups);
     let at = msg.len();
     msg.push(0.0);
     let mut n = 0;
-    for g in groups.iter().skip(from.saturating_sub(first)) {
-        let Some(k) = index_of(g).filter(|&k| k >= from && k <= to) else { break };
-        push_sweep(msg, &unsorted_input(g, k, vantage_of(analysis, g), clock));
+    let mut k = from.saturating_sub(first_of(groups));
+    while let Some(g) = groups.get(k) {
+        match index_of(g) {
+            Some(i) if i >= from && i <= to => push_sweep(msg, &unsorted_input(g, i, vantage_of(analysis, g), clock)),
+            _ => break,
+        }
         n += 1;
+        k += 1;
     }
     msg[at] = f64::from(n);
 }
@@ -288,11 +291,19 @@ impl Session {
     /// those of an earlier sweep (the number says which) until [`Self::catch_up_objects`] has
     /// posted the rest.
     pub fn objects(&self) -> (usize, Vec<ObjectView>) {
+        self.with_objects(|sweep, objects| (sweep, objects.to_vec()))
+    }
+
+    /// [`Self::objects`] lent to `f` (the page's draws: no copy).
+    pub fn with_objects<R>(&self, f: impl FnOnce(usize, &[ObjectView]) -> R) -> R {
         self.sync_objects_by(READ_SWEEPS);
         let want = self.focus.cursor.unwrap_or(usize::MAX);
         let mut cache = self.objects.0.borrow_mut();
         cache.ask(&self.analysis, self.is_live(), want);
-        cache.shown.clone().unwrap_or_default()
+        match &cache.shown {
+            Some((sweep, objects)) => f(*sweep, objects),
+            None => f(0, &[]),
+        }
     }
 
     /// True while the objects shown are not the answer to the last question (the worker has
@@ -360,7 +371,9 @@ impl Session {
         push_range(&mut msg, &self.analysis, groups, first, usize::MAX, clock);
         let name = self.source.name().as_bytes();
         msg.push(name.len() as f64);
-        msg.extend(name.iter().map(|&u| f64::from(u)));
+        for &b in name {
+            msg.push(f64::from(b));
+        }
         cache.post(msg);
         cache.reports
     }
