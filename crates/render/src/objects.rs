@@ -4,8 +4,8 @@
 //! as long as a second of its motion (never shorter than the ring, so a slow walker's heading
 //! shows).
 //!
-//! Drawn over the clusters, in a colour no cluster uses, and only when there are objects: a few
-//! marks in all (one of rings, one of lines, a label each), nothing against the 100k-particle
+//! Drawn over the clusters, in a colour no cluster uses, and only when there are objects: a ring
+//! and a label each and one mark of lines, nothing against the 100k-particle
 //! frame. An object missing or gone is drawn faintly, as it fades from the memory.
 
 use sonarmap_core::geometry::Point;
@@ -27,13 +27,13 @@ pub fn object_marks(view: &View, objects: &[ObjectView]) -> Vec<Mark> {
         return Vec::new();
     }
     let d = view.dpr;
-    let (mut sure, mut faint, mut paths) = (Vec::new(), Vec::new(), Vec::new());
-    let mut labels = Vec::new();
+    // A ring and a label per object (tens of them), the trails and headings first, under
+    // them: plain code, which the page's module carries.
+    let (mut out, mut paths) = (Vec::with_capacity(2 * objects.len() + 1), Vec::new());
     for o in objects {
         let p = o.pos;
         let at = view.to_px(p);
-        let fading = matches!(o.state, ObjectState::Missing | ObjectState::Gone);
-        if fading { &mut faint } else { &mut sure }.push(at);
+        let alpha = if matches!(o.state, ObjectState::Missing | ObjectState::Gone) { 0.45 } else { 1.0 };
         if o.moving {
             if o.trail.len() >= 2 {
                 let mut trail = Vec::with_capacity(o.trail.len());
@@ -49,32 +49,26 @@ pub fn object_marks(view: &View, objects: &[ObjectView]) -> Vec<Mark> {
             let k = if len > 0.0 { (2.0 * RING_PX * d).max(len) / len } else { 0.0 };
             paths.push(vec![at, (at.0 + k * vx, at.1 + k * vy)]);
         }
-        labels.push(Mark::Text {
+        out.push(Mark::Discs {
+            centres: vec![at],
+            radius: RING_PX * d,
+            colour: style::OBJECT,
+            alpha,
+            filled: false,
+            outline: Some((style::OBJECT, 1.5 * d)),
+        });
+        out.push(Mark::Text {
             at: (at.0 + RING_PX * d, at.1 - RING_PX * d),
             text: o.id.to_string(),
             size: LABEL_PX * d,
             anchor: Anchor::Start,
             colour: style::OBJECT,
-            alpha: if fading { 0.45 } else { 1.0 },
+            alpha,
         });
     }
-    let mut out = Vec::with_capacity(labels.len() + 3);
     if !paths.is_empty() {
-        out.push(Mark::Lines { paths, colour: style::OBJECT, alpha: 0.8, width: 1.5 * d });
+        out.insert(0, Mark::Lines { paths, colour: style::OBJECT, alpha: 0.8, width: 1.5 * d });
     }
-    for (centres, alpha) in [(sure, 1.0), (faint, 0.45)] {
-        if !centres.is_empty() {
-            out.push(Mark::Discs {
-                centres,
-                radius: RING_PX * d,
-                colour: style::OBJECT,
-                alpha,
-                filled: false,
-                outline: Some((style::OBJECT, 1.5 * d)),
-            });
-        }
-    }
-    out.extend(labels);
     out
 }
 
