@@ -21,12 +21,10 @@ let env;
 before(async () => { env = await start(); });
 after(async () => { await env?.close(); });
 
-/** Waits until the Objects table shows the objects worker's answer (after sweep `sweep`,
- * 1-based, when given). */
-const answered = (page, sweep = null) => page.waitForFunction((n) => {
-  const t = document.getElementById('objects');
-  return t.getAttribute('aria-busy') === 'false' && (n === null || t.dataset.sweep === String(n));
-}, sweep);
+/** Waits until the Objects table shows the objects worker's answer after sweep `sweep` (1-based;
+ * the table says the sweep its objects are after), when given. */
+const answered = (page, sweep = null) => page.waitForFunction(
+  (n) => n === null || document.getElementById('objects').dataset.sweep === String(n), sweep);
 
 /** The Objects table's rows as arrays of cell texts, once the worker has answered. */
 async function objectRows(page, sweep = null) {

@@ -1,6 +1,7 @@
 // The page's weight as a first visit downloads it: every file the server is asked for while the
 // page loads, shows its first map and installs its service worker, each gzipped (zlib, level 9,
-// as a static server would precompress it). bench.test.mjs asserts the page at load within its
+// as a static server would precompress it); what a worker started on demand loads is listed
+// apart (`ON_DEMAND`). bench.test.mjs asserts the page at load within its
 // budget (250 kB gzipped).
 //
 // Run alone (after `build_web`) with `node tests/e2e/weight.mjs`; bench.test.mjs prints it too.
@@ -69,6 +70,12 @@ export async function measureWeight(env) {
   // The worker script and the build version it imports run on every first visit; the manifest is
   // the page's own link (a browser reads it when it offers to install, headless Chromium never).
   const ALSO = ['sw.js', 'pkg/build.js', 'manifest.webmanifest'];
+  // Scripts a worker the page starts on demand loads, after the first map: the objects worker
+  // (www/objects.js, with the first sweep to track: at once on the simulated rig's first visit)
+  // in the large-file worker's module (its wasm is in the offline precache). Listed apart, not
+  // in the page at load.
+  const ON_DEMAND = ['objects.js', 'pkg/worker/sonarmap.js'];
+  for (const r of rows) if (ON_DEMAND.includes(r.file)) r.by = 'demand';
   const atLoad = (r) => r.by === 'page' || ALSO.includes(r.file);
   const sum = (list) => list.reduce((s, r) => ({ raw: s.raw + r.raw, gz: s.gz + r.gz }), { raw: 0, gz: 0 });
   for (const r of rows) r.atLoad = atLoad(r);
@@ -81,7 +88,8 @@ export function weightLines({ rows, page, all, readyMs }) {
   const kb = (n) => `${(n / 1000).toFixed(1)} kB`.padStart(9);
   const out = ['page weight (gzip -9), first visit:'];
   for (const r of [...rows].sort((a, b) => b.gz - a.gz)) {
-    out.push(`  ${r.file.padEnd(24)} ${kb(r.raw)} raw ${kb(r.gz)} gz  ${r.atLoad ? '' : '(offline precache)'}`);
+    const note = r.atLoad ? '' : r.by === 'demand' ? '(on demand, after the first map)' : '(offline precache)';
+    out.push(`  ${r.file.padEnd(24)} ${kb(r.raw)} raw ${kb(r.gz)} gz  ${note}`);
   }
   out.push(`  ${'page at load'.padEnd(24)} ${kb(page.raw)} raw ${kb(page.gz)} gz  (${page.gz} bytes; target 250 kB)`);
   out.push(`  ${'+ offline precache'.padEnd(24)} ${kb(all.raw)} raw ${kb(all.gz)} gz`);

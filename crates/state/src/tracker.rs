@@ -81,7 +81,15 @@ pub struct Tracker {
 impl Default for Tracker {
     fn default() -> Self {
         let track = TrackParams::default();
-        Tracker { gen: -1.0, track, keep: 1, memory: ObjectMemory::new(track), last: None, checkpoints: Vec::new(), at: None }
+        Tracker {
+            gen: -1.0,
+            track,
+            keep: 1,
+            memory: ObjectMemory::new(track),
+            last: None,
+            checkpoints: Vec::new(),
+            at: None,
+        }
     }
 }
 
@@ -204,7 +212,15 @@ impl Tracker {
     /// The export of the sweeps `inputs` (every finished sweep the page keeps, from `first`),
     /// replayed from the memory before `first`: `sonarmap track`'s CSV, or with `json` its
     /// `--json` document.
-    fn report(&self, first: usize, inputs: &[SweepInput], json: bool, name: &str, count: usize, clock: Clock) -> String {
+    fn report(
+        &self,
+        first: usize,
+        inputs: &[SweepInput],
+        json: bool,
+        name: &str,
+        count: usize,
+        clock: Clock,
+    ) -> String {
         let mut memory = first
             .checked_sub(1)
             .and_then(|k| self.checkpoints.iter().find(|c| c.0 == k))

@@ -43,7 +43,6 @@ impl Worker {
         s.objects();
         self.pump(s);
         let shown = s.objects();
-        assert!(!s.objects_pending(), "answered");
         assert!(s.take_object_messages().is_empty(), "nothing more to ask");
         shown
     }

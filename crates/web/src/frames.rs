@@ -78,6 +78,9 @@ pub struct Frames {
     /// A frame with nothing to draw passed while a preview is on show: the next one like it
     /// ends the burst.
     paused: bool,
+    /// An answer of the objects worker came in a burst: it shows in the burst's next draw, or
+    /// is drawn once the burst ends (not a draw of its own between a dragged slider's).
+    objects_due: bool,
     /// When the last draw was made (ms, the page's clock): the object memory catches up only
     /// once draws have rested for [`CATCH_UP_AFTER_MS`].
     drawn_at: f64,
@@ -96,8 +99,8 @@ struct Shown {
     preferences: sonarmap_state::preferences::Preferences,
     truth: Option<[sonarmap_core::truth::TruthReport; 3]>,
     /// The objects that persist across sweeps (the Objects table): the answers taken from
-    /// the objects worker, and whether one is awaited.
-    objects: (u32, bool),
+    /// the objects worker.
+    objects: u32,
 }
 
 impl Shown {
@@ -112,7 +115,7 @@ impl Shown {
             layers: session.layers(),
             preferences,
             truth: session.truth_reports(),
-            objects: (session.objects_version(), session.objects_pending()),
+            objects: session.objects_version(),
         }
     }
 }
@@ -153,6 +156,17 @@ impl Inner {
     pub fn redraw_next_frame(&mut self) {
         self.frames.due = true;
         self.request_frame();
+    }
+
+    /// Draws again for the objects worker's answer: in the next frame, or, in a burst, with its
+    /// next draw or once it ends.
+    pub fn redraw_for_objects(&mut self) {
+        if self.frames.busy {
+            self.frames.objects_due = true;
+            self.request_frame();
+        } else {
+            self.redraw_next_frame();
+        }
     }
 
     /// Draws now, even if something was drawn this frame, taking whatever waits: the queue's
@@ -244,6 +258,9 @@ impl Inner {
         }
         if rest {
             self.frames.busy = false;
+            if std::mem::take(&mut self.frames.objects_due) {
+                self.redraw_next_frame();
+            }
         } else {
             self.request_frame();
         }

@@ -5,7 +5,7 @@
 //! table needs); a redraw changes only the cells whose text changed and adds or removes rows at
 //! the end. Numbers go through the core's formatting (`numfmt`), as the exports' do. The
 //! objects come from the objects worker (`tracker.rs`): the table carries the sweep they are
-//! after (`data-sweep`, 1-based) and is `aria-busy` while the worker's answer is awaited.
+//! after (`data-sweep`, 1-based; until the worker's answer, the sweep of the previous one).
 
 use web_sys::{Document, Element, HtmlTableSectionElement};
 
@@ -45,12 +45,10 @@ impl ObjectsView {
         ObjectsView { body, rows: Vec::new() }
     }
 
-    /// Writes `objects` (after sweep `sweep`, 0-based), one row each by id; `pending`: the
-    /// objects worker's answer to the latest question is awaited.
-    pub fn update(&mut self, document: &Document, sweep: usize, objects: &[ObjectView], pending: bool) {
+    /// Writes `objects` (after sweep `sweep`, 0-based), one row each by id.
+    pub fn update(&mut self, document: &Document, sweep: usize, objects: &[ObjectView]) {
         if let Some(table) = self.body.parent_element() {
             let _ = table.set_attribute("data-sweep", &(sweep + 1).to_string());
-            let _ = table.set_attribute("aria-busy", if pending { "true" } else { "false" });
         }
         // Plain loops: iterator adapters would cost the page's module more.
         for (k, o) in objects.iter().enumerate() {
@@ -71,9 +69,9 @@ impl ObjectsView {
                 // Styled by state (a fading object greyed).
                 let _ = tr.set_attribute("data-state", &text[1]);
             }
-            for c in 0..COLUMNS {
+            for (c, td) in tds.iter().enumerate() {
                 if shown[c] != text[c] {
-                    tds[c].set_text_content(Some(&text[c]));
+                    td.set_text_content(Some(&text[c]));
                 }
             }
             *shown = text;

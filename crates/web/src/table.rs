@@ -247,8 +247,7 @@ impl ResultsView {
     pub fn update(&mut self, document: &Document, session: &Session, rows: &[ClusterRow]) {
         self.written.write(document, &self.body, &self.scroller, rows, session);
         if let Some(o) = &mut self.objects {
-            let pending = session.objects_pending();
-            session.with_objects(|sweep, objects| o.update(document, sweep, objects, pending));
+            session.with_objects(|sweep, objects| o.update(document, sweep, objects));
         }
         let total = rows.len();
         set_text(&self.status, &mut self.written.status, session.status());

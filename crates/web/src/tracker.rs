@@ -65,7 +65,7 @@ impl Inner {
                     o.worker = Some(w);
                 }
                 Err(e) => {
-                    web_sys::console::error_1(&("sonarmap: no objects worker: ".to_owned() + &js::error_message(&e)).into());
+                    web_sys::console::error_2(&"sonarmap: no objects worker:".into(), &e);
                     return;
                 }
             }
@@ -91,9 +91,12 @@ impl Inner {
     fn objects_answered(&mut self, data: &JsValue) {
         if let Some(array) = data.dyn_ref::<Float64Array>() {
             match self.session.receive_objects(&array.to_vec()) {
-                Ok(true) => self.redraw_next_frame(),
+                Ok(true) => self.redraw_for_objects(),
                 Ok(false) => {}
-                Err(e) => web_sys::console::error_1(&e.to_string().into()),
+                // A fixed text: the error's own message stays out of the page's module.
+                Err(_) => {
+                    web_sys::console::error_1(&"sonarmap: an answer of the objects worker could not be read".into())
+                }
             }
         } else if let (Some(id), Some(text)) = (js::get(data, "report").as_f64(), js::get(data, "text").as_string()) {
             let asked = self.objects.as_mut().and_then(|o| o.report.take_if(|r| f64::from(r.0) == id));
@@ -101,8 +104,7 @@ impl Inner {
                 let _ = super::exports::offer_text(&name, &text, mime);
             }
         } else {
-            let why = js::get(data, "error").as_string().unwrap_or_default();
-            web_sys::console::error_1(&("sonarmap: the objects worker: ".to_owned() + &why).into());
+            web_sys::console::error_2(&"sonarmap: the objects worker:".into(), &js::get(data, "error"));
         }
     }
 }

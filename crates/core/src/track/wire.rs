@@ -81,7 +81,14 @@ impl<'a> Reader<'a> {
 pub fn push_sweep(out: &mut Vec<f64>, s: &SweepInput) {
     // Slices, not arrays, and plain loops: the page's module carries this (each array length
     // and iterator adapter would be code of its own).
-    out.extend_from_slice(&[s.index as f64, f64::from(s.vantage), s.origin.x, s.origin.y, s.t_s, s.detections.len() as f64]);
+    out.extend_from_slice(&[
+        s.index as f64,
+        f64::from(s.vantage),
+        s.origin.x,
+        s.origin.y,
+        s.t_s,
+        s.detections.len() as f64,
+    ]);
     for d in &s.detections {
         out.extend_from_slice(&[d.pos.x, d.pos.y, d.weight as f64, d.t_s, f64::from(d.cluster)]);
     }
@@ -249,7 +256,12 @@ mod tests {
             vantage: 1,
             origin: Point::new(0.5, -0.25),
             t_s: 5.4 * k as f64 + 0.1,
-            detections: vec![Detection { pos: Point::new(50.0 + 30.0 * k as f64, 100.1), weight: 9, t_s: 5.4 * k as f64, cluster: 1 }],
+            detections: vec![Detection {
+                pos: Point::new(50.0 + 30.0 * k as f64, 100.1),
+                weight: 9,
+                t_s: 5.4 * k as f64,
+                cluster: 1,
+            }],
             rays: vec![
                 Ray { bearing_deg: 63.4, range_cm: Some(111.8) },
                 Ray { bearing_deg: 0.1 + f64::EPSILON, range_cm: None },

@@ -18,7 +18,7 @@
 //! an older sweep sends it the sweeps from the checkpoint before it on (at most that many),
 //! so a rewound live rig shows the ids it showed then, and the window's sliding changes nothing.
 //! The answer comes a moment later (the worker's next turn): until it does, the objects shown
-//! are the last answer of the same memory ([`Session::objects_pending`] says so).
+//! are the last answer of the same memory (the sweep they are after says which).
 
 use std::cell::RefCell;
 
@@ -139,7 +139,14 @@ fn first_of(groups: &[sonarmap_core::analysis::Group]) -> usize {
 
 /// Appends the inputs of the sweeps of `groups` from `from` to `to` (stream indices, both
 /// included) to `msg`, after their count.
-fn push_range(msg: &mut Vec<f64>, analysis: &Analysis, groups: &[sonarmap_core::analysis::Group], from: usize, to: usize, clock: Clock) {
+fn push_range(
+    msg: &mut Vec<f64>,
+    analysis: &Analysis,
+    groups: &[sonarmap_core::analysis::Group],
+    from: usize,
+    to: usize,
+    clock: Clock,
+) {
     let at = msg.len();
     msg.push(0.0);
     let mut n = 0;
@@ -304,13 +311,6 @@ impl Session {
             Some((sweep, objects)) => f(*sweep, objects),
             None => f(0, &[]),
         }
-    }
-
-    /// True while the objects shown are not the answer to the last question (the worker has
-    /// not answered yet): the table says it is busy.
-    pub fn objects_pending(&self) -> bool {
-        let cache = self.objects.0.borrow();
-        cache.asked.is_some() && cache.shown.as_ref().map(|s| s.0) != cache.asked
     }
 
     /// True when messages for the objects worker wait ([`Self::take_object_messages`]).
