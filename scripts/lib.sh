@@ -128,8 +128,8 @@ bindgen_and_optimise() {
 
 # Builds the page's wasm module (crate sonarmap-web in crates/web: the web shell over the other
 # crates) and its JS glue into www/pkg, the large-file worker's module (feature `worker`: the
-# slice-by-slice reader and clustering ahead stay out of the page's download) into
-# www/pkg/worker, its clusterer's (the same, built for speed) into www/pkg/ahead, and the
+# slice-by-slice reader and clustering ahead stay out of the page's download; with feature
+# `objects`, the object memory that www/objects.js runs) into www/pkg/worker, its clusterer's (the same, built for speed) into www/pkg/ahead, and the
 # benchmark page's module (feature `bench`: the suite) into www/pkg/bench. The later builds recompile only the web crate (and the bench crate).
 build_web() {
   say "building the page (release wasm + wasm-bindgen)"
