@@ -124,7 +124,8 @@ const sweeps = async (page) => Number((await page.textContent('#timeline-label')
 async function waitSweeps(page, n) {
   const target = (await sweeps(page)) + n;
   await page.waitForFunction((t) => Number(document.getElementById('timeline-label').textContent.match(/of (\d+)/)[1]) >= t, target, { timeout: 8000 * n });
-  await page.waitForTimeout(100);
+  // The objects worker's answer after the newest finished sweep is on show.
+  await page.waitForFunction((t) => Number(document.getElementById('objects').dataset.sweep) >= t - 1, target);
 }
 
 test('the simulator: a still scene keeps its ids as the certainty climbs; a deleted can is gone within three sweeps', async () => {
@@ -165,7 +166,9 @@ test('the simulator: a still scene keeps its ids as the certainty climbs; a dele
   const deadline = Date.now() + 6 * 6000;
   while (gone === null && Date.now() < deadline) {
     const row = (await objectRows(page)).find((r) => r[0] === id);
-    const now = await sweeps(page);
+    // The sweep being swept after the one the table's objects are after (the worker answers a
+    // moment after each sweep ends).
+    const now = Number(await page.getAttribute('#objects', 'data-sweep')) + 1;
     states.push(`${now}:${row ? row[1] : 'dropped'}`);
     if (!row || row[1] === 'gone') gone = now;
     else await page.waitForTimeout(250);
