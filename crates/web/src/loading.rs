@@ -14,6 +14,8 @@
 //! was. The reader waits for the page's acknowledgements, so batches never pile up in memory.
 
 use std::cell::RefCell;
+#[cfg(feature = "worker")]
+use std::collections::VecDeque;
 use std::rc::Rc;
 
 use js_sys::Uint8Array;
@@ -42,7 +44,7 @@ use sonarmap_state::session::Session;
 
 /// Files at least this large are read by the worker; smaller ones at once on the page.
 pub const LARGE_FILE_BYTES: f64 = 4.0 * 1024.0 * 1024.0;
-/// The slice the worker reads and decodes at a time.
+/// The slice the worker decodes at a time (a batch).
 #[cfg(feature = "worker")]
 const SLICE_BYTES: f64 = 256.0 * 1024.0;
 
@@ -281,43 +283,67 @@ impl Ahead {
     }
 }
 
-/// A file read a slice at a time, the next slice read while this one is worked on: reading is
-/// the browser's work, off this thread, and waiting for it each time left the decoder idle.
+/// A file read in large reads well ahead of the decoder and handed out a slice at a time.
+///
+/// Reading is the browser's work, off this thread, and it costs per read: a 100 MB file read
+/// in 256 KB slices, one ahead, took the browser 0.55-0.9 s on the 2-core machine, in 4 MB
+/// reads 0.15-0.2 s (`file.stream()` about the same, in 64 KB chunks). During a load both cores
+/// are busy and the browser's reading thread waited its turn, so the decoder waited for the
+/// next slice 0.8 s of a 3 s load; with 4 MB reads, three ahead, 0.1 s. The slices stay small
+/// for the batches: the page takes each in one short task.
 #[cfg(feature = "worker")]
 pub(crate) struct Slices {
     file: web_sys::Blob,
+    /// Where the next read starts.
     at: f64,
-    next: Option<js_sys::Promise>,
+    /// The reads under way, in file order.
+    reads: VecDeque<js_sys::Promise>,
+    /// The read being handed out, and how far.
+    current: Option<(Uint8Array, u32)>,
 }
+
+/// The size of one read of the file.
+#[cfg(feature = "worker")]
+const READ_BYTES: f64 = 4.0 * 1024.0 * 1024.0;
+/// Reads under way at once (12 MB ahead of the decoder at most).
+#[cfg(feature = "worker")]
+const READS_AHEAD: usize = 3;
 
 #[cfg(feature = "worker")]
 impl Slices {
-    /// Starts reading `file`'s first slice.
+    /// Starts reading `file`.
     pub(crate) fn new(file: web_sys::Blob) -> Result<Slices, JsError> {
-        let mut s = Slices { file, at: 0.0, next: None };
-        if s.file.size() > 0.0 {
-            s.next = Some(s.read(0.0)?);
-        }
+        let mut s = Slices { file, at: 0.0, reads: VecDeque::new(), current: None };
+        s.read_ahead()?;
         Ok(s)
     }
 
-    fn read(&self, at: f64) -> Result<js_sys::Promise, JsError> {
-        let end = (at + SLICE_BYTES).min(self.file.size());
-        let part = self.file.slice_with_f64_and_f64(at, end).map_err(|e| JsError::new(&js::error_message(&e)))?;
-        Ok(part.array_buffer())
+    fn read_ahead(&mut self) -> Result<(), JsError> {
+        while self.reads.len() < READS_AHEAD && self.at < self.file.size() {
+            let end = (self.at + READ_BYTES).min(self.file.size());
+            let part =
+                self.file.slice_with_f64_and_f64(self.at, end).map_err(|e| JsError::new(&js::error_message(&e)))?;
+            self.reads.push_back(part.array_buffer());
+            self.at = end;
+        }
+        Ok(())
     }
 
-    /// The next slice's bytes, or `None` at the end.
+    /// The next slice's bytes (at most [`SLICE_BYTES`]), or `None` at the end.
     pub(crate) async fn next(&mut self) -> Result<Option<Vec<u8>>, JsError> {
-        let Some(reading) = self.next.take() else { return Ok(None) };
-        let buffer = js::resolve(reading.into())
-            .await
-            .map_err(|e| JsError::new(&format!("could not read the file: {}", js::error_message(&e))))?;
-        self.at += SLICE_BYTES;
-        if self.at < self.file.size() {
-            self.next = Some(self.read(self.at)?);
+        if self.current.as_ref().map_or(true, |(read, from)| *from >= read.length()) {
+            let Some(reading) = self.reads.pop_front() else { return Ok(None) };
+            self.read_ahead()?;
+            let buffer = js::resolve(reading.into())
+                .await
+                .map_err(|e| JsError::new(&format!("could not read the file: {}", js::error_message(&e))))?;
+            self.current = Some((Uint8Array::new(&buffer), 0));
         }
-        Ok(Some(Uint8Array::new(&buffer).to_vec()))
+        let Some((read, from)) = &mut self.current else { return Ok(None) };
+        let to = from.saturating_add(SLICE_BYTES as u32).min(read.length());
+        let slice = read.subarray(*from, to).to_vec();
+        *from = to;
+        Ok(Some(slice))
     }
 }
 
@@ -333,4 +359,40 @@ async fn send(post: &js_sys::Function, batch: Batch, last: bool) -> Result<(), J
         js::resolve(waited).await.map_err(|e| JsError::new(&js::error_message(&e)))?;
     }
     Ok(())
+}
+
+#[cfg(all(test, feature = "worker"))]
+mod tests {
+    use super::*;
+    use wasm_bindgen_test::*;
+
+    wasm_bindgen_test_configure!(run_in_browser);
+
+    fn blob(bytes: &[u8]) -> web_sys::Blob {
+        let parts = js_sys::Array::of1(&Uint8Array::from(bytes));
+        web_sys::Blob::new_with_u8_array_sequence(&parts).expect("a blob")
+    }
+
+    async fn all_slices(bytes: &[u8]) -> Vec<Vec<u8>> {
+        let mut slices = Slices::new(blob(bytes)).expect("slices");
+        let mut out = Vec::new();
+        while let Some(s) = slices.next().await.expect("read") {
+            out.push(s);
+        }
+        out
+    }
+
+    /// Every byte comes back once, in order, in slices no larger than a batch's, across
+    /// reads of the file that do not end on a slice (and more reads than are ever in flight).
+    #[wasm_bindgen_test]
+    async fn slices_hand_out_the_whole_file_in_order() {
+        let len = 4 * READ_BYTES as usize + 3 * SLICE_BYTES as usize + 12_345;
+        let bytes: Vec<u8> = (0..len).map(|k| (k * 7 + k / 251) as u8).collect();
+        let slices = all_slices(&bytes).await;
+        assert!(slices.iter().all(|s| !s.is_empty() && s.len() <= SLICE_BYTES as usize));
+        assert_eq!(slices.concat(), bytes);
+        assert_eq!(slices.len(), 4 * (READ_BYTES / SLICE_BYTES) as usize + 4);
+        assert!(all_slices(&[]).await.is_empty());
+        assert_eq!(all_slices(b"12,3\n").await, vec![b"12,3\n".to_vec()]);
+    }
 }
