@@ -175,3 +175,27 @@ fn pose_table() {
         println!("| {name} | {t:.2} | {e:.2} | {:.2} |", e / t);
     }
 }
+
+#[test]
+fn corridor_diagnosis() {
+    let scene = Scene::named("corridor").expect("preset");
+    for seed in 1..=6 {
+        let log = Log::from_bytes(&log_bytes(&scene, scene.poses.len(), Dialect::Sonarmap, seed).expect("simulates"));
+        let stops: Vec<Stop> = (1..=scene.poses.len()).map(|k| Stop { first: k, last: k }).collect();
+        let estimates = estimate_poses(&log, &stops, params(), &Settings::default()).expect("estimates");
+        for (k, e) in estimates.iter().enumerate() {
+            let (cm, deg) = e.pose().map_or((f64::NAN, f64::NAN), |p| off(&p, &scene.poses[k]));
+            println!(
+                "seed {seed} stop {}: {} {cm:.2} cm {deg:.2}° off {:?} pts {:?} lines {:?}",
+                k + 1,
+                e.status(),
+                e.off_walls,
+                e.landmarks.iter().map(|l| (l.pos.x.round(), l.pos.y.round())).collect::<Vec<_>>(),
+                e.lines
+                    .iter()
+                    .map(|l| (format!("{:.1}", l.normal_deg), format!("{:.1}", l.dist_cm), l.weight))
+                    .collect::<Vec<_>>()
+            );
+        }
+    }
+}

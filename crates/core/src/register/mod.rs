@@ -15,11 +15,13 @@
 //! nothing but walls cannot be placed along them.
 
 pub mod fit;
+pub mod line;
 pub mod search;
 pub mod stops;
 pub mod view;
 
-pub use search::{register, Fit, Landmark, Outcome, Settings, MIN_LANDMARKS};
+pub use line::Line;
+pub use search::{register, register_lines, Fit, Landmark, Outcome, Settings, MIN_LANDMARKS};
 pub use stops::{estimate_poses, Stop, StopEstimate, StopOutcome};
 pub use view::View;
 

@@ -10,7 +10,8 @@
 //! (matched ones averaged by weight, the rest added), so the map grows with every stop. A stop
 //! that cannot be placed is reported and left out of the map: its pose stays what the log says.
 
-use super::search::{register, Fit, Landmark, Outcome, Settings};
+use super::line::{turn, Line, TURN_GATE_DEG};
+use super::search::{register, register_lines, Fit, Landmark, Outcome, Settings};
 use super::view::View;
 use crate::analysis::{Analysis, AnalysisError, Scope};
 use crate::cluster::{Method, Params};
@@ -81,6 +82,10 @@ pub struct StopEstimate {
     pub stop: Stop,
     /// Its landmarks (in its rig frame).
     pub landmarks: Vec<Landmark>,
+    /// Its walls seen obliquely, as lines (in its rig frame; see [`super::line`]).
+    pub lines: Vec<Line>,
+    /// The indices of its landmarks that are no wall's echoes (off the other clusters' lines).
+    pub off_walls: Vec<usize>,
     /// Where it was placed, or why not.
     pub outcome: StopOutcome,
 }
@@ -168,8 +173,11 @@ pub const CUT_DEG: f64 = 2.0;
 
 /// A stop's landmarks: its sweeps clustered together in its own rig frame with `params` (by
 /// linkage when it holds more than one sweep), one per shown cluster that is neither faint
-/// ([`LANDMARK_PARTICLES_PER_SWEEP`]) nor cut by the sweep's ends ([`CUT_DEG`]), at its estimate.
-pub fn landmarks(log: &Log, stop: Stop, params: Params) -> Result<(Vec<Landmark>, View), AnalysisError> {
+/// ([`LANDMARK_PARTICLES_PER_SWEEP`]) nor cut by the sweep's ends ([`CUT_DEG`]), at its estimate;
+/// and its lines: the walls behind its clusters that are not faint, cut or not (a cut shortens a
+/// wall, it does not move it), pieces of one wall joined.
+pub fn landmarks(log: &Log, stop: Stop, params: Params) -> Result<Landmarks, AnalysisError> {
+    let half_beam = params.beam_width_deg() / 2.0;
     let params = if stop.first == stop.last {
         params
     } else {
@@ -181,7 +189,7 @@ pub fn landmarks(log: &Log, stop: Stop, params: Params) -> Result<(Vec<Landmark>
     let here = vec![PoseSpan { first: stop.first, last: stop.last, pose: Pose::ORIGIN }];
     let a = Analysis::with_poses(log, scope, params, here)?;
     let sweeps = (stop.last - stop.first + 1) as f64;
-    let mut out = Vec::new();
+    let (mut out, mut lines, mut own) = (Vec::new(), Vec::new(), Vec::new());
     let mut view = View { pose: Pose::ORIGIN, from_deg: 0.0, to_deg: 0.0, reach_cm: 0.0 };
     for g in a.groups() {
         // Bearings in the rig frame, -180° to 180° (a sweep of 0–180° does not wrap).
@@ -196,13 +204,52 @@ pub fn landmarks(log: &Log, stop: Stop, params: Params) -> Result<(Vec<Landmark>
         let reach = g.particles.iter().map(|p| p.pos().range()).fold(0.0, f64::max);
         view = View { pose: Pose::ORIGIN, from_deg: lo + CUT_DEG, to_deg: hi - CUT_DEG, reach_cm: reach };
         for c in g.clusters.iter().filter(|c| c.shown && c.weight as f64 >= LANDMARK_PARTICLES_PER_SWEEP * sweeps) {
+            let echoes: Vec<_> = c.members.iter().map(|&i| g.particles[i as usize].pos()).collect();
             let (a, b) = span(&mut c.members.iter().map(|&i| bearing(i)));
+            // A short line may be a round object's near face: its own centroid stays a point.
+            let owner = if b - a < LONG_LINE_DEG { c.id } else { u32::MAX };
+            lines.extend(Line::from_echoes(&echoes, half_beam).map(|l| (owner, l)));
             if a - lo > CUT_DEG && hi - b > CUT_DEG {
                 out.push(Landmark { pos: c.centroid, weight: c.weight as f64 });
+                own.push(c.id);
             }
         }
     }
-    Ok((out, view))
+    // A point on another cluster's line is that wall's echo; so is one at the wall's distance
+    // in another direction (the wall heard square-on in a side lobe).
+    let echo =
+        |j: usize, l: &Line| l.off(out[j].pos).abs() <= GATE_CM || (out[j].pos.range() - l.dist_cm).abs() <= GATE_CM;
+    let off_walls = (0..out.len()).filter(|&j| lines.iter().all(|(id, l)| *id == own[j] || !echo(j, l))).collect();
+    let mut joined = Vec::new();
+    for (_, l) in lines {
+        join_line(&mut joined, l, GATE_CM);
+    }
+    Ok((out, off_walls, joined, view))
+}
+
+/// A stop's points, the indices of those off the walls, its lines and its view.
+pub type Landmarks = (Vec<Landmark>, Vec<usize>, Vec<Line>, View);
+
+/// A cluster's line spanning this many degrees or more is a wall, and its centroid the wall's
+/// echo; a shorter one may be a round object's near face (its arc, close up, rises one way).
+const LONG_LINE_DEG: f64 = 30.0;
+
+/// Lines within this of each other (and [`TURN_GATE_DEG`]) are one wall, cm.
+const GATE_CM: f64 = 12.0;
+
+/// Adds `l` to `lines`, or averages it by weight into one it lies on (the same wall).
+fn join_line(lines: &mut Vec<Line>, l: Line, gate: f64) {
+    let same =
+        |m: &Line| turn(m.normal_deg, l.normal_deg).abs() <= TURN_GATE_DEG && (m.dist_cm - l.dist_cm).abs() <= gate;
+    match lines.iter_mut().find(|m| same(m)) {
+        Some(m) => {
+            let w = l.weight / (l.weight + m.weight);
+            m.normal_deg += w * turn(l.normal_deg, m.normal_deg);
+            m.dist_cm += w * (l.dist_cm - m.dist_cm);
+            m.weight += l.weight;
+        }
+        None => lines.push(l),
+    }
 }
 
 /// Places `stops` in order (the first is the world frame); see the module docs.
@@ -212,26 +259,47 @@ pub fn estimate_poses(
     params: Params,
     settings: &Settings,
 ) -> Result<Vec<StopEstimate>, AnalysisError> {
-    let mut map: Vec<Landmark> = Vec::new();
+    let (mut map, mut map_lines): (Vec<Landmark>, Vec<Line>) = (Vec::new(), Vec::new());
+    // The indices of the map's points off the walls.
+    let mut map_off: Vec<usize> = Vec::new();
     // Where the stops on the map could see.
     let mut views: Vec<View> = Vec::new();
     let mut out = Vec::with_capacity(stops.len());
     for (k, &stop) in stops.iter().enumerate() {
-        let (landmarks, view) = landmarks(log, stop, params)?;
+        let (landmarks, off_walls, lines, view) = landmarks(log, stop, params)?;
         let outcome = if k == 0 {
             let pose = log.poses.first().map_or(Pose::ORIGIN, |&(_, p)| p);
             map = landmarks.iter().map(|l| Landmark { pos: pose.to_world(l.pos), ..*l }).collect();
+            map_lines = lines.iter().map(|l| l.placed(&pose)).collect();
+            map_off.clone_from(&off_walls);
             views.push(View { pose, ..view });
             StopOutcome::World(pose)
         } else {
-            let outcome = register(&landmarks, &map, &views, settings);
+            let mut outcome = register(&landmarks, &map, &views, settings);
+            if let Outcome::NotEnoughLandmarks { .. } = outcome {
+                let at = register_lines((&landmarks, &off_walls, &lines), (&map, &map_off, &map_lines), settings);
+                if !matches!(at, Outcome::NotEnoughLandmarks { .. }) {
+                    outcome = at;
+                }
+            }
             if let Outcome::Placed(fit) = &outcome {
+                let unmatched = (0..landmarks.len()).filter(|i| fit.matches.iter().all(|m| m.0 != *i));
+                let new: Vec<usize> = unmatched
+                    .enumerate()
+                    .map(|(n, i)| (n + map.len(), i))
+                    .filter(|(_, i)| off_walls.contains(i))
+                    .map(|(n, _)| n)
+                    .collect();
+                map_off.extend(new);
                 join(&mut map, &landmarks, fit);
+                for l in &lines {
+                    join_line(&mut map_lines, l.placed(&fit.pose), settings.gate_cm);
+                }
                 views.push(View { pose: fit.pose, ..view });
             }
             StopOutcome::Registered(outcome)
         };
-        out.push(StopEstimate { stop, landmarks, outcome });
+        out.push(StopEstimate { stop, landmarks, lines, off_walls, outcome });
     }
     Ok(out)
 }
