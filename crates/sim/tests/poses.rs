@@ -115,13 +115,11 @@ fn the_symmetric_room_is_ambiguous_and_the_lone_can_not_enough() {
 
 #[test]
 fn the_corridor_is_never_placed_wrongly() {
-    // Its sweeps see walls (whose echoes move with the rig) and one person: not enough to place
-    // a stop by, and a placement, were one made, must be the truth.
-    let scene = Scene::named("corridor").expect("preset");
+    // Its sweeps see two walls (lines), the room's far wall through the doorway and one person:
+    // a stop rests on two known walls and the person, or is refused; a placement, when made,
+    // must be the truth.
     for seed in 1..=6 {
-        let log = Log::from_bytes(&log_bytes(&scene, scene.poses.len(), Dialect::Sonarmap, seed).expect("simulates"));
-        let stops: Vec<Stop> = (1..=scene.poses.len()).map(|k| Stop { first: k, last: k }).collect();
-        let estimates = estimate_poses(&log, &stops, params(), &Settings::default()).expect("estimates");
+        let (scene, estimates) = corridor(seed);
         for (k, e) in estimates.iter().enumerate().skip(1) {
             if let StopOutcome::Registered(Outcome::Placed(f)) = &e.outcome {
                 let (cm, deg) = off(&f.pose, &scene.poses[k]);
@@ -132,6 +130,9 @@ fn the_corridor_is_never_placed_wrongly() {
                 );
             }
         }
+        // The second stop sees both walls and the person: placed, but in seed 6 (whose first
+        // stop gives the walls' echoes too few particles on a line).
+        assert_eq!(estimates[1].status() == "placed", seed <= 5, "seed {seed}: {:?}", estimates[1].outcome);
     }
 }
 
@@ -158,6 +159,24 @@ fn pose_table() {
             println!("| {name} | {} | {} | {} | {} |", k + 1, kinds.join(", "), stat(&|e| e.0), stat(&|e| e.1));
         }
     }
+    let runs: Vec<(Scene, Vec<StopEstimate>)> = (1..=6).map(corridor).collect();
+    for k in 1..runs[0].0.poses.len() {
+        let errors: Vec<(f64, f64)> = runs.iter().filter_map(|(s, r)| Some(off(&r[k].pose()?, &s.poses[k]))).collect();
+        let placed = errors.len();
+        let stat = |f: &dyn Fn(&(f64, f64)) -> f64| {
+            if errors.is_empty() {
+                return "—".to_string();
+            }
+            let v: Vec<f64> = errors.iter().map(f).collect();
+            format!("{:.2} / {:.2}", v.iter().sum::<f64>() / v.len() as f64, v.iter().copied().fold(0.0, f64::max))
+        };
+        println!(
+            "| corridor | {} | placed {placed} of 6, else not enough landmarks | {} | {} |",
+            k + 1,
+            stat(&|e| e.0),
+            stat(&|e| e.1)
+        );
+    }
     println!();
     println!("| scene | fused map error cm with true poses | with estimated poses | ratio |");
     println!("|---|---|---|---|");
@@ -176,25 +195,38 @@ fn pose_table() {
     }
 }
 
-#[test]
-fn corridor_diagnosis() {
+/// The corridor's stops (one sweep each) with `seed`, and their estimates.
+fn corridor(seed: u64) -> (Scene, Vec<StopEstimate>) {
     let scene = Scene::named("corridor").expect("preset");
+    let log = Log::from_bytes(&log_bytes(&scene, scene.poses.len(), Dialect::Sonarmap, seed).expect("simulates"));
+    let stops: Vec<Stop> = (1..=scene.poses.len()).map(|k| Stop { first: k, last: k }).collect();
+    let estimates = estimate_poses(&log, &stops, params(), &Settings::default()).expect("estimates");
+    (scene, estimates)
+}
+
+/// What each corridor stop rests on: its points (those off the walls marked *) and its lines
+/// (normal °, distance cm, weight), seeds 1–6 (run with `--nocapture`).
+#[test]
+fn corridor_landmarks() {
     for seed in 1..=6 {
-        let log = Log::from_bytes(&log_bytes(&scene, scene.poses.len(), Dialect::Sonarmap, seed).expect("simulates"));
-        let stops: Vec<Stop> = (1..=scene.poses.len()).map(|k| Stop { first: k, last: k }).collect();
-        let estimates = estimate_poses(&log, &stops, params(), &Settings::default()).expect("estimates");
+        let (scene, estimates) = corridor(seed);
         for (k, e) in estimates.iter().enumerate() {
-            let (cm, deg) = e.pose().map_or((f64::NAN, f64::NAN), |p| off(&p, &scene.poses[k]));
+            let pts: Vec<String> = (e.landmarks.iter().enumerate())
+                .map(|(i, l)| {
+                    let mark = if e.off_walls.contains(&i) { "*" } else { "" };
+                    format!("{mark}({:.0}, {:.0}) w{}", l.pos.x, l.pos.y, l.weight)
+                })
+                .collect();
+            let lines: Vec<String> =
+                e.lines.iter().map(|l| format!("{:.1}° {:.1} w{}", l.normal_deg, l.dist_cm, l.weight)).collect();
+            let error = e.pose().map(|p| off(&p, &scene.poses[k]));
+            let error = error.map_or(String::new(), |(cm, deg)| format!(" ({cm:.2} cm, {deg:.2}°)"));
             println!(
-                "seed {seed} stop {}: {} {cm:.2} cm {deg:.2}° off {:?} pts {:?} lines {:?}",
+                "seed {seed} stop {}: {}{error}; points {}; lines {}",
                 k + 1,
                 e.status(),
-                e.off_walls,
-                e.landmarks.iter().map(|l| (l.pos.x.round(), l.pos.y.round())).collect::<Vec<_>>(),
-                e.lines
-                    .iter()
-                    .map(|l| (format!("{:.1}", l.normal_deg), format!("{:.1}", l.dist_cm), l.weight))
-                    .collect::<Vec<_>>()
+                pts.join(" "),
+                lines.join(", ")
             );
         }
     }

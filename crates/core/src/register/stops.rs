@@ -15,6 +15,7 @@ use super::search::{register, register_lines, Fit, Landmark, Outcome, Settings};
 use super::view::View;
 use crate::analysis::{Analysis, AnalysisError, Scope};
 use crate::cluster::{Method, Params};
+use crate::geometry::Point;
 use crate::log::Log;
 use crate::pose::{Pose, PoseSpan};
 
@@ -84,7 +85,7 @@ pub struct StopEstimate {
     pub landmarks: Vec<Landmark>,
     /// Its walls seen obliquely, as lines (in its rig frame; see [`super::line`]).
     pub lines: Vec<Line>,
-    /// The indices of its landmarks that are no wall's echoes (off the other clusters' lines).
+    /// The indices of its landmarks that are no wall's echoes (see [`landmarks`]).
     pub off_walls: Vec<usize>,
     /// Where it was placed, or why not.
     pub outcome: StopOutcome,
@@ -189,7 +190,7 @@ pub fn landmarks(log: &Log, stop: Stop, params: Params) -> Result<Landmarks, Ana
     let here = vec![PoseSpan { first: stop.first, last: stop.last, pose: Pose::ORIGIN }];
     let a = Analysis::with_poses(log, scope, params, here)?;
     let sweeps = (stop.last - stop.first + 1) as f64;
-    let (mut out, mut lines, mut own) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut out, mut lines, mut spans) = (Vec::new(), Vec::new(), Vec::new());
     let mut view = View { pose: Pose::ORIGIN, from_deg: 0.0, to_deg: 0.0, reach_cm: 0.0 };
     for g in a.groups() {
         // Bearings in the rig frame, -180° to 180° (a sweep of 0–180° does not wrap).
@@ -206,49 +207,58 @@ pub fn landmarks(log: &Log, stop: Stop, params: Params) -> Result<Landmarks, Ana
         for c in g.clusters.iter().filter(|c| c.shown && c.weight as f64 >= LANDMARK_PARTICLES_PER_SWEEP * sweeps) {
             let echoes: Vec<_> = c.members.iter().map(|&i| g.particles[i as usize].pos()).collect();
             let (a, b) = span(&mut c.members.iter().map(|&i| bearing(i)));
-            // A short line may be a round object's near face: its own centroid stays a point.
-            let owner = if b - a < LONG_LINE_DEG { c.id } else { u32::MAX };
-            lines.extend(Line::from_echoes(&echoes, half_beam).map(|l| (owner, l)));
+            if let Some(l) = Line::from_echoes(&echoes, half_beam) {
+                let at = join_line(&mut lines, l, GATE_CM);
+                spans.resize(lines.len(), (f64::INFINITY, f64::NEG_INFINITY, 0));
+                let (lo, hi, n) = spans[at];
+                spans[at] = (lo.min(a), hi.max(b), n + 1);
+            }
             if a - lo > CUT_DEG && hi - b > CUT_DEG {
                 out.push(Landmark { pos: c.centroid, weight: c.weight as f64 });
-                own.push(c.id);
             }
         }
     }
-    // A point on another cluster's line is that wall's echo; so is one at the wall's distance
-    // in another direction (the wall heard square-on in a side lobe).
-    let echo =
-        |j: usize, l: &Line| l.off(out[j].pos).abs() <= GATE_CM || (out[j].pos.range() - l.dist_cm).abs() <= GATE_CM;
-    let off_walls = (0..out.len()).filter(|&j| lines.iter().all(|(id, l)| *id == own[j] || !echo(j, l))).collect();
-    let mut joined = Vec::new();
-    for (_, l) in lines {
-        join_line(&mut joined, l, GATE_CM);
-    }
-    Ok((out, off_walls, joined, view))
+    // A wall's line: long, or joined from pieces (one short piece may be a round object's near
+    // face). A point on a wall's line is its echo; so is one at its distance in another direction
+    // (the wall heard square-on in a side lobe).
+    let walls: Vec<&Line> = lines
+        .iter()
+        .zip(&spans)
+        .filter(|(_, &(lo, hi, n))| n > 1 || hi - lo >= LONG_LINE_DEG)
+        .map(|(l, _)| l)
+        .collect();
+    let echo = |p: Point, l: &Line| l.off(p).abs() <= GATE_CM || (p.range() - l.dist_cm).abs() <= GATE_CM;
+    let off_walls = (0..out.len()).filter(|&j| walls.iter().all(|l| !echo(out[j].pos, l))).collect();
+    Ok((out, off_walls, lines, view))
 }
 
 /// A stop's points, the indices of those off the walls, its lines and its view.
 pub type Landmarks = (Vec<Landmark>, Vec<usize>, Vec<Line>, View);
 
-/// A cluster's line spanning this many degrees or more is a wall, and its centroid the wall's
-/// echo; a shorter one may be a round object's near face (its arc, close up, rises one way).
+/// A line spanning this many degrees or more (or joined from pieces) is a wall; a shorter one
+/// may be a round object's near face (its arc, close up, rises one way).
 const LONG_LINE_DEG: f64 = 30.0;
 
 /// Lines within this of each other (and [`TURN_GATE_DEG`]) are one wall, cm.
 const GATE_CM: f64 = 12.0;
 
-/// Adds `l` to `lines`, or averages it by weight into one it lies on (the same wall).
-fn join_line(lines: &mut Vec<Line>, l: Line, gate: f64) {
+/// Adds `l` to `lines`, or averages it by weight into one it lies on (the same wall); its index.
+fn join_line(lines: &mut Vec<Line>, l: Line, gate: f64) -> usize {
     let same =
         |m: &Line| turn(m.normal_deg, l.normal_deg).abs() <= TURN_GATE_DEG && (m.dist_cm - l.dist_cm).abs() <= gate;
-    match lines.iter_mut().find(|m| same(m)) {
-        Some(m) => {
+    match lines.iter().position(same) {
+        Some(at) => {
+            let m = &mut lines[at];
             let w = l.weight / (l.weight + m.weight);
             m.normal_deg += w * turn(l.normal_deg, m.normal_deg);
             m.dist_cm += w * (l.dist_cm - m.dist_cm);
             m.weight += l.weight;
+            at
         }
-        None => lines.push(l),
+        None => {
+            lines.push(l);
+            lines.len() - 1
+        }
     }
 }
 
