@@ -146,7 +146,7 @@ fn solve(h: [[f64; 3]; 3], g: [f64; 3]) -> Option<[f64; 3]> {
     };
     let d = det(h);
     let scale = h[0][0] * h[1][1] * h[2][2];
-    if !(d.abs() > 1e-9 * scale.abs()) || scale == 0.0 {
+    if d.is_nan() || d.abs() <= 1e-9 * scale.abs() || scale == 0.0 {
         return None;
     }
     let mut x = [0.0; 3];

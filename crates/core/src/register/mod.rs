@@ -11,8 +11,9 @@
 //!
 //! Limits: landmarks must be fixed points. A wall's echo comes from the foot of the
 //! perpendicular from the rig, which moves with the rig, so a wall's cluster is a landmark that
-//! lies; the search outvotes a few such liars (they disagree with the rest), but a stop that sees
-//! nothing but walls cannot be placed along them.
+//! lies; the search outvotes a few such liars (they disagree with the rest). A stop the points
+//! cannot place is tried with its walls as lines ([`line`], [`register_lines`]): two walls and a
+//! point off them; a stop that sees nothing but walls cannot be placed along them.
 
 pub mod fit;
 pub mod line;
