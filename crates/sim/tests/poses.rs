@@ -115,9 +115,10 @@ fn the_symmetric_room_is_ambiguous_and_the_lone_can_not_enough() {
 
 #[test]
 fn the_corridor_is_never_placed_wrongly() {
-    // Its sweeps see two walls (lines), the room's far wall through the doorway and one person:
-    // a stop rests on two known walls and the person, or is refused; a placement, when made,
-    // must be the truth.
+    // Its sweeps see two walls (lines), the room's far wall through the doorway and one person
+    // (see `corridor_landmarks`): along the walls each stop rests on the person alone, whom
+    // nothing checks (a person who stepped would move the stop with him), so every stop is
+    // refused; a placement, were one made, must be the truth.
     for seed in 1..=6 {
         let (scene, estimates) = corridor(seed);
         for (k, e) in estimates.iter().enumerate().skip(1) {
@@ -129,10 +130,8 @@ fn the_corridor_is_never_placed_wrongly() {
                     k + 1
                 );
             }
+            assert_eq!(e.status(), "not enough landmarks", "seed {seed} stop {}: {:?}", k + 1, e.outcome);
         }
-        // The second stop sees both walls and the person: placed, but in seed 6 (whose first
-        // stop gives the walls' echoes too few particles on a line).
-        assert_eq!(estimates[1].status() == "placed", seed <= 5, "seed {seed}: {:?}", estimates[1].outcome);
     }
 }
 
@@ -171,7 +170,7 @@ fn pose_table() {
             format!("{:.2} / {:.2}", v.iter().sum::<f64>() / v.len() as f64, v.iter().copied().fold(0.0, f64::max))
         };
         println!(
-            "| corridor | {} | placed {placed} of 6, else not enough landmarks | {} | {} |",
+            "| corridor | {} | placed {placed} of 6, else not enough landmarks (along the walls: the person alone) | {} | {} |",
             k + 1,
             stat(&|e| e.0),
             stat(&|e| e.1)

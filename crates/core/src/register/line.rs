@@ -30,7 +30,7 @@ pub struct Line {
 
 /// The line's arm, cm: a turn of one radian of a line counts as this far off (a wall's echoes
 /// span about its distance, so a turn moves them about this much).
-const ARM_CM: f64 = 50.0;
+pub const ARM_CM: f64 = 50.0;
 
 /// Two lines within this turn of each other may be one wall, degrees.
 pub const TURN_GATE_DEG: f64 = 5.0;

@@ -17,12 +17,14 @@
 
 pub mod fit;
 pub mod line;
+pub mod line_search;
 pub mod search;
 pub mod stops;
 pub mod view;
 
 pub use line::Line;
-pub use search::{register, register_lines, Fit, Landmark, Outcome, Settings, MIN_LANDMARKS};
+pub use line_search::register_lines;
+pub use search::{register, Fit, Landmark, Outcome, Settings, MIN_LANDMARKS};
 pub use stops::{estimate_poses, Stop, StopEstimate, StopOutcome};
 pub use view::View;
 

@@ -18,7 +18,6 @@
 //! and gives both, rather than choose.
 
 use super::fit::{fit, residual, Pair};
-use super::line::{fit_mixed, turn, Line, LinePair, TURN_GATE_DEG};
 use super::view::View;
 use crate::geometry::Point;
 use crate::pose::Pose;
@@ -76,7 +75,7 @@ pub struct Fit {
     /// find by chance among all it tried (see the module docs); a placement is believed only below
     /// [`Settings::chance`].
     pub chance: f64,
-    /// The lines it rests on (see [`register_lines`]): (the stop's index, the map's index).
+    /// The lines it rests on (see [`super::register_lines`]): (the stop's index, the map's index).
     pub lines: Vec<(usize, usize)>,
 }
 
@@ -178,7 +177,7 @@ pub fn register(stop: &[Landmark], map: &[Landmark], views: &[View], s: &Setting
 
 /// The area (cm²) the map's landmarks spread over: their bounding box grown by `margin` on
 /// every side.
-fn spread_area(map: &[Landmark], margin: f64) -> f64 {
+pub(super) fn spread_area(map: &[Landmark], margin: f64) -> f64 {
     let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
     for l in map {
         (x0, y0, x1, y1) = (x0.min(l.pos.x), y0.min(l.pos.y), x1.max(l.pos.x), y1.max(l.pos.y));
@@ -199,7 +198,7 @@ fn chance(fit: &Fit, stop: &[Landmark], map: &[Landmark], area: f64) -> f64 {
 }
 
 /// P(X ≥ j) for X Poisson with mean `lambda`, summed from j up (no cancellation for small λ).
-fn poisson_tail(lambda: f64, j: usize) -> f64 {
+pub(super) fn poisson_tail(lambda: f64, j: usize) -> f64 {
     if j == 0 {
         return 1.0;
     }
@@ -257,7 +256,7 @@ fn refine(mut pose: Pose, stop: &[Landmark], map: &[Landmark], views: &[View], s
 const TRIM_FLOOR_CM: f64 = 4.0;
 
 /// The fit's pairs for `matches`, each weighted by the lesser certainty of its two landmarks.
-fn pairs(matches: &[(usize, usize)], stop: &[Landmark], map: &[Landmark]) -> Vec<Pair> {
+pub(super) fn pairs(matches: &[(usize, usize)], stop: &[Landmark], map: &[Landmark]) -> Vec<Pair> {
     matches
         .iter()
         .map(|&(i, k)| Pair { from: stop[i].pos, to: map[k].pos, weight: stop[i].weight.min(map[k].weight) })
@@ -266,7 +265,7 @@ fn pairs(matches: &[(usize, usize)], stop: &[Landmark], map: &[Landmark]) -> Vec
 
 /// One to one, nearest first: each of the stop's landmarks placed by `pose` and the map landmark
 /// within `gate` of it, the closest pairs taken first; sorted by the stop's index.
-fn associate(pose: &Pose, stop: &[Landmark], map: &[Landmark], gate: f64) -> Vec<(usize, usize)> {
+pub(super) fn associate(pose: &Pose, stop: &[Landmark], map: &[Landmark], gate: f64) -> Vec<(usize, usize)> {
     let mut near: Vec<(f64, usize, usize)> = Vec::new();
     let placer = pose.placer();
     for (i, a) in stop.iter().enumerate() {
@@ -305,7 +304,7 @@ fn better(a: &Fit, b: &Fit) -> bool {
 
 /// Adds `c` to the distinct candidates: one that lays the landmarks where a kept one does
 /// (within half the gate) replaces it if better, else is dropped.
-fn keep(candidates: &mut Vec<Fit>, c: Fit, stop: &[Landmark], s: &Settings) {
+pub(super) fn keep(candidates: &mut Vec<Fit>, c: Fit, stop: &[Landmark], s: &Settings) {
     match candidates.iter().position(|k| apart(&k.pose, &c.pose, stop) <= s.gate_cm / 2.0) {
         Some(at) if better(&c, &candidates[at]) => candidates[at] = c,
         Some(_) => {}
@@ -319,7 +318,7 @@ fn keep(candidates: &mut Vec<Fit>, c: Fit, stop: &[Landmark], s: &Settings) {
 /// partner or two). A rival agreeing on far less is a symmetric part of a larger layout that
 /// the best explains whole.
 /// `most` is the most landmarks a refused candidate agreed on.
-fn decide(candidates: Vec<Fit>, most: usize, stop: &[Landmark], s: &Settings) -> Outcome {
+pub(super) fn decide(candidates: Vec<Fit>, most: usize, stop: &[Landmark], s: &Settings) -> Outcome {
     let best = candidates.iter().fold(None, |b: Option<&Fit>, c| match b {
         Some(b) if !better(c, b) => Some(b),
         _ => Some(c),
@@ -335,82 +334,4 @@ fn decide(candidates: Vec<Fit>, most: usize, stop: &[Landmark], s: &Settings) ->
         Some(rival) => Outcome::Ambiguous { best, rival },
         None => Outcome::Placed(best),
     }
-}
-
-/// Places a stop the points alone could not (see [`super::line`]): each of the stop's lines laid
-/// on each of the map's fixes the heading, each pair of points off the walls (the stop's and the
-/// map's) the shift; a placement must rest on two lines and a point (a line and two points
-/// leave the heading to one wall, which its echoes give to a degree or two), and two as good that lay the
-/// stop apart are ambiguous (a corridor with two like points along it). Points on a wall are its
-/// own echoes, which move with the rig: no landmarks here.
-pub fn register_lines(stop: Layout, map: Layout, s: &Settings) -> Outcome {
-    // The map's points on any of its walls are that wall's echoes, whatever their cluster.
-    let off: Vec<usize> =
-        map.1.iter().copied().filter(|&k| map.2.iter().all(|l| l.off(map.0[k].pos).abs() > s.gate_cm)).collect();
-    let map = (map.0, &off[..], map.2);
-    let (mut candidates, mut most) = (Vec::new(), 0);
-    for a in stop.2 {
-        for b in map.2 {
-            let heading_deg = turn(b.normal_deg, a.normal_deg);
-            for &i in stop.1 {
-                for &k in map.1 {
-                    let q = Pose { x: 0.0, y: 0.0, heading_deg }.to_world(stop.0[i].pos);
-                    let pose = Pose { x: map.0[k].pos.x - q.x, y: map.0[k].pos.y - q.y, heading_deg };
-                    match refine_lines(pose, stop, map, s) {
-                        Ok(c) => keep(&mut candidates, c, stop.0, s),
-                        Err(n) => most = most.max(n),
-                    }
-                }
-            }
-        }
-    }
-    decide(candidates, most, stop.0, s)
-}
-
-/// A stop's or the map's landmarks for [`register_lines`]: its points, the indices of those off
-/// the walls, its lines.
-pub type Layout<'a> = (&'a [Landmark], &'a [usize], &'a [Line]);
-
-/// The lines placed by `pose` matched one to one to the map's within the turn gate and the gate.
-fn associate_lines(pose: &Pose, lines: &[Line], map: &[Line], gate: f64) -> Vec<(usize, usize)> {
-    let mut out: Vec<(usize, usize)> = Vec::new();
-    for (i, l) in lines.iter().enumerate() {
-        let p = l.placed(pose);
-        let near = |m: &Line| (p.dist_cm - m.dist_cm).abs();
-        let best = (0..map.len())
-            .filter(|&k| turn(p.normal_deg, map[k].normal_deg).abs() <= TURN_GATE_DEG && near(&map[k]) <= gate)
-            .filter(|&k| out.iter().all(|&(_, j)| j != k))
-            .min_by(|&a, &b| near(&map[a]).total_cmp(&near(&map[b])));
-        out.extend(best.map(|k| (i, k)));
-    }
-    out
-}
-
-/// [`refine`] for [`register_lines`]: `Err` with how many points agreed when not two lines and
-/// a point do.
-fn refine_lines(mut pose: Pose, stop: Layout, map: Layout, s: &Settings) -> Result<Fit, usize> {
-    let pick = |(all, idx, _): Layout| idx.iter().map(|&i| all[i]).collect::<Vec<_>>();
-    let (sv, mv) = (pick(stop), pick(map));
-    let mut last = (Vec::new(), Vec::new());
-    for _ in 0..4 {
-        let m = (associate(&pose, &sv, &mv, s.gate_cm), associate_lines(&pose, stop.2, map.2, s.gate_cm));
-        if m.0.is_empty() || m.1.len() < 2 {
-            return Err(m.0.len());
-        }
-        if m == last {
-            break;
-        }
-        let lp: Vec<LinePair> = m.1.iter().map(|&(i, k)| (stop.2[i], map.2[k])).collect();
-        pose = fit_mixed(pose, &pairs(&m.0, &sv, &mv), &lp).ok_or(m.0.len())?;
-        last = m;
-    }
-    let (pts, ls) = last;
-    let far = |&(i, k): &(usize, usize)| pose.to_world(sv[i].pos).distance(mv[k].pos);
-    let line_off = |&(i, k): &(usize, usize)| (stop.2[i].placed(&pose).dist_cm - map.2[k].dist_cm).abs();
-    let msac = |d: f64| 1.0 - (d / s.gate_cm).powi(2).min(1.0);
-    let score = pts.iter().map(|m| msac(far(m))).sum::<f64>() + ls.iter().map(|m| msac(line_off(m))).sum::<f64>();
-    let sq = pts.iter().map(|m| far(m).powi(2)).sum::<f64>() + ls.iter().map(|m| line_off(m).powi(2)).sum::<f64>();
-    let residual_cm = libm::sqrt(sq / (pts.len() + ls.len()) as f64);
-    let matches = pts.iter().map(|&(i, k)| (stop.1[i], map.1[k])).collect();
-    Ok(Fit { pose, residual_cm, matches, observable: sv.len(), score, chance: 0.0, lines: ls })
 }

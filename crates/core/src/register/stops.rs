@@ -11,7 +11,8 @@
 //! that cannot be placed is reported and left out of the map: its pose stays what the log says.
 
 use super::line::{turn, Line, TURN_GATE_DEG};
-use super::search::{register, register_lines, Fit, Landmark, Outcome, Settings};
+use super::line_search::register_lines;
+use super::search::{register, Fit, Landmark, Outcome, Settings};
 use super::view::View;
 use crate::analysis::{Analysis, AnalysisError, Scope};
 use crate::cluster::{Method, Params};

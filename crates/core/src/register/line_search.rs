@@ -1,0 +1,411 @@
+//! Placing a stop by its walls when its points alone cannot (a corridor), held to the points'
+//! standard: never on what chance could line up, never on a direction nothing checks.
+//!
+//! A seed is one of the stop's walls laid on one of the map's (that fixes the heading) and one of
+//! the stop's points off the walls laid on one of the map's (that fixes the shift). A rigid motion
+//! keeps a point's distance from a wall, so only a point as far from its wall (within the pair
+//! tolerance) as its partner is from the partner's can seed: the lines' counterpart of the pair
+//! search's distance check. Each seed is refined ([`fit_mixed`]: points and lines together) and
+//! then believed only when it passes two tests.
+//!
+//! - **Every direction fixed twice.** Two points fix a motion and a third checks it; with
+//!   lines, a placement must still fix its heading and both directions of its shift (each to half
+//!   the gate, with a landmark's scatter of [`SCATTER_CM`]) with any one of its landmarks left
+//!   out ([`determinate`]). Two parallel walls say nothing along them, so two walls and one
+//!   object rest along the walls on that one object, which nothing checks (a person who stepped
+//!   would move the stop with him): refused. Two walls and two objects, one wall and two objects,
+//!   or two walls at an angle and one object pass.
+//! - **More than chance.** As for points ([`super::search`]), the agreement beyond the seed's
+//!   wall and point must be more than chance would line up among all the seeds tried: each of the
+//!   stop's other points lands within ρ (the placement's worst match, at least 2 cm) of one of the
+//!   map's m by luck with probability m·πρ²/A; each of its other walls lands within ρ of a map
+//!   wall parallel to it (walls in a building are parallel or square, so the direction is no
+//!   evidence) with probability (those walls)·2ρ/D, D the spread of the map along its normal
+//!   plus a gate each side. The lucky ones are about Poisson with λ the sum; the expected number
+//!   of such placements among the S seeds, S·P(X ≥ agreeing − 2), must be at most
+//!   [`Settings::chance`].
+//!
+//! Two believable placements that lay the stop apart are ambiguous, as for points.
+
+use super::line::{fit_mixed, turn, Line, LinePair, ARM_CM, TURN_GATE_DEG};
+use super::search::{associate, decide, keep, pairs, poisson_tail, spread_area, Fit, Landmark, Outcome, Settings};
+use crate::geometry::{sin_cos_deg, Point};
+use crate::pose::Pose;
+
+/// A stop's or the map's landmarks for [`register_lines`]: its points, the indices of those off
+/// the walls, its walls as lines.
+pub type Layout<'a> = (&'a [Landmark], &'a [usize], &'a [Line]);
+
+/// A landmark's own scatter for [`determinate`], cm: an HC-SR04 object estimate or wall offset
+/// from one stop is good to about this.
+pub const SCATTER_CM: f64 = 2.0;
+
+/// Places a stop the points alone could not (see the module docs). Points on a wall are its own
+/// echoes, which move with the rig: no landmarks here.
+pub fn register_lines(stop: Layout, map: Layout, s: &Settings) -> Outcome {
+    // The map's points on any of its walls are that wall's echoes, whatever their cluster.
+    let off: Vec<usize> =
+        map.1.iter().copied().filter(|&k| map.2.iter().all(|l| l.off(map.0[k].pos).abs() > s.gate_cm)).collect();
+    let map = (map.0, &off[..], map.2);
+    // Every seed whose point lies as far from its wall as its partner from its partner's wall;
+    // counted first, for the chance test.
+    let mut seeds: Vec<(f64, usize, usize)> = Vec::new();
+    for a in stop.2 {
+        for b in map.2 {
+            for &i in stop.1 {
+                let from_wall = a.off(stop.0[i].pos);
+                for &k in map.1 {
+                    if (from_wall - b.off(map.0[k].pos)).abs() <= s.pair_tolerance_cm {
+                        seeds.push((turn(b.normal_deg, a.normal_deg), i, k));
+                    }
+                }
+            }
+        }
+    }
+    let tried = seeds.len() as f64;
+    let (mut candidates, mut most) = (Vec::new(), 0);
+    for (heading_deg, i, k) in seeds {
+        let q = Pose { x: 0.0, y: 0.0, heading_deg }.to_world(stop.0[i].pos);
+        let pose = Pose { x: map.0[k].pos.x - q.x, y: map.0[k].pos.y - q.y, heading_deg };
+        match refine_lines(pose, stop, map, s) {
+            Ok(mut c) => {
+                c.chance = tried * chance(&c, stop, map, s);
+                if c.chance <= s.chance && determinate(&c, stop) {
+                    keep(&mut candidates, c, stop.0, s);
+                } else {
+                    most = most.max(c.support());
+                }
+            }
+            Err(n) => most = most.max(n),
+        }
+    }
+    decide(candidates, most, stop.0, s)
+}
+
+/// The lines placed by `pose` matched one to one to the map's within the turn gate and the gate.
+fn associate_lines(pose: &Pose, lines: &[Line], map: &[Line], gate: f64) -> Vec<(usize, usize)> {
+    let mut out: Vec<(usize, usize)> = Vec::new();
+    for (i, l) in lines.iter().enumerate() {
+        let p = l.placed(pose);
+        let near = |m: &Line| (p.dist_cm - m.dist_cm).abs();
+        let best = (0..map.len())
+            .filter(|&k| turn(p.normal_deg, map[k].normal_deg).abs() <= TURN_GATE_DEG && near(&map[k]) <= gate)
+            .filter(|&k| out.iter().all(|&(_, j)| j != k))
+            .min_by(|&a, &b| near(&map[a]).total_cmp(&near(&map[b])));
+        out.extend(best.map(|k| (i, k)));
+    }
+    out
+}
+
+/// The candidate from `pose`, matched and fitted on its points and lines until the matches settle
+/// (at most four rounds); `Err` with how many points agreed when no point and line do.
+fn refine_lines(mut pose: Pose, stop: Layout, map: Layout, s: &Settings) -> Result<Fit, usize> {
+    let pick = |(all, idx, _): Layout| idx.iter().map(|&i| all[i]).collect::<Vec<_>>();
+    let (sv, mv) = (pick(stop), pick(map));
+    let mut last = (Vec::new(), Vec::new());
+    for _ in 0..4 {
+        let m = (associate(&pose, &sv, &mv, s.gate_cm), associate_lines(&pose, stop.2, map.2, s.gate_cm));
+        if m.0.is_empty() || m.1.is_empty() {
+            return Err(m.0.len());
+        }
+        if m == last {
+            break;
+        }
+        let lp: Vec<LinePair> = m.1.iter().map(|&(i, k)| (stop.2[i], map.2[k])).collect();
+        pose = fit_mixed(pose, &pairs(&m.0, &sv, &mv), &lp).ok_or(m.0.len())?;
+        last = m;
+    }
+    let (pts, ls) = last;
+    let far = |&(i, k): &(usize, usize)| pose.to_world(sv[i].pos).distance(mv[k].pos);
+    let line_off = |&(i, k): &(usize, usize)| (stop.2[i].placed(&pose).dist_cm - map.2[k].dist_cm).abs();
+    let msac = |d: f64| 1.0 - (d / s.gate_cm).powi(2).min(1.0);
+    let score = pts.iter().map(|m| msac(far(m))).sum::<f64>() + ls.iter().map(|m| msac(line_off(m))).sum::<f64>();
+    let sq = pts.iter().map(|m| far(m).powi(2)).sum::<f64>() + ls.iter().map(|m| line_off(m).powi(2)).sum::<f64>();
+    let residual_cm = libm::sqrt(sq / (pts.len() + ls.len()) as f64);
+    let worst = pts.iter().map(far).chain(ls.iter().map(line_off)).fold(0.0, f64::max);
+    let matches = pts.iter().map(|&(i, k)| (stop.1[i], map.1[k])).collect();
+    // `chance` holds the worst match distance until the chance test replaces it.
+    Ok(Fit { pose, residual_cm, matches, observable: sv.len(), score, chance: worst, lines: ls })
+}
+
+/// The chance that one tried seed lines up `fit`'s agreement beyond its seed's wall and point
+/// (see the module docs); `fit.chance` holds its worst match distance.
+fn chance(fit: &Fit, stop: Layout, map: Layout, s: &Settings) -> f64 {
+    let rho = fit.chance.max(2.0);
+    let m: Vec<Landmark> = map.1.iter().map(|&k| map.0[k]).collect();
+    let per_point = m.len() as f64 * std::f64::consts::PI * rho * rho / spread_area(&m, s.gate_cm);
+    let mut lambda = stop.1.len().saturating_sub(1) as f64 * per_point;
+    // Each of the stop's walls: the map's walls parallel to it once placed, over the map's spread
+    // along its normal; the seed's wall (the likeliest of those matched, to err on the side of
+    // refusing: it leaves λ larger) agreed by construction.
+    let per_line: Vec<f64> = stop
+        .2
+        .iter()
+        .map(|l| {
+            let p = l.placed(&fit.pose);
+            let (sn, cs) = sin_cos_deg(p.normal_deg);
+            let along = |q: Point| cs * q.x + sn * q.y;
+            let (mut lo, mut hi, mut parallel) = (f64::INFINITY, f64::NEG_INFINITY, 0usize);
+            for q in &m {
+                (lo, hi) = (lo.min(along(q.pos)), hi.max(along(q.pos)));
+            }
+            for w in map.2 {
+                let t = turn(w.normal_deg, p.normal_deg);
+                let at = if t.abs() <= TURN_GATE_DEG {
+                    parallel += 1;
+                    w.dist_cm
+                } else if t.abs() >= 180.0 - TURN_GATE_DEG {
+                    -w.dist_cm
+                } else {
+                    continue;
+                };
+                (lo, hi) = (lo.min(at), hi.max(at));
+            }
+            let spread = (hi - lo).max(0.0) + 2.0 * s.gate_cm;
+            (parallel as f64 * 2.0 * rho / spread).min(1.0)
+        })
+        .collect();
+    let seed_line = fit.lines.iter().map(|&(i, _)| per_line[i]).fold(0.0, f64::max);
+    lambda += per_line.iter().sum::<f64>() - seed_line;
+    poisson_tail(lambda, fit.support() + fit.lines.len() - 2)
+}
+
+/// True when `fit`'s pose stays fixed with any one of its landmarks (point or line) left out:
+/// every direction of the shift and the heading (at [`ARM_CM`]) to half the gate or better with a
+/// landmark's scatter of [`SCATTER_CM`] (the smallest eigenvalue of the information, in units of
+/// one scatter, at least (scatter / 6 cm)²).
+pub fn determinate(fit: &Fit, stop: Layout) -> bool {
+    let (s, c) = sin_cos_deg(fit.pose.heading_deg);
+    let mut rows: Vec<Vec<[f64; 3]>> = Vec::new();
+    for &(i, _) in &fit.matches {
+        // Turned about the rig (the heading in cm at the arm): a shift moves a point as itself.
+        let p = stop.0[i].pos;
+        let (qx, qy) = (c * p.x - s * p.y, s * p.x + c * p.y);
+        rows.push(vec![[1.0, 0.0, -qy / ARM_CM], [0.0, 1.0, qx / ARM_CM]]);
+    }
+    for &(i, _) in &fit.lines {
+        let (sn, cs) = sin_cos_deg(stop.2[i].normal_deg + fit.pose.heading_deg);
+        rows.push(vec![[cs, sn, 0.0], [0.0, 0.0, 1.0]]);
+    }
+    let floor = (SCATTER_CM / 6.0).powi(2);
+    (0..rows.len()).all(|out| {
+        let mut h = [[0.0f64; 3]; 3];
+        for r in rows.iter().enumerate().filter(|(k, _)| *k != out).flat_map(|(_, r)| r) {
+            for a in 0..3 {
+                for b in 0..3 {
+                    h[a][b] += r[a] * r[b];
+                }
+            }
+        }
+        // h − floor·I positive definite: its leading principal minors all positive.
+        for (a, row) in h.iter_mut().enumerate() {
+            row[a] -= floor;
+        }
+        let m2 = h[0][0] * h[1][1] - h[0][1] * h[1][0];
+        let m3 = h[0][0] * (h[1][1] * h[2][2] - h[1][2] * h[2][1]) - h[0][1] * (h[1][0] * h[2][2] - h[1][2] * h[2][0])
+            + h[0][2] * (h[1][0] * h[2][1] - h[1][1] * h[2][0]);
+        h[0][0] > 0.0 && m2 > 0.0 && m3 > 0.0
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small deterministic generator (the tests' numbers are the same on every run).
+    struct Lcg(u64);
+
+    impl Lcg {
+        fn unit(&mut self) -> f64 {
+            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+
+        fn normal(&mut self) -> f64 {
+            (0..12).map(|_| self.unit()).sum::<f64>() - 6.0
+        }
+    }
+
+    fn lm(x: f64, y: f64) -> Landmark {
+        Landmark { pos: Point::new(x, y), weight: 20.0 }
+    }
+
+    fn wall(normal_deg: f64, dist_cm: f64) -> Line {
+        Line { normal_deg, dist_cm, weight: 40.0 }
+    }
+
+    /// A stop's view (rig frame) laid into the world by `pose`: the map it would build.
+    fn world_of(pose: &Pose, points: &[Landmark], lines: &[Line]) -> (Vec<Landmark>, Vec<Line>) {
+        let pts = points.iter().map(|l| Landmark { pos: pose.to_world(l.pos), ..*l }).collect();
+        (pts, lines.iter().map(|l| l.placed(pose)).collect())
+    }
+
+    /// `register_lines` with every point off the walls.
+    fn place(stop: (&[Landmark], &[Line]), map: (&[Landmark], &[Line])) -> Outcome {
+        let (si, mi): (Vec<usize>, Vec<usize>) = ((0..stop.0.len()).collect(), (0..map.0.len()).collect());
+        register_lines((stop.0, &si, stop.1), (map.0, &mi, map.1), &Settings::default())
+    }
+
+    fn near(p: &Pose, truth: &Pose, cm: f64, deg: f64) -> bool {
+        libm::hypot(p.x - truth.x, p.y - truth.y) <= cm && turn(p.heading_deg, truth.heading_deg).abs() <= deg
+    }
+
+    /// A corridor 120 cm wide seen from its middle: the right wall, the left wall.
+    fn corridor() -> Vec<Line> {
+        vec![wall(0.0, 60.0), wall(180.0, 60.0)]
+    }
+
+    #[test]
+    fn a_corridor_with_two_objects_is_placed_within_5_cm_and_2_degrees() {
+        // Stop 1 at the origin; stop 2 carried 80 cm on and turned 3°, its landmarks noisy.
+        let mut g = Lcg(7);
+        let objects = [lm(15.0, 360.0), lm(-35.0, 250.0)];
+        let map = (objects.to_vec(), corridor());
+        let truth = Pose { x: 2.0, y: 80.0, heading_deg: 3.0 };
+        for trial in 0..30 {
+            let pts: Vec<Landmark> = objects
+                .iter()
+                .map(|l| {
+                    let p = seen_from(&truth, l.pos);
+                    lm(p.x + 2.0 * g.normal(), p.y + 2.0 * g.normal())
+                })
+                .collect();
+            let lines: Vec<Line> = map
+                .1
+                .iter()
+                .map(|w| {
+                    let at = rig_line(w, &truth);
+                    Line { normal_deg: at.normal_deg + g.normal(), dist_cm: at.dist_cm + g.normal(), ..at }
+                })
+                .collect();
+            match place((&pts, &lines), (&map.0, &map.1)) {
+                Outcome::Placed(f) => assert!(near(&f.pose, &truth, 5.0, 2.0), "trial {trial}: {:?}", f.pose),
+                other => panic!("trial {trial}: {other:?}"),
+            }
+        }
+    }
+
+    /// The world point `p` in the rig frame of `pose`.
+    fn seen_from(pose: &Pose, p: Point) -> Point {
+        let (s, c) = sin_cos_deg(pose.heading_deg);
+        let (dx, dy) = (p.x - pose.x, p.y - pose.y);
+        Point::new(c * dx + s * dy, -s * dx + c * dy)
+    }
+
+    /// The wall `w` (world) as the rig at `pose` sees it.
+    fn rig_line(w: &Line, pose: &Pose) -> Line {
+        let (s, c) = sin_cos_deg(w.normal_deg);
+        Line { normal_deg: w.normal_deg - pose.heading_deg, dist_cm: w.dist_cm - c * pose.x - s * pose.y, ..*w }
+    }
+
+    #[test]
+    fn two_parallel_walls_and_one_object_are_not_enough() {
+        // The along rests on the one object: if it is a person who stepped 40 cm, nothing would
+        // tell, so the stop is refused whether or not it moved.
+        let truth = Pose { x: 0.0, y: 80.0, heading_deg: 0.0 };
+        let lines: Vec<Line> = corridor().iter().map(|w| rig_line(w, &truth)).collect();
+        for stepped in [0.0, 40.0] {
+            let map = [lm(15.0, 360.0 + stepped)];
+            let stop = [lm(15.0, 280.0)];
+            assert_eq!(place((&stop, &lines), (&map, &corridor())), Outcome::NotEnoughLandmarks { usable: 1 });
+        }
+        // Two parallel walls only: nothing at all along them.
+        assert_eq!(place((&[], &lines), (&[], &corridor())), Outcome::NotEnoughLandmarks { usable: 0 });
+    }
+
+    #[test]
+    fn one_wall_is_not_enough() {
+        let truth = Pose { x: 5.0, y: 80.0, heading_deg: 2.0 };
+        let map_lines = [wall(0.0, 60.0)];
+        let lines = [rig_line(&map_lines[0], &truth)];
+        let (mp, _) = world_of(&Pose::ORIGIN, &[lm(15.0, 360.0)], &[]);
+        let stop_pts: Vec<Landmark> = mp.iter().map(|l| Landmark { pos: seen_from(&truth, l.pos), ..*l }).collect();
+        // A wall and one object: four constraints for three unknowns, each one indispensable.
+        assert!(matches!(place((&stop_pts, &lines), (&mp, &map_lines)), Outcome::NotEnoughLandmarks { .. }));
+        assert_eq!(place((&[], &lines), (&[], &map_lines)), Outcome::NotEnoughLandmarks { usable: 0 });
+    }
+
+    #[test]
+    fn like_objects_evenly_spaced_along_a_corridor_are_ambiguous() {
+        // Bins every 100 cm: a stop that sees two of them may stand in front of either pair.
+        let map: Vec<Landmark> = (1..=3).map(|k| lm(-30.0, 100.0 * k as f64)).collect();
+        let stop = [lm(-30.0, 100.0), lm(-30.0, 200.0)];
+        match place((&stop, &corridor()), (&map, &corridor())) {
+            Outcome::Ambiguous { best, rival } => {
+                let ys = [best.pose.y.round(), rival.pose.y.round()];
+                assert!(ys.contains(&0.0) && ys.contains(&100.0), "{best:?} {rival:?}");
+            }
+            other => panic!("not ambiguous: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn every_direction_must_be_fixed_twice() {
+        let fit = |matches: Vec<(usize, usize)>, lines: Vec<(usize, usize)>| Fit {
+            pose: Pose::ORIGIN,
+            residual_cm: 0.0,
+            matches,
+            observable: 2,
+            score: 0.0,
+            chance: 0.0,
+            lines,
+        };
+        let pts = [lm(15.0, 280.0), lm(-35.0, 170.0), lm(-35.0, 60.0)];
+        let idx = [0, 1, 2];
+        let walls = [wall(0.0, 60.0), wall(180.0, 60.0), wall(90.0, 300.0), wall(3.0, 60.0)];
+        let stop = (&pts[..], &idx[..], &walls[..]);
+        // Two parallel walls and one object: the object is indispensable.
+        assert!(!determinate(&fit(vec![(0, 0)], vec![(0, 0), (1, 1)]), stop));
+        // Two walls and two objects; one wall and two objects; two square walls and one object.
+        assert!(determinate(&fit(vec![(0, 0), (1, 1)], vec![(0, 0), (1, 1)]), stop));
+        assert!(determinate(&fit(vec![(0, 0), (1, 1)], vec![(0, 0)]), stop));
+        assert!(determinate(&fit(vec![(2, 2)], vec![(0, 0), (2, 2)]), stop));
+        // But not with the object 280 cm off: without the side wall, the across rests on the
+        // end wall's direction (a degree is 5 cm there).
+        assert!(!determinate(&fit(vec![(0, 0)], vec![(0, 0), (2, 2)]), stop));
+        // Two walls 3° apart and one object: their crossing is metres away, the along unfixed.
+        assert!(!determinate(&fit(vec![(0, 0)], vec![(0, 0), (3, 3)]), stop));
+    }
+
+    #[cfg(not(target_arch = "wasm32"))]
+    mod properties {
+        use super::*;
+        use proptest::prelude::*;
+
+        proptest! {
+            /// A room's walls and objects, seen from anywhere and moved by any rigid motion, are
+            /// recovered to 1e-6 without noise (or, for a layout that happens to fit two ways,
+            /// reported ambiguous with the truth one of the two); never placed wrongly.
+            #[test]
+            fn walls_and_objects_moved_by_any_rigid_motion_are_recovered(
+                right in 40.0f64..200.0, left in 40.0f64..200.0, ahead in 150.0f64..400.0,
+                pts in proptest::collection::vec((0.0f64..1.0, 0.0f64..1.0), 2..5),
+                x in -500.0f64..500.0, y in -500.0f64..500.0, heading in -180.0f64..180.0,
+                walls in 2usize..4,
+            ) {
+                // The rig-frame scene: walls to the right, to the left and ahead (the first
+                // `walls`), objects inside, at least 20 cm from every wall and 30 cm apart.
+                let lines = [wall(0.0, right), wall(180.0, left), wall(90.0, ahead)];
+                let lines = &lines[..walls];
+                let stop: Vec<Landmark> = pts
+                    .iter()
+                    .map(|&(u, v)| lm(-left + 20.0 + u * (left + right - 40.0), 20.0 + v * (ahead - 40.0)))
+                    .collect();
+                for (i, a) in stop.iter().enumerate() {
+                    for b in &stop[i + 1..] {
+                        prop_assume!(a.pos.distance(b.pos) >= 30.0);
+                    }
+                }
+                let truth = Pose { x, y, heading_deg: heading };
+                let (mp, ml) = world_of(&truth, &stop, lines);
+                match place((&stop, lines), (&mp, &ml)) {
+                    Outcome::Placed(f) => prop_assert!(near(&f.pose, &truth, 1e-6, 1e-6), "{:?}", f.pose),
+                    Outcome::Ambiguous { best, rival } => {
+                        prop_assert!(near(&best.pose, &truth, 1e-6, 1e-6) || near(&rival.pose, &truth, 1e-6, 1e-6))
+                    }
+                    other => prop_assert!(false, "refused: {other:?}"),
+                }
+            }
+        }
+    }
+}
