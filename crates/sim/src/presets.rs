@@ -154,6 +154,9 @@ fn corridor() -> Scene {
         wall([60.0, -50.0], [60.0, 450.0]),
         wall([-60.0, -50.0], [-60.0, 150.0]),
         wall([-60.0, 240.0], [-60.0, 450.0]),
+        // The doorway's jambs: the wall is 12 cm thick.
+        wall([-60.0, 150.0], [-72.0, 150.0]),
+        wall([-72.0, 240.0], [-60.0, 240.0]),
         // The room beyond the doorway: its far wall, seen through the gap.
         wall([-250.0, 100.0], [-250.0, 300.0]),
         round("person", [15.0, 380.0], 20.0),

@@ -115,10 +115,12 @@ fn the_symmetric_room_is_ambiguous_and_the_lone_can_not_enough() {
 
 #[test]
 fn the_corridor_is_never_placed_wrongly() {
-    // Its sweeps see two walls (lines), the room's far wall through the doorway and one person
-    // (see `corridor_landmarks`): along the walls each stop rests on the person alone, whom
-    // nothing checks (a person who stepped would move the stop with him), so every stop is
-    // refused; a placement, were one made, must be the truth.
+    // Its sweeps see two walls (lines), the doorway's far jamb, the room's far wall through the
+    // doorway and one person (see `corridor_landmarks`). The second stop rests on both walls,
+    // the jamb and the person; the third on one wall (the doorway faces it), the jamb and the
+    // person, which chance could line up; the fourth, abeam of the jamb, on the person alone
+    // along the walls, whom nothing checks (a person who stepped would move the stop with him).
+    // A placement, when made, must be the truth.
     for seed in 1..=6 {
         let (scene, estimates) = corridor(seed);
         for (k, e) in estimates.iter().enumerate().skip(1) {
@@ -130,7 +132,10 @@ fn the_corridor_is_never_placed_wrongly() {
                     k + 1
                 );
             }
-            assert_eq!(e.status(), "not enough landmarks", "seed {seed} stop {}: {:?}", k + 1, e.outcome);
+            // Placed: the second stop in seeds 1-4 (in 5 and 6 a stop's jamb splits in two).
+            let placed = k == 1 && seed <= 4;
+            let want = if placed { "placed" } else { "not enough landmarks" };
+            assert_eq!(e.status(), want, "seed {seed} stop {}: {:?}", k + 1, e.outcome);
         }
     }
 }
@@ -170,7 +175,7 @@ fn pose_table() {
             format!("{:.2} / {:.2}", v.iter().sum::<f64>() / v.len() as f64, v.iter().copied().fold(0.0, f64::max))
         };
         println!(
-            "| corridor | {} | placed {placed} of 6, else not enough landmarks (along the walls: the person alone) | {} | {} |",
+            "| corridor | {} | placed {placed} of 6, else not enough landmarks | {} | {} |",
             k + 1,
             stat(&|e| e.0),
             stat(&|e| e.1)

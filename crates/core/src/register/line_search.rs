@@ -40,13 +40,9 @@ pub type Layout<'a> = (&'a [Landmark], &'a [usize], &'a [Line]);
 /// from one stop is good to about this.
 pub const SCATTER_CM: f64 = 2.0;
 
-/// Places a stop the points alone could not (see the module docs). Points on a wall are its own
-/// echoes, which move with the rig: no landmarks here.
+/// Places a stop the points alone could not (see the module docs). Points that are a wall's own
+/// echoes move with the rig and are no landmarks: the layouts' indices leave them out.
 pub fn register_lines(stop: Layout, map: Layout, s: &Settings) -> Outcome {
-    // The map's points on any of its walls are that wall's echoes, whatever their cluster.
-    let off: Vec<usize> =
-        map.1.iter().copied().filter(|&k| map.2.iter().all(|l| l.off(map.0[k].pos).abs() > s.gate_cm)).collect();
-    let map = (map.0, &off[..], map.2);
     // Every seed whose point lies as far from its wall as its partner from its partner's wall;
     // counted first, for the chance test.
     let mut seeds: Vec<(f64, usize, usize)> = Vec::new();
@@ -82,6 +78,9 @@ pub fn register_lines(stop: Layout, map: Layout, s: &Settings) -> Outcome {
     decide(candidates, most, stop.0, s)
 }
 
+/// How far a wall's direction may be off, degrees: its echoes give it to a degree or two.
+pub const WALL_TURN_DEG: f64 = 2.0;
+
 /// The lines placed by `pose` matched one to one to the map's within the turn gate and the gate.
 fn associate_lines(pose: &Pose, lines: &[Line], map: &[Line], gate: f64) -> Vec<(usize, usize)> {
     let mut out: Vec<(usize, usize)> = Vec::new();
@@ -103,8 +102,19 @@ fn refine_lines(mut pose: Pose, stop: Layout, map: Layout, s: &Settings) -> Resu
     let pick = |(all, idx, _): Layout| idx.iter().map(|&i| all[i]).collect::<Vec<_>>();
     let (sv, mv) = (pick(stop), pick(map));
     let mut last = (Vec::new(), Vec::new());
-    for _ in 0..4 {
-        let m = (associate(&pose, &sv, &mv, s.gate_cm), associate_lines(&pose, stop.2, map.2, s.gate_cm));
+    for round in 0..4 {
+        // A seed's heading is its wall's, good to [`WALL_TURN_DEG`]: at first a point r cm off
+        // may lie r·sin(that) farther from its partner; once fitted on the points too, the gate.
+        let points = if round == 0 {
+            let slack = |p: Point| p.range() * sin_cos_deg(WALL_TURN_DEG).0;
+            let wide = s.gate_cm + sv.iter().map(|l| slack(l.pos)).fold(0.0, f64::max);
+            let far = |&(i, k): &(usize, usize)| pose.to_world(sv[i].pos).distance(mv[k].pos);
+            let m = associate(&pose, &sv, &mv, wide);
+            m.into_iter().filter(|m| far(m) <= s.gate_cm + slack(sv[m.0].pos)).collect()
+        } else {
+            associate(&pose, &sv, &mv, s.gate_cm)
+        };
+        let m = (points, associate_lines(&pose, stop.2, map.2, s.gate_cm));
         if m.0.is_empty() || m.1.is_empty() {
             return Err(m.0.len());
         }

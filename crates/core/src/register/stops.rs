@@ -220,21 +220,35 @@ pub fn landmarks(log: &Log, stop: Stop, params: Params) -> Result<Landmarks, Ana
         }
     }
     // A wall's line: long, or joined from pieces (one short piece may be a round object's near
-    // face). A point on a wall's line is its echo; so is one at its distance in another direction
-    // (the wall heard square-on in a side lobe).
+    // face). A point on a wall's line, in a direction the wall can echo from ([`WALL_ECHO_DEG`]),
+    // is its echo; so is one at its distance in another direction (the wall heard square-on in a
+    // side lobe).
     let walls: Vec<&Line> = lines
         .iter()
         .zip(&spans)
         .filter(|(_, &(lo, hi, n))| n > 1 || hi - lo >= LONG_LINE_DEG)
         .map(|(l, _)| l)
         .collect();
-    let echo = |p: Point, l: &Line| l.off(p).abs() <= GATE_CM || (p.range() - l.dist_cm).abs() <= GATE_CM;
+    let echo = |p: Point, l: &Line| wall_echo(Pose::ORIGIN, p, l) || (p.range() - l.dist_cm).abs() <= GATE_CM;
     let off_walls = (0..out.len()).filter(|&j| walls.iter().all(|l| !echo(out[j].pos, l))).collect();
     Ok((out, off_walls, lines, view))
 }
 
 /// A stop's points, the indices of those off the walls, its lines and its view.
 pub type Landmarks = (Vec<Landmark>, Vec<usize>, Vec<Line>, View);
+
+/// A flat wall echoes back only from where the beam meets it within about this of its normal
+/// (the sound glances off beyond: an HC-SR04 hears a smooth wall up to 35–40° off square, and
+/// the beam is 15° wide), degrees. A point on a wall's line seen farther round is no echo of it:
+/// a doorway's jamb, an object against the wall, or the wall's far end seen past an opening.
+pub const WALL_ECHO_DEG: f64 = 50.0;
+
+/// True when `p` (world) may be the echo of wall `l` (world) heard by a rig at `from`: on its line
+/// (within the gate) and in a direction it echoes from ([`WALL_ECHO_DEG`]).
+pub fn wall_echo(from: Pose, p: Point, l: &Line) -> bool {
+    let bearing = libm::atan2(p.y - from.y, p.x - from.x).to_degrees();
+    l.off(p).abs() <= GATE_CM && turn(bearing, l.normal_deg).abs() <= WALL_ECHO_DEG
+}
 
 /// A line spanning this many degrees or more (or joined from pieces) is a wall; a shorter one
 /// may be a round object's near face (its arc, close up, rises one way).
@@ -288,7 +302,11 @@ pub fn estimate_poses(
         } else {
             let mut outcome = register(&landmarks, &map, &views, settings);
             if let Outcome::NotEnoughLandmarks { .. } = outcome {
-                let at = register_lines((&landmarks, &off_walls, &lines), (&map, &map_off, &map_lines), settings);
+                // The map's points on a wall, where a placed stop could have heard it, are that
+                // wall's echoes, whatever their cluster.
+                let echo = |p: Point| map_lines.iter().any(|l| views.iter().any(|v| wall_echo(v.pose, p, l)));
+                let off: Vec<usize> = map_off.iter().copied().filter(|&k| !echo(map[k].pos)).collect();
+                let at = register_lines((&landmarks, &off_walls, &lines), (&map, &off, &map_lines), settings);
                 if !matches!(at, Outcome::NotEnoughLandmarks { .. }) {
                     outcome = at;
                 }
