@@ -27,18 +27,15 @@
 //!
 //! Two believable placements that lay the stop apart are ambiguous, as for points.
 
+use super::fit::Pair;
 use super::line::{fit_mixed, turn, Line, LinePair, ARM_CM, TURN_GATE_DEG};
-use super::search::{associate, decide, keep, pairs, poisson_tail, spread_area, Fit, Landmark, Outcome, Settings};
+use super::search::{associate, decide, keep, poisson_tail, spread_area, Fit, Landmark, Outcome, Settings, SCATTER_CM};
 use crate::geometry::{sin_cos_deg, Point};
 use crate::pose::Pose;
 
 /// A stop's or the map's landmarks for [`register_lines`]: its points, the indices of those off
 /// the walls, its walls as lines.
 pub type Layout<'a> = (&'a [Landmark], &'a [usize], &'a [Line]);
-
-/// A landmark's own scatter for [`determinate`], cm: an HC-SR04 object estimate or wall offset
-/// from one stop is good to about this.
-pub const SCATTER_CM: f64 = 2.0;
 
 /// Places a stop the points alone could not (see the module docs). Points that are a wall's own
 /// echoes move with the rig and are no landmarks: the layouts' indices leave them out.
@@ -122,7 +119,13 @@ fn refine_lines(mut pose: Pose, stop: Layout, map: Layout, s: &Settings) -> Resu
             break;
         }
         let lp: Vec<LinePair> = m.1.iter().map(|&(i, k)| (stop.2[i], map.2[k])).collect();
-        pose = fit_mixed(pose, &pairs(&m.0, &sv, &mv), &lp).ok_or(m.0.len())?;
+        // The points keep their plain weights here: they are what corrects the walls'
+        // directions, which their echoes give to a degree or two.
+        let pp: Vec<Pair> =
+            m.0.iter()
+                .map(|&(i, k)| Pair { from: sv[i].pos, to: mv[k].pos, weight: sv[i].weight.min(mv[k].weight) })
+                .collect();
+        pose = fit_mixed(pose, &pp, &lp).ok_or(m.0.len())?;
         last = m;
     }
     let (pts, ls) = last;

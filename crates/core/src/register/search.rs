@@ -19,7 +19,7 @@
 
 use super::fit::{fit, residual, Pair};
 use super::view::View;
-use crate::geometry::Point;
+use crate::geometry::{sin_cos_deg, Point};
 use crate::pose::Pose;
 
 /// An object estimate used to place a stop: where it is and how certain (its weight).
@@ -255,11 +255,28 @@ fn refine(mut pose: Pose, stop: &[Landmark], map: &[Landmark], views: &[View], s
 /// The least distance a match is trimmed at, cm.
 const TRIM_FLOOR_CM: f64 = 4.0;
 
-/// The fit's pairs for `matches`, each weighted by the lesser certainty of its two landmarks.
+/// A landmark's own scatter near the rig, cm: an HC-SR04 object estimate from one stop is good
+/// to about this.
+pub const SCATTER_CM: f64 = 2.0;
+
+/// How far across the beam a landmark's estimate may be off, degrees: beyond a metre or so this,
+/// at its range, outgrows [`SCATTER_CM`].
+pub const ACROSS_DEG: f64 = 1.0;
+
+/// The fit's pairs for `matches`, each weighted by the lesser certainty of its two landmarks over
+/// the stop's landmark's variance, 1 + (r·sin [`ACROSS_DEG`] / [`SCATTER_CM`])² at its range r
+/// (in units of the scatter's): a far landmark says less about where the rig stood.
 pub(super) fn pairs(matches: &[(usize, usize)], stop: &[Landmark], map: &[Landmark]) -> Vec<Pair> {
     matches
         .iter()
-        .map(|&(i, k)| Pair { from: stop[i].pos, to: map[k].pos, weight: stop[i].weight.min(map[k].weight) })
+        .map(|&(i, k)| {
+            let across = stop[i].pos.range() * sin_cos_deg(ACROSS_DEG).0 / SCATTER_CM;
+            Pair {
+                from: stop[i].pos,
+                to: map[k].pos,
+                weight: stop[i].weight.min(map[k].weight) / (1.0 + across * across),
+            }
+        })
         .collect()
 }
 
