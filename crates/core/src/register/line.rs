@@ -7,8 +7,9 @@
 //! distance from the rig is the wall's own, and its direction, turned back by half a beam, is the
 //! wall's. So an oblique wall is a line landmark: it fixes the heading and the rig's distance
 //! from the wall, and says nothing about where along the wall the rig stood. Two parallel walls
-//! (a corridor) fix the heading and the across; only a point landmark fixes the along, and with
-//! none the stop is refused (a corridor is the same everywhere along its length).
+//! (a corridor) fix the heading and the across; only point landmarks fix the along, and
+//! [`super::line_search`] wants that fixed twice over (a corridor is the same everywhere along
+//! its length, and one object along it may have moved).
 //!
 //! A cluster seen square-on (its ranges as near at one end as at the other) may be a wall or a
 //! small object's arc: it is no line, and stays a point.

@@ -5,8 +5,9 @@
 //! the stop's points off the walls laid on one of the map's (that fixes the shift). A rigid motion
 //! keeps a point's distance from a wall, so only a point as far from its wall (within the pair
 //! tolerance) as its partner is from the partner's can seed: the lines' counterpart of the pair
-//! search's distance check. Each seed is refined ([`fit_mixed`]: points and lines together) and
-//! then believed only when it passes two tests.
+//! search's distance check. Each seed is refined ([`fit_mixed`]: points and lines together; at
+//! first a point r cm out may lie r·sin [`WALL_TURN_DEG`] beyond the gate, the seed's heading
+//! being its wall's) and then believed only when it passes two tests.
 //!
 //! - **Every direction fixed twice.** Two points fix a motion and a third checks it; with
 //!   lines, a placement must still fix its heading and both directions of its shift (each to half

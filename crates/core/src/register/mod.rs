@@ -12,8 +12,11 @@
 //! Limits: landmarks must be fixed points. A wall's echo comes from the foot of the
 //! perpendicular from the rig, which moves with the rig, so a wall's cluster is a landmark that
 //! lies; the search outvotes a few such liars (they disagree with the rest). A stop the points
-//! cannot place is tried with its walls as lines ([`line`], [`register_lines`]): two walls and a
-//! point off them; a stop that sees nothing but walls cannot be placed along them.
+//! cannot place is tried with its walls as lines ([`line`], [`line_search`]), held to the same
+//! standard: every direction of its pose fixed with any one landmark left out, and more agreement
+//! than chance would line up. Two parallel walls say nothing along them, so a corridor's stop
+//! that sees one object off its walls (a person, who may have stepped) is refused, as is one
+//! that sees nothing but walls.
 
 pub mod fit;
 pub mod line;
