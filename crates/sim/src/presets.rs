@@ -147,14 +147,15 @@ fn moving(name: &str) -> Option<Scene> {
     Some(Scene::new(name, objects))
 }
 
-/// A corridor 120 cm wide with a doorway on the left into a room, walked along in four sweeps,
-/// and a person standing at the far end.
+/// A corridor 120 cm wide with a doorway on the left into a room (its jambs the wall's 12 cm),
+/// walked along in four sweeps, and a person standing at the far end.
 fn corridor() -> Scene {
     let objects = vec![
         wall([60.0, -50.0], [60.0, 450.0]),
         wall([-60.0, -50.0], [-60.0, 150.0]),
         wall([-60.0, 240.0], [-60.0, 450.0]),
-        // The doorway's jambs: the wall is 12 cm thick.
+        // The doorway's jambs: the wall is 12 cm thick (a flat face the rig hears from down the
+        // corridor).
         wall([-60.0, 150.0], [-72.0, 150.0]),
         wall([-72.0, 240.0], [-60.0, 240.0]),
         // The room beyond the doorway: its far wall, seen through the gap.

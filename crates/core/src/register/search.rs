@@ -267,10 +267,11 @@ pub const ACROSS_DEG: f64 = 1.0;
 /// the stop's landmark's variance, 1 + (r·sin [`ACROSS_DEG`] / [`SCATTER_CM`])² at its range r
 /// (in units of the scatter's): a far landmark says less about where the rig stood.
 pub(super) fn pairs(matches: &[(usize, usize)], stop: &[Landmark], map: &[Landmark]) -> Vec<Pair> {
+    let per_cm = sin_cos_deg(ACROSS_DEG).0 / SCATTER_CM;
     matches
         .iter()
         .map(|&(i, k)| {
-            let across = stop[i].pos.range() * sin_cos_deg(ACROSS_DEG).0 / SCATTER_CM;
+            let across = stop[i].pos.range() * per_cm;
             Pair {
                 from: stop[i].pos,
                 to: map[k].pos,
