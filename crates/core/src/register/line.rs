@@ -49,12 +49,6 @@ impl Line {
         Line { normal_deg: a, dist_cm: self.dist_cm + c * pose.x + s * pose.y, ..*self }
     }
 
-    /// The foot of the perpendicular from the frame's origin.
-    pub fn foot(&self) -> Point {
-        let (s, c) = sin_cos_deg(self.normal_deg);
-        Point::new(c * self.dist_cm, s * self.dist_cm)
-    }
-
     /// How far `p` lies off the line, cm (signed, along the normal).
     pub fn off(&self, p: Point) -> f64 {
         let (s, c) = sin_cos_deg(self.normal_deg);
