@@ -141,6 +141,32 @@ fn the_corridor_is_never_placed_wrongly() {
 }
 
 #[test]
+fn the_corridor_with_the_person_walking_is_never_placed_wrongly() {
+    // The person walks away down the corridor at 5 cm/s (about 27 cm a sweep; 10 and 20 cm/s
+    // pass too): an object that moved between stops would carry a stop resting on it along the
+    // walls, and the person is often seen as his two sides (one object, not two). None is placed
+    // wrongly. At 2 cm/s (11 cm a sweep, inside the 12 cm gate) seed 1's second stop is placed
+    // 7.3 cm off: a move within the gate is taken for scatter (see the README's limits).
+    for seed in 1..=6 {
+        let mut scene = Scene::named("corridor").expect("preset");
+        for o in &mut scene.objects {
+            if let sonarmap_sim::scene::Object::Round { path, .. } = o {
+                *path = Some(sonarmap_sim::walk::Path { points: vec![[15.0, 600.0]], speed_cm_s: 5.0 });
+            }
+        }
+        let log = Log::from_bytes(&log_bytes(&scene, scene.poses.len(), Dialect::Sonarmap, seed).expect("simulates"));
+        let stops: Vec<Stop> = (1..=scene.poses.len()).map(|k| Stop { first: k, last: k }).collect();
+        let estimates = estimate_poses(&log, &stops, params(), &Settings::default()).expect("estimates");
+        for (k, e) in estimates.iter().enumerate().skip(1) {
+            if let Some(p) = e.pose() {
+                let (cm, deg) = off(&p, &scene.poses[k]);
+                assert!(cm <= POSE_CM && deg <= POSE_DEG, "seed {seed} stop {}: {cm:.1} cm, {deg:.1}°", k + 1);
+            }
+        }
+    }
+}
+
+#[test]
 fn pose_table() {
     println!("| scene | stop | outcome (6 seeds) | pose error cm, mean / worst | heading error °, mean / worst |");
     println!("|---|---|---|---|---|");

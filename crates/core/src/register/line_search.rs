@@ -15,7 +15,8 @@
 //!   out ([`determinate`]). Two parallel walls say nothing along them, so two walls and one
 //!   object rest along the walls on that one object, which nothing checks (a person who stepped
 //!   would move the stop with him): refused. Two walls and two objects, one wall and two objects,
-//!   or two walls at an angle and one object pass.
+//!   or two walls at an angle and one object pass. Two points at one range less than a beam
+//!   apart may be one object's echoes (a person's two sides) and count as one.
 //! - **More than chance.** As for points ([`super::search`]), the agreement beyond the seed's
 //!   wall and point must be more than chance would line up among all the seeds tried: each of the
 //!   stop's other points lands within ρ (the placement's worst match, at least 2 cm) of one of the
@@ -184,18 +185,44 @@ fn chance(fit: &Fit, stop: Layout, map: Layout, s: &Settings) -> f64 {
     poisson_tail(lambda, fit.support() + fit.lines.len() - 2)
 }
 
+/// Two of a stop's points at one range (within this, cm) and less than a beam apart (see
+/// [`SAME_OBJECT_DEG`]) may be one object's echoes, split: a person's two sides, a long face's ends.
+const SAME_RANGE_CM: f64 = 12.0;
+
+/// An HC-SR04's beam, degrees: a wide object, or one whose arc a dropout cuts, gives clusters up
+/// to this far apart at one range.
+pub const SAME_OBJECT_DEG: f64 = 15.0;
+
 /// True when `fit`'s pose stays fixed with any one of its landmarks (point or line) left out:
 /// every direction of the shift and the heading (at [`ARM_CM`]) to half the gate or better with a
 /// landmark's scatter of [`SCATTER_CM`] (the smallest eigenvalue of the information, in units of
-/// one scatter, at least (scatter / 6 cm)²).
+/// one scatter, at least (scatter / 6 cm)²). Points that may be one object's echoes (at one
+/// range, less than [`SAME_OBJECT_DEG`] apart) are left out together: one object that moved
+/// (a person walking off, seen as his two sides) must not place a stop alone.
 pub fn determinate(fit: &Fit, stop: Layout) -> bool {
     let (s, c) = sin_cos_deg(fit.pose.heading_deg);
     let mut rows: Vec<Vec<[f64; 3]>> = Vec::new();
-    for &(i, _) in &fit.matches {
+    // Each point joins the first earlier one it may be the same object as (and its object).
+    let mut object: Vec<usize> = Vec::new();
+    for (n, &(i, _)) in fit.matches.iter().enumerate() {
         // Turned about the rig (the heading in cm at the arm): a shift moves a point as itself.
         let p = stop.0[i].pos;
         let (qx, qy) = (c * p.x - s * p.y, s * p.x + c * p.y);
-        rows.push(vec![[1.0, 0.0, -qy / ARM_CM], [0.0, 1.0, qx / ARM_CM]]);
+        let bearing = |p: Point| libm::atan2(p.y, p.x).to_degrees();
+        let same = |m: &(usize, usize)| {
+            let q = stop.0[m.0].pos;
+            (q.range() - p.range()).abs() <= SAME_RANGE_CM && turn(bearing(q), bearing(p)).abs() < SAME_OBJECT_DEG
+        };
+        match fit.matches[..n].iter().position(same) {
+            Some(at) => {
+                object.push(object[at]);
+                rows[object[at]].extend([[1.0, 0.0, -qy / ARM_CM], [0.0, 1.0, qx / ARM_CM]]);
+            }
+            None => {
+                object.push(rows.len());
+                rows.push(vec![[1.0, 0.0, -qy / ARM_CM], [0.0, 1.0, qx / ARM_CM]]);
+            }
+        }
     }
     for &(i, _) in &fit.lines {
         let (sn, cs) = sin_cos_deg(stop.2[i].normal_deg + fit.pose.heading_deg);
@@ -273,7 +300,7 @@ mod tests {
     fn a_corridor_with_two_objects_is_placed_within_5_cm_and_2_degrees() {
         // Stop 1 at the origin; stop 2 carried 80 cm on and turned 3°, its landmarks noisy.
         let mut g = Lcg(7);
-        let objects = [lm(15.0, 360.0), lm(-35.0, 250.0)];
+        let objects = [lm(15.0, 360.0), lm(-40.0, 200.0)];
         let map = (objects.to_vec(), corridor());
         let truth = Pose { x: 2.0, y: 80.0, heading_deg: 3.0 };
         for trial in 0..30 {
@@ -379,6 +406,9 @@ mod tests {
         assert!(!determinate(&fit(vec![(0, 0)], vec![(0, 0), (2, 2)]), stop));
         // Two walls 3° apart and one object: their crossing is metres away, the along unfixed.
         assert!(!determinate(&fit(vec![(0, 0)], vec![(0, 0), (3, 3)]), stop));
+        // Two walls and a person's two sides (one range, 10° apart): one object, refused.
+        let sides = [lm(-8.0, 320.0), lm(50.0, 319.0)];
+        assert!(!determinate(&fit(vec![(0, 0), (1, 1)], vec![(0, 0), (1, 1)]), (&sides[..], &idx[..2], &walls[..])));
     }
 
     #[cfg(not(target_arch = "wasm32"))]
@@ -398,16 +428,22 @@ mod tests {
                 walls in 2usize..4,
             ) {
                 // The rig-frame scene: walls to the right, to the left and ahead (the first
-                // `walls`), objects inside, at least 20 cm from every wall and 30 cm apart.
+                // `walls`), objects inside, at least 20 cm from every wall, 30 cm apart and no
+                // two like one object's echoes.
                 let lines = [wall(0.0, right), wall(180.0, left), wall(90.0, ahead)];
                 let lines = &lines[..walls];
                 let stop: Vec<Landmark> = pts
                     .iter()
                     .map(|&(u, v)| lm(-left + 20.0 + u * (left + right - 40.0), 20.0 + v * (ahead - 40.0)))
                     .collect();
+                let bearing = |p: Point| libm::atan2(p.y, p.x).to_degrees();
                 for (i, a) in stop.iter().enumerate() {
                     for b in &stop[i + 1..] {
                         prop_assume!(a.pos.distance(b.pos) >= 30.0);
+                        // Not one object's two echoes (see `determinate`).
+                        let one = (a.pos.range() - b.pos.range()).abs() <= SAME_RANGE_CM
+                            && turn(bearing(a.pos), bearing(b.pos)).abs() < SAME_OBJECT_DEG;
+                        prop_assume!(!one);
                     }
                 }
                 let truth = Pose { x, y, heading_deg: heading };
