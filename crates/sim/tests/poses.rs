@@ -115,13 +115,14 @@ fn the_symmetric_room_is_ambiguous_and_the_lone_can_not_enough() {
 
 #[test]
 fn the_corridor_is_never_placed_wrongly() {
-    // Its sweeps see walls (whose echoes move with the rig) and one person: not enough to place
-    // a stop by, and a placement, were one made, must be the truth.
-    let scene = Scene::named("corridor").expect("preset");
+    // Its sweeps see two walls (lines), the doorway's far jamb, the room's far wall through the
+    // doorway and one person (see `corridor_landmarks`). The second stop rests on both walls,
+    // the jamb and the person; the third on one wall (the doorway faces it), the jamb and the
+    // person, which chance could line up; the fourth, abeam of the jamb, on the person alone
+    // along the walls, whom nothing checks (a person who stepped would move the stop with him).
+    // A placement, when made, must be the truth.
     for seed in 1..=6 {
-        let log = Log::from_bytes(&log_bytes(&scene, scene.poses.len(), Dialect::Sonarmap, seed).expect("simulates"));
-        let stops: Vec<Stop> = (1..=scene.poses.len()).map(|k| Stop { first: k, last: k }).collect();
-        let estimates = estimate_poses(&log, &stops, params(), &Settings::default()).expect("estimates");
+        let (scene, estimates) = corridor(seed);
         for (k, e) in estimates.iter().enumerate().skip(1) {
             if let StopOutcome::Registered(Outcome::Placed(f)) = &e.outcome {
                 let (cm, deg) = off(&f.pose, &scene.poses[k]);
@@ -130,6 +131,36 @@ fn the_corridor_is_never_placed_wrongly() {
                     "seed {seed} stop {}: placed {cm:.1} cm, {deg:.1}° off",
                     k + 1
                 );
+            }
+            // Placed: the second stop in seeds 1-4 (in 5 and 6 a stop's jamb splits in two).
+            let placed = k == 1 && seed <= 4;
+            let want = if placed { "placed" } else { "not enough landmarks" };
+            assert_eq!(e.status(), want, "seed {seed} stop {}: {:?}", k + 1, e.outcome);
+        }
+    }
+}
+
+#[test]
+fn the_corridor_with_the_person_walking_is_never_placed_wrongly() {
+    // The person walks away down the corridor at 5 cm/s (about 27 cm a sweep; 10 and 20 cm/s
+    // pass too): an object that moved between stops would carry a stop resting on it along the
+    // walls, and the person is often seen as his two sides (one object, not two). None is placed
+    // wrongly. At 2 cm/s (11 cm a sweep, inside the 12 cm gate) seed 1's second stop is placed
+    // 7.3 cm off: a move within the gate is taken for scatter (see the README's limits).
+    for seed in 1..=6 {
+        let mut scene = Scene::named("corridor").expect("preset");
+        for o in &mut scene.objects {
+            if let sonarmap_sim::scene::Object::Round { path, .. } = o {
+                *path = Some(sonarmap_sim::walk::Path { points: vec![[15.0, 600.0]], speed_cm_s: 5.0 });
+            }
+        }
+        let log = Log::from_bytes(&log_bytes(&scene, scene.poses.len(), Dialect::Sonarmap, seed).expect("simulates"));
+        let stops: Vec<Stop> = (1..=scene.poses.len()).map(|k| Stop { first: k, last: k }).collect();
+        let estimates = estimate_poses(&log, &stops, params(), &Settings::default()).expect("estimates");
+        for (k, e) in estimates.iter().enumerate().skip(1) {
+            if let Some(p) = e.pose() {
+                let (cm, deg) = off(&p, &scene.poses[k]);
+                assert!(cm <= POSE_CM && deg <= POSE_DEG, "seed {seed} stop {}: {cm:.1} cm, {deg:.1}°", k + 1);
             }
         }
     }
@@ -158,6 +189,24 @@ fn pose_table() {
             println!("| {name} | {} | {} | {} | {} |", k + 1, kinds.join(", "), stat(&|e| e.0), stat(&|e| e.1));
         }
     }
+    let runs: Vec<(Scene, Vec<StopEstimate>)> = (1..=6).map(corridor).collect();
+    for k in 1..runs[0].0.poses.len() {
+        let errors: Vec<(f64, f64)> = runs.iter().filter_map(|(s, r)| Some(off(&r[k].pose()?, &s.poses[k]))).collect();
+        let placed = errors.len();
+        let stat = |f: &dyn Fn(&(f64, f64)) -> f64| {
+            if errors.is_empty() {
+                return "—".to_string();
+            }
+            let v: Vec<f64> = errors.iter().map(f).collect();
+            format!("{:.2} / {:.2}", v.iter().sum::<f64>() / v.len() as f64, v.iter().copied().fold(0.0, f64::max))
+        };
+        println!(
+            "| corridor | {} | placed {placed} of 6, else not enough landmarks | {} | {} |",
+            k + 1,
+            stat(&|e| e.0),
+            stat(&|e| e.1)
+        );
+    }
     println!();
     println!("| scene | fused map error cm with true poses | with estimated poses | ratio |");
     println!("|---|---|---|---|");
@@ -173,5 +222,42 @@ fn pose_table() {
             e += fused_error(&scene, &log, &stops[..n], &estimated) / 6.0;
         }
         println!("| {name} | {t:.2} | {e:.2} | {:.2} |", e / t);
+    }
+}
+
+/// The corridor's stops (one sweep each) with `seed`, and their estimates.
+fn corridor(seed: u64) -> (Scene, Vec<StopEstimate>) {
+    let scene = Scene::named("corridor").expect("preset");
+    let log = Log::from_bytes(&log_bytes(&scene, scene.poses.len(), Dialect::Sonarmap, seed).expect("simulates"));
+    let stops: Vec<Stop> = (1..=scene.poses.len()).map(|k| Stop { first: k, last: k }).collect();
+    let estimates = estimate_poses(&log, &stops, params(), &Settings::default()).expect("estimates");
+    (scene, estimates)
+}
+
+/// What each corridor stop rests on: its points (those off the walls marked *) and its lines
+/// (normal °, distance cm, weight), seeds 1–6 (run with `--nocapture`).
+#[test]
+fn corridor_landmarks() {
+    for seed in 1..=6 {
+        let (scene, estimates) = corridor(seed);
+        for (k, e) in estimates.iter().enumerate() {
+            let pts: Vec<String> = (e.landmarks.iter().enumerate())
+                .map(|(i, l)| {
+                    let mark = if e.off_walls.contains(&i) { "*" } else { "" };
+                    format!("{mark}({:.0}, {:.0}) w{}", l.pos.x, l.pos.y, l.weight)
+                })
+                .collect();
+            let lines: Vec<String> =
+                e.lines.iter().map(|l| format!("{:.1}° {:.1} w{}", l.normal_deg, l.dist_cm, l.weight)).collect();
+            let error = e.pose().map(|p| off(&p, &scene.poses[k]));
+            let error = error.map_or(String::new(), |(cm, deg)| format!(" ({cm:.2} cm, {deg:.2}°)"));
+            println!(
+                "seed {seed} stop {}: {}{error}; points {}; lines {}",
+                k + 1,
+                e.status(),
+                pts.join(" "),
+                lines.join(", ")
+            );
+        }
     }
 }

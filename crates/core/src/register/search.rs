@@ -19,7 +19,7 @@
 
 use super::fit::{fit, residual, Pair};
 use super::view::View;
-use crate::geometry::Point;
+use crate::geometry::{sin_cos_deg, Point};
 use crate::pose::Pose;
 
 /// An object estimate used to place a stop: where it is and how certain (its weight).
@@ -75,6 +75,8 @@ pub struct Fit {
     /// find by chance among all it tried (see the module docs); a placement is believed only below
     /// [`Settings::chance`].
     pub chance: f64,
+    /// The lines it rests on (see [`super::register_lines`]): (the stop's index, the map's index).
+    pub lines: Vec<(usize, usize)>,
 }
 
 impl Fit {
@@ -175,7 +177,7 @@ pub fn register(stop: &[Landmark], map: &[Landmark], views: &[View], s: &Setting
 
 /// The area (cm²) the map's landmarks spread over: their bounding box grown by `margin` on
 /// every side.
-fn spread_area(map: &[Landmark], margin: f64) -> f64 {
+pub(super) fn spread_area(map: &[Landmark], margin: f64) -> f64 {
     let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
     for l in map {
         (x0, y0, x1, y1) = (x0.min(l.pos.x), y0.min(l.pos.y), x1.max(l.pos.x), y1.max(l.pos.y));
@@ -196,7 +198,7 @@ fn chance(fit: &Fit, stop: &[Landmark], map: &[Landmark], area: f64) -> f64 {
 }
 
 /// P(X ≥ j) for X Poisson with mean `lambda`, summed from j up (no cancellation for small λ).
-fn poisson_tail(lambda: f64, j: usize) -> f64 {
+pub(super) fn poisson_tail(lambda: f64, j: usize) -> f64 {
     if j == 0 {
         return 1.0;
     }
@@ -247,23 +249,41 @@ fn refine(mut pose: Pose, stop: &[Landmark], map: &[Landmark], views: &[View], s
     let score = matches.iter().map(|m| 1.0 - (far(&pose, m) / s.gate_cm).powi(2).min(1.0)).sum();
     let seen = |l: &Landmark| views.is_empty() || views.iter().any(|v| v.sees(pose.to_world(l.pos)));
     let observable = stop.iter().filter(|l| seen(l)).count().max(matches.len());
-    Ok(Fit { pose, residual_cm, matches, score, observable, chance: 0.0 })
+    Ok(Fit { pose, residual_cm, matches, score, observable, chance: 0.0, lines: Vec::new() })
 }
 
 /// The least distance a match is trimmed at, cm.
 const TRIM_FLOOR_CM: f64 = 4.0;
 
-/// The fit's pairs for `matches`, each weighted by the lesser certainty of its two landmarks.
-fn pairs(matches: &[(usize, usize)], stop: &[Landmark], map: &[Landmark]) -> Vec<Pair> {
+/// A landmark's own scatter near the rig, cm: an HC-SR04 object estimate from one stop is good
+/// to about this.
+pub const SCATTER_CM: f64 = 2.0;
+
+/// How far across the beam a landmark's estimate may be off, degrees: beyond a metre or so this,
+/// at its range, outgrows [`SCATTER_CM`].
+pub const ACROSS_DEG: f64 = 1.0;
+
+/// The fit's pairs for `matches`, each weighted by the lesser certainty of its two landmarks over
+/// the stop's landmark's variance, 1 + (r·sin [`ACROSS_DEG`] / [`SCATTER_CM`])² at its range r
+/// (in units of the scatter's): a far landmark says less about where the rig stood.
+pub(super) fn pairs(matches: &[(usize, usize)], stop: &[Landmark], map: &[Landmark]) -> Vec<Pair> {
+    let per_cm = sin_cos_deg(ACROSS_DEG).0 / SCATTER_CM;
     matches
         .iter()
-        .map(|&(i, k)| Pair { from: stop[i].pos, to: map[k].pos, weight: stop[i].weight.min(map[k].weight) })
+        .map(|&(i, k)| {
+            let across = stop[i].pos.range() * per_cm;
+            Pair {
+                from: stop[i].pos,
+                to: map[k].pos,
+                weight: stop[i].weight.min(map[k].weight) / (1.0 + across * across),
+            }
+        })
         .collect()
 }
 
 /// One to one, nearest first: each of the stop's landmarks placed by `pose` and the map landmark
 /// within `gate` of it, the closest pairs taken first; sorted by the stop's index.
-fn associate(pose: &Pose, stop: &[Landmark], map: &[Landmark], gate: f64) -> Vec<(usize, usize)> {
+pub(super) fn associate(pose: &Pose, stop: &[Landmark], map: &[Landmark], gate: f64) -> Vec<(usize, usize)> {
     let mut near: Vec<(f64, usize, usize)> = Vec::new();
     let placer = pose.placer();
     for (i, a) in stop.iter().enumerate() {
@@ -302,7 +322,7 @@ fn better(a: &Fit, b: &Fit) -> bool {
 
 /// Adds `c` to the distinct candidates: one that lays the landmarks where a kept one does
 /// (within half the gate) replaces it if better, else is dropped.
-fn keep(candidates: &mut Vec<Fit>, c: Fit, stop: &[Landmark], s: &Settings) {
+pub(super) fn keep(candidates: &mut Vec<Fit>, c: Fit, stop: &[Landmark], s: &Settings) {
     match candidates.iter().position(|k| apart(&k.pose, &c.pose, stop) <= s.gate_cm / 2.0) {
         Some(at) if better(&c, &candidates[at]) => candidates[at] = c,
         Some(_) => {}
@@ -316,7 +336,7 @@ fn keep(candidates: &mut Vec<Fit>, c: Fit, stop: &[Landmark], s: &Settings) {
 /// partner or two). A rival agreeing on far less is a symmetric part of a larger layout that
 /// the best explains whole.
 /// `most` is the most landmarks a refused candidate agreed on.
-fn decide(candidates: Vec<Fit>, most: usize, stop: &[Landmark], s: &Settings) -> Outcome {
+pub(super) fn decide(candidates: Vec<Fit>, most: usize, stop: &[Landmark], s: &Settings) -> Outcome {
     let best = candidates.iter().fold(None, |b: Option<&Fit>, c| match b {
         Some(b) if !better(c, b) => Some(b),
         _ => Some(c),

@@ -10,10 +10,13 @@
 //! (matched ones averaged by weight, the rest added), so the map grows with every stop. A stop
 //! that cannot be placed is reported and left out of the map: its pose stays what the log says.
 
+use super::line::{turn, Line, TURN_GATE_DEG};
+use super::line_search::register_lines;
 use super::search::{register, Fit, Landmark, Outcome, Settings};
 use super::view::View;
 use crate::analysis::{Analysis, AnalysisError, Scope};
 use crate::cluster::{Method, Params};
+use crate::geometry::Point;
 use crate::log::Log;
 use crate::pose::{Pose, PoseSpan};
 
@@ -81,6 +84,10 @@ pub struct StopEstimate {
     pub stop: Stop,
     /// Its landmarks (in its rig frame).
     pub landmarks: Vec<Landmark>,
+    /// Its walls seen obliquely, as lines (in its rig frame; see [`super::line`]).
+    pub lines: Vec<Line>,
+    /// The indices of its landmarks that are no wall's echoes (see [`landmarks`]).
+    pub off_walls: Vec<usize>,
     /// Where it was placed, or why not.
     pub outcome: StopOutcome,
 }
@@ -168,8 +175,11 @@ pub const CUT_DEG: f64 = 2.0;
 
 /// A stop's landmarks: its sweeps clustered together in its own rig frame with `params` (by
 /// linkage when it holds more than one sweep), one per shown cluster that is neither faint
-/// ([`LANDMARK_PARTICLES_PER_SWEEP`]) nor cut by the sweep's ends ([`CUT_DEG`]), at its estimate.
-pub fn landmarks(log: &Log, stop: Stop, params: Params) -> Result<(Vec<Landmark>, View), AnalysisError> {
+/// ([`LANDMARK_PARTICLES_PER_SWEEP`]) nor cut by the sweep's ends ([`CUT_DEG`]), at its estimate;
+/// and its lines: the walls behind its clusters that are not faint, cut or not (a cut shortens a
+/// wall, it does not move it), pieces of one wall joined.
+pub fn landmarks(log: &Log, stop: Stop, params: Params) -> Result<Landmarks, AnalysisError> {
+    let half_beam = params.beam_width_deg() / 2.0;
     let params = if stop.first == stop.last {
         params
     } else {
@@ -181,7 +191,7 @@ pub fn landmarks(log: &Log, stop: Stop, params: Params) -> Result<(Vec<Landmark>
     let here = vec![PoseSpan { first: stop.first, last: stop.last, pose: Pose::ORIGIN }];
     let a = Analysis::with_poses(log, scope, params, here)?;
     let sweeps = (stop.last - stop.first + 1) as f64;
-    let mut out = Vec::new();
+    let (mut out, mut lines, mut spans) = (Vec::new(), Vec::new(), Vec::new());
     let mut view = View { pose: Pose::ORIGIN, from_deg: 0.0, to_deg: 0.0, reach_cm: 0.0 };
     for g in a.groups() {
         // Bearings in the rig frame, -180° to 180° (a sweep of 0–180° does not wrap).
@@ -196,13 +206,75 @@ pub fn landmarks(log: &Log, stop: Stop, params: Params) -> Result<(Vec<Landmark>
         let reach = g.particles.iter().map(|p| p.pos().range()).fold(0.0, f64::max);
         view = View { pose: Pose::ORIGIN, from_deg: lo + CUT_DEG, to_deg: hi - CUT_DEG, reach_cm: reach };
         for c in g.clusters.iter().filter(|c| c.shown && c.weight as f64 >= LANDMARK_PARTICLES_PER_SWEEP * sweeps) {
+            let echoes: Vec<_> = c.members.iter().map(|&i| g.particles[i as usize].pos()).collect();
             let (a, b) = span(&mut c.members.iter().map(|&i| bearing(i)));
+            if let Some(l) = Line::from_echoes(&echoes, half_beam) {
+                let at = join_line(&mut lines, l, GATE_CM);
+                spans.resize(lines.len(), (f64::INFINITY, f64::NEG_INFINITY, 0));
+                let (lo, hi, n) = spans[at];
+                spans[at] = (lo.min(a), hi.max(b), n + 1);
+            }
             if a - lo > CUT_DEG && hi - b > CUT_DEG {
                 out.push(Landmark { pos: c.centroid, weight: c.weight as f64 });
             }
         }
     }
-    Ok((out, view))
+    // A wall's line: long, or joined from pieces (one short piece may be a round object's near
+    // face). A point on a wall's line, in a direction the wall can echo from ([`WALL_ECHO_DEG`]),
+    // is its echo; so is one at its distance in another direction (the wall heard square-on in a
+    // side lobe).
+    let walls: Vec<&Line> = lines
+        .iter()
+        .zip(&spans)
+        .filter(|(_, &(lo, hi, n))| n > 1 || hi - lo >= LONG_LINE_DEG)
+        .map(|(l, _)| l)
+        .collect();
+    let echo = |p: Point, l: &Line| wall_echo(Pose::ORIGIN, p, l) || (p.range() - l.dist_cm).abs() <= GATE_CM;
+    let off_walls = (0..out.len()).filter(|&j| walls.iter().all(|l| !echo(out[j].pos, l))).collect();
+    Ok((out, off_walls, lines, view))
+}
+
+/// A stop's points, the indices of those off the walls, its lines and its view.
+pub type Landmarks = (Vec<Landmark>, Vec<usize>, Vec<Line>, View);
+
+/// A flat wall echoes back only from where the beam meets it within about this of its normal
+/// (the sound glances off beyond: an HC-SR04 hears a smooth wall up to 35–40° off square, and
+/// the beam is 15° wide), degrees. A point on a wall's line seen farther round is no echo of it:
+/// a doorway's jamb, an object against the wall, or the wall's far end seen past an opening.
+pub const WALL_ECHO_DEG: f64 = 50.0;
+
+/// True when `p` (world) may be the echo of wall `l` (world) heard by a rig at `from`: on its line
+/// (within the gate) and in a direction it echoes from ([`WALL_ECHO_DEG`]).
+pub fn wall_echo(from: Pose, p: Point, l: &Line) -> bool {
+    let bearing = libm::atan2(p.y - from.y, p.x - from.x).to_degrees();
+    l.off(p).abs() <= GATE_CM && turn(bearing, l.normal_deg).abs() <= WALL_ECHO_DEG
+}
+
+/// A line spanning this many degrees or more (or joined from pieces) is a wall; a shorter one
+/// may be a round object's near face (its arc, close up, rises one way).
+const LONG_LINE_DEG: f64 = 30.0;
+
+/// Lines within this of each other (and [`TURN_GATE_DEG`]) are one wall, cm.
+const GATE_CM: f64 = 12.0;
+
+/// Adds `l` to `lines`, or averages it by weight into one it lies on (the same wall); its index.
+fn join_line(lines: &mut Vec<Line>, l: Line, gate: f64) -> usize {
+    let same =
+        |m: &Line| turn(m.normal_deg, l.normal_deg).abs() <= TURN_GATE_DEG && (m.dist_cm - l.dist_cm).abs() <= gate;
+    match lines.iter().position(same) {
+        Some(at) => {
+            let m = &mut lines[at];
+            let w = l.weight / (l.weight + m.weight);
+            m.normal_deg += w * turn(l.normal_deg, m.normal_deg);
+            m.dist_cm += w * (l.dist_cm - m.dist_cm);
+            m.weight += l.weight;
+            at
+        }
+        None => {
+            lines.push(l);
+            lines.len() - 1
+        }
+    }
 }
 
 /// Places `stops` in order (the first is the world frame); see the module docs.
@@ -212,26 +284,51 @@ pub fn estimate_poses(
     params: Params,
     settings: &Settings,
 ) -> Result<Vec<StopEstimate>, AnalysisError> {
-    let mut map: Vec<Landmark> = Vec::new();
+    let (mut map, mut map_lines): (Vec<Landmark>, Vec<Line>) = (Vec::new(), Vec::new());
+    // The indices of the map's points off the walls.
+    let mut map_off: Vec<usize> = Vec::new();
     // Where the stops on the map could see.
     let mut views: Vec<View> = Vec::new();
     let mut out = Vec::with_capacity(stops.len());
     for (k, &stop) in stops.iter().enumerate() {
-        let (landmarks, view) = landmarks(log, stop, params)?;
+        let (landmarks, off_walls, lines, view) = landmarks(log, stop, params)?;
         let outcome = if k == 0 {
             let pose = log.poses.first().map_or(Pose::ORIGIN, |&(_, p)| p);
             map = landmarks.iter().map(|l| Landmark { pos: pose.to_world(l.pos), ..*l }).collect();
+            map_lines = lines.iter().map(|l| l.placed(&pose)).collect();
+            map_off.clone_from(&off_walls);
             views.push(View { pose, ..view });
             StopOutcome::World(pose)
         } else {
-            let outcome = register(&landmarks, &map, &views, settings);
+            let mut outcome = register(&landmarks, &map, &views, settings);
+            if let Outcome::NotEnoughLandmarks { .. } = outcome {
+                // The map's points on a wall, where a placed stop could have heard it, are that
+                // wall's echoes, whatever their cluster.
+                let echo = |p: Point| map_lines.iter().any(|l| views.iter().any(|v| wall_echo(v.pose, p, l)));
+                let off: Vec<usize> = map_off.iter().copied().filter(|&k| !echo(map[k].pos)).collect();
+                let at = register_lines((&landmarks, &off_walls, &lines), (&map, &off, &map_lines), settings);
+                if !matches!(at, Outcome::NotEnoughLandmarks { .. }) {
+                    outcome = at;
+                }
+            }
             if let Outcome::Placed(fit) = &outcome {
+                let unmatched = (0..landmarks.len()).filter(|i| fit.matches.iter().all(|m| m.0 != *i));
+                let new: Vec<usize> = unmatched
+                    .enumerate()
+                    .map(|(n, i)| (n + map.len(), i))
+                    .filter(|(_, i)| off_walls.contains(i))
+                    .map(|(n, _)| n)
+                    .collect();
+                map_off.extend(new);
                 join(&mut map, &landmarks, fit);
+                for l in &lines {
+                    join_line(&mut map_lines, l.placed(&fit.pose), settings.gate_cm);
+                }
                 views.push(View { pose: fit.pose, ..view });
             }
             StopOutcome::Registered(outcome)
         };
-        out.push(StopEstimate { stop, landmarks, outcome });
+        out.push(StopEstimate { stop, landmarks, lines, off_walls, outcome });
     }
     Ok(out)
 }
