@@ -23,6 +23,8 @@ pub enum SessionError {
     },
     /// A sonarmap recording that cannot be read.
     Recording(RecordingError),
+    /// Poses could not be estimated from the sweeps, or a stop's not accepted.
+    Stops(StopsError),
 }
 
 impl fmt::Display for SessionError {
@@ -36,6 +38,7 @@ impl fmt::Display for SessionError {
                 write!(f, "{source} holds no readings: all {bad_lines} data lines were bad ({EXPECTED})")
             }
             SessionError::Recording(e) => e.fmt(f),
+            SessionError::Stops(e) => e.fmt(f),
         }
     }
 }
@@ -51,5 +54,62 @@ impl From<ParamError> for SessionError {
 impl From<AnalysisError> for SessionError {
     fn from(e: AnalysisError) -> Self {
         SessionError::Analysis(e)
+    }
+}
+
+/// Why poses could not be estimated.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum StopsError {
+    /// An `x,y` file: there are no sweeps to place.
+    NoSweeps,
+    /// The log has no `#stop` records and no poses were set for ranges of sweeps.
+    NoStops,
+    /// A live source keeps only its last sweeps: the stops' first sweeps are gone.
+    Window,
+    /// A stop (a pose set by hand) reaches past the log's sweeps.
+    PastTheEnd {
+        /// The stop's first sweep, 1-based.
+        first: usize,
+        /// The stop's last sweep, 1-based.
+        last: usize,
+        /// The log's sweeps.
+        sweeps: usize,
+    },
+    /// No stop with that number.
+    NoSuchStop(usize),
+    /// That stop has no placement to accept (ambiguous, or not enough landmarks).
+    NothingToAccept(usize),
+}
+
+impl fmt::Display for StopsError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StopsError::NoSweeps => {
+                f.write_str("Estimate poses needs sweeps (angle,distance readings); this file holds x,y points")
+            }
+            StopsError::NoStops => f.write_str(
+                "Estimate poses needs to know where the rig stood still: put a #stop line in the log each time \
+                 the rig is moved, or set a pose (any guess) for each stop's sweeps below",
+            ),
+            StopsError::Window => f.write_str(
+                "Estimate poses needs every sweep: this live source kept only its last ones; \
+                 download the recording and open it",
+            ),
+            StopsError::PastTheEnd { first, last, sweeps } => {
+                write!(f, "the pose for sweeps {first}–{last} goes past the log's {sweeps} sweeps")
+            }
+            StopsError::NoSuchStop(k) => write!(f, "there is no stop {k}: press Estimate poses first"),
+            StopsError::NothingToAccept(k) => {
+                write!(f, "stop {k} was not placed, so there is no pose to accept: type one or drag it on the map")
+            }
+        }
+    }
+}
+
+impl std::error::Error for StopsError {}
+
+impl From<StopsError> for SessionError {
+    fn from(e: StopsError) -> Self {
+        SessionError::Stops(e)
     }
 }

@@ -129,7 +129,9 @@ impl Session {
         let view = self.view(pixmap.width(), pixmap.height(), dpr);
         let truth = self.source.truth();
         let underlay = if self.prefs.show_truth { render::truth_marks(&view, truth) } else { Vec::new() };
-        let marks = render::marks_over(&self.analysis, &view, self.layers(), underlay);
+        let mut marks = render::marks_over(&self.analysis, &view, self.layers(), underlay);
+        // The vantage points estimated from the sweeps, over the map (`stops`).
+        marks.extend(self.stop_marks(&view));
         (view, marks)
     }
 

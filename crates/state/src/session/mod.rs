@@ -13,12 +13,14 @@
 //! The methods are grouped by concern in the child modules: the preference setters and the
 //! choices recorded for one re-clustering later ([`Session::choose`], [`Session::refresh`]) in
 //! `choices`, the live stream and loading in batches (`feed`), the timeline and explain mode
-//! (`timeline`), the map's view, drawing and comparisons (`map`) and the status texts (`text`).
+//! (`timeline`), the poses estimated from the sweeps (`stops`), the map's view, drawing and
+//! comparisons (`map`) and the status texts (`text`).
 
 mod calibration;
 mod choices;
 mod feed;
 mod map;
+mod stops;
 mod text;
 mod timeline;
 
@@ -28,6 +30,7 @@ mod tests;
 pub use self::calibration::Pick;
 pub use self::choices::Choice;
 pub use self::map::Backdrop;
+pub use self::stops::{Estimates, StopRow};
 
 use sonarmap_core::analysis::{Analysis, Scope, SweepLabel};
 use sonarmap_core::cluster::Params;
@@ -37,7 +40,7 @@ use sonarmap_core::log::Log;
 use sonarmap_render::{self as render, Beam, Layers, Persistence};
 
 pub use crate::controls::{min_weight_from_control, threshold_from_control, MIN_WEIGHT_CONTROL, THRESHOLD_CONTROL};
-pub use crate::error::SessionError;
+pub use crate::error::{SessionError, StopsError};
 use crate::preferences::{Effective, Override, Preferences};
 pub use crate::rig_status::RigStatus;
 pub use crate::source::FILE_ALL_SWEEPS_PARTICLES;
@@ -68,6 +71,8 @@ pub struct Session {
     /// clustered itself (the sweep still open at each batch, or all, when the worker's
     /// parameters were not the page's).
     ahead: (usize, usize),
+    /// The poses last estimated from the sweeps (`stops`): they name this source's sweeps.
+    estimates: Estimates,
 }
 
 /// Analyses `source` sweep by sweep with the parameters `prefs` give for it, taking over the
@@ -90,7 +95,14 @@ impl Session {
     /// A session showing `source` with `preferences`.
     pub fn new(mut source: Source, preferences: Preferences) -> Result<Self, SessionError> {
         let analysis = analyse(&mut source, &preferences)?;
-        Ok(Session { source, prefs: preferences, analysis, focus: Focus::default(), ahead: (0, 0) })
+        Ok(Session {
+            source,
+            prefs: preferences,
+            analysis,
+            focus: Focus::default(),
+            ahead: (0, 0),
+            estimates: Estimates::default(),
+        })
     }
 
     /// Like [`Self::new`] for a source that suits any parameters (an empty one, the demo).
@@ -140,7 +152,7 @@ impl Session {
     /// is used and reported ([`Self::params`], [`Self::layers`], [`Self::overrides`]; the rule
     /// is [`Preferences::effective`]). What named the old source's sweeps and clusters goes
     /// with it: the timeline's place, the accumulated range and hand-set poses, the
-    /// highlighted cluster, explain mode's step and the hovered beam.
+    /// highlighted cluster, explain mode's step, the hovered beam and the estimated poses.
     ///
     /// On an error the session is unchanged.
     pub fn replace_source(&mut self, mut source: Source) -> Result<(), SessionError> {
@@ -148,6 +160,7 @@ impl Session {
         self.source = source;
         self.analysis = analysis;
         self.focus = Focus::default();
+        self.estimates = Estimates::default();
         Ok(())
     }
 

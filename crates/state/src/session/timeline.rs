@@ -37,7 +37,7 @@ impl Session {
     }
 
     /// Re-analyses with `scope` and `spans`, with the parameters the preferences give for them.
-    fn reanalyse(&mut self, scope: Scope, spans: Vec<PoseSpan>) -> Result<(), SessionError> {
+    pub(super) fn reanalyse(&mut self, scope: Scope, spans: Vec<PoseSpan>) -> Result<(), SessionError> {
         let params = self.prefs.effective(self.source.log().format, scope, self.source.default_persistence()).params;
         self.analysis = Analysis::with_poses(self.source.log(), scope, params, spans)?;
         Ok(())
