@@ -30,6 +30,7 @@ mod panic;
 mod rig;
 mod serial;
 mod sim;
+mod stops;
 mod storage;
 mod table;
 mod timeline;

@@ -1,6 +1,6 @@
 //! The Timeline panel: a scrubber over the log's sweeps with Play/Pause, the view mode (one
 //! sweep at a time, or a range of sweeps accumulated in the world frame), the density rule, and
-//! poses set by hand for ranges of sweeps.
+//! poses set by hand for ranges of sweeps, and the poses estimated from the sweeps (`stops`).
 
 use std::cell::{Cell, RefCell};
 use std::rc::{Rc, Weak};
@@ -31,6 +31,8 @@ pub struct TimelineView {
     /// Open the whole recording: shown when a live source's older sweeps are only in its
     /// recording (the rig panel binds it).
     pub whole: HtmlElement,
+    /// The poses estimated from the sweeps (`stops`), when the page has the list.
+    pub stops: Option<super::stops::StopsView>,
 }
 
 impl TimelineView {
@@ -67,6 +69,9 @@ impl TimelineView {
                 .join("\n")
         };
         self.poses.set_text_content(Some(&text));
+        if let Some(v) = &self.stops {
+            v.update(session);
+        }
     }
 }
 
@@ -77,6 +82,7 @@ type Step = Rc<RefCell<Option<Closure<dyn FnMut()>>>>;
 pub struct TimelineWiring {
     _listeners: Vec<Listener>,
     _step: Step,
+    _stops: Option<super::stops::StopsWiring>,
 }
 
 type Shared = Rc<RefCell<Inner>>;
@@ -88,13 +94,23 @@ fn number(root: &Element, id: &str) -> Result<HtmlInputElement, ShellError> {
 impl TimelineWiring {
     /// Binds the Timeline panel under `root`.
     pub fn bind(root: &Element, inner: &Shared) -> Result<(TimelineWiring, TimelineView), ShellError> {
-        let view = TimelineView {
+        let mut view = TimelineView {
             scrubber: dom::find(root, "timeline")?,
             label: dom::find(root, "timeline-label")?,
             play: dom::find(root, "play")?,
             poses: dom::find(root, "pose-list")?,
             mode: dom::find(root, "view-mode")?,
             whole: dom::find(root, "timeline-whole")?,
+            stops: None,
+        };
+        // Bound before the inspector binds the map: a press on a stop drags it, not the map.
+        let stops = match dom::find_optional::<Element>(root, "estimate-poses") {
+            Some(_) => {
+                let (wiring, v) = super::stops::StopsWiring::bind(root, inner, message_line(root))?;
+                view.stops = Some(v);
+                Some(wiring)
+            }
+            None => None,
         };
         let speed: HtmlSelectElement = dom::find(root, "speed")?;
         let mut l = Vec::new();
@@ -180,7 +196,7 @@ impl TimelineWiring {
             })?);
         }
         bind_fusion(root, inner, &view.mode, &mut l)?;
-        Ok((TimelineWiring { _listeners: l, _step: step }, view))
+        Ok((TimelineWiring { _listeners: l, _step: step, _stops: stops }, view))
     }
 }
 

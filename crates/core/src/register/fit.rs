@@ -45,10 +45,12 @@ pub fn fit(pairs: &[Pair]) -> Option<Pose> {
     if spread.is_nan() || spread <= 1e-12 {
         return None;
     }
-    let turn = libm::atan2(cross, dot);
-    let (s, c) = (libm::sin(turn), libm::cos(turn));
+    let heading_deg = libm::atan2(cross, dot).to_degrees();
+    // The turn as the pose will place points (`Pose::to_world`: the degree sine and cosine,
+    // already in the page, where libm's sine and cosine would cost it 4 kB).
+    let (s, c) = crate::geometry::sin_cos_deg(heading_deg);
     let t = Point::new(b0.x - (c * a0.x - s * a0.y), b0.y - (s * a0.x + c * a0.y));
-    Some(Pose { x: t.x, y: t.y, heading_deg: turn.to_degrees() })
+    Some(Pose { x: t.x, y: t.y, heading_deg })
 }
 
 /// The weighted root-mean-square distance (cm) between each pair's `to` and its `from` placed

@@ -127,10 +127,12 @@ pub fn register(stop: &[Landmark], map: &[Landmark], views: &[View], s: &Setting
             }
         }
     }
-    map_pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Pushed in index order: ties by index keep it (as a stable sort would).
+    sort_by_distance(&mut map_pairs);
     // The seeds: the heaviest landmarks (ties by index, so the order never depends on sorting).
-    let mut order: Vec<usize> = (0..stop.len()).collect();
-    order.sort_by(|&a, &b| stop[b].weight.total_cmp(&stop[a].weight).then(a.cmp(&b)));
+    let mut heaviest: Vec<(f64, usize, usize)> = stop.iter().enumerate().map(|(i, l)| (-l.weight, i, 0)).collect();
+    sort_by_distance(&mut heaviest);
+    let mut order: Vec<usize> = heaviest.into_iter().map(|(_, i, _)| i).collect();
     order.truncate(s.seeds.max(2));
 
     // Every seed: two of the stop's landmarks and two of the map's about as far apart, both
@@ -230,9 +232,9 @@ fn refine(mut pose: Pose, stop: &[Landmark], map: &[Landmark], views: &[View], s
     // A wrong partner within the gate pulls the fit: drop matches far beyond the rest (three
     // times their median distance, and at least 4 cm: the estimates' own scatter) and fit again.
     let far = |pose: &Pose, &(i, k): &(usize, usize)| pose.to_world(stop[i].pos).distance(map[k].pos);
-    let mut d: Vec<f64> = matches.iter().map(|m| far(&pose, m)).collect();
-    d.sort_by(f64::total_cmp);
-    let limit = (3.0 * d.get(d.len() / 2).copied().unwrap_or(0.0)).max(TRIM_FLOOR_CM);
+    let mut d: Vec<(f64, usize, usize)> = matches.iter().map(|m| (far(&pose, m), 0, 0)).collect();
+    sort_by_distance(&mut d);
+    let limit = (3.0 * d.get(d.len() / 2).map_or(0.0, |m| m.0)).max(TRIM_FLOOR_CM);
     let kept: Vec<(usize, usize)> = matches.iter().copied().filter(|m| far(&pose, m) <= limit).collect();
     if kept.len() < matches.len() && kept.len() >= MIN_LANDMARKS {
         if let Some(p) = fit(&pairs(&kept, stop, map)) {
@@ -275,18 +277,25 @@ fn associate(pose: &Pose, stop: &[Landmark], map: &[Landmark], gate: f64) -> Vec
             }
         }
     }
-    near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
-    let (mut used_stop, mut used_map) = (vec![false; stop.len()], vec![false; map.len()]);
-    let mut out = Vec::new();
+    sort_by_distance(&mut near);
+    // Each of the stop's landmarks' partner, if any: read out in the stop's order, no sort.
+    let (mut partner, mut used_map) = (vec![None; stop.len()], vec![false; map.len()]);
     for (_, i, k) in near {
-        if !used_stop[i] && !used_map[k] {
-            used_stop[i] = true;
+        if partner[i].is_none() && !used_map[k] {
+            partner[i] = Some(k);
             used_map[k] = true;
-            out.push((i, k));
         }
     }
-    out.sort_unstable();
-    out
+    partner.into_iter().enumerate().filter_map(|(i, k)| Some((i, k?))).collect()
+}
+
+/// Sorts `(distance, i, k)` by distance, then by the indices: a total order, so the unstable
+/// sort gives what a stable one would on a list in index order. Every sort here is this one
+/// (the seeds by weight too, as its negative), for the page's weight: each sort's code cost it
+/// 2–3 kB.
+#[inline(never)]
+fn sort_by_distance(v: &mut [(f64, usize, usize)]) {
+    v.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
 }
 
 /// How far apart two poses lay the stop's landmarks: the largest displacement of any, cm.

@@ -78,7 +78,14 @@ impl Session {
         let mut stops = if log.stops.is_empty() {
             let mut spans: Vec<Stop> =
                 self.analysis.spans().iter().map(|s| Stop { first: s.first, last: s.last }).collect();
-            spans.sort_by_key(|s| (s.first, s.last));
+            // A handful: sorted by insertion (a library sort's code would cost the page 2 kB).
+            for k in 1..spans.len() {
+                let mut j = k;
+                while j > 0 && (spans[j].first, spans[j].last) < (spans[j - 1].first, spans[j - 1].last) {
+                    spans.swap(j, j - 1);
+                    j -= 1;
+                }
+            }
             spans.dedup();
             spans
         } else {
@@ -252,8 +259,7 @@ impl Session {
 
     fn stop_row(&self, k: usize, e: &StopEstimate) -> StopRow {
         let used = self.stop_in_use(k);
-        let hand = "type its pose below (sweeps {a}–{b}) or drag it on the map";
-        let hand = hand.replace("{a}", &e.stop.first.to_string()).replace("{b}", &e.stop.last.to_string());
+        let hand = format!("set its pose above (sweeps {}–{}) or drag it on the map", e.stop.first, e.stop.last);
         let (status, residual, matched) = match &e.outcome {
             StopOutcome::World(_) => ("the world frame: the map is drawn from here".to_string(), None, None),
             StopOutcome::Registered(Outcome::Placed(f)) => (
@@ -267,9 +273,10 @@ impl Session {
             ),
             StopOutcome::Registered(Outcome::NotEnoughLandmarks { usable }) => (
                 format!(
-                    "not enough landmarks: only {usable} of its objects agree with the map, too few to be sure \
-                     (3 needed). Not fused: {hand}, or record this stop with more fixed objects in view that an \
-                     earlier stop saw too"
+                    "not enough landmarks: only {usable} of its {} objects line up with the map, and so few \
+                     could line up by chance. Not fused: {hand}, or record this stop with more fixed objects in \
+                     view that an earlier stop saw too",
+                    e.landmarks.len()
                 ),
                 None,
                 None,

@@ -116,7 +116,7 @@ fn a_stop_with_too_few_landmarks_is_not_fused_and_says_what_to_do() {
     let row = &s.stop_rows()[2];
     assert!(!row.acceptable && row.pose.is_empty() && row.residual.is_empty());
     assert!(row.status.starts_with("not enough landmarks"), "{}", row.status);
-    assert!(row.status.contains("type its pose below (sweeps 5–6) or drag it on the map"), "{}", row.status);
+    assert!(row.status.contains("set its pose above (sweeps 5–6) or drag it on the map"), "{}", row.status);
     // Typed: in use, and said so.
     let typed = Pose { x: 300.0, y: 0.0, heading_deg: 0.0 };
     s.set_stop_pose(2, typed).expect("sets");

@@ -1,0 +1,135 @@
+// End-to-end tests of issue 19's page half: Estimate poses in the accumulate panel places the
+// stops of a log a rig carried round a room (its #stop lines) as `sonarmap analyze
+// --estimate-poses` does, lists them, fuses a stop only once accepted, draws each vantage point
+// (dragged, it moves and the map fuses again) and takes a typed pose; a symmetric room is
+// ambiguous and never fused.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { existsSync } from 'node:fs';
+import { join, dirname } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { spawnSync } from 'node:child_process';
+import { start, openPage } from './harness.mjs';
+
+const here = dirname(fileURLToPath(import.meta.url));
+const ROOT = join(here, '..', '..');
+const CLI = join(ROOT, 'target', 'debug', 'sonarmap');
+const skip = !existsSync(CLI) && 'build the CLI first';
+// The options the page's accumulated view is set to below.
+const OPTIONS = ['--min-weight', '3', '--method', 'linkage', '--all', '--min-neighbours', '3'];
+
+let env;
+before(async () => { env = await start(); });
+after(async () => { await env?.close(); });
+
+/** The log `sonarmap simulate` writes for a scene (the same bytes every time). */
+function simulate(scene, sweeps) {
+  const out = spawnSync(CLI, ['simulate', '--scene', scene, '--sweeps', String(sweeps)], { encoding: 'utf8' });
+  assert.equal(out.status, 0, out.stderr);
+  return out.stdout;
+}
+
+/** `sonarmap analyze --estimate-poses --json` with OPTIONS on `log`. */
+function cli(log, extra = ['--estimate-poses']) {
+  const out = spawnSync(CLI, ['analyze', '-', '--json', ...OPTIONS, ...extra], { input: log, encoding: 'utf8' });
+  assert.equal(out.status, 0, out.stderr);
+  return JSON.parse(out.stdout);
+}
+
+/** Opens `log` in the page and accumulates all its sweeps with OPTIONS. */
+async function open(page, name, log) {
+  await page.setInputFiles('#open-file', { name, mimeType: 'text/plain', buffer: Buffer.from(log) });
+  await page.waitForFunction((n) => document.getElementById('source').textContent.includes(n), name);
+  if (!(await page.evaluate(() => document.querySelector('.fusion').open))) await page.click('.fusion summary');
+  await page.fill('#min-weight-number', '3');
+  await page.fill('#min-neighbours', '3');
+  await page.dispatchEvent('#min-neighbours', 'change');
+  await page.selectOption('#view-mode', 'accumulate');
+}
+
+const rows = (page) => page.$$eval('#stop-list li', (lis) => lis.map((li) => li.textContent));
+const clusters = (page) => page.evaluate(() => window.sonarmap.clusters().map((c) => [c.x_cm, c.y_cm, c.weight]));
+
+test('Estimate poses places the stops as the CLI does, fuses them once accepted, and takes a drag and a typed pose', { skip }, async () => {
+  const { page, context, problems } = await openPage(env);
+  const log = simulate('room-tour', 8);
+  await open(page, 'room-tour.txt', log);
+  const before = await clusters(page);
+  await page.click('#estimate-poses');
+  await page.waitForFunction(() => document.querySelectorAll('#stop-list li').length === 4);
+  const listed = await rows(page);
+  assert.match(listed[0], /^Stop 1 \(sweeps 1–2\): the world frame/);
+  assert.match(listed[1], /^Stop 2 \(sweeps 3–4\): placed: press Accept.* · at 69\.4 cm, 11\.6 cm, 11\.8° · residual 3\.8 cm · 9 \(6 matched\) landmarks/);
+  assert.match(listed[2], /^Stop 3 \(sweeps 5–6\): placed: press Accept/);
+  assert.match(listed[3], /^Stop 4 \(sweeps 7–8\): not enough landmarks: only 4 of its 5 objects line up with the map.*Not fused: set its pose above \(sweeps 7–8\) or drag it on the map/);
+  // Page = CLI: each stop's pose and residual, to the bit.
+  const theirs = cli(log);
+  const ours = await page.evaluate(() => Array.from(window.sonarmap.vantage_points()));
+  theirs.vantage_points.forEach((v, k) => {
+    const want = v.pose ? [v.pose.x, v.pose.y, v.pose.heading_deg] : [NaN, NaN, NaN];
+    assert.deepEqual(ours.slice(4 * k, 4 * k + 4), [...want, v.residual_cm ?? NaN], `stop ${k + 1}`);
+  });
+  // Estimated, nothing fused yet.
+  assert.deepEqual(await clusters(page), before);
+  assert.match(await page.textContent('#pose-list'), /^No poses set/);
+  // Accept stop 2: its sweeps move there, and the map's clusters change.
+  await page.click('#stop-list li[data-stop="2"] button');
+  assert.match(await page.textContent('#pose-list'), /^Sweeps 3–4: x 69\.35/);
+  assert.match((await rows(page))[1], /placed, and in use on the map/);
+  assert.notDeepEqual(await clusters(page), before);
+  // Accept all: the CLI's fused clusters.
+  assert.equal(await page.isVisible('#accept-all'), true);
+  await page.click('#accept-all');
+  assert.equal(await page.isVisible('#accept-all'), false);
+  const fused = await clusters(page);
+  assert.equal(fused.length, theirs.clusters.length);
+  fused.forEach(([x, y, w], k) => {
+    const t = theirs.clusters[k];
+    assert.ok(Math.abs(x - t.x_cm) <= 1e-6 && Math.abs(y - t.y_cm) <= 1e-6 && w === t.weight, `${k}: ${x},${y} ${t.x_cm},${t.y_cm}`);
+  });
+  // Drag stop 3's vantage point 40 px right: it moves (and so do its sweeps' clusters).
+  const [sx, sy] = await page.evaluate(() => window.sonarmap.css_px_of(-59.23128213831248, 20.068285695415682));
+  await page.locator('#map').scrollIntoViewIfNeeded();
+  const box = await page.locator('#map').boundingBox();
+  await page.mouse.move(box.x + 1 + sx, box.y + 1 + sy);
+  await page.mouse.down();
+  for (let k = 1; k <= 4; k += 1) await page.mouse.move(box.x + 1 + sx + 10 * k, box.y + 1 + sy);
+  await page.mouse.up();
+  const moved = (await page.textContent('#pose-list')).split('\n').find((l) => l.startsWith('Sweeps 5–6'));
+  const x = Number(moved.match(/x (-?[\d.]+) cm/)[1]);
+  assert.ok(x > -59.2 + 5, `dragged right: ${moved}`);
+  assert.match(moved, /heading -10\.34/, 'the heading is kept');
+  assert.notDeepEqual(await clusters(page), fused);
+  assert.equal(await page.evaluate(() => window.sonarmap.zoom()), 1, 'a drag of a stop does not pan the map');
+  // Type stop 4's pose in the fieldset: in use at once.
+  const typed = await clusters(page);
+  for (const [id, v] of [['pose-first', '7'], ['pose-last', '8'], ['pose-x', '-40'], ['pose-y', '120'], ['pose-heading', '180']]) {
+    await page.fill(`#${id}`, v);
+  }
+  await page.click('#pose-add');
+  assert.match((await rows(page))[3], /In use: the pose set by hand · at -40 cm, 120 cm, 180°/);
+  assert.notDeepEqual(await clusters(page), typed);
+  assert.deepEqual(problems, []);
+  await context.close();
+});
+
+test('a symmetric room is reported ambiguous, with what to do, and never fused', { skip }, async () => {
+  const { page, context, problems } = await openPage(env);
+  const log = simulate('symmetric-room', 4);
+  await open(page, 'symmetric.txt', log);
+  const before = await clusters(page);
+  await page.click('#estimate-poses');
+  await page.waitForFunction(() => document.querySelectorAll('#stop-list li').length === 2);
+  const [, second] = await rows(page);
+  assert.match(second, /^Stop 2 \(sweeps 3–4\): ambiguous: it fits as well at .* as at .* \(the room looks the same both ways\)\. Not fused: set its pose above \(sweeps 3–4\) or drag it on the map, or add an object that breaks the symmetry/);
+  assert.equal(await page.locator('#stop-list button').count(), 0, 'nothing to accept');
+  assert.equal(await page.isVisible('#accept-all'), false);
+  assert.deepEqual(await clusters(page), before);
+  assert.equal(cli(log).vantage_points[1].status, 'ambiguous');
+  // No stops at all: the message says how to give them.
+  await open(page, 'plain.txt', '0,50\n1,50\n2,50\n');
+  await page.click('#estimate-poses');
+  assert.match(await page.textContent('#error'), /#stop line/);
+  assert.deepEqual(problems, []);
+  await context.close();
+});
