@@ -209,11 +209,16 @@ impl App {
     /// heading and residual (`NaN` where there is none), as `sonarmap analyze --estimate-poses
     /// --json` lists them in `vantage_points` (for tests: page = CLI).
     pub fn vantage_points(&self) -> Vec<f64> {
+        use sonarmap_core::register::{Outcome, StopOutcome};
         let i = self.flushed();
         let mut out = Vec::new();
-        for e in i.session.estimates_json() {
-            let p = e.pose.map_or([f64::NAN; 3], |p| [p.x, p.y, p.heading_deg]);
-            out.extend(p.into_iter().chain([e.residual_cm.unwrap_or(f64::NAN)]));
+        for e in i.session.estimates() {
+            let p = e.pose().map_or([f64::NAN; 3], |p| [p.x, p.y, p.heading_deg]);
+            let residual = match &e.outcome {
+                StopOutcome::Registered(Outcome::Placed(f)) => f.residual_cm,
+                _ => f64::NAN,
+            };
+            out.extend(p.into_iter().chain([residual]));
         }
         out
     }

@@ -213,31 +213,28 @@ impl Session {
         (residual * view.px_per_cm).max(6.0 * view.dpr)
     }
 
-    /// The estimated vantage points as marks over the map: at each estimate, a circle of its
-    /// residual's radius (the weighted RMS distance of its landmarks from the map's: the
-    /// placement is good to about that), a tick along the rig's 90° (its heading), and the
-    /// stop's number. A stop whose pose in use differs from the estimate (nudged or typed) is
-    /// drawn where it is used; the estimate's circle stays where it was found.
+    /// The estimated vantage points as marks over the map: at each stop's pose (in use, else
+    /// the estimate), a circle of the estimate's residual's radius (the weighted RMS distance of
+    /// its landmarks from the map's: the placement is good to about that; at least 6 px), a
+    /// tick along the rig's 90° (its heading), and the stop's number; blue while proposed,
+    /// white once in use. A nudged or typed stop's circle moves with it.
     pub fn stop_marks(&self, view: &View) -> Vec<Mark> {
         let d = view.dpr;
         let mut out = Vec::new();
-        for (k, e) in self.estimates.stops.iter().enumerate() {
-            let used = self.stop_in_use(k);
-            let Some(p) = e.pose().or(used) else { continue };
-            let colour = if used.is_some() { style::INK } else { style::SWEEP };
-            let at = view.to_px(Point::new(p.x, p.y));
+        for k in 0..self.estimates.stops.len() {
+            let Some(p) = self.stop_pose(k) else { continue };
+            let colour = if self.stop_in_use(k).is_some() { style::INK } else { style::SWEEP };
+            let c = view.to_px(Point::new(p.x, p.y));
             let radius = self.stop_radius(view, k);
             out.push(Mark::Discs {
-                centres: vec![at],
+                centres: vec![c],
                 radius,
                 colour,
                 alpha: 1.0,
                 filled: false,
                 outline: Some((colour, 1.5 * d)),
             });
-            let here = used.unwrap_or(p);
-            let c = view.to_px(Point::new(here.x, here.y));
-            let ahead = Point::from_polar(f64::from(radius + 10.0 * d), here.heading_deg + 90.0);
+            let ahead = Point::from_polar(f64::from(radius + 10.0 * d), p.heading_deg + 90.0);
             let tip = (c.0 + ahead.x as f32, c.1 - ahead.y as f32);
             out.push(Mark::Lines { paths: vec![vec![c, tip]], colour, alpha: 1.0, width: 2.0 * d });
             out.push(Mark::Text {
