@@ -289,13 +289,37 @@ fn associate(pose: &Pose, stop: &[Landmark], map: &[Landmark], gate: f64) -> Vec
     partner.into_iter().enumerate().filter_map(|(i, k)| Some((i, k?))).collect()
 }
 
-/// Sorts `(distance, i, k)` by distance, then by the indices: a total order, so the unstable
-/// sort gives what a stable one would on a list in index order. Every sort here is this one
-/// (the seeds by weight too, as its negative), for the page's weight: each sort's code cost it
-/// 2–3 kB.
-#[inline(never)]
+/// Sorts `(distance, i, k)` by distance, then by the indices: a total order, so any sort gives
+/// what a stable one would on a list in index order. Every sort here is this one (the seeds by
+/// weight too, as its negative), and it is a heap sort written out: the library's sorts cost
+/// the page about 3 kB each (measured with twiggy), this one a few hundred bytes, in
+/// O(n log n) still (the map's pairs grow with the square of its landmarks).
 fn sort_by_distance(v: &mut [(f64, usize, usize)]) {
-    v.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    let less = |a: &(f64, usize, usize), b: &(f64, usize, usize)| {
+        a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)).is_lt()
+    };
+    // Moves v[root] down the max-heap held in v[..end].
+    let sift = |v: &mut [(f64, usize, usize)], mut root: usize, end: usize| loop {
+        let mut child = 2 * root + 1;
+        if child >= end {
+            break;
+        }
+        if child + 1 < end && less(&v[child], &v[child + 1]) {
+            child += 1;
+        }
+        if !less(&v[root], &v[child]) {
+            break;
+        }
+        v.swap(root, child);
+        root = child;
+    };
+    for root in (0..v.len() / 2).rev() {
+        sift(v, root, v.len());
+    }
+    for end in (1..v.len()).rev() {
+        v.swap(0, end);
+        sift(v, 0, end);
+    }
 }
 
 /// How far apart two poses lay the stop's landmarks: the largest displacement of any, cm.
@@ -340,5 +364,29 @@ fn decide(candidates: Vec<Fit>, most: usize, stop: &[Landmark], s: &Settings) ->
     match rival {
         Some(rival) => Outcome::Ambiguous { best, rival },
         None => Outcome::Placed(best),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sort_by_distance;
+
+    #[test]
+    fn the_heap_sort_sorts_as_a_stable_sort_by_distance_does() {
+        let mut seed = 7u64;
+        for n in [0, 1, 2, 3, 10, 57, 300] {
+            let v: Vec<(f64, usize, usize)> = (0..n)
+                .map(|i| {
+                    seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    // Few distinct distances: many ties, broken by index.
+                    (((seed >> 33) % 7) as f64 - 3.0, i, i % 3)
+                })
+                .collect();
+            let mut ours = v.clone();
+            sort_by_distance(&mut ours);
+            let mut stable = v;
+            stable.sort_by(|a, b| a.0.total_cmp(&b.0));
+            assert_eq!(ours, stable, "{n}");
+        }
     }
 }
