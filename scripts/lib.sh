@@ -128,8 +128,8 @@ bindgen_and_optimise() {
 
 # Builds the page's wasm module (crate sonarmap-web in crates/web: the web shell over the other
 # crates) and its JS glue into www/pkg, the large-file worker's module (feature `worker`: the
-# slice-by-slice reader and clustering ahead stay out of the page's download) into
-# www/pkg/worker, its clusterer's (the same, built for speed) into www/pkg/ahead, and the
+# slice-by-slice reader and clustering ahead stay out of the page's download; feature `poses`:
+# the pose search, likewise) into www/pkg/worker, its clusterer's (the same, built for speed) into www/pkg/ahead, and the
 # benchmark page's module (feature `bench`: the suite) into www/pkg/bench. The later builds recompile only the web crate (and the bench crate).
 build_web() {
   say "building the page (release wasm + wasm-bindgen)"
@@ -146,8 +146,9 @@ build_web() {
   # the one-caller functions it found worth it already, so the hot loops are as they were.
   # --generate-global-effects first (what each function may do, for the later passes): 52 B more.
   bindgen_and_optimise "$ROOT/www/pkg" web "--generate-global-effects -Oz --converge --ignore-implicit-traps -ocimfs 25"
-  say "building the large-file worker's module (feature worker)"
-  (cd "$ROOT" && cargo rustc --profile web -p sonarmap-web --lib --target wasm32-unknown-unknown --crate-type cdylib --features worker)
+  # With feature poses: the same worker, started for "Estimate poses", runs the pose search.
+  say "building the large-file worker's module (features worker, poses)"
+  (cd "$ROOT" && cargo rustc --profile web -p sonarmap-web --lib --target wasm32-unknown-unknown --crate-type cdylib --features worker,poses)
   bindgen_and_optimise "$ROOT/www/pkg/worker"
   # The clusterer of the large-file worker (www/worker.js starts it beside the reader) is built
   # for speed (profile release: the core at opt-level 3, wasm-opt -O3): it is not part of the

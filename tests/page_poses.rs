@@ -1,13 +1,14 @@
 //! Page = CLI for the poses estimated from the sweeps (issue 19): the page's state, on the log a
-//! rig carried round a room writes, estimates what `sonarmap analyze --estimate-poses --json`
-//! lists in `vantage_points`, to the bit, and once its placements are accepted it fuses the
-//! CLI's clusters.
+//! rig carried round a room writes, asks the pose search (the worker's half, run here on what
+//! the page posts: the log's bytes, its decoder and clustering settings) for what `sonarmap analyze --estimate-poses --json` lists in
+//! `vantage_points`, to the bit; the page keeps the answer's poses and residuals as they are, and
+//! once its placements are accepted it fuses the CLI's clusters.
 #![cfg(not(target_arch = "wasm32"))]
 
 use std::process::Command;
 
 use sonarmap_core::cluster::{Method, Params};
-use sonarmap_state::session::Session;
+use sonarmap_state::session::{answer, Session};
 
 fn sonarmap(args: &[&str]) -> Vec<u8> {
     let out = Command::new(env!("CARGO_BIN_EXE_sonarmap")).args(args).output().expect("the binary runs");
@@ -38,11 +39,19 @@ fn the_page_estimates_the_cli_s_vantage_points_and_fuses_its_clusters() {
         ))
         .expect("json");
         let mut s = page(&log);
-        s.estimate_poses().expect("estimates");
+        // What the page posts, what its worker answers, what the page keeps.
+        let params = s.analysis().params();
+        let decoder = s.preferences().decoder.to_words();
+        let a = answer::answer(&log, "tour.txt", &decoder, &params.to_words(), &[]).expect("answers");
+        let json: Vec<_> = a.estimates.iter().enumerate().map(|(k, e)| e.to_json(k)).collect();
         // Read back through the same (not correctly rounded) JSON reader as the CLI's text.
         let ours: serde_json::Value =
-            serde_json::from_str(&serde_json::to_string(&s.estimates_json()).expect("serialises")).expect("json");
+            serde_json::from_str(&serde_json::to_string(&json).expect("serialises")).expect("json");
         assert_eq!(ours, cli["vantage_points"], "{scene}");
+        s.take_estimates(params, &a.numbers(), a.words()).expect("takes");
+        let kept: Vec<_> = s.estimates().iter().map(|e| (e.pose, e.residual_cm)).collect();
+        let theirs: Vec<_> = json.iter().map(|j| (j.pose, j.residual_cm)).collect();
+        assert_eq!(kept, theirs, "{scene}: the page keeps the answer's poses and residuals to the bit");
         // Accepted, the placed stops fuse as the CLI fuses them.
         s.accept_all_stops().expect("accepts");
         let rows = s.rows();
@@ -56,7 +65,7 @@ fn the_page_estimates_the_cli_s_vantage_points_and_fuses_its_clusters() {
             assert_eq!(r.weight as f64, field("weight"), "{scene}");
         }
         if scene == "symmetric-room" {
-            assert_eq!(s.estimates()[1].status(), "ambiguous");
+            assert_eq!(a.estimates[1].status(), "ambiguous");
             assert_eq!(s.analysis().spans().len(), 1, "only the world stop is in use");
         }
         let _ = std::fs::remove_file(&dir);

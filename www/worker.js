@@ -3,7 +3,9 @@
 // (this script again, with the module built for speed: pkg/ahead), which makes the sweeps the
 // batch finished and posts both straight to the page on the channel the page gave (`lane`).
 // Buffers are transferred; the reader waits when the page lags (it acks each batch to the
-// reader). Terminating this worker (Cancel) ends the clusterer too.
+// reader). Terminating this worker (Cancel) ends the clusterer too. Started with `poses` (the
+// page's "Estimate poses", crates/web/src/stops.rs), it is the pose search instead: the same
+// module places the stops' landmarks and answers their numbers and words.
 const AHEAD = 4; // batches in flight before the reader waits
 let sent = 0;
 let acked = 0;
@@ -32,6 +34,13 @@ self.onmessage = async ({ data }) => {
   try {
     if (data.cluster) {
       await cluster(data);
+      return;
+    }
+    if (data.poses) {
+      const { default: init, estimatePoses } = await import('./pkg/worker/sonarmap.js');
+      await init();
+      const { numbers, words } = estimatePoses(data.poses);
+      self.postMessage({ numbers, words }, [numbers.buffer]);
       return;
     }
     if (data.floor) {

@@ -24,7 +24,7 @@ pub enum SessionError {
     /// A sonarmap recording that cannot be read.
     Recording(RecordingError),
     /// Poses could not be estimated from the sweeps, or a stop's not accepted.
-    Stops(StopsError),
+    Stops(ProposalError),
 }
 
 impl fmt::Display for SessionError {
@@ -75,10 +75,19 @@ pub enum StopsError {
         /// The log's sweeps.
         sweeps: usize,
     },
+}
+
+/// Why a stop's estimate could not be used (in the page: the stop-finding errors,
+/// [`StopsError`], are the pose search's, in its worker).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ProposalError {
     /// No stop with that number.
     NoSuchStop(usize),
     /// That stop has no placement to accept (ambiguous, or not enough landmarks).
     NothingToAccept(usize),
+    /// The pose search's answer is not one this build writes (a page and a worker's module
+    /// from different builds).
+    Garbled,
 }
 
 impl fmt::Display for StopsError {
@@ -98,18 +107,30 @@ impl fmt::Display for StopsError {
             StopsError::PastTheEnd { first, last, sweeps } => {
                 write!(f, "the pose for sweeps {first}–{last} goes past the log's {sweeps} sweeps")
             }
-            StopsError::NoSuchStop(k) => write!(f, "there is no stop {k}: press Estimate poses first"),
-            StopsError::NothingToAccept(k) => {
-                write!(f, "stop {k} was not placed, so there is no pose to accept: type one or drag it on the map")
-            }
         }
     }
 }
 
 impl std::error::Error for StopsError {}
 
-impl From<StopsError> for SessionError {
-    fn from(e: StopsError) -> Self {
+impl fmt::Display for ProposalError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ProposalError::NoSuchStop(k) => write!(f, "there is no stop {k}: press Estimate poses first"),
+            ProposalError::NothingToAccept(k) => {
+                write!(f, "stop {k} was not placed, so there is no pose to accept: type one or drag it on the map")
+            }
+            ProposalError::Garbled => {
+                f.write_str("the pose search's answer did not arrive whole: reload the page and try again")
+            }
+        }
+    }
+}
+
+impl std::error::Error for ProposalError {}
+
+impl From<ProposalError> for SessionError {
+    fn from(e: ProposalError) -> Self {
         SessionError::Stops(e)
     }
 }

@@ -88,6 +88,8 @@ struct Shown {
     layers: sonarmap_render::Layers,
     preferences: sonarmap_state::preferences::Preferences,
     truth: Option<[sonarmap_core::truth::TruthReport; 3]>,
+    /// The poses estimated from the sweeps, as their list shows them.
+    stops: (Vec<sonarmap_state::session::StopRow>, bool),
 }
 
 impl Shown {
@@ -102,6 +104,7 @@ impl Shown {
             layers: session.layers(),
             preferences,
             truth: session.truth_reports(),
+            stops: (session.stop_rows(), session.estimates_stale()),
         }
     }
 }

@@ -1,7 +1,9 @@
 //! Inspecting the map: hover or tap a centroid to highlight its particles and read its numbers,
 //! click a table row to find it on the map, pan with a drag, zoom with the wheel or a pinch,
-//! reset, and read the cursor's position in cm. A pointer gives many events per frame: the map
-//! is drawn again through the page's frame queue ([`super::frames`]), at most once per frame.
+//! reset, and read the cursor's position in cm; drag a stop's estimated vantage point to nudge
+//! its pose (Estimate poses, [`super::stops`]: the map fuses again at once). A pointer gives
+//! many events per frame: the map is drawn again through the page's frame queue
+//! ([`super::frames`]), at most once per frame.
 
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -70,6 +72,11 @@ fn pointer_moved(
         drop(i);
         super::sim::drag(inner, object, cm.x - last.x, cm.y - last.y);
         return false;
+    }
+    if let Some((stop, last)) = i.stop_drag {
+        let cm = i.session.view(w, h, dpr).to_cm(p.0, p.1);
+        i.stop_drag = Some((stop, cm));
+        return i.session.nudge_stop(stop, cm.x - last.x, cm.y - last.y).is_ok();
     }
     let down: Vec<(i32, (f32, f32))> = pointers.borrow().iter().map(|(k, v)| (*k, *v)).collect();
     // A big map takes a while to draw: only what changes the picture redraws it.
@@ -162,6 +169,11 @@ impl InspectWiring {
                     i.dragging = picked.map(|k| (k, cm));
                     return;
                 }
+                // A stop's vantage point under the pointer is dragged, not the map.
+                i.stop_drag = i.session.stop_at(&view, p.0, p.1).map(|k| (k, view.to_cm(p.0, p.1)));
+                if i.stop_drag.is_some() {
+                    return;
+                }
                 if let Some(hit) = i.session.hit(&view, p.0, p.1) {
                     i.session.set_highlight(Some(hit));
                     show(&i);
@@ -175,7 +187,8 @@ impl InspectWiring {
                 if let Some(e) = e.dyn_ref::<PointerEvent>() {
                     pointers.borrow_mut().remove(&e.pointer_id());
                 }
-                inner.borrow_mut().dragging = None;
+                let mut i = inner.borrow_mut();
+                (i.dragging, i.stop_drag) = (None, None);
             })?);
         }
         {

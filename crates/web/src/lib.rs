@@ -78,6 +78,11 @@ struct Inner {
     /// Of the last file the worker read: sweeps it clustered, sweeps the page clustered, and
     /// the worker's wasm memory at the end (bytes).
     load_report: [f64; 3],
+    /// The pose search running in its worker ("Estimate poses"), whose answer is wanted.
+    poses: Option<web_sys::Worker>,
+    /// A stop's vantage point being dragged (Estimate poses): its index and the last pointer
+    /// position (cm).
+    stop_drag: Option<(usize, sonarmap_core::geometry::Point)>,
     /// How big the map's marks and labels are (1; larger in projector mode).
     ink: f32,
     /// The simulated rig, while it runs.
@@ -164,6 +169,7 @@ impl Inner {
     fn replace_source(&mut self, source: Source, file: Option<(String, loading::FileData)>) -> Result<(), String> {
         self.session.replace_source(source).map_err(|e| e.to_string())?;
         self.sim = None;
+        self.poses = None;
         self.file = file;
         Ok(())
     }
@@ -277,6 +283,8 @@ impl App {
             frames: frames::Frames::default(),
             loading: None,
             load_report: [0.0; 3],
+            poses: None,
+            stop_drag: None,
             ink: 1.0,
             sim: None,
             scene_choice: sim::DEFAULT.into(),

@@ -1,25 +1,40 @@
 //! "Estimate poses" in the accumulate panel (issue 19): the button, the result list (one row per
-//! stop, with Accept), Accept all placed, and dragging a stop's vantage point on the map. The
-//! estimating, accepting and nudging are the session's (`state::session::stops`); this binds
-//! them and writes the list as text.
+//! stop, with Accept) and Accept all placed; dragging a stop's vantage point on the map is the
+//! inspector's (`inspect.rs`: a press on a stop's circle drags it instead of panning). The
+//! accepting and nudging are the session's (`state::session::stops`); this binds them and
+//! writes the list as text.
 //!
-//! The map's pointer listeners here are bound before the inspector's (the timeline panel binds
-//! this): a press on a stop's circle starts a drag and stops the event there, so the map does
-//! not pan; every other press goes on to the inspector.
+//! The estimate runs off the page, in a worker (`www/worker.js` with `poses`, the worker's
+//! module, built with feature `poses`: the page's download leaves the stop finding, the
+//! per-stop clustering and the search out). The page posts what it opened (the log's bytes, or
+//! a large file's handle) with its decoder and clustering settings and the poses set by hand
+//! ([`start`]); the worker opens it again, places the stops and answers each one's numbers and
+//! words (`answer`, [`estimate_poses`] here), which the session keeps
+//! ([`Session::take_estimates`]). While it runs the button says so and takes no second click;
+//! an answer that comes after another source replaced the one asked about is dropped
+//! (`Inner::replace_source` forgets the run). One listener on the panel serves the three
+//! buttons, and the frame queue writes the list whenever its rows change (they are part of
+//! what a draw compares, `frames::Shown`).
 
-use std::cell::{Cell, RefCell};
+use std::cell::RefCell;
 use std::rc::Rc;
 
+use js_sys::{Array, Float64Array, Promise, Uint8Array};
 use wasm_bindgen::JsCast;
-use web_sys::{Document, Element, HtmlButtonElement, HtmlElement, MouseEvent};
+use wasm_bindgen_futures::JsFuture;
+use web_sys::{Document, Element, HtmlButtonElement, HtmlElement, Worker, WorkerOptions, WorkerType};
 
 use super::dom::{self, Listener};
 use super::error::ShellError;
-use super::{App, Inner};
-use sonarmap_core::geometry::Point;
-use sonarmap_state::session::{Session, StopRow};
+use super::{js, Inner};
+#[cfg(feature = "poses")]
+use sonarmap_state::session::answer;
+use sonarmap_state::session::{ProposalError, Session, StopRow};
 
 type Shared = Rc<RefCell<Inner>>;
+
+/// The page's message line.
+type Say = Rc<dyn Fn(Option<String>)>;
 
 /// The rows on show, and whether they were stale.
 type Written = Rc<RefCell<Option<(Vec<StopRow>, bool)>>>;
@@ -63,163 +78,133 @@ fn add(doc: &Document, parent: &Element, tag: &str, text: &str) -> Result<Elemen
 /// One stop's row: what became of it, its numbers, and Accept when it can be.
 fn row(doc: &Document, list: &Element, r: &StopRow) -> Result<(), wasm_bindgen::JsValue> {
     let li = add(doc, list, "li", "")?;
-    li.set_attribute("data-stop", &r.stop.to_string())?;
-    let mut head = format!("Stop {} (sweeps {}–{}): ", r.stop, r.first, r.last);
-    head.push_str(&r.status);
-    add(doc, &li, "span", &head)?;
-    let mut numbers = Vec::new();
-    if !r.pose.is_empty() {
-        numbers.push(format!("at {}", r.pose));
-    }
-    if !r.residual.is_empty() {
-        numbers.push(format!("residual {}", r.residual));
-    }
-    numbers.push(format!("{} landmarks", r.landmarks));
-    add(doc, &li, "span", &format!(" · {} ", numbers.join(" · ")))?.set_class_name("hint");
+    let k = r.stop.to_string();
+    li.set_attribute("data-stop", &k)?;
+    add(doc, &li, "span", &r.said)?;
+    add(doc, &li, "span", &r.hint)?.set_class_name("hint");
     if r.acceptable {
         let b = add(doc, &li, "button", "Accept")?;
         b.set_attribute("type", "button")?;
-        b.set_attribute("data-accept", &r.stop.to_string())?;
+        b.set_attribute("data-accept", &k)?;
     }
     Ok(())
 }
 
-/// Keeps the listeners alive.
-pub struct StopsWiring {
-    _listeners: Vec<Listener>,
-}
-
-/// Where an event is on the canvas, in device pixels.
-fn at(inner: &Inner, e: &MouseEvent) -> (f32, f32) {
-    (e.offset_x() as f32 * inner.dpr, e.offset_y() as f32 * inner.dpr)
-}
-
-/// Runs `f` on the session, shows its error (or hides the last), writes the list and redraws.
-fn act(
-    inner: &Shared,
-    say: &impl Fn(Option<String>),
-    view: &StopsView,
-    f: impl FnOnce(&mut Session) -> Result<(), String>,
-) {
-    let result = f(&mut inner.borrow_mut().session);
-    say(result.err());
-    view.update(&inner.borrow().session);
-    let _ = inner.borrow_mut().redraw();
-}
-
-impl StopsWiring {
-    /// Binds the button, the list and the map's drags under `root`; `say` is the page's
-    /// message line.
-    pub fn bind(
-        root: &Element,
-        inner: &Shared,
-        say: impl Fn(Option<String>) + Clone + 'static,
-    ) -> Result<(StopsWiring, StopsView), ShellError> {
-        let view = StopsView {
-            list: dom::find(root, "stop-list")?,
-            all: dom::find(root, "accept-all")?,
-            written: Rc::default(),
-        };
-        let estimate: HtmlButtonElement = dom::find(root, "estimate-poses")?;
-        let mut l = Vec::new();
-        {
-            let (inner, view2, say) = (inner.clone(), view.clone(), say.clone());
-            l.push(Listener::new(&estimate, "click", move |_| {
-                act(&inner, &say, &view2, |s| s.estimate_poses().map_err(|e| e.to_string()));
-            })?);
-        }
-        {
-            let (inner, view2, say) = (inner.clone(), view.clone(), say.clone());
-            l.push(Listener::new(&view.all, "click", move |_| {
-                act(&inner, &say, &view2, |s| s.accept_all_stops().map_err(|e| e.to_string()));
-            })?);
-        }
-        {
-            let (inner, view2, say) = (inner.clone(), view.clone(), say.clone());
-            l.push(Listener::new(&view.list, "click", move |e| {
-                let k = e
-                    .target()
-                    .and_then(|t| t.dyn_into::<Element>().ok())
-                    .and_then(|el| el.get_attribute("data-accept"))
-                    .and_then(|s| s.parse::<usize>().ok());
-                if let Some(k) = k.filter(|&k| k >= 1) {
-                    act(&inner, &say, &view2, |s| s.accept_stop(k - 1).map_err(|e| e.to_string()));
-                }
-            })?);
-        }
-        bind_drag(root, inner, &view, say, &mut l)?;
-        Ok((StopsWiring { _listeners: l }, view))
-    }
-}
-
-/// A press on a stop's circle drags it: each move nudges its pose by the pointer's travel (cm),
-/// and the map re-fuses at once.
-fn bind_drag(
+/// Binds the panel's buttons under `root` (one listener on `#stops`); `say` is the page's
+/// message line. Returns the listener and the list's view.
+pub fn bind(
     root: &Element,
     inner: &Shared,
-    view: &StopsView,
-    say: impl Fn(Option<String>) + Clone + 'static,
-    l: &mut Vec<Listener>,
-) -> Result<(), ShellError> {
-    let canvas: HtmlElement = dom::find(root, "map")?;
-    // The stop dragged, its pointer, and the pointer's last place (cm).
-    let dragging: Rc<Cell<Option<(usize, i32, Point)>>> = Rc::default();
-    {
-        let (inner, dragging, canvas2) = (inner.clone(), dragging.clone(), canvas.clone());
-        l.push(Listener::new(&canvas, "pointerdown", move |e| {
-            let Some(e) = e.dyn_ref::<web_sys::PointerEvent>() else { return };
-            let i = inner.borrow();
-            if i.editing || i.session.estimates().is_empty() {
-                return;
+    say: impl Fn(Option<String>) + 'static,
+) -> Result<(Listener, StopsView), ShellError> {
+    let view =
+        StopsView { list: dom::find(root, "stop-list")?, all: dom::find(root, "accept-all")?, written: Rc::default() };
+    let panel: Element = dom::find(root, "stops")?;
+    let (inner, say): (Shared, Say) = (inner.clone(), Rc::new(say));
+    let listener = Listener::new(&panel, "click", move |e| {
+        let Some(button) = e.target().and_then(|t| t.dyn_into::<HtmlButtonElement>().ok()) else { return };
+        let accept = button.get_attribute("data-accept").and_then(|s| s.parse::<usize>().ok());
+        let result = match (button.id().as_str(), accept) {
+            ("estimate-poses", _) => start(&inner, button, say.clone()),
+            ("accept-all", _) => inner.borrow_mut().session.accept_all_stops().map_err(|e| e.to_string()),
+            (_, Some(k)) if k >= 1 => inner.borrow_mut().session.accept_stop(k - 1).map_err(|e| e.to_string()),
+            _ => return,
+        };
+        say(result.err());
+        let _ = inner.borrow_mut().redraw();
+    })?;
+    Ok((listener, view))
+}
+
+/// Posts the log's bytes (or the large file's handle), its decoder and clustering settings and
+/// the poses set by hand to the pose search's worker; its answer (or why there is none) goes to
+/// the session and `say` when it comes. Nothing starts while a run is going.
+fn start(inner: &Shared, button: HtmlButtonElement, say: Say) -> Result<(), String> {
+    let i = inner.borrow();
+    if i.poses.is_some() {
+        return Ok(());
+    }
+    let data: wasm_bindgen::JsValue = match (i.session_data(), i.file_blob()) {
+        (Some(bytes), _) => Uint8Array::from(bytes.as_slice()).into(),
+        (None, Some(file)) => file.into(),
+        _ => return Err("Estimate poses needs the whole log: download the recording and open it".into()),
+    };
+    let params = i.session.analysis().params();
+    let mut spans = Vec::new();
+    for s in i.session.analysis().spans() {
+        spans.extend([s.first as f64, s.last as f64, s.pose.x, s.pose.y, s.pose.heading_deg]);
+    }
+    let decoder = sonarmap_core::decode::DecoderConfig { live: false, ..i.session.preferences().decoder };
+    let message = js::object(&[
+        ("poses", data),
+        ("name", i.session.source().into()),
+        ("decoder", decoder.to_words().into()),
+        ("params", params.to_words().into()),
+        ("spans", Float64Array::from(spans.as_slice()).into()),
+    ]);
+    drop(i);
+    let failed = |e: wasm_bindgen::JsValue| format!("could not start the pose search: {}", js::error_message(&e));
+    let options = WorkerOptions::new();
+    options.set_type(WorkerType::Module);
+    let worker = Worker::new_with_options("worker.js", &options).map_err(failed)?;
+    // The worker's first message (its answer, or why it has none), or its error event.
+    let answered = Promise::new(&mut |resolve, reject| {
+        worker.set_onmessage(Some(&resolve));
+        worker.set_onerror(Some(&reject));
+    });
+    worker.post_message(&message).map_err(failed)?;
+    let label = button.text_content();
+    button.set_disabled(true);
+    button.set_text_content(Some("Estimating poses…"));
+    inner.borrow_mut().poses = Some(worker.clone());
+    let weak = Rc::downgrade(inner);
+    wasm_bindgen_futures::spawn_local(async move {
+        let reply = JsFuture::from(answered).await;
+        worker.terminate();
+        button.set_disabled(false);
+        button.set_text_content(label.as_deref());
+        let Some(inner) = weak.upgrade() else { return };
+        let mut i = inner.borrow_mut();
+        // Asked about the source on show (another one forgets the run).
+        if i.poses.take_if(|w| *w == worker).is_none() {
+            return;
+        }
+        let data = reply.map(|e| js::get(&e, "data"));
+        let result = match data.as_ref().map(|d| (js::get(d, "error").as_string(), d)) {
+            Err(e) => Err(js::get(e, "message").as_string().unwrap_or_else(|| "its worker stopped".into())),
+            Ok((Some(why), _)) => Err(why),
+            Ok((None, d)) => {
+                let numbers = js::get(d, "numbers").dyn_into::<Float64Array>().map(|a| a.to_vec());
+                let words = js::get(d, "words").dyn_into::<Array>();
+                let taken = match (numbers, words) {
+                    (Ok(n), Ok(w)) => {
+                        i.session.take_estimates(params, &n, w.iter().filter_map(|w| w.as_string()).collect())
+                    }
+                    _ => Err(ProposalError::Garbled),
+                };
+                taken.map_err(|e| e.to_string())
             }
-            let p = at(&i, e);
-            let map = i.session.view(i.canvas.width(), i.canvas.height(), i.map_dpr());
-            if let Some(k) = i.session.stop_at(&map, p.0, p.1) {
-                dragging.set(Some((k, e.pointer_id(), map.to_cm(p.0, p.1))));
-                let _ = canvas2.set_pointer_capture(e.pointer_id());
-                e.stop_immediate_propagation();
-            }
-        })?);
-    }
-    {
-        let (inner, dragging, view, say) = (inner.clone(), dragging.clone(), view.clone(), say.clone());
-        l.push(Listener::new(&canvas, "pointermove", move |e| {
-            let Some(e) = e.dyn_ref::<web_sys::PointerEvent>() else { return };
-            let Some((k, id, last)) = dragging.get().filter(|d| d.1 == e.pointer_id()) else { return };
-            e.stop_immediate_propagation();
-            let cm = {
-                let i = inner.borrow();
-                let p = at(&i, e);
-                i.session.view(i.canvas.width(), i.canvas.height(), i.map_dpr()).to_cm(p.0, p.1)
-            };
-            dragging.set(Some((k, id, cm)));
-            act(&inner, &say, &view, |s| s.nudge_stop(k, cm.x - last.x, cm.y - last.y).map_err(|e| e.to_string()));
-        })?);
-    }
-    for kind in ["pointerup", "pointercancel"] {
-        let dragging = dragging.clone();
-        l.push(Listener::new(&canvas, kind, move |_| dragging.set(None))?);
-    }
+        };
+        say(result.err().map(|why| format!("Estimate poses failed: {why}")));
+        let _ = i.redraw();
+    });
     Ok(())
 }
 
-#[wasm_bindgen::prelude::wasm_bindgen]
-impl App {
-    /// The poses last estimated from the sweeps, four numbers a stop in stop order: x, y,
-    /// heading and residual (`NaN` where there is none), as `sonarmap analyze --estimate-poses
-    /// --json` lists them in `vantage_points` (for tests: page = CLI).
-    pub fn vantage_points(&self) -> Vec<f64> {
-        use sonarmap_core::register::{Outcome, StopOutcome};
-        let i = self.flushed();
-        let mut out = Vec::new();
-        for e in i.session.estimates() {
-            let p = e.pose().map_or([f64::NAN; 3], |p| [p.x, p.y, p.heading_deg]);
-            let residual = match &e.outcome {
-                StopOutcome::Registered(Outcome::Placed(f)) => f.residual_cm,
-                _ => f64::NAN,
-            };
-            out.extend(p.into_iter().chain([residual]));
-        }
-        out
-    }
+/// Runs in the pose search's worker (`www/worker.js`, the worker's module): estimates the poses
+/// of the log in `bytes` (named `name`) with the page's decoder settings, clustering parameters
+/// and poses set by hand ([`start`] posts them) and answers `{numbers, words}`
+/// (`answer::Answer`).
+#[cfg(feature = "poses")]
+#[wasm_bindgen::prelude::wasm_bindgen(js_name = estimatePoses)]
+pub fn estimate_poses(
+    bytes: &[u8],
+    name: &str,
+    decoder: &str,
+    params: &str,
+    spans: &[f64],
+) -> Result<wasm_bindgen::JsValue, wasm_bindgen::JsError> {
+    let a = answer::answer(bytes, name, decoder, params, spans).map_err(|e| wasm_bindgen::JsError::new(&e))?;
+    let words: Array = a.words().into_iter().map(wasm_bindgen::JsValue::from).collect();
+    Ok(js::object(&[("numbers", Float64Array::from(a.numbers().as_slice()).into()), ("words", words.into())]))
 }

@@ -86,7 +86,6 @@ type Step = Rc<RefCell<Option<Closure<dyn FnMut()>>>>;
 pub struct TimelineWiring {
     _listeners: Vec<Listener>,
     _step: Step,
-    _stops: Option<super::stops::StopsWiring>,
 }
 
 type Shared = Rc<RefCell<Inner>>;
@@ -107,17 +106,13 @@ impl TimelineWiring {
             whole: dom::find(root, "timeline-whole")?,
             stops: None,
         };
-        // Bound before the inspector binds the map: a press on a stop drags it, not the map.
-        let stops = match dom::find_optional::<Element>(root, "estimate-poses") {
-            Some(_) => {
-                let (wiring, v) = super::stops::StopsWiring::bind(root, inner, message_line(root))?;
-                view.stops = Some(v);
-                Some(wiring)
-            }
-            None => None,
-        };
         let speed: HtmlSelectElement = dom::find(root, "speed")?;
         let mut l = Vec::new();
+        if dom::find_optional::<Element>(root, "stops").is_some() {
+            let (listener, v) = super::stops::bind(root, inner, message_line(root))?;
+            view.stops = Some(v);
+            l.push(listener);
+        }
         {
             let (inner, scrubber) = (inner.clone(), view.scrubber.clone());
             l.push(Listener::new(&view.scrubber, "input", move |_| {
@@ -200,7 +195,7 @@ impl TimelineWiring {
             })?);
         }
         bind_fusion(root, inner, &view.mode, &mut l)?;
-        Ok((TimelineWiring { _listeners: l, _step: step, _stops: stops }, view))
+        Ok((TimelineWiring { _listeners: l, _step: step }, view))
     }
 }
 

@@ -18,10 +18,9 @@ pub mod fit;
 pub mod search;
 pub mod stops;
 pub mod view;
-pub mod wire;
 
 pub use search::{register, Fit, Landmark, Outcome, Settings, MIN_LANDMARKS};
-pub use stops::{estimate_poses, place, Seen, Stop, StopEstimate, StopOutcome};
+pub use stops::{estimate_poses, Stop, StopEstimate, StopOutcome};
 pub use view::View;
 
 #[cfg(test)]

@@ -205,56 +205,24 @@ pub fn landmarks(log: &Log, stop: Stop, params: Params) -> Result<(Vec<Landmark>
     Ok((out, view))
 }
 
-/// What one stop gives the search: its sweeps, its landmarks (its rig frame) and where it could
-/// see ([`View`] at the origin: the search moves it to the stop's pose).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Seen {
-    /// Its sweeps.
-    pub stop: Stop,
-    /// Its landmarks, in its rig frame ([`landmarks`]).
-    pub landmarks: Vec<Landmark>,
-    /// Its field of view, in its rig frame.
-    pub view: View,
-}
-
-/// Each stop's landmarks and view ([`landmarks`]): the cheap half of [`estimate_poses`], the
-/// clustering the page does anyway; [`place`] is the search.
-pub fn seen(log: &Log, stops: &[Stop], params: Params) -> Result<Vec<Seen>, AnalysisError> {
-    stops
-        .iter()
-        .map(|&stop| landmarks(log, stop, params).map(|(landmarks, view)| Seen { stop, landmarks, view }))
-        .collect()
-}
-
-/// The world frame's pose: the log's first `#pose` record's, or the origin.
-pub fn world_pose(log: &Log) -> Pose {
-    log.poses.first().map_or(Pose::ORIGIN, |&(_, p)| p)
-}
-
-/// Places `stops` in order (the first is the world frame); see the module docs. The same as
-/// [`place`] on [`seen`] at the log's [`world_pose`].
+/// Places `stops` in order (the first is the world frame); see the module docs.
 pub fn estimate_poses(
     log: &Log,
     stops: &[Stop],
     params: Params,
     settings: &Settings,
 ) -> Result<Vec<StopEstimate>, AnalysisError> {
-    Ok(place(seen(log, stops, params)?, world_pose(log), settings))
-}
-
-/// Places the stops `seen` in order: the first at `world` (the world frame), each later one
-/// laid onto the map the placed ones before it built ([`register`]), which its landmarks then
-/// join. The heavy half of [`estimate_poses`]: the page runs it in a worker.
-pub fn place(seen: Vec<Seen>, world: Pose, settings: &Settings) -> Vec<StopEstimate> {
     let mut map: Vec<Landmark> = Vec::new();
     // Where the stops on the map could see.
     let mut views: Vec<View> = Vec::new();
-    let mut out = Vec::with_capacity(seen.len());
-    for (k, Seen { stop, landmarks, view }) in seen.into_iter().enumerate() {
+    let mut out = Vec::with_capacity(stops.len());
+    for (k, &stop) in stops.iter().enumerate() {
+        let (landmarks, view) = landmarks(log, stop, params)?;
         let outcome = if k == 0 {
-            map = landmarks.iter().map(|l| Landmark { pos: world.to_world(l.pos), ..*l }).collect();
-            views.push(View { pose: world, ..view });
-            StopOutcome::World(world)
+            let pose = log.poses.first().map_or(Pose::ORIGIN, |&(_, p)| p);
+            map = landmarks.iter().map(|l| Landmark { pos: pose.to_world(l.pos), ..*l }).collect();
+            views.push(View { pose, ..view });
+            StopOutcome::World(pose)
         } else {
             let outcome = register(&landmarks, &map, &views, settings);
             if let Outcome::Placed(fit) = &outcome {
@@ -265,7 +233,7 @@ pub fn place(seen: Vec<Seen>, world: Pose, settings: &Settings) -> Vec<StopEstim
         };
         out.push(StopEstimate { stop, landmarks, outcome });
     }
-    out
+    Ok(out)
 }
 
 /// The estimated poses as spans for the analysis: one per stop that has a pose.

@@ -30,7 +30,7 @@ mod tests;
 pub use self::calibration::Pick;
 pub use self::choices::Choice;
 pub use self::map::Backdrop;
-pub use self::stops::{Estimates, StopRow};
+pub use self::stops::{answer, find_stops, Estimates, Proposal, StopRow};
 
 use sonarmap_core::analysis::{Analysis, Scope, SweepLabel};
 use sonarmap_core::cluster::Params;
@@ -40,7 +40,7 @@ use sonarmap_core::log::Log;
 use sonarmap_render::{self as render, Beam, Layers, Persistence};
 
 pub use crate::controls::{min_weight_from_control, threshold_from_control, MIN_WEIGHT_CONTROL, THRESHOLD_CONTROL};
-pub use crate::error::{SessionError, StopsError};
+pub use crate::error::{ProposalError, SessionError, StopsError};
 use crate::preferences::{Effective, Override, Preferences};
 pub use crate::rig_status::RigStatus;
 pub use crate::source::FILE_ALL_SWEEPS_PARTICLES;

@@ -15,15 +15,17 @@
 use sonarmap_core::cluster::Params;
 use sonarmap_core::decode::Format;
 use sonarmap_core::geometry::Point;
+use sonarmap_core::log::Log;
 use sonarmap_core::numfmt::fmt_num;
 use sonarmap_core::pose::{Pose, PoseSpan};
-use sonarmap_core::register::stops::StopJson;
-use sonarmap_core::register::{estimate_poses, Outcome, Settings, Stop, StopEstimate, StopOutcome};
+use sonarmap_core::register::Stop;
 use sonarmap_render::font::Anchor;
 use sonarmap_render::{style, Mark, View};
 
 use super::{Session, SessionError};
-use crate::error::StopsError;
+use crate::error::{ProposalError, StopsError};
+
+pub mod answer;
 
 /// The estimates of one run of "Estimate poses", with the parameters they were made with.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -31,7 +33,27 @@ pub struct Estimates {
     /// The clustering parameters in force when they were made (the landmarks depend on them).
     pub params: Option<Params>,
     /// Each stop's estimate, in stop order.
-    pub stops: Vec<StopEstimate>,
+    pub stops: Vec<Proposal>,
+}
+
+/// One stop's estimate as the page keeps it: what the worker's answer ([`answer::Answer`])
+/// says of it, numbers and words, nothing the page would have to work out again.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Proposal {
+    /// Its sweeps.
+    pub stop: Stop,
+    /// Its estimated pose (the world stop's, or a placement's); `None` when it was not placed.
+    pub pose: Option<Pose>,
+    /// The placement's residual, cm (the weighted RMS distance of its landmarks from the map's).
+    pub residual_cm: Option<f64>,
+    /// It was placed (so its pose can be accepted).
+    pub placed: bool,
+    /// What became of it, as its row starts (`Stop 2 (sweeps 3–4): placed: …`): while only
+    /// proposed, and once a pose for its sweeps is in use.
+    pub said: [String; 2],
+    /// Its residual and landmarks, as the row ends them (`residual 3.8 cm · 9 (6 matched)
+    /// landmarks`).
+    pub details: String,
 }
 
 /// One stop as the page's result list shows it.
@@ -39,19 +61,11 @@ pub struct Estimates {
 pub struct StopRow {
     /// 1-based, in stop order.
     pub stop: usize,
-    /// Its sweeps, 1-based.
-    pub first: usize,
-    /// Its last sweep.
-    pub last: usize,
     /// What became of it, in a sentence a student follows, with what to do about it.
-    pub status: String,
-    /// The pose in use (accepted, nudged or typed), else the estimate, as
-    /// `x cm, y cm, heading °`; empty when there is none.
-    pub pose: String,
-    /// The placement's residual (cm, two decimals); empty when there is none.
-    pub residual: String,
-    /// Landmarks the stop saw, and (placed) how many it rests on: `9 (6 matched)`.
-    pub landmarks: String,
+    pub said: String,
+    /// Its numbers: the pose in use (accepted, nudged or typed), else the estimate, its
+    /// residual and landmarks (` · at 69.4 cm, 11.6 cm, 11.8° · residual 3.8 cm · 9 landmarks `).
+    pub hint: String,
     /// The placement can be accepted (it is placed and not accepted yet).
     pub acceptable: bool,
     /// The stop's pose is in use for fusing (accepted, nudged or typed).
@@ -59,68 +73,94 @@ pub struct StopRow {
 }
 
 /// `x, y, heading` to a tenth.
-fn pose_text(p: &Pose) -> String {
+pub(crate) fn pose_text(p: &Pose) -> String {
     format!("{} cm, {} cm, {}°", fmt_num(p.x, 1), fmt_num(p.y, 1), fmt_num(p.heading_deg, 1))
 }
 
-impl Session {
-    /// The stops poses are estimated for: the log's `#stop` records when it has any, else the
-    /// ranges of the poses set by hand (in sweep order; any guess will do for a pose).
-    pub fn stops(&self) -> Result<Vec<Stop>, StopsError> {
-        let log = self.source.log();
-        if log.format == Some(Format::Cartesian) {
-            return Err(StopsError::NoSweeps);
-        }
-        if log.first_sweep() > 0 {
-            return Err(StopsError::Window);
-        }
-        let sweeps = log.sweeps_from(0);
-        let mut stops = if log.stops.is_empty() {
-            let mut spans: Vec<Stop> =
-                self.analysis.spans().iter().map(|s| Stop { first: s.first, last: s.last }).collect();
-            // A handful: sorted by insertion (a library sort's code would cost the page 2 kB).
-            for k in 1..spans.len() {
-                let mut j = k;
-                while j > 0 && (spans[j].first, spans[j].last) < (spans[j - 1].first, spans[j - 1].last) {
-                    spans.swap(j, j - 1);
-                    j -= 1;
-                }
+/// The stops poses are estimated for in `log`: its `#stop` records when it has any, else the
+/// ranges of the poses set by hand, `spans` (in sweep order; any guess will do for a pose).
+pub fn find_stops(log: &Log, spans: &[PoseSpan]) -> Result<Vec<Stop>, StopsError> {
+    if log.format == Some(Format::Cartesian) {
+        return Err(StopsError::NoSweeps);
+    }
+    if log.first_sweep() > 0 {
+        return Err(StopsError::Window);
+    }
+    let sweeps = log.sweeps_from(0);
+    let mut stops = if log.stops.is_empty() {
+        let mut spans: Vec<Stop> = spans.iter().map(|s| Stop { first: s.first, last: s.last }).collect();
+        // A handful: sorted by insertion (a library sort's code would cost the page 2 kB).
+        for k in 1..spans.len() {
+            let mut j = k;
+            while j > 0 && (spans[j].first, spans[j].last) < (spans[j - 1].first, spans[j - 1].last) {
+                spans.swap(j, j - 1);
+                j -= 1;
             }
-            spans.dedup();
-            spans
-        } else {
-            let starts: Vec<usize> = sweeps.iter().map(|s| s.start).collect();
-            Stop::from_marks(&log.stops, &starts)
-        };
-        if let Some(s) = stops.iter().find(|s| s.last > sweeps.len()) {
-            return Err(StopsError::PastTheEnd { first: s.first, last: s.last, sweeps: sweeps.len() });
         }
-        // Overlapping ranges set by hand: the first of them stands.
-        let mut end = 0;
-        stops.retain(|s| {
-            let keep = s.first > end;
-            end = end.max(s.last);
-            keep
-        });
-        if stops.is_empty() {
-            return Err(StopsError::NoStops);
-        }
-        Ok(stops)
+        spans.dedup();
+        spans
+    } else {
+        let starts: Vec<usize> = sweeps.iter().map(|s| s.start).collect();
+        Stop::from_marks(&log.stops, &starts)
+    };
+    if let Some(s) = stops.iter().find(|s| s.last > sweeps.len()) {
+        return Err(StopsError::PastTheEnd { first: s.first, last: s.last, sweeps: sweeps.len() });
+    }
+    // Overlapping ranges set by hand: the first of them stands.
+    let mut end = 0;
+    stops.retain(|s| {
+        let keep = s.first > end;
+        end = end.max(s.last);
+        keep
+    });
+    if stops.is_empty() {
+        return Err(StopsError::NoStops);
+    }
+    Ok(stops)
+}
+
+impl Session {
+    /// The stops poses are estimated for ([`find_stops`] on the log and the poses set by hand).
+    pub fn stops(&self) -> Result<Vec<Stop>, StopsError> {
+        find_stops(self.source.log(), self.analysis.spans())
     }
 
-    /// "Estimate poses": places each stop ([`Self::stops`]) with the parameters in force, as
-    /// `sonarmap analyze --estimate-poses` does. Nothing is fused until accepted
+    /// Keeps the search's answer ([`answer::answer`]) for the parameters `params`: `numbers`
+    /// and `words` as [`answer::Answer`] writes them. Nothing is fused until accepted
     /// ([`Self::accept_stop`]). On an error the last estimates stay.
-    pub fn estimate_poses(&mut self) -> Result<(), SessionError> {
-        let stops = self.stops()?;
-        let params = self.analysis.params();
-        let list = estimate_poses(self.source.log(), &stops, params, &Settings::default())?;
-        self.estimates = Estimates { params: Some(params), stops: list };
+    pub fn take_estimates(&mut self, params: Params, numbers: &[f64], words: Vec<String>) -> Result<(), ProposalError> {
+        let n = numbers.len() / answer::NUMBERS;
+        if numbers.len() % answer::NUMBERS != 0 || words.len() != answer::WORDS * n {
+            return Err(ProposalError::Garbled);
+        }
+        let mut words = words.into_iter();
+        let mut word = || words.next().unwrap_or_default();
+        let stops = numbers
+            .chunks_exact(answer::NUMBERS)
+            .map(|v| Proposal {
+                stop: Stop { first: v[0] as usize, last: v[1] as usize },
+                placed: v[2] == 1.0,
+                pose: (!v[3].is_nan()).then_some(Pose { x: v[3], y: v[4], heading_deg: v[5] }),
+                residual_cm: (!v[6].is_nan()).then_some(v[6]),
+                said: [word(), word()],
+                details: word(),
+            })
+            .collect();
+        self.estimates = Estimates { params: Some(params), stops };
         Ok(())
     }
 
+    /// "Estimate poses" at once, on this thread: the search ([`answer::estimate`]) on this
+    /// log with the poses set by hand and the parameters in force, and
+    /// [`Self::take_estimates`], as the page does with its worker in between.
+    pub fn estimate_poses(&mut self) -> Result<(), String> {
+        let params = self.analysis.params();
+        let a = answer::estimate(self.source.log(), self.analysis.spans(), params)?;
+        self.take_estimates(params, &a.numbers(), a.words()).map_err(|e| e.to_string())
+    }
+
     /// The last estimates (empty before "Estimate poses", and after the source changed).
-    pub fn estimates(&self) -> &[StopEstimate] {
+    pub fn estimates(&self) -> &[Proposal] {
         &self.estimates.stops
     }
 
@@ -128,12 +168,6 @@ impl Session {
     /// (their landmarks would differ now: estimate again).
     pub fn estimates_stale(&self) -> bool {
         self.estimates.params.is_some_and(|p| p != self.analysis.params())
-    }
-
-    /// The estimates as `sonarmap analyze --estimate-poses --json` lists them in
-    /// `vantage_points`.
-    pub fn estimates_json(&self) -> Vec<StopJson> {
-        self.estimates.stops.iter().enumerate().map(|(k, e)| e.to_json(k)).collect()
     }
 
     /// The pose in use for stop `k` (0-based): the one set by hand for exactly its sweeps
@@ -145,14 +179,14 @@ impl Session {
 
     /// Where stop `k` (0-based) is drawn and dragged from: its pose in use, else its estimate.
     fn stop_pose(&self, k: usize) -> Option<Pose> {
-        self.stop_in_use(k).or_else(|| self.estimates.stops.get(k)?.pose())
+        self.stop_in_use(k).or_else(|| self.estimates.stops.get(k)?.pose)
     }
 
     /// Accepts stop `k`'s placement (0-based; the world stop's pose too): its sweeps are fused
     /// at it from now on.
     pub fn accept_stop(&mut self, k: usize) -> Result<(), SessionError> {
-        let e = self.estimates.stops.get(k).ok_or(StopsError::NoSuchStop(k + 1))?;
-        let pose = e.pose().ok_or(StopsError::NothingToAccept(k + 1))?;
+        let e = self.estimates.stops.get(k).ok_or(ProposalError::NoSuchStop(k + 1))?;
+        let pose = e.pose.ok_or(ProposalError::NothingToAccept(k + 1))?;
         let (first, last) = (e.stop.first, e.stop.last);
         self.set_pose(PoseSpan { first, last, pose })
     }
@@ -163,7 +197,7 @@ impl Session {
             .estimates
             .stops
             .iter()
-            .filter_map(|e| Some(PoseSpan { first: e.stop.first, last: e.stop.last, pose: e.pose()? }))
+            .filter_map(|e| Some(PoseSpan { first: e.stop.first, last: e.stop.last, pose: e.pose? }))
             .collect();
         let mut all: Vec<PoseSpan> = self
             .analysis
@@ -178,14 +212,14 @@ impl Session {
 
     /// Sets stop `k`'s pose (0-based) by hand: nudged on the map or typed. It is in use at once.
     pub fn set_stop_pose(&mut self, k: usize, pose: Pose) -> Result<(), SessionError> {
-        let s = self.estimates.stops.get(k).ok_or(StopsError::NoSuchStop(k + 1))?.stop;
+        let s = self.estimates.stops.get(k).ok_or(ProposalError::NoSuchStop(k + 1))?.stop;
         self.set_pose(PoseSpan { first: s.first, last: s.last, pose })
     }
 
     /// Moves stop `k` (0-based) by `(dx, dy)` cm from where it is drawn (a drag on the map),
     /// keeping its heading; it is in use at once.
     pub fn nudge_stop(&mut self, k: usize, dx: f64, dy: f64) -> Result<(), SessionError> {
-        let p = self.stop_pose(k).ok_or(StopsError::NothingToAccept(k + 1))?;
+        let p = self.stop_pose(k).ok_or(ProposalError::NothingToAccept(k + 1))?;
         self.set_stop_pose(k, Pose { x: p.x + dx, y: p.y + dy, ..p })
     }
 
@@ -206,10 +240,7 @@ impl Session {
 
     /// Stop `k`'s circle on the map, device px: its residual, at least 6 px.
     fn stop_radius(&self, view: &View, k: usize) -> f32 {
-        let residual = match self.estimates.stops.get(k).map(|e| &e.outcome) {
-            Some(StopOutcome::Registered(Outcome::Placed(f))) => f.residual_cm as f32,
-            _ => 0.0,
-        };
+        let residual = self.estimates.stops.get(k).and_then(|e| e.residual_cm).unwrap_or(0.0) as f32;
         (residual * view.px_per_cm).max(6.0 * view.dpr)
     }
 
@@ -251,64 +282,19 @@ impl Session {
 
     /// The result list's rows, one per stop.
     pub fn stop_rows(&self) -> Vec<StopRow> {
-        self.estimates.stops.iter().enumerate().map(|(k, e)| self.stop_row(k, e)).collect()
-    }
-
-    fn stop_row(&self, k: usize, e: &StopEstimate) -> StopRow {
-        let used = self.stop_in_use(k);
-        let hand = format!("set its pose above (sweeps {}–{}) or drag it on the map", e.stop.first, e.stop.last);
-        let (status, residual, matched) = match &e.outcome {
-            StopOutcome::World(_) => ("the world frame: the map is drawn from here".to_string(), None, None),
-            StopOutcome::Registered(Outcome::Placed(f)) => (
-                if used.is_some() {
-                    "placed, and in use on the map".to_string()
-                } else {
-                    "placed: press Accept to fuse its sweeps here".to_string()
-                },
-                Some(f.residual_cm),
-                Some(f.matches.len()),
-            ),
-            StopOutcome::Registered(Outcome::NotEnoughLandmarks { usable }) => (
-                format!(
-                    "not enough landmarks: only {usable} of its {} objects line up with the map, and so few \
-                     could line up by chance. Not fused: {hand}, or record this stop with more fixed objects in \
-                     view that an earlier stop saw too",
-                    e.landmarks.len()
-                ),
-                None,
-                None,
-            ),
-            StopOutcome::Registered(Outcome::Ambiguous { best, rival }) => (
-                format!(
-                    "ambiguous: it fits as well at {} as at {} (the room looks the same both ways). Not fused: \
-                     {hand}, or add an object that breaks the symmetry and record again",
-                    pose_text(&best.pose),
-                    pose_text(&rival.pose)
-                ),
-                None,
-                None,
-            ),
-        };
-        let status = match (used, &e.outcome) {
-            (Some(_), StopOutcome::Registered(Outcome::NotEnoughLandmarks { .. } | Outcome::Ambiguous { .. })) => {
-                format!("{status}. In use: the pose set by hand")
+        let rows = self.estimates.stops.iter().enumerate();
+        rows.map(|(k, e)| {
+            let used = self.stop_in_use(k);
+            let at = used.or(e.pose).map(|p| format!("at {} · ", pose_text(&p))).unwrap_or_default();
+            StopRow {
+                stop: k + 1,
+                said: e.said[usize::from(used.is_some())].clone(),
+                hint: format!(" · {at}{} ", e.details),
+                acceptable: e.placed && used.is_none(),
+                in_use: used.is_some(),
             }
-            _ => status,
-        };
-        StopRow {
-            stop: k + 1,
-            first: e.stop.first,
-            last: e.stop.last,
-            status,
-            pose: used.or_else(|| e.pose()).map(|p| pose_text(&p)).unwrap_or_default(),
-            residual: residual.map(|r| format!("{} cm", fmt_num(r, 2))).unwrap_or_default(),
-            landmarks: match matched {
-                Some(m) => format!("{} ({m} matched)", e.landmarks.len()),
-                None => e.landmarks.len().to_string(),
-            },
-            acceptable: matches!(e.outcome, StopOutcome::Registered(Outcome::Placed(_))) && used.is_none(),
-            in_use: used.is_some(),
-        }
+        })
+        .collect()
     }
 }
 

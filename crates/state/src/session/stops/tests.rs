@@ -61,8 +61,8 @@ fn tour(marked: bool, third: bool) -> Session {
 }
 
 fn placed(s: &Session, k: usize) -> Pose {
-    match &s.estimates()[k].outcome {
-        StopOutcome::Registered(Outcome::Placed(f)) => f.pose,
+    match &s.estimates()[k] {
+        Proposal { placed: true, pose: Some(p), .. } => *p,
         other => panic!("stop {} not placed: {other:?}", k + 1),
     }
 }
@@ -81,16 +81,17 @@ fn a_stop_is_placed_and_fused_only_once_accepted() {
     assert_eq!(s.rows().len(), before);
     let rows = s.stop_rows();
     assert_eq!(rows.len(), 2);
-    assert!(rows[0].status.starts_with("the world frame") && !rows[0].acceptable);
-    assert!(rows[1].status.starts_with("placed: press Accept") && rows[1].acceptable && !rows[1].in_use);
-    assert!(rows[1].residual.ends_with(" cm") && rows[1].landmarks.contains("matched"), "{rows:?}");
-    assert_eq!(rows[1].pose, pose_text(&p));
+    assert!(rows[0].said.starts_with("Stop 1 (sweeps 1–2): the world frame") && !rows[0].acceptable);
+    assert!(rows[1].said.starts_with("Stop 2 (sweeps 3–4): placed: press Accept") && rows[1].acceptable);
+    assert!(!rows[1].in_use);
+    assert!(rows[1].hint.starts_with(&format!(" · at {} · residual ", pose_text(&p))), "{rows:?}");
+    assert!(rows[1].hint.contains(" cm · ") && rows[1].hint.ends_with("matched) landmarks "), "{rows:?}");
     // Accepted: sweeps 3–4 stand there, and the two stops' views of each can become one.
     s.accept_stop(1).expect("accepts");
     assert_eq!(s.analysis().spans(), &[PoseSpan { first: 3, last: 4, pose: p }]);
     assert_eq!(s.stop_in_use(1), Some(p));
     let row = &s.stop_rows()[1];
-    assert!(row.in_use && !row.acceptable && row.status.contains("in use"), "{row:?}");
+    assert!(row.in_use && !row.acceptable && row.said.contains("in use"), "{row:?}");
     assert!(s.rows().len() < before, "fused: {} clusters, {before} before", s.rows().len());
     assert_eq!(s.analysis().vantages().len(), 2);
 }
@@ -99,8 +100,9 @@ fn a_stop_is_placed_and_fused_only_once_accepted() {
 fn accept_all_takes_every_placed_stop_and_leaves_the_rest() {
     let mut s = tour(true, true);
     s.estimate_poses().expect("estimates");
-    let status: Vec<&str> = s.estimates().iter().map(StopEstimate::status).collect();
-    assert_eq!(status, ["world", "placed", "not enough landmarks"]);
+    let placed: Vec<bool> = s.estimates().iter().map(|e| e.placed).collect();
+    assert_eq!(placed, [false, true, false]);
+    assert!(s.estimates()[0].pose.is_some() && s.estimates()[2].pose.is_none());
     s.accept_all_stops().expect("accepts");
     let ranges: Vec<(usize, usize)> = s.analysis().spans().iter().map(|p| (p.first, p.last)).collect();
     assert_eq!(ranges, [(1, 2), (3, 4)]);
@@ -111,17 +113,18 @@ fn accept_all_takes_every_placed_stop_and_leaves_the_rest() {
 fn a_stop_with_too_few_landmarks_is_not_fused_and_says_what_to_do() {
     let mut s = tour(true, true);
     s.estimate_poses().expect("estimates");
-    assert_eq!(s.accept_stop(2), Err(SessionError::Stops(StopsError::NothingToAccept(3))));
+    assert_eq!(s.accept_stop(2), Err(SessionError::Stops(ProposalError::NothingToAccept(3))));
     assert!(s.analysis().spans().is_empty());
     let row = &s.stop_rows()[2];
-    assert!(!row.acceptable && row.pose.is_empty() && row.residual.is_empty());
-    assert!(row.status.starts_with("not enough landmarks"), "{}", row.status);
-    assert!(row.status.contains("set its pose above (sweeps 5–6) or drag it on the map"), "{}", row.status);
+    assert!(!row.acceptable && !row.hint.contains(" at ") && !row.hint.contains("residual"), "{row:?}");
+    assert!(row.said.starts_with("Stop 3 (sweeps 5–6): not enough landmarks"), "{}", row.said);
+    assert!(row.said.contains("set its pose above (sweeps 5–6) or drag it on the map"), "{}", row.said);
     // Typed: in use, and said so.
     let typed = Pose { x: 300.0, y: 0.0, heading_deg: 0.0 };
     s.set_stop_pose(2, typed).expect("sets");
     assert_eq!(s.stop_in_use(2), Some(typed));
-    assert!(s.stop_rows()[2].status.ends_with("In use: the pose set by hand"));
+    assert!(s.stop_rows()[2].said.ends_with("In use: the pose set by hand"));
+    assert_eq!(s.stop_rows()[2].hint, " · at 300 cm, 0 cm, 0° · 0 landmarks ");
 }
 
 #[test]
@@ -184,12 +187,46 @@ fn estimates_go_with_the_source_and_age_with_the_parameters() {
     assert!(!s.estimates_stale());
     s.set_threshold(12.0).expect("sets");
     assert!(s.estimates_stale());
-    assert_eq!(s.estimates_json().len(), 2);
-    assert_eq!(s.estimates_json()[1].status, "placed");
     let other = tour(true, false).into_source();
     s.replace_source(other).expect("replaces");
     assert!(s.estimates().is_empty() && s.stop_rows().is_empty());
-    assert_eq!(s.accept_stop(0), Err(SessionError::Stops(StopsError::NoSuchStop(1))));
+    assert_eq!(s.accept_stop(0), Err(SessionError::Stops(ProposalError::NoSuchStop(1))));
     let xy = Session::open("p.csv", b"x,y\n1,1\n2,2\n", Params::default()).expect("opens");
     assert_eq!(xy.stops(), Err(StopsError::NoSweeps));
+}
+
+#[test]
+fn the_search_s_answer_from_the_bytes_is_what_the_core_estimates_and_a_garbled_one_is_refused() {
+    let mut s = tour(true, true);
+    let mut text = String::new();
+    sweeps(Pose::ORIGIN, &CANS, &mut text);
+    text.push_str("#stop\n");
+    sweeps(SECOND, &CANS, &mut text);
+    text.push_str("#stop,by the door\n");
+    sweeps(Pose { x: 300.0, y: 0.0, heading_deg: 0.0 }, &CANS[3..4], &mut text);
+    let params = s.analysis().params();
+    let decoder = DecoderConfig::default().to_words();
+    let a = answer::answer(text.as_bytes(), "tour.txt", &decoder, &params.to_words(), &[]).expect("answers");
+    let stops = s.stops().expect("stops");
+    let core = sonarmap_core::register::estimate_poses(s.source.log(), &stops, params, &Default::default());
+    assert_eq!(Ok(a.estimates.clone()), core);
+    let (numbers, words) = (a.numbers(), a.words());
+    assert_eq!((numbers.len(), words.len()), (3 * answer::NUMBERS, 3 * answer::WORDS));
+    // Cut short, or a word missing: refused, and the last estimates stay.
+    s.estimate_poses().expect("estimates");
+    let kept = s.estimates().to_vec();
+    assert_eq!(s.take_estimates(params, &numbers[1..], words.clone()), Err(ProposalError::Garbled));
+    assert_eq!(s.take_estimates(params, &numbers, words[1..].to_vec()), Err(ProposalError::Garbled));
+    assert_eq!(s.estimates(), kept.as_slice());
+    s.take_estimates(params, &numbers, words).expect("takes");
+    assert_eq!(s.estimates(), kept.as_slice());
+    // Poses set by hand travel as numbers; bad settings are refused with their message.
+    let plain = text.replace("#stop,by the door\n", "").replace("#stop\n", "");
+    let spans = [1.0, 2.0, 0.0, 0.0, 0.0, 3.0, 4.0, 0.0, 0.0, 0.0];
+    let by_hand = answer::answer(plain.as_bytes(), "t.txt", &decoder, &params.to_words(), &spans).expect("answers");
+    assert_eq!(by_hand.estimates.len(), 2);
+    assert!(answer::answer(plain.as_bytes(), "t.txt", &decoder, &params.to_words(), &[])
+        .unwrap_err()
+        .contains("#stop"));
+    assert!(answer::answer(b"", "t.txt", "dialect=nonsense", &params.to_words(), &[]).is_err());
 }
