@@ -2,14 +2,16 @@
 // stops of a log a rig carried round a room (its #stop lines) as `sonarmap analyze
 // --estimate-poses` does, lists them, fuses a stop only once accepted, draws each vantage point
 // (dragged, it moves and the map fuses again) and takes a typed pose; a symmetric room is
-// ambiguous and never fused.
+// ambiguous and never fused. The search runs in a worker (www/worker.js with `poses`): its answer
+// is read as it reaches the page (a spy on Worker), the button is busy while it runs and takes
+// no second click, and a worker that fails says so.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { existsSync } from 'node:fs';
 import { join, dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { spawnSync } from 'node:child_process';
-import { start, openPage } from './harness.mjs';
+import { start, openPage, openLive } from './harness.mjs';
 
 const here = dirname(fileURLToPath(import.meta.url));
 const ROOT = join(here, '..', '..');
@@ -17,6 +19,20 @@ const CLI = join(ROOT, 'target', 'debug', 'sonarmap');
 const skip = !existsSync(CLI) && 'build the CLI first';
 // The options the page's accumulated view is set to below.
 const OPTIONS = ['--min-weight', '3', '--method', 'linkage', '--all', '--min-neighbours', '3'];
+
+// Run before the page's scripts: counts the workers started and keeps the numbers each answers.
+const WORKER_SPY = `(() => {
+  const Real = window.Worker;
+  window.__workers = [];
+  window.__answers = [];
+  window.Worker = class extends Real {
+    constructor(url, options) {
+      super(url, options);
+      window.__workers.push(String(url));
+      this.addEventListener('message', (e) => { if (e.data && e.data.numbers) window.__answers.push(Array.from(e.data.numbers)); });
+    }
+  };
+})();`;
 
 let env;
 before(async () => { env = await start(); });
@@ -51,23 +67,36 @@ const rows = (page) => page.$$eval('#stop-list li', (lis) => lis.map((li) => li.
 const clusters = (page) => page.evaluate(() => window.sonarmap.clusters().map((c) => [c.x_cm, c.y_cm, c.weight]));
 
 test('Estimate poses places the stops as the CLI does, fuses them once accepted, and takes a drag and a typed pose', { skip }, async () => {
-  const { page, context, problems } = await openPage(env);
+  const { page, context, problems } = await openLive(env, [WORKER_SPY]);
   const log = simulate('room-tour', 8);
   await open(page, 'room-tour.txt', log);
   const before = await clusters(page);
-  await page.click('#estimate-poses');
+  // Busy while the worker runs: a second click starts nothing.
+  const busy = await page.evaluate(() => {
+    const b = document.getElementById('estimate-poses');
+    b.click();
+    const seen = [b.disabled, b.textContent];
+    b.click();
+    return seen;
+  });
+  assert.deepEqual(busy, [true, 'Estimating poses…']);
   await page.waitForFunction(() => document.querySelectorAll('#stop-list li').length === 4);
+  assert.deepEqual(await page.evaluate(() => window.__workers), ['worker.js'], 'one run');
+  assert.deepEqual(await page.$eval('#estimate-poses', (b) => [b.disabled, b.textContent]), [false, 'Estimate poses']);
   const listed = await rows(page);
   assert.match(listed[0], /^Stop 1 \(sweeps 1–2\): the world frame/);
   assert.match(listed[1], /^Stop 2 \(sweeps 3–4\): placed: press Accept.* · at 69\.4 cm, 11\.6 cm, 11\.8° · residual 3\.8 cm · 9 \(6 matched\) landmarks/);
   assert.match(listed[2], /^Stop 3 \(sweeps 5–6\): placed: press Accept/);
   assert.match(listed[3], /^Stop 4 \(sweeps 7–8\): not enough landmarks: only 4 of its 5 objects line up with the map.*Not fused: set its pose above \(sweeps 7–8\) or drag it on the map/);
-  // Page = CLI: each stop's pose and residual, to the bit.
+  // Page = CLI: each stop's pose and residual as the worker answered them (7 numbers a stop:
+  // first, last, placed, x, y, heading, residual), to the bit.
   const theirs = cli(log);
-  const ours = await page.evaluate(() => Array.from(window.sonarmap.vantage_points()));
+  const [ours] = await page.evaluate(() => window.__answers);
+  assert.equal(ours.length, 7 * theirs.vantage_points.length);
   theirs.vantage_points.forEach((v, k) => {
     const want = v.pose ? [v.pose.x, v.pose.y, v.pose.heading_deg] : [NaN, NaN, NaN];
-    assert.deepEqual(ours.slice(4 * k, 4 * k + 4), [...want, v.residual_cm ?? NaN], `stop ${k + 1}`);
+    assert.deepEqual(ours.slice(7 * k + 3, 7 * k + 7), [...want, v.residual_cm ?? NaN], `stop ${k + 1}`);
+    assert.deepEqual(ours.slice(7 * k, 7 * k + 3), [...v.sweeps, v.status === 'placed' ? 1 : 0], `stop ${k + 1}`);
   });
   // Estimated, nothing fused yet.
   assert.deepEqual(await clusters(page), before);
@@ -131,5 +160,18 @@ test('a symmetric room is reported ambiguous, with what to do, and never fused',
   await page.click('#estimate-poses');
   assert.match(await page.textContent('#error'), /#stop line/);
   assert.deepEqual(problems, []);
+  await context.close();
+});
+
+test('a pose search whose worker fails says so, and the button comes back', { skip }, async () => {
+  // No service worker: it would answer from its cache, past the route.
+  const { page, context } = await openPage(env, { serviceWorkers: 'block' });
+  await context.route('**/pkg/worker/sonarmap_bg.wasm', (route) => route.fulfill({ status: 404, body: 'gone' }));
+  await open(page, 'room-tour.txt', simulate('room-tour', 4));
+  await page.click('#estimate-poses');
+  await page.waitForFunction(() => !document.getElementById('error').hidden);
+  assert.match(await page.textContent('#error'), /^Estimate poses failed: /);
+  assert.deepEqual(await page.$eval('#estimate-poses', (b) => [b.disabled, b.textContent]), [false, 'Estimate poses']);
+  assert.equal(await page.locator('#stop-list li').count(), 0);
   await context.close();
 });
