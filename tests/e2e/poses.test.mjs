@@ -136,7 +136,8 @@ test('Estimate poses places the stops as the CLI does, fuses them once accepted,
     await page.fill(`#${id}`, v);
   }
   await page.click('#pose-add');
-  assert.match((await rows(page))[3], /In use: the pose set by hand · at -40 cm, 120 cm, 180°/);
+  assert.match((await rows(page))[3], /In use: the pose set by hand \(listed above\) · 5 landmarks/);
+  assert.match(await page.textContent('#pose-list'), /Sweeps 7–8: x -40 cm, y 120 cm, heading 180°/);
   assert.notDeepEqual(await clusters(page), typed);
   assert.deepEqual(problems, []);
   await context.close();

@@ -51,8 +51,8 @@ pub struct Proposal {
     /// What became of it, as its row starts (`Stop 2 (sweeps 3–4): placed: …`): while only
     /// proposed, and once a pose for its sweeps is in use.
     pub said: [String; 2],
-    /// Its residual and landmarks, as the row ends them (`residual 3.8 cm · 9 (6 matched)
-    /// landmarks`).
+    /// Its estimated pose, residual and landmarks, as the row ends them (` · at 69.4 cm, 11.6
+    /// cm, 11.8° · residual 3.8 cm · 9 (6 matched) landmarks `).
     pub details: String,
 }
 
@@ -63,8 +63,9 @@ pub struct StopRow {
     pub stop: usize,
     /// What became of it, in a sentence a student follows, with what to do about it.
     pub said: String,
-    /// Its numbers: the pose in use (accepted, nudged or typed), else the estimate, its
-    /// residual and landmarks (` · at 69.4 cm, 11.6 cm, 11.8° · residual 3.8 cm · 9 landmarks `).
+    /// Its numbers: the estimate's pose, its residual and landmarks (` · at 69.4 cm, 11.6 cm,
+    /// 11.8° · residual 3.8 cm · 9 (6 matched) landmarks `); the pose in use is in the list of
+    /// poses set by hand.
     pub hint: String,
     /// The placement can be accepted (it is placed and not accepted yet).
     pub acceptable: bool,
@@ -72,7 +73,7 @@ pub struct StopRow {
     pub in_use: bool,
 }
 
-/// `x, y, heading` to a tenth.
+/// `x, y, heading` to a tenth (the worker's words).
 pub(crate) fn pose_text(p: &Pose) -> String {
     format!("{} cm, {} cm, {}°", fmt_num(p.x, 1), fmt_num(p.y, 1), fmt_num(p.heading_deg, 1))
 }
@@ -193,20 +194,14 @@ impl Session {
 
     /// Accepts every stop placed (and the world stop); the others stay as they were.
     pub fn accept_all_stops(&mut self) -> Result<(), SessionError> {
-        let spans: Vec<PoseSpan> = self
-            .estimates
-            .stops
-            .iter()
-            .filter_map(|e| Some(PoseSpan { first: e.stop.first, last: e.stop.last, pose: e.pose? }))
-            .collect();
-        let mut all: Vec<PoseSpan> = self
-            .analysis
-            .spans()
-            .iter()
-            .filter(|s| !spans.iter().any(|n| (n.first, n.last) == (s.first, s.last)))
-            .copied()
-            .collect();
-        all.extend(spans);
+        let mut all = self.analysis.spans().to_vec();
+        for e in &self.estimates.stops {
+            if let Some(pose) = e.pose {
+                let (first, last) = (e.stop.first, e.stop.last);
+                all.retain(|s| (s.first, s.last) != (first, last));
+                all.push(PoseSpan { first, last, pose });
+            }
+        }
         self.reanalyse(self.analysis.scope(), all)
     }
 
@@ -282,19 +277,18 @@ impl Session {
 
     /// The result list's rows, one per stop.
     pub fn stop_rows(&self) -> Vec<StopRow> {
-        let rows = self.estimates.stops.iter().enumerate();
-        rows.map(|(k, e)| {
-            let used = self.stop_in_use(k);
-            let at = used.or(e.pose).map(|p| format!("at {} · ", pose_text(&p))).unwrap_or_default();
-            StopRow {
+        let mut out = Vec::new();
+        for (k, e) in self.estimates.stops.iter().enumerate() {
+            let used = self.stop_in_use(k).is_some();
+            out.push(StopRow {
                 stop: k + 1,
-                said: e.said[usize::from(used.is_some())].clone(),
-                hint: format!(" · {at}{} ", e.details),
-                acceptable: e.placed && used.is_none(),
-                in_use: used.is_some(),
-            }
-        })
-        .collect()
+                said: e.said[usize::from(used)].clone(),
+                hint: e.details.clone(),
+                acceptable: e.placed && !used,
+                in_use: used,
+            });
+        }
+        out
     }
 }
 

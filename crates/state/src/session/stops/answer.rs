@@ -14,7 +14,7 @@
 //! The numbers of a stop ([`NUMBERS`]): its first and last sweep, 1 when it was placed (else
 //! 0), its pose (x, y, heading) and the placement's residual (`NaN` where there is none). Its
 //! words ([`WORDS`]): what became of it while only proposed and once a pose is in use for its
-//! sweeps, each with what to do about it, and its residual and landmarks.
+//! sweeps, each with what to do about it, and its estimated pose, residual and landmarks.
 
 use sonarmap_core::cluster::Params;
 use sonarmap_core::decode::DecoderConfig;
@@ -101,7 +101,7 @@ fn words(k: usize, e: &StopEstimate) -> [String; WORDS] {
         }
         StopOutcome::Registered(Outcome::Placed(f)) => (
             "placed: press Accept to fuse its sweeps here".to_string(),
-            "placed, and in use on the map".to_string(),
+            "placed, and in use on the map (the pose in use is listed above)".to_string(),
             format!("residual {} cm · {landmarks} ({} matched) landmarks", fmt_num(f.residual_cm, 2), f.support()),
         ),
         StopOutcome::Registered(refused) => {
@@ -119,9 +119,10 @@ fn words(k: usize, e: &StopEstimate) -> [String; WORDS] {
                 ),
                 Outcome::Placed(_) => String::new(),
             };
-            let used = format!("{why}. In use: the pose set by hand");
+            let used = format!("{why}. In use: the pose set by hand (listed above)");
             (why, used, format!("{landmarks} landmarks"))
         }
     };
-    [head.clone() + &proposed, head + &used, details]
+    let at = e.pose().map(|p| format!("at {} · ", pose_text(&p))).unwrap_or_default();
+    [head.clone() + &proposed, head + &used, format!(" · {at}{details} ")]
 }

@@ -123,8 +123,8 @@ fn a_stop_with_too_few_landmarks_is_not_fused_and_says_what_to_do() {
     let typed = Pose { x: 300.0, y: 0.0, heading_deg: 0.0 };
     s.set_stop_pose(2, typed).expect("sets");
     assert_eq!(s.stop_in_use(2), Some(typed));
-    assert!(s.stop_rows()[2].said.ends_with("In use: the pose set by hand"));
-    assert_eq!(s.stop_rows()[2].hint, " · at 300 cm, 0 cm, 0° · 0 landmarks ");
+    assert!(s.stop_rows()[2].said.ends_with("In use: the pose set by hand (listed above)"));
+    assert_eq!(s.stop_rows()[2].hint, " · 0 landmarks ");
 }
 
 #[test]
