@@ -5,7 +5,8 @@
 // Buffers are transferred; the reader waits when the page lags (it acks each batch to the
 // reader). Terminating this worker (Cancel) ends the clusterer too. Started with `poses` (the
 // page's "Estimate poses", crates/web/src/stops.rs), it is the pose search instead: the same
-// module places the stops' landmarks and answers their numbers and words.
+// module opens the log's bytes again (a large file's from its handle), places its stops and
+// answers their numbers and words.
 const AHEAD = 4; // batches in flight before the reader waits
 let sent = 0;
 let acked = 0;
@@ -39,7 +40,8 @@ self.onmessage = async ({ data }) => {
     if (data.poses) {
       const { default: init, estimatePoses } = await import('./pkg/worker/sonarmap.js');
       await init();
-      const { numbers, words } = estimatePoses(data.poses);
+      const bytes = data.poses instanceof Blob ? new Uint8Array(await data.poses.arrayBuffer()) : data.poses;
+      const { numbers, words } = estimatePoses(bytes, data.name, data.decoder, data.params, data.spans);
       self.postMessage({ numbers, words }, [numbers.buffer]);
       return;
     }
