@@ -39,7 +39,7 @@ self.onmessage = async ({ data }) => {
     }
     if (data.poses) {
       const { default: init, estimatePoses } = await import('./pkg/worker/sonarmap.js');
-      await init();
+      await init().catch((e) => { throw new Error(`Estimate poses failed: its module did not load (${e.message}); reload the page`); });
       const bytes = data.poses instanceof Blob ? new Uint8Array(await data.poses.arrayBuffer()) : data.poses;
       const { numbers, words } = estimatePoses(bytes, data.name, data.decoder, data.params, data.spans);
       self.postMessage({ numbers, words }, [numbers.buffer]);

@@ -157,9 +157,11 @@ test('a symmetric room is reported ambiguous, with what to do, and never fused',
   assert.deepEqual(await clusters(page), before);
   assert.equal(cli(log).vantage_points[1].status, 'ambiguous');
   // No stops at all: the message says how to give them.
+  // (The search's own message, from its worker.)
   await open(page, 'plain.txt', '0,50\n1,50\n2,50\n');
   await page.click('#estimate-poses');
-  assert.match(await page.textContent('#error'), /#stop line/);
+  await page.waitForFunction(() => !document.getElementById('error').hidden);
+  assert.match(await page.textContent('#error'), /^Estimate poses needs to know where the rig stood still: put a #stop line/);
   assert.deepEqual(problems, []);
   await context.close();
 });

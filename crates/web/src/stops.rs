@@ -171,7 +171,11 @@ fn start(inner: &Shared, button: HtmlButtonElement, say: Say) -> Result<(), Stri
         }
         let data = reply.map(|e| js::get(&e, "data"));
         let result = match data.as_ref().map(|d| (js::get(d, "error").as_string(), d)) {
-            Err(e) => Err(js::get(e, "message").as_string().unwrap_or_else(|| "its worker stopped".into())),
+            Err(e) => {
+                let why = js::get(e, "message").as_string().unwrap_or_else(|| "its worker stopped".into());
+                Err(format!("Estimate poses failed: {why}"))
+            }
+            // The search's own message (no stops, a log it cannot read) says what to do.
             Ok((Some(why), _)) => Err(why),
             Ok((None, d)) => {
                 let numbers = js::get(d, "numbers").dyn_into::<Float64Array>().map(|a| a.to_vec());
@@ -182,10 +186,10 @@ fn start(inner: &Shared, button: HtmlButtonElement, say: Say) -> Result<(), Stri
                     }
                     _ => Err(ProposalError::Garbled),
                 };
-                taken.map_err(|e| e.to_string())
+                taken.map_err(|e| format!("Estimate poses failed: {e}"))
             }
         };
-        say(result.err().map(|why| format!("Estimate poses failed: {why}")));
+        say(result.err());
         let _ = i.redraw();
     });
     Ok(())
