@@ -129,10 +129,12 @@ pub fn register(stop: &[Landmark], map: &[Landmark], views: &[View], s: &Setting
             }
         }
     }
-    map_pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Pushed in index order: ties by index keep it (as a stable sort would).
+    sort_by_distance(&mut map_pairs);
     // The seeds: the heaviest landmarks (ties by index, so the order never depends on sorting).
-    let mut order: Vec<usize> = (0..stop.len()).collect();
-    order.sort_by(|&a, &b| stop[b].weight.total_cmp(&stop[a].weight).then(a.cmp(&b)));
+    let mut heaviest: Vec<(f64, usize, usize)> = stop.iter().enumerate().map(|(i, l)| (-l.weight, i, 0)).collect();
+    sort_by_distance(&mut heaviest);
+    let mut order: Vec<usize> = heaviest.into_iter().map(|(_, i, _)| i).collect();
     order.truncate(s.seeds.max(2));
 
     // Every seed: two of the stop's landmarks and two of the map's about as far apart, both
@@ -232,9 +234,9 @@ fn refine(mut pose: Pose, stop: &[Landmark], map: &[Landmark], views: &[View], s
     // A wrong partner within the gate pulls the fit: drop matches far beyond the rest (three
     // times their median distance, and at least 4 cm: the estimates' own scatter) and fit again.
     let far = |pose: &Pose, &(i, k): &(usize, usize)| pose.to_world(stop[i].pos).distance(map[k].pos);
-    let mut d: Vec<f64> = matches.iter().map(|m| far(&pose, m)).collect();
-    d.sort_by(f64::total_cmp);
-    let limit = (3.0 * d.get(d.len() / 2).copied().unwrap_or(0.0)).max(TRIM_FLOOR_CM);
+    let mut d: Vec<(f64, usize, usize)> = matches.iter().map(|m| (far(&pose, m), 0, 0)).collect();
+    sort_by_distance(&mut d);
+    let limit = (3.0 * d.get(d.len() / 2).map_or(0.0, |m| m.0)).max(TRIM_FLOOR_CM);
     let kept: Vec<(usize, usize)> = matches.iter().copied().filter(|m| far(&pose, m) <= limit).collect();
     if kept.len() < matches.len() && kept.len() >= MIN_LANDMARKS {
         if let Some(p) = fit(&pairs(&kept, stop, map)) {
@@ -295,18 +297,49 @@ pub(super) fn associate(pose: &Pose, stop: &[Landmark], map: &[Landmark], gate: 
             }
         }
     }
-    near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
-    let (mut used_stop, mut used_map) = (vec![false; stop.len()], vec![false; map.len()]);
-    let mut out = Vec::new();
+    sort_by_distance(&mut near);
+    // Each of the stop's landmarks' partner, if any: read out in the stop's order, no sort.
+    let (mut partner, mut used_map) = (vec![None; stop.len()], vec![false; map.len()]);
     for (_, i, k) in near {
-        if !used_stop[i] && !used_map[k] {
-            used_stop[i] = true;
+        if partner[i].is_none() && !used_map[k] {
+            partner[i] = Some(k);
             used_map[k] = true;
-            out.push((i, k));
         }
     }
-    out.sort_unstable();
-    out
+    partner.into_iter().enumerate().filter_map(|(i, k)| Some((i, k?))).collect()
+}
+
+/// Sorts `(distance, i, k)` by distance, then by the indices: a total order, so any sort gives
+/// what a stable one would on a list in index order. Every sort here is this one (the seeds by
+/// weight too, as its negative), and it is a heap sort written out: the library's sorts cost
+/// the page about 3 kB each (measured with twiggy), this one a few hundred bytes, in
+/// O(n log n) still (the map's pairs grow with the square of its landmarks).
+fn sort_by_distance(v: &mut [(f64, usize, usize)]) {
+    let less = |a: &(f64, usize, usize), b: &(f64, usize, usize)| {
+        a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)).is_lt()
+    };
+    // Moves v[root] down the max-heap held in v[..end].
+    let sift = |v: &mut [(f64, usize, usize)], mut root: usize, end: usize| loop {
+        let mut child = 2 * root + 1;
+        if child >= end {
+            break;
+        }
+        if child + 1 < end && less(&v[child], &v[child + 1]) {
+            child += 1;
+        }
+        if !less(&v[root], &v[child]) {
+            break;
+        }
+        v.swap(root, child);
+        root = child;
+    };
+    for root in (0..v.len() / 2).rev() {
+        sift(v, root, v.len());
+    }
+    for end in (1..v.len()).rev() {
+        v.swap(0, end);
+        sift(v, 0, end);
+    }
 }
 
 /// How far apart two poses lay the stop's landmarks: the largest displacement of any, cm.
@@ -351,5 +384,29 @@ pub(super) fn decide(candidates: Vec<Fit>, most: usize, stop: &[Landmark], s: &S
     match rival {
         Some(rival) => Outcome::Ambiguous { best, rival },
         None => Outcome::Placed(best),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sort_by_distance;
+
+    #[test]
+    fn the_heap_sort_sorts_as_a_stable_sort_by_distance_does() {
+        let mut seed = 7u64;
+        for n in [0, 1, 2, 3, 10, 57, 300] {
+            let v: Vec<(f64, usize, usize)> = (0..n)
+                .map(|i| {
+                    seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    // Few distinct distances: many ties, broken by index.
+                    (((seed >> 33) % 7) as f64 - 3.0, i, i % 3)
+                })
+                .collect();
+            let mut ours = v.clone();
+            sort_by_distance(&mut ours);
+            let mut stable = v;
+            stable.sort_by(|a, b| a.0.total_cmp(&b.0));
+            assert_eq!(ours, stable, "{n}");
+        }
     }
 }
