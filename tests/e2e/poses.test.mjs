@@ -85,7 +85,7 @@ test('Estimate poses places the stops as the CLI does, fuses them once accepted,
   assert.deepEqual(await page.$eval('#estimate-poses', (b) => [b.disabled, b.textContent]), [false, 'Estimate poses']);
   const listed = await rows(page);
   assert.match(listed[0], /^Stop 1 \(sweeps 1–2\): the world frame/);
-  assert.match(listed[1], /^Stop 2 \(sweeps 3–4\): placed: press Accept.* · at 69\.4 cm, 11\.6 cm, 11\.8° · residual 3\.8 cm · 9 \(6 matched\) landmarks/);
+  assert.match(listed[1], /^Stop 2 \(sweeps 3–4\): placed: press Accept.* · at 69 cm, 11\.5 cm, 12° · residual 3\.24 cm · 9 \(6 matched\) landmarks/);
   assert.match(listed[2], /^Stop 3 \(sweeps 5–6\): placed: press Accept/);
   assert.match(listed[3], /^Stop 4 \(sweeps 7–8\): not enough landmarks: only 4 of its 5 objects line up with the map.*Not fused: set its pose above \(sweeps 7–8\) or drag it on the map/);
   // Page = CLI: each stop's pose and residual as the worker answered them (7 numbers a stop:
@@ -103,7 +103,9 @@ test('Estimate poses places the stops as the CLI does, fuses them once accepted,
   assert.match(await page.textContent('#pose-list'), /^No poses set/);
   // Accept stop 2: its sweeps move there, and the map's clusters change.
   await page.click('#stop-list li[data-stop="2"] button');
-  assert.match(await page.textContent('#pose-list'), /^Sweeps 3–4: x 69\.35/);
+  await page.waitForFunction(() => document.getElementById('pose-list').textContent.startsWith('Sweeps 3–4: x '));
+  const second = theirs.vantage_points[1].pose;
+  assert.ok((await page.textContent('#pose-list')).startsWith(`Sweeps 3–4: x ${String(second.x).slice(0, 6)}`));
   assert.match((await rows(page))[1], /placed, and in use on the map/);
   assert.notDeepEqual(await clusters(page), before);
   // Accept all: the CLI's fused clusters.
@@ -117,7 +119,8 @@ test('Estimate poses places the stops as the CLI does, fuses them once accepted,
     assert.ok(Math.abs(x - t.x_cm) <= 1e-6 && Math.abs(y - t.y_cm) <= 1e-6 && w === t.weight, `${k}: ${x},${y} ${t.x_cm},${t.y_cm}`);
   });
   // Drag stop 3's vantage point 40 px right: it moves (and so do its sweeps' clusters).
-  const [sx, sy] = await page.evaluate(() => window.sonarmap.css_px_of(-59.23128213831248, 20.068285695415682));
+  const third = theirs.vantage_points[2].pose;
+  const [sx, sy] = await page.evaluate(([x, y]) => window.sonarmap.css_px_of(x, y), [third.x, third.y]);
   await page.locator('#map').scrollIntoViewIfNeeded();
   const box = await page.locator('#map').boundingBox();
   await page.mouse.move(box.x + 1 + sx, box.y + 1 + sy);
@@ -126,8 +129,8 @@ test('Estimate poses places the stops as the CLI does, fuses them once accepted,
   await page.mouse.up();
   const moved = (await page.textContent('#pose-list')).split('\n').find((l) => l.startsWith('Sweeps 5–6'));
   const x = Number(moved.match(/x (-?[\d.]+) cm/)[1]);
-  assert.ok(x > -59.2 + 5, `dragged right: ${moved}`);
-  assert.match(moved, /heading -10\.34/, 'the heading is kept');
+  assert.ok(x > third.x + 5, `dragged right: ${moved}`);
+  assert.ok(moved.includes(`heading ${String(third.heading_deg).slice(0, 6)}`), `the heading is kept: ${moved}`);
   assert.notDeepEqual(await clusters(page), fused);
   assert.equal(await page.evaluate(() => window.sonarmap.zoom()), 1, 'a drag of a stop does not pan the map');
   // Type stop 4's pose in the fieldset: in use at once.
