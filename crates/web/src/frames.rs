@@ -101,6 +101,8 @@ struct Shown {
     /// The objects that persist across sweeps (the Objects table): the answers taken from
     /// the objects worker.
     objects: u32,
+    /// The poses estimated from the sweeps, as their list shows them.
+    stops: (Vec<sonarmap_state::session::StopRow>, bool),
 }
 
 impl Shown {
@@ -116,6 +118,7 @@ impl Shown {
             preferences,
             truth: session.truth_reports(),
             objects: session.objects_version(),
+            stops: (session.stop_rows(), session.estimates_stale()),
         }
     }
 }

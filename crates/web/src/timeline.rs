@@ -1,6 +1,6 @@
 //! The Timeline panel: a scrubber over the log's sweeps with Play/Pause, the view mode (one
 //! sweep at a time, or a range of sweeps accumulated in the world frame), the density rule, and
-//! poses set by hand for ranges of sweeps.
+//! poses set by hand for ranges of sweeps, and the poses estimated from the sweeps (`stops`).
 
 use std::cell::{Cell, RefCell};
 use std::rc::{Rc, Weak};
@@ -31,6 +31,8 @@ pub struct TimelineView {
     /// Open the whole recording: shown when a live source's older sweeps are only in its
     /// recording (the rig panel binds it).
     pub whole: HtmlElement,
+    /// The poses estimated from the sweeps (`stops`), when the page has the list.
+    pub stops: Option<super::stops::StopsView>,
 }
 
 impl TimelineView {
@@ -71,6 +73,9 @@ impl TimelineView {
                 .join("\n")
         };
         self.poses.set_text_content(Some(&text));
+        if let Some(v) = &self.stops {
+            v.update(session);
+        }
     }
 }
 
@@ -92,16 +97,22 @@ fn number(root: &Element, id: &str) -> Result<HtmlInputElement, ShellError> {
 impl TimelineWiring {
     /// Binds the Timeline panel under `root`.
     pub fn bind(root: &Element, inner: &Shared) -> Result<(TimelineWiring, TimelineView), ShellError> {
-        let view = TimelineView {
+        let mut view = TimelineView {
             scrubber: dom::find(root, "timeline")?,
             label: dom::find(root, "timeline-label")?,
             play: dom::find(root, "play")?,
             poses: dom::find(root, "pose-list")?,
             mode: dom::find(root, "view-mode")?,
             whole: dom::find(root, "timeline-whole")?,
+            stops: None,
         };
         let speed: HtmlSelectElement = dom::find(root, "speed")?;
         let mut l = Vec::new();
+        if dom::find_optional::<Element>(root, "stops").is_some() {
+            let (listener, v) = super::stops::bind(root, inner, message_line(root))?;
+            view.stops = Some(v);
+            l.push(listener);
+        }
         {
             let (inner, scrubber) = (inner.clone(), view.scrubber.clone());
             l.push(Listener::new(&view.scrubber, "input", move |_| {

@@ -11,14 +11,22 @@
 //!
 //! Limits: landmarks must be fixed points. A wall's echo comes from the foot of the
 //! perpendicular from the rig, which moves with the rig, so a wall's cluster is a landmark that
-//! lies; the search outvotes a few such liars (they disagree with the rest), but a stop that sees
-//! nothing but walls cannot be placed along them.
+//! lies; the search outvotes a few such liars (they disagree with the rest). A stop the points
+//! cannot place is tried with its walls as lines ([`line`], [`line_search`]), held to the same
+//! standard: every direction of its pose fixed with any one landmark left out, and more agreement
+//! than chance would line up. Two parallel walls say nothing along them, so a corridor's stop
+//! that sees one object off its walls (a person, who may have stepped) is refused, as is one
+//! that sees nothing but walls.
 
 pub mod fit;
+pub mod line;
+pub mod line_search;
 pub mod search;
 pub mod stops;
 pub mod view;
 
+pub use line::Line;
+pub use line_search::register_lines;
 pub use search::{register, Fit, Landmark, Outcome, Settings, MIN_LANDMARKS};
 pub use stops::{estimate_poses, Stop, StopEstimate, StopOutcome};
 pub use view::View;

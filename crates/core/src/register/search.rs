@@ -19,7 +19,7 @@
 
 use super::fit::{fit, residual, Pair};
 use super::view::View;
-use crate::geometry::Point;
+use crate::geometry::{sin_cos_deg, Point};
 use crate::pose::Pose;
 
 /// An object estimate used to place a stop: where it is and how certain (its weight).
@@ -75,6 +75,8 @@ pub struct Fit {
     /// find by chance among all it tried (see the module docs); a placement is believed only below
     /// [`Settings::chance`].
     pub chance: f64,
+    /// The lines it rests on (see [`super::register_lines`]): (the stop's index, the map's index).
+    pub lines: Vec<(usize, usize)>,
 }
 
 impl Fit {
@@ -127,10 +129,12 @@ pub fn register(stop: &[Landmark], map: &[Landmark], views: &[View], s: &Setting
             }
         }
     }
-    map_pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Pushed in index order: ties by index keep it (as a stable sort would).
+    sort_by_distance(&mut map_pairs);
     // The seeds: the heaviest landmarks (ties by index, so the order never depends on sorting).
-    let mut order: Vec<usize> = (0..stop.len()).collect();
-    order.sort_by(|&a, &b| stop[b].weight.total_cmp(&stop[a].weight).then(a.cmp(&b)));
+    let mut heaviest: Vec<(f64, usize, usize)> = stop.iter().enumerate().map(|(i, l)| (-l.weight, i, 0)).collect();
+    sort_by_distance(&mut heaviest);
+    let mut order: Vec<usize> = heaviest.into_iter().map(|(_, i, _)| i).collect();
     order.truncate(s.seeds.max(2));
 
     // Every seed: two of the stop's landmarks and two of the map's about as far apart, both
@@ -175,7 +179,7 @@ pub fn register(stop: &[Landmark], map: &[Landmark], views: &[View], s: &Setting
 
 /// The area (cm²) the map's landmarks spread over: their bounding box grown by `margin` on
 /// every side.
-fn spread_area(map: &[Landmark], margin: f64) -> f64 {
+pub(super) fn spread_area(map: &[Landmark], margin: f64) -> f64 {
     let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
     for l in map {
         (x0, y0, x1, y1) = (x0.min(l.pos.x), y0.min(l.pos.y), x1.max(l.pos.x), y1.max(l.pos.y));
@@ -196,7 +200,7 @@ fn chance(fit: &Fit, stop: &[Landmark], map: &[Landmark], area: f64) -> f64 {
 }
 
 /// P(X ≥ j) for X Poisson with mean `lambda`, summed from j up (no cancellation for small λ).
-fn poisson_tail(lambda: f64, j: usize) -> f64 {
+pub(super) fn poisson_tail(lambda: f64, j: usize) -> f64 {
     if j == 0 {
         return 1.0;
     }
@@ -230,9 +234,9 @@ fn refine(mut pose: Pose, stop: &[Landmark], map: &[Landmark], views: &[View], s
     // A wrong partner within the gate pulls the fit: drop matches far beyond the rest (three
     // times their median distance, and at least 4 cm: the estimates' own scatter) and fit again.
     let far = |pose: &Pose, &(i, k): &(usize, usize)| pose.to_world(stop[i].pos).distance(map[k].pos);
-    let mut d: Vec<f64> = matches.iter().map(|m| far(&pose, m)).collect();
-    d.sort_by(f64::total_cmp);
-    let limit = (3.0 * d.get(d.len() / 2).copied().unwrap_or(0.0)).max(TRIM_FLOOR_CM);
+    let mut d: Vec<(f64, usize, usize)> = matches.iter().map(|m| (far(&pose, m), 0, 0)).collect();
+    sort_by_distance(&mut d);
+    let limit = (3.0 * d.get(d.len() / 2).map_or(0.0, |m| m.0)).max(TRIM_FLOOR_CM);
     let kept: Vec<(usize, usize)> = matches.iter().copied().filter(|m| far(&pose, m) <= limit).collect();
     if kept.len() < matches.len() && kept.len() >= MIN_LANDMARKS {
         if let Some(p) = fit(&pairs(&kept, stop, map)) {
@@ -247,23 +251,41 @@ fn refine(mut pose: Pose, stop: &[Landmark], map: &[Landmark], views: &[View], s
     let score = matches.iter().map(|m| 1.0 - (far(&pose, m) / s.gate_cm).powi(2).min(1.0)).sum();
     let seen = |l: &Landmark| views.is_empty() || views.iter().any(|v| v.sees(pose.to_world(l.pos)));
     let observable = stop.iter().filter(|l| seen(l)).count().max(matches.len());
-    Ok(Fit { pose, residual_cm, matches, score, observable, chance: 0.0 })
+    Ok(Fit { pose, residual_cm, matches, score, observable, chance: 0.0, lines: Vec::new() })
 }
 
 /// The least distance a match is trimmed at, cm.
 const TRIM_FLOOR_CM: f64 = 4.0;
 
-/// The fit's pairs for `matches`, each weighted by the lesser certainty of its two landmarks.
-fn pairs(matches: &[(usize, usize)], stop: &[Landmark], map: &[Landmark]) -> Vec<Pair> {
+/// A landmark's own scatter near the rig, cm: an HC-SR04 object estimate from one stop is good
+/// to about this.
+pub const SCATTER_CM: f64 = 2.0;
+
+/// How far across the beam a landmark's estimate may be off, degrees: beyond a metre or so this,
+/// at its range, outgrows [`SCATTER_CM`].
+pub const ACROSS_DEG: f64 = 1.0;
+
+/// The fit's pairs for `matches`, each weighted by the lesser certainty of its two landmarks over
+/// the stop's landmark's variance, 1 + (r·sin [`ACROSS_DEG`] / [`SCATTER_CM`])² at its range r
+/// (in units of the scatter's): a far landmark says less about where the rig stood.
+pub(super) fn pairs(matches: &[(usize, usize)], stop: &[Landmark], map: &[Landmark]) -> Vec<Pair> {
+    let per_cm = sin_cos_deg(ACROSS_DEG).0 / SCATTER_CM;
     matches
         .iter()
-        .map(|&(i, k)| Pair { from: stop[i].pos, to: map[k].pos, weight: stop[i].weight.min(map[k].weight) })
+        .map(|&(i, k)| {
+            let across = stop[i].pos.range() * per_cm;
+            Pair {
+                from: stop[i].pos,
+                to: map[k].pos,
+                weight: stop[i].weight.min(map[k].weight) / (1.0 + across * across),
+            }
+        })
         .collect()
 }
 
 /// One to one, nearest first: each of the stop's landmarks placed by `pose` and the map landmark
 /// within `gate` of it, the closest pairs taken first; sorted by the stop's index.
-fn associate(pose: &Pose, stop: &[Landmark], map: &[Landmark], gate: f64) -> Vec<(usize, usize)> {
+pub(super) fn associate(pose: &Pose, stop: &[Landmark], map: &[Landmark], gate: f64) -> Vec<(usize, usize)> {
     let mut near: Vec<(f64, usize, usize)> = Vec::new();
     let placer = pose.placer();
     for (i, a) in stop.iter().enumerate() {
@@ -275,18 +297,49 @@ fn associate(pose: &Pose, stop: &[Landmark], map: &[Landmark], gate: f64) -> Vec
             }
         }
     }
-    near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
-    let (mut used_stop, mut used_map) = (vec![false; stop.len()], vec![false; map.len()]);
-    let mut out = Vec::new();
+    sort_by_distance(&mut near);
+    // Each of the stop's landmarks' partner, if any: read out in the stop's order, no sort.
+    let (mut partner, mut used_map) = (vec![None; stop.len()], vec![false; map.len()]);
     for (_, i, k) in near {
-        if !used_stop[i] && !used_map[k] {
-            used_stop[i] = true;
+        if partner[i].is_none() && !used_map[k] {
+            partner[i] = Some(k);
             used_map[k] = true;
-            out.push((i, k));
         }
     }
-    out.sort_unstable();
-    out
+    partner.into_iter().enumerate().filter_map(|(i, k)| Some((i, k?))).collect()
+}
+
+/// Sorts `(distance, i, k)` by distance, then by the indices: a total order, so any sort gives
+/// what a stable one would on a list in index order. Every sort here is this one (the seeds by
+/// weight too, as its negative), and it is a heap sort written out: the library's sorts cost
+/// the page about 3 kB each (measured with twiggy), this one a few hundred bytes, in
+/// O(n log n) still (the map's pairs grow with the square of its landmarks).
+fn sort_by_distance(v: &mut [(f64, usize, usize)]) {
+    let less = |a: &(f64, usize, usize), b: &(f64, usize, usize)| {
+        a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)).is_lt()
+    };
+    // Moves v[root] down the max-heap held in v[..end].
+    let sift = |v: &mut [(f64, usize, usize)], mut root: usize, end: usize| loop {
+        let mut child = 2 * root + 1;
+        if child >= end {
+            break;
+        }
+        if child + 1 < end && less(&v[child], &v[child + 1]) {
+            child += 1;
+        }
+        if !less(&v[root], &v[child]) {
+            break;
+        }
+        v.swap(root, child);
+        root = child;
+    };
+    for root in (0..v.len() / 2).rev() {
+        sift(v, root, v.len());
+    }
+    for end in (1..v.len()).rev() {
+        v.swap(0, end);
+        sift(v, 0, end);
+    }
 }
 
 /// How far apart two poses lay the stop's landmarks: the largest displacement of any, cm.
@@ -302,7 +355,7 @@ fn better(a: &Fit, b: &Fit) -> bool {
 
 /// Adds `c` to the distinct candidates: one that lays the landmarks where a kept one does
 /// (within half the gate) replaces it if better, else is dropped.
-fn keep(candidates: &mut Vec<Fit>, c: Fit, stop: &[Landmark], s: &Settings) {
+pub(super) fn keep(candidates: &mut Vec<Fit>, c: Fit, stop: &[Landmark], s: &Settings) {
     match candidates.iter().position(|k| apart(&k.pose, &c.pose, stop) <= s.gate_cm / 2.0) {
         Some(at) if better(&c, &candidates[at]) => candidates[at] = c,
         Some(_) => {}
@@ -316,7 +369,7 @@ fn keep(candidates: &mut Vec<Fit>, c: Fit, stop: &[Landmark], s: &Settings) {
 /// partner or two). A rival agreeing on far less is a symmetric part of a larger layout that
 /// the best explains whole.
 /// `most` is the most landmarks a refused candidate agreed on.
-fn decide(candidates: Vec<Fit>, most: usize, stop: &[Landmark], s: &Settings) -> Outcome {
+pub(super) fn decide(candidates: Vec<Fit>, most: usize, stop: &[Landmark], s: &Settings) -> Outcome {
     let best = candidates.iter().fold(None, |b: Option<&Fit>, c| match b {
         Some(b) if !better(c, b) => Some(b),
         _ => Some(c),
@@ -331,5 +384,29 @@ fn decide(candidates: Vec<Fit>, most: usize, stop: &[Landmark], s: &Settings) ->
     match rival {
         Some(rival) => Outcome::Ambiguous { best, rival },
         None => Outcome::Placed(best),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sort_by_distance;
+
+    #[test]
+    fn the_heap_sort_sorts_as_a_stable_sort_by_distance_does() {
+        let mut seed = 7u64;
+        for n in [0, 1, 2, 3, 10, 57, 300] {
+            let v: Vec<(f64, usize, usize)> = (0..n)
+                .map(|i| {
+                    seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    // Few distinct distances: many ties, broken by index.
+                    (((seed >> 33) % 7) as f64 - 3.0, i, i % 3)
+                })
+                .collect();
+            let mut ours = v.clone();
+            sort_by_distance(&mut ours);
+            let mut stable = v;
+            stable.sort_by(|a, b| a.0.total_cmp(&b.0));
+            assert_eq!(ours, stable, "{n}");
+        }
     }
 }

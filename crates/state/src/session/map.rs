@@ -132,6 +132,8 @@ impl Session {
         let mut marks = render::marks_over(&self.analysis, &view, self.layers(), underlay);
         // Over the clusters: the objects that persist across sweeps (none: no marks).
         marks.extend(self.with_objects(|_, objects| render::object_marks(&view, objects)));
+        // The vantage points estimated from the sweeps, over the map (`stops`).
+        marks.extend(self.stop_marks(&view));
         (view, marks)
     }
 

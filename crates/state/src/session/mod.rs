@@ -13,14 +13,16 @@
 //! The methods are grouped by concern in the child modules: the preference setters and the
 //! choices recorded for one re-clustering later ([`Session::choose`], [`Session::refresh`]) in
 //! `choices`, the live stream and loading in batches (`feed`), the timeline and explain mode
-//! (`timeline`), the map's view, drawing and comparisons (`map`), the objects that persist
-//! across sweeps (`objects`) and the status texts (`text`).
+//! (`timeline`), the poses estimated from the sweeps (`stops`), the map's view, drawing and
+//! comparisons (`map`), the objects that persist across sweeps (`objects`) and the status
+//! texts (`text`).
 
 mod calibration;
 mod choices;
 mod feed;
 mod map;
 mod objects;
+mod stops;
 mod text;
 mod timeline;
 
@@ -31,6 +33,7 @@ pub use self::calibration::Pick;
 pub use self::choices::Choice;
 pub use self::map::Backdrop;
 pub use self::objects::{CATCH_UP_SWEEPS, READ_SWEEPS};
+pub use self::stops::{answer, find_stops, Estimates, Proposal, StopRow};
 
 use sonarmap_core::analysis::{Analysis, Scope, SweepLabel};
 use sonarmap_core::cluster::Params;
@@ -40,7 +43,7 @@ use sonarmap_core::log::Log;
 use sonarmap_render::{self as render, Beam, Layers, Persistence};
 
 pub use crate::controls::{min_weight_from_control, threshold_from_control, MIN_WEIGHT_CONTROL, THRESHOLD_CONTROL};
-pub use crate::error::SessionError;
+pub use crate::error::{ProposalError, SessionError, StopsError};
 use crate::preferences::{Effective, Override, Preferences};
 pub use crate::rig_status::RigStatus;
 pub use crate::source::FILE_ALL_SWEEPS_PARTICLES;
@@ -73,6 +76,8 @@ pub struct Session {
     ahead: (usize, usize),
     /// The objects that persist across sweeps (`objects`).
     objects: objects::Objects,
+    /// The poses last estimated from the sweeps (`stops`): they name this source's sweeps.
+    estimates: Estimates,
 }
 
 /// Analyses `source` sweep by sweep with the parameters `prefs` give for it, taking over the
@@ -102,6 +107,7 @@ impl Session {
             focus: Focus::default(),
             ahead: (0, 0),
             objects: objects::Objects::default(),
+            estimates: Estimates::default(),
         })
     }
 
@@ -152,7 +158,7 @@ impl Session {
     /// is used and reported ([`Self::params`], [`Self::layers`], [`Self::overrides`]; the rule
     /// is [`Preferences::effective`]). What named the old source's sweeps and clusters goes
     /// with it: the timeline's place, the accumulated range and hand-set poses, the
-    /// highlighted cluster, explain mode's step and the hovered beam.
+    /// highlighted cluster, explain mode's step, the hovered beam and the estimated poses.
     ///
     /// On an error the session is unchanged.
     pub fn replace_source(&mut self, mut source: Source) -> Result<(), SessionError> {
@@ -161,6 +167,7 @@ impl Session {
         self.analysis = analysis;
         self.focus = Focus::default();
         self.objects.reset();
+        self.estimates = Estimates::default();
         Ok(())
     }
 
