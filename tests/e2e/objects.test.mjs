@@ -169,23 +169,26 @@ test('the simulator: a still scene keeps its ids as the certainty climbs; a dele
     // The sweep being swept after the one the table's objects are after (the worker answers a
     // moment after each sweep ends).
     const now = Number(await page.getAttribute('#objects', 'data-sweep')) + 1;
-    states.push(`${now}:${row ? row[1] : 'dropped'}`);
+    states.push(`${now}:${row ? row[1] : 'dropped'}:${row ? row[2] : '0'}`);
     if (!row || row[1] === 'gone') gone = now;
     else await page.waitForTimeout(250);
   }
   assert.ok(gone !== null, `object ${id}: ${states.join(' ')}`);
   // Each finished sweep's state (`n` counts the one being swept too: sweep n - 1 finished).
   const after = new Map();
+  const certainty = new Map();
   for (const st of states) {
-    const [n, state] = st.split(':');
+    const [n, state, c] = st.split(':');
+    certainty.set(Number(n) - 1, Number(c));
     if (Number(n) - 1 > at) after.set(Number(n) - 1, state);
   }
   const fates = [...after.values()];
   assert.ok(!fates.includes('tracked'), `not seen again: ${states.join(' ')}`);
   assert.ok(fates.includes('missing') && fates.at(-1) !== 'missing', `missed, then gone: ${states.join(' ')}`);
-  // Gone within three sweeps that looked at its bearing: a sweep whose beam heard a nearer echo
-  // there (occlusion: the simulator's stray near echoes do it too) leaves it `unseen`.
-  const looked = fates.filter((f) => f !== 'unseen').length;
+  // Gone within three sweeps that looked at its bearing: a miss halves its certainty; a sweep
+  // whose beam heard a nearer echo there (occlusion: the simulator's stray near echoes do it
+  // too) or did not look leaves it (and the state: `unseen`, or `missing` after a miss).
+  const looked = [...after.keys()].filter((k) => after.get(k) === 'gone' || certainty.get(k) < (certainty.get(k - 1) ?? Infinity)).length;
   assert.ok(looked <= 3, `gone after ${looked} sweeps that looked: ${states.join(' ')}`);
   console.log(`# deleted can: ${fates.join(', ')} (${fates.length} sweeps, ${looked} that looked)`);
   assert.deepEqual(problems, []);
