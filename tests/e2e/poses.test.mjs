@@ -81,7 +81,8 @@ test('Estimate poses places the stops as the CLI does, fuses them once accepted,
   });
   assert.deepEqual(busy, [true, 'Estimating poses…']);
   await page.waitForFunction(() => document.querySelectorAll('#stop-list li').length === 4);
-  assert.deepEqual(await page.evaluate(() => window.__workers), ['worker.js'], 'one run');
+  // One pose search (the objects worker, www/objects.js, may start beside it with the map).
+  assert.deepEqual(await page.evaluate(() => window.__workers.filter((u) => u.endsWith('worker.js'))), ['worker.js'], 'one run');
   assert.deepEqual(await page.$eval('#estimate-poses', (b) => [b.disabled, b.textContent]), [false, 'Estimate poses']);
   const listed = await rows(page);
   assert.match(listed[0], /^Stop 1 \(sweeps 1–2\): the world frame/);
