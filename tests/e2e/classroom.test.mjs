@@ -28,11 +28,24 @@ test('the object estimate: the arc estimate puts objects on their echo arcs', as
   await context.close();
 });
 
+/** The map once two looks a quarter of a second apart agree (at most five seconds). */
+async function steady(page) {
+  let last = await canvasSummary(page);
+  for (let k = 0; k < 20; k += 1) {
+    await page.waitForTimeout(250);
+    const now = await canvasSummary(page);
+    if (now.hash === last.hash) return now;
+    last = now;
+  }
+  return last;
+}
+
 test('explain mode steps through a sweep with equation (2) filled in, from the keyboard too', async () => {
   const { page, context, problems } = await openPage(env);
   await upload(page, 'three.txt', '90,100\n91,100\n120,100\n');
   await page.waitForFunction(() => document.getElementById('source').textContent.includes('three.txt'));
-  const before = await canvasSummary(page);
+  // The objects worker's answer draws its rings one draw after the map: the map once it rests.
+  const before = await steady(page);
   await page.click('#explain-panel summary');
   await page.waitForFunction(() => document.getElementById('explain-count').textContent === 'Step 1 of 3');
   assert.match(await page.textContent('#explain-text'), /starts cluster 1/);
