@@ -253,19 +253,8 @@ pub fn determinate(fit: &Fit, stop: Layout) -> bool {
 mod tests {
     use super::*;
 
-    /// A small deterministic generator (the tests' numbers are the same on every run).
-    struct Lcg(u64);
-
-    impl Lcg {
-        fn unit(&mut self) -> f64 {
-            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
-
-        fn normal(&mut self) -> f64 {
-            (0..12).map(|_| self.unit()).sum::<f64>() - 6.0
-        }
-    }
+    // The register tests' deterministic generator.
+    use crate::register::tests::Lcg;
 
     fn lm(x: f64, y: f64) -> Landmark {
         Landmark { pos: Point::new(x, y), weight: 20.0 }

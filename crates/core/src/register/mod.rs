@@ -38,16 +38,16 @@ mod tests {
     use crate::pose::Pose;
 
     /// A small deterministic generator (the tests' numbers are the same on every run).
-    struct Lcg(u64);
+    pub(super) struct Lcg(pub(super) u64);
 
     impl Lcg {
-        fn unit(&mut self) -> f64 {
+        pub(super) fn unit(&mut self) -> f64 {
             self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             (self.0 >> 11) as f64 / (1u64 << 53) as f64
         }
 
         /// Roughly normal, mean 0, standard deviation 1 (a sum of twelve uniforms).
-        fn normal(&mut self) -> f64 {
+        pub(super) fn normal(&mut self) -> f64 {
             (0..12).map(|_| self.unit()).sum::<f64>() - 6.0
         }
     }
