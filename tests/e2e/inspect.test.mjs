@@ -32,7 +32,14 @@ test('hovering a centroid highlights it and shows its numbers; a table row finds
 test('the wheel zooms about the cursor, a drag pans, and Reset view fits again', async () => {
   const { page, context } = await openPage(env);
   const box = await page.locator('#map').boundingBox();
-  const fitted = await canvasSummary(page);
+  // The objects worker's rings land one draw after the map: the fitted map once it rests.
+  let fitted = await canvasSummary(page);
+  for (let k = 0; k < 20; k += 1) {
+    await page.waitForTimeout(250);
+    const now = await canvasSummary(page);
+    if (now.hash === fitted.hash) break;
+    fitted = now;
+  }
   await page.mouse.move(box.x + box.width / 2, box.y + box.height * 0.7);
   await page.mouse.wheel(0, -400);
   await page.waitForFunction(() => window.sonarmap.zoom() > 1.5);
