@@ -259,8 +259,11 @@ impl ResultsView {
         }
         for (input, value) in &self.numbers {
             let v = value(session);
-            // Compare numbers, not text, so a box being typed into ("10.") is left alone.
-            if input.value_as_number() != v {
+            // Compare numbers, not text, so a box being typed into ("10.") is left alone. A box
+            // with the focus is left alone too: the bridge and beam-width boxes commit on
+            // `change` (Enter or leaving the box), and a frame between the typing and the commit
+            // (a rig's reading, the simulator, a worker's answer) must not put the old value back.
+            if input.value_as_number() != v && !input.matches(":focus").unwrap_or(false) {
                 input.set_value_as_number(v);
             }
         }

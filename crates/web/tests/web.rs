@@ -180,6 +180,51 @@ fn mount_binds_controls_table_and_status() {
     root.remove();
 }
 
+/// Resolves in the next animation frame's callbacks, where the page draws what waits.
+async fn next_frame() {
+    let frame = js_sys::Promise::new(&mut |resolve, _| {
+        let _ = web_sys::window().expect("a window").request_animation_frame(&resolve);
+    });
+    let _ = wasm_bindgen_futures::JsFuture::from(frame).await;
+}
+
+/// Moves the threshold slider to `value` and lets the frames that follow draw.
+async fn redraw_with_threshold(slider: &HtmlInputElement, value: &str) {
+    slider.set_value(value);
+    fire(slider, "input");
+    next_frame().await;
+    next_frame().await;
+}
+
+#[wasm_bindgen_test]
+async fn a_box_being_typed_into_keeps_its_text_through_a_redraw() {
+    let root = page_fixture();
+    let extra = document().create_element("div").expect("div");
+    extra.set_inner_html(r#"<input type="number" id="bridge" min="0" max="10" step="1">"#);
+    root.append_child(&extra).expect("attach");
+    let app = App::mount(root.clone()).expect("mount");
+    let (bridge, slider) = (input(&root, "bridge"), input(&root, "threshold"));
+    let start = app.current_params().bridge();
+    assert_eq!(bridge.value(), start.to_string(), "the box starts at the session's bridge");
+    let typed = (start + 1) % 10;
+    // Typed, not yet committed (change fires on Enter or leaving the box); then a redraw.
+    bridge.focus().expect("focus");
+    assert!(bridge.matches(":focus").expect("matches"), "the test page can hold the focus");
+    bridge.set_value(&typed.to_string());
+    redraw_with_threshold(&slider, "12").await;
+    assert_eq!(app.current_params().threshold_cm(), 12.0);
+    assert_eq!(bridge.value(), typed.to_string(), "a redraw leaves the box being typed into alone");
+    fire(&bridge, "change");
+    assert_eq!(app.current_params().bridge(), typed);
+    // Out of focus, a box that disagrees with the session is put back by the next redraw.
+    bridge.blur().expect("blur");
+    bridge.set_value(&((typed + 1) % 10).to_string());
+    redraw_with_threshold(&slider, "13").await;
+    assert_eq!(bridge.value(), typed.to_string());
+    drop(app);
+    root.remove();
+}
+
 /// In the page, floats are read by the browser's `parseFloat` behind the standard library's
 /// grammar (`numfmt::parse_f64`); the CLI uses `str::parse`. Both must give the same bits, here
 /// on the strings where correctly rounded parsers and sloppy ones part: halfway cases, long
