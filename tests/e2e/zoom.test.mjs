@@ -113,6 +113,9 @@ test('zooming and panning a 100,000-particle map redraws it (frames/s printed)',
   await page.waitForFunction(() => document.getElementById('source').textContent.includes('sonarmap-zoom'));
   await page.selectOption('#persistence', 'all');
   assert.match(await page.textContent('#status'), /^100,?093 particles in 553 sweeps/);
+  // The objects worker catches up with the file in idle frames and its rings land one draw
+  // after its answer: the map is compared with itself below, so first the memory has every sweep.
+  await page.waitForFunction(() => document.getElementById('objects').dataset.sweep === '553', null, { timeout: 60000 });
   assert.ok(await page.isChecked('#show-lines'), 'the detection lines are drawn');
   const map = page.locator('#map');
   await map.scrollIntoViewIfNeeded();
