@@ -151,6 +151,8 @@ pub struct Written {
     spacers: (i32, i32, usize),
     /// The highlighted cluster as written.
     highlight: Option<(sonarmap_core::analysis::SweepLabel, u32)>,
+    /// Each number box's session value at the last update (`ResultsView::numbers`' order).
+    numbers: Vec<f64>,
 }
 
 /// Sets `el`'s text to `text` unless `written` says it already is.
@@ -257,15 +259,21 @@ impl ResultsView {
                 announce.set_text_content(Some(&said));
             }
         }
-        for (input, value) in &self.numbers {
+        self.written.numbers.resize(self.numbers.len(), f64::NAN);
+        for ((input, value), last) in self.numbers.iter().zip(&mut self.written.numbers) {
             let v = value(session);
-            // Compare numbers, not text, so a box being typed into ("10.") is left alone. A box
-            // with the focus is left alone too: the bridge and beam-width boxes commit on
-            // `change` (Enter or leaving the box), and a frame between the typing and the commit
-            // (a rig's reading, the simulator, a worker's answer) must not put the old value back.
-            if input.value_as_number() != v && !input.matches(":focus").unwrap_or(false) {
+            let shown = input.value_as_number();
+            // Compare numbers, not text, so a box being typed into ("10.") is left alone. So is
+            // a box with the focus that shows other than the value of the last update: typed,
+            // not yet committed (the bridge, beam-width and neighbours boxes commit on `change`,
+            // at Enter or on leaving the box), and a frame in between (a rig's reading, the
+            // simulator, a worker's answer) must not put the old value back. A value that comes
+            // from elsewhere (a session file, a link) still replaces a focused box's last one.
+            let typing = shown != *last && input.matches(":focus").unwrap_or(false);
+            if shown != v && !typing {
                 input.set_value_as_number(v);
             }
+            *last = v;
         }
         for (input, value) in &self.checks {
             let v = value(session);

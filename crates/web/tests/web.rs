@@ -197,7 +197,7 @@ async fn redraw_with_threshold(slider: &HtmlInputElement, value: &str) {
 }
 
 #[wasm_bindgen_test]
-async fn a_box_being_typed_into_keeps_its_text_through_a_redraw() {
+async fn a_box_keeps_what_is_typed_into_it_until_it_is_committed() {
     let root = page_fixture();
     let extra = document().create_element("div").expect("div");
     extra.set_inner_html(r#"<input type="number" id="bridge" min="0" max="10" step="1">"#);
@@ -221,6 +221,15 @@ async fn a_box_being_typed_into_keeps_its_text_through_a_redraw() {
     bridge.set_value(&((typed + 1) % 10).to_string());
     redraw_with_threshold(&slider, "13").await;
     assert_eq!(bridge.value(), typed.to_string());
+    // A focused box showing its committed value takes a value that comes from elsewhere (a
+    // session file, a link, the JavaScript API).
+    let number = input(&root, "threshold-number");
+    number.focus().expect("focus");
+    assert_eq!(number.value(), "13");
+    app.set_threshold(20.0).expect("a threshold");
+    next_frame().await;
+    next_frame().await;
+    assert_eq!(number.value(), "20");
     drop(app);
     root.remove();
 }
