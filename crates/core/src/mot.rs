@@ -17,11 +17,110 @@
 //! The truth is given per frame (where each object was when the sweep saw it), so moving
 //! objects are judged where they were.
 
-use crate::geometry::Point;
+use crate::analysis::Group;
+use crate::geometry::{rem_360, Point};
+use crate::numfmt::floatfmt::fixed;
 use crate::track::assign::assign;
+use crate::track::wire::{Reader, WireError};
+use crate::track::Clock;
+use crate::truth::TrueObject;
 
 /// A track within this many cm of a true object's outline corresponds to it.
 pub const MATCH_CM: f64 = 30.0;
+
+/// A track within this many cm of a wall is not a false object (walls are not objects to find,
+/// but the memory remembers a wall's face it hears as it would anything).
+pub const WALL_CM: f64 = 20.0;
+
+/// The angle between two bearings, degrees (0–180).
+fn apart(a: f64, b: f64) -> f64 {
+    let d = rem_360(a - b);
+    let d = if d < 0.0 { d + 360.0 } else { d };
+    d.min(360.0 - d)
+}
+
+/// Each true object (walls aside) where sweep `group` saw it, as a frame's truth: the sweep's
+/// reading whose bearing (`angle_deg` of a reading's index, the rig's frame; `clock` its time)
+/// came nearest the object's bearing then, from the sweep's pose, and where the object was at
+/// that reading's time. An object beyond `reach_cm` or behind the rig then is not in the frame.
+/// Its `id` is its index in `objects`. The page (the objects worker's MOT) and the tracking
+/// tests judge the tracker with it.
+pub fn seen_in_sweep(
+    objects: &[TrueObject],
+    group: &Group,
+    angle_deg: &dyn Fn(usize) -> f64,
+    clock: Clock,
+    reach_cm: f64,
+) -> Vec<TruthAt> {
+    let pose = group.pose;
+    let origin = Point::new(pose.x, pose.y);
+    let mut out = Vec::new();
+    for (i, o) in objects.iter().enumerate() {
+        if o.is_wall() {
+            continue;
+        }
+        let rel = |r: usize| {
+            let c = o.centre_at(clock.at(r));
+            (c, Point::new(c.x - origin.x, c.y - origin.y))
+        };
+        let mut best: Option<(f64, usize)> = None;
+        for r in group.first_reading..group.first_reading + group.readings {
+            let off = apart(rel(r).1.bearing_deg(), angle_deg(r) + pose.heading_deg);
+            if best.map_or(true, |(b, _)| off < b) {
+                best = Some((off, r));
+            }
+        }
+        let Some((_, r)) = best else { continue };
+        let (centre, rel) = rel(r);
+        let behind = apart(rel.bearing_deg(), pose.heading_deg + 90.0) > 90.0;
+        if rel.range() > reach_cm || behind {
+            continue;
+        }
+        out.push(TruthAt { id: i as u32, centre, size_cm: o.centre_and_size().1 });
+    }
+    out
+}
+
+/// Appends a frame's truth to a message (`track::wire`): its count, then id, x, y and size each.
+pub fn push_frame(out: &mut Vec<f64>, truths: &[TruthAt]) {
+    out.push(truths.len() as f64);
+    for t in truths {
+        out.extend_from_slice(&[f64::from(t.id), t.centre.x, t.centre.y, t.size_cm]);
+    }
+}
+
+/// Reads a frame's truth written by [`push_frame`].
+pub fn read_frame(r: &mut Reader<'_>) -> Result<Vec<TruthAt>, WireError> {
+    let n = r.count(4)?;
+    (0..n)
+        .map(|_| {
+            let id = r.u32()?;
+            let centre = Point::new(r.f64()?, r.f64()?);
+            Ok(TruthAt { id, centre, size_cm: r.f64()? })
+        })
+        .collect()
+}
+
+/// Appends `text` to a message: its length in bytes, then its UTF-8 bytes, one number each.
+pub fn push_text(out: &mut Vec<f64>, text: &str) {
+    out.push(text.len() as f64);
+    out.extend(text.bytes().map(f64::from));
+}
+
+/// Reads a text written by [`push_text`].
+pub fn read_text(r: &mut Reader<'_>) -> Result<String, WireError> {
+    let n = r.count(1)?;
+    let mut bytes = Vec::with_capacity(n);
+    for _ in 0..n {
+        bytes.push(u8::try_from(r.usize()?).map_err(|_| WireError)?);
+    }
+    String::from_utf8(bytes).map_err(|_| WireError)
+}
+
+/// True when `p` is within [`WALL_CM`] of one of `walls`.
+pub fn on_wall(walls: &[TrueObject], p: Point) -> bool {
+    walls.iter().any(|w| w.is_wall() && w.distance(p) <= WALL_CM)
+}
 
 /// One true object in one frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -164,6 +263,28 @@ impl Mot {
         self.last.iter().find(|(g, _)| *g == truth).map(|&(_, h)| h)
     }
 
+    /// The ground-truth panel's line: MOTA and the counts over `frames` sweeps.
+    pub fn summary(&self, frames: usize) -> String {
+        let plural = |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
+        let mota = if self.truths == 0 { "—".to_string() } else { fixed(self.mota(), 2) };
+        format!(
+            "Tracking, {}: MOTA {mota} · {} · {} · {}",
+            plural(frames, "sweep", "sweeps"),
+            plural(self.switches, "identity switch", "identity switches"),
+            plural(self.misses, "missed", "missed"),
+            plural(self.false_objects, "false object", "false objects"),
+        )
+    }
+
+    /// The panel's cell for true object `id`: the tracks that followed it (`#3`, or `#3 → #5`
+    /// after a switch) and their mean position error; `—` if none did.
+    pub fn cell(&self, id: u32) -> String {
+        let Some((_, r)) = self.records.iter().find(|(g, _)| *g == id) else { return "—".into() };
+        let Some(e) = r.mean_error_cm() else { return "—".into() };
+        let tracks: Vec<String> = r.tracks.iter().map(|t| format!("#{t}")).collect();
+        format!("{}, {} cm", tracks.join(" → "), fixed(e, 1))
+    }
+
     /// MOTA: 1 − (misses + false objects + switches) / true objects (1 with no true objects).
     pub fn mota(&self) -> f64 {
         if self.truths == 0 {
@@ -197,5 +318,22 @@ mod tests {
         let two = &m.records.iter().find(|(g, _)| *g == 2).expect("recorded").1;
         assert_eq!((two.frames, two.matched, two.tracks.clone()), (3, 2, vec![8, 9]));
         assert!((two.mean_error_cm().expect("matched") - 0.5).abs() < 1e-12);
+        assert_eq!(m.summary(4), "Tracking, 4 sweeps: MOTA 0.57 · 1 identity switch · 1 missed · 1 false object");
+        assert_eq!(m.cell(2), "#8 → #9, 0.5 cm");
+        assert_eq!(m.cell(1), "#7, 0.0 cm");
+        assert_eq!(m.cell(3), "—");
+        let mut wire = Vec::new();
+        push_frame(&mut wire, &[t(1, 0.0), t(2, 100.0)]);
+        push_text(&mut wire, "MOTA — · #8 → #9");
+        let mut r = Reader::new(&wire);
+        assert_eq!(read_frame(&mut r), Ok(vec![t(1, 0.0), t(2, 100.0)]));
+        assert_eq!(read_text(&mut r).as_deref(), Ok("MOTA — · #8 → #9"));
+        assert!(r.done());
+        assert_eq!(read_text(&mut Reader::new(&[2.0, 255.0, 0.0])), Err(WireError), "not UTF-8");
+        assert_eq!(read_frame(&mut Reader::new(&[3.0, 1.0])), Err(WireError), "cut short");
+        assert_eq!(
+            Mot::new().summary(1),
+            "Tracking, 1 sweep: MOTA — · 0 identity switches · 0 missed · 0 false objects"
+        );
     }
 }

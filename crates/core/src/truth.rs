@@ -42,8 +42,53 @@ pub enum Shape {
 pub struct TrueObject {
     /// What the panel calls it ("can 1").
     pub label: String,
-    /// Where it is.
+    /// Where it is (a walking object: where it starts).
     pub shape: Shape,
+    /// The walk of a round object that moves (issue 18's people), from its centre at time 0.
+    pub walk: Option<Walk>,
+}
+
+/// A walk from a round object's centre through `points` at a steady `speed_cm_s`, staying at
+/// the last: where a simulated person is at each moment. The simulator walks its objects with
+/// it (`sonarmap_sim::walk`, whose scene JSON writes it as `"path"`), so the page's ground truth
+/// and the simulated echoes agree.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Walk {
+    /// The points walked to in turn, `[x, y]` cm.
+    pub points: Vec<[f64; 2]>,
+    /// The walking speed, cm/s.
+    pub speed_cm_s: f64,
+}
+
+impl Walk {
+    /// Where an object that started at `start` is at `t_s` seconds, and its velocity then
+    /// (cm/s; zero once the walk has ended).
+    pub fn state(&self, start: [f64; 2], t_s: f64) -> (Point, Point) {
+        let mut left = t_s.max(0.0) * self.speed_cm_s;
+        let mut from = Point::new(start[0], start[1]);
+        for p in &self.points {
+            let to = Point::new(p[0], p[1]);
+            let len = from.distance(to);
+            if left < len {
+                let k = left / len;
+                let v = Point::new((to.x - from.x) / len * self.speed_cm_s, (to.y - from.y) / len * self.speed_cm_s);
+                return (Point::new(from.x + k * (to.x - from.x), from.y + k * (to.y - from.y)), v);
+            }
+            left -= len;
+            from = to;
+        }
+        (from, Point::new(0.0, 0.0))
+    }
+
+    /// Where an object that started at `start` is at `t_s` seconds.
+    pub fn at(&self, start: [f64; 2], t_s: f64) -> Point {
+        self.state(start, t_s).0
+    }
+
+    /// The velocity at `t_s`, cm/s (zero once the walk has ended).
+    pub fn velocity(&self, start: [f64; 2], t_s: f64) -> Point {
+        self.state(start, t_s).1
+    }
 }
 
 impl TrueObject {
@@ -65,6 +110,41 @@ impl TrueObject {
     /// True for walls.
     pub fn is_wall(&self) -> bool {
         matches!(self.shape, Shape::Wall(..))
+    }
+
+    /// The object as it is `t_s` seconds after the rig started (a walking one moved along its
+    /// walk; the rest as they are).
+    pub fn at(&self, t_s: f64) -> TrueObject {
+        let mut o = self.clone();
+        if let (Some(w), Shape::Round { centre, .. }) = (&self.walk, &mut o.shape) {
+            *centre = w.at([centre.x, centre.y], t_s);
+        }
+        o
+    }
+
+    /// Its centre `t_s` seconds after the rig started (see [`Self::centre_and_size`]).
+    pub fn centre_at(&self, t_s: f64) -> Point {
+        match (&self.walk, &self.shape) {
+            (Some(w), Shape::Round { centre, .. }) => w.at([centre.x, centre.y], t_s),
+            _ => self.centre_and_size().0,
+        }
+    }
+
+    /// Its centre (a wall's midpoint) and half its largest extent (a radius, half a box's
+    /// diagonal, half a wall's length), cm.
+    pub fn centre_and_size(&self) -> (Point, f64) {
+        match &self.shape {
+            Shape::Round { centre, radius } => (*centre, *radius),
+            Shape::Wall(a, b) => (Point::new((a.x + b.x) / 2.0, (a.y + b.y) / 2.0), a.distance(*b) / 2.0),
+            Shape::Polygon(corners) => {
+                let n = corners.len().max(1) as f64;
+                let c = Point::new(
+                    corners.iter().map(|p| p.x).sum::<f64>() / n,
+                    corners.iter().map(|p| p.y).sum::<f64>() / n,
+                );
+                (c, corners.iter().map(|p| p.distance(c)).fold(0.0, f64::max))
+            }
+        }
     }
 }
 
@@ -222,19 +302,22 @@ mod tests {
     use super::*;
 
     fn can(label: &str, x: f64, y: f64) -> TrueObject {
-        TrueObject { label: label.into(), shape: Shape::Round { centre: Point::new(x, y), radius: 3.0 } }
+        TrueObject { label: label.into(), shape: Shape::Round { centre: Point::new(x, y), radius: 3.0 }, walk: None }
     }
 
     #[test]
     fn distances_to_outlines() {
         assert_eq!(can("c", 0.0, 100.0).distance(Point::new(0.0, 90.0)), 7.0);
         assert_eq!(can("c", 0.0, 100.0).distance(Point::new(0.0, 100.0)), 0.0);
-        let wall =
-            TrueObject { label: "w".into(), shape: Shape::Wall(Point::new(-50.0, 200.0), Point::new(50.0, 200.0)) };
+        let wall = TrueObject {
+            label: "w".into(),
+            shape: Shape::Wall(Point::new(-50.0, 200.0), Point::new(50.0, 200.0)),
+            walk: None,
+        };
         assert_eq!(wall.distance(Point::new(0.0, 190.0)), 10.0);
         assert_eq!(wall.distance(Point::new(80.0, 200.0)), 30.0);
         let square = [Point::new(0.0, 0.0), Point::new(10.0, 0.0), Point::new(10.0, 10.0), Point::new(0.0, 10.0)];
-        let boxed = TrueObject { label: "b".into(), shape: Shape::Polygon(square.to_vec()) };
+        let boxed = TrueObject { label: "b".into(), shape: Shape::Polygon(square.to_vec()), walk: None };
         assert_eq!(boxed.distance(Point::new(5.0, 5.0)), 0.0);
         assert_eq!(boxed.distance(Point::new(5.0, -4.0)), 4.0);
     }
@@ -244,6 +327,7 @@ mod tests {
         let wall = TrueObject {
             label: "wall".into(),
             shape: Shape::Wall(Point::new(-100.0, 300.0), Point::new(100.0, 300.0)),
+            walk: None,
         };
         let objects = [
             can("a", 0.0, 100.0),
@@ -278,5 +362,32 @@ mod tests {
             r.summary(&r, &r),
             "5 objects · 1 merged cluster · 1 split object · 1 false cluster · mean error: mean 2.0 cm, arc 2.0 cm"
         );
+    }
+}
+
+#[cfg(test)]
+mod walk_tests {
+    use super::*;
+
+    #[test]
+    fn a_walk_goes_segment_by_segment_at_its_speed_and_stops_at_the_end() {
+        let w = Walk { points: vec![[100.0, 0.0], [100.0, 50.0]], speed_cm_s: 50.0 };
+        assert_eq!(w.at([0.0, 0.0], 0.0), Point::new(0.0, 0.0));
+        assert_eq!(w.at([0.0, 0.0], -1.0), Point::new(0.0, 0.0));
+        assert_eq!(w.at([0.0, 0.0], 1.0), Point::new(50.0, 0.0));
+        assert_eq!(w.at([0.0, 0.0], 2.5), Point::new(100.0, 25.0));
+        assert_eq!(w.at([0.0, 0.0], 60.0), Point::new(100.0, 50.0));
+        assert_eq!(w.velocity([0.0, 0.0], 2.5), Point::new(0.0, 50.0));
+        assert_eq!(w.velocity([0.0, 0.0], 60.0), Point::new(0.0, 0.0));
+        // A true object moves with its walk; one without stays.
+        let can = TrueObject {
+            label: "c".into(),
+            shape: Shape::Round { centre: Point::new(0.0, 0.0), radius: 3.0 },
+            walk: None,
+        };
+        let walker = TrueObject { walk: Some(w), ..can.clone() };
+        assert_eq!(walker.at(1.0).shape, Shape::Round { centre: Point::new(50.0, 0.0), radius: 3.0 });
+        assert_eq!(can.at(1.0), can);
+        assert_eq!(walker.at(1.0).centre_and_size(), (Point::new(50.0, 0.0), 3.0));
     }
 }

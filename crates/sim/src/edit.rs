@@ -42,14 +42,16 @@ impl Scene {
             .map(|(k, o)| {
                 let label = o.truth().label;
                 let label = if label == o.kind_name() { format!("{} {}", o.kind_name(), k + 1) } else { label };
+                let mut walk = None;
                 let shape = match o {
-                    Object::Round { centre, radius, .. } => {
+                    Object::Round { centre, radius, path, .. } => {
+                        walk = crate::walk::walk_of(path);
                         Shape::Round { centre: Point::new(centre[0], centre[1]), radius: *radius }
                     }
                     Object::Wall { a, b, .. } => Shape::Wall(Point::new(a[0], a[1]), Point::new(b[0], b[1])),
                     Object::Box { .. } => Shape::Polygon(o.segments().into_iter().map(|(a, _)| a).collect()),
                 };
-                TrueObject { label, shape }
+                TrueObject { label, shape, walk }
             })
             .collect()
     }
@@ -144,6 +146,26 @@ impl Scene {
         Some(self.objects.len() - 1)
     }
 
+    /// Gives round object `index` a walk from its centre straight to `to` at `speed_cm_s`, or
+    /// with `to` `None` none (it stands at its centre). Returns why not: not a round object, a
+    /// speed outside 0–1000 cm/s, a point beyond the scene's limits.
+    #[cfg(feature = "paths")]
+    pub fn set_walk(&mut self, index: usize, to: Option<Point>, speed_cm_s: f64) -> Result<(), &'static str> {
+        let Some(Object::Round { path, .. }) = self.objects.get_mut(index) else {
+            return Err("Only a round object (a can, a person) can walk: pick one on the map.");
+        };
+        let Some(to) = to else {
+            *path = None;
+            return Ok(());
+        };
+        let walk = crate::walk::Path { points: vec![[to.x, to.y]], speed_cm_s };
+        if let Some(why) = crate::walk::problem(&walk, LIMIT_CM) {
+            return Err(why);
+        }
+        *path = Some(walk);
+        Ok(())
+    }
+
     /// Removes object `index`, if it exists.
     pub fn remove_object(&mut self, index: usize) {
         if index < self.objects.len() {
@@ -179,5 +201,19 @@ mod tests {
         s.scale_object(0, f64::NAN);
         s.move_object(0, 1e9, 0.0);
         assert!(s.validate().is_ok(), "edits stay inside the limits");
+        #[cfg(feature = "paths")]
+        {
+            let person = s.add_object(NewObject::Person, Point::new(0.0, 100.0)).expect("room");
+            assert!(s.set_walk(0, Some(Point::new(0.0, 0.0)), 30.0).is_err(), "a wall does not walk");
+            assert!(s.set_walk(person, Some(Point::new(100.0, 100.0)), 0.0).is_err());
+            assert!(s.set_walk(person, Some(Point::new(1e6, 100.0)), 30.0).is_err());
+            assert_eq!(s.set_walk(person, Some(Point::new(100.0, 100.0)), 50.0), Ok(()));
+            assert!(s.moves() && s.validate().is_ok());
+            let truth = &s.true_objects()[person];
+            assert_eq!(truth.centre_at(1.0), Point::new(50.0, 100.0));
+            assert_eq!(Scene::from_json(&s.to_json()).as_ref(), Ok(&s), "the walk is saved with the scene");
+            assert_eq!(s.set_walk(person, None, 50.0), Ok(()));
+            assert!(!s.moves());
+        }
     }
 }

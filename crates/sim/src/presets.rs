@@ -51,9 +51,15 @@ const CAN_R: f64 = 3.3;
 impl Scene {
     /// Any scene with a name: a preset, a moving preset ([`MOVING_PRESETS`]) or a tour
     /// ([`crate::tours::TOURS`]). The CLI's `--scene` and the tests; the page's menu offers the
-    /// presets only ([`Self::preset`]), so its module carries none of the others.
+    /// presets and the moving ones ([`Self::offered`]), so its module carries no tour.
     pub fn named(name: &str) -> Option<Scene> {
-        Self::preset(name).or_else(|| moving(name.trim())).or_else(|| crate::tours::tour(name.trim()))
+        Self::offered(name).or_else(|| crate::tours::tour(name.trim()))
+    }
+
+    /// What the page's Scene menu offers: a preset ([`PRESETS`]) or a moving one
+    /// ([`MOVING_PRESETS`]; none without feature `paths`).
+    pub fn offered(name: &str) -> Option<Scene> {
+        Self::preset(name).or_else(|| moving(name.trim()))
     }
 
     /// The preset called `name` (see [`PRESETS`]), if there is one.

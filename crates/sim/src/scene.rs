@@ -183,7 +183,7 @@ impl Object {
                 centre: pair(need(centre, "centre")?)?,
                 radius: need(radius, "radius")?.f64()?,
                 label,
-                path: path.map(|p| Path::from_json_value(p, pair)).transpose()?,
+                path: path.map(|p| crate::walk::read(p, pair)).transpose()?,
             },
         })
     }
@@ -285,7 +285,7 @@ impl Object {
             }
         }
         if let Object::Round { path: Some(p), .. } = self {
-            if let Some(why) = p.problem(LIMIT_CM) {
+            if let Some(why) = crate::walk::problem(p, LIMIT_CM) {
                 return err(Problem::Path(why));
             }
         }

@@ -14,7 +14,7 @@
 //! | kind | page → worker | what the worker does |
 //! |---|---|---|
 //! | [`START`] | `gen, beam width, reach, keep` | a new, empty memory, numbered `gen` |
-//! | [`FEED`] | `gen, first, end, sweeps` | feeds the sweeps (the next ones, in order) |
+//! | [`FEED`] | `gen, first, end, sweeps[, walls, truths]` | feeds the sweeps (the next ones, in order); with a simulated scene's truth, measures the tracking against it |
 //! | [`AT`] | `gen, first, sweep, sweeps` | answers the memory after `sweep` ([`OBJECTS`]) |
 //! | [`REPORT`] | `gen, id, json, first, count, reading_s, sweeps, name` | the export's text |
 //!
@@ -24,10 +24,19 @@
 //! [`CHECKPOINT_EVERY`]th is kept, so a rewind feeds at most that many sweeps: the page sends
 //! them with [`AT`], from the last such checkpoint (or the first sweep kept) on, unless the
 //! sweep is one of the newest. A message of an older `gen` than the memory's is ignored.
+//!
+//! With a simulated scene the page sends each fed sweep's truth (where each true object was
+//! when the sweep saw it: `mot::seen_in_sweep`) and the scene's walls after the sweeps; the
+//! worker then measures the memory's objects shown after each sweep (tracked, unseen or
+//! missing: not tentative, not gone) against it ([`Mot`], the CLEAR MOT measures, as the
+//! tracking tests do), and its [`OBJECTS`] answers carry the ground-truth panel's texts.
 
+use sonarmap_core::geometry::Point;
+use sonarmap_core::mot::{on_wall, push_text, read_frame, Mot, TrackAt, TruthAt};
 use sonarmap_core::track::report::{csv_row, ObjectRecord, TrackJson, CSV_HEADER};
 use sonarmap_core::track::wire::{push_objects, read_sweep, Reader, WireError};
-use sonarmap_core::track::{Clock, ObjectMemory, SweepInput, TrackParams};
+use sonarmap_core::track::{Clock, ObjectMemory, ObjectState, SweepInput, TrackParams};
+use sonarmap_core::truth::{Shape, TrueObject};
 
 /// A new memory: `gen, beam_width_deg, max_range_cm, keep`.
 pub const START: f64 = 1.0;
@@ -38,7 +47,9 @@ pub const AT: f64 = 3.0;
 /// An export: `gen, id, json (0 or 1), first, sweep count, reading_s, count, sweeps…, the
 /// source's name (its length, then its UTF-16 units)`.
 pub const REPORT: f64 = 4.0;
-/// The answer to [`AT`]: `gen, sweep, objects…` (`wire::push_objects`).
+/// The answer to [`AT`]: `gen, sweep, objects…` (`wire::push_objects`), then with a simulated
+/// scene's truth the tracking's measures: their count, then the texts (`mot::push_text`): the
+/// panel's line, then each true object's cell by its index in the scene.
 pub const OBJECTS: f64 = 5.0;
 
 /// A checkpoint is kept every this many sweeps beyond the newest ones.
@@ -76,6 +87,9 @@ pub struct Tracker {
     checkpoints: Vec<(usize, ObjectMemory)>,
     /// The memory at the timeline's sweep, as last asked for.
     at: Option<(usize, ObjectMemory)>,
+    /// The tracking measured against a simulated scene's truth, and over how many sweeps.
+    mot: Mot,
+    frames: usize,
 }
 
 impl Default for Tracker {
@@ -89,6 +103,8 @@ impl Default for Tracker {
             last: None,
             checkpoints: Vec::new(),
             at: None,
+            mot: Mot::new(),
+            frames: 0,
         }
     }
 }
@@ -103,6 +119,19 @@ fn sweeps(r: &mut Reader<'_>) -> Result<Vec<SweepInput>, WireError> {
             Ok(s)
         })
         .collect()
+}
+
+/// A scene's walls (`count, ax, ay, bx, by` each) and `n` sweeps' truths (`mot::push_frame`).
+fn truths(r: &mut Reader<'_>, n: usize) -> Result<(Vec<TrueObject>, Vec<Vec<TruthAt>>), WireError> {
+    let walls = (0..r.count(4)?)
+        .map(|_| {
+            let a = Point::new(r.f64()?, r.f64()?);
+            let b = Point::new(r.f64()?, r.f64()?);
+            Ok(TrueObject { label: String::new(), shape: Shape::Wall(a, b), walk: None })
+        })
+        .collect::<Result<_, _>>()?;
+    let frames = (0..n).map(|_| read_frame(r)).collect::<Result<_, _>>()?;
+    Ok((walls, frames))
 }
 
 impl Tracker {
@@ -130,8 +159,13 @@ impl Tracker {
         }
         if kind == FEED {
             let (first, end) = (r.usize()?, r.usize()?);
-            for s in sweeps(&mut r)? {
-                self.feed(&s, end);
+            let inputs = sweeps(&mut r)?;
+            let (walls, truths) = if r.done() { (Vec::new(), Vec::new()) } else { truths(&mut r, inputs.len())? };
+            for (k, s) in inputs.iter().enumerate() {
+                self.feed(s, end);
+                if let Some(frame) = truths.get(k) {
+                    self.judge(frame, &walls);
+                }
             }
             self.checkpoints.retain(|c| c.0 + 1 >= first);
             Ok(None)
@@ -142,6 +176,7 @@ impl Tracker {
             let (sweep, objects) = self.memory_at(first, sweep, &inputs)?;
             let mut out = vec![OBJECTS, gen, sweep as f64];
             push_objects(&mut out, objects);
+            self.push_measures(&mut out);
             Ok(Some(Reply::Objects(out)))
         } else if kind == REPORT {
             let id = r.u32()?;
@@ -155,6 +190,32 @@ impl Tracker {
             Ok(Some(Reply::Report { id, text }))
         } else {
             Ok(None)
+        }
+    }
+
+    /// Measures the memory's shown objects after a sweep against the sweep's `truths`.
+    fn judge(&mut self, truths: &[TruthAt], walls: &[TrueObject]) {
+        let shown: Vec<TrackAt> = self
+            .memory
+            .objects()
+            .iter()
+            .filter(|o| !matches!(o.state, ObjectState::Gone | ObjectState::Tentative))
+            .map(|o| TrackAt { id: o.id, pos: o.position() })
+            .collect();
+        self.mot.frame(truths, &shown, &|p| on_wall(walls, p));
+        self.frames += 1;
+    }
+
+    /// Appends the measures' texts to an answer, if the sweeps came with a truth.
+    fn push_measures(&self, out: &mut Vec<f64>) {
+        if self.frames == 0 {
+            return;
+        }
+        let ids = self.mot.records.iter().map(|(g, _)| *g as usize + 1).max().unwrap_or(0);
+        out.push((1 + ids) as f64);
+        push_text(out, &self.mot.summary(self.frames));
+        for id in 0..ids {
+            push_text(out, &self.mot.cell(id as u32));
         }
     }
 

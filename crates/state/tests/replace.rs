@@ -110,7 +110,7 @@ fn rig_bytes() -> Vec<u8> {
 
 fn can() -> TrueObject {
     let centre = Point::from_polar(50.0, 15.0);
-    TrueObject { label: "can 1".into(), shape: Shape::Round { centre, radius: 3.3 } }
+    TrueObject { label: "can 1".into(), shape: Shape::Round { centre, radius: 3.3 }, walk: None }
 }
 
 /// A way the page replaces the source, done as the shell does it.

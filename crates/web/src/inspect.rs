@@ -158,6 +158,12 @@ impl InspectWiring {
                 pointers.borrow_mut().insert(e.pointer_id(), p);
                 // A tap selects, as hovering does with a mouse.
                 let view = i.session.view(i.canvas.width(), i.canvas.height(), i.map_dpr());
+                if let Some((object, speed)) = i.walk_to.take() {
+                    // "Walk to…": this click is where the picked object walks to.
+                    drop(i);
+                    super::sim::walk(&inner, object, view.to_cm(p.0, p.1), speed);
+                    return;
+                }
                 if i.editing {
                     // The scene editor: an object under the pointer is picked and dragged.
                     let cm = view.to_cm(p.0, p.1);

@@ -99,6 +99,8 @@ struct Inner {
     selected: Option<usize>,
     /// An object being dragged: its index and the last pointer position (cm).
     dragging: Option<(usize, sonarmap_core::geometry::Point)>,
+    /// "Walk to…" was pressed: the object that walks to the map's next click, and its speed (cm/s).
+    walk_to: Option<(usize, f64)>,
     /// The bytes of the file on show (its name, and the bytes or the browser's handle to them),
     /// decoded again when the decoder settings change; `None` for the demo, a rig or a scene.
     file: Option<(String, loading::FileData)>,
@@ -297,6 +299,7 @@ impl App {
             editing: false,
             selected: None,
             dragging: None,
+            walk_to: None,
             file: None,
             objects: None,
         };

@@ -24,7 +24,7 @@ use super::js;
 use super::Inner;
 use sonarmap_core::decode::{DecoderConfig, Dialect};
 use sonarmap_core::excerpt::excerpt;
-use sonarmap_sim::{NewObject, Scene, Simulator, PRESETS};
+use sonarmap_sim::{NewObject, Scene, Simulator, MOVING_PRESETS, PRESETS};
 use sonarmap_state::session::Session;
 use sonarmap_state::source::Source;
 
@@ -64,8 +64,14 @@ pub fn scene_of(choice: &str) -> Result<Scene, String> {
     if choice.trim_start().starts_with('{') {
         return Scene::from_json(choice).map_err(|e| format!("The scene could not be used: {e}"));
     }
-    Scene::preset(choice)
-        .ok_or_else(|| format!("No scene called `{}`: the presets are {}.", excerpt(choice), PRESETS.join(", ")))
+    Scene::offered(choice).ok_or_else(|| {
+        format!(
+            "No scene called `{}`: the presets are {}, {}.",
+            excerpt(choice),
+            PRESETS.join(", "),
+            MOVING_PRESETS.join(", ")
+        )
+    })
 }
 
 /// A Load scene file's text as a scene, or the message why not (quoting only its start).
@@ -149,13 +155,19 @@ fn running_scene(inner: &Shared) -> Option<Scene> {
     inner.borrow().sim.as_ref().map(|r| r.sim.scene().clone())
 }
 
+/// Names an edited preset "custom scene" (it is no longer the preset).
+fn renamed(scene: &mut Scene) {
+    let name = scene.name.as_str();
+    if name.is_empty() || PRESETS.contains(&name) || MOVING_PRESETS.contains(&name) {
+        scene.name = "custom scene".into();
+    }
+}
+
 /// Applies an edit to the running scene and restarts the rig on the result.
 fn edit(inner: &Shared, change: impl FnOnce(&mut Scene)) -> Result<(), ShellError> {
     let Some(mut scene) = running_scene(inner) else { return Ok(()) };
     change(&mut scene);
-    if scene.name.is_empty() || PRESETS.contains(&scene.name.as_str()) {
-        scene.name = "custom scene".into();
-    }
+    renamed(&mut scene);
     let choice = scene.to_json();
     start(inner, scene, &choice)?;
     if let Some(root) = dom::document()?.document_element() {
@@ -170,9 +182,7 @@ fn edit(inner: &Shared, change: impl FnOnce(&mut Scene)) -> Result<(), ShellErro
 fn edit_in_place(inner: &Shared, change: impl FnOnce(&mut Scene)) -> Result<(), ShellError> {
     let Some(mut scene) = running_scene(inner) else { return Ok(()) };
     change(&mut scene);
-    if scene.name.is_empty() || PRESETS.contains(&scene.name.as_str()) {
-        scene.name = "custom scene".into();
-    }
+    renamed(&mut scene);
     let choice = scene.to_json();
     {
         let mut i = inner.borrow_mut();
@@ -207,8 +217,17 @@ pub fn update_truth(root: &Element, session: &Session) {
     let Ok(doc) = dom::document() else { return };
     dom::clear(&body);
     let cm = |e: Option<f64>| e.map_or("—".to_string(), |v| sonarmap_core::numfmt::floatfmt::fixed(v, 1));
-    for (k, o) in chosen.objects.iter().enumerate() {
-        let cells = [o.label.clone(), o.fate(), cm(mean.objects[k].error_cm), cm(arc.objects[k].error_cm)];
+    // The tracking's measures (the objects worker's, as of its last answer): a line, and the
+    // tracks that followed each true object, by its index among the scene's objects.
+    let measures = session.tracking_measures();
+    if let Some(line) = dom::find_optional::<HtmlElement>(root, "truth-tracking") {
+        line.set_text_content(measures.first().map(String::as_str));
+        line.set_hidden(measures.is_empty());
+    }
+    let things = session.truth().iter().enumerate().filter(|(_, o)| !o.is_wall());
+    for ((k, o), (index, _)) in chosen.objects.iter().enumerate().zip(things) {
+        let tracked = measures.get(1 + index).cloned().unwrap_or_else(|| "—".into());
+        let cells = [o.label.clone(), o.fate(), cm(mean.objects[k].error_cm), cm(arc.objects[k].error_cm), tracked];
         let Ok(tr) = doc.create_element("tr") else { return };
         for c in cells {
             if let Ok(td) = doc.create_element("td") {
@@ -225,6 +244,23 @@ pub fn update_truth(root: &Element, session: &Session) {
 /// map's pointer handlers).
 pub fn drag(inner: &Shared, object: usize, dx: f64, dy: f64) {
     let _ = edit(inner, |s| s.move_object(object, dx, dy));
+}
+
+/// Gives object `object` of the running scene a walk to `to` (cm) at `speed_cm_s` ("Walk to…",
+/// then a click on the map) and restarts the rig: it walks from where it stands. Why not (not a
+/// round object, a point beyond the scene's limits) goes under the Scene panel.
+pub fn walk(inner: &Shared, object: usize, to: sonarmap_core::geometry::Point, speed_cm_s: f64) {
+    let why = std::cell::Cell::new(None);
+    let _ = edit(inner, |s| why.set(s.set_walk(object, Some(to), speed_cm_s).err()));
+    say_in_panel(why.get());
+}
+
+/// Shows `message` (or nothing) under the Scene panel.
+fn say_in_panel(message: Option<&str>) {
+    let el = dom::document().ok().and_then(|d| d.get_element_by_id("scene-message"));
+    let Some(el) = el.and_then(|e| e.dyn_into::<HtmlElement>().ok()) else { return };
+    el.set_text_content(message);
+    el.set_hidden(message.is_none());
 }
 
 /// Resizes object `object` of the running scene by `factor` (the editor's wheel).
@@ -328,6 +364,7 @@ impl SceneWiring {
                 }
             })?);
         }
+        l.extend(bind_walk(root, inner, say.clone())?);
         for (id, factor) in [("scene-bigger", 1.25), ("scene-smaller", 0.8)] {
             let button: HtmlButtonElement = dom::find(root, id)?;
             let inner2 = inner.clone();
@@ -389,13 +426,64 @@ impl SceneWiring {
     }
 }
 
+/// Binds "Walk to…" (the picked round object walks to the map's next click, at the speed in the
+/// box) and "Stand still" (its walk taken away).
+fn bind_walk(
+    root: &Element,
+    inner: &Shared,
+    say: impl Fn(Option<&str>) + Clone + 'static,
+) -> Result<Vec<Listener>, ShellError> {
+    let mut l = Vec::new();
+    {
+        // "Walk to…": the picked round object walks to the map's next click, at the speed
+        // in the box; "Stand still" takes its walk away.
+        let button: HtmlButtonElement = dom::find(root, "scene-walk")?;
+        let speed: HtmlInputElement = dom::find(root, "scene-speed")?;
+        let (inner2, say) = (inner.clone(), say.clone());
+        l.push(Listener::new(&button, "click", move |_| {
+            let v = speed.value_as_number();
+            let picked = inner2.borrow().selected;
+            let round = picked.filter(|&k| {
+                running_scene(&inner2)
+                    .is_some_and(|s| matches!(s.objects.get(k), Some(sonarmap_sim::Object::Round { .. })))
+            });
+            let message = match round {
+                None => "Pick a can or a person first: tick Edit the scene, then click one on the map.",
+                Some(_) if !(v > 0.0 && v <= sonarmap_sim::walk::MAX_SPEED_CM_S) => {
+                    "The speed must be above 0 and at most 1000 cm/s."
+                }
+                Some(k) => {
+                    inner2.borrow_mut().walk_to = Some((k, v));
+                    "Now click the map where it should walk to."
+                }
+            };
+            say(Some(message));
+        })?);
+    }
+    {
+        let button: HtmlButtonElement = dom::find(root, "scene-stand")?;
+        let inner2 = inner.clone();
+        l.push(Listener::new(&button, "click", move |_| {
+            let picked = inner2.borrow_mut().selected;
+            inner2.borrow_mut().walk_to = None;
+            if let Some(k) = picked {
+                let _ = edit(&inner2, |s| {
+                    let _ = s.set_walk(k, None, 0.0);
+                });
+            }
+        })?);
+    }
+    Ok(l)
+}
+
 /// Fills the preset select (the recorded demo sweep last) and shows `choice`.
 pub fn fill_presets(root: &Element, choice: &str) -> Result<(), ShellError> {
     let select: HtmlSelectElement = dom::find(root, "scene-preset")?;
     let doc = dom::document()?;
     dom::clear(&select);
     let custom = choice.trim_start().starts_with('{');
-    let mut options: Vec<(String, String)> = PRESETS.iter().map(|p| (p.to_string(), p.replace('-', " "))).collect();
+    let offered = PRESETS.iter().chain(MOVING_PRESETS);
+    let mut options: Vec<(String, String)> = offered.map(|p| (p.to_string(), p.replace('-', " "))).collect();
     if custom {
         options.insert(0, (choice.to_string(), "custom scene (from a link or file)".into()));
     }

@@ -127,8 +127,11 @@ impl Session {
     /// The view and the map's marks for `pixmap` at pixel ratio `dpr`.
     fn marks(&self, pixmap: &Pixmap, dpr: f32) -> (View, Vec<Mark>) {
         let view = self.view(pixmap.width(), pixmap.height(), dpr);
-        let truth = self.source.truth();
-        let underlay = if self.prefs.show_truth { render::truth_marks(&view, truth) } else { Vec::new() };
+        // Where the true objects were at the end of the newest sweep on show (walkers move).
+        let end =
+            render::visible_groups(&self.analysis, &self.layers()).last().map(|(g, _)| g.first_reading + g.readings);
+        let truth = self.truth_at(end.unwrap_or(1).saturating_sub(1));
+        let underlay = if self.prefs.show_truth { render::truth_marks(&view, &truth) } else { Vec::new() };
         let mut marks = render::marks_over(&self.analysis, &view, self.layers(), underlay);
         // Over the clusters: the objects that persist across sweeps (none: no marks).
         marks.extend(self.with_objects(|_, objects| render::object_marks(&view, objects)));
@@ -147,6 +150,13 @@ impl Session {
         self.source.truth()
     }
 
+    /// The true objects as they were when reading `index` was taken (walkers moved along
+    /// their walks, by the rig's clock: `track::Clock`).
+    pub fn truth_at(&self, index: usize) -> Vec<TrueObject> {
+        let t = self.track_setup().1.at(index);
+        self.source.truth().iter().map(|o| o.at(t)).collect()
+    }
+
     /// The clusters on show against the true objects, with the chosen estimate, the mean and
     /// the arc estimate (for the ground-truth panel); `None` without a scene.
     pub fn truth_reports(&self) -> Option<[TruthReport; 3]> {
@@ -161,8 +171,10 @@ impl Session {
         let following = self.is_live() && self.focus.cursor.is_none() && visible.len() >= 2;
         let (g, _) = if following { visible.get(visible.len() - 2)? } else { visible.last()? };
         let shown: Vec<&Cluster> = g.clusters.iter().filter(|c| c.shown).collect();
+        // Walkers where they were in the sweep's middle.
+        let truth = self.truth_at(g.first_reading + g.readings.saturating_sub(1) / 2);
         let report = |f: &dyn Fn(&Cluster) -> Point| {
-            sonarmap_core::truth::compare(truth, &shown.iter().map(|c| f(c)).collect::<Vec<_>>())
+            sonarmap_core::truth::compare(&truth, &shown.iter().map(|c| f(c)).collect::<Vec<_>>())
         };
         let seen = self.analysis.seen();
         Some([report(&|c| c.centroid), report(&|c| c.mean), report(&|c| c.arc(&g.particles, seen))])

@@ -25,9 +25,11 @@ use std::cell::RefCell;
 use sonarmap_core::analysis::{Analysis, Scope, SweepLabel};
 use sonarmap_core::cluster::Params;
 use sonarmap_core::geometry::Point;
+use sonarmap_core::mot::{push_frame, read_text, seen_in_sweep, TruthAt};
 use sonarmap_core::pose::PoseSpan;
 use sonarmap_core::track::wire::{push_sweep, read_objects, ObjectView, Reader, WireError};
 use sonarmap_core::track::{unsorted_input, vantage_of, Clock, TrackParams};
+use sonarmap_core::truth::{Shape, TrueObject};
 
 use super::Session;
 use crate::tracker::{AT, CHECKPOINT_EVERY, FEED, OBJECTS, REPORT, START};
@@ -83,6 +85,9 @@ struct Cache {
     asked: Option<usize>,
     /// The worker's latest answer about this memory: the sweep, and the objects after it.
     shown: Option<(usize, Vec<ObjectView>)>,
+    /// With a simulated scene, the tracking's measures against its truth in that answer: the
+    /// panel's line, then each true object's cell by its index (`mot::Mot::summary`, `cell`).
+    measures: Vec<String>,
     /// Answers taken so far (of any memory): what is shown changes with it.
     answers: u32,
     /// The messages for the worker, oldest first.
@@ -162,11 +167,23 @@ fn push_range(
     msg[at] = f64::from(n);
 }
 
+/// A simulated scene's truth for the worker's MOT: its objects, and where a sweep saw each.
+type Judge<'a> = (&'a [TrueObject], &'a dyn Fn(&sonarmap_core::analysis::Group) -> Vec<TruthAt>);
+
 impl Cache {
     /// Posts the finished sweeps not posted yet; starts a new memory when `key` or a posted
     /// sweep changed. `keep`: the newest sweeps whose memory the worker keeps for the
-    /// timeline; `budget`: the most sweeps posted.
-    fn sync(&mut self, analysis: &Analysis, live: bool, key: Key, keep: usize, budget: usize) {
+    /// timeline; `budget`: the most sweeps posted; `judge`: a simulated scene's truth (then
+    /// each sweep goes with its frame's truth and the scene's walls, for the MOT).
+    fn sync(
+        &mut self,
+        analysis: &Analysis,
+        live: bool,
+        key: Key,
+        keep: usize,
+        budget: usize,
+        judge: Option<Judge<'_>>,
+    ) {
         let groups = finished(analysis, live);
         let first = first_of(groups);
         let at = |i: usize| i.checked_sub(first).and_then(|k| groups.get(k)).filter(|g| index_of(g) == Some(i));
@@ -197,14 +214,30 @@ impl Cache {
         let mut msg = vec![FEED, f64::from(self.gen), first as f64, end as f64, 0.0];
         let stop = self.next.saturating_add(budget);
         let mut n = 0u32;
+        let mut frames = Vec::new();
         while let Some(g) = at(self.next).filter(|_| self.next < stop) {
             push_sweep(&mut msg, &unsorted_input(g, self.next, vantage_of(analysis, g), clock));
+            if let Some((_, seen)) = judge {
+                push_frame(&mut frames, &seen(g));
+            }
             self.fed = Some(Fed::of(g, self.next));
             self.next += 1;
             n += 1;
         }
         if n > 0 {
             msg[4] = f64::from(n);
+            if let Some((objects, _)) = judge {
+                // The walls (tracks on them are not false objects), then each sweep's truth.
+                let at = msg.len();
+                msg.push(0.0);
+                for o in objects {
+                    if let Shape::Wall(a, b) = o.shape {
+                        msg.extend_from_slice(&[a.x, a.y, b.x, b.y]);
+                        msg[at] += 1.0;
+                    }
+                }
+                msg.extend(frames);
+            }
             self.post(msg);
         }
         self.behind = at(self.next).is_some();
@@ -265,10 +298,17 @@ impl Session {
         }
     }
 
-    /// Posts the sweeps finished since the last post (at most `budget`).
+    /// Posts the sweeps finished since the last post (at most `budget`), with a simulated
+    /// scene's truth where each sweep saw it (`mot::seen_in_sweep`).
     fn sync_objects_by(&self, budget: usize) {
         let keep = self.source.window().unwrap_or(0) + 1;
-        self.objects.0.borrow_mut().sync(&self.analysis, self.is_live(), self.objects_key(), keep, budget);
+        let key = self.objects_key();
+        let (truth, log) = (self.source.truth(), self.source.log());
+        let (clock, reach) = (key.clock, key.track.max_range_cm);
+        let seen =
+            |g: &sonarmap_core::analysis::Group| seen_in_sweep(truth, g, &|i| log.readings.angle_deg(i), clock, reach);
+        let judge = (!truth.is_empty()).then_some((truth, &seen as &dyn Fn(&_) -> _));
+        self.objects.0.borrow_mut().sync(&self.analysis, self.is_live(), key, keep, budget, judge);
     }
 
     /// Posts every sweep finished since the last post (a live chunk's).
@@ -337,9 +377,25 @@ impl Session {
             return Ok(false);
         }
         let sweep = r.usize()?;
-        cache.shown = Some((sweep, read_objects(&mut r)?));
+        let objects = read_objects(&mut r)?;
+        let mut measures = Vec::new();
+        if !r.done() {
+            for _ in 0..r.count(1)? {
+                measures.push(read_text(&mut r)?);
+            }
+        }
+        cache.shown = Some((sweep, objects));
+        cache.measures = measures;
         cache.answers += 1;
         Ok(true)
+    }
+
+    /// The tracking's measures against a simulated scene's truth, as of the worker's latest
+    /// answer (the CLEAR MOT: `mot::Mot`): the ground-truth panel's line, then true object
+    /// `k`'s cell (the tracks that followed it and their position error) at `1 + k`, where `k`
+    /// is its index among the scene's objects. Empty without a scene or before an answer.
+    pub fn tracking_measures(&self) -> Vec<String> {
+        self.objects.0.borrow().measures.clone()
     }
 
     /// Changes whenever the objects shown may have (a new memory, an answer): the page writes

@@ -302,7 +302,7 @@ fn frames_drawn_from_a_backdrop_are_the_frames_drawn_whole() {
     let mut backdrop = Backdrop::default();
     let centre = sonarmap_core::geometry::Point::new(40.0, 80.0);
     let shape = sonarmap_core::truth::Shape::Round { centre, radius: 5.0 };
-    let truth = vec![sonarmap_core::truth::TrueObject { label: "can 1".into(), shape }];
+    let truth = vec![sonarmap_core::truth::TrueObject { label: "can 1".into(), shape, walk: None }];
     for step in 0..14 {
         let (w, h) = if step == 9 { (320, 240) } else { (400, 300) };
         s.choose(Choice::Threshold(2.0 + (step % 5) as f64 * 3.0)).expect("valid");
