@@ -101,3 +101,19 @@ fn a_simulated_person_crossing_is_one_moving_object() {
     assert!((speed - 35.0).abs() <= 7.0, "{speed}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Page = CLI on the moving presets: `sonarmap simulate --scene NAME --sweeps 4` prints the bytes
+/// whose digests the simulator's test holds the page's rig to (natively and in the browser:
+/// `rig::tests::the_moving_presets_give_the_same_bytes_in_the_page_and_the_cli`).
+#[test]
+fn the_moving_presets_simulate_the_pages_bytes() {
+    for (name, want) in sonarmap_sim::rig::MOVING_DIGESTS {
+        let out = sonarmap(&["simulate", "--scene", name, "--sweeps", "4"]);
+        assert!(out.status.success(), "{name}: {}", text(&out.stderr));
+        let digest = out
+            .stdout
+            .iter()
+            .fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3));
+        assert_eq!(digest, want, "{name}: {digest:#x}");
+    }
+}

@@ -299,6 +299,11 @@ pub fn log_bytes(scene: &Scene, sweeps: usize, dialect: Dialect, seed: u64) -> R
     Simulator::new(scene.clone(), seed).sweeps_for(dialect, sweeps)
 }
 
+/// FNV-1a digests of `sonarmap simulate --scene NAME --sweeps 4` on the moving presets (seed 1,
+/// our dialect): the page's simulated rig writes the same bytes (the tests hold both to them).
+pub const MOVING_DIGESTS: [(&str, u64); 2] =
+    [("person-crossing", 0x41e5_7ef1_ee69_b9b7), ("two-crossing", 0xef96_7818_a3ea_2dde)];
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -344,6 +349,33 @@ mod tests {
         let mut pieces = sim.bytes_for(Dialect::Sonarmap, 100).expect("ok");
         pieces.extend(sim.bytes_for(Dialect::Sonarmap, 261).expect("ok"));
         assert_eq!(pieces, log_bytes(&three_cans(), 2, Dialect::Sonarmap, 9).expect("ok"));
+    }
+
+    /// FNV-1a of `bytes`.
+    pub(crate) fn digest(bytes: &[u8]) -> u64 {
+        bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
+    }
+
+    /// The page = CLI rule on the moving presets: the page's menu's scene (`Scene::offered`),
+    /// simulated as the page's rig does it (seed 1, a first sweep at once, then the timer's
+    /// pieces), gives these bytes natively and in the browser (`cargo test -p sonarmap-sim
+    /// --target wasm32-unknown-unknown --lib`); `sonarmap simulate --scene NAME --sweeps 4`
+    /// prints the same (tests/cli_track.rs holds it to these digests).
+    #[test]
+    #[cfg(feature = "paths")]
+    #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+    fn the_moving_presets_give_the_same_bytes_in_the_page_and_the_cli() {
+        for (name, want) in MOVING_DIGESTS {
+            let mut sim = Simulator::new(Scene::offered(name).expect("offered in the page's menu"), 1);
+            let mut bytes = sim.bytes_for(Dialect::Sonarmap, 181).expect("ok");
+            // The rest of four sweeps (181 readings, then 180 each) as the page's ticks may ask.
+            for due in [7, 400, 3, 130] {
+                bytes.extend(sim.bytes_for(Dialect::Sonarmap, due).expect("ok"));
+            }
+            assert_eq!(digest(&bytes), want, "{name}: {:#x}", digest(&bytes));
+            let cli = log_bytes(&Scene::named(name).expect("named"), 4, Dialect::Sonarmap, 1).expect("ok");
+            assert!(bytes == cli, "{name}: the page's pieces are the CLI's bytes");
+        }
     }
 
     #[test]
