@@ -106,7 +106,9 @@ test('the scene editor adds and drags an object, and the clusters follow; scenes
   const link = await page.evaluate(() => window.sonarmap.share_link());
   assert.match(link, /scene=%7B/);
   const other = await openPage(env, { query: link.slice(link.indexOf('?')) });
-  assert.match(await other.page.textContent('#source'), /custom scene/);
+  // A link's scene starts once the objects worker has read its JSON (the parser is in the
+  // worker's module, not the page's): the demo sweep is on show until then.
+  await other.page.waitForFunction(() => /custom scene/.test(document.getElementById('source').textContent));
   assert.equal((await truthRows(other.page)).length, 1);
   await other.context.close();
 

@@ -21,6 +21,8 @@ use crate::analysis::Group;
 use crate::geometry::{rem_360, Point};
 use crate::numfmt::floatfmt::fixed;
 use crate::track::assign::assign;
+#[cfg(test)]
+use crate::track::wire::{push_text, read_text};
 use crate::track::wire::{Reader, WireError};
 use crate::track::Clock;
 use crate::truth::TrueObject;
@@ -99,22 +101,6 @@ pub fn read_frame(r: &mut Reader<'_>) -> Result<Vec<TruthAt>, WireError> {
             Ok(TruthAt { id, centre, size_cm: r.f64()? })
         })
         .collect()
-}
-
-/// Appends `text` to a message: its length in bytes, then its UTF-8 bytes, one number each.
-pub fn push_text(out: &mut Vec<f64>, text: &str) {
-    out.push(text.len() as f64);
-    out.extend(text.bytes().map(f64::from));
-}
-
-/// Reads a text written by [`push_text`].
-pub fn read_text(r: &mut Reader<'_>) -> Result<String, WireError> {
-    let n = r.count(1)?;
-    let mut bytes = Vec::with_capacity(n);
-    for _ in 0..n {
-        bytes.push(u8::try_from(r.usize()?).map_err(|_| WireError)?);
-    }
-    String::from_utf8(bytes).map_err(|_| WireError)
 }
 
 /// True when `p` is within [`WALL_CM`] of one of `walls`.

@@ -13,7 +13,8 @@
 //! - [`rig`]: the servo sweeping back and forth, the clock, and the text of each dialect;
 //! - [`plain`]: a scene's surfaces as plain lines, for the firmware-in-the-loop harness (C);
 //! - [`rng`]: the seeded random numbers;
-//! - [`walk`]: objects walking a path at a speed (the ground truth per reading).
+//! - [`walk`]: objects walking a path at a speed (the ground truth per reading);
+//! - [`wire`]: a scene as flat numbers (the page's objects worker reads its JSON for the page).
 //!
 //! Pure like the rest of the core: no clock (the settle time is a number the caller paces by),
 //! no I/O. Uses [`sonarmap_core::geometry`], [`sonarmap_core::pose`], [`sonarmap_core::truth`] (the
@@ -40,6 +41,7 @@ pub mod sonar;
 pub mod sonar_config;
 pub mod tours;
 pub mod walk;
+pub mod wire;
 
 // The wasm32 tests (`cargo test --target wasm32-unknown-unknown --lib`) run in a headless
 // browser, where the page runs: the bit-for-bit tests compare its results with the native ones.

@@ -88,7 +88,7 @@ const SONAR_FIELDS: &[&str] = &[
 
 impl SonarConfig {
     /// The field `SONAR_FIELDS[i]`.
-    fn field_mut(&mut self, i: usize) -> &mut f64 {
+    pub(crate) fn field_mut(&mut self, i: usize) -> &mut f64 {
         match i {
             0 => &mut self.half_width_deg,
             1 => &mut self.ray_step_deg,

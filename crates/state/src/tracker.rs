@@ -32,9 +32,9 @@
 //! tracking tests do), and its [`OBJECTS`] answers carry the ground-truth panel's texts.
 
 use sonarmap_core::geometry::Point;
-use sonarmap_core::mot::{on_wall, push_text, read_frame, Mot, TrackAt, TruthAt};
+use sonarmap_core::mot::{on_wall, read_frame, Mot, TrackAt, TruthAt};
 use sonarmap_core::track::report::{csv_row, ObjectRecord, TrackJson, CSV_HEADER};
-use sonarmap_core::track::wire::{push_objects, read_sweep, Reader, WireError};
+use sonarmap_core::track::wire::{push_objects, push_text, read_sweep, Reader, WireError};
 use sonarmap_core::track::{Clock, ObjectMemory, ObjectState, SweepInput, TrackParams};
 use sonarmap_core::truth::{Shape, TrueObject};
 
@@ -48,7 +48,7 @@ pub const AT: f64 = 3.0;
 /// source's name (its length, then its UTF-16 units)`.
 pub const REPORT: f64 = 4.0;
 /// The answer to [`AT`]: `gen, sweep, objects…` (`wire::push_objects`), then with a simulated
-/// scene's truth the tracking's measures: their count, then the texts (`mot::push_text`): the
+/// scene's truth the tracking's measures: their count, then the texts (`wire::push_text`): the
 /// panel's line, then each true object's cell by its index in the scene.
 pub const OBJECTS: f64 = 5.0;
 

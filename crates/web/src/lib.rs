@@ -413,8 +413,8 @@ impl App {
             // The simulated rig runs from the first open (unless the settings say `off`).
             let choice = app.inner.borrow().scene_choice.clone();
             if choice != sim::OFF {
-                let started =
-                    sim::scene_of(&choice).map_err(ShellError::new).and_then(|s| sim::start(&app.inner, s, &choice));
+                // A scene's JSON starts once the objects worker has read it (sim::scene_read).
+                let started = sim::choose(&app.inner, &choice, true);
                 if let (Err(e), Some(el)) = (started, dom::find_optional::<web_sys::HtmlElement>(&root, "error")) {
                     el.set_text_content(Some(&format!("Link setting skipped: {e}")));
                     el.set_hidden(false);

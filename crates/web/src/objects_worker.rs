@@ -1,11 +1,22 @@
 //! The objects worker's module (feature `objects`, built into the large-file worker's module
 //! `www/pkg/worker/`; `www/objects.js` runs it): the state crate's
-//! [`Tracker`](sonarmap_state::tracker::Tracker) behind one exported handle. The page's end is
-//! `tracker.rs`.
+//! [`Tracker`](sonarmap_state::tracker::Tracker) behind one exported handle, and the scene
+//! reader ([`scene_numbers`]). The page's end is `tracker.rs`.
 
 use wasm_bindgen::prelude::*;
 
 use sonarmap_state::tracker::{Reply, Tracker};
+
+/// Reads a scene's JSON for the page (Load scene, a link's or the settings' scene, the menu's
+/// custom scene): the scene as numbers (`sonarmap_sim::wire`), or throws why it cannot be used.
+/// The parser and its checks run here, so the page's module at load leaves them out.
+#[wasm_bindgen(js_name = sceneNumbers)]
+pub fn scene_numbers(text: &str) -> Result<js_sys::Float64Array, JsValue> {
+    match sonarmap_sim::Scene::from_json(text) {
+        Ok(scene) => Ok(js_sys::Float64Array::from(&sonarmap_sim::wire::to_numbers(&scene)[..])),
+        Err(e) => Err(JsValue::from_str(&format!("The scene could not be used: {e}"))),
+    }
+}
 
 /// The object memory of the page's objects worker.
 #[wasm_bindgen]

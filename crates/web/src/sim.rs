@@ -59,25 +59,60 @@ impl Drop for SimRig {
     }
 }
 
-/// A scene choice (a preset name, a scene's JSON) as a scene, or the message why not.
-pub fn scene_of(choice: &str) -> Result<Scene, String> {
+/// Starts the rig on a scene choice: a preset at once, a scene's JSON once the objects worker has
+/// read it (its parser and checks stay out of the page's module: [`scene_read`] starts it, or
+/// says why not: under the Scene panel, or with `at_load` (a link's or the settings' scene) on the
+/// page's error line). Returns why a preset's name is no preset.
+pub fn choose(inner: &Shared, choice: &str, at_load: bool) -> Result<(), ShellError> {
     if choice.trim_start().starts_with('{') {
-        return Scene::from_json(choice).map_err(|e| format!("The scene could not be used: {e}"));
+        inner.borrow_mut().read_scene(choice, at_load);
+        return Ok(());
     }
-    Scene::offered(choice).ok_or_else(|| {
-        format!(
+    let scene = Scene::offered(choice).ok_or_else(|| {
+        ShellError::new(format!(
             "No scene called `{}`: the presets are {}, {}.",
             excerpt(choice),
             PRESETS.join(", "),
             MOVING_PRESETS.join(", ")
-        )
-    })
+        ))
+    })?;
+    start(inner, scene, choice)
 }
 
-/// A Load scene file's text as a scene, or the message why not (quoting only its start).
-fn scene_from_file(name: &str, text: &str) -> Result<Scene, String> {
+/// The objects worker's answer about the scene `choice` it was asked to read (`at_load`: a
+/// link's or the settings' scene): its numbers ([`sonarmap_sim::wire`]), or why not.
+pub fn scene_read(inner: &Shared, choice: String, at_load: bool, answer: Result<Vec<f64>, String>) {
+    let scene = answer.and_then(|n| sonarmap_sim::wire::from_numbers(&n).map_err(|e| e.to_string()));
+    let Ok(root) = dom::document().map(|d| d.document_element()) else { return };
+    let started = scene.map_err(ShellError::new).and_then(|s| start(inner, s, &choice));
+    let shown = match started {
+        Ok(()) => choice,
+        Err(e) if at_load => {
+            if let Some(el) = root.as_ref().and_then(|r| dom::find_optional::<HtmlElement>(r, "error")) {
+                el.set_text_content(Some(&format!("Link setting skipped: {e}")));
+                el.set_hidden(false);
+            }
+            inner.borrow_mut().scene_choice = OFF.into();
+            OFF.into()
+        }
+        Err(e) => {
+            say_in_panel(Some(&e.to_string()));
+            return;
+        }
+    };
+    if let Some(root) = root {
+        let _ = fill_presets(&root, &shown);
+    }
+    if shown != OFF {
+        say_in_panel(None);
+    }
+}
+
+/// A Load scene file's text, if it is a scene's JSON; else the message why not (quoting only its
+/// start).
+fn scene_from_file(name: &str, text: &str) -> Result<(), String> {
     if text.trim_start().starts_with('{') {
-        return scene_of(text);
+        return Ok(());
     }
     Err(format!(
         "{} is not a scene file (Save scene writes one: a JSON object); it begins `{}`.",
@@ -101,6 +136,10 @@ pub fn start(inner: &Shared, scene: Scene, choice: &str) -> Result<(), ShellErro
         i.replace_source(source, None).map_err(ShellError::new)?;
         i.session.push_bytes(&burst, 0.0);
         i.scene_choice = choice.to_string();
+        // A scene the objects worker is still reading is superseded.
+        if let Some(o) = i.objects.as_mut() {
+            o.scene = None;
+        }
     }
     let weak: Weak<RefCell<Inner>> = Rc::downgrade(inner);
     let tick = Closure::<dyn FnMut()>::new(move || {
@@ -307,7 +346,7 @@ impl SceneWiring {
                     say(shown.err().as_deref());
                     return;
                 }
-                match scene_of(&choice).map_err(ShellError::new).and_then(|s| start(&inner, s, &choice)) {
+                match choose(&inner, &choice, false) {
                     Ok(()) => say(None),
                     Err(e) => say(Some(&e.to_string())),
                 }
@@ -416,9 +455,12 @@ impl SceneWiring {
                     let text = js::resolve(file.text().into()).await.ok().and_then(|t| t.as_string());
                     let result = text
                         .ok_or_else(|| format!("Could not read {}.", excerpt(&file.name())))
-                        .and_then(|t| scene_from_file(&file.name(), &t).map(|s| (s, t)))
-                        .and_then(|(s, t)| start(&inner3, s, &t).map_err(|e| e.to_string()));
-                    say(result.err().as_deref());
+                        .and_then(|t| scene_from_file(&file.name(), &t).map(|()| t));
+                    match result {
+                        // Read by the objects worker: the rig starts, or the panel says why not.
+                        Ok(t) => inner3.borrow_mut().read_scene(&t, false),
+                        Err(e) => say(Some(&e)),
+                    }
                 });
             })?);
         }

@@ -28,6 +28,9 @@ pub struct ObjectsWorker {
     /// The export asked for last and not answered yet: the request's number, the file's name
     /// and type (a click before the answer replaces it).
     report: Option<(u32, String, &'static str)>,
+    /// The scene's JSON the worker was asked to read last and has not answered yet, and whether
+    /// a link or the settings gave it (a later choice replaces it: its answer is dropped).
+    pub scene: Option<(String, bool)>,
 }
 
 impl Drop for ObjectsWorker {
@@ -44,33 +47,57 @@ impl Drop for ObjectsWorker {
 pub fn attach(inner: &Rc<RefCell<Inner>>) {
     let weak: Weak<RefCell<Inner>> = Rc::downgrade(inner);
     let on_message = Closure::<dyn FnMut(MessageEvent)>::new(move |e: MessageEvent| {
-        if let Some(inner) = weak.upgrade() {
-            inner.borrow_mut().objects_answered(&e.data());
+        let Some(inner) = weak.upgrade() else { return };
+        let data = e.data();
+        // A scene read (`{ scene }`: its numbers, `{ sceneError }`: why not) starts the rig.
+        let (numbers, error) = (js::get(&data, "scene"), js::get(&data, "sceneError").as_string());
+        if numbers.is_instance_of::<Float64Array>() || error.is_some() {
+            let asked = inner.borrow_mut().objects.as_mut().and_then(|o| o.scene.take());
+            if let Some((choice, at_load)) = asked {
+                let answer = error.map_or_else(|| Ok(Float64Array::from(numbers).to_vec()), Err);
+                super::sim::scene_read(&inner, choice, at_load, answer);
+            }
+            return;
         }
+        inner.borrow_mut().objects_answered(&data);
     });
-    inner.borrow_mut().objects = Some(ObjectsWorker { worker: None, on_message, report: None });
+    inner.borrow_mut().objects = Some(ObjectsWorker { worker: None, on_message, report: None, scene: None });
 }
 
-impl Inner {
-    /// Posts the session's messages for the objects worker, starting it if need be.
-    pub fn post_objects(&mut self) {
-        let messages = self.session.take_object_messages();
-        let Some(o) = self.objects.as_mut().filter(|_| !messages.is_empty()) else { return };
-        if o.worker.is_none() {
+impl ObjectsWorker {
+    /// The worker, started if need be.
+    fn started(&mut self) -> Option<&Worker> {
+        if self.worker.is_none() {
             let options = WorkerOptions::new();
             options.set_type(WorkerType::Module);
             match Worker::new_with_options("objects.js", &options) {
                 Ok(w) => {
-                    w.set_onmessage(Some(o.on_message.as_ref().unchecked_ref()));
-                    o.worker = Some(w);
+                    w.set_onmessage(Some(self.on_message.as_ref().unchecked_ref()));
+                    self.worker = Some(w);
                 }
-                Err(e) => {
-                    web_sys::console::error_2(&"sonarmap: no objects worker:".into(), &e);
-                    return;
-                }
+                Err(e) => web_sys::console::error_2(&"sonarmap: no objects worker:".into(), &e),
             }
         }
-        let Some(w) = &o.worker else { return };
+        self.worker.as_ref()
+    }
+}
+
+impl Inner {
+    /// Asks the objects worker to read the scene `text` (a scene's JSON; `at_load`: a link's or
+    /// the settings'): `sim::scene_read` takes its answer.
+    pub fn read_scene(&mut self, text: &str, at_load: bool) {
+        let Some(o) = self.objects.as_mut() else { return };
+        o.scene = Some((text.to_string(), at_load));
+        if let Some(w) = o.started() {
+            let _ = w.post_message(&JsValue::from_str(text));
+        }
+    }
+
+    /// Posts the session's messages for the objects worker, starting it if need be.
+    pub fn post_objects(&mut self) {
+        let messages = self.session.take_object_messages();
+        let Some(o) = self.objects.as_mut().filter(|_| !messages.is_empty()) else { return };
+        let Some(w) = o.started() else { return };
         for m in messages {
             let array = Float64Array::from(&m[..]);
             let _ = w.post_message_with_transfer(&array, &js_sys::Array::of1(&array.buffer()));

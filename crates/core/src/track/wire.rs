@@ -77,6 +77,22 @@ impl<'a> Reader<'a> {
     }
 }
 
+/// Appends `text` to a message: its length in bytes, then its UTF-8 bytes, one number each.
+pub fn push_text(out: &mut Vec<f64>, text: &str) {
+    out.push(text.len() as f64);
+    out.extend(text.bytes().map(f64::from));
+}
+
+/// Reads a text written by [`push_text`].
+pub fn read_text(r: &mut Reader<'_>) -> Result<String, WireError> {
+    let n = r.count(1)?;
+    let mut bytes = Vec::with_capacity(n);
+    for _ in 0..n {
+        bytes.push(u8::try_from(r.usize()?).map_err(|_| WireError)?);
+    }
+    String::from_utf8(bytes).map_err(|_| WireError)
+}
+
 /// Appends sweep `s` to `out`.
 pub fn push_sweep(out: &mut Vec<f64>, s: &SweepInput) {
     // Slices, not arrays, and plain loops: the page's module carries this (each array length

@@ -25,9 +25,9 @@ use std::cell::RefCell;
 use sonarmap_core::analysis::{Analysis, Scope, SweepLabel};
 use sonarmap_core::cluster::Params;
 use sonarmap_core::geometry::Point;
-use sonarmap_core::mot::{push_frame, read_text, seen_in_sweep, TruthAt};
+use sonarmap_core::mot::{push_frame, seen_in_sweep, TruthAt};
 use sonarmap_core::pose::PoseSpan;
-use sonarmap_core::track::wire::{push_sweep, read_objects, ObjectView, Reader, WireError};
+use sonarmap_core::track::wire::{push_sweep, read_objects, read_text, ObjectView, Reader, WireError};
 use sonarmap_core::track::{unsorted_input, vantage_of, Clock, TrackParams};
 use sonarmap_core::truth::{Shape, TrueObject};
 
