@@ -1,11 +1,18 @@
 // End-to-end tests of issue 18's moving scenes in the page: the simulated rig walking people (the
 // moving presets in the Scene menu), the Objects table following one with its speed, the
 // ground-truth panel's MOT measures (the objects worker's, against where each true object was
-// when each sweep saw it), and the scene editor's "Walk to…" giving a loaded scene's person a
-// walk it then makes.
+// when each sweep saw it), the page's objects equal to `sonarmap track`'s on the same sweeps, and
+// the scene editor's "Walk to…" giving a loaded scene's person a walk it then makes.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
+import { readFileSync, existsSync } from 'node:fs';
+import { join, dirname } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { spawnSync } from 'node:child_process';
 import { start, openPage, ARTIFACTS } from './harness.mjs';
+
+const CLI = join(dirname(fileURLToPath(import.meta.url)), '..', '..', 'target', 'debug', 'sonarmap');
+const noCli = !existsSync(CLI) && 'build the CLI first (cargo build)';
 
 let env;
 before(async () => { env = await start(); });
@@ -25,6 +32,47 @@ async function waitSweeps(page, n) {
   await page.waitForFunction((t) => Number(document.getElementById('objects').dataset.sweep) >= t - 1, target);
 }
 
+/** `sonarmap simulate --scene SCENE --sweeps N | sonarmap track -`: the CSV of the CLI on the
+ * bytes the page's rig sent for its first `n` sweeps (crates/sim/src/rig.rs tests they are the
+ * same bytes). */
+function cliTrack(scene, n, args) {
+  const log = join(ARTIFACTS, `${scene}-${n}.txt`);
+  const sim = spawnSync(CLI, ['simulate', '--scene', scene, '--sweeps', String(n), '-o', log], { encoding: 'utf8' });
+  assert.equal(sim.status, 0, sim.stderr);
+  const out = spawnSync(CLI, ['track', log, ...args], { encoding: 'utf8' });
+  assert.equal(out.status, 0, out.stderr);
+  return out.stdout;
+}
+
+/** Pauses the rig and checks the page's objects CSV (every finished sweep's rows) against the
+ * CLI's on the same sweeps: ids, certainties, positions, speeds, byte for byte. */
+async function sameAsCli(page, scene) {
+  await page.click('#sim-pause');
+  // The worker's answer after the newest finished sweep (a tick under way may finish one more).
+  let n = -1;
+  for (let tries = 0; tries < 40; tries += 1) {
+    const now = Number(await page.getAttribute('#objects', 'data-sweep'));
+    if (now === n && now === (await sweeps(page)) - 1) break;
+    n = now;
+    await page.waitForTimeout(250);
+  }
+  assert.ok(n >= 3, `${scene}: ${n} finished sweeps`);
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#export-objects-csv')]);
+  const path = join(ARTIFACTS, `${scene}-objects.csv`);
+  await download.saveAs(path);
+  const ours = readFileSync(path, 'utf8');
+  // The page's clustering settings (its link's), as the CLI's options.
+  const link = new URL(await page.evaluate(() => window.sonarmap.share_link())).searchParams;
+  const options = { threshold: '--threshold', min_weight: '--min-weight', method: '--method', min_neighbours: '--min-neighbours',
+    estimate: '--estimate', rule: '--threshold-rule', bridge: '--bridge', beam: '--beam-width' };
+  const args = Object.entries(options).flatMap(([key, flag]) => [flag, link.get(key)]);
+  const cli = cliTrack(scene, n, args);
+  const upTo = (csv) => csv.trim().split('\n').filter((l, k) => k === 0 || Number(l.split(',')[0]) <= n).join('\n');
+  assert.equal(upTo(ours), upTo(cli), `${scene}: the page's objects after ${n} sweeps are the CLI's`);
+  await page.click('#sim-pause');
+  return n;
+}
+
 /** The MOT line's figures: sweeps, MOTA, switches, missed, false objects. */
 function measures(line) {
   const m = line.match(/^Tracking, (\d+) sweeps?: MOTA (-?[\d.]+|—) · (\d+) identity switch(?:es)? · (\d+) missed · (\d+) false objects?$/);
@@ -32,8 +80,8 @@ function measures(line) {
   return { sweeps: Number(m[1]), mota: m[2], switches: Number(m[3]), missed: Number(m[4]), falseObjects: Number(m[5]) };
 }
 
-test('person-crossing: one moving track with its speed in the Objects table, and the MOT in the truth panel', async () => {
-  const { page, context, problems } = await openPage(env, { query: '' });
+test('the moving presets: one moving track with its speed in the Objects table, the MOT in the truth panel, the CLI\'s objects', { skip: noCli }, async () => {
+  const { page, context, problems } = await openPage(env, { query: '', acceptDownloads: true });
   await page.selectOption('#scene-preset', 'person-crossing');
   assert.match(await page.textContent('#source'), /simulated rig · person-crossing/);
   // The person is in reach for about 19 s from the start: three finished sweeps see them walk.
@@ -55,12 +103,14 @@ test('person-crossing: one moving track with its speed in the Objects table, and
   assert.ok(Number(person[4].match(/([\d.]+) cm/)[1]) < 30, JSON.stringify(person));
   console.log(`# person-crossing: ${line}; ${truth.map((r) => `${r[0]} ${r[4]}`).join('; ')}; moving ${JSON.stringify(moving)}`);
   await page.screenshot({ path: `${ARTIFACTS}/person-crossing.png` });
+  await sameAsCli(page, 'person-crossing');
   // Two people: the same panel (figures printed for the record).
   await page.selectOption('#scene-preset', 'two-crossing');
   await waitSweeps(page, 3);
   const two = await page.textContent('#truth-tracking');
   measures(two);
   console.log(`# two-crossing: ${two}; ${(await truthRows(page)).map((r) => `${r[0]} ${r[4]}`).join('; ')}`);
+  await sameAsCli(page, 'two-crossing');
   assert.deepEqual(problems, []);
   await context.close();
 });
