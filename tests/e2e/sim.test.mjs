@@ -119,3 +119,49 @@ test('the scene editor adds and drags an object, and the clusters follow; scenes
   assert.deepEqual(problems, []);
   await context.close();
 });
+
+test('two scene files loaded back to back: the later one runs (the objects worker reads both, in order)', async () => {
+  const { page, context, problems } = await openPage(env, { query: '' });
+  const scene = (name, x) => JSON.stringify({ name, objects: [{ kind: 'round', centre: [x, 100], radius: 5 }] });
+  // Every scene the status line names from now on (the demo first).
+  await page.evaluate(() => {
+    const source = document.getElementById('source');
+    const named = () => (source.textContent.match(/simulated rig · (\w+)/) || [])[1];
+    window.__scenes = [named()];
+    new MutationObserver(() => {
+      const name = named();
+      if (name && window.__scenes.at(-1) !== name) window.__scenes.push(name);
+    }).observe(source, { subtree: true, childList: true, characterData: true });
+  });
+  // What goes to the objects worker and back: scenes posted (strings), scenes answered.
+  await page.evaluate(() => {
+    window.__wire = [];
+    const post = Worker.prototype.postMessage;
+    Worker.prototype.postMessage = function (data, ...rest) {
+      if (!this.__watched) {
+        this.__watched = true;
+        this.addEventListener('message', (e) => { if (e.data && ('scene' in e.data || 'sceneError' in e.data)) window.__wire.push('answer'); });
+      }
+      if (typeof data === 'string') window.__wire.push('post');
+      return post.call(this, data, ...rest);
+    };
+  });
+  // Both change events in one task: the second file is read before the worker answers the first.
+  await page.evaluate(([a, b]) => {
+    const input = document.getElementById('scene-file');
+    for (const [name, text] of [['first', a], ['second', b]]) {
+      const files = new DataTransfer();
+      files.items.add(new File([text], `${name}.json`, { type: 'application/json' }));
+      input.files = files.files;
+      input.dispatchEvent(new Event('change'));
+    }
+  }, [scene('first', -50), scene('second', 50)]);
+  // A third read is answered after both.
+  await page.waitForFunction(() => window.__scenes.length > 1);
+  await page.setInputFiles('#scene-file', { name: 'third.json', mimeType: 'application/json', buffer: Buffer.from(scene('third', 0)) });
+  await page.waitForFunction(() => window.__scenes.at(-1) === 'third');
+  assert.deepEqual((await page.evaluate(() => window.__wire)).slice(0, 2), ['post', 'post'], 'both were asked for before an answer came');
+  assert.deepEqual(await page.evaluate(() => window.__scenes), ['demo', 'second', 'third'], 'the first file\'s late answer is dropped');
+  assert.deepEqual(problems, []);
+  await context.close();
+});

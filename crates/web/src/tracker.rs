@@ -31,6 +31,9 @@ pub struct ObjectsWorker {
     /// The scene's JSON the worker was asked to read last and has not answered yet, and whether
     /// a link or the settings gave it (a later choice replaces it: its answer is dropped).
     pub scene: Option<(String, bool)>,
+    /// Scenes posted and not answered yet: the worker answers in order, so the answer that
+    /// brings this to 0 is the last one asked for's (an earlier one's answer is dropped).
+    scenes_pending: u32,
 }
 
 impl Drop for ObjectsWorker {
@@ -52,7 +55,14 @@ pub fn attach(inner: &Rc<RefCell<Inner>>) {
         // A scene read (`{ scene }`: its numbers, `{ sceneError }`: why not) starts the rig.
         let (numbers, error) = (js::get(&data, "scene"), js::get(&data, "sceneError").as_string());
         if numbers.is_instance_of::<Float64Array>() || error.is_some() {
-            let asked = inner.borrow_mut().objects.as_mut().and_then(|o| o.scene.take());
+            let asked = inner.borrow_mut().objects.as_mut().and_then(|o| {
+                o.scenes_pending = o.scenes_pending.saturating_sub(1);
+                if o.scenes_pending == 0 {
+                    o.scene.take()
+                } else {
+                    None
+                }
+            });
             if let Some((choice, at_load)) = asked {
                 let answer = error.map_or_else(|| Ok(Float64Array::from(numbers).to_vec()), Err);
                 super::sim::scene_read(&inner, choice, at_load, answer);
@@ -61,7 +71,8 @@ pub fn attach(inner: &Rc<RefCell<Inner>>) {
         }
         inner.borrow_mut().objects_answered(&data);
     });
-    inner.borrow_mut().objects = Some(ObjectsWorker { worker: None, on_message, report: None, scene: None });
+    inner.borrow_mut().objects =
+        Some(ObjectsWorker { worker: None, on_message, report: None, scene: None, scenes_pending: 0 });
 }
 
 impl ObjectsWorker {
@@ -89,7 +100,9 @@ impl Inner {
         let Some(o) = self.objects.as_mut() else { return };
         o.scene = Some((text.to_string(), at_load));
         if let Some(w) = o.started() {
-            let _ = w.post_message(&JsValue::from_str(text));
+            if w.post_message(&JsValue::from_str(text)).is_ok() {
+                o.scenes_pending += 1;
+            }
         }
     }
 
