@@ -156,7 +156,10 @@ mod tests {
         names.extend(crate::TOURS);
         for name in names {
             let mut scene = Scene::named(name).expect("named");
-            scene.sonar.noise_cm = 0.1 + f64::EPSILON;
+            // Every sensor setting its own value, each not a short decimal.
+            for i in 0..SONAR_SETTINGS {
+                *scene.sonar.field_mut(i) = 0.1 * (i + 1) as f64 + f64::EPSILON;
+            }
             let numbers = to_numbers(&scene);
             assert_eq!(from_numbers(&numbers), Ok(scene.clone()), "{name}");
             assert_eq!(from_numbers(&numbers[..numbers.len() - 1]), Err(WireError), "{name}: cut short");
