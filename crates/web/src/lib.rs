@@ -99,6 +99,8 @@ struct Inner {
     selected: Option<usize>,
     /// An object being dragged: its index and the last pointer position (cm).
     dragging: Option<(usize, sonarmap_core::geometry::Point)>,
+    /// "Walk to…" was pressed: the object that walks to the map's next click, and its speed (cm/s).
+    walk_to: Option<(usize, f64)>,
     /// The bytes of the file on show (its name, and the bytes or the browser's handle to them),
     /// decoded again when the decoder settings change; `None` for the demo, a rig or a scene.
     file: Option<(String, loading::FileData)>,
@@ -297,6 +299,7 @@ impl App {
             editing: false,
             selected: None,
             dragging: None,
+            walk_to: None,
             file: None,
             objects: None,
         };
@@ -410,8 +413,8 @@ impl App {
             // The simulated rig runs from the first open (unless the settings say `off`).
             let choice = app.inner.borrow().scene_choice.clone();
             if choice != sim::OFF {
-                let started =
-                    sim::scene_of(&choice).map_err(ShellError::new).and_then(|s| sim::start(&app.inner, s, &choice));
+                // A scene's JSON starts once the objects worker has read it (sim::scene_read).
+                let started = sim::choose(&app.inner, &choice, true);
                 if let (Err(e), Some(el)) = (started, dom::find_optional::<web_sys::HtmlElement>(&root, "error")) {
                     el.set_text_content(Some(&format!("Link setting skipped: {e}")));
                     el.set_hidden(false);
