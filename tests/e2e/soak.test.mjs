@@ -100,12 +100,22 @@ function startFeeder({ total, perMs, seed, chunkSeed, maxBacklog }) {
   let c = chunkSeed >>> 0;
   const crnd = () => { c = (Math.imul(c, 1103515245) + 12345) >>> 0; return c / 4294967296; };
   const port = window.__fakeSerial.port;
-  const feeder = { sent: 0, chunks: 0, stalls: 0, done: false, t0: performance.now(), wallMs: 0 };
+  const feeder = { sent: 0, chunks: 0, stalls: 0, done: false, t0: performance.now(), wallMs: 0, pausedMs: 0 };
+  // The rig pauses while the test takes a sample (a garbage collection and the probes take
+  // seconds on a loaded machine): so the samples fall every SAMPLE_S of streaming whatever the
+  // machine's load, and a step of the memory has samples after it to show it flat.
+  let pausedAt = null;
+  window.__soakPause = (on) => {
+    const now = performance.now();
+    if (on && pausedAt === null) pausedAt = now;
+    if (!on && pausedAt !== null) { feeder.pausedMs += now - pausedAt; pausedAt = null; }
+  };
   let carry = '';
   let id = 0;
   const tick = () => {
+    if (pausedAt !== null) return;
     if (port.backlog() > maxBacklog) { feeder.stalls += 1; return; }
-    const due = Math.min(total, Math.floor((performance.now() - feeder.t0) * perMs));
+    const due = Math.min(total, Math.floor((performance.now() - feeder.t0 - feeder.pausedMs) * perMs));
     let text = carry;
     for (let n = Math.min(due - feeder.sent, 4000); n > 0; n -= 1) { text += gen.next(); feeder.sent += 1; }
     let i = 0;
@@ -119,7 +129,7 @@ function startFeeder({ total, perMs, seed, chunkSeed, maxBacklog }) {
     carry = text.slice(i);
     if (feeder.sent >= total && carry === '') {
       feeder.done = true;
-      feeder.wallMs = performance.now() - feeder.t0;
+      feeder.wallMs = performance.now() - feeder.t0 - feeder.pausedMs;
       clearInterval(id);
     }
   };
@@ -186,6 +196,7 @@ test(`a rig streaming ${HOURS.toFixed(2)} h at ${SPEED}x: flat memory, frames al
 
   const samples = [];
   const sample = async () => {
+    await page.evaluate(() => window.__soakPause?.(true));
     await cdp.send('HeapProfiler.collectGarbage');
     const heap = await cdp.send('Runtime.getHeapUsage');
     const { metrics } = await cdp.send('Performance.getMetrics');
@@ -207,6 +218,7 @@ test(`a rig streaming ${HOURS.toFixed(2)} h at ${SPEED}x: flat memory, frames al
     s.windowBlits = prev ? s.blits - prev.blits : 0;
     s.windowS = prev ? (s.now - prev.now) / 1000 : 0;
     samples.push(s);
+    await page.evaluate(() => window.__soakPause?.(false));
     const rigMin = s.readings / READINGS_PER_S / 60;
     console.log(`  rig ${rigMin.toFixed(1).padStart(6)} min  readings ${String(s.readings).padStart(8)}  `
       + `wasm ${mb(s.wasm).padStart(6)} MB  JS heap ${mb(s.jsHeap).padStart(5)} MB  total ${mb(s.total).padStart(6)} MB  `
@@ -246,7 +258,7 @@ test(`a rig streaming ${HOURS.toFixed(2)} h at ${SPEED}x: flat memory, frames al
   const rates = windows.map((s) => s.windowBlits / s.windowS);
   const wallS = feeder.wallMs / 1000;
   console.log(`soak: ${total} readings (${HOURS.toFixed(2)} h of rig time at ${READINGS_PER_S}/s), ${port.bytes} bytes in ${feeder.chunks} chunks, `
-    + `${wallS.toFixed(1)} s of wall time: ${((total / READINGS_PER_S) / wallS).toFixed(0)}x real time (asked ${SPEED}x; ${feeder.stalls} stalls)`);
+    + `${wallS.toFixed(1)} s of streaming (the pauses for the samples left out): ${((total / READINGS_PER_S) / wallS).toFixed(0)}x real time (asked ${SPEED}x; ${feeder.stalls} stalls)`);
   console.log(`memory: wasm ${mb(first.wasm)} -> ${mb(last.wasm)} MB, JS heap ${mb(first.jsHeap)} -> ${mb(last.jsHeap)} MB `
     + `from the warm-up's end (${WARMUP_MIN} min of rig time) to the end; DOM nodes ${first.nodes} -> ${last.nodes}, listeners ${first.listeners} -> ${last.listeners}`);
   console.log(`slope after the warm-up (least squares over ${after.length} samples): total ${total_.toFixed(1)} bytes/reading `
