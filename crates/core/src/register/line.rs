@@ -15,6 +15,7 @@
 //! small object's arc: it is no line, and stays a point.
 
 use super::fit::Pair;
+use super::search::{ACROSS_DEG, SCATTER_CM};
 use crate::geometry::{sin_cos_deg, Point};
 use crate::pose::Pose;
 
@@ -96,9 +97,69 @@ impl Line {
         // Ranges rising with the bearing: the echoes lie counterclockwise of the wall's normal,
         // and their line is the wall turned half a beam that way.
         let normal_deg = turn(normal - half_beam_deg * rise.signum(), 0.0);
+        let (normal_deg, dist_cm) = beam_fit(pts, half_beam_deg, normal_deg, dist_cm);
         Some(Line { normal_deg, dist_cm, weight: n })
     }
 }
+
+/// The wall (normal, distance) whose echoes through a beam `half_beam_deg` wide best give `pts`,
+/// from the straight line's `normal_deg`, `dist_cm`: Gauss–Newton on each echo's range.
+///
+/// Why: a wall's echoes are no straight line. At a servo bearing b the nearest ray in the beam
+/// meets the wall first: square on (the normal within the beam) the range is the wall's
+/// distance d, beyond it d / cos(|b − normal| − half beam). A cluster holding both parts (most
+/// do: the square-on stretch and the oblique run beyond it) bends, and a straight line through
+/// it, turned by half a beam, is off by a degree or three, which is a corridor stop's heading.
+/// The beam's own model has no such bias; echoes off it by more than [`BEAM_FIT_GATE_CM`]
+/// (side lobes, which hear the wall square on) are left out. Kept only when it settles within [`BEAM_FIT_DEG`] of
+/// the straight line's direction (else the straight line stands).
+fn beam_fit(pts: &[Point], half_beam_deg: f64, normal_deg: f64, dist_cm: f64) -> (f64, f64) {
+    let obs: Vec<(f64, f64)> = pts.iter().map(|p| (libm::atan2(p.y, p.x).to_degrees(), p.range())).collect();
+    let (mut phi, mut d) = (normal_deg, dist_cm);
+    for _ in 0..8 {
+        // Normal equations for (d, φ in radians).
+        let (mut a, mut b, mut c, mut g0, mut g1) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for &(bearing, r) in &obs {
+            let off = turn(bearing, phi);
+            let delta = off.abs() - half_beam_deg;
+            let (jd, jphi, pred) = if delta <= 0.0 {
+                (1.0, 0.0, d)
+            } else {
+                let (s, c) = sin_cos_deg(delta);
+                // δ falls as φ turns towards the bearing.
+                (1.0 / c, -d * s / (c * c) * off.signum(), d / c)
+            };
+            let e = r - pred;
+            // Echoes far off the model are not the main lobe's (a side lobe hears the wall
+            // square on, nearer): left out.
+            if e.abs() > BEAM_FIT_GATE_CM {
+                continue;
+            }
+            (a, b, c, g0, g1) = (a + jd * jd, b + jd * jphi, c + jphi * jphi, g0 + jd * e, g1 + jphi * e);
+        }
+        let det = a * c - b * b;
+        if det.is_nan() || det <= 1e-9 * (a * c).abs() || a * c == 0.0 {
+            return (normal_deg, dist_cm);
+        }
+        let (sd, sphi) = ((c * g0 - b * g1) / det, (a * g1 - b * g0) / det);
+        d += sd;
+        phi = turn(phi + sphi.to_degrees(), 0.0);
+        if sd.abs() < 1e-6 && sphi.abs() < 1e-9 {
+            break;
+        }
+    }
+    if d.is_nan() || d <= 0.0 || turn(phi, normal_deg).abs() > BEAM_FIT_DEG {
+        return (normal_deg, dist_cm);
+    }
+    (phi, d)
+}
+
+/// An echo farther than this from the beam's model of its wall is no main-lobe echo of it, cm
+/// (the range's noise is under a centimetre at a wall's distance).
+const BEAM_FIT_GATE_CM: f64 = 2.5;
+
+/// How far the beam's model may turn a wall from its straight line, degrees.
+const BEAM_FIT_DEG: f64 = 6.0;
 
 /// One line correspondence: the stop's line (rig frame) and the map's (world).
 pub type LinePair = (Line, Line);
@@ -121,8 +182,13 @@ pub fn fit_mixed(start: Pose, points: &[Pair], lines: &[LinePair]) -> Option<Pos
         let (s, c) = sin_cos_deg(pose.heading_deg);
         for p in points {
             let (qx, qy) = (c * p.from.x - s * p.from.y, s * p.from.x + c * p.from.y);
-            add([1.0, 0.0, -qy], qx + pose.x - p.to.x, p.weight);
-            add([0.0, 1.0, qx], qy + pose.y - p.to.y, p.weight);
+            let (ex, ey) = (qx + pose.x - p.to.x, qy + pose.y - p.to.y);
+            // Along the line of sight (a turn about the rig moves the point across it only) and
+            // across it, where the beam leaves the bearing loose (see [`across_share`]).
+            let r = libm::hypot(qx, qy).max(1e-9);
+            let (ux, uy) = (qx / r, qy / r);
+            add([ux, uy, 0.0], ux * ex + uy * ey, p.weight);
+            add([-uy, ux, r], -uy * ex + ux * ey, p.weight * across_share(r));
         }
         for (a, b) in lines {
             let w = a.weight.min(b.weight);
@@ -137,6 +203,15 @@ pub fn fit_mixed(start: Pose, points: &[Pair], lines: &[LinePair]) -> Option<Pos
         }
     }
     Some(pose)
+}
+
+/// How much a point `range_cm` out counts across its line of sight against along it: its range
+/// is good to [`SCATTER_CM`], its bearing to [`ACROSS_DEG`] (the beam is 15° wide; an arc cut by
+/// a nearer object's shadow or a dropout moves its centroid round), so across it is good to
+/// √(scatter² + (r·sin across)²) and counts (scatter / that)².
+pub fn across_share(range_cm: f64) -> f64 {
+    let across = range_cm * sin_cos_deg(ACROSS_DEG).0 / SCATTER_CM;
+    1.0 / (1.0 + across * across)
 }
 
 /// x with h·x = g (Cramer's rule); `None` when h is singular.

@@ -30,8 +30,10 @@
 //! Two believable placements that lay the stop apart are ambiguous, as for points.
 
 use super::fit::Pair;
-use super::line::{fit_mixed, turn, Line, LinePair, ARM_CM, TURN_GATE_DEG};
-use super::search::{associate, decide, keep, poisson_tail, spread_area, Fit, Landmark, Outcome, Settings, SCATTER_CM};
+use super::line::{across_share, fit_mixed, turn, Line, LinePair, ARM_CM, TURN_GATE_DEG};
+use super::search::{
+    associate_by, decide, keep, poisson_tail, spread_area, Fit, Landmark, Outcome, Settings, SCATTER_CM,
+};
 use crate::geometry::{sin_cos_deg, Point};
 use crate::pose::Pose;
 
@@ -58,23 +60,55 @@ pub fn register_lines(stop: Layout, map: Layout, s: &Settings) -> Outcome {
         }
     }
     let tried = seeds.len() as f64;
-    let (mut candidates, mut most) = (Vec::new(), 0);
+    let (mut candidates, mut rivals, mut most) = (Vec::new(), Vec::new(), 0);
     for (heading_deg, i, k) in seeds {
         let q = Pose { x: 0.0, y: 0.0, heading_deg }.to_world(stop.0[i].pos);
         let pose = Pose { x: map.0[k].pos.x - q.x, y: map.0[k].pos.y - q.y, heading_deg };
         match refine_lines(pose, stop, map, s) {
             Ok(mut c) => {
                 c.chance = tried * chance(&c, stop, map, s);
-                if c.chance <= s.chance && determinate(&c, stop) {
+                let fixed = determinate(&c, stop);
+                if c.chance <= s.chance && fixed {
                     keep(&mut candidates, c, stop.0, s);
                 } else {
                     most = most.max(c.support());
+                    if fixed && c.chance <= RIVAL_CHANCE {
+                        keep(&mut rivals, c, stop.0, s);
+                    }
                 }
             }
             Err(n) => most = most.max(n),
         }
     }
-    decide(candidates, most, stop.0, s)
+    match decide(candidates, most, stop.0, s) {
+        Outcome::Placed(best) => {
+            // A placement elsewhere resting on as many landmarks, only a little likelier by
+            // chance, is as good an explanation: a corridor turned end for end looks alike.
+            let evidence = |f: &Fit| f.support() + f.lines.len();
+            let apart = |f: &Fit| far_apart(&f.pose, &best.pose, stop.0, 2.0 * s.gate_cm);
+            let rival = rivals.into_iter().filter(|r| apart(r) && evidence(r) >= evidence(&best)).reduce(|a, b| {
+                if b.chance < a.chance {
+                    b
+                } else {
+                    a
+                }
+            });
+            match rival {
+                Some(rival) => Outcome::Ambiguous { best, rival },
+                None => Outcome::Placed(best),
+            }
+        }
+        other => other,
+    }
+}
+
+/// A placement refused by the chance test alone, but no likelier by chance than this among the
+/// seeds tried, still stands as a rival: one placed beside it on no more landmarks is ambiguous.
+pub const RIVAL_CHANCE: f64 = 1.0;
+
+/// True when `a` and `b` lay one of `stop`'s points more than `cm` apart.
+fn far_apart(a: &Pose, b: &Pose, stop: &[Landmark], cm: f64) -> bool {
+    stop.iter().any(|l| a.to_world(l.pos).distance(b.to_world(l.pos)) > cm)
 }
 
 /// How far a wall's direction may be off, degrees: its echoes give it to a degree or two.
@@ -107,11 +141,11 @@ fn refine_lines(mut pose: Pose, stop: Layout, map: Layout, s: &Settings) -> Resu
         let points = if round == 0 {
             let slack = |p: Point| p.range() * sin_cos_deg(WALL_TURN_DEG).0;
             let wide = s.gate_cm + sv.iter().map(|l| slack(l.pos)).fold(0.0, f64::max);
-            let far = |&(i, k): &(usize, usize)| pose.to_world(sv[i].pos).distance(mv[k].pos);
-            let m = associate(&pose, &sv, &mv, wide);
+            let far = |&(i, k): &(usize, usize)| sight(&pose, sv[i].pos, mv[k].pos);
+            let m = associate_by(&pose, &sv, &mv, wide, |p, a, b| sight_at(&pose, p, a, b));
             m.into_iter().filter(|m| far(m) <= s.gate_cm + slack(sv[m.0].pos)).collect()
         } else {
-            associate(&pose, &sv, &mv, s.gate_cm)
+            associate_by(&pose, &sv, &mv, s.gate_cm, |p, a, b| sight_at(&pose, p, a, b))
         };
         let m = (points, associate_lines(&pose, stop.2, map.2, s.gate_cm));
         if m.0.is_empty() || m.1.is_empty() {
@@ -131,7 +165,7 @@ fn refine_lines(mut pose: Pose, stop: Layout, map: Layout, s: &Settings) -> Resu
         last = m;
     }
     let (pts, ls) = last;
-    let far = |&(i, k): &(usize, usize)| pose.to_world(sv[i].pos).distance(mv[k].pos);
+    let far = |&(i, k): &(usize, usize)| sight(&pose, sv[i].pos, mv[k].pos);
     let line_off = |&(i, k): &(usize, usize)| (stop.2[i].placed(&pose).dist_cm - map.2[k].dist_cm).abs();
     let msac = |d: f64| 1.0 - (d / s.gate_cm).powi(2).min(1.0);
     let score = pts.iter().map(|m| msac(far(m))).sum::<f64>() + ls.iter().map(|m| msac(line_off(m))).sum::<f64>();
@@ -143,13 +177,32 @@ fn refine_lines(mut pose: Pose, stop: Layout, map: Layout, s: &Settings) -> Resu
     Ok(Fit { pose, residual_cm, matches, observable: sv.len(), score, chance: worst, lines: ls })
 }
 
+/// How far the stop's point `from` (rig frame) placed by `pose` lies from the map's `to`, along
+/// its line of sight and across it in the along's units: the across over the square root of
+/// its share ([`across_share`]; the beam leaves a far point's bearing loose, its range not).
+fn sight(pose: &Pose, from: Point, to: Point) -> f64 {
+    sight_at(pose, pose.to_world(from), from, to)
+}
+
+/// [`sight`] with `from` already placed at `placed`.
+fn sight_at(pose: &Pose, placed: Point, from: Point, to: Point) -> f64 {
+    let (ex, ey) = (placed.x - to.x, placed.y - to.y);
+    let (ux, uy) = (placed.x - pose.x, placed.y - pose.y);
+    let r = libm::hypot(ux, uy).max(1e-9);
+    let (along, across) = ((ux * ex + uy * ey) / r, (-uy * ex + ux * ey) / r);
+    libm::sqrt(along * along + across * across * across_share(from.range()))
+}
+
 /// The chance that one tried seed lines up `fit`'s agreement beyond its seed's wall and point
 /// (see the module docs); `fit.chance` holds its worst match distance.
 fn chance(fit: &Fit, stop: Layout, map: Layout, s: &Settings) -> f64 {
     let rho = fit.chance.max(2.0);
     let m: Vec<Landmark> = map.1.iter().map(|&k| map.0[k]).collect();
+    // A point agrees within ρ along its line of sight and ρ over √share across it: an ellipse.
     let per_point = m.len() as f64 * std::f64::consts::PI * rho * rho / spread_area(&m, s.gate_cm);
-    let mut lambda = stop.1.len().saturating_sub(1) as f64 * per_point;
+    let stretch: Vec<f64> = stop.1.iter().map(|&i| 1.0 / libm::sqrt(across_share(stop.0[i].pos.range()))).collect();
+    let seed_stretch = fit.matches.iter().map(|&(i, _)| 1.0 / libm::sqrt(across_share(stop.0[i].pos.range())));
+    let mut lambda = (stretch.iter().sum::<f64>() - seed_stretch.fold(0.0, f64::max)).max(0.0) * per_point;
     // Each of the stop's walls: the map's walls parallel to it once placed, over the map's spread
     // along its normal; the seed's wall (the likeliest of those matched, to err on the side of
     // refusing: it leaves λ larger) agreed by construction.
@@ -208,6 +261,10 @@ pub fn determinate(fit: &Fit, stop: Layout) -> bool {
         // Turned about the rig (the heading in cm at the arm): a shift moves a point as itself.
         let p = stop.0[i].pos;
         let (qx, qy) = (c * p.x - s * p.y, s * p.x + c * p.y);
+        // Along its line of sight, and across it at its share ([`across_share`]).
+        let r = p.range().max(1e-9);
+        let (ux, uy, k) = (qx / r, qy / r, libm::sqrt(across_share(r)));
+        let sight_rows = [[ux, uy, 0.0], [-uy * k, ux * k, r * k / ARM_CM]];
         let bearing = |p: Point| libm::atan2(p.y, p.x).to_degrees();
         let same = |m: &(usize, usize)| {
             let q = stop.0[m.0].pos;
@@ -216,11 +273,11 @@ pub fn determinate(fit: &Fit, stop: Layout) -> bool {
         match fit.matches[..n].iter().position(same) {
             Some(at) => {
                 object.push(object[at]);
-                rows[object[at]].extend([[1.0, 0.0, -qy / ARM_CM], [0.0, 1.0, qx / ARM_CM]]);
+                rows[object[at]].extend(sight_rows);
             }
             None => {
                 object.push(rows.len());
-                rows.push(vec![[1.0, 0.0, -qy / ARM_CM], [0.0, 1.0, qx / ARM_CM]]);
+                rows.push(sight_rows.to_vec());
             }
         }
     }
@@ -386,9 +443,13 @@ mod tests {
         let stop = (&pts[..], &idx[..], &walls[..]);
         // Two parallel walls and one object: the object is indispensable.
         assert!(!determinate(&fit(vec![(0, 0)], vec![(0, 0), (1, 1)]), stop));
-        // Two walls and two objects; one wall and two objects; two square walls and one object.
+        // Two walls and two objects; one wall and two near objects; two square walls and one
+        // object.
         assert!(determinate(&fit(vec![(0, 0), (1, 1)], vec![(0, 0), (1, 1)]), stop));
-        assert!(determinate(&fit(vec![(0, 0), (1, 1)], vec![(0, 0)]), stop));
+        assert!(determinate(&fit(vec![(1, 1), (2, 2)], vec![(0, 0)]), stop));
+        // One wall and two objects far off: without the wall, the across and the heading rest on
+        // their bearings, loose to a degree (5 cm at 280 cm).
+        assert!(!determinate(&fit(vec![(0, 0), (1, 1)], vec![(0, 0)]), stop));
         assert!(determinate(&fit(vec![(2, 2)], vec![(0, 0), (2, 2)]), stop));
         // But not with the object 280 cm off: without the side wall, the across rests on the
         // end wall's direction (a degree is 5 cm there).

@@ -174,7 +174,26 @@ pub fn register(stop: &[Landmark], map: &[Landmark], views: &[View], s: &Setting
             None => {}
         }
     }
-    decide(candidates, most, stop, s)
+    match decide(candidates, most, stop, s) {
+        Outcome::Placed(best) => Outcome::Placed(polish(best, stop, map)),
+        other => other,
+    }
+}
+
+/// The placement refitted on its matches with each point's range and bearing weighed apart
+/// ([`super::line::fit_mixed`] on points alone): a landmark's range is good to a centimetre or
+/// two at any distance, its bearing only to a degree or so, which the search's round weights
+/// (the lesser of the two, see [`pairs`]) spend on the range too.
+fn polish(best: Fit, stop: &[Landmark], map: &[Landmark]) -> Fit {
+    let plain: Vec<Pair> = best
+        .matches
+        .iter()
+        .map(|&(i, k)| Pair { from: stop[i].pos, to: map[k].pos, weight: stop[i].weight.min(map[k].weight) })
+        .collect();
+    match super::line::fit_mixed(best.pose, &plain, &[]) {
+        Some(pose) => Fit { residual_cm: residual(&pose, &pairs(&best.matches, stop, map)), pose, ..best },
+        None => best,
+    }
 }
 
 /// The area (cm²) the map's landmarks spread over: their bounding box grown by `margin` on
@@ -286,12 +305,23 @@ pub(super) fn pairs(matches: &[(usize, usize)], stop: &[Landmark], map: &[Landma
 /// One to one, nearest first: each of the stop's landmarks placed by `pose` and the map landmark
 /// within `gate` of it, the closest pairs taken first; sorted by the stop's index.
 pub(super) fn associate(pose: &Pose, stop: &[Landmark], map: &[Landmark], gate: f64) -> Vec<(usize, usize)> {
+    associate_by(pose, stop, map, gate, |p, _, b| p.distance(b))
+}
+
+/// [`associate`] with the distance `far(placed, the stop's point in its rig frame, the map's)`.
+pub(super) fn associate_by(
+    pose: &Pose,
+    stop: &[Landmark],
+    map: &[Landmark],
+    gate: f64,
+    far: impl Fn(Point, Point, Point) -> f64,
+) -> Vec<(usize, usize)> {
     let mut near: Vec<(f64, usize, usize)> = Vec::new();
     let placer = pose.placer();
     for (i, a) in stop.iter().enumerate() {
         let p = placer.place(a.pos);
         for (k, b) in map.iter().enumerate() {
-            let d = p.distance(b.pos);
+            let d = far(p, a.pos, b.pos);
             if d <= gate {
                 near.push((d, i, k));
             }
