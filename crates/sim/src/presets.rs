@@ -147,18 +147,30 @@ fn moving(name: &str) -> Option<Scene> {
     Some(Scene::new(name, objects))
 }
 
-/// A corridor 120 cm wide with a doorway on the left into a room (its jambs the wall's 12 cm),
-/// walked along in four sweeps, and a person standing at the far end.
+/// A corridor 120 cm wide with three open doorways (on the left into a room, on the right, and
+/// on the left again; their jambs the wall's 12 cm), walked along in four sweeps, and a person
+/// standing at the far end.
+///
+/// Why three: walls say nothing along a corridor, so a stop is placed along it only by fixed
+/// things ahead of it, twice over (the person may walk off). A doorway's far jamb is such a
+/// thing: a flat face across the corridor, heard from down it at its own range. With the first
+/// doorway alone, the stop abeam of it saw nothing fixed ahead, only the person.
 fn corridor() -> Scene {
     let objects = vec![
-        wall([60.0, -50.0], [60.0, 450.0]),
+        wall([60.0, -50.0], [60.0, 250.0]),
+        wall([60.0, 330.0], [60.0, 450.0]),
         wall([-60.0, -50.0], [-60.0, 150.0]),
-        wall([-60.0, 240.0], [-60.0, 450.0]),
-        // The doorway's jambs: the wall is 12 cm thick (a flat face the rig hears from down the
-        // corridor).
+        wall([-60.0, 240.0], [-60.0, 350.0]),
+        wall([-60.0, 430.0], [-60.0, 450.0]),
+        // The doorways' jambs: the wall is 12 cm thick (flat faces the rig hears from down the
+        // corridor, the far jamb of each doorway from before it).
         wall([-60.0, 150.0], [-72.0, 150.0]),
         wall([-72.0, 240.0], [-60.0, 240.0]),
-        // The room beyond the doorway: its far wall, seen through the gap.
+        wall([60.0, 250.0], [72.0, 250.0]),
+        wall([72.0, 330.0], [60.0, 330.0]),
+        wall([-60.0, 350.0], [-72.0, 350.0]),
+        wall([-72.0, 430.0], [-60.0, 430.0]),
+        // The room beyond the first doorway: its far wall, seen through the gap.
         wall([-250.0, 100.0], [-250.0, 300.0]),
         round("person", [15.0, 380.0], 20.0),
     ];

@@ -115,12 +115,15 @@ fn the_symmetric_room_is_ambiguous_and_the_lone_can_not_enough() {
 
 #[test]
 fn the_corridor_is_never_placed_wrongly() {
-    // Its sweeps see two walls (lines), the doorway's far jamb, the room's far wall through the
-    // doorway and one person (see `corridor_landmarks`). The second stop rests on both walls,
-    // the jamb and the person; the third on one wall (the doorway faces it), the jamb and the
-    // person, which chance could line up; the fourth, abeam of the jamb, on the person alone
-    // along the walls, whom nothing checks (a person who stepped would move the stop with him).
-    // A placement, when made, must be the truth.
+    // Its sweeps see two walls (lines; one where a doorway faces the other), the far jambs of
+    // three doorways, the room's far wall through the first doorway and one person (see
+    // `corridor_landmarks`). Each stop ahead of a far jamb hears it at its own range: the second
+    // stop rests on two or three jambs, the person and both walls; the third on the jambs of the
+    // second and third doorways, the first's and one wall; the fourth, abeam of the first
+    // doorway, on the jambs ahead and one wall. A placement, when made, must be the truth.
+    // Placed (stop, seeds): the rest are refused (a jamb split in two, or one wall heard badly,
+    // leaves what chance could line up), or follow a refused stop (the map lacks what it saw).
+    let placed: [(usize, &[u64]); 3] = [(1, &[1, 2, 3, 4, 5]), (2, &[2, 3, 4]), (3, &[2, 3, 4])];
     for seed in 1..=6 {
         let (scene, estimates) = corridor(seed);
         for (k, e) in estimates.iter().enumerate().skip(1) {
@@ -132,9 +135,11 @@ fn the_corridor_is_never_placed_wrongly() {
                     k + 1
                 );
             }
-            // Placed: the second stop in seeds 1-4 (in 5 and 6 a stop's jamb splits in two).
-            let placed = k == 1 && seed <= 4;
-            let want = if placed { "placed" } else { "not enough landmarks" };
+            let want = if placed.iter().any(|(at, seeds)| *at == k && seeds.contains(&seed)) {
+                "placed"
+            } else {
+                "not enough landmarks"
+            };
             assert_eq!(e.status(), want, "seed {seed} stop {}: {:?}", k + 1, e.outcome);
         }
     }

@@ -167,7 +167,7 @@ pub type LinePair = (Line, Line);
 /// The pose that best lays `points` and `lines` onto their partners from `start`: weighted least
 /// squares by Gauss–Newton (each point's offset, each line's turn at [`ARM_CM`] and its offset
 /// along the map line's normal); `None` when they leave the pose undetermined.
-pub fn fit_mixed(start: Pose, points: &[Pair], lines: &[LinePair]) -> Option<Pose> {
+pub fn fit_mixed(start: Pose, points: &[Pair], lines: &[LinePair], across_deg: f64) -> Option<Pose> {
     let mut pose = start;
     for _ in 0..6 {
         let (mut h, mut g) = ([[0.0f64; 3]; 3], [0.0f64; 3]);
@@ -188,7 +188,7 @@ pub fn fit_mixed(start: Pose, points: &[Pair], lines: &[LinePair]) -> Option<Pos
             let r = libm::hypot(qx, qy).max(1e-9);
             let (ux, uy) = (qx / r, qy / r);
             add([ux, uy, 0.0], ux * ex + uy * ey, p.weight);
-            add([-uy, ux, r], -uy * ex + ux * ey, p.weight * across_share(r));
+            add([-uy, ux, r], -uy * ex + ux * ey, p.weight * across_share(r, across_deg));
         }
         for (a, b) in lines {
             let w = a.weight.min(b.weight);
@@ -209,8 +209,8 @@ pub fn fit_mixed(start: Pose, points: &[Pair], lines: &[LinePair]) -> Option<Pos
 /// is good to [`SCATTER_CM`], its bearing to [`ACROSS_DEG`] (the beam is 15° wide; an arc cut by
 /// a nearer object's shadow or a dropout moves its centroid round), so across it is good to
 /// √(scatter² + (r·sin across)²) and counts (scatter / that)².
-pub fn across_share(range_cm: f64) -> f64 {
-    let across = range_cm * sin_cos_deg(ACROSS_DEG).0 / SCATTER_CM;
+pub fn across_share(range_cm: f64, across_deg: f64) -> f64 {
+    let across = range_cm * sin_cos_deg(across_deg).0 / SCATTER_CM;
     1.0 / (1.0 + across * across)
 }
 
@@ -284,10 +284,11 @@ mod tests {
             let (dx, dy) = (person.x - truth.x, person.y - truth.y);
             Point::new(c * dx + s * dy, -s * dx + c * dy)
         };
-        let pose = fit_mixed(Pose::ORIGIN, &[Pair { from, to: person, weight: 20.0 }], &lines).expect("fits");
+        let pose =
+            fit_mixed(Pose::ORIGIN, &[Pair { from, to: person, weight: 20.0 }], &lines, ACROSS_DEG).expect("fits");
         assert!((pose.x - truth.x).abs() < 1e-6 && (pose.y - truth.y).abs() < 1e-6, "{pose:?}");
         assert!(turn(pose.heading_deg, truth.heading_deg).abs() < 1e-6, "{pose:?}");
         // Without the point nothing fixes the along.
-        assert_eq!(fit_mixed(Pose::ORIGIN, &[], &lines), None);
+        assert_eq!(fit_mixed(Pose::ORIGIN, &[], &lines, ACROSS_DEG), None);
     }
 }

@@ -50,9 +50,15 @@ pub fn register_lines(stop: Layout, map: Layout, s: &Settings) -> Outcome {
     for a in stop.2 {
         for b in map.2 {
             for &i in stop.1 {
-                let from_wall = a.off(stop.0[i].pos);
+                let p = stop.0[i].pos;
+                let from_wall = a.off(p);
+                // A point's bearing is loose ([`SIGHT_DEG`]): so is its distance from a wall
+                // it is seen square to, here and (seen from about as far) on the map.
+                let (sn, cs) = sin_cos_deg(a.normal_deg);
+                let square = (cs * -p.y + sn * p.x).abs() * sin_cos_deg(SIGHT_DEG).0;
+                let tolerance = s.pair_tolerance_cm + 2.0 * square;
                 for &k in map.1 {
-                    if (from_wall - b.off(map.0[k].pos)).abs() <= s.pair_tolerance_cm {
+                    if (from_wall - b.off(map.0[k].pos)).abs() <= tolerance {
                         seeds.push((turn(b.normal_deg, a.normal_deg), i, k));
                     }
                 }
@@ -111,6 +117,12 @@ fn far_apart(a: &Pose, b: &Pose, stop: &[Landmark], cm: f64) -> bool {
     stop.iter().any(|l| a.to_world(l.pos).distance(b.to_world(l.pos)) > cm)
 }
 
+/// How far across its line of sight the line search takes a point's estimate to be off, degrees.
+/// A corridor's points are jambs and people, seen from metres off, whose arcs the beam widens
+/// and nearer things shadow: from one stop to the next their bearings were off by 1–6° (their
+/// ranges by at most 3 cm), against a degree for a can in a room.
+pub const SIGHT_DEG: f64 = 3.0;
+
 /// How far a wall's direction may be off, degrees: its echoes give it to a degree or two.
 pub const WALL_TURN_DEG: f64 = 2.0;
 
@@ -161,7 +173,7 @@ fn refine_lines(mut pose: Pose, stop: Layout, map: Layout, s: &Settings) -> Resu
             m.0.iter()
                 .map(|&(i, k)| Pair { from: sv[i].pos, to: mv[k].pos, weight: sv[i].weight.min(mv[k].weight) })
                 .collect();
-        pose = fit_mixed(pose, &pp, &lp).ok_or(m.0.len())?;
+        pose = fit_mixed(pose, &pp, &lp, SIGHT_DEG).ok_or(m.0.len())?;
         last = m;
     }
     let (pts, ls) = last;
@@ -190,7 +202,7 @@ fn sight_at(pose: &Pose, placed: Point, from: Point, to: Point) -> f64 {
     let (ux, uy) = (placed.x - pose.x, placed.y - pose.y);
     let r = libm::hypot(ux, uy).max(1e-9);
     let (along, across) = ((ux * ex + uy * ey) / r, (-uy * ex + ux * ey) / r);
-    libm::sqrt(along * along + across * across * across_share(from.range()))
+    libm::sqrt(along * along + across * across * across_share(from.range(), SIGHT_DEG))
 }
 
 /// The chance that one tried seed lines up `fit`'s agreement beyond its seed's wall and point
@@ -200,8 +212,10 @@ fn chance(fit: &Fit, stop: Layout, map: Layout, s: &Settings) -> f64 {
     let m: Vec<Landmark> = map.1.iter().map(|&k| map.0[k]).collect();
     // A point agrees within ρ along its line of sight and ρ over √share across it: an ellipse.
     let per_point = m.len() as f64 * std::f64::consts::PI * rho * rho / spread_area(&m, s.gate_cm);
-    let stretch: Vec<f64> = stop.1.iter().map(|&i| 1.0 / libm::sqrt(across_share(stop.0[i].pos.range()))).collect();
-    let seed_stretch = fit.matches.iter().map(|&(i, _)| 1.0 / libm::sqrt(across_share(stop.0[i].pos.range())));
+    let stretch: Vec<f64> =
+        stop.1.iter().map(|&i| 1.0 / libm::sqrt(across_share(stop.0[i].pos.range(), SIGHT_DEG))).collect();
+    let seed_stretch =
+        fit.matches.iter().map(|&(i, _)| 1.0 / libm::sqrt(across_share(stop.0[i].pos.range(), SIGHT_DEG)));
     let mut lambda = (stretch.iter().sum::<f64>() - seed_stretch.fold(0.0, f64::max)).max(0.0) * per_point;
     // Each of the stop's walls: the map's walls parallel to it once placed, over the map's spread
     // along its normal; the seed's wall (the likeliest of those matched, to err on the side of
@@ -243,8 +257,18 @@ fn chance(fit: &Fit, stop: Layout, map: Layout, s: &Settings) -> f64 {
 const SAME_RANGE_CM: f64 = 12.0;
 
 /// An HC-SR04's beam, degrees: a wide object, or one whose arc a dropout cuts, gives clusters up
-/// to this far apart at one range.
+/// to this far apart at one range, and more by the object's own width (see [`same_object_deg`]).
 pub const SAME_OBJECT_DEG: f64 = 15.0;
+
+/// The widest object a stop may hear as two clusters at one range, cm: a person's half width.
+pub const WIDE_OBJECT_CM: f64 = 25.0;
+
+/// How far apart (degrees) two clusters at `range_cm` may be and still be one object's echoes:
+/// a beam and the widest object's width as seen from there (a person 120 cm off, 40 cm wide, was
+/// heard as his two sides 17° apart).
+pub fn same_object_deg(range_cm: f64) -> f64 {
+    SAME_OBJECT_DEG + 2.0 * libm::asin((WIDE_OBJECT_CM / range_cm.max(WIDE_OBJECT_CM)).min(1.0)).to_degrees()
+}
 
 /// True when `fit`'s pose stays fixed with any one of its landmarks (point or line) left out:
 /// every direction of the shift and the heading (at [`ARM_CM`]) to half the gate or better with a
@@ -263,12 +287,13 @@ pub fn determinate(fit: &Fit, stop: Layout) -> bool {
         let (qx, qy) = (c * p.x - s * p.y, s * p.x + c * p.y);
         // Along its line of sight, and across it at its share ([`across_share`]).
         let r = p.range().max(1e-9);
-        let (ux, uy, k) = (qx / r, qy / r, libm::sqrt(across_share(r)));
+        let (ux, uy, k) = (qx / r, qy / r, libm::sqrt(across_share(r, SIGHT_DEG)));
         let sight_rows = [[ux, uy, 0.0], [-uy * k, ux * k, r * k / ARM_CM]];
         let bearing = |p: Point| libm::atan2(p.y, p.x).to_degrees();
         let same = |m: &(usize, usize)| {
             let q = stop.0[m.0].pos;
-            (q.range() - p.range()).abs() <= SAME_RANGE_CM && turn(bearing(q), bearing(p)).abs() < SAME_OBJECT_DEG
+            (q.range() - p.range()).abs() <= SAME_RANGE_CM
+                && turn(bearing(q), bearing(p)).abs() < same_object_deg(p.range().min(q.range()))
         };
         match fit.matches[..n].iter().position(same) {
             Some(at) => {
@@ -437,8 +462,8 @@ mod tests {
             chance: 0.0,
             lines,
         };
-        let pts = [lm(15.0, 280.0), lm(-35.0, 170.0), lm(-35.0, 60.0)];
-        let idx = [0, 1, 2];
+        let pts = [lm(15.0, 280.0), lm(-35.0, 170.0), lm(-35.0, 60.0), lm(40.0, 50.0)];
+        let idx = [0, 1, 2, 3];
         let walls = [wall(0.0, 60.0), wall(180.0, 60.0), wall(90.0, 300.0), wall(3.0, 60.0)];
         let stop = (&pts[..], &idx[..], &walls[..]);
         // Two parallel walls and one object: the object is indispensable.
@@ -446,7 +471,7 @@ mod tests {
         // Two walls and two objects; one wall and two near objects; two square walls and one
         // object.
         assert!(determinate(&fit(vec![(0, 0), (1, 1)], vec![(0, 0), (1, 1)]), stop));
-        assert!(determinate(&fit(vec![(1, 1), (2, 2)], vec![(0, 0)]), stop));
+        assert!(determinate(&fit(vec![(2, 2), (3, 3)], vec![(0, 0)]), stop));
         // One wall and two objects far off: without the wall, the across and the heading rest on
         // their bearings, loose to a degree (5 cm at 280 cm).
         assert!(!determinate(&fit(vec![(0, 0), (1, 1)], vec![(0, 0)]), stop));
@@ -487,12 +512,17 @@ mod tests {
                     .map(|&(u, v)| lm(-left + 20.0 + u * (left + right - 40.0), 20.0 + v * (ahead - 40.0)))
                     .collect();
                 let bearing = |p: Point| libm::atan2(p.y, p.x).to_degrees();
+                // Each within 60° of straight ahead: a point's bearing is loose (`SIGHT_DEG`), so
+                // one seen abeam says little along the walls, and a stop resting along them on
+                // its bearing is refused, rightly.
+                prop_assume!(stop.iter().all(|l| (30.0..=150.0).contains(&bearing(l.pos))));
                 for (i, a) in stop.iter().enumerate() {
                     for b in &stop[i + 1..] {
                         prop_assume!(a.pos.distance(b.pos) >= 30.0);
                         // Not one object's two echoes (see `determinate`).
                         let one = (a.pos.range() - b.pos.range()).abs() <= SAME_RANGE_CM
-                            && turn(bearing(a.pos), bearing(b.pos)).abs() < SAME_OBJECT_DEG;
+                            && turn(bearing(a.pos), bearing(b.pos)).abs()
+                                < same_object_deg(a.pos.range().min(b.pos.range()));
                         prop_assume!(!one);
                     }
                 }

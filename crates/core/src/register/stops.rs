@@ -226,10 +226,11 @@ pub fn landmarks(log: &Log, stop: Stop, params: Params) -> Result<Landmarks, Ana
     let walls: Vec<&Line> = lines
         .iter()
         .zip(&spans)
-        .filter(|(_, &(lo, hi, n))| n > 1 || hi - lo >= LONG_LINE_DEG)
+        .filter(|(l, &(lo, hi, n))| n > 1 || hi - lo >= LONG_LINE_DEG || l.dist_cm >= FAR_LINE_CM)
         .map(|(l, _)| l)
         .collect();
-    let echo = |p: Point, l: &Line| wall_echo(Pose::ORIGIN, p, l) || (p.range() - l.dist_cm).abs() <= GATE_CM;
+    let echo =
+        |p: Point, l: &Line| wall_echo(Pose::ORIGIN, p, l, half_beam) || (p.range() - l.dist_cm).abs() <= GATE_CM;
     let off_walls = (0..out.len()).filter(|&j| walls.iter().all(|l| !echo(out[j].pos, l))).collect();
     Ok((out, off_walls, lines, view))
 }
@@ -243,16 +244,33 @@ pub type Landmarks = (Vec<Landmark>, Vec<usize>, Vec<Line>, View);
 /// a doorway's jamb, an object against the wall, or the wall's far end seen past an opening.
 pub const WALL_ECHO_DEG: f64 = 50.0;
 
-/// True when `p` (world) may be the echo of wall `l` (world) heard by a rig at `from`: on its line
-/// (within the gate) and in a direction it echoes from ([`WALL_ECHO_DEG`]).
-pub fn wall_echo(from: Pose, p: Point, l: &Line) -> bool {
+/// True when `p` (world) may be the echo of wall `l` (world) heard by a rig at `from` through a
+/// beam `half_beam_deg` wide: in a direction it echoes from ([`WALL_ECHO_DEG`]), and on its
+/// line or at the range the beam hears it at (within the gate).
+pub fn wall_echo(from: Pose, p: Point, l: &Line, half_beam_deg: f64) -> bool {
     let bearing = libm::atan2(p.y - from.y, p.x - from.x).to_degrees();
-    l.off(p).abs() <= GATE_CM && turn(bearing, l.normal_deg).abs() <= WALL_ECHO_DEG
+    let off = turn(bearing, l.normal_deg).abs();
+    if off > WALL_ECHO_DEG {
+        return false;
+    }
+    // On the line, or where the beam's model puts the wall's echo at that bearing: seen
+    // obliquely, the nearest ray in the beam meets the wall first, so its echo lies short of the
+    // wall at the servo's bearing (by a quarter at 70° off square).
+    let (s, c) = crate::geometry::sin_cos_deg(l.normal_deg);
+    let dist = l.dist_cm - (c * from.x + s * from.y);
+    let range = libm::hypot(p.x - from.x, p.y - from.y);
+    let model = dist / crate::geometry::sin_cos_deg((off - half_beam_deg).max(0.0)).1;
+    l.off(p).abs() <= GATE_CM || (range - model).abs() <= GATE_CM
 }
 
 /// A line spanning this many degrees or more (or joined from pieces) is a wall; a shorter one
 /// may be a round object's near face (its arc, close up, rises one way).
 const LONG_LINE_DEG: f64 = 30.0;
+
+/// A line this far off or farther is a wall whatever its span, cm: a round object's face rises
+/// one way only close up (farther off its arc lies at one range), and a wall seen through a
+/// doorway spans few degrees.
+const FAR_LINE_CM: f64 = 200.0;
 
 /// Lines within this of each other (and [`TURN_GATE_DEG`]) are one wall, cm.
 const GATE_CM: f64 = 12.0;
@@ -284,6 +302,7 @@ pub fn estimate_poses(
     params: Params,
     settings: &Settings,
 ) -> Result<Vec<StopEstimate>, AnalysisError> {
+    let half_beam = params.beam_width_deg() / 2.0;
     let (mut map, mut map_lines): (Vec<Landmark>, Vec<Line>) = (Vec::new(), Vec::new());
     // The indices of the map's points off the walls.
     let mut map_off: Vec<usize> = Vec::new();
@@ -304,7 +323,8 @@ pub fn estimate_poses(
             if let Outcome::NotEnoughLandmarks { .. } = outcome {
                 // The map's points on a wall, where a placed stop could have heard it, are that
                 // wall's echoes, whatever their cluster.
-                let echo = |p: Point| map_lines.iter().any(|l| views.iter().any(|v| wall_echo(v.pose, p, l)));
+                let echo =
+                    |p: Point| map_lines.iter().any(|l| views.iter().any(|v| wall_echo(v.pose, p, l, half_beam)));
                 let off: Vec<usize> = map_off.iter().copied().filter(|&k| !echo(map[k].pos)).collect();
                 let at = register_lines((&landmarks, &off_walls, &lines), (&map, &off, &map_lines), settings);
                 if !matches!(at, Outcome::NotEnoughLandmarks { .. }) {
