@@ -121,9 +121,10 @@ fn the_corridor_is_never_placed_wrongly() {
     // stop rests on two or three jambs, the person and both walls; the third on the jambs of the
     // second and third doorways, the first's and one wall; the fourth, abeam of the first
     // doorway, on the jambs ahead and one wall. A placement, when made, must be the truth.
-    // Placed (stop, seeds): the rest are refused (a jamb split in two, or one wall heard badly,
-    // leaves what chance could line up), or follow a refused stop (the map lacks what it saw).
-    let placed: [(usize, &[u64]); 3] = [(1, &[1, 2, 3, 4, 5]), (2, &[2, 3, 4]), (3, &[2, 3, 4])];
+    // Placed (stop, seeds): the rest are refused (the third stop in seeds 1 and 5 rests on three
+    // points and one wall, which chance could line up among the seeds tried: the map lacks the
+    // third doorway's jamb), or follow a refused stop (the map lacks what it saw).
+    let placed: [(usize, &[u64]); 3] = [(1, &[1, 2, 3, 4, 5, 6]), (2, &[2, 3, 4, 6]), (3, &[2, 3, 4])];
     for seed in 1..=6 {
         let (scene, estimates) = corridor(seed);
         for (k, e) in estimates.iter().enumerate().skip(1) {

@@ -9,6 +9,14 @@
 use crate::geometry::Point;
 use crate::pose::Pose;
 
+/// A landmark's own scatter near the rig, cm: an HC-SR04 object estimate from one stop is good
+/// to about this.
+pub const SCATTER_CM: f64 = 2.0;
+
+/// How far across the beam a landmark's estimate may be off, degrees: beyond a metre or so this,
+/// at its range, outgrows [`SCATTER_CM`].
+pub const ACROSS_DEG: f64 = 1.0;
+
 /// One correspondence: a point of the stop (rig frame), its partner on the map (world frame),
 /// and how much it counts.
 #[derive(Clone, Copy, Debug, PartialEq)]

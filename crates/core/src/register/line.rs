@@ -14,8 +14,7 @@
 //! A cluster seen square-on (its ranges as near at one end as at the other) may be a wall or a
 //! small object's arc: it is no line, and stays a point.
 
-use super::fit::Pair;
-use super::search::{ACROSS_DEG, SCATTER_CM};
+use super::fit::{Pair, SCATTER_CM};
 use crate::geometry::{sin_cos_deg, Point};
 use crate::pose::Pose;
 
@@ -158,8 +157,10 @@ fn beam_fit(pts: &[Point], half_beam_deg: f64, normal_deg: f64, dist_cm: f64) ->
 /// (the range's noise is under a centimetre at a wall's distance).
 const BEAM_FIT_GATE_CM: f64 = 2.5;
 
-/// How far the beam's model may turn a wall from its straight line, degrees.
-const BEAM_FIT_DEG: f64 = 6.0;
+/// How far the beam's model may turn a wall from its straight line, degrees: side lobes in an
+/// oblique run (readings that heard the wall square on, at its distance, placed at the servo's
+/// bearing) turn the straight line by up to 7° (the corridor's first stop, seed 6: 6.6°).
+const BEAM_FIT_DEG: f64 = 9.0;
 
 /// One line correspondence: the stop's line (rig frame) and the map's (world).
 pub type LinePair = (Line, Line);
@@ -206,7 +207,7 @@ pub fn fit_mixed(start: Pose, points: &[Pair], lines: &[LinePair], across_deg: f
 }
 
 /// How much a point `range_cm` out counts across its line of sight against along it: its range
-/// is good to [`SCATTER_CM`], its bearing to [`ACROSS_DEG`] (the beam is 15° wide; an arc cut by
+/// is good to [`SCATTER_CM`], its bearing to [`super::fit::ACROSS_DEG`] (the beam is 15° wide; an arc cut by
 /// a nearer object's shadow or a dropout moves its centroid round), so across it is good to
 /// √(scatter² + (r·sin across)²) and counts (scatter / that)².
 pub fn across_share(range_cm: f64, across_deg: f64) -> f64 {
@@ -239,6 +240,7 @@ fn solve(h: [[f64; 3]; 3], g: [f64; 3]) -> Option<[f64; 3]> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::register::fit::ACROSS_DEG;
 
     #[test]
     fn an_oblique_wall_s_echoes_give_the_wall() {
@@ -258,6 +260,38 @@ mod tests {
         let arc: Vec<Point> =
             (80..100).map(|b| Point::new(300.0 * sin_cos_deg(b as f64).1, 300.0 * sin_cos_deg(b as f64).0)).collect();
         assert_eq!(Line::from_echoes(&arc, 7.5), None);
+    }
+
+    #[test]
+    fn side_lobes_in_an_oblique_run_do_not_turn_its_wall() {
+        // The corridor's right wall (x = 60) as the simulator's seed 6 heard it from the first
+        // stop, 28° to 45° off its normal (the square-on part fell in another cluster): bearing,
+        // range. Three readings (32°, 34°, 38°) are side lobes that heard the wall square on, at
+        // its distance; the straight line through them all is turned 6.6° and 5 cm short.
+        let heard = [
+            (28.0, 64.3),
+            (29.0, 63.8),
+            (30.0, 64.9),
+            (31.0, 65.1),
+            (32.0, 60.0),
+            (33.0, 65.8),
+            (34.0, 59.9),
+            (35.0, 67.5),
+            (36.0, 68.0),
+            (37.0, 68.8),
+            (38.0, 60.6),
+            (39.0, 68.9),
+            (40.0, 71.3),
+            (41.0, 71.4),
+            (42.0, 72.8),
+            (43.0, 74.1),
+            (44.0, 73.9),
+            (45.0, 76.0),
+        ];
+        let pts: Vec<Point> =
+            heard.iter().map(|&(b, r)| Point::new(r * sin_cos_deg(b).1, r * sin_cos_deg(b).0)).collect();
+        let l = Line::from_echoes(&pts, 7.5).expect("a line");
+        assert!(turn(l.normal_deg, 0.0).abs() < 1.0 && (l.dist_cm - 60.0).abs() < 1.0, "{l:?}");
     }
 
     #[test]

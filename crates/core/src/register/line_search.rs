@@ -211,7 +211,7 @@ fn chance(fit: &Fit, stop: Layout, map: Layout, s: &Settings) -> f64 {
     let rho = fit.chance.max(2.0);
     let m: Vec<Landmark> = map.1.iter().map(|&k| map.0[k]).collect();
     // A point agrees within ρ along its line of sight and ρ over √share across it: an ellipse.
-    let per_point = m.len() as f64 * std::f64::consts::PI * rho * rho / spread_area(&m, s.gate_cm);
+    let per_point = m.len() as f64 * std::f64::consts::PI * rho * rho / walled_area(fit, &m, map.2, s.gate_cm);
     let stretch: Vec<f64> =
         stop.1.iter().map(|&i| 1.0 / libm::sqrt(across_share(stop.0[i].pos.range(), SIGHT_DEG))).collect();
     let seed_stretch =
@@ -250,6 +250,37 @@ fn chance(fit: &Fit, stop: Layout, map: Layout, s: &Settings) -> f64 {
     let seed_line = fit.lines.iter().map(|&(i, _)| per_line[i]).fold(0.0, f64::max);
     lambda += per_line.iter().sum::<f64>() - seed_line;
     poisson_tail(lambda, fit.support() + fit.lines.len() - 2)
+}
+
+/// The area (cm²) a placed point may fall in by chance: the map's points' spread in the frame of
+/// the wall the placement rests on (the first it matched), across it out to the map's walls
+/// parallel to it, grown by `margin` on every side. A placed point lies between the walls its
+/// stop's walls were laid on, anywhere across the corridor, however close together the map's few
+/// points are; a map without walls in that frame is its points' spread ([`spread_area`]).
+fn walled_area(fit: &Fit, m: &[Landmark], walls: &[Line], margin: f64) -> f64 {
+    let Some(&(_, k)) = fit.lines.first() else { return spread_area(m, margin) };
+    let normal = walls[k].normal_deg;
+    let (sn, cs) = sin_cos_deg(normal);
+    let (mut a0, mut a1, mut n0, mut n1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for l in m {
+        let (along, across) = (-sn * l.pos.x + cs * l.pos.y, cs * l.pos.x + sn * l.pos.y);
+        (a0, a1, n0, n1) = (a0.min(along), a1.max(along), n0.min(across), n1.max(across));
+    }
+    for w in walls {
+        let t = turn(w.normal_deg, normal);
+        let at = if t.abs() <= TURN_GATE_DEG {
+            w.dist_cm
+        } else if t.abs() >= 180.0 - TURN_GATE_DEG {
+            -w.dist_cm
+        } else {
+            continue;
+        };
+        (n0, n1) = (n0.min(at), n1.max(at));
+    }
+    if !(a0.is_finite() && n0.is_finite()) {
+        return spread_area(m, margin);
+    }
+    (a1 - a0 + 2.0 * margin).max(2.0 * margin) * (n1 - n0 + 2.0 * margin).max(2.0 * margin)
 }
 
 /// Two of a stop's points at one range (within this, cm) and less than a beam apart (see

@@ -18,6 +18,7 @@
 //! and gives both, rather than choose.
 
 use super::fit::{fit, residual, Pair};
+pub use super::fit::{ACROSS_DEG, SCATTER_CM};
 use super::view::View;
 use crate::geometry::{sin_cos_deg, Point};
 use crate::pose::Pose;
@@ -275,14 +276,6 @@ fn refine(mut pose: Pose, stop: &[Landmark], map: &[Landmark], views: &[View], s
 
 /// The least distance a match is trimmed at, cm.
 const TRIM_FLOOR_CM: f64 = 4.0;
-
-/// A landmark's own scatter near the rig, cm: an HC-SR04 object estimate from one stop is good
-/// to about this.
-pub const SCATTER_CM: f64 = 2.0;
-
-/// How far across the beam a landmark's estimate may be off, degrees: beyond a metre or so this,
-/// at its range, outgrows [`SCATTER_CM`].
-pub const ACROSS_DEG: f64 = 1.0;
 
 /// The fit's pairs for `matches`, each weighted by the lesser certainty of its two landmarks over
 /// the stop's landmark's variance, 1 + (r·sin [`ACROSS_DEG`] / [`SCATTER_CM`])² at its range r
