@@ -64,8 +64,8 @@ OPTIONS:
                               two-close       two cans 15 cm apart at 100 cm: one object at
                                               --threshold 20, two at 10
                               cluttered-desk  a monitor, a mug, a pen pot, a can, a table leg, a wall
-                              corridor        a corridor walked along in four sweeps, a doorway on
-                                              the left, a person at the far end (#pose lines)
+                              corridor        a corridor walked along in four sweeps, three
+                                              doorways, a person at the far end (#pose lines)
                               person-crossing a person walking across the room at 35 cm/s
                                               behind two cans (for `sonarmap track`)
                               two-crossing    two people crossing each other's path at 35 cm/s

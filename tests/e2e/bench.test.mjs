@@ -33,7 +33,7 @@ test('the benchmark page runs the suite in wasm and prints its figures', async (
   await page.waitForSelector('#out[data-done="true"]', { timeout: 300_000 });
   const text = await page.textContent('#out');
   for (const line of text.trim().split('\n')) console.log(`# wasm ${line}`);
-  for (const what of ['decode', 'sweep method', 'live', 'linkage    1000000', 'render']) {
+  for (const what of ['decode', 'sweep method', 'live', 'linkage    1000000', 'register  20 landmarks', 'render']) {
     assert.ok(text.includes(what), `the suite measured ${what}`);
   }
   assert.deepEqual(problems, []);

@@ -86,7 +86,7 @@ test('Estimate poses places the stops as the CLI does, fuses them once accepted,
   assert.deepEqual(await page.$eval('#estimate-poses', (b) => [b.disabled, b.textContent]), [false, 'Estimate poses']);
   const listed = await rows(page);
   assert.match(listed[0], /^Stop 1 \(sweeps 1–2\): the world frame/);
-  assert.match(listed[1], /^Stop 2 \(sweeps 3–4\): placed: press Accept.* · at 69 cm, 11\.5 cm, 12° · residual 3\.24 cm · 9 \(6 matched\) landmarks/);
+  assert.match(listed[1], /^Stop 2 \(sweeps 3–4\): placed: press Accept.* · at 69\.5 cm, 11\.4 cm, 12\.1° · residual 3\.27 cm · 9 \(6 matched\) landmarks/);
   assert.match(listed[2], /^Stop 3 \(sweeps 5–6\): placed: press Accept/);
   assert.match(listed[3], /^Stop 4 \(sweeps 7–8\): not enough landmarks: only 4 of its 5 objects line up with the map.*Not fused: set its pose above \(sweeps 7–8\) or drag it on the map/);
   // Page = CLI: each stop's pose and residual as the worker answered them (7 numbers a stop:
