@@ -123,8 +123,10 @@ fn the_corridor_is_never_placed_wrongly() {
     // doorway, on the jambs ahead and one wall. A placement, when made, must be the truth.
     // Placed (stop, seeds): the rest are refused (the third stop in seeds 1 and 5 rests on three
     // points and one wall, which chance could line up among the seeds tried: the map lacks the
-    // third doorway's jamb), or follow a refused stop (the map lacks what it saw).
-    let placed: [(usize, &[u64]); 3] = [(1, &[1, 2, 3, 4, 5, 6]), (2, &[2, 3, 4, 6]), (3, &[2, 3, 4])];
+    // third doorway's jamb; the fourth on one wall and three points leaves its heading looser
+    // than `HEADING_SIGMA_DEG`, and is placed in seed 2 by its points alone), or follow a refused
+    // stop (the map lacks what it saw).
+    let placed: [(usize, &[u64]); 3] = [(1, &[1, 2, 3, 4, 5, 6]), (2, &[2, 3, 4, 6]), (3, &[2])];
     for seed in 1..=6 {
         let (scene, estimates) = corridor(seed);
         for (k, e) in estimates.iter().enumerate().skip(1) {
@@ -309,6 +311,38 @@ fn corridor_landmarks() {
                 pts.join(" "),
                 lines.join(", ")
             );
+        }
+    }
+}
+
+#[test]
+fn no_stop_is_placed_wrongly_on_24_more_seeds() {
+    // Seeds 7–30, which no figure above was read from: every placement within the limits,
+    // the symmetric room ambiguous in each (the corridor's fourth stop, resting on one wall and
+    // three points, came out 2.2–2.9° off in 6 of them before `HEADING_SIGMA_DEG`).
+    let within = |p: &Pose, truth: &Pose, what: &str| {
+        let (cm, deg) = off(p, truth);
+        assert!(cm <= POSE_CM && deg <= POSE_DEG, "{what}: {cm:.2} cm, {deg:.2}°");
+    };
+    for seed in 7..=30 {
+        let (scene, estimates) = corridor(seed);
+        for (k, e) in estimates.iter().enumerate().skip(1) {
+            if let Some(p) = e.pose() {
+                within(&p, &scene.poses[k], &format!("corridor seed {seed} stop {}", k + 1));
+            }
+        }
+        for name in ["room-tour", "table-walk", "symmetric-room"] {
+            let scene = Scene::named(name).expect("a tour");
+            let truth = true_stops(&scene);
+            let (_, _, estimates) = run(&scene, seed);
+            for (k, e) in estimates.iter().enumerate().skip(1) {
+                if let Some(p) = e.pose() {
+                    within(&p, &truth[k], &format!("{name} seed {seed} stop {}", k + 1));
+                }
+                if name == "symmetric-room" {
+                    assert_eq!(e.status(), "ambiguous", "seed {seed} stop {}", k + 1);
+                }
+            }
         }
     }
 }

@@ -73,7 +73,10 @@ pub fn register_lines(stop: Layout, map: Layout, s: &Settings) -> Outcome {
         match refine_lines(pose, stop, map, s) {
             Ok(mut c) => {
                 c.chance = tried * chance(&c, stop, map, s);
-                let fixed = determinate(&c, stop);
+                // On one wall, the heading rests on that wall's direction (good to a degree or
+                // two) and the points' loose bearings: it must be fixed to the 2°.
+                let turned = c.lines.len() < 2 && heading_sigma_deg(&c, stop) > HEADING_SIGMA_DEG;
+                let fixed = determinate(&c, stop) && !turned;
                 if c.chance <= s.chance && fixed {
                     keep(&mut candidates, c, stop.0, s);
                 } else {
@@ -301,6 +304,50 @@ pub fn same_object_deg(range_cm: f64) -> f64 {
     SAME_OBJECT_DEG + 2.0 * libm::asin((WIDE_OBJECT_CM / range_cm.max(WIDE_OBJECT_CM)).min(1.0)).to_degrees()
 }
 
+/// The most the heading of a line placement resting on one wall may be uncertain, degrees (its
+/// standard error by [`heading_sigma_deg`]; two walls average their directions). Set from the
+/// corridor's seeds 1–30, between what placed well and what did not: its fourth stop, on one
+/// wall and three points (1.47°: the points' bearings loose, and the person's pulled round by a
+/// jamb's shadow), came out 2.2–2.9° off in 6 of 12, past the 2°; the second stop on one
+/// wall and three points (1.42°) or the third on one wall and four points or more (1.22–1.35°)
+/// all came out within 1.7°.
+pub const HEADING_SIGMA_DEG: f64 = 1.45;
+
+/// The standard error of `fit`'s heading, degrees: from the fit's information with each point
+/// good to [`SCATTER_CM`] along its line of sight and at its share across it ([`SIGHT_DEG`]), and
+/// each line's direction at [`ARM_CM`] (a turn of scatter / arm); infinite when undetermined.
+pub fn heading_sigma_deg(fit: &Fit, stop: Layout) -> f64 {
+    let (s, c) = sin_cos_deg(fit.pose.heading_deg);
+    let mut h = [[0.0f64; 3]; 3];
+    let mut add = |r: [f64; 3]| {
+        for a in 0..3 {
+            for b in 0..3 {
+                h[a][b] += r[a] * r[b];
+            }
+        }
+    };
+    for &(i, _) in &fit.matches {
+        let p = stop.0[i].pos;
+        let (qx, qy) = (c * p.x - s * p.y, s * p.x + c * p.y);
+        let r = p.range().max(1e-9);
+        let (ux, uy, k) = (qx / r, qy / r, libm::sqrt(across_share(r, SIGHT_DEG)));
+        add([ux, uy, 0.0]);
+        add([-uy * k, ux * k, r * k / ARM_CM]);
+    }
+    for &(i, _) in &fit.lines {
+        let (sn, cs) = sin_cos_deg(stop.2[i].normal_deg + fit.pose.heading_deg);
+        add([cs, sn, 0.0]);
+        add([0.0, 0.0, 1.0]);
+    }
+    let det = h[0][0] * (h[1][1] * h[2][2] - h[1][2] * h[2][1]) - h[0][1] * (h[1][0] * h[2][2] - h[1][2] * h[2][0])
+        + h[0][2] * (h[1][0] * h[2][1] - h[1][1] * h[2][0]);
+    let minor = h[0][0] * h[1][1] - h[0][1] * h[1][0];
+    if det.is_nan() || det <= 1e-12 {
+        return f64::INFINITY;
+    }
+    libm::sqrt(minor / det) * (SCATTER_CM / ARM_CM).to_degrees()
+}
+
 /// True when `fit`'s pose stays fixed with any one of its landmarks (point or line) left out:
 /// every direction of the shift and the heading (at [`ARM_CM`]) to half the gate or better with a
 /// landmark's scatter of [`SCATTER_CM`] (the smallest eigenvalue of the information, in units of
@@ -515,6 +562,33 @@ mod tests {
         // Two walls and a person's two sides (one range, 10° apart): one object, refused.
         let sides = [lm(-8.0, 320.0), lm(50.0, 319.0)];
         assert!(!determinate(&fit(vec![(0, 0), (1, 1)], vec![(0, 0), (1, 1)]), (&sides[..], &idx[..2], &walls[..])));
+    }
+
+    #[test]
+    fn a_heading_on_one_wall_must_be_fixed_to_the_target() {
+        let fit = |n: usize, lines: Vec<(usize, usize)>| Fit {
+            pose: Pose::ORIGIN,
+            residual_cm: 0.0,
+            matches: (0..n).map(|i| (i, i)).collect(),
+            observable: n,
+            score: 0.0,
+            chance: 0.0,
+            lines,
+        };
+        let walls = [wall(180.0, 60.0), wall(0.0, 60.0)];
+        // The corridor's fourth stop: its left wall, the far jambs of the third and second
+        // doorways and the person (their bearings loose): one wall and three points leave the
+        // heading looser than the target allows, and those placements came out 2.2–2.9° off.
+        let fourth = [lm(-66.0, 188.0), lm(13.0, 120.0), lm(64.0, 88.0)];
+        let idx = [0, 1, 2, 3];
+        let sigma = heading_sigma_deg(&fit(3, vec![(0, 0)]), (&fourth[..], &idx[..3], &walls[..]));
+        assert!(sigma > HEADING_SIGMA_DEG, "{sigma}");
+        // The third: one wall and four points, among them a jamb 82 cm ahead, fix it.
+        let third = [lm(48.0, 173.0), lm(5.0, 200.0), lm(-57.0, 82.0), lm(-74.0, 266.0)];
+        let sigma = heading_sigma_deg(&fit(4, vec![(1, 1)]), (&third[..], &idx[..], &walls[..]));
+        assert!(sigma < HEADING_SIGMA_DEG, "{sigma}");
+        // Nothing at all: undetermined.
+        assert_eq!(heading_sigma_deg(&fit(0, vec![]), (&[], &[], &walls[..])), f64::INFINITY);
     }
 
     #[cfg(not(target_arch = "wasm32"))]
