@@ -115,12 +115,18 @@ fn the_symmetric_room_is_ambiguous_and_the_lone_can_not_enough() {
 
 #[test]
 fn the_corridor_is_never_placed_wrongly() {
-    // Its sweeps see two walls (lines), the doorway's far jamb, the room's far wall through the
-    // doorway and one person (see `corridor_landmarks`). The second stop rests on both walls,
-    // the jamb and the person; the third on one wall (the doorway faces it), the jamb and the
-    // person, which chance could line up; the fourth, abeam of the jamb, on the person alone
-    // along the walls, whom nothing checks (a person who stepped would move the stop with him).
-    // A placement, when made, must be the truth.
+    // Its sweeps see two walls (lines; one where a doorway faces the other), the far jambs of
+    // three doorways, the room's far wall through the first doorway and one person (see
+    // `corridor_landmarks`). Each stop ahead of a far jamb hears it at its own range: the second
+    // stop rests on two or three jambs, the person and both walls; the third on the jambs of the
+    // second and third doorways, the first's and one wall; the fourth, abeam of the first
+    // doorway, on the jambs ahead and one wall. A placement, when made, must be the truth.
+    // Placed (stop, seeds): the rest are refused (the third stop in seeds 1 and 5 rests on three
+    // points and one wall, which chance could line up among the seeds tried: the map lacks the
+    // third doorway's jamb; the fourth on one wall and three points leaves its heading looser
+    // than `HEADING_SIGMA_DEG`, and is placed in seed 2 by its points alone), or follow a refused
+    // stop (the map lacks what it saw).
+    let placed: [(usize, &[u64]); 3] = [(1, &[1, 2, 3, 4, 5, 6]), (2, &[2, 3, 4, 6]), (3, &[2])];
     for seed in 1..=6 {
         let (scene, estimates) = corridor(seed);
         for (k, e) in estimates.iter().enumerate().skip(1) {
@@ -132,9 +138,11 @@ fn the_corridor_is_never_placed_wrongly() {
                     k + 1
                 );
             }
-            // Placed: the second stop in seeds 1-4 (in 5 and 6 a stop's jamb splits in two).
-            let placed = k == 1 && seed <= 4;
-            let want = if placed { "placed" } else { "not enough landmarks" };
+            let want = if placed.iter().any(|(at, seeds)| *at == k && seeds.contains(&seed)) {
+                "placed"
+            } else {
+                "not enough landmarks"
+            };
             assert_eq!(e.status(), want, "seed {seed} stop {}: {:?}", k + 1, e.outcome);
         }
     }
@@ -207,31 +215,76 @@ fn pose_table() {
             stat(&|e| e.1)
         );
     }
+    // Per seed: each stop's error (cm, °), or why it was refused.
     println!();
-    println!("| scene | fused map error cm with true poses | with estimated poses | ratio |");
-    println!("|---|---|---|---|");
-    for name in ["room-tour", "table-walk"] {
-        let scene = Scene::named(name).expect("a tour");
-        let truth = true_stops(&scene);
-        let (mut t, mut e) = (0.0, 0.0);
-        for seed in 1..=6 {
-            let (log, stops, estimates) = run(&scene, seed);
-            let n = estimates.iter().take_while(|x| x.pose().is_some()).count();
-            let estimated: Vec<Pose> = estimates[..n].iter().filter_map(StopEstimate::pose).collect();
-            t += fused_error(&scene, &log, &stops[..n], &truth[..n]) / 6.0;
-            e += fused_error(&scene, &log, &stops[..n], &estimated) / 6.0;
+    println!("| scene | stop | seed 1 | seed 2 | seed 3 | seed 4 | seed 5 | seed 6 |");
+    println!("|---|---|---|---|---|---|---|---|");
+    let mut scenes: Vec<(String, Vec<Pose>, Vec<Vec<StopEstimate>>)> = ["room-tour", "table-walk", "symmetric-room"]
+        .iter()
+        .map(|name| {
+            let scene = Scene::named(name).expect("a tour");
+            (name.to_string(), true_stops(&scene), (1..=6).map(|seed| run(&scene, seed).2).collect())
+        })
+        .collect();
+    let corridor_poses = Scene::named("corridor").expect("preset").poses;
+    scenes.push(("corridor".into(), corridor_poses, (1..=6).map(|seed| corridor(seed).1).collect()));
+    for (name, truth, runs) in &scenes {
+        for k in 1..truth.len() {
+            let cells: Vec<String> = runs
+                .iter()
+                .map(|r| match r[k].pose() {
+                    Some(p) => {
+                        let (cm, deg) = off(&p, &truth[k]);
+                        format!("{cm:.2} cm, {deg:.2}°")
+                    }
+                    None => r[k].status().to_string(),
+                })
+                .collect();
+            println!("| {name} | {} | {} |", k + 1, cells.join(" | "));
         }
-        println!("| {name} | {t:.2} | {e:.2} | {:.2} |", e / t);
+    }
+    println!();
+    println!("| scene | fused map error cm, true / estimated poses, seeds 1–6 | mean | ratio |");
+    println!("|---|---|---|---|");
+    for name in ["room-tour", "table-walk", "corridor"] {
+        let (mut t, mut e, mut cells) = (0.0, 0.0, Vec::new());
+        for seed in 1..=6 {
+            let (scene, log, stops, estimates) = if name == "corridor" {
+                corridor_run(seed)
+            } else {
+                let scene = Scene::named(name).expect("a tour");
+                let (log, stops, estimates) = run(&scene, seed);
+                (scene, log, stops, estimates)
+            };
+            let truth = if name == "corridor" { scene.poses.clone() } else { true_stops(&scene) };
+            // The stops with a pose (the world stop and those placed), fused both ways.
+            let with: Vec<usize> = (0..estimates.len()).filter(|&k| estimates[k].pose().is_some()).collect();
+            let pick = |k: &usize| stops[*k];
+            let these: Vec<Stop> = with.iter().map(pick).collect();
+            let estimated: Vec<Pose> = with.iter().filter_map(|&k| estimates[k].pose()).collect();
+            let true_poses: Vec<Pose> = with.iter().map(|&k| truth[k]).collect();
+            let (a, b) =
+                (fused_error(&scene, &log, &these, &true_poses), fused_error(&scene, &log, &these, &estimated));
+            cells.push(format!("{a:.2} / {b:.2}"));
+            (t, e) = (t + a / 6.0, e + b / 6.0);
+        }
+        println!("| {name} | {} | {t:.2} / {e:.2} | {:.2} |", cells.join(", "), e / t);
     }
 }
 
 /// The corridor's stops (one sweep each) with `seed`, and their estimates.
 fn corridor(seed: u64) -> (Scene, Vec<StopEstimate>) {
+    let (scene, _, _, estimates) = corridor_run(seed);
+    (scene, estimates)
+}
+
+/// The corridor's scene, log, stops and estimates with `seed`.
+fn corridor_run(seed: u64) -> (Scene, Log, Vec<Stop>, Vec<StopEstimate>) {
     let scene = Scene::named("corridor").expect("preset");
     let log = Log::from_bytes(&log_bytes(&scene, scene.poses.len(), Dialect::Sonarmap, seed).expect("simulates"));
     let stops: Vec<Stop> = (1..=scene.poses.len()).map(|k| Stop { first: k, last: k }).collect();
     let estimates = estimate_poses(&log, &stops, params(), &Settings::default()).expect("estimates");
-    (scene, estimates)
+    (scene, log, stops, estimates)
 }
 
 /// What each corridor stop rests on: its points (those off the walls marked *) and its lines
@@ -258,6 +311,38 @@ fn corridor_landmarks() {
                 pts.join(" "),
                 lines.join(", ")
             );
+        }
+    }
+}
+
+#[test]
+fn no_stop_is_placed_wrongly_on_24_more_seeds() {
+    // Seeds 7–30, which no figure above was read from: every placement within the limits,
+    // the symmetric room ambiguous in each (the corridor's fourth stop, resting on one wall and
+    // three points, came out 2.2–2.9° off in 6 of them before `HEADING_SIGMA_DEG`).
+    let within = |p: &Pose, truth: &Pose, what: &str| {
+        let (cm, deg) = off(p, truth);
+        assert!(cm <= POSE_CM && deg <= POSE_DEG, "{what}: {cm:.2} cm, {deg:.2}°");
+    };
+    for seed in 7..=30 {
+        let (scene, estimates) = corridor(seed);
+        for (k, e) in estimates.iter().enumerate().skip(1) {
+            if let Some(p) = e.pose() {
+                within(&p, &scene.poses[k], &format!("corridor seed {seed} stop {}", k + 1));
+            }
+        }
+        for name in ["room-tour", "table-walk", "symmetric-room"] {
+            let scene = Scene::named(name).expect("a tour");
+            let truth = true_stops(&scene);
+            let (_, _, estimates) = run(&scene, seed);
+            for (k, e) in estimates.iter().enumerate().skip(1) {
+                if let Some(p) = e.pose() {
+                    within(&p, &truth[k], &format!("{name} seed {seed} stop {}", k + 1));
+                }
+                if name == "symmetric-room" {
+                    assert_eq!(e.status(), "ambiguous", "seed {seed} stop {}", k + 1);
+                }
+            }
         }
     }
 }

@@ -30,8 +30,10 @@
 //! Two believable placements that lay the stop apart are ambiguous, as for points.
 
 use super::fit::Pair;
-use super::line::{fit_mixed, turn, Line, LinePair, ARM_CM, TURN_GATE_DEG};
-use super::search::{associate, decide, keep, poisson_tail, spread_area, Fit, Landmark, Outcome, Settings, SCATTER_CM};
+use super::line::{across_share, fit_mixed, turn, Line, LinePair, ARM_CM, TURN_GATE_DEG};
+use super::search::{
+    associate_by, decide, keep, poisson_tail, spread_area, Fit, Landmark, Outcome, Settings, SCATTER_CM,
+};
 use crate::geometry::{sin_cos_deg, Point};
 use crate::pose::Pose;
 
@@ -48,9 +50,15 @@ pub fn register_lines(stop: Layout, map: Layout, s: &Settings) -> Outcome {
     for a in stop.2 {
         for b in map.2 {
             for &i in stop.1 {
-                let from_wall = a.off(stop.0[i].pos);
+                let p = stop.0[i].pos;
+                let from_wall = a.off(p);
+                // A point's bearing is loose ([`SIGHT_DEG`]): so is its distance from a wall
+                // it is seen square to, here and (seen from about as far) on the map.
+                let (sn, cs) = sin_cos_deg(a.normal_deg);
+                let square = (cs * -p.y + sn * p.x).abs() * sin_cos_deg(SIGHT_DEG).0;
+                let tolerance = s.pair_tolerance_cm + 2.0 * square;
                 for &k in map.1 {
-                    if (from_wall - b.off(map.0[k].pos)).abs() <= s.pair_tolerance_cm {
+                    if (from_wall - b.off(map.0[k].pos)).abs() <= tolerance {
                         seeds.push((turn(b.normal_deg, a.normal_deg), i, k));
                     }
                 }
@@ -58,24 +66,65 @@ pub fn register_lines(stop: Layout, map: Layout, s: &Settings) -> Outcome {
         }
     }
     let tried = seeds.len() as f64;
-    let (mut candidates, mut most) = (Vec::new(), 0);
+    let (mut candidates, mut rivals, mut most) = (Vec::new(), Vec::new(), 0);
     for (heading_deg, i, k) in seeds {
         let q = Pose { x: 0.0, y: 0.0, heading_deg }.to_world(stop.0[i].pos);
         let pose = Pose { x: map.0[k].pos.x - q.x, y: map.0[k].pos.y - q.y, heading_deg };
         match refine_lines(pose, stop, map, s) {
             Ok(mut c) => {
                 c.chance = tried * chance(&c, stop, map, s);
-                if c.chance <= s.chance && determinate(&c, stop) {
+                // On one wall, the heading rests on that wall's direction (good to a degree or
+                // two) and the points' loose bearings: it must be fixed to the 2°.
+                let turned = c.lines.len() < 2 && heading_sigma_deg(&c, stop) > HEADING_SIGMA_DEG;
+                let fixed = determinate(&c, stop) && !turned;
+                if c.chance <= s.chance && fixed {
                     keep(&mut candidates, c, stop.0, s);
                 } else {
                     most = most.max(c.support());
+                    if fixed && c.chance <= RIVAL_CHANCE {
+                        keep(&mut rivals, c, stop.0, s);
+                    }
                 }
             }
             Err(n) => most = most.max(n),
         }
     }
-    decide(candidates, most, stop.0, s)
+    match decide(candidates, most, stop.0, s) {
+        Outcome::Placed(best) => {
+            // A placement elsewhere resting on as many landmarks, only a little likelier by
+            // chance, is as good an explanation: a corridor turned end for end looks alike.
+            let evidence = |f: &Fit| f.support() + f.lines.len();
+            let apart = |f: &Fit| far_apart(&f.pose, &best.pose, stop.0, 2.0 * s.gate_cm);
+            let rival = rivals.into_iter().filter(|r| apart(r) && evidence(r) >= evidence(&best)).reduce(|a, b| {
+                if b.chance < a.chance {
+                    b
+                } else {
+                    a
+                }
+            });
+            match rival {
+                Some(rival) => Outcome::Ambiguous { best, rival },
+                None => Outcome::Placed(best),
+            }
+        }
+        other => other,
+    }
 }
+
+/// A placement refused by the chance test alone, but no likelier by chance than this among the
+/// seeds tried, still stands as a rival: one placed beside it on no more landmarks is ambiguous.
+pub const RIVAL_CHANCE: f64 = 1.0;
+
+/// True when `a` and `b` lay one of `stop`'s points more than `cm` apart.
+fn far_apart(a: &Pose, b: &Pose, stop: &[Landmark], cm: f64) -> bool {
+    stop.iter().any(|l| a.to_world(l.pos).distance(b.to_world(l.pos)) > cm)
+}
+
+/// How far across its line of sight the line search takes a point's estimate to be off, degrees.
+/// A corridor's points are jambs and people, seen from metres off, whose arcs the beam widens
+/// and nearer things shadow: from one stop to the next their bearings were off by 1–6° (their
+/// ranges by at most 3 cm), against a degree for a can in a room.
+pub const SIGHT_DEG: f64 = 3.0;
 
 /// How far a wall's direction may be off, degrees: its echoes give it to a degree or two.
 pub const WALL_TURN_DEG: f64 = 2.0;
@@ -107,11 +156,11 @@ fn refine_lines(mut pose: Pose, stop: Layout, map: Layout, s: &Settings) -> Resu
         let points = if round == 0 {
             let slack = |p: Point| p.range() * sin_cos_deg(WALL_TURN_DEG).0;
             let wide = s.gate_cm + sv.iter().map(|l| slack(l.pos)).fold(0.0, f64::max);
-            let far = |&(i, k): &(usize, usize)| pose.to_world(sv[i].pos).distance(mv[k].pos);
-            let m = associate(&pose, &sv, &mv, wide);
+            let far = |&(i, k): &(usize, usize)| sight(&pose, sv[i].pos, mv[k].pos);
+            let m = associate_by(&pose, &sv, &mv, wide, |p, a, b| sight_at(&pose, p, a, b));
             m.into_iter().filter(|m| far(m) <= s.gate_cm + slack(sv[m.0].pos)).collect()
         } else {
-            associate(&pose, &sv, &mv, s.gate_cm)
+            associate_by(&pose, &sv, &mv, s.gate_cm, |p, a, b| sight_at(&pose, p, a, b))
         };
         let m = (points, associate_lines(&pose, stop.2, map.2, s.gate_cm));
         if m.0.is_empty() || m.1.is_empty() {
@@ -127,11 +176,11 @@ fn refine_lines(mut pose: Pose, stop: Layout, map: Layout, s: &Settings) -> Resu
             m.0.iter()
                 .map(|&(i, k)| Pair { from: sv[i].pos, to: mv[k].pos, weight: sv[i].weight.min(mv[k].weight) })
                 .collect();
-        pose = fit_mixed(pose, &pp, &lp).ok_or(m.0.len())?;
+        pose = fit_mixed(pose, &pp, &lp, SIGHT_DEG).ok_or(m.0.len())?;
         last = m;
     }
     let (pts, ls) = last;
-    let far = |&(i, k): &(usize, usize)| pose.to_world(sv[i].pos).distance(mv[k].pos);
+    let far = |&(i, k): &(usize, usize)| sight(&pose, sv[i].pos, mv[k].pos);
     let line_off = |&(i, k): &(usize, usize)| (stop.2[i].placed(&pose).dist_cm - map.2[k].dist_cm).abs();
     let msac = |d: f64| 1.0 - (d / s.gate_cm).powi(2).min(1.0);
     let score = pts.iter().map(|m| msac(far(m))).sum::<f64>() + ls.iter().map(|m| msac(line_off(m))).sum::<f64>();
@@ -143,13 +192,34 @@ fn refine_lines(mut pose: Pose, stop: Layout, map: Layout, s: &Settings) -> Resu
     Ok(Fit { pose, residual_cm, matches, observable: sv.len(), score, chance: worst, lines: ls })
 }
 
+/// How far the stop's point `from` (rig frame) placed by `pose` lies from the map's `to`, along
+/// its line of sight and across it in the along's units: the across over the square root of
+/// its share ([`across_share`]; the beam leaves a far point's bearing loose, its range not).
+fn sight(pose: &Pose, from: Point, to: Point) -> f64 {
+    sight_at(pose, pose.to_world(from), from, to)
+}
+
+/// [`sight`] with `from` already placed at `placed`.
+fn sight_at(pose: &Pose, placed: Point, from: Point, to: Point) -> f64 {
+    let (ex, ey) = (placed.x - to.x, placed.y - to.y);
+    let (ux, uy) = (placed.x - pose.x, placed.y - pose.y);
+    let r = libm::hypot(ux, uy).max(1e-9);
+    let (along, across) = ((ux * ex + uy * ey) / r, (-uy * ex + ux * ey) / r);
+    libm::sqrt(along * along + across * across * across_share(from.range(), SIGHT_DEG))
+}
+
 /// The chance that one tried seed lines up `fit`'s agreement beyond its seed's wall and point
 /// (see the module docs); `fit.chance` holds its worst match distance.
 fn chance(fit: &Fit, stop: Layout, map: Layout, s: &Settings) -> f64 {
     let rho = fit.chance.max(2.0);
     let m: Vec<Landmark> = map.1.iter().map(|&k| map.0[k]).collect();
-    let per_point = m.len() as f64 * std::f64::consts::PI * rho * rho / spread_area(&m, s.gate_cm);
-    let mut lambda = stop.1.len().saturating_sub(1) as f64 * per_point;
+    // A point agrees within ρ along its line of sight and ρ over √share across it: an ellipse.
+    let per_point = m.len() as f64 * std::f64::consts::PI * rho * rho / walled_area(fit, &m, map.2, s.gate_cm);
+    let stretch: Vec<f64> =
+        stop.1.iter().map(|&i| 1.0 / libm::sqrt(across_share(stop.0[i].pos.range(), SIGHT_DEG))).collect();
+    let seed_stretch =
+        fit.matches.iter().map(|&(i, _)| 1.0 / libm::sqrt(across_share(stop.0[i].pos.range(), SIGHT_DEG)));
+    let mut lambda = (stretch.iter().sum::<f64>() - seed_stretch.fold(0.0, f64::max)).max(0.0) * per_point;
     // Each of the stop's walls: the map's walls parallel to it once placed, over the map's spread
     // along its normal; the seed's wall (the likeliest of those matched, to err on the side of
     // refusing: it leaves λ larger) agreed by construction.
@@ -185,13 +255,98 @@ fn chance(fit: &Fit, stop: Layout, map: Layout, s: &Settings) -> f64 {
     poisson_tail(lambda, fit.support() + fit.lines.len() - 2)
 }
 
+/// The area (cm²) a placed point may fall in by chance: the map's points' spread in the frame of
+/// the wall the placement rests on (the first it matched), across it out to the map's walls
+/// parallel to it, grown by `margin` on every side. A placed point lies between the walls its
+/// stop's walls were laid on, anywhere across the corridor, however close together the map's few
+/// points are; a map without walls in that frame is its points' spread ([`spread_area`]).
+fn walled_area(fit: &Fit, m: &[Landmark], walls: &[Line], margin: f64) -> f64 {
+    let Some(&(_, k)) = fit.lines.first() else { return spread_area(m, margin) };
+    let normal = walls[k].normal_deg;
+    let (sn, cs) = sin_cos_deg(normal);
+    let (mut a0, mut a1, mut n0, mut n1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for l in m {
+        let (along, across) = (-sn * l.pos.x + cs * l.pos.y, cs * l.pos.x + sn * l.pos.y);
+        (a0, a1, n0, n1) = (a0.min(along), a1.max(along), n0.min(across), n1.max(across));
+    }
+    for w in walls {
+        let t = turn(w.normal_deg, normal);
+        let at = if t.abs() <= TURN_GATE_DEG {
+            w.dist_cm
+        } else if t.abs() >= 180.0 - TURN_GATE_DEG {
+            -w.dist_cm
+        } else {
+            continue;
+        };
+        (n0, n1) = (n0.min(at), n1.max(at));
+    }
+    if !(a0.is_finite() && n0.is_finite()) {
+        return spread_area(m, margin);
+    }
+    (a1 - a0 + 2.0 * margin).max(2.0 * margin) * (n1 - n0 + 2.0 * margin).max(2.0 * margin)
+}
+
 /// Two of a stop's points at one range (within this, cm) and less than a beam apart (see
 /// [`SAME_OBJECT_DEG`]) may be one object's echoes, split: a person's two sides, a long face's ends.
 const SAME_RANGE_CM: f64 = 12.0;
 
 /// An HC-SR04's beam, degrees: a wide object, or one whose arc a dropout cuts, gives clusters up
-/// to this far apart at one range.
+/// to this far apart at one range, and more by the object's own width (see [`same_object_deg`]).
 pub const SAME_OBJECT_DEG: f64 = 15.0;
+
+/// The widest object a stop may hear as two clusters at one range, cm: a person's half width.
+pub const WIDE_OBJECT_CM: f64 = 25.0;
+
+/// How far apart (degrees) two clusters at `range_cm` may be and still be one object's echoes:
+/// a beam and the widest object's width as seen from there (a person 120 cm off, 40 cm wide, was
+/// heard as his two sides 17° apart).
+pub fn same_object_deg(range_cm: f64) -> f64 {
+    SAME_OBJECT_DEG + 2.0 * libm::asin((WIDE_OBJECT_CM / range_cm.max(WIDE_OBJECT_CM)).min(1.0)).to_degrees()
+}
+
+/// The most the heading of a line placement resting on one wall may be uncertain, degrees (its
+/// standard error by [`heading_sigma_deg`]; two walls average their directions). Set from the
+/// corridor's seeds 1–30, between what placed well and what did not: its fourth stop, on one
+/// wall and three points (1.47°: the points' bearings loose, and the person's pulled round by a
+/// jamb's shadow), came out 2.2–2.9° off in 6 of 12, past the 2°; the second stop on one
+/// wall and three points (1.42°) or the third on one wall and four points or more (1.22–1.35°)
+/// all came out within 1.7°.
+pub const HEADING_SIGMA_DEG: f64 = 1.45;
+
+/// The standard error of `fit`'s heading, degrees: from the fit's information with each point
+/// good to [`SCATTER_CM`] along its line of sight and at its share across it ([`SIGHT_DEG`]), and
+/// each line's direction at [`ARM_CM`] (a turn of scatter / arm); infinite when undetermined.
+pub fn heading_sigma_deg(fit: &Fit, stop: Layout) -> f64 {
+    let (s, c) = sin_cos_deg(fit.pose.heading_deg);
+    let mut h = [[0.0f64; 3]; 3];
+    let mut add = |r: [f64; 3]| {
+        for a in 0..3 {
+            for b in 0..3 {
+                h[a][b] += r[a] * r[b];
+            }
+        }
+    };
+    for &(i, _) in &fit.matches {
+        let p = stop.0[i].pos;
+        let (qx, qy) = (c * p.x - s * p.y, s * p.x + c * p.y);
+        let r = p.range().max(1e-9);
+        let (ux, uy, k) = (qx / r, qy / r, libm::sqrt(across_share(r, SIGHT_DEG)));
+        add([ux, uy, 0.0]);
+        add([-uy * k, ux * k, r * k / ARM_CM]);
+    }
+    for &(i, _) in &fit.lines {
+        let (sn, cs) = sin_cos_deg(stop.2[i].normal_deg + fit.pose.heading_deg);
+        add([cs, sn, 0.0]);
+        add([0.0, 0.0, 1.0]);
+    }
+    let det = h[0][0] * (h[1][1] * h[2][2] - h[1][2] * h[2][1]) - h[0][1] * (h[1][0] * h[2][2] - h[1][2] * h[2][0])
+        + h[0][2] * (h[1][0] * h[2][1] - h[1][1] * h[2][0]);
+    let minor = h[0][0] * h[1][1] - h[0][1] * h[1][0];
+    if det.is_nan() || det <= 1e-12 {
+        return f64::INFINITY;
+    }
+    libm::sqrt(minor / det) * (SCATTER_CM / ARM_CM).to_degrees()
+}
 
 /// True when `fit`'s pose stays fixed with any one of its landmarks (point or line) left out:
 /// every direction of the shift and the heading (at [`ARM_CM`]) to half the gate or better with a
@@ -208,19 +363,24 @@ pub fn determinate(fit: &Fit, stop: Layout) -> bool {
         // Turned about the rig (the heading in cm at the arm): a shift moves a point as itself.
         let p = stop.0[i].pos;
         let (qx, qy) = (c * p.x - s * p.y, s * p.x + c * p.y);
+        // Along its line of sight, and across it at its share ([`across_share`]).
+        let r = p.range().max(1e-9);
+        let (ux, uy, k) = (qx / r, qy / r, libm::sqrt(across_share(r, SIGHT_DEG)));
+        let sight_rows = [[ux, uy, 0.0], [-uy * k, ux * k, r * k / ARM_CM]];
         let bearing = |p: Point| libm::atan2(p.y, p.x).to_degrees();
         let same = |m: &(usize, usize)| {
             let q = stop.0[m.0].pos;
-            (q.range() - p.range()).abs() <= SAME_RANGE_CM && turn(bearing(q), bearing(p)).abs() < SAME_OBJECT_DEG
+            (q.range() - p.range()).abs() <= SAME_RANGE_CM
+                && turn(bearing(q), bearing(p)).abs() < same_object_deg(p.range().min(q.range()))
         };
         match fit.matches[..n].iter().position(same) {
             Some(at) => {
                 object.push(object[at]);
-                rows[object[at]].extend([[1.0, 0.0, -qy / ARM_CM], [0.0, 1.0, qx / ARM_CM]]);
+                rows[object[at]].extend(sight_rows);
             }
             None => {
                 object.push(rows.len());
-                rows.push(vec![[1.0, 0.0, -qy / ARM_CM], [0.0, 1.0, qx / ARM_CM]]);
+                rows.push(sight_rows.to_vec());
             }
         }
     }
@@ -380,15 +540,19 @@ mod tests {
             chance: 0.0,
             lines,
         };
-        let pts = [lm(15.0, 280.0), lm(-35.0, 170.0), lm(-35.0, 60.0)];
-        let idx = [0, 1, 2];
+        let pts = [lm(15.0, 280.0), lm(-35.0, 170.0), lm(-35.0, 60.0), lm(40.0, 50.0)];
+        let idx = [0, 1, 2, 3];
         let walls = [wall(0.0, 60.0), wall(180.0, 60.0), wall(90.0, 300.0), wall(3.0, 60.0)];
         let stop = (&pts[..], &idx[..], &walls[..]);
         // Two parallel walls and one object: the object is indispensable.
         assert!(!determinate(&fit(vec![(0, 0)], vec![(0, 0), (1, 1)]), stop));
-        // Two walls and two objects; one wall and two objects; two square walls and one object.
+        // Two walls and two objects; one wall and two near objects; two square walls and one
+        // object.
         assert!(determinate(&fit(vec![(0, 0), (1, 1)], vec![(0, 0), (1, 1)]), stop));
-        assert!(determinate(&fit(vec![(0, 0), (1, 1)], vec![(0, 0)]), stop));
+        assert!(determinate(&fit(vec![(2, 2), (3, 3)], vec![(0, 0)]), stop));
+        // One wall and two objects far off: without the wall, the across and the heading rest on
+        // their bearings, loose to a degree (5 cm at 280 cm).
+        assert!(!determinate(&fit(vec![(0, 0), (1, 1)], vec![(0, 0)]), stop));
         assert!(determinate(&fit(vec![(2, 2)], vec![(0, 0), (2, 2)]), stop));
         // But not with the object 280 cm off: without the side wall, the across rests on the
         // end wall's direction (a degree is 5 cm there).
@@ -398,6 +562,33 @@ mod tests {
         // Two walls and a person's two sides (one range, 10° apart): one object, refused.
         let sides = [lm(-8.0, 320.0), lm(50.0, 319.0)];
         assert!(!determinate(&fit(vec![(0, 0), (1, 1)], vec![(0, 0), (1, 1)]), (&sides[..], &idx[..2], &walls[..])));
+    }
+
+    #[test]
+    fn a_heading_on_one_wall_must_be_fixed_to_the_target() {
+        let fit = |n: usize, lines: Vec<(usize, usize)>| Fit {
+            pose: Pose::ORIGIN,
+            residual_cm: 0.0,
+            matches: (0..n).map(|i| (i, i)).collect(),
+            observable: n,
+            score: 0.0,
+            chance: 0.0,
+            lines,
+        };
+        let walls = [wall(180.0, 60.0), wall(0.0, 60.0)];
+        // The corridor's fourth stop: its left wall, the far jambs of the third and second
+        // doorways and the person (their bearings loose): one wall and three points leave the
+        // heading looser than the target allows, and those placements came out 2.2–2.9° off.
+        let fourth = [lm(-66.0, 188.0), lm(13.0, 120.0), lm(64.0, 88.0)];
+        let idx = [0, 1, 2, 3];
+        let sigma = heading_sigma_deg(&fit(3, vec![(0, 0)]), (&fourth[..], &idx[..3], &walls[..]));
+        assert!(sigma > HEADING_SIGMA_DEG, "{sigma}");
+        // The third: one wall and four points, among them a jamb 82 cm ahead, fix it.
+        let third = [lm(48.0, 173.0), lm(5.0, 200.0), lm(-57.0, 82.0), lm(-74.0, 266.0)];
+        let sigma = heading_sigma_deg(&fit(4, vec![(1, 1)]), (&third[..], &idx[..], &walls[..]));
+        assert!(sigma < HEADING_SIGMA_DEG, "{sigma}");
+        // Nothing at all: undetermined.
+        assert_eq!(heading_sigma_deg(&fit(0, vec![]), (&[], &[], &walls[..])), f64::INFINITY);
     }
 
     #[cfg(not(target_arch = "wasm32"))]
@@ -426,12 +617,17 @@ mod tests {
                     .map(|&(u, v)| lm(-left + 20.0 + u * (left + right - 40.0), 20.0 + v * (ahead - 40.0)))
                     .collect();
                 let bearing = |p: Point| libm::atan2(p.y, p.x).to_degrees();
+                // Each within 60° of straight ahead: a point's bearing is loose (`SIGHT_DEG`), so
+                // one seen abeam says little along the walls, and a stop resting along them on
+                // its bearing is refused, rightly.
+                prop_assume!(stop.iter().all(|l| (30.0..=150.0).contains(&bearing(l.pos))));
                 for (i, a) in stop.iter().enumerate() {
                     for b in &stop[i + 1..] {
                         prop_assume!(a.pos.distance(b.pos) >= 30.0);
                         // Not one object's two echoes (see `determinate`).
                         let one = (a.pos.range() - b.pos.range()).abs() <= SAME_RANGE_CM
-                            && turn(bearing(a.pos), bearing(b.pos)).abs() < SAME_OBJECT_DEG;
+                            && turn(bearing(a.pos), bearing(b.pos)).abs()
+                                < same_object_deg(a.pos.range().min(b.pos.range()));
                         prop_assume!(!one);
                     }
                 }

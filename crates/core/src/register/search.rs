@@ -18,6 +18,7 @@
 //! and gives both, rather than choose.
 
 use super::fit::{fit, residual, Pair};
+pub use super::fit::{ACROSS_DEG, SCATTER_CM};
 use super::view::View;
 use crate::geometry::{sin_cos_deg, Point};
 use crate::pose::Pose;
@@ -174,7 +175,26 @@ pub fn register(stop: &[Landmark], map: &[Landmark], views: &[View], s: &Setting
             None => {}
         }
     }
-    decide(candidates, most, stop, s)
+    match decide(candidates, most, stop, s) {
+        Outcome::Placed(best) => Outcome::Placed(polish(best, stop, map)),
+        other => other,
+    }
+}
+
+/// The placement refitted on its matches with each point's range and bearing weighed apart
+/// ([`super::line::fit_mixed`] on points alone): a landmark's range is good to a centimetre or
+/// two at any distance, its bearing only to a degree or so, which the search's round weights
+/// (the lesser of the two, see [`pairs`]) spend on the range too.
+fn polish(best: Fit, stop: &[Landmark], map: &[Landmark]) -> Fit {
+    let plain: Vec<Pair> = best
+        .matches
+        .iter()
+        .map(|&(i, k)| Pair { from: stop[i].pos, to: map[k].pos, weight: stop[i].weight.min(map[k].weight) })
+        .collect();
+    match super::line::fit_mixed(best.pose, &plain, &[], ACROSS_DEG) {
+        Some(pose) => Fit { residual_cm: residual(&pose, &pairs(&best.matches, stop, map)), pose, ..best },
+        None => best,
+    }
 }
 
 /// The area (cm²) the map's landmarks spread over: their bounding box grown by `margin` on
@@ -257,14 +277,6 @@ fn refine(mut pose: Pose, stop: &[Landmark], map: &[Landmark], views: &[View], s
 /// The least distance a match is trimmed at, cm.
 const TRIM_FLOOR_CM: f64 = 4.0;
 
-/// A landmark's own scatter near the rig, cm: an HC-SR04 object estimate from one stop is good
-/// to about this.
-pub const SCATTER_CM: f64 = 2.0;
-
-/// How far across the beam a landmark's estimate may be off, degrees: beyond a metre or so this,
-/// at its range, outgrows [`SCATTER_CM`].
-pub const ACROSS_DEG: f64 = 1.0;
-
 /// The fit's pairs for `matches`, each weighted by the lesser certainty of its two landmarks over
 /// the stop's landmark's variance, 1 + (r·sin [`ACROSS_DEG`] / [`SCATTER_CM`])² at its range r
 /// (in units of the scatter's): a far landmark says less about where the rig stood.
@@ -286,12 +298,23 @@ pub(super) fn pairs(matches: &[(usize, usize)], stop: &[Landmark], map: &[Landma
 /// One to one, nearest first: each of the stop's landmarks placed by `pose` and the map landmark
 /// within `gate` of it, the closest pairs taken first; sorted by the stop's index.
 pub(super) fn associate(pose: &Pose, stop: &[Landmark], map: &[Landmark], gate: f64) -> Vec<(usize, usize)> {
+    associate_by(pose, stop, map, gate, |p, _, b| p.distance(b))
+}
+
+/// [`associate`] with the distance `far(placed, the stop's point in its rig frame, the map's)`.
+pub(super) fn associate_by(
+    pose: &Pose,
+    stop: &[Landmark],
+    map: &[Landmark],
+    gate: f64,
+    far: impl Fn(Point, Point, Point) -> f64,
+) -> Vec<(usize, usize)> {
     let mut near: Vec<(f64, usize, usize)> = Vec::new();
     let placer = pose.placer();
     for (i, a) in stop.iter().enumerate() {
         let p = placer.place(a.pos);
         for (k, b) in map.iter().enumerate() {
-            let d = p.distance(b.pos);
+            let d = far(p, a.pos, b.pos);
             if d <= gate {
                 near.push((d, i, k));
             }
