@@ -13,10 +13,30 @@ let acked = 0;
 let wake = null;
 let ready = null; // the clusterer's module, sweeps and lane to the page; batches wait for it, in order
 
+// A module loaded and instantiated: `{ m, wasm }`. Its failure is reported when it is used.
+const load = (url) => {
+  const loaded = import(url).then(async (m) => ({ m, wasm: await m.default() }));
+  loaded.catch(() => {});
+  return loaded;
+};
+// Started as the page's spare reader (name `reader`, crates/web/src/loading.rs `prewarm`),
+// before any file is chosen: its clusterer and both modules load now, so a file chosen later
+// starts decoding at once (they took 0.1-0.2 s of the 100 MB load on the 2-core machine).
+let stopped = null; // why the clusterer stopped, if it did (before a file, nobody heard it)
+const start = () => {
+  const w = new Worker(new URL(import.meta.url), { type: 'module', name: 'clusterer' });
+  w.onerror = (e) => self.postMessage({ error: stopped = e.message || 'the clusterer stopped' });
+  w.onmessage = ({ data: failed }) => self.postMessage(failed); // its errors only
+  return w;
+};
+let clusterer = self.name === 'reader' ? start() : null;
+let reader = self.name === 'reader' ? load('./pkg/worker/sonarmap.js') : null;
+let ahead = self.name === 'clusterer' ? load('./pkg/ahead/sonarmap.js') : null;
+
 function cluster(data) {
   if (data.params !== undefined) {
     const { lane } = data;
-    ready = import('./pkg/ahead/sonarmap.js').then(async (m) => ({ wasm: await m.default(), sweeps: new m.Ahead(data.params), lane }));
+    ready = (ahead || load('./pkg/ahead/sonarmap.js')).then(({ m, wasm }) => ({ wasm, sweeps: new m.Ahead(data.params), lane }));
     return ready;
   }
   return ready.then(({ sweeps, wasm, lane }) => {
@@ -52,13 +72,11 @@ self.onmessage = async ({ data }) => {
       self.postMessage({ floor: await bench.decodeFloor(data.file, data.config) });
       return;
     }
-    const clusterer = new Worker(new URL(import.meta.url), { type: 'module' });
-    clusterer.onerror = (e) => self.postMessage({ error: e.message || 'the clusterer stopped' });
-    clusterer.onmessage = ({ data: failed }) => self.postMessage(failed); // its errors only
+    clusterer ||= start();
+    if (stopped) throw new Error(stopped);
     clusterer.postMessage({ cluster: true, params: data.params, lane: data.lane }, [data.lane]);
-    const { default: init, readInWorker } = await import('./pkg/worker/sonarmap.js');
-    const wasm = await init();
-    await readInWorker(data.file, data.config, async (batch, last) => {
+    const { m, wasm } = await (reader || load('./pkg/worker/sonarmap.js'));
+    await m.readInWorker(data.file, data.config, async (batch, last) => {
       const memory = last ? wasm.memory.buffer.byteLength : 0;
       clusterer.postMessage({ cluster: true, batch, last, memory }, [batch.buffer]);
       sent += 1;

@@ -45,8 +45,15 @@ const watch = (page) => page.evaluate(() => {
 test('a 100 MB log loads in a worker with progress; the page stays responsive; all of it is there', async () => {
   const { page, context, problems } = await openPage(env);
   await watch(page);
+  // As a user opens it: Open a log pressed, the file picked in the chooser a second later; the
+  // page starts the file's reader meanwhile (crates/web/src/loading.rs `prewarm`: the load
+  // then takes the spare reader, which the Cancel test's load, chosen with no press, does not).
+  const chooser = page.waitForEvent('filechooser');
+  await page.click('#open-file');
+  const picker = await chooser;
+  await page.waitForTimeout(1000);
   const t0 = Date.now();
-  await page.setInputFiles('#open-file', FILE);
+  await picker.setFiles(FILE);
   await page.waitForSelector('#load-panel:not([hidden])');
   // Progress advances while the page still answers and draws.
   const samples = [];

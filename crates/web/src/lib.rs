@@ -79,6 +79,8 @@ struct Inner {
     frames: frames::Frames,
     /// A large file being read by the worker.
     loading: Option<loading::Load>,
+    /// The next large file's reader, started while the file is being chosen ([`loading::prewarm`]).
+    spare: Option<web_sys::Worker>,
     /// Of the last file the worker read: sweeps it clustered, sweeps the page clustered, and
     /// the worker's wasm memory at the end (bytes).
     load_report: [f64; 3],
@@ -288,6 +290,7 @@ impl App {
             saved_settings: String::new(),
             frames: frames::Frames::default(),
             loading: None,
+            spare: None,
             load_report: [0.0; 3],
             poses: None,
             stop_drag: None,

@@ -57,10 +57,22 @@ pub(super) fn bind(root: &Element, inner: &Shared, view: &View, l: &mut Vec<List
             }
         })?);
     }
+    // The reader of a large file starts while the file is being chosen or dragged in.
+    {
+        let inner = inner.clone();
+        l.push(Listener::new(&open_file, "click", move |_| loading::prewarm(&inner))?);
+    }
     // Files dropped anywhere on the page open like chosen ones.
     if let Ok(document) = dom::document() {
         let target: web_sys::EventTarget = document.into();
         l.push(Listener::new(&target, "dragover", |e| e.prevent_default())?);
+        let warm = inner.clone();
+        l.push(Listener::new(&target, "dragenter", move |e| {
+            let transfer = e.dyn_ref::<web_sys::DragEvent>().and_then(|d| d.data_transfer());
+            if transfer.is_some_and(|t| t.types().includes(&"Files".into(), 0)) {
+                loading::prewarm(&warm);
+            }
+        })?);
         let (inner, view, list) = (inner.clone(), view.clone(), file_list.clone());
         l.push(Listener::new(&target, "drop", move |e| {
             e.prevent_default();
