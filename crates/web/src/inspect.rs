@@ -6,7 +6,6 @@
 //! ([`super::frames`]), at most once per frame.
 
 use std::cell::RefCell;
-use std::collections::HashMap;
 use std::rc::Rc;
 
 use wasm_bindgen::JsCast;
@@ -23,8 +22,9 @@ pub struct InspectWiring {
     _listeners: Vec<Listener>,
 }
 
-/// Pointers currently down on the canvas: id → last position (device px).
-type Pointers = Rc<RefCell<HashMap<i32, (f32, f32)>>>;
+/// Pointers currently down on the canvas: (id, last position in device px), one entry per id.
+/// A list, not a map: a few fingers at most, and a HashMap (hashbrown, its hasher and random keys) cost the page 1.3 kB gzipped.
+type Pointers = Rc<RefCell<Vec<(i32, (f32, f32))>>>;
 
 /// Where an event is on the canvas, in device pixels.
 fn at(inner: &Inner, e: &MouseEvent) -> (f32, f32) {
@@ -78,7 +78,7 @@ fn pointer_moved(
         i.stop_drag = Some((stop, cm));
         return i.session.nudge_stop(stop, cm.x - last.x, cm.y - last.y).is_ok();
     }
-    let down: Vec<(i32, (f32, f32))> = pointers.borrow().iter().map(|(k, v)| (*k, *v)).collect();
+    let down = pointers.borrow().clone();
     // A big map takes a while to draw: only what changes the picture redraws it.
     let mut changed = true;
     match down.len() {
@@ -111,8 +111,8 @@ fn pointer_moved(
             }
         }
     }
-    if let Some(slot) = pointers.borrow_mut().get_mut(&e.pointer_id()) {
-        *slot = p;
+    if let Some(slot) = pointers.borrow_mut().iter_mut().find(|(k, _)| *k == e.pointer_id()) {
+        slot.1 = p;
     }
     let cm: Point = i.session.view(w, h, dpr).to_cm(p.0, p.1);
     position.set_text_content(Some(&format!(
@@ -155,7 +155,11 @@ impl InspectWiring {
                 let mut i = inner.borrow_mut();
                 let p = at(&i, e);
                 let _ = canvas2.set_pointer_capture(e.pointer_id());
-                pointers.borrow_mut().insert(e.pointer_id(), p);
+                let id = e.pointer_id();
+                let mut down = pointers.borrow_mut();
+                down.retain(|(k, _)| *k != id);
+                down.push((id, p));
+                drop(down);
                 // A tap selects, as hovering does with a mouse.
                 let view = i.session.view(i.canvas.width(), i.canvas.height(), i.map_dpr());
                 if let Some((object, speed)) = i.walk_to.take() {
@@ -191,7 +195,8 @@ impl InspectWiring {
             let (pointers, inner) = (pointers.clone(), inner.clone());
             l.push(Listener::new(&canvas, kind, move |e| {
                 if let Some(e) = e.dyn_ref::<PointerEvent>() {
-                    pointers.borrow_mut().remove(&e.pointer_id());
+                    let id = e.pointer_id();
+                    pointers.borrow_mut().retain(|(k, _)| *k != id);
                 }
                 let mut i = inner.borrow_mut();
                 (i.dragging, i.stop_drag) = (None, None);
