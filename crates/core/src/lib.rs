@@ -17,6 +17,7 @@
 //!
 //! | module | holds |
 //! |---|---|
+//! | [`find`] | substring search by plain comparison (the page's module leaves out core's two-way searcher) |
 //! | [`numfmt`] | numbers as text both ways: the formatting of exports, recordings and labels, and the one float reader |
 //! | [`pretty`] | any serializable value as pretty JSON, serde_json's bytes without serde_json (the page's JSON documents) |
 //! | [`geometry`] | points, polar ↔ Cartesian, the paper's particle distance (eq. 2); maths with the same bits on every platform |
@@ -58,6 +59,7 @@ pub mod demo;
 pub mod excerpt;
 pub mod explain;
 pub mod export;
+pub mod find;
 pub mod geometry;
 pub mod json;
 pub mod loader;

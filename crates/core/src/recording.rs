@@ -284,7 +284,7 @@ impl Entry {
             return Ok(Entry::Header);
         }
         if let Some(rest) = line.strip_prefix("# ") {
-            let Some((key, value)) = rest.split_once(": ") else { return Ok(Entry::Header) };
+            let Some((key, value)) = crate::find::split_once(rest, ": ") else { return Ok(Entry::Header) };
             if key == "decoder" {
                 if started {
                     return Err(bad("decoder settings must come before the first chunk"));

@@ -55,8 +55,13 @@ impl std::error::Error for SessionFileError {}
 /// True when `bytes` look like a session file.
 pub fn is_session_file(bytes: &[u8]) -> bool {
     let head = &bytes[..bytes.len().min(200)];
-    let text = String::from_utf8_lossy(head);
-    text.trim_start().starts_with('{') && text.contains("\"sonarmap_session\"")
+    // The head's valid UTF-8 start (whitespace, then `{`), and the ASCII key anywhere in its
+    // bytes: what a lossy decoding would give, without its code in the page.
+    let valid = match std::str::from_utf8(head) {
+        Ok(text) => text,
+        Err(e) => std::str::from_utf8(&head[..e.valid_up_to()]).unwrap_or_default(),
+    };
+    valid.trim_start().starts_with('{') && sonarmap_core::find::find_bytes(head, b"\"sonarmap_session\"").is_some()
 }
 
 /// Writes a session file of `session`, whose data is `data` (the uploaded bytes, or the
@@ -299,5 +304,33 @@ mod tests {
         s.set_accumulate(Some((1, usize::MAX))).expect("ok");
         let all = read(write(&s, text.as_bytes(), &DecoderConfig::default()).as_bytes()).expect("reads");
         assert_eq!(all.session.analysis().scope(), s.analysis().scope());
+    }
+
+    #[test]
+    fn a_head_is_read_as_its_lossy_text_would_be() {
+        let lossy = |b: &[u8]| {
+            let t = String::from_utf8_lossy(&b[..b.len().min(200)]);
+            t.trim_start().starts_with('{') && t.contains("\"sonarmap_session\"")
+        };
+        let key = "\"sonarmap_session\"";
+        let long = "x".repeat(180);
+        for head in [
+            format!(" \u{a0}\n{{{key}: 1"),
+            format!("\u{feff}{{{key}"),
+            format!("{{\u{e9}{key}"),
+            format!("{{{long}{key}"),
+            format!("x{{{key}"),
+            String::new(),
+        ] {
+            for bad in [&b""[..], b"\xff", b"\xc3", b"\xe2\x80"] {
+                for at in [0, 1, head.len()] {
+                    let mut b = head.as_bytes().to_vec();
+                    let at = at.min(b.len());
+                    b.splice(at..at, bad.iter().copied());
+                    assert_eq!(is_session_file(&b), lossy(&b), "{b:?}");
+                }
+            }
+        }
+        assert!(is_session_file(format!("\n {{{key}: 1}}").as_bytes()));
     }
 }

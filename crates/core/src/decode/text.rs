@@ -329,7 +329,7 @@ fn pair(a: &str, b: &str, tag: Option<&str>) -> Unit {
 /// `Angle: 30 Distance: 20 cm`, `Angle: 30°, Distance: 20cm`, `angle=30 dist=20mm` …
 fn labelled(t: &str) -> Unit {
     let lower = t.to_ascii_lowercase();
-    let after = |keys: &[&str]| keys.iter().find_map(|k| lower.find(k).map(|i| i + k.len()));
+    let after = |keys: &[&str]| keys.iter().find_map(|k| crate::find::find(&lower, k).map(|i| i + k.len()));
     let (Some(ai), Some(di)) = (after(&["angle"]), after(&["distance", "dist", "range"])) else {
         return if t.bytes().any(|b| b.is_ascii_digit()) {
             Unit::Bad(BadReason::NotARecord { dialect: form(Dialect::Labelled).into() })
