@@ -24,7 +24,6 @@ pub fn split_once<'a>(text: &'a str, sep: &str) -> Option<(&'a str, &'a str)> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use proptest::prelude::*;
 
     #[test]
     fn edges() {
@@ -37,11 +36,17 @@ mod tests {
         assert_eq!(split_once("é: ü", ": "), Some(("é", "ü")));
     }
 
-    proptest! {
-        #[test]
-        fn as_std_finds(hay in "[ab: é]{0,12}", needle in "[ab: é]{0,3}") {
-            prop_assert_eq!(find(&hay, &needle), hay.find(needle.as_str()));
-            prop_assert_eq!(split_once(&hay, &needle), hay.split_once(needle.as_str()));
+    #[cfg(not(target_arch = "wasm32"))]
+    mod properties {
+        use super::*;
+        use proptest::prelude::*;
+
+        proptest! {
+            #[test]
+            fn as_std_finds(hay in "[ab: é]{0,12}", needle in "[ab: é]{0,3}") {
+                prop_assert_eq!(find(&hay, &needle), hay.find(needle.as_str()));
+                prop_assert_eq!(split_once(&hay, &needle), hay.split_once(needle.as_str()));
+            }
         }
     }
 }
