@@ -4,44 +4,20 @@
 //! and two untimed frames come first: the steady state (`FRESH=1`: the full frame through the
 //! free `render`, a fresh one each frame).
 
-/// This thread's CPU time on 64-bit Linux (the machine is shared: wall time counts other jobs'
-/// slices too); elsewhere, wall time.
-#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
-mod clock {
-    #[derive(Clone, Copy)]
-    pub struct Instant(f64);
+/// A point in this thread's CPU time (`sonarmap_bench::clock`: the machine is shared, and wall
+/// time counts other jobs' slices too).
+#[derive(Clone, Copy)]
+struct Instant(f64);
 
-    #[repr(C)]
-    struct Timespec {
-        sec: i64,
-        nsec: i64,
+impl Instant {
+    fn now() -> Instant {
+        Instant(sonarmap_bench::clock::thread_cpu_ms())
     }
 
-    extern "C" {
-        fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
-    }
-
-    /// Linux's CLOCK_THREAD_CPUTIME_ID.
-    const THREAD_CPU_TIME: i32 = 3;
-
-    impl Instant {
-        pub fn now() -> Instant {
-            let mut ts = Timespec { sec: 0, nsec: 0 };
-            // SAFETY: clock_gettime writes one timespec through a valid pointer.
-            unsafe { clock_gettime(THREAD_CPU_TIME, &mut ts) };
-            Instant(ts.sec as f64 + ts.nsec as f64 * 1e-9)
-        }
-
-        pub fn elapsed(self) -> std::time::Duration {
-            std::time::Duration::from_secs_f64((Instant::now().0 - self.0).max(0.0))
-        }
+    fn elapsed(self) -> std::time::Duration {
+        std::time::Duration::from_secs_f64(((Instant::now().0 - self.0) / 1e3).max(0.0))
     }
 }
-#[cfg(not(all(target_os = "linux", target_pointer_width = "64")))]
-mod clock {
-    pub use std::time::Instant;
-}
-use clock::Instant;
 
 use sonarmap_core::analysis::{Analysis, Scope};
 use sonarmap_core::cluster::{Method, Params};

@@ -9,11 +9,12 @@
 // e.g. `git worktree add --detach ../before REV` and build_web there). PAUSE_CMD and
 // RESUME_CMD, if set, are shell commands run around each run's timed part (to pause other
 // work on the machine; given KEEP_PID, this script's pid, whose children are its browser).
-import { writeFileSync, rmSync, readdirSync, readFileSync } from 'node:fs';
+import { rmSync, readdirSync, readFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { execSync } from 'node:child_process';
 import { createRequire } from 'node:module';
+import { writeLargeLog } from '../tests/e2e/large-log.mjs';
 
 const [dirA, dirB, pairsArg] = process.argv.slice(2);
 const pairs = Number(pairsArg || 5);
@@ -23,17 +24,7 @@ const { serve: serveA } = await import(join(dirA, 'scripts/serve.mjs'));
 const { serve: serveB } = await import(join(dirB, 'scripts/serve.mjs'));
 
 const FILE = join(tmpdir(), `sonarmap-large-ab-${process.pid}.txt`);
-let block = '';
-for (const dir of [1, -1]) {
-  for (let k = 0; k <= 180; k += 1) {
-    const a = dir > 0 ? k : 180 - k;
-    const r = a < 40 ? 120 + (a % 3) : a > 100 && a < 140 ? 60 + (a % 2) : 0;
-    block += `${a},${r}\n`;
-  }
-}
-block += 'not a reading\n';
-const blocks = Math.ceil(100e6 / block.length);
-writeFileSync(FILE, block.repeat(blocks));
+const blocks = writeLargeLog(FILE);
 
 const servers = { A: await serveA(join(dirA, 'www'), 0), B: await serveB(join(dirB, 'www'), 0) };
 const browser = await chromium.launch({

@@ -14,8 +14,8 @@ use sonarmap_core::analysis::{Analysis, Scope};
 use sonarmap_core::cluster::Params;
 use sonarmap_core::decode::{DecoderConfig, Dialect};
 use sonarmap_core::log::Log;
-use sonarmap_core::mot::{on_wall, seen_in_sweep, Mot, TrackAt};
-use sonarmap_core::track::{replay, ObjectState};
+use sonarmap_core::mot::{on_wall, reported, seen_in_sweep, Mot};
+use sonarmap_core::track::replay;
 use sonarmap_core::truth::Shape;
 use sonarmap_sim::{Scene, Simulator, MOVING_PRESETS};
 use sonarmap_state::session::Session;
@@ -96,12 +96,7 @@ fn panel_on(name: &str, params: Params) {
         }
         let g = &analysis.groups()[k];
         let truths = seen_in_sweep(&truth, g, &|i| log.readings.angle_deg(i), clock, track.max_range_cm);
-        let shown: Vec<TrackAt> = memory
-            .objects()
-            .iter()
-            .filter(|o| !matches!(o.state, ObjectState::Gone | ObjectState::Tentative))
-            .map(|o| TrackAt { id: o.id, pos: o.position() })
-            .collect();
+        let shown = reported(memory.objects());
         mot.frame(&truths, &shown, &|p| on_wall(&walls, p));
         // A walker's track seen in this sweep, three times or more: its speed against the
         // walker's at the track's own time.

@@ -2,29 +2,18 @@
 // Cancel, while the page keeps drawing frames and answering.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { writeFileSync, rmSync, statSync } from 'node:fs';
+import { rmSync, statSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { start, openPage, tableRows, decodeFloor } from './harness.mjs';
+import { writeLargeLog } from './large-log.mjs';
 
 const FILE = join(tmpdir(), `sonarmap-large-${process.pid}.txt`);
 let env;
 let blocks = 0;
 
 before(async () => {
-  // Two sweeps (up and down, 1° steps) with two walls and no-echo gaps, then one bad line;
-  // repeated to 100 MB. Every number is known: 2 sweeps and 1 bad line per block.
-  let block = '';
-  for (const dir of [1, -1]) {
-    for (let k = 0; k <= 180; k += 1) {
-      const a = dir > 0 ? k : 180 - k;
-      const r = a < 40 ? 120 + (a % 3) : a > 100 && a < 140 ? 60 + (a % 2) : 0;
-      block += `${a},${r}\n`;
-    }
-  }
-  block += 'not a reading\n';
-  blocks = Math.ceil(100e6 / block.length);
-  writeFileSync(FILE, block.repeat(blocks));
+  blocks = writeLargeLog(FILE);
   env = await start();
 });
 after(async () => {

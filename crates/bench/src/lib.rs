@@ -7,6 +7,7 @@
 //! the caller (the core reads no clock) and returns lines of figures; nothing is asserted — the
 //! machine is shared and noisy, so compare ratios within one run.
 
+pub mod clock;
 pub mod floors;
 
 use std::hint::black_box;

@@ -24,7 +24,7 @@ use crate::track::assign::assign;
 #[cfg(test)]
 use crate::track::wire::{push_text, read_text};
 use crate::track::wire::{Reader, WireError};
-use crate::track::Clock;
+use crate::track::{Clock, ObjectState, TrackedObject};
 use crate::truth::TrueObject;
 
 /// A track within this many cm of a true object's outline corresponds to it.
@@ -117,6 +117,16 @@ pub struct TruthAt {
     pub centre: Point,
     /// Its radius (half its extent), cm: errors are measured to its outline.
     pub size_cm: f64,
+}
+
+/// The tracks a memory's `objects` report, as the measures judge them: every object seen twice
+/// or more (a tentative one may be a stray echo) and not yet gone.
+pub fn reported(objects: &[TrackedObject]) -> Vec<TrackAt> {
+    objects
+        .iter()
+        .filter(|o| !matches!(o.state, ObjectState::Gone | ObjectState::Tentative))
+        .map(|o| TrackAt { id: o.id, pos: o.position() })
+        .collect()
 }
 
 /// One track in one frame.

@@ -14,7 +14,7 @@ use sonarmap_core::cluster::Params;
 use sonarmap_core::decode::{DecoderConfig, Dialect};
 use sonarmap_core::geometry::Point;
 use sonarmap_core::log::Log;
-use sonarmap_core::mot::{Mot, TrackAt, TruthAt};
+use sonarmap_core::mot::{reported, Mot, TruthAt};
 use sonarmap_core::track::{replay, Clock, ObjectState, TrackParams};
 use sonarmap_core::truth::TrueObject;
 use sonarmap_sim::{Scene, Simulator, MOVING_PRESETS, PRESETS};
@@ -108,14 +108,8 @@ fn measure(name: &str, bytes: &[u8], scene_of_sweep: &dyn Fn(usize) -> Scene, se
                 true_speed.push((i as u32, v.range()));
             }
         }
-        let shown: Vec<TrackAt> = memory
-            .objects()
-            .iter()
-            // What the tracker reports: objects seen twice or more (a tentative one may be a
-            // stray echo), not yet gone.
-            .filter(|o| !matches!(o.state, ObjectState::Gone | ObjectState::Tentative))
-            .map(|o| TrackAt { id: o.id, pos: o.position() })
-            .collect();
+        // What the tracker reports: objects seen twice or more, not yet gone.
+        let shown = reported(memory.objects());
         for o in memory.objects() {
             ids.insert(o.id);
         }

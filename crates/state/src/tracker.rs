@@ -32,10 +32,10 @@
 //! tracking tests do), and its [`OBJECTS`] answers carry the ground-truth panel's texts.
 
 use sonarmap_core::geometry::Point;
-use sonarmap_core::mot::{on_wall, read_frame, Mot, TrackAt, TruthAt};
+use sonarmap_core::mot::{on_wall, read_frame, reported, Mot, TruthAt};
 use sonarmap_core::track::report::{csv_row, ObjectRecord, TrackJson, CSV_HEADER};
 use sonarmap_core::track::wire::{push_objects, push_text, read_sweep, Reader, WireError};
-use sonarmap_core::track::{Clock, ObjectMemory, ObjectState, SweepInput, TrackParams};
+use sonarmap_core::track::{Clock, ObjectMemory, SweepInput, TrackParams};
 use sonarmap_core::truth::{Shape, TrueObject};
 
 /// A new memory: `gen, beam_width_deg, max_range_cm, keep`.
@@ -195,13 +195,7 @@ impl Tracker {
 
     /// Measures the memory's shown objects after a sweep against the sweep's `truths`.
     fn judge(&mut self, truths: &[TruthAt], walls: &[TrueObject]) {
-        let shown: Vec<TrackAt> = self
-            .memory
-            .objects()
-            .iter()
-            .filter(|o| !matches!(o.state, ObjectState::Gone | ObjectState::Tentative))
-            .map(|o| TrackAt { id: o.id, pos: o.position() })
-            .collect();
+        let shown = reported(self.memory.objects());
         self.mot.frame(truths, &shown, &|p| on_wall(walls, p));
         self.frames += 1;
     }
