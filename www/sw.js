@@ -53,7 +53,6 @@ self.addEventListener('fetch', (event) => {
 });
 
 async function fresh(request, event) {
-  const cache = await caches.open(CACHE);
   const abort = new AbortController();
   const timer = request.mode === 'navigate' ? setTimeout(() => abort.abort(), PATIENCE_MS) : 0;
   try {
@@ -61,15 +60,23 @@ async function fresh(request, event) {
     if (response.status === 200 && response.type === 'basic') {
       const key = new URL(request.url);
       key.search = '';
-      event.waitUntil(cache.put(key.href, response.clone()));
+      event.waitUntil(keep(key.href, response.clone()));
     }
     return response;
   } catch (e) {
-    const kept = await cache.match(request, { ignoreSearch: true })
-      ?? (request.mode === 'navigate' ? await cache.match('./') : undefined);
+    const from = { cacheName: CACHE, ignoreSearch: true };
+    const kept = await caches.match(request, from)
+      ?? (request.mode === 'navigate' ? await caches.match('./', from) : undefined);
     if (kept) return kept;
     throw e;
   } finally {
     clearTimeout(timer);
   }
+}
+
+async function keep(url, response) {
+  const gone = () => self.serviceWorker?.state === 'redundant';
+  if (gone() || !(await caches.has(CACHE))) return;
+  await (await caches.open(CACHE)).put(url, response);
+  if (gone()) await caches.delete(CACHE);
 }
