@@ -70,14 +70,14 @@ fn main() {
     }
 
     let (batches, reader, reader_cpu) = timed(|| {
-        let mut loader = Loader::new(DecoderConfig::default());
+        let mut loader = Loader::encoding(DecoderConfig::default());
         let mut batches = Vec::new();
         for slice in slices() {
             loader.push(slice).ok()?;
-            batches.push(loader.take_batch().encode());
+            batches.push(loader.take_encoded());
         }
         loader.finish().ok()?;
-        batches.push(loader.take_batch().encode());
+        batches.push(loader.take_encoded());
         Some(batches)
     });
     let Some(batches) = batches else { return };

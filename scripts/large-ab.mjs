@@ -60,7 +60,9 @@ function spent(before, after) {
   const by = new Map();
   for (const [k, v] of after) {
     const d = v.cpu - (before.get(k)?.cpu ?? 0);
-    if (d > 0) by.set(v.name, (by.get(v.name) ?? 0) + d);
+    // The two workers' threads share a name: each is kept apart (the reader is the busier).
+    const key = v.name === 'DedicatedWorker' ? `${v.name} ${k.split('/')[1]}` : v.name;
+    if (d > 0) by.set(key, (by.get(key) ?? 0) + d);
   }
   return [...by].sort((a, b) => b[1] - a[1]);
 }

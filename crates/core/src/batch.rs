@@ -61,32 +61,11 @@ impl std::error::Error for BatchError {}
 impl Batch {
     /// The batch as bytes.
     pub fn encode(&self) -> Vec<u8> {
-        let mut w = Vec::with_capacity(64 + self.records.len() * 33);
-        w.extend_from_slice(MAGIC);
-        put_u64(&mut w, self.bytes_read);
-        for v in stats_fields(&self.stats) {
-            put_u64(&mut w, v);
+        let mut e = Encoder::default();
+        for r in &self.records {
+            e.put(r);
         }
-        w.push(match self.format {
-            None => 0,
-            Some(Format::Polar) => 1,
-            Some(Format::Cartesian) => 2,
-        });
-        put_str(&mut w, self.dialect.name());
-        put_opt_str(&mut w, self.hello.as_deref());
-        let count_at = w.len();
-        put_u64(&mut w, 0);
-        let mut items = 0u64;
-        let mut k = 0;
-        while k < self.records.len() {
-            k += put_run(&mut w, &self.records[k..]).unwrap_or_else(|| {
-                put_record(&mut w, &self.records[k]);
-                1
-            });
-            items += 1;
-        }
-        w[count_at..count_at + 8].copy_from_slice(&items.to_le_bytes());
-        w
+        e.take(self)
     }
 
     /// Reads a batch written by [`Self::encode`].
@@ -216,30 +195,106 @@ impl Iterator for Decoding<'_> {
 /// The item kind of a run of readings.
 const RUN: u8 = 7;
 
-/// Writes the run of readings `records` starts with, if it starts with one (a reading without
-/// time whose values are small); returns how many records it took.
-fn put_run(w: &mut Vec<u8>, records: &[Record]) -> Option<usize> {
-    let small = |r: &Record, line: Option<u64>| match r {
-        Record::Reading(x) if x.t_ms().is_none() && line.map_or(true, |l| x.line == l) => {
-            crate::store::small_of(x.angle_deg, x.range_cm()).map(|p| (p, x.line))
+/// A batch's records written in their wire form as they come (a large file's reader decodes
+/// straight into one: [`crate::loader::Loader::encoding`]), then the batch's header before them
+/// ([`Self::take`]). [`Batch::encode`] goes through it too, so both give the same bytes.
+#[derive(Debug, Default)]
+pub struct Encoder {
+    /// The items so far.
+    body: Vec<u8>,
+    items: u64,
+    /// The run of readings being written, if the last record was one of it.
+    run: Option<Run>,
+}
+
+/// A run of readings being written: where its count goes, the line its next reading must be on
+/// and its length so far.
+#[derive(Debug)]
+struct Run {
+    count_at: usize,
+    next_line: u64,
+    len: u64,
+}
+
+impl Encoder {
+    /// Writes `r`: a reading without time whose values are small joins the run of readings on
+    /// consecutive lines (4 bytes in the store's own form), anything else is an item of its own.
+    pub fn put(&mut self, r: &Record) {
+        match r {
+            Record::Reading(x) => self.put_reading(x),
+            other => {
+                self.close_run();
+                put_record(&mut self.body, other);
+                self.items += 1;
+            }
         }
-        _ => None,
-    };
-    let (first, first_line) = small(records.first()?, None)?;
-    w.push(RUN);
-    let count_at = w.len();
-    put_u64(w, 0);
-    put_u64(w, first_line);
-    let mut n = 0u64;
-    let mut pair = Some(first);
-    while let Some([a, b]) = pair {
-        w.extend_from_slice(&a.to_le_bytes());
-        w.extend_from_slice(&b.to_le_bytes());
-        n += 1;
-        pair = records.get(n as usize).and_then(|r| small(r, Some(first_line + n))).map(|(p, _)| p);
     }
-    w[count_at..count_at + 8].copy_from_slice(&n.to_le_bytes());
-    Some(n as usize)
+
+    fn put_reading(&mut self, x: &Reading) {
+        let small = if x.t_ms().is_none() { crate::store::small_of(x.angle_deg, x.range_cm()) } else { None };
+        let Some([a, b]) = small else {
+            self.close_run();
+            put_record(&mut self.body, &Record::Reading(*x));
+            self.items += 1;
+            return;
+        };
+        if self.run.as_ref().map_or(true, |run| run.next_line != x.line) {
+            self.close_run();
+            self.body.push(RUN);
+            let count_at = self.body.len();
+            put_u64(&mut self.body, 0);
+            put_u64(&mut self.body, x.line);
+            self.items += 1;
+            self.run = Some(Run { count_at, next_line: x.line, len: 0 });
+        }
+        let [a0, a1] = a.to_le_bytes();
+        let [b0, b1] = b.to_le_bytes();
+        self.body.extend_from_slice(&[a0, a1, b0, b1]);
+        if let Some(run) = &mut self.run {
+            run.next_line += 1;
+            run.len += 1;
+        }
+    }
+
+    fn close_run(&mut self) {
+        if let Some(run) = self.run.take() {
+            self.body[run.count_at..run.count_at + 8].copy_from_slice(&run.len.to_le_bytes());
+        }
+    }
+
+    /// The batch's bytes: the header of `state` (its records are not read: those written here
+    /// are the batch's), then the items written since the last call, which start over.
+    pub fn take(&mut self, state: &Batch) -> Vec<u8> {
+        self.close_run();
+        let mut w = Vec::with_capacity(160 + self.body.len());
+        w.extend_from_slice(MAGIC);
+        put_u64(&mut w, state.bytes_read);
+        for v in stats_fields(&state.stats) {
+            put_u64(&mut w, v);
+        }
+        w.push(match state.format {
+            None => 0,
+            Some(Format::Polar) => 1,
+            Some(Format::Cartesian) => 2,
+        });
+        put_str(&mut w, state.dialect.name());
+        put_opt_str(&mut w, state.hello.as_deref());
+        put_u64(&mut w, self.items);
+        w.extend_from_slice(&self.body);
+        self.body.clear();
+        self.items = 0;
+        w
+    }
+}
+
+impl crate::decode::Sink for Encoder {
+    fn record(&mut self, r: Record) {
+        self.put(&r);
+    }
+
+    fn reading(&mut self, r: Reading) {
+        self.put_reading(&r);
+    }
 }
 
 fn stats_fields(s: &DecodeStats) -> [u64; 11] {

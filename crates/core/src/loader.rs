@@ -7,19 +7,21 @@
 //! decoder; a sonarmap recording is replayed line by line, chunk by chunk with its times, and
 //! its restarts start a new decoder as live.
 
-use crate::batch::Batch;
-use crate::decode::{DecodeStats, Decoder, DecoderConfig, Dialect, Format, Record};
+use crate::batch::{Batch, Encoder};
+use crate::decode::{DecodeStats, Decoder, DecoderConfig, Dialect, Format, Record, Sink};
 use crate::recording::{Entry, Recording, RecordingError, MAGIC};
 
 /// The longest recording line read (an escaped chunk of a serial read is far shorter).
 pub const MAX_RECORDING_LINE: usize = 16 << 20;
 
-/// Decodes a source pushed in slices; see the module docs.
+/// Decodes a source pushed in slices; see the module docs. Its records go to `S`: a list
+/// ([`Loader::new`], [`Loader::take_batch`]) or their wire form ([`Loader::encoding`],
+/// [`Loader::take_encoded`]: what a large file's reader posts).
 #[derive(Debug)]
-pub struct Loader {
+pub struct Loader<S = Vec<Record>> {
     config: DecoderConfig,
     mode: Mode,
-    pending: Vec<Record>,
+    pending: S,
     stats_before: DecodeStats,
     stats: DecodeStats,
     format: Option<Format>,
@@ -50,16 +52,54 @@ struct Replay {
 impl Loader {
     /// A loader for a source decoded with `config` (a recording brings its own settings).
     pub fn new(config: DecoderConfig) -> Self {
+        Loader::with_sink(config)
+    }
+
+    /// What was decoded since the last batch, with the state after it.
+    pub fn take_batch(&mut self) -> Batch {
+        let records = std::mem::take(&mut self.pending);
+        Batch { records, ..self.state() }
+    }
+}
+
+impl Loader<Encoder> {
+    /// A loader that writes its records in their wire form as it decodes them.
+    pub fn encoding(config: DecoderConfig) -> Self {
+        Loader::with_sink(config)
+    }
+
+    /// The bytes of the batch decoded since the last call: what
+    /// `take_batch().encode()` gives, without the list of records.
+    pub fn take_encoded(&mut self) -> Vec<u8> {
+        let state = self.state();
+        self.pending.take(&state)
+    }
+}
+
+impl<S: Sink + Default> Loader<S> {
+    fn with_sink(config: DecoderConfig) -> Self {
         Loader {
             config,
             mode: Mode::Start(Vec::new()),
-            pending: Vec::new(),
+            pending: S::default(),
             stats_before: DecodeStats::default(),
             stats: DecodeStats::default(),
             format: None,
             dialect: config.dialect,
             hello: None,
             bytes_read: 0,
+        }
+    }
+
+    /// The decoder's state now, with no records.
+    fn state(&self) -> Batch {
+        Batch {
+            records: Vec::new(),
+            stats: self.stats,
+            format: self.format,
+            dialect: self.dialect,
+            hello: self.hello.clone(),
+            bytes_read: self.bytes_read,
         }
     }
 
@@ -109,18 +149,6 @@ impl Loader {
             }
         }
         Ok(())
-    }
-
-    /// What was decoded since the last batch, with the state after it.
-    pub fn take_batch(&mut self) -> Batch {
-        Batch {
-            records: std::mem::take(&mut self.pending),
-            stats: self.stats,
-            format: self.format,
-            dialect: self.dialect,
-            hello: self.hello.clone(),
-            bytes_read: self.bytes_read,
-        }
     }
 
     fn decide(&mut self, first: &[u8]) {
@@ -256,21 +284,31 @@ mod tests {
         ]
     }
 
+    /// The log `bytes` loads to, cut at `cuts`; a loader writing the wire form as it decodes
+    /// (the large-file reader's) is held to give the very bytes of each batch encoded.
     fn loaded(bytes: &[u8], cuts: &[usize]) -> Result<Log, RecordingError> {
         let mut loader = Loader::new(DecoderConfig::default());
+        let mut encoding = Loader::encoding(DecoderConfig::default());
         let mut log = Log::default();
         let mut at = 0;
         let mut points: Vec<usize> = cuts.iter().map(|c| c % (bytes.len() + 1)).collect();
         points.sort_unstable();
         for p in points.into_iter().chain([bytes.len()]) {
-            loader.push(&bytes[at..p])?;
+            let pushed = loader.push(&bytes[at..p]);
+            assert_eq!(encoding.push(&bytes[at..p]).is_err(), pushed.is_err());
+            pushed?;
             at = p;
             // A batch round trip too, as the page receives it.
-            let batch = Batch::decode(&loader.take_batch().encode()).expect("own batch");
-            log.absorb(batch);
+            let encoded = loader.take_batch().encode();
+            assert_eq!(encoding.take_encoded(), encoded, "the wire form written as decoded");
+            log.absorb(Batch::decode(&encoded).expect("own batch"));
         }
-        loader.finish()?;
-        log.absorb(loader.take_batch());
+        let finished = loader.finish();
+        assert_eq!(encoding.finish().is_err(), finished.is_err());
+        finished?;
+        let last = loader.take_batch();
+        assert_eq!(encoding.take_encoded(), last.encode(), "the wire form written as decoded");
+        log.absorb(last);
         Ok(log)
     }
 

@@ -113,6 +113,13 @@ const SMALL_NONE: u16 = u16::MAX;
 
 /// `v` in units of `1 / scale`, within `lo..=hi`, if it reads back with the very same bits.
 fn narrow_to(v: f64, scale: f64, lo: i64, hi: i64) -> Option<i64> {
+    // A whole number (most rigs print whole degrees and centimetres) is exact in any unit
+    // that divides it: no division to check it by (two a reading were a large file's
+    // worker's largest cost after decoding). Compared by bits, so -0 takes the long way.
+    let whole = v as i64;
+    if (whole as f64).to_bits() == v.to_bits() {
+        return whole.checked_mul(scale as i64).filter(|i| (lo..=hi).contains(i));
+    }
     let k = v * scale;
     // To the nearest integer by hand (`round` is a library call on the baseline x86-64, a
     // tenth of decoding): a wrong neighbour in a tie cannot pass the round trip below. The
@@ -543,6 +550,22 @@ mod tests {
         }
         for v in [-0.0, 1e-9, 12.345678, 1e12, f64::NAN, f64::INFINITY, 214748.3648, 0.1 + 0.2] {
             assert_eq!(narrow(v), None, "{v}");
+        }
+    }
+
+    #[test]
+    fn whole_numbers_take_the_short_way_and_still_read_back_exactly() {
+        for (a, b) in
+            [(0.0, Some(0.0)), (180.0, Some(655.0)), (-3276.0, None), (3276.0, Some(12.0)), (90.5, Some(42.25))]
+        {
+            let small = small_of(a, b).expect("small");
+            let (ra, rb) = small_values(small);
+            assert_eq!((ra.to_bits(), rb.to_bits()), (a.to_bits(), b.unwrap_or(f64::NAN).to_bits()), "{a} {b:?}");
+        }
+        // Out of the small range, or a sign the store cannot keep: not small.
+        for (a, b) in [(3277.0, Some(1.0)), (1.0, Some(656.0)), (-0.0, Some(1.0)), (1.0, Some(-0.0)), (1.0, Some(-1.0))]
+        {
+            assert_eq!(small_of(a, b), None, "{a} {b:?}");
         }
     }
 

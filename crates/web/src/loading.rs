@@ -34,8 +34,6 @@ use super::Inner;
 #[cfg(feature = "worker")]
 use sonarmap_core::ahead::ClusterAhead;
 #[cfg(feature = "worker")]
-use sonarmap_core::batch::Batch;
-#[cfg(feature = "worker")]
 use sonarmap_core::cluster::Params;
 use sonarmap_core::decode::DecoderConfig;
 #[cfg(feature = "worker")]
@@ -270,14 +268,15 @@ pub fn bind_cancel(inner: &Shared, root: &web_sys::Element, said: Done) -> Resul
 #[wasm_bindgen(js_name = readInWorker)]
 pub async fn read_in_worker(file: web_sys::Blob, config: String, post: js_sys::Function) -> Result<(), JsError> {
     let config = DecoderConfig::from_words(&config).map_err(|e| JsError::new(&e.to_string()))?;
-    let mut loader = Loader::new(config);
+    // Decoded straight into the wire form: no list of records to encode and drop.
+    let mut loader = Loader::encoding(config);
     let mut slices = Slices::new(file)?;
     while let Some(slice) = slices.next().await? {
         loader.push(&slice).map_err(|e| JsError::new(&e.to_string()))?;
-        send(&post, loader.take_batch(), false).await?;
+        send(&post, &loader.take_encoded(), false).await?;
     }
     loader.finish().map_err(|e| JsError::new(&e.to_string()))?;
-    send(&post, loader.take_batch(), true).await
+    send(&post, &loader.take_encoded(), true).await
 }
 
 /// The worker's clusterer (a worker of its own, `www/worker.js`, beside the decoding one): the
@@ -373,9 +372,8 @@ impl Slices {
 
 /// Posts `batch`'s bytes, and whether it is the last, and waits as `post` asks.
 #[cfg(feature = "worker")]
-async fn send(post: &js_sys::Function, batch: Batch, last: bool) -> Result<(), JsError> {
-    let bytes = Uint8Array::from(&batch.encode()[..]);
-    drop(batch);
+async fn send(post: &js_sys::Function, batch: &[u8], last: bool) -> Result<(), JsError> {
+    let bytes = Uint8Array::from(batch);
     let waited = post
         .call2(&JsValue::NULL, &bytes, &JsValue::from_bool(last))
         .map_err(|e| JsError::new(&js::error_message(&e)))?;

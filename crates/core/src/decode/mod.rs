@@ -210,6 +210,24 @@ enum State {
     Decoding { dialect: Dialect, framer: LineFramer },
 }
 
+/// Where a [`Decoder`] puts the records it completes: a list of them ([`Vec<Record>`], what
+/// every caller but one wants), or their wire form, written as they come
+/// ([`crate::batch::Encoder`]: a large file's reader then builds no list to encode and drop).
+pub trait Sink {
+    /// Takes the next record.
+    fn record(&mut self, r: Record);
+    /// Takes the next reading (nearly every record of a log).
+    fn reading(&mut self, r: Reading) {
+        self.record(Record::Reading(r));
+    }
+}
+
+impl Sink for Vec<Record> {
+    fn record(&mut self, r: Record) {
+        self.push(r);
+    }
+}
+
 /// Incremental decoder for every dialect. See the module docs.
 #[derive(Clone, Debug)]
 pub struct Decoder {
@@ -286,13 +304,13 @@ impl Decoder {
     }
 
     /// Feeds a chunk of bytes; appends the records it completes to `out`.
-    pub fn push(&mut self, bytes: &[u8], out: &mut Vec<Record>) {
+    pub fn push(&mut self, bytes: &[u8], out: &mut impl Sink) {
         self.push_at(bytes, None, out);
     }
 
     /// Feeds a chunk that arrived at `t_ms` (ms since the stream began); readings it completes
     /// carry that time.
-    pub fn push_at(&mut self, bytes: &[u8], t_ms: Option<f64>, out: &mut Vec<Record>) {
+    pub fn push_at(&mut self, bytes: &[u8], t_ms: Option<f64>, out: &mut impl Sink) {
         let mut bytes = bytes;
         if t_ms.is_some() {
             self.last_t = t_ms;
@@ -308,7 +326,7 @@ impl Decoder {
     /// Ends the stream: a final record without a terminator is decoded too — except on a live
     /// port, where it was cut off by the unplug or close: it is reported as partial (its bytes
     /// stay in the recording), never as a reading with a truncated value.
-    pub fn finish(&mut self, out: &mut Vec<Record>) {
+    pub fn finish(&mut self, out: &mut impl Sink) {
         if let State::Detecting(detector) = &mut self.state {
             let (dialect, held) = detector.finish();
             self.start(dialect, held, out);
@@ -321,7 +339,7 @@ impl Decoder {
             if self.config.live {
                 self.stats.lines += 1;
                 self.stats.partial_end += 1;
-                out.push(Record::Meta(Meta { line: n, kind: MetaKind::PartialEnd, text: escape_bytes(&b) }));
+                out.record(Record::Meta(Meta { line: n, kind: MetaKind::PartialEnd, text: escape_bytes(&b) }));
             } else {
                 self.unit(n, &b, dropped, self.last_t, out);
             }
@@ -329,7 +347,7 @@ impl Decoder {
     }
 
     /// Switches from detection to `dialect` and replays the held bytes with their times.
-    fn start(&mut self, dialect: Dialect, held: detect::Held, out: &mut Vec<Record>) {
+    fn start(&mut self, dialect: Dialect, held: detect::Held, out: &mut impl Sink) {
         self.state =
             State::Decoding { dialect, framer: LineFramer::with_terminators(DEFAULT_MAX_LINE, dialect.terminators()) };
         for (k, &(from, t)) in held.times.iter().enumerate() {
@@ -340,7 +358,7 @@ impl Decoder {
         }
     }
 
-    fn feed(&mut self, bytes: &[u8], t_ms: Option<f64>, out: &mut Vec<Record>) {
+    fn feed(&mut self, bytes: &[u8], t_ms: Option<f64>, out: &mut impl Sink) {
         // The framer is taken out for the call so each line is decoded straight from its
         // buffer (no copy per line); `unit` needs the rest of `self`.
         let State::Decoding { framer, .. } = &mut self.state else { return };
@@ -351,7 +369,7 @@ impl Decoder {
         }
     }
 
-    fn unit(&mut self, number: u64, raw: &[u8], dropped: u64, t_ms: Option<f64>, out: &mut Vec<Record>) {
+    fn unit<S: Sink>(&mut self, number: u64, raw: &[u8], dropped: u64, t_ms: Option<f64>, out: &mut S) {
         let dialect = match &self.state {
             State::Decoding { dialect, .. } => *dialect,
             State::Detecting(_) => return,
@@ -367,9 +385,9 @@ impl Decoder {
         let first = !self.first_unit_done;
         self.first_unit_done = true;
         let bytes = if number == 1 { raw.strip_prefix(UTF8_BOM).unwrap_or(raw) } else { raw };
-        let bad = |stats: &mut DecodeStats, out: &mut Vec<Record>, reason| {
+        let bad = |stats: &mut DecodeStats, out: &mut S, reason| {
             stats.bad += 1;
-            out.push(Record::Bad(BadLine { line: number, reason, raw: raw.to_vec() }));
+            out.record(Record::Bad(BadLine { line: number, reason, raw: raw.to_vec() }));
         };
         let parsed = if dropped > 0 {
             None
@@ -380,7 +398,7 @@ impl Decoder {
         };
         if first && self.config.live && !matches!(parsed, Some(Unit::Hello(_))) {
             self.stats.partial_start += 1;
-            out.push(Record::Meta(Meta { line: number, kind: MetaKind::PartialStart, text: escape_bytes(raw) }));
+            out.record(Record::Meta(Meta { line: number, kind: MetaKind::PartialStart, text: escape_bytes(raw) }));
             return;
         }
         if dropped > 0 {
@@ -405,35 +423,35 @@ impl Decoder {
             Unit::Blank => self.stats.blank += 1,
             Unit::Comment(t) => {
                 self.stats.comments += 1;
-                out.push(meta(MetaKind::Comment, t));
+                out.record(meta(MetaKind::Comment, t));
             }
             Unit::Banner(t) => {
                 self.stats.comments += 1;
-                out.push(meta(MetaKind::Banner, t));
+                out.record(meta(MetaKind::Banner, t));
             }
             Unit::Hello(t) => {
                 self.stats.comments += 1;
                 self.saw_firmware = true;
                 // The first: a later one (the board reset) must not change what chunking showed.
                 self.hello.get_or_insert_with(|| t.clone());
-                out.push(meta(MetaKind::Hello, t));
+                out.record(meta(MetaKind::Hello, t));
             }
             Unit::Ack(t) => {
                 self.stats.comments += 1;
-                out.push(meta(MetaKind::Ack, t));
+                out.record(meta(MetaKind::Ack, t));
             }
             Unit::DeviceError(t) => {
                 self.stats.comments += 1;
-                out.push(meta(MetaKind::DeviceError, t));
+                out.record(meta(MetaKind::DeviceError, t));
             }
             Unit::SweepEnd(n) => {
                 self.saw_firmware = true;
                 self.stats.sweep_marks += 1;
-                out.push(Record::SweepEnd { line: number, number: n });
+                out.record(Record::SweepEnd { line: number, number: n });
             }
             Unit::Pose { x, y, heading_deg } => {
                 self.stats.comments += 1;
-                out.push(Record::Pose { line: number, pose: crate::pose::Pose { x, y, heading_deg } });
+                out.record(Record::Pose { line: number, pose: crate::pose::Pose { x, y, heading_deg } });
             }
             Unit::Columns(_) => self.stats.headers += 1,
             Unit::Header(found) => match self.format {
@@ -446,9 +464,9 @@ impl Decoder {
             },
             Unit::Pair { a, b, tag } => {
                 let format = *self.format.get_or_insert(Format::Polar);
-                let before = out.len();
+                let before = self.stats.readings;
                 self.pair(format, a, b, number, t_ms, raw, out);
-                tag_readings(out, before, tag);
+                tag_readings(out, self.stats.readings - before, tag);
             }
             Unit::Labelled { angle, distance, units } => {
                 self.format.get_or_insert(Format::Polar);
@@ -458,14 +476,14 @@ impl Decoder {
                 self.format.get_or_insert(Format::Polar);
                 let SweepLayout { start_deg, step_deg } = self.config.sweep_layout;
                 let tag = Some(label).filter(|l| !l.is_empty());
-                let before = out.len();
+                let before = self.stats.readings;
                 for (k, v) in values.into_iter().enumerate() {
                     let angle = start_deg + step_deg * k as f64;
                     self.reading(angle, v, self.config.units, number, t_ms, raw, out);
                 }
-                tag_readings(out, before, tag);
+                tag_readings(out, self.stats.readings - before, tag);
                 self.stats.sweep_marks += 1;
-                out.push(Record::SweepEnd { line: number, number: None });
+                out.record(Record::SweepEnd { line: number, number: None });
             }
             Unit::Bad(reason) => bad(&mut self.stats, out, reason),
         }
@@ -481,25 +499,25 @@ impl Decoder {
         line: u64,
         t_ms: Option<f64>,
         raw: &[u8],
-        out: &mut Vec<Record>,
+        out: &mut impl Sink,
     ) {
         match (format, b) {
             (Format::Polar, b) => self.reading(a, b, self.config.units, line, t_ms, raw, out),
             (Format::Cartesian, Value::Number(y)) => {
                 self.stats.points += 1;
-                out.push(Record::Point { pos: Point::new(a, y), line });
+                out.record(Record::Point { pos: Point::new(a, y), line });
             }
             (Format::Cartesian, Value::NoEcho) => {
                 self.stats.bad += 1;
                 let reason = BadReason::NotANumber { field: "-".into() };
-                out.push(Record::Bad(BadLine { line, reason, raw: raw.to_vec() }));
+                out.record(Record::Bad(BadLine { line, reason, raw: raw.to_vec() }));
             }
         }
     }
 
     /// Applies units, the no-echo rules and the angle convention; emits a reading or a bad record.
     #[allow(clippy::too_many_arguments)]
-    fn reading(
+    fn reading<S: Sink>(
         &mut self,
         raw_angle: f64,
         value: Value,
@@ -507,12 +525,12 @@ impl Decoder {
         line: u64,
         t_ms: Option<f64>,
         raw: &[u8],
-        out: &mut Vec<Record>,
+        out: &mut S,
     ) {
         let angle_deg = self.config.angle.bearing(raw_angle);
-        let fail = |stats: &mut DecodeStats, out: &mut Vec<Record>, reason| {
+        let fail = |stats: &mut DecodeStats, out: &mut S, reason| {
             stats.bad += 1;
-            out.push(Record::Bad(BadLine { line, reason, raw: raw.to_vec() }));
+            out.record(Record::Bad(BadLine { line, reason, raw: raw.to_vec() }));
         };
         if !(-360.0..=360.0).contains(&angle_deg) {
             return fail(&mut self.stats, out, BadReason::AngleOutOfRange { value: angle_deg });
@@ -527,15 +545,14 @@ impl Decoder {
         };
         self.stats.readings += 1;
         self.stats.no_echo += u64::from(range_cm.is_none());
-        out.push(Record::Reading(Reading::new(angle_deg, range_cm, line).at(t_ms)));
+        out.reading(Reading::new(angle_deg, range_cm, line).at(t_ms));
     }
 }
 
-/// Labels the readings pushed since `before` with `tag`, if there is one and they exist.
-fn tag_readings(out: &mut Vec<Record>, before: usize, tag: Option<String>) {
-    let readings = out[before..].iter().filter(|r| matches!(r, Record::Reading(_))).count();
+/// Labels the `readings` readings just pushed with `tag`, if there is one and they exist.
+fn tag_readings(out: &mut impl Sink, readings: u64, tag: Option<String>) {
     if let Some(label) = tag.filter(|_| readings > 0) {
-        out.push(Record::Tag { label, readings });
+        out.record(Record::Tag { label, readings: readings as usize });
     }
 }
 
