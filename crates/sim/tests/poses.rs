@@ -120,13 +120,13 @@ fn the_corridor_is_never_placed_wrongly() {
     // `corridor_landmarks`). Each stop ahead of a far jamb hears it at its own range: the second
     // stop rests on two or three jambs, the person and both walls; the third on the jambs of the
     // second and third doorways, the first's and one wall; the fourth, abeam of the first
-    // doorway, on the jambs ahead and one wall. A placement, when made, must be the truth.
-    // Placed (stop, seeds): the rest are refused (the third stop in seeds 1 and 5 rests on three
-    // points and one wall, which chance could line up among the seeds tried: the map lacks the
-    // third doorway's jamb; the fourth on one wall and three points leaves its heading looser
-    // than `HEADING_SIGMA_DEG`, and is placed in seed 2 by its points alone), or follow a refused
-    // stop (the map lacks what it saw).
-    let placed: [(usize, &[u64]); 3] = [(1, &[1, 2, 3, 4, 5, 6]), (2, &[2, 3, 4, 6]), (3, &[2])];
+    // doorway, on the jambs ahead and one wall, a firm one, which sets its heading. A placement,
+    // when made, must be the truth. Placed (stop, seeds): the rest are refused (the third stop
+    // in seeds 1 and 5 and the fourth in seed 6 rest on three points and one wall, which chance
+    // could line up among the seeds tried: in seeds 1 and 5 the map lacks the third doorway's
+    // jamb), or follow a refused stop (the fourth in seeds 1 and 5: the map lacks the jamb it
+    // saw, and a second try after it would find the same map).
+    let placed: [(usize, &[u64]); 3] = [(1, &[1, 2, 3, 4, 5, 6]), (2, &[2, 3, 4, 6]), (3, &[2, 3, 4])];
     for seed in 1..=6 {
         let (scene, estimates) = corridor(seed);
         for (k, e) in estimates.iter().enumerate().skip(1) {
@@ -319,7 +319,9 @@ fn corridor_landmarks() {
 fn no_stop_is_placed_wrongly_on_24_more_seeds() {
     // Seeds 7–30, which no figure above was read from: every placement within the limits,
     // the symmetric room ambiguous in each (the corridor's fourth stop, resting on one wall and
-    // three points, came out 2.2–2.9° off in 6 of them before `HEADING_SIGMA_DEG`).
+    // three points, came out 2.2–2.9° off in 6 of them before `HEADING_SIGMA_DEG`, while its
+    // heading rested on its points' bearings as much as on its wall; placed in 13 now, refitted
+    // on its firm wall, within 2.6 cm and 1.5°).
     let within = |p: &Pose, truth: &Pose, what: &str| {
         let (cm, deg) = off(p, truth);
         assert!(cm <= POSE_CM && deg <= POSE_DEG, "{what}: {cm:.2} cm, {deg:.2}°");

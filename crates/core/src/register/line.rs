@@ -36,6 +36,71 @@ pub const ARM_CM: f64 = 50.0;
 /// Two lines within this turn of each other may be one wall, degrees.
 pub const TURN_GATE_DEG: f64 = 5.0;
 
+/// How far a wall's direction may be off, degrees: its echoes give it to a degree or two.
+pub const WALL_TURN_DEG: f64 = 2.0;
+
+/// A wall heard in this many echoes or more is firm: its direction is good to
+/// [`FIRM_WALL_DEG`]. Measured on the corridor's seeds 1–30: its walls' lines from 30 echoes or
+/// more came out within 1.43° of the truth (0.33–0.66° RMS), those from 25–29 up to 9.6° off
+/// (side lobes and a jamb's face in a short run; seeds 31–100 alike: 1.45° and 9.0°).
+pub const FIRM_WALL_ECHOES: f64 = 30.0;
+
+/// A firm wall's direction, degrees: off by about this however many its echoes (the beam's
+/// model fits them well, not perfectly), so it does not shrink with them as a range's scatter
+/// does (see [`direction_weight`]).
+pub const FIRM_WALL_DEG: f64 = 0.5;
+
+/// How much a line's direction counts in a fit, as a turn at [`ARM_CM`] in units of a
+/// [`SCATTER_CM`] scatter: `weight` echoes each good to the scatter over the arm, and a floor
+/// that no number of echoes averages away, [`FIRM_WALL_DEG`] for a firm wall
+/// ([`FIRM_WALL_ECHOES`]), else [`WALL_TURN_DEG`]: 1 / (1/w + (arm·sin floor / scatter)²).
+pub fn direction_weight(weight: f64) -> f64 {
+    let floor = if weight >= FIRM_WALL_ECHOES { FIRM_WALL_DEG } else { WALL_TURN_DEG };
+    let f = ARM_CM * floor.to_radians() / SCATTER_CM;
+    1.0 / (1.0 / weight.max(1e-9) + f * f)
+}
+
+/// How [`fit_mixed`] weighs what it fits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Model {
+    /// Every reading's error its own, so a landmark counts its particles (echoes): a point's
+    /// range good to [`SCATTER_CM`] a particle and its bearing to this many degrees a particle
+    /// (across, it counts its weight times its [`across_share`]); a line's direction to the
+    /// scatter over [`ARM_CM`] an echo. The searches' fits: they find what agrees.
+    Particles(f64),
+    /// As `Particles`, with the errors no number of readings averages away: a point's bearing
+    /// off by up to this many degrees (a jamb's or a person's arc, shadowed or split by a
+    /// nearer thing, is so in every reading; see [`sight_weight`]), a wall's direction by
+    /// [`FIRM_WALL_DEG`] or [`WALL_TURN_DEG`] (see [`direction_weight`]). A placement's final
+    /// fit: it sets the heading by what knows it best, a firm wall over far points' bearings.
+    Landmarks(f64),
+}
+
+impl Model {
+    /// The weight across its line of sight of a point of `weight` at `range_cm`.
+    pub fn across(self, weight: f64, range_cm: f64) -> f64 {
+        match self {
+            Model::Particles(deg) => weight * across_share(range_cm, deg),
+            Model::Landmarks(deg) => sight_weight(weight, range_cm, deg),
+        }
+    }
+
+    /// The weight of a line's direction (as a turn at [`ARM_CM`]) for a pair of `weight` echoes.
+    pub fn direction(self, weight: f64) -> f64 {
+        match self {
+            Model::Particles(_) => weight,
+            Model::Landmarks(_) => direction_weight(weight),
+        }
+    }
+}
+
+/// The weight across its line of sight of a point of `weight` particles at `range_cm` whose
+/// bearing is off by `across_deg` whatever its particles (see [`Model::Landmarks`]).
+pub fn sight_weight(weight: f64, range_cm: f64, across_deg: f64) -> f64 {
+    let across = range_cm * sin_cos_deg(across_deg).0 / SCATTER_CM;
+    1.0 / (1.0 / weight.max(1e-9) + across * across)
+}
+
 /// The wrapped difference a − b, degrees in [−180, 180).
 pub fn turn(a: f64, b: f64) -> f64 {
     (a - b + 180.0).rem_euclid(360.0) - 180.0
@@ -47,6 +112,15 @@ impl Line {
         let a = self.normal_deg + pose.heading_deg;
         let (s, c) = sin_cos_deg(a);
         Line { normal_deg: a, dist_cm: self.dist_cm + c * pose.x + s * pose.y, ..*self }
+    }
+
+    /// How far this line (a stop's, in its rig frame) placed by `pose` lies from `map` (the
+    /// world's) where the rig stood, cm (signed, along the map line's normal): the offset
+    /// [`fit_mixed`] weighs. Compared at the world's origin instead, a line turned by a degree
+    /// 240 cm from it was 4 cm off there and on the map line at the rig.
+    pub fn gap(&self, pose: &Pose, map: &Line) -> f64 {
+        let (s, c) = sin_cos_deg(map.normal_deg);
+        self.dist_cm + c * pose.x + s * pose.y - map.dist_cm
     }
 
     /// How far `p` lies off the line, cm (signed, along the normal).
@@ -166,9 +240,10 @@ const BEAM_FIT_DEG: f64 = 9.0;
 pub type LinePair = (Line, Line);
 
 /// The pose that best lays `points` and `lines` onto their partners from `start`: weighted least
-/// squares by Gauss–Newton (each point's offset, each line's turn at [`ARM_CM`] and its offset
-/// along the map line's normal); `None` when they leave the pose undetermined.
-pub fn fit_mixed(start: Pose, points: &[Pair], lines: &[LinePair], across_deg: f64) -> Option<Pose> {
+/// squares by Gauss–Newton (each point's offset along its line of sight and across it, each
+/// line's turn at [`ARM_CM`] and its offset along the map line's normal, weighed as `model`
+/// says); `None` when they leave the pose undetermined.
+pub fn fit_mixed(start: Pose, points: &[Pair], lines: &[LinePair], model: Model) -> Option<Pose> {
     let mut pose = start;
     for _ in 0..6 {
         let (mut h, mut g) = ([[0.0f64; 3]; 3], [0.0f64; 3]);
@@ -189,12 +264,13 @@ pub fn fit_mixed(start: Pose, points: &[Pair], lines: &[LinePair], across_deg: f
             let r = libm::hypot(qx, qy).max(1e-9);
             let (ux, uy) = (qx / r, qy / r);
             add([ux, uy, 0.0], ux * ex + uy * ey, p.weight);
-            add([-uy, ux, r], -uy * ex + ux * ey, p.weight * across_share(r, across_deg));
+            add([-uy, ux, r], -uy * ex + ux * ey, model.across(p.weight, r));
         }
         for (a, b) in lines {
             let w = a.weight.min(b.weight);
             let (s, c) = sin_cos_deg(b.normal_deg);
-            add([0.0, 0.0, ARM_CM], turn(a.normal_deg + pose.heading_deg, b.normal_deg).to_radians() * ARM_CM, w);
+            let t = turn(a.normal_deg + pose.heading_deg, b.normal_deg).to_radians();
+            add([0.0, 0.0, ARM_CM], t * ARM_CM, model.direction(w));
             add([c, s, 0.0], a.dist_cm + c * pose.x + s * pose.y - b.dist_cm, w);
         }
         let step = solve(h, g)?;
@@ -319,10 +395,11 @@ mod tests {
             Point::new(c * dx + s * dy, -s * dx + c * dy)
         };
         let pose =
-            fit_mixed(Pose::ORIGIN, &[Pair { from, to: person, weight: 20.0 }], &lines, ACROSS_DEG).expect("fits");
+            fit_mixed(Pose::ORIGIN, &[Pair { from, to: person, weight: 20.0 }], &lines, Model::Particles(ACROSS_DEG))
+                .expect("fits");
         assert!((pose.x - truth.x).abs() < 1e-6 && (pose.y - truth.y).abs() < 1e-6, "{pose:?}");
         assert!(turn(pose.heading_deg, truth.heading_deg).abs() < 1e-6, "{pose:?}");
         // Without the point nothing fixes the along.
-        assert_eq!(fit_mixed(Pose::ORIGIN, &[], &lines, ACROSS_DEG), None);
+        assert_eq!(fit_mixed(Pose::ORIGIN, &[], &lines, Model::Particles(ACROSS_DEG)), None);
     }
 }

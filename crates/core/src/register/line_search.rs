@@ -30,9 +30,12 @@
 //! Two believable placements that lay the stop apart are ambiguous, as for points.
 
 use super::fit::Pair;
-use super::line::{across_share, fit_mixed, turn, Line, LinePair, ARM_CM, TURN_GATE_DEG};
+pub use super::line::WALL_TURN_DEG;
+use super::line::{
+    across_share, fit_mixed, turn, Line, LinePair, Model, ARM_CM, FIRM_WALL_DEG, FIRM_WALL_ECHOES, TURN_GATE_DEG,
+};
 use super::search::{
-    associate_by, decide, keep, poisson_tail, spread_area, Fit, Landmark, Outcome, Settings, SCATTER_CM,
+    associate_by, decide, keep, poisson_tail, spread_area, Fit, Landmark, Outcome, Settings, ACROSS_DEG, SCATTER_CM,
 };
 use crate::geometry::{sin_cos_deg, Point};
 use crate::pose::Pose;
@@ -75,7 +78,7 @@ pub fn register_lines(stop: Layout, map: Layout, s: &Settings) -> Outcome {
                 c.chance = tried * chance(&c, stop, map, s);
                 // On one wall, the heading rests on that wall's direction (good to a degree or
                 // two) and the points' loose bearings: it must be fixed to the 2°.
-                let turned = c.lines.len() < 2 && heading_sigma_deg(&c, stop) > HEADING_SIGMA_DEG;
+                let turned = c.lines.len() < 2 && heading_sigma_deg(&c, stop, map) > HEADING_SIGMA_DEG;
                 let fixed = determinate(&c, stop) && !turned;
                 if c.chance <= s.chance && fixed {
                     keep(&mut candidates, c, stop.0, s);
@@ -104,6 +107,12 @@ pub fn register_lines(stop: Layout, map: Layout, s: &Settings) -> Outcome {
             });
             match rival {
                 Some(rival) => Outcome::Ambiguous { best, rival },
+                // Refitted when a firm wall can set its heading (see [`polish_with_walls`]).
+                None if best.lines.iter().any(|&(i, k)| firm(&stop.2[i], &map.2[k])) => {
+                    let refitted =
+                        refit(&best, (stop.0, stop.2), (map.0, map.2), Model::Landmarks(SIGHT_DEG), s.gate_cm);
+                    Outcome::Placed(refitted.unwrap_or(best))
+                }
                 None => Outcome::Placed(best),
             }
         }
@@ -126,8 +135,62 @@ fn far_apart(a: &Pose, b: &Pose, stop: &[Landmark], cm: f64) -> bool {
 /// ranges by at most 3 cm), against a degree for a can in a room.
 pub const SIGHT_DEG: f64 = 3.0;
 
-/// How far a wall's direction may be off, degrees: its echoes give it to a degree or two.
-pub const WALL_TURN_DEG: f64 = 2.0;
+/// A placement by the points alone ([`super::register`]) refitted with the walls it lays onto
+/// the map's ([`refit`], each point's bearing off by up to [`ACROSS_DEG`] whatever its
+/// particles), so a firm wall's direction and not the points' bearings alone sets its heading:
+/// a point's arc is shadowed or split alike in every reading (the corridor's second stop came
+/// out 2.9° off on its points alone in one seed of 100, its two walls agreeing within 1°).
+/// Unchanged when no firm wall ([`FIRM_WALL_ECHOES`]) agrees, or when the refit moves a match
+/// beyond the gate.
+pub fn polish_with_walls(fit: Fit, stop: (&[Landmark], &[Line]), map: (&[Landmark], &[Line]), s: &Settings) -> Fit {
+    let ((_, lines), (_, map_lines)) = (stop, map);
+    // Matched where the rig stood: a placement a degree or two off moves a line's offset at
+    // the world's origin metres away by centimetres (see [`Line::gap`]).
+    let mut ls: Vec<(usize, usize)> = Vec::new();
+    for (i, l) in lines.iter().enumerate() {
+        let near = |k: usize| l.gap(&fit.pose, &map_lines[k]).abs();
+        let parallel =
+            |k: usize| turn(l.normal_deg + fit.pose.heading_deg, map_lines[k].normal_deg).abs() <= TURN_GATE_DEG;
+        let best = (0..map_lines.len())
+            .filter(|&k| parallel(k) && near(k) <= s.gate_cm && ls.iter().all(|&(_, j)| j != k))
+            .min_by(|&a, &b| near(a).total_cmp(&near(b)));
+        ls.extend(best.map(|k| (i, k)));
+    }
+    if !ls.iter().any(|&(i, k)| firm(&lines[i], &map_lines[k])) {
+        return fit;
+    }
+    let with = Fit { lines: ls, ..fit.clone() };
+    refit(&with, stop, map, Model::Landmarks(ACROSS_DEG), s.gate_cm).unwrap_or(fit)
+}
+
+/// True when a stop's line and the map's it lies on are both firm walls ([`FIRM_WALL_ECHOES`]).
+fn firm(a: &Line, b: &Line) -> bool {
+    a.weight.min(b.weight) >= FIRM_WALL_ECHOES
+}
+
+/// `fit` refitted on its matches and lines by [`fit_mixed`] with `model`, its residual the
+/// points' as [`super::search`] reckons it; `None` when that leaves it undetermined or moves a
+/// match (a point, or a line where the rig stood) beyond `gate`.
+fn refit(fit: &Fit, stop: (&[Landmark], &[Line]), map: (&[Landmark], &[Line]), model: Model, gate: f64) -> Option<Fit> {
+    let ((points, lines), (map_points, map_lines)) = (stop, map);
+    let lp: Vec<LinePair> = fit.lines.iter().map(|&(i, k)| (lines[i], map_lines[k])).collect();
+    let pair = |&(i, k): &(usize, usize)| Pair {
+        from: points[i].pos,
+        to: map_points[k].pos,
+        weight: points[i].weight.min(map_points[k].weight),
+    };
+    let pp: Vec<Pair> = fit.matches.iter().map(pair).collect();
+    let pose = fit_mixed(fit.pose, &pp, &lp, model)?;
+    let deg = match model {
+        Model::Particles(d) | Model::Landmarks(d) => d,
+    };
+    let within = pp.iter().all(|p| sight_with(&pose, p.from, p.to, deg) <= gate)
+        && fit.lines.iter().all(|&(i, k)| lines[i].gap(&pose, &map_lines[k]).abs() <= gate);
+    within.then(|| {
+        let residual_cm = super::fit::residual(&pose, &super::search::pairs(&fit.matches, points, map_points));
+        Fit { pose, residual_cm, ..fit.clone() }
+    })
+}
 
 /// The lines placed by `pose` matched one to one to the map's within the turn gate and the gate.
 fn associate_lines(pose: &Pose, lines: &[Line], map: &[Line], gate: f64) -> Vec<(usize, usize)> {
@@ -176,7 +239,7 @@ fn refine_lines(mut pose: Pose, stop: Layout, map: Layout, s: &Settings) -> Resu
             m.0.iter()
                 .map(|&(i, k)| Pair { from: sv[i].pos, to: mv[k].pos, weight: sv[i].weight.min(mv[k].weight) })
                 .collect();
-        pose = fit_mixed(pose, &pp, &lp, SIGHT_DEG).ok_or(m.0.len())?;
+        pose = fit_mixed(pose, &pp, &lp, Model::Particles(SIGHT_DEG)).ok_or(m.0.len())?;
         last = m;
     }
     let (pts, ls) = last;
@@ -197,6 +260,16 @@ fn refine_lines(mut pose: Pose, stop: Layout, map: Layout, s: &Settings) -> Resu
 /// its share ([`across_share`]; the beam leaves a far point's bearing loose, its range not).
 fn sight(pose: &Pose, from: Point, to: Point) -> f64 {
     sight_at(pose, pose.to_world(from), from, to)
+}
+
+/// [`sight`] with a point's bearing loose by `across_deg`.
+fn sight_with(pose: &Pose, from: Point, to: Point, across_deg: f64) -> f64 {
+    let placed = pose.to_world(from);
+    let (ex, ey) = (placed.x - to.x, placed.y - to.y);
+    let (ux, uy) = (placed.x - pose.x, placed.y - pose.y);
+    let r = libm::hypot(ux, uy).max(1e-9);
+    let (along, across) = ((ux * ex + uy * ey) / r, (-uy * ex + ux * ey) / r);
+    libm::sqrt(along * along + across * across * across_share(from.range(), across_deg))
 }
 
 /// [`sight`] with `from` already placed at `placed`.
@@ -313,16 +386,19 @@ pub fn same_object_deg(range_cm: f64) -> f64 {
 /// all came out within 1.7°.
 pub const HEADING_SIGMA_DEG: f64 = 1.45;
 
-/// The standard error of `fit`'s heading, degrees: from the fit's information with each point
-/// good to [`SCATTER_CM`] along its line of sight and at its share across it ([`SIGHT_DEG`]), and
-/// each line's direction at [`ARM_CM`] (a turn of scatter / arm); infinite when undetermined.
-pub fn heading_sigma_deg(fit: &Fit, stop: Layout) -> f64 {
+/// The standard error of `fit`'s heading, degrees: from the fit's information with each
+/// landmark counted once (its readings' errors are not independent: a shadow turns every
+/// reading of an arc alike), each point good to [`SCATTER_CM`] along its line of sight and at its
+/// share across it ([`SIGHT_DEG`]), each line's offset to the scatter and its direction to the
+/// scatter at [`ARM_CM`] (2.3°), or to [`FIRM_WALL_DEG`] for a firm wall ([`FIRM_WALL_ECHOES`]
+/// on both sides of the pair); infinite when undetermined.
+pub fn heading_sigma_deg(fit: &Fit, stop: Layout, map: Layout) -> f64 {
     let (s, c) = sin_cos_deg(fit.pose.heading_deg);
     let mut h = [[0.0f64; 3]; 3];
-    let mut add = |r: [f64; 3]| {
+    let mut add = |r: [f64; 3], w: f64| {
         for a in 0..3 {
             for b in 0..3 {
-                h[a][b] += r[a] * r[b];
+                h[a][b] += w * r[a] * r[b];
             }
         }
     };
@@ -331,13 +407,15 @@ pub fn heading_sigma_deg(fit: &Fit, stop: Layout) -> f64 {
         let (qx, qy) = (c * p.x - s * p.y, s * p.x + c * p.y);
         let r = p.range().max(1e-9);
         let (ux, uy, k) = (qx / r, qy / r, libm::sqrt(across_share(r, SIGHT_DEG)));
-        add([ux, uy, 0.0]);
-        add([-uy * k, ux * k, r * k / ARM_CM]);
+        add([ux, uy, 0.0], 1.0);
+        add([-uy * k, ux * k, r * k / ARM_CM], 1.0);
     }
-    for &(i, _) in &fit.lines {
+    // A firm wall's direction against the scatter at the arm: (2.3° / 0.5°)² as many.
+    let firm_count = ((SCATTER_CM / ARM_CM).to_degrees() / FIRM_WALL_DEG).powi(2);
+    for &(i, k) in &fit.lines {
         let (sn, cs) = sin_cos_deg(stop.2[i].normal_deg + fit.pose.heading_deg);
-        add([cs, sn, 0.0]);
-        add([0.0, 0.0, 1.0]);
+        add([cs, sn, 0.0], 1.0);
+        add([0.0, 0.0, 1.0], if firm(&stop.2[i], &map.2[k]) { firm_count } else { 1.0 });
     }
     let det = h[0][0] * (h[1][1] * h[2][2] - h[1][2] * h[2][1]) - h[0][1] * (h[1][0] * h[2][2] - h[1][2] * h[2][0])
         + h[0][2] * (h[1][0] * h[2][1] - h[1][1] * h[2][0]);
@@ -575,20 +653,94 @@ mod tests {
             chance: 0.0,
             lines,
         };
-        let walls = [wall(180.0, 60.0), wall(0.0, 60.0)];
         // The corridor's fourth stop: its left wall, the far jambs of the third and second
-        // doorways and the person (their bearings loose): one wall and three points leave the
-        // heading looser than the target allows, and those placements came out 2.2–2.9° off.
+        // doorways and the person (their bearings loose, the same in every reading).
         let fourth = [lm(-66.0, 188.0), lm(13.0, 120.0), lm(64.0, 88.0)];
         let idx = [0, 1, 2, 3];
-        let sigma = heading_sigma_deg(&fit(3, vec![(0, 0)]), (&fourth[..], &idx[..3], &walls[..]));
-        assert!(sigma > HEADING_SIGMA_DEG, "{sigma}");
-        // The third: one wall and four points, among them a jamb 82 cm ahead, fix it.
+        let sigma = |walls: &[Line], n: usize, pts: &[Landmark]| {
+            heading_sigma_deg(&fit(n, vec![(0, 0)]), (pts, &idx[..n], walls), (pts, &idx[..n], walls))
+        };
+        // A wall heard in fewer than 30 echoes may be off by a degree or two (up to 9.6° in the
+        // corridor's seeds 1-30): with three far points the heading rests on their loose
+        // bearings as much as on it, looser than the target allows.
+        let short = [Line { weight: 20.0, ..wall(180.0, 60.0) }];
+        let s = sigma(&short, 3, &fourth);
+        assert!(s > HEADING_SIGMA_DEG, "{s}");
+        // The third: one short wall and four points, among them a jamb 82 cm ahead, fix it.
         let third = [lm(48.0, 173.0), lm(5.0, 200.0), lm(-57.0, 82.0), lm(-74.0, 266.0)];
-        let sigma = heading_sigma_deg(&fit(4, vec![(1, 1)]), (&third[..], &idx[..], &walls[..]));
-        assert!(sigma < HEADING_SIGMA_DEG, "{sigma}");
+        let s = sigma(&[Line { weight: 20.0, ..wall(0.0, 60.0) }], 4, &third);
+        assert!(s < HEADING_SIGMA_DEG, "{s}");
+        // A firm wall (40 echoes: its direction good to half a degree) fixes it, with three
+        // points or two, once the placement's final fit lets it (see `refit`: the fourth stop's
+        // placements came out 2.2-2.9° off in 6 of seeds 7-30 while its points' bearings
+        // outweighed its firm wall).
+        let firm = [wall(180.0, 60.0)];
+        for n in [2, 3] {
+            let s = sigma(&firm, n, &fourth);
+            assert!(s < 0.6, "{n} points: {s}");
+        }
         // Nothing at all: undetermined.
-        assert_eq!(heading_sigma_deg(&fit(0, vec![]), (&[], &[], &walls[..])), f64::INFINITY);
+        assert_eq!(heading_sigma_deg(&fit(0, vec![]), (&[], &[], &firm), (&[], &[], &firm)), f64::INFINITY);
+    }
+
+    #[test]
+    fn a_firm_wall_sets_a_line_placement_s_heading() {
+        // The corridor's fourth stop: its left wall and three points whose bearings are all
+        // pulled 3° round. The search finds it by them; its final fit turns it back.
+        let truth = Pose { x: 0.0, y: 240.0, heading_deg: 0.0 };
+        let map_points = [lm(-66.0, 428.0), lm(13.0, 360.0), lm(64.0, 328.0), lm(-64.0, 150.0)];
+        let map_lines = [wall(180.0, 60.0), wall(0.0, 60.0)];
+        let turned = Pose { x: 0.0, y: 0.0, heading_deg: 3.0 };
+        let points: Vec<Landmark> =
+            map_points[..3].iter().map(|l| Landmark { pos: turned.to_world(seen_from(&truth, l.pos)), ..*l }).collect();
+        let lines = [rig_line(&map_lines[0], &truth)];
+        match place((&points, &lines), (&map_points, &map_lines)) {
+            Outcome::Placed(f) => assert!(near(&f.pose, &truth, 1.0, 0.5), "{:?}", f.pose),
+            other => panic!("{other:?}"),
+        }
+        // A short wall (20 echoes) fixes the heading no better than the points: refused.
+        let short = [Line { weight: 20.0, ..lines[0] }];
+        assert!(matches!(place((&points, &short), (&map_points, &map_lines)), Outcome::NotEnoughLandmarks { .. }));
+    }
+
+    #[test]
+    fn a_firm_wall_sets_a_points_placement_s_heading() {
+        // Three points whose bearings are all pulled 3° round (shadowed alike in every reading)
+        // place a stop 3° turned; its firm wall, laid onto the map's, turns it back within the
+        // target.
+        let truth = Pose { x: 0.0, y: 240.0, heading_deg: 0.0 };
+        let map_points = [lm(-66.0, 428.0), lm(13.0, 360.0), lm(64.0, 328.0)];
+        let map_lines = [wall(180.0, 60.0)];
+        let points: Vec<Landmark> = map_points
+            .iter()
+            .map(|l| {
+                let p = seen_from(&truth, l.pos);
+                Landmark { pos: Pose { x: 0.0, y: 0.0, heading_deg: 3.0 }.to_world(p), ..*l }
+            })
+            .collect();
+        let lines = [rig_line(&map_lines[0], &truth)];
+        let pairs: Vec<Pair> =
+            points.iter().zip(&map_points).map(|(a, b)| Pair { from: a.pos, to: b.pos, weight: 20.0 }).collect();
+        let by_points = crate::register::fit::fit(&pairs).expect("fits");
+        assert!(turn(by_points.heading_deg, -3.0).abs() < 0.5, "{by_points:?}");
+        let fit = Fit {
+            pose: by_points,
+            residual_cm: 0.0,
+            matches: vec![(0, 0), (1, 1), (2, 2)],
+            observable: 3,
+            score: 3.0,
+            chance: 0.0,
+            lines: Vec::new(),
+        };
+        let s = Settings::default();
+        // Each point's bearing counts as off by a degree whatever its particles, the wall's
+        // direction by half a degree and its echoes: about even, the heading is halved.
+        let polished = polish_with_walls(fit.clone(), (&points, &lines), (&map_points, &map_lines), &s);
+        assert!(turn(polished.pose.heading_deg, truth.heading_deg).abs() < 1.7, "{:?}", polished.pose);
+        assert_eq!(polished.lines, vec![(0, 0)]);
+        // A short wall (20 echoes) is no firmer than the points: the placement stands.
+        let short = [Line { weight: 20.0, ..lines[0] }];
+        assert_eq!(polish_with_walls(fit.clone(), (&points, &short), (&map_points, &map_lines), &s), fit);
     }
 
     #[cfg(not(target_arch = "wasm32"))]

@@ -191,7 +191,7 @@ fn polish(best: Fit, stop: &[Landmark], map: &[Landmark]) -> Fit {
         .iter()
         .map(|&(i, k)| Pair { from: stop[i].pos, to: map[k].pos, weight: stop[i].weight.min(map[k].weight) })
         .collect();
-    match super::line::fit_mixed(best.pose, &plain, &[], ACROSS_DEG) {
+    match super::line::fit_mixed(best.pose, &plain, &[], super::line::Model::Particles(ACROSS_DEG)) {
         Some(pose) => Fit { residual_cm: residual(&pose, &pairs(&best.matches, stop, map)), pose, ..best },
         None => best,
     }

@@ -11,7 +11,7 @@
 //! that cannot be placed is reported and left out of the map: its pose stays what the log says.
 
 use super::line::{turn, Line, TURN_GATE_DEG};
-use super::line_search::register_lines;
+use super::line_search::{polish_with_walls, register_lines};
 use super::search::{register, Fit, Landmark, Outcome, Settings};
 use super::view::View;
 use crate::analysis::{Analysis, AnalysisError, Scope};
@@ -320,6 +320,10 @@ pub fn estimate_poses(
             StopOutcome::World(pose)
         } else {
             let mut outcome = register(&landmarks, &map, &views, settings);
+            if let Outcome::Placed(fit) = outcome {
+                // Its heading from its firm walls, where they agree with the map's.
+                outcome = Outcome::Placed(polish_with_walls(fit, (&landmarks, &lines), (&map, &map_lines), settings));
+            }
             if let Outcome::NotEnoughLandmarks { .. } = outcome {
                 // The map's points on a wall, where a placed stop could have heard it, are that
                 // wall's echoes, whatever their cluster.
