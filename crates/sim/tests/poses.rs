@@ -153,8 +153,10 @@ fn the_corridor_with_the_person_walking_is_never_placed_wrongly() {
     // The person walks away down the corridor at 5 cm/s (about 27 cm a sweep; 10 and 20 cm/s
     // pass too): an object that moved between stops would carry a stop resting on it along the
     // walls, and the person is often seen as his two sides (one object, not two). None is placed
-    // wrongly. At 2 cm/s (11 cm a sweep, inside the 12 cm gate) seed 1's second stop is placed
-    // 7.3 cm off: a move within the gate is taken for scatter (see the README's limits).
+    // wrongly. A move within the 12 cm gate (2 cm/s, 11 cm a sweep) is taken for scatter, and a
+    // corridor seen end for end can agree by chance: of seeds 1-100, at 2 cm/s two place the
+    // second stop 4 m off turned half round, at 5 cm/s one the third 1.6 m off (see the README's
+    // limits).
     for seed in 1..=6 {
         let mut scene = Scene::named("corridor").expect("preset");
         for o in &mut scene.objects {

@@ -28,6 +28,15 @@
 //!   [`Settings::chance`].
 //!
 //! Two believable placements that lay the stop apart are ambiguous, as for points.
+//!
+//! **The heading from a firm wall.** The search's fits count each reading's error as its own
+//! ([`Model::Particles`]), so a far point heard in many readings outweighs a wall's direction;
+//! but a jamb's or a person's bearing is pulled round alike in every reading (a nearer thing's
+//! shadow, an arc split in two), and a wall heard in [`FIRM_WALL_ECHOES`] or more gives its
+//! direction to about [`FIRM_WALL_DEG`]. A placement found resting on such a wall is refitted
+//! with those floors ([`Model::Landmarks`], `refit`); so is a placement by the points alone
+//! with the firm walls it lays onto the map's ([`polish_with_walls`]). A heading on one wall
+//! must be fixed to [`HEADING_SIGMA_DEG`], a firm wall's direction counted at its floor.
 
 use super::fit::Pair;
 pub use super::line::WALL_TURN_DEG;
@@ -136,7 +145,7 @@ fn far_apart(a: &Pose, b: &Pose, stop: &[Landmark], cm: f64) -> bool {
 pub const SIGHT_DEG: f64 = 3.0;
 
 /// A placement by the points alone ([`super::register`]) refitted with the walls it lays onto
-/// the map's ([`refit`], each point's bearing off by up to [`ACROSS_DEG`] whatever its
+/// the map's (`refit`, each point's bearing off by up to [`ACROSS_DEG`] whatever its
 /// particles), so a firm wall's direction and not the points' bearings alone sets its heading:
 /// a point's arc is shadowed or split alike in every reading (the corridor's second stop came
 /// out 2.9° off on its points alone in one seed of 100, its two walls agreeing within 1°).
@@ -379,11 +388,13 @@ pub fn same_object_deg(range_cm: f64) -> f64 {
 
 /// The most the heading of a line placement resting on one wall may be uncertain, degrees (its
 /// standard error by [`heading_sigma_deg`]; two walls average their directions). Set from the
-/// corridor's seeds 1–30, between what placed well and what did not: its fourth stop, on one
-/// wall and three points (1.47°: the points' bearings loose, and the person's pulled round by a
-/// jamb's shadow), came out 2.2–2.9° off in 6 of 12, past the 2°; the second stop on one
-/// wall and three points (1.42°) or the third on one wall and four points or more (1.22–1.35°)
-/// all came out within 1.7°.
+/// corridor's seeds 1–30, between what placed well and what did not, with every wall's
+/// direction counted at the arm: its fourth stop, on one wall and three points (1.47°: the
+/// points' bearings loose, and the person's pulled round by a jamb's shadow), came out 2.2–2.9°
+/// off in 6 of 12, past the 2°, its fit letting the points outweigh the wall; the second
+/// stop on one wall and three points (1.42°) or the third on one wall and four points or more
+/// (1.22–1.35°) all came out within 1.7°. On a firm wall, refitted (`refit`), the fourth stop's
+/// is 0.6° and it came out within 1.5° in 13 of seeds 7–30; on a short one it is refused still.
 pub const HEADING_SIGMA_DEG: f64 = 1.45;
 
 /// The standard error of `fit`'s heading, degrees: from the fit's information with each

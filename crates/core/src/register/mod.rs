@@ -14,7 +14,9 @@
 //! lies; the search outvotes a few such liars (they disagree with the rest). A stop the points
 //! cannot place is tried with its walls as lines ([`line`], [`line_search`]), held to the same
 //! standard: every direction of its pose fixed with any one landmark left out, and more agreement
-//! than chance would line up. Two parallel walls say nothing along them, so a corridor's stop
+//! than chance would line up; a placement resting on a firm wall (heard in 30 echoes or more)
+//! takes its heading from it rather than from far points' bearings, which a nearer thing's
+//! shadow pulls round alike in every reading. Two parallel walls say nothing along them, so a corridor's stop
 //! that sees one object off its walls (a person, who may have stepped) is refused, as is one
 //! that sees nothing but walls.
 

@@ -6,9 +6,11 @@
 //! first stop is the world frame: its pose is the log's first `#pose` record, or the origin.
 //! Each later stop is clustered alone in its own rig frame (linkage when it holds several
 //! sweeps, so one object is one landmark), its shown clusters are its landmarks, and
-//! [`super::register`] places them on the map; a placed stop's landmarks then join the map
-//! (matched ones averaged by weight, the rest added), so the map grows with every stop. A stop
-//! that cannot be placed is reported and left out of the map: its pose stays what the log says.
+//! [`super::register`] places them on the map (its firm walls then set its heading:
+//! [`polish_with_walls`]), or, failing that, [`register_lines`] with its walls; a placed stop's
+//! landmarks then join the map (matched ones averaged by weight, the rest added), so the map
+//! grows with every stop. A stop that cannot be placed is reported and left out of the map: its
+//! pose stays what the log says.
 
 use super::line::{turn, Line, TURN_GATE_DEG};
 use super::line_search::{polish_with_walls, register_lines};
