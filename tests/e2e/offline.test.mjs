@@ -75,8 +75,11 @@ test('after one visit the page is installable, keeps its files per build, and ru
   await page.reload();
   await page.waitForSelector('html[data-ready="true"]');
   assert.match(await page.title(), /\(rebuilt\)/, 'a developer never sees the page before the rebuild');
+  // Chromium may hold an update check back until the old worker has been idle a while (30-60 s
+  // seen here, with update() resolving at once or only then): the new cache is waited for.
+  const checked = Date.now();
   await page.evaluate(async () => (await navigator.serviceWorker.getRegistration()).update());
-  for (let t = Date.now(); Date.now() - t < 20000; await page.waitForTimeout(200)) {
+  for (; Date.now() - checked < 120000; await page.waitForTimeout(200)) {
     if (Object.keys(await cacheState(page)).join() === `sonarmap-${v1}-next`) break;
   }
   caches = await cacheState(page);
