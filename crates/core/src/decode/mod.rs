@@ -217,12 +217,15 @@ pub trait Sink {
     /// Takes the next record.
     fn record(&mut self, r: Record);
     /// Takes the next reading (nearly every record of a log).
+    #[inline(always)]
     fn reading(&mut self, r: Reading) {
         self.record(Record::Reading(r));
     }
 }
 
+// Inlined: no call of its own for every record at the page's opt-level `z`.
 impl Sink for Vec<Record> {
+    #[inline(always)]
     fn record(&mut self, r: Record) {
         self.push(r);
     }
