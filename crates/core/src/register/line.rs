@@ -313,6 +313,18 @@ fn solve(h: [[f64; 3]; 3], g: [f64; 3]) -> Option<[f64; 3]> {
     Some(x)
 }
 
+/// How far the stop's point `from` (rig frame) placed by `pose` lies from the map's `to`, along
+/// its line of sight and across it in the along's units, a point's bearing loose by
+/// `across_deg` (the across over the square root of its [`across_share`]).
+pub fn sight_with(pose: &Pose, from: Point, to: Point, across_deg: f64) -> f64 {
+    let placed = pose.to_world(from);
+    let (ex, ey) = (placed.x - to.x, placed.y - to.y);
+    let (ux, uy) = (placed.x - pose.x, placed.y - pose.y);
+    let r = libm::hypot(ux, uy).max(1e-9);
+    let (along, across) = ((ux * ex + uy * ey) / r, (-uy * ex + ux * ey) / r);
+    libm::sqrt(along * along + across * across * across_share(from.range(), across_deg))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

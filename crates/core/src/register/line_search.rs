@@ -32,19 +32,19 @@
 //! **The heading from a firm wall.** The search's fits count each reading's error as its own
 //! ([`Model::Particles`]), so a far point heard in many readings outweighs a wall's direction;
 //! but a jamb's or a person's bearing is pulled round alike in every reading (a nearer thing's
-//! shadow, an arc split in two), and a wall heard in [`FIRM_WALL_ECHOES`] or more gives its
+//! shadow, an arc split in two), and a wall heard in [`super::line::FIRM_WALL_ECHOES`] or more gives its
 //! direction to about [`FIRM_WALL_DEG`]. A placement found resting on such a wall is refitted
 //! with those floors ([`Model::Landmarks`], `refit`); so is a placement by the points alone
 //! with the firm walls it lays onto the map's ([`polish_with_walls`]). A heading on one wall
 //! must be fixed to [`HEADING_SIGMA_DEG`], a firm wall's direction counted at its floor.
 
+pub use super::firm::polish_with_walls;
+use super::firm::{firm, refit};
 use super::fit::Pair;
 pub use super::line::WALL_TURN_DEG;
-use super::line::{
-    across_share, fit_mixed, turn, Line, LinePair, Model, ARM_CM, FIRM_WALL_DEG, FIRM_WALL_ECHOES, TURN_GATE_DEG,
-};
+use super::line::{across_share, fit_mixed, turn, Line, LinePair, Model, ARM_CM, FIRM_WALL_DEG, TURN_GATE_DEG};
 use super::search::{
-    associate_by, decide, keep, poisson_tail, spread_area, Fit, Landmark, Outcome, Settings, ACROSS_DEG, SCATTER_CM,
+    associate_by, decide, keep, poisson_tail, spread_area, Fit, Landmark, Outcome, Settings, SCATTER_CM,
 };
 use crate::geometry::{sin_cos_deg, Point};
 use crate::pose::Pose;
@@ -144,63 +144,6 @@ fn far_apart(a: &Pose, b: &Pose, stop: &[Landmark], cm: f64) -> bool {
 /// ranges by at most 3 cm), against a degree for a can in a room.
 pub const SIGHT_DEG: f64 = 3.0;
 
-/// A placement by the points alone ([`super::register`]) refitted with the walls it lays onto
-/// the map's (`refit`, each point's bearing off by up to [`ACROSS_DEG`] whatever its
-/// particles), so a firm wall's direction and not the points' bearings alone sets its heading:
-/// a point's arc is shadowed or split alike in every reading (the corridor's second stop came
-/// out 2.9° off on its points alone in one seed of 100, its two walls agreeing within 1°).
-/// Unchanged when no firm wall ([`FIRM_WALL_ECHOES`]) agrees, or when the refit moves a match
-/// beyond the gate.
-pub fn polish_with_walls(fit: Fit, stop: (&[Landmark], &[Line]), map: (&[Landmark], &[Line]), s: &Settings) -> Fit {
-    let ((_, lines), (_, map_lines)) = (stop, map);
-    // Matched where the rig stood: a placement a degree or two off moves a line's offset at
-    // the world's origin metres away by centimetres (see [`Line::gap`]).
-    let mut ls: Vec<(usize, usize)> = Vec::new();
-    for (i, l) in lines.iter().enumerate() {
-        let near = |k: usize| l.gap(&fit.pose, &map_lines[k]).abs();
-        let parallel =
-            |k: usize| turn(l.normal_deg + fit.pose.heading_deg, map_lines[k].normal_deg).abs() <= TURN_GATE_DEG;
-        let best = (0..map_lines.len())
-            .filter(|&k| parallel(k) && near(k) <= s.gate_cm && ls.iter().all(|&(_, j)| j != k))
-            .min_by(|&a, &b| near(a).total_cmp(&near(b)));
-        ls.extend(best.map(|k| (i, k)));
-    }
-    if !ls.iter().any(|&(i, k)| firm(&lines[i], &map_lines[k])) {
-        return fit;
-    }
-    let with = Fit { lines: ls, ..fit.clone() };
-    refit(&with, stop, map, Model::Landmarks(ACROSS_DEG), s.gate_cm).unwrap_or(fit)
-}
-
-/// True when a stop's line and the map's it lies on are both firm walls ([`FIRM_WALL_ECHOES`]).
-fn firm(a: &Line, b: &Line) -> bool {
-    a.weight.min(b.weight) >= FIRM_WALL_ECHOES
-}
-
-/// `fit` refitted on its matches and lines by [`fit_mixed`] with `model`, its residual the
-/// points' as [`super::search`] reckons it; `None` when that leaves it undetermined or moves a
-/// match (a point, or a line where the rig stood) beyond `gate`.
-fn refit(fit: &Fit, stop: (&[Landmark], &[Line]), map: (&[Landmark], &[Line]), model: Model, gate: f64) -> Option<Fit> {
-    let ((points, lines), (map_points, map_lines)) = (stop, map);
-    let lp: Vec<LinePair> = fit.lines.iter().map(|&(i, k)| (lines[i], map_lines[k])).collect();
-    let pair = |&(i, k): &(usize, usize)| Pair {
-        from: points[i].pos,
-        to: map_points[k].pos,
-        weight: points[i].weight.min(map_points[k].weight),
-    };
-    let pp: Vec<Pair> = fit.matches.iter().map(pair).collect();
-    let pose = fit_mixed(fit.pose, &pp, &lp, model)?;
-    let deg = match model {
-        Model::Particles(d) | Model::Landmarks(d) => d,
-    };
-    let within = pp.iter().all(|p| sight_with(&pose, p.from, p.to, deg) <= gate)
-        && fit.lines.iter().all(|&(i, k)| lines[i].gap(&pose, &map_lines[k]).abs() <= gate);
-    within.then(|| {
-        let residual_cm = super::fit::residual(&pose, &super::search::pairs(&fit.matches, points, map_points));
-        Fit { pose, residual_cm, ..fit.clone() }
-    })
-}
-
 /// The lines placed by `pose` matched one to one to the map's within the turn gate and the gate.
 fn associate_lines(pose: &Pose, lines: &[Line], map: &[Line], gate: f64) -> Vec<(usize, usize)> {
     let mut out: Vec<(usize, usize)> = Vec::new();
@@ -269,16 +212,6 @@ fn refine_lines(mut pose: Pose, stop: Layout, map: Layout, s: &Settings) -> Resu
 /// its share ([`across_share`]; the beam leaves a far point's bearing loose, its range not).
 fn sight(pose: &Pose, from: Point, to: Point) -> f64 {
     sight_at(pose, pose.to_world(from), from, to)
-}
-
-/// [`sight`] with a point's bearing loose by `across_deg`.
-fn sight_with(pose: &Pose, from: Point, to: Point, across_deg: f64) -> f64 {
-    let placed = pose.to_world(from);
-    let (ex, ey) = (placed.x - to.x, placed.y - to.y);
-    let (ux, uy) = (placed.x - pose.x, placed.y - pose.y);
-    let r = libm::hypot(ux, uy).max(1e-9);
-    let (along, across) = ((ux * ex + uy * ey) / r, (-uy * ex + ux * ey) / r);
-    libm::sqrt(along * along + across * across * across_share(from.range(), across_deg))
 }
 
 /// [`sight`] with `from` already placed at `placed`.
@@ -401,7 +334,7 @@ pub const HEADING_SIGMA_DEG: f64 = 1.45;
 /// landmark counted once (its readings' errors are not independent: a shadow turns every
 /// reading of an arc alike), each point good to [`SCATTER_CM`] along its line of sight and at its
 /// share across it ([`SIGHT_DEG`]), each line's offset to the scatter and its direction to the
-/// scatter at [`ARM_CM`] (2.3°), or to [`FIRM_WALL_DEG`] for a firm wall ([`FIRM_WALL_ECHOES`]
+/// scatter at [`ARM_CM`] (2.3°), or to [`FIRM_WALL_DEG`] for a firm wall ([`super::line::FIRM_WALL_ECHOES`]
 /// on both sides of the pair); infinite when undetermined.
 pub fn heading_sigma_deg(fit: &Fit, stop: Layout, map: Layout) -> f64 {
     let (s, c) = sin_cos_deg(fit.pose.heading_deg);

@@ -20,6 +20,7 @@
 //! that sees one object off its walls (a person, who may have stepped) is refused, as is one
 //! that sees nothing but walls.
 
+pub mod firm;
 pub mod fit;
 pub mod line;
 pub mod line_search;
