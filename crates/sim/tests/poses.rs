@@ -150,28 +150,44 @@ fn the_corridor_is_never_placed_wrongly() {
 
 #[test]
 fn the_corridor_with_the_person_walking_is_never_placed_wrongly() {
-    // The person walks away down the corridor at 5 cm/s (about 27 cm a sweep; 10 and 20 cm/s
-    // pass too): an object that moved between stops would carry a stop resting on it along the
-    // walls, and the person is often seen as his two sides (one object, not two). None is placed
-    // wrongly. A move within the 12 cm gate (2 cm/s, 11 cm a sweep) is taken for scatter, and a
-    // corridor seen end for end can agree by chance: of seeds 1-100, at 2 cm/s two place the
-    // second stop 4 m off turned half round, at 5 cm/s one the third 1.6 m off (see the README's
-    // limits).
-    for seed in 1..=6 {
+    // The person walks away down the corridor at 2, 5, 10 or 20 cm/s (11 to 108 cm a sweep):
+    // an object that moved between stops would carry a stop resting on it along the walls, and
+    // the person is often seen as his two sides (one object, not two). Over seeds 1-100 none is
+    // placed wrongly. Before the free-space test (`register::free`) three were: at 2 cm/s
+    // (a move within the 12 cm gate, taken for scatter) seeds 52 and 69 placed the second stop
+    // 4 m off turned half round on two jambs and two walls, its person laid where the first
+    // stop's beam had gone past, and seed 52 the fourth after it; at 5 cm/s seed 47 the third
+    // 1.6 m off, turned 118°, its beam going through a jamb the first stop heard.
+    for speed in [2.0, 5.0, 10.0, 20.0] {
         let mut scene = Scene::named("corridor").expect("preset");
         for o in &mut scene.objects {
             if let sonarmap_sim::scene::Object::Round { path, .. } = o {
-                *path = Some(sonarmap_sim::walk::Path { points: vec![[15.0, 600.0]], speed_cm_s: 5.0 });
+                *path = Some(sonarmap_sim::walk::Path { points: vec![[15.0, 600.0]], speed_cm_s: speed });
             }
         }
-        let log = Log::from_bytes(&log_bytes(&scene, scene.poses.len(), Dialect::Sonarmap, seed).expect("simulates"));
-        let stops: Vec<Stop> = (1..=scene.poses.len()).map(|k| Stop { first: k, last: k }).collect();
-        let estimates = estimate_poses(&log, &stops, params(), &Settings::default()).expect("estimates");
-        for (k, e) in estimates.iter().enumerate().skip(1) {
-            if let Some(p) = e.pose() {
-                let (cm, deg) = off(&p, &scene.poses[k]);
-                assert!(cm <= POSE_CM && deg <= POSE_DEG, "seed {seed} stop {}: {cm:.1} cm, {deg:.1}°", k + 1);
+        let mut placed = 0;
+        for seed in 1..=100 {
+            let log =
+                Log::from_bytes(&log_bytes(&scene, scene.poses.len(), Dialect::Sonarmap, seed).expect("simulates"));
+            let stops: Vec<Stop> = (1..=scene.poses.len()).map(|k| Stop { first: k, last: k }).collect();
+            let estimates = estimate_poses(&log, &stops, params(), &Settings::default()).expect("estimates");
+            for (k, e) in estimates.iter().enumerate().skip(1) {
+                if let Some(p) = e.pose() {
+                    let (cm, deg) = off(&p, &scene.poses[k]);
+                    assert!(
+                        cm <= POSE_CM && deg <= POSE_DEG,
+                        "{speed} cm/s seed {seed} stop {}: {cm:.1} cm, {deg:.1}°",
+                        k + 1
+                    );
+                    placed += 1;
+                }
             }
+        }
+        // Refusing is allowed; placing nothing at all would test nothing (26, 37 and 20 of the
+        // 300 stops are placed at 5, 10 and 20 cm/s; none at 2, whose 3 were all wrong).
+        println!("{speed} cm/s: {placed} of 300 stops placed, none wrongly");
+        if speed >= 5.0 {
+            assert!(placed >= 15, "{speed} cm/s: only {placed} placed");
         }
     }
 }

@@ -56,6 +56,12 @@ pub type Layout<'a> = (&'a [Landmark], &'a [usize], &'a [Line]);
 /// Places a stop the points alone could not (see the module docs). Points that are a wall's own
 /// echoes move with the rig and are no landmarks: the layouts' indices leave them out.
 pub fn register_lines(stop: Layout, map: Layout, s: &Settings) -> Outcome {
+    register_lines_within(stop, map, s, &|_| true)
+}
+
+/// [`register_lines`] believing only placements `consistent` accepts (what the stops measured:
+/// see [`super::free`]); a placement it rejects is no candidate, nor a rival.
+pub fn register_lines_within(stop: Layout, map: Layout, s: &Settings, consistent: &dyn Fn(&Pose) -> bool) -> Outcome {
     // Every seed whose point lies as far from its wall as its partner from its partner's wall;
     // counted first, for the chance test.
     let mut seeds: Vec<(f64, usize, usize)> = Vec::new();
@@ -88,7 +94,7 @@ pub fn register_lines(stop: Layout, map: Layout, s: &Settings) -> Outcome {
                 // On one wall, the heading rests on that wall's direction (good to a degree or
                 // two) and the points' loose bearings: it must be fixed to the 2°.
                 let turned = c.lines.len() < 2 && heading_sigma_deg(&c, stop, map) > HEADING_SIGMA_DEG;
-                let fixed = determinate(&c, stop) && !turned;
+                let fixed = determinate(&c, stop) && !turned && consistent(&c.pose);
                 if c.chance <= s.chance && fixed {
                     keep(&mut candidates, c, stop.0, s);
                 } else {

@@ -16,21 +16,27 @@
 //! standard: every direction of its pose fixed with any one landmark left out, and more agreement
 //! than chance would line up; a placement resting on a firm wall (heard in 30 echoes or more)
 //! takes its heading from it rather than from far points' bearings, which a nearer thing's
-//! shadow pulls round alike in every reading. Two parallel walls say nothing along them, so a corridor's stop
+//! shadow pulls round alike in every reading. Both searches believe a placement only when it
+//! explains what was heard ([`free`]): none of the stop's objects standing clear of the walls
+//! where a placed stop's beam went past, none of the map's jambs where the stop's beam did
+//! (with the corridor's person walking off, stops turned half round were placed metres off on
+//! jambs and walls that agreed). Two parallel walls say nothing along them, so a corridor's stop
 //! that sees one object off its walls (a person, who may have stepped) is refused, as is one
 //! that sees nothing but walls.
 
 pub mod firm;
 pub mod fit;
+pub mod free;
 pub mod line;
 pub mod line_search;
 pub mod search;
 pub mod stops;
 pub mod view;
 
+pub use free::FreeSpace;
 pub use line::Line;
-pub use line_search::register_lines;
-pub use search::{register, Fit, Landmark, Outcome, Settings, MIN_LANDMARKS};
+pub use line_search::{register_lines, register_lines_within};
+pub use search::{register, register_within, Fit, Landmark, Outcome, Settings, MIN_LANDMARKS};
 pub use stops::{estimate_poses, Stop, StopEstimate, StopOutcome};
 pub use view::View;
 

@@ -116,6 +116,18 @@ pub enum Outcome {
 /// Places `stop` (landmarks in the stop's rig frame) on `map` (landmarks in the world), which the
 /// stops seen through `views` built (empty: every landmark could have been seen).
 pub fn register(stop: &[Landmark], map: &[Landmark], views: &[View], s: &Settings) -> Outcome {
+    register_within(stop, map, views, s, &|_| true)
+}
+
+/// [`register`] believing only placements `consistent` accepts (what the stops measured: see
+/// [`super::free`]); a placement it rejects is no candidate, nor a rival.
+pub fn register_within(
+    stop: &[Landmark],
+    map: &[Landmark],
+    views: &[View],
+    s: &Settings,
+    consistent: &dyn Fn(&Pose) -> bool,
+) -> Outcome {
     let usable = stop.len().min(map.len());
     if usable < MIN_LANDMARKS {
         return Outcome::NotEnoughLandmarks { usable };
@@ -165,7 +177,7 @@ pub fn register(stop: &[Landmark], map: &[Landmark], views: &[View], s: &Setting
         match fit(&seed).map(|pose| refine(pose, stop, map, views, s)) {
             Some(Ok(mut c)) => {
                 c.chance = tried as f64 * chance(&c, stop, map, area);
-                if c.chance <= s.chance {
+                if c.chance <= s.chance && consistent(&c.pose) {
                     keep(&mut candidates, c, stop, s);
                 } else {
                     most = most.max(c.support());

@@ -7,14 +7,16 @@
 //! Each later stop is clustered alone in its own rig frame (linkage when it holds several
 //! sweeps, so one object is one landmark), its shown clusters are its landmarks, and
 //! [`super::register`] places them on the map (its firm walls then set its heading:
-//! [`polish_with_walls`]), or, failing that, [`register_lines`] with its walls; a placed stop's
+//! [`polish_with_walls`]), or, failing that, [`super::register_lines`] with its walls, either
+//! believing only what explains what the stops heard ([`explains`]); a placed stop's
 //! landmarks then join the map (matched ones averaged by weight, the rest added), so the map
 //! grows with every stop. A stop that cannot be placed is reported and left out of the map: its
 //! pose stays what the log says.
 
+use super::free::FreeSpace;
 use super::line::{turn, Line, TURN_GATE_DEG};
-use super::line_search::{polish_with_walls, register_lines};
-use super::search::{register, Fit, Landmark, Outcome, Settings};
+use super::line_search::{polish_with_walls, register_lines_within};
+use super::search::{register_within, Fit, Landmark, Outcome, Settings};
 use super::view::View;
 use crate::analysis::{Analysis, AnalysisError, Scope};
 use crate::cluster::{Method, Params};
@@ -194,6 +196,8 @@ pub fn landmarks(log: &Log, stop: Stop, params: Params) -> Result<Landmarks, Ana
     let a = Analysis::with_poses(log, scope, params, here)?;
     let sweeps = (stop.last - stop.first + 1) as f64;
     let (mut out, mut lines, mut spans) = (Vec::new(), Vec::new(), Vec::new());
+    let heard = a.groups().iter().flat_map(|g| g.particles.iter().map(|p| p.pos()));
+    let free = FreeSpace::new(Pose::ORIGIN, heard);
     let mut view = View { pose: Pose::ORIGIN, from_deg: 0.0, to_deg: 0.0, reach_cm: 0.0 };
     for g in a.groups() {
         // Bearings in the rig frame, -180° to 180° (a sweep of 0–180° does not wrap).
@@ -234,11 +238,12 @@ pub fn landmarks(log: &Log, stop: Stop, params: Params) -> Result<Landmarks, Ana
     let echo =
         |p: Point, l: &Line| wall_echo(Pose::ORIGIN, p, l, half_beam) || (p.range() - l.dist_cm).abs() <= GATE_CM;
     let off_walls = (0..out.len()).filter(|&j| walls.iter().all(|l| !echo(out[j].pos, l))).collect();
-    Ok((out, off_walls, lines, view))
+    Ok((out, off_walls, lines, view, free))
 }
 
-/// A stop's points, the indices of those off the walls, its lines and its view.
-pub type Landmarks = (Vec<Landmark>, Vec<usize>, Vec<Line>, View);
+/// A stop's points, the indices of those off the walls, its lines, its view and what it heard
+/// as empty.
+pub type Landmarks = (Vec<Landmark>, Vec<usize>, Vec<Line>, View, FreeSpace);
 
 /// A flat wall echoes back only from where the beam meets it within about this of its normal
 /// (the sound glances off beyond: an HC-SR04 hears a smooth wall up to 35–40° off square, and
@@ -310,18 +315,24 @@ pub fn estimate_poses(
     let mut map_off: Vec<usize> = Vec::new();
     // Where the stops on the map could see.
     let mut views: Vec<View> = Vec::new();
+    // What they heard as empty.
+    let mut heard: Vec<FreeSpace> = Vec::new();
     let mut out = Vec::with_capacity(stops.len());
     for (k, &stop) in stops.iter().enumerate() {
-        let (landmarks, off_walls, lines, view) = landmarks(log, stop, params)?;
+        let (landmarks, off_walls, lines, view, free) = landmarks(log, stop, params)?;
         let outcome = if k == 0 {
             let pose = log.poses.first().map_or(Pose::ORIGIN, |&(_, p)| p);
             map = landmarks.iter().map(|l| Landmark { pos: pose.to_world(l.pos), ..*l }).collect();
             map_lines = lines.iter().map(|l| l.placed(&pose)).collect();
             map_off.clone_from(&off_walls);
             views.push(View { pose, ..view });
+            heard.push(free.at(pose));
             StopOutcome::World(pose)
         } else {
-            let mut outcome = register(&landmarks, &map, &views, settings);
+            // A placement must explain what was heard (see [`explains`]).
+            let here = (&landmarks[..], &off_walls[..], &lines[..], &free);
+            let consistent = |pose: &Pose| explains(pose, here, (&map, &map_off, &map_lines, &heard), settings.gate_cm);
+            let mut outcome = register_within(&landmarks, &map, &views, settings, &consistent);
             if let Outcome::Placed(fit) = outcome {
                 // Its heading from its firm walls, where they agree with the map's.
                 outcome = Outcome::Placed(polish_with_walls(fit, (&landmarks, &lines), (&map, &map_lines), settings));
@@ -332,7 +343,12 @@ pub fn estimate_poses(
                 let echo =
                     |p: Point| map_lines.iter().any(|l| views.iter().any(|v| wall_echo(v.pose, p, l, half_beam)));
                 let off: Vec<usize> = map_off.iter().copied().filter(|&k| !echo(map[k].pos)).collect();
-                let at = register_lines((&landmarks, &off_walls, &lines), (&map, &off, &map_lines), settings);
+                let at = register_lines_within(
+                    (&landmarks, &off_walls, &lines),
+                    (&map, &off, &map_lines),
+                    settings,
+                    &consistent,
+                );
                 if !matches!(at, Outcome::NotEnoughLandmarks { .. }) {
                     outcome = at;
                 }
@@ -351,12 +367,45 @@ pub fn estimate_poses(
                     join_line(&mut map_lines, l.placed(&fit.pose), settings.gate_cm);
                 }
                 views.push(View { pose: fit.pose, ..view });
+                heard.push(free.at(fit.pose));
             }
             StopOutcome::Registered(outcome)
         };
         out.push(StopEstimate { stop, landmarks, lines, off_walls, outcome });
     }
     Ok(out)
+}
+
+/// A stop's or the map's points, the indices of those off the walls, its lines, and what it
+/// heard as empty (the map: each placed stop's).
+type Heard<'a, F> = (&'a [Landmark], &'a [usize], &'a [Line], F);
+
+/// True when a stop placed at `pose` explains what was heard ([`super::free`]): none of its
+/// points standing clear of the walls lies where a placed stop's beam went past, and none of
+/// the map's points on a wall's line (a jamb: the building's) where its own beam did.
+///
+/// Only those. A point on a wall's line, at a wall's distance (a side lobe hears a wall square
+/// on) or at the range of something heard a side lobe's angle round may be an echo that moves
+/// with the rig, or a face heard only from square on: another stop's beam goes past it without
+/// a sound, and it says nothing against a placement. A map point standing clear of the walls
+/// may have moved since it was heard (a person walking off, whose old place this stop's beam
+/// goes through); it is not held against the placement (nor is it much of a landmark: the
+/// searches' tests see to that).
+fn explains(pose: &Pose, stop: Heard<&FreeSpace>, map: Heard<&[FreeSpace]>, gate: f64) -> bool {
+    let ((points, off, lines, free), (map_points, map_off, map_lines, heard)) = (stop, map);
+    let rig = Point::new(pose.x, pose.y);
+    let clear = |p: Point| {
+        let w = pose.to_world(p);
+        let apart = |off: f64, dist: f64| off.abs() > gate && (p.range() - dist.abs()).abs() > gate;
+        !free.side_lobe_echo(p, gate)
+            && lines.iter().all(|l| apart(l.off(p), l.dist_cm))
+            && map_lines.iter().all(|l| apart(l.off(w), l.off(rig)))
+    };
+    let mut mine = off.iter().map(|&i| points[i].pos).filter(|&p| clear(p)).map(|p| pose.to_world(p));
+    let seen = free.at(*pose);
+    let on_wall = |p: &Point| map_lines.iter().any(|l| l.off(*p).abs() <= gate);
+    let mut theirs = map_off.iter().map(|&k| map_points[k].pos).filter(on_wall);
+    mine.all(|p| heard.iter().all(|f| !f.contradicts(p))) && theirs.all(|p| !seen.contradicts(p))
 }
 
 /// The estimated poses as spans for the analysis: one per stop that has a pose.
