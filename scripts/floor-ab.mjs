@@ -1,6 +1,7 @@
 // The 100 MB load's floor alone (`decodeFloor`: the same bytes decoded by the same decoder in a
 // worker) for two checkouts with www/pkg built, alternating: the wall time each reports and the
 // browser's CPU seconds over it. Usage: node scripts/floor-ab.mjs DIR_A DIR_B [PAIRS]
+import { readdirSync, readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { join } from 'node:path';
 import { tmpdir } from 'node:os';
@@ -9,12 +10,12 @@ const require = createRequire(new URL('../tests/e2e/package.json', import.meta.u
 const { chromium } = require('playwright-core');
 const { serve } = await import('./serve.mjs');
 const { writeLargeLog } = await import('../tests/e2e/large-log.mjs');
+const { chooseFloorFile, timeFloor } = await import('../tests/e2e/harness.mjs');
 const FILE = join(tmpdir(), 'sonarmap-floor-ab.txt');
 writeLargeLog(FILE);
 const servers = { A: await serve(join(dirA, 'www'), 0), B: await serve(join(dirB, 'www'), 0) };
-const browser = await chromium.launch({ executablePath: '/usr/bin/chromium', args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update', '--disable-sync', '--no-first-run'] });
+const browser = await chromium.launch({ executablePath: process.env.CHROMIUM || '/usr/bin/chromium', args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update', '--disable-sync', '--no-first-run'] });
 const res = { A: [], B: [] }; const cpu = { A: [], B: [] };
-import { readdirSync, readFileSync } from 'node:fs';
 function workerCpu() {
   // Every chromium process's CPU (a process's count keeps its ended threads': the floor's worker).
   let total = 0;
@@ -28,14 +29,9 @@ for (let i = 0; i < Number(n || 6); i++) {
   for (const w of i % 2 ? ['B', 'A'] : ['A', 'B']) {
     const page = await browser.newPage();
     await page.goto(`${servers[w].url}bench.html`);
-    await page.evaluate(() => { const input = Object.assign(document.createElement('input'), { type: 'file', id: 'floor-file', hidden: true }); document.body.append(input); });
-    await page.setInputFiles('#floor-file', FILE);
+    await chooseFloorFile(page, FILE);
     const c0 = workerCpu();
-    const floor = await page.evaluate(() => new Promise((resolve, reject) => {
-      const worker = new Worker('worker.js', { type: 'module' });
-      worker.onmessage = ({ data }) => { worker.terminate(); if (data.floor !== undefined) resolve(data.floor); else reject(new Error(data.error)); };
-      worker.postMessage({ floor: true, file: document.getElementById('floor-file').files[0], config: '' });
-    }));
+    const floor = await timeFloor(page);
     res[w].push(floor / 1000); cpu[w].push(workerCpu() - c0);
     await page.close();
   }

@@ -15,6 +15,7 @@ import { join } from 'node:path';
 import { execSync } from 'node:child_process';
 import { createRequire } from 'node:module';
 import { writeLargeLog } from '../tests/e2e/large-log.mjs';
+import { decodeFloor } from '../tests/e2e/harness.mjs';
 
 const [dirA, dirB, pairsArg] = process.argv.slice(2);
 const pairs = Number(pairsArg || 5);
@@ -112,16 +113,7 @@ async function run(which) {
     const [inPage, first] = await page.evaluate(() => [(window.__t.hidden - window.__t.change) / 1000, (window.__t.first - window.__t.change) / 1000]);
     const label = await page.textContent('#timeline-label');
     const memory = await page.evaluate(() => window.__memory() / 1e6);
-    await page.evaluate(() => {
-      const input = Object.assign(document.createElement('input'), { type: 'file', id: 'floor-file', hidden: true });
-      document.body.append(input);
-    });
-    await page.setInputFiles('#floor-file', FILE);
-    const floor = await page.evaluate(() => new Promise((resolve, reject) => {
-      const worker = new Worker('worker.js', { type: 'module' });
-      worker.onmessage = ({ data }) => { worker.terminate(); if (data.floor !== undefined) resolve(data.floor); else reject(new Error(data.error)); };
-      worker.postMessage({ floor: true, file: document.getElementById('floor-file').files[0], config: '' });
-    })) / 1000;
+    const floor = (await decodeFloor(page, FILE)) / 1000;
     const ok = label === `Sweep ${2 * blocks} of ${2 * blocks} (newest)` && problems.length === 0;
     return { seconds, inPage, first, floor, ok, cpu, memory };
   } finally {

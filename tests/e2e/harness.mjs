@@ -148,12 +148,22 @@ export function canvasSummary(page) {
  * Resolves to milliseconds.
  */
 export async function decodeFloor(page, file) {
+  await chooseFloorFile(page, file);
+  return timeFloor(page);
+}
+
+/** Puts `file` in the page's hidden input for the floor (setting a 100 MB file costs the browser seconds of CPU). */
+export async function chooseFloorFile(page, file) {
   await page.evaluate(() => {
     if (document.getElementById('floor-file')) return;
     const input = Object.assign(document.createElement('input'), { type: 'file', id: 'floor-file', hidden: true });
     document.body.append(input);
   });
   await page.setInputFiles('#floor-file', file);
+}
+
+/** The floor of the file [`chooseFloorFile`] put in the page, milliseconds. */
+export function timeFloor(page) {
   return page.evaluate(() => new Promise((resolve, reject) => {
     const worker = new Worker('worker.js', { type: 'module' });
     worker.onmessage = ({ data }) => {
